@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.16)
+project(ShapeSim VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if (NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif ()
+
+include(GNUInstallDirs)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+# Installed binaries find the installed modules without LD_LIBRARY_PATH.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+add_compile_options(-Wall -Wextra)
+
+option(BUILD_SHARED_LIBS "Build the modules as shared libraries" ON)
+option(SHAPESIM_BUILD_TESTING "Build the ShapeSim tests" ON)
+
+# The VTK modules ShapeSim's own modules depend on; vtk_module_scan checks the
+# per-module DEPENDS against what is found here.
+set(ShapeSim_VTK_COMPONENTS
+  CommonCore CommonDataModel CommonExecutionModel CommonMath CommonTransforms
+  CommonSystem FiltersCore FiltersGeneral FiltersSources FiltersModeling
+  FiltersGeometry IOCore IOGeometry IOPLY IOLegacy IOXML IOImage ImagingCore
+  RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
+  RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D)
+find_package(VTK 9.1 REQUIRED COMPONENTS ${ShapeSim_VTK_COMPONENTS})
+
+file(GLOB_RECURSE shapesim_module_files CONFIGURE_DEPENDS
+  "${CMAKE_CURRENT_SOURCE_DIR}/Modules/*/vtk.module")
+vtk_module_scan(
+  MODULE_FILES      ${shapesim_module_files}
+  WANT_BY_DEFAULT   ON
+  PROVIDES_MODULES  shapesim_modules
+  HIDE_MODULES_FROM_CACHE ON)
+
+vtk_module_build(
+  MODULES             ${shapesim_modules}
+  INSTALL_EXPORT      ShapeSim
+  CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim"
+  HEADERS_DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/ShapeSim"
+  LIBRARY_NAME_SUFFIX ""
+  VERSION             "${PROJECT_VERSION}"
+  SOVERSION           "1")
+
+vtk_module_export_find_packages(
+  CMAKE_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim"
+  FILE_NAME         "ShapeSim-vtk-module-find-packages.cmake"
+  MODULES           ${shapesim_modules})
+
+include(CMakePackageConfigHelpers)
+configure_package_config_file(
+  cmake/ShapeSimConfig.cmake.in
+  "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim/ShapeSimConfig.cmake"
+  INSTALL_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim")
+write_basic_package_version_file(
+  "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim/ShapeSimConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES
+  "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim/ShapeSimConfig.cmake"
+  "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim/ShapeSimConfigVersion.cmake"
+  DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim")
+
+add_subdirectory(Apps)
+
+if (SHAPESIM_BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(Testing)
+endif ()

@@ -1,0 +1,5 @@
+vtk_module_add_module(ShapeSim::Core
+  CLASSES
+    vtkShapeSimErrorObserver
+  HEADERS
+    vtkShapeSimErrorCode.h)

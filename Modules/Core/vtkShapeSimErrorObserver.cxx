@@ -1,0 +1,52 @@
+#include "vtkShapeSimErrorObserver.h"
+
+#include "vtkObject.h"
+#include "vtkObjectFactory.h"
+
+vtkStandardNewMacro(vtkShapeSimErrorObserver);
+
+void vtkShapeSimErrorObserver::ObserveErrorsOf(vtkObject* object)
+{
+  if (object)
+  {
+    object->AddObserver(vtkCommand::ErrorEvent, this);
+    object->AddObserver(vtkCommand::WarningEvent, this);
+  }
+}
+
+void vtkShapeSimErrorObserver::Execute(vtkObject*, unsigned long eventId, void* callData)
+{
+  std::string text = callData ? static_cast<const char*>(callData) : "";
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' '))
+  {
+    text.pop_back();
+  }
+  (eventId == vtkCommand::ErrorEvent ? this->Errors : this->Warnings).push_back(text);
+}
+
+std::string vtkShapeSimErrorObserver::GetFirstError() const
+{
+  if (this->Errors.empty())
+  {
+    return {};
+  }
+  std::string text = this->Errors.front();
+  // vtkErrorMacro text reads "ERROR: In <file>, line <n>\n<class> (<ptr>): <message>".
+  const auto newline = text.rfind('\n');
+  if (newline != std::string::npos)
+  {
+    text = text.substr(newline + 1);
+  }
+  const auto colon = text.find("): ");
+  if (colon != std::string::npos)
+  {
+    text = text.substr(colon + 3);
+  }
+  return text;
+}
+
+void vtkShapeSimErrorObserver::Clear()
+{
+  this->Errors.clear();
+  this->Warnings.clear();
+}

@@ -1,0 +1,42 @@
+// Collects the text of ErrorEvent/WarningEvent invocations on VTK objects so a
+// program can print one clear message instead of VTK's multi-line log output.
+#ifndef vtkShapeSimErrorObserver_h
+#define vtkShapeSimErrorObserver_h
+
+#include "ShapeSimCoreModule.h"
+#include "vtkCommand.h"
+
+#include <string>
+#include <vector>
+
+class SHAPESIMCORE_EXPORT vtkShapeSimErrorObserver : public vtkCommand
+{
+public:
+  static vtkShapeSimErrorObserver* New();
+  vtkTypeMacro(vtkShapeSimErrorObserver, vtkCommand);
+
+  // Observe errors and warnings of `object` with this observer.
+  void ObserveErrorsOf(vtkObject* object);
+
+  void Execute(vtkObject* caller, unsigned long eventId, void* callData) override;
+
+  bool HasErrors() const { return !this->Errors.empty(); }
+  const std::vector<std::string>& GetErrors() const { return this->Errors; }
+  const std::vector<std::string>& GetWarnings() const { return this->Warnings; }
+  // The first error, stripped of VTK's "ERROR: In file, line N" prefix.
+  std::string GetFirstError() const;
+  void Clear();
+
+protected:
+  vtkShapeSimErrorObserver() = default;
+  ~vtkShapeSimErrorObserver() override = default;
+
+private:
+  vtkShapeSimErrorObserver(const vtkShapeSimErrorObserver&) = delete;
+  void operator=(const vtkShapeSimErrorObserver&) = delete;
+
+  std::vector<std::string> Errors;
+  std::vector<std::string> Warnings;
+};
+
+#endif

@@ -1,0 +1,32 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real meshes beside the project (never copied into it); data tests skip
+# themselves when the folder is absent.
+get_filename_component(SHAPESIM_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
+set(SHAPESIM_TEST_OUTPUT "${CMAKE_BINARY_DIR}/Testing/Output")
+file(MAKE_DIRECTORY "${SHAPESIM_TEST_OUTPUT}")
+
+# shapesim_add_gtest(<name> SOURCES ... LIBRARIES ...)
+function(shapesim_add_gtest name)
+  cmake_parse_arguments(arg "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE ${arg_LIBRARIES} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    "SHAPESIM_SHARED_DATA=\"${SHAPESIM_SHARED_DATA}\""
+    "SHAPESIM_TEST_OUTPUT=\"${SHAPESIM_TEST_OUTPUT}\""
+    "SHAPESIM_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\""
+    "SHAPESIM_EXECUTABLE=\"$<TARGET_FILE:shapesim>\"")
+  vtk_module_autoinit(TARGETS ${name} MODULES ${arg_LIBRARIES})
+  # No test may need an X display.
+  gtest_discover_tests(${name}
+    PROPERTIES ENVIRONMENT "DISPLAY=" LABELS "${arg_LABELS}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB shapesim_test_dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach (dir IN LISTS shapesim_test_dirs)
+  if (IS_DIRECTORY "${dir}" AND EXISTS "${dir}/CMakeLists.txt")
+    add_subdirectory("${dir}")
+  endif ()
+endforeach ()

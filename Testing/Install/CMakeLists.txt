@@ -1,0 +1,19 @@
+# Installs the build into a scratch prefix, then configures, builds and runs a
+# tiny outside project that finds ShapeSim with find_package and uses a module.
+set(prefix "${CMAKE_BINARY_DIR}/Testing/InstallPrefix")
+set(consumer_build "${CMAKE_BINARY_DIR}/Testing/ConsumerBuild")
+add_test(NAME Install.CMakeInstall
+  COMMAND "${CMAKE_COMMAND}" --install "${CMAKE_BINARY_DIR}" --prefix "${prefix}")
+add_test(NAME Install.ConsumerConfigure
+  COMMAND "${CMAKE_COMMAND}" -S "${CMAKE_CURRENT_SOURCE_DIR}/Consumer" -B "${consumer_build}"
+    "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_BUILD_TYPE=Release)
+add_test(NAME Install.ConsumerBuild
+  COMMAND "${CMAKE_COMMAND}" --build "${consumer_build}")
+add_test(NAME Install.ConsumerRun COMMAND "${consumer_build}/shapesim_consumer")
+set_tests_properties(Install.CMakeInstall PROPERTIES FIXTURES_SETUP ShapeSimInstalled)
+set_tests_properties(Install.ConsumerConfigure PROPERTIES
+  FIXTURES_REQUIRED ShapeSimInstalled FIXTURES_SETUP ShapeSimConsumerConfigured)
+set_tests_properties(Install.ConsumerBuild PROPERTIES
+  FIXTURES_REQUIRED ShapeSimConsumerConfigured FIXTURES_SETUP ShapeSimConsumerBuilt)
+set_tests_properties(Install.ConsumerRun PROPERTIES
+  FIXTURES_REQUIRED ShapeSimConsumerBuilt ENVIRONMENT "DISPLAY=")
