@@ -13,7 +13,15 @@ target_link_libraries(shapesim PRIVATE
   CLI11::CLI11
   nlohmann_json::nlohmann_json
   VTK::CommonCore
-  VTK::IOXML)
+  VTK::CommonTransforms
+  VTK::FiltersGeneral
+  VTK::IOGeometry
+  VTK::IOLegacy
+  VTK::IOPLY
+  VTK::IOXML
+  VTK::RenderingOpenGL2
+  VTK::RenderingFreeType
+  VTK::RenderingContextOpenGL2)
 vtk_module_autoinit(TARGETS shapesim MODULES ${shapesim_modules} VTK::RenderingOpenGL2
   VTK::RenderingFreeType VTK::RenderingContextOpenGL2)
 install(TARGETS shapesim RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

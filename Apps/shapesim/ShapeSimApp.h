@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <functional>
+
+class vtkPolyData;
 #include <stdexcept>
 #include <string>
 
@@ -67,8 +69,20 @@ void PrintJson(const nlohmann::json& object);
 // A log line on stderr, suppressed by --quiet.
 void Log(const CommonOptions& options, const std::string& line);
 
+// Writes an output file so that it appears whole or not at all: `write` is
+// called with a temporary path in the same directory, which is renamed to
+// `path` only when `write` returns true. On failure the temporary is removed
+// and an InternalError (or the exception `write` threw) propagates.
+void WriteFileAtomically(const std::string& path, const std::function<bool(const std::string&)>& write);
+
+// Writes a surface atomically, in the format its extension names: .vtp (XML,
+// what ParaView prefers), .vtk (legacy), .stl (binary), .ply (binary), .obj.
+// An unknown extension is a UsageError.
+void WriteSurface(const std::string& path, vtkPolyData* surface);
+
 // Registration functions, one per Command<Name>.cxx.
 Command RegisterPropsCommand(CLI::App& app);
+Command RegisterGenerateCommand(CLI::App& app);
 }
 
 #endif

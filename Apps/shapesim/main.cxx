@@ -23,6 +23,7 @@ int main(int argc, char** argv)
   std::vector<Command> commands;
   // One line per subcommand (see ShapeSimApp.h).
   // commands.push_back(RegisterPropsCommand(app));
+  commands.push_back(RegisterGenerateCommand(app));
 
   try
   {

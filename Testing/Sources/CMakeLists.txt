@@ -1,0 +1,4 @@
+shapesim_add_gtest(TestShapeSource
+  SOURCES TestShapeSource.cxx
+  LIBRARIES ShapeSim::Sources VTK::FiltersCore VTK::FiltersGeneral VTK::IOXML
+  LABELS Sources)
