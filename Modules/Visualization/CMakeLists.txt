@@ -1,0 +1,4 @@
+vtk_module_add_module(ShapeSim::Visualization
+  CLASSES
+    vtkShapeSimHistogramChart
+    vtkShapeSimDeviationView)
