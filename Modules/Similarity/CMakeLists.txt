@@ -1,3 +1,4 @@
 vtk_module_add_module(ShapeSim::Similarity
   CLASSES
-    vtkShapeSimDistanceHistogram)
+    vtkShapeSimDistanceHistogram
+    vtkShapeSimShapeComparison)

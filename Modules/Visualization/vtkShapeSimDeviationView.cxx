@@ -207,6 +207,7 @@ int vtkShapeSimDeviationView::RequestData(
   bar->SetNumberOfLabels(5);
   bar->DrawBelowRangeSwatchOn();
   bar->DrawAboveRangeSwatchOn();
+  bar->DrawAnnotationsOff(); // the swatches need no "Below"/"Above" captions
   bar->UnconstrainedFontSizeOn();
   bar->GetTitleTextProperty()->SetColor(0.1, 0.1, 0.1);
   bar->GetTitleTextProperty()->SetFontSize(14);

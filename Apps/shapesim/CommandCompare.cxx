@@ -1,0 +1,354 @@
+// shapesim compare: how alike two closed surfaces are (Novotni & Klein): the
+// normalised volume error after pose alignment, its two halves, and with
+// --out the files that show why (aligned surfaces with deviation maps, both
+// distance fields, the histograms as CSV and as a chart, a rendered view).
+#include "LoadValidatedSurface.h"
+#include "ShapeSimApp.h"
+
+#include "vtkImageData.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkPNGWriter.h"
+#include "vtkPolyData.h"
+#include "vtkShapeSimDeviationView.h"
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimHistogramChart.h"
+#include "vtkShapeSimShapeComparison.h"
+#include "vtkShapeSimSignedDistanceField.h"
+#include "vtkTable.h"
+#include "vtkXMLImageDataWriter.h"
+#include "vtkXMLPolyDataWriter.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <memory>
+#include <random>
+#include <sstream>
+
+namespace shapesim
+{
+namespace
+{
+struct CompareOptions
+{
+  CommonOptions Common;
+  std::string FileA;
+  std::string FileB;
+  std::string OutputDirectory;
+  int Resolution = 128;
+  int AlignmentResolution = 0;
+  int Bins = 200;
+  std::string Backend = "exact";
+  std::string GL;
+  bool AllowReflection = false;
+  double SymmetryTolerance = -1.0;
+  double AngleStep = -1.0;
+};
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point start)
+{
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Runs `algorithm`, turning its error into the exception of its class.
+void UpdateOrThrow(vtkAlgorithm* algorithm, const std::string& what)
+{
+  vtkNew<vtkShapeSimErrorObserver> observer;
+  observer->ObserveErrorsOf(algorithm);
+  algorithm->Update();
+  if (!observer->HasErrors() && algorithm->GetErrorCode() == 0)
+  {
+    return;
+  }
+  const std::string message = what + ": " + (observer->HasErrors() ? observer->GetFirstError() : "failed");
+  if (algorithm->GetErrorCode() == vtkShapeSimErrorCode::BadInput)
+  {
+    throw InputError("", message);
+  }
+  throw InternalError(message);
+}
+
+template <typename Writer>
+void WriteXml(vtkDataObject* data, const std::filesystem::path& path)
+{
+  vtkNew<Writer> writer;
+  writer->SetInputData(data);
+  writer->SetFileName(path.string().c_str());
+  writer->SetDataModeToAppended();
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1)
+  {
+    throw InternalError("could not write " + path.string());
+  }
+}
+
+void WritePng(vtkAlgorithm* picture, const std::filesystem::path& path, const std::string& what)
+{
+  UpdateOrThrow(picture, what);
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetInputConnection(picture->GetOutputPort());
+  writer->SetFileName(path.string().c_str());
+  writer->Write();
+  if (writer->GetErrorCode() != 0 || !std::filesystem::exists(path))
+  {
+    throw InternalError("could not write " + path.string());
+  }
+}
+
+std::string Fixed(double value, int digits)
+{
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(digits) << value;
+  return text.str();
+}
+
+// Writes every output into a fresh sibling directory, then renames it into
+// place, so DIR appears complete or not at all. An existing DIR is replaced
+// only when it is an earlier compare output (it holds report.json).
+void WriteOutputDirectory(const std::string& directory,
+  const std::function<void(const std::filesystem::path&)>& writeAll)
+{
+  namespace fs = std::filesystem;
+  const fs::path target = fs::absolute(directory).lexically_normal();
+  const fs::path parent = target.parent_path();
+  if (!fs::is_directory(parent))
+  {
+    throw InputError(directory, "the parent directory of --out does not exist");
+  }
+  const bool replacing = fs::exists(target);
+  if (replacing && !(fs::is_directory(target) && fs::exists(target / "report.json")))
+  {
+    throw InputError(directory,
+      "--out exists and is not an earlier compare output (no report.json); not overwriting it");
+  }
+  std::random_device entropy;
+  const std::string tag = std::to_string(entropy());
+  const fs::path temporary = parent / ("." + target.filename().string() + ".tmp-" + tag);
+  fs::create_directory(temporary);
+  try
+  {
+    writeAll(temporary);
+    if (replacing)
+    {
+      const fs::path old = parent / ("." + target.filename().string() + ".old-" + tag);
+      fs::rename(target, old);
+      fs::rename(temporary, target);
+      fs::remove_all(old);
+    }
+    else
+    {
+      fs::rename(temporary, target);
+    }
+  }
+  catch (...)
+  {
+    std::error_code ignored;
+    fs::remove_all(temporary, ignored);
+    throw;
+  }
+}
+}
+
+Command RegisterCompareCommand(CLI::App& app)
+{
+  auto options = std::make_shared<CompareOptions>();
+  CLI::App* sub = app.add_subcommand("compare",
+    "How alike two closed surfaces are: pose alignment of A onto B, signed distance fields "
+    "on one grid, distance histograms and the normalised volume error (NVE; 0 = identical)");
+  sub->add_option("A", options->FileA, "The surface moved onto B")->required();
+  sub->add_option("B", options->FileB, "The fixed surface")->required();
+  sub->add_option("--out", options->OutputDirectory,
+    "Write A_aligned.vtp, B.vtp, fields.vti, histograms.csv, histograms.png, compare.png and "
+    "report.json into this directory (created whole or not at all)");
+  sub->add_option("--resolution", options->Resolution,
+       "Voxels along the longest side of the common distance-field grid")
+    ->check(CLI::Range(16, 1024))
+    ->capture_default_str();
+  sub->add_option("--alignment-resolution", options->AlignmentResolution,
+       "Voxels along the longest side of the pose search's occupancy grid (default: "
+       "min(resolution, 64))")
+    ->check(CLI::Range(8, 1024));
+  sub->add_option("--bins", options->Bins, "Histogram bins over [0, d_max]")
+    ->check(CLI::Range(1, 100000))
+    ->capture_default_str();
+  sub->add_option("--backend", options->Backend,
+       "Distance field: exact, or zbuffer (the paper's slice renderings)")
+    ->check(CLI::IsMember({ "exact", "zbuffer" }))
+    ->capture_default_str();
+  sub->add_option("--gl", options->GL,
+       "OpenGL for zbuffer and the pictures: osmesa, egl or auto (default: $SHAPESIM_GL, "
+       "else auto)")
+    ->check(CLI::IsMember({ "osmesa", "egl", "auto" }));
+  sub->add_flag("--allow-reflection", options->AllowReflection,
+    "Also consider mirror images (e.g. match a left bone to a right one)");
+  sub->add_option("--symmetry-tolerance", options->SymmetryTolerance,
+       "Relative difference below which two principal moments count as equal")
+    ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--angle-step", options->AngleStep,
+       "Degrees between the rotations tried about a near-symmetry axis")
+    ->check(CLI::Range(0.1, 90.0));
+  AddCommonOptions(sub, options->Common);
+
+  auto run = [options]() -> int {
+    const auto started = Clock::now();
+    nlohmann::json timings = nlohmann::json::object();
+    auto load = [&](const std::string& path, const char* key) {
+      const auto start = Clock::now();
+      LoadedSurface loaded = LoadValidatedSurface(path);
+      timings[key] = SecondsSince(start);
+      return loaded;
+    };
+    LoadedSurface a = load(options->FileA, "read_a");
+    LoadedSurface b = load(options->FileB, "read_b");
+    Log(options->Common, "comparing " + a.File + " with " + b.File);
+
+    vtkNew<vtkShapeSimShapeComparison> comparison;
+    comparison->SetMovingData(a.Surface);
+    comparison->SetFixedData(b.Surface);
+    comparison->SetResolution(options->Resolution);
+    comparison->SetAlignmentResolution(options->AlignmentResolution);
+    comparison->SetNumberOfBins(options->Bins);
+    comparison->SetBackend(options->Backend == "zbuffer" ? vtkShapeSimSignedDistanceField::ZBuffer
+                                                         : vtkShapeSimSignedDistanceField::Exact);
+    comparison->SetRenderBackend(options->GL.c_str());
+    comparison->SetAllowReflection(options->AllowReflection);
+    comparison->SetSymmetryTolerance(options->SymmetryTolerance);
+    comparison->SetAngleStep(options->AngleStep);
+    {
+      vtkNew<vtkShapeSimErrorObserver> observer;
+      observer->ObserveErrorsOf(comparison);
+      comparison->Update();
+      if (observer->HasErrors() || comparison->GetErrorCode() != 0)
+      {
+        const std::string message = observer->HasErrors() ? observer->GetFirstError() : "failed";
+        if (comparison->GetErrorCode() == vtkShapeSimErrorCode::BadInput)
+        {
+          throw InputError(a.File + " vs " + b.File, message);
+        }
+        if (comparison->GetErrorCode() == vtkShapeSimErrorCode::NoGraphicsContext)
+        {
+          throw InternalError("no OpenGL context for the z-buffer backend: " + message);
+        }
+        throw InternalError(message);
+      }
+    }
+    for (const auto& [name, seconds] : comparison->GetTimings())
+    {
+      timings[name] = seconds;
+    }
+
+    std::vector<double> transform(16);
+    for (int r = 0; r < 4; ++r)
+    {
+      for (int c = 0; c < 4; ++c)
+      {
+        transform[4 * r + c] = comparison->GetMatrix()->GetElement(r, c);
+      }
+    }
+    const int* dims = comparison->GetGridDimensions();
+    nlohmann::json report = {
+      { "a", a.File },
+      { "b", b.File },
+      { "nve", comparison->GetNormalizedVolumeError() },
+      { "nve_ab", comparison->GetNormalizedVolumeErrorAB() },
+      { "nve_ba", comparison->GetNormalizedVolumeErrorBA() },
+      { "mean_exterior_distance_ab", comparison->GetMeanExteriorDistanceAB() },
+      { "mean_exterior_distance_ba", comparison->GetMeanExteriorDistanceBA() },
+      { "transform", transform },
+      { "scale", comparison->GetScale() },
+      { "symmetric_difference", comparison->GetSymmetricDifference() },
+      { "alignment_case", comparison->GetAlignmentCase() },
+      { "candidates", comparison->GetNumberOfCandidates() },
+      { "reflected", comparison->GetReflected() },
+      { "resolution", options->Resolution },
+      { "grid", { dims[0], dims[1], dims[2] } },
+      { "bins", options->Bins },
+      { "backend", options->Backend },
+      { "warnings", comparison->GetWarnings() },
+    };
+    if (options->Backend == "zbuffer")
+    {
+      report["gl"] = options->GL.empty() ? "default" : options->GL;
+    }
+    for (const std::string& warning : comparison->GetWarnings())
+    {
+      Log(options->Common, "warning: " + warning);
+    }
+
+    if (!options->OutputDirectory.empty())
+    {
+      const auto start = Clock::now();
+      WriteOutputDirectory(options->OutputDirectory, [&](const std::filesystem::path& dir) {
+        WriteXml<vtkXMLPolyDataWriter>(comparison->GetOutput(0), dir / "A_aligned.vtp");
+        WriteXml<vtkXMLPolyDataWriter>(comparison->GetOutput(1), dir / "B.vtp");
+        WriteXml<vtkXMLImageDataWriter>(comparison->GetOutput(2), dir / "fields.vti");
+        vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
+        {
+          std::ofstream csv(dir / "histograms.csv");
+          csv << "offset,h_A,h_B\n" << std::setprecision(17);
+          for (vtkIdType j = 0; j < table->GetNumberOfRows(); ++j)
+          {
+            csv << table->GetValueByName(j, "offset").ToDouble() << ","
+                << table->GetValueByName(j, "h_A").ToDouble() << ","
+                << table->GetValueByName(j, "h_B").ToDouble() << "\n";
+          }
+          if (!csv)
+          {
+            throw InternalError("could not write " + (dir / "histograms.csv").string());
+          }
+        }
+        const std::string nameA = std::filesystem::path(a.File).filename().string();
+        const std::string nameB = std::filesystem::path(b.File).filename().string();
+        vtkNew<vtkShapeSimHistogramChart> chart;
+        chart->SetInputData(table);
+        chart->SetRenderBackend(options->GL.c_str());
+        chart->SetTitle(("NVE = " + Fixed(comparison->GetNormalizedVolumeError(), 3) + "   (" +
+          nameA + " vs " + nameB + ")")
+                          .c_str());
+        chart->SetLabelA(("h_A: " + nameB + " inside offset hulls of " + nameA).c_str());
+        chart->SetLabelB(("h_B: " + nameA + " inside offset hulls of " + nameB).c_str());
+        WritePng(chart, dir / "histograms.png", "histogram chart");
+        vtkNew<vtkShapeSimDeviationView> view;
+        view->SetInputData(0, comparison->GetOutput(0));
+        view->SetInputData(1, comparison->GetOutput(1));
+        view->SetRenderBackend(options->GL.c_str());
+        view->SetTitleA((nameA + " aligned: distance to " + nameB).c_str());
+        view->SetTitleB((nameB + ": distance to " + nameA).c_str());
+        WritePng(view, dir / "compare.png", "deviation view");
+        nlohmann::json files = report;
+        files["files"] = { "A_aligned.vtp", "B.vtp", "fields.vti", "histograms.csv",
+          "histograms.png", "compare.png", "report.json" };
+        std::ofstream json(dir / "report.json");
+        json << files.dump(2) << "\n";
+        if (!json)
+        {
+          throw InternalError("could not write " + (dir / "report.json").string());
+        }
+      });
+      timings["write_outputs"] = SecondsSince(start);
+      report["out"] = options->OutputDirectory;
+      Log(options->Common, "wrote " + options->OutputDirectory);
+    }
+    timings["total"] = SecondsSince(started);
+    report["timings"] = timings;
+
+    if (options->Common.Json)
+    {
+      PrintJson(report);
+    }
+    else
+    {
+      std::cout << "NVE " << Fixed(comparison->GetNormalizedVolumeError(), 6) << "  (A->B "
+                << Fixed(comparison->GetNormalizedVolumeErrorAB(), 6) << ", B->A "
+                << Fixed(comparison->GetNormalizedVolumeErrorBA(), 6) << ")  symmetric difference "
+                << Fixed(comparison->GetSymmetricDifference(), 4) << "\n";
+    }
+    return ExitCode::Success;
+  };
+  return { sub, run };
+}
+}

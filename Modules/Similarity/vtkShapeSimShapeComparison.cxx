@@ -1,0 +1,320 @@
+#include "vtkShapeSimShapeComparison.h"
+
+#include "vtkDataArray.h"
+#include "vtkDemandDrivenPipeline.h"
+#include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkImplicitPolyDataDistance.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkMath.h"
+#include "vtkMatrix3x3.h"
+#include "vtkMatrix4x4.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPolyData.h"
+#include "vtkSMPThreadLocal.h"
+#include "vtkSMPThreadLocalObject.h"
+#include "vtkSMPTools.h"
+#include "vtkShapeSimCanonicalPose.h"
+#include "vtkShapeSimDistanceGrid.h"
+#include "vtkShapeSimDistanceHistogram.h"
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimPoseAlignment.h"
+#include "vtkShapeSimSignedDistanceField.h"
+#include "vtkTable.h"
+#include "vtkTimerLog.h"
+#include "vtkTransform.h"
+#include "vtkTransformPolyDataFilter.h"
+#include "vtkUnsignedCharArray.h"
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+
+vtkStandardNewMacro(vtkShapeSimShapeComparison);
+
+namespace
+{
+vtkSmartPointer<vtkPolyData> Transformed(vtkPolyData* surface, vtkMatrix4x4* matrix)
+{
+  vtkNew<vtkTransform> transform;
+  transform->SetMatrix(matrix);
+  vtkNew<vtkTransformPolyDataFilter> move;
+  move->SetInputData(surface);
+  move->SetTransform(transform);
+  move->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
+  move->Update();
+  return move->GetOutput();
+}
+
+// Exact signed distance from every point of `points` to the closed surface
+// `to` (negative inside), as a point array "SignedDistance" of a copy.
+vtkSmartPointer<vtkPolyData> WithDistanceTo(vtkPolyData* points, vtkPolyData* to)
+{
+  auto result = vtkSmartPointer<vtkPolyData>::New();
+  result->ShallowCopy(points);
+  vtkNew<vtkDoubleArray> distance;
+  distance->SetName("SignedDistance");
+  distance->SetNumberOfValues(points->GetNumberOfPoints());
+  // One distance object per thread, each on its own triangulated copy of `to`
+  // (SetInput copies and builds a locator): queries then share nothing. The
+  // copies are made one at a time, as reading `to` may build its cells.
+  vtkSMPThreadLocalObject<vtkImplicitPolyDataDistance> distances;
+  vtkSMPThreadLocal<unsigned char> ready(0);
+  std::mutex setup;
+  vtkSMPTools::For(0, points->GetNumberOfPoints(), [&](vtkIdType begin, vtkIdType end) {
+    vtkImplicitPolyDataDistance* local = distances.Local();
+    unsigned char& isReady = ready.Local();
+    if (!isReady)
+    {
+      std::lock_guard<std::mutex> lock(setup);
+      local->SetInput(to);
+      isReady = 1;
+    }
+    for (vtkIdType i = begin; i < end; ++i)
+    {
+      double p[3];
+      points->GetPoint(i, p);
+      distance->SetValue(i, local->EvaluateFunction(p));
+    }
+  });
+  result->GetPointData()->AddArray(distance);
+  result->GetPointData()->SetActiveScalars("SignedDistance");
+  return result;
+}
+}
+
+vtkShapeSimShapeComparison::vtkShapeSimShapeComparison()
+{
+  this->SetNumberOfInputPorts(2);
+  this->SetNumberOfOutputPorts(4);
+}
+
+vtkShapeSimShapeComparison::~vtkShapeSimShapeComparison() = default;
+
+int vtkShapeSimShapeComparison::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  return 1;
+}
+
+int vtkShapeSimShapeComparison::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  const char* types[4] = { "vtkPolyData", "vtkPolyData", "vtkImageData", "vtkTable" };
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), types[port]);
+  return 1;
+}
+
+int vtkShapeSimShapeComparison::ProcessRequest(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
+  {
+    return this->RequestData(request, inputVector, outputVector);
+  }
+  return this->Superclass::ProcessRequest(request, inputVector, outputVector);
+}
+
+int vtkShapeSimShapeComparison::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* surfaceA = vtkPolyData::GetData(inputVector[0]);
+  vtkPolyData* surfaceB = vtkPolyData::GetData(inputVector[1]);
+  this->Timings.clear();
+  this->Warnings.clear();
+  vtkNew<vtkShapeSimErrorObserver> observer;
+  vtkNew<vtkTimerLog> timer;
+  auto step = [&](const char* name, vtkAlgorithm* algorithm) -> bool {
+    observer->Clear();
+    observer->ObserveErrorsOf(algorithm);
+    timer->StartTimer();
+    algorithm->Update();
+    timer->StopTimer();
+    this->Timings.emplace_back(name, timer->GetElapsedTime());
+    for (const std::string& warning : observer->GetWarnings())
+    {
+      this->Warnings.push_back(warning.substr(warning.rfind("): ") == std::string::npos
+          ? 0
+          : warning.rfind("): ") + 3));
+    }
+    if (observer->HasErrors() || algorithm->GetErrorCode() != 0)
+    {
+      const unsigned long code = algorithm->GetErrorCode();
+      this->SetErrorCode(code >= vtkShapeSimErrorCode::BadInput ? code
+                                                                : vtkShapeSimErrorCode::InternalFailure);
+      vtkErrorMacro(<< name << ": "
+                    << (observer->HasErrors() ? observer->GetFirstError() : "failed"));
+      return false;
+    }
+    return true;
+  };
+
+  // 1. Pose: A's input frame -> B's input frame.
+  vtkNew<vtkShapeSimPoseAlignment> alignment;
+  alignment->SetMovingData(surfaceA);
+  alignment->SetFixedData(surfaceB);
+  alignment->SetResolution(
+    this->AlignmentResolution > 0 ? this->AlignmentResolution : std::min(this->Resolution, 64));
+  alignment->SetAllowReflection(this->AllowReflection);
+  if (this->SymmetryTolerance >= 0.0)
+  {
+    alignment->SetSymmetryTolerance(this->SymmetryTolerance);
+  }
+  if (this->AngleStep > 0.0)
+  {
+    alignment->SetAngleStep(this->AngleStep);
+  }
+  if (!step("alignment", alignment))
+  {
+    return 0;
+  }
+  this->Matrix->DeepCopy(alignment->GetMatrix());
+  this->Scale = alignment->GetScale();
+  this->SymmetricDifference = alignment->GetSymmetricDifference();
+  this->AlignmentCase = alignment->GetCaseName();
+  this->NumberOfCandidates = static_cast<int>(alignment->GetCandidates().size());
+  this->Reflected = alignment->GetReflected();
+  for (const std::string& warning : alignment->GetWarnings())
+  {
+    if (std::find(this->Warnings.begin(), this->Warnings.end(), warning) == this->Warnings.end())
+    {
+      this->Warnings.push_back(warning);
+    }
+  }
+
+  // 2. Both shapes in B's canonical frame (unit volume).
+  vtkNew<vtkShapeSimCanonicalPose> poseB;
+  poseB->SetInputData(surfaceB);
+  if (!step("canonical_pose", poseB))
+  {
+    return 0;
+  }
+  vtkNew<vtkMatrix4x4> toCanonical; // A input -> B canonical
+  vtkMatrix4x4::Multiply4x4(poseB->GetMatrix(), this->Matrix, toCanonical);
+  auto canonicalA = Transformed(surfaceA, toCanonical);
+  vtkPolyData* canonicalB = poseB->GetOutput();
+
+  // 3. One grid over both, two voxels beyond their union.
+  double bounds[6], boundsB[6];
+  canonicalA->GetBounds(bounds);
+  canonicalB->GetBounds(boundsB);
+  double longest = 0.0;
+  for (int k = 0; k < 3; ++k)
+  {
+    bounds[2 * k] = std::min(bounds[2 * k], boundsB[2 * k]);
+    bounds[2 * k + 1] = std::max(bounds[2 * k + 1], boundsB[2 * k + 1]);
+    longest = std::max(longest, bounds[2 * k + 1] - bounds[2 * k]);
+  }
+  vtkNew<vtkShapeSimDistanceGrid> grid;
+  grid->SetResolution(this->Resolution);
+  grid->SetMargin(2.0 * longest / std::max(1, this->Resolution - 4));
+  if (!grid->ComputeFromBounds(bounds))
+  {
+    this->SetErrorCode(vtkShapeSimErrorCode::InternalFailure);
+    vtkErrorMacro("grid: " << grid->GetErrorMessage());
+    return 0;
+  }
+  grid->GetDimensions(this->GridDimensions);
+  vtkNew<vtkImageData> reference;
+  grid->CopyGeometryTo(reference);
+
+  // 4. The two signed distance fields.
+  vtkNew<vtkShapeSimSignedDistanceField> fieldA, fieldB;
+  for (auto* field : { fieldA.Get(), fieldB.Get() })
+  {
+    field->SetBackend(this->Backend);
+    field->SetRenderBackend(this->RenderBackend.c_str());
+    field->SetReferenceGridData(reference);
+  }
+  fieldA->SetInputData(canonicalA);
+  fieldB->SetInputData(canonicalB);
+  if (!step("distance_field_a", fieldA) || !step("distance_field_b", fieldB))
+  {
+    return 0;
+  }
+
+  // 5. Histograms and the normalised volume error (d_max = 1: unit volume).
+  vtkNew<vtkShapeSimDistanceHistogram> histogram;
+  histogram->SetFieldA(fieldA->GetOutput());
+  histogram->SetFieldB(fieldB->GetOutput());
+  histogram->SetNumberOfBins(this->NumberOfBins);
+  histogram->SetDMaximum(1.0);
+  if (!step("histograms", histogram))
+  {
+    return 0;
+  }
+  this->Scores[0] = histogram->GetNormalizedVolumeError();
+  this->Scores[1] = histogram->GetNormalizedVolumeErrorAB();
+  this->Scores[2] = histogram->GetNormalizedVolumeErrorBA();
+  this->Scores[3] = histogram->GetMeanExteriorDistanceAB();
+  this->Scores[4] = histogram->GetMeanExteriorDistanceBA();
+
+  // 6. Outputs in B's frame: deviation maps, and the grid mapped back by the
+  // inverse canonical pose (a rotation, a uniform scale and a translation).
+  timer->StartTimer();
+  auto alignedA = Transformed(surfaceA, this->Matrix);
+  vtkPolyData::GetData(outputVector, 0)->ShallowCopy(WithDistanceTo(alignedA, surfaceB));
+  vtkPolyData::GetData(outputVector, 1)->ShallowCopy(WithDistanceTo(surfaceB, alignedA));
+  timer->StopTimer();
+  this->Timings.emplace_back("deviation_maps", timer->GetElapsedTime());
+
+  vtkImageData* fields = vtkImageData::GetData(outputVector, 2);
+  fields->Initialize();
+  fields->SetDimensions(this->GridDimensions);
+  vtkMatrix4x4* fromCanonical = poseB->GetInverseMatrix();
+  const double toUnitsOfB = 1.0 / poseB->GetScale();
+  double canonicalOrigin[4] = { 0, 0, 0, 1 }, origin[4];
+  reference->GetOrigin(canonicalOrigin);
+  fromCanonical->MultiplyPoint(canonicalOrigin, origin);
+  fields->SetOrigin(origin);
+  const double spacing = reference->GetSpacing()[0] * toUnitsOfB;
+  fields->SetSpacing(spacing, spacing, spacing);
+  double direction[9];
+  for (int r = 0; r < 3; ++r)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      direction[3 * r + c] = fromCanonical->GetElement(r, c) * poseB->GetScale();
+    }
+  }
+  fields->SetDirectionMatrix(direction);
+  const char* names[2] = { "A", "B" };
+  vtkShapeSimSignedDistanceField* sources[2] = { fieldA, fieldB };
+  for (int s = 0; s < 2; ++s)
+  {
+    vtkDataArray* values = sources[s]->GetOutput()->GetPointData()->GetArray("SignedDistance");
+    const vtkIdType n = values->GetNumberOfTuples();
+    vtkNew<vtkFloatArray> distance;
+    distance->SetName((std::string("SignedDistance") + names[s]).c_str());
+    distance->SetNumberOfValues(n);
+    vtkNew<vtkUnsignedCharArray> occupancy;
+    occupancy->SetName((std::string("Occupancy") + names[s]).c_str());
+    occupancy->SetNumberOfValues(n);
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      const double d = values->GetComponent(i, 0);
+      distance->SetValue(i, static_cast<float>(d * toUnitsOfB));
+      occupancy->SetValue(i, d < 0.0 ? 1 : 0);
+    }
+    fields->GetPointData()->AddArray(distance);
+    fields->GetPointData()->AddArray(occupancy);
+  }
+  vtkTable::GetData(outputVector, 3)->ShallowCopy(histogram->GetOutput());
+  return 1;
+}
+
+void vtkShapeSimShapeComparison::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Resolution: " << this->Resolution << "\n";
+  os << indent << "AlignmentResolution: " << this->AlignmentResolution << "\n";
+  os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
+  os << indent << "Backend: " << vtkShapeSimSignedDistanceField::GetBackendName(this->Backend)
+     << "\n";
+  os << indent << "RenderBackend: " << this->RenderBackend << "\n";
+  os << indent << "AllowReflection: " << this->AllowReflection << "\n";
+  os << indent << "NormalizedVolumeError: " << this->Scores[0] << "\n";
+}
