@@ -106,6 +106,22 @@ std::string Fixed(double value, int digits)
   return text.str();
 }
 
+// Short names for captions: the file names, or the last two path components
+// when the file names alone are the same (femur_r.ply vs femur_r.ply).
+std::pair<std::string, std::string> DisplayNames(const std::string& a, const std::string& b)
+{
+  namespace fs = std::filesystem;
+  const fs::path pa(a), pb(b);
+  if (pa.filename() != pb.filename())
+  {
+    return { pa.filename().string(), pb.filename().string() };
+  }
+  auto twoLevels = [](const fs::path& p) {
+    return (p.parent_path().filename() / p.filename()).string();
+  };
+  return { twoLevels(pa), twoLevels(pb) };
+}
+
 // Writes every output into a fresh sibling directory, then renames it into
 // place, so DIR appears complete or not at all. An existing DIR is replaced
 // only when it is an earlier compare output (it holds report.json).
@@ -301,8 +317,7 @@ Command RegisterCompareCommand(CLI::App& app)
             throw InternalError("could not write " + (dir / "histograms.csv").string());
           }
         }
-        const std::string nameA = std::filesystem::path(a.File).filename().string();
-        const std::string nameB = std::filesystem::path(b.File).filename().string();
+        auto [nameA, nameB] = DisplayNames(a.File, b.File);
         vtkNew<vtkShapeSimHistogramChart> chart;
         chart->SetInputData(table);
         chart->SetRenderBackend(options->GL.c_str());
@@ -316,8 +331,9 @@ Command RegisterCompareCommand(CLI::App& app)
         view->SetInputData(0, comparison->GetOutput(0));
         view->SetInputData(1, comparison->GetOutput(1));
         view->SetRenderBackend(options->GL.c_str());
-        view->SetTitleA((nameA + " aligned: distance to " + nameB).c_str());
-        view->SetTitleB((nameB + ": distance to " + nameA).c_str());
+        view->SetTitleA(("A: " + nameA + " (aligned onto B)").c_str());
+        view->SetTitleB(("B: " + nameB).c_str());
+        view->SetColourBarTitle("distance to the other");
         WritePng(view, dir / "compare.png", "deviation view");
         nlohmann::json files = report;
         files["files"] = { "A_aligned.vtp", "B.vtp", "fields.vti", "histograms.csv",

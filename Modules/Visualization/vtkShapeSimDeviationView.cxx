@@ -14,6 +14,7 @@
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkPolyDataMapper.h"
+#include "vtkPolyDataNormals.h"
 #include "vtkProperty.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
@@ -164,8 +165,14 @@ int vtkShapeSimDeviationView::RequestData(
     const double width = (1.0 - barShare) / 2.0;
     renderer->SetViewport(side * width, 0.0, (side + 1) * width, 1.0);
     renderer->SetBackground(1.0, 1.0, 1.0);
+    // Smooth shading needs point normals; scans come without them.
+    vtkNew<vtkPolyDataNormals> normals;
+    normals->SetInputData(surfaces[side]);
+    normals->SplittingOff();
+    normals->ConsistencyOff();
+    normals->Update();
     vtkNew<vtkPolyDataMapper> mapper;
-    mapper->SetInputData(surfaces[side]);
+    mapper->SetInputConnection(normals->GetOutputPort());
     mapper->SetLookupTable(colours);
     mapper->SetScalarModeToUsePointFieldData();
     mapper->SelectColorArray(name);
@@ -191,7 +198,7 @@ int vtkShapeSimDeviationView::RequestData(
     vtkNew<vtkTextActor> caption;
     caption->SetInput(titles[side]);
     caption->GetTextProperty()->SetColor(0.1, 0.1, 0.1);
-    caption->GetTextProperty()->SetFontSize(18);
+    caption->GetTextProperty()->SetFontSize(16);
     caption->GetTextProperty()->SetJustificationToCentered();
     caption->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
     caption->SetPosition(0.5, 0.03);
