@@ -122,25 +122,34 @@ std::pair<std::string, std::string> DisplayNames(const std::string& a, const std
   return { twoLevels(pa), twoLevels(pb) };
 }
 
-// Writes every output into a fresh sibling directory, then renames it into
-// place, so DIR appears complete or not at all. An existing DIR is replaced
-// only when it is an earlier compare output (it holds report.json).
-void WriteOutputDirectory(const std::string& directory,
-  const std::function<void(const std::filesystem::path&)>& writeAll)
+// --out may name a new directory in an existing one, or an earlier compare
+// output (it holds report.json), which is then replaced. Checked before the
+// work starts and again before writing.
+std::filesystem::path CheckOutputDirectory(const std::string& directory)
 {
   namespace fs = std::filesystem;
   const fs::path target = fs::absolute(directory).lexically_normal();
-  const fs::path parent = target.parent_path();
-  if (!fs::is_directory(parent))
+  if (!fs::is_directory(target.parent_path()))
   {
     throw InputError(directory, "the parent directory of --out does not exist");
   }
-  const bool replacing = fs::exists(target);
-  if (replacing && !(fs::is_directory(target) && fs::exists(target / "report.json")))
+  if (fs::exists(target) && !(fs::is_directory(target) && fs::exists(target / "report.json")))
   {
     throw InputError(directory,
       "--out exists and is not an earlier compare output (no report.json); not overwriting it");
   }
+  return target;
+}
+
+// Writes every output into a fresh sibling directory, then renames it into
+// place, so DIR appears complete or not at all.
+void WriteOutputDirectory(const std::string& directory,
+  const std::function<void(const std::filesystem::path&)>& writeAll)
+{
+  namespace fs = std::filesystem;
+  const fs::path target = CheckOutputDirectory(directory);
+  const fs::path parent = target.parent_path();
+  const bool replacing = fs::exists(target);
   std::random_device entropy;
   const std::string tag = std::to_string(entropy());
   const fs::path temporary = parent / ("." + target.filename().string() + ".tmp-" + tag);
@@ -211,6 +220,10 @@ Command RegisterCompareCommand(CLI::App& app)
 
   auto run = [options]() -> int {
     const auto started = Clock::now();
+    if (!options->OutputDirectory.empty())
+    {
+      CheckOutputDirectory(options->OutputDirectory);
+    }
     nlohmann::json timings = nlohmann::json::object();
     auto load = [&](const std::string& path, const char* key) {
       const auto start = Clock::now();
