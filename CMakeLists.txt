@@ -26,9 +26,9 @@ option(SHAPESIM_BUILD_TESTING "Build the ShapeSim tests" ON)
 set(ShapeSim_VTK_COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonMath CommonTransforms
   CommonSystem FiltersCore FiltersGeneral FiltersSources FiltersModeling
-  FiltersGeometry IOCore IOGeometry IOPLY IOLegacy IOXML IOImage ImagingCore
+  FiltersGeometry IOCore IOGeometry IOPLY IOLegacy IOXML IOImage ImagingCore ImagingStencil
   RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
-  RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D)
+  RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle)
 find_package(VTK 9.1 REQUIRED COMPONENTS ${ShapeSim_VTK_COMPONENTS})
 
 file(GLOB_RECURSE shapesim_module_files CONFIGURE_DEPENDS

@@ -47,6 +47,9 @@ case "$action" in
     exec "$here/Scripts/demo.sh" "$build/bin/shapesim"
     ;;
   test)
+    # pvpython for the ParaView tests, unpacked beside libvtk9-dev (see the script);
+    # the tests read it from this prefix (CMake's SHAPESIM_PARAVIEW_PREFIX default).
+    "$here/Scripts/install-paraview.sh" "$build/paraview-prefix"
     cd "$build"
     exec ctest --output-on-failure --parallel "$jobs" --timeout 1200
     ;;

@@ -16,6 +16,7 @@ target_link_libraries(shapesim PRIVATE
   VTK::CommonTransforms
   VTK::FiltersGeneral
   VTK::IOGeometry
+  VTK::IOImage
   VTK::IOLegacy
   VTK::IOPLY
   VTK::IOXML

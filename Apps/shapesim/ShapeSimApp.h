@@ -82,7 +82,11 @@ void WriteSurface(const std::string& path, vtkPolyData* surface);
 
 // Registration functions, one per Command<Name>.cxx.
 Command RegisterPropsCommand(CLI::App& app);
+Command RegisterSdfCommand(CLI::App& app);
+Command RegisterAlignCommand(CLI::App& app);
 Command RegisterGenerateCommand(CLI::App& app);
+Command RegisterCompareCommand(CLI::App& app);
+Command RegisterGlInfoCommand(CLI::App& app);
 }
 
 #endif

@@ -22,8 +22,12 @@ int main(int argc, char** argv)
 
   std::vector<Command> commands;
   // One line per subcommand (see ShapeSimApp.h).
-  // commands.push_back(RegisterPropsCommand(app));
+  commands.push_back(RegisterPropsCommand(app));
+  commands.push_back(RegisterSdfCommand(app));
+  commands.push_back(RegisterAlignCommand(app));
   commands.push_back(RegisterGenerateCommand(app));
+  commands.push_back(RegisterCompareCommand(app));
+  commands.push_back(RegisterGlInfoCommand(app));
 
   try
   {

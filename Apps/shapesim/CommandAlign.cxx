@@ -1,0 +1,171 @@
+// shapesim align A B [-o A_aligned.vtp] [--json]: the pose of A that best
+// matches B (paper section 3): canonical poses, then the rotation with the
+// smallest symmetric difference of the two volumes.
+#include "LoadValidatedSurface.h"
+#include "ShapeSimApp.h"
+
+#include "vtkMatrix4x4.h"
+#include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimPoseAlignment.h"
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+namespace shapesim
+{
+namespace
+{
+nlohmann::json AlignmentJson(vtkShapeSimPoseAlignment* align)
+{
+  nlohmann::json json;
+  std::vector<double> transform;
+  for (int i = 0; i < 4; ++i)
+  {
+    for (int j = 0; j < 4; ++j)
+    {
+      transform.push_back(align->GetMatrix()->GetElement(i, j));
+    }
+  }
+  json["transform"] = transform;
+  json["scale"] = align->GetScale();
+  json["symmetric_difference"] = align->GetSymmetricDifference();
+  json["case"] = align->GetCaseName();
+  json["reflected"] = align->GetReflected();
+  double rotation[9];
+  align->GetCanonicalRotation(rotation);
+  json["canonical_rotation"] = std::vector<double>(rotation, rotation + 9);
+  json["candidates"] = nlohmann::json::array();
+  for (const auto& c : align->GetCandidates())
+  {
+    json["candidates"].push_back({ { "rotation", std::vector<double>(c.Rotation, c.Rotation + 9) },
+      { "symmetric_difference", c.SymmetricDifference }, { "proper", c.Proper } });
+  }
+  const int* dims = align->GetGridDimensions();
+  json["grid"] = { { "dimensions", { dims[0], dims[1], dims[2] } },
+    { "voxel_size", align->GetVoxelSize() } };
+  json["warnings"] = align->GetWarnings();
+  return json;
+}
+}
+
+Command RegisterAlignCommand(CLI::App& app)
+{
+  struct Options
+  {
+    CommonOptions Common;
+    std::string Moving;
+    std::string Fixed;
+    std::string Output;
+    int Resolution = 64;
+    bool AllowReflection = false;
+    double SymmetryTolerance = 0.05;
+    double AngleStep = 5.0;
+    int SphericalSamples = 512;
+  };
+  auto options = std::make_shared<Options>();
+  Command command;
+  command.Sub = app.add_subcommand("align",
+    "Pose of mesh A that matches mesh B (canonical poses + minimal symmetric difference)");
+  command.Sub->add_option("A", options->Moving, "Moving surface mesh")->required();
+  command.Sub->add_option("B", options->Fixed, "Fixed surface mesh")->required();
+  command.Sub->add_option("-o,--output", options->Output,
+    "Write A, aligned into B's frame (.vtp, .vtk, .stl, .ply, .obj)");
+  command.Sub->add_option("--resolution", options->Resolution,
+    "Voxels along the longest side of the common occupancy grid")
+    ->check(CLI::Range(8, 1024))
+    ->capture_default_str();
+  command.Sub->add_flag("--allow-reflection", options->AllowReflection,
+    "Also consider mirror images (e.g. to match a left bone to a right one)");
+  command.Sub->add_option("--symmetry-tolerance", options->SymmetryTolerance,
+    "Relative difference below which two principal moments count as equal")
+    ->check(CLI::Range(0.0, 1.0))
+    ->capture_default_str();
+  command.Sub->add_option("--angle-step", options->AngleStep,
+    "Angular step (degrees) of the sweep about a near-symmetry axis")
+    ->check(CLI::Range(0.1, 90.0))
+    ->capture_default_str();
+  command.Sub->add_option("--spherical-samples", options->SphericalSamples,
+    "Rotations sampled when all three principal moments are close")
+    ->check(CLI::Range(1, 100000))
+    ->capture_default_str();
+  AddCommonOptions(command.Sub, options->Common);
+
+  command.Run = [options]() {
+    const LoadedSurface moving = LoadValidatedSurface(options->Moving);
+    const LoadedSurface fixed = LoadValidatedSurface(options->Fixed);
+    Log(options->Common, "aligning " + options->Moving + " onto " + options->Fixed);
+
+    vtkNew<vtkShapeSimPoseAlignment> align;
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(align);
+    align->SetMovingData(moving.Surface);
+    align->SetFixedData(fixed.Surface);
+    align->SetResolution(options->Resolution);
+    align->SetAllowReflection(options->AllowReflection);
+    align->SetSymmetryTolerance(options->SymmetryTolerance);
+    align->SetAngleStep(options->AngleStep);
+    align->SetSphericalSamples(options->SphericalSamples);
+    const auto start = std::chrono::steady_clock::now();
+    align->Update();
+    const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (align->GetErrorCode() != 0 || errors->HasErrors())
+    {
+      const std::string message = errors->GetFirstError();
+      // The filter names the input at fault; map it to its file.
+      if (message.rfind("moving surface", 0) == 0)
+      {
+        throw InputError(options->Moving, message.substr(message.find(": ") + 2));
+      }
+      if (message.rfind("fixed surface", 0) == 0)
+      {
+        throw InputError(options->Fixed, message.substr(message.find(": ") + 2));
+      }
+      throw InternalError("alignment failed: " + message);
+    }
+    for (const std::string& warning : align->GetWarnings())
+    {
+      // Not a progress line: shown even with --quiet.
+      std::cerr << "shapesim: warning: " << warning << std::endl;
+    }
+    if (!options->Output.empty())
+    {
+      WriteSurface(options->Output, align->GetOutput());
+      Log(options->Common, "wrote " + options->Output);
+    }
+
+    nlohmann::json json = AlignmentJson(align);
+    json["moving"] = options->Moving;
+    json["fixed"] = options->Fixed;
+    json["seconds"] = seconds;
+    if (!options->Output.empty())
+    {
+      json["output"] = options->Output;
+    }
+    if (options->Common.Json)
+    {
+      PrintJson(json);
+    }
+    else
+    {
+      std::cout << options->Moving << " -> " << options->Fixed << "\n"
+                << "  case " << align->GetCaseName() << ", " << align->GetCandidates().size()
+                << " candidates, symmetric difference " << align->GetSymmetricDifference()
+                << (align->GetReflected() ? " (reflected)" : "") << "\n"
+                << "  scale " << align->GetScale() << "\n  transform (row-major):\n";
+      for (int i = 0; i < 4; ++i)
+      {
+        std::cout << "   ";
+        for (int j = 0; j < 4; ++j)
+        {
+          std::cout << " " << align->GetMatrix()->GetElement(i, j);
+        }
+        std::cout << "\n";
+      }
+    }
+    return static_cast<int>(ExitCode::Success);
+  };
+  return command;
+}
+}

@@ -1,0 +1,87 @@
+// shapesim glinfo: creates an off-screen OpenGL context the way the z-buffer
+// distance field does and reports what it runs on. Exit 1 when no context can
+// be made (the machine's fault, not the input's), 2 for an unknown --gl value.
+#include "ShapeSimApp.h"
+
+#include "vtkRenderWindow.h"
+#include "vtkShapeSimRenderWindowFactory.h"
+#include "vtkSmartPointer.h"
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+namespace shapesim
+{
+namespace
+{
+struct GlInfoOptions
+{
+  CommonOptions Common;
+  std::string Backend;
+};
+}
+
+Command RegisterGlInfoCommand(CLI::App& app)
+{
+  auto options = std::make_shared<GlInfoOptions>();
+  CLI::App* sub = app.add_subcommand("glinfo",
+    "Create an off-screen OpenGL context (no X display needed) and print its backend, "
+    "vendor, renderer and version");
+  sub->add_option("--gl",
+    options->Backend,
+    "OpenGL backend: osmesa, egl or auto (default: $SHAPESIM_GL, else auto = EGL, then "
+    "OSMesa)");
+  AddCommonOptions(sub, options->Common);
+
+  auto run = [options]() -> int
+  {
+    const std::string backend = vtkShapeSimRenderWindowFactory::ResolveBackend(options->Backend);
+    std::string error;
+    if (!vtkShapeSimRenderWindowFactory::IsKnownBackend(backend))
+    {
+      vtkShapeSimRenderWindowFactory::CreateRenderWindow(options->Backend, error);
+      throw UsageError("--gl: " + error);
+    }
+    const auto start = std::chrono::steady_clock::now();
+    vtkSmartPointer<vtkRenderWindow> window =
+      vtkShapeSimRenderWindowFactory::CreateRenderWindow(backend, error);
+    if (!window)
+    {
+      // Not bad input and not a bug: the machine offers no usable context.
+      std::cerr << "shapesim: error: " << error << std::endl;
+      return ExitCode::InternalFailure;
+    }
+    const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    vtkShapeSimRenderWindowFactory::GLInfo info;
+    if (!vtkShapeSimRenderWindowFactory::QueryGLInfo(window, info))
+    {
+      std::cerr << "shapesim: error: the " << backend
+                << " context was created but does not answer glGetString" << std::endl;
+      return ExitCode::InternalFailure;
+    }
+    Log(options->Common, "requested backend '" + backend + "', got '" + info.Backend + "'");
+    if (options->Common.Json)
+    {
+      PrintJson({ { "requested", backend },
+        { "backend", info.Backend },
+        { "platform", info.Platform.empty() ? nlohmann::json() : nlohmann::json(info.Platform) },
+        { "vendor", info.Vendor },
+        { "renderer", info.Renderer },
+        { "version", info.Version },
+        { "create_seconds", seconds } });
+    }
+    else
+    {
+      std::cout << "backend:  " << info.Backend
+                << (info.Platform.empty() ? "" : " (" + info.Platform + ")") << "\n"
+                << "vendor:   " << info.Vendor << "\n"
+                << "renderer: " << info.Renderer << "\n"
+                << "version:  " << info.Version << std::endl;
+    }
+    return ExitCode::Success;
+  };
+  return { sub, run };
+}
+}

@@ -1,0 +1,63 @@
+// The one place shapesim subcommands turn a mesh path into a validated, closed
+// surface: read (vtkShapeSimMeshReader) + validate/repair
+// (vtkShapeSimSurfaceValidator). A defect of the file throws InputError (exit 2)
+// whose message names the file and the defect.
+#ifndef LoadValidatedSurface_h
+#define LoadValidatedSurface_h
+
+#include "ShapeSimApp.h"
+
+#include "vtkNew.h"
+#include "vtkPolyData.h"
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimMeshReader.h"
+#include "vtkShapeSimSurfaceLoader.h"
+#include "vtkShapeSimSurfaceReport.h"
+#include "vtkShapeSimSurfaceValidator.h"
+#include "vtkSmartPointer.h"
+
+#include <string>
+
+namespace shapesim
+{
+// Validator settings (defaults are vtkShapeSimSurfaceValidator's).
+struct SurfaceOptions
+{
+  double MergeTolerance = 1e-7;           // x bounding-box diagonal
+  double MaxHolePerimeterFraction = 0.1; // x component diagonal
+  double MaxDebrisAreaFraction = 0.01;   // x total area
+};
+
+struct LoadedSurface
+{
+  std::string File;
+  std::string Format;
+  vtkSmartPointer<vtkPolyData> Surface; // closed, consistently oriented triangles
+  vtkShapeSimSurfaceReport Report;
+};
+
+inline LoadedSurface LoadValidatedSurface(
+  const std::string& path, const SurfaceOptions& options = SurfaceOptions())
+{
+  vtkNew<vtkShapeSimSurfaceLoader> loader;
+  loader->GetValidator()->SetMergeTolerance(options.MergeTolerance);
+  loader->GetValidator()->SetMaxHolePerimeterFraction(options.MaxHolePerimeterFraction);
+  loader->GetValidator()->SetMaxDebrisAreaFraction(options.MaxDebrisAreaFraction);
+  LoadedSurface loaded;
+  loaded.File = path;
+  loaded.Surface = loader->Load(path);
+  if (!loaded.Surface)
+  {
+    if (loader->GetReader()->GetErrorCode() == vtkShapeSimErrorCode::InternalFailure)
+    {
+      throw InternalError(loader->GetErrorMessage());
+    }
+    throw InputError(path, loader->GetDefect());
+  }
+  loaded.Format = loader->GetFormat();
+  loaded.Report = loader->GetReport();
+  return loaded;
+}
+}
+
+#endif

@@ -1,0 +1,312 @@
+#include "vtkShapeSimExactDistance.h"
+
+#include "vtkShapeSimTriangleBVH.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkObjectFactory.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSMPTools.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+vtkStandardNewMacro(vtkShapeSimExactDistance);
+
+namespace
+{
+using Vec3 = vtkShapeSimTriangleBVH::Vec3;
+using Triangle = std::array<int64_t, 3>;
+
+struct Mesh
+{
+  std::vector<Vec3> Points;
+  std::vector<Triangle> Triangles;
+};
+
+void ExtractTriangles(vtkPolyData* surface, Mesh& mesh)
+{
+  mesh.Points.clear();
+  mesh.Triangles.clear();
+  vtkPoints* points = surface ? surface->GetPoints() : nullptr;
+  if (!points || !surface->GetPolys())
+  {
+    return;
+  }
+  mesh.Points.resize(points->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < points->GetNumberOfPoints(); ++i)
+  {
+    points->GetPoint(i, mesh.Points[i].data());
+  }
+  auto cells = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    cells->GetCurrentCell(n, ids);
+    // The filter triangulates its input; a fan keeps other callers working
+    // for convex polygons.
+    for (vtkIdType k = 1; k + 1 < n; ++k)
+    {
+      mesh.Triangles.push_back({ ids[0], ids[k], ids[k + 1] });
+    }
+  }
+}
+
+// Twice the signed area of (q, p0, p1) in the (u, v) plane: positive when q is
+// left of p0 -> p1. Written so that swapping p0 and p1 negates it exactly,
+// which makes the tie rule below count a line through a shared edge once.
+inline double EdgeFunction(const double* p0, const double* p1, const double* q)
+{
+  return (p0[0] - q[0]) * (p1[1] - q[1]) - (p0[1] - q[1]) * (p1[0] - q[0]);
+}
+
+// Rasterisation's top-left rule: of an edge and its reverse exactly one owns
+// the points on it.
+inline bool OwnsEdge(const double* p0, const double* p1)
+{
+  const double du = p1[0] - p0[0], dv = p1[1] - p0[1];
+  return dv < 0.0 || (dv == 0.0 && du < 0.0);
+}
+
+inline bool Covers(double e, const double* p0, const double* p1)
+{
+  return e > 0.0 || (e == 0.0 && OwnsEdge(p0, p1));
+}
+
+struct Crossing
+{
+  int Line;
+  double Position;
+};
+
+// Adds to votes[] the inside/outside votes of the two half-rays along `axis`
+// through every grid point, by the parity of their crossings (parity, not
+// winding, so patches of triangles wound the wrong way do not matter): +-2
+// from a line with an even number of crossings, +-1 from each half-ray of a
+// line with an odd number (it passed through a hole).
+long long VoteAlongAxis(const Mesh& mesh, int axis, const int dims[3], const double origin[3],
+  double h, int8_t* votes)
+{
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  const int nu = dims[u], nv = dims[v], na = dims[axis];
+  const vtkIdType stride[3] = { 1, dims[0], static_cast<vtkIdType>(dims[0]) * dims[1] };
+
+  // Triangles by the v index of the grid lines they may cover (one line of
+  // slack on each side; the exact test decides).
+  std::vector<std::vector<int64_t>> buckets(nv);
+  for (int64_t t = 0; t < static_cast<int64_t>(mesh.Triangles.size()); ++t)
+  {
+    double lo = mesh.Points[mesh.Triangles[t][0]][v], hi = lo;
+    for (int k = 1; k < 3; ++k)
+    {
+      lo = std::min(lo, mesh.Points[mesh.Triangles[t][k]][v]);
+      hi = std::max(hi, mesh.Points[mesh.Triangles[t][k]][v]);
+    }
+    const int i0 = std::max(0, static_cast<int>(std::floor((lo - origin[v]) / h)) - 1);
+    const int i1 = std::min(nv - 1, static_cast<int>(std::ceil((hi - origin[v]) / h)) + 1);
+    for (int i = i0; i <= i1; ++i)
+    {
+      buckets[i].push_back(t);
+    }
+  }
+
+  std::atomic<long long> inconsistent(0);
+  vtkSMPTools::For(0, nv, [&](int vBegin, int vEnd) {
+    std::vector<Crossing> crossings;
+    long long localInconsistent = 0;
+    for (int iv = vBegin; iv < vEnd; ++iv)
+    {
+      crossings.clear();
+      const double qv = origin[v] + iv * h;
+      for (const int64_t t : buckets[iv])
+      {
+        double p[3][2], w[3];
+        for (int k = 0; k < 3; ++k)
+        {
+          const Vec3& x = mesh.Points[mesh.Triangles[t][k]];
+          p[k][0] = x[u];
+          p[k][1] = x[v];
+          w[k] = x[axis];
+        }
+        const double area = EdgeFunction(p[1], p[2], p[0]);
+        if (area == 0.0)
+        {
+          continue; // parallel to the lines: its neighbours are crossed instead
+        }
+        // Counter-clockwise in (u, v), so the tie rule sees shared edges reversed.
+        if (area < 0.0)
+        {
+          std::swap(p[1], p[2]);
+          std::swap(w[1], w[2]);
+        }
+        const double ulo = std::min({ p[0][0], p[1][0], p[2][0] });
+        const double uhi = std::max({ p[0][0], p[1][0], p[2][0] });
+        const int i0 = std::max(0, static_cast<int>(std::floor((ulo - origin[u]) / h)) - 1);
+        const int i1 = std::min(nu - 1, static_cast<int>(std::ceil((uhi - origin[u]) / h)) + 1);
+        for (int iu = i0; iu <= i1; ++iu)
+        {
+          const double q[2] = { origin[u] + iu * h, qv };
+          const double e0 = EdgeFunction(p[0], p[1], q);
+          const double e1 = EdgeFunction(p[1], p[2], q);
+          const double e2 = EdgeFunction(p[2], p[0], q);
+          if (Covers(e0, p[0], p[1]) && Covers(e1, p[1], p[2]) && Covers(e2, p[2], p[0]))
+          {
+            const double sum = e0 + e1 + e2;
+            const double position =
+              sum > 0.0 ? (e1 * w[0] + e2 * w[1] + e0 * w[2]) / sum : w[0];
+            crossings.push_back({ iu, position });
+          }
+        }
+      }
+      std::sort(crossings.begin(), crossings.end(), [](const Crossing& a, const Crossing& b) {
+        return a.Line < b.Line || (a.Line == b.Line && a.Position < b.Position);
+      });
+      size_t c = 0;
+      for (int iu = 0; iu < nu; ++iu)
+      {
+        const size_t first = c;
+        while (c < crossings.size() && crossings[c].Line == iu)
+        {
+          ++c;
+        }
+        const size_t last = c;
+        const int total = static_cast<int>(last - first);
+        if (total % 2 != 0)
+        {
+          ++localInconsistent;
+        }
+        vtkIdType index = static_cast<vtkIdType>(iu) * stride[u] + iv * stride[v];
+        size_t next = first;
+        int fromBelow = 0;
+        for (int ia = 0; ia < na; ++ia, index += stride[axis])
+        {
+          const double x = origin[axis] + ia * h;
+          while (next < last && crossings[next].Position < x)
+          {
+            ++fromBelow;
+            ++next;
+          }
+          const int fromAbove = total - fromBelow;
+          const int below = fromBelow % 2 != 0 ? 1 : -1;
+          const int above = fromAbove % 2 != 0 ? 1 : -1;
+          votes[index] += static_cast<int8_t>(total % 2 == 0 ? 2 * below : below + above);
+        }
+      }
+    }
+    inconsistent += localInconsistent;
+  });
+  return inconsistent.load();
+}
+}
+
+vtkShapeSimExactDistance::vtkShapeSimExactDistance() = default;
+vtkShapeSimExactDistance::~vtkShapeSimExactDistance() = default;
+
+void vtkShapeSimExactDistance::SetSurface(vtkPolyData* surface)
+{
+  this->Surface = surface;
+  this->Modified();
+}
+
+bool vtkShapeSimExactDistance::Compute(
+  const int dims[3], const double origin[3], double h, float* values)
+{
+  this->NumberOfInconsistentLines = 0;
+  this->NumberOfNormalSigns = 0;
+  Mesh mesh;
+  ExtractTriangles(this->Surface, mesh);
+  if (mesh.Triangles.empty())
+  {
+    return false;
+  }
+  auto progress = [this](double fraction) {
+    if (this->ProgressCallback)
+    {
+      this->ProgressCallback(fraction);
+    }
+  };
+
+  const vtkIdType total = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
+  std::vector<int8_t> votes(total, 0);
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    this->NumberOfInconsistentLines +=
+      VoteAlongAxis(mesh, axis, dims, origin, h, votes.data());
+    progress(0.03 * (axis + 1));
+  }
+
+  vtkShapeSimTriangleBVH bvh;
+  bvh.Build(mesh.Points, mesh.Triangles);
+  std::vector<Vec3> normals(mesh.Triangles.size());
+  for (size_t t = 0; t < mesh.Triangles.size(); ++t)
+  {
+    const Vec3& a = mesh.Points[mesh.Triangles[t][0]];
+    const Vec3& b = mesh.Points[mesh.Triangles[t][1]];
+    const Vec3& c = mesh.Points[mesh.Triangles[t][2]];
+    const double ab[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+    const double ac[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+    normals[t] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+      ab[0] * ac[1] - ab[1] * ac[0] };
+  }
+
+  // Rows along x, in blocks so progress is reported from this thread.
+  const vtkIdType rows = static_cast<vtkIdType>(dims[1]) * dims[2];
+  const vtkIdType blocks = std::min<vtkIdType>(rows, 50);
+  std::atomic<long long> normalSigns(0);
+  for (vtkIdType b = 0; b < blocks; ++b)
+  {
+    const vtkIdType rowBegin = rows * b / blocks, rowEnd = rows * (b + 1) / blocks;
+    vtkSMPTools::For(rowBegin, rowEnd, [&](vtkIdType begin, vtkIdType end) {
+      long long localNormalSigns = 0;
+      int64_t rowHint = -1;
+      for (vtkIdType row = begin; row < end; ++row)
+      {
+        const int j = static_cast<int>(row % dims[1]);
+        const int k = static_cast<int>(row / dims[1]);
+        Vec3 p = { origin[0], origin[1] + j * h, origin[2] + k * h };
+        int64_t hint = rowHint;
+        vtkIdType index = row * dims[0];
+        for (int i = 0; i < dims[0]; ++i, ++index)
+        {
+          p[0] = origin[0] + i * h;
+          int64_t nearest;
+          const double d = std::sqrt(bvh.ClosestTriangle(p, hint, nearest));
+          hint = nearest;
+          if (i == 0)
+          {
+            rowHint = nearest;
+          }
+          bool inside = votes[index] > 0;
+          if (votes[index] == 0)
+          {
+            Vec3 closest;
+            bvh.TriangleDistance2(p, nearest, &closest);
+            const Vec3& n = normals[nearest];
+            inside = (p[0] - closest[0]) * n[0] + (p[1] - closest[1]) * n[1] +
+                (p[2] - closest[2]) * n[2] <
+              0.0;
+            ++localNormalSigns;
+          }
+          values[index] = static_cast<float>(inside ? -d : d);
+        }
+      }
+      normalSigns += localNormalSigns;
+    });
+    progress(0.1 + 0.9 * (b + 1) / blocks);
+  }
+  this->NumberOfNormalSigns = normalSigns.load();
+  return true;
+}
+
+void vtkShapeSimExactDistance::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Surface: " << this->Surface.Get() << "\n";
+  os << indent << "NumberOfInconsistentLines: " << this->NumberOfInconsistentLines << "\n";
+  os << indent << "NumberOfNormalSigns: " << this->NumberOfNormalSigns << "\n";
+}

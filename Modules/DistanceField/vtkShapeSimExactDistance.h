@@ -1,0 +1,63 @@
+// The exact backend of vtkShapeSimSignedDistanceField: the Euclidean distance
+// from every grid point to the nearest triangle (BVH query seeded with the
+// previous point's nearest triangle), signed by a vote of six half-rays along
+// the grid lines through the point (crossing parities from both ends of the
+// x, y and z line). A line through a hole has an odd number of crossings and
+// its two half-rays disagree, so only lines that cross the surface
+// consistently decide; when none does, the nearest triangle's normal does.
+// Parity ignores the triangles' winding, so patches wound the wrong way are
+// harmless; shapes that overlap themselves are not supported. Multithreaded
+// with vtkSMPTools.
+#ifndef vtkShapeSimExactDistance_h
+#define vtkShapeSimExactDistance_h
+
+#include "ShapeSimDistanceFieldModule.h"
+#include "vtkObject.h"
+#include "vtkSmartPointer.h"
+
+#include <functional>
+
+class vtkPolyData;
+
+class SHAPESIMDISTANCEFIELD_EXPORT vtkShapeSimExactDistance : public vtkObject
+{
+public:
+  static vtkShapeSimExactDistance* New();
+  vtkTypeMacro(vtkShapeSimExactDistance, vtkObject);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // A surface of triangles (other cells are ignored).
+  void SetSurface(vtkPolyData* surface);
+
+  // Called from the calling thread with the fraction done; may be empty.
+  void SetProgressCallback(std::function<void(double)> callback)
+  {
+    this->ProgressCallback = std::move(callback);
+  }
+
+  // Fills values[i + dims[0]*(j + dims[1]*k)] with the signed distance of the
+  // grid point origin + (i, j, k) * spacing, negative inside. False when the
+  // surface has no triangles.
+  bool Compute(const int dims[3], const double origin[3], double spacing, float* values);
+
+  // Diagnostics of the last Compute: grid lines with an odd number of
+  // crossings (they passed through a hole), and points where the ray vote tied
+  // and the nearest triangle's normal gave the sign.
+  vtkGetMacro(NumberOfInconsistentLines, long long);
+  vtkGetMacro(NumberOfNormalSigns, long long);
+
+protected:
+  vtkShapeSimExactDistance();
+  ~vtkShapeSimExactDistance() override;
+
+  vtkSmartPointer<vtkPolyData> Surface;
+  std::function<void(double)> ProgressCallback;
+  long long NumberOfInconsistentLines = 0;
+  long long NumberOfNormalSigns = 0;
+
+private:
+  vtkShapeSimExactDistance(const vtkShapeSimExactDistance&) = delete;
+  void operator=(const vtkShapeSimExactDistance&) = delete;
+};
+
+#endif

@@ -1,0 +1,369 @@
+#include "vtkShapeSimSignedDistanceField.h"
+
+#include "vtkShapeSimDistanceGrid.h"
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimExactDistance.h"
+#ifdef SHAPESIM_HAVE_ZBUFFER
+#include "vtkShapeSimZBufferDistance.h"
+#endif
+
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkCleanPolyData.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPolyData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTriangleFilter.h"
+
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+vtkStandardNewMacro(vtkShapeSimSignedDistanceField);
+
+namespace
+{
+// Signed volume by the divergence theorem (for the default margin).
+double SignedVolume(vtkPolyData* surface)
+{
+  double volume = 0.0;
+  vtkPoints* points = surface->GetPoints();
+  if (!points || !surface->GetPolys())
+  {
+    return 0.0;
+  }
+  auto cells = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    cells->GetCurrentCell(n, ids);
+    double a[3], b[3], c[3];
+    points->GetPoint(ids[0], a);
+    for (vtkIdType k = 1; k + 1 < n; ++k)
+    {
+      points->GetPoint(ids[k], b);
+      points->GetPoint(ids[k + 1], c);
+      volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                  a[2] * (b[0] * c[1] - b[1] * c[0])) /
+        6.0;
+    }
+  }
+  return volume;
+}
+
+// Edges used by other than exactly two triangles (holes, non-manifold).
+vtkIdType CountOpenEdges(vtkPolyData* triangles)
+{
+  std::unordered_map<unsigned long long, int> uses;
+  auto cells = vtk::TakeSmartPointer(triangles->GetPolys()->NewIterator());
+  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    cells->GetCurrentCell(n, ids);
+    for (vtkIdType k = 0; k < n; ++k)
+    {
+      unsigned long long a = ids[k], b = ids[(k + 1) % n];
+      if (a > b)
+      {
+        std::swap(a, b);
+      }
+      ++uses[(a << 32) ^ b];
+    }
+  }
+  vtkIdType open = 0;
+  for (const auto& use : uses)
+  {
+    open += use.second != 2;
+  }
+  return open;
+}
+}
+
+vtkShapeSimSignedDistanceField::vtkShapeSimSignedDistanceField()
+  : MaximumNumberOfPoints(vtkShapeSimDistanceGrid::DefaultMaximumNumberOfPoints())
+{
+  this->SetNumberOfInputPorts(2);
+}
+
+const char* vtkShapeSimSignedDistanceField::GetBackendName(int backend)
+{
+  return backend == ZBuffer ? "zbuffer" : "exact";
+}
+
+void vtkShapeSimSignedDistanceField::SetReferenceGridData(vtkImageData* grid)
+{
+  this->SetInputData(1, grid);
+}
+
+void vtkShapeSimSignedDistanceField::SetReferenceGridConnection(vtkAlgorithmOutput* output)
+{
+  this->SetInputConnection(1, output);
+}
+
+int vtkShapeSimSignedDistanceField::FillInputPortInformation(int port, vtkInformation* info)
+{
+  if (port == 0)
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  }
+  else
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  }
+  return 1;
+}
+
+int vtkShapeSimSignedDistanceField::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  // Defects found here are reported by RequestData (error code + ErrorEvent on
+  // this filter), not by failing the request, so callers see one message.
+  this->GridError.clear();
+  auto refuse = [&](const std::string& message) {
+    this->GridError = message;
+    const int empty[6] = { 0, -1, 0, -1, 0, -1 };
+    const double unit[3] = { 1.0, 1.0, 1.0 }, zero[3] = { 0.0, 0.0, 0.0 };
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), empty, 6);
+    outInfo->Set(vtkDataObject::SPACING(), unit, 3);
+    outInfo->Set(vtkDataObject::ORIGIN(), zero, 3);
+    return 1;
+  };
+  int extent[6];
+  double spacing[3], origin[3];
+  if (this->GetNumberOfInputConnections(1) > 0)
+  {
+    vtkInformation* gridInfo = inputVector[1]->GetInformationObject(0);
+    gridInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent);
+    gridInfo->Get(vtkDataObject::SPACING(), spacing);
+    gridInfo->Get(vtkDataObject::ORIGIN(), origin);
+    if (!(spacing[0] > 0.0) || std::abs(spacing[1] - spacing[0]) > 1e-9 * spacing[0] ||
+      std::abs(spacing[2] - spacing[0]) > 1e-9 * spacing[0])
+    {
+      return refuse("the reference grid must have cubic voxels (equal positive spacing)");
+    }
+    const double points = static_cast<double>(extent[1] - extent[0] + 1) *
+      (extent[3] - extent[2] + 1) * (extent[5] - extent[4] + 1);
+    if (points > this->MaximumNumberOfPoints)
+    {
+      return refuse("the reference grid has more points than this machine's memory allows");
+    }
+  }
+  else
+  {
+    // The grid follows the surface's bounds, which exist only once the
+    // surface has been produced: bring the upstream up to date first.
+    int producerPort = 0;
+    vtkAlgorithm* producer = this->GetInputAlgorithm(0, 0, producerPort);
+    if (producer)
+    {
+      producer->Update(producerPort);
+    }
+    vtkPolyData* surface = vtkPolyData::GetData(inputVector[0]);
+    if (!surface || surface->GetNumberOfPoints() == 0 || surface->GetNumberOfPolys() == 0)
+    {
+      return refuse("the surface has no polygons");
+    }
+    double bounds[6];
+    surface->GetBounds(bounds);
+    vtkNew<vtkShapeSimDistanceGrid> grid;
+    grid->SetResolution(this->Resolution);
+    grid->SetMargin(this->Margin >= 0.0
+        ? this->Margin
+        : vtkShapeSimDistanceGrid::DefaultMarginForVolume(SignedVolume(surface)));
+    grid->SetSymmetricAboutOrigin(this->SymmetricAboutOrigin);
+    grid->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
+    if (!grid->ComputeFromBounds(bounds))
+    {
+      return refuse(grid->GetErrorMessage());
+    }
+    const int* dims = grid->GetDimensions();
+    for (int a = 0; a < 3; ++a)
+    {
+      extent[2 * a] = 0;
+      extent[2 * a + 1] = dims[a] - 1;
+      spacing[a] = grid->GetSpacing();
+      origin[a] = grid->GetOrigin()[a];
+    }
+  }
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+  outInfo->Set(vtkDataObject::SPACING(), spacing, 3);
+  outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
+  vtkDataObject::SetPointDataActiveScalarInfo(outInfo, VTK_FLOAT, 1);
+  return 1;
+}
+
+int vtkShapeSimSignedDistanceField::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  // The whole surface, always; of the reference grid only its geometry is
+  // used, but asking for less than its whole extent would be unusual.
+  vtkInformation* surfaceInfo = inputVector[0]->GetInformationObject(0);
+  surfaceInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
+  surfaceInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
+  surfaceInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+  if (this->GetNumberOfInputConnections(1) > 0)
+  {
+    vtkInformation* gridInfo = inputVector[1]->GetInformationObject(0);
+    int extent[6];
+    gridInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent);
+    gridInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), extent, 6);
+  }
+  return 1;
+}
+
+int vtkShapeSimSignedDistanceField::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* input = vtkPolyData::GetData(inputVector[0]);
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  vtkImageData* output = vtkImageData::GetData(outInfo);
+  this->SetErrorCode(0);
+  if (!this->GridError.empty())
+  {
+    vtkErrorMacro(<< this->GridError);
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 1;
+  }
+  if (!input || input->GetNumberOfPolys() == 0)
+  {
+    vtkErrorMacro("the surface has no polygons");
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 1;
+  }
+
+  int extent[6];
+  double spacing[3], origin[3];
+  outInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent);
+  outInfo->Get(vtkDataObject::SPACING(), spacing);
+  outInfo->Get(vtkDataObject::ORIGIN(), origin);
+  // Extents start at 0 here so indices and the output's points agree.
+  const int dims[3] = { extent[1] - extent[0] + 1, extent[3] - extent[2] + 1,
+    extent[5] - extent[4] + 1 };
+  const double first[3] = { origin[0] + extent[0] * spacing[0],
+    origin[1] + extent[2] * spacing[1], origin[2] + extent[4] * spacing[2] };
+  output->SetExtent(extent);
+  output->SetSpacing(spacing);
+  output->SetOrigin(origin);
+
+  // Triangles only; polygons and strips are split.
+  vtkSmartPointer<vtkPolyData> triangles = input;
+  if (input->GetNumberOfStrips() > 0 || input->GetPolys()->IsHomogeneous() != 3)
+  {
+    vtkNew<vtkTriangleFilter> triangulate;
+    triangulate->SetInputData(input);
+    triangulate->PassVertsOff();
+    triangulate->PassLinesOff();
+    triangulate->Update();
+    triangles = triangulate->GetOutput();
+  }
+  if (triangles->GetNumberOfPolys() == 0)
+  {
+    vtkErrorMacro("the surface has no triangles");
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 1;
+  }
+  vtkIdType openEdges = CountOpenEdges(triangles);
+  if (openEdges > 0)
+  {
+    // Unmerged duplicate points (triangle soup) are not holes.
+    vtkNew<vtkCleanPolyData> merge;
+    merge->SetInputData(triangles);
+    merge->PointMergingOn();
+    merge->SetTolerance(0.0);
+    merge->Update();
+    triangles = merge->GetOutput();
+    openEdges = CountOpenEdges(triangles);
+  }
+  if (openEdges > 0)
+  {
+    if (this->Backend == ZBuffer)
+    {
+      vtkErrorMacro("the surface is not closed (" << openEdges
+                                                  << " edges not shared by exactly two "
+                                                     "triangles); the zbuffer backend needs a "
+                                                     "closed surface (the exact one accepts it)");
+      this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+      return 1;
+    }
+    vtkWarningMacro("the surface is not closed (" << openEdges
+                                                  << " edges not shared by exactly two "
+                                                     "triangles); signs near its holes are "
+                                                     "decided by a vote of grid-line windings");
+  }
+
+  vtkNew<vtkFloatArray> field;
+  field->SetName("SignedDistance");
+  field->SetNumberOfComponents(1);
+  field->SetNumberOfTuples(static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2]);
+  float* values = field->GetPointer(0);
+
+  this->RenderBackendUsed.clear();
+  this->NumberOfRenders = 0;
+  this->SlicesPerRenderUsed = 0;
+  this->NumberOfInconsistentLines = 0;
+  const auto start = std::chrono::steady_clock::now();
+  if (this->Backend == Exact)
+  {
+    vtkNew<vtkShapeSimExactDistance> exact;
+    exact->SetSurface(triangles);
+    exact->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
+    if (!exact->Compute(dims, first, spacing[0], values))
+    {
+      vtkErrorMacro("the surface has no triangles");
+      this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+      return 1;
+    }
+    this->NumberOfInconsistentLines = exact->GetNumberOfInconsistentLines();
+  }
+  else
+  {
+#ifdef SHAPESIM_HAVE_ZBUFFER
+    vtkNew<vtkShapeSimZBufferDistance> zbuffer;
+    zbuffer->SetSurface(triangles);
+    zbuffer->SetRenderBackend(this->RenderBackend);
+    zbuffer->SetSlicesPerRender(this->SlicesPerRender);
+    zbuffer->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
+    const bool computed = zbuffer->Compute(dims, first, spacing[0], values);
+    this->RenderBackendUsed = zbuffer->GetBackendUsed();
+    this->NumberOfRenders = zbuffer->GetNumberOfRenders();
+    this->SlicesPerRenderUsed = zbuffer->GetSlicesPerRenderUsed();
+    if (!computed)
+    {
+      vtkErrorMacro(<< zbuffer->GetErrorMessage());
+      this->SetErrorCode(zbuffer->GetErrorCode());
+      return 1;
+    }
+#else
+    vtkErrorMacro("this build has no zbuffer backend (module ShapeSim::Rendering missing)");
+    this->SetErrorCode(vtkShapeSimErrorCode::NoGraphicsContext);
+    return 1;
+#endif
+  }
+  this->ComputeSeconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  output->GetPointData()->SetScalars(field);
+  return 1;
+}
+
+void vtkShapeSimSignedDistanceField::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Backend: " << GetBackendName(this->Backend) << "\n";
+  os << indent << "Resolution: " << this->Resolution << "\n";
+  os << indent << "Margin: " << this->Margin << "\n";
+  os << indent << "SymmetricAboutOrigin: " << this->SymmetricAboutOrigin << "\n";
+  os << indent << "MaximumNumberOfPoints: " << this->MaximumNumberOfPoints << "\n";
+  os << indent << "RenderBackend: " << this->RenderBackend << "\n";
+  os << indent << "SlicesPerRender: " << this->SlicesPerRender << "\n";
+  os << indent << "ComputeSeconds: " << this->ComputeSeconds << "\n";
+}

@@ -1,0 +1,576 @@
+#include "vtkShapeSimZBufferDistance.h"
+
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimRenderWindowFactory.h"
+
+#include "vtkActor.h"
+#include "vtkCamera.h"
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSMPTools.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+#include <vector>
+
+vtkStandardNewMacro(vtkShapeSimZBufferDistance);
+
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since)
+{
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+struct Point2
+{
+  double U, V;
+};
+
+// The cross-section of the surface with one slice plane.
+struct Contour
+{
+  std::vector<Point2> Points;
+  std::vector<std::array<int, 2>> Segments;
+};
+
+// What one slice sends to the GPU: triangles with (u, v, distance) corners,
+// in coordinates relative to the slice's centre.
+struct SliceGeometry
+{
+  std::vector<float> Corners; // x, y, z per corner, z = -distance
+  bool Empty = true;
+};
+
+struct TriangleMesh
+{
+  std::vector<std::array<double, 3>> Points;
+  std::vector<std::array<vtkIdType, 3>> Triangles;
+};
+
+// Cuts the triangles of `candidates` with the plane x[w] = level. A vertex on
+// the plane counts as above it (a symbolic perturbation), so every triangle
+// is cut in zero or two edges and contour points shared by two triangles are
+// computed once, from the same edge: the segments form closed polygons.
+void CutSlice(const TriangleMesh& surface, const std::vector<vtkIdType>& candidates, int w, int u,
+  int v, double level, Contour& contour)
+{
+  std::unordered_map<unsigned long long, int> pointOfEdge;
+  auto edgePoint = [&](vtkIdType a, vtkIdType b) {
+    if (a > b)
+    {
+      std::swap(a, b);
+    }
+    const unsigned long long key = (static_cast<unsigned long long>(a) << 32) ^
+      static_cast<unsigned long long>(b);
+    auto found = pointOfEdge.find(key);
+    if (found != pointOfEdge.end())
+    {
+      return found->second;
+    }
+    const auto& pa = surface.Points[a];
+    const auto& pb = surface.Points[b];
+    const double fa = pa[w] - level, fb = pb[w] - level;
+    const double t = fa / (fa - fb);
+    contour.Points.push_back({ pa[u] + t * (pb[u] - pa[u]), pa[v] + t * (pb[v] - pa[v]) });
+    const int index = static_cast<int>(contour.Points.size()) - 1;
+    pointOfEdge.emplace(key, index);
+    return index;
+  };
+  for (const vtkIdType t : candidates)
+  {
+    const auto& tri = surface.Triangles[t];
+    bool above[3];
+    int count = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      above[k] = surface.Points[tri[k]][w] >= level;
+      count += above[k];
+    }
+    if (count == 0 || count == 3)
+    {
+      continue;
+    }
+    // The lone vertex (the one on its own side) and the edges leaving it.
+    int lone = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      if ((count == 1) == above[k])
+      {
+        lone = k;
+      }
+    }
+    const vtkIdType a = tri[lone], b = tri[(lone + 1) % 3], c = tri[(lone + 2) % 3];
+    contour.Segments.push_back({ edgePoint(a, b), edgePoint(a, c) });
+  }
+}
+
+// Adds the triangle (p, q, r) with distances (dp, dq, dr).
+inline void AddTriangle(std::vector<float>& corners, const Point2& p, double dp, const Point2& q,
+  double dq, const Point2& r, double dr)
+{
+  const float values[9] = { static_cast<float>(p.U), static_cast<float>(p.V),
+    static_cast<float>(-dp), static_cast<float>(q.U), static_cast<float>(q.V),
+    static_cast<float>(-dq), static_cast<float>(r.U), static_cast<float>(r.V),
+    static_cast<float>(-dr) };
+  corners.insert(corners.end(), values, values + 9);
+}
+
+// The distance primitives of one contour (paper section 4.2): per segment two
+// quadrilaterals rising from 0 on the segment to `reach` at distance `reach`
+// on either side, per vertex the part of the cone of slope 1 that the two
+// quadrilaterals leave open on the convex side (overlapping them slightly, so
+// rounding leaves no crack). Cone rim points lie on the circle of radius
+// `reach`, every `step` radians at most: the depth between them overestimates
+// the distance by a factor of at most 1/cos(step/2).
+void BuildGeometry(const Contour& contour, const Point2& centre, double reach, double step,
+  SliceGeometry& geometry)
+{
+  geometry.Corners.clear();
+  geometry.Empty = contour.Segments.empty();
+  auto local = [&](const Point2& p) { return Point2{ p.U - centre.U, p.V - centre.V }; };
+  const double pi = 3.14159265358979323846;
+
+  std::vector<std::array<int, 2>> neighbours(contour.Points.size(), { -1, -1 });
+  std::vector<int> degree(contour.Points.size(), 0);
+  for (const auto& s : contour.Segments)
+  {
+    const Point2 a = local(contour.Points[s[0]]), b = local(contour.Points[s[1]]);
+    for (int e = 0; e < 2; ++e)
+    {
+      const int p = s[e];
+      if (degree[p] < 2)
+      {
+        neighbours[p][degree[p]] = s[1 - e];
+      }
+      ++degree[p];
+    }
+    const double du = b.U - a.U, dv = b.V - a.V, length = std::hypot(du, dv);
+    if (!(length > 0.0))
+    {
+      continue;
+    }
+    const double nu = -dv / length * reach, nv = du / length * reach;
+    for (const double side : { 1.0, -1.0 })
+    {
+      const Point2 a2{ a.U + side * nu, a.V + side * nv }, b2{ b.U + side * nu, b.V + side * nv };
+      AddTriangle(geometry.Corners, a, 0.0, b, 0.0, b2, reach);
+      AddTriangle(geometry.Corners, a, 0.0, b2, reach, a2, reach);
+    }
+  }
+
+  for (size_t p = 0; p < contour.Points.size(); ++p)
+  {
+    const Point2 apex = local(contour.Points[p]);
+    double start = 0.0, sweep = 2.0 * pi; // a full cone unless the sector is known
+    if (degree[p] == 2)
+    {
+      const Point2 q1 = local(contour.Points[neighbours[p][0]]);
+      const Point2 q2 = local(contour.Points[neighbours[p][1]]);
+      // Directions along the contour through the apex: q1 -> apex -> q2.
+      const double e1u = apex.U - q1.U, e1v = apex.V - q1.V;
+      const double e2u = q2.U - apex.U, e2v = q2.V - apex.V;
+      const double l1 = std::hypot(e1u, e1v), l2 = std::hypot(e2u, e2v);
+      if (l1 > 0.0 && l2 > 0.0)
+      {
+        const double cross = e1u * e2v - e1v * e2u, dot = e1u * e2u + e1v * e2v;
+        const double turn = std::atan2(cross, dot); // signed turning angle
+        if (std::abs(turn) < pi - 1e-9)
+        {
+          // Convex side: right of the contour for a left turn, left for a
+          // right turn; the sector runs from one segment normal to the other.
+          const double side = turn > 0.0 ? -1.0 : 1.0;
+          start = std::atan2(e1v, e1u) + side * 0.5 * pi;
+          sweep = turn;
+        }
+      }
+    }
+    const double overlap = 0.25 * step;
+    const double from = start - (sweep >= 0 ? overlap : -overlap);
+    const double total = sweep + (sweep >= 0 ? 2 * overlap : -2 * overlap);
+    const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(total) / step)));
+    Point2 previous{ apex.U + reach * std::cos(from), apex.V + reach * std::sin(from) };
+    for (int i = 1; i <= pieces; ++i)
+    {
+      const double angle = from + total * i / pieces;
+      const Point2 rim{ apex.U + reach * std::cos(angle), apex.V + reach * std::sin(angle) };
+      AddTriangle(geometry.Corners, apex, 0.0, previous, reach, rim, reach);
+      previous = rim;
+    }
+  }
+}
+
+// Inside (true) or outside of every pixel of a slice: parity of the contour
+// crossings left of the pixel centre along its row (half-open in v, so a
+// crossing through a contour vertex counts once).
+void SignSlice(const Contour& contour, int nu, int nv, double ou, double ov, double h,
+  std::vector<uint8_t>& inside)
+{
+  inside.assign(static_cast<size_t>(nu) * nv, 0);
+  std::vector<std::pair<int, double>> crossings;
+  for (const auto& s : contour.Segments)
+  {
+    const Point2& a = contour.Points[s[0]];
+    const Point2& b = contour.Points[s[1]];
+    const double lo = std::min(a.V, b.V), hi = std::max(a.V, b.V);
+    const int j0 = std::max(0, static_cast<int>(std::ceil((lo - ov) / h)) - 1);
+    const int j1 = std::min(nv - 1, static_cast<int>(std::floor((hi - ov) / h)) + 1);
+    for (int j = j0; j <= j1; ++j)
+    {
+      const double y = ov + j * h;
+      if ((a.V >= y) != (b.V >= y))
+      {
+        crossings.emplace_back(j, a.U + (y - a.V) * (b.U - a.U) / (b.V - a.V));
+      }
+    }
+  }
+  std::sort(crossings.begin(), crossings.end());
+  size_t c = 0;
+  for (int j = 0; j < nv && c < crossings.size(); ++j)
+  {
+    bool in = false;
+    int i = 0;
+    while (c < crossings.size() && crossings[c].first == j)
+    {
+      const double x = crossings[c].second;
+      // Pixels left of this crossing keep the parity so far.
+      const int end = std::min(nu, std::max(0, static_cast<int>(std::ceil((x - ou) / h))));
+      for (; i < end; ++i)
+      {
+        inside[static_cast<size_t>(j) * nu + i] = in;
+      }
+      in = !in;
+      ++c;
+    }
+    for (; i < nu; ++i)
+    {
+      inside[static_cast<size_t>(j) * nu + i] = in;
+    }
+  }
+}
+
+// One pair of neighbouring voxels in a sweep (paper, Fig. 5): propagate with
+// D3D = d_xy + |dz| within one sign; across a sign change replace a and -b
+// by min(a, a/(a+b)*s) and -min(b, b/(a+b)*s). Zero counts as outside.
+// A slice that misses the shape has no contour and so no 2D distance: its
+// voxels start at +infinity. Where such a voxel meets an inside one at 2D
+// distance b, the slices do not say where between them the surface lies;
+// the inside voxel is within b of the surface, so the crossing is put at
+// min(b, s/2) from it, which is the rule applied with a = max(b, s - b)
+// (a = infinity would put the surface on the inside voxel).
+inline void Propagate(float& from, float& to, float s)
+{
+  const bool fromOutside = from >= 0.0f, toOutside = to >= 0.0f;
+  if (fromOutside == toOutside)
+  {
+    to = toOutside ? std::min(to, from + s) : -std::min(-to, -from + s);
+    return;
+  }
+  const float b = fromOutside ? -to : -from;
+  float a = fromOutside ? from : to;
+  if (std::isinf(a))
+  {
+    a = std::max(b, s - b);
+  }
+  const float sum = a + b;
+  const float na = sum > 0.0f ? std::min(a, a / sum * s) : a;
+  const float nb = sum > 0.0f ? std::min(b, b / sum * s) : b;
+  if (fromOutside)
+  {
+    from = na;
+    to = -nb;
+  }
+  else
+  {
+    from = -nb;
+    to = na;
+  }
+}
+}
+
+vtkShapeSimZBufferDistance::vtkShapeSimZBufferDistance() = default;
+vtkShapeSimZBufferDistance::~vtkShapeSimZBufferDistance() = default;
+
+void vtkShapeSimZBufferDistance::SetSurface(vtkPolyData* surface)
+{
+  this->Surface = surface;
+  this->Modified();
+}
+
+bool vtkShapeSimZBufferDistance::Compute(
+  const int dims[3], const double origin[3], double h, float* values)
+{
+  this->ErrorMessage.clear();
+  this->ErrorCode = 0;
+  this->NumberOfRenders = 0;
+  this->RenderSeconds = 0.0;
+  this->SweepSeconds = 0.0;
+  auto fail = [this](unsigned long code, const std::string& message) {
+    this->ErrorCode = code;
+    this->ErrorMessage = message;
+    return false;
+  };
+  auto progress = [this](double fraction) {
+    if (this->ProgressCallback)
+    {
+      this->ProgressCallback(fraction);
+    }
+  };
+
+  TriangleMesh surface;
+  if (!this->Surface || !this->Surface->GetPoints() || !this->Surface->GetPolys())
+  {
+    return fail(vtkShapeSimErrorCode::BadInput, "the surface has no triangles");
+  }
+  surface.Points.resize(this->Surface->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < this->Surface->GetNumberOfPoints(); ++i)
+  {
+    this->Surface->GetPoint(i, surface.Points[i].data());
+  }
+  {
+    auto cells = vtk::TakeSmartPointer(this->Surface->GetPolys()->NewIterator());
+    for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+    {
+      vtkIdType n;
+      const vtkIdType* ids;
+      cells->GetCurrentCell(n, ids);
+      if (n == 3)
+      {
+        surface.Triangles.push_back({ ids[0], ids[1], ids[2] });
+      }
+    }
+  }
+  if (surface.Triangles.empty())
+  {
+    return fail(vtkShapeSimErrorCode::BadInput, "the surface has no triangles");
+  }
+
+  // Slices along the shortest axis: the fewest renders.
+  int w = 0;
+  for (int a = 1; a < 3; ++a)
+  {
+    if (dims[a] < dims[w])
+    {
+      w = a;
+    }
+  }
+  const int u = (w + 1) % 3, v = (w + 2) % 3;
+  this->SliceAxis = w;
+  const int nu = dims[u], nv = dims[v], nw = dims[w];
+  const vtkIdType stride[3] = { 1, dims[0], static_cast<vtkIdType>(dims[0]) * dims[1] };
+
+  // Depth range: the slice's diagonal bounds every in-slice distance.
+  const double reach = h * (std::hypot(nu - 1, nv - 1) + 1.0);
+  const double reachVoxels = reach / h;
+  const double step = std::min(0.39, std::sqrt(8.0 * 0.01 / reachVoxels));
+  const double nearPlane = 0.5, farPlane = 1.0 + reach;
+
+  // Tiles: slices side by side in one window, one renderer each.
+  const int across = std::max(1, this->MaximumWindowSize / nu);
+  const int down = std::max(1, this->MaximumWindowSize / nv);
+  int perRender = across * down;
+  if (this->SlicesPerRender > 0)
+  {
+    perRender = std::min(perRender, this->SlicesPerRender);
+  }
+  perRender = std::max(1, std::min(perRender, nw));
+  const int columns = std::min(across, perRender);
+  const int rows = (perRender + columns - 1) / columns;
+  this->SlicesPerRenderUsed = perRender;
+
+  std::string factoryError;
+  vtkSmartPointer<vtkRenderWindow> window =
+    vtkShapeSimRenderWindowFactory::CreateRenderWindow(this->RenderBackend, factoryError);
+  if (!window)
+  {
+    return fail(vtkShapeSimErrorCode::NoGraphicsContext,
+      "no OpenGL context for the zbuffer backend: " + factoryError);
+  }
+  this->BackendUsed = vtkShapeSimRenderWindowFactory::GetBackendOf(window);
+  const int width = columns * nu, height = rows * nv;
+  window->SetSize(width, height);
+  window->SetMultiSamples(0);
+
+  struct Tile
+  {
+    vtkNew<vtkRenderer> Renderer;
+    vtkNew<vtkActor> Actor;
+    vtkNew<vtkPolyDataMapper> Mapper;
+    vtkNew<vtkPolyData> Data;
+  };
+  std::vector<Tile> tiles(perRender);
+  for (int t = 0; t < perRender; ++t)
+  {
+    Tile& tile = tiles[t];
+    const int column = t % columns, row = t / columns;
+    tile.Renderer->SetViewport(static_cast<double>(column * nu) / width,
+      static_cast<double>(row * nv) / height, static_cast<double>((column + 1) * nu) / width,
+      static_cast<double>((row + 1) * nv) / height);
+    tile.Renderer->SetBackground(0, 0, 0);
+    tile.Mapper->SetInputData(tile.Data);
+    tile.Mapper->ScalarVisibilityOff();
+    tile.Actor->SetMapper(tile.Mapper);
+    tile.Renderer->AddActor(tile.Actor);
+    vtkCamera* camera = tile.Renderer->GetActiveCamera();
+    camera->ParallelProjectionOn();
+    camera->SetPosition(0.0, 0.0, 1.0);
+    camera->SetFocalPoint(0.0, 0.0, 0.0);
+    camera->SetViewUp(0.0, 1.0, 0.0);
+    camera->SetParallelScale(0.5 * nv * h);
+    camera->SetClippingRange(nearPlane, farPlane);
+    window->AddRenderer(tile.Renderer);
+  }
+
+  // Triangles by the slices they may cut (one slice of slack each side).
+  std::vector<std::vector<vtkIdType>> buckets(nw);
+  for (vtkIdType t = 0; t < static_cast<vtkIdType>(surface.Triangles.size()); ++t)
+  {
+    double lo = surface.Points[surface.Triangles[t][0]][w], hi = lo;
+    for (int k = 1; k < 3; ++k)
+    {
+      lo = std::min(lo, surface.Points[surface.Triangles[t][k]][w]);
+      hi = std::max(hi, surface.Points[surface.Triangles[t][k]][w]);
+    }
+    const int k0 = std::max(0, static_cast<int>(std::floor((lo - origin[w]) / h)) - 1);
+    const int k1 = std::min(nw - 1, static_cast<int>(std::ceil((hi - origin[w]) / h)) + 1);
+    for (int k = k0; k <= k1; ++k)
+    {
+      buckets[k].push_back(t);
+    }
+  }
+
+  const Point2 centre{ origin[u] + 0.5 * (nu - 1) * h, origin[v] + 0.5 * (nv - 1) * h };
+  std::vector<Contour> contours(perRender);
+  std::vector<SliceGeometry> geometry(perRender);
+  std::vector<std::vector<uint8_t>> insides(perRender);
+  std::vector<float> depth(static_cast<size_t>(width) * height);
+  const auto renderStart = Clock::now();
+  for (int first = 0; first < nw; first += perRender)
+  {
+    const int count = std::min(perRender, nw - first);
+    vtkSMPTools::For(0, count, [&](int begin, int end) {
+      for (int t = begin; t < end; ++t)
+      {
+        const int k = first + t;
+        contours[t] = Contour();
+        CutSlice(surface, buckets[k], w, u, v, origin[w] + k * h, contours[t]);
+        BuildGeometry(contours[t], centre, reach, step, geometry[t]);
+        SignSlice(contours[t], nu, nv, origin[u], origin[v], h, insides[t]);
+      }
+    });
+    bool anything = false;
+    for (int t = 0; t < perRender; ++t)
+    {
+      Tile& tile = tiles[t];
+      const std::vector<float>& corners = geometry[t].Corners;
+      const vtkIdType n = t < count ? static_cast<vtkIdType>(corners.size() / 3) : 0;
+      vtkNew<vtkFloatArray> coordinates;
+      coordinates->SetNumberOfComponents(3);
+      coordinates->SetNumberOfTuples(n);
+      std::copy_n(corners.data(), 3 * n, coordinates->GetPointer(0));
+      vtkNew<vtkPoints> points;
+      points->SetData(coordinates);
+      vtkNew<vtkIdTypeArray> connectivity;
+      connectivity->SetNumberOfTuples(n);
+      for (vtkIdType i = 0; i < n; ++i)
+      {
+        connectivity->SetValue(i, i);
+      }
+      vtkNew<vtkCellArray> triangles;
+      triangles->SetData(3, connectivity);
+      tile.Data->SetPoints(points);
+      tile.Data->SetPolys(triangles);
+      tile.Data->Modified();
+      tile.Actor->SetVisibility(n > 0);
+      anything = anything || n > 0;
+    }
+    if (anything)
+    {
+      window->Render();
+      window->GetZbufferData(0, 0, width - 1, height - 1, depth.data());
+      ++this->NumberOfRenders;
+    }
+    // Depth back to distance, signed by inside/outside.
+    vtkSMPTools::For(0, count, [&](int begin, int end) {
+      for (int t = begin; t < end; ++t)
+      {
+        const int k = first + t;
+        const int column = t % columns, row = t / columns;
+        for (int j = 0; j < nv; ++j)
+        {
+          vtkIdType index = k * stride[w] + j * stride[v];
+          const size_t pixel = static_cast<size_t>(row * nv + j) * width + column * nu;
+          for (int i = 0; i < nu; ++i, index += stride[u])
+          {
+            const double d = geometry[t].Empty
+              ? std::numeric_limits<double>::infinity()
+              : std::max(0.0, depth[pixel + i] * (farPlane - nearPlane) - (1.0 - nearPlane));
+            values[index] =
+              static_cast<float>(insides[t][static_cast<size_t>(j) * nu + i] ? -d : d);
+          }
+        }
+      }
+    });
+    progress(0.9 * (first + count) / nw);
+  }
+  this->RenderSeconds = Seconds(renderStart);
+  for (Tile& tile : tiles)
+  {
+    window->RemoveRenderer(tile.Renderer);
+  }
+  window->Finalize();
+
+  // The two sweeps across the slices.
+  const auto sweepStart = Clock::now();
+  const float s = static_cast<float>(h);
+  const vtkIdType pixels = static_cast<vtkIdType>(nu) * nv;
+  auto sweep = [&](int from, int to) {
+    vtkSMPTools::For(0, pixels, [&](vtkIdType begin, vtkIdType end) {
+      for (vtkIdType p = begin; p < end; ++p)
+      {
+        const vtkIdType base = (p % nu) * stride[u] + (p / nu) * stride[v];
+        Propagate(values[base + from * stride[w]], values[base + to * stride[w]], s);
+      }
+    });
+  };
+  for (int k = 1; k < nw; ++k)
+  {
+    sweep(k - 1, k);
+  }
+  for (int k = nw - 2; k >= 0; --k)
+  {
+    sweep(k + 1, k);
+  }
+  this->SweepSeconds = Seconds(sweepStart);
+  progress(1.0);
+  return true;
+}
+
+void vtkShapeSimZBufferDistance::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "RenderBackend: " << this->RenderBackend << "\n";
+  os << indent << "SlicesPerRender: " << this->SlicesPerRender << "\n";
+  os << indent << "MaximumWindowSize: " << this->MaximumWindowSize << "\n";
+  os << indent << "BackendUsed: " << this->BackendUsed << "\n";
+  os << indent << "SliceAxis: " << this->SliceAxis << "\n";
+  os << indent << "NumberOfRenders: " << this->NumberOfRenders << "\n";
+  os << indent << "RenderSeconds: " << this->RenderSeconds << "\n";
+  os << indent << "SweepSeconds: " << this->SweepSeconds << "\n";
+}

@@ -1,0 +1,91 @@
+// The z-buffer backend of vtkShapeSimSignedDistanceField, after Klein,
+// Schilling and Strasser as used by Novotni and Klein (paper section 4.2):
+//  1. slices along the grid's shortest axis; each cuts the surface into
+//     closed contour polygons (plane-triangle intersection, joined by the
+//     mesh edges the contour points lie on);
+//  2. per contour segment two quadrilaterals whose depth is the distance to
+//     the segment, per contour vertex the sector of a cone (apex at the
+//     vertex) between the normals of its two segments on the convex side;
+//  3. rendered with an orthographic camera into the depth buffer of an
+//     off-screen window (vtkShapeSimRenderWindowFactory); optionally several
+//     slices side by side, one renderer (viewport) per slice, so one render
+//     and one read-back serve them all; depth maps linearly to distance
+//     through the clipping range;
+//  4. each pixel signed by the parity of contour crossings along its row;
+//  5. two sweeps across the slices, ascending then descending, propagating
+//     D3D = d_xy + |dz| and applying the sign-change rule of Fig. 5.
+#ifndef vtkShapeSimZBufferDistance_h
+#define vtkShapeSimZBufferDistance_h
+
+#include "ShapeSimDistanceFieldModule.h"
+#include "vtkObject.h"
+#include "vtkSmartPointer.h"
+
+#include <functional>
+#include <string>
+
+class vtkPolyData;
+
+class SHAPESIMDISTANCEFIELD_EXPORT vtkShapeSimZBufferDistance : public vtkObject
+{
+public:
+  static vtkShapeSimZBufferDistance* New();
+  vtkTypeMacro(vtkShapeSimZBufferDistance, vtkObject);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // A closed surface of triangles.
+  void SetSurface(vtkPolyData* surface);
+
+  // "osmesa", "egl", "auto" or "" (see vtkShapeSimRenderWindowFactory).
+  void SetRenderBackend(const std::string& backend) { this->RenderBackend = backend; }
+  // Slices per render (1 = one at a time; 0 = as many as fit MaximumWindowSize).
+  void SetSlicesPerRender(int slices) { this->SlicesPerRender = slices; }
+  // Largest side of the off-screen window in pixels.
+  void SetMaximumWindowSize(int pixels) { this->MaximumWindowSize = pixels; }
+
+  void SetProgressCallback(std::function<void(double)> callback)
+  {
+    this->ProgressCallback = std::move(callback);
+  }
+
+  // Fills values[i + dims[0]*(j + dims[1]*k)] with the signed distance of grid
+  // point origin + (i, j, k) * spacing. False on failure; then
+  // GetErrorMessage() says why and GetErrorCode() is a vtkShapeSimErrorCode.
+  bool Compute(const int dims[3], const double origin[3], double spacing, float* values);
+
+  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
+  unsigned long GetErrorCode() const { return this->ErrorCode; }
+
+  // What the last Compute did.
+  const std::string& GetBackendUsed() const { return this->BackendUsed; }
+  int GetSliceAxis() const { return this->SliceAxis; }
+  int GetNumberOfRenders() const { return this->NumberOfRenders; }
+  int GetSlicesPerRenderUsed() const { return this->SlicesPerRenderUsed; }
+  double GetRenderSeconds() const { return this->RenderSeconds; }
+  double GetSweepSeconds() const { return this->SweepSeconds; }
+
+protected:
+  vtkShapeSimZBufferDistance();
+  ~vtkShapeSimZBufferDistance() override;
+
+  vtkSmartPointer<vtkPolyData> Surface;
+  std::string RenderBackend;
+  int SlicesPerRender = 1;
+  int MaximumWindowSize = 2048;
+  std::function<void(double)> ProgressCallback;
+
+  std::string ErrorMessage;
+  unsigned long ErrorCode = 0;
+  std::string BackendUsed;
+  int SliceAxis = 2;
+  int NumberOfRenders = 0;
+  int SlicesPerRenderUsed = 0;
+  double RenderSeconds = 0.0;
+  double SweepSeconds = 0.0;
+
+private:
+  vtkShapeSimZBufferDistance(const vtkShapeSimZBufferDistance&) = delete;
+  void operator=(const vtkShapeSimZBufferDistance&) = delete;
+};
+
+#endif

@@ -1,0 +1,741 @@
+#include "vtkShapeSimPoseAlignment.h"
+
+#include "vtkShapeSimCanonicalPose.h"
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
+
+#include "vtkImageStencilData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkMath.h"
+#include "vtkMatrix4x4.h"
+#include "vtkObjectFactory.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkPolyDataToImageStencil.h"
+#include "vtkReverseSense.h"
+#include "vtkTransform.h"
+#include "vtkTransformPolyDataFilter.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <set>
+#include <sstream>
+
+vtkStandardNewMacro(vtkShapeSimPoseAlignment);
+
+namespace
+{
+using Matrix3 = Eigen::Matrix3d;
+
+// The common grid: voxel centres at (j - Half[d] + 0.5) * Spacing, j in
+// [0, 2 * Half[d]), so index j <-> 2*Half[d]-1-j is the mirror x -> -x.
+struct Grid
+{
+  int Half[3];
+  double Spacing;
+  int Size(int d) const { return 2 * this->Half[d]; }
+};
+
+// Occupancy as bits, one padded row of words per (y, z).
+class BitGrid
+{
+public:
+  BitGrid() = default;
+  explicit BitGrid(const Grid& grid)
+    : Nx(grid.Size(0))
+    , Ny(grid.Size(1))
+    , Nz(grid.Size(2))
+    , Words((Nx + 63) / 64)
+    , Bits(static_cast<size_t>(Words) * Ny * Nz, 0)
+  {
+  }
+
+  uint64_t* Row(int j, int k) { return this->Bits.data() + (static_cast<size_t>(k) * Ny + j) * Words; }
+  const uint64_t* Row(int j, int k) const
+  {
+    return this->Bits.data() + (static_cast<size_t>(k) * Ny + j) * Words;
+  }
+  bool Get(int i, int j, int k) const { return (this->Row(j, k)[i >> 6] >> (i & 63)) & 1u; }
+  void Set(int i, int j, int k) { this->Row(j, k)[i >> 6] |= uint64_t(1) << (i & 63); }
+  void SetRange(int j, int k, int first, int last)
+  {
+    uint64_t* row = this->Row(j, k);
+    for (int i = first; i <= last;)
+    {
+      const int word = i >> 6;
+      const int lo = i & 63;
+      const int hi = std::min(63, lo + (last - i));
+      const uint64_t mask = (hi == 63 ? ~uint64_t(0) : ((uint64_t(1) << (hi + 1)) - 1)) &
+        ~((uint64_t(1) << lo) - 1);
+      row[word] |= mask;
+      i += hi - lo + 1;
+    }
+  }
+  size_t Count() const
+  {
+    size_t n = 0;
+    for (uint64_t w : this->Bits)
+    {
+      n += static_cast<size_t>(__builtin_popcountll(w));
+    }
+    return n;
+  }
+
+  int Nx = 0, Ny = 0, Nz = 0, Words = 0;
+  std::vector<uint64_t> Bits;
+};
+
+// Scan-converts a closed surface onto the grid (voxel centres inside).
+BitGrid Voxelise(vtkPolyData* mesh, const Grid& grid)
+{
+  BitGrid bits(grid);
+  vtkNew<vtkPolyDataToImageStencil> stencilizer;
+  stencilizer->SetInputData(mesh);
+  double origin[3];
+  for (int d = 0; d < 3; ++d)
+  {
+    origin[d] = (0.5 - grid.Half[d]) * grid.Spacing;
+  }
+  stencilizer->SetOutputOrigin(origin);
+  stencilizer->SetOutputSpacing(grid.Spacing, grid.Spacing, grid.Spacing);
+  stencilizer->SetOutputWholeExtent(0, bits.Nx - 1, 0, bits.Ny - 1, 0, bits.Nz - 1);
+  stencilizer->Update();
+  vtkImageStencilData* stencil = stencilizer->GetOutput();
+  for (int k = 0; k < bits.Nz; ++k)
+  {
+    for (int j = 0; j < bits.Ny; ++j)
+    {
+      int iter = 0;
+      int r1, r2;
+      while (stencil->GetNextExtent(r1, r2, 0, bits.Nx - 1, j, k, iter))
+      {
+        if (r1 <= r2)
+        {
+          bits.SetRange(j, k, std::max(r1, 0), std::min(r2, bits.Nx - 1));
+        }
+      }
+    }
+  }
+  return bits;
+}
+
+// The grid mirrored along x (bit order reversed within each row); mirrors
+// along y and z are row reorderings done while counting.
+BitGrid MirrorX(const BitGrid& src)
+{
+  BitGrid dst = src;
+  std::fill(dst.Bits.begin(), dst.Bits.end(), 0);
+  for (int k = 0; k < src.Nz; ++k)
+  {
+    for (int j = 0; j < src.Ny; ++j)
+    {
+      for (int i = 0; i < src.Nx; ++i)
+      {
+        if (src.Get(i, j, k))
+        {
+          dst.Set(src.Nx - 1 - i, j, k);
+        }
+      }
+    }
+  }
+  return dst;
+}
+
+// |S(V) xor B| for the diagonal sign matrix S = diag(s): a popcount over rows.
+size_t XorCount(const BitGrid& v, const BitGrid& vMirrorX, const BitGrid& b, const int s[3])
+{
+  const BitGrid& src = s[0] < 0 ? vMirrorX : v;
+  size_t n = 0;
+  for (int k = 0; k < b.Nz; ++k)
+  {
+    const int ks = s[2] < 0 ? b.Nz - 1 - k : k;
+    for (int j = 0; j < b.Ny; ++j)
+    {
+      const int js = s[1] < 0 ? b.Ny - 1 - j : j;
+      const uint64_t* x = src.Row(js, ks);
+      const uint64_t* y = b.Row(j, k);
+      for (int w = 0; w < b.Words; ++w)
+      {
+        n += static_cast<size_t>(__builtin_popcountll(x[w] ^ y[w]));
+      }
+    }
+  }
+  return n;
+}
+
+// A matrix whose entries are all within 1e-9 of -1, 0 or 1, snapped to them.
+bool SnapSignedPermutation(Matrix3& q)
+{
+  Matrix3 snapped = q.array().round();
+  if ((snapped - q).cwiseAbs().maxCoeff() > 1e-9 ||
+    (snapped.cwiseAbs().rowwise().sum().array() != 1.0).any() ||
+    (snapped.cwiseAbs().colwise().sum().array() != 1.0).any())
+  {
+    return false;
+  }
+  q = snapped;
+  return true;
+}
+
+// occupancy of Q(A) from that of A, for a signed permutation Q whose permuted
+// axes have equal sizes: (QA)(p) = A(Q^T p).
+bool Permute(const BitGrid& src, const Matrix3& q, BitGrid& dst)
+{
+  const int n[3] = { src.Nx, src.Ny, src.Nz };
+  int axis[3] = { 0, 1, 2 }; // source axis e is fed by destination axis axis[e]
+  int sign[3] = { 1, 1, 1 };
+  for (int e = 0; e < 3; ++e)
+  {
+    for (int d = 0; d < 3; ++d)
+    {
+      if (q(d, e) != 0.0)
+      {
+        axis[e] = d;
+        sign[e] = q(d, e) > 0 ? 1 : -1;
+      }
+    }
+    if (n[axis[e]] != n[e])
+    {
+      return false;
+    }
+  }
+  dst = src;
+  std::fill(dst.Bits.begin(), dst.Bits.end(), 0);
+  int p[3];
+  for (p[2] = 0; p[2] < n[2]; ++p[2])
+  {
+    for (p[1] = 0; p[1] < n[1]; ++p[1])
+    {
+      for (p[0] = 0; p[0] < n[0]; ++p[0])
+      {
+        int s[3];
+        for (int e = 0; e < 3; ++e)
+        {
+          const int i = p[axis[e]];
+          s[e] = sign[e] > 0 ? i : n[e] - 1 - i;
+        }
+        if (src.Get(s[0], s[1], s[2]))
+        {
+          dst.Set(p[0], p[1], p[2]);
+        }
+      }
+    }
+  }
+  return true;
+}
+
+vtkSmartPointer<vtkPolyData> Rotated(vtkPolyData* mesh, const Matrix3& q)
+{
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  const vtkIdType n = mesh->GetNumberOfPoints();
+  points->SetNumberOfPoints(n);
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    Eigen::Vector3d p;
+    mesh->GetPoint(i, p.data());
+    const Eigen::Vector3d r = q * p;
+    points->SetPoint(i, r.data());
+  }
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  out->SetPoints(points);
+  out->SetPolys(mesh->GetPolys());
+  out->SetStrips(mesh->GetStrips());
+  return out;
+}
+
+Matrix3 AxisRotation(int axis, double angle)
+{
+  return Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+}
+
+// Deterministic, uniform sampling of SO(3): super-Fibonacci spirals
+// (M. Alexa, "Super-Fibonacci Spirals", CVPR 2022).
+std::vector<Matrix3> SuperFibonacci(int n)
+{
+  constexpr double phi = 1.4142135623730950488; // sqrt(2)
+  constexpr double psi = 1.533751168755204288118041;
+  std::vector<Matrix3> rotations;
+  rotations.reserve(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i)
+  {
+    const double s = i + 0.5;
+    const double t = s / n;
+    const double r = std::sqrt(t);
+    const double R = std::sqrt(1.0 - t);
+    const double alpha = 2.0 * M_PI * s / phi;
+    const double beta = 2.0 * M_PI * s / psi;
+    const Eigen::Quaterniond q(R * std::cos(beta), r * std::sin(alpha), r * std::cos(alpha),
+      R * std::sin(beta));
+    rotations.push_back(q.normalized().toRotationMatrix());
+  }
+  return rotations;
+}
+
+// All 24 rotations that map the coordinate axes onto themselves.
+std::vector<Matrix3> AxisPermutations()
+{
+  std::vector<Matrix3> out;
+  const int perms[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 },
+    { 2, 1, 0 } };
+  for (const auto& p : perms)
+  {
+    for (int signs = 0; signs < 8; ++signs)
+    {
+      Matrix3 q = Matrix3::Zero();
+      for (int r = 0; r < 3; ++r)
+      {
+        q(r, p[r]) = (signs >> r) & 1 ? -1.0 : 1.0;
+      }
+      if (q.determinant() > 0)
+      {
+        out.push_back(q);
+      }
+    }
+  }
+  return out;
+}
+
+std::array<long long, 9> Key(const Matrix3& m)
+{
+  std::array<long long, 9> key;
+  for (int i = 0; i < 9; ++i)
+  {
+    key[i] = std::llround(m(i / 3, i % 3) * 1e6);
+  }
+  return key;
+}
+
+double RelativeGap(double smaller, double larger)
+{
+  return larger > 0 ? (larger - smaller) / larger : 0.0;
+}
+
+}
+
+//------------------------------------------------------------------------------
+vtkShapeSimPoseAlignment::vtkShapeSimPoseAlignment()
+{
+  this->SetNumberOfInputPorts(2);
+}
+
+vtkShapeSimPoseAlignment::~vtkShapeSimPoseAlignment() = default;
+
+//------------------------------------------------------------------------------
+int vtkShapeSimPoseAlignment::FillInputPortInformation(int port, vtkInformation* info)
+{
+  (void)port;
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+void vtkShapeSimPoseAlignment::Reset()
+{
+  this->Matrix->Identity();
+  this->Scale = 1.0;
+  this->SymmetricDifference = 0.0;
+  this->CaseName.clear();
+  std::fill(this->CanonicalRotation, this->CanonicalRotation + 9, 0.0);
+  this->CanonicalRotation[0] = this->CanonicalRotation[4] = this->CanonicalRotation[8] = 1.0;
+  this->Reflected = false;
+  this->Candidates.clear();
+  this->Warnings.clear();
+  std::fill(this->GridDimensions, this->GridDimensions + 3, 0);
+  this->VoxelSize = 0.0;
+}
+
+//------------------------------------------------------------------------------
+int vtkShapeSimPoseAlignment::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* inputA = vtkPolyData::GetData(inputVector[0], 0);
+  vtkPolyData* inputB = vtkPolyData::GetData(inputVector[1], 0);
+  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
+  this->Reset();
+  if (!inputA || !inputB)
+  {
+    vtkErrorMacro("both the moving (port 0) and the fixed (port 1) surface are required");
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 0;
+  }
+
+  // Canonical poses of both.
+  vtkNew<vtkShapeSimCanonicalPose> poseA;
+  vtkNew<vtkShapeSimCanonicalPose> poseB;
+  const char* names[2] = { "moving surface", "fixed surface" };
+  vtkShapeSimCanonicalPose* poses[2] = { poseA, poseB };
+  vtkPolyData* inputs[2] = { inputA, inputB };
+  for (int s = 0; s < 2; ++s)
+  {
+    vtkNew<vtkPolyData> copy;
+    copy->ShallowCopy(inputs[s]);
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(poses[s]);
+    poses[s]->SetInputData(copy);
+    poses[s]->Update();
+    if (poses[s]->GetErrorCode() != 0)
+    {
+      vtkErrorMacro(<< names[s] << ": " << errors->GetFirstError());
+      this->SetErrorCode(poses[s]->GetErrorCode());
+      return 0;
+    }
+  }
+  vtkPolyData* canonicalA = poseA->GetOutput();
+  vtkPolyData* canonicalB = poseB->GetOutput();
+
+  // Which moments are close (in either shape) decides the case.
+  double mA[3], mB[3];
+  poseA->GetCanonicalMoments(mA);
+  poseB->GetCanonicalMoments(mB);
+  const double tol = this->SymmetryTolerance;
+  const bool close01 = RelativeGap(mA[0], mA[1]) < tol || RelativeGap(mB[0], mB[1]) < tol;
+  const bool close12 = RelativeGap(mA[1], mA[2]) < tol || RelativeGap(mB[1], mB[2]) < tol;
+  int symmetryAxis = -1;
+  if (close01 && close12)
+  {
+    this->CaseName = "spherical";
+  }
+  else if (close01 || close12)
+  {
+    this->CaseName = "cylindrical";
+    symmetryAxis = close01 ? 2 : 0;
+  }
+  else
+  {
+    this->CaseName = "distinct";
+  }
+
+  // Grid half-extents: what every candidate pose of A (and B) needs.
+  double extent[3] = { 0, 0, 0 };
+  for (vtkPolyData* mesh : { canonicalA, canonicalB })
+  {
+    for (vtkIdType i = 0; i < mesh->GetNumberOfPoints(); ++i)
+    {
+      double p[3];
+      mesh->GetPoint(i, p);
+      if (this->CaseName == "spherical")
+      {
+        const double r = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        extent[0] = extent[1] = extent[2] = std::max(extent[0], r);
+      }
+      else if (this->CaseName == "cylindrical")
+      {
+        const int a = symmetryAxis, b = (a + 1) % 3, c = (a + 2) % 3;
+        const double r = std::sqrt(p[b] * p[b] + p[c] * p[c]);
+        extent[a] = std::max(extent[a], std::abs(p[a]));
+        extent[b] = extent[c] = std::max(extent[b], r);
+      }
+      else
+      {
+        for (int d = 0; d < 3; ++d)
+        {
+          extent[d] = std::max(extent[d], std::abs(p[d]));
+        }
+      }
+    }
+  }
+  // Far, tiny pieces (scan debris) would stretch the grid until the shape
+  // itself spans a few voxels. Material beyond 6 standard deviations of the
+  // mass distribution along an axis (no convex body reaches 4) is left off
+  // the grid, with a warning.
+  double sigma[3];
+  for (int d = 0; d < 3; ++d)
+  {
+    // Unit volume, diagonal inertia: int x_d^2 = (I_e + I_f - I_d) / 2.
+    const int e = (d + 1) % 3, f = (d + 2) % 3;
+    sigma[d] = std::sqrt(std::max(0.0,
+      std::max(mA[e] + mA[f] - mA[d], mB[e] + mB[f] - mB[d]) / 2.0));
+  }
+  double limit[3];
+  if (this->CaseName == "spherical")
+  {
+    limit[0] = limit[1] = limit[2] = 6.0 * std::max({ sigma[0], sigma[1], sigma[2] });
+  }
+  else if (this->CaseName == "cylindrical")
+  {
+    const int a = symmetryAxis, b = (a + 1) % 3, c = (a + 2) % 3;
+    limit[a] = 6.0 * sigma[a];
+    limit[b] = limit[c] = 6.0 * std::max(sigma[b], sigma[c]);
+  }
+  else
+  {
+    for (int d = 0; d < 3; ++d)
+    {
+      limit[d] = 6.0 * sigma[d];
+    }
+  }
+  bool clipped = false;
+  for (int d = 0; d < 3; ++d)
+  {
+    if (limit[d] > 0 && extent[d] > limit[d])
+    {
+      extent[d] = limit[d];
+      clipped = true;
+    }
+  }
+  if (clipped)
+  {
+    this->Warnings.push_back("material far from the bulk of a shape (more than 6 standard "
+                             "deviations: debris?) lies outside the occupancy grid and does "
+                             "not count in the symmetric difference");
+  }
+
+  const double longest = std::max({ extent[0], extent[1], extent[2] });
+  if (!(longest > 0) || !std::isfinite(longest))
+  {
+    vtkErrorMacro("degenerate canonical extent");
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 0;
+  }
+  Grid grid;
+  grid.Spacing = 2.0 * longest / this->Resolution;
+  for (int d = 0; d < 3; ++d)
+  {
+    // One empty voxel of margin on each side.
+    grid.Half[d] = static_cast<int>(std::ceil(extent[d] / grid.Spacing)) + 1;
+    this->GridDimensions[d] = grid.Size(d);
+  }
+  this->VoxelSize = grid.Spacing;
+  const double voxelVolume = std::pow(grid.Spacing, 3);
+
+  const BitGrid occupancyB = Voxelise(canonicalB, grid);
+  const BitGrid occupancyA = Voxelise(canonicalA, grid);
+  if (occupancyA.Count() == 0 || occupancyB.Count() == 0)
+  {
+    vtkErrorMacro("a surface covers no voxel of the common grid");
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 0;
+  }
+
+  // Base rotations; each is combined with the diagonal sign flips below.
+  std::vector<Matrix3> bases;
+  const double step = vtkMath::RadiansFromDegrees(this->AngleStep);
+  if (this->CaseName == "distinct")
+  {
+    bases.push_back(Matrix3::Identity());
+  }
+  else if (this->CaseName == "cylindrical")
+  {
+    const int count = std::max(1, static_cast<int>(std::lround(2.0 * M_PI / step)));
+    for (int k = 0; k < count; ++k)
+    {
+      bases.push_back(AxisRotation(symmetryAxis, 2.0 * M_PI * k / count));
+    }
+    // The swap of the two close axes, whatever the step.
+    bases.push_back(AxisRotation(symmetryAxis, M_PI / 2));
+  }
+  else
+  {
+    bases = AxisPermutations();
+    for (const Matrix3& q : SuperFibonacci(this->SphericalSamples))
+    {
+      bases.push_back(q);
+    }
+  }
+  std::vector<std::array<int, 3>> flips;
+  for (int f = 0; f < 8; ++f)
+  {
+    const std::array<int, 3> s = { f & 1 ? -1 : 1, f & 2 ? -1 : 1, f & 4 ? -1 : 1 };
+    const bool proper = s[0] * s[1] * s[2] > 0;
+    if (proper || this->AllowReflection)
+    {
+      flips.push_back(s);
+    }
+  }
+
+  // Evaluates base rotation q combined with every flip; `angle` tags sweep
+  // rotations about the symmetry axis (NaN otherwise) for the refinement.
+  std::set<std::array<long long, 9>> seen;
+  std::vector<double> candidateAngles;
+  auto evaluate = [&](Matrix3 q, double angle) {
+    // Skip a base when all its flipped versions were already tried.
+    bool anyNew = false;
+    for (const auto& s : flips)
+    {
+      const Matrix3 m = Eigen::Vector3d(s[0], s[1], s[2]).asDiagonal() * q;
+      anyNew = anyNew || !seen.count(Key(m));
+    }
+    if (!anyNew)
+    {
+      return;
+    }
+    BitGrid rotated;
+    if (!(SnapSignedPermutation(q) && Permute(occupancyA, q, rotated)))
+    {
+      rotated = Voxelise(Rotated(canonicalA, q), grid);
+    }
+    const BitGrid rotatedMirror = MirrorX(rotated);
+    for (const auto& s : flips)
+    {
+      const Matrix3 m = Eigen::Vector3d(s[0], s[1], s[2]).asDiagonal() * q;
+      if (!seen.insert(Key(m)).second)
+      {
+        continue;
+      }
+      Candidate c;
+      for (int i = 0; i < 9; ++i)
+      {
+        c.Rotation[i] = m(i / 3, i % 3);
+      }
+      c.SymmetricDifference =
+        static_cast<double>(XorCount(rotated, rotatedMirror, occupancyB, s.data())) * voxelVolume;
+      c.Proper = s[0] * s[1] * s[2] > 0;
+      this->Candidates.push_back(c);
+      candidateAngles.push_back(angle);
+    }
+  };
+  auto bestIndex = [&]() {
+    // First among equals: the unflipped pose wins ties.
+    size_t best = 0;
+    for (size_t i = 1; i < this->Candidates.size(); ++i)
+    {
+      if (this->Candidates[i].SymmetricDifference < this->Candidates[best].SymmetricDifference)
+      {
+        best = i;
+      }
+    }
+    return best;
+  };
+
+  for (size_t b = 0; b < bases.size(); ++b)
+  {
+    double angle = std::numeric_limits<double>::quiet_NaN();
+    if (this->CaseName == "cylindrical")
+    {
+      angle = b + 1 < bases.size() ? 2.0 * M_PI * b / (bases.size() - 1) : M_PI / 2;
+    }
+    evaluate(bases[b], angle);
+  }
+  // Cylindrical: refine the best sweep angle by halving the step three times,
+  // so the result is not limited to the sweep's grid of angles.
+  if (this->CaseName == "cylindrical")
+  {
+    for (double delta = step / 2; delta > step / 16; delta /= 2)
+    {
+      const double angle = candidateAngles[bestIndex()];
+      for (double a : { angle - delta, angle + delta })
+      {
+        evaluate(AxisRotation(symmetryAxis, a), a);
+      }
+    }
+  }
+
+  const size_t best = bestIndex();
+  const Candidate& chosen = this->Candidates[best];
+  Matrix3 q;
+  for (int i = 0; i < 9; ++i)
+  {
+    q(i / 3, i % 3) = chosen.Rotation[i];
+    this->CanonicalRotation[i] = chosen.Rotation[i];
+  }
+  this->SymmetricDifference = chosen.SymmetricDifference;
+  this->Reflected = !chosen.Proper;
+
+  // Ambiguity: the runner-up among poses clearly different from the best.
+  // Neighbours in the same basin of dV are not alternatives: only poses at
+  // least 30 degrees (or two steps) away count.
+  const double separation = std::max(2.0 * step, vtkMath::RadiansFromDegrees(30.0));
+  double runnerUp = std::numeric_limits<double>::infinity();
+  double runnerUpAngle = 0.0;
+  for (const Candidate& c : this->Candidates)
+  {
+    Matrix3 m;
+    for (int i = 0; i < 9; ++i)
+    {
+      m(i / 3, i % 3) = c.Rotation[i];
+    }
+    double angle = M_PI; // a reflection is a different pose from a rotation
+    if (c.Proper == chosen.Proper)
+    {
+      angle = std::acos(std::clamp(((q.transpose() * m).trace() - 1.0) / 2.0, -1.0, 1.0));
+    }
+    if (angle > separation && c.SymmetricDifference < runnerUp)
+    {
+      runnerUp = c.SymmetricDifference;
+      runnerUpAngle = angle;
+    }
+  }
+  std::ostringstream warning;
+  if (this->CaseName == "spherical")
+  {
+    warning << "ambiguous alignment: all three principal moments are within "
+            << 100 * tol << "%, the pose was chosen among " << this->Candidates.size()
+            << " sampled rotations";
+    this->Warnings.push_back(warning.str());
+  }
+  if (std::isfinite(runnerUp) &&
+    runnerUp - chosen.SymmetricDifference <= this->AmbiguityTolerance * runnerUp)
+  {
+    warning.str("");
+    warning << "ambiguous alignment: a pose " << vtkMath::DegreesFromRadians(runnerUpAngle)
+            << " degrees away has nearly the same symmetric difference (" << runnerUp
+            << " vs " << chosen.SymmetricDifference << ")";
+    this->Warnings.push_back(warning.str());
+  }
+  for (const std::string& w : this->Warnings)
+  {
+    vtkWarningMacro(<< w);
+  }
+
+  // T = inverse(T_B) * Q * T_A.
+  vtkNew<vtkMatrix4x4> rotation;
+  rotation->Identity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      rotation->SetElement(i, j, q(i, j));
+  vtkNew<vtkMatrix4x4> partial;
+  vtkMatrix4x4::Multiply4x4(rotation, poseA->GetMatrix(), partial);
+  vtkMatrix4x4::Multiply4x4(poseB->GetInverseMatrix(), partial, this->Matrix);
+  this->Scale = poseA->GetScale() / poseB->GetScale();
+
+  vtkNew<vtkTransform> transform;
+  transform->SetMatrix(this->Matrix);
+  vtkNew<vtkTransformPolyDataFilter> transformer;
+  transformer->SetInputData(inputA);
+  transformer->SetTransform(transform);
+  transformer->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
+  transformer->Update();
+  if (this->Reflected)
+  {
+    // A mirror turns the surface inside out: restore the outward winding.
+    vtkNew<vtkReverseSense> reverse;
+    reverse->SetInputConnection(transformer->GetOutputPort());
+    reverse->ReverseCellsOn();
+    reverse->ReverseNormalsOff();
+    reverse->Update();
+    output->ShallowCopy(reverse->GetOutput());
+  }
+  else
+  {
+    output->ShallowCopy(transformer->GetOutput());
+  }
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+void vtkShapeSimPoseAlignment::GetCanonicalRotation(double rotation[9]) const
+{
+  std::copy(this->CanonicalRotation, this->CanonicalRotation + 9, rotation);
+}
+
+//------------------------------------------------------------------------------
+void vtkShapeSimPoseAlignment::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Resolution: " << this->Resolution << "\n";
+  os << indent << "AllowReflection: " << this->AllowReflection << "\n";
+  os << indent << "SymmetryTolerance: " << this->SymmetryTolerance << "\n";
+  os << indent << "AngleStep: " << this->AngleStep << "\n";
+  os << indent << "SphericalSamples: " << this->SphericalSamples << "\n";
+  os << indent << "AmbiguityTolerance: " << this->AmbiguityTolerance << "\n";
+  os << indent << "Case: " << this->CaseName << "\n";
+  os << indent << "SymmetricDifference: " << this->SymmetricDifference << "\n";
+  os << indent << "Scale: " << this->Scale << "\n";
+}

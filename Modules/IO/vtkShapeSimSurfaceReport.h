@@ -1,0 +1,43 @@
+// What vtkShapeSimSurfaceValidator found in a surface and what it repaired.
+// Plain data, so programs can print it (shapesim props) without parsing the
+// field data the validator also attaches to its output.
+#ifndef vtkShapeSimSurfaceReport_h
+#define vtkShapeSimSurfaceReport_h
+
+#include "vtkType.h"
+
+#include <string>
+#include <vector>
+
+struct vtkShapeSimSurfaceReport
+{
+  // One edge-connected piece of the repaired surface.
+  struct Component
+  {
+    vtkIdType Faces = 0;
+    double Volume = 0.0;      // signed; negative for a cavity
+    double VolumeShare = 0.0; // Volume / total volume
+    double Area = 0.0;
+    bool Cavity = false; // nested inside another component, inward-facing
+  };
+  // One kind of defect, how often it occurred and what was done about it.
+  struct Defect
+  {
+    std::string Kind; // e.g. "boundary_edges", "inconsistent_orientation"
+    vtkIdType Count = 0;
+    std::string Action; // e.g. "filled 2 holes", "refused"
+  };
+
+  bool Watertight = false; // of the input as given: closed, manifold, consistently oriented
+  bool Reoriented = false; // some faces or whole components were flipped
+  vtkIdType InputPoints = 0;
+  vtkIdType InputFaces = 0;
+  vtkIdType Points = 0; // of the repaired surface
+  vtkIdType Faces = 0;
+  double Volume = 0.0; // signed, of the repaired surface
+  double Area = 0.0;
+  std::vector<Component> Components;
+  std::vector<Defect> Defects;
+};
+
+#endif

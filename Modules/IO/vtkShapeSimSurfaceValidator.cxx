@@ -1,0 +1,1211 @@
+#include "vtkShapeSimSurfaceValidator.h"
+
+#include "vtkShapeSimErrorCode.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkCellData.h"
+#include "vtkCleanPolyData.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkStringArray.h"
+#include "vtkTriangleFilter.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+#include <vector>
+
+vtkStandardNewMacro(vtkShapeSimSurfaceValidator);
+
+namespace
+{
+using Vec3 = Eigen::Vector3d;
+using Triangle = std::array<vtkIdType, 3>;
+
+// The surface cannot be used; the text is the one-line defect.
+struct Refusal : std::runtime_error
+{
+  using std::runtime_error::runtime_error;
+};
+
+std::string Format(double value)
+{
+  std::ostringstream out;
+  out.precision(4);
+  out << value;
+  return out.str();
+}
+
+class UnionFind
+{
+public:
+  explicit UnionFind(size_t n) : Parent(n) { std::iota(this->Parent.begin(), this->Parent.end(), 0); }
+  size_t Find(size_t x)
+  {
+    while (this->Parent[x] != x)
+    {
+      x = this->Parent[x] = this->Parent[this->Parent[x]];
+    }
+    return x;
+  }
+  void Unite(size_t a, size_t b) { this->Parent[this->Find(a)] = this->Find(b); }
+
+private:
+  std::vector<size_t> Parent;
+};
+
+// Union-find that also keeps, per element, whether it must be flipped relative
+// to its root: the orientation constraints of shared edges are parities.
+class ParityUnionFind
+{
+public:
+  explicit ParityUnionFind(size_t n) : Parent(n), Parity(n, 0)
+  {
+    std::iota(this->Parent.begin(), this->Parent.end(), 0);
+  }
+  std::pair<size_t, int> Find(size_t x)
+  {
+    int parity = 0;
+    size_t root = x;
+    while (this->Parent[root] != root)
+    {
+      parity ^= this->Parity[root];
+      root = this->Parent[root];
+    }
+    // Path compression, keeping parities relative to the root.
+    int running = parity;
+    while (this->Parent[x] != root && x != root)
+    {
+      const size_t next = this->Parent[x];
+      const int own = this->Parity[x];
+      this->Parent[x] = root;
+      this->Parity[x] = running;
+      running ^= own;
+      x = next;
+    }
+    return { root, parity };
+  }
+  // Requires parity(a) ^ parity(b) == relation; false on a contradiction.
+  bool Unite(size_t a, size_t b, int relation)
+  {
+    auto [ra, pa] = this->Find(a);
+    auto [rb, pb] = this->Find(b);
+    if (ra == rb)
+    {
+      return (pa ^ pb) == relation;
+    }
+    this->Parent[ra] = rb;
+    this->Parity[ra] = pa ^ pb ^ relation;
+    return true;
+  }
+
+private:
+  std::vector<size_t> Parent;
+  std::vector<int> Parity;
+};
+
+// One use of an undirected edge (A < B) by a face; Forward when the face runs A->B.
+struct EdgeUse
+{
+  vtkIdType A, B;
+  vtkIdType Face;
+  bool Forward;
+};
+
+std::vector<EdgeUse> BuildEdgeUses(const std::vector<Triangle>& triangles)
+{
+  std::vector<EdgeUse> uses;
+  uses.reserve(3 * triangles.size());
+  for (size_t f = 0; f < triangles.size(); ++f)
+  {
+    const Triangle& t = triangles[f];
+    for (int k = 0; k < 3; ++k)
+    {
+      const vtkIdType u = t[k], v = t[(k + 1) % 3];
+      if (u == v)
+      {
+        continue;
+      }
+      uses.push_back({ std::min(u, v), std::max(u, v), static_cast<vtkIdType>(f), u < v });
+    }
+  }
+  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
+    return x.A != y.A ? x.A < y.A : (x.B != y.B ? x.B < y.B : x.Face < y.Face);
+  });
+  return uses;
+}
+
+// Calls function(first, last) for each run of uses of one undirected edge.
+template <typename Function>
+void ForEachEdge(const std::vector<EdgeUse>& uses, Function&& function)
+{
+  size_t i = 0;
+  while (i < uses.size())
+  {
+    size_t j = i + 1;
+    while (j < uses.size() && uses[j].A == uses[i].A && uses[j].B == uses[i].B)
+    {
+      ++j;
+    }
+    function(i, j);
+    i = j;
+  }
+}
+
+bool IsWatertight(const std::vector<Triangle>& triangles)
+{
+  for (const auto& t : triangles)
+  {
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+    {
+      return false;
+    }
+  }
+  const auto uses = BuildEdgeUses(triangles);
+  bool watertight = !uses.empty();
+  ForEachEdge(uses, [&](size_t first, size_t last) {
+    if (last - first != 2 || uses[first].Forward == uses[first + 1].Forward)
+    {
+      watertight = false;
+    }
+  });
+  return watertight;
+}
+
+double SignedVolume(const std::vector<Vec3>& p, const Triangle& t, const Vec3& reference)
+{
+  return (p[t[0]] - reference).dot((p[t[1]] - reference).cross(p[t[2]] - reference)) / 6.0;
+}
+
+double Area(const std::vector<Vec3>& p, const Triangle& t)
+{
+  return 0.5 * (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).norm();
+}
+
+// Generalised winding number of `q` with respect to the triangles `faces`
+// (van Oosterom & Strackee solid angles): about +-1 inside a closed surface, 0 outside.
+double WindingNumber(const std::vector<Vec3>& p, const std::vector<Triangle>& triangles,
+  const std::vector<vtkIdType>& faces, const Vec3& q)
+{
+  double total = 0.0;
+  for (vtkIdType f : faces)
+  {
+    const Vec3 a = p[triangles[f][0]] - q, b = p[triangles[f][1]] - q, c = p[triangles[f][2]] - q;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double numerator = a.dot(b.cross(c));
+    const double denominator = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+    total += 2.0 * std::atan2(numerator, denominator);
+  }
+  return total / (4.0 * M_PI);
+}
+
+struct Parameters
+{
+  double MergeTolerance;
+  double MaxHolePerimeterFraction;
+  double MaxDebrisAreaFraction;
+};
+
+class Validation
+{
+public:
+  Validation(const Parameters& parameters, vtkShapeSimSurfaceReport& report)
+    : Options(parameters), Report(report)
+  {
+  }
+
+  std::vector<Vec3> Points;
+  std::vector<Triangle> Triangles;
+  std::vector<vtkIdType> ComponentOfFace;
+
+  void Run(vtkPolyData* input);
+
+private:
+  void AddDefect(const std::string& kind, vtkIdType count, const std::string& action)
+  {
+    this->Report.Defects.push_back({ kind, count, action });
+  }
+  void Load(vtkPolyData* input);
+  void MergePoints();
+  void RemoveDegenerateFaces();
+  void RemoveDuplicateFaces();
+  void CheckManifoldness();
+  void MakeOrientationConsistent();
+  void CloseHoles();
+  void CheckClosed();
+  void OrientComponents();
+  std::vector<std::vector<vtkIdType>> Components();
+  void RemoveUnusedPoints();
+
+  Parameters Options;
+  vtkShapeSimSurfaceReport& Report;
+  double Diagonal = 0.0;
+  Vec3 Centre = Vec3::Zero();
+};
+
+void Validation::Load(vtkPolyData* input)
+{
+  vtkSmartPointer<vtkPolyData> surface = input;
+  bool onlyTriangles = input->GetNumberOfStrips() == 0;
+  if (onlyTriangles && input->GetPolys())
+  {
+    auto it = vtk::TakeSmartPointer(input->GetPolys()->NewIterator());
+    for (it->GoToFirstCell(); onlyTriangles && !it->IsDoneWithTraversal(); it->GoToNextCell())
+    {
+      vtkIdType size;
+      const vtkIdType* ids;
+      it->GetCurrentCell(size, ids);
+      onlyTriangles = size == 3;
+    }
+  }
+  if (!onlyTriangles)
+  {
+    vtkNew<vtkTriangleFilter> triangulate;
+    triangulate->SetInputData(input);
+    triangulate->PassLinesOff();
+    triangulate->PassVertsOff();
+    triangulate->Update();
+    surface = triangulate->GetOutput();
+  }
+  const vtkIdType n = surface->GetNumberOfPoints();
+  this->Points.resize(n);
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    surface->GetPoint(i, this->Points[i].data());
+    if (!this->Points[i].allFinite())
+    {
+      throw Refusal("non-finite coordinate (NaN or inf) at point " + std::to_string(i));
+    }
+  }
+  if (surface->GetPolys())
+  {
+    auto it = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+    for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+    {
+      vtkIdType size;
+      const vtkIdType* ids;
+      it->GetCurrentCell(size, ids);
+      for (vtkIdType k = 0; k < size; ++k)
+      {
+        if (ids[k] < 0 || ids[k] >= n)
+        {
+          throw Refusal("face " + std::to_string(it->GetCurrentCellId()) +
+            " refers to a point that does not exist");
+        }
+      }
+      this->Triangles.push_back({ ids[0], ids[1], ids[2] });
+    }
+  }
+  this->Report.InputPoints = n;
+  this->Report.InputFaces = static_cast<vtkIdType>(this->Triangles.size());
+  if (this->Triangles.empty())
+  {
+    throw Refusal(input->GetNumberOfLines() > 0 ? "lines but no faces: cannot enclose a volume"
+                                                 : "no faces: cannot enclose a volume");
+  }
+  Eigen::AlignedBox3d box;
+  for (const auto& t : this->Triangles)
+  {
+    for (vtkIdType id : t)
+    {
+      box.extend(this->Points[id]);
+    }
+  }
+  this->Diagonal = box.diagonal().norm();
+  this->Centre = box.center();
+  if (!(this->Diagonal > 0.0))
+  {
+    throw Refusal("all points coincide: cannot enclose a volume");
+  }
+}
+
+void Validation::MergePoints()
+{
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(this->Points.size()));
+  for (size_t i = 0; i < this->Points.size(); ++i)
+  {
+    points->SetPoint(static_cast<vtkIdType>(i), this->Points[i].data());
+  }
+  vtkNew<vtkCellArray> polys;
+  std::vector<char> used(this->Points.size(), 0);
+  for (const auto& t : this->Triangles)
+  {
+    polys->InsertNextCell({ t[0], t[1], t[2] });
+    used[t[0]] = used[t[1]] = used[t[2]] = 1;
+  }
+  const vtkIdType usedPoints = std::count(used.begin(), used.end(), 1);
+  vtkNew<vtkPolyData> mesh;
+  mesh->SetPoints(points);
+  mesh->SetPolys(polys);
+
+  // Faces that collapse are dropped (not turned into lines) and counted below.
+  vtkNew<vtkCleanPolyData> clean;
+  clean->SetInputData(mesh);
+  clean->PointMergingOn();
+  clean->ToleranceIsAbsoluteOn();
+  clean->SetAbsoluteTolerance(this->Options.MergeTolerance * this->Diagonal);
+  clean->ConvertPolysToLinesOff();
+  clean->ConvertLinesToPointsOff();
+  clean->ConvertStripsToPolysOff();
+  clean->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
+  clean->Update();
+  vtkPolyData* cleaned = clean->GetOutput();
+
+  const vtkIdType unused = static_cast<vtkIdType>(this->Points.size()) - usedPoints;
+  const vtkIdType merged = usedPoints - cleaned->GetNumberOfPoints();
+  const vtkIdType collapsed =
+    static_cast<vtkIdType>(this->Triangles.size()) - cleaned->GetNumberOfPolys();
+  if (unused > 0)
+  {
+    this->AddDefect("unused_points", unused, "removed (not part of any face)");
+  }
+  if (merged > 0)
+  {
+    this->AddDefect("coincident_points", merged,
+      "merged (tolerance " + Format(this->Options.MergeTolerance) +
+        " x bounding-box diagonal = " + Format(this->Options.MergeTolerance * this->Diagonal) +
+        ")");
+  }
+  if (collapsed > 0)
+  {
+    this->AddDefect("degenerate_faces", collapsed, "removed (repeated vertex after merging)");
+  }
+  this->Points.resize(cleaned->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < cleaned->GetNumberOfPoints(); ++i)
+  {
+    cleaned->GetPoint(i, this->Points[i].data());
+  }
+  this->Triangles.clear();
+  auto it = vtk::TakeSmartPointer(cleaned->GetPolys()->NewIterator());
+  for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+  {
+    vtkIdType size;
+    const vtkIdType* ids;
+    it->GetCurrentCell(size, ids);
+    if (size == 3)
+    {
+      this->Triangles.push_back({ ids[0], ids[1], ids[2] });
+    }
+  }
+}
+
+void Validation::RemoveDegenerateFaces()
+{
+  const size_t before = this->Triangles.size();
+  this->Triangles.erase(std::remove_if(this->Triangles.begin(), this->Triangles.end(),
+                          [](const Triangle& t) {
+                            return t[0] == t[1] || t[1] == t[2] || t[2] == t[0];
+                          }),
+    this->Triangles.end());
+  if (this->Triangles.size() != before)
+  {
+    this->AddDefect("degenerate_faces", static_cast<vtkIdType>(before - this->Triangles.size()),
+      "removed (repeated vertex)");
+  }
+  // Zero-area faces with distinct corners close the surface topologically.
+  const double threshold = 1e-12 * this->Diagonal * this->Diagonal;
+  const auto zeroArea = std::count_if(this->Triangles.begin(), this->Triangles.end(),
+    [&](const Triangle& t) { return Area(this->Points, t) <= threshold; });
+  if (zeroArea > 0)
+  {
+    this->AddDefect("zero_area_faces", zeroArea,
+      "kept (removing them would open a crack; they add no volume or area)");
+  }
+}
+
+void Validation::RemoveDuplicateFaces()
+{
+  struct Key
+  {
+    Triangle Sorted;
+    bool Even; // the winding, as the parity of the sorting permutation
+    size_t Face;
+  };
+  std::vector<Key> keys;
+  keys.reserve(this->Triangles.size());
+  for (size_t f = 0; f < this->Triangles.size(); ++f)
+  {
+    const Triangle& t = this->Triangles[f];
+    // Rotate so the smallest id comes first; then the winding is t1 < t2.
+    int start = 0;
+    for (int k = 1; k < 3; ++k)
+    {
+      if (t[k] < t[start])
+      {
+        start = k;
+      }
+    }
+    const vtkIdType a = t[start], b = t[(start + 1) % 3], c = t[(start + 2) % 3];
+    keys.push_back({ { a, std::min(b, c), std::max(b, c) }, b < c, f });
+  }
+  std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
+    return x.Sorted != y.Sorted ? x.Sorted < y.Sorted : x.Face < y.Face;
+  });
+  std::vector<char> keep(this->Triangles.size(), 1);
+  vtkIdType sameWinding = 0, oppositePairs = 0;
+  size_t i = 0;
+  while (i < keys.size())
+  {
+    size_t j = i + 1;
+    while (j < keys.size() && keys[j].Sorted == keys[i].Sorted)
+    {
+      ++j;
+    }
+    if (j - i > 1)
+    {
+      // Opposite windings cancel pairwise (an internal wall); keep one face of
+      // the surplus winding, if any.
+      std::vector<size_t> even, odd;
+      for (size_t k = i; k < j; ++k)
+      {
+        (keys[k].Even ? even : odd).push_back(keys[k].Face);
+        keep[keys[k].Face] = 0;
+      }
+      const size_t pairs = std::min(even.size(), odd.size());
+      oppositePairs += static_cast<vtkIdType>(pairs);
+      const auto& surplus = even.size() > odd.size() ? even : odd;
+      if (surplus.size() > pairs)
+      {
+        keep[surplus[pairs]] = 1;
+        sameWinding += static_cast<vtkIdType>(surplus.size() - pairs - 1);
+      }
+    }
+    i = j;
+  }
+  if (sameWinding + oppositePairs == 0)
+  {
+    return;
+  }
+  std::vector<Triangle> kept;
+  for (size_t f = 0; f < this->Triangles.size(); ++f)
+  {
+    if (keep[f])
+    {
+      kept.push_back(this->Triangles[f]);
+    }
+  }
+  this->Triangles.swap(kept);
+  std::string action;
+  if (sameWinding > 0)
+  {
+    action += "removed " + std::to_string(sameWinding) + " repeated copies";
+  }
+  if (oppositePairs > 0)
+  {
+    action += std::string(action.empty() ? "" : "; ") + "removed " +
+      std::to_string(oppositePairs) +
+      " oppositely wound pairs (internal walls, their volumes cancel)";
+  }
+  this->AddDefect("duplicate_faces", sameWinding + 2 * oppositePairs, action);
+  if (this->Triangles.empty())
+  {
+    throw Refusal("every face is duplicated with the opposite winding: encloses no volume");
+  }
+}
+
+void Validation::CheckManifoldness()
+{
+  const auto uses = BuildEdgeUses(this->Triangles);
+  vtkIdType boundary = 0, nonManifold = 0;
+  // Corners (face, vertex) around a vertex joined across its manifold edges:
+  // more than one fan at a vertex makes it non-manifold.
+  const size_t corners = 3 * this->Triangles.size();
+  UnionFind fans(corners);
+  auto corner = [&](vtkIdType face, vtkIdType vertex) {
+    const Triangle& t = this->Triangles[face];
+    const int k = t[0] == vertex ? 0 : (t[1] == vertex ? 1 : 2);
+    return static_cast<size_t>(3 * face + k);
+  };
+  ForEachEdge(uses, [&](size_t first, size_t last) {
+    const size_t count = last - first;
+    if (count == 1)
+    {
+      ++boundary;
+    }
+    else if (count > 2)
+    {
+      ++nonManifold;
+    }
+    else
+    {
+      const EdgeUse& x = uses[first];
+      const EdgeUse& y = uses[first + 1];
+      fans.Unite(corner(x.Face, x.A), corner(y.Face, x.A));
+      fans.Unite(corner(x.Face, x.B), corner(y.Face, x.B));
+    }
+  });
+  std::unordered_map<vtkIdType, size_t> firstFan;
+  std::vector<char> nonManifoldVertex(this->Points.size(), 0);
+  for (size_t c = 0; c < corners; ++c)
+  {
+    const vtkIdType vertex = this->Triangles[c / 3][c % 3];
+    const size_t root = fans.Find(c);
+    auto [it, inserted] = firstFan.emplace(vertex, root);
+    if (!inserted && it->second != root)
+    {
+      nonManifoldVertex[vertex] = 1;
+    }
+  }
+  const auto vertices = std::count(nonManifoldVertex.begin(), nonManifoldVertex.end(), 1);
+  if (boundary > 0)
+  {
+    this->AddDefect("boundary_edges", boundary, "see holes");
+  }
+  if (nonManifold > 0)
+  {
+    this->AddDefect("non_manifold_edges", nonManifold,
+      "kept if their faces pair up into a closed surface (checked below)");
+  }
+  if (vertices > 0)
+  {
+    this->AddDefect("non_manifold_vertices", vertices, "kept (surface pieces touching at a vertex)");
+  }
+}
+
+void Validation::MakeOrientationConsistent()
+{
+  const auto uses = BuildEdgeUses(this->Triangles);
+  ParityUnionFind patches(this->Triangles.size());
+  vtkIdType conflicts = 0;
+  ForEachEdge(uses, [&](size_t first, size_t last) {
+    if (last - first == 2)
+    {
+      // Consistent neighbours run their shared edge in opposite directions.
+      const int relation = uses[first].Forward == uses[first + 1].Forward ? 1 : 0;
+      if (!patches.Unite(uses[first].Face, uses[first + 1].Face, relation))
+      {
+        ++conflicts;
+      }
+    }
+  });
+  if (conflicts > 0)
+  {
+    throw Refusal("non-orientable surface (Moebius-like): " + std::to_string(conflicts) +
+      " edges where no consistent orientation exists");
+  }
+  // Flip the minority of each patch: the fewest faces change.
+  std::unordered_map<size_t, std::pair<size_t, size_t>> counts; // root -> (parity 0, parity 1)
+  std::vector<int> parity(this->Triangles.size());
+  std::vector<size_t> root(this->Triangles.size());
+  for (size_t f = 0; f < this->Triangles.size(); ++f)
+  {
+    auto [r, p] = patches.Find(f);
+    root[f] = r;
+    parity[f] = p;
+    auto& c = counts[r];
+    (p ? c.second : c.first) += 1;
+  }
+  vtkIdType flipped = 0;
+  for (size_t f = 0; f < this->Triangles.size(); ++f)
+  {
+    const auto& c = counts[root[f]];
+    const int flipParity = c.second > c.first ? 0 : 1;
+    if (parity[f] == flipParity)
+    {
+      std::swap(this->Triangles[f][1], this->Triangles[f][2]);
+      ++flipped;
+    }
+  }
+  if (flipped > 0)
+  {
+    this->Report.Reoriented = true;
+    this->AddDefect("inconsistent_orientation", flipped,
+      "flipped " + std::to_string(flipped) + " faces to agree with their neighbours");
+  }
+}
+
+std::vector<std::vector<vtkIdType>> Validation::Components()
+{
+  const auto uses = BuildEdgeUses(this->Triangles);
+  UnionFind pieces(this->Triangles.size());
+  ForEachEdge(uses, [&](size_t first, size_t last) {
+    for (size_t k = first + 1; k < last; ++k)
+    {
+      pieces.Unite(uses[first].Face, uses[k].Face);
+    }
+  });
+  std::unordered_map<size_t, size_t> index;
+  std::vector<std::vector<vtkIdType>> components;
+  this->ComponentOfFace.assign(this->Triangles.size(), 0);
+  for (size_t f = 0; f < this->Triangles.size(); ++f)
+  {
+    const size_t r = pieces.Find(f);
+    auto [it, inserted] = index.emplace(r, components.size());
+    if (inserted)
+    {
+      components.emplace_back();
+    }
+    components[it->second].push_back(static_cast<vtkIdType>(f));
+    this->ComponentOfFace[f] = static_cast<vtkIdType>(it->second);
+  }
+  return components;
+}
+
+void Validation::CloseHoles()
+{
+  const auto uses = BuildEdgeUses(this->Triangles);
+  // Boundary half-edges in the direction their face runs them.
+  std::vector<std::pair<vtkIdType, vtkIdType>> boundary;
+  std::vector<vtkIdType> boundaryFace;
+  ForEachEdge(uses, [&](size_t first, size_t last) {
+    if (last - first == 1)
+    {
+      const EdgeUse& e = uses[first];
+      boundary.push_back(e.Forward ? std::make_pair(e.A, e.B) : std::make_pair(e.B, e.A));
+      boundaryFace.push_back(e.Face);
+    }
+  });
+  if (boundary.empty())
+  {
+    return;
+  }
+  const auto components = this->Components();
+  std::vector<double> componentDiagonal(components.size()), componentArea(components.size(), 0.0);
+  double totalArea = 0.0;
+  for (size_t c = 0; c < components.size(); ++c)
+  {
+    Eigen::AlignedBox3d box;
+    for (vtkIdType f : components[c])
+    {
+      for (vtkIdType id : this->Triangles[f])
+      {
+        box.extend(this->Points[id]);
+      }
+      componentArea[c] += Area(this->Points, this->Triangles[f]);
+    }
+    componentDiagonal[c] = box.diagonal().norm();
+    totalArea += componentArea[c];
+  }
+
+  // Trace loops: from the end of each boundary half-edge continue with an
+  // unused one starting there.
+  std::unordered_multimap<vtkIdType, size_t> outgoing;
+  for (size_t e = 0; e < boundary.size(); ++e)
+  {
+    outgoing.emplace(boundary[e].first, e);
+  }
+  std::vector<char> usedEdge(boundary.size(), 0);
+  struct Loop
+  {
+    std::vector<vtkIdType> Vertices;
+    double Perimeter = 0.0;
+    size_t Component = 0;
+    bool Closed = true;
+  };
+  std::vector<Loop> loops;
+  for (size_t start = 0; start < boundary.size(); ++start)
+  {
+    if (usedEdge[start])
+    {
+      continue;
+    }
+    Loop loop;
+    loop.Component = this->ComponentOfFace[boundaryFace[start]];
+    size_t e = start;
+    while (true)
+    {
+      usedEdge[e] = 1;
+      loop.Vertices.push_back(boundary[e].first);
+      loop.Perimeter += (this->Points[boundary[e].second] - this->Points[boundary[e].first]).norm();
+      if (boundary[e].second == boundary[start].first)
+      {
+        break;
+      }
+      size_t next = boundary.size();
+      auto range = outgoing.equal_range(boundary[e].second);
+      for (auto it = range.first; it != range.second; ++it)
+      {
+        if (!usedEdge[it->second])
+        {
+          next = it->second;
+          break;
+        }
+      }
+      if (next == boundary.size())
+      {
+        loop.Closed = false; // the boundary runs into a non-manifold edge
+        break;
+      }
+      e = next;
+    }
+    loops.push_back(std::move(loop));
+  }
+
+  // Decide per component: fill its holes, drop it as debris, or refuse.
+  std::vector<char> componentOpen(components.size(), 0);
+  double worstFraction = 0.0;
+  size_t worstLoop = 0;
+  for (size_t l = 0; l < loops.size(); ++l)
+  {
+    const Loop& loop = loops[l];
+    const double fraction = loop.Perimeter / componentDiagonal[loop.Component];
+    if (!loop.Closed || loop.Vertices.size() < 3 ||
+      fraction > this->Options.MaxHolePerimeterFraction)
+    {
+      componentOpen[loop.Component] = 1;
+      if (!loop.Closed || fraction > worstFraction)
+      {
+        worstFraction = loop.Closed ? fraction : 1e300;
+        worstLoop = l;
+      }
+    }
+  }
+  vtkIdType debrisComponents = 0, debrisFaces = 0;
+  for (size_t c = 0; c < components.size(); ++c)
+  {
+    if (!componentOpen[c])
+    {
+      continue;
+    }
+    if (componentArea[c] > this->Options.MaxDebrisAreaFraction * totalArea)
+    {
+      const Loop& loop = loops[worstLoop];
+      if (!loop.Closed)
+      {
+        throw Refusal("open surface: boundary edges that do not close into a loop "
+                      "(they end at non-manifold edges)");
+      }
+      throw Refusal("open surface, cannot enclose a volume: hole of " +
+        std::to_string(loop.Vertices.size()) + " edges with perimeter " + Format(loop.Perimeter) +
+        " (" + Format(100.0 * worstFraction) + "% of its component's size; at most " +
+        Format(100.0 * this->Options.MaxHolePerimeterFraction) + "% is filled)");
+    }
+    ++debrisComponents;
+    debrisFaces += static_cast<vtkIdType>(components[c].size());
+  }
+
+  vtkIdType filled = 0;
+  double largestFilled = 0.0;
+  for (const Loop& loop : loops)
+  {
+    if (componentOpen[loop.Component])
+    {
+      continue;
+    }
+    ++filled;
+    largestFilled = std::max(largestFilled, loop.Perimeter / componentDiagonal[loop.Component]);
+    const auto& v = loop.Vertices;
+    const size_t n = v.size();
+    const size_t face = this->Triangles.size();
+    // New faces run each boundary edge the other way round.
+    if (n == 3)
+    {
+      this->Triangles.push_back({ v[2], v[1], v[0] });
+    }
+    else
+    {
+      Vec3 centroid = Vec3::Zero();
+      for (vtkIdType id : v)
+      {
+        centroid += this->Points[id];
+      }
+      centroid /= static_cast<double>(n);
+      const vtkIdType centre = static_cast<vtkIdType>(this->Points.size());
+      this->Points.push_back(centroid);
+      for (size_t i = 0; i < n; ++i)
+      {
+        this->Triangles.push_back({ centre, v[(i + 1) % n], v[i] });
+      }
+    }
+    for (size_t f = face; f < this->Triangles.size(); ++f)
+    {
+      this->ComponentOfFace.push_back(static_cast<vtkIdType>(loop.Component));
+    }
+  }
+  if (filled > 0)
+  {
+    this->AddDefect("holes", filled,
+      "filled " + std::to_string(filled) + " small holes with a fan around their centroid " +
+        "(largest perimeter " + Format(100.0 * largestFilled) + "% of its component's size)");
+  }
+  if (debrisComponents > 0)
+  {
+    std::vector<Triangle> kept;
+    for (size_t f = 0; f < this->Triangles.size(); ++f)
+    {
+      if (!componentOpen[this->ComponentOfFace[f]])
+      {
+        kept.push_back(this->Triangles[f]);
+      }
+    }
+    this->Triangles.swap(kept);
+    this->AddDefect("open_debris_components", debrisComponents,
+      "removed " + std::to_string(debrisFaces) + " faces of open pieces carrying under " +
+        Format(100.0 * this->Options.MaxDebrisAreaFraction) + "% of the area");
+  }
+}
+
+void Validation::CheckClosed()
+{
+  // Every edge used as often in one direction as in the other: the surface is a
+  // closed cycle, so its divergence-theorem volume does not depend on the origin.
+  const auto uses = BuildEdgeUses(this->Triangles);
+  vtkIdType unpaired = 0, open = 0;
+  ForEachEdge(uses, [&](size_t first, size_t last) {
+    vtkIdType balance = 0;
+    for (size_t k = first; k < last; ++k)
+    {
+      balance += uses[k].Forward ? 1 : -1;
+    }
+    if (balance != 0)
+    {
+      ++unpaired;
+      open += (last - first == 1) ? 1 : 0;
+    }
+  });
+  if (open > 0)
+  {
+    throw Refusal("open surface: " + std::to_string(open) + " boundary edges remain");
+  }
+  if (unpaired > 0)
+  {
+    throw Refusal("non-manifold edges: " + std::to_string(unpaired) +
+      " edges shared by 3 or more faces whose orientations do not pair up "
+      "(not a closed surface)");
+  }
+}
+
+void Validation::OrientComponents()
+{
+  auto components = this->Components();
+  const size_t n = components.size();
+
+  // Orientation units: a component or, when it is made of several patches
+  // joined only along non-manifold edges and each closed on its own, those
+  // patches (one of two solids touching along an edge may be the inverted one).
+  const auto uses = BuildEdgeUses(this->Triangles);
+  UnionFind patches(this->Triangles.size());
+  ForEachEdge(uses, [&](size_t first, size_t last) {
+    if (last - first == 2)
+    {
+      patches.Unite(uses[first].Face, uses[first + 1].Face);
+    }
+  });
+  std::vector<char> patchOpen(this->Triangles.size(), 0); // indexed by patch root
+  ForEachEdge(uses, [&](size_t first, size_t last) {
+    if (last - first <= 2)
+    {
+      return;
+    }
+    std::unordered_map<size_t, int> balance;
+    for (size_t k = first; k < last; ++k)
+    {
+      balance[patches.Find(uses[k].Face)] += uses[k].Forward ? 1 : -1;
+    }
+    for (const auto& [root, b] : balance)
+    {
+      if (b != 0)
+      {
+        patchOpen[root] = 1;
+      }
+    }
+  });
+  std::vector<std::vector<vtkIdType>> units;
+  std::vector<size_t> unitComponent;
+  for (size_t c = 0; c < n; ++c)
+  {
+    std::unordered_map<size_t, size_t> index;
+    bool allClosed = true;
+    for (vtkIdType f : components[c])
+    {
+      const size_t root = patches.Find(f);
+      allClosed = allClosed && !patchOpen[root];
+      index.emplace(root, index.size());
+    }
+    if (index.size() > 1 && allClosed)
+    {
+      const size_t base = units.size();
+      units.resize(base + index.size());
+      unitComponent.resize(units.size(), c);
+      for (vtkIdType f : components[c])
+      {
+        units[base + index[patches.Find(f)]].push_back(f);
+      }
+    }
+    else
+    {
+      units.push_back(components[c]);
+      unitComponent.push_back(c);
+    }
+  }
+
+  const size_t m = units.size();
+  std::vector<double> unitVolume(m, 0.0);
+  std::vector<Eigen::AlignedBox3d> boxes(m);
+  for (size_t u = 0; u < m; ++u)
+  {
+    for (vtkIdType f : units[u])
+    {
+      unitVolume[u] += SignedVolume(this->Points, this->Triangles[f], this->Centre);
+      for (vtkIdType id : this->Triangles[f])
+      {
+        boxes[u].extend(this->Points[id]);
+      }
+    }
+  }
+  std::vector<char> unitCavity(m, 0);
+  vtkIdType reversed = 0, cavities = 0;
+  for (size_t u = 0; u < m; ++u)
+  {
+    if (unitVolume[u] >= 0.0)
+    {
+      continue;
+    }
+    const Vec3 probe = this->Points[this->Triangles[units[u].front()][0]];
+    bool nested = false;
+    for (size_t other = 0; other < m && !nested; ++other)
+    {
+      if (other != u && boxes[other].contains(boxes[u]) &&
+        std::abs(WindingNumber(this->Points, this->Triangles, units[other], probe)) > 0.5)
+      {
+        nested = true;
+      }
+    }
+    if (nested)
+    {
+      unitCavity[u] = 1;
+      ++cavities;
+      continue;
+    }
+    for (vtkIdType f : units[u])
+    {
+      std::swap(this->Triangles[f][1], this->Triangles[f][2]);
+    }
+    unitVolume[u] = -unitVolume[u];
+    ++reversed;
+  }
+  if (reversed > 0)
+  {
+    this->Report.Reoriented = true;
+    this->AddDefect("inverted_components", reversed,
+      "reversed " + std::to_string(reversed) + " closed pieces with negative volume (inside out)");
+  }
+  if (cavities > 0)
+  {
+    this->AddDefect("cavities", cavities, "kept inward-facing (nested inside another piece)");
+  }
+  std::vector<double> volume(n, 0.0);
+  std::vector<char> cavity(n, 1);
+  for (size_t u = 0; u < m; ++u)
+  {
+    volume[unitComponent[u]] += unitVolume[u];
+    cavity[unitComponent[u]] = cavity[unitComponent[u]] && unitCavity[u];
+  }
+  double total = std::accumulate(volume.begin(), volume.end(), 0.0);
+  if (!(total > 0.0))
+  {
+    throw Refusal("the surface encloses no volume (total signed volume " + Format(total) + ")");
+  }
+  // Largest first, so reports read naturally.
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+    [&](size_t a, size_t b) { return std::abs(volume[a]) > std::abs(volume[b]); });
+  std::vector<vtkIdType> rank(n);
+  this->Report.Components.clear();
+  double area = 0.0;
+  for (size_t r = 0; r < n; ++r)
+  {
+    const size_t c = order[r];
+    rank[c] = static_cast<vtkIdType>(r);
+    vtkShapeSimSurfaceReport::Component component;
+    component.Faces = static_cast<vtkIdType>(components[c].size());
+    component.Volume = volume[c];
+    component.VolumeShare = volume[c] / total;
+    component.Cavity = cavity[c];
+    for (vtkIdType f : components[c])
+    {
+      component.Area += Area(this->Points, this->Triangles[f]);
+    }
+    area += component.Area;
+    this->Report.Components.push_back(component);
+  }
+  for (auto& c : this->ComponentOfFace)
+  {
+    c = rank[c];
+  }
+  this->Report.Volume = total;
+  this->Report.Area = area;
+}
+
+void Validation::RemoveUnusedPoints()
+{
+  std::vector<vtkIdType> map(this->Points.size(), -1);
+  std::vector<Vec3> kept;
+  for (auto& t : this->Triangles)
+  {
+    for (auto& id : t)
+    {
+      if (map[id] < 0)
+      {
+        map[id] = static_cast<vtkIdType>(kept.size());
+        kept.push_back(this->Points[id]);
+      }
+      id = map[id];
+    }
+  }
+  this->Points.swap(kept);
+}
+
+void Validation::Run(vtkPolyData* input)
+{
+  this->Load(input);
+  this->Report.Watertight = IsWatertight(this->Triangles);
+  this->MergePoints();
+  this->RemoveDegenerateFaces();
+  if (this->Triangles.empty())
+  {
+    throw Refusal("every face is degenerate: cannot enclose a volume");
+  }
+  this->RemoveDuplicateFaces();
+  this->CheckManifoldness();
+  this->MakeOrientationConsistent();
+  this->CloseHoles();
+  if (this->Triangles.empty())
+  {
+    throw Refusal("only open debris: cannot enclose a volume");
+  }
+  this->CheckClosed();
+  this->OrientComponents();
+  this->RemoveUnusedPoints();
+  this->Report.Points = static_cast<vtkIdType>(this->Points.size());
+  this->Report.Faces = static_cast<vtkIdType>(this->Triangles.size());
+}
+
+void AddReportToFieldData(const vtkShapeSimSurfaceReport& report, vtkFieldData* fields)
+{
+  auto addInt = [&](const char* name, int value) {
+    vtkNew<vtkIntArray> a;
+    a->SetName(name);
+    a->InsertNextValue(value);
+    fields->AddArray(a);
+  };
+  auto addDouble = [&](const char* name, double value) {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name);
+    a->InsertNextValue(value);
+    fields->AddArray(a);
+  };
+  addInt("Watertight", report.Watertight);
+  addInt("Reoriented", report.Reoriented);
+  addDouble("Volume", report.Volume);
+  addDouble("Area", report.Area);
+  vtkNew<vtkIdTypeArray> faces;
+  faces->SetName("ComponentFaces");
+  vtkNew<vtkDoubleArray> volumes, shares;
+  volumes->SetName("ComponentVolume");
+  shares->SetName("ComponentVolumeShare");
+  for (const auto& c : report.Components)
+  {
+    faces->InsertNextValue(c.Faces);
+    volumes->InsertNextValue(c.Volume);
+    shares->InsertNextValue(c.VolumeShare);
+  }
+  fields->AddArray(faces);
+  fields->AddArray(volumes);
+  fields->AddArray(shares);
+  vtkNew<vtkStringArray> kinds, actions;
+  kinds->SetName("DefectKind");
+  actions->SetName("DefectAction");
+  vtkNew<vtkIdTypeArray> counts;
+  counts->SetName("DefectCount");
+  for (const auto& d : report.Defects)
+  {
+    kinds->InsertNextValue(d.Kind);
+    counts->InsertNextValue(d.Count);
+    actions->InsertNextValue(d.Action);
+  }
+  fields->AddArray(kinds);
+  fields->AddArray(counts);
+  fields->AddArray(actions);
+}
+}
+
+int vtkShapeSimSurfaceValidator::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* input = vtkPolyData::GetData(inputVector[0]);
+  vtkPolyData* output = vtkPolyData::GetData(outputVector);
+  this->Report = vtkShapeSimSurfaceReport();
+  this->ErrorMessage.clear();
+  this->SetErrorCode(vtkErrorCode::NoError);
+  output->Initialize();
+  if (!input)
+  {
+    this->ErrorMessage = "no input surface";
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    vtkErrorMacro(<< this->ErrorMessage);
+    return 1;
+  }
+
+  Validation validation(
+    { this->MergeTolerance, this->MaxHolePerimeterFraction, this->MaxDebrisAreaFraction },
+    this->Report);
+  try
+  {
+    validation.Run(input);
+  }
+  catch (const Refusal& refusal)
+  {
+    this->ErrorMessage = refusal.what();
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    vtkErrorMacro(<< this->ErrorMessage);
+    return 1;
+  }
+
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(validation.Points.size()));
+  for (size_t i = 0; i < validation.Points.size(); ++i)
+  {
+    points->SetPoint(static_cast<vtkIdType>(i), validation.Points[i].data());
+  }
+  vtkNew<vtkCellArray> polys;
+  polys->AllocateExact(static_cast<vtkIdType>(validation.Triangles.size()),
+    3 * static_cast<vtkIdType>(validation.Triangles.size()));
+  for (const auto& t : validation.Triangles)
+  {
+    polys->InsertNextCell({ t[0], t[1], t[2] });
+  }
+  output->SetPoints(points);
+  output->SetPolys(polys);
+  vtkNew<vtkIdTypeArray> component;
+  component->SetName("ComponentId");
+  component->SetNumberOfValues(static_cast<vtkIdType>(validation.ComponentOfFace.size()));
+  for (size_t f = 0; f < validation.ComponentOfFace.size(); ++f)
+  {
+    component->SetValue(static_cast<vtkIdType>(f), validation.ComponentOfFace[f]);
+  }
+  output->GetCellData()->AddArray(component);
+  AddReportToFieldData(this->Report, output->GetFieldData());
+  return 1;
+}
+
+void vtkShapeSimSurfaceValidator::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "MergeTolerance: " << this->MergeTolerance << "\n";
+  os << indent << "MaxHolePerimeterFraction: " << this->MaxHolePerimeterFraction << "\n";
+  os << indent << "MaxDebrisAreaFraction: " << this->MaxDebrisAreaFraction << "\n";
+  os << indent << "Watertight: " << this->Report.Watertight << "\n";
+  os << indent << "Volume: " << this->Report.Volume << "\n";
+  os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
+}

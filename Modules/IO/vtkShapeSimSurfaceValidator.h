@@ -1,0 +1,98 @@
+// Checks that a triangle surface encloses a volume, repairs what has an
+// unambiguous repair, and refuses the rest.
+//
+// Found (on an edge map of the triangles: OpenMesh's half-edge mesh cannot hold
+// the non-manifold input this filter has to judge): boundary edges, non-manifold
+// edges and vertices, inconsistently oriented faces, degenerate, zero-area and
+// duplicate faces, edge-connected components with their share of the volume,
+// and the sign of the enclosed volume.
+//
+// Repairs, each listed in the report with a note:
+// - points closer than MergeTolerance x bounding-box diagonal are merged
+//   (vtkCleanPolyData); faces that collapse, or repeat a vertex, are removed;
+// - duplicate faces: copies of the same winding are removed; a pair wound
+//   opposite ways is an internal wall (its volume contributions cancel) and both
+//   are removed;
+// - orientation is made consistent over each patch of manifold edges (the
+//   minority of faces is flipped);
+// - holes whose perimeter is at most MaxHolePerimeterFraction x the diagonal of
+//   their component's bounding box are closed with a fan around their centroid;
+// - open components (with a larger hole) that carry less than MaxDebrisAreaFraction
+//   of the total area are removed as debris;
+// - components with a negative volume are reversed unless nested inside another
+//   component (a cavity, kept inward-facing).
+// Zero-area faces with three distinct vertices are kept: removing them would open
+// a crack, and they add nothing to volume or area.
+//
+// Refused (error code vtkShapeSimErrorCode::BadInput, empty output, one-line
+// GetErrorMessage()): no faces, non-finite points, open surfaces (sheets,
+// large holes), non-orientable patches, non-manifold edges whose faces do not
+// pair up into a closed surface, and a non-positive total volume.
+//
+// Output: the repaired triangles (points in double precision, cell array
+// "ComponentId") with the report as field data (Watertight, Reoriented, Volume,
+// Area, Component*, Defect* arrays); the same report is GetReport().
+#ifndef vtkShapeSimSurfaceValidator_h
+#define vtkShapeSimSurfaceValidator_h
+
+#include "ShapeSimIOModule.h"
+#include "vtkPolyDataAlgorithm.h"
+#include "vtkShapeSimSurfaceReport.h"
+
+#include <string>
+
+class SHAPESIMIO_EXPORT vtkShapeSimSurfaceValidator : public vtkPolyDataAlgorithm
+{
+public:
+  static vtkShapeSimSurfaceValidator* New();
+  vtkTypeMacro(vtkShapeSimSurfaceValidator, vtkPolyDataAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // Points closer than this fraction of the bounding-box diagonal are merged.
+  // Default 1e-7 (about the resolution of single-precision coordinates).
+  vtkSetClampMacro(MergeTolerance, double, 0.0, 1e-2);
+  vtkGetMacro(MergeTolerance, double);
+
+  // Holes with a perimeter up to this fraction of their component's
+  // bounding-box diagonal are filled; larger ones make the surface open.
+  // Default 0.1.
+  vtkSetClampMacro(MaxHolePerimeterFraction, double, 0.0, 100.0);
+  vtkGetMacro(MaxHolePerimeterFraction, double);
+
+  // Open components carrying at most this fraction of the total area are removed
+  // as debris; larger open components make the surface refused. Default 0.01.
+  vtkSetClampMacro(MaxDebrisAreaFraction, double, 0.0, 1.0);
+  vtkGetMacro(MaxDebrisAreaFraction, double);
+
+  // The report of the last update.
+  const vtkShapeSimSurfaceReport& GetReport() const { return this->Report; }
+  bool GetWatertight() const { return this->Report.Watertight; }
+  bool GetReoriented() const { return this->Report.Reoriented; }
+  double GetVolume() const { return this->Report.Volume; }
+  double GetArea() const { return this->Report.Area; }
+  vtkIdType GetNumberOfComponents() const
+  {
+    return static_cast<vtkIdType>(this->Report.Components.size());
+  }
+
+  // Empty after success; the defect that made the surface unusable otherwise.
+  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
+
+protected:
+  vtkShapeSimSurfaceValidator() = default;
+  ~vtkShapeSimSurfaceValidator() override = default;
+
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+private:
+  vtkShapeSimSurfaceValidator(const vtkShapeSimSurfaceValidator&) = delete;
+  void operator=(const vtkShapeSimSurfaceValidator&) = delete;
+
+  double MergeTolerance = 1e-7;
+  double MaxHolePerimeterFraction = 0.1;
+  double MaxDebrisAreaFraction = 0.01;
+  vtkShapeSimSurfaceReport Report;
+  std::string ErrorMessage;
+};
+
+#endif

@@ -1,0 +1,71 @@
+// The one place that makes Debian 12's X-only VTK 9.1 work with contexts that
+// ShapeSim creates itself (OSMesa, EGL) and no X display. See the .cxx for the
+// measured facts behind each work-around.
+//
+// libShapeSimRendering defines two symbols that shadow the system ones for the
+// whole process (ELF interposition, first definition in load order wins):
+//  - glewInit: forwards to libGLEW's and turns GLEW_ERROR_NO_GLX_DISPLAY and
+//    GLEW_ERROR_GLX_VERSION_11_ONLY (GLX missing, returned only after the GL
+//    part succeeded) into GLEW_OK, so VTK accepts the context;
+//  - glXGetProcAddressARB / glXGetProcAddress: GLEW resolves every GL function
+//    through it; they answer with OSMesaGetProcAddress when an OSMesa context
+//    is current, eglGetProcAddress when an EGL context is current, and with
+//    the real GLX look-up otherwise.
+// For that, libShapeSimRendering must be loaded before libGLEW and libGL, and
+// libOSMesa before libGL; ShapeSim::Rendering's CMake link interface puts them
+// in that order for every target that links it (see CMakeLists.txt).
+#ifndef vtkShapeSimGLCompatibility_h
+#define vtkShapeSimGLCompatibility_h
+
+#include "ShapeSimRenderingModule.h"
+
+#include <string>
+
+namespace vtkShapeSimGLCompatibility
+{
+// Which kind of context a ShapeSim window made current.
+enum class Backend
+{
+  None,
+  OSMesa,
+  EGL
+};
+
+// Number of calls that went through ShapeSim's glewInit / look-up wrappers in
+// this process: zero after a window initialised means the interposition is
+// not in effect (wrong link order), which the windows report as an error.
+SHAPESIMRENDERING_EXPORT unsigned long GetGlewInitCalls();
+SHAPESIMRENDERING_EXPORT unsigned long GetProcAddressCalls();
+
+// Called by a window before it makes its context current: releases a
+// context of the other backend that is still current on this thread, so the
+// look-up wrapper and libglapi's dispatch never see two current contexts.
+SHAPESIMRENDERING_EXPORT void ReleaseOtherBackend(Backend backend);
+
+// Called by a window after it made `context` current / released or destroyed
+// it. The look-up wrapper routes by what was noted here.
+SHAPESIMRENDERING_EXPORT void NoteCurrent(Backend backend, void* context);
+SHAPESIMRENDERING_EXPORT void NoteReleased(void* context);
+// True when `context` of `backend` was the last one noted current on this
+// thread (OSMesaGetCurrentContext alone cannot tell, see the .cxx).
+SHAPESIMRENDERING_EXPORT bool IsCurrent(Backend backend, void* context);
+
+// Called by a window after it made its context current. GLEW's function
+// pointers are process-global and hold whatever the last glewInit resolved;
+// when that was for the other backend, glewInit runs again so they dispatch
+// to the right library. False (with a message) when glewInit fails.
+SHAPESIMRENDERING_EXPORT bool EnsureGlewFor(Backend backend, std::string& errorMessage);
+
+// The backend GLEW's pointers were last resolved for.
+SHAPESIMRENDERING_EXPORT Backend GetGlewBackend();
+
+// True when the GL 1.x functions VTK calls directly (glClear, ...) resolve to
+// libOSMesa in this process, as OSMesa needs; otherwise false and a message
+// naming the library that comes first.
+SHAPESIMRENDERING_EXPORT bool OSMesaEntryPointsInEffect(std::string& errorMessage);
+
+// The message a window reports when VTK's glewInit was not ours.
+SHAPESIMRENDERING_EXPORT std::string InterpositionFailureMessage();
+}
+
+#endif

@@ -1,0 +1,239 @@
+#include "vtkShapeSimOSMesaRenderWindow.h"
+
+#include "vtkShapeSimGLCompatibility.h"
+
+#include "vtkObjectFactory.h"
+#include "vtk_glew.h"
+
+// glew.h undefines GLAPI, which osmesa.h's declarations use.
+#ifndef GLAPI
+#define GLAPI extern
+#endif
+#ifndef GLAPIENTRY
+#define GLAPIENTRY
+#endif
+#include <GL/osmesa.h>
+
+#include <algorithm>
+#include <vector>
+
+vtkStandardNewMacro(vtkShapeSimOSMesaRenderWindow);
+
+struct vtkShapeSimOSMesaRenderWindow::Internals
+{
+  OSMesaContext Context = nullptr;
+  // OSMesa renders the default framebuffer into client memory; VTK itself
+  // draws into its own framebuffer objects, so this only has to exist and
+  // follow the window size.
+  std::vector<unsigned char> ColorBuffer;
+  int BoundSize[2] = { 0, 0 };
+};
+
+vtkShapeSimOSMesaRenderWindow::vtkShapeSimOSMesaRenderWindow()
+  : Internal(new Internals)
+{
+  this->SetWindowName("ShapeSim OSMesa");
+  // No window to show: VTK renders into its framebuffer objects only.
+  this->ShowWindow = false;
+  this->UseOffScreenBuffers = true;
+  // Depth read-back must be the rasterised depth, not a multisample resolve.
+  this->MultiSamples = 0;
+  this->ReadyForRendering = true;
+  this->Mapped = 1;
+}
+
+vtkShapeSimOSMesaRenderWindow::~vtkShapeSimOSMesaRenderWindow()
+{
+  // The base destructor's Finalize() would run without our context.
+  this->Finalize();
+}
+
+void vtkShapeSimOSMesaRenderWindow::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Context: " << this->Internal->Context << "\n";
+  os << indent << "ContextError: " << this->ContextError << "\n";
+}
+
+bool vtkShapeSimOSMesaRenderWindow::CreateContext()
+{
+  // Without this every GL call VTK makes directly would be a silent no-op.
+  std::string order;
+  if (!vtkShapeSimGLCompatibility::OSMesaEntryPointsInEffect(order))
+  {
+    this->ContextError = "OSMesa: " + order;
+    return false;
+  }
+  // OSMesa only gives a core profile when asked with attributes; VTK 9.1's
+  // shaders need 3.2.
+  const int attributes[] = { OSMESA_FORMAT,
+    OSMESA_RGBA,
+    OSMESA_DEPTH_BITS,
+    24,
+    OSMESA_STENCIL_BITS,
+    8,
+    OSMESA_ACCUM_BITS,
+    0,
+    OSMESA_PROFILE,
+    OSMESA_CORE_PROFILE,
+    OSMESA_CONTEXT_MAJOR_VERSION,
+    3,
+    OSMESA_CONTEXT_MINOR_VERSION,
+    2,
+    0 };
+  this->Internal->Context = OSMesaCreateContextAttribs(attributes, nullptr);
+  if (!this->Internal->Context)
+  {
+    this->ContextError =
+      "OSMesa: OSMesaCreateContextAttribs failed for an OpenGL 3.2 core profile context";
+    return false;
+  }
+  this->ContextError.clear();
+  return true;
+}
+
+bool vtkShapeSimOSMesaRenderWindow::BindBuffer()
+{
+  auto& in = *this->Internal;
+  const int width = std::max(1, this->Size[0]);
+  const int height = std::max(1, this->Size[1]);
+  if (this->IsCurrent() && in.BoundSize[0] == width && in.BoundSize[1] == height)
+  {
+    return true;
+  }
+  const size_t bytes = static_cast<size_t>(width) * static_cast<size_t>(height) * 4;
+  if (in.ColorBuffer.size() != bytes)
+  {
+    in.ColorBuffer.assign(bytes, 0);
+  }
+  if (!OSMesaMakeCurrent(in.Context, in.ColorBuffer.data(), GL_UNSIGNED_BYTE, width, height))
+  {
+    in.BoundSize[0] = in.BoundSize[1] = 0;
+    this->ContextError = "OSMesa: OSMesaMakeCurrent failed";
+    return false;
+  }
+  in.BoundSize[0] = width;
+  in.BoundSize[1] = height;
+  vtkShapeSimGLCompatibility::NoteCurrent(vtkShapeSimGLCompatibility::Backend::OSMesa, in.Context);
+  return true;
+}
+
+void vtkShapeSimOSMesaRenderWindow::Initialize()
+{
+  if (!this->Internal->Context && !this->CreateContext())
+  {
+    vtkErrorMacro(<< this->ContextError);
+    return;
+  }
+  this->MakeCurrent();
+  if (!this->IsCurrent())
+  {
+    vtkErrorMacro(<< this->ContextError);
+    return;
+  }
+  if (this->Initialized)
+  {
+    return;
+  }
+  const unsigned long glewCalls = vtkShapeSimGLCompatibility::GetGlewInitCalls();
+  this->OpenGLInit();
+  if (!this->Initialized)
+  {
+    this->ContextError = vtkShapeSimGLCompatibility::GetGlewInitCalls() == glewCalls
+                           ? "OSMesa: " + vtkShapeSimGLCompatibility::InterpositionFailureMessage()
+                           : "OSMesa: VTK refused the context (OpenGL 3.2 not available?)";
+    vtkErrorMacro(<< this->ContextError);
+  }
+}
+
+void vtkShapeSimOSMesaRenderWindow::Render()
+{
+  // vtkGenericOpenGLRenderWindow::Render would initialise VTK's GL state
+  // before any context exists.
+  this->Initialize();
+  if (!this->Initialized)
+  {
+    return;
+  }
+  this->Superclass::Render();
+}
+
+void vtkShapeSimOSMesaRenderWindow::MakeCurrent()
+{
+  if (!this->Internal->Context)
+  {
+    return;
+  }
+  vtkShapeSimGLCompatibility::ReleaseOtherBackend(vtkShapeSimGLCompatibility::Backend::OSMesa);
+  if (!this->BindBuffer())
+  {
+    vtkErrorMacro(<< this->ContextError);
+    return;
+  }
+  std::string message;
+  if (this->Initialized && !vtkShapeSimGLCompatibility::EnsureGlewFor(
+                             vtkShapeSimGLCompatibility::Backend::OSMesa, message))
+  {
+    vtkErrorMacro(<< "OSMesa: " << message);
+  }
+}
+
+bool vtkShapeSimOSMesaRenderWindow::IsCurrent()
+{
+  return vtkShapeSimGLCompatibility::IsCurrent(
+           vtkShapeSimGLCompatibility::Backend::OSMesa, this->Internal->Context) &&
+         OSMesaGetCurrentContext() == this->Internal->Context;
+}
+
+void vtkShapeSimOSMesaRenderWindow::ReleaseCurrent()
+{
+  if (this->IsCurrent())
+  {
+    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    this->Internal->BoundSize[0] = this->Internal->BoundSize[1] = 0;
+    vtkShapeSimGLCompatibility::NoteReleased(this->Internal->Context);
+  }
+}
+
+void vtkShapeSimOSMesaRenderWindow::Finalize()
+{
+  auto& in = *this->Internal;
+  if (!in.Context)
+  {
+    return;
+  }
+  if (this->Initialized)
+  {
+    this->MakeCurrent();
+    // Frees VBOs, shaders, textures and framebuffers while the context lives.
+    this->ReleaseGraphicsResources(this);
+  }
+  this->ReleaseCurrent();
+  vtkShapeSimGLCompatibility::NoteReleased(in.Context);
+  OSMesaDestroyContext(in.Context);
+  in.Context = nullptr;
+  in.ColorBuffer = std::vector<unsigned char>();
+  in.BoundSize[0] = in.BoundSize[1] = 0;
+  this->Initialized = false;
+}
+
+void vtkShapeSimOSMesaRenderWindow::SetSize(int width, int height)
+{
+  this->Superclass::SetSize(width, height);
+  // A bound colour buffer must follow the size before the next GL call.
+  if (this->IsCurrent())
+  {
+    this->BindBuffer();
+  }
+}
+
+int vtkShapeSimOSMesaRenderWindow::SupportsOpenGL()
+{
+  this->Initialize();
+  return this->Initialized ? 1 : 0;
+}
+
+void* vtkShapeSimOSMesaRenderWindow::GetGenericContext()
+{
+  return this->Internal->Context;
+}

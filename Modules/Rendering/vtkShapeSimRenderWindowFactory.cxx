@@ -1,0 +1,168 @@
+#include "vtkShapeSimRenderWindowFactory.h"
+
+#include "vtkShapeSimEGLRenderWindow.h"
+#include "vtkShapeSimOSMesaRenderWindow.h"
+
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkRenderWindow.h"
+#include "vtk_glew.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+
+vtkStandardNewMacro(vtkShapeSimRenderWindowFactory);
+
+namespace
+{
+// Creates and initialises one backend's window; the failure text comes from
+// the window, so VTK's own error output is silenced while trying.
+template<typename Window>
+vtkSmartPointer<vtkRenderWindow> TryCreate(std::string& errorMessage)
+{
+  vtkNew<vtkCallbackCommand> silence;
+  silence->SetCallback([](vtkObject*, unsigned long, void*, void*) {});
+  auto window = vtkSmartPointer<Window>::New();
+  const unsigned long tag = window->AddObserver(vtkCommand::ErrorEvent, silence);
+  window->Initialize();
+  window->RemoveObserver(tag);
+  if (!window->IsInitialized())
+  {
+    errorMessage = window->GetContextError();
+    return nullptr;
+  }
+  errorMessage.clear();
+  return window;
+}
+
+std::string Lower(std::string text)
+{
+  std::transform(text.begin(),
+    text.end(),
+    text.begin(),
+    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text;
+}
+
+std::string JoinNames()
+{
+  std::string names;
+  for (const auto& name : vtkShapeSimRenderWindowFactory::GetBackendNames())
+  {
+    names += (names.empty() ? "" : ", ") + name;
+  }
+  return names;
+}
+}
+
+void vtkShapeSimRenderWindowFactory::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Backends: " << JoinNames() << "\n";
+}
+
+std::vector<std::string> vtkShapeSimRenderWindowFactory::GetBackendNames()
+{
+  return { "osmesa", "egl", "auto" };
+}
+
+std::string vtkShapeSimRenderWindowFactory::ResolveBackend(const std::string& backend)
+{
+  if (!backend.empty())
+  {
+    return Lower(backend);
+  }
+  const char* environment = std::getenv("SHAPESIM_GL");
+  if (environment && *environment)
+  {
+    return Lower(environment);
+  }
+  return "auto";
+}
+
+bool vtkShapeSimRenderWindowFactory::IsKnownBackend(const std::string& backend)
+{
+  const auto names = GetBackendNames();
+  return std::find(names.begin(), names.end(), ResolveBackend(backend)) != names.end();
+}
+
+vtkSmartPointer<vtkRenderWindow> vtkShapeSimRenderWindowFactory::CreateRenderWindow(
+  const std::string& backend,
+  std::string& errorMessage)
+{
+  const std::string resolved = ResolveBackend(backend);
+  if (!IsKnownBackend(resolved))
+  {
+    const std::string origin = backend.empty() ? " (from SHAPESIM_GL)" : "";
+    errorMessage =
+      "unknown OpenGL backend '" + resolved + "'" + origin + "; allowed: " + JoinNames();
+    return nullptr;
+  }
+  if (resolved == "osmesa")
+  {
+    return TryCreate<vtkShapeSimOSMesaRenderWindow>(errorMessage);
+  }
+  if (resolved == "egl")
+  {
+    return TryCreate<vtkShapeSimEGLRenderWindow>(errorMessage);
+  }
+  // auto: EGL first, it is the long-term path (Mesa 25.1 dropped OSMesa).
+  std::string eglError;
+  if (auto window = TryCreate<vtkShapeSimEGLRenderWindow>(eglError))
+  {
+    errorMessage.clear();
+    return window;
+  }
+  std::string osmesaError;
+  if (auto window = TryCreate<vtkShapeSimOSMesaRenderWindow>(osmesaError))
+  {
+    errorMessage.clear();
+    return window;
+  }
+  errorMessage = "no OpenGL context could be created: " + eglError + "; " + osmesaError;
+  return nullptr;
+}
+
+std::string vtkShapeSimRenderWindowFactory::GetBackendOf(vtkRenderWindow* window)
+{
+  if (vtkShapeSimOSMesaRenderWindow::SafeDownCast(window))
+  {
+    return "osmesa";
+  }
+  if (vtkShapeSimEGLRenderWindow::SafeDownCast(window))
+  {
+    return "egl";
+  }
+  return "";
+}
+
+bool vtkShapeSimRenderWindowFactory::QueryGLInfo(vtkRenderWindow* window, GLInfo& info)
+{
+  info = GLInfo();
+  info.Backend = GetBackendOf(window);
+  if (info.Backend.empty())
+  {
+    return false;
+  }
+  if (auto egl = vtkShapeSimEGLRenderWindow::SafeDownCast(window))
+  {
+    info.Platform = egl->GetPlatform();
+  }
+  window->MakeCurrent();
+  if (!window->IsCurrent())
+  {
+    return false;
+  }
+  const auto text = [](GLenum name)
+  {
+    const auto* value = reinterpret_cast<const char*>(glGetString(name));
+    return std::string(value ? value : "");
+  };
+  info.Vendor = text(GL_VENDOR);
+  info.Renderer = text(GL_RENDERER);
+  info.Version = text(GL_VERSION);
+  return !info.Version.empty();
+}

@@ -1,0 +1,25 @@
+set(distance_field_test_libraries
+  ShapeSim::DistanceField ShapeSim::Core VTK::FiltersCore VTK::FiltersSources
+  VTK::FiltersGeneral VTK::CommonComputationalGeometry VTK::IOPLY VTK::CommonDataModel)
+
+shapesim_add_gtest(TestExactDistance
+  SOURCES TestExactDistance.cxx
+  LIBRARIES ${distance_field_test_libraries}
+  LABELS DistanceField)
+
+# Renders off-screen through OSMesa and EGL (ShapeSim::Rendering).
+if (TARGET ShapeSim::Rendering)
+  shapesim_add_gtest(TestZBufferDistance
+    SOURCES TestZBufferDistance.cxx
+    LIBRARIES ${distance_field_test_libraries} ShapeSim::Rendering VTK::RenderingOpenGL2
+    LABELS DistanceField)
+endif ()
+
+# The sdf subcommand, run as a program.
+find_package(nlohmann_json 3 REQUIRED)
+shapesim_add_gtest(TestSdfCli
+  SOURCES TestSdfCli.cxx
+  LIBRARIES VTK::FiltersSources VTK::FiltersCore VTK::IOGeometry VTK::IOXML
+    VTK::CommonDataModel nlohmann_json::nlohmann_json
+  LABELS DistanceField)
+add_dependencies(TestSdfCli shapesim)

@@ -1,0 +1,19 @@
+find_package(nlohmann_json 3 REQUIRED)
+
+shapesim_add_gtest(TestShapeSimMeshReader
+  SOURCES TestMeshReader.cxx
+  LIBRARIES ShapeSim::IO VTK::FiltersCore VTK::IOPLY VTK::IOLegacy VTK::IOXML
+  LABELS IO)
+
+shapesim_add_gtest(TestShapeSimSurfaceValidator
+  SOURCES TestSurfaceValidator.cxx
+  LIBRARIES ShapeSim::IO VTK::FiltersCore VTK::FiltersSources
+  LABELS IO)
+
+# Runs the shapesim program on every shared mesh and bone.
+shapesim_add_gtest(TestShapeSimPropsCli
+  SOURCES TestPropsCli.cxx
+  LIBRARIES ShapeSim::IO VTK::FiltersCore VTK::CommonTransforms VTK::FiltersGeneral VTK::IOXML
+    nlohmann_json::nlohmann_json
+  LABELS IO)
+add_dependencies(TestShapeSimPropsCli shapesim)
