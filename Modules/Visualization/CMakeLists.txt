@@ -1,4 +1,5 @@
 vtk_module_add_module(ShapeSim::Visualization
   CLASSES
+    vtkShapeSimPictureAlgorithm
     vtkShapeSimHistogramChart
     vtkShapeSimDeviationView)

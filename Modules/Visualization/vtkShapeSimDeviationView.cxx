@@ -1,7 +1,6 @@
 #include "vtkShapeSimDeviationView.h"
 
 #include "vtkActor.h"
-#include "vtkAutoInit.h"
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
@@ -20,24 +19,20 @@
 #include "vtkRenderer.h"
 #include "vtkScalarBarActor.h"
 #include "vtkShapeSimErrorCode.h"
-#include "vtkShapeSimRenderWindowFactory.h"
-#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTextActor.h"
 #include "vtkTextProperty.h"
-#include "vtkWindowToImageFilter.h"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
-
-VTK_MODULE_INIT(vtkRenderingFreeType);
-VTK_MODULE_INIT(vtkRenderingOpenGL2);
 
 vtkStandardNewMacro(vtkShapeSimDeviationView);
 
 vtkShapeSimDeviationView::vtkShapeSimDeviationView()
 {
   this->SetNumberOfInputPorts(2);
+  this->Width = 1200;
+  this->Height = 600;
   this->SetArrayName("SignedDistance");
   this->SetTitleA("A");
   this->SetTitleB("B");
@@ -50,22 +45,11 @@ vtkShapeSimDeviationView::~vtkShapeSimDeviationView()
   this->SetTitleA(nullptr);
   this->SetTitleB(nullptr);
   this->SetColourBarTitle(nullptr);
-  this->SetRenderBackend(nullptr);
 }
 
 int vtkShapeSimDeviationView::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
-  return 1;
-}
-
-int vtkShapeSimDeviationView::RequestInformation(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
-{
-  int extent[6] = { 0, this->Width - 1, 0, this->Height - 1, 0, 0 };
-  vtkInformation* info = outputVector->GetInformationObject(0);
-  info->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
-  vtkDataObject::SetPointDataActiveScalarInfo(info, VTK_UNSIGNED_CHAR, 3);
   return 1;
 }
 
@@ -112,16 +96,11 @@ int vtkShapeSimDeviationView::RequestData(
     range = 1e-6; // identical surfaces: every point at distance 0
   }
 
-  std::string error;
-  auto window = vtkShapeSimRenderWindowFactory::CreateRenderWindow(
-    this->RenderBackend ? this->RenderBackend : "", error);
+  auto window = this->CreateRenderWindow("deviation view");
   if (!window)
   {
-    this->SetErrorCode(vtkShapeSimErrorCode::NoGraphicsContext);
-    vtkErrorMacro("No off-screen OpenGL context for the view: " << error);
     return 0;
   }
-  window->SetSize(this->Width, this->Height);
 
   // Blue (inside the other shape) - white (on it) - red (outside it).
   vtkNew<vtkColorTransferFunction> diverging;
@@ -229,13 +208,7 @@ int vtkShapeSimDeviationView::RequestData(
   barRenderer->AddActor2D(bar);
   window->AddRenderer(barRenderer);
 
-  window->Render();
-  vtkNew<vtkWindowToImageFilter> capture;
-  capture->SetInput(window);
-  capture->SetInputBufferTypeToRGB();
-  capture->ReadFrontBufferOff();
-  capture->Update();
-  output->ShallowCopy(capture->GetOutput());
+  CaptureInto(window, output);
   return 1;
 }
 
@@ -244,5 +217,4 @@ void vtkShapeSimDeviationView::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "ArrayName: " << (this->ArrayName ? this->ArrayName : "") << "\n";
   os << indent << "Range: " << this->Range << "\n";
-  os << indent << "Size: " << this->Width << " x " << this->Height << "\n";
 }

@@ -7,13 +7,13 @@
 #define vtkShapeSimDeviationView_h
 
 #include "ShapeSimVisualizationModule.h"
-#include "vtkImageAlgorithm.h"
+#include "vtkShapeSimPictureAlgorithm.h"
 
-class SHAPESIMVISUALIZATION_EXPORT vtkShapeSimDeviationView : public vtkImageAlgorithm
+class SHAPESIMVISUALIZATION_EXPORT vtkShapeSimDeviationView : public vtkShapeSimPictureAlgorithm
 {
 public:
   static vtkShapeSimDeviationView* New();
-  vtkTypeMacro(vtkShapeSimDeviationView, vtkImageAlgorithm);
+  vtkTypeMacro(vtkShapeSimDeviationView, vtkShapeSimPictureAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
   vtkSetStringMacro(ArrayName);
@@ -29,19 +29,12 @@ public:
   // over both surfaces, so a few far points do not wash the map out.
   vtkSetMacro(Range, double);
   vtkGetMacro(Range, double);
-  vtkSetClampMacro(Width, int, 64, 8192);
-  vtkGetMacro(Width, int);
-  vtkSetClampMacro(Height, int, 64, 8192);
-  vtkGetMacro(Height, int);
-  vtkSetStringMacro(RenderBackend);
-  vtkGetStringMacro(RenderBackend);
 
 protected:
   vtkShapeSimDeviationView();
   ~vtkShapeSimDeviationView() override;
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
-  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
 private:
@@ -52,10 +45,7 @@ private:
   char* TitleA = nullptr;
   char* TitleB = nullptr;
   char* ColourBarTitle = nullptr;
-  char* RenderBackend = nullptr;
   double Range = 0.0;
-  int Width = 1200;
-  int Height = 600;
 };
 
 #endif

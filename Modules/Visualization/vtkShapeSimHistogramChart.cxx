@@ -7,34 +7,26 @@
 #include "vtkContextScene.h"
 #include "vtkContextView.h"
 #include "vtkImageData.h"
+#include "vtkRenderWindow.h"
+#include "vtkShapeSimErrorCode.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
-#include "vtkDataArray.h"
 #include "vtkPen.h"
-#include "vtkPointData.h"
 #include "vtkPlot.h"
-#include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
-#include "vtkShapeSimErrorCode.h"
-#include "vtkShapeSimRenderWindowFactory.h"
-#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTable.h"
 #include "vtkTextProperty.h"
-#include "vtkWindowToImageFilter.h"
 
-// The chart needs the OpenGL 2D device and FreeType text whoever links us.
+// The chart needs the OpenGL 2D device whoever links us.
 VTK_MODULE_INIT(vtkInteractionStyle); // vtkContextView makes an interactor
 VTK_MODULE_INIT(vtkRenderingContextOpenGL2);
-VTK_MODULE_INIT(vtkRenderingFreeType);
-VTK_MODULE_INIT(vtkRenderingOpenGL2);
 
 vtkStandardNewMacro(vtkShapeSimHistogramChart);
 
 vtkShapeSimHistogramChart::vtkShapeSimHistogramChart()
 {
-  this->SetNumberOfInputPorts(1);
   this->SetTitle("Distance histograms");
   this->SetLabelA("h_A: B inside offset hulls of A");
   this->SetLabelB("h_B: A inside offset hulls of B");
@@ -45,22 +37,11 @@ vtkShapeSimHistogramChart::~vtkShapeSimHistogramChart()
   this->SetTitle(nullptr);
   this->SetLabelA(nullptr);
   this->SetLabelB(nullptr);
-  this->SetRenderBackend(nullptr);
 }
 
 int vtkShapeSimHistogramChart::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkTable");
-  return 1;
-}
-
-int vtkShapeSimHistogramChart::RequestInformation(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
-{
-  int extent[6] = { 0, this->Width - 1, 0, this->Height - 1, 0, 0 };
-  vtkInformation* info = outputVector->GetInformationObject(0);
-  info->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
-  vtkDataObject::SetPointDataActiveScalarInfo(info, VTK_UNSIGNED_CHAR, 3);
   return 1;
 }
 
@@ -76,16 +57,11 @@ int vtkShapeSimHistogramChart::RequestData(
     vtkErrorMacro("The input is not a distance histogram table (offset, h_A, h_B)");
     return 0;
   }
-  std::string error;
-  auto window = vtkShapeSimRenderWindowFactory::CreateRenderWindow(
-    this->RenderBackend ? this->RenderBackend : "", error);
+  auto window = this->CreateRenderWindow("chart");
   if (!window)
   {
-    this->SetErrorCode(vtkShapeSimErrorCode::NoGraphicsContext);
-    vtkErrorMacro("No off-screen OpenGL context for the chart: " << error);
     return 0;
   }
-  window->SetSize(this->Width, this->Height);
 
   vtkNew<vtkContextView> view;
   view->SetRenderWindow(window);
@@ -126,14 +102,7 @@ int vtkShapeSimHistogramChart::RequestData(
     axis->GetLabelProperties()->SetFontSize(12);
   }
 
-  window->Render();
-  vtkNew<vtkWindowToImageFilter> capture;
-  capture->SetInput(window);
-  capture->SetInputBufferTypeToRGB();
-  capture->ReadFrontBufferOff();
-  capture->Update();
-  output->ShallowCopy(capture->GetOutput());
-  output->GetPointData()->GetScalars()->SetName("RGB");
+  CaptureInto(window, output);
   return 1;
 }
 
@@ -141,6 +110,4 @@ void vtkShapeSimHistogramChart::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Title: " << (this->Title ? this->Title : "(none)") << "\n";
-  os << indent << "Size: " << this->Width << " x " << this->Height << "\n";
-  os << indent << "RenderBackend: " << (this->RenderBackend ? this->RenderBackend : "") << "\n";
 }

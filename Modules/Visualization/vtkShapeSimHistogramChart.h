@@ -8,15 +8,13 @@
 #define vtkShapeSimHistogramChart_h
 
 #include "ShapeSimVisualizationModule.h"
-#include "vtkImageAlgorithm.h"
+#include "vtkShapeSimPictureAlgorithm.h"
 
-#include <string>
-
-class SHAPESIMVISUALIZATION_EXPORT vtkShapeSimHistogramChart : public vtkImageAlgorithm
+class SHAPESIMVISUALIZATION_EXPORT vtkShapeSimHistogramChart : public vtkShapeSimPictureAlgorithm
 {
 public:
   static vtkShapeSimHistogramChart* New();
-  vtkTypeMacro(vtkShapeSimHistogramChart, vtkImageAlgorithm);
+  vtkTypeMacro(vtkShapeSimHistogramChart, vtkShapeSimPictureAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
   vtkSetStringMacro(Title);
@@ -26,20 +24,12 @@ public:
   vtkGetStringMacro(LabelA);
   vtkSetStringMacro(LabelB);
   vtkGetStringMacro(LabelB);
-  vtkSetClampMacro(Width, int, 64, 8192);
-  vtkGetMacro(Width, int);
-  vtkSetClampMacro(Height, int, 64, 8192);
-  vtkGetMacro(Height, int);
-  // Render window backend: "osmesa", "egl", "auto" or "" ($SHAPESIM_GL).
-  vtkSetStringMacro(RenderBackend);
-  vtkGetStringMacro(RenderBackend);
 
 protected:
   vtkShapeSimHistogramChart();
   ~vtkShapeSimHistogramChart() override;
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
-  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
 private:
@@ -49,9 +39,6 @@ private:
   char* Title = nullptr;
   char* LabelA = nullptr;
   char* LabelB = nullptr;
-  char* RenderBackend = nullptr;
-  int Width = 900;
-  int Height = 600;
 };
 
 #endif
