@@ -18,9 +18,11 @@ function(shapesim_add_gtest name)
     "SHAPESIM_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\""
     "SHAPESIM_EXECUTABLE=\"$<TARGET_FILE:shapesim>\"")
   vtk_module_autoinit(TARGETS ${name} MODULES ${arg_LIBRARIES})
-  # No test may need an X display.
+  # No test may need an X display. A list of labels must reach the property
+  # as one value.
+  string(REPLACE ";" "\\;" labels "${arg_LABELS}")
   gtest_discover_tests(${name}
-    PROPERTIES ENVIRONMENT "DISPLAY=" LABELS "${arg_LABELS}"
+    PROPERTIES ENVIRONMENT "DISPLAY=" LABELS "${labels}"
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -43,6 +43,7 @@ struct CompareOptions
   int Bins = 200;
   std::string Backend = "exact";
   std::string GL;
+  std::string Propagation = "euclidean";
   bool AllowReflection = false;
   double SymmetryTolerance = -1.0;
   double AngleStep = -1.0;
@@ -208,6 +209,13 @@ Command RegisterCompareCommand(CLI::App& app)
        "OpenGL for zbuffer and the pictures: osmesa, egl or auto (default: $SHAPESIM_GL, "
        "else auto)")
     ->check(CLI::IsMember({ "osmesa", "egl", "auto" }));
+  sub->add_option("--propagation", options->Propagation,
+       "zbuffer: slices to 3D by the exact Euclidean min_k sqrt(d_k^2 + dz^2) (euclidean, the "
+       "default: NVE within 5% of the exact backend's at resolution 128, 11% at 64) or by the "
+       "paper's D3D = d_xy + |dz| sweeps (d3d: 16-18% above, D3D overestimates away from the "
+       "surface)")
+    ->check(CLI::IsMember({ "d3d", "euclidean" }))
+    ->capture_default_str();
   sub->add_flag("--allow-reflection", options->AllowReflection,
     "Also consider mirror images (e.g. match a left bone to a right one)");
   sub->add_option("--symmetry-tolerance", options->SymmetryTolerance,
@@ -244,6 +252,9 @@ Command RegisterCompareCommand(CLI::App& app)
     comparison->SetBackend(options->Backend == "zbuffer" ? vtkShapeSimSignedDistanceField::ZBuffer
                                                          : vtkShapeSimSignedDistanceField::Exact);
     comparison->SetRenderBackend(options->GL.c_str());
+    comparison->SetZBufferPropagation(options->Propagation == "euclidean"
+        ? vtkShapeSimSignedDistanceField::Euclidean
+        : vtkShapeSimSignedDistanceField::PaperD3D);
     comparison->SetAllowReflection(options->AllowReflection);
     comparison->SetSymmetryTolerance(options->SymmetryTolerance);
     comparison->SetAngleStep(options->AngleStep);
@@ -302,6 +313,7 @@ Command RegisterCompareCommand(CLI::App& app)
     if (options->Backend == "zbuffer")
     {
       report["gl"] = options->GL.empty() ? "default" : options->GL;
+      report["propagation"] = options->Propagation;
     }
     for (const std::string& warning : comparison->GetWarnings())
     {

@@ -37,6 +37,7 @@ struct SdfOptions
   std::string GL;
   double Margin = -1.0;
   int SlicesPerRender = 1;
+  std::string Propagation = "d3d";
   bool Canonical = false;
 };
 
@@ -118,6 +119,9 @@ int RunSdf(const SdfOptions& options)
                                                  : vtkShapeSimSignedDistanceField::Exact);
   field->SetRenderBackend(options.GL.c_str());
   field->SetSlicesPerRender(options.SlicesPerRender);
+  field->SetPropagation(options.Propagation == "euclidean"
+      ? vtkShapeSimSignedDistanceField::Euclidean
+      : vtkShapeSimSignedDistanceField::PaperD3D);
   ProgressPrinter printer;
   printer.Options = &options.Common;
   vtkNew<vtkCallbackCommand> progress;
@@ -223,6 +227,11 @@ Command RegisterSdfCommand(CLI::App& app)
   command.Sub->add_option("--slices-per-render", options->SlicesPerRender,
     "zbuffer: slices drawn side by side per render (0: as many as fit a 2048x2048 window)")
     ->check(CLI::NonNegativeNumber)
+    ->capture_default_str();
+  command.Sub->add_option("--propagation", options->Propagation,
+    "zbuffer: slices to 3D by the paper's D3D = d_xy + |dz| sweeps (d3d) or by the exact "
+    "Euclidean min_k sqrt(d_k^2 + dz^2) (euclidean)")
+    ->check(CLI::IsMember({ "d3d", "euclidean" }))
     ->capture_default_str();
   command.Sub->add_flag("--canonical", options->Canonical,
     "Sample the surface in its canonical pose (unit volume, principal axes) on a grid "

@@ -254,9 +254,12 @@ bool vtkShapeSimExactDistance::Compute(
       ab[0] * ac[1] - ab[1] * ac[0] };
   }
 
-  // Rows along x, in blocks so progress is reported from this thread.
+  // Rows along x, in blocks so progress is reported from this thread. Each
+  // block ends with the threads waiting for each other, which on a loaded
+  // machine costs time slices: blocks of at least 2^18 points, at most 50.
   const vtkIdType rows = static_cast<vtkIdType>(dims[1]) * dims[2];
-  const vtkIdType blocks = std::min<vtkIdType>(rows, 50);
+  const vtkIdType blocks =
+    std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, total >> 18 }));
   std::atomic<long long> normalSigns(0);
   for (vtkIdType b = 0; b < blocks; ++b)
   {

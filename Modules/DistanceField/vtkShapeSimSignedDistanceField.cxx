@@ -97,6 +97,11 @@ const char* vtkShapeSimSignedDistanceField::GetBackendName(int backend)
   return backend == ZBuffer ? "zbuffer" : "exact";
 }
 
+const char* vtkShapeSimSignedDistanceField::GetPropagationName(int propagation)
+{
+  return propagation == Euclidean ? "euclidean" : "d3d";
+}
+
 void vtkShapeSimSignedDistanceField::SetReferenceGridData(vtkImageData* grid)
 {
   this->SetInputData(1, grid);
@@ -331,6 +336,9 @@ int vtkShapeSimSignedDistanceField::RequestData(
     zbuffer->SetSurface(triangles);
     zbuffer->SetRenderBackend(this->RenderBackend);
     zbuffer->SetSlicesPerRender(this->SlicesPerRender);
+    zbuffer->SetPropagation(this->Propagation == Euclidean
+        ? vtkShapeSimZBufferDistance::Euclidean
+        : vtkShapeSimZBufferDistance::PaperD3D);
     zbuffer->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
     const bool computed = zbuffer->Compute(dims, first, spacing[0], values);
     this->RenderBackendUsed = zbuffer->GetBackendUsed();
@@ -365,5 +373,6 @@ void vtkShapeSimSignedDistanceField::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumNumberOfPoints: " << this->MaximumNumberOfPoints << "\n";
   os << indent << "RenderBackend: " << this->RenderBackend << "\n";
   os << indent << "SlicesPerRender: " << this->SlicesPerRender << "\n";
+  os << indent << "Propagation: " << GetPropagationName(this->Propagation) << "\n";
   os << indent << "ComputeSeconds: " << this->ComputeSeconds << "\n";
 }

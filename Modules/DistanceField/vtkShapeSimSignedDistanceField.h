@@ -20,6 +20,8 @@
 //    distances rendered into an off-screen depth buffer, then the two sweeps
 //    with D3D = d_xy + |dz| and the sign-change rule of Fig. 5. Needs a closed
 //    surface and an OpenGL context (RenderBackend "osmesa", "egl" or "auto").
+//    Propagation Euclidean replaces D3D by the exact Euclidean combination
+//    of the same slice distances, min_k sqrt(d_k^2 + (z - z_k)^2).
 #ifndef vtkShapeSimSignedDistanceField_h
 #define vtkShapeSimSignedDistanceField_h
 
@@ -79,6 +81,21 @@ public:
   vtkSetClampMacro(SlicesPerRender, int, 0, VTK_INT_MAX);
   vtkGetMacro(SlicesPerRender, int);
 
+  // ZBuffer: how the slices' 2D distances extend to 3D. PaperD3D (default):
+  // the paper's two sweeps with D3D = d_xy + |dz| (overestimates away from
+  // the surface, up to sqrt(2) x); Euclidean: min over the slices k of
+  // sqrt(d_k^2 + (z - z_k)^2), from the same renderings.
+  enum PropagationType
+  {
+    PaperD3D = 0,
+    Euclidean = 1
+  };
+  vtkSetClampMacro(Propagation, int, PaperD3D, Euclidean);
+  vtkGetMacro(Propagation, int);
+  void SetPropagationToPaperD3D() { this->SetPropagation(PaperD3D); }
+  void SetPropagationToEuclidean() { this->SetPropagation(Euclidean); }
+  static const char* GetPropagationName(int propagation);
+
   // Samples both shapes on the grid of `grid` (its geometry only).
   void SetReferenceGridData(vtkImageData* grid);
   void SetReferenceGridConnection(vtkAlgorithmOutput* output);
@@ -109,6 +126,7 @@ protected:
   double MaximumNumberOfPoints;
   std::string RenderBackend;
   int SlicesPerRender = 1;
+  int Propagation = PaperD3D;
   double ComputeSeconds = 0.0;
   std::string RenderBackendUsed;
   int NumberOfRenders = 0;

@@ -92,10 +92,16 @@ inline double PointTriangleDistance2(const double* p, const double* a, const dou
     q[2] = b[2] + w * (c[2] - b[2]);
     return finish(q);
   }
-  const double sum = va + vb + vc;
-  if (!(sum > 0.0))
+  // Inside: barycentric weights from cross products with the normal, not from
+  // va, vb, vc, whose products of dot products cancel badly for points far
+  // away or thin triangles. A sliver (sine of its angle at a below 1e-6) is
+  // its edges, as is a zero-area triangle that fell through the tests above.
+  const double n[3] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+    ab[0] * ac[1] - ab[1] * ac[0] };
+  const double nn = Dot(n, n);
+  if (!(nn > 1e-12 * Dot(ab, ab) * Dot(ac, ac)))
   {
-    // Degenerate (zero-area) triangle that fell through: it is its edges.
+    // The nearest of the three edges.
     double x[3], best = SegmentDistance2(p, a, b, x);
     q[0] = x[0];
     q[1] = x[1];
@@ -113,8 +119,11 @@ inline double PointTriangleDistance2(const double* p, const double* a, const dou
     }
     return finish(q);
   }
-  const double denom = 1.0 / sum;
-  const double v = vb * denom, w = vc * denom;
+  const double apac[3] = { ap[1] * ac[2] - ap[2] * ac[1], ap[2] * ac[0] - ap[0] * ac[2],
+    ap[0] * ac[1] - ap[1] * ac[0] };
+  const double abap[3] = { ab[1] * ap[2] - ab[2] * ap[1], ab[2] * ap[0] - ab[0] * ap[2],
+    ab[0] * ap[1] - ab[1] * ap[0] };
+  const double v = Dot(apac, n) / nn, w = Dot(abap, n) / nn;
   q[0] = a[0] + ab[0] * v + ac[0] * w;
   q[1] = a[1] + ab[1] * v + ac[1] * w;
   q[2] = a[2] + ab[2] * v + ac[2] * w;
@@ -174,6 +183,16 @@ void vtkShapeSimTriangleBVH::Build(
     this->Stored[this->Order[s]] = s;
   }
   this->Corners.swap(stored);
+  this->Boxes.resize(6 * n);
+  for (int64_t s = 0; s < n; ++s)
+  {
+    const double* c = &this->Corners[9 * s];
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Boxes[6 * s + a] = std::min({ c[a], c[3 + a], c[6 + a] });
+      this->Boxes[6 * s + 3 + a] = std::max({ c[a], c[3 + a], c[6 + a] });
+    }
+  }
 }
 
 void vtkShapeSimTriangleBVH::BuildNode(
@@ -203,7 +222,7 @@ void vtkShapeSimTriangleBVH::BuildNode(
       cmax[a] = std::max(cmax[a], centroids[this->Order[i]][a]);
     }
   }
-  if (end - begin <= 4)
+  if (end - begin <= 8) // leaf size: 4 and 2 measured slower
   {
     node.First = begin;
     node.Count = static_cast<int32_t>(end - begin);
@@ -218,10 +237,100 @@ void vtkShapeSimTriangleBVH::BuildNode(
       axis = a;
     }
   }
-  const int64_t mid = begin + (end - begin) / 2;
-  std::nth_element(this->Order.begin() + begin, this->Order.begin() + mid,
-    this->Order.begin() + end,
-    [&](int64_t x, int64_t y) { return centroids[x][axis] < centroids[y][axis]; });
+  // Binned surface-area heuristic along that axis; the median when it fails.
+  constexpr int bins = 16;
+  int64_t mid = begin + (end - begin) / 2;
+  const double extent = cmax[axis] - cmin[axis];
+  if (extent > 0.0)
+  {
+    double bmin[bins][3], bmax[bins][3];
+    int64_t count[bins] = {};
+    for (int b = 0; b < bins; ++b)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        bmin[b][a] = std::numeric_limits<double>::infinity();
+        bmax[b][a] = -std::numeric_limits<double>::infinity();
+      }
+    }
+    auto binOf = [&](int64_t t) {
+      return std::min(bins - 1,
+        static_cast<int>(bins * (centroids[t][axis] - cmin[axis]) / extent));
+    };
+    for (int64_t i = begin; i < end; ++i)
+    {
+      const int b = binOf(this->Order[i]);
+      ++count[b];
+      const double* c = &this->Corners[9 * this->Order[i]];
+      for (int k = 0; k < 3; ++k)
+      {
+        for (int a = 0; a < 3; ++a)
+        {
+          bmin[b][a] = std::min(bmin[b][a], c[3 * k + a]);
+          bmax[b][a] = std::max(bmax[b][a], c[3 * k + a]);
+        }
+      }
+    }
+    auto area = [](const double* lo, const double* hi) {
+      const double d[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+      return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
+    };
+    double rightCost[bins];
+    {
+      double lo[3], hi[3];
+      int64_t n = 0;
+      std::copy_n(bmin[bins - 1], 3, lo);
+      std::copy_n(bmax[bins - 1], 3, hi);
+      for (int b = bins - 1; b > 0; --b)
+      {
+        n += count[b];
+        for (int a = 0; a < 3; ++a)
+        {
+          lo[a] = std::min(lo[a], bmin[b][a]);
+          hi[a] = std::max(hi[a], bmax[b][a]);
+        }
+        rightCost[b] = n > 0 ? area(lo, hi) * n : 0.0;
+      }
+    }
+    double lo[3], hi[3];
+    int64_t n = 0;
+    std::copy_n(bmin[0], 3, lo);
+    std::copy_n(bmax[0], 3, hi);
+    double bestCost = std::numeric_limits<double>::infinity();
+    int split = -1;
+    for (int b = 1; b < bins; ++b)
+    {
+      n += count[b - 1];
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = std::min(lo[a], bmin[b - 1][a]);
+        hi[a] = std::max(hi[a], bmax[b - 1][a]);
+      }
+      if (n == 0 || n == end - begin)
+      {
+        continue;
+      }
+      const double cost = area(lo, hi) * n + rightCost[b];
+      if (cost < bestCost)
+      {
+        bestCost = cost;
+        split = b;
+      }
+    }
+    if (split > 0)
+    {
+      mid = std::partition(this->Order.begin() + begin, this->Order.begin() + end,
+              [&](int64_t t) { return binOf(t) < split; }) -
+        this->Order.begin();
+    }
+  }
+  if (mid == begin || mid == end || extent <= 0.0)
+  {
+    mid = begin + (end - begin) / 2;
+    std::nth_element(this->Order.begin() + begin, this->Order.begin() + mid,
+      this->Order.begin() + end,
+      [&](int64_t x, int64_t y) { return centroids[x][axis] < centroids[y][axis]; });
+  }
   // Children are adjacent so an inner node needs one index; write the node
   // before recursing, since the recursion grows (and may move) the vector.
   const int64_t left = static_cast<int64_t>(this->Nodes.size());
@@ -255,17 +364,32 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
     nearest = hintTriangle;
   }
   // Depth-first, nearer child first; a node is skipped when its box is no
-  // nearer than the best triangle so far.
-  int64_t stack[128];
+  // nearer than the best triangle so far, tested again when it is popped
+  // because the best may have improved since it was pushed.
+  struct Entry
+  {
+    int64_t Node;
+    double Distance2;
+  };
+  Entry stack[128];
   int top = 0;
-  stack[top++] = 0;
+  stack[top++] = { 0, 0.0 };
   while (top > 0)
   {
-    const Node& node = this->Nodes[stack[--top]];
+    const Entry entry = stack[--top];
+    if (entry.Distance2 >= best)
+    {
+      continue;
+    }
+    const Node& node = this->Nodes[entry.Node];
     if (node.Count > 0)
     {
       for (int64_t s = node.First; s < node.First + node.Count; ++s)
       {
+        if (BoxDistance2(p.data(), &this->Boxes[6 * s], &this->Boxes[6 * s + 3]) >= best)
+        {
+          continue;
+        }
         const double* c = &this->Corners[9 * s];
         const double d2 = PointTriangleDistance2(p.data(), c, c + 3, c + 6, nullptr);
         if (d2 < best)
@@ -284,22 +408,22 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
     {
       if (dr < best)
       {
-        stack[top++] = node.First + 1;
+        stack[top++] = { node.First + 1, dr };
       }
       if (dl < best)
       {
-        stack[top++] = node.First;
+        stack[top++] = { node.First, dl };
       }
     }
     else
     {
       if (dl < best)
       {
-        stack[top++] = node.First;
+        stack[top++] = { node.First, dl };
       }
       if (dr < best)
       {
-        stack[top++] = node.First + 1;
+        stack[top++] = { node.First + 1, dr };
       }
     }
   }

@@ -1,6 +1,8 @@
 // A bounding volume hierarchy over triangles for exact closest-point queries
-// (private to the module). Median split on the longest axis, leaves of at
-// most four triangles stored contiguously so a query walks memory in order.
+// (private to the module). Binned surface-area-heuristic split along the
+// longest axis of the centroids (median when that fails), leaves of at
+// most eight triangles stored contiguously so a query walks memory in order,
+// each with its own bounding box as a cheap pre-test before the exact one.
 #ifndef vtkShapeSimTriangleBVH_h
 #define vtkShapeSimTriangleBVH_h
 
@@ -46,6 +48,8 @@ private:
   std::vector<double> Corners;
   std::vector<int64_t> Order;
   std::vector<int64_t> Stored;
+  // Bounding box of stored triangle s: Boxes[6s .. 6s+2] min, [6s+3 .. 6s+5] max.
+  std::vector<double> Boxes;
 };
 
 #endif

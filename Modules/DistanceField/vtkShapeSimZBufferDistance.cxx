@@ -302,6 +302,217 @@ inline void Propagate(float& from, float& to, float s)
     to = na;
   }
 }
+
+// Where the surface crosses each grid column (the lines along the slice axis
+// w through the pixel centres), in voxel units along w from the origin:
+// column p = i + nu * j gets crossings[offsets[p] .. offsets[p + 1]), sorted.
+// A column through a shared edge or vertex is counted once: each triangle's
+// projection is oriented counter-clockwise and its edges own the points on
+// them by the top-left rule of rasterisation, with each edge function
+// evaluated from its lower-numbered vertex so both triangles of an edge
+// compute the same value.
+void CrossColumns(const TriangleMesh& surface, int w, int u, int v, int nu, int nv,
+  const double origin[3], double h, std::vector<vtkIdType>& offsets, std::vector<double>& crossings)
+{
+  std::vector<std::pair<vtkIdType, double>> hits;
+  for (const auto& tri : surface.Triangles)
+  {
+    vtkIdType id[3] = { tri[0], tri[1], tri[2] };
+    double pu[3], pv[3], pw[3];
+    auto load = [&]() {
+      for (int k = 0; k < 3; ++k)
+      {
+        const auto& x = surface.Points[id[k]];
+        pu[k] = (x[u] - origin[u]) / h;
+        pv[k] = (x[v] - origin[v]) / h;
+        pw[k] = (x[w] - origin[w]) / h;
+      }
+    };
+    load();
+    const double area = (pu[1] - pu[0]) * (pv[2] - pv[0]) - (pu[2] - pu[0]) * (pv[1] - pv[0]);
+    if (!(std::abs(area) > 0.0))
+    {
+      continue; // parallel to the columns: its neighbours account for it
+    }
+    if (area < 0.0)
+    {
+      std::swap(id[1], id[2]);
+      load();
+    }
+    const int i0 = std::max(0, static_cast<int>(std::ceil(std::min({ pu[0], pu[1], pu[2] }))));
+    const int i1 =
+      std::min(nu - 1, static_cast<int>(std::floor(std::max({ pu[0], pu[1], pu[2] }))));
+    const int j0 = std::max(0, static_cast<int>(std::ceil(std::min({ pv[0], pv[1], pv[2] }))));
+    const int j1 =
+      std::min(nv - 1, static_cast<int>(std::floor(std::max({ pv[0], pv[1], pv[2] }))));
+    for (int j = j0; j <= j1; ++j)
+    {
+      for (int i = i0; i <= i1; ++i)
+      {
+        double e[3];
+        bool inside = true;
+        for (int k = 0; k < 3 && inside; ++k)
+        {
+          int a = k, b = (k + 1) % 3; // directed edge a -> b, interior on its left
+          const bool flip = id[a] > id[b];
+          const int lo = flip ? b : a, hi = flip ? a : b;
+          double f = (pu[hi] - pu[lo]) * (j - pv[lo]) - (pv[hi] - pv[lo]) * (i - pu[lo]);
+          if (flip)
+          {
+            f = -f;
+          }
+          const double du = pu[b] - pu[a], dv = pv[b] - pv[a];
+          const bool owns = dv < 0.0 || (dv == 0.0 && du > 0.0);
+          inside = f > 0.0 || (f == 0.0 && owns);
+          e[(k + 2) % 3] = f; // weight of the vertex opposite the edge
+        }
+        if (inside)
+        {
+          const double sum = e[0] + e[1] + e[2];
+          const double z = sum != 0.0 ? (e[0] * pw[0] + e[1] * pw[1] + e[2] * pw[2]) / sum
+                                      : (pw[0] + pw[1] + pw[2]) / 3.0;
+          hits.emplace_back(static_cast<vtkIdType>(j) * nu + i, z);
+        }
+      }
+    }
+  }
+  std::sort(hits.begin(), hits.end());
+  const vtkIdType columns = static_cast<vtkIdType>(nu) * nv;
+  offsets.assign(columns + 1, 0);
+  crossings.resize(hits.size());
+  for (size_t k = 0; k < hits.size(); ++k)
+  {
+    ++offsets[hits[k].first + 1];
+    crossings[k] = hits[k].second;
+  }
+  for (vtkIdType p = 0; p < columns; ++p)
+  {
+    offsets[p + 1] += offsets[p];
+  }
+}
+
+// In one slice, finds for every pixel p the pixel q marked in `source` that
+// bounds its distance best through q's bound base[q] (the distance to a
+// crossing of q's column, a point of the surface): D3D: base[q] + |p - q|,
+// Euclidean: sqrt(base[q]^2 + |p - q|^2) (base[q] is then a distance along
+// the column). `best` starts as base (the pixel's own value) and ends as the
+// bound found; nearest[p] is q, or -1 where no source did better. The
+// nearest source is carried across the slice by two raster passes over the
+// 8-neighbourhood (vector propagation as in Danielsson's Euclidean distance
+// mapping): it can miss the optimal source by a little, but every value it
+// gives is a distance to a point of the surface, so it never underestimates.
+void SpreadInSlice(int nu, int nv, double h, bool euclidean, const std::vector<float>& base,
+  const std::vector<uint8_t>& source, std::vector<vtkIdType>& nearest, std::vector<float>& best)
+{
+  const vtkIdType n = static_cast<vtkIdType>(nu) * nv;
+  best = base;
+  nearest.assign(n, -1);
+  for (vtkIdType p = 0; p < n; ++p)
+  {
+    if (source[p])
+    {
+      nearest[p] = p;
+    }
+  }
+  auto offer = [&](int i, int j, int ni, int nj) {
+    if (ni < 0 || nj < 0 || ni >= nu || nj >= nv)
+    {
+      return;
+    }
+    const vtkIdType q = nearest[static_cast<vtkIdType>(nj) * nu + ni];
+    if (q < 0)
+    {
+      return;
+    }
+    const vtkIdType p = static_cast<vtkIdType>(j) * nu + i;
+    const double di = i - q % nu, dj = j - q / nu, r2 = h * h * (di * di + dj * dj);
+    const double bq = base[q];
+    const float candidate =
+      static_cast<float>(euclidean ? std::sqrt(bq * bq + r2) : bq + std::sqrt(r2));
+    if (candidate < best[p])
+    {
+      best[p] = candidate;
+      nearest[p] = q;
+    }
+  };
+  for (int j = 0; j < nv; ++j)
+  {
+    for (int i = 0; i < nu; ++i)
+    {
+      offer(i, j, i - 1, j);
+      offer(i, j, i - 1, j - 1);
+      offer(i, j, i, j - 1);
+      offer(i, j, i + 1, j - 1);
+    }
+    for (int i = nu - 1; i >= 0; --i)
+    {
+      offer(i, j, i + 1, j);
+    }
+  }
+  for (int j = nv - 1; j >= 0; --j)
+  {
+    for (int i = nu - 1; i >= 0; --i)
+    {
+      offer(i, j, i + 1, j);
+      offer(i, j, i + 1, j + 1);
+      offer(i, j, i, j + 1);
+      offer(i, j, i - 1, j + 1);
+    }
+    for (int i = 0; i < nu; ++i)
+    {
+      offer(i, j, i - 1, j);
+    }
+  }
+  for (vtkIdType p = 0; p < n; ++p)
+  {
+    if (nearest[p] == p || !(best[p] < base[p]))
+    {
+      nearest[p] = -1;
+    }
+  }
+}
+
+// Lower envelope of the parabolas f[q] + (x - x[q])^2 (x strictly
+// increasing), evaluated at the sorted points at[] into out[]
+// (Felzenszwalb & Huttenlocher, Distance transforms of sampled functions,
+// Theory of Computing 8, 2012). Scratch vectors are the caller's.
+void LowerEnvelope(const std::vector<double>& x, const std::vector<double>& f, const double* at,
+  int count, double* out, std::vector<int>& vertex, std::vector<double>& boundary)
+{
+  const int n = static_cast<int>(x.size());
+  vertex.resize(n);
+  boundary.resize(n + 1);
+  int k = 0;
+  vertex[0] = 0;
+  boundary[0] = -std::numeric_limits<double>::infinity();
+  boundary[1] = std::numeric_limits<double>::infinity();
+  auto cut = [&](int q, int r) {
+    return ((f[q] + x[q] * x[q]) - (f[r] + x[r] * x[r])) / (2.0 * (x[q] - x[r]));
+  };
+  for (int q = 1; q < n; ++q)
+  {
+    double c = cut(q, vertex[k]);
+    while (c <= boundary[k]) // boundary[0] = -inf ends it
+    {
+      --k;
+      c = cut(q, vertex[k]);
+    }
+    ++k;
+    vertex[k] = q;
+    boundary[k] = c;
+    boundary[k + 1] = std::numeric_limits<double>::infinity();
+  }
+  int e = 0;
+  for (int t = 0; t < count; ++t)
+  {
+    while (boundary[e + 1] < at[t])
+    {
+      ++e;
+    }
+    const double d = at[t] - x[vertex[e]];
+    out[t] = f[vertex[e]] + d * d;
+  }
+}
 }
 
 vtkShapeSimZBufferDistance::vtkShapeSimZBufferDistance() = default;
@@ -536,26 +747,181 @@ bool vtkShapeSimZBufferDistance::Compute(
   }
   window->Finalize();
 
-  // The two sweeps across the slices.
+  // Where the surface crosses each column, from the mesh.
   const auto sweepStart = Clock::now();
-  const float s = static_cast<float>(h);
+  std::vector<vtkIdType> offsets;
+  std::vector<double> crossings;
+  CrossColumns(surface, w, u, v, nu, nv, origin, h, offsets, crossings);
   const vtkIdType pixels = static_cast<vtkIdType>(nu) * nv;
-  auto sweep = [&](int from, int to) {
+  auto columnBase = [&](vtkIdType p) { return (p % nu) * stride[u] + (p / nu) * stride[v]; };
+
+  // Every voxel's nearest crossing along its column (voxel units along w;
+  // NaN where the column has none or it is farther than the slice's value).
+  const bool euclidean = this->Propagation == Euclidean;
+  const float none = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> crossingAt(static_cast<size_t>(pixels) * nw, none);
+  vtkSMPTools::For(0, pixels, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType p = begin; p < end; ++p)
+    {
+      const vtkIdType first = offsets[p], last = offsets[p + 1];
+      const vtkIdType base = columnBase(p);
+      for (vtkIdType c = first, k = 0; first < last && k < nw; ++k)
+      {
+        while (c + 1 < last && crossings[c + 1] <= k)
+        {
+          ++c;
+        }
+        double at = crossings[c];
+        if (c + 1 < last && std::abs(crossings[c + 1] - k) < std::abs(at - k))
+        {
+          at = crossings[c + 1];
+        }
+        if (std::abs(at - k) * h < std::abs(values[base + k * stride[w]]))
+        {
+          crossingAt[p + k * pixels] = static_cast<float>(at);
+        }
+      }
+    }
+  });
+
+  // Within each slice a voxel bounded by its column's crossing bounds its
+  // neighbours too (SpreadInSlice). Without this, a voxel beside a face that
+  // lies between two slices (next to an edge of a box) would reach the face
+  // only through the slice before it, one slice gap too far. D3D: the bound
+  // goes into the voxel's value; Euclidean: the source's crossing becomes a
+  // site of the voxel's column (height of the crossing, squared in-slice
+  // distance), so the envelope below measures the true 3D distance to it.
+  std::vector<float> siteAt, siteValue;
+  if (euclidean)
+  {
+    siteAt.assign(static_cast<size_t>(pixels) * nw, none);
+    siteValue.assign(static_cast<size_t>(pixels) * nw, none);
+  }
+  vtkSMPTools::For(0, nw, [&](int begin, int end) {
+    std::vector<float> base(pixels), best;
+    std::vector<uint8_t> source(pixels);
+    std::vector<vtkIdType> nearest;
+    for (int k = begin; k < end; ++k)
+    {
+      bool any = false;
+      for (vtkIdType p = 0; p < pixels; ++p)
+      {
+        const float at = crossingAt[p + k * pixels];
+        const float own = std::abs(values[columnBase(p) + k * stride[w]]);
+        source[p] = !std::isnan(at);
+        base[p] = source[p] ? static_cast<float>(std::abs(at - k) * h) : own;
+        any = any || source[p];
+      }
+      if (!any)
+      {
+        continue;
+      }
+      SpreadInSlice(nu, nv, h, euclidean, base, source, nearest, best);
+      for (vtkIdType p = 0; p < pixels; ++p)
+      {
+        float& value = values[columnBase(p) + k * stride[w]];
+        if (!euclidean)
+        {
+          if (best[p] < std::abs(value))
+          {
+            value = value < 0.0f ? -best[p] : best[p];
+          }
+        }
+        else if (nearest[p] >= 0)
+        {
+          const vtkIdType q = nearest[p];
+          const double di = p % nu - q % nu, dj = p / nu - q / nu;
+          siteAt[p + k * pixels] = crossingAt[q + k * pixels];
+          siteValue[p + k * pixels] = static_cast<float>(di * di + dj * dj);
+        }
+      }
+    }
+  });
+
+  if (euclidean)
+  {
+    // Per column the lower envelope of the parabolas of its sites: the
+    // slices (height k, d_k^2), its crossings (height z_c, 0) and the
+    // neighbours' crossings found above; the voxel's distance is the
+    // envelope's root at its height, its sign its slice's (voxel units).
     vtkSMPTools::For(0, pixels, [&](vtkIdType begin, vtkIdType end) {
+      std::vector<std::pair<double, double>> sites;
+      std::vector<double> x, f, at(nw), out(nw), boundary;
+      std::vector<int> vertex;
+      for (int k = 0; k < nw; ++k)
+      {
+        at[k] = k;
+      }
       for (vtkIdType p = begin; p < end; ++p)
       {
-        const vtkIdType base = (p % nu) * stride[u] + (p / nu) * stride[v];
-        Propagate(values[base + from * stride[w]], values[base + to * stride[w]], s);
+        const vtkIdType base = columnBase(p);
+        sites.clear();
+        for (vtkIdType c = offsets[p]; c < offsets[p + 1]; ++c)
+        {
+          sites.emplace_back(crossings[c], 0.0);
+        }
+        for (int k = 0; k < nw; ++k)
+        {
+          const float value = values[base + k * stride[w]];
+          if (!std::isinf(value))
+          {
+            sites.emplace_back(k, static_cast<double>(value) * value / (h * h));
+          }
+          const float neighbour = siteAt[p + k * pixels];
+          if (!std::isnan(neighbour))
+          {
+            sites.emplace_back(neighbour, siteValue[p + k * pixels]);
+          }
+        }
+        if (sites.empty())
+        {
+          continue; // no slice meets the shape: stays +inf
+        }
+        std::sort(sites.begin(), sites.end());
+        x.clear();
+        f.clear();
+        for (const auto& [position, value] : sites)
+        {
+          if (x.empty() || position > x.back())
+          {
+            x.push_back(position);
+            f.push_back(value);
+          } // equal heights: the first, lowest value is kept
+        }
+        LowerEnvelope(x, f, at.data(), nw, out.data(), vertex, boundary);
+        for (int k = 0; k < nw; ++k)
+        {
+          float& value = values[base + k * stride[w]];
+          const float d = static_cast<float>(std::sqrt(out[k]) * h);
+          value = value < 0.0f ? -d : d;
+        }
       }
     });
-  };
-  for (int k = 1; k < nw; ++k)
-  {
-    sweep(k - 1, k);
   }
-  for (int k = nw - 2; k >= 0; --k)
+  else
   {
-    sweep(k + 1, k);
+    // The two sweeps across the slices. Where a face lies between two slices
+    // the crossings have put it where it is, so the sign-change rule finds
+    // a + b <= s and changes nothing there; it still acts where the slices'
+    // signs change without a crossing between them.
+    const float s = static_cast<float>(h);
+    auto sweep = [&](int from, int to) {
+      vtkSMPTools::For(0, pixels, [&](vtkIdType begin, vtkIdType end) {
+        for (vtkIdType p = begin; p < end; ++p)
+        {
+          const vtkIdType base = columnBase(p);
+          Propagate(values[base + from * stride[w]], values[base + to * stride[w]], s);
+        }
+      });
+    };
+    for (int k = 1; k < nw; ++k)
+    {
+      sweep(k - 1, k);
+    }
+    for (int k = nw - 2; k >= 0; --k)
+    {
+      sweep(k + 1, k);
+    }
   }
   this->SweepSeconds = Seconds(sweepStart);
   progress(1.0);
@@ -568,6 +934,8 @@ void vtkShapeSimZBufferDistance::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "RenderBackend: " << this->RenderBackend << "\n";
   os << indent << "SlicesPerRender: " << this->SlicesPerRender << "\n";
   os << indent << "MaximumWindowSize: " << this->MaximumWindowSize << "\n";
+  os << indent << "Propagation: " << (this->Propagation == Euclidean ? "Euclidean" : "PaperD3D")
+     << "\n";
   os << indent << "BackendUsed: " << this->BackendUsed << "\n";
   os << indent << "SliceAxis: " << this->SliceAxis << "\n";
   os << indent << "NumberOfRenders: " << this->NumberOfRenders << "\n";

@@ -12,8 +12,19 @@
 //     and one read-back serve them all; depth maps linearly to distance
 //     through the clipping range;
 //  4. each pixel signed by the parity of contour crossings along its row;
-//  5. two sweeps across the slices, ascending then descending, propagating
-//     D3D = d_xy + |dz| and applying the sign-change rule of Fig. 5.
+//  5. every voxel also knows, from the mesh, where the surface crosses its
+//     grid column (the column runs across the slices): the distance along the
+//     column to the nearest crossing bounds its value, which puts the surface
+//     exactly where Fig. 5's rule could only infer it (faces parallel to the
+//     slices, between two slices), and within each slice a voxel so bounded
+//     bounds its neighbours too (beside such a face, e.g. a box's edge);
+//  6. the 3D extension, either the paper's (PaperD3D, default): two sweeps
+//     across the slices, ascending then descending, propagating
+//     D3D = d_xy + |dz| and applying the sign-change rule of Fig. 5; or
+//     Euclidean: D = min_k sqrt(d_k^2 + (z - z_k)^2) over the slices k (and
+//     the crossings of step 5 as further sites), the lower envelope of parabolas
+//     (Felzenszwalb & Huttenlocher 2012), O(slices) per column; sign from
+//     the voxel's own slice.
 #ifndef vtkShapeSimZBufferDistance_h
 #define vtkShapeSimZBufferDistance_h
 
@@ -42,6 +53,15 @@ public:
   void SetSlicesPerRender(int slices) { this->SlicesPerRender = slices; }
   // Largest side of the off-screen window in pixels.
   void SetMaximumWindowSize(int pixels) { this->MaximumWindowSize = pixels; }
+
+  // How the per-slice 2D distances become 3D (step 6 above).
+  enum PropagationType
+  {
+    PaperD3D = 0,
+    Euclidean = 1
+  };
+  void SetPropagation(int propagation) { this->Propagation = propagation; }
+  int GetPropagation() const { return this->Propagation; }
 
   void SetProgressCallback(std::function<void(double)> callback)
   {
@@ -72,6 +92,7 @@ protected:
   std::string RenderBackend;
   int SlicesPerRender = 1;
   int MaximumWindowSize = 2048;
+  int Propagation = PaperD3D;
   std::function<void(double)> ProgressCallback;
 
   std::string ErrorMessage;

@@ -227,6 +227,7 @@ int vtkShapeSimShapeComparison::RequestData(
   {
     field->SetBackend(this->Backend);
     field->SetRenderBackend(this->RenderBackend.c_str());
+    field->SetPropagation(this->ZBufferPropagation);
     field->SetReferenceGridData(reference);
   }
   fieldA->SetInputData(canonicalA);

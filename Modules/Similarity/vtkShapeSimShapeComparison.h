@@ -57,6 +57,11 @@ public:
   // OpenGL backend for ZBuffer: "osmesa", "egl", "auto" or "".
   vtkSetStdStringFromCharMacro(RenderBackend);
   vtkGetCharFromStdStringMacro(RenderBackend);
+  // ZBuffer: vtkShapeSimSignedDistanceField::PaperD3D or Euclidean (default:
+  // its NVE is within 5 % of the exact backend's at resolution 128, D3D's 16 %
+  // above; see Documentation/distance-fields.md), for both fields.
+  vtkSetClampMacro(ZBufferPropagation, int, 0, 1);
+  vtkGetMacro(ZBufferPropagation, int);
   vtkSetMacro(AllowReflection, bool);
   vtkGetMacro(AllowReflection, bool);
   vtkBooleanMacro(AllowReflection, bool);
@@ -107,6 +112,7 @@ private:
   int NumberOfBins = 200;
   int Backend = 0;
   std::string RenderBackend;
+  int ZBufferPropagation = 1;
   bool AllowReflection = false;
   double SymmetryTolerance = -1.0;
   double AngleStep = -1.0;

@@ -6,18 +6,23 @@
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimSignedDistanceField.h"
 
 #include "vtkFlyingEdges3D.h"
 #include "vtkFloatArray.h"
 #include "vtkGenericCell.h"
 #include "vtkIdList.h"
+#include "vtkMath.h"
 #include "vtkPLYReader.h"
+#include "vtkPoints.h"
 #include "vtkStaticCellLocator.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
+#include <limits>
 #include <random>
 
 using namespace shapesim_test;
@@ -381,4 +386,132 @@ TEST(ExactDistance, SamplesOnAGivenReferenceGrid)
   field->Update();
   EXPECT_EQ(field->GetErrorCode(), static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput));
   EXPECT_NE(observer->GetFirstError().find("cubic"), std::string::npos);
+}
+
+// The BVH's pruning (node boxes, per-triangle boxes, the previous point's
+// nearest triangle as first bound) must never lose the nearest triangle: on a
+// random triangle soup with degenerate triangles (repeated and collinear
+// corners), every grid point's |value| equals a brute-force minimum over all
+// triangles, computed independently (plane projection inside the triangle,
+// else the nearest edge), up to the float rounding of the stored value.
+TEST(ExactDistance, EqualsBruteForceOnARandomTriangleSoup)
+{
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble(); // the brute force uses the same corners
+  vtkNew<vtkCellArray> triangles;
+  using P = std::array<double, 3>;
+  std::vector<std::array<P, 3>> corners;
+  for (int t = 0; t < 300; ++t)
+  {
+    std::array<P, 3> c;
+    const P centre = { coordinate(random), coordinate(random), coordinate(random) };
+    for (P& x : c)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        x[a] = centre[a] + 0.2 * coordinate(random);
+      }
+    }
+    if (t % 30 == 1)
+    {
+      c[2] = c[1]; // two corners equal
+    }
+    if (t % 30 == 2)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        c[2][a] = 0.5 * (c[0][a] + c[1][a]); // collinear
+      }
+    }
+    corners.push_back(c);
+    const vtkIdType ids[3] = { points->InsertNextPoint(c[0].data()),
+      points->InsertNextPoint(c[1].data()), points->InsertNextPoint(c[2].data()) };
+    triangles->InsertNextCell(3, ids);
+  }
+  vtkNew<vtkPolyData> soup;
+  soup->SetPoints(points);
+  soup->SetPolys(triangles);
+
+  auto segment = [](const P& p, const P& a, const P& b) {
+    double ab[3], ap[3], len2 = 0.0, dot = 0.0;
+    for (int k = 0; k < 3; ++k)
+    {
+      ab[k] = b[k] - a[k];
+      ap[k] = p[k] - a[k];
+      len2 += ab[k] * ab[k];
+      dot += ap[k] * ab[k];
+    }
+    const double t = len2 > 0.0 ? std::clamp(dot / len2, 0.0, 1.0) : 0.0;
+    double d2 = 0.0;
+    for (int k = 0; k < 3; ++k)
+    {
+      d2 += (ap[k] - t * ab[k]) * (ap[k] - t * ab[k]);
+    }
+    return d2;
+  };
+  auto distance = [&](const P& p, const std::array<P, 3>& c) {
+    double best = std::min({ segment(p, c[0], c[1]), segment(p, c[1], c[2]),
+      segment(p, c[2], c[0]) });
+    double e1[3], e2[3], n[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      e1[k] = c[1][k] - c[0][k];
+      e2[k] = c[2][k] - c[0][k];
+    }
+    vtkMath::Cross(e1, e2, n);
+    const double n2 = vtkMath::Dot(n, n);
+    if (n2 > 1e-20)
+    {
+      double q[3], w[3];
+      for (int k = 0; k < 3; ++k)
+      {
+        w[k] = p[k] - c[0][k];
+      }
+      const double s = vtkMath::Dot(w, n) / n2;
+      for (int k = 0; k < 3; ++k)
+      {
+        q[k] = w[k] - s * n[k]; // projection, relative to corner 0
+      }
+      // Barycentric coordinates of the projection.
+      double c1[3], c2[3];
+      vtkMath::Cross(q, e2, c1);
+      vtkMath::Cross(e1, q, c2);
+      const double u = vtkMath::Dot(c1, n) / n2, v = vtkMath::Dot(c2, n) / n2;
+      if (u >= 0.0 && v >= 0.0 && u + v <= 1.0)
+      {
+        best = std::min(best, s * s * n2);
+      }
+    }
+    return std::sqrt(best);
+  };
+
+  vtkNew<vtkShapeSimExactDistance> exact;
+  exact->SetSurface(soup);
+  const int dims[3] = { 23, 19, 21 };
+  const double origin[3] = { -1.5, -1.4, -1.45 };
+  const double h = 3.0 / 22;
+  std::vector<float> values(dims[0] * dims[1] * dims[2]);
+  ASSERT_TRUE(exact->Compute(dims, origin, h, values.data()));
+  double worst = 0.0;
+  for (int k = 0; k < dims[2]; ++k)
+  {
+    for (int j = 0; j < dims[1]; ++j)
+    {
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        const P p = { origin[0] + i * h, origin[1] + j * h, origin[2] + k * h };
+        double truth = std::numeric_limits<double>::infinity();
+        for (const auto& c : corners)
+        {
+          truth = std::min(truth, distance(p, c));
+        }
+        const double value = std::abs(values[i + dims[0] * (j + dims[1] * k)]);
+        // Stored as float: relative rounding 2^-24 = 6e-8.
+        worst = std::max(worst, std::abs(value - truth) / std::max(truth, 1e-3));
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-7) << "largest relative difference " << worst;
 }

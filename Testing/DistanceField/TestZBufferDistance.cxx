@@ -16,6 +16,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <vector>
 
 using namespace shapesim_test;
 
@@ -29,7 +30,8 @@ struct ZBufferRun
 };
 
 ZBufferRun ComputeZBuffer(vtkPolyData* surface, const std::string& gl, int resolution,
-  double margin, int slicesPerRender = 0)
+  double margin, int slicesPerRender = 0,
+  int propagation = vtkShapeSimSignedDistanceField::PaperD3D)
 {
   vtkNew<vtkShapeSimSignedDistanceField> field;
   vtkNew<vtkShapeSimErrorObserver> observer;
@@ -40,6 +42,7 @@ ZBufferRun ComputeZBuffer(vtkPolyData* surface, const std::string& gl, int resol
   field->SetResolution(resolution);
   field->SetMargin(margin);
   field->SetSlicesPerRender(slicesPerRender);
+  field->SetPropagation(propagation);
   field->Update();
   ZBufferRun run;
   run.Field = field->GetOutput();
@@ -133,20 +136,26 @@ protected:
 };
 }
 
-// The box's faces parallel to the slices fall between two slices, and at its
-// edges and corners D3D = d_xy + |dz| adds the in-slice distance and the
-// slice gap like an L1 norm: there the method is off by up to ~1.6 voxels
-// within 2 voxels of the surface (measured 1.59 at N = 48). The issue's
-// 1-voxel bound holds where the nearest surface point is inside a face.
+// The box's faces parallel to the slices fall between two slices. The
+// crossings of the grid columns with the surface put them where they are
+// (before: Fig. 5's rule inferred them, 0.41 voxel off on the face interiors)
+// and the in-slice spread of those bounds reaches the voxels beside the
+// edges; what remains is D3D's own excess at edges and corners,
+// d_xy + |dz| - sqrt(d_xy^2 + dz^2) <= (sqrt(2) - 1) * 2 = 0.83 voxel within
+// 2 voxels (measured 0.84 at N = 48; 1.59 before the crossings).
 TEST_P(ZBufferDistance, Box)
 {
   const AnalyticShape box = MakeBox();
   const ZBufferRun run = ComputeZBuffer(box.Surface, GetParam(), 48, 0.6);
   ASSERT_EQ(run.ErrorCode, 0u) << run.Error;
   const Accuracy a = Measure(box, run.Field);
+  std::cout << GetParam() << " box: max near " << a.MaxNear << ", max below " << a.MaxBelow
+            << ", mean far " << a.MeanFar << ", max far " << a.MaxFar << "; worst near at ("
+            << a.WorstNear[0] << ", " << a.WorstNear[1] << ", " << a.WorstNear[2]
+            << "): " << a.WorstNearValue << " for " << a.WorstNearTruth << std::endl;
   EXPECT_LE(a.MaxBelow, 0.75);
   EXPECT_GE(a.SignsRight, 0.999);
-  EXPECT_LE(a.MaxNear, 1.75);
+  EXPECT_LE(a.MaxNear, 1.0);
 
   auto* values =
     vtkFloatArray::SafeDownCast(run.Field->GetPointData()->GetArray("SignedDistance"));
@@ -193,6 +202,65 @@ TEST_P(ZBufferDistance, Sphere)
 TEST_P(ZBufferDistance, Torus)
 {
   ExpectPaperAccuracy(MakeTorus(), 64, 0.6);
+}
+
+// The Euclidean combination of the same slice distances against the analytic
+// distance (within 0.002 voxel of the exact distance to the tessellation, see
+// TestExactDistance) everywhere on the grid: within 0.5 voxel (measured
+// 0.24 / 0.31 / 0.19 for sphere / torus / box; what is left is the sampling
+// of the surface by slices and columns). The paper's D3D is never below it
+// (it overestimates by construction), up to float rounding.
+void ExpectEuclidean(const AnalyticShape& shape, const std::string& gl, int resolution,
+  double margin, double tolerance)
+{
+  const ZBufferRun euclid = ComputeZBuffer(shape.Surface, gl, resolution, margin, 0,
+    vtkShapeSimSignedDistanceField::Euclidean);
+  const ZBufferRun d3d = ComputeZBuffer(shape.Surface, gl, resolution, margin, 0,
+    vtkShapeSimSignedDistanceField::PaperD3D);
+  ASSERT_EQ(euclid.ErrorCode, 0u) << euclid.Error;
+  ASSERT_EQ(d3d.ErrorCode, 0u) << d3d.Error;
+  const Accuracy a = Measure(shape, euclid.Field);
+  const Accuracy b = Measure(shape, d3d.Field);
+  auto* e = vtkFloatArray::SafeDownCast(euclid.Field->GetPointData()->GetArray("SignedDistance"));
+  auto* p = vtkFloatArray::SafeDownCast(d3d.Field->GetPointData()->GetArray("SignedDistance"));
+  ASSERT_EQ(e->GetNumberOfTuples(), p->GetNumberOfTuples());
+  const double h = euclid.Field->GetSpacing()[0];
+  double worst = 0.0, meanError = 0.0, d3dBelow = 0.0;
+  for (vtkIdType i = 0; i < e->GetNumberOfTuples(); ++i)
+  {
+    double x[3];
+    euclid.Field->GetPoint(i, x);
+    const double error = std::abs(e->GetValue(i) - shape.Distance(x)) / h;
+    worst = std::max(worst, error);
+    meanError += error;
+    d3dBelow = std::max(d3dBelow, (std::abs(e->GetValue(i)) - std::abs(p->GetValue(i))) / h);
+  }
+  meanError /= e->GetNumberOfTuples();
+  std::cout << gl << " euclidean: max " << worst << ", mean " << meanError << ", max near "
+            << a.MaxNear << ", max below " << a.MaxBelow << ", mean far " << a.MeanFar
+            << ", max far " << a.MaxFar << " voxel, signs " << 100 * a.SignsRight
+            << "%; d3d: max near " << b.MaxNear << ", mean far " << b.MeanFar << ", max far "
+            << b.MaxFar << "; d3d below euclidean by at most " << d3dBelow << std::endl;
+  EXPECT_LE(worst, tolerance);
+  EXPECT_LE(a.MaxNear, 1.0);
+  EXPECT_LE(a.MaxBelow, 0.75);
+  EXPECT_GE(a.SignsRight, 0.999);
+  EXPECT_LE(d3dBelow, 0.01);
+}
+
+TEST_P(ZBufferDistance, EuclideanPropagationSphere)
+{
+  ExpectEuclidean(MakeSphere(), GetParam(), 48, 1.0, 0.5);
+}
+
+TEST_P(ZBufferDistance, EuclideanPropagationTorus)
+{
+  ExpectEuclidean(MakeTorus(), GetParam(), 64, 0.6, 0.5);
+}
+
+TEST_P(ZBufferDistance, EuclideanPropagationBox)
+{
+  ExpectEuclidean(MakeBox(), GetParam(), 48, 0.6, 0.5);
 }
 
 INSTANTIATE_TEST_SUITE_P(GL, ZBufferDistance, ::testing::Values("osmesa", "egl"));
@@ -257,6 +325,83 @@ TEST_P(ZBufferDistance, ZeroLevelSetOfARealFemurLiesOnTheSurface)
             << " voxel" << std::endl;
   EXPECT_LT(mean, 0.1 * h);
   EXPECT_LT(worst, 1.0 * h);
+}
+
+// On a real femur both propagations against the exact backend on the same
+// grid (N = 128, margin d_max): the Euclidean one stays within a voxel
+// everywhere, D3D overestimates away from the surface and is never below it.
+TEST_P(ZBufferDistance, PropagationsAgainstTheExactBackendOnARealFemur)
+{
+  const std::string path = std::string(SHAPESIM_SHARED_DATA) + "/bones/MC22/femur_r.ply";
+  if (!std::filesystem::exists(path))
+  {
+    GTEST_SKIP() << "shared data absent";
+  }
+  vtkNew<vtkPLYReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkNew<vtkShapeSimSignedDistanceField> exact;
+  exact->SetInputData(reader->GetOutput());
+  exact->SetResolution(128);
+  exact->Update();
+  auto* truth = vtkFloatArray::SafeDownCast(exact->GetOutput()->GetPointData()->GetArray("SignedDistance"));
+  ASSERT_NE(truth, nullptr);
+  const double h = exact->GetOutput()->GetSpacing()[0];
+  std::vector<float> euclidean;
+  for (const int propagation :
+    { vtkShapeSimSignedDistanceField::Euclidean, vtkShapeSimSignedDistanceField::PaperD3D })
+  {
+    const ZBufferRun run = ComputeZBuffer(reader->GetOutput(), GetParam(), 128, -1.0, 1, propagation);
+    ASSERT_EQ(run.ErrorCode, 0u) << run.Error;
+    auto* values = vtkFloatArray::SafeDownCast(run.Field->GetPointData()->GetArray("SignedDistance"));
+    ASSERT_EQ(values->GetNumberOfTuples(), truth->GetNumberOfTuples());
+    double maxNear = 0, sumNear = 0, maxFar = 0, sumFar = 0, below = 0, belowEuclidean = 0;
+    vtkIdType nNear = 0, nFar = 0, signs = 0, signsRight = 0;
+    for (vtkIdType i = 0; i < values->GetNumberOfTuples(); ++i)
+    {
+      const double t = truth->GetValue(i), v = values->GetValue(i), e = std::abs(v - t) / h;
+      if (std::abs(t) <= 2 * h)
+      {
+        maxNear = std::max(maxNear, e);
+        sumNear += e;
+        ++nNear;
+      }
+      else
+      {
+        maxFar = std::max(maxFar, e);
+        sumFar += e;
+        ++nFar;
+      }
+      below = std::max(below, (std::abs(t) - std::abs(v)) / h);
+      if (std::abs(t) > 0.5 * h)
+      {
+        ++signs;
+        signsRight += (v < 0) == (t < 0);
+      }
+      if (!euclidean.empty())
+      {
+        belowEuclidean = std::max(belowEuclidean, (std::abs(euclidean[i]) - std::abs(v)) / h);
+      }
+    }
+    const double right = static_cast<double>(signsRight) / std::max<vtkIdType>(1, signs);
+    std::cout << GetParam() << " femur "
+              << vtkShapeSimSignedDistanceField::GetPropagationName(propagation)
+              << " vs exact: near max " << maxNear << " mean " << sumNear / std::max<vtkIdType>(1, nNear)
+              << ", far max " << maxFar << " mean " << sumFar / std::max<vtkIdType>(1, nFar)
+              << ", below " << below << " voxel, signs " << 100 * right << "%" << std::endl;
+    EXPECT_GE(right, 0.999);
+    EXPECT_LE(below, 0.75);
+    if (propagation == vtkShapeSimSignedDistanceField::Euclidean)
+    {
+      EXPECT_LE(maxNear, 1.0);
+      EXPECT_LE(maxFar, 1.0);
+      euclidean.assign(values->GetPointer(0), values->GetPointer(0) + values->GetNumberOfTuples());
+    }
+    else
+    {
+      EXPECT_LE(belowEuclidean, 0.01);
+    }
+  }
 }
 
 TEST(ZBufferDistanceInput, RefusesASurfaceWithHoles)

@@ -28,6 +28,7 @@ int main(int argc, char** argv)
   std::vector<int> resolutions = { 64, 128, 256 };
   std::string gl = "";
   int repeats = 1;
+  int propagation = vtkShapeSimSignedDistanceField::Euclidean; // compare's default
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i)
   {
@@ -44,6 +45,11 @@ int main(int argc, char** argv)
     {
       gl = argv[++i];
     }
+    else if (!std::strcmp(argv[i], "--propagation") && i + 1 < argc)
+    {
+      propagation = !std::strcmp(argv[++i], "euclidean") ? vtkShapeSimSignedDistanceField::Euclidean
+                                                         : vtkShapeSimSignedDistanceField::PaperD3D;
+    }
     else if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc)
     {
       repeats = std::max(1, std::atoi(argv[++i]));
@@ -51,7 +57,7 @@ int main(int argc, char** argv)
     else if (!std::strcmp(argv[i], "--help"))
     {
       std::cout << "BenchmarkCompare [A B] [--resolutions 64,128,256] [--gl osmesa|egl] "
-                   "[--repeats N]\n";
+                   "[--repeats N] [--propagation d3d|euclidean]\n";
       return 0;
     }
     else
@@ -86,6 +92,8 @@ int main(int argc, char** argv)
             << std::fixed << std::setprecision(3) << readSeconds[0] << " s)\n"
             << "B: " << fileB << " (" << surfaces[1]->GetNumberOfCells() << " triangles, read "
             << readSeconds[1] << " s)\n"
+            << "zbuffer propagation: "
+            << vtkShapeSimSignedDistanceField::GetPropagationName(propagation) << "\n"
             << "hardware threads: " << std::thread::hardware_concurrency()
             << ", best of " << repeats << "\n\n";
   std::cout << "| resolution | backend | grid | alignment s | field A s | field B s | "
@@ -108,6 +116,7 @@ int main(int argc, char** argv)
         comparison->SetResolution(resolution);
         comparison->SetBackend(backend);
         comparison->SetRenderBackend(gl.c_str());
+        comparison->SetZBufferPropagation(propagation);
         timer->StartTimer();
         comparison->Update();
         timer->StopTimer();
