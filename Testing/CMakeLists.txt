@@ -18,11 +18,14 @@ function(shapesim_add_gtest name)
     "SHAPESIM_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\""
     "SHAPESIM_EXECUTABLE=\"$<TARGET_FILE:shapesim>\"")
   vtk_module_autoinit(TARGETS ${name} MODULES ${arg_LIBRARIES})
-  # No test may need an X display. A list of labels must reach the property
-  # as one value.
-  string(REPLACE ";" "\\;" labels "${arg_LABELS}")
+  # No test may need an X display. One label per test: gtest_discover_tests
+  # writes PROPERTIES unquoted, so a list would split into separate properties.
+  list(LENGTH arg_LABELS label_count)
+  if (label_count GREATER 1)
+    message(FATAL_ERROR "shapesim_add_gtest(${name}): one label only")
+  endif ()
   gtest_discover_tests(${name}
-    PROPERTIES ENVIRONMENT "DISPLAY=" LABELS "${labels}"
+    PROPERTIES ENVIRONMENT "DISPLAY=" LABELS "${arg_LABELS}"
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -26,3 +26,8 @@ shapesim_add_gtest(GeometryAlignCommandTest
   LIBRARIES ${geometry_test_libraries} VTK::IOXML nlohmann_json::nlohmann_json
   LABELS Geometry)
 add_dependencies(GeometryAlignCommandTest shapesim)
+
+shapesim_add_gtest(GeometryCadPartsTest
+  SOURCES TestCadParts.cxx
+  LIBRARIES ${geometry_test_libraries}
+  LABELS Data)
