@@ -3,9 +3,7 @@
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimExactDistance.h"
-#ifdef SHAPESIM_HAVE_ZBUFFER
 #include "vtkShapeSimZBufferDistance.h"
-#endif
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
@@ -331,7 +329,6 @@ int vtkShapeSimSignedDistanceField::RequestData(
   }
   else
   {
-#ifdef SHAPESIM_HAVE_ZBUFFER
     vtkNew<vtkShapeSimZBufferDistance> zbuffer;
     zbuffer->SetSurface(triangles);
     zbuffer->SetRenderBackend(this->RenderBackend);
@@ -350,11 +347,6 @@ int vtkShapeSimSignedDistanceField::RequestData(
       this->SetErrorCode(zbuffer->GetErrorCode());
       return 1;
     }
-#else
-    vtkErrorMacro("this build has no zbuffer backend (module ShapeSim::Rendering missing)");
-    this->SetErrorCode(vtkShapeSimErrorCode::NoGraphicsContext);
-    return 1;
-#endif
   }
   this->ComputeSeconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -172,7 +172,7 @@ void vtkShapeSimTriangleBVH::Build(
   if (n > 0)
   {
     this->Nodes.emplace_back();
-    this->BuildNode(0, 0, n, centroids);
+    this->BuildNode(0, 0, n, centroids, 0);
   }
   // Store the triangle corners in leaf order.
   std::vector<double> stored(9 * n);
@@ -196,7 +196,7 @@ void vtkShapeSimTriangleBVH::Build(
 }
 
 void vtkShapeSimTriangleBVH::BuildNode(
-  int64_t index, int64_t begin, int64_t end, const std::vector<Vec3>& centroids)
+  int64_t index, int64_t begin, int64_t end, const std::vector<Vec3>& centroids, int depth)
 {
   Node node;
   double cmin[3], cmax[3];
@@ -237,11 +237,12 @@ void vtkShapeSimTriangleBVH::BuildNode(
       axis = a;
     }
   }
-  // Binned surface-area heuristic along that axis; the median when it fails.
+  // Binned surface-area heuristic along that axis; the median when it fails
+  // or the tree is already 32 deep (the median keeps the depth logarithmic).
   constexpr int bins = 16;
   int64_t mid = begin + (end - begin) / 2;
   const double extent = cmax[axis] - cmin[axis];
-  if (extent > 0.0)
+  if (extent > 0.0 && depth < 32)
   {
     double bmin[bins][3], bmax[bins][3];
     int64_t count[bins] = {};
@@ -339,8 +340,8 @@ void vtkShapeSimTriangleBVH::BuildNode(
   this->Nodes[index] = node;
   this->Nodes.emplace_back();
   this->Nodes.emplace_back();
-  this->BuildNode(left, begin, mid, centroids);
-  this->BuildNode(left + 1, mid, end, centroids);
+  this->BuildNode(left, begin, mid, centroids, depth + 1);
+  this->BuildNode(left + 1, mid, end, centroids, depth + 1);
 }
 
 double vtkShapeSimTriangleBVH::TriangleDistance2(const Vec3& p, int64_t t, Vec3* closest) const

@@ -40,7 +40,10 @@ private:
     int32_t Count;
   };
 
-  void BuildNode(int64_t index, int64_t begin, int64_t end, const std::vector<Vec3>& centroids);
+  // Beyond `depth` 32 the split is the median, which halves, so the depth
+  // stays within the queries' fixed stacks.
+  void BuildNode(
+    int64_t index, int64_t begin, int64_t end, const std::vector<Vec3>& centroids, int depth);
 
   std::vector<Node> Nodes;
   // Stored triangle s has vertices Corners[9s .. 9s+8]; Order[s] is its index
