@@ -79,7 +79,9 @@ void WriteXml(vtkDataObject* data, const std::filesystem::path& path)
   vtkNew<Writer> writer;
   writer->SetInputData(data);
   writer->SetFileName(path.string().c_str());
-  writer->SetDataModeToAppended();
+  // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
+  // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
+  writer->SetDataModeToBinary();
   writer->SetCompressorTypeToZLib();
   if (writer->Write() != 1)
   {

@@ -156,7 +156,9 @@ int RunSdf(const SdfOptions& options)
     vtkNew<vtkXMLImageDataWriter> writer;
     writer->SetFileName(temporary.c_str());
     writer->SetInputData(image);
-    writer->SetDataModeToAppended();
+    // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
+    // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
+    writer->SetDataModeToBinary();
     writer->SetCompressorTypeToZLib();
     return writer->Write() == 1;
   });

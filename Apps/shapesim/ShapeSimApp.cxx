@@ -93,7 +93,9 @@ void WriteSurface(const std::string& path, vtkPolyData* surface)
   if (extension == ".vtp")
   {
     vtkNew<vtkXMLPolyDataWriter> writer;
-    writer->SetDataModeToAppended();
+    // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
+    // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
+    writer->SetDataModeToBinary();
     writer->SetCompressorTypeToZLib();
     writeWith(writer.Get());
   }
