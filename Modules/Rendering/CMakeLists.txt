@@ -28,6 +28,7 @@ endif ()
 
 vtk_module_add_module(ShapeSim::Rendering
   CLASSES
+    vtkShapeSimHeadlessRenderWindow
     vtkShapeSimEGLRenderWindow
     vtkShapeSimOSMesaRenderWindow
     vtkShapeSimRenderWindowFactory

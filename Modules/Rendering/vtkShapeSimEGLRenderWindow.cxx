@@ -124,7 +124,6 @@ void vtkShapeSimEGLRenderWindow::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Platform: " << this->Platform << "\n";
   os << indent << "Context: " << this->Internal->Context << "\n";
-  os << indent << "ContextError: " << this->ContextError << "\n";
 }
 
 bool vtkShapeSimEGLRenderWindow::CreateContext()
@@ -311,44 +310,9 @@ bool vtkShapeSimEGLRenderWindow::Bind()
   return true;
 }
 
-void vtkShapeSimEGLRenderWindow::Initialize()
+bool vtkShapeSimEGLRenderWindow::HasContext() const
 {
-  if (this->Internal->Context == EGL_NO_CONTEXT && !this->CreateContext())
-  {
-    vtkErrorMacro(<< this->ContextError);
-    return;
-  }
-  this->MakeCurrent();
-  if (!this->IsCurrent())
-  {
-    vtkErrorMacro(<< this->ContextError);
-    return;
-  }
-  if (this->Initialized)
-  {
-    return;
-  }
-  const unsigned long glewCalls = vtkShapeSimGLCompatibility::GetGlewInitCalls();
-  this->OpenGLInit();
-  if (!this->Initialized)
-  {
-    this->ContextError = vtkShapeSimGLCompatibility::GetGlewInitCalls() == glewCalls
-                           ? "EGL: " + vtkShapeSimGLCompatibility::InterpositionFailureMessage()
-                           : "EGL: VTK refused the context (OpenGL 3.2 not available?)";
-    vtkErrorMacro(<< this->ContextError);
-  }
-}
-
-void vtkShapeSimEGLRenderWindow::Render()
-{
-  // vtkGenericOpenGLRenderWindow::Render would initialise VTK's GL state
-  // before any context exists.
-  this->Initialize();
-  if (!this->Initialized)
-  {
-    return;
-  }
-  this->Superclass::Render();
+  return this->Internal->Context != EGL_NO_CONTEXT;
 }
 
 void vtkShapeSimEGLRenderWindow::MakeCurrent()

@@ -20,42 +20,38 @@
 #define vtkShapeSimEGLRenderWindow_h
 
 #include "ShapeSimRenderingModule.h"
-#include "vtkGenericOpenGLRenderWindow.h"
+#include "vtkShapeSimHeadlessRenderWindow.h"
 
 #include <memory>
 #include <string>
 
-class SHAPESIMRENDERING_EXPORT vtkShapeSimEGLRenderWindow : public vtkGenericOpenGLRenderWindow
+class SHAPESIMRENDERING_EXPORT vtkShapeSimEGLRenderWindow
+  : public vtkShapeSimHeadlessRenderWindow
 {
 public:
   static vtkShapeSimEGLRenderWindow* New();
-  vtkTypeMacro(vtkShapeSimEGLRenderWindow, vtkGenericOpenGLRenderWindow);
+  vtkTypeMacro(vtkShapeSimEGLRenderWindow, vtkShapeSimHeadlessRenderWindow);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  // Creates the context (if needed), makes it current and initialises VTK's
-  // OpenGL state. On failure: a VTK error, and GetContextError() is set, e.g.
-  // "EGL: eglInitialize failed (EGL_NOT_INITIALIZED)".
-  void Initialize() override;
-  bool IsInitialized() const { return this->Initialized; }
-  const std::string& GetContextError() const { return this->ContextError; }
   // How the display was obtained: "device" or "surfaceless" (empty before).
   const std::string& GetPlatform() const { return this->Platform; }
 
-  void Render() override;
   void MakeCurrent() override;
   bool IsCurrent() override;
   void ReleaseCurrent() override;
   // Releases VTK's graphics resources, destroys context and surface.
   void Finalize() override;
   void SetSize(int width, int height) override;
-  using vtkGenericOpenGLRenderWindow::SetSize;
+  using vtkShapeSimHeadlessRenderWindow::SetSize;
   int SupportsOpenGL() override;
-  vtkTypeBool IsDirect() override { return 1; }
   void* GetGenericDisplayId() override;
   void* GetGenericContext() override;
   void* GetGenericDrawable() override;
 
 protected:
+  const char* GetBackendLabel() const override { return "EGL"; }
+  bool HasContext() const override;
+  bool CreateContext() override;
   vtkShapeSimEGLRenderWindow();
   ~vtkShapeSimEGLRenderWindow() override;
 
@@ -63,13 +59,11 @@ private:
   vtkShapeSimEGLRenderWindow(const vtkShapeSimEGLRenderWindow&) = delete;
   void operator=(const vtkShapeSimEGLRenderWindow&) = delete;
 
-  bool CreateContext();
   // Makes the context current on a pbuffer of the current window size.
   bool Bind();
 
   struct Internals;
   std::unique_ptr<Internals> Internal;
-  std::string ContextError;
   std::string Platform;
 };
 

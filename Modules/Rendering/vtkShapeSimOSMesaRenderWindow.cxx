@@ -52,7 +52,6 @@ void vtkShapeSimOSMesaRenderWindow::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Context: " << this->Internal->Context << "\n";
-  os << indent << "ContextError: " << this->ContextError << "\n";
 }
 
 bool vtkShapeSimOSMesaRenderWindow::CreateContext()
@@ -118,44 +117,9 @@ bool vtkShapeSimOSMesaRenderWindow::BindBuffer()
   return true;
 }
 
-void vtkShapeSimOSMesaRenderWindow::Initialize()
+bool vtkShapeSimOSMesaRenderWindow::HasContext() const
 {
-  if (!this->Internal->Context && !this->CreateContext())
-  {
-    vtkErrorMacro(<< this->ContextError);
-    return;
-  }
-  this->MakeCurrent();
-  if (!this->IsCurrent())
-  {
-    vtkErrorMacro(<< this->ContextError);
-    return;
-  }
-  if (this->Initialized)
-  {
-    return;
-  }
-  const unsigned long glewCalls = vtkShapeSimGLCompatibility::GetGlewInitCalls();
-  this->OpenGLInit();
-  if (!this->Initialized)
-  {
-    this->ContextError = vtkShapeSimGLCompatibility::GetGlewInitCalls() == glewCalls
-                           ? "OSMesa: " + vtkShapeSimGLCompatibility::InterpositionFailureMessage()
-                           : "OSMesa: VTK refused the context (OpenGL 3.2 not available?)";
-    vtkErrorMacro(<< this->ContextError);
-  }
-}
-
-void vtkShapeSimOSMesaRenderWindow::Render()
-{
-  // vtkGenericOpenGLRenderWindow::Render would initialise VTK's GL state
-  // before any context exists.
-  this->Initialize();
-  if (!this->Initialized)
-  {
-    return;
-  }
-  this->Superclass::Render();
+  return this->Internal->Context != nullptr;
 }
 
 void vtkShapeSimOSMesaRenderWindow::MakeCurrent()

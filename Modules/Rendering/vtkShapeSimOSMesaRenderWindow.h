@@ -17,38 +17,34 @@
 #define vtkShapeSimOSMesaRenderWindow_h
 
 #include "ShapeSimRenderingModule.h"
-#include "vtkGenericOpenGLRenderWindow.h"
+#include "vtkShapeSimHeadlessRenderWindow.h"
 
 #include <memory>
 #include <string>
 
-class SHAPESIMRENDERING_EXPORT vtkShapeSimOSMesaRenderWindow : public vtkGenericOpenGLRenderWindow
+class SHAPESIMRENDERING_EXPORT vtkShapeSimOSMesaRenderWindow
+  : public vtkShapeSimHeadlessRenderWindow
 {
 public:
   static vtkShapeSimOSMesaRenderWindow* New();
-  vtkTypeMacro(vtkShapeSimOSMesaRenderWindow, vtkGenericOpenGLRenderWindow);
+  vtkTypeMacro(vtkShapeSimOSMesaRenderWindow, vtkShapeSimHeadlessRenderWindow);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  // Creates the context (if needed), makes it current and initialises VTK's
-  // OpenGL state. On failure: a VTK error, and GetContextError() is set.
-  void Initialize() override;
-  // True once a context exists and VTK accepted it.
-  bool IsInitialized() const { return this->Initialized; }
-  const std::string& GetContextError() const { return this->ContextError; }
 
-  void Render() override;
   void MakeCurrent() override;
   bool IsCurrent() override;
   void ReleaseCurrent() override;
   // Releases VTK's graphics resources and destroys the context.
   void Finalize() override;
   void SetSize(int width, int height) override;
-  using vtkGenericOpenGLRenderWindow::SetSize;
+  using vtkShapeSimHeadlessRenderWindow::SetSize;
   int SupportsOpenGL() override;
-  vtkTypeBool IsDirect() override { return 1; }
   void* GetGenericContext() override;
 
 protected:
+  const char* GetBackendLabel() const override { return "OSMesa"; }
+  bool HasContext() const override;
+  bool CreateContext() override;
   vtkShapeSimOSMesaRenderWindow();
   ~vtkShapeSimOSMesaRenderWindow() override;
 
@@ -56,13 +52,11 @@ private:
   vtkShapeSimOSMesaRenderWindow(const vtkShapeSimOSMesaRenderWindow&) = delete;
   void operator=(const vtkShapeSimOSMesaRenderWindow&) = delete;
 
-  bool CreateContext();
   // Binds the context to a colour buffer of the current window size.
   bool BindBuffer();
 
   struct Internals;
   std::unique_ptr<Internals> Internal;
-  std::string ContextError;
 };
 
 #endif
