@@ -13,7 +13,9 @@ vtk_module_add_module(ShapeSim::IO
     vtkShapeSimSurfaceValidator
     vtkShapeSimSurfaceLoader
   HEADERS
-    vtkShapeSimSurfaceReport.h)
+    vtkShapeSimSurfaceReport.h
+  PRIVATE_HEADERS
+    vtkShapeSimTriangles.h)
 vtk_module_link(ShapeSim::IO
   PRIVATE
     OpenMeshCore

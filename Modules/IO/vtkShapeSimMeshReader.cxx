@@ -1,4 +1,5 @@
 #include "vtkShapeSimMeshReader.h"
+#include "vtkShapeSimTriangles.h"
 
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
@@ -1116,19 +1117,7 @@ vtkSmartPointer<vtkPolyData> ToDoubleTriangles(vtkPolyData* mesh)
   surface->SetPoints(mesh->GetPoints());
   surface->SetPolys(mesh->GetPolys());
   surface->SetStrips(mesh->GetStrips());
-  bool onlyTriangles = mesh->GetNumberOfStrips() == 0;
-  if (onlyTriangles)
-  {
-    auto it = vtk::TakeSmartPointer(mesh->GetPolys()->NewIterator());
-    for (it->GoToFirstCell(); onlyTriangles && !it->IsDoneWithTraversal(); it->GoToNextCell())
-    {
-      vtkIdType size;
-      const vtkIdType* ids;
-      it->GetCurrentCell(size, ids);
-      onlyTriangles = size == 3;
-    }
-  }
-  if (!onlyTriangles)
+  if (!vtkShapeSimTriangles::HasOnlyTriangles(mesh))
   {
     vtkNew<vtkTriangleFilter> triangulate;
     triangulate->SetInputData(surface);

@@ -1,4 +1,5 @@
 #include "vtkShapeSimSurfaceValidator.h"
+#include "vtkShapeSimTriangles.h"
 
 #include "vtkShapeSimErrorCode.h"
 
@@ -262,19 +263,7 @@ private:
 void Validation::Load(vtkPolyData* input)
 {
   vtkSmartPointer<vtkPolyData> surface = input;
-  bool onlyTriangles = input->GetNumberOfStrips() == 0;
-  if (onlyTriangles && input->GetPolys())
-  {
-    auto it = vtk::TakeSmartPointer(input->GetPolys()->NewIterator());
-    for (it->GoToFirstCell(); onlyTriangles && !it->IsDoneWithTraversal(); it->GoToNextCell())
-    {
-      vtkIdType size;
-      const vtkIdType* ids;
-      it->GetCurrentCell(size, ids);
-      onlyTriangles = size == 3;
-    }
-  }
-  if (!onlyTriangles)
+  if (!vtkShapeSimTriangles::HasOnlyTriangles(input))
   {
     vtkNew<vtkTriangleFilter> triangulate;
     triangulate->SetInputData(input);
