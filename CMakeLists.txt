@@ -28,7 +28,8 @@ set(ShapeSim_VTK_COMPONENTS
   CommonSystem FiltersCore FiltersGeneral FiltersSources FiltersModeling
   FiltersGeometry IOCore IOGeometry IOPLY IOLegacy IOXML IOImage ImagingCore ImagingStencil
   RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
-  RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle)
+  RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle
+  CommonColor)
 find_package(VTK 9.1 REQUIRED COMPONENTS ${ShapeSim_VTK_COMPONENTS})
 
 file(GLOB_RECURSE shapesim_module_files CONFIGURE_DEPENDS

@@ -16,7 +16,7 @@ action="${1:-build}"
 packages=(
   build-essential cmake ninja-build pkg-config
   libvtk9-dev libosmesa6-dev libegl-dev libegl1-mesa-dev libgl1-mesa-dri
-  libeigen3-dev libopenmesh-dev
+  libeigen3-dev libopenmesh-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
 )
 

@@ -7,6 +7,8 @@ file(GLOB shapesim_command_sources CONFIGURE_DEPENDS
 add_executable(shapesim
   main.cxx
   ShapeSimApp.cxx
+  CollectionSupport.cxx
+  MpiSupport.cxx
   ${shapesim_command_sources})
 target_link_libraries(shapesim PRIVATE
   ${shapesim_modules}
@@ -25,4 +27,18 @@ target_link_libraries(shapesim PRIVATE
   VTK::RenderingContextOpenGL2)
 vtk_module_autoinit(TARGETS shapesim MODULES ${shapesim_modules} VTK::RenderingOpenGL2
   VTK::RenderingFreeType VTK::RenderingContextOpenGL2)
+# MPI is optional: with it, the same binary spreads `matrix`, `search` and
+# `index` over the ranks of `mpirun -np P` (MpiSupport.h); without mpirun it
+# never initialises MPI. Tests read the global property.
+option(SHAPESIM_USE_MPI "Build shapesim with MPI support when MPI is found" ON)
+if (SHAPESIM_USE_MPI)
+  find_package(MPI COMPONENTS C)
+endif ()
+if (SHAPESIM_USE_MPI AND MPI_C_FOUND)
+  target_link_libraries(shapesim PRIVATE MPI::MPI_C)
+  target_compile_definitions(shapesim PRIVATE SHAPESIM_HAVE_MPI)
+  set_property(GLOBAL PROPERTY SHAPESIM_HAVE_MPI ON)
+else ()
+  set_property(GLOBAL PROPERTY SHAPESIM_HAVE_MPI OFF)
+endif ()
 install(TARGETS shapesim RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

@@ -26,6 +26,8 @@ struct SurfaceOptions
   double MergeTolerance = 1e-7;           // x bounding-box diagonal
   double MaxHolePerimeterFraction = 0.1; // x component diagonal
   double MaxDebrisAreaFraction = 0.01;   // x total area
+  double MaxDebrisVolumeFraction = 0.01; // x total volume (closed far debris; 0: keep)
+  double MinDebrisDistanceFraction = 0.5; // x body bounding-box diagonal
 };
 
 struct LoadedSurface
@@ -43,6 +45,8 @@ inline LoadedSurface LoadValidatedSurface(
   loader->GetValidator()->SetMergeTolerance(options.MergeTolerance);
   loader->GetValidator()->SetMaxHolePerimeterFraction(options.MaxHolePerimeterFraction);
   loader->GetValidator()->SetMaxDebrisAreaFraction(options.MaxDebrisAreaFraction);
+  loader->GetValidator()->SetMaxDebrisVolumeFraction(options.MaxDebrisVolumeFraction);
+  loader->GetValidator()->SetMinDebrisDistanceFraction(options.MinDebrisDistanceFraction);
   LoadedSurface loaded;
   loaded.File = path;
   loaded.Surface = loader->Load(path);

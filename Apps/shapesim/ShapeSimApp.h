@@ -87,6 +87,9 @@ Command RegisterAlignCommand(CLI::App& app);
 Command RegisterGenerateCommand(CLI::App& app);
 Command RegisterCompareCommand(CLI::App& app);
 Command RegisterGlInfoCommand(CLI::App& app);
+Command RegisterIndexCommand(CLI::App& app);
+Command RegisterSearchCommand(CLI::App& app);
+Command RegisterMatrixCommand(CLI::App& app);
 }
 
 #endif

@@ -1,5 +1,6 @@
 // shapesim: geometric comparison of closed 3D surfaces (Novotni & Klein).
 // Exit codes: 0 success, 2 bad input or usage, 1 internal failure.
+#include "MpiSupport.h"
 #include "ShapeSimApp.h"
 
 #include "vtkOutputWindow.h"
@@ -8,7 +9,7 @@
 #include <iostream>
 #include <vector>
 
-int main(int argc, char** argv)
+static int RunShapeSim(int argc, char** argv)
 {
   using namespace shapesim;
   // VTK's own log output would mix multi-line messages into stderr; every
@@ -28,6 +29,9 @@ int main(int argc, char** argv)
   commands.push_back(RegisterGenerateCommand(app));
   commands.push_back(RegisterCompareCommand(app));
   commands.push_back(RegisterGlInfoCommand(app));
+  commands.push_back(RegisterIndexCommand(app));
+  commands.push_back(RegisterSearchCommand(app));
+  commands.push_back(RegisterMatrixCommand(app));
 
   try
   {
@@ -83,4 +87,15 @@ int main(int argc, char** argv)
     std::cerr << "shapesim: internal error: " << e.what() << std::endl;
     return ExitCode::InternalFailure;
   }
+}
+
+// Under mpirun every rank runs the command (MpiSupport.h); MPI is set up
+// only then, and all ranks leave with the same exit code.
+int main(int argc, char** argv)
+{
+  if (!shapesim::mpi::Initialize(&argc, &argv))
+  {
+    return shapesim::ExitCode::BadInput;
+  }
+  return shapesim::mpi::Finalize(RunShapeSim(argc, argv));
 }

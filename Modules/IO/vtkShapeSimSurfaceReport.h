@@ -20,6 +20,15 @@ struct vtkShapeSimSurfaceReport
     double Area = 0.0;
     bool Cavity = false; // nested inside another component, inward-facing
   };
+  // A component the validator removed as debris (listed besides its defect note).
+  struct RemovedComponent
+  {
+    vtkIdType Faces = 0;
+    double Volume = 0.0;      // magnitude, of a closed piece
+    double VolumeShare = 0.0; // Volume / total volume before the removal
+    double Distance = 0.0;    // gap between its bounding box and the body's
+    bool Closed = true;
+  };
   // One kind of defect, how often it occurred and what was done about it.
   struct Defect
   {
@@ -38,6 +47,7 @@ struct vtkShapeSimSurfaceReport
   double Area = 0.0;
   std::vector<Component> Components;
   std::vector<Defect> Defects;
+  std::vector<RemovedComponent> Removed; // closed far debris (open debris: see Defects)
 };
 
 #endif

@@ -221,6 +221,8 @@ struct Parameters
   double MergeTolerance;
   double MaxHolePerimeterFraction;
   double MaxDebrisAreaFraction;
+  double MaxDebrisVolumeFraction;
+  double MinDebrisDistanceFraction;
 };
 
 class Validation
@@ -250,6 +252,7 @@ private:
   void MakeOrientationConsistent();
   void CloseHoles();
   void CheckClosed();
+  void RemoveFarDebris();
   void OrientComponents();
   std::vector<std::vector<vtkIdType>> Components();
   void RemoveUnusedPoints();
@@ -872,6 +875,119 @@ void Validation::CheckClosed()
   }
 }
 
+double BoxGap(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b)
+{
+  return (a.min() - b.max()).cwiseMax(b.min() - a.max()).cwiseMax(0.0).norm();
+}
+
+void Validation::RemoveFarDebris()
+{
+  const double fraction = this->Options.MaxDebrisVolumeFraction;
+  if (!(fraction > 0.0))
+  {
+    return;
+  }
+  const auto components = this->Components();
+  const size_t n = components.size();
+  if (n < 2)
+  {
+    return;
+  }
+  // Every component is a closed cycle here, so its volume does not depend on
+  // the origin; its sign is only fixed later, hence the magnitudes.
+  std::vector<double> volume(n, 0.0);
+  std::vector<Eigen::AlignedBox3d> boxes(n);
+  for (size_t c = 0; c < n; ++c)
+  {
+    for (vtkIdType f : components[c])
+    {
+      volume[c] += SignedVolume(this->Points, this->Triangles[f], this->Centre);
+      for (vtkIdType id : this->Triangles[f])
+      {
+        boxes[c].extend(this->Points[id]);
+      }
+    }
+    volume[c] = std::abs(volume[c]);
+  }
+  const double total = std::accumulate(volume.begin(), volume.end(), 0.0);
+  const size_t largest =
+    static_cast<size_t>(std::max_element(volume.begin(), volume.end()) - volume.begin());
+  // The body: the largest component and every one that is not small. Measured
+  // against its box (not the largest component's), the small bones at the far
+  // end of a foot or toes stay near the body.
+  Eigen::AlignedBox3d body = boxes[largest];
+  for (size_t c = 0; c < n; ++c)
+  {
+    if (volume[c] > fraction * total)
+    {
+      body.extend(boxes[c]);
+    }
+  }
+  const double bodyDiagonal = body.diagonal().norm();
+  std::vector<size_t> debris;
+  std::vector<double> gap(n, 0.0);
+  double debrisVolume = 0.0;
+  for (size_t c = 0; c < n; ++c)
+  {
+    gap[c] = BoxGap(boxes[c], body);
+    if (c != largest && volume[c] <= fraction * total &&
+      gap[c] > this->Options.MinDebrisDistanceFraction * bodyDiagonal)
+    {
+      debris.push_back(c);
+      debrisVolume += volume[c];
+    }
+  }
+  // Many small far pieces that together are not small are part of the shape.
+  if (debris.empty() || debrisVolume > fraction * total)
+  {
+    return;
+  }
+  std::stable_sort(
+    debris.begin(), debris.end(), [&](size_t a, size_t b) { return volume[a] > volume[b]; });
+  std::vector<char> drop(n, 0);
+  vtkIdType faces = 0;
+  std::string pieces;
+  const size_t listed = 5;
+  for (size_t k = 0; k < debris.size(); ++k)
+  {
+    const size_t c = debris[k];
+    drop[c] = 1;
+    faces += static_cast<vtkIdType>(components[c].size());
+    vtkShapeSimSurfaceReport::RemovedComponent removed;
+    removed.Faces = static_cast<vtkIdType>(components[c].size());
+    removed.Volume = volume[c];
+    removed.VolumeShare = volume[c] / total;
+    removed.Distance = gap[c];
+    removed.Closed = true;
+    this->Report.Removed.push_back(removed);
+    if (k < listed)
+    {
+      pieces += std::string(k == 0 ? "" : "; ") + std::to_string(components[c].size()) +
+        " faces, volume " + Format(volume[c]) + " (" + Format(100.0 * volume[c] / total) +
+        "%), " + Format(gap[c]) + " away (" + Format(gap[c] / bodyDiagonal) + " x)";
+    }
+  }
+  if (debris.size() > listed)
+  {
+    pieces += "; " + std::to_string(debris.size() - listed) + " more";
+  }
+  std::vector<Triangle> kept;
+  kept.reserve(this->Triangles.size() - static_cast<size_t>(faces));
+  for (size_t f = 0; f < this->Triangles.size(); ++f)
+  {
+    if (!drop[this->ComponentOfFace[f]])
+    {
+      kept.push_back(this->Triangles[f]);
+    }
+  }
+  this->Triangles.swap(kept);
+  this->AddDefect("closed_debris_components", static_cast<vtkIdType>(debris.size()),
+    "removed " + std::to_string(faces) + " faces of closed pieces carrying under " +
+      Format(100.0 * fraction) + "% of the volume and farther than " +
+      Format(this->Options.MinDebrisDistanceFraction) + " x the body's bounding-box diagonal (" +
+      Format(bodyDiagonal) + ") from it: " + pieces);
+}
+
 void Validation::OrientComponents()
 {
   auto components = this->Components();
@@ -1073,6 +1189,7 @@ void Validation::Run(vtkPolyData* input)
     throw Refusal("only open debris: cannot enclose a volume");
   }
   this->CheckClosed();
+  this->RemoveFarDebris();
   this->OrientComponents();
   this->RemoveUnusedPoints();
   this->Report.Points = static_cast<vtkIdType>(this->Points.size());
@@ -1145,8 +1262,9 @@ int vtkShapeSimSurfaceValidator::RequestData(
     return 1;
   }
 
-  Validation validation(
-    { this->MergeTolerance, this->MaxHolePerimeterFraction, this->MaxDebrisAreaFraction },
+  Validation validation({ this->MergeTolerance, this->MaxHolePerimeterFraction,
+                          this->MaxDebrisAreaFraction, this->MaxDebrisVolumeFraction,
+                          this->MinDebrisDistanceFraction },
     this->Report);
   try
   {
@@ -1194,6 +1312,8 @@ void vtkShapeSimSurfaceValidator::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MergeTolerance: " << this->MergeTolerance << "\n";
   os << indent << "MaxHolePerimeterFraction: " << this->MaxHolePerimeterFraction << "\n";
   os << indent << "MaxDebrisAreaFraction: " << this->MaxDebrisAreaFraction << "\n";
+  os << indent << "MaxDebrisVolumeFraction: " << this->MaxDebrisVolumeFraction << "\n";
+  os << indent << "MinDebrisDistanceFraction: " << this->MinDebrisDistanceFraction << "\n";
   os << indent << "Watertight: " << this->Report.Watertight << "\n";
   os << indent << "Volume: " << this->Report.Volume << "\n";
   os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";

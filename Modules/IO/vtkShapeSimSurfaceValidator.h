@@ -19,6 +19,11 @@
 //   their component's bounding box are closed with a fan around their centroid;
 // - open components (with a larger hole) that carry less than MaxDebrisAreaFraction
 //   of the total area are removed as debris;
+// - closed components that carry at most MaxDebrisVolumeFraction of the total
+//   volume and whose bounding box is farther than MinDebrisDistanceFraction x
+//   the body's bounding-box diagonal from the body's box (the body: the largest
+//   component and every component above that fraction) are removed as far
+//   debris, unless together they carry more than that fraction;
 // - components with a negative volume are reversed unless nested inside another
 //   component (a cavity, kept inward-facing).
 // Zero-area faces with three distinct vertices are kept: removing them would open
@@ -64,6 +69,18 @@ public:
   vtkSetClampMacro(MaxDebrisAreaFraction, double, 0.0, 1.0);
   vtkGetMacro(MaxDebrisAreaFraction, double);
 
+  // Closed components carrying at most this fraction of the total volume are
+  // removed when they lie far from the body (see MinDebrisDistanceFraction).
+  // Default 0.01; 0 keeps every closed component.
+  vtkSetClampMacro(MaxDebrisVolumeFraction, double, 0.0, 1.0);
+  vtkGetMacro(MaxDebrisVolumeFraction, double);
+
+  // "Far": the gap between a small component's bounding box and the body's box
+  // exceeds this fraction of the body's box diagonal. Default 0.5 (on the shared
+  // bones the pieces kept lie within 0.048, the far debris at 4.1 and more).
+  vtkSetClampMacro(MinDebrisDistanceFraction, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(MinDebrisDistanceFraction, double);
+
   // The report of the last update.
   const vtkShapeSimSurfaceReport& GetReport() const { return this->Report; }
   bool GetWatertight() const { return this->Report.Watertight; }
@@ -91,6 +108,8 @@ private:
   double MergeTolerance = 1e-7;
   double MaxHolePerimeterFraction = 0.1;
   double MaxDebrisAreaFraction = 0.01;
+  double MaxDebrisVolumeFraction = 0.01;
+  double MinDebrisDistanceFraction = 0.5;
   vtkShapeSimSurfaceReport Report;
   std::string ErrorMessage;
 };

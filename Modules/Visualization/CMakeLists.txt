@@ -2,4 +2,6 @@ vtk_module_add_module(ShapeSim::Visualization
   CLASSES
     vtkShapeSimPictureAlgorithm
     vtkShapeSimHistogramChart
-    vtkShapeSimDeviationView)
+    vtkShapeSimDeviationView
+    vtkShapeSimMatrixHeatMap
+    vtkShapeSimContactSheet)

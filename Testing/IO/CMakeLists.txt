@@ -17,3 +17,8 @@ shapesim_add_gtest(TestShapeSimPropsCli
     nlohmann_json::nlohmann_json
   LABELS IO)
 add_dependencies(TestShapeSimPropsCli shapesim)
+
+shapesim_add_gtest(TestShapeSimSurfaceDebris
+  SOURCES TestSurfaceDebris.cxx
+  LIBRARIES ShapeSim::IO ShapeSim::Sources
+  LABELS IO)

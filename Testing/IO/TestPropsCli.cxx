@@ -118,6 +118,21 @@ void CheckContract(const CliRun& run, const std::string& path, int expected)
   }
 }
 
+// Closed, consistently oriented as read, and no piece removed: then the
+// validated volume must be the file's own.
+bool UnchangedByValidation(const nlohmann::json& json)
+{
+  for (const auto& d : json["defects"])
+  {
+    const std::string kind = d["kind"].get<std::string>();
+    if (kind == "open_debris_components" || kind == "closed_debris_components")
+    {
+      return false;
+    }
+  }
+  return json["watertight"].get<bool>() && !json["reoriented"].get<bool>();
+}
+
 // Volume of the reader's output by vtkMassProperties (only meaningful for
 // closed, consistently oriented input).
 double VtkVolume(const std::string& path)
@@ -250,7 +265,7 @@ TEST_P(SharedMesh, ExitCodeAndJson)
   if (run.ExitCode == 0)
   {
     const auto json = nlohmann::json::parse(run.Stdout);
-    if (json["watertight"].get<bool>() && !json["reoriented"].get<bool>())
+    if (UnchangedByValidation(json))
     {
       const double volume = json["volume"].get<double>();
       EXPECT_NEAR(VtkVolume(path), volume, 1e-6 * volume) << "vtkMassProperties disagrees";
@@ -311,7 +326,7 @@ TEST_P(SharedBone, UsableAndTranslationInvariant)
     shares += c["volume_share"].get<double>();
   }
   EXPECT_NEAR(shares, 1.0, 1e-9);
-  if (json["watertight"].get<bool>() && !json["reoriented"].get<bool>())
+  if (UnchangedByValidation(json))
   {
     EXPECT_NEAR(VtkVolume(path), volume, 1e-6 * volume) << "vtkMassProperties disagrees";
   }

@@ -1,0 +1,84 @@
+// What `index`, `search` and `matrix` share: expanding INPUTS (files, or
+// folders searched for meshes), turning one mesh into its descriptor at the
+// collection's resolution, scoring descriptors in parallel, and a progress
+// bar on stderr.
+#ifndef CollectionSupport_h
+#define CollectionSupport_h
+
+#include "LoadValidatedSurface.h"
+#include "ShapeSimApp.h"
+
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimShapeDescriptor.h"
+#include "vtkSmartPointer.h"
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace shapesim
+{
+constexpr int DefaultCollectionResolution = 32;
+
+using Clock = std::chrono::steady_clock;
+inline double SecondsSince(Clock::time_point start)
+{
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// A progress bar on stderr: redrawn in place on a terminal, one line per
+// tenth otherwise (batch logs); silent with --quiet.
+class ProgressBar
+{
+public:
+  ProgressBar(const CommonOptions& options, std::string what, size_t total);
+  void Step(const std::string& item = std::string());
+  void Done();
+
+private:
+  bool Enabled;
+  bool Terminal;
+  std::string What;
+  size_t Total;
+  size_t Count = 0;
+  int LastTenth = -1;
+  Clock::time_point Start = Clock::now();
+};
+
+// Mesh files named by INPUTS: a file as given; a folder, its mesh files
+// (by extension), recursively, sorted. A missing path is an InputError.
+std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs);
+
+// The absolute, normalised path that identifies a file in an index.
+std::string CanonicalKey(const std::string& path);
+
+struct Described
+{
+  std::string Path;
+  vtkSmartPointer<vtkPolyData> Surface; // as loaded and validated
+  vtkSmartPointer<vtkImageData> Descriptor;
+  std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> Shape;
+  std::vector<std::string> Notes; // repairs made while loading
+};
+
+// Loads, validates and describes one mesh. Defects throw InputError naming
+// the file; an impossible lattice too.
+Described DescribeMesh(const std::string& path, int resolution, int bins);
+
+// All-pairs scores, rows = queries; entry (i, j) = Compare(rows[i], cols[j]),
+// computed in parallel.
+std::vector<vtkShapeSimDescriptorMatcher::Result> ScoreAll(
+  const vtkShapeSimDescriptorMatcher* matcher,
+  const std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>>& rows,
+  const std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>>& columns,
+  ProgressBar* progress = nullptr);
+
+// A 4x4 row-major matrix as JSON rows.
+nlohmann::json MatrixJson(const double m[16]);
+}
+
+#endif

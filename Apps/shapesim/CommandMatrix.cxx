@@ -1,0 +1,436 @@
+// shapesim matrix: all-pairs normalised volume error of a collection (row =
+// query, column = candidate), each shape described once on the collection
+// lattice; with --labels the leave-one-out retrieval quality, with --group
+// the threshold groups of the paper's Fig. 8, and a heat map beside the CSV.
+#include "CollectionSupport.h"
+
+#include "vtkDoubleArray.h"
+#include "vtkIntArray.h"
+#include "vtkPNGWriter.h"
+#include "vtkShapeSimMatrixHeatMap.h"
+#include "vtkShapeSimRetrievalMetrics.h"
+#include "vtkShapeSimShapeGrouping.h"
+#include "vtkShapeSimShapeIndex.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+namespace shapesim
+{
+namespace
+{
+struct MatrixOptions
+{
+  CommonOptions Common;
+  std::vector<std::string> Inputs;
+  std::string Output;
+  std::string Labels;
+  std::string LabelBy = "class";
+  std::string Picture;
+  std::string Index;
+  bool AllowReflection = false;
+  bool NoRefine = false;
+  std::string PoseCriterion = "dv";
+  double SymmetryTolerance = 0.05;
+  double AngleStep = 15.0;
+  double Group = -1.0;
+  int Resolution = DefaultCollectionResolution;
+  int Bins = 200;
+};
+
+std::vector<std::string> SplitCsvLine(const std::string& line)
+{
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream stream(line);
+  while (std::getline(stream, field, ','))
+  {
+    while (!field.empty() && (field.back() == '\r' || field.back() == ' '))
+      field.pop_back();
+    fields.push_back(field);
+  }
+  return fields;
+}
+
+// Labels of `files` from a `file,...` CSV whose paths are relative to the CSV's
+// folder; `labelBy` names one or more columns joined with '/'.
+std::vector<std::string> ReadLabels(
+  const std::string& csv, const std::string& labelBy, const std::vector<std::string>& files)
+{
+  std::ifstream in(csv);
+  if (!in)
+  {
+    throw InputError(csv, "cannot be read");
+  }
+  std::string line;
+  if (!std::getline(in, line))
+  {
+    throw InputError(csv, "is empty; expected a header 'file,...,class'");
+  }
+  const std::vector<std::string> header = SplitCsvLine(line);
+  if (header.empty() || header[0] != "file")
+  {
+    throw InputError(csv, "first column must be 'file'");
+  }
+  std::vector<size_t> columns;
+  for (const std::string& name : SplitCsvLine(labelBy))
+  {
+    const auto found = std::find(header.begin(), header.end(), name);
+    if (found == header.end())
+    {
+      throw InputError(csv, "has no column '" + name + "' (for --label-by)");
+    }
+    columns.push_back(static_cast<size_t>(found - header.begin()));
+  }
+  const std::filesystem::path folder = std::filesystem::path(csv).parent_path();
+  std::map<std::string, std::string> labelOfKey;
+  int lineNumber = 1;
+  while (std::getline(in, line))
+  {
+    ++lineNumber;
+    if (line.empty() || line == "\r")
+      continue;
+    const std::vector<std::string> fields = SplitCsvLine(line);
+    std::string label;
+    for (size_t c : columns)
+    {
+      if (c >= fields.size())
+      {
+        throw InputError(csv, "line " + std::to_string(lineNumber) + " has too few columns");
+      }
+      label += (label.empty() ? "" : "/") + fields[c];
+    }
+    labelOfKey[CanonicalKey((folder / fields[0]).string())] = label;
+  }
+  std::vector<std::string> labels;
+  for (const std::string& file : files)
+  {
+    const auto found = labelOfKey.find(CanonicalKey(file));
+    if (found == labelOfKey.end())
+    {
+      throw InputError(file, "has no label in " + csv);
+    }
+    labels.push_back(found->second);
+  }
+  return labels;
+}
+
+std::string CsvField(const std::string& text)
+{
+  if (text.find_first_of(",\"\n") == std::string::npos)
+    return text;
+  std::string quoted = "\"";
+  for (char c : text)
+  {
+    quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  }
+  return quoted + "\"";
+}
+
+int RunMatrix(const MatrixOptions& options)
+{
+  const auto start = Clock::now();
+  if (options.Bins < 1 || options.Bins > 254)
+  {
+    throw UsageError("--bins must be between 1 and 254");
+  }
+  if (options.Inputs.empty() == options.Index.empty())
+  {
+    throw UsageError("give either INPUTS or --index");
+  }
+  if (!options.Output.empty() && std::filesystem::is_directory(options.Output))
+  {
+    throw UsageError(options.Output + " is a folder; -o names the CSV file");
+  }
+  std::vector<std::string> files;
+  std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes;
+  int resolution = options.Resolution;
+  if (!options.Index.empty())
+  {
+    // The index's descriptors: nothing is described again.
+    vtkNew<vtkShapeSimShapeIndex> index;
+    std::vector<vtkShapeSimShapeIndex::Entry> entries;
+    if (!index->Open(options.Index, false) || !index->ReadEntries(entries))
+    {
+      throw InputError(options.Index, index->GetErrorMessage());
+    }
+    resolution = index->GetResolution();
+    for (auto& entry : entries)
+    {
+      std::string error;
+      auto shape = vtkShapeSimDescriptorMatcher::Prepare(entry.Descriptor, &error);
+      if (!shape)
+      {
+        throw InputError(options.Index, "corrupt entry " + entry.Path + ": " + error);
+      }
+      files.push_back(entry.Key);
+      shapes.push_back(shape);
+    }
+  }
+  else
+  {
+    files = ExpandInputs(options.Inputs);
+  }
+  if (files.size() < 2)
+  {
+    throw UsageError("matrix needs at least two shapes");
+  }
+  std::vector<std::string> labels;
+  if (!options.Labels.empty())
+  {
+    labels = ReadLabels(options.Labels, options.LabelBy, files);
+  }
+
+  // Each shape once.
+  if (shapes.empty())
+  {
+    ProgressBar describing(options.Common, "describing", files.size());
+    for (const std::string& file : files)
+    {
+      Described described = DescribeMesh(file, options.Resolution, options.Bins);
+      shapes.push_back(described.Shape);
+      describing.Step(file);
+    }
+    describing.Done();
+  }
+  const double describeSeconds = SecondsSince(start);
+
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  matcher->SetAllowReflection(options.AllowReflection);
+  matcher->SetRefinePose(!options.NoRefine);
+  matcher->SetAxisTolerance(options.SymmetryTolerance);
+  matcher->SetSweepStepDegrees(options.AngleStep);
+  matcher->SetPoseCriterion(options.PoseCriterion == "nve" ? vtkShapeSimDescriptorMatcher::VolumeError
+                                                           : vtkShapeSimDescriptorMatcher::SymmetricDifference);
+  const auto scoring = Clock::now();
+  ProgressBar progress(options.Common, "scoring", files.size());
+  const auto results = ScoreAll(matcher, shapes, shapes, &progress);
+  progress.Done();
+  const double scoreSeconds = SecondsSince(scoring);
+  const size_t n = files.size();
+  std::vector<double> scores(n * n);
+  for (size_t i = 0; i < n * n; ++i)
+  {
+    scores[i] = results[i].NVE;
+  }
+
+  nlohmann::json report;
+  report["shapes"] = n;
+  report["resolution"] = resolution;
+  report["bins"] = options.Bins;
+  report["allow_reflection"] = options.AllowReflection;
+
+  if (!options.Output.empty())
+  {
+    WriteFileAtomically(options.Output, [&](const std::string& temporary) {
+      std::ofstream out(temporary);
+      out << std::setprecision(10);
+      out << "query";
+      for (const std::string& file : files)
+        out << "," << CsvField(file);
+      out << "\n";
+      for (size_t i = 0; i < n; ++i)
+      {
+        out << CsvField(files[i]);
+        for (size_t j = 0; j < n; ++j)
+          out << "," << scores[i * n + j];
+        out << "\n";
+      }
+      return static_cast<bool>(out);
+    });
+    report["matrix"] = options.Output;
+  }
+  else
+  {
+    report["nve"] = nlohmann::json::array();
+    for (size_t i = 0; i < n; ++i)
+    {
+      report["nve"].push_back(std::vector<double>(scores.begin() + i * n, scores.begin() + (i + 1) * n));
+    }
+  }
+  report["files"] = files;
+
+  std::vector<int> groups;
+  if (options.Group >= 0.0)
+  {
+    vtkNew<vtkShapeSimShapeGrouping> grouping;
+    grouping->SetThreshold(options.Group);
+    grouping->Compute(scores, n);
+    groups = grouping->GetGroups();
+    nlohmann::json list = nlohmann::json::array();
+    for (int g = 0; g < grouping->GetNumberOfGroups(); ++g)
+    {
+      nlohmann::json members = nlohmann::json::array();
+      for (size_t i = 0; i < n; ++i)
+        if (groups[i] == g)
+          members.push_back(files[i]);
+      list.push_back(members);
+    }
+    report["groups"] = { { "threshold", options.Group }, { "count", grouping->GetNumberOfGroups() },
+      { "members", list } };
+  }
+
+  std::ostringstream summary;
+  if (!labels.empty())
+  {
+    vtkNew<vtkShapeSimRetrievalMetrics> metrics;
+    metrics->Compute(scores, labels);
+    nlohmann::json confusion;
+    for (const auto& row : metrics->GetConfusion())
+      for (const auto& cell : row.second)
+        confusion[row.first][cell.first] = cell.second;
+    nlohmann::json misses = nlohmann::json::array();
+    for (size_t i = 0; i < n; ++i)
+    {
+      const int nearest = metrics->GetNearest()[i];
+      if (metrics->GetAveragePrecision()[i] >= 0.0 && labels[nearest] != labels[i])
+      {
+        misses.push_back({ { "query", files[i] }, { "label", labels[i] },
+          { "nearest", files[nearest] }, { "nearest_label", labels[nearest] },
+          { "nve", scores[i * n + nearest] } });
+      }
+    }
+    report["retrieval"] = { { "label_by", options.LabelBy },
+      { "nearest_neighbour_accuracy", metrics->GetNearestNeighbourAccuracy() },
+      { "mean_average_precision", metrics->GetMeanAveragePrecision() },
+      { "first_tier", metrics->GetFirstTier() }, { "queries", metrics->GetNumberOfQueries() },
+      { "singletons", metrics->GetNumberOfSingletons() }, { "confusion", confusion },
+      { "misses", misses } };
+    summary << std::fixed << std::setprecision(3) << "labels by " << options.LabelBy << ": "
+            << metrics->GetNumberOfQueries() << " queries, nearest-neighbour accuracy "
+            << metrics->GetNearestNeighbourAccuracy() << ", mean average precision "
+            << metrics->GetMeanAveragePrecision() << ", first tier " << metrics->GetFirstTier()
+            << "\n";
+    for (const auto& miss : misses)
+    {
+      summary << "  miss: " << miss["query"].get<std::string>() << " ("
+              << miss["label"].get<std::string>() << ") -> " << miss["nearest"].get<std::string>()
+              << " (" << miss["nearest_label"].get<std::string>() << ")\n";
+    }
+  }
+
+  // The heat map, beside the CSV unless --png says where.
+  std::string picture = options.Picture;
+  if (picture.empty() && !options.Output.empty())
+  {
+    picture = (std::filesystem::path(options.Output).replace_extension(".png")).string();
+  }
+  if (!picture.empty() && picture != "none")
+  {
+    vtkNew<vtkTable> table;
+    for (size_t j = 0; j < n; ++j)
+    {
+      vtkNew<vtkDoubleArray> column;
+      column->SetName(files[j].c_str());
+      column->SetNumberOfValues(static_cast<vtkIdType>(n));
+      for (size_t i = 0; i < n; ++i)
+        column->SetValue(static_cast<vtkIdType>(i), scores[i * n + j]);
+      table->AddColumn(column);
+    }
+    vtkNew<vtkStringArray> names;
+    for (const std::string& file : files)
+      names->InsertNextValue(std::filesystem::path(file).parent_path().filename().string() + "/" +
+        std::filesystem::path(file).stem().string());
+    vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
+    heatMap->SetInputData(table);
+    heatMap->SetNames(names);
+    vtkNew<vtkIntArray> groupArray;
+    if (!groups.empty())
+    {
+      for (int g : groups)
+        groupArray->InsertNextValue(g);
+      heatMap->SetGroups(groupArray);
+    }
+    vtkNew<vtkStringArray> classes;
+    if (!labels.empty())
+    {
+      for (const std::string& label : labels)
+        classes->InsertNextValue(label);
+      heatMap->SetClassLabels(classes);
+    }
+    heatMap->SetTitle(("NVE, " + std::to_string(n) + " shapes, resolution " +
+      std::to_string(options.Resolution) + (options.AllowReflection ? ", reflections allowed" : ""))
+                        .c_str());
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(heatMap);
+    heatMap->Update();
+    if (heatMap->GetErrorCode() != 0 || errors->HasErrors())
+    {
+      throw InternalError("heat map: " + errors->GetFirstError());
+    }
+    WriteFileAtomically(picture, [&](const std::string& temporary) {
+      vtkNew<vtkPNGWriter> writer;
+      writer->SetFileName(temporary.c_str());
+      writer->SetInputData(heatMap->GetOutput());
+      writer->Write();
+      return writer->GetErrorCode() == 0;
+    });
+    report["picture"] = picture;
+  }
+
+  report["timings"] = { { "describe_seconds", describeSeconds }, { "score_seconds", scoreSeconds },
+    { "pairs", n * n }, { "ms_per_pair", 1000.0 * scoreSeconds / static_cast<double>(n * n) },
+    { "total_seconds", SecondsSince(start) } };
+  if (options.Common.Json)
+  {
+    PrintJson(report);
+  }
+  else
+  {
+    std::cout << summary.str();
+    if (!options.Output.empty())
+      std::cout << "matrix: " << options.Output << "\n";
+  }
+  return ExitCode::Success;
+}
+}
+
+Command RegisterMatrixCommand(CLI::App& app)
+{
+  auto options = std::make_shared<MatrixOptions>();
+  CLI::App* sub = app.add_subcommand("matrix",
+    "All-pairs normalised volume error of a collection (row = query, column = candidate)");
+  sub->add_option("inputs", options->Inputs, "Mesh files, or folders searched for meshes");
+  sub->add_option("--index", options->Index,
+    "Use the shapes of this index (built by `shapesim index`) instead of INPUTS");
+  sub->add_option("-o,--output", options->Output,
+    "CSV file: header row and first column are the inputs as given (without it, the matrix "
+    "goes into the JSON)");
+  sub->add_option("--labels", options->Labels,
+    "CSV 'file,...,class' (paths relative to it): print nearest-neighbour accuracy, mean "
+    "average precision, first tier and a confusion summary");
+  sub->add_option("--label-by", options->LabelBy,
+    "Label column(s) of --labels, comma-separated (e.g. class,side)")
+    ->capture_default_str();
+  sub->add_option("--group", options->Group,
+    "Group shapes whose NVE is at most THRESHOLD (single linkage, paper Fig. 8)");
+  sub->add_option("--png", options->Picture,
+    "Heat map picture (default: the CSV's name with .png; 'none' for no picture)");
+  sub->add_flag("--allow-reflection", options->AllowReflection, "Let mirror images match");
+  sub->add_flag("--no-refine", options->NoRefine, "Skip the pose refinement after the flip search");
+  sub->add_option("--symmetry-tolerance", options->SymmetryTolerance,
+     "Relative difference of principal moments below which their axes are interchangeable")
+    ->capture_default_str()
+    ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--angle-step", options->AngleStep,
+     "Degrees between the rotations tried about the axis of a near-cylindrical pair")
+    ->capture_default_str()
+    ->check(CLI::Range(1.0, 90.0));
+  sub->add_option("--pose-criterion", options->PoseCriterion,
+     "What ranks candidate poses: dv (symmetric difference, the paper's) or nve")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "dv", "nve" }));
+  sub->add_option("--resolution", options->Resolution,
+                  "Lattice voxels per cbrt(volume) of each shape")
+    ->capture_default_str()
+    ->check(CLI::Range(4, 1024));
+  sub->add_option("--bins", options->Bins, "Histogram bins (at most 254)")->capture_default_str();
+  AddCommonOptions(sub, options->Common);
+  return { sub, [options] { return RunMatrix(*options); } };
+}
+}

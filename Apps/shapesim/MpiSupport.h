@@ -1,0 +1,84 @@
+// Running shapesim under `mpirun` (Open MPI; DESIGN "Collections": past one
+// machine the work is spread over MPI ranks, never a home-made protocol).
+//
+// MPI is optional twice: at build time (SHAPESIM_HAVE_MPI, when CMake finds
+// MPI) and at run time: MPI is initialised only when the environment says an
+// MPI launcher started the process (OMPI_COMM_WORLD_SIZE, PMIX_RANK,
+// PMI_RANK), so a plain `shapesim ...` never touches MPI. Without it every
+// function below behaves as for a job of one rank.
+//
+// Under MPI, ranks other than 0 write nothing on stdout, and their stderr is
+// held back: it is shown only when that rank fails on its own (a failure
+// rank 0 did not report), so a job prints each message once.
+//
+// Failures: a step that may fail on one rank and not on another (reading
+// "its" files) runs inside Collectively(): every rank then learns whether
+// any rank failed, and all of them throw the same exception (type and
+// message), the one a single process would have met first. So a broken file
+// on rank 1 makes every rank exit 2 with that file named, instead of rank 0
+// waiting forever in the next collective.
+#ifndef MpiSupport_h
+#define MpiSupport_h
+
+#include "vtkSmartPointer.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+class vtkImageData;
+
+namespace shapesim
+{
+namespace mpi
+{
+// True when this build can use MPI.
+bool Compiled();
+
+// Called first thing in main. Initialises MPI when an MPI launcher started
+// the process. Returns false (after printing why) when the launcher started
+// several processes but this build has no MPI: each would run the whole
+// command and write the same files.
+bool Initialize(int* argc, char*** argv);
+
+// Called last in main with the exit code. Every rank reports its code; a
+// rank that failed outside Collectively() while others still wait in a
+// collective aborts the job (MPI_Abort) instead of hanging. Returns the
+// largest code of all ranks, so every process exits alike.
+int Finalize(int exitCode);
+
+bool Active(); // MPI initialised, job of one or more ranks
+int Rank();    // 0 without MPI
+int Size();    // 1 without MPI
+inline bool IsRoot() { return Rank() == 0; }
+
+void Barrier();
+
+// Every rank's string, in rank order, on every rank.
+std::vector<std::string> AllGather(const std::string& mine);
+// Every rank's string, in rank order, on rank 0; empty on the others.
+std::vector<std::string> Gather(const std::string& mine);
+// Rank 0's string on every rank.
+std::string Broadcast(const std::string& fromRoot);
+
+// Runs `step` on this rank, then agrees on failures with every other rank:
+// when any step threw, every rank throws the failure with the smallest
+// `*order` (read when the step threw; e.g. the position of the input file it
+// was working on, so the file named is the one a single process would have
+// stopped at), ties going to the lower rank. InputError, UsageError,
+// InternalError and std::bad_alloc keep their type; any other exception
+// becomes an InternalError with its message. Without MPI, `step` just runs.
+void Collectively(const std::function<void()>& step, const long long* order = nullptr);
+
+// The items i of n that this rank owns when they are dealt round-robin:
+// i = Rank(), Rank() + Size(), ...
+std::vector<size_t> MyShare(size_t n);
+
+// A descriptor (or any image) as bytes and back: XML, binary, compressed;
+// field data included. Null from Deserialize for bytes that are not one.
+std::string SerializeImage(vtkImageData* image);
+vtkSmartPointer<vtkImageData> DeserializeImage(const std::string& bytes);
+}
+}
+
+#endif

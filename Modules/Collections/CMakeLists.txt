@@ -1,0 +1,15 @@
+vtk_module_find_package(PRIVATE
+  PACKAGE SQLite3)
+vtk_module_find_package(PRIVATE
+  PACKAGE Eigen3
+  VERSION 3.3)
+
+vtk_module_add_module(ShapeSim::Collections
+  CLASSES
+    vtkShapeSimShapeDescriptor
+    vtkShapeSimDescriptorMatcher
+    vtkShapeSimShapeIndex
+    vtkShapeSimRetrievalMetrics
+    vtkShapeSimShapeGrouping)
+# SQLite and Eigen stay out of the public headers.
+vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen)

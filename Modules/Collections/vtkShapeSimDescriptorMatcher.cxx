@@ -1,0 +1,416 @@
+#include "vtkShapeSimDescriptorMatcher.h"
+
+#include "vtkShapeSimShapeDescriptor.h"
+
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkImageData.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkUnsignedCharArray.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+vtkStandardNewMacro(vtkShapeSimDescriptorMatcher);
+
+namespace
+{
+using Rotation = Eigen::Matrix3d;
+
+struct PassResult
+{
+  long long Voxels = 0;
+  long long Inside = 0; // voxels of the moving shape inside the fixed one
+  long long Bins = 0;   // sum of the fixed shape's codes over them
+};
+
+// A pose of A in B's canonical frame: q = R p + Shift (lattice units).
+struct Pose
+{
+  Rotation R = Rotation::Identity();
+  Eigen::Vector3d Shift = Eigen::Vector3d::Zero();
+  Rotation InverseR() const { return this->R.transpose(); }
+  Eigen::Vector3d InverseShift() const { return -(this->R.transpose() * this->Shift); }
+};
+
+// One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
+// looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
+// d_max from the fixed shape: in no hull.
+PassResult Pass(const std::vector<float>& points, const Rotation& r, const Eigen::Vector3d& shift,
+  const vtkShapeSimDescriptorMatcher::Shape& fixed)
+{
+  PassResult result;
+  const float m[9] = { static_cast<float>(r(0, 0)), static_cast<float>(r(0, 1)),
+    static_cast<float>(r(0, 2)), static_cast<float>(r(1, 0)), static_cast<float>(r(1, 1)),
+    static_cast<float>(r(1, 2)), static_cast<float>(r(2, 0)), static_cast<float>(r(2, 1)),
+    static_cast<float>(r(2, 2)) };
+  const int nx = 2 * fixed.Half[0], ny = 2 * fixed.Half[1], nz = 2 * fixed.Half[2];
+  const float hx = static_cast<float>(fixed.Half[0] + shift[0]),
+              hy = static_cast<float>(fixed.Half[1] + shift[1]),
+              hz = static_cast<float>(fixed.Half[2] + shift[2]);
+  const unsigned char* codes = fixed.Codes.data();
+  const long long saturated = fixed.NumberOfBins;
+  const size_t count = points.size() / 3;
+  long long inside = 0, bins = 0;
+  for (size_t v = 0; v < count; ++v)
+  {
+    const float x = points[3 * v], y = points[3 * v + 1], z = points[3 * v + 2];
+    // For a signed permutation these are exact: (i + 1/2) -> +-(i' + 1/2).
+    const float u = m[0] * x + m[1] * y + m[2] * z + hx;
+    const float w = m[3] * x + m[4] * y + m[5] * z + hy;
+    const float t = m[6] * x + m[7] * y + m[8] * z + hz;
+    if (u < 0.0f || w < 0.0f || t < 0.0f)
+    {
+      bins += saturated;
+      continue;
+    }
+    const int i = static_cast<int>(u), j = static_cast<int>(w), k = static_cast<int>(t);
+    if (i >= nx || j >= ny || k >= nz)
+    {
+      bins += saturated;
+      continue;
+    }
+    const unsigned char c = codes[(static_cast<size_t>(k) * ny + j) * nx + i];
+    if (c == vtkShapeSimShapeDescriptor::InsideCode)
+    {
+      ++inside;
+    }
+    else
+    {
+      bins += c;
+    }
+  }
+  result.Voxels = static_cast<long long>(count);
+  result.Inside = inside;
+  result.Bins = bins;
+  return result;
+}
+
+// dV estimated on both samples: the choice of pose is symmetric in A and B.
+double SampledCriterion(const vtkShapeSimDescriptorMatcher::Shape& a,
+  const vtkShapeSimDescriptorMatcher::Shape& b, const Pose& pose, bool fine, int criterion)
+{
+  const PassResult ab = Pass(fine ? a.FineSample : a.Sample, pose.R, pose.Shift, b);
+  const PassResult ba =
+    Pass(fine ? b.FineSample : b.Sample, pose.InverseR(), pose.InverseShift(), a);
+  if (criterion == vtkShapeSimDescriptorMatcher::VolumeError)
+  {
+    return static_cast<double>(ab.Bins) / ab.Voxels + static_cast<double>(ba.Bins) / ba.Voxels;
+  }
+  // Fractions of each volume outside the other.
+  const double outsideA = ab.Voxels ? 1.0 - static_cast<double>(ab.Inside) / ab.Voxels : 1.0;
+  const double outsideB = ba.Voxels ? 1.0 - static_cast<double>(ba.Inside) / ba.Voxels : 1.0;
+  return outsideA + outsideB;
+}
+
+Rotation AxisRotation(int axis, double radians)
+{
+  return Eigen::AngleAxisd(radians, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+}
+
+bool Close(double p, double q, double tolerance)
+{
+  return std::abs(p - q) <= tolerance * std::max(std::abs(p), std::abs(q));
+}
+}
+
+//------------------------------------------------------------------------------
+vtkShapeSimDescriptorMatcher::vtkShapeSimDescriptorMatcher() = default;
+vtkShapeSimDescriptorMatcher::~vtkShapeSimDescriptorMatcher() = default;
+
+//------------------------------------------------------------------------------
+std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptorMatcher::Prepare(
+  vtkImageData* descriptor, std::string* error, int sampleSize, int fineSampleSize)
+{
+  auto fail = [&](const std::string& message) {
+    if (error)
+    {
+      *error = message;
+    }
+    return std::shared_ptr<const Shape>();
+  };
+  if (!descriptor)
+  {
+    return fail("no descriptor");
+  }
+  auto* codes = vtkUnsignedCharArray::SafeDownCast(
+    descriptor->GetPointData()->GetArray("ExteriorBin"));
+  vtkFieldData* fd = descriptor->GetFieldData();
+  vtkDataArray* matrix = fd->GetArray("CanonicalMatrix");
+  vtkDataArray* volume = fd->GetArray("Volume");
+  vtkDataArray* moments = fd->GetArray("CanonicalMoments");
+  vtkDataArray* resolution = fd->GetArray("Resolution");
+  vtkDataArray* bins = fd->GetArray("NumberOfBins");
+  if (!codes || !matrix || matrix->GetNumberOfValues() != 16 || !volume || !moments ||
+    moments->GetNumberOfValues() != 3 || !resolution || !bins)
+  {
+    return fail("not a shape descriptor (ExteriorBin or its field data missing)");
+  }
+  auto shape = std::make_shared<Shape>();
+  int dims[3];
+  descriptor->GetDimensions(dims);
+  for (int a = 0; a < 3; ++a)
+  {
+    if (dims[a] < 2 || dims[a] % 2 != 0)
+    {
+      return fail("descriptor box is not symmetric about the origin");
+    }
+    shape->Half[a] = dims[a] / 2;
+  }
+  const size_t count = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+  if (static_cast<size_t>(codes->GetNumberOfValues()) != count)
+  {
+    return fail("descriptor codes do not fill its box");
+  }
+  shape->Codes.assign(codes->GetPointer(0), codes->GetPointer(0) + count);
+  for (int i = 0; i < 16; ++i)
+  {
+    shape->CanonicalMatrix[i] = matrix->GetComponent(i, 0);
+  }
+  shape->Volume = volume->GetComponent(0, 0);
+  for (int a = 0; a < 3; ++a)
+  {
+    shape->Moments[a] = moments->GetComponent(a, 0);
+  }
+  shape->Resolution = static_cast<int>(resolution->GetComponent(0, 0));
+  shape->NumberOfBins = static_cast<int>(bins->GetComponent(0, 0));
+  if (shape->NumberOfBins < 1 || shape->NumberOfBins > 254 || shape->Resolution < 1)
+  {
+    return fail("descriptor has an invalid resolution or number of bins");
+  }
+
+  // Occupied voxel centres in lattice units: index i -> i - Half + 1/2.
+  for (int k = 0; k < dims[2]; ++k)
+  {
+    for (int j = 0; j < dims[1]; ++j)
+    {
+      const unsigned char* row = shape->Codes.data() + (static_cast<size_t>(k) * dims[1] + j) * dims[0];
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        if (row[i] == vtkShapeSimShapeDescriptor::InsideCode)
+        {
+          shape->Voxels.push_back(static_cast<float>(i - shape->Half[0]) + 0.5f);
+          shape->Voxels.push_back(static_cast<float>(j - shape->Half[1]) + 0.5f);
+          shape->Voxels.push_back(static_cast<float>(k - shape->Half[2]) + 0.5f);
+        }
+      }
+    }
+  }
+  const size_t occupied = shape->CountOccupied();
+  if (occupied == 0)
+  {
+    return fail("descriptor has no occupied voxel");
+  }
+  auto subsample = [&](std::vector<float>& sample, int size) {
+    const size_t stride = std::max<size_t>(1, occupied / static_cast<size_t>(std::max(1, size)));
+    for (size_t v = 0; v < occupied; v += stride)
+    {
+      sample.insert(sample.end(), shape->Voxels.begin() + 3 * v, shape->Voxels.begin() + 3 * v + 3);
+    }
+  };
+  subsample(shape->Sample, sampleSize);
+  subsample(shape->FineSample, fineSampleSize);
+  return shape;
+}
+
+//------------------------------------------------------------------------------
+vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Score(
+  const Shape& a, const Shape& b, const double rotation[9], const double translation[3]) const
+{
+  Pose pose;
+  for (int i = 0; i < 9; ++i)
+  {
+    pose.R(i / 3, i % 3) = rotation[i];
+  }
+  for (int i = 0; i < 3 && translation; ++i)
+  {
+    pose.Shift[i] = translation[i] * a.Resolution; // canonical units -> lattice units
+  }
+  const PassResult ab = Pass(a.Voxels, pose.R, pose.Shift, b);
+  const PassResult ba = Pass(b.Voxels, pose.InverseR(), pose.InverseShift(), a);
+  Result result;
+  result.NVEAB = static_cast<double>(ab.Bins) / static_cast<double>(ab.Voxels);
+  result.NVEBA = static_cast<double>(ba.Bins) / static_cast<double>(ba.Voxels);
+  result.NVE = result.NVEAB + result.NVEBA;
+  const double both = 0.5 * static_cast<double>(ab.Inside + ba.Inside);
+  const double mean = 0.5 * static_cast<double>(ab.Voxels + ba.Voxels);
+  result.SymmetricDifference = (static_cast<double>(ab.Voxels + ba.Voxels) - 2.0 * both) / mean;
+  std::copy(rotation, rotation + 9, result.Rotation);
+  for (int i = 0; i < 3; ++i)
+  {
+    result.Translation[i] = translation ? translation[i] : 0.0;
+  }
+  result.Reflected = pose.R.determinant() < 0.0;
+
+  // A input -> B input: B's canonical inverse * (R, t) * A's canonical.
+  vtkNew<vtkMatrix4x4> canonicalA, canonicalB, move, product, total;
+  canonicalA->DeepCopy(a.CanonicalMatrix);
+  canonicalB->DeepCopy(b.CanonicalMatrix);
+  canonicalB->Invert();
+  for (int i = 0; i < 3; ++i)
+  {
+    for (int j = 0; j < 3; ++j)
+    {
+      move->SetElement(i, j, pose.R(i, j));
+    }
+    move->SetElement(i, 3, result.Translation[i]);
+  }
+  vtkMatrix4x4::Multiply4x4(move, canonicalA, product);
+  vtkMatrix4x4::Multiply4x4(canonicalB, product, total);
+  for (int i = 0; i < 16; ++i)
+  {
+    result.Transform[i] = total->GetElement(i / 4, i % 4);
+  }
+  result.Scale = std::cbrt(b.Volume / a.Volume);
+  return result;
+}
+
+//------------------------------------------------------------------------------
+vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(
+  const Shape& a, const Shape& b) const
+{
+  // Axes that may be exchanged: principal moments within the tolerance in
+  // either shape (the canonical axes are sorted by moment).
+  std::array<bool, 2> closePair{};
+  for (int p = 0; p < 2; ++p)
+  {
+    closePair[p] = Close(a.Moments[p], a.Moments[p + 1], this->AxisTolerance) ||
+      Close(b.Moments[p], b.Moments[p + 1], this->AxisTolerance);
+  }
+  // Signed permutations: group axes joined by a close pair.
+  std::vector<Rotation> candidates;
+  const int permutations[6][3] = { { 0, 1, 2 }, { 1, 0, 2 }, { 0, 2, 1 }, { 2, 1, 0 },
+    { 1, 2, 0 }, { 2, 0, 1 } };
+  for (const auto& perm : permutations)
+  {
+    bool allowed = true;
+    for (int axis = 0; axis < 3 && allowed; ++axis)
+    {
+      const int lo = std::min(axis, perm[axis]), hi = std::max(axis, perm[axis]);
+      for (int p = lo; p < hi; ++p)
+      {
+        allowed = allowed && closePair[p];
+      }
+    }
+    if (!allowed)
+    {
+      continue;
+    }
+    for (int signs = 0; signs < 8; ++signs)
+    {
+      Rotation r = Rotation::Zero();
+      for (int axis = 0; axis < 3; ++axis)
+      {
+        r(axis, perm[axis]) = (signs >> axis & 1) ? -1.0 : 1.0;
+      }
+      if (this->AllowReflection || r.determinant() > 0.0)
+      {
+        candidates.push_back(r);
+      }
+    }
+  }
+  // A near-cylindrical pair (two close moments, not three): sweep about the
+  // distinct axis, where the principal axes say nothing.
+  const int closeCount = int(closePair[0]) + int(closePair[1]);
+  if (closeCount == 1)
+  {
+    const int axis = closePair[0] ? 2 : 0;
+    const double step = this->SweepStepDegrees * M_PI / 180.0;
+    const size_t base = candidates.size();
+    for (double angle = step; angle < M_PI - 1e-9; angle += step)
+    {
+      // Half a turn suffices: the flips supply the other half.
+      for (size_t c = 0; c < base; ++c)
+      {
+        candidates.push_back(AxisRotation(axis, angle) * candidates[c]);
+      }
+    }
+  }
+
+  Pose best;
+  double bestScore = std::numeric_limits<double>::infinity();
+  for (const Rotation& r : candidates)
+  {
+    Pose pose;
+    pose.R = r;
+    const double score = SampledCriterion(a, b, pose, false, this->PoseCriterion);
+    if (score < bestScore)
+    {
+      bestScore = score;
+      best = pose;
+    }
+  }
+  int tried = static_cast<int>(candidates.size());
+
+  if (this->RefinePose)
+  {
+    bestScore = SampledCriterion(a, b, best, true, this->PoseCriterion);
+    // Coordinate descent over small rotations about B's canonical axes.
+    for (double degrees : { 8.0, 4.0, 2.0, 1.0 })
+    {
+      bool improved = true;
+      for (int round = 0; improved && round < 2; ++round)
+      {
+        improved = false;
+        // Three rotations about B's canonical axes (about the origin), and
+        // with RefineTranslation three shifts of a voxel * degrees / 4.
+        const int moves = this->RefineTranslation ? 6 : 3;
+        for (int move = 0; move < moves; ++move)
+        {
+          for (double sign : { -1.0, 1.0 })
+          {
+            Pose pose = best;
+            if (move < 3)
+            {
+              const Rotation turn = AxisRotation(move, sign * degrees * M_PI / 180.0);
+              pose.R = turn * best.R;
+              pose.Shift = turn * best.Shift;
+            }
+            else
+            {
+              pose.Shift[move - 3] += sign * degrees / 4.0;
+            }
+            const double score = SampledCriterion(a, b, pose, true, this->PoseCriterion);
+            ++tried;
+            if (score < bestScore - 1e-12)
+            {
+              bestScore = score;
+              best = pose;
+              improved = true;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  double rotation[9], translation[3];
+  for (int i = 0; i < 9; ++i)
+  {
+    rotation[i] = best.R(i / 3, i % 3);
+  }
+  for (int i = 0; i < 3; ++i)
+  {
+    translation[i] = best.Shift[i] / b.Resolution;
+  }
+  Result result = this->Score(a, b, rotation, translation);
+  result.CandidatesTried = tried;
+  return result;
+}
+
+void vtkShapeSimDescriptorMatcher::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "AllowReflection: " << this->AllowReflection << "\n";
+  os << indent << "AxisTolerance: " << this->AxisTolerance << "\n";
+  os << indent << "SweepStepDegrees: " << this->SweepStepDegrees << "\n";
+  os << indent << "RefinePose: " << this->RefinePose << "\n";
+  os << indent << "RefineTranslation: " << this->RefineTranslation << "\n";
+  os << indent << "PoseCriterion: " << this->PoseCriterion << "\n";
+}

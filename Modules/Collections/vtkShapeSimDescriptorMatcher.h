@@ -1,0 +1,133 @@
+// The score of two shape descriptors (vtkShapeSimShapeDescriptor): the pose
+// search of paper sections 3.2-3.3 and the normalised volume error of
+// section 5, without re-voxelising either shape.
+//
+// Both descriptors live on one lattice in their canonical frames, so a
+// candidate pose of A in B's canonical frame is a rotation R, and
+//  - for the sign flips and axis permutations R maps lattice voxels onto
+//    lattice voxels (index permutations: exact);
+//  - for other rotations (the sweep about a symmetry axis, the refinement)
+//    each rotated voxel centre takes the value of the voxel it falls into
+//    (nearest lattice voxel, an error below half a voxel diagonal).
+// For a pose, one pass over A's occupied voxels looks up B's "ExteriorBin"
+// codes: the inside count gives the overlap, hence the symmetric difference
+// dV, and the mean code is NVE_AB; the pass over B's voxels with R^T gives
+// NVE_BA. NVE = NVE_AB + NVE_BA, as vtkShapeSimDistanceHistogram computes it
+// from two fields on one grid.
+//
+// The pose is chosen as in vtkShapeSimPoseAlignment: the candidates (4
+// proper flips, 8 with AllowReflection; axis permutations where principal
+// moments are within AxisTolerance; a sweep about the distinct axis when two
+// moments are close) are ranked by dV estimated on a fixed sample of each
+// shape's voxels (both directions, so the choice does not depend on which
+// shape is the query), the best is refined by small rotations about the
+// three axes (RefinePose), and the chosen pose is scored on all voxels.
+// Compare() is const and thread-safe: call it from many threads at once.
+#ifndef vtkShapeSimDescriptorMatcher_h
+#define vtkShapeSimDescriptorMatcher_h
+
+#include "ShapeSimCollectionsModule.h"
+#include "vtkObject.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+class vtkImageData;
+
+class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimDescriptorMatcher : public vtkObject
+{
+public:
+  static vtkShapeSimDescriptorMatcher* New();
+  vtkTypeMacro(vtkShapeSimDescriptorMatcher, vtkObject);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // A descriptor made ready for matching: immutable, shared between threads.
+  struct Shape
+  {
+    int Half[3] = { 0, 0, 0 }; // lattice voxels i in [-Half, Half) per axis
+    std::vector<unsigned char> Codes; // ExteriorBin, x fastest
+    std::vector<float> Voxels;        // occupied voxel centres, lattice units
+    std::vector<float> Sample;        // a fixed subset of Voxels (ranks candidates)
+    std::vector<float> FineSample;    // a larger subset (refines the pose)
+    double CanonicalMatrix[16];       // input -> canonical, row-major
+    double Volume = 0.0;
+    double Moments[3] = { 0, 0, 0 };
+    int Resolution = 0;
+    int NumberOfBins = 0;
+    size_t CountOccupied() const { return this->Voxels.size() / 3; }
+  };
+  // Null (and `error` set) when the image is not a descriptor. The sample
+  // that ranks candidates is every k-th occupied voxel, k chosen so that
+  // about `sampleSize` remain (the final score uses all).
+  static std::shared_ptr<const Shape> Prepare(vtkImageData* descriptor, std::string* error,
+    int sampleSize = 2048, int fineSampleSize = 3072);
+
+  struct Result
+  {
+    double NVE = 0.0;
+    double NVEAB = 0.0; // A's volume outside B's offset hulls
+    double NVEBA = 0.0;
+    double SymmetricDifference = 0.0; // |A xor B| / mean(|A|, |B|), voxels
+    double Rotation[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; // A canonical -> B canonical
+    double Translation[3] = { 0, 0, 0 };               // after it, canonical units
+    double Transform[16];              // A input -> B input, row-major
+    double Scale = 1.0;                // cbrt(V_B / V_A)
+    bool Reflected = false;
+    int CandidatesTried = 0;
+  };
+  // Pose search and score of `a` (the query) against `b`. The shapes must
+  // share Resolution and NumberOfBins.
+  Result Compare(const Shape& a, const Shape& b) const;
+  // The score of one given pose (q = R p + t in canonical coordinates; t may
+  // be null), on all voxels.
+  Result Score(const Shape& a, const Shape& b, const double rotation[9],
+    const double translation[3] = nullptr) const;
+
+  // What ranks the candidate poses: the symmetric difference of the volumes
+  // (the paper's choice) or the normalised volume error itself.
+  enum Criterion
+  {
+    SymmetricDifference = 0,
+    VolumeError = 1
+  };
+  vtkSetClampMacro(PoseCriterion, int, SymmetricDifference, VolumeError);
+  vtkGetMacro(PoseCriterion, int);
+
+  vtkSetMacro(AllowReflection, bool);
+  vtkGetMacro(AllowReflection, bool);
+  vtkBooleanMacro(AllowReflection, bool);
+  // Relative difference of two principal moments below which their axes are
+  // treated as interchangeable (default 0.05, as vtkShapeSimPoseAlignment).
+  vtkSetClampMacro(AxisTolerance, double, 0.0, 1.0);
+  vtkGetMacro(AxisTolerance, double);
+  // Step of the sweep about the symmetry axis of a near-cylindrical pair.
+  vtkSetClampMacro(SweepStepDegrees, double, 1.0, 90.0);
+  vtkGetMacro(SweepStepDegrees, double);
+  // Refine the best candidate by small rotations (default on).
+  vtkSetMacro(RefinePose, bool);
+  vtkGetMacro(RefinePose, bool);
+  vtkBooleanMacro(RefinePose, bool);
+  // Let the refinement shift A as well (the centroids of two different
+  // shapes need not coincide at the best fit; default on).
+  vtkSetMacro(RefineTranslation, bool);
+  vtkGetMacro(RefineTranslation, bool);
+  vtkBooleanMacro(RefineTranslation, bool);
+
+protected:
+  vtkShapeSimDescriptorMatcher();
+  ~vtkShapeSimDescriptorMatcher() override;
+
+  bool AllowReflection = false;
+  int PoseCriterion = SymmetricDifference;
+  double AxisTolerance = 0.05;
+  double SweepStepDegrees = 15.0;
+  bool RefinePose = true;
+  bool RefineTranslation = true;
+
+private:
+  vtkShapeSimDescriptorMatcher(const vtkShapeSimDescriptorMatcher&) = delete;
+  void operator=(const vtkShapeSimDescriptorMatcher&) = delete;
+};
+
+#endif

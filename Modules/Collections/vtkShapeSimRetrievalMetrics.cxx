@@ -1,0 +1,87 @@
+#include "vtkShapeSimRetrievalMetrics.h"
+
+#include "vtkObjectFactory.h"
+
+#include <algorithm>
+#include <numeric>
+
+vtkStandardNewMacro(vtkShapeSimRetrievalMetrics);
+
+vtkShapeSimRetrievalMetrics::vtkShapeSimRetrievalMetrics() = default;
+vtkShapeSimRetrievalMetrics::~vtkShapeSimRetrievalMetrics() = default;
+
+bool vtkShapeSimRetrievalMetrics::Compute(
+  const std::vector<double>& scores, const std::vector<std::string>& labels)
+{
+  const size_t n = labels.size();
+  if (scores.size() != n * n || n < 2)
+  {
+    vtkErrorMacro("need an n x n matrix for n >= 2 labels");
+    return false;
+  }
+  std::map<std::string, int> counts;
+  for (const std::string& label : labels)
+  {
+    ++counts[label];
+  }
+  this->Nearest.assign(n, -1);
+  this->AveragePrecision.assign(n, -1.0);
+  this->Confusion.clear();
+  this->NumberOfQueries = 0;
+  this->NumberOfSingletons = 0;
+  double correct = 0.0, precision = 0.0, tier = 0.0;
+  std::vector<size_t> order;
+  for (size_t q = 0; q < n; ++q)
+  {
+    order.clear();
+    for (size_t j = 0; j < n; ++j)
+    {
+      if (j != q)
+      {
+        order.push_back(j);
+      }
+    }
+    std::stable_sort(order.begin(), order.end(),
+      [&](size_t a, size_t b) { return scores[q * n + a] < scores[q * n + b]; });
+    this->Nearest[q] = static_cast<int>(order.front());
+    const int relevant = counts[labels[q]] - 1;
+    if (relevant == 0)
+    {
+      ++this->NumberOfSingletons;
+      continue;
+    }
+    ++this->NumberOfQueries;
+    ++this->Confusion[labels[q]][labels[order.front()]];
+    correct += labels[order.front()] == labels[q] ? 1.0 : 0.0;
+    int found = 0, inTier = 0;
+    double sum = 0.0;
+    for (size_t r = 0; r < order.size(); ++r)
+    {
+      if (labels[order[r]] == labels[q])
+      {
+        ++found;
+        sum += static_cast<double>(found) / static_cast<double>(r + 1);
+        if (static_cast<int>(r) < relevant)
+        {
+          ++inTier;
+        }
+      }
+    }
+    this->AveragePrecision[q] = sum / relevant;
+    precision += this->AveragePrecision[q];
+    tier += static_cast<double>(inTier) / relevant;
+  }
+  const double queries = std::max(1, this->NumberOfQueries);
+  this->NearestNeighbourAccuracy = correct / queries;
+  this->MeanAveragePrecision = precision / queries;
+  this->FirstTier = tier / queries;
+  return true;
+}
+
+void vtkShapeSimRetrievalMetrics::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "NearestNeighbourAccuracy: " << this->NearestNeighbourAccuracy << "\n";
+  os << indent << "MeanAveragePrecision: " << this->MeanAveragePrecision << "\n";
+  os << indent << "FirstTier: " << this->FirstTier << "\n";
+}

@@ -1,0 +1,274 @@
+#include "vtkShapeSimShapeDescriptor.h"
+
+#include "vtkShapeSimCanonicalPose.h"
+#include "vtkShapeSimDistanceGrid.h"
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimSignedDistanceField.h"
+
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPolyData.h"
+#include "vtkSMPTools.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkUnsignedCharArray.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+vtkStandardNewMacro(vtkShapeSimShapeDescriptor);
+
+namespace
+{
+// Half the number of lattice voxels along an axis whose points reach
+// `halfExtent` from the origin: voxel centres (i + 1/2) h, i in [-m, m).
+int HalfCount(double halfExtent, double h)
+{
+  return std::max(1, static_cast<int>(std::ceil(halfExtent / h - 0.5)));
+}
+}
+
+//------------------------------------------------------------------------------
+vtkShapeSimShapeDescriptor::vtkShapeSimShapeDescriptor()
+  : MaximumNumberOfPoints(vtkShapeSimDistanceGrid::DefaultMaximumNumberOfPoints())
+{
+}
+
+vtkShapeSimShapeDescriptor::~vtkShapeSimShapeDescriptor() = default;
+
+int vtkShapeSimShapeDescriptor::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkShapeSimShapeDescriptor::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // The box follows the canonical shape's bounds, known only once the
+  // surface exists: bring the upstream up to date first (as the distance
+  // field does). Defects are reported by RequestData.
+  int producerPort = 0;
+  if (vtkAlgorithm* producer = this->GetInputAlgorithm(0, 0, producerPort))
+  {
+    producer->Update(producerPort);
+  }
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  int extent[6] = { 0, -1, 0, -1, 0, -1 };
+  const double h = 1.0 / this->Resolution;
+  double origin[3] = { 0, 0, 0 };
+  vtkPolyData* surface = vtkPolyData::GetData(inputVector[0]);
+  if (surface && surface->GetNumberOfPolys() > 0)
+  {
+    double bounds[6];
+    surface->GetBounds(bounds);
+    // The canonical bounds are computed in RequestData; here a box is only a
+    // promise of the output's shape, so use the same computation.
+    vtkNew<vtkShapeSimCanonicalPose> pose;
+    vtkNew<vtkPolyData> copy;
+    copy->ShallowCopy(surface);
+    pose->SetInputData(copy);
+    vtkNew<vtkShapeSimErrorObserver> quiet;
+    quiet->ObserveErrorsOf(pose);
+    pose->Update();
+    if (pose->GetErrorCode() == 0)
+    {
+      pose->GetOutput()->GetBounds(bounds);
+      for (int a = 0; a < 3; ++a)
+      {
+        const int m = HalfCount(std::max(-bounds[2 * a], bounds[2 * a + 1]) + 1.0, h);
+        extent[2 * a + 1] = 2 * m - 1;
+        origin[a] = (-m + 0.5) * h;
+      }
+    }
+  }
+  const double spacing[3] = { h, h, h };
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+  outInfo->Set(vtkDataObject::SPACING(), spacing, 3);
+  outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkShapeSimShapeDescriptor::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  this->SetErrorCode(0);
+  vtkPolyData* input = vtkPolyData::GetData(inputVector[0]);
+  vtkImageData* output = vtkImageData::GetData(outputVector);
+  if (!input || input->GetNumberOfPolys() == 0)
+  {
+    vtkErrorMacro("the surface has no polygons");
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 0;
+  }
+
+  vtkNew<vtkPolyData> copy;
+  copy->ShallowCopy(input);
+  vtkNew<vtkShapeSimCanonicalPose> pose;
+  pose->SetInputData(copy);
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(pose);
+  pose->Update();
+  if (pose->GetErrorCode() != 0)
+  {
+    vtkErrorMacro(<< errors->GetFirstError());
+    this->SetErrorCode(pose->GetErrorCode());
+    return 0;
+  }
+  vtkPolyData* canonical = pose->GetOutput();
+
+  // The lattice box: the canonical bounds plus d_max = 1, symmetric.
+  const double h = 1.0 / this->Resolution;
+  double bounds[6];
+  canonical->GetBounds(bounds);
+  int dims[3];
+  double origin[3];
+  double points = 1.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    const int m = HalfCount(std::max(-bounds[2 * a], bounds[2 * a + 1]) + 1.0, h);
+    dims[a] = 2 * m;
+    origin[a] = (-m + 0.5) * h;
+    points *= dims[a];
+  }
+  if (points > this->MaximumNumberOfPoints)
+  {
+    vtkErrorMacro("a descriptor at resolution " << this->Resolution << " needs " << points
+                                                << " voxels, more than this machine's memory allows");
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 0;
+  }
+
+  vtkNew<vtkImageData> grid;
+  grid->SetDimensions(dims);
+  grid->SetOrigin(origin);
+  grid->SetSpacing(h, h, h);
+  vtkNew<vtkShapeSimSignedDistanceField> field;
+  field->SetInputData(canonical);
+  field->SetReferenceGridData(grid);
+  field->SetBackendToExact();
+  field->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
+  errors->Clear();
+  errors->ObserveErrorsOf(field);
+  // Progress of the one long step is this filter's progress.
+  field->AddObserver(vtkCommand::ProgressEvent, this, &vtkShapeSimShapeDescriptor::RelayProgress);
+  field->Update();
+  if (field->GetErrorCode() != 0 || errors->HasErrors())
+  {
+    vtkErrorMacro(<< errors->GetFirstError());
+    this->SetErrorCode(field->GetErrorCode() ? field->GetErrorCode()
+                                             : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure));
+    return 0;
+  }
+  auto* distances =
+    vtkFloatArray::SafeDownCast(field->GetOutput()->GetPointData()->GetArray("SignedDistance"));
+  if (!distances)
+  {
+    vtkErrorMacro("the distance field has no SignedDistance array");
+    this->SetErrorCode(vtkShapeSimErrorCode::InternalFailure);
+    return 0;
+  }
+
+  const vtkIdType count = distances->GetNumberOfTuples();
+  vtkNew<vtkUnsignedCharArray> codes;
+  codes->SetName("ExteriorBin");
+  codes->SetNumberOfTuples(count);
+  const float* d = distances->GetPointer(0);
+  unsigned char* c = codes->GetPointer(0);
+  const int n = this->NumberOfBins;
+  std::atomic<long long> occupied{ 0 };
+  vtkSMPTools::For(0, count, [&](vtkIdType begin, vtkIdType end) {
+    long long inside = 0;
+    for (vtkIdType i = begin; i < end; ++i)
+    {
+      if (d[i] < 0.0f)
+      {
+        c[i] = InsideCode;
+        ++inside;
+      }
+      else
+      {
+        // Hulls (j + 1) / n not containing the voxel: j + 1 < d n.
+        const double missed = std::ceil(static_cast<double>(d[i]) * n) - 1.0;
+        c[i] = static_cast<unsigned char>(std::clamp(missed, 0.0, static_cast<double>(n)));
+      }
+    }
+    occupied += inside;
+  });
+
+  output->SetDimensions(dims);
+  output->SetOrigin(origin);
+  output->SetSpacing(h, h, h);
+  output->GetPointData()->AddArray(codes);
+  output->GetPointData()->SetActiveScalars("ExteriorBin");
+
+  vtkFieldData* fd = output->GetFieldData();
+  vtkNew<vtkDoubleArray> matrix;
+  matrix->SetName("CanonicalMatrix");
+  matrix->SetNumberOfValues(16);
+  for (int i = 0; i < 16; ++i)
+  {
+    matrix->SetValue(i, pose->GetMatrix()->GetElement(i / 4, i % 4));
+  }
+  fd->AddArray(matrix);
+  vtkNew<vtkDoubleArray> volume;
+  volume->SetName("Volume");
+  volume->InsertNextValue(pose->GetVolume());
+  fd->AddArray(volume);
+  vtkNew<vtkDoubleArray> moments;
+  moments->SetName("CanonicalMoments");
+  double canonicalMoments[3];
+  pose->GetCanonicalMoments(canonicalMoments);
+  for (double m : canonicalMoments)
+  {
+    moments->InsertNextValue(m);
+  }
+  fd->AddArray(moments);
+  vtkNew<vtkIntArray> parameters;
+  parameters->SetName("Resolution");
+  parameters->InsertNextValue(this->Resolution);
+  fd->AddArray(parameters);
+  vtkNew<vtkIntArray> bins;
+  bins->SetName("NumberOfBins");
+  bins->InsertNextValue(this->NumberOfBins);
+  fd->AddArray(bins);
+  vtkNew<vtkDoubleArray> voxels;
+  voxels->SetName("OccupiedVoxels");
+  voxels->InsertNextValue(static_cast<double>(occupied.load()));
+  fd->AddArray(voxels);
+  if (occupied.load() == 0)
+  {
+    vtkErrorMacro("the shape occupies no voxel of the lattice at resolution " << this->Resolution);
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 0;
+  }
+  return 1;
+}
+
+void vtkShapeSimShapeDescriptor::RelayProgress(vtkObject* caller, unsigned long, void*)
+{
+  if (auto* algorithm = vtkAlgorithm::SafeDownCast(caller))
+  {
+    this->UpdateProgress(algorithm->GetProgress());
+  }
+}
+
+void vtkShapeSimShapeDescriptor::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Resolution: " << this->Resolution << "\n";
+  os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
+  os << indent << "MaximumNumberOfPoints: " << this->MaximumNumberOfPoints << "\n";
+}

@@ -1,0 +1,74 @@
+// What a collection query needs of one shape, computed once (paper section 6,
+// DESIGN "Collections"): polydata in, a vtkImageData out on the shape's part
+// of one lattice shared by every shape.
+//
+// The lattice lives in the canonical frame of vtkShapeSimCanonicalPose (unit
+// volume, so the histograms' d_max = cbrt(V) = 1): cubic voxels of side
+// h = 1 / Resolution with centres at ((i + 1/2) h, (j + 1/2) h, (k + 1/2) h).
+// It is symmetric about the origin, so the pose flips and axis permutations
+// map it onto itself: no shape is ever re-voxelised for them.
+//
+// Output: the box of lattice voxels covering the shape's bounds plus d_max on
+// every side (a voxel outside it is farther than d_max from the shape, in no
+// offset hull), symmetric about the origin, with the point array
+// "ExteriorBin" (unsigned char): 255 for a voxel inside the shape (exact
+// signed distance < 0), otherwise the number of the n offset hulls
+// (j + 1) d_max / n, j = 0..n-1, that do not contain the voxel, i.e.
+// min(n, ceil(d / eps) - 1) for exterior distance d and eps = d_max / n. The
+// mean of these numbers over another shape's voxels is that shape's half of
+// the normalised volume error (vtkShapeSimDistanceHistogram's NVE_AB).
+// Field data: "CanonicalMatrix" (16, row-major, input -> canonical),
+// "Volume", "CanonicalMoments" (3, ascending), "Resolution", "NumberOfBins",
+// "OccupiedVoxels".
+//
+// Distances come from the exact backend of vtkShapeSimSignedDistanceField.
+#ifndef vtkShapeSimShapeDescriptor_h
+#define vtkShapeSimShapeDescriptor_h
+
+#include "ShapeSimCollectionsModule.h"
+#include "vtkImageAlgorithm.h"
+
+class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShapeDescriptor : public vtkImageAlgorithm
+{
+public:
+  static vtkShapeSimShapeDescriptor* New();
+  vtkTypeMacro(vtkShapeSimShapeDescriptor, vtkImageAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // Lattice steps per cbrt(V) (= d_max of the unit-volume shape). A femur,
+  // six times longer than wide, gets about 3.6 Resolution voxels along its
+  // length and 0.6 Resolution across its shaft.
+  vtkSetClampMacro(Resolution, int, 4, 1024);
+  vtkGetMacro(Resolution, int);
+
+  // Number of histogram bins n (the paper's 200; at most 254).
+  vtkSetClampMacro(NumberOfBins, int, 1, 254);
+  vtkGetMacro(NumberOfBins, int);
+
+  // Upper bound on the lattice voxels of one descriptor, checked before
+  // anything is allocated (default: the distance field's memory bound).
+  vtkSetMacro(MaximumNumberOfPoints, double);
+  vtkGetMacro(MaximumNumberOfPoints, double);
+
+  static constexpr unsigned char InsideCode = 255;
+
+protected:
+  vtkShapeSimShapeDescriptor();
+  ~vtkShapeSimShapeDescriptor() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  void RelayProgress(vtkObject* caller, unsigned long, void*);
+
+  int Resolution = 32;
+  int NumberOfBins = 200;
+  double MaximumNumberOfPoints;
+
+private:
+  vtkShapeSimShapeDescriptor(const vtkShapeSimShapeDescriptor&) = delete;
+  void operator=(const vtkShapeSimShapeDescriptor&) = delete;
+};
+
+#endif
