@@ -83,7 +83,8 @@ std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs)
         std::string extension = item.path().extension().string();
         std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);
         if (item.is_regular_file() &&
-          std::find(std::begin(extensions), std::end(extensions), extension) != std::end(extensions))
+            std::find(std::begin(extensions), std::end(extensions), extension) !=
+              std::end(extensions))
         {
           found.push_back(item.path().string());
         }
@@ -150,7 +151,8 @@ Described DescribeMesh(const std::string& path, int resolution, int bins)
   }
   for (const auto& defect : loaded.Report.Defects)
   {
-    described.Notes.push_back(defect.Kind + " (" + std::to_string(defect.Count) + "): " + defect.Action);
+    described.Notes.push_back(
+      defect.Kind + " (" + std::to_string(defect.Count) + "): " + defect.Action);
   }
   return described;
 }
@@ -167,12 +169,15 @@ std::vector<vtkShapeSimDescriptorMatcher::Result> ScoreAll(
   // Row by row so the progress bar moves; the pairs of a row in parallel.
   for (size_t i = 0; i < n; ++i)
   {
-    vtkSMPTools::For(0, static_cast<vtkIdType>(m), [&](vtkIdType begin, vtkIdType end) {
-      for (vtkIdType j = begin; j < end; ++j)
+    vtkSMPTools::For(0,
+      static_cast<vtkIdType>(m),
+      [&](vtkIdType begin, vtkIdType end)
       {
-        results[i * m + j] = matcher->Compare(*rows[i], *columns[j]);
-      }
-    });
+        for (vtkIdType j = begin; j < end; ++j)
+        {
+          results[i * m + j] = matcher->Compare(*rows[i], *columns[j]);
+        }
+      });
     if (progress)
     {
       progress->Step();

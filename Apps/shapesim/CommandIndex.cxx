@@ -42,14 +42,15 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     }
     if (options.ResolutionGiven && index->GetResolution() != options.Resolution)
     {
-      throw InputError(options.Output, "index was built at resolution " +
-          std::to_string(index->GetResolution()) + ", not " + std::to_string(options.Resolution) +
-          ": use another index file");
+      throw InputError(options.Output,
+        "index was built at resolution " + std::to_string(index->GetResolution()) + ", not " +
+          std::to_string(options.Resolution) + ": use another index file");
     }
     if (sub->count("--bins") && index->GetNumberOfBins() != options.Bins)
     {
-      throw InputError(options.Output, "index was built with " +
-          std::to_string(index->GetNumberOfBins()) + " bins, not " + std::to_string(options.Bins));
+      throw InputError(options.Output,
+        "index was built with " + std::to_string(index->GetNumberOfBins()) + " bins, not " +
+          std::to_string(options.Bins));
     }
   }
   else if (!index->Create(options.Output, options.Resolution, options.Bins))
@@ -59,7 +60,8 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   const int resolution = index->GetResolution(), bins = index->GetNumberOfBins();
 
   // A failure below must leave no trace: roll back, and remove a new file.
-  auto abandon = [&]() {
+  auto abandon = [&]()
+  {
     index->Rollback();
     index->Close();
     if (!existed)
@@ -105,7 +107,8 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         vtkShapeSimShapeIndex::Entry entry{ file, key, hash, described.Descriptor };
         if (!index->Put(entry))
         {
-          throw InternalError(options.Output + ": cannot store " + file + ": " + index->GetErrorMessage());
+          throw InternalError(
+            options.Output + ": cannot store " + file + ": " + index->GetErrorMessage());
         }
         (stored.empty() ? added : updated).push_back(file);
       }
@@ -166,17 +169,20 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
 Command RegisterIndexCommand(CLI::App& app)
 {
   auto options = std::make_shared<IndexOptions>();
-  CLI::App* sub = app.add_subcommand(
-    "index", "Describe shapes once and store them in a SQLite index for search");
+  CLI::App* sub =
+    app.add_subcommand("index", "Describe shapes once and store them in a SQLite index for search");
   sub->add_option("inputs", options->Inputs, "Mesh files, or folders searched for meshes")
     ->required();
   sub->add_option("-o,--output", options->Output, "Index file (created, or added to)")->required();
-  sub->add_option("--resolution", options->Resolution,
-                  "Lattice voxels per cbrt(volume) of each shape (fixed when the index is created)")
+  sub
+    ->add_option("--resolution",
+      options->Resolution,
+      "Lattice voxels per cbrt(volume) of each shape (fixed when the index is created)")
     ->capture_default_str()
     ->check(CLI::Range(4, 1024));
   sub->add_option("--bins", options->Bins, "Histogram bins (at most 254)")->capture_default_str();
-  sub->add_flag("--skip-bad", options->SkipBad,
+  sub->add_flag("--skip-bad",
+    options->SkipBad,
     "Index the readable files and list the others in the JSON (default: stop at the first)");
   AddCommonOptions(sub, options->Common);
   return { sub, [options, sub] { return RunIndex(*options, sub); } };

@@ -59,8 +59,9 @@ std::vector<std::string> SplitCsvLine(const std::string& line)
 
 // Labels of `files` from a `file,...` CSV whose paths are relative to the CSV's
 // folder; `labelBy` names one or more columns joined with '/'.
-std::vector<std::string> ReadLabels(
-  const std::string& csv, const std::string& labelBy, const std::vector<std::string>& files)
+std::vector<std::string> ReadLabels(const std::string& csv,
+  const std::string& labelBy,
+  const std::vector<std::string>& files)
 {
   std::ifstream in(csv);
   if (!in)
@@ -205,8 +206,9 @@ int RunMatrix(const MatrixOptions& options)
   matcher->SetRefinePose(!options.NoRefine);
   matcher->SetAxisTolerance(options.SymmetryTolerance);
   matcher->SetSweepStepDegrees(options.AngleStep);
-  matcher->SetPoseCriterion(options.PoseCriterion == "nve" ? vtkShapeSimDescriptorMatcher::VolumeError
-                                                           : vtkShapeSimDescriptorMatcher::SymmetricDifference);
+  matcher->SetPoseCriterion(options.PoseCriterion == "nve"
+                              ? vtkShapeSimDescriptorMatcher::VolumeError
+                              : vtkShapeSimDescriptorMatcher::SymmetricDifference);
   const auto scoring = Clock::now();
   ProgressBar progress(options.Common, "scoring", files.size());
   const auto results = ScoreAll(matcher, shapes, shapes, &progress);
@@ -227,22 +229,24 @@ int RunMatrix(const MatrixOptions& options)
 
   if (!options.Output.empty())
   {
-    WriteFileAtomically(options.Output, [&](const std::string& temporary) {
-      std::ofstream out(temporary);
-      out << std::setprecision(10);
-      out << "query";
-      for (const std::string& file : files)
-        out << "," << CsvField(file);
-      out << "\n";
-      for (size_t i = 0; i < n; ++i)
+    WriteFileAtomically(options.Output,
+      [&](const std::string& temporary)
       {
-        out << CsvField(files[i]);
-        for (size_t j = 0; j < n; ++j)
-          out << "," << scores[i * n + j];
+        std::ofstream out(temporary);
+        out << std::setprecision(10);
+        out << "query";
+        for (const std::string& file : files)
+          out << "," << CsvField(file);
         out << "\n";
-      }
-      return static_cast<bool>(out);
-    });
+        for (size_t i = 0; i < n; ++i)
+        {
+          out << CsvField(files[i]);
+          for (size_t j = 0; j < n; ++j)
+            out << "," << scores[i * n + j];
+          out << "\n";
+        }
+        return static_cast<bool>(out);
+      });
     report["matrix"] = options.Output;
   }
   else
@@ -250,7 +254,8 @@ int RunMatrix(const MatrixOptions& options)
     report["nve"] = nlohmann::json::array();
     for (size_t i = 0; i < n; ++i)
     {
-      report["nve"].push_back(std::vector<double>(scores.begin() + i * n, scores.begin() + (i + 1) * n));
+      report["nve"].push_back(
+        std::vector<double>(scores.begin() + i * n, scores.begin() + (i + 1) * n));
     }
   }
   report["files"] = files;
@@ -271,7 +276,8 @@ int RunMatrix(const MatrixOptions& options)
           members.push_back(files[i]);
       list.push_back(members);
     }
-    report["groups"] = { { "threshold", options.Group }, { "count", grouping->GetNumberOfGroups() },
+    report["groups"] = { { "threshold", options.Group },
+      { "count", grouping->GetNumberOfGroups() },
       { "members", list } };
   }
 
@@ -290,16 +296,20 @@ int RunMatrix(const MatrixOptions& options)
       const int nearest = metrics->GetNearest()[i];
       if (metrics->GetAveragePrecision()[i] >= 0.0 && labels[nearest] != labels[i])
       {
-        misses.push_back({ { "query", files[i] }, { "label", labels[i] },
-          { "nearest", files[nearest] }, { "nearest_label", labels[nearest] },
+        misses.push_back({ { "query", files[i] },
+          { "label", labels[i] },
+          { "nearest", files[nearest] },
+          { "nearest_label", labels[nearest] },
           { "nve", scores[i * n + nearest] } });
       }
     }
     report["retrieval"] = { { "label_by", options.LabelBy },
       { "nearest_neighbour_accuracy", metrics->GetNearestNeighbourAccuracy() },
       { "mean_average_precision", metrics->GetMeanAveragePrecision() },
-      { "first_tier", metrics->GetFirstTier() }, { "queries", metrics->GetNumberOfQueries() },
-      { "singletons", metrics->GetNumberOfSingletons() }, { "confusion", confusion },
+      { "first_tier", metrics->GetFirstTier() },
+      { "queries", metrics->GetNumberOfQueries() },
+      { "singletons", metrics->GetNumberOfSingletons() },
+      { "confusion", confusion },
       { "misses", misses } };
     summary << std::fixed << std::setprecision(3) << "labels by " << options.LabelBy << ": "
             << metrics->GetNumberOfQueries() << " queries, nearest-neighbour accuracy "
@@ -335,7 +345,7 @@ int RunMatrix(const MatrixOptions& options)
     vtkNew<vtkStringArray> names;
     for (const std::string& file : files)
       names->InsertNextValue(std::filesystem::path(file).parent_path().filename().string() + "/" +
-        std::filesystem::path(file).stem().string());
+                             std::filesystem::path(file).stem().string());
     vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
     heatMap->SetInputData(table);
     heatMap->SetNames(names);
@@ -353,9 +363,10 @@ int RunMatrix(const MatrixOptions& options)
         classes->InsertNextValue(label);
       heatMap->SetClassLabels(classes);
     }
-    heatMap->SetTitle(("NVE, " + std::to_string(n) + " shapes, resolution " +
-      std::to_string(options.Resolution) + (options.AllowReflection ? ", reflections allowed" : ""))
-                        .c_str());
+    heatMap->SetTitle(
+      ("NVE, " + std::to_string(n) + " shapes, resolution " + std::to_string(options.Resolution) +
+        (options.AllowReflection ? ", reflections allowed" : ""))
+        .c_str());
     vtkNew<vtkShapeSimErrorObserver> errors;
     errors->ObserveErrorsOf(heatMap);
     heatMap->Update();
@@ -363,18 +374,22 @@ int RunMatrix(const MatrixOptions& options)
     {
       throw InternalError("heat map: " + errors->GetFirstError());
     }
-    WriteFileAtomically(picture, [&](const std::string& temporary) {
-      vtkNew<vtkPNGWriter> writer;
-      writer->SetFileName(temporary.c_str());
-      writer->SetInputData(heatMap->GetOutput());
-      writer->Write();
-      return writer->GetErrorCode() == 0;
-    });
+    WriteFileAtomically(picture,
+      [&](const std::string& temporary)
+      {
+        vtkNew<vtkPNGWriter> writer;
+        writer->SetFileName(temporary.c_str());
+        writer->SetInputData(heatMap->GetOutput());
+        writer->Write();
+        return writer->GetErrorCode() == 0;
+      });
     report["picture"] = picture;
   }
 
-  report["timings"] = { { "describe_seconds", describeSeconds }, { "score_seconds", scoreSeconds },
-    { "pairs", n * n }, { "ms_per_pair", 1000.0 * scoreSeconds / static_cast<double>(n * n) },
+  report["timings"] = { { "describe_seconds", describeSeconds },
+    { "score_seconds", scoreSeconds },
+    { "pairs", n * n },
+    { "ms_per_pair", 1000.0 * scoreSeconds / static_cast<double>(n * n) },
     { "total_seconds", SecondsSince(start) } };
   if (options.Common.Json)
   {
@@ -396,37 +411,51 @@ Command RegisterMatrixCommand(CLI::App& app)
   CLI::App* sub = app.add_subcommand("matrix",
     "All-pairs normalised volume error of a collection (row = query, column = candidate)");
   sub->add_option("inputs", options->Inputs, "Mesh files, or folders searched for meshes");
-  sub->add_option("--index", options->Index,
+  sub->add_option("--index",
+    options->Index,
     "Use the shapes of this index (built by `shapesim index`) instead of INPUTS");
-  sub->add_option("-o,--output", options->Output,
+  sub->add_option("-o,--output",
+    options->Output,
     "CSV file: header row and first column are the inputs as given (without it, the matrix "
     "goes into the JSON)");
-  sub->add_option("--labels", options->Labels,
+  sub->add_option("--labels",
+    options->Labels,
     "CSV 'file,...,class' (paths relative to it): print nearest-neighbour accuracy, mean "
     "average precision, first tier and a confusion summary");
-  sub->add_option("--label-by", options->LabelBy,
-    "Label column(s) of --labels, comma-separated (e.g. class,side)")
+  sub
+    ->add_option("--label-by",
+      options->LabelBy,
+      "Label column(s) of --labels, comma-separated (e.g. class,side)")
     ->capture_default_str();
-  sub->add_option("--group", options->Group,
+  sub->add_option("--group",
+    options->Group,
     "Group shapes whose NVE is at most THRESHOLD (single linkage, paper Fig. 8)");
-  sub->add_option("--png", options->Picture,
+  sub->add_option("--png",
+    options->Picture,
     "Heat map picture (default: the CSV's name with .png; 'none' for no picture)");
   sub->add_flag("--allow-reflection", options->AllowReflection, "Let mirror images match");
   sub->add_flag("--no-refine", options->NoRefine, "Skip the pose refinement after the flip search");
-  sub->add_option("--symmetry-tolerance", options->SymmetryTolerance,
-     "Relative difference of principal moments below which their axes are interchangeable")
+  sub
+    ->add_option("--symmetry-tolerance",
+      options->SymmetryTolerance,
+      "Relative difference of principal moments below which their axes are interchangeable")
     ->capture_default_str()
     ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--angle-step", options->AngleStep,
-     "Degrees between the rotations tried about the axis of a near-cylindrical pair")
+  sub
+    ->add_option("--angle-step",
+      options->AngleStep,
+      "Degrees between the rotations tried about the axis of a near-cylindrical pair")
     ->capture_default_str()
     ->check(CLI::Range(1.0, 90.0));
-  sub->add_option("--pose-criterion", options->PoseCriterion,
-     "What ranks candidate poses: dv (symmetric difference, the paper's) or nve")
+  sub
+    ->add_option("--pose-criterion",
+      options->PoseCriterion,
+      "What ranks candidate poses: dv (symmetric difference, the paper's) or nve")
     ->capture_default_str()
     ->check(CLI::IsMember({ "dv", "nve" }));
-  sub->add_option("--resolution", options->Resolution,
-                  "Lattice voxels per cbrt(volume) of each shape")
+  sub
+    ->add_option(
+      "--resolution", options->Resolution, "Lattice voxels per cbrt(volume) of each shape")
     ->capture_default_str()
     ->check(CLI::Range(4, 1024));
   sub->add_option("--bins", options->Bins, "Histogram bins (at most 254)")->capture_default_str();

@@ -8,11 +8,11 @@
 #include "vtkPNGWriter.h"
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
+#include "vtkShapeSimContactSheet.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
-#include "vtkShapeSimContactSheet.h"
-#include "vtkShapeSimErrorObserver.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -46,13 +46,15 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   }
   if (sub->count("--resolution") && options.Resolution != index->GetResolution())
   {
-    throw InputError(options.Index, "index was built at resolution " +
-        std::to_string(index->GetResolution()) + ", not " + std::to_string(options.Resolution));
+    throw InputError(options.Index,
+      "index was built at resolution " + std::to_string(index->GetResolution()) + ", not " +
+        std::to_string(options.Resolution));
   }
   if (!options.OutputDirectory.empty() && std::filesystem::exists(options.OutputDirectory) &&
-    !std::filesystem::is_empty(options.OutputDirectory))
+      !std::filesystem::is_empty(options.OutputDirectory))
   {
-    throw UsageError(options.OutputDirectory + " exists and is not empty; --out needs a new folder");
+    throw UsageError(
+      options.OutputDirectory + " exists and is not empty; --out needs a new folder");
   }
 
   std::vector<vtkShapeSimShapeIndex::Entry> entries;
@@ -66,13 +68,16 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   }
   std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes(entries.size());
   std::vector<std::string> problems(entries.size());
-  vtkSMPTools::For(0, static_cast<vtkIdType>(entries.size()), [&](vtkIdType begin, vtkIdType end) {
-    for (vtkIdType e = begin; e < end; ++e)
+  vtkSMPTools::For(0,
+    static_cast<vtkIdType>(entries.size()),
+    [&](vtkIdType begin, vtkIdType end)
     {
-      shapes[e] = vtkShapeSimDescriptorMatcher::Prepare(entries[e].Descriptor, &problems[e]);
-      entries[e].Descriptor = nullptr; // the prepared shape holds what is needed
-    }
-  });
+      for (vtkIdType e = begin; e < end; ++e)
+      {
+        shapes[e] = vtkShapeSimDescriptorMatcher::Prepare(entries[e].Descriptor, &problems[e]);
+        entries[e].Descriptor = nullptr; // the prepared shape holds what is needed
+      }
+    });
   for (size_t e = 0; e < entries.size(); ++e)
   {
     if (!shapes[e])
@@ -95,7 +100,8 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
 
   std::vector<size_t> order(entries.size());
   std::iota(order.begin(), order.end(), size_t(0));
-  std::stable_sort(order.begin(), order.end(),
+  std::stable_sort(order.begin(),
+    order.end(),
     [&](size_t a, size_t b) { return results[a].NVE < results[b].NVE; });
   const size_t k = std::min(order.size(), static_cast<size_t>(std::max(1, options.K)));
 
@@ -103,10 +109,15 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   for (size_t r = 0; r < k; ++r)
   {
     const auto& result = results[order[r]];
-    list.push_back({ { "file", entries[order[r]].Path }, { "nve", result.NVE },
-      { "nve_ab", result.NVEAB }, { "nve_ba", result.NVEBA }, { "rank", r + 1 },
-      { "symmetric_difference", result.SymmetricDifference }, { "scale", result.Scale },
-      { "reflected", result.Reflected }, { "transform", MatrixJson(result.Transform) } });
+    list.push_back({ { "file", entries[order[r]].Path },
+      { "nve", result.NVE },
+      { "nve_ab", result.NVEAB },
+      { "nve_ba", result.NVEBA },
+      { "rank", r + 1 },
+      { "symmetric_difference", result.SymmetricDifference },
+      { "scale", result.Scale },
+      { "reflected", result.Reflected },
+      { "transform", MatrixJson(result.Transform) } });
   }
   nlohmann::json report;
   report["query"] = options.Query;
@@ -120,7 +131,8 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   {
     report["query_notes"] = query.Notes;
   }
-  report["timings"] = { { "load_seconds", loadSeconds }, { "query_seconds", querySeconds },
+  report["timings"] = { { "load_seconds", loadSeconds },
+    { "query_seconds", querySeconds },
     { "score_seconds", scoreSeconds },
     { "ms_per_entry", 1000.0 * (loadSeconds + scoreSeconds) / static_cast<double>(entries.size()) },
     { "total_seconds", SecondsSince(start) } };
@@ -138,14 +150,16 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
       for (const auto& item : list)
       {
         csv << item["rank"] << "," << item["file"].get<std::string>() << "," << item["nve"] << ","
-            << item["nve_ab"] << "," << item["nve_ba"] << "," << item["symmetric_difference"] << "\n";
+            << item["nve_ab"] << "," << item["nve_ba"] << "," << item["symmetric_difference"]
+            << "\n";
       }
     }
     // The contact sheet: query and results in the query's frame (each
     // result moved by the inverse of its transform, scaled to the query).
     vtkNew<vtkShapeSimContactSheet> sheet;
     sheet->AddInputData(query.Surface);
-    sheet->SetCaption(0, vtkShapeSimContactSheet::QueryCaption(fs::path(options.Query).filename().string()).c_str());
+    sheet->SetCaption(0,
+      vtkShapeSimContactSheet::QueryCaption(fs::path(options.Query).filename().string()).c_str());
     nlohmann::json missing = nlohmann::json::array();
     int tile = 1;
     for (size_t r = 0; r < k; ++r)
@@ -175,10 +189,12 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
       const std::string name =
         fs::path(file).parent_path().filename().string() + "/" + fs::path(file).filename().string();
       sheet->SetCaption(tile++,
-        vtkShapeSimContactSheet::ResultCaption(static_cast<int>(r + 1), name, results[order[r]].NVE).c_str());
+        vtkShapeSimContactSheet::ResultCaption(static_cast<int>(r + 1), name, results[order[r]].NVE)
+          .c_str());
     }
     sheet->SetTitle(("search: " + fs::path(options.Query).filename().string() + " in " +
-      fs::path(options.Index).filename().string() + " (" + std::to_string(entries.size()) + " shapes)")
+                     fs::path(options.Index).filename().string() + " (" +
+                     std::to_string(entries.size()) + " shapes)")
                       .c_str());
     vtkNew<vtkShapeSimErrorObserver> errors;
     errors->ObserveErrorsOf(sheet);
@@ -234,11 +250,14 @@ Command RegisterSearchCommand(CLI::App& app)
   CLI::App* sub = app.add_subcommand("search", "The shapes of an index most like a query");
   sub->add_option("query", options->Query, "Query mesh")->required();
   sub->add_option("--index", options->Index, "Index built by `shapesim index`")->required();
-  sub->add_option("-k", options->K, "Number of results")->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--out", options->OutputDirectory,
+  sub->add_option("-k", options->K, "Number of results")
+    ->capture_default_str()
+    ->check(CLI::PositiveNumber);
+  sub->add_option("--out",
+    options->OutputDirectory,
     "New folder for results.json, results.csv and results.png (query and top-k rendered)");
-  sub->add_option("--resolution", options->Resolution,
-    "Refuse the index unless it was built at this resolution");
+  sub->add_option(
+    "--resolution", options->Resolution, "Refuse the index unless it was built at this resolution");
   sub->add_flag("--allow-reflection", options->AllowReflection, "Let mirror images match");
   sub->add_flag("--no-refine", options->NoRefine, "Skip the pose refinement after the flip search");
   AddCommonOptions(sub, options->Common);

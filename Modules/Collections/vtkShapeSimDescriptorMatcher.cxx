@@ -42,13 +42,20 @@ struct Pose
 // One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
 // looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
 // d_max from the fixed shape: in no hull.
-PassResult Pass(const std::vector<float>& points, const Rotation& r, const Eigen::Vector3d& shift,
+PassResult Pass(const std::vector<float>& points,
+  const Rotation& r,
+  const Eigen::Vector3d& shift,
   const vtkShapeSimDescriptorMatcher::Shape& fixed)
 {
   PassResult result;
-  const float m[9] = { static_cast<float>(r(0, 0)), static_cast<float>(r(0, 1)),
-    static_cast<float>(r(0, 2)), static_cast<float>(r(1, 0)), static_cast<float>(r(1, 1)),
-    static_cast<float>(r(1, 2)), static_cast<float>(r(2, 0)), static_cast<float>(r(2, 1)),
+  const float m[9] = { static_cast<float>(r(0, 0)),
+    static_cast<float>(r(0, 1)),
+    static_cast<float>(r(0, 2)),
+    static_cast<float>(r(1, 0)),
+    static_cast<float>(r(1, 1)),
+    static_cast<float>(r(1, 2)),
+    static_cast<float>(r(2, 0)),
+    static_cast<float>(r(2, 1)),
     static_cast<float>(r(2, 2)) };
   const int nx = 2 * fixed.Half[0], ny = 2 * fixed.Half[1], nz = 2 * fixed.Half[2];
   const float hx = static_cast<float>(fixed.Half[0] + shift[0]),
@@ -94,7 +101,10 @@ PassResult Pass(const std::vector<float>& points, const Rotation& r, const Eigen
 
 // dV estimated on both samples: the choice of pose is symmetric in A and B.
 double SampledCriterion(const vtkShapeSimDescriptorMatcher::Shape& a,
-  const vtkShapeSimDescriptorMatcher::Shape& b, const Pose& pose, bool fine, int criterion)
+  const vtkShapeSimDescriptorMatcher::Shape& b,
+  const Pose& pose,
+  bool fine,
+  int criterion)
 {
   const PassResult ab = Pass(fine ? a.FineSample : a.Sample, pose.R, pose.Shift, b);
   const PassResult ba =
@@ -126,9 +136,13 @@ vtkShapeSimDescriptorMatcher::~vtkShapeSimDescriptorMatcher() = default;
 
 //------------------------------------------------------------------------------
 std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptorMatcher::Prepare(
-  vtkImageData* descriptor, std::string* error, int sampleSize, int fineSampleSize)
+  vtkImageData* descriptor,
+  std::string* error,
+  int sampleSize,
+  int fineSampleSize)
 {
-  auto fail = [&](const std::string& message) {
+  auto fail = [&](const std::string& message)
+  {
     if (error)
     {
       *error = message;
@@ -139,8 +153,8 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
   {
     return fail("no descriptor");
   }
-  auto* codes = vtkUnsignedCharArray::SafeDownCast(
-    descriptor->GetPointData()->GetArray("ExteriorBin"));
+  auto* codes =
+    vtkUnsignedCharArray::SafeDownCast(descriptor->GetPointData()->GetArray("ExteriorBin"));
   vtkFieldData* fd = descriptor->GetFieldData();
   vtkDataArray* matrix = fd->GetArray("CanonicalMatrix");
   vtkDataArray* volume = fd->GetArray("Volume");
@@ -148,7 +162,7 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
   vtkDataArray* resolution = fd->GetArray("Resolution");
   vtkDataArray* bins = fd->GetArray("NumberOfBins");
   if (!codes || !matrix || matrix->GetNumberOfValues() != 16 || !volume || !moments ||
-    moments->GetNumberOfValues() != 3 || !resolution || !bins)
+      moments->GetNumberOfValues() != 3 || !resolution || !bins)
   {
     return fail("not a shape descriptor (ExteriorBin or its field data missing)");
   }
@@ -190,7 +204,8 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
   {
     for (int j = 0; j < dims[1]; ++j)
     {
-      const unsigned char* row = shape->Codes.data() + (static_cast<size_t>(k) * dims[1] + j) * dims[0];
+      const unsigned char* row =
+        shape->Codes.data() + (static_cast<size_t>(k) * dims[1] + j) * dims[0];
       for (int i = 0; i < dims[0]; ++i)
       {
         if (row[i] == vtkShapeSimShapeDescriptor::InsideCode)
@@ -207,7 +222,8 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
   {
     return fail("descriptor has no occupied voxel");
   }
-  auto subsample = [&](std::vector<float>& sample, int size) {
+  auto subsample = [&](std::vector<float>& sample, int size)
+  {
     const size_t stride = std::max<size_t>(1, occupied / static_cast<size_t>(std::max(1, size)));
     for (size_t v = 0; v < occupied; v += stride)
     {
@@ -220,8 +236,10 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
 }
 
 //------------------------------------------------------------------------------
-vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Score(
-  const Shape& a, const Shape& b, const double rotation[9], const double translation[3]) const
+vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Score(const Shape& a,
+  const Shape& b,
+  const double rotation[9],
+  const double translation[3]) const
 {
   Pose pose;
   for (int i = 0; i < 9; ++i)
@@ -272,8 +290,8 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Score(
 }
 
 //------------------------------------------------------------------------------
-vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(
-  const Shape& a, const Shape& b) const
+vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const Shape& a,
+  const Shape& b) const
 {
   // Axes that may be exchanged: principal moments within the tolerance in
   // either shape (the canonical axes are sorted by moment).
@@ -281,12 +299,13 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(
   for (int p = 0; p < 2; ++p)
   {
     closePair[p] = Close(a.Moments[p], a.Moments[p + 1], this->AxisTolerance) ||
-      Close(b.Moments[p], b.Moments[p + 1], this->AxisTolerance);
+                   Close(b.Moments[p], b.Moments[p + 1], this->AxisTolerance);
   }
   // Signed permutations: group axes joined by a close pair.
   std::vector<Rotation> candidates;
-  const int permutations[6][3] = { { 0, 1, 2 }, { 1, 0, 2 }, { 0, 2, 1 }, { 2, 1, 0 },
-    { 1, 2, 0 }, { 2, 0, 1 } };
+  const int permutations[6][3] = {
+    { 0, 1, 2 }, { 1, 0, 2 }, { 0, 2, 1 }, { 2, 1, 0 }, { 1, 2, 0 }, { 2, 0, 1 }
+  };
   for (const auto& perm : permutations)
   {
     bool allowed = true;

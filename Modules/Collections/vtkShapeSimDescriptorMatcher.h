@@ -45,7 +45,7 @@ public:
   // A descriptor made ready for matching: immutable, shared between threads.
   struct Shape
   {
-    int Half[3] = { 0, 0, 0 }; // lattice voxels i in [-Half, Half) per axis
+    int Half[3] = { 0, 0, 0 };        // lattice voxels i in [-Half, Half) per axis
     std::vector<unsigned char> Codes; // ExteriorBin, x fastest
     std::vector<float> Voxels;        // occupied voxel centres, lattice units
     std::vector<float> Sample;        // a fixed subset of Voxels (ranks candidates)
@@ -60,19 +60,21 @@ public:
   // Null (and `error` set) when the image is not a descriptor. The sample
   // that ranks candidates is every k-th occupied voxel, k chosen so that
   // about `sampleSize` remain (the final score uses all).
-  static std::shared_ptr<const Shape> Prepare(vtkImageData* descriptor, std::string* error,
-    int sampleSize = 2048, int fineSampleSize = 3072);
+  static std::shared_ptr<const Shape> Prepare(vtkImageData* descriptor,
+    std::string* error,
+    int sampleSize = 2048,
+    int fineSampleSize = 3072);
 
   struct Result
   {
     double NVE = 0.0;
     double NVEAB = 0.0; // A's volume outside B's offset hulls
     double NVEBA = 0.0;
-    double SymmetricDifference = 0.0; // |A xor B| / mean(|A|, |B|), voxels
+    double SymmetricDifference = 0.0;                   // |A xor B| / mean(|A|, |B|), voxels
     double Rotation[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; // A canonical -> B canonical
-    double Translation[3] = { 0, 0, 0 };               // after it, canonical units
-    double Transform[16];              // A input -> B input, row-major
-    double Scale = 1.0;                // cbrt(V_B / V_A)
+    double Translation[3] = { 0, 0, 0 };                // after it, canonical units
+    double Transform[16];                               // A input -> B input, row-major
+    double Scale = 1.0;                                 // cbrt(V_B / V_A)
     bool Reflected = false;
     int CandidatesTried = 0;
   };
@@ -81,7 +83,9 @@ public:
   Result Compare(const Shape& a, const Shape& b) const;
   // The score of one given pose (q = R p + t in canonical coordinates; t may
   // be null), on all voxels.
-  Result Score(const Shape& a, const Shape& b, const double rotation[9],
+  Result Score(const Shape& a,
+    const Shape& b,
+    const double rotation[9],
     const double translation[3] = nullptr) const;
 
   // What ranks the candidate poses: the symmetric difference of the volumes

@@ -10,8 +10,8 @@ vtkStandardNewMacro(vtkShapeSimRetrievalMetrics);
 vtkShapeSimRetrievalMetrics::vtkShapeSimRetrievalMetrics() = default;
 vtkShapeSimRetrievalMetrics::~vtkShapeSimRetrievalMetrics() = default;
 
-bool vtkShapeSimRetrievalMetrics::Compute(
-  const std::vector<double>& scores, const std::vector<std::string>& labels)
+bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
+  const std::vector<std::string>& labels)
 {
   const size_t n = labels.size();
   if (scores.size() != n * n || n < 2)
@@ -41,7 +41,8 @@ bool vtkShapeSimRetrievalMetrics::Compute(
         order.push_back(j);
       }
     }
-    std::stable_sort(order.begin(), order.end(),
+    std::stable_sort(order.begin(),
+      order.end(),
       [&](size_t a, size_t b) { return scores[q * n + a] < scores[q * n + b]; });
     this->Nearest[q] = static_cast<int>(order.front());
     const int relevant = counts[labels[q]] - 1;

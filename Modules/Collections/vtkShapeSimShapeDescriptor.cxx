@@ -53,8 +53,9 @@ int vtkShapeSimShapeDescriptor::FillInputPortInformation(int, vtkInformation* in
 }
 
 //------------------------------------------------------------------------------
-int vtkShapeSimShapeDescriptor::RequestInformation(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimShapeDescriptor::RequestInformation(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   // The box follows the canonical shape's bounds, known only once the
   // surface exists: bring the upstream up to date first (as the distance
@@ -101,8 +102,9 @@ int vtkShapeSimShapeDescriptor::RequestInformation(
 }
 
 //------------------------------------------------------------------------------
-int vtkShapeSimShapeDescriptor::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   this->SetErrorCode(0);
   vtkPolyData* input = vtkPolyData::GetData(inputVector[0]);
@@ -145,8 +147,9 @@ int vtkShapeSimShapeDescriptor::RequestData(
   }
   if (points > this->MaximumNumberOfPoints)
   {
-    vtkErrorMacro("a descriptor at resolution " << this->Resolution << " needs " << points
-                                                << " voxels, more than this machine's memory allows");
+    vtkErrorMacro("a descriptor at resolution "
+                  << this->Resolution << " needs " << points
+                  << " voxels, more than this machine's memory allows");
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
     return 0;
   }
@@ -168,8 +171,9 @@ int vtkShapeSimShapeDescriptor::RequestData(
   if (field->GetErrorCode() != 0 || errors->HasErrors())
   {
     vtkErrorMacro(<< errors->GetFirstError());
-    this->SetErrorCode(field->GetErrorCode() ? field->GetErrorCode()
-                                             : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure));
+    this->SetErrorCode(field->GetErrorCode()
+                         ? field->GetErrorCode()
+                         : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure));
     return 0;
   }
   auto* distances =
@@ -189,24 +193,27 @@ int vtkShapeSimShapeDescriptor::RequestData(
   unsigned char* c = codes->GetPointer(0);
   const int n = this->NumberOfBins;
   std::atomic<long long> occupied{ 0 };
-  vtkSMPTools::For(0, count, [&](vtkIdType begin, vtkIdType end) {
-    long long inside = 0;
-    for (vtkIdType i = begin; i < end; ++i)
+  vtkSMPTools::For(0,
+    count,
+    [&](vtkIdType begin, vtkIdType end)
     {
-      if (d[i] < 0.0f)
+      long long inside = 0;
+      for (vtkIdType i = begin; i < end; ++i)
       {
-        c[i] = InsideCode;
-        ++inside;
+        if (d[i] < 0.0f)
+        {
+          c[i] = InsideCode;
+          ++inside;
+        }
+        else
+        {
+          // Hulls (j + 1) / n not containing the voxel: j + 1 < d n.
+          const double missed = std::ceil(static_cast<double>(d[i]) * n) - 1.0;
+          c[i] = static_cast<unsigned char>(std::clamp(missed, 0.0, static_cast<double>(n)));
+        }
       }
-      else
-      {
-        // Hulls (j + 1) / n not containing the voxel: j + 1 < d n.
-        const double missed = std::ceil(static_cast<double>(d[i]) * n) - 1.0;
-        c[i] = static_cast<unsigned char>(std::clamp(missed, 0.0, static_cast<double>(n)));
-      }
-    }
-    occupied += inside;
-  });
+      occupied += inside;
+    });
 
   output->SetDimensions(dims);
   output->SetOrigin(origin);

@@ -20,7 +20,8 @@ bool vtkShapeSimShapeGrouping::Compute(const std::vector<double>& scores, size_t
   // Union-find over the links.
   std::vector<size_t> parent(n);
   std::iota(parent.begin(), parent.end(), size_t(0));
-  auto root = [&](size_t i) {
+  auto root = [&](size_t i)
+  {
     while (parent[i] != i)
     {
       parent[i] = parent[parent[i]];
@@ -58,8 +59,8 @@ std::vector<int> vtkShapeSimShapeGrouping::GetOrder() const
 {
   std::vector<int> order(this->Groups.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-    [this](int a, int b) { return this->Groups[a] < this->Groups[b]; });
+  std::stable_sort(
+    order.begin(), order.end(), [this](int a, int b) { return this->Groups[a] < this->Groups[b]; });
   return order;
 }
 

@@ -113,7 +113,7 @@ bool vtkShapeSimShapeIndex::Open(const std::string& path, bool writable)
   if (!vtksys::SystemTools::FileExists(path, true))
   {
     return this->Fail(vtksys::SystemTools::FileIsDirectory(path) ? "is a directory, not an index"
-                                                                  : "no such index file");
+                                                                 : "no such index file");
   }
   const int flags = writable ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY;
   if (sqlite3_open_v2(path.c_str(), &this->Database, flags, nullptr) != SQLITE_OK)
@@ -170,7 +170,7 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   if (version != std::to_string(FormatVersion))
   {
     return this->Fail("index format version " + version + ", this program reads version " +
-      std::to_string(FormatVersion) + ": rebuild the index");
+                      std::to_string(FormatVersion) + ": rebuild the index");
   }
   try
   {
@@ -197,20 +197,22 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
   {
     return this->Fail("exists already");
   }
-  if (sqlite3_open_v2(path.c_str(), &this->Database,
-        SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK)
+  if (sqlite3_open_v2(
+        path.c_str(), &this->Database, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK)
   {
     const std::string message = this->Database ? sqlite3_errmsg(this->Database) : "cannot create";
     this->Close();
     return this->Fail("cannot create the index: " + message);
   }
-  const std::string sql = std::string("BEGIN;"
-                                      "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
-                                      "CREATE TABLE shapes(id INTEGER PRIMARY KEY, path TEXT NOT NULL,"
-                                      " key TEXT NOT NULL UNIQUE, hash TEXT NOT NULL, volume REAL,"
-                                      " nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB,"
-                                      " moments BLOB, occupied INTEGER, codes BLOB, codes_size INTEGER);"
-                                      "INSERT INTO meta VALUES('format','") +
+  const std::string sql =
+    std::string("BEGIN;"
+                "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
+                "CREATE TABLE shapes(id INTEGER PRIMARY KEY, path TEXT NOT NULL,"
+                " key TEXT NOT NULL UNIQUE, hash TEXT NOT NULL, volume REAL,"
+                " nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB,"
+                " moments BLOB, occupied INTEGER, codes BLOB, codes_size INTEGER);"
+                "INSERT INTO meta VALUES('format','") +
     FormatName + "');INSERT INTO meta VALUES('version','" + std::to_string(FormatVersion) +
     "');INSERT INTO meta VALUES('resolution','" + std::to_string(resolution) +
     "');INSERT INTO meta VALUES('bins','" + std::to_string(numberOfBins) + "');COMMIT;";
@@ -274,7 +276,7 @@ bool vtkShapeSimShapeIndex::Put(const Entry& entry)
                            : nullptr;
   vtkFieldData* fd = descriptor ? descriptor->GetFieldData() : nullptr;
   if (!codes || !fd->GetArray("CanonicalMatrix") || !fd->GetArray("CanonicalMoments") ||
-    !fd->GetArray("Volume") || !fd->GetArray("OccupiedVoxels"))
+      !fd->GetArray("Volume") || !fd->GetArray("OccupiedVoxels"))
   {
     return this->Fail("not a shape descriptor");
   }
@@ -290,8 +292,8 @@ bool vtkShapeSimShapeIndex::Put(const Entry& entry)
   vtkNew<vtkLZ4DataCompressor> compressor;
   const size_t rawSize = static_cast<size_t>(codes->GetNumberOfValues());
   std::string packed(compressor->GetMaximumCompressionSpace(rawSize), '\0');
-  const size_t packedSize = compressor->Compress(codes->GetPointer(0), rawSize,
-    reinterpret_cast<unsigned char*>(&packed[0]), packed.size());
+  const size_t packedSize = compressor->Compress(
+    codes->GetPointer(0), rawSize, reinterpret_cast<unsigned char*>(&packed[0]), packed.size());
   if (packedSize == 0)
   {
     return this->Fail("cannot compress the descriptor");
@@ -316,9 +318,12 @@ bool vtkShapeSimShapeIndex::Put(const Entry& entry)
   {
     sqlite3_bind_int(*insert, 5 + a, dims[a]);
   }
-  sqlite3_bind_blob(*insert, 8, canonicalBlob.data(), static_cast<int>(canonicalBlob.size()), SQLITE_TRANSIENT);
-  sqlite3_bind_blob(*insert, 9, momentsBlob.data(), static_cast<int>(momentsBlob.size()), SQLITE_TRANSIENT);
-  sqlite3_bind_int64(*insert, 10, static_cast<long long>(fd->GetArray("OccupiedVoxels")->GetComponent(0, 0)));
+  sqlite3_bind_blob(
+    *insert, 8, canonicalBlob.data(), static_cast<int>(canonicalBlob.size()), SQLITE_TRANSIENT);
+  sqlite3_bind_blob(
+    *insert, 9, momentsBlob.data(), static_cast<int>(momentsBlob.size()), SQLITE_TRANSIENT);
+  sqlite3_bind_int64(
+    *insert, 10, static_cast<long long>(fd->GetArray("OccupiedVoxels")->GetComponent(0, 0)));
   sqlite3_bind_blob(*insert, 11, packed.data(), static_cast<int>(packed.size()), SQLITE_STATIC);
   sqlite3_bind_int64(*insert, 12, static_cast<long long>(rawSize));
   if (sqlite3_step(*insert) != SQLITE_DONE)
@@ -379,64 +384,69 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
   // Decompression is the bulk of reading: in parallel.
   std::vector<std::string> problems(rows.size());
   const int resolution = this->Resolution, bins = this->NumberOfBins;
-  vtkSMPTools::For(0, static_cast<vtkIdType>(rows.size()), [&](vtkIdType begin, vtkIdType end) {
-    vtkNew<vtkLZ4DataCompressor> compressor;
-    for (vtkIdType r = begin; r < end; ++r)
+  vtkSMPTools::For(0,
+    static_cast<vtkIdType>(rows.size()),
+    [&](vtkIdType begin, vtkIdType end)
     {
-      RawRow& row = rows[r];
-      const double voxels = static_cast<double>(row.Dims[0]) * row.Dims[1] * row.Dims[2];
-      if (row.Dims[0] < 2 || row.Dims[1] < 2 || row.Dims[2] < 2 || voxels != row.CodesSize ||
-        row.Canonical.size() != 16 * sizeof(double) || row.Moments.size() != 3 * sizeof(double))
+      vtkNew<vtkLZ4DataCompressor> compressor;
+      for (vtkIdType r = begin; r < end; ++r)
       {
-        problems[r] = "corrupt index entry for " + row.Entry.Path;
-        continue;
-      }
-      vtkNew<vtkUnsignedCharArray> codes;
-      codes->SetName("ExteriorBin");
-      codes->SetNumberOfValues(row.CodesSize);
-      if (compressor->Uncompress(reinterpret_cast<const unsigned char*>(row.Codes.data()),
-            row.Codes.size(), codes->GetPointer(0), static_cast<size_t>(row.CodesSize)) !=
-        static_cast<size_t>(row.CodesSize))
-      {
-        problems[r] = "corrupt index entry for " + row.Entry.Path + " (codes do not decompress)";
-        continue;
-      }
-      auto image = vtkSmartPointer<vtkImageData>::New();
-      image->SetDimensions(row.Dims);
-      const double h = 1.0 / resolution;
-      image->SetSpacing(h, h, h);
-      image->SetOrigin((-row.Dims[0] / 2 + 0.5) * h, (-row.Dims[1] / 2 + 0.5) * h,
-        (-row.Dims[2] / 2 + 0.5) * h);
-      image->GetPointData()->AddArray(codes);
-      image->GetPointData()->SetActiveScalars("ExteriorBin");
-      vtkFieldData* fd = image->GetFieldData();
-      auto add = [fd](const char* name, const double* values, int count) {
-        vtkNew<vtkDoubleArray> array;
-        array->SetName(name);
-        for (int i = 0; i < count; ++i)
+        RawRow& row = rows[r];
+        const double voxels = static_cast<double>(row.Dims[0]) * row.Dims[1] * row.Dims[2];
+        if (row.Dims[0] < 2 || row.Dims[1] < 2 || row.Dims[2] < 2 || voxels != row.CodesSize ||
+            row.Canonical.size() != 16 * sizeof(double) || row.Moments.size() != 3 * sizeof(double))
         {
-          array->InsertNextValue(values[i]);
+          problems[r] = "corrupt index entry for " + row.Entry.Path;
+          continue;
         }
-        fd->AddArray(array);
-      };
-      double canonical[16], moments[3];
-      std::memcpy(canonical, row.Canonical.data(), sizeof(canonical));
-      std::memcpy(moments, row.Moments.data(), sizeof(moments));
-      add("CanonicalMatrix", canonical, 16);
-      add("CanonicalMoments", moments, 3);
-      add("Volume", &row.Volume, 1);
-      const double occupied = static_cast<double>(row.Occupied);
-      add("OccupiedVoxels", &occupied, 1);
-      vtkNew<vtkIntArray> resolutionArray, binsArray;
-      resolutionArray->SetName("Resolution");
-      resolutionArray->InsertNextValue(resolution);
-      binsArray->SetName("NumberOfBins");
-      binsArray->InsertNextValue(bins);
-      fd->AddArray(resolutionArray);
-      fd->AddArray(binsArray);
-      row.Entry.Descriptor = image;
-    }
-  });
+        vtkNew<vtkUnsignedCharArray> codes;
+        codes->SetName("ExteriorBin");
+        codes->SetNumberOfValues(row.CodesSize);
+        if (compressor->Uncompress(reinterpret_cast<const unsigned char*>(row.Codes.data()),
+              row.Codes.size(),
+              codes->GetPointer(0),
+              static_cast<size_t>(row.CodesSize)) != static_cast<size_t>(row.CodesSize))
+        {
+          problems[r] = "corrupt index entry for " + row.Entry.Path + " (codes do not decompress)";
+          continue;
+        }
+        auto image = vtkSmartPointer<vtkImageData>::New();
+        image->SetDimensions(row.Dims);
+        const double h = 1.0 / resolution;
+        image->SetSpacing(h, h, h);
+        image->SetOrigin(
+          (-row.Dims[0] / 2 + 0.5) * h, (-row.Dims[1] / 2 + 0.5) * h, (-row.Dims[2] / 2 + 0.5) * h);
+        image->GetPointData()->AddArray(codes);
+        image->GetPointData()->SetActiveScalars("ExteriorBin");
+        vtkFieldData* fd = image->GetFieldData();
+        auto add = [fd](const char* name, const double* values, int count)
+        {
+          vtkNew<vtkDoubleArray> array;
+          array->SetName(name);
+          for (int i = 0; i < count; ++i)
+          {
+            array->InsertNextValue(values[i]);
+          }
+          fd->AddArray(array);
+        };
+        double canonical[16], moments[3];
+        std::memcpy(canonical, row.Canonical.data(), sizeof(canonical));
+        std::memcpy(moments, row.Moments.data(), sizeof(moments));
+        add("CanonicalMatrix", canonical, 16);
+        add("CanonicalMoments", moments, 3);
+        add("Volume", &row.Volume, 1);
+        const double occupied = static_cast<double>(row.Occupied);
+        add("OccupiedVoxels", &occupied, 1);
+        vtkNew<vtkIntArray> resolutionArray, binsArray;
+        resolutionArray->SetName("Resolution");
+        resolutionArray->InsertNextValue(resolution);
+        binsArray->SetName("NumberOfBins");
+        binsArray->InsertNextValue(bins);
+        fd->AddArray(resolutionArray);
+        fd->AddArray(binsArray);
+        row.Entry.Descriptor = image;
+      }
+    });
   for (const std::string& problem : problems)
   {
     if (!problem.empty())
@@ -472,7 +482,8 @@ std::string vtkShapeSimShapeIndex::HashFile(const std::string& path, std::string
     const std::streamsize got = file.gcount();
     if (got > 0)
     {
-      vtksysMD5_Append(md5, reinterpret_cast<const unsigned char*>(buffer.data()), static_cast<int>(got));
+      vtksysMD5_Append(
+        md5, reinterpret_cast<const unsigned char*>(buffer.data()), static_cast<int>(got));
     }
   }
   char hex[33] = { 0 };

@@ -1,0 +1,15 @@
+find_package(SQLite3 REQUIRED)
+
+shapesim_add_gtest(TestCollections
+  SOURCES TestCollections.cxx
+  LIBRARIES ShapeSim::Collections ShapeSim::Sources ShapeSim::Similarity ShapeSim::Geometry
+    ShapeSim::DistanceField VTK::CommonTransforms VTK::FiltersGeneral VTK::FiltersCore SQLite::SQLite3
+  LABELS Collections)
+shapesim_add_gtest(TestCollectionCommands
+  SOURCES TestCollectionCommands.cxx
+  LIBRARIES VTK::IOImage VTK::CommonDataModel
+  LABELS Collections)
+shapesim_add_gtest(TestRetrievalQuality
+  SOURCES TestRetrievalQuality.cxx
+  LIBRARIES VTK::CommonCore
+  LABELS Data)

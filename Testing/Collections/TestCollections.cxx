@@ -1,0 +1,383 @@
+// The collection classes: the descriptor's lattice and codes, the matcher's
+// scores against the histogram filter on one grid (they must agree to the
+// voxel), its pose search, the SQLite index round trip and refusals, and the
+// retrieval metrics and grouping on matrices worked out by hand.
+#include "vtkShapeSimCanonicalPose.h"
+#include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDistanceHistogram.h"
+#include "vtkShapeSimRetrievalMetrics.h"
+#include "vtkShapeSimShapeDescriptor.h"
+#include "vtkShapeSimShapeGrouping.h"
+#include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeSource.h"
+#include "vtkShapeSimSignedDistanceField.h"
+
+#include "vtkAppendPolyData.h"
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkImageData.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPolyData.h"
+#include "vtkReverseSense.h"
+#include "vtkTransform.h"
+#include "vtkTransformPolyDataFilter.h"
+#include "vtkUnsignedCharArray.h"
+
+#include <sqlite3.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+const fs::path Out = fs::path(SHAPESIM_TEST_OUTPUT) / "collections";
+
+vtkSmartPointer<vtkPolyData> MakeShape(int shape, double bend = 1.2)
+{
+  vtkNew<vtkShapeSimShapeSource> source;
+  source->SetShape(shape);
+  source->SetRadius(0.3);
+  source->SetLength(1.5);
+  source->SetBendAngle(bend);
+  source->SetSize(1.0, 0.7, 0.4);
+  source->Update();
+  return source->GetOutput();
+}
+
+vtkSmartPointer<vtkPolyData> Moved(vtkPolyData* surface, vtkTransform* transform)
+{
+  vtkNew<vtkTransformPolyDataFilter> mover;
+  mover->SetInputData(surface);
+  mover->SetTransform(transform);
+  mover->Update();
+  return mover->GetOutput();
+}
+
+vtkSmartPointer<vtkImageData> Describe(vtkPolyData* surface, int resolution = 24)
+{
+  vtkNew<vtkShapeSimShapeDescriptor> descriptor;
+  descriptor->SetInputData(surface);
+  descriptor->SetResolution(resolution);
+  descriptor->Update();
+  EXPECT_EQ(descriptor->GetErrorCode(), 0u);
+  return descriptor->GetOutput();
+}
+
+std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> Prepared(vtkImageData* descriptor)
+{
+  std::string error;
+  auto shape = vtkShapeSimDescriptorMatcher::Prepare(descriptor, &error);
+  EXPECT_TRUE(shape) << error;
+  return shape;
+}
+
+const double Identity[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+}
+
+TEST(ShapeDescriptor, LatticeIsSymmetricAndCoversTheShapePlusDMax)
+{
+  auto banana = MakeShape(vtkShapeSimShapeSource::Banana);
+  vtkSmartPointer<vtkImageData> d = Describe(banana, 24);
+  int dims[3];
+  d->GetDimensions(dims);
+  double origin[3], spacing[3];
+  d->GetOrigin(origin);
+  d->GetSpacing(spacing);
+  vtkNew<vtkShapeSimCanonicalPose> pose;
+  pose->SetInputData(banana);
+  pose->Update();
+  double bounds[6];
+  pose->GetOutput()->GetBounds(bounds);
+  for (int a = 0; a < 3; ++a)
+  {
+    EXPECT_EQ(dims[a] % 2, 0);
+    EXPECT_DOUBLE_EQ(spacing[a], 1.0 / 24);
+    // Voxel centres at (i + 1/2) h, symmetric about the origin.
+    EXPECT_NEAR(origin[a], -(dims[a] / 2 - 0.5) / 24.0, 1e-12);
+    const double reach = std::max(-bounds[2 * a], bounds[2 * a + 1]) + 1.0;
+    EXPECT_GE(-origin[a] + 0.5 / 24 + 1e-12, reach - 0.5 / 24);
+  }
+  auto* codes = vtkUnsignedCharArray::SafeDownCast(d->GetPointData()->GetArray("ExteriorBin"));
+  ASSERT_NE(codes, nullptr);
+  // The unit-volume shape occupies about Resolution^3 voxels.
+  const double occupied = d->GetFieldData()->GetArray("OccupiedVoxels")->GetComponent(0, 0);
+  EXPECT_NEAR(occupied / std::pow(24.0, 3), 1.0, 0.05);
+  // The box's corner is farther than d_max from the shape: in no hull.
+  EXPECT_EQ(codes->GetValue(0), 200);
+  EXPECT_DOUBLE_EQ(d->GetFieldData()->GetArray("Volume")->GetComponent(0, 0), pose->GetVolume());
+}
+
+TEST(DescriptorMatcher, AgreesWithTheHistogramFilterOnOneGrid)
+{
+  // Two different shapes, each in its canonical pose, sampled on one grid of
+  // the same lattice: the histogram filter's NVE must be the matcher's.
+  const int resolution = 20;
+  auto a = MakeShape(vtkShapeSimShapeSource::Banana);
+  auto b = MakeShape(vtkShapeSimShapeSource::Ellipsoid);
+  auto da = Describe(a, resolution), db = Describe(b, resolution);
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  const auto result = matcher->Score(*Prepared(da), *Prepared(db), Identity);
+
+  int dimsA[3], dimsB[3], dims[3];
+  da->GetDimensions(dimsA);
+  db->GetDimensions(dimsB);
+  double origin[3];
+  const double h = 1.0 / resolution;
+  for (int i = 0; i < 3; ++i)
+  {
+    dims[i] = std::max(dimsA[i], dimsB[i]);
+    origin[i] = (-dims[i] / 2 + 0.5) * h;
+  }
+  vtkNew<vtkImageData> grid;
+  grid->SetDimensions(dims);
+  grid->SetOrigin(origin);
+  grid->SetSpacing(h, h, h);
+  vtkSmartPointer<vtkImageData> fields[2];
+  vtkPolyData* surfaces[2] = { a, b };
+  for (int s = 0; s < 2; ++s)
+  {
+    vtkNew<vtkShapeSimCanonicalPose> pose;
+    pose->SetInputData(surfaces[s]);
+    vtkNew<vtkShapeSimSignedDistanceField> field;
+    field->SetInputConnection(pose->GetOutputPort());
+    field->SetReferenceGridData(grid);
+    field->SetBackendToExact();
+    field->Update();
+    fields[s] = field->GetOutput();
+  }
+  vtkNew<vtkShapeSimDistanceHistogram> histogram;
+  histogram->SetFieldA(fields[0]);
+  histogram->SetFieldB(fields[1]);
+  histogram->SetNumberOfBins(200);
+  histogram->SetDMaximum(1.0);
+  histogram->Update();
+  EXPECT_GT(result.NVE, 5.0);
+  EXPECT_NEAR(result.NVEAB, histogram->GetNormalizedVolumeErrorAB(), 1e-3);
+  EXPECT_NEAR(result.NVEBA, histogram->GetNormalizedVolumeErrorBA(), 1e-3);
+  EXPECT_NEAR(result.NVE, histogram->GetNormalizedVolumeError(), 2e-3);
+}
+
+TEST(DescriptorMatcher, SelfIsZeroAndAMovedCopyIsFoundAgain)
+{
+  auto banana = MakeShape(vtkShapeSimShapeSource::Banana);
+  vtkNew<vtkTransform> move;
+  move->Translate(30, -4, 7);
+  move->RotateWXYZ(73, 0.2, 0.9, -0.4);
+  move->Scale(2.5, 2.5, 2.5);
+  auto moved = Moved(banana, move);
+  auto a = Prepared(Describe(moved)), b = Prepared(Describe(banana));
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  EXPECT_EQ(matcher->Compare(*b, *b).NVE, 0.0);
+  const auto result = matcher->Compare(*a, *b);
+  EXPECT_LT(result.NVE, 0.05);
+  EXPECT_LT(result.SymmetricDifference, 0.01);
+  EXPECT_NEAR(result.Scale, 1.0 / 2.5, 1e-9);
+  // The transform maps the moved copy back onto the original (up to the
+  // banana's own symmetries, so compare bounds).
+  vtkNew<vtkTransform> found;
+  found->SetMatrix(result.Transform);
+  double expected[6], back[6];
+  banana->GetBounds(expected);
+  Moved(moved, found)->GetBounds(back);
+  for (int i = 0; i < 6; ++i)
+  {
+    EXPECT_NEAR(back[i], expected[i], 0.02) << "bound " << i;
+  }
+}
+
+TEST(DescriptorMatcher, ReflectionsOnlyWhenAllowed)
+{
+  // Four disjoint boxes of different sizes on three orthogonal arms: the
+  // arms' handedness makes the set chiral.
+  vtkNew<vtkAppendPolyData> parts;
+  const double boxes[4][4] = {
+    { 0, 0, 0, 1.0 }, { 1.6, 0, 0, 0.6 }, { 0, 1.3, 0, 0.45 }, { 0, 0, 1.1, 0.3 }
+  };
+  for (const auto& box : boxes)
+  {
+    vtkNew<vtkShapeSimShapeSource> source;
+    source->SetShape(vtkShapeSimShapeSource::Box);
+    source->SetSize(box[3], box[3], box[3]);
+    vtkNew<vtkTransform> place;
+    place->Translate(box[0], box[1], box[2]);
+    vtkNew<vtkTransformPolyDataFilter> mover;
+    mover->SetInputConnection(source->GetOutputPort());
+    mover->SetTransform(place);
+    parts->AddInputConnection(mover->GetOutputPort());
+  }
+  parts->Update();
+  vtkPolyData* chiral = parts->GetOutput();
+  vtkNew<vtkTransform> mirror;
+  mirror->Scale(-1, 1, 1);
+  // A mirror turns the surface inside out: turn it back.
+  vtkNew<vtkReverseSense> outward;
+  outward->SetInputData(Moved(chiral, mirror));
+  outward->Update();
+  auto a = Prepared(Describe(outward->GetOutput())), b = Prepared(Describe(chiral));
+  ASSERT_TRUE(a && b);
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  const auto proper = matcher->Compare(*a, *b);
+  matcher->AllowReflectionOn();
+  const auto any = matcher->Compare(*a, *b);
+  EXPECT_FALSE(proper.Reflected);
+  EXPECT_TRUE(any.Reflected);
+  EXPECT_LT(any.NVE, 0.05);
+  EXPECT_GT(proper.NVE, any.NVE + 1.0);
+}
+
+TEST(DescriptorMatcher, RefusesWhatIsNotADescriptor)
+{
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(4, 4, 4);
+  std::string error;
+  EXPECT_FALSE(vtkShapeSimDescriptorMatcher::Prepare(image, &error));
+  EXPECT_NE(error.find("not a shape descriptor"), std::string::npos) << error;
+}
+
+TEST(ShapeIndex, RoundTripAndRefusals)
+{
+  fs::create_directories(Out);
+  const fs::path path = Out / "index.db";
+  fs::remove(path);
+  auto descriptor = Describe(MakeShape(vtkShapeSimShapeSource::Apple), 16);
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    ASSERT_TRUE(index->Create(path.string(), 16, 200)) << index->GetErrorMessage();
+    ASSERT_TRUE(index->Begin());
+    ASSERT_TRUE(index->Put({ "apple.ply", "/x/apple.ply", "abc", descriptor }));
+    ASSERT_TRUE(index->Commit());
+    // A rolled-back write leaves nothing.
+    ASSERT_TRUE(index->Begin());
+    ASSERT_TRUE(index->Put({ "pear.ply", "/x/pear.ply", "def", descriptor }));
+    index->Rollback();
+    EXPECT_EQ(index->GetNumberOfEntries(), 1);
+  }
+  vtkNew<vtkShapeSimShapeIndex> index;
+  ASSERT_TRUE(index->Open(path.string(), false)) << index->GetErrorMessage();
+  EXPECT_EQ(index->GetResolution(), 16);
+  EXPECT_EQ(index->FindHash("/x/apple.ply"), "abc");
+  EXPECT_EQ(index->FindHash("/x/pear.ply"), "");
+  std::vector<vtkShapeSimShapeIndex::Entry> entries;
+  ASSERT_TRUE(index->ReadEntries(entries));
+  ASSERT_EQ(entries.size(), 1u);
+  auto* stored = vtkUnsignedCharArray::SafeDownCast(
+    entries[0].Descriptor->GetPointData()->GetArray("ExteriorBin"));
+  auto* original =
+    vtkUnsignedCharArray::SafeDownCast(descriptor->GetPointData()->GetArray("ExteriorBin"));
+  ASSERT_EQ(stored->GetNumberOfValues(), original->GetNumberOfValues());
+  EXPECT_TRUE(std::equal(original->GetPointer(0),
+    original->GetPointer(0) + original->GetNumberOfValues(),
+    stored->GetPointer(0)));
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  EXPECT_EQ(matcher->Compare(*Prepared(entries[0].Descriptor), *Prepared(descriptor)).NVE, 0.0);
+  index->Close();
+
+  // Not SQLite at all.
+  const fs::path junk = Out / "junk.db";
+  std::ofstream(junk) << "this is not a database, just some text that is long enough to matter\n";
+  EXPECT_FALSE(index->Open(junk.string(), false));
+  EXPECT_NE(index->GetErrorMessage().find("not a ShapeSim index"), std::string::npos);
+  // Another program's SQLite database.
+  const fs::path foreign = Out / "foreign.db";
+  fs::remove(foreign);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(foreign.string().c_str(), &db), SQLITE_OK);
+  sqlite3_exec(
+    db, "CREATE TABLE t(x); CREATE TABLE meta(key TEXT, value TEXT);", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  EXPECT_FALSE(index->Open(foreign.string(), false));
+  EXPECT_NE(index->GetErrorMessage().find("another kind"), std::string::npos)
+    << index->GetErrorMessage();
+  // Another format version.
+  const fs::path old = Out / "old.db";
+  fs::copy_file(path, old, fs::copy_options::overwrite_existing);
+  ASSERT_EQ(sqlite3_open(old.string().c_str(), &db), SQLITE_OK);
+  sqlite3_exec(db, "UPDATE meta SET value='0' WHERE key='version'", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  EXPECT_FALSE(index->Open(old.string(), false));
+  EXPECT_NE(index->GetErrorMessage().find("version 0"), std::string::npos)
+    << index->GetErrorMessage();
+  EXPECT_FALSE(index->Create(path.string(), 16, 200)); // exists already
+}
+
+TEST(RetrievalMetrics, HandWorkedExample)
+{
+  // Labels a a b b c; rows are queries.
+  const std::vector<std::string> labels = { "a", "a", "b", "b", "c" };
+  const std::vector<double> m = {
+    0,
+    1,
+    2,
+    3,
+    4, //
+    1,
+    0,
+    0.5,
+    3,
+    4, // nearest of 1 is 2 (b): a miss
+    2,
+    3,
+    0,
+    1,
+    4, //
+    5,
+    3,
+    1,
+    0,
+    4, //
+    1,
+    2,
+    3,
+    4,
+    0, // a singleton: left out
+  };
+  vtkNew<vtkShapeSimRetrievalMetrics> metrics;
+  ASSERT_TRUE(metrics->Compute(m, labels));
+  EXPECT_EQ(metrics->GetNumberOfQueries(), 4);
+  EXPECT_EQ(metrics->GetNumberOfSingletons(), 1);
+  EXPECT_DOUBLE_EQ(metrics->GetNearestNeighbourAccuracy(), 0.75);
+  // AP: query 0: 1.0; query 1: relevant 0 at rank 2 -> 0.5; queries 2, 3: 1.0.
+  EXPECT_DOUBLE_EQ(metrics->GetMeanAveragePrecision(), (1.0 + 0.5 + 1.0 + 1.0) / 4);
+  EXPECT_DOUBLE_EQ(metrics->GetFirstTier(), 0.75);
+  EXPECT_EQ(metrics->GetConfusion().at("a").at("b"), 1);
+  EXPECT_EQ(metrics->GetNearest()[1], 2);
+}
+
+TEST(ShapeGrouping, SingleLinkageAtTheThreshold)
+{
+  const std::vector<double> m = {
+    0,
+    1,
+    9,
+    9, //
+    1,
+    0,
+    2.9,
+    9, //
+    9,
+    3.1,
+    0,
+    9, // mean of 2.9 and 3.1 is 3: linked at threshold 3
+    9,
+    9,
+    9,
+    0,
+  };
+  vtkNew<vtkShapeSimShapeGrouping> grouping;
+  grouping->SetThreshold(3.0);
+  ASSERT_TRUE(grouping->Compute(m, 4));
+  EXPECT_EQ(grouping->GetNumberOfGroups(), 2);
+  EXPECT_EQ(grouping->GetGroups(), (std::vector<int>{ 0, 0, 0, 1 }));
+  grouping->SetThreshold(2.5);
+  grouping->Compute(m, 4);
+  EXPECT_EQ(grouping->GetGroups(), (std::vector<int>{ 0, 0, 1, 2 }));
+  EXPECT_EQ(grouping->GetOrder(), (std::vector<int>{ 0, 1, 2, 3 }));
+  EXPECT_FALSE(grouping->Compute(m, 3));
+}
