@@ -42,6 +42,7 @@ void ExtractTriangles(vtkPolyData* surface, Mesh& mesh)
   {
     points->GetPoint(i, mesh.Points[i].data());
   }
+  mesh.Triangles.reserve(surface->GetPolys()->GetNumberOfCells());
   auto cells = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
   for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
   {
@@ -96,8 +97,9 @@ long long VoteAlongAxis(const Mesh& mesh, int axis, const int dims[3], const dou
   const int nu = dims[u], nv = dims[v], na = dims[axis];
   const vtkIdType stride[3] = { 1, dims[0], static_cast<vtkIdType>(dims[0]) * dims[1] };
 
-  // Triangles by the v index of the grid lines they may cover (one line of
-  // slack on each side; the exact test decides).
+  // Triangles by the v index of the grid lines they may cover: [floor, ceil]
+  // of the box's ends in grid units already includes a line on the box's
+  // boundary under any rounding of the division; the exact test decides.
   std::vector<std::vector<int64_t>> buckets(nv);
   for (int64_t t = 0; t < static_cast<int64_t>(mesh.Triangles.size()); ++t)
   {
@@ -107,8 +109,8 @@ long long VoteAlongAxis(const Mesh& mesh, int axis, const int dims[3], const dou
       lo = std::min(lo, mesh.Points[mesh.Triangles[t][k]][v]);
       hi = std::max(hi, mesh.Points[mesh.Triangles[t][k]][v]);
     }
-    const int i0 = std::max(0, static_cast<int>(std::floor((lo - origin[v]) / h)) - 1);
-    const int i1 = std::min(nv - 1, static_cast<int>(std::ceil((hi - origin[v]) / h)) + 1);
+    const int i0 = std::max(0, static_cast<int>(std::floor((lo - origin[v]) / h)));
+    const int i1 = std::min(nv - 1, static_cast<int>(std::ceil((hi - origin[v]) / h)));
     for (int i = i0; i <= i1; ++i)
     {
       buckets[i].push_back(t);
@@ -146,8 +148,8 @@ long long VoteAlongAxis(const Mesh& mesh, int axis, const int dims[3], const dou
         }
         const double ulo = std::min({ p[0][0], p[1][0], p[2][0] });
         const double uhi = std::max({ p[0][0], p[1][0], p[2][0] });
-        const int i0 = std::max(0, static_cast<int>(std::floor((ulo - origin[u]) / h)) - 1);
-        const int i1 = std::min(nu - 1, static_cast<int>(std::ceil((uhi - origin[u]) / h)) + 1);
+        const int i0 = std::max(0, static_cast<int>(std::floor((ulo - origin[u]) / h)));
+        const int i1 = std::min(nu - 1, static_cast<int>(std::ceil((uhi - origin[u]) / h)));
         for (int iu = i0; iu <= i1; ++iu)
         {
           const double q[2] = { origin[u] + iu * h, qv };
@@ -233,26 +235,46 @@ bool vtkShapeSimExactDistance::Compute(
 
   const vtkIdType total = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
   std::vector<int8_t> votes(total, 0);
-  for (int axis = 0; axis < 3; ++axis)
-  {
-    this->NumberOfInconsistentLines +=
-      VoteAlongAxis(mesh, axis, dims, origin, h, votes.data());
-    progress(0.03 * (axis + 1));
-  }
-
+  auto vote = [&]() {
+    // The longest axis first: its lines are the fewest.
+    int axes[3] = { 0, 1, 2 };
+    std::stable_sort(axes, axes + 3, [&](int a, int b) { return dims[a] > dims[b]; });
+    for (int k = 0; k < 3; ++k)
+    {
+      this->NumberOfInconsistentLines +=
+        VoteAlongAxis(mesh, axes[k], dims, origin, h, votes.data());
+      if (k == 0 && this->SurfaceClosed && this->NumberOfInconsistentLines == 0)
+      {
+        break; // every other line would vote the same
+      }
+    }
+  };
+  // The tree does not depend on the votes: build it while they run (their
+  // own loop is nested and takes whichever threads are free).
   vtkShapeSimTriangleBVH bvh;
-  bvh.Build(mesh.Points, mesh.Triangles);
-  std::vector<Vec3> normals(mesh.Triangles.size());
-  for (size_t t = 0; t < mesh.Triangles.size(); ++t)
-  {
+  vtkSMPTools::For(0, 2, 1, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType job = begin; job < end; ++job)
+    {
+      if (job == 0)
+      {
+        bvh.Build(mesh.Points, mesh.Triangles);
+      }
+      else
+      {
+        vote();
+      }
+    }
+  });
+  progress(0.1);
+  auto normal = [&mesh](int64_t t) {
     const Vec3& a = mesh.Points[mesh.Triangles[t][0]];
     const Vec3& b = mesh.Points[mesh.Triangles[t][1]];
     const Vec3& c = mesh.Points[mesh.Triangles[t][2]];
     const double ab[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
     const double ac[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
-    normals[t] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+    return Vec3{ ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
       ab[0] * ac[1] - ab[1] * ac[0] };
-  }
+  };
 
   // Rows along x, in blocks so progress is reported from this thread. Each
   // block ends with the threads waiting for each other, which on a loaded
@@ -289,7 +311,7 @@ bool vtkShapeSimExactDistance::Compute(
           {
             Vec3 closest;
             bvh.TriangleDistance2(p, nearest, &closest);
-            const Vec3& n = normals[nearest];
+            const Vec3 n = normal(nearest);
             inside = (p[0] - closest[0]) * n[0] + (p[1] - closest[1]) * n[1] +
                 (p[2] - closest[2]) * n[2] <
               0.0;
@@ -310,6 +332,7 @@ void vtkShapeSimExactDistance::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Surface: " << this->Surface.Get() << "\n";
+  os << indent << "SurfaceClosed: " << this->SurfaceClosed << "\n";
   os << indent << "NumberOfInconsistentLines: " << this->NumberOfInconsistentLines << "\n";
   os << indent << "NumberOfNormalSigns: " << this->NumberOfNormalSigns << "\n";
 }

@@ -5,6 +5,9 @@
 // x, y and z line). A line through a hole has an odd number of crossings and
 // its two half-rays disagree, so only lines that cross the surface
 // consistently decide; when none does, the nearest triangle's normal does.
+// On a closed surface (SurfaceClosed, every edge shared by two triangles)
+// every line crosses it an even number of times and all six votes agree, so
+// one direction is counted, the others only if one of its lines is odd.
 // Parity ignores the triangles' winding, so patches wound the wrong way are
 // harmless; shapes that overlap themselves are not supported. Multithreaded
 // with vtkSMPTools.
@@ -29,6 +32,12 @@ public:
   // A surface of triangles (other cells are ignored).
   void SetSurface(vtkPolyData* surface);
 
+  // The caller has checked that every edge of the surface is shared by
+  // exactly two triangles (default off: all three directions are counted).
+  vtkSetMacro(SurfaceClosed, bool);
+  vtkGetMacro(SurfaceClosed, bool);
+  vtkBooleanMacro(SurfaceClosed, bool);
+
   // Called from the calling thread with the fraction done; may be empty.
   void SetProgressCallback(std::function<void(double)> callback)
   {
@@ -52,6 +61,7 @@ protected:
 
   vtkSmartPointer<vtkPolyData> Surface;
   std::function<void(double)> ProgressCallback;
+  bool SurfaceClosed = false;
   long long NumberOfInconsistentLines = 0;
   long long NumberOfNormalSigns = 0;
 

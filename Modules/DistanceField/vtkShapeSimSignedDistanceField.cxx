@@ -18,9 +18,10 @@
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTriangleFilter.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <unordered_map>
+#include <vector>
 
 vtkStandardNewMacro(vtkShapeSimSignedDistanceField);
 
@@ -56,29 +57,45 @@ double SignedVolume(vtkPolyData* surface)
 }
 
 // Edges used by other than exactly two triangles (holes, non-manifold).
+// Edges are grouped by their lower vertex (counting sort), so each group is a
+// handful of entries: linear time, no hashing.
 vtkIdType CountOpenEdges(vtkPolyData* triangles)
 {
-  std::unordered_map<unsigned long long, int> uses;
-  auto cells = vtk::TakeSmartPointer(triangles->GetPolys()->NewIterator());
-  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
-  {
-    vtkIdType n;
-    const vtkIdType* ids;
-    cells->GetCurrentCell(n, ids);
-    for (vtkIdType k = 0; k < n; ++k)
+  const vtkIdType points = triangles->GetNumberOfPoints();
+  std::vector<vtkIdType> first(points + 1, 0);
+  auto forEachEdge = [&](auto&& visit) {
+    auto cells = vtk::TakeSmartPointer(triangles->GetPolys()->NewIterator());
+    for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
     {
-      unsigned long long a = ids[k], b = ids[(k + 1) % n];
-      if (a > b)
+      vtkIdType n;
+      const vtkIdType* ids;
+      cells->GetCurrentCell(n, ids);
+      for (vtkIdType k = 0; k < n; ++k)
       {
-        std::swap(a, b);
+        const vtkIdType a = ids[k], b = ids[(k + 1) % n];
+        visit(std::min(a, b), std::max(a, b));
       }
-      ++uses[(a << 32) ^ b];
     }
-  }
-  vtkIdType open = 0;
-  for (const auto& use : uses)
+  };
+  forEachEdge([&](vtkIdType a, vtkIdType) { ++first[a + 1]; });
+  for (vtkIdType i = 0; i < points; ++i)
   {
-    open += use.second != 2;
+    first[i + 1] += first[i];
+  }
+  std::vector<vtkIdType> other(first[points]);
+  std::vector<vtkIdType> next(first.begin(), first.end() - 1);
+  forEachEdge([&](vtkIdType a, vtkIdType b) { other[next[a]++] = b; });
+  vtkIdType open = 0;
+  for (vtkIdType i = 0; i < points; ++i)
+  {
+    auto begin = other.begin() + first[i], end = other.begin() + first[i + 1];
+    std::sort(begin, end);
+    for (auto run = begin; run != end;)
+    {
+      const auto stop = std::upper_bound(run, end, *run);
+      open += (stop - run) != 2;
+      run = stop;
+    }
   }
   return open;
 }
@@ -318,6 +335,7 @@ int vtkShapeSimSignedDistanceField::RequestData(
   {
     vtkNew<vtkShapeSimExactDistance> exact;
     exact->SetSurface(triangles);
+    exact->SetSurfaceClosed(openEdges == 0);
     exact->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
     if (!exact->Compute(dims, first, spacing[0], values))
     {

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace
 {
 using Vec3 = vtkShapeSimTriangleBVH::Vec3;
@@ -130,188 +134,183 @@ inline double PointTriangleDistance2(const double* p, const double* a, const dou
   return finish(q);
 }
 
-inline double BoxDistance2(const double* p, const double* lo, const double* hi)
+// Float bounds that contain the double value: rounded, then one step out.
+inline float Below(double x)
 {
-  double d2 = 0.0;
-  for (int a = 0; a < 3; ++a)
+  return std::nextafter(static_cast<float>(x), -std::numeric_limits<float>::infinity());
+}
+
+inline float Above(double x)
+{
+  return std::nextafter(static_cast<float>(x), std::numeric_limits<float>::infinity());
+}
+
+inline float Area(const float* lo, const float* hi)
+{
+  const float d[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+  return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
+}
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// A box grown box by box (lane 3 unused, so one SSE min and max do it).
+struct alignas(16) Bounds
+{
+  float Lo[4] = { kInf, kInf, kInf, kInf };
+  float Hi[4] = { -kInf, -kInf, -kInf, -kInf };
+
+  void Add(const float* lo, const float* hi)
   {
-    const double d = std::max({ lo[a] - p[a], 0.0, p[a] - hi[a] });
-    d2 += d * d;
+#if defined(__SSE2__)
+    _mm_store_ps(Lo, _mm_min_ps(_mm_load_ps(Lo), _mm_load_ps(lo)));
+    _mm_store_ps(Hi, _mm_max_ps(_mm_load_ps(Hi), _mm_load_ps(hi)));
+#else
+    for (int a = 0; a < 4; ++a)
+    {
+      Lo[a] = std::min(Lo[a], lo[a]);
+      Hi[a] = std::max(Hi[a], hi[a]);
+    }
+#endif
   }
-  return d2;
+  void Add(const Bounds& b) { this->Add(b.Lo, b.Hi); }
+};
 }
-}
+
+// A triangle during the build: its box relative to Centre, rounded outwards
+// (16-byte aligned rows for Bounds::Add), and its index. The build partitions
+// these in place, so it reads memory in order.
+struct alignas(16) vtkShapeSimTriangleBVH::Primitive
+{
+  float Lo[4];
+  float Hi[4];
+  int64_t Id;
+};
+
+struct vtkShapeSimTriangleBVH::Range
+{
+  int64_t Begin;
+  int64_t End;
+  Bounds Box;
+};
 
 void vtkShapeSimTriangleBVH::Build(
   const std::vector<Vec3>& points, const std::vector<std::array<int64_t, 3>>& triangles)
 {
   const int64_t n = static_cast<int64_t>(triangles.size());
+  this->Points = &points;
+  this->Triangles = &triangles;
   this->Nodes.clear();
-  this->Order.resize(n);
-  std::vector<Vec3> centroids(n);
-  std::vector<double> corners(9 * n);
-  for (int64_t t = 0; t < n; ++t)
+  this->Leaves.clear();
+  double lo[3] = { kInf, kInf, kInf }, hi[3] = { -kInf, -kInf, -kInf };
+  for (const auto& tri : triangles)
   {
-    this->Order[t] = t;
     for (int k = 0; k < 3; ++k)
     {
-      const Vec3& v = points[triangles[t][k]];
       for (int a = 0; a < 3; ++a)
       {
-        corners[9 * t + 3 * k + a] = v[a];
+        lo[a] = std::min(lo[a], points[tri[k]][a]);
+        hi[a] = std::max(hi[a], points[tri[k]][a]);
       }
     }
+  }
+  this->Scale = 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    this->Centre[a] = n > 0 ? 0.5 * (lo[a] + hi[a]) : 0.0;
+    this->Scale = std::max(this->Scale, n > 0 ? 0.5 * (hi[a] - lo[a]) : 0.0);
+  }
+  std::vector<Primitive> primitives(n);
+  Range all{ 0, n, {} };
+  for (int64_t t = 0; t < n; ++t)
+  {
+    Primitive& prim = primitives[t];
+    prim.Id = t;
+    prim.Lo[3] = prim.Hi[3] = 0.0f;
+    const Vec3* v[3] = { &points[triangles[t][0]], &points[triangles[t][1]],
+      &points[triangles[t][2]] };
     for (int a = 0; a < 3; ++a)
     {
-      centroids[t][a] =
-        (corners[9 * t + a] + corners[9 * t + 3 + a] + corners[9 * t + 6 + a]) / 3.0;
+      prim.Lo[a] = Below(std::min({ (*v[0])[a], (*v[1])[a], (*v[2])[a] }) - this->Centre[a]);
+      prim.Hi[a] = Above(std::max({ (*v[0])[a], (*v[1])[a], (*v[2])[a] }) - this->Centre[a]);
     }
+    all.Box.Add(prim.Lo, prim.Hi);
   }
-  this->Corners.swap(corners);
-  this->Nodes.reserve(n > 0 ? n : 1);
+  this->Primitives = primitives.data();
+  this->Leaves.reserve(n / 2 + 1);
+  this->Nodes.reserve(n / 4 + 1);
   if (n > 0)
   {
-    this->Nodes.emplace_back();
-    this->BuildNode(0, 0, n, centroids, 0);
+    this->BuildNode(all, 0);
   }
-  // Store the triangle corners in leaf order.
-  std::vector<double> stored(9 * n);
+  this->Primitives = nullptr;
+  this->Order.resize(n);
   this->Stored.resize(n);
   for (int64_t s = 0; s < n; ++s)
   {
-    std::copy_n(&this->Corners[9 * this->Order[s]], 9, &stored[9 * s]);
-    this->Stored[this->Order[s]] = s;
-  }
-  this->Corners.swap(stored);
-  this->Boxes.resize(6 * n);
-  for (int64_t s = 0; s < n; ++s)
-  {
-    const double* c = &this->Corners[9 * s];
-    for (int a = 0; a < 3; ++a)
-    {
-      this->Boxes[6 * s + a] = std::min({ c[a], c[3 + a], c[6 + a] });
-      this->Boxes[6 * s + 3 + a] = std::max({ c[a], c[3 + a], c[6 + a] });
-    }
+    const int64_t t = primitives[s].Id;
+    this->Order[s] = t;
+    this->Stored[t] = s;
   }
 }
 
-void vtkShapeSimTriangleBVH::BuildNode(
-  int64_t index, int64_t begin, int64_t end, const std::vector<Vec3>& centroids, int depth)
+// Splits `range` in two by a binned surface-area heuristic of the triangles'
+// box centres along the longest axis of its box (16 bins), or at the median
+// of that axis when all centres fall in one bin or the tree is already deep
+// (the median halves, so the depth stays logarithmic and within the queries'
+// fixed stacks).
+void vtkShapeSimTriangleBVH::Split(Range& range, Range& left, Range& right, int depth)
 {
-  Node node;
-  double cmin[3], cmax[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    node.Min[a] = cmin[a] = std::numeric_limits<double>::infinity();
-    node.Max[a] = cmax[a] = -std::numeric_limits<double>::infinity();
-  }
-  for (int64_t i = begin; i < end; ++i)
-  {
-    const double* c = &this->Corners[9 * this->Order[i]];
-    for (int k = 0; k < 3; ++k)
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        node.Min[a] = std::min(node.Min[a], c[3 * k + a]);
-        node.Max[a] = std::max(node.Max[a], c[3 * k + a]);
-      }
-    }
-    for (int a = 0; a < 3; ++a)
-    {
-      cmin[a] = std::min(cmin[a], centroids[this->Order[i]][a]);
-      cmax[a] = std::max(cmax[a], centroids[this->Order[i]][a]);
-    }
-  }
-  if (end - begin <= 8) // leaf size: 4 and 2 measured slower
-  {
-    node.First = begin;
-    node.Count = static_cast<int32_t>(end - begin);
-    this->Nodes[index] = node;
-    return;
-  }
+  // Binned over the box (not the centres' box, which would cost another
+  // bound per bin); the median below catches the case of one bin.
+  const Bounds& box = range.Box;
   int axis = 0;
   for (int a = 1; a < 3; ++a)
   {
-    if (cmax[a] - cmin[a] > cmax[axis] - cmin[axis])
+    if (box.Hi[a] - box.Lo[a] > box.Hi[axis] - box.Lo[axis])
     {
       axis = a;
     }
   }
-  // Binned surface-area heuristic along that axis; the median when it fails
-  // or the tree is already 32 deep (the median keeps the depth logarithmic).
-  constexpr int bins = 16;
-  int64_t mid = begin + (end - begin) / 2;
-  const double extent = cmax[axis] - cmin[axis];
-  if (extent > 0.0 && depth < 32)
+  const float extent = 2.0f * (box.Hi[axis] - box.Lo[axis]);
+  Primitive* prims = this->Primitives;
+  if (extent > 0.0f && depth < 40)
   {
-    double bmin[bins][3], bmax[bins][3];
+    constexpr int bins = 16;
+    Bounds bin[bins];
     int64_t count[bins] = {};
-    for (int b = 0; b < bins; ++b)
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        bmin[b][a] = std::numeric_limits<double>::infinity();
-        bmax[b][a] = -std::numeric_limits<double>::infinity();
-      }
-    }
-    auto binOf = [&](int64_t t) {
-      return std::min(bins - 1,
-        static_cast<int>(bins * (centroids[t][axis] - cmin[axis]) / extent));
+    const float scale = bins / extent, origin = 2.0f * box.Lo[axis];
+    auto binOf = [&](const Primitive& p) {
+      return std::max(0,
+        std::min(bins - 1, static_cast<int>(scale * (p.Lo[axis] + p.Hi[axis] - origin))));
     };
-    for (int64_t i = begin; i < end; ++i)
+    for (int64_t i = range.Begin; i < range.End; ++i)
     {
-      const int b = binOf(this->Order[i]);
+      const int b = binOf(prims[i]);
       ++count[b];
-      const double* c = &this->Corners[9 * this->Order[i]];
-      for (int k = 0; k < 3; ++k)
-      {
-        for (int a = 0; a < 3; ++a)
-        {
-          bmin[b][a] = std::min(bmin[b][a], c[3 * k + a]);
-          bmax[b][a] = std::max(bmax[b][a], c[3 * k + a]);
-        }
-      }
+      bin[b].Add(prims[i].Lo, prims[i].Hi);
     }
-    auto area = [](const double* lo, const double* hi) {
-      const double d[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
-      return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
-    };
-    double rightCost[bins];
+    float rightCost[bins];
+    Bounds suffix;
+    int64_t m = 0;
+    for (int b = bins - 1; b > 0; --b)
     {
-      double lo[3], hi[3];
-      int64_t n = 0;
-      std::copy_n(bmin[bins - 1], 3, lo);
-      std::copy_n(bmax[bins - 1], 3, hi);
-      for (int b = bins - 1; b > 0; --b)
-      {
-        n += count[b];
-        for (int a = 0; a < 3; ++a)
-        {
-          lo[a] = std::min(lo[a], bmin[b][a]);
-          hi[a] = std::max(hi[a], bmax[b][a]);
-        }
-        rightCost[b] = n > 0 ? area(lo, hi) * n : 0.0;
-      }
+      m += count[b];
+      suffix.Add(bin[b]);
+      rightCost[b] = m > 0 ? Area(suffix.Lo, suffix.Hi) * static_cast<float>(m) : 0.0f;
     }
-    double lo[3], hi[3];
-    int64_t n = 0;
-    std::copy_n(bmin[0], 3, lo);
-    std::copy_n(bmax[0], 3, hi);
-    double bestCost = std::numeric_limits<double>::infinity();
+    Bounds prefix;
+    m = 0;
+    float bestCost = kInf;
     int split = -1;
     for (int b = 1; b < bins; ++b)
     {
-      n += count[b - 1];
-      for (int a = 0; a < 3; ++a)
-      {
-        lo[a] = std::min(lo[a], bmin[b - 1][a]);
-        hi[a] = std::max(hi[a], bmax[b - 1][a]);
-      }
-      if (n == 0 || n == end - begin)
+      m += count[b - 1];
+      prefix.Add(bin[b - 1]);
+      if (m == 0 || m == range.End - range.Begin)
       {
         continue;
       }
-      const double cost = area(lo, hi) * n + rightCost[b];
+      const float cost = Area(prefix.Lo, prefix.Hi) * static_cast<float>(m) + rightCost[b];
       if (cost < bestCost)
       {
         bestCost = cost;
@@ -320,34 +319,173 @@ void vtkShapeSimTriangleBVH::BuildNode(
     }
     if (split > 0)
     {
-      mid = std::partition(this->Order.begin() + begin, this->Order.begin() + end,
-              [&](int64_t t) { return binOf(t) < split; }) -
-        this->Order.begin();
+      const int64_t mid = std::partition(prims + range.Begin, prims + range.End,
+                            [&](const Primitive& p) { return binOf(p) < split; }) -
+        prims;
+      left = { range.Begin, mid, {} };
+      right = { mid, range.End, {} };
+      for (int b = 0; b < bins; ++b)
+      {
+        (b < split ? left : right).Box.Add(bin[b]);
+      }
+      return;
     }
   }
-  if (mid == begin || mid == end || extent <= 0.0)
+  const int64_t mid = range.Begin + (range.End - range.Begin) / 2;
+  std::nth_element(prims + range.Begin, prims + mid, prims + range.End,
+    [&](const Primitive& x, const Primitive& y) {
+      return x.Lo[axis] + x.Hi[axis] < y.Lo[axis] + y.Hi[axis];
+    });
+  left = { range.Begin, mid, {} };
+  right = { mid, range.End, {} };
+  for (Range* part : { &left, &right })
   {
-    mid = begin + (end - begin) / 2;
-    std::nth_element(this->Order.begin() + begin, this->Order.begin() + mid,
-      this->Order.begin() + end,
-      [&](int64_t x, int64_t y) { return centroids[x][axis] < centroids[y][axis]; });
+    for (int64_t i = part->Begin; i < part->End; ++i)
+    {
+      part->Box.Add(prims[i].Lo, prims[i].Hi);
+    }
   }
-  // Children are adjacent so an inner node needs one index; write the node
-  // before recursing, since the recursion grows (and may move) the vector.
-  const int64_t left = static_cast<int64_t>(this->Nodes.size());
-  node.First = left;
-  node.Count = 0;
-  this->Nodes[index] = node;
+}
+
+int32_t vtkShapeSimTriangleBVH::BuildNode(const Range& range, int depth)
+{
+  // Split the part with the largest box until there are four; parts of at
+  // most four triangles become leaves.
+  Range parts[4] = { range, range, range, range };
+  int count = 1;
+  while (count < 4)
+  {
+    int largest = -1;
+    float largestArea = -1.0f;
+    for (int c = 0; c < count; ++c)
+    {
+      const float area = Area(parts[c].Box.Lo, parts[c].Box.Hi);
+      if (parts[c].End - parts[c].Begin > 4 && area > largestArea)
+      {
+        largest = c;
+        largestArea = area;
+      }
+    }
+    if (largest < 0)
+    {
+      break;
+    }
+    Range left, right;
+    this->Split(parts[largest], left, right, depth);
+    parts[largest] = left;
+    parts[count++] = right;
+  }
+  // Children in range order, so stored triangles follow the tree.
+  std::sort(parts, parts + count, [](const Range& a, const Range& b) { return a.Begin < b.Begin; });
+  const int32_t index = static_cast<int32_t>(this->Nodes.size());
   this->Nodes.emplace_back();
-  this->Nodes.emplace_back();
-  this->BuildNode(left, begin, mid, centroids, depth + 1);
-  this->BuildNode(left + 1, mid, end, centroids, depth + 1);
+  int32_t child[4] = { 0, 0, 0, 0 };
+  for (int c = 0; c < count; ++c)
+  {
+    if (parts[c].End - parts[c].Begin <= 4)
+    {
+      child[c] = static_cast<int32_t>(-1 - static_cast<int64_t>(this->Leaves.size()));
+      this->Leaves.emplace_back();
+      this->FillLeaf(this->Leaves.back(), parts[c]);
+    }
+    else
+    {
+      child[c] = this->BuildNode(parts[c], depth + 1);
+    }
+  }
+  // Written after the recursion, which grows (and may move) the vector.
+  Node& node = this->Nodes[index];
+  for (int c = 0; c < 4; ++c)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      node.Lo[a][c] = c < count ? parts[c].Box.Lo[a] : kInf;
+      node.Hi[a][c] = c < count ? parts[c].Box.Hi[a] : -kInf;
+    }
+    node.Child[c] = c < count ? child[c] : 0;
+  }
+  return index;
+}
+
+void vtkShapeSimTriangleBVH::FillLeaf(Leaf& leaf, const Range& range) const
+{
+  const std::vector<Vec3>& points = *this->Points;
+  leaf.First = static_cast<int32_t>(range.Begin);
+  leaf.Count = static_cast<int32_t>(range.End - range.Begin);
+  for (int k = 0; k < leaf.Count; ++k)
+  {
+    const auto& tri = (*this->Triangles)[this->Primitives[range.Begin + k].Id];
+    double v[3][3];
+    for (int i = 0; i < 3; ++i)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        v[i][a] = points[tri[i]][a] - this->Centre[a];
+      }
+    }
+    double ab[3], ac[3], bc[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      ab[a] = v[1][a] - v[0][a];
+      ac[a] = v[2][a] - v[0][a];
+      bc[a] = v[2][a] - v[1][a];
+      leaf.A[a][k] = static_cast<float>(v[0][a]);
+      leaf.AB[a][k] = static_cast<float>(ab[a]);
+      leaf.AC[a][k] = static_cast<float>(ac[a]);
+    }
+    const double* edges[3] = { ab, ac, bc };
+    for (int e = 0; e < 3; ++e)
+    {
+      const double l2 = Dot(edges[e], edges[e]);
+      leaf.InvLength2[e][k] = l2 > 0.0 ? static_cast<float>(1.0 / l2) : 0.0f;
+    }
+    const double n[3] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+      ab[0] * ac[1] - ab[1] * ac[0] };
+    const double nn = Dot(n, n);
+    // Slivers (the exact test's own threshold) keep N = M = 0: their bound is
+    // the plane distance 0, so they are always tested exactly.
+    if (!(nn > 1e-12 * Dot(ab, ab) * Dot(ac, ac)))
+    {
+      continue;
+    }
+    const double inv = 1.0 / std::sqrt(nn);
+    const double u[3] = { n[0] * inv, n[1] * inv, n[2] * inv };
+    // Edges ab, bc, ca; inward normal = n x edge for a counter-clockwise
+    // triangle about n.
+    const double ca[3] = { -ac[0], -ac[1], -ac[2] };
+    const double* sides[3] = { ab, bc, ca };
+    for (int e = 0; e < 3; ++e)
+    {
+      const double* d = sides[e];
+      double m[3] = { u[1] * d[2] - u[2] * d[1], u[2] * d[0] - u[0] * d[2],
+        u[0] * d[1] - u[1] * d[0] };
+      const double mm = std::sqrt(Dot(m, m));
+      for (int a = 0; a < 3; ++a)
+      {
+        leaf.M[e][a][k] = mm > 0.0 ? static_cast<float>(m[a] / mm) : 0.0f;
+      }
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      leaf.N[a][k] = static_cast<float>(u[a]);
+    }
+  }
+}
+
+double vtkShapeSimTriangleBVH::Distance2(const double* p, int64_t stored) const
+{
+  const auto& tri = (*this->Triangles)[this->Order[stored]];
+  const std::vector<Vec3>& points = *this->Points;
+  return PointTriangleDistance2(
+    p, points[tri[0]].data(), points[tri[1]].data(), points[tri[2]].data(), nullptr);
 }
 
 double vtkShapeSimTriangleBVH::TriangleDistance2(const Vec3& p, int64_t t, Vec3* closest) const
 {
-  const double* c = &this->Corners[9 * this->Stored[t]];
-  return PointTriangleDistance2(p.data(), c, c + 3, c + 6, closest ? closest->data() : nullptr);
+  const auto& tri = (*this->Triangles)[t];
+  const std::vector<Vec3>& points = *this->Points;
+  return PointTriangleDistance2(p.data(), points[tri[0]].data(), points[tri[1]].data(),
+    points[tri[2]].data(), closest ? closest->data() : nullptr);
 }
 
 double vtkShapeSimTriangleBVH::ClosestTriangle(
@@ -359,72 +497,214 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
   {
     return best;
   }
+  const double local[3] = { p[0] - this->Centre[0], p[1] - this->Centre[1],
+    p[2] - this->Centre[2] };
+  const float q[3] = { static_cast<float>(local[0]), static_cast<float>(local[1]),
+    static_cast<float>(local[2]) };
+  const double magnitude =
+    std::max({ std::abs(local[0]), std::abs(local[1]), std::abs(local[2]) });
+  // Rounding q moves it by at most `slack` (2^-23 of its largest coordinate,
+  // twice the bound, times sqrt 3). A float box distance b of q (itself
+  // rounded by < 1e-6 relative) bounds the true distance from below by
+  // sqrt(b / (1 + 1e-6)) - slack, so a box can be skipped when
+  // b >= (sqrt(best) + slack)^2 (1 + 1e-6): `threshold`, rounded up. The
+  // leaves' bound has more steps and data rounded to float: its error is
+  // taken as 2^-16 of the magnitudes involved (> 100 times the rounding).
+  const double slack = 1.7320508075688772 * std::ldexp(1.0, -23) * magnitude;
+  const double leafSlack = slack + std::ldexp(1.0, -16) * (magnitude + this->Scale);
+  float threshold = std::numeric_limits<float>::infinity();
+  float leafThreshold = threshold;
+  auto improve = [&](double d2, int64_t stored) {
+    best = d2;
+    nearest = this->Order[stored];
+    const double d = std::sqrt(d2);
+    const double bound = (d + slack) * (d + slack) * (1.0 + 1e-6);
+    const double leafBound = (d + leafSlack) * (d + leafSlack) * (1.0 + 1e-5);
+    threshold = bound < 1e38 ? Above(bound) : std::numeric_limits<float>::infinity();
+    leafThreshold = leafBound < 1e38 ? Above(leafBound) : std::numeric_limits<float>::infinity();
+  };
   if (hintTriangle >= 0)
   {
-    best = this->TriangleDistance2(p, hintTriangle);
-    nearest = hintTriangle;
+    const int64_t s = this->Stored[hintTriangle];
+    improve(this->Distance2(p.data(), s), s);
   }
-  // Depth-first, nearer child first; a node is skipped when its box is no
-  // nearer than the best triangle so far, tested again when it is popped
-  // because the best may have improved since it was pushed.
+#if defined(__SSE2__)
+  const __m128 qx = _mm_set1_ps(q[0]), qy = _mm_set1_ps(q[1]), qz = _mm_set1_ps(q[2]);
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+#endif
+  // Lower bounds of the squared distances of the leaf's triangles: the plane
+  // distance where q projects inside the triangle (or nearly: 2^-18 of the
+  // magnitudes), else the nearest edge's distance.
+  const float inside = -static_cast<float>(std::ldexp(1.0, -18) * (magnitude + this->Scale));
+  auto leafBounds = [&](const Leaf& leaf, float* out) {
+#if defined(__SSE2__)
+    const __m128 px = _mm_sub_ps(qx, _mm_load_ps(leaf.A[0]));
+    const __m128 py = _mm_sub_ps(qy, _mm_load_ps(leaf.A[1]));
+    const __m128 pz = _mm_sub_ps(qz, _mm_load_ps(leaf.A[2]));
+    // q - b = (q - a) - ab
+    const __m128 rx = _mm_sub_ps(px, _mm_load_ps(leaf.AB[0]));
+    const __m128 ry = _mm_sub_ps(py, _mm_load_ps(leaf.AB[1]));
+    const __m128 rz = _mm_sub_ps(pz, _mm_load_ps(leaf.AB[2]));
+    alignas(16) float bc[3][4];
+    for (int a = 0; a < 3; ++a)
+    {
+      _mm_store_ps(bc[a], _mm_sub_ps(_mm_load_ps(leaf.AC[a]), _mm_load_ps(leaf.AB[a])));
+    }
+    auto dot = [](__m128 ax, __m128 ay, __m128 az, const float (*v)[4]) {
+      return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, _mm_load_ps(v[0])),
+                          _mm_mul_ps(ay, _mm_load_ps(v[1]))),
+        _mm_mul_ps(az, _mm_load_ps(v[2])));
+    };
+    auto segment = [&](__m128 ax, __m128 ay, __m128 az, const float (*e)[4], const float* inv) {
+      const __m128 t =
+        _mm_min_ps(one, _mm_max_ps(zero, _mm_mul_ps(dot(ax, ay, az, e), _mm_load_ps(inv))));
+      const __m128 dx = _mm_sub_ps(ax, _mm_mul_ps(t, _mm_load_ps(e[0])));
+      const __m128 dy = _mm_sub_ps(ay, _mm_mul_ps(t, _mm_load_ps(e[1])));
+      const __m128 dz = _mm_sub_ps(az, _mm_mul_ps(t, _mm_load_ps(e[2])));
+      return _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    };
+    const __m128 edges = _mm_min_ps(_mm_min_ps(segment(px, py, pz, leaf.AB, leaf.InvLength2[0]),
+                                      segment(px, py, pz, leaf.AC, leaf.InvLength2[1])),
+      segment(rx, ry, rz, bc, leaf.InvLength2[2]));
+    const __m128 plane = dot(px, py, pz, leaf.N);
+    const __m128 limit = _mm_set1_ps(inside);
+    const __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(dot(px, py, pz, leaf.M[0]), limit),
+                                   _mm_cmpge_ps(dot(rx, ry, rz, leaf.M[1]), limit)),
+      _mm_cmpge_ps(dot(px, py, pz, leaf.M[2]), limit));
+    _mm_store_ps(out,
+      _mm_or_ps(_mm_and_ps(in, _mm_mul_ps(plane, plane)), _mm_andnot_ps(in, edges)));
+#else
+    for (int k = 0; k < 4; ++k)
+    {
+      float pa[3], pb[3];
+      float bc[3][4] = {};
+      for (int a = 0; a < 3; ++a)
+      {
+        pa[a] = q[a] - leaf.A[a][k];
+        pb[a] = pa[a] - leaf.AB[a][k];
+        bc[a][k] = leaf.AC[a][k] - leaf.AB[a][k];
+      }
+      auto dot = [&](const float* x, const float (*v)[4]) {
+        return x[0] * v[0][k] + x[1] * v[1][k] + x[2] * v[2][k];
+      };
+      auto segment = [&](const float* x, const float (*e)[4], float inv) {
+        const float t = std::min(1.0f, std::max(0.0f, dot(x, e) * inv));
+        float sum = 0.0f;
+        for (int a = 0; a < 3; ++a)
+        {
+          const float d = x[a] - t * e[a][k];
+          sum += d * d;
+        }
+        return sum;
+      };
+      if (dot(pa, leaf.M[0]) >= inside && dot(pb, leaf.M[1]) >= inside &&
+        dot(pa, leaf.M[2]) >= inside)
+      {
+        const float plane = dot(pa, leaf.N);
+        out[k] = plane * plane;
+      }
+      else
+      {
+        out[k] = std::min({ segment(pa, leaf.AB, leaf.InvLength2[0][k]),
+          segment(pa, leaf.AC, leaf.InvLength2[1][k]),
+          segment(pb, bc, leaf.InvLength2[2][k]) });
+      }
+    }
+#endif
+  };
+
+  // Depth-first, nearest child first; a node is skipped when its box is no
+  // nearer than the threshold, tested again when it is popped because the
+  // best may have improved since it was pushed. Leaves are searched when
+  // their parent is, nearest first, without going through the stack.
+  auto searchLeaf = [&](int32_t child) {
+    const Leaf& leaf = this->Leaves[-1 - static_cast<int64_t>(child)];
+    alignas(16) float bound[4];
+    leafBounds(leaf, bound);
+    for (int k = 0; k < leaf.Count; ++k)
+    {
+      if (bound[k] < leafThreshold)
+      {
+        const int64_t s = leaf.First + k;
+        const double d = this->Distance2(p.data(), s);
+        if (d < best)
+        {
+          improve(d, s);
+        }
+      }
+    }
+  };
   struct Entry
   {
-    int64_t Node;
-    double Distance2;
+    int32_t Node;
+    float Distance2;
   };
-  Entry stack[128];
+  Entry stack[256]; // depth <= 40 + log2(n) nodes, at most three entries each
   int top = 0;
-  stack[top++] = { 0, 0.0 };
+  stack[top++] = { 0, 0.0f };
   while (top > 0)
   {
     const Entry entry = stack[--top];
-    if (entry.Distance2 >= best)
+    if (!(entry.Distance2 < threshold))
     {
       continue;
     }
     const Node& node = this->Nodes[entry.Node];
-    if (node.Count > 0)
+    alignas(16) float d2[4];
+#if defined(__SSE2__)
     {
-      for (int64_t s = node.First; s < node.First + node.Count; ++s)
-      {
-        if (BoxDistance2(p.data(), &this->Boxes[6 * s], &this->Boxes[6 * s + 3]) >= best)
-        {
-          continue;
-        }
-        const double* c = &this->Corners[9 * s];
-        const double d2 = PointTriangleDistance2(p.data(), c, c + 3, c + 6, nullptr);
-        if (d2 < best)
-        {
-          best = d2;
-          nearest = this->Order[s];
-        }
-      }
-      continue;
+      const __m128 dx = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(node.Lo[0]), qx),
+                                     _mm_sub_ps(qx, _mm_load_ps(node.Hi[0]))),
+        zero);
+      const __m128 dy = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(node.Lo[1]), qy),
+                                     _mm_sub_ps(qy, _mm_load_ps(node.Hi[1]))),
+        zero);
+      const __m128 dz = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(node.Lo[2]), qz),
+                                     _mm_sub_ps(qz, _mm_load_ps(node.Hi[2]))),
+        zero);
+      _mm_store_ps(d2,
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
     }
-    const Node& l = this->Nodes[node.First];
-    const Node& r = this->Nodes[node.First + 1];
-    const double dl = BoxDistance2(p.data(), l.Min, l.Max);
-    const double dr = BoxDistance2(p.data(), r.Min, r.Max);
-    if (dl <= dr)
+#else
+    for (int c = 0; c < 4; ++c)
     {
-      if (dr < best)
+      float sum = 0.0f;
+      for (int a = 0; a < 3; ++a)
       {
-        stack[top++] = { node.First + 1, dr };
+        const float d = std::max({ node.Lo[a][c] - q[a], q[a] - node.Hi[a][c], 0.0f });
+        sum += d * d;
       }
-      if (dl < best)
+      d2[c] = sum;
+    }
+#endif
+    // The children nearer than the threshold, nearest first.
+    int hit[4], hits = 0;
+    for (int c = 0; c < 4; ++c)
+    {
+      if (d2[c] < threshold)
       {
-        stack[top++] = { node.First, dl };
+        int k = hits++;
+        for (; k > 0 && d2[hit[k - 1]] > d2[c]; --k)
+        {
+          hit[k] = hit[k - 1];
+        }
+        hit[k] = c;
       }
     }
-    else
+    // Leaves now, nearest first (they can only lower the threshold); inner
+    // nodes pushed farthest first.
+    for (int k = 0; k < hits; ++k)
     {
-      if (dl < best)
+      if (node.Child[hit[k]] < 0 && d2[hit[k]] < threshold)
       {
-        stack[top++] = { node.First, dl };
+        searchLeaf(node.Child[hit[k]]);
       }
-      if (dr < best)
+    }
+    for (int k = hits - 1; k >= 0; --k)
+    {
+      if (node.Child[hit[k]] >= 0 && d2[hit[k]] < threshold)
       {
-        stack[top++] = { node.First + 1, dr };
+        stack[top++] = { node.Child[hit[k]], d2[hit[k]] };
       }
     }
   }

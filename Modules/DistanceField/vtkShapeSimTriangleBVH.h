@@ -1,8 +1,18 @@
 // A bounding volume hierarchy over triangles for exact closest-point queries
-// (private to the module). Binned surface-area-heuristic split along the
-// longest axis of the centroids (median when that fails), leaves of at
-// most eight triangles stored contiguously so a query walks memory in order,
-// each with its own bounding box as a cheap pre-test before the exact one.
+// (private to the module). Four children a node, each an inner node or a leaf
+// of up to four triangles, with the four boxes in single precision laid out
+// for one SSE comparison. A leaf first bounds its triangles' distances from
+// below in single precision, four at once; the exact distance (Ericson's
+// closest point, double) is computed only for triangles the bound does not
+// rule out. Built top-down by a binned surface-area heuristic: a node's range
+// of triangles is split in two, then the largest part again, until it has four
+// parts. Triangles are stored in the order of the tree.
+//
+// Every single-precision quantity is a lower bound with a margin far above
+// its rounding error (boxes rounded outwards; the query point's rounding and
+// the leaf bound's error, < 2^-16 of the coordinates' magnitude, are added to
+// the pruning threshold), so pruning never loses the nearest triangle: the
+// result is the double-precision minimum over all triangles.
 #ifndef vtkShapeSimTriangleBVH_h
 #define vtkShapeSimTriangleBVH_h
 
@@ -15,7 +25,8 @@ class vtkShapeSimTriangleBVH
 public:
   using Vec3 = std::array<double, 3>;
 
-  // `points` are the mesh vertices, `triangles` index into them.
+  // `points` are the mesh vertices, `triangles` index into them; both are
+  // used by the queries and must outlive the tree (or the next Build()).
   void Build(const std::vector<Vec3>& points, const std::vector<std::array<int64_t, 3>>& triangles);
 
   // Squared distance from `p` to the nearest triangle, and that triangle
@@ -30,29 +41,52 @@ public:
   int64_t GetNumberOfTriangles() const { return static_cast<int64_t>(this->Order.size()); }
 
 private:
-  struct Node
+  struct alignas(16) Node
   {
-    double Min[3];
-    double Max[3];
-    // Leaf: First = first stored triangle, Count > 0. Inner: First = left
-    // child (right child is First + 1), Count = 0.
-    int64_t First;
+    // Boxes of the four children, [axis][child]; an unused slot has an empty
+    // box (+inf .. -inf), whose distance is +inf.
+    float Lo[3][4];
+    float Hi[3][4];
+    // >= 0: inner node index; < 0: leaf -1 - Child.
+    int32_t Child[4];
+  };
+
+  // Up to four triangles, [axis][triangle], in single precision relative to
+  // Centre, for a lower bound of their distances in one pass; the exact
+  // distance is then computed in double only where the bound does not rule
+  // a triangle out.
+  struct alignas(16) Leaf
+  {
+    float A[3][4];
+    float AB[3][4];
+    float AC[3][4];
+    float InvLength2[3][4]; // 1 / |edge|^2 of ab, ac, bc (0: degenerate)
+    float N[3][4];          // unit normal; 0 for slivers (always tested exactly)
+    float M[3][3][4];       // unit in-plane normals of ab, bc, ca, pointing inwards
+    int32_t First;          // stored index of the first triangle
     int32_t Count;
   };
 
-  // Beyond `depth` 32 the split is the median, which halves, so the depth
-  // stays within the queries' fixed stacks.
-  void BuildNode(
-    int64_t index, int64_t begin, int64_t end, const std::vector<Vec3>& centroids, int depth);
+  struct Primitive;
+  struct Range;
+  void Split(Range& range, Range& left, Range& right, int depth);
+  int32_t BuildNode(const Range& range, int depth);
+
+  void FillLeaf(Leaf& leaf, const Range& range) const;
+  double Distance2(const double* p, int64_t stored) const;
 
   std::vector<Node> Nodes;
-  // Stored triangle s has vertices Corners[9s .. 9s+8]; Order[s] is its index
-  // in the Build() list, Stored[t] the inverse.
-  std::vector<double> Corners;
+  std::vector<Leaf> Leaves;
+  // Order[s] is the Build() index of stored triangle s, Stored[t] the inverse.
+  const std::vector<Vec3>* Points = nullptr;
+  const std::vector<std::array<int64_t, 3>>* Triangles = nullptr;
   std::vector<int64_t> Order;
   std::vector<int64_t> Stored;
-  // Bounding box of stored triangle s: Boxes[6s .. 6s+2] min, [6s+3 .. 6s+5] max.
-  std::vector<double> Boxes;
+  Primitive* Primitives = nullptr; // during Build() only
+  // Local origin of the float data (centre of the mesh's bounds) and the
+  // largest |coordinate| of the mesh relative to it.
+  Vec3 Centre = { 0.0, 0.0, 0.0 };
+  double Scale = 0.0;
 };
 
 #endif

@@ -394,7 +394,14 @@ TEST(ExactDistance, SamplesOnAGivenReferenceGrid)
 // corners), every grid point's |value| equals a brute-force minimum over all
 // triangles, computed independently (plane projection inside the triangle,
 // else the nearest edge), up to the float rounding of the stored value.
-TEST(ExactDistance, EqualsBruteForceOnARandomTriangleSoup)
+namespace
+{
+// Every grid point of a random triangle soup (with repeated-corner and
+// collinear triangles) placed at `offset`, `scale` times the unit size,
+// against an independent brute-force minimum over all triangles; the grid
+// around the soup, moved by `gridOffset`.
+void ExpectBruteForceOnARandomTriangleSoup(
+  const std::array<double, 3>& offset, double scale, const std::array<double, 3>& gridOffset)
 {
   std::mt19937 random(11);
   std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
@@ -411,7 +418,7 @@ TEST(ExactDistance, EqualsBruteForceOnARandomTriangleSoup)
     {
       for (int a = 0; a < 3; ++a)
       {
-        x[a] = centre[a] + 0.2 * coordinate(random);
+        x[a] = offset[a] + scale * (centre[a] + 0.2 * coordinate(random));
       }
     }
     if (t % 30 == 1)
@@ -490,8 +497,9 @@ TEST(ExactDistance, EqualsBruteForceOnARandomTriangleSoup)
   vtkNew<vtkShapeSimExactDistance> exact;
   exact->SetSurface(soup);
   const int dims[3] = { 23, 19, 21 };
-  const double origin[3] = { -1.5, -1.4, -1.45 };
-  const double h = 3.0 / 22;
+  const double origin[3] = { gridOffset[0] + offset[0] - 1.5 * scale,
+    gridOffset[1] + offset[1] - 1.4 * scale, gridOffset[2] + offset[2] - 1.45 * scale };
+  const double h = 3.0 / 22 * scale;
   std::vector<float> values(dims[0] * dims[1] * dims[2]);
   ASSERT_TRUE(exact->Compute(dims, origin, h, values.data()));
   double worst = 0.0;
@@ -509,9 +517,73 @@ TEST(ExactDistance, EqualsBruteForceOnARandomTriangleSoup)
         }
         const double value = std::abs(values[i + dims[0] * (j + dims[1] * k)]);
         // Stored as float: relative rounding 2^-24 = 6e-8.
-        worst = std::max(worst, std::abs(value - truth) / std::max(truth, 1e-3));
+        worst = std::max(worst, std::abs(value - truth) / std::max(truth, 1e-3 * scale));
       }
     }
   }
   EXPECT_LT(worst, 1e-7) << "largest relative difference " << worst;
 }
+}
+
+TEST(ExactDistance, EqualsBruteForceOnARandomTriangleSoup)
+{
+  ExpectBruteForceOnARandomTriangleSoup({ 0.0, 0.0, 0.0 }, 1.0, { 0.0, 0.0, 0.0 });
+}
+
+// The tree prunes with single-precision boxes and bounds, whose rounding
+// grows with the coordinates: with the grid 3000 soup sizes away (the float
+// rounding of a query point ~ 2e-4 of a triangle) or the soup 8000 sizes from
+// the origin, or all of it a thousandth of the size, the margins must still
+// never drop the nearest triangle.
+TEST(ExactDistance, EqualsBruteForceFarAwayAndAtOtherScales)
+{
+  ExpectBruteForceOnARandomTriangleSoup({ 0.0, 0.0, 0.0 }, 1.0, { 3000.0, -1000.0, 2000.0 });
+  ExpectBruteForceOnARandomTriangleSoup({ 8000.0, -12000.0, 5000.0 }, 1.0, { 0.0, 0.0, 0.0 });
+  ExpectBruteForceOnARandomTriangleSoup({ 1e-3, 2e-3, -1e-3 }, 1e-3, { 0.0, 0.0, 0.0 });
+}
+
+// On a closed surface the sign comes from one direction of grid lines; it
+// must equal the full vote of all six half-rays.
+TEST(ExactDistance, OneDirectionOfLinesSignsAClosedSurfaceLikeAllSix)
+{
+  std::vector<std::pair<std::string, vtkSmartPointer<vtkPolyData>>> surfaces = {
+    { "torus", MakeTorus(96, 48).Surface }, { "box", MakeBox().Surface }
+  };
+  if (vtkSmartPointer<vtkPolyData> femur = ReadBone("MC22/femur_r.ply"))
+  {
+    surfaces.emplace_back("femur", femur);
+  }
+  for (const auto& [name, surface] : surfaces)
+  {
+    double bounds[6];
+    surface->GetBounds(bounds);
+    int dims[3];
+    double origin[3];
+    const double h = std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2],
+                       bounds[5] - bounds[4] }) /
+      37.3; // not aligned with the shapes' faces
+    for (int a = 0; a < 3; ++a)
+    {
+      dims[a] = static_cast<int>((bounds[2 * a + 1] - bounds[2 * a]) / h) + 7;
+      origin[a] = bounds[2 * a] - 3.1 * h;
+    }
+    const size_t n = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+    std::vector<float> six(n), one(n);
+    vtkNew<vtkShapeSimExactDistance> exact;
+    exact->SetSurface(surface);
+    exact->SurfaceClosedOff();
+    ASSERT_TRUE(exact->Compute(dims, origin, h, six.data()));
+    exact->SurfaceClosedOn();
+    ASSERT_TRUE(exact->Compute(dims, origin, h, one.data()));
+    EXPECT_EQ(exact->GetNumberOfInconsistentLines(), 0) << name;
+    size_t different = 0, inside = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      different += one[i] != six[i];
+      inside += one[i] < 0;
+    }
+    EXPECT_EQ(different, 0u) << name;
+    EXPECT_GT(inside, n / 100) << name << ": the grid should reach inside";
+  }
+}
+

@@ -5,10 +5,15 @@
 //
 //   BenchmarkDistanceField [--mesh PLY] [--resolutions 64,128,256]
 //     [--gl osmesa,egl] [--python /usr/bin/python3] [--no-open3d] [--no-vtk]
-//     [--vtk-max-resolution N]
+//     [--vtk-max-resolution N] [--no-warm-up]
 //
-// Prints a Markdown table on stdout. A benchmark, not a test: nothing here is
-// registered with ctest.
+// Prints a Markdown table on stdout and, per resolution, the exact backend's
+// time against Open3D's. Before the first timed run the exact backend runs
+// once untimed on a 16-point grid (unless --no-warm-up), so the process's
+// one-time start-up (the SMP thread pool, first use of the libraries' code
+// and heap) is not charged to the first row; Open3D's Python start-up and
+// import are likewise outside its timed call. A benchmark, not a test:
+// nothing here is registered with ctest.
 #include "vtkShapeSimSignedDistanceField.h"
 
 #include "vtkFloatArray.h"
@@ -140,7 +145,7 @@ int main(int argc, char** argv)
   std::vector<int> resolutions = { 64, 128, 256 };
   std::vector<std::string> gls = { "osmesa", "egl" };
   std::string python = "/usr/bin/python3";
-  bool open3d = true, vtk = true;
+  bool open3d = true, vtk = true, warmUp = true;
   int vtkMaxResolution = 256;
   for (int i = 1; i < argc; ++i)
   {
@@ -171,11 +176,13 @@ int main(int argc, char** argv)
       vtk = false;
     else if (arg == "--vtk-max-resolution")
       vtkMaxResolution = std::stoi(next());
+    else if (arg == "--no-warm-up")
+      warmUp = false;
     else
     {
       std::cerr << "usage: " << argv[0]
                 << " [--mesh PLY] [--resolutions 64,128,256] [--gl osmesa,egl] [--python PATH]"
-                   " [--no-open3d] [--no-vtk] [--vtk-max-resolution N]"
+                   " [--no-open3d] [--no-vtk] [--vtk-max-resolution N] [--no-warm-up]"
                 << std::endl;
       return arg == "--help" ? 0 : 2;
     }
@@ -193,6 +200,11 @@ int main(int argc, char** argv)
   std::cout << "Mesh: " << meshPath << " (" << mesh->GetNumberOfPolys() << " triangles), "
             << "vtkSMPTools backend " << vtkSMPTools::GetBackend() << ", "
             << vtkSMPTools::GetEstimatedNumberOfThreads() << " threads\n\n";
+  if (warmUp)
+  {
+    RunFilter(mesh, 16, vtkShapeSimSignedDistanceField::Exact, "", 0);
+  }
+  std::vector<std::string> summary;
   std::cout << "| N | grid | points | method | seconds | max err near (vox) | max below (vox) "
                "| mean err far (vox) | signs right |\n";
   std::cout << "|---|---|---|---|---|---|---|---|---|\n";
@@ -275,6 +287,9 @@ int main(int argc, char** argv)
       {
         const Agreement a = Compare(distances.data(), truth, points, h, true);
         row("Open3D compute_distance (unsigned)", seconds, &a, "unsigned");
+        summary.push_back("N = " + std::to_string(n) + ": exact " + Fixed(exact.Seconds, 3) +
+          " s, Open3D " + Fixed(seconds, 3) + " s, ratio " + Fixed(seconds / exact.Seconds, 2) +
+          "x, max |difference| " + Fixed(a.MaxAll, 6) + " voxel");
       }
       else
       {
@@ -299,6 +314,14 @@ int main(int argc, char** argv)
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const Agreement a = Compare(values.data(), truth, points, h, false);
       row("vtkImplicitPolyDataDistance (serial)", seconds, &a, "");
+    }
+  }
+  if (!summary.empty())
+  {
+    std::cout << "\nExact backend against Open3D (same grid, same run):\n";
+    for (const auto& line : summary)
+    {
+      std::cout << "  " << line << "\n";
     }
   }
   return 0;
