@@ -34,7 +34,7 @@ struct MatrixOptions
   std::string Picture;
   std::string Index;
   bool AllowReflection = false;
-  bool NoRefine = false;
+  std::string Refine = "rigid";
   std::string PoseCriterion = "dv";
   double SymmetryTolerance = 0.05;
   double AngleStep = 15.0;
@@ -203,7 +203,8 @@ int RunMatrix(const MatrixOptions& options)
 
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
   matcher->SetAllowReflection(options.AllowReflection);
-  matcher->SetRefinePose(!options.NoRefine);
+  matcher->SetRefinePose(options.Refine != "none");
+  matcher->SetRefineTranslation(options.Refine == "rigid");
   matcher->SetAxisTolerance(options.SymmetryTolerance);
   matcher->SetSweepStepDegrees(options.AngleStep);
   matcher->SetPoseCriterion(options.PoseCriterion == "nve"
@@ -434,7 +435,12 @@ Command RegisterMatrixCommand(CLI::App& app)
     options->Picture,
     "Heat map picture (default: the CSV's name with .png; 'none' for no picture)");
   sub->add_flag("--allow-reflection", options->AllowReflection, "Let mirror images match");
-  sub->add_flag("--no-refine", options->NoRefine, "Skip the pose refinement after the flip search");
+  sub
+    ->add_option("--refine",
+      options->Refine,
+      "Pose refinement after the flip search: rigid (rotation and shift), rotation, or none")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "rigid", "rotation", "none" }));
   sub
     ->add_option("--symmetry-tolerance",
       options->SymmetryTolerance,

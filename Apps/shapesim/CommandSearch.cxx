@@ -33,7 +33,7 @@ struct SearchOptions
   int K = 10;
   int Resolution = 0;
   bool AllowReflection = false;
-  bool NoRefine = false;
+  std::string Refine = "rigid";
 };
 
 int RunSearch(const SearchOptions& options, CLI::App* sub)
@@ -93,7 +93,8 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
 
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
   matcher->SetAllowReflection(options.AllowReflection);
-  matcher->SetRefinePose(!options.NoRefine);
+  matcher->SetRefinePose(options.Refine != "none");
+  matcher->SetRefineTranslation(options.Refine == "rigid");
   const auto scoring = Clock::now();
   const auto results = ScoreAll(matcher, { query.Shape }, shapes);
   const double scoreSeconds = SecondsSince(scoring);
@@ -259,7 +260,12 @@ Command RegisterSearchCommand(CLI::App& app)
   sub->add_option(
     "--resolution", options->Resolution, "Refuse the index unless it was built at this resolution");
   sub->add_flag("--allow-reflection", options->AllowReflection, "Let mirror images match");
-  sub->add_flag("--no-refine", options->NoRefine, "Skip the pose refinement after the flip search");
+  sub
+    ->add_option("--refine",
+      options->Refine,
+      "Pose refinement after the flip search: rigid (rotation and shift), rotation, or none")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "rigid", "rotation", "none" }));
   AddCommonOptions(sub, options->Common);
   return { sub, [options, sub] { return RunSearch(*options, sub); } };
 }

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 vtkStandardNewMacro(vtkShapeSimDescriptorMatcher);
 
@@ -25,6 +26,7 @@ using Rotation = Eigen::Matrix3d;
 
 struct PassResult
 {
+  bool Aborted = false; // the budget ran out: the pose cannot win
   long long Voxels = 0;
   long long Inside = 0; // voxels of the moving shape inside the fixed one
   long long Bins = 0;   // sum of the fixed shape's codes over them
@@ -45,7 +47,9 @@ struct Pose
 PassResult Pass(const std::vector<float>& points,
   const Rotation& r,
   const Eigen::Vector3d& shift,
-  const vtkShapeSimDescriptorMatcher::Shape& fixed)
+  const vtkShapeSimDescriptorMatcher::Shape& fixed,
+  int criterion = -1,
+  double budget = std::numeric_limits<double>::infinity())
 {
   PassResult result;
   const float m[9] = { static_cast<float>(r(0, 0)),
@@ -65,8 +69,22 @@ PassResult Pass(const std::vector<float>& points,
   const long long saturated = fixed.NumberOfBins;
   const size_t count = points.size() / 3;
   long long inside = 0, bins = 0;
+  // Costs only grow along the pass: stop as soon as the budget (in voxels
+  // outside for dV, in bins for NVE) is spent.
+  const bool bounded = criterion >= 0 && budget < std::numeric_limits<double>::infinity();
   for (size_t v = 0; v < count; ++v)
   {
+    if (bounded && (v & 127) == 127)
+    {
+      const double cost = criterion == vtkShapeSimDescriptorMatcher::VolumeError
+                            ? static_cast<double>(bins)
+                            : static_cast<double>(v - inside);
+      if (cost > budget)
+      {
+        result.Aborted = true;
+        return result;
+      }
+    }
     const float x = points[3 * v], y = points[3 * v + 1], z = points[3 * v + 2];
     // For a signed permutation these are exact: (i + 1/2) -> +-(i' + 1/2).
     const float u = m[0] * x + m[1] * y + m[2] * z + hx;
@@ -100,23 +118,34 @@ PassResult Pass(const std::vector<float>& points,
 }
 
 // dV estimated on both samples: the choice of pose is symmetric in A and B.
+// The criterion on the samples of both shapes, or infinity once it exceeds
+// `bound` (the pose cannot beat the best so far).
 double SampledCriterion(const vtkShapeSimDescriptorMatcher::Shape& a,
   const vtkShapeSimDescriptorMatcher::Shape& b,
   const Pose& pose,
   bool fine,
-  int criterion)
+  int criterion,
+  double bound = std::numeric_limits<double>::infinity())
 {
-  const PassResult ab = Pass(fine ? a.FineSample : a.Sample, pose.R, pose.Shift, b);
-  const PassResult ba =
-    Pass(fine ? b.FineSample : b.Sample, pose.InverseR(), pose.InverseShift(), a);
-  if (criterion == vtkShapeSimDescriptorMatcher::VolumeError)
+  const auto& sampleA = fine ? a.FineSample : a.Sample;
+  const auto& sampleB = fine ? b.FineSample : b.Sample;
+  const double countA = static_cast<double>(sampleA.size() / 3);
+  const double countB = static_cast<double>(sampleB.size() / 3);
+  const bool nve = criterion == vtkShapeSimDescriptorMatcher::VolumeError;
+  // Score = costA / countA + costB / countB, cost = bins (NVE) or voxels outside (dV).
+  const PassResult ab = Pass(sampleA, pose.R, pose.Shift, b, criterion, bound * countA);
+  if (ab.Aborted)
   {
-    return static_cast<double>(ab.Bins) / ab.Voxels + static_cast<double>(ba.Bins) / ba.Voxels;
+    return std::numeric_limits<double>::infinity();
   }
-  // Fractions of each volume outside the other.
-  const double outsideA = ab.Voxels ? 1.0 - static_cast<double>(ab.Inside) / ab.Voxels : 1.0;
-  const double outsideB = ba.Voxels ? 1.0 - static_cast<double>(ba.Inside) / ba.Voxels : 1.0;
-  return outsideA + outsideB;
+  const double partA = (nve ? static_cast<double>(ab.Bins) : countA - ab.Inside) / countA;
+  const PassResult ba =
+    Pass(sampleB, pose.InverseR(), pose.InverseShift(), a, criterion, (bound - partA) * countB);
+  if (ba.Aborted)
+  {
+    return std::numeric_limits<double>::infinity();
+  }
+  return partA + (nve ? static_cast<double>(ba.Bins) : countB - ba.Inside) / countB;
 }
 
 Rotation AxisRotation(int axis, double radians)
@@ -358,7 +387,7 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
   {
     Pose pose;
     pose.R = r;
-    const double score = SampledCriterion(a, b, pose, false, this->PoseCriterion);
+    const double score = SampledCriterion(a, b, pose, false, this->PoseCriterion, bestScore);
     if (score < bestScore)
     {
       bestScore = score;
@@ -369,10 +398,17 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
 
   if (this->RefinePose)
   {
-    bestScore = SampledCriterion(a, b, best, true, this->PoseCriterion);
-    // Coordinate descent over small rotations about B's canonical axes.
+    // Coordinate descent over small rotations about B's canonical axes: the
+    // coarse steps on the small sample, the fine ones on the larger.
+    bool fine = false;
+    bestScore = SampledCriterion(a, b, best, fine, this->PoseCriterion);
     for (double degrees : { 8.0, 4.0, 2.0, 1.0 })
     {
+      if (degrees < 3.0 && !fine)
+      {
+        fine = true;
+        bestScore = SampledCriterion(a, b, best, fine, this->PoseCriterion);
+      }
       bool improved = true;
       for (int round = 0; improved && round < 2; ++round)
       {
@@ -395,7 +431,7 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
             {
               pose.Shift[move - 3] += sign * degrees / 4.0;
             }
-            const double score = SampledCriterion(a, b, pose, true, this->PoseCriterion);
+            const double score = SampledCriterion(a, b, pose, fine, this->PoseCriterion, bestScore);
             ++tried;
             if (score < bestScore - 1e-12)
             {
