@@ -11,19 +11,17 @@ vtkShapeSimRetrievalMetrics::vtkShapeSimRetrievalMetrics() = default;
 vtkShapeSimRetrievalMetrics::~vtkShapeSimRetrievalMetrics() = default;
 
 bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
-  const std::vector<std::string>& labels)
+  const std::vector<std::string>& labels,
+  const std::vector<std::string>& sources)
 {
   const size_t n = labels.size();
-  if (scores.size() != n * n || n < 2)
+  if (scores.size() != n * n || n < 2 || (!sources.empty() && sources.size() != n))
   {
-    vtkErrorMacro("need an n x n matrix for n >= 2 labels");
+    vtkErrorMacro("need an n x n matrix for n >= 2 labels (and n sources, if any)");
     return false;
   }
-  std::map<std::string, int> counts;
-  for (const std::string& label : labels)
-  {
-    ++counts[label];
-  }
+  auto visible = [&](size_t q, size_t j)
+  { return j != q && (sources.empty() || sources[j] != sources[q]); };
   this->Nearest.assign(n, -1);
   this->AveragePrecision.assign(n, -1.0);
   this->Confusion.clear();
@@ -34,18 +32,24 @@ bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
   for (size_t q = 0; q < n; ++q)
   {
     order.clear();
+    int relevant = 0;
     for (size_t j = 0; j < n; ++j)
     {
-      if (j != q)
+      if (visible(q, j))
       {
         order.push_back(j);
+        relevant += labels[j] == labels[q] ? 1 : 0;
       }
+    }
+    if (order.empty())
+    {
+      ++this->NumberOfSingletons;
+      continue;
     }
     std::stable_sort(order.begin(),
       order.end(),
       [&](size_t a, size_t b) { return scores[q * n + a] < scores[q * n + b]; });
     this->Nearest[q] = static_cast<int>(order.front());
-    const int relevant = counts[labels[q]] - 1;
     if (relevant == 0)
     {
       ++this->NumberOfSingletons;

@@ -9,7 +9,8 @@
 //    C - 1 matches (C = the label's count);
 //  - confusion: for each label, how often each label was the nearest.
 // Queries whose label no other shape has are left out (and counted). Ties
-// are broken by column order.
+// are broken by column order. Optionally a query sees only shapes of other
+// sources (subjects): how it does on subjects it has never seen.
 #ifndef vtkShapeSimRetrievalMetrics_h
 #define vtkShapeSimRetrievalMetrics_h
 
@@ -27,8 +28,12 @@ public:
   vtkTypeMacro(vtkShapeSimRetrievalMetrics, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  // `scores` is n x n row-major; false when the sizes disagree.
-  bool Compute(const std::vector<double>& scores, const std::vector<std::string>& labels);
+  // `scores` is n x n row-major; false when the sizes disagree. With
+  // `sources` (one per shape, e.g. the subject), a query never sees shapes
+  // of its own source: retrieval of shapes from subjects it has not seen.
+  bool Compute(const std::vector<double>& scores,
+    const std::vector<std::string>& labels,
+    const std::vector<std::string>& sources = std::vector<std::string>());
 
   double GetNearestNeighbourAccuracy() const { return this->NearestNeighbourAccuracy; }
   double GetMeanAveragePrecision() const { return this->MeanAveragePrecision; }

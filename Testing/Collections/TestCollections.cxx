@@ -348,6 +348,17 @@ TEST(RetrievalMetrics, HandWorkedExample)
   EXPECT_DOUBLE_EQ(metrics->GetFirstTier(), 0.75);
   EXPECT_EQ(metrics->GetConfusion().at("a").at("b"), 1);
   EXPECT_EQ(metrics->GetNearest()[1], 2);
+
+  // Sources: shapes 0 and 2 come from subject s, 1 and 3 from t, 4 from u.
+  // Query 0 sees 1, 3, 4: nearest 1 (a, right); query 1 sees 0, 2, 4:
+  // nearest 2 (b, wrong); query 2 sees 1, 3, 4: 3 (right); query 3 sees 0,
+  // 2, 4: 2 (right).
+  ASSERT_TRUE(metrics->Compute(m, labels, { "s", "t", "s", "t", "u" }));
+  EXPECT_EQ(metrics->GetNumberOfQueries(), 4);
+  EXPECT_DOUBLE_EQ(metrics->GetNearestNeighbourAccuracy(), 0.75);
+  EXPECT_EQ(metrics->GetNearest()[0], 1);
+  EXPECT_EQ(metrics->GetNearest()[3], 2);
+  EXPECT_FALSE(metrics->Compute(m, labels, { "s" }));
 }
 
 TEST(ShapeGrouping, SingleLinkageAtTheThreshold)
