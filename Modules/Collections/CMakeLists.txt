@@ -9,6 +9,7 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimShapeDescriptor
     vtkShapeSimDescriptorMatcher
     vtkShapeSimShapeIndex
+    vtkShapeSimIndexScan
     vtkShapeSimRetrievalMetrics
     vtkShapeSimShapeGrouping)
 # SQLite and Eigen stay out of the public headers.

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 vtkStandardNewMacro(vtkShapeSimDescriptorMatcher);
@@ -228,40 +229,65 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
     return fail("descriptor has an invalid resolution or number of bins");
   }
 
-  // Occupied voxel centres in lattice units: index i -> i - Half + 1/2.
-  for (int k = 0; k < dims[2]; ++k)
+  if (!BuildVoxelLists(*shape, sampleSize, fineSampleSize))
   {
-    for (int j = 0; j < dims[1]; ++j)
+    return fail("descriptor has no occupied voxel");
+  }
+  return shape;
+}
+
+//------------------------------------------------------------------------------
+bool vtkShapeSimDescriptorMatcher::BuildVoxelLists(Shape& shape, int sampleSize, int fineSampleSize)
+{
+  // Occupied voxel centres in lattice units: index i -> i - Half + 1/2. The
+  // vectors keep their capacity, so a reused Shape allocates nothing.
+  const int nx = 2 * shape.Half[0], ny = 2 * shape.Half[1], nz = 2 * shape.Half[2];
+  shape.Voxels.clear();
+  shape.Sample.clear();
+  shape.FineSample.clear();
+  if (shape.Codes.size() != static_cast<size_t>(nx) * ny * nz)
+  {
+    return false;
+  }
+  for (int k = 0; k < nz; ++k)
+  {
+    for (int j = 0; j < ny; ++j)
     {
-      const unsigned char* row =
-        shape->Codes.data() + (static_cast<size_t>(k) * dims[1] + j) * dims[0];
-      for (int i = 0; i < dims[0]; ++i)
+      const unsigned char* row = shape.Codes.data() + (static_cast<size_t>(k) * ny + j) * nx;
+      const unsigned char* end = row + nx;
+      // Inside runs are rare in a row: jump to each with memchr.
+      for (const unsigned char* p = row;
+           (p = static_cast<const unsigned char*>(
+              std::memchr(p, vtkShapeSimShapeDescriptor::InsideCode, end - p))) != nullptr;
+           ++p)
       {
-        if (row[i] == vtkShapeSimShapeDescriptor::InsideCode)
+        const int i = static_cast<int>(p - row);
+        shape.Voxels.push_back(static_cast<float>(i - shape.Half[0]) + 0.5f);
+        shape.Voxels.push_back(static_cast<float>(j - shape.Half[1]) + 0.5f);
+        shape.Voxels.push_back(static_cast<float>(k - shape.Half[2]) + 0.5f);
+        if (p + 1 == end)
         {
-          shape->Voxels.push_back(static_cast<float>(i - shape->Half[0]) + 0.5f);
-          shape->Voxels.push_back(static_cast<float>(j - shape->Half[1]) + 0.5f);
-          shape->Voxels.push_back(static_cast<float>(k - shape->Half[2]) + 0.5f);
+          break;
         }
       }
     }
   }
-  const size_t occupied = shape->CountOccupied();
+  const size_t occupied = shape.CountOccupied();
   if (occupied == 0)
   {
-    return fail("descriptor has no occupied voxel");
+    return false;
   }
   auto subsample = [&](std::vector<float>& sample, int size)
   {
     const size_t stride = std::max<size_t>(1, occupied / static_cast<size_t>(std::max(1, size)));
     for (size_t v = 0; v < occupied; v += stride)
     {
-      sample.insert(sample.end(), shape->Voxels.begin() + 3 * v, shape->Voxels.begin() + 3 * v + 3);
+      sample.insert(sample.end(), shape.Voxels.begin() + 3 * v, shape.Voxels.begin() + 3 * v + 3);
     }
   };
-  subsample(shape->Sample, sampleSize);
-  subsample(shape->FineSample, fineSampleSize);
-  return shape;
+  subsample(shape.Sample, sampleSize);
+  subsample(shape.FineSample, fineSampleSize);
+  return true;
 }
 
 //------------------------------------------------------------------------------
@@ -399,12 +425,12 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
   if (this->RefinePose)
   {
     // Coordinate descent over small rotations about B's canonical axes: the
-    // coarse steps on the small sample, the fine ones on the larger.
+    // coarse steps on the small sample, the last (1 degree) on the larger.
     bool fine = false;
     bestScore = SampledCriterion(a, b, best, fine, this->PoseCriterion);
     for (double degrees : { 8.0, 4.0, 2.0, 1.0 })
     {
-      if (degrees < 3.0 && !fine)
+      if (degrees < 1.5 && !fine)
       {
         fine = true;
         bestScore = SampledCriterion(a, b, best, fine, this->PoseCriterion);

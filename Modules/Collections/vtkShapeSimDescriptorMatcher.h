@@ -62,8 +62,12 @@ public:
   // about `sampleSize` remain (the final score uses all).
   static std::shared_ptr<const Shape> Prepare(vtkImageData* descriptor,
     std::string* error,
-    int sampleSize = 2048,
-    int fineSampleSize = 3072);
+    int sampleSize = 1024,
+    int fineSampleSize = 2048);
+  // Fills Voxels, Sample and FineSample of a shape whose Codes and Half are
+  // set, reusing the vectors' memory (for scans that decode entries into
+  // one Shape per thread). False when no voxel is occupied.
+  static bool BuildVoxelLists(Shape& shape, int sampleSize = 1024, int fineSampleSize = 2048);
 
   struct Result
   {
@@ -125,7 +129,7 @@ protected:
   bool AllowReflection = false;
   int PoseCriterion = SymmetricDifference;
   double AxisTolerance = 0.05;
-  double SweepStepDegrees = 15.0;
+  double SweepStepDegrees = 30.0;
   bool RefinePose = true;
   bool RefineTranslation = true;
 

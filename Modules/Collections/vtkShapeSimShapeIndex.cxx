@@ -462,6 +462,101 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
 }
 
 //------------------------------------------------------------------------------
+bool vtkShapeSimShapeIndex::ReadPacked(size_t batch,
+  const std::function<bool(std::vector<PackedEntry>&)>& consume)
+{
+  Statement query(this->Database,
+    "SELECT path, key, hash, volume, nx, ny, nz, canonical, moments, occupied, codes, codes_size"
+    " FROM shapes ORDER BY id");
+  if (!query)
+  {
+    return this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
+  }
+  std::vector<PackedEntry> rows;
+  rows.reserve(batch);
+  int rc;
+  while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
+  {
+    PackedEntry row;
+    row.Path = Column(*query, 0);
+    row.Key = Column(*query, 1);
+    row.Hash = Column(*query, 2);
+    row.Volume = sqlite3_column_double(*query, 3);
+    for (int a = 0; a < 3; ++a)
+    {
+      row.Dims[a] = sqlite3_column_int(*query, 4 + a);
+    }
+    row.Canonical = Column(*query, 7);
+    row.Moments = Column(*query, 8);
+    row.Occupied = sqlite3_column_int64(*query, 9);
+    row.Codes = Column(*query, 10);
+    row.CodesSize = sqlite3_column_int64(*query, 11);
+    rows.push_back(std::move(row));
+    if (rows.size() == batch)
+    {
+      if (!consume(rows))
+      {
+        return true;
+      }
+      rows.clear();
+    }
+  }
+  if (rc != SQLITE_DONE)
+  {
+    return this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
+  }
+  if (!rows.empty())
+  {
+    consume(rows);
+  }
+  return true;
+}
+
+bool vtkShapeSimShapeIndex::Unpack(const PackedEntry& row,
+  vtkShapeSimDescriptorMatcher::Shape& shape,
+  std::string* error) const
+{
+  auto fail = [&](const std::string& message)
+  {
+    if (error)
+    {
+      *error = "corrupt index entry for " + row.Path + message;
+    }
+    return false;
+  };
+  const double voxels = static_cast<double>(row.Dims[0]) * row.Dims[1] * row.Dims[2];
+  if (row.Dims[0] < 2 || row.Dims[1] < 2 || row.Dims[2] < 2 || row.Dims[0] % 2 || row.Dims[1] % 2 ||
+      row.Dims[2] % 2 || voxels != static_cast<double>(row.CodesSize) ||
+      row.Canonical.size() != 16 * sizeof(double) || row.Moments.size() != 3 * sizeof(double))
+  {
+    return fail("");
+  }
+  shape.Codes.resize(static_cast<size_t>(row.CodesSize));
+  vtkNew<vtkLZ4DataCompressor> compressor;
+  if (compressor->Uncompress(reinterpret_cast<const unsigned char*>(row.Codes.data()),
+        row.Codes.size(),
+        shape.Codes.data(),
+        shape.Codes.size()) != shape.Codes.size())
+  {
+    return fail(" (codes do not decompress)");
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    shape.Half[a] = row.Dims[a] / 2;
+  }
+  std::memcpy(shape.CanonicalMatrix, row.Canonical.data(), sizeof(shape.CanonicalMatrix));
+  std::memcpy(shape.Moments, row.Moments.data(), sizeof(shape.Moments));
+  shape.Volume = row.Volume;
+  shape.Resolution = this->Resolution;
+  shape.NumberOfBins = this->NumberOfBins;
+  if (!vtkShapeSimDescriptorMatcher::BuildVoxelLists(shape))
+  {
+    return fail(" (no occupied voxel)");
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
 std::string vtkShapeSimShapeIndex::HashFile(const std::string& path, std::string* error)
 {
   std::ifstream file(path, std::ios::binary);

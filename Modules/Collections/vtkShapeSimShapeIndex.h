@@ -14,7 +14,10 @@
 
 #include "ShapeSimCollectionsModule.h"
 #include "vtkObject.h"
+#include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkSmartPointer.h"
+
+#include <functional>
 
 #include <string>
 #include <vector>
@@ -62,6 +65,26 @@ public:
   // Entries in insertion order; with `withDescriptors` false only the paths
   // and hashes are read.
   bool ReadEntries(std::vector<Entry>& entries, bool withDescriptors = true);
+
+  // An entry as stored: the codes still compressed.
+  struct PackedEntry
+  {
+    std::string Path, Key, Hash;
+    int Dims[3] = { 0, 0, 0 };
+    double Volume = 0.0;
+    std::string Canonical, Moments, Codes; // blobs
+    long long CodesSize = 0;
+    long long Occupied = 0;
+  };
+  // Reads the entries in insertion order, `batch` at a time, and hands each
+  // batch to `consume` (which may work on it in parallel and returns false to
+  // stop). Memory stays at one batch, whatever the index's size.
+  bool ReadPacked(size_t batch, const std::function<bool(std::vector<PackedEntry>&)>& consume);
+  // Decodes a packed entry into `shape`, reusing its memory. False (and
+  // `error`) for a corrupt entry.
+  bool Unpack(const PackedEntry& packed,
+    vtkShapeSimDescriptorMatcher::Shape& shape,
+    std::string* error) const;
 
   // MD5 of a file's content (hex), or "" with `error` set.
   static std::string HashFile(const std::string& path, std::string* error);

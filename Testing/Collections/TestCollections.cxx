@@ -5,6 +5,7 @@
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDistanceHistogram.h"
+#include "vtkShapeSimIndexScan.h"
 #include "vtkShapeSimRetrievalMetrics.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeGrouping.h"
@@ -305,6 +306,49 @@ TEST(ShapeIndex, RoundTripAndRefusals)
   EXPECT_NE(index->GetErrorMessage().find("version 0"), std::string::npos)
     << index->GetErrorMessage();
   EXPECT_FALSE(index->Create(path.string(), 16, 200)); // exists already
+}
+
+TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
+{
+  fs::create_directories(Out);
+  const fs::path path = Out / "scan.db";
+  fs::remove(path);
+  std::vector<vtkSmartPointer<vtkImageData>> descriptors;
+  vtkNew<vtkShapeSimShapeIndex> index;
+  ASSERT_TRUE(index->Create(path.string(), 16, 200));
+  ASSERT_TRUE(index->Begin());
+  const int shapes[] = { vtkShapeSimShapeSource::Banana,
+    vtkShapeSimShapeSource::Apple,
+    vtkShapeSimShapeSource::Torus,
+    vtkShapeSimShapeSource::Box,
+    vtkShapeSimShapeSource::Capsule };
+  for (int s : shapes)
+  {
+    descriptors.push_back(Describe(MakeShape(s), 16));
+    const std::string name = "shape" + std::to_string(s);
+    ASSERT_TRUE(index->Put({ name, "/" + name, "h", descriptors.back() }));
+  }
+  ASSERT_TRUE(index->Commit());
+  auto query = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 16));
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  vtkNew<vtkShapeSimIndexScan> scan;
+  scan->SetBatchSize(2); // batches of 2, 2 and 1
+  std::vector<vtkShapeSimIndexScan::Hit> hits;
+  size_t reported = 0;
+  ASSERT_TRUE(scan->Scan(index, matcher, *query, hits, [&](size_t done) { reported = done; }))
+    << scan->GetErrorMessage();
+  ASSERT_EQ(hits.size(), descriptors.size());
+  EXPECT_EQ(reported, descriptors.size());
+  for (size_t e = 0; e < hits.size(); ++e)
+  {
+    const auto expected = matcher->Compare(*query, *Prepared(descriptors[e]));
+    EXPECT_EQ(hits[e].Key, "/shape" + std::to_string(shapes[e]));
+    EXPECT_EQ(hits[e].Result.NVE, expected.NVE) << e;
+    EXPECT_GT(hits[e].Result.NVE, 0.0);
+  }
+  // A query at another resolution is refused.
+  auto coarse = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 12));
+  EXPECT_FALSE(scan->Scan(index, matcher, *coarse, hits));
 }
 
 TEST(RetrievalMetrics, HandWorkedExample)
