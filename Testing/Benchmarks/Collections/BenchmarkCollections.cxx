@@ -7,9 +7,14 @@
 //  - matrix: all shared bones end to end (describe + all pairs), and from
 //    the index (all pairs only).
 // Prints the machine's load with the figures: the machine is shared.
+#include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimIndexScan.h"
+#include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimSurfaceLoader.h"
 
 #include "vtkImageData.h"
+#include "vtkPolyData.h"
 
 #include <nlohmann/json.hpp>
 
@@ -97,6 +102,33 @@ void Replicate(const fs::path& source, const fs::path& target, int replicas)
 }
 }
 
+// In-process: one query against an index through vtkShapeSimIndexScan (what
+// `search` runs per index file), seconds for the whole scan.
+double ScanSeconds(const std::string& queryFile, const fs::path& db, size_t* entries)
+{
+  vtkNew<vtkShapeSimShapeIndex> index;
+  index->Open(db.string(), false);
+  vtkNew<vtkShapeSimSurfaceLoader> loader;
+  vtkSmartPointer<vtkPolyData> surface = loader->Load(queryFile);
+  vtkNew<vtkShapeSimShapeDescriptor> descriptor;
+  descriptor->SetInputData(surface);
+  descriptor->SetResolution(index->GetResolution());
+  descriptor->Update();
+  std::string error;
+  auto query = vtkShapeSimDescriptorMatcher::Prepare(descriptor->GetOutput(), &error);
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  vtkNew<vtkShapeSimIndexScan> scan;
+  std::vector<vtkShapeSimIndexScan::Hit> hits;
+  const auto start = Clock::now();
+  if (!query || !scan->Scan(index, matcher, *query, hits))
+  {
+    std::cerr << "scan failed: " << error << scan->GetErrorMessage() << "\n";
+    std::exit(1);
+  }
+  *entries = hits.size();
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
 int main(int argc, char** argv)
 {
   fs::path bones = fs::path(SHAPESIM_SHARED_DATA) / "bones";
@@ -111,6 +143,17 @@ int main(int argc, char** argv)
       replicas = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--queries") && i + 1 < argc)
       queries = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--scan") && i + 2 < argc)
+    {
+      // Only the in-process scan of one query against one index.
+      const fs::path db = argv[++i];
+      const std::string query = argv[++i];
+      size_t entries = 0;
+      const double seconds = ScanSeconds(query, db, &entries);
+      std::cout << "scan of " << entries << " entries: " << seconds << " s, "
+                << 1000.0 * seconds / entries << " ms per entry (load " << Load() << ")\n";
+      return 0;
+    }
     else if (!std::strcmp(argv[i], "--resolutions") && i + 1 < argc)
     {
       resolutions.clear();
@@ -121,7 +164,8 @@ int main(int argc, char** argv)
     else
     {
       std::cerr << "usage: " << argv[0]
-                << " [--bones DIR] [--resolutions 32,48] [--replicas R] [--queries Q]\n";
+                << " [--bones DIR] [--resolutions 32,48] [--replicas R] [--queries Q]"
+                   " | --scan INDEX QUERY\n";
       return 2;
     }
   }
@@ -145,6 +189,7 @@ int main(int argc, char** argv)
     << " entries) | search wall (" << files.size() * replicas
     << " entries) | ms per entry per query | query describe s | matrix --index s | ms per pair |\n";
   std::cout << "|---|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> inProcess;
   for (int resolution : resolutions)
   {
     const fs::path db = work / ("bones-" + std::to_string(resolution) + ".db");
@@ -168,6 +213,14 @@ int main(int argc, char** argv)
         nlohmann::json::parse(b.Stdout)["timings"]["query_seconds"].get<double>() / chosen.size();
     }
     const double perEntry = 1000.0 * (large - small) / (shapes * (replicas - 1));
+    size_t scanned = 0;
+    double scan = 0.0;
+    for (const std::string& query : chosen)
+    {
+      scan += ScanSeconds(query, big, &scanned) / chosen.size();
+    }
+    inProcess.push_back("| " + std::to_string(resolution) + " | " + std::to_string(scanned) + " | " +
+      std::to_string(scan) + " s | " + std::to_string(1000.0 * scan / scanned) + " |");
     const Run matrix = Shapesim("matrix --index " + db.string() + " --png none --json -q");
     const double pairs = shapes * shapes;
     std::cout << std::fixed << std::setprecision(3) << "| " << resolution << " | " << shapes
@@ -177,6 +230,10 @@ int main(int argc, char** argv)
               << describe << " | " << matrix.Seconds << " | " << 1000.0 * matrix.Seconds / pairs
               << " |\n";
   }
+  std::cout << "\nIn process (vtkShapeSimIndexScan, query described beforehand):\n\n"
+            << "| resolution | entries | scan | ms per entry |\n|---|---|---|---|\n";
+  for (const std::string& row : inProcess)
+    std::cout << row << "\n";
   // The whole matrix from the meshes, at the default resolution.
   const Run full =
     Shapesim("matrix " + bones.string() + " -o " + (work / "matrix.csv").string() + " --json -q");
