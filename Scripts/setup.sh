@@ -18,6 +18,7 @@ packages=(
   libvtk9-dev libosmesa6-dev libegl-dev libegl1-mesa-dev libgl1-mesa-dri
   libeigen3-dev libopenmesh-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
+  openmpi-bin libopenmpi-dev
 )
 
 missing=()

@@ -1,22 +1,25 @@
 #include "CollectionSupport.h"
+#include "MpiSupport.h"
 
 #include "vtkSMPTools.h"
 #include "vtkShapeSimErrorCode.h"
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <unistd.h>
 
 namespace shapesim
 {
 ProgressBar::ProgressBar(const CommonOptions& options, std::string what, size_t total)
-  : Enabled(!options.Quiet && total > 0)
+  : Enabled(!options.Quiet && total > 0 && mpi::IsRoot())
   , Terminal(isatty(fileno(stderr)) != 0)
   , What(std::move(what))
   , Total(total)
@@ -184,6 +187,104 @@ std::vector<vtkShapeSimDescriptorMatcher::Result> ScoreAll(
     }
   }
   return results;
+}
+
+//------------------------------------------------------------------------------
+std::string ShardPath(const std::string& index, int shard, int count)
+{
+  const std::filesystem::path path(index);
+  const std::string name = path.stem().string() + "-" + std::to_string(shard + 1) + "-of-" +
+                           std::to_string(count) + path.extension().string();
+  return (path.parent_path() / name).string();
+}
+
+int ShardOfKey(const std::string& key, int count)
+{
+  // FNV-1a, 64 bits: the same on every machine and every run (std::hash is not
+  // guaranteed to be).
+  std::uint64_t hash = 14695981039346656037ull;
+  for (unsigned char c : key)
+  {
+    hash = (hash ^ c) * 1099511628211ull;
+  }
+  return static_cast<int>(hash % static_cast<std::uint64_t>(std::max(1, count)));
+}
+
+int FindShardCount(const std::string& index)
+{
+  namespace fs = std::filesystem;
+  const fs::path path(index);
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const std::string prefix = path.stem().string() + "-", suffix = path.extension().string();
+  std::set<int> counts;
+  std::error_code error;
+  for (const auto& item : fs::directory_iterator(folder, error))
+  {
+    const std::string name = item.path().filename().string();
+    if (name.size() <= prefix.size() + suffix.size() ||
+        name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    {
+      continue;
+    }
+    // The middle must be "<i>-of-<S>".
+    const std::string middle =
+      name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    int shard = 0, count = 0;
+    char tail = 0;
+    if (std::sscanf(middle.c_str(), "%d-of-%d%c", &shard, &count, &tail) == 2 && shard >= 1 &&
+        count >= 1 && shard <= count &&
+        middle == std::to_string(shard) + "-of-" + std::to_string(count))
+    {
+      counts.insert(count);
+    }
+  }
+  if (counts.empty())
+  {
+    return 0;
+  }
+  if (counts.size() > 1)
+  {
+    throw InputError(index,
+      "shard files of " + std::to_string(counts.size()) + " different shard counts exist (" +
+        ShardPath(index, 0, *counts.begin()) + ", " + ShardPath(index, 0, *counts.rbegin()) +
+        "); remove the stale set");
+  }
+  const int count = *counts.begin();
+  for (int s = 0; s < count; ++s)
+  {
+    if (!fs::exists(ShardPath(index, s, count)))
+    {
+      throw InputError(ShardPath(index, s, count),
+        "missing: the index " + index + " has " + std::to_string(count) + " shards");
+    }
+  }
+  return count;
+}
+
+std::vector<std::string> ExpandIndexFiles(const std::vector<std::string>& given)
+{
+  std::vector<std::string> files;
+  for (const std::string& index : given)
+  {
+    std::error_code error;
+    if (std::filesystem::exists(index, error))
+    {
+      files.push_back(index);
+      continue;
+    }
+    const int count = FindShardCount(index);
+    if (count == 0)
+    {
+      files.push_back(index); // opening it says what is wrong
+      continue;
+    }
+    for (int s = 0; s < count; ++s)
+    {
+      files.push_back(ShardPath(index, s, count));
+    }
+  }
+  return files;
 }
 
 nlohmann::json MatrixJson(const double m[16])

@@ -31,7 +31,8 @@ inline double SecondsSince(Clock::time_point start)
 }
 
 // A progress bar on stderr: redrawn in place on a terminal, one line per
-// tenth otherwise (batch logs); silent with --quiet.
+// tenth otherwise (batch logs); silent with --quiet, and on MPI ranks other
+// than 0 (rank 0 shows its own share).
 class ProgressBar
 {
 public:
@@ -76,6 +77,20 @@ std::vector<vtkShapeSimDescriptorMatcher::Result> ScoreAll(
   const std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>>& rows,
   const std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>>& columns,
   ProgressBar* progress = nullptr);
+
+// Sharded indexes. `-o bones.db --shards S` writes S SQLite files
+// bones-1-of-S.db ... bones-S-of-S.db (no bones.db); an entry goes to shard
+// ShardOfKey(key, S), a stable hash of its key, so a file always lands in the
+// same shard and incremental runs find it there.
+std::string ShardPath(const std::string& index, int shard, int count); // shard 0-based
+int ShardOfKey(const std::string& key, int count);                     // 0-based
+// The shard count of an existing set named `index` (its files
+// stem-i-of-S.ext); 0 when there is none. An incomplete set, or two counts,
+// is an InputError naming the missing file.
+int FindShardCount(const std::string& index);
+// The index files named by --index arguments: a name with no file but a
+// shard set, its shards in order; anything else as given.
+std::vector<std::string> ExpandIndexFiles(const std::vector<std::string>& given);
 
 // A 4x4 row-major matrix as JSON rows.
 nlohmann::json MatrixJson(const double m[16]);

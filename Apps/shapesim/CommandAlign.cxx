@@ -39,7 +39,8 @@ nlohmann::json AlignmentJson(vtkShapeSimPoseAlignment* align)
   for (const auto& c : align->GetCandidates())
   {
     json["candidates"].push_back({ { "rotation", std::vector<double>(c.Rotation, c.Rotation + 9) },
-      { "symmetric_difference", c.SymmetricDifference }, { "proper", c.Proper } });
+      { "symmetric_difference", c.SymmetricDifference },
+      { "proper", c.Proper } });
   }
   const int* dims = align->GetGridDimensions();
   json["grid"] = { { "dimensions", { dims[0], dims[1], dims[2] } },
@@ -65,33 +66,44 @@ Command RegisterAlignCommand(CLI::App& app)
   };
   auto options = std::make_shared<Options>();
   Command command;
-  command.Sub = app.add_subcommand("align",
-    "Pose of mesh A that matches mesh B (canonical poses + minimal symmetric difference)");
+  command.Sub = app.add_subcommand(
+    "align", "Pose of mesh A that matches mesh B (canonical poses + minimal symmetric difference)");
   command.Sub->add_option("A", options->Moving, "Moving surface mesh")->required();
   command.Sub->add_option("B", options->Fixed, "Fixed surface mesh")->required();
-  command.Sub->add_option("-o,--output", options->Output,
+  command.Sub->add_option("-o,--output",
+    options->Output,
     "Write A, aligned into B's frame (.vtp, .vtk, .stl, .ply, .obj)");
-  command.Sub->add_option("--resolution", options->Resolution,
-    "Voxels along the longest side of the common occupancy grid")
+  command.Sub
+    ->add_option("--resolution",
+      options->Resolution,
+      "Voxels along the longest side of the common occupancy grid")
     ->check(CLI::Range(8, 1024))
     ->capture_default_str();
-  command.Sub->add_flag("--allow-reflection", options->AllowReflection,
+  command.Sub->add_flag("--allow-reflection",
+    options->AllowReflection,
     "Also consider mirror images (e.g. to match a left bone to a right one)");
-  command.Sub->add_option("--symmetry-tolerance", options->SymmetryTolerance,
-    "Relative difference below which two principal moments count as equal")
+  command.Sub
+    ->add_option("--symmetry-tolerance",
+      options->SymmetryTolerance,
+      "Relative difference below which two principal moments count as equal")
     ->check(CLI::Range(0.0, 1.0))
     ->capture_default_str();
-  command.Sub->add_option("--angle-step", options->AngleStep,
-    "Angular step (degrees) of the sweep about a near-symmetry axis")
+  command.Sub
+    ->add_option("--angle-step",
+      options->AngleStep,
+      "Angular step (degrees) of the sweep about a near-symmetry axis")
     ->check(CLI::Range(0.1, 90.0))
     ->capture_default_str();
-  command.Sub->add_option("--spherical-samples", options->SphericalSamples,
-    "Rotations sampled when all three principal moments are close")
+  command.Sub
+    ->add_option("--spherical-samples",
+      options->SphericalSamples,
+      "Rotations sampled when all three principal moments are close")
     ->check(CLI::Range(1, 100000))
     ->capture_default_str();
   AddCommonOptions(command.Sub, options->Common);
 
-  command.Run = [options]() {
+  command.Run = [options]()
+  {
     const LoadedSurface moving = LoadValidatedSurface(options->Moving);
     const LoadedSurface fixed = LoadValidatedSurface(options->Fixed);
     Log(options->Common, "aligning " + options->Moving + " onto " + options->Fixed);

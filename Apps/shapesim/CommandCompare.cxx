@@ -65,7 +65,8 @@ void UpdateOrThrow(vtkAlgorithm* algorithm, const std::string& what)
   {
     return;
   }
-  const std::string message = what + ": " + (observer->HasErrors() ? observer->GetFirstError() : "failed");
+  const std::string message =
+    what + ": " + (observer->HasErrors() ? observer->GetFirstError() : "failed");
   if (algorithm->GetErrorCode() == vtkShapeSimErrorCode::BadInput)
   {
     throw InputError("", message);
@@ -73,7 +74,7 @@ void UpdateOrThrow(vtkAlgorithm* algorithm, const std::string& what)
   throw InternalError(message);
 }
 
-template <typename Writer>
+template<typename Writer>
 void WriteXml(vtkDataObject* data, const std::filesystem::path& path)
 {
   vtkNew<Writer> writer;
@@ -119,9 +120,8 @@ std::pair<std::string, std::string> DisplayNames(const std::string& a, const std
   {
     return { pa.filename().string(), pb.filename().string() };
   }
-  auto twoLevels = [](const fs::path& p) {
-    return (p.parent_path().filename() / p.filename()).string();
-  };
+  auto twoLevels = [](const fs::path& p)
+  { return (p.parent_path().filename() / p.filename()).string(); };
   return { twoLevels(pa), twoLevels(pb) };
 }
 
@@ -189,53 +189,71 @@ Command RegisterCompareCommand(CLI::App& app)
     "on one grid, distance histograms and the normalised volume error (NVE; 0 = identical)");
   sub->add_option("A", options->FileA, "The surface moved onto B")->required();
   sub->add_option("B", options->FileB, "The fixed surface")->required();
-  sub->add_option("--out", options->OutputDirectory,
+  sub->add_option("--out",
+    options->OutputDirectory,
     "Write A_aligned.vtp, B.vtp, fields.vti, histograms.csv, histograms.png, compare.png and "
     "report.json into this directory (created whole or not at all)");
-  sub->add_option("--resolution", options->Resolution,
-       "Voxels along the longest side of the common distance-field grid")
+  sub
+    ->add_option("--resolution",
+      options->Resolution,
+      "Voxels along the longest side of the common distance-field grid")
     ->check(CLI::Range(16, 1024))
     ->capture_default_str();
-  sub->add_option("--alignment-resolution", options->AlignmentResolution,
-       "Voxels along the longest side of the pose search's occupancy grid (default: "
-       "min(resolution, 64))")
+  sub
+    ->add_option("--alignment-resolution",
+      options->AlignmentResolution,
+      "Voxels along the longest side of the pose search's occupancy grid (default: "
+      "min(resolution, 64))")
     ->check(CLI::Range(8, 1024));
   sub->add_option("--bins", options->Bins, "Histogram bins over [0, d_max]")
     ->check(CLI::Range(1, 100000))
     ->capture_default_str();
-  sub->add_option("--backend", options->Backend,
-       "Distance field: exact, or zbuffer (the paper's slice renderings)")
+  sub
+    ->add_option("--backend",
+      options->Backend,
+      "Distance field: exact, or zbuffer (the paper's slice renderings)")
     ->check(CLI::IsMember({ "exact", "zbuffer" }))
     ->capture_default_str();
-  sub->add_option("--gl", options->GL,
-       "OpenGL for zbuffer and the pictures: osmesa, egl or auto (default: $SHAPESIM_GL, "
-       "else auto)")
+  sub
+    ->add_option("--gl",
+      options->GL,
+      "OpenGL for zbuffer and the pictures: osmesa, egl or auto (default: $SHAPESIM_GL, "
+      "else auto)")
     ->check(CLI::IsMember({ "osmesa", "egl", "auto" }));
-  sub->add_option("--propagation", options->Propagation,
-       "zbuffer: slices to 3D by the exact Euclidean min_k sqrt(d_k^2 + dz^2) (euclidean, the "
-       "default: NVE within 5% of the exact backend's at resolution 128, 11% at 64) or by the "
-       "paper's D3D = d_xy + |dz| sweeps (d3d: 16-18% above, D3D overestimates away from the "
-       "surface)")
+  sub
+    ->add_option("--propagation",
+      options->Propagation,
+      "zbuffer: slices to 3D by the exact Euclidean min_k sqrt(d_k^2 + dz^2) (euclidean, the "
+      "default: NVE within 5% of the exact backend's at resolution 128, 11% at 64) or by the "
+      "paper's D3D = d_xy + |dz| sweeps (d3d: 16-18% above, D3D overestimates away from the "
+      "surface)")
     ->check(CLI::IsMember({ "d3d", "euclidean" }))
     ->capture_default_str();
-  sub->add_flag("--allow-reflection", options->AllowReflection,
+  sub->add_flag("--allow-reflection",
+    options->AllowReflection,
     "Also consider mirror images (e.g. match a left bone to a right one)");
-  sub->add_option("--symmetry-tolerance", options->SymmetryTolerance,
-       "Relative difference below which two principal moments count as equal")
+  sub
+    ->add_option("--symmetry-tolerance",
+      options->SymmetryTolerance,
+      "Relative difference below which two principal moments count as equal")
     ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--angle-step", options->AngleStep,
-       "Degrees between the rotations tried about a near-symmetry axis")
+  sub
+    ->add_option("--angle-step",
+      options->AngleStep,
+      "Degrees between the rotations tried about a near-symmetry axis")
     ->check(CLI::Range(0.1, 90.0));
   AddCommonOptions(sub, options->Common);
 
-  auto run = [options]() -> int {
+  auto run = [options]() -> int
+  {
     const auto started = Clock::now();
     if (!options->OutputDirectory.empty())
     {
       CheckOutputDirectory(options->OutputDirectory);
     }
     nlohmann::json timings = nlohmann::json::object();
-    auto load = [&](const std::string& path, const char* key) {
+    auto load = [&](const std::string& path, const char* key)
+    {
       const auto start = Clock::now();
       LoadedSurface loaded = LoadValidatedSurface(path);
       timings[key] = SecondsSince(start);
@@ -255,8 +273,8 @@ Command RegisterCompareCommand(CLI::App& app)
                                                          : vtkShapeSimSignedDistanceField::Exact);
     comparison->SetRenderBackend(options->GL.c_str());
     comparison->SetZBufferPropagation(options->Propagation == "euclidean"
-        ? vtkShapeSimSignedDistanceField::Euclidean
-        : vtkShapeSimSignedDistanceField::PaperD3D);
+                                        ? vtkShapeSimSignedDistanceField::Euclidean
+                                        : vtkShapeSimSignedDistanceField::PaperD3D);
     comparison->SetAllowReflection(options->AllowReflection);
     comparison->SetSymmetryTolerance(options->SymmetryTolerance);
     comparison->SetAngleStep(options->AngleStep);
@@ -325,53 +343,60 @@ Command RegisterCompareCommand(CLI::App& app)
     if (!options->OutputDirectory.empty())
     {
       const auto start = Clock::now();
-      WriteOutputDirectory(options->OutputDirectory, [&](const std::filesystem::path& dir) {
-        WriteXml<vtkXMLPolyDataWriter>(comparison->GetOutput(0), dir / "A_aligned.vtp");
-        WriteXml<vtkXMLPolyDataWriter>(comparison->GetOutput(1), dir / "B.vtp");
-        WriteXml<vtkXMLImageDataWriter>(comparison->GetOutput(2), dir / "fields.vti");
-        vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
+      WriteOutputDirectory(options->OutputDirectory,
+        [&](const std::filesystem::path& dir)
         {
-          std::ofstream csv(dir / "histograms.csv");
-          csv << "offset,h_A,h_B\n" << std::setprecision(17);
-          for (vtkIdType j = 0; j < table->GetNumberOfRows(); ++j)
+          WriteXml<vtkXMLPolyDataWriter>(comparison->GetOutput(0), dir / "A_aligned.vtp");
+          WriteXml<vtkXMLPolyDataWriter>(comparison->GetOutput(1), dir / "B.vtp");
+          WriteXml<vtkXMLImageDataWriter>(comparison->GetOutput(2), dir / "fields.vti");
+          vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
           {
-            csv << table->GetValueByName(j, "offset").ToDouble() << ","
-                << table->GetValueByName(j, "h_A").ToDouble() << ","
-                << table->GetValueByName(j, "h_B").ToDouble() << "\n";
+            std::ofstream csv(dir / "histograms.csv");
+            csv << "offset,h_A,h_B\n" << std::setprecision(17);
+            for (vtkIdType j = 0; j < table->GetNumberOfRows(); ++j)
+            {
+              csv << table->GetValueByName(j, "offset").ToDouble() << ","
+                  << table->GetValueByName(j, "h_A").ToDouble() << ","
+                  << table->GetValueByName(j, "h_B").ToDouble() << "\n";
+            }
+            if (!csv)
+            {
+              throw InternalError("could not write " + (dir / "histograms.csv").string());
+            }
           }
-          if (!csv)
+          auto [nameA, nameB] = DisplayNames(a.File, b.File);
+          vtkNew<vtkShapeSimHistogramChart> chart;
+          chart->SetInputData(table);
+          chart->SetRenderBackend(options->GL.c_str());
+          chart->SetTitle(("NVE = " + Fixed(comparison->GetNormalizedVolumeError(), 3) + "   (" +
+                           nameA + " vs " + nameB + ")")
+                            .c_str());
+          chart->SetLabelA(("h_A: " + nameB + " inside offset hulls of " + nameA).c_str());
+          chart->SetLabelB(("h_B: " + nameA + " inside offset hulls of " + nameB).c_str());
+          WritePng(chart, dir / "histograms.png", "histogram chart");
+          vtkNew<vtkShapeSimDeviationView> view;
+          view->SetInputData(0, comparison->GetOutput(0));
+          view->SetInputData(1, comparison->GetOutput(1));
+          view->SetRenderBackend(options->GL.c_str());
+          view->SetTitleA(("A: " + nameA + " (aligned onto B)").c_str());
+          view->SetTitleB(("B: " + nameB).c_str());
+          view->SetColourBarTitle("distance to the other");
+          WritePng(view, dir / "compare.png", "deviation view");
+          nlohmann::json files = report;
+          files["files"] = { "A_aligned.vtp",
+            "B.vtp",
+            "fields.vti",
+            "histograms.csv",
+            "histograms.png",
+            "compare.png",
+            "report.json" };
+          std::ofstream json(dir / "report.json");
+          json << files.dump(2) << "\n";
+          if (!json)
           {
-            throw InternalError("could not write " + (dir / "histograms.csv").string());
+            throw InternalError("could not write " + (dir / "report.json").string());
           }
-        }
-        auto [nameA, nameB] = DisplayNames(a.File, b.File);
-        vtkNew<vtkShapeSimHistogramChart> chart;
-        chart->SetInputData(table);
-        chart->SetRenderBackend(options->GL.c_str());
-        chart->SetTitle(("NVE = " + Fixed(comparison->GetNormalizedVolumeError(), 3) + "   (" +
-          nameA + " vs " + nameB + ")")
-                          .c_str());
-        chart->SetLabelA(("h_A: " + nameB + " inside offset hulls of " + nameA).c_str());
-        chart->SetLabelB(("h_B: " + nameA + " inside offset hulls of " + nameB).c_str());
-        WritePng(chart, dir / "histograms.png", "histogram chart");
-        vtkNew<vtkShapeSimDeviationView> view;
-        view->SetInputData(0, comparison->GetOutput(0));
-        view->SetInputData(1, comparison->GetOutput(1));
-        view->SetRenderBackend(options->GL.c_str());
-        view->SetTitleA(("A: " + nameA + " (aligned onto B)").c_str());
-        view->SetTitleB(("B: " + nameB).c_str());
-        view->SetColourBarTitle("distance to the other");
-        WritePng(view, dir / "compare.png", "deviation view");
-        nlohmann::json files = report;
-        files["files"] = { "A_aligned.vtp", "B.vtp", "fields.vti", "histograms.csv",
-          "histograms.png", "compare.png", "report.json" };
-        std::ofstream json(dir / "report.json");
-        json << files.dump(2) << "\n";
-        if (!json)
-        {
-          throw InternalError("could not write " + (dir / "report.json").string());
-        }
-      });
+        });
       timings["write_outputs"] = SecondsSince(start);
       report["out"] = options->OutputDirectory;
       Log(options->Common, "wrote " + options->OutputDirectory);

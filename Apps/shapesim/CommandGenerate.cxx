@@ -63,7 +63,8 @@ vtkSmartPointer<vtkTransform> RandomPose(unsigned long long seed)
   transform->Scale(scale, scale, scale);
   if (angle > 0.0)
   {
-    transform->RotateWXYZ(vtkMath::DegreesFromRadians(angle), sign * q[1], sign * q[2], sign * q[3]);
+    transform->RotateWXYZ(
+      vtkMath::DegreesFromRadians(angle), sign * q[1], sign * q[2], sign * q[3]);
   }
   const double tx = offset(generator), ty = offset(generator), tz = offset(generator);
   transform->Translate(tx, ty, tz);
@@ -82,12 +83,15 @@ Command RegisterGenerateCommand(CLI::App& app)
     ->check(CLI::IsMember({ "box", "sphere", "ellipsoid", "torus", "capsule", "banana", "apple" }));
   sub->add_option("-o,--output", options->Output, "Output surface (.vtp, .vtk, .stl, .ply, .obj)")
     ->required();
-  sub->add_option("--radius", options->Radius,
-       "Radius (sphere, apple, capsule, banana) or tube radius (torus)")
+  sub
+    ->add_option(
+      "--radius", options->Radius, "Radius (sphere, apple, capsule, banana) or tube radius (torus)")
     ->check(CLI::PositiveNumber)
     ->capture_default_str();
-  sub->add_option("--length", options->Length,
-       "Middle length (capsule, banana) or centre-circle radius (torus)")
+  sub
+    ->add_option("--length",
+      options->Length,
+      "Middle length (capsule, banana) or centre-circle radius (torus)")
     ->check(CLI::NonNegativeNumber)
     ->capture_default_str();
   sub->add_option("--size", options->Size, "Edge lengths (box) or semi-axes (ellipsoid)")
@@ -105,12 +109,15 @@ Command RegisterGenerateCommand(CLI::App& app)
   sub->add_option("--segments", options->Resolution, "Segments around a circle")
     ->check(CLI::Range(8, 4096))
     ->capture_default_str();
-  sub->add_option("--random-pose", options->RandomPoseSeed,
-       "Apply a random rotation, translation (within 100) and scale (0.5 to 2) from this seed")
+  sub
+    ->add_option("--random-pose",
+      options->RandomPoseSeed,
+      "Apply a random rotation, translation (within 100) and scale (0.5 to 2) from this seed")
     ->check(CLI::NonNegativeNumber);
   AddCommonOptions(sub, options->Common);
 
-  auto run = [options]() -> int {
+  auto run = [options]() -> int
+  {
     vtkNew<vtkShapeSimShapeSource> source;
     source->SetShapeByName(options->Shape.c_str());
     source->SetRadius(options->Radius);
@@ -144,8 +151,10 @@ Command RegisterGenerateCommand(CLI::App& app)
     Log(options->Common, "wrote " + options->Output);
     if (options->Common.Json)
     {
-      PrintJson({ { "file", options->Output }, { "shape", options->Shape },
-        { "points", surface->GetNumberOfPoints() }, { "faces", surface->GetNumberOfCells() },
+      PrintJson({ { "file", options->Output },
+        { "shape", options->Shape },
+        { "points", surface->GetNumberOfPoints() },
+        { "faces", surface->GetNumberOfCells() },
         { "pose", pose } });
     }
     return ExitCode::Success;

@@ -1,11 +1,18 @@
 // shapesim index: describe shapes once and store the descriptors in one
 // SQLite file, incrementally (files whose content hash is unchanged are
 // skipped), in one transaction: a bad file leaves the index as it was.
+// With --shards S the index is S files, an entry in the shard its key hashes
+// to; under mpirun rank r describes the files of shards r, r + P, ... and a
+// bad file on any rank leaves every shard as it was (MpiSupport.h).
 #include "CollectionSupport.h"
+#include "MpiSupport.h"
 
 #include "vtkShapeSimShapeIndex.h"
 
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <map>
 
 namespace shapesim
 {
@@ -20,6 +27,55 @@ struct IndexOptions
   bool ResolutionGiven = false;
   int Bins = 200;
   bool SkipBad = false;
+  int Shards = 1;
+};
+
+// The files of the index named by -o: one file, or the S shards of
+// `--shards S` (an existing set keeps its count; another count is refused).
+std::vector<std::string> IndexFilesToWrite(const IndexOptions& options, bool shardsGiven)
+{
+  const bool single = std::filesystem::exists(options.Output);
+  const int existing = single ? 0 : FindShardCount(options.Output);
+  int count = existing > 0 ? existing : 1;
+  if (shardsGiven)
+  {
+    if (options.Shards < 1)
+    {
+      throw UsageError("--shards must be at least 1");
+    }
+    if (single && options.Shards > 1)
+    {
+      throw InputError(options.Output,
+        "is an index of one file; --shards " + std::to_string(options.Shards) +
+          " needs a new index name");
+    }
+    if (existing > 0 && existing != options.Shards)
+    {
+      throw InputError(options.Output,
+        "is an index of " + std::to_string(existing) + " shards (" +
+          ShardPath(options.Output, 0, existing) + " ...), not " + std::to_string(options.Shards) +
+          ": give --shards " + std::to_string(existing) + " or a new index name");
+    }
+    count = options.Shards;
+  }
+  if (existing == 0 && count == 1)
+  {
+    return { options.Output };
+  }
+  std::vector<std::string> paths;
+  for (int s = 0; s < count; ++s)
+  {
+    paths.push_back(ShardPath(options.Output, s, count));
+  }
+  return paths;
+}
+
+// A shard this rank writes.
+struct Shard
+{
+  std::string Path;
+  vtkSmartPointer<vtkShapeSimShapeIndex> Index;
+  bool Existed = false;
 };
 
 int RunIndex(IndexOptions& options, CLI::App* sub)
@@ -30,104 +86,202 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   {
     throw UsageError("--bins must be between 1 and 254");
   }
-  const std::vector<std::string> files = ExpandInputs(options.Inputs);
+  std::vector<std::string> files, paths;
+  mpi::Collectively(
+    [&]
+    {
+      files = ExpandInputs(options.Inputs);
+      paths = IndexFilesToWrite(options, sub->count("--shards") > 0);
+    });
+  const int count = static_cast<int>(paths.size());
 
-  vtkNew<vtkShapeSimShapeIndex> index;
-  const bool existed = std::filesystem::exists(options.Output);
-  if (existed)
+  // Under mpirun rank r writes shards r, r + P, ... (all of them alone).
+  std::vector<Shard> shards;
+  std::map<int, size_t> owned; // shard number -> position in `shards`
+  for (size_t s : mpi::MyShare(paths.size()))
   {
-    if (!index->Open(options.Output, true))
-    {
-      throw InputError(options.Output, index->GetErrorMessage());
-    }
-    if (options.ResolutionGiven && index->GetResolution() != options.Resolution)
-    {
-      throw InputError(options.Output,
-        "index was built at resolution " + std::to_string(index->GetResolution()) + ", not " +
-          std::to_string(options.Resolution) + ": use another index file");
-    }
-    if (sub->count("--bins") && index->GetNumberOfBins() != options.Bins)
-    {
-      throw InputError(options.Output,
-        "index was built with " + std::to_string(index->GetNumberOfBins()) + " bins, not " +
-          std::to_string(options.Bins));
-    }
+    owned[static_cast<int>(s)] = shards.size();
+    shards.push_back({ paths[s],
+      vtkSmartPointer<vtkShapeSimShapeIndex>::New(),
+      std::filesystem::exists(paths[s]) });
   }
-  else if (!index->Create(options.Output, options.Resolution, options.Bins))
-  {
-    throw InputError(options.Output, index->GetErrorMessage());
-  }
-  const int resolution = index->GetResolution(), bins = index->GetNumberOfBins();
-
-  // A failure below must leave no trace: roll back, and remove a new file.
+  // A failure below must leave no trace: roll back every shard, and remove
+  // the new ones.
   auto abandon = [&]()
   {
-    index->Rollback();
-    index->Close();
-    if (!existed)
+    for (Shard& shard : shards)
     {
-      std::error_code ignored;
-      std::filesystem::remove(options.Output, ignored);
+      if (shard.Index->IsOpen())
+      {
+        shard.Index->Rollback();
+        shard.Index->Close();
+      }
+      if (!shard.Existed)
+      {
+        std::error_code ignored;
+        std::filesystem::remove(shard.Path, ignored);
+      }
     }
   };
-  if (!index->Begin())
+
+  int resolution = options.Resolution, bins = options.Bins;
+  try
   {
-    const std::string message = index->GetErrorMessage();
+    mpi::Collectively(
+      [&]
+      {
+        for (Shard& shard : shards)
+        {
+          vtkShapeSimShapeIndex* index = shard.Index;
+          if (shard.Existed)
+          {
+            if (!index->Open(shard.Path, true))
+            {
+              throw InputError(shard.Path, index->GetErrorMessage());
+            }
+            if (options.ResolutionGiven && index->GetResolution() != options.Resolution)
+            {
+              throw InputError(shard.Path,
+                "index was built at resolution " + std::to_string(index->GetResolution()) +
+                  ", not " + std::to_string(options.Resolution) + ": use another index file");
+            }
+            if (sub->count("--bins") && index->GetNumberOfBins() != options.Bins)
+            {
+              throw InputError(shard.Path,
+                "index was built with " + std::to_string(index->GetNumberOfBins()) + " bins, not " +
+                  std::to_string(options.Bins));
+            }
+          }
+          else if (!index->Create(shard.Path, options.Resolution, options.Bins))
+          {
+            throw InputError(shard.Path, index->GetErrorMessage());
+          }
+          if (!index->Begin())
+          {
+            throw InputError(shard.Path, "cannot write: " + index->GetErrorMessage());
+          }
+        }
+      });
+    // Every shard of one index has one lattice.
+    std::string mine;
+    for (const auto& [number, position] : owned)
+    {
+      const int lattice[3] = {
+        number, shards[position].Index->GetResolution(), shards[position].Index->GetNumberOfBins()
+      };
+      mine.append(reinterpret_cast<const char*>(lattice), sizeof(lattice));
+    }
+    std::map<int, std::pair<int, int>> lattices;
+    for (const std::string& part : mpi::AllGather(mine))
+    {
+      for (size_t at = 0; at + 3 * sizeof(int) <= part.size(); at += 3 * sizeof(int))
+      {
+        int lattice[3];
+        std::memcpy(lattice, part.data() + at, sizeof(lattice));
+        lattices[lattice[0]] = { lattice[1], lattice[2] };
+      }
+    }
+    resolution = lattices.begin()->second.first;
+    bins = lattices.begin()->second.second;
+    for (const auto& [number, lattice] : lattices)
+    {
+      if (lattice != lattices.begin()->second)
+      {
+        throw InputError(paths[number],
+          "shard built at resolution " + std::to_string(lattice.first) + " with " +
+            std::to_string(lattice.second) + " bins, unlike " + paths[0] + " (" +
+            std::to_string(resolution) + ", " + std::to_string(bins) + ")");
+      }
+    }
+  }
+  catch (...)
+  {
     abandon();
-    throw InputError(options.Output, "cannot write: " + message);
+    throw;
   }
 
+  // The files of this rank's shards, in input order: a file's shard is
+  // fixed by its key, so an unchanged file is found where it was put.
+  std::vector<std::string> keys(files.size());
+  std::vector<size_t> work;
+  for (size_t i = 0; i < files.size(); ++i)
+  {
+    keys[i] = CanonicalKey(files[i]);
+    if (owned.count(ShardOfKey(keys[i], count)))
+    {
+      work.push_back(i);
+    }
+  }
+
+  // Lists of [input position, item], merged on rank 0 in input order.
   nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
                  unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
   double describeSeconds = 0.0;
-  ProgressBar progress(options.Common, "indexing", files.size());
+  ProgressBar progress(options.Common, "indexing", work.size());
+  long long at = 0;
   try
   {
-    for (const std::string& file : files)
-    {
-      std::string error;
-      const std::string hash = vtkShapeSimShapeIndex::HashFile(file, &error);
-      if (hash.empty())
+    mpi::Collectively(
+      [&]
       {
-        throw InputError(file, error);
-      }
-      const std::string key = CanonicalKey(file);
-      const std::string stored = index->FindHash(key);
-      if (stored == hash)
-      {
-        unchanged.push_back(file);
-        progress.Step(file);
-        continue;
-      }
-      try
-      {
-        const auto describing = Clock::now();
-        Described described = DescribeMesh(file, resolution, bins);
-        describeSeconds += SecondsSince(describing);
-        vtkShapeSimShapeIndex::Entry entry{ file, key, hash, described.Descriptor };
-        if (!index->Put(entry))
+        for (size_t i : work)
         {
-          throw InternalError(
-            options.Output + ": cannot store " + file + ": " + index->GetErrorMessage());
+          at = static_cast<long long>(i); // the first bad file in input order wins
+          const std::string& file = files[i];
+          Shard& shard = shards[owned[ShardOfKey(keys[i], count)]];
+          std::string error;
+          const std::string hash = vtkShapeSimShapeIndex::HashFile(file, &error);
+          if (hash.empty())
+          {
+            throw InputError(file, error);
+          }
+          const std::string stored = shard.Index->FindHash(keys[i]);
+          if (stored == hash)
+          {
+            unchanged.push_back({ i, file });
+            progress.Step(file);
+            continue;
+          }
+          try
+          {
+            const auto describing = Clock::now();
+            Described described = DescribeMesh(file, resolution, bins);
+            describeSeconds += SecondsSince(describing);
+            vtkShapeSimShapeIndex::Entry entry{ file, keys[i], hash, described.Descriptor };
+            if (!shard.Index->Put(entry))
+            {
+              throw InternalError(
+                shard.Path + ": cannot store " + file + ": " + shard.Index->GetErrorMessage());
+            }
+            (stored.empty() ? added : updated).push_back({ i, file });
+          }
+          catch (const InputError& bad)
+          {
+            if (!options.SkipBad)
+            {
+              throw;
+            }
+            skipped.push_back({ i, { { "file", file }, { "error", bad.what() } } });
+            Log(options.Common, std::string("skipped: ") + bad.what());
+          }
+          progress.Step(file);
         }
-        (stored.empty() ? added : updated).push_back(file);
-      }
-      catch (const InputError& bad)
+        progress.Done();
+      },
+      &at);
+    // Each shard commits alone: a shard that cannot commit after another did
+    // is reported, not undone (SQLite commits one file atomically).
+    mpi::Collectively(
+      [&]
       {
-        if (!options.SkipBad)
+        for (Shard& shard : shards)
         {
-          throw;
+          if (!shard.Index->Commit())
+          {
+            throw InternalError(shard.Path + ": cannot commit: " + shard.Index->GetErrorMessage());
+          }
         }
-        skipped.push_back({ { "file", file }, { "error", bad.what() } });
-        Log(options.Common, std::string("skipped: ") + bad.what());
-      }
-      progress.Step(file);
-    }
-    progress.Done();
-    if (!index->Commit())
-    {
-      throw InternalError(options.Output + ": cannot commit: " + index->GetErrorMessage());
-    }
+      });
   }
   catch (...)
   {
@@ -136,32 +290,93 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     throw;
   }
 
-  nlohmann::json report;
-  report["index"] = options.Output;
-  report["resolution"] = resolution;
-  report["bins"] = bins;
-  report["format_version"] = vtkShapeSimShapeIndex::FormatVersion;
-  report["added"] = added;
-  report["updated"] = updated;
-  report["unchanged"] = unchanged;
-  report["skipped"] = skipped;
-  report["entries"] = index->GetNumberOfEntries();
-  const size_t described = added.size() + updated.size();
-  report["timings"] = { { "total_seconds", SecondsSince(start) },
-    { "describe_seconds", describeSeconds },
-    { "seconds_per_shape", described ? describeSeconds / described : 0.0 } };
-  index->Close();
-  report["bytes"] = std::filesystem::file_size(options.Output);
-  if (options.Common.Json)
+  long long entries = 0;
+  for (Shard& shard : shards)
   {
-    PrintJson(report);
+    entries += shard.Index->GetNumberOfEntries();
+    shard.Index->Close();
   }
-  else
-  {
-    std::cout << options.Output << ": " << report["entries"] << " shapes (" << added.size()
-              << " added, " << updated.size() << " updated, " << unchanged.size() << " unchanged, "
-              << skipped.size() << " skipped)\n";
-  }
+  const nlohmann::json part = { { "added", added },
+    { "updated", updated },
+    { "unchanged", unchanged },
+    { "skipped", skipped },
+    { "entries", entries },
+    { "describe_seconds", describeSeconds } };
+  const std::vector<std::string> parts = mpi::Gather(part.dump());
+
+  // Rank 0 reports; the others wait for it, so all exit alike.
+  mpi::Collectively(
+    [&]
+    {
+      if (!mpi::IsRoot())
+      {
+        return;
+      }
+      std::map<std::string, std::vector<std::pair<size_t, nlohmann::json>>> lists;
+      long long total = 0;
+      double seconds = 0.0;
+      for (const std::string& text : parts)
+      {
+        const nlohmann::json rank = nlohmann::json::parse(text);
+        for (const char* list : { "added", "updated", "unchanged", "skipped" })
+        {
+          for (const auto& item : rank[list])
+          {
+            lists[list].emplace_back(item[0].get<size_t>(), item[1]);
+          }
+        }
+        total += rank["entries"].get<long long>();
+        seconds += rank["describe_seconds"].get<double>();
+      }
+      nlohmann::json report;
+      report["index"] = options.Output;
+      if (count > 1)
+      {
+        report["shards"] = paths;
+      }
+      report["resolution"] = resolution;
+      report["bins"] = bins;
+      report["format_version"] = vtkShapeSimShapeIndex::FormatVersion;
+      for (const char* list : { "added", "updated", "unchanged", "skipped" })
+      {
+        auto& items = lists[list];
+        std::stable_sort(items.begin(),
+          items.end(),
+          [](const auto& a, const auto& b) { return a.first < b.first; });
+        report[list] = nlohmann::json::array();
+        for (const auto& item : items)
+        {
+          report[list].push_back(item.second);
+        }
+      }
+      report["entries"] = total;
+      const size_t described = report["added"].size() + report["updated"].size();
+      report["timings"] = { { "total_seconds", SecondsSince(start) },
+        { "describe_seconds", seconds },
+        { "seconds_per_shape", described ? seconds / described : 0.0 },
+        { "ranks", mpi::Size() } };
+      std::uintmax_t bytes = 0;
+      for (const std::string& path : paths)
+      {
+        bytes += std::filesystem::file_size(path);
+      }
+      report["bytes"] = bytes;
+      if (options.Common.Json)
+      {
+        PrintJson(report);
+      }
+      else
+      {
+        std::cout << options.Output << ": " << total << " shapes";
+        if (count > 1)
+        {
+          std::cout << " in " << count << " shards";
+        }
+        std::cout << " (" << report["added"].size() << " added, " << report["updated"].size()
+                  << " updated, " << report["unchanged"].size() << " unchanged, "
+                  << report["skipped"].size() << " skipped)\n";
+      }
+    });
   return ExitCode::Success;
 }
 }
@@ -181,6 +396,13 @@ Command RegisterIndexCommand(CLI::App& app)
     ->capture_default_str()
     ->check(CLI::Range(4, 1024));
   sub->add_option("--bins", options->Bins, "Histogram bins (at most 254)")->capture_default_str();
+  sub
+    ->add_option("--shards",
+      options->Shards,
+      "Split a new index into S SQLite files: -o bones.db gives bones-1-of-S.db ... "
+      "bones-S-of-S.db, an entry in the shard its path hashes to (an existing set keeps its "
+      "count); under mpirun each rank writes shards r, r + P, ...")
+    ->check(CLI::PositiveNumber);
   sub->add_flag("--skip-bad",
     options->SkipBad,
     "Index the readable files and list the others in the JSON (default: stop at the first)");

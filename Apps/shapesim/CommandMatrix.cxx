@@ -3,10 +3,12 @@
 // lattice; with --labels the leave-one-out retrieval quality, with --group
 // the threshold groups of the paper's Fig. 8, and a heat map beside the CSV.
 #include "CollectionSupport.h"
+#include "MpiSupport.h"
 
 #include "vtkDoubleArray.h"
 #include "vtkIntArray.h"
 #include "vtkPNGWriter.h"
+#include "vtkSMPTools.h"
 #include "vtkShapeSimMatrixHeatMap.h"
 #include "vtkShapeSimRetrievalMetrics.h"
 #include "vtkShapeSimShapeGrouping.h"
@@ -14,6 +16,7 @@
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -37,7 +40,7 @@ struct MatrixOptions
   std::string Refine = "rigid";
   std::string PoseCriterion = "dv";
   double SymmetryTolerance = 0.05;
-  double AngleStep = 15.0;
+  double AngleStep = 30.0; // the matcher's default, so that matrix and search agree
   double Group = -1.0;
   int Resolution = DefaultCollectionResolution;
   int Bins = 200;
@@ -151,53 +154,148 @@ int RunMatrix(const MatrixOptions& options)
   std::vector<std::string> files;
   std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes;
   int resolution = options.Resolution;
-  if (!options.Index.empty())
-  {
-    // The index's descriptors: nothing is described again.
-    vtkNew<vtkShapeSimShapeIndex> index;
-    std::vector<vtkShapeSimShapeIndex::Entry> entries;
-    if (!index->Open(options.Index, false) || !index->ReadEntries(entries))
-    {
-      throw InputError(options.Index, index->GetErrorMessage());
-    }
-    resolution = index->GetResolution();
-    for (auto& entry : entries)
-    {
-      std::string error;
-      auto shape = vtkShapeSimDescriptorMatcher::Prepare(entry.Descriptor, &error);
-      if (!shape)
-      {
-        throw InputError(options.Index, "corrupt entry " + entry.Path + ": " + error);
-      }
-      files.push_back(entry.Key);
-      shapes.push_back(shape);
-    }
-  }
-  else
-  {
-    files = ExpandInputs(options.Inputs);
-  }
-  if (files.size() < 2)
-  {
-    throw UsageError("matrix needs at least two shapes");
-  }
   std::vector<std::string> labels;
-  if (!options.Labels.empty())
-  {
-    labels = ReadLabels(options.Labels, options.LabelBy, files);
-  }
+  // The same on every rank; in a collective all the same, so that a rank
+  // failing alone cannot leave the others waiting.
+  mpi::Collectively(
+    [&]
+    {
+      if (!options.Index.empty())
+      {
+        // The index's descriptors (every shard of a sharded one): nothing is
+        // described again.
+        const std::vector<std::string> indexFiles = ExpandIndexFiles({ options.Index });
+        for (size_t f = 0; f < indexFiles.size(); ++f)
+        {
+          vtkNew<vtkShapeSimShapeIndex> index;
+          std::vector<vtkShapeSimShapeIndex::Entry> entries;
+          if (!index->Open(indexFiles[f], false) || !index->ReadEntries(entries))
+          {
+            throw InputError(indexFiles[f], index->GetErrorMessage());
+          }
+          if (f > 0 && index->GetResolution() != resolution)
+          {
+            throw InputError(
+              indexFiles[f], "shard built at another resolution than " + indexFiles[0]);
+          }
+          resolution = index->GetResolution();
+          for (auto& entry : entries)
+          {
+            std::string error;
+            auto shape = vtkShapeSimDescriptorMatcher::Prepare(entry.Descriptor, &error);
+            if (!shape)
+            {
+              throw InputError(indexFiles[f], "corrupt entry " + entry.Path + ": " + error);
+            }
+            files.push_back(entry.Key);
+            shapes.push_back(shape);
+          }
+        }
+      }
+      else
+      {
+        files = ExpandInputs(options.Inputs);
+      }
+      if (files.size() < 2)
+      {
+        throw UsageError("matrix needs at least two shapes");
+      }
+      if (!options.Labels.empty())
+      {
+        labels = ReadLabels(options.Labels, options.LabelBy, files);
+      }
+    });
 
-  // Each shape once.
+  // Each shape once: under mpirun the shapes are dealt by cost, largest first
+  // to the least-loaded rank, and every rank receives all descriptors (its
+  // rows meet every column). Cost: file size plus 300 KB for the lattice work
+  // every shape has (measured on LHDL_CT bones at resolution 32: 0.9 s for a
+  // 140 KB patella, 4.2 s for a 1.3 MB femur).
   if (shapes.empty())
   {
-    ProgressBar describing(options.Common, "describing", files.size());
-    for (const std::string& file : files)
+    const size_t n = files.size();
+    std::vector<double> costs(n);
+    for (size_t i = 0; i < n; ++i)
     {
-      Described described = DescribeMesh(file, options.Resolution, options.Bins);
-      shapes.push_back(described.Shape);
-      describing.Step(file);
+      std::error_code error;
+      const auto size = std::filesystem::file_size(files[i], error);
+      costs[i] = (error ? 0.0 : static_cast<double>(size)) + 300e3;
     }
+    const std::vector<int> owners = mpi::DealByCost(costs);
+    std::vector<size_t> share;
+    for (size_t i = 0; i < n; ++i)
+    {
+      if (owners[i] == mpi::Rank())
+      {
+        share.push_back(i);
+      }
+    }
+    std::vector<vtkSmartPointer<vtkImageData>> descriptors(n);
+    shapes.resize(n);
+    ProgressBar describing(options.Common, "describing", share.size());
+    long long describingAt = 0;
+    mpi::Collectively(
+      [&]
+      {
+        for (size_t i : share)
+        {
+          describingAt = static_cast<long long>(i); // the first bad file in input order wins
+          Described described = DescribeMesh(files[i], options.Resolution, options.Bins);
+          shapes[i] = described.Shape;
+          descriptors[i] = described.Descriptor;
+          describing.Step(files[i]);
+        }
+      },
+      &describingAt);
     describing.Done();
+    if (mpi::Size() > 1)
+    {
+      std::string mine;
+      for (size_t i : share)
+      {
+        const std::string bytes = mpi::SerializeImage(descriptors[i]);
+        const unsigned long long size = bytes.size();
+        mine.append(reinterpret_cast<const char*>(&size), sizeof(size)).append(bytes);
+        descriptors[i] = nullptr;
+      }
+      const std::vector<std::string> all = mpi::AllGather(mine);
+      mpi::Collectively(
+        [&]
+        {
+          for (int rank = 0; rank < mpi::Size(); ++rank)
+          {
+            const std::string& part = all[static_cast<size_t>(rank)];
+            size_t at = 0;
+            for (size_t i = 0; i < n; ++i)
+            {
+              if (owners[i] != rank)
+              {
+                continue;
+              }
+              unsigned long long size = 0;
+              if (at + sizeof(size) > part.size())
+              {
+                throw InternalError("rank " + std::to_string(rank) + " sent too few descriptors");
+              }
+              std::memcpy(&size, part.data() + at, sizeof(size));
+              at += sizeof(size);
+              if (rank != mpi::Rank())
+              {
+                std::string error =
+                  "cannot read the descriptor sent by rank " + std::to_string(rank);
+                auto descriptor = mpi::DeserializeImage(part.substr(at, static_cast<size_t>(size)));
+                shapes[i] =
+                  descriptor ? vtkShapeSimDescriptorMatcher::Prepare(descriptor, &error) : nullptr;
+                if (!shapes[i])
+                {
+                  throw InternalError(files[i] + ": " + error);
+                }
+              }
+              at += static_cast<size_t>(size);
+            }
+          }
+        });
+    }
   }
   const double describeSeconds = SecondsSince(start);
 
@@ -210,198 +308,229 @@ int RunMatrix(const MatrixOptions& options)
   matcher->SetPoseCriterion(options.PoseCriterion == "nve"
                               ? vtkShapeSimDescriptorMatcher::VolumeError
                               : vtkShapeSimDescriptorMatcher::SymmetricDifference);
+  // Rows r, r + P, ... on rank r; rank 0 gathers them.
   const auto scoring = Clock::now();
-  ProgressBar progress(options.Common, "scoring", files.size());
-  const auto results = ScoreAll(matcher, shapes, shapes, &progress);
-  progress.Done();
-  const double scoreSeconds = SecondsSince(scoring);
   const size_t n = files.size();
-  std::vector<double> scores(n * n);
-  for (size_t i = 0; i < n * n; ++i)
+  const std::vector<size_t> rows = mpi::MyShare(n);
+  std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> rowShapes;
+  for (size_t i : rows)
   {
-    scores[i] = results[i].NVE;
+    rowShapes.push_back(shapes[i]);
   }
-
-  nlohmann::json report;
-  report["shapes"] = n;
-  report["resolution"] = resolution;
-  report["bins"] = options.Bins;
-  report["allow_reflection"] = options.AllowReflection;
-
-  if (!options.Output.empty())
+  ProgressBar progress(options.Common, "scoring", rows.size());
+  const auto results = ScoreAll(matcher, rowShapes, shapes, &progress);
+  progress.Done();
+  std::vector<double> mine(rows.size() * n);
+  for (size_t i = 0; i < mine.size(); ++i)
   {
-    WriteFileAtomically(options.Output,
-      [&](const std::string& temporary)
+    mine[i] = results[i].NVE;
+  }
+  std::vector<double> scores(n * n);
+  const std::vector<std::string> parts = mpi::Gather(
+    std::string(reinterpret_cast<const char*>(mine.data()), mine.size() * sizeof(double)));
+  for (size_t rank = 0; rank < parts.size(); ++rank)
+  {
+    const double* values = reinterpret_cast<const double*>(parts[rank].data());
+    size_t row = 0;
+    for (size_t i = rank; i < n; i += parts.size(), ++row)
+    {
+      std::copy(values + row * n, values + (row + 1) * n, scores.begin() + i * n);
+    }
+  }
+  const double scoreSeconds = SecondsSince(scoring);
+
+  // Rank 0 reports and writes; the others wait for it, so all exit alike.
+  mpi::Collectively(
+    [&]
+    {
+      if (!mpi::IsRoot())
       {
-        std::ofstream out(temporary);
-        out << std::setprecision(10);
-        out << "query";
-        for (const std::string& file : files)
-          out << "," << CsvField(file);
-        out << "\n";
+        return;
+      }
+      nlohmann::json report;
+      report["shapes"] = n;
+      report["resolution"] = resolution;
+      report["bins"] = options.Bins;
+      report["allow_reflection"] = options.AllowReflection;
+
+      if (!options.Output.empty())
+      {
+        WriteFileAtomically(options.Output,
+          [&](const std::string& temporary)
+          {
+            std::ofstream out(temporary);
+            out << std::setprecision(10);
+            out << "query";
+            for (const std::string& file : files)
+              out << "," << CsvField(file);
+            out << "\n";
+            for (size_t i = 0; i < n; ++i)
+            {
+              out << CsvField(files[i]);
+              for (size_t j = 0; j < n; ++j)
+                out << "," << scores[i * n + j];
+              out << "\n";
+            }
+            return static_cast<bool>(out);
+          });
+        report["matrix"] = options.Output;
+      }
+      else
+      {
+        report["nve"] = nlohmann::json::array();
         for (size_t i = 0; i < n; ++i)
         {
-          out << CsvField(files[i]);
-          for (size_t j = 0; j < n; ++j)
-            out << "," << scores[i * n + j];
-          out << "\n";
+          report["nve"].push_back(
+            std::vector<double>(scores.begin() + i * n, scores.begin() + (i + 1) * n));
         }
-        return static_cast<bool>(out);
-      });
-    report["matrix"] = options.Output;
-  }
-  else
-  {
-    report["nve"] = nlohmann::json::array();
-    for (size_t i = 0; i < n; ++i)
-    {
-      report["nve"].push_back(
-        std::vector<double>(scores.begin() + i * n, scores.begin() + (i + 1) * n));
-    }
-  }
-  report["files"] = files;
-
-  std::vector<int> groups;
-  if (options.Group >= 0.0)
-  {
-    vtkNew<vtkShapeSimShapeGrouping> grouping;
-    grouping->SetThreshold(options.Group);
-    grouping->Compute(scores, n);
-    groups = grouping->GetGroups();
-    nlohmann::json list = nlohmann::json::array();
-    for (int g = 0; g < grouping->GetNumberOfGroups(); ++g)
-    {
-      nlohmann::json members = nlohmann::json::array();
-      for (size_t i = 0; i < n; ++i)
-        if (groups[i] == g)
-          members.push_back(files[i]);
-      list.push_back(members);
-    }
-    report["groups"] = { { "threshold", options.Group },
-      { "count", grouping->GetNumberOfGroups() },
-      { "members", list } };
-  }
-
-  std::ostringstream summary;
-  if (!labels.empty())
-  {
-    vtkNew<vtkShapeSimRetrievalMetrics> metrics;
-    metrics->Compute(scores, labels);
-    nlohmann::json confusion;
-    for (const auto& row : metrics->GetConfusion())
-      for (const auto& cell : row.second)
-        confusion[row.first][cell.first] = cell.second;
-    nlohmann::json misses = nlohmann::json::array();
-    for (size_t i = 0; i < n; ++i)
-    {
-      const int nearest = metrics->GetNearest()[i];
-      if (metrics->GetAveragePrecision()[i] >= 0.0 && labels[nearest] != labels[i])
-      {
-        misses.push_back({ { "query", files[i] },
-          { "label", labels[i] },
-          { "nearest", files[nearest] },
-          { "nearest_label", labels[nearest] },
-          { "nve", scores[i * n + nearest] } });
       }
-    }
-    report["retrieval"] = { { "label_by", options.LabelBy },
-      { "nearest_neighbour_accuracy", metrics->GetNearestNeighbourAccuracy() },
-      { "mean_average_precision", metrics->GetMeanAveragePrecision() },
-      { "first_tier", metrics->GetFirstTier() },
-      { "queries", metrics->GetNumberOfQueries() },
-      { "singletons", metrics->GetNumberOfSingletons() },
-      { "confusion", confusion },
-      { "misses", misses } };
-    summary << std::fixed << std::setprecision(3) << "labels by " << options.LabelBy << ": "
-            << metrics->GetNumberOfQueries() << " queries, nearest-neighbour accuracy "
-            << metrics->GetNearestNeighbourAccuracy() << ", mean average precision "
-            << metrics->GetMeanAveragePrecision() << ", first tier " << metrics->GetFirstTier()
-            << "\n";
-    for (const auto& miss : misses)
-    {
-      summary << "  miss: " << miss["query"].get<std::string>() << " ("
-              << miss["label"].get<std::string>() << ") -> " << miss["nearest"].get<std::string>()
-              << " (" << miss["nearest_label"].get<std::string>() << ")\n";
-    }
-  }
+      report["files"] = files;
 
-  // The heat map, beside the CSV unless --png says where.
-  std::string picture = options.Picture;
-  if (picture.empty() && !options.Output.empty())
-  {
-    picture = (std::filesystem::path(options.Output).replace_extension(".png")).string();
-  }
-  if (!picture.empty() && picture != "none")
-  {
-    vtkNew<vtkTable> table;
-    for (size_t j = 0; j < n; ++j)
-    {
-      vtkNew<vtkDoubleArray> column;
-      column->SetName(files[j].c_str());
-      column->SetNumberOfValues(static_cast<vtkIdType>(n));
-      for (size_t i = 0; i < n; ++i)
-        column->SetValue(static_cast<vtkIdType>(i), scores[i * n + j]);
-      table->AddColumn(column);
-    }
-    vtkNew<vtkStringArray> names;
-    for (const std::string& file : files)
-      names->InsertNextValue(std::filesystem::path(file).parent_path().filename().string() + "/" +
-                             std::filesystem::path(file).stem().string());
-    vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
-    heatMap->SetInputData(table);
-    heatMap->SetNames(names);
-    vtkNew<vtkIntArray> groupArray;
-    if (!groups.empty())
-    {
-      for (int g : groups)
-        groupArray->InsertNextValue(g);
-      heatMap->SetGroups(groupArray);
-    }
-    vtkNew<vtkStringArray> classes;
-    if (!labels.empty())
-    {
-      for (const std::string& label : labels)
-        classes->InsertNextValue(label);
-      heatMap->SetClassLabels(classes);
-    }
-    heatMap->SetTitle(
-      ("NVE, " + std::to_string(n) + " shapes, resolution " + std::to_string(options.Resolution) +
-        (options.AllowReflection ? ", reflections allowed" : ""))
-        .c_str());
-    vtkNew<vtkShapeSimErrorObserver> errors;
-    errors->ObserveErrorsOf(heatMap);
-    heatMap->Update();
-    if (heatMap->GetErrorCode() != 0 || errors->HasErrors())
-    {
-      throw InternalError("heat map: " + errors->GetFirstError());
-    }
-    WriteFileAtomically(picture,
-      [&](const std::string& temporary)
+      std::vector<int> groups;
+      if (options.Group >= 0.0)
       {
-        vtkNew<vtkPNGWriter> writer;
-        writer->SetFileName(temporary.c_str());
-        writer->SetInputData(heatMap->GetOutput());
-        writer->Write();
-        return writer->GetErrorCode() == 0;
-      });
-    report["picture"] = picture;
-  }
+        vtkNew<vtkShapeSimShapeGrouping> grouping;
+        grouping->SetThreshold(options.Group);
+        grouping->Compute(scores, n);
+        groups = grouping->GetGroups();
+        nlohmann::json list = nlohmann::json::array();
+        for (int g = 0; g < grouping->GetNumberOfGroups(); ++g)
+        {
+          nlohmann::json members = nlohmann::json::array();
+          for (size_t i = 0; i < n; ++i)
+            if (groups[i] == g)
+              members.push_back(files[i]);
+          list.push_back(members);
+        }
+        report["groups"] = { { "threshold", options.Group },
+          { "count", grouping->GetNumberOfGroups() },
+          { "members", list } };
+      }
 
-  report["timings"] = { { "describe_seconds", describeSeconds },
-    { "score_seconds", scoreSeconds },
-    { "pairs", n * n },
-    { "ms_per_pair", 1000.0 * scoreSeconds / static_cast<double>(n * n) },
-    { "total_seconds", SecondsSince(start) } };
-  if (options.Common.Json)
-  {
-    PrintJson(report);
-  }
-  else
-  {
-    std::cout << summary.str();
-    if (!options.Output.empty())
-      std::cout << "matrix: " << options.Output << "\n";
-  }
+      std::ostringstream summary;
+      if (!labels.empty())
+      {
+        vtkNew<vtkShapeSimRetrievalMetrics> metrics;
+        metrics->Compute(scores, labels);
+        nlohmann::json confusion;
+        for (const auto& row : metrics->GetConfusion())
+          for (const auto& cell : row.second)
+            confusion[row.first][cell.first] = cell.second;
+        nlohmann::json misses = nlohmann::json::array();
+        for (size_t i = 0; i < n; ++i)
+        {
+          const int nearest = metrics->GetNearest()[i];
+          if (metrics->GetAveragePrecision()[i] >= 0.0 && labels[nearest] != labels[i])
+          {
+            misses.push_back({ { "query", files[i] },
+              { "label", labels[i] },
+              { "nearest", files[nearest] },
+              { "nearest_label", labels[nearest] },
+              { "nve", scores[i * n + nearest] } });
+          }
+        }
+        report["retrieval"] = { { "label_by", options.LabelBy },
+          { "nearest_neighbour_accuracy", metrics->GetNearestNeighbourAccuracy() },
+          { "mean_average_precision", metrics->GetMeanAveragePrecision() },
+          { "first_tier", metrics->GetFirstTier() },
+          { "queries", metrics->GetNumberOfQueries() },
+          { "singletons", metrics->GetNumberOfSingletons() },
+          { "confusion", confusion },
+          { "misses", misses } };
+        summary << std::fixed << std::setprecision(3) << "labels by " << options.LabelBy << ": "
+                << metrics->GetNumberOfQueries() << " queries, nearest-neighbour accuracy "
+                << metrics->GetNearestNeighbourAccuracy() << ", mean average precision "
+                << metrics->GetMeanAveragePrecision() << ", first tier " << metrics->GetFirstTier()
+                << "\n";
+        for (const auto& miss : misses)
+        {
+          summary << "  miss: " << miss["query"].get<std::string>() << " ("
+                  << miss["label"].get<std::string>() << ") -> "
+                  << miss["nearest"].get<std::string>() << " ("
+                  << miss["nearest_label"].get<std::string>() << ")\n";
+        }
+      }
+
+      // The heat map, beside the CSV unless --png says where.
+      std::string picture = options.Picture;
+      if (picture.empty() && !options.Output.empty())
+      {
+        picture = (std::filesystem::path(options.Output).replace_extension(".png")).string();
+      }
+      if (!picture.empty() && picture != "none")
+      {
+        vtkNew<vtkTable> table;
+        for (size_t j = 0; j < n; ++j)
+        {
+          vtkNew<vtkDoubleArray> column;
+          column->SetName(files[j].c_str());
+          column->SetNumberOfValues(static_cast<vtkIdType>(n));
+          for (size_t i = 0; i < n; ++i)
+            column->SetValue(static_cast<vtkIdType>(i), scores[i * n + j]);
+          table->AddColumn(column);
+        }
+        vtkNew<vtkStringArray> names;
+        for (const std::string& file : files)
+          names->InsertNextValue(std::filesystem::path(file).parent_path().filename().string() +
+                                 "/" + std::filesystem::path(file).stem().string());
+        vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
+        heatMap->SetInputData(table);
+        heatMap->SetNames(names);
+        vtkNew<vtkIntArray> groupArray;
+        if (!groups.empty())
+        {
+          for (int g : groups)
+            groupArray->InsertNextValue(g);
+          heatMap->SetGroups(groupArray);
+        }
+        vtkNew<vtkStringArray> classes;
+        if (!labels.empty())
+        {
+          for (const std::string& label : labels)
+            classes->InsertNextValue(label);
+          heatMap->SetClassLabels(classes);
+        }
+        heatMap->SetTitle(("NVE, " + std::to_string(n) + " shapes, resolution " +
+                           std::to_string(options.Resolution) +
+                           (options.AllowReflection ? ", reflections allowed" : ""))
+                            .c_str());
+        vtkNew<vtkShapeSimErrorObserver> errors;
+        errors->ObserveErrorsOf(heatMap);
+        heatMap->Update();
+        if (heatMap->GetErrorCode() != 0 || errors->HasErrors())
+        {
+          throw InternalError("heat map: " + errors->GetFirstError());
+        }
+        WriteFileAtomically(picture,
+          [&](const std::string& temporary)
+          {
+            vtkNew<vtkPNGWriter> writer;
+            writer->SetFileName(temporary.c_str());
+            writer->SetInputData(heatMap->GetOutput());
+            writer->Write();
+            return writer->GetErrorCode() == 0;
+          });
+        report["picture"] = picture;
+      }
+
+      report["timings"] = { { "describe_seconds", describeSeconds },
+        { "score_seconds", scoreSeconds },
+        { "pairs", n * n },
+        { "ms_per_pair", 1000.0 * scoreSeconds / static_cast<double>(n * n) },
+        { "total_seconds", SecondsSince(start) },
+        { "ranks", mpi::Size() },
+        { "threads_per_rank", vtkSMPTools::GetEstimatedNumberOfThreads() } };
+      if (options.Common.Json)
+      {
+        PrintJson(report);
+      }
+      else
+      {
+        std::cout << summary.str();
+        if (!options.Output.empty())
+          std::cout << "matrix: " << options.Output << "\n";
+      }
+    });
   return ExitCode::Success;
 }
 }

@@ -21,8 +21,11 @@ nlohmann::json ReportJson(const vtkShapeSimSurfaceReport& report)
   json["components"] = nlohmann::json::array();
   for (const auto& c : report.Components)
   {
-    json["components"].push_back({ { "faces", c.Faces }, { "volume", c.Volume },
-      { "volume_share", c.VolumeShare }, { "area", c.Area }, { "cavity", c.Cavity } });
+    json["components"].push_back({ { "faces", c.Faces },
+      { "volume", c.Volume },
+      { "volume_share", c.VolumeShare },
+      { "area", c.Area },
+      { "cavity", c.Cavity } });
   }
   json["defects"] = nlohmann::json::array();
   for (const auto& d : report.Defects)
@@ -73,17 +76,20 @@ Command RegisterPropsCommand(CLI::App& app)
   };
   auto options = std::make_shared<Options>();
   Command command;
-  command.Sub = app.add_subcommand("props",
-    "Volume, area and validation report (watertight, components, defects) of a mesh");
-  command.Sub->add_option("MESH", options->Mesh,
-    "Surface mesh: .stl (ascii/binary), .ply, .obj, .off, .vtp, .vtk")->required();
+  command.Sub = app.add_subcommand(
+    "props", "Volume, area and validation report (watertight, components, defects) of a mesh");
+  command.Sub
+    ->add_option(
+      "MESH", options->Mesh, "Surface mesh: .stl (ascii/binary), .ply, .obj, .off, .vtp, .vtk")
+    ->required();
   AddCommonOptions(command.Sub, options->Common);
-  command.Run = [options]() {
+  command.Run = [options]()
+  {
     const LoadedSurface loaded = LoadValidatedSurface(options->Mesh);
     for (const auto& d : loaded.Report.Defects)
     {
-      Log(options->Common, options->Mesh + ": " + d.Kind + " x" + std::to_string(d.Count) +
-          ": " + d.Action);
+      Log(options->Common,
+        options->Mesh + ": " + d.Kind + " x" + std::to_string(d.Count) + ": " + d.Action);
     }
     if (options->Common.Json)
     {

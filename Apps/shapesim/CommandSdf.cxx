@@ -68,7 +68,9 @@ void PrintProgress(vtkObject*, unsigned long, void* clientData, void* callData)
 int RunSdf(const SdfOptions& options)
 {
   std::string extension = std::filesystem::path(options.Output).extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
+  std::transform(extension.begin(),
+    extension.end(),
+    extension.begin(),
     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (extension != ".vti")
   {
@@ -120,8 +122,8 @@ int RunSdf(const SdfOptions& options)
   field->SetRenderBackend(options.GL.c_str());
   field->SetSlicesPerRender(options.SlicesPerRender);
   field->SetPropagation(options.Propagation == "euclidean"
-      ? vtkShapeSimSignedDistanceField::Euclidean
-      : vtkShapeSimSignedDistanceField::PaperD3D);
+                          ? vtkShapeSimSignedDistanceField::Euclidean
+                          : vtkShapeSimSignedDistanceField::PaperD3D);
   ProgressPrinter printer;
   printer.Options = &options.Common;
   vtkNew<vtkCallbackCommand> progress;
@@ -140,7 +142,7 @@ int RunSdf(const SdfOptions& options)
     const std::string message =
       errors->HasErrors() ? errors->GetFirstError() : "the distance field could not be computed";
     if (code == vtkShapeSimErrorCode::NoGraphicsContext ||
-      code == vtkShapeSimErrorCode::InternalFailure)
+        code == vtkShapeSimErrorCode::InternalFailure)
     {
       throw InternalError(message);
     }
@@ -152,16 +154,18 @@ int RunSdf(const SdfOptions& options)
   }
 
   const auto writeStart = Clock::now();
-  WriteFileAtomically(options.Output, [&](const std::string& temporary) {
-    vtkNew<vtkXMLImageDataWriter> writer;
-    writer->SetFileName(temporary.c_str());
-    writer->SetInputData(image);
-    // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
-    // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
-    writer->SetDataModeToBinary();
-    writer->SetCompressorTypeToZLib();
-    return writer->Write() == 1;
-  });
+  WriteFileAtomically(options.Output,
+    [&](const std::string& temporary)
+    {
+      vtkNew<vtkXMLImageDataWriter> writer;
+      writer->SetFileName(temporary.c_str());
+      writer->SetInputData(image);
+      // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
+      // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
+      writer->SetDataModeToBinary();
+      writer->SetCompressorTypeToZLib();
+      return writer->Write() == 1;
+    });
   const double writeSeconds = Since(writeStart);
 
   const int* dims = image->GetDimensions();
@@ -193,8 +197,10 @@ int RunSdf(const SdfOptions& options)
     }
     json["canonical"] = canonical;
     json["range"] = { range[0], range[1] };
-    json["timings"] = { { "read", readSeconds }, { "distance", field->GetComputeSeconds() },
-      { "write", writeSeconds }, { "total", Since(start) } };
+    json["timings"] = { { "read", readSeconds },
+      { "distance", field->GetComputeSeconds() },
+      { "write", writeSeconds },
+      { "total", Since(start) } };
     PrintJson(json);
   }
   return ExitCode::Success;
@@ -207,35 +213,50 @@ Command RegisterSdfCommand(CLI::App& app)
   Command command;
   command.Sub = app.add_subcommand(
     "sdf", "Signed distance field of a closed surface (negative inside) as a .vti image");
-  command.Sub->add_option("MESH", options->Mesh,
-    "Surface mesh: .stl (ascii/binary), .ply, .obj, .off, .vtp, .vtk")->required();
+  command.Sub
+    ->add_option(
+      "MESH", options->Mesh, "Surface mesh: .stl (ascii/binary), .ply, .obj, .off, .vtp, .vtk")
+    ->required();
   command.Sub->add_option("-o,--output", options->Output, "Output field, VTK XML image (.vti)")
     ->required();
-  command.Sub->add_option("--resolution", options->Resolution,
-    "Grid points along the grid's longest side (cubic voxels)")
+  command.Sub
+    ->add_option("--resolution",
+      options->Resolution,
+      "Grid points along the grid's longest side (cubic voxels)")
     ->check(CLI::Range(8, 100000))
     ->capture_default_str();
-  command.Sub->add_option("--backend", options->Backend,
-    "exact: Euclidean distance to the triangles; zbuffer: the paper's slice method")
+  command.Sub
+    ->add_option("--backend",
+      options->Backend,
+      "exact: Euclidean distance to the triangles; zbuffer: the paper's slice method")
     ->check(CLI::IsMember({ "exact", "zbuffer" }))
     ->capture_default_str();
-  command.Sub->add_option("--gl", options->GL,
-    "OpenGL for zbuffer: osmesa, egl or auto (default: $SHAPESIM_GL, else auto)")
+  command.Sub
+    ->add_option("--gl",
+      options->GL,
+      "OpenGL for zbuffer: osmesa, egl or auto (default: $SHAPESIM_GL, else auto)")
     ->check(CLI::IsMember({ "osmesa", "egl", "auto" }));
-  command.Sub->add_option("--margin", options->Margin,
-    "Space beyond the surface's bounds, in its units (canonical units with --canonical; "
-    "default: cbrt(volume), the paper's d_max)")
+  command.Sub
+    ->add_option("--margin",
+      options->Margin,
+      "Space beyond the surface's bounds, in its units (canonical units with --canonical; "
+      "default: cbrt(volume), the paper's d_max)")
     ->check(CLI::NonNegativeNumber);
-  command.Sub->add_option("--slices-per-render", options->SlicesPerRender,
-    "zbuffer: slices drawn side by side per render (0: as many as fit a 2048x2048 window)")
+  command.Sub
+    ->add_option("--slices-per-render",
+      options->SlicesPerRender,
+      "zbuffer: slices drawn side by side per render (0: as many as fit a 2048x2048 window)")
     ->check(CLI::NonNegativeNumber)
     ->capture_default_str();
-  command.Sub->add_option("--propagation", options->Propagation,
-    "zbuffer: slices to 3D by the paper's D3D = d_xy + |dz| sweeps (d3d) or by the exact "
-    "Euclidean min_k sqrt(d_k^2 + dz^2) (euclidean)")
+  command.Sub
+    ->add_option("--propagation",
+      options->Propagation,
+      "zbuffer: slices to 3D by the paper's D3D = d_xy + |dz| sweeps (d3d) or by the exact "
+      "Euclidean min_k sqrt(d_k^2 + dz^2) (euclidean)")
     ->check(CLI::IsMember({ "d3d", "euclidean" }))
     ->capture_default_str();
-  command.Sub->add_flag("--canonical", options->Canonical,
+  command.Sub->add_flag("--canonical",
+    options->Canonical,
     "Sample the surface in its canonical pose (unit volume, principal axes) on a grid "
     "symmetric about the origin");
   AddCommonOptions(command.Sub, options->Common);

@@ -24,9 +24,9 @@ namespace shapesim
 struct SurfaceOptions
 {
   double MergeTolerance = 1e-7;           // x bounding-box diagonal
-  double MaxHolePerimeterFraction = 0.1; // x component diagonal
-  double MaxDebrisAreaFraction = 0.01;   // x total area
-  double MaxDebrisVolumeFraction = 0.01; // x total volume (closed far debris; 0: keep)
+  double MaxHolePerimeterFraction = 0.1;  // x component diagonal
+  double MaxDebrisAreaFraction = 0.01;    // x total area
+  double MaxDebrisVolumeFraction = 0.01;  // x total volume (closed far debris; 0: keep)
   double MinDebrisDistanceFraction = 0.5; // x body bounding-box diagonal
 };
 
@@ -38,8 +38,8 @@ struct LoadedSurface
   vtkShapeSimSurfaceReport Report;
 };
 
-inline LoadedSurface LoadValidatedSurface(
-  const std::string& path, const SurfaceOptions& options = SurfaceOptions())
+inline LoadedSurface LoadValidatedSurface(const std::string& path,
+  const SurfaceOptions& options = SurfaceOptions())
 {
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   loader->GetValidator()->SetMergeTolerance(options.MergeTolerance);

@@ -26,8 +26,10 @@ inline nlohmann::json MassPropertiesJson(const std::string& file, vtkPolyData* s
   {
     throw InputError(file, errors->GetFirstError());
   }
-  auto rows = [](const double* m) {
-    return nlohmann::json::array({ { m[0], m[1], m[2] }, { m[3], m[4], m[5] }, { m[6], m[7], m[8] } });
+  auto rows = [](const double* m)
+  {
+    return nlohmann::json::array(
+      { { m[0], m[1], m[2] }, { m[3], m[4], m[5] }, { m[6], m[7], m[8] } });
   };
   const double* c = mass->GetCentroid();
   const double* moments = mass->GetPrincipalMoments();

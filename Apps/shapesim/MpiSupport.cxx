@@ -19,6 +19,9 @@
 #include <thread>
 
 #ifdef SHAPESIM_HAVE_MPI
+// The C API only: Open MPI's mpi.h would pull in its deprecated C++ bindings.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 #include <sched.h>
 #endif
@@ -230,7 +233,8 @@ int Finalize(int exitCode)
     std::cerr.rdbuf(state.OriginalErr);
     heldBack.swap(state.HeldBack.Text);
   }
-  auto release = [&]() {
+  auto release = [&]()
+  {
     if (!heldBack.empty())
     {
       std::cerr << "[rank " << state.Rank << "] " << heldBack << std::flush;
@@ -257,7 +261,7 @@ int Finalize(int exitCode)
       break;
     }
     if (exitCode != 0 &&
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > patience)
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > patience)
     {
       release();
       std::cerr << "shapesim: rank " << state.Rank << " failed (exit " << exitCode
@@ -344,13 +348,19 @@ std::vector<std::string> Gather(const std::string& mine)
     for (int source = 1; source < Size(); ++source)
     {
       unsigned long long size = 0;
-      MPI_Recv(&size, 1, MPI_UNSIGNED_LONG_LONG, source, sizeTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      MPI_Recv(
+        &size, 1, MPI_UNSIGNED_LONG_LONG, source, sizeTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       std::string& bytes = all[static_cast<size_t>(source)];
       bytes.resize(static_cast<size_t>(size));
       for (unsigned long long done = 0; done < size;)
       {
         const int count = static_cast<int>(std::min<unsigned long long>(ChunkBytes, size - done));
-        MPI_Recv(&bytes[static_cast<size_t>(done)], count, MPI_BYTE, source, dataTag, MPI_COMM_WORLD,
+        MPI_Recv(&bytes[static_cast<size_t>(done)],
+          count,
+          MPI_BYTE,
+          source,
+          dataTag,
+          MPI_COMM_WORLD,
           MPI_STATUS_IGNORE);
         done += static_cast<unsigned long long>(count);
       }
@@ -464,6 +474,27 @@ std::vector<size_t> MyShare(size_t n)
     share.push_back(i);
   }
   return share;
+}
+
+std::vector<int> DealByCost(const std::vector<double>& costs)
+{
+  std::vector<size_t> order(costs.size());
+  for (size_t i = 0; i < order.size(); ++i)
+  {
+    order[i] = i;
+  }
+  std::stable_sort(
+    order.begin(), order.end(), [&](size_t a, size_t b) { return costs[a] > costs[b]; });
+  std::vector<double> load(static_cast<size_t>(Size()), 0.0);
+  std::vector<int> owner(costs.size(), 0);
+  for (size_t i : order)
+  {
+    const size_t least =
+      static_cast<size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    owner[i] = static_cast<int>(least);
+    load[least] += costs[i];
+  }
+  return owner;
 }
 
 std::string SerializeImage(vtkImageData* image)

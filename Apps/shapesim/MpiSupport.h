@@ -50,7 +50,10 @@ int Finalize(int exitCode);
 bool Active(); // MPI initialised, job of one or more ranks
 int Rank();    // 0 without MPI
 int Size();    // 1 without MPI
-inline bool IsRoot() { return Rank() == 0; }
+inline bool IsRoot()
+{
+  return Rank() == 0;
+}
 
 void Barrier();
 
@@ -73,6 +76,11 @@ void Collectively(const std::function<void()>& step, const long long* order = nu
 // The items i of n that this rank owns when they are dealt round-robin:
 // i = Rank(), Rank() + Size(), ...
 std::vector<size_t> MyShare(size_t n);
+
+// The rank that owns each item when items of unequal cost are dealt
+// largest first to the least-loaded rank (ties: lower item, lower rank).
+// The same on every rank for the same costs.
+std::vector<int> DealByCost(const std::vector<double>& costs);
 
 // A descriptor (or any image) as bytes and back: XML, binary, compressed;
 // field data included. Null from Deserialize for bytes that are not one.

@@ -39,7 +39,8 @@ void Log(const CommonOptions& options, const std::string& line)
   }
 }
 
-void WriteFileAtomically(const std::string& path, const std::function<bool(const std::string&)>& write)
+void WriteFileAtomically(const std::string& path,
+  const std::function<bool(const std::string&)>& write)
 {
   namespace fs = std::filesystem;
   const fs::path target(path);
@@ -50,8 +51,8 @@ void WriteFileAtomically(const std::string& path, const std::function<bool(const
   // Same directory, so the rename is atomic; keep the extension, since VTK
   // writers and readers choose the format by it.
   std::random_device entropy;
-  const fs::path temporary = target.parent_path() /
-    (".shapesim-" + std::to_string(entropy()) + "-" + target.filename().string());
+  const fs::path temporary = target.parent_path() / (".shapesim-" + std::to_string(entropy()) +
+                                                      "-" + target.filename().string());
   bool written = false;
   try
   {
@@ -81,14 +82,19 @@ void WriteFileAtomically(const std::string& path, const std::function<bool(const
 void WriteSurface(const std::string& path, vtkPolyData* surface)
 {
   std::string extension = std::filesystem::path(path).extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
+  std::transform(extension.begin(),
+    extension.end(),
+    extension.begin(),
     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  auto writeWith = [&](auto writer) {
-    WriteFileAtomically(path, [&](const std::string& temporary) {
-      writer->SetFileName(temporary.c_str());
-      writer->SetInputData(surface);
-      return writer->Write() == 1;
-    });
+  auto writeWith = [&](auto writer)
+  {
+    WriteFileAtomically(path,
+      [&](const std::string& temporary)
+      {
+        writer->SetFileName(temporary.c_str());
+        writer->SetInputData(surface);
+        return writer->Write() == 1;
+      });
   };
   if (extension == ".vtp")
   {
@@ -125,7 +131,7 @@ void WriteSurface(const std::string& path, vtkPolyData* surface)
   else
   {
     throw UsageError(path + ": cannot write a surface with extension '" + extension +
-      "' (use .vtp, .vtk, .stl, .ply or .obj)");
+                     "' (use .vtp, .vtk, .stl, .ply or .obj)");
   }
 }
 }

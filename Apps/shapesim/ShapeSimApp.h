@@ -73,7 +73,8 @@ void Log(const CommonOptions& options, const std::string& line);
 // called with a temporary path in the same directory, which is renamed to
 // `path` only when `write` returns true. On failure the temporary is removed
 // and an InternalError (or the exception `write` threw) propagates.
-void WriteFileAtomically(const std::string& path, const std::function<bool(const std::string&)>& write);
+void WriteFileAtomically(const std::string& path,
+  const std::function<bool(const std::string&)>& write);
 
 // Writes a surface atomically, in the format its extension names: .vtp (XML,
 // what ParaView prefers), .vtk (legacy), .stl (binary), .ply (binary), .obj.

@@ -16,13 +16,17 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
 namespace
 {
 const std::string Exe = SHAPESIM_EXECUTABLE;
-const fs::path Out = fs::path(SHAPESIM_TEST_OUTPUT) / "collection_commands";
+// ctest runs each test in its own process, possibly at the same time: each
+// process works in its own folder.
+const fs::path Out =
+  fs::path(SHAPESIM_TEST_OUTPUT) / ("collection_commands-" + std::to_string(getpid()));
 
 struct Result
 {
