@@ -34,6 +34,7 @@ struct MatrixOptions
   std::string Output;
   std::string Labels;
   std::string LabelBy = "class";
+  std::string UnseenBy;
   std::string Picture;
   std::string Index;
   bool AllowReflection = false;
@@ -154,7 +155,7 @@ int RunMatrix(const MatrixOptions& options)
   std::vector<std::string> files;
   std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes;
   int resolution = options.Resolution;
-  std::vector<std::string> labels;
+  std::vector<std::string> labels, sources;
   // The same on every rank; in a collective all the same, so that a rank
   // failing alone cannot leave the others waiting.
   mpi::Collectively(
@@ -203,6 +204,10 @@ int RunMatrix(const MatrixOptions& options)
       if (!options.Labels.empty())
       {
         labels = ReadLabels(options.Labels, options.LabelBy, files);
+        if (!options.UnseenBy.empty())
+        {
+          sources = ReadLabels(options.Labels, options.UnseenBy, files);
+        }
       }
     });
 
@@ -411,7 +416,7 @@ int RunMatrix(const MatrixOptions& options)
       if (!labels.empty())
       {
         vtkNew<vtkShapeSimRetrievalMetrics> metrics;
-        metrics->Compute(scores, labels);
+        metrics->Compute(scores, labels, sources);
         nlohmann::json confusion;
         for (const auto& row : metrics->GetConfusion())
           for (const auto& cell : row.second)
@@ -430,6 +435,7 @@ int RunMatrix(const MatrixOptions& options)
           }
         }
         report["retrieval"] = { { "label_by", options.LabelBy },
+          { "unseen_by", options.UnseenBy },
           { "nearest_neighbour_accuracy", metrics->GetNearestNeighbourAccuracy() },
           { "mean_average_precision", metrics->GetMeanAveragePrecision() },
           { "first_tier", metrics->GetFirstTier() },
@@ -437,8 +443,9 @@ int RunMatrix(const MatrixOptions& options)
           { "singletons", metrics->GetNumberOfSingletons() },
           { "confusion", confusion },
           { "misses", misses } };
-        summary << std::fixed << std::setprecision(3) << "labels by " << options.LabelBy << ": "
-                << metrics->GetNumberOfQueries() << " queries, nearest-neighbour accuracy "
+        summary << std::fixed << std::setprecision(3) << "labels by " << options.LabelBy
+                << (options.UnseenBy.empty() ? "" : ", candidates of other " + options.UnseenBy)
+                << ": " << metrics->GetNumberOfQueries() << " queries, nearest-neighbour accuracy "
                 << metrics->GetNearestNeighbourAccuracy() << ", mean average precision "
                 << metrics->GetMeanAveragePrecision() << ", first tier " << metrics->GetFirstTier()
                 << "\n";
@@ -557,6 +564,10 @@ Command RegisterMatrixCommand(CLI::App& app)
       options->LabelBy,
       "Label column(s) of --labels, comma-separated (e.g. class,side)")
     ->capture_default_str();
+  sub->add_option("--unseen-by",
+    options->UnseenBy,
+    "Column of --labels (e.g. subject): a query sees only shapes with another value, i.e. "
+    "retrieval on subjects it has never seen");
   sub->add_option("--group",
     options->Group,
     "Group shapes whose NVE is at most THRESHOLD (single linkage, paper Fig. 8)");

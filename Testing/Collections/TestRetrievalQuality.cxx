@@ -2,7 +2,8 @@
 // ../shared/data/bones with its class labels, through `shapesim index` and
 // `shapesim matrix --index` at the default resolution.
 //  - by class, reflections allowed: NN >= 0.97, mAP >= 0.93;
-//  - by class and side, proper rotations only: NN >= 0.90, mAP >= 0.85.
+//  - by class and side, proper rotations only: NN >= 0.90, mAP >= 0.85;
+// both also when a query sees only the bones of other subjects.
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
@@ -53,8 +54,11 @@ TEST(RetrievalQuality, BonesLeaveOneOut)
     const char* Options;
     double NN, MAP;
   };
+  // The same targets when each query sees only other subjects' bones.
   for (const Case& c : { Case{ "--label-by class --allow-reflection", 0.97, 0.93 },
-         Case{ "--label-by class,side", 0.90, 0.85 } })
+         Case{ "--label-by class,side", 0.90, 0.85 },
+         Case{ "--label-by class --allow-reflection --unseen-by subject", 0.97, 0.93 },
+         Case{ "--label-by class,side --unseen-by subject", 0.90, 0.85 } })
   {
     const std::string json =
       Capture(std::string(SHAPESIM_EXECUTABLE) + " matrix --index " + db.string() + " --labels " +
