@@ -14,8 +14,16 @@ vtkShapeSimIndexScan::~vtkShapeSimIndexScan() = default;
 bool vtkShapeSimIndexScan::Scan(vtkShapeSimShapeIndex* index,
   const vtkShapeSimDescriptorMatcher* matcher,
   const vtkShapeSimDescriptorMatcher::Shape& query,
+  std::vector<Hit>& hits)
+{
+  return this->Scan(index, matcher, query, hits, ProgressCallback());
+}
+
+bool vtkShapeSimIndexScan::Scan(vtkShapeSimShapeIndex* index,
+  const vtkShapeSimDescriptorMatcher* matcher,
+  const vtkShapeSimDescriptorMatcher::Shape& query,
   std::vector<Hit>& hits,
-  const std::function<void(size_t)>& progress)
+  const ProgressCallback& progress)
 {
   hits.clear();
   this->ErrorMessage.clear();

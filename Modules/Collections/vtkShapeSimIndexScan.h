@@ -38,8 +38,14 @@ public:
   bool Scan(vtkShapeSimShapeIndex* index,
     const vtkShapeSimDescriptorMatcher* matcher,
     const vtkShapeSimDescriptorMatcher::Shape& query,
+    std::vector<Hit>& hits);
+  // The same, calling `progress` with the number of entries done after each batch.
+  using ProgressCallback = std::function<void(size_t)>;
+  bool Scan(vtkShapeSimShapeIndex* index,
+    const vtkShapeSimDescriptorMatcher* matcher,
+    const vtkShapeSimDescriptorMatcher::Shape& query,
     std::vector<Hit>& hits,
-    const std::function<void(size_t done)>& progress = std::function<void(size_t)>());
+    const ProgressCallback& progress);
   const std::string& GetErrorMessage() const { return this->ErrorMessage; }
 
 protected:

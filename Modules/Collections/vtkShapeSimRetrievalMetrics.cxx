@@ -11,6 +11,12 @@ vtkShapeSimRetrievalMetrics::vtkShapeSimRetrievalMetrics() = default;
 vtkShapeSimRetrievalMetrics::~vtkShapeSimRetrievalMetrics() = default;
 
 bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
+  const std::vector<std::string>& labels)
+{
+  return this->Compute(scores, labels, std::vector<std::string>());
+}
+
+bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
   const std::vector<std::string>& labels,
   const std::vector<std::string>& sources)
 {

@@ -31,9 +31,10 @@ public:
   // `scores` is n x n row-major; false when the sizes disagree. With
   // `sources` (one per shape, e.g. the subject), a query never sees shapes
   // of its own source: retrieval of shapes from subjects it has not seen.
+  bool Compute(const std::vector<double>& scores, const std::vector<std::string>& labels);
   bool Compute(const std::vector<double>& scores,
     const std::vector<std::string>& labels,
-    const std::vector<std::string>& sources = std::vector<std::string>());
+    const std::vector<std::string>& sources);
 
   double GetNearestNeighbourAccuracy() const { return this->NearestNeighbourAccuracy; }
   double GetMeanAveragePrecision() const { return this->MeanAveragePrecision; }
