@@ -19,13 +19,17 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
 namespace
 {
 const std::string Exe = SHAPESIM_EXECUTABLE;
-const fs::path Out = fs::path(SHAPESIM_TEST_OUTPUT) / "compare_command";
+// ctest runs each test in its own process, possibly at the same time: each
+// process works in its own folder.
+const fs::path Out =
+  fs::path(SHAPESIM_TEST_OUTPUT) / ("compare_command-" + std::to_string(getpid()));
 
 struct Result
 {
@@ -61,9 +65,13 @@ protected:
   static void SetUpTestSuite()
   {
     fs::create_directories(Out);
-    ASSERT_EQ(RunShapesim("generate banana --radius 0.3 --length 2 --bend 1.3 --random-pose 21 -o " +
-                (Out / "banana.vtp").string()).Code, 0);
-    ASSERT_EQ(RunShapesim("generate apple --random-pose 22 -o " + (Out / "apple.ply").string()).Code, 0);
+    ASSERT_EQ(
+      RunShapesim("generate banana --radius 0.3 --length 2 --bend 1.3 --random-pose 21 -o " +
+                  (Out / "banana.vtp").string())
+        .Code,
+      0);
+    ASSERT_EQ(
+      RunShapesim("generate apple --random-pose 22 -o " + (Out / "apple.ply").string()).Code, 0);
   }
 };
 }
@@ -72,19 +80,28 @@ TEST_F(CompareCommand, JsonAndEveryOutputFileAgree)
 {
   const fs::path dir = Out / "banana_vs_apple";
   fs::remove_all(dir);
-  Result run = RunShapesim("compare " + (Out / "banana.vtp").string() + " " + (Out / "apple.ply").string() +
-    " --resolution 48 --bins 100 --json --out " + dir.string());
+  Result run =
+    RunShapesim("compare " + (Out / "banana.vtp").string() + " " + (Out / "apple.ply").string() +
+                " --resolution 48 --bins 100 --json --out " + dir.string());
   ASSERT_EQ(run.Code, 0) << run.Stderr;
   const auto report = nlohmann::json::parse(run.Stdout);
-  for (const char* key : { "nve", "nve_ab", "nve_ba", "mean_exterior_distance_ab",
-         "mean_exterior_distance_ba", "transform", "symmetric_difference", "resolution",
-         "backend", "timings" })
+  for (const char* key : { "nve",
+         "nve_ab",
+         "nve_ba",
+         "mean_exterior_distance_ab",
+         "mean_exterior_distance_ba",
+         "transform",
+         "symmetric_difference",
+         "resolution",
+         "backend",
+         "timings" })
   {
     EXPECT_TRUE(report.contains(key)) << key;
   }
   EXPECT_EQ(report["transform"].size(), 16u);
   EXPECT_NEAR(report["nve"].get<double>(),
-    report["nve_ab"].get<double>() + report["nve_ba"].get<double>(), 1e-9);
+    report["nve_ab"].get<double>() + report["nve_ba"].get<double>(),
+    1e-9);
   EXPECT_GT(report["nve"].get<double>(), 1.0); // a banana is no apple
   EXPECT_EQ(report["backend"], "exact");
 
@@ -160,8 +177,9 @@ TEST_F(CompareCommand, JsonAndEveryOutputFileAgree)
   }
 
   // Running again replaces the earlier output directory as a whole.
-  run = RunShapesim("compare " + (Out / "banana.vtp").string() + " " + (Out / "banana.vtp").string() +
-    " --resolution 32 --json -q --out " + dir.string());
+  run =
+    RunShapesim("compare " + (Out / "banana.vtp").string() + " " + (Out / "banana.vtp").string() +
+                " --resolution 32 --json -q --out " + dir.string());
   ASSERT_EQ(run.Code, 0) << run.Stderr;
   std::ifstream again(dir / "report.json");
   EXPECT_EQ(nlohmann::json::parse(again)["nve"].get<double>(), 0.0);
@@ -176,8 +194,8 @@ TEST_F(CompareCommand, BadInputLeavesNoOutput)
 {
   const fs::path dir = Out / "never";
   fs::remove_all(dir);
-  Result run = RunShapesim("compare " + (Out / "missing.stl").string() + " " + (Out / "apple.ply").string() +
-    " --out " + dir.string());
+  Result run = RunShapesim("compare " + (Out / "missing.stl").string() + " " +
+                           (Out / "apple.ply").string() + " --out " + dir.string());
   EXPECT_EQ(run.Code, 2);
   EXPECT_NE(run.Stderr.find("missing.stl"), std::string::npos) << run.Stderr;
   EXPECT_FALSE(fs::exists(dir));
@@ -188,7 +206,7 @@ TEST_F(CompareCommand, BadInputLeavesNoOutput)
     junk << "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\n";
   }
   run = RunShapesim("compare " + (Out / "junk.obj").string() + " " + (Out / "apple.ply").string() +
-    " --out " + dir.string());
+                    " --out " + dir.string());
   EXPECT_EQ(run.Code, 2);
   EXPECT_NE(run.Stderr.find("junk.obj"), std::string::npos) << run.Stderr;
   EXPECT_FALSE(fs::exists(dir));
@@ -199,15 +217,17 @@ TEST_F(CompareCommand, BadInputLeavesNoOutput)
     std::ofstream keep(dir / "precious.txt");
     keep << "mine\n";
   }
-  run = RunShapesim("compare " + (Out / "banana.vtp").string() + " " + (Out / "apple.ply").string() +
-    " --resolution 32 --out " + dir.string());
+  run = RunShapesim("compare " + (Out / "banana.vtp").string() + " " +
+                    (Out / "apple.ply").string() + " --resolution 32 --out " + dir.string());
   EXPECT_EQ(run.Code, 2);
   EXPECT_TRUE(fs::exists(dir / "precious.txt"));
   EXPECT_FALSE(fs::exists(dir / "report.json"));
 
   // Usage errors.
   EXPECT_EQ(RunShapesim("compare " + (Out / "banana.vtp").string()).Code, 2);
-  EXPECT_EQ(RunShapesim("compare " + (Out / "banana.vtp").string() + " " + (Out / "apple.ply").string() +
-              " --backend magic").Code, 2);
+  EXPECT_EQ(RunShapesim("compare " + (Out / "banana.vtp").string() + " " +
+                        (Out / "apple.ply").string() + " --backend magic")
+              .Code,
+    2);
   EXPECT_EQ(RunShapesim("compare --help").Code, 0);
 }

@@ -21,6 +21,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -35,9 +36,11 @@ struct Result
 // Runs shapesim with `arguments` (no DISPLAY), capturing stdout and stderr.
 Result Shapesim(const std::string& arguments)
 {
-  const fs::path err = fs::path(SHAPESIM_TEST_OUTPUT) / "sdf-cli-stderr.txt";
+  // One stderr file per test process: ctest runs them in parallel.
+  const fs::path err =
+    fs::path(SHAPESIM_TEST_OUTPUT) / ("sdf-cli-stderr-" + std::to_string(getpid()) + ".txt");
   const std::string command = "env -u DISPLAY '" + std::string(SHAPESIM_EXECUTABLE) + "' " +
-    arguments + " 2>'" + err.string() + "'";
+                              arguments + " 2>'" + err.string() + "'";
   Result result;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe)
@@ -62,7 +65,8 @@ Result Shapesim(const std::string& arguments)
 // A 2 x 1 x 1.5 box centred at (1, 2, 3), written as STL.
 std::string WriteBox()
 {
-  const fs::path path = fs::path(SHAPESIM_TEST_OUTPUT) / "sdf-cli-box.stl";
+  const fs::path path =
+    fs::path(SHAPESIM_TEST_OUTPUT) / ("sdf-cli-box-" + std::to_string(getpid()) + ".stl");
   vtkNew<vtkCubeSource> cube;
   cube->SetCenter(1.0, 2.0, 3.0);
   cube->SetXLength(2.0);
@@ -176,7 +180,7 @@ TEST(SdfCli, ZBufferThroughOSMesaAndEGL)
     const std::string out =
       (fs::path(SHAPESIM_TEST_OUTPUT) / ("sdf-cli-zbuffer-" + gl + ".vti")).string();
     const Result r = Shapesim("sdf '" + box + "' -o '" + out +
-      "' --resolution 32 --backend zbuffer --gl " + gl + " --json");
+                              "' --resolution 32 --backend zbuffer --gl " + gl + " --json");
     ASSERT_EQ(r.ExitCode, 0) << r.Err;
     const nlohmann::json json = nlohmann::json::parse(r.Out);
     EXPECT_EQ(json["gl"], gl);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace
 {
@@ -17,10 +18,16 @@ struct CommandRun
 };
 
 // Runs shapesim with `arguments` (stderr to a file) under `environment`.
+// ctest runs these tests in parallel processes: one stderr file each.
+std::string StderrPath()
+{
+  return std::string(SHAPESIM_TEST_OUTPUT) + "/glinfo-stderr-" + std::to_string(getpid()) + ".txt";
+}
+
 CommandRun Shapesim(const std::string& arguments, const std::string& environment = "")
 {
   const std::string command = "env -u DISPLAY " + environment + " '" SHAPESIM_EXECUTABLE "' " +
-                              arguments + " 2>'" SHAPESIM_TEST_OUTPUT "/glinfo-stderr.txt'";
+                              arguments + " 2>'" + StderrPath() + "'";
   CommandRun run;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe)
@@ -41,7 +48,7 @@ CommandRun Shapesim(const std::string& arguments, const std::string& environment
 std::string Stderr()
 {
   std::string text;
-  if (FILE* file = std::fopen(SHAPESIM_TEST_OUTPUT "/glinfo-stderr.txt", "r"))
+  if (FILE* file = std::fopen(StderrPath().c_str(), "r"))
   {
     char buffer[4096];
     size_t n;
