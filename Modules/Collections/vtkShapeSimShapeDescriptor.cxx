@@ -162,6 +162,10 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   field->SetInputData(canonical);
   field->SetReferenceGridData(grid);
   field->SetBackendToExact();
+  // Every distance beyond d_max = 1 has the same code (n): one bin past it,
+  // distances are left uncomputed, which saves the costliest queries (those
+  // far from the surface, where many triangles are about as near).
+  field->SetMaximumDistance(1.0 + 1.0 / this->NumberOfBins);
   field->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
   errors->Clear();
   errors->ObserveErrorsOf(field);

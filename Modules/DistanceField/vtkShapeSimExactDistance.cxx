@@ -283,6 +283,7 @@ bool vtkShapeSimExactDistance::Compute(
   const vtkIdType blocks =
     std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, total >> 18 }));
   std::atomic<long long> normalSigns(0);
+  const double cutOff2 = this->MaximumDistance * this->MaximumDistance;
   for (vtkIdType b = 0; b < blocks; ++b)
   {
     const vtkIdType rowBegin = rows * b / blocks, rowEnd = rows * (b + 1) / blocks;
@@ -300,15 +301,24 @@ bool vtkShapeSimExactDistance::Compute(
         {
           p[0] = origin[0] + i * h;
           int64_t nearest;
-          const double d = std::sqrt(bvh.ClosestTriangle(p, hint, nearest));
-          hint = nearest;
+          const double d = std::min(
+            std::sqrt(bvh.ClosestTriangle(p, hint, cutOff2, nearest)), this->MaximumDistance);
+          if (nearest >= 0)
+          {
+            hint = nearest;
+          }
           if (i == 0)
           {
-            rowHint = nearest;
+            rowHint = hint;
           }
           bool inside = votes[index] > 0;
           if (votes[index] == 0)
           {
+            if (nearest < 0)
+            {
+              // Beyond the cut-off; the normal needs the nearest triangle.
+              bvh.ClosestTriangle(p, hint, nearest);
+            }
             Vec3 closest;
             bvh.TriangleDistance2(p, nearest, &closest);
             const Vec3 n = normal(nearest);
@@ -333,6 +343,7 @@ void vtkShapeSimExactDistance::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Surface: " << this->Surface.Get() << "\n";
   os << indent << "SurfaceClosed: " << this->SurfaceClosed << "\n";
+  os << indent << "MaximumDistance: " << this->MaximumDistance << "\n";
   os << indent << "NumberOfInconsistentLines: " << this->NumberOfInconsistentLines << "\n";
   os << indent << "NumberOfNormalSigns: " << this->NumberOfNormalSigns << "\n";
 }

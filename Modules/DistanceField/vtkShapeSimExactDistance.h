@@ -19,6 +19,7 @@
 #include "vtkSmartPointer.h"
 
 #include <functional>
+#include <limits>
 
 class vtkPolyData;
 
@@ -37,6 +38,12 @@ public:
   vtkSetMacro(SurfaceClosed, bool);
   vtkGetMacro(SurfaceClosed, bool);
   vtkBooleanMacro(SurfaceClosed, bool);
+
+  // Distances are exact up to MaximumDistance; points farther from the surface
+  // get +/- MaximumDistance (their distance is not computed, which is what
+  // makes a cut-off cheap). Default +inf: exact everywhere.
+  vtkSetMacro(MaximumDistance, double);
+  vtkGetMacro(MaximumDistance, double);
 
   // Called from the calling thread with the fraction done; may be empty.
   void SetProgressCallback(std::function<void(double)> callback)
@@ -62,6 +69,7 @@ protected:
   vtkSmartPointer<vtkPolyData> Surface;
   std::function<void(double)> ProgressCallback;
   bool SurfaceClosed = false;
+  double MaximumDistance = std::numeric_limits<double>::infinity();
   long long NumberOfInconsistentLines = 0;
   long long NumberOfNormalSigns = 0;
 

@@ -336,6 +336,7 @@ int vtkShapeSimSignedDistanceField::RequestData(
     vtkNew<vtkShapeSimExactDistance> exact;
     exact->SetSurface(triangles);
     exact->SetSurfaceClosed(openEdges == 0);
+    exact->SetMaximumDistance(this->MaximumDistance);
     exact->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
     if (!exact->Compute(dims, first, spacing[0], values))
     {
@@ -379,6 +380,7 @@ void vtkShapeSimSignedDistanceField::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Backend: " << GetBackendName(this->Backend) << "\n";
   os << indent << "Resolution: " << this->Resolution << "\n";
   os << indent << "Margin: " << this->Margin << "\n";
+  os << indent << "MaximumDistance: " << this->MaximumDistance << "\n";
   os << indent << "SymmetricAboutOrigin: " << this->SymmetricAboutOrigin << "\n";
   os << indent << "MaximumNumberOfPoints: " << this->MaximumNumberOfPoints << "\n";
   os << indent << "RenderBackend: " << this->RenderBackend << "\n";

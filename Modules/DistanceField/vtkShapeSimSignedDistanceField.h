@@ -28,6 +28,7 @@
 #include "ShapeSimDistanceFieldModule.h"
 #include "vtkImageAlgorithm.h"
 
+#include <limits>
 #include <string>
 
 class vtkImageData;
@@ -64,6 +65,13 @@ public:
   vtkSetMacro(SymmetricAboutOrigin, bool);
   vtkGetMacro(SymmetricAboutOrigin, bool);
   vtkBooleanMacro(SymmetricAboutOrigin, bool);
+
+  // Exact backend: distances are exact up to MaximumDistance (world units);
+  // farther points get +/- MaximumDistance without their distance being
+  // computed. For consumers that only need d <= d_max (the histograms and
+  // descriptors). Default +inf: exact everywhere.
+  vtkSetMacro(MaximumDistance, double);
+  vtkGetMacro(MaximumDistance, double);
 
   // Upper bound on the number of grid points; the default follows the
   // machine's memory. Checked before anything is allocated.
@@ -122,6 +130,7 @@ protected:
   int Backend = Exact;
   int Resolution = 64;
   double Margin = -1.0;
+  double MaximumDistance = std::numeric_limits<double>::infinity();
   bool SymmetricAboutOrigin = false;
   double MaximumNumberOfPoints;
   std::string RenderBackend;

@@ -491,6 +491,12 @@ double vtkShapeSimTriangleBVH::TriangleDistance2(const Vec3& p, int64_t t, Vec3*
 double vtkShapeSimTriangleBVH::ClosestTriangle(
   const Vec3& p, int64_t hintTriangle, int64_t& nearest) const
 {
+  return this->ClosestTriangle(p, hintTriangle, std::numeric_limits<double>::infinity(), nearest);
+}
+
+double vtkShapeSimTriangleBVH::ClosestTriangle(
+  const Vec3& p, int64_t hintTriangle, double maximumDistance2, int64_t& nearest) const
+{
   double best = std::numeric_limits<double>::infinity();
   nearest = -1;
   if (this->Nodes.empty())
@@ -514,19 +520,34 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
   const double leafSlack = slack + std::ldexp(1.0, -16) * (magnitude + this->Scale);
   float threshold = std::numeric_limits<float>::infinity();
   float leafThreshold = threshold;
-  auto improve = [&](double d2, int64_t stored) {
-    best = d2;
-    nearest = this->Order[stored];
+  // The pruning thresholds for a best squared distance d2 (conservative, as
+  // above).
+  auto limit = [&](double d2) {
     const double d = std::sqrt(d2);
     const double bound = (d + slack) * (d + slack) * (1.0 + 1e-6);
     const double leafBound = (d + leafSlack) * (d + leafSlack) * (1.0 + 1e-5);
     threshold = bound < 1e38 ? Above(bound) : std::numeric_limits<float>::infinity();
     leafThreshold = leafBound < 1e38 ? Above(leafBound) : std::numeric_limits<float>::infinity();
   };
+  auto improve = [&](double d2, int64_t stored) {
+    best = d2;
+    nearest = this->Order[stored];
+    limit(d2);
+  };
+  // The cut-off prunes like a distance already found; any triangle within
+  // it still improves on +inf.
+  if (maximumDistance2 < std::numeric_limits<double>::infinity())
+  {
+    limit(maximumDistance2);
+  }
   if (hintTriangle >= 0)
   {
     const int64_t s = this->Stored[hintTriangle];
-    improve(this->Distance2(p.data(), s), s);
+    const double d2 = this->Distance2(p.data(), s);
+    if (d2 <= maximumDistance2)
+    {
+      improve(d2, s);
+    }
   }
 #if defined(__SSE2__)
   const __m128 qx = _mm_set1_ps(q[0]), qy = _mm_set1_ps(q[1]), qz = _mm_set1_ps(q[2]);

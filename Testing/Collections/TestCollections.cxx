@@ -30,6 +30,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -113,6 +114,42 @@ TEST(ShapeDescriptor, LatticeIsSymmetricAndCoversTheShapePlusDMax)
   // The box's corner is farther than d_max from the shape: in no hull.
   EXPECT_EQ(codes->GetValue(0), 200);
   EXPECT_DOUBLE_EQ(d->GetFieldData()->GetArray("Volume")->GetComponent(0, 0), pose->GetVolume());
+}
+
+// The codes are the quantised exact distances on the lattice: the
+// descriptor's cut-off beyond d_max must not change one of them.
+TEST(ShapeDescriptor, CodesAreTheQuantisedExactDistances)
+{
+  for (int shape : { vtkShapeSimShapeSource::Banana, vtkShapeSimShapeSource::Apple })
+  {
+    auto surface = MakeShape(shape);
+    vtkSmartPointer<vtkImageData> d = Describe(surface, 20);
+    auto* codes = vtkUnsignedCharArray::SafeDownCast(d->GetPointData()->GetArray("ExteriorBin"));
+    ASSERT_NE(codes, nullptr);
+    vtkNew<vtkShapeSimCanonicalPose> pose;
+    pose->SetInputData(surface);
+    vtkNew<vtkShapeSimSignedDistanceField> field;
+    field->SetInputConnection(pose->GetOutputPort());
+    field->SetReferenceGridData(d);
+    field->SetBackendToExact();
+    field->Update();
+    vtkDataArray* distances = field->GetOutput()->GetPointData()->GetArray("SignedDistance");
+    ASSERT_NE(distances, nullptr);
+    ASSERT_EQ(distances->GetNumberOfTuples(), codes->GetNumberOfTuples());
+    const int n = 200;
+    vtkIdType different = 0, far = 0;
+    for (vtkIdType i = 0; i < codes->GetNumberOfTuples(); ++i)
+    {
+      const double v = distances->GetComponent(i, 0);
+      const int expected = v < 0
+                             ? vtkShapeSimShapeDescriptor::InsideCode
+                             : static_cast<int>(std::clamp(std::ceil(v * n) - 1.0, 0.0, double(n)));
+      different += codes->GetValue(i) != expected;
+      far += expected == n;
+    }
+    EXPECT_EQ(different, 0) << shape;
+    EXPECT_GT(far, codes->GetNumberOfTuples() / 10) << shape << ": the box should reach past d_max";
+  }
 }
 
 TEST(DescriptorMatcher, AgreesWithTheHistogramFilterOnOneGrid)

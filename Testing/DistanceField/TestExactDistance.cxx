@@ -587,3 +587,80 @@ TEST(ExactDistance, OneDirectionOfLinesSignsAClosedSurfaceLikeAllSix)
   }
 }
 
+
+// A cut-off changes nothing nearer than it, clamps what lies beyond, keeps
+// every sign, on a closed femur and on a sphere with a hole (where some
+// points beyond the cut-off take their sign from the nearest triangle).
+TEST(ExactDistance, CutOffLeavesNearerDistancesExactAndClampsFartherOnes)
+{
+  AnalyticShape sphere = MakeSphere(120, 60);
+  std::vector<std::pair<std::string, vtkSmartPointer<vtkPolyData>>> surfaces = { { "sphere",
+    sphere.Surface } };
+  {
+    // Open the sphere around one point of the equator.
+    vtkNew<vtkCellArray> kept;
+    auto cells = vtk::TakeSmartPointer(sphere.Surface->GetPolys()->NewIterator());
+    for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+    {
+      vtkIdType n;
+      const vtkIdType* ids;
+      cells->GetCurrentCell(n, ids);
+      double p[3];
+      sphere.Surface->GetPoint(ids[0], p);
+      if (std::hypot(p[0] - 1.0, p[1], p[2]) >= 0.06)
+      {
+        kept->InsertNextCell(n, ids);
+      }
+    }
+    vtkNew<vtkPolyData> holed;
+    holed->SetPoints(sphere.Surface->GetPoints());
+    holed->SetPolys(kept);
+    surfaces.emplace_back("holed sphere", holed);
+  }
+  if (vtkSmartPointer<vtkPolyData> femur = ReadBone("MC22/femur_r.ply"))
+  {
+    surfaces.emplace_back("femur", femur);
+  }
+  for (const auto& [name, surface] : surfaces)
+  {
+    double bounds[6];
+    surface->GetBounds(bounds);
+    const double size =
+      std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4] });
+    const double h = size / 41.7;
+    int dims[3];
+    double origin[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      dims[a] = static_cast<int>((bounds[2 * a + 1] - bounds[2 * a]) / h) + 21;
+      origin[a] = bounds[2 * a] - 10.3 * h;
+    }
+    const size_t n = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+    std::vector<float> full(n), cut(n);
+    vtkNew<vtkShapeSimExactDistance> exact;
+    exact->SetSurface(surface);
+    exact->SetSurfaceClosed(name != "holed sphere");
+    ASSERT_TRUE(exact->Compute(dims, origin, h, full.data()));
+    const double cutOff = 4.5 * h;
+    exact->SetMaximumDistance(cutOff);
+    ASSERT_TRUE(exact->Compute(dims, origin, h, cut.data()));
+    size_t beyond = 0, differentNear = 0, badFar = 0, signs = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      signs += (full[i] < 0) != (cut[i] < 0);
+      if (std::abs(full[i]) < cutOff)
+      {
+        differentNear += full[i] != cut[i];
+      }
+      else
+      {
+        ++beyond;
+        badFar += std::abs(cut[i]) != static_cast<float>(cutOff);
+      }
+    }
+    EXPECT_GT(beyond, n / 4) << name << ": the cut-off should matter";
+    EXPECT_EQ(differentNear, 0u) << name;
+    EXPECT_EQ(badFar, 0u) << name;
+    EXPECT_EQ(signs, 0u) << name;
+  }
+}
