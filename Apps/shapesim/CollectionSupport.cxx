@@ -1,8 +1,13 @@
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimExactDistance.h"
+#include "vtkUnsignedCharArray.h"
 
 #include <algorithm>
 #include <atomic>
@@ -123,12 +128,16 @@ std::string CanonicalKey(const std::string& path)
 }
 
 //------------------------------------------------------------------------------
-Described DescribeMesh(const std::string& path, int resolution, int bins)
+namespace
+{
+Described DescribePiece(const std::string& path, int resolution, int bins, int piece, int pieces)
 {
   LoadedSurface loaded = LoadValidatedSurface(path);
   vtkNew<vtkShapeSimShapeDescriptor> descriptor;
   descriptor->SetResolution(resolution);
   descriptor->SetNumberOfBins(bins);
+  descriptor->SetPiece(piece);
+  descriptor->SetNumberOfPieces(pieces);
   descriptor->SetInputData(loaded.Surface);
   vtkNew<vtkShapeSimErrorObserver> errors;
   errors->ObserveErrorsOf(descriptor);
@@ -146,17 +155,93 @@ Described DescribeMesh(const std::string& path, int resolution, int bins)
   described.Path = path;
   described.Surface = loaded.Surface;
   described.Descriptor = descriptor->GetOutput();
-  std::string error;
-  described.Shape = vtkShapeSimDescriptorMatcher::Prepare(described.Descriptor, &error);
-  if (!described.Shape)
-  {
-    throw InternalError(path + ": " + error);
-  }
   for (const auto& defect : loaded.Report.Defects)
   {
     described.Notes.push_back(
       defect.Kind + " (" + std::to_string(defect.Count) + "): " + defect.Action);
   }
+  return described;
+}
+
+void Prepare(Described& described)
+{
+  std::string error;
+  described.Shape = vtkShapeSimDescriptorMatcher::Prepare(described.Descriptor, &error);
+  if (!described.Shape)
+  {
+    throw InternalError(described.Path + ": " + error);
+  }
+}
+}
+
+Described DescribeMesh(const std::string& path, int resolution, int bins)
+{
+  Described described = DescribePiece(path, resolution, bins, 0, 1);
+  Prepare(described);
+  return described;
+}
+
+Described DescribeMeshOnAllRanks(const std::string& path, int resolution, int bins)
+{
+  if (mpi::Size() == 1)
+  {
+    return DescribeMesh(path, resolution, bins);
+  }
+  Described described;
+  std::string mine;
+  mpi::Collectively(
+    [&]
+    {
+      described = DescribePiece(path, resolution, bins, mpi::Rank(), mpi::Size());
+      auto* codes = vtkUnsignedCharArray::SafeDownCast(
+        described.Descriptor->GetPointData()->GetArray("ExteriorBin"));
+      if (!codes)
+      {
+        throw InternalError(path + ": the descriptor has no ExteriorBin codes");
+      }
+      int dims[3];
+      described.Descriptor->GetDimensions(dims);
+      int first, end;
+      vtkShapeSimExactDistance::PieceLayers(dims[2], mpi::Rank(), mpi::Size(), first, end);
+      const size_t layer = static_cast<size_t>(dims[0]) * dims[1];
+      mine.assign(
+        reinterpret_cast<const char*>(codes->GetPointer(0)) + layer * first, layer * (end - first));
+    });
+  // Layers are the slowest index: the pieces in rank order are the whole box.
+  const std::vector<std::string> pieces = mpi::AllGather(mine);
+  mpi::Collectively(
+    [&]
+    {
+      auto* codes = vtkUnsignedCharArray::SafeDownCast(
+        described.Descriptor->GetPointData()->GetArray("ExteriorBin"));
+      size_t offset = 0;
+      const size_t total = static_cast<size_t>(codes->GetNumberOfValues());
+      for (const std::string& piece : pieces)
+      {
+        if (offset + piece.size() > total)
+        {
+          throw InternalError(path + ": the ranks' descriptor pieces do not fit one box");
+        }
+        std::copy(piece.begin(), piece.end(), codes->GetPointer(0) + offset);
+        offset += piece.size();
+      }
+      if (offset != total)
+      {
+        throw InternalError(path + ": the ranks' descriptor pieces do not fill the box");
+      }
+      const unsigned char* c = codes->GetPointer(0);
+      const auto occupied = std::count(c, c + total, vtkShapeSimShapeDescriptor::InsideCode);
+      if (occupied == 0)
+      {
+        throw InputError(path,
+          "the shape occupies no voxel of the lattice at resolution " + std::to_string(resolution));
+      }
+      described.Descriptor->GetFieldData()
+        ->GetArray("OccupiedVoxels")
+        ->SetComponent(0, 0, static_cast<double>(occupied));
+      codes->Modified();
+      Prepare(described);
+    });
   return described;
 }
 

@@ -70,6 +70,13 @@ struct Described
 // the file; an impossible lattice too.
 Described DescribeMesh(const std::string& path, int resolution, int bins);
 
+// The same, called by every rank of an MPI job together: each rank computes
+// the z layers of its piece and the pieces are joined on every rank, so all
+// hold the descriptor one process computes, byte for byte, in about 1/P of
+// its distance work. A failure on any rank is every rank's (Collectively).
+// Without MPI (one rank) it is DescribeMesh.
+Described DescribeMeshOnAllRanks(const std::string& path, int resolution, int bins);
+
 // All-pairs scores, rows = queries; entry (i, j) = Compare(rows[i], cols[j]),
 // computed in parallel.
 std::vector<vtkShapeSimDescriptorMatcher::Result> ScoreAll(

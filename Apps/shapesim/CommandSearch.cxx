@@ -150,37 +150,10 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
 
   const double openSeconds = SecondsSince(start);
 
-  // The query is described once, on rank 0, and sent to the others.
+  // The query is described once: under mpirun every rank computes a piece
+  // of it and all join the pieces (the same bytes as one process).
   const auto describing = Clock::now();
-  Described query;
-  mpi::Collectively(
-    [&]
-    {
-      if (mpi::IsRoot())
-      {
-        query = DescribeMesh(options.Query, resolution, bins);
-      }
-    });
-  if (mpi::Size() > 1)
-  {
-    const std::string bytes =
-      mpi::Broadcast(mpi::IsRoot() ? mpi::SerializeImage(query.Descriptor) : std::string());
-    mpi::Collectively(
-      [&]
-      {
-        if (!mpi::IsRoot())
-        {
-          std::string error = "cannot read the query's descriptor";
-          auto descriptor = mpi::DeserializeImage(bytes);
-          query.Shape =
-            descriptor ? vtkShapeSimDescriptorMatcher::Prepare(descriptor, &error) : nullptr;
-          if (!query.Shape)
-          {
-            throw InternalError(options.Query + ": " + error);
-          }
-        }
-      });
-  }
+  const Described query = DescribeMeshOnAllRanks(options.Query, resolution, bins);
   const double querySeconds = SecondsSince(describing);
 
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;

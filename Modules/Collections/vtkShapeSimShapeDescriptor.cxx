@@ -166,6 +166,8 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   // distances are left uncomputed, which saves the costliest queries (those
   // far from the surface, where many triangles are about as near).
   field->SetMaximumDistance(1.0 + 1.0 / this->NumberOfBins);
+  field->SetPiece(this->Piece);
+  field->SetNumberOfPieces(this->NumberOfPieces);
   field->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
   errors->Clear();
   errors->ObserveErrorsOf(field);
@@ -259,7 +261,7 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   voxels->SetName("OccupiedVoxels");
   voxels->InsertNextValue(static_cast<double>(occupied.load()));
   fd->AddArray(voxels);
-  if (occupied.load() == 0)
+  if (occupied.load() == 0 && this->NumberOfPieces == 1)
   {
     vtkErrorMacro("the shape occupies no voxel of the lattice at resolution " << this->Resolution);
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
@@ -282,4 +284,5 @@ void vtkShapeSimShapeDescriptor::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Resolution: " << this->Resolution << "\n";
   os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
   os << indent << "MaximumNumberOfPoints: " << this->MaximumNumberOfPoints << "\n";
+  os << indent << "Piece: " << this->Piece << " of " << this->NumberOfPieces << "\n";
 }

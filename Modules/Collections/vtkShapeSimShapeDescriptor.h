@@ -50,6 +50,16 @@ public:
   vtkSetMacro(MaximumNumberOfPoints, double);
   vtkGetMacro(MaximumNumberOfPoints, double);
 
+  // Describe only the z layers of piece Piece of NumberOfPieces
+  // (vtkShapeSimExactDistance::PieceLayers of the box's layers): the other
+  // codes are 0, "OccupiedVoxels" counts the piece's, and a piece may hold
+  // none. Pieces joined layer by layer are the whole descriptor, byte for
+  // byte (ranks of an MPI job split one query this way). Default: one piece.
+  vtkSetClampMacro(Piece, int, 0, VTK_INT_MAX);
+  vtkGetMacro(Piece, int);
+  vtkSetClampMacro(NumberOfPieces, int, 1, VTK_INT_MAX);
+  vtkGetMacro(NumberOfPieces, int);
+
   static constexpr unsigned char InsideCode = 255;
 
 protected:
@@ -65,6 +75,8 @@ protected:
   int Resolution = 32;
   int NumberOfBins = 200;
   double MaximumNumberOfPoints;
+  int Piece = 0;
+  int NumberOfPieces = 1;
 
 private:
   vtkShapeSimShapeDescriptor(const vtkShapeSimShapeDescriptor&) = delete;

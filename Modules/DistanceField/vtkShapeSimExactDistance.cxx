@@ -209,6 +209,18 @@ long long VoteAlongAxis(const Mesh& mesh, int axis, const int dims[3], const dou
 vtkShapeSimExactDistance::vtkShapeSimExactDistance() = default;
 vtkShapeSimExactDistance::~vtkShapeSimExactDistance() = default;
 
+void vtkShapeSimExactDistance::PieceLayers(int layers,
+  int piece,
+  int numberOfPieces,
+  int& first,
+  int& end)
+{
+  const long long n = std::max(1, numberOfPieces);
+  const long long p = std::clamp<long long>(piece, 0, n - 1);
+  first = static_cast<int>(layers * p / n);
+  end = static_cast<int>(layers * (p + 1) / n);
+}
+
 void vtkShapeSimExactDistance::SetSurface(vtkPolyData* surface)
 {
   this->Surface = surface;
@@ -279,14 +291,20 @@ bool vtkShapeSimExactDistance::Compute(
   // Rows along x, in blocks so progress is reported from this thread. Each
   // block ends with the threads waiting for each other, which on a loaded
   // machine costs time slices: blocks of at least 2^18 points, at most 50.
-  const vtkIdType rows = static_cast<vtkIdType>(dims[1]) * dims[2];
-  const vtkIdType blocks =
-    std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, total >> 18 }));
+  // With pieces, only this piece's z layers (the votes above cover the whole
+  // grid, so every point gets exactly the value a whole computation gives).
+  int firstLayer, endLayer;
+  PieceLayers(dims[2], this->Piece, this->NumberOfPieces, firstLayer, endLayer);
+  const vtkIdType firstRow = static_cast<vtkIdType>(dims[1]) * firstLayer;
+  const vtkIdType rows = static_cast<vtkIdType>(dims[1]) * (endLayer - firstLayer);
+  const vtkIdType points = rows * dims[0];
+  const vtkIdType blocks = std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, points >> 18 }));
   std::atomic<long long> normalSigns(0);
   const double cutOff2 = this->MaximumDistance * this->MaximumDistance;
   for (vtkIdType b = 0; b < blocks; ++b)
   {
-    const vtkIdType rowBegin = rows * b / blocks, rowEnd = rows * (b + 1) / blocks;
+    const vtkIdType rowBegin = firstRow + rows * b / blocks;
+    const vtkIdType rowEnd = firstRow + rows * (b + 1) / blocks;
     vtkSMPTools::For(rowBegin, rowEnd, [&](vtkIdType begin, vtkIdType end) {
       long long localNormalSigns = 0;
       int64_t rowHint = -1;
@@ -344,6 +362,7 @@ void vtkShapeSimExactDistance::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Surface: " << this->Surface.Get() << "\n";
   os << indent << "SurfaceClosed: " << this->SurfaceClosed << "\n";
   os << indent << "MaximumDistance: " << this->MaximumDistance << "\n";
+  os << indent << "Piece: " << this->Piece << " of " << this->NumberOfPieces << "\n";
   os << indent << "NumberOfInconsistentLines: " << this->NumberOfInconsistentLines << "\n";
   os << indent << "NumberOfNormalSigns: " << this->NumberOfNormalSigns << "\n";
 }

@@ -45,6 +45,18 @@ public:
   vtkSetMacro(MaximumDistance, double);
   vtkGetMacro(MaximumDistance, double);
 
+  // Compute fills only the z layers of piece Piece of NumberOfPieces (layers
+  // [PieceLayers) of the grid) and leaves the rest of `values` as it was:
+  // one field split over processes. Each piece's values are exactly those of
+  // a whole computation (the sign votes still cover the whole grid; they are
+  // cheap). Default: one piece.
+  vtkSetClampMacro(Piece, int, 0, VTK_INT_MAX);
+  vtkGetMacro(Piece, int);
+  vtkSetClampMacro(NumberOfPieces, int, 1, VTK_INT_MAX);
+  vtkGetMacro(NumberOfPieces, int);
+  // The layers [first, end) of `layers` that piece `piece` of `numberOfPieces` has.
+  static void PieceLayers(int layers, int piece, int numberOfPieces, int& first, int& end);
+
   // Called from the calling thread with the fraction done; may be empty.
   void SetProgressCallback(std::function<void(double)> callback)
   {
@@ -70,6 +82,8 @@ protected:
   std::function<void(double)> ProgressCallback;
   bool SurfaceClosed = false;
   double MaximumDistance = std::numeric_limits<double>::infinity();
+  int Piece = 0;
+  int NumberOfPieces = 1;
   long long NumberOfInconsistentLines = 0;
   long long NumberOfNormalSigns = 0;
 

@@ -320,11 +320,21 @@ int vtkShapeSimSignedDistanceField::RequestData(
                                                      "decided by a vote of grid-line windings");
   }
 
+  if (this->NumberOfPieces > 1 && this->Backend != Exact)
+  {
+    vtkErrorMacro("pieces of a field are computed by the exact backend only");
+    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+    return 1;
+  }
   vtkNew<vtkFloatArray> field;
   field->SetName("SignedDistance");
   field->SetNumberOfComponents(1);
   field->SetNumberOfTuples(static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2]);
   float* values = field->GetPointer(0);
+  if (this->NumberOfPieces > 1)
+  {
+    field->FillValue(0.0f); // outside the piece
+  }
 
   this->RenderBackendUsed.clear();
   this->NumberOfRenders = 0;
@@ -337,6 +347,8 @@ int vtkShapeSimSignedDistanceField::RequestData(
     exact->SetSurface(triangles);
     exact->SetSurfaceClosed(openEdges == 0);
     exact->SetMaximumDistance(this->MaximumDistance);
+    exact->SetPiece(this->Piece);
+    exact->SetNumberOfPieces(this->NumberOfPieces);
     exact->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
     if (!exact->Compute(dims, first, spacing[0], values))
     {
@@ -381,6 +393,7 @@ void vtkShapeSimSignedDistanceField::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Resolution: " << this->Resolution << "\n";
   os << indent << "Margin: " << this->Margin << "\n";
   os << indent << "MaximumDistance: " << this->MaximumDistance << "\n";
+  os << indent << "Piece: " << this->Piece << " of " << this->NumberOfPieces << "\n";
   os << indent << "SymmetricAboutOrigin: " << this->SymmetricAboutOrigin << "\n";
   os << indent << "MaximumNumberOfPoints: " << this->MaximumNumberOfPoints << "\n";
   os << indent << "RenderBackend: " << this->RenderBackend << "\n";

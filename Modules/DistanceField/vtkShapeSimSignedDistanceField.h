@@ -73,6 +73,15 @@ public:
   vtkSetMacro(MaximumDistance, double);
   vtkGetMacro(MaximumDistance, double);
 
+  // Exact backend: compute only the z layers of piece Piece of
+  // NumberOfPieces (vtkShapeSimExactDistance::PieceLayers); the other points
+  // are 0. Each piece's values equal those of the whole field, so processes
+  // can split one field and join the pieces. Default: one piece.
+  vtkSetClampMacro(Piece, int, 0, VTK_INT_MAX);
+  vtkGetMacro(Piece, int);
+  vtkSetClampMacro(NumberOfPieces, int, 1, VTK_INT_MAX);
+  vtkGetMacro(NumberOfPieces, int);
+
   // Upper bound on the number of grid points; the default follows the
   // machine's memory. Checked before anything is allocated.
   vtkSetMacro(MaximumNumberOfPoints, double);
@@ -131,6 +140,8 @@ protected:
   int Resolution = 64;
   double Margin = -1.0;
   double MaximumDistance = std::numeric_limits<double>::infinity();
+  int Piece = 0;
+  int NumberOfPieces = 1;
   bool SymmetricAboutOrigin = false;
   double MaximumNumberOfPoints;
   std::string RenderBackend;

@@ -152,6 +152,43 @@ TEST(ShapeDescriptor, CodesAreTheQuantisedExactDistances)
   }
 }
 
+// Pieces of a descriptor joined layer by layer are the whole descriptor.
+TEST(ShapeDescriptor, PiecesJoinedAreTheWholeDescriptor)
+{
+  auto banana = MakeShape(vtkShapeSimShapeSource::Banana);
+  vtkSmartPointer<vtkImageData> whole = Describe(banana, 20);
+  auto* codes = vtkUnsignedCharArray::SafeDownCast(whole->GetPointData()->GetArray("ExteriorBin"));
+  ASSERT_NE(codes, nullptr);
+  int dims[3];
+  whole->GetDimensions(dims);
+  const vtkIdType layer = static_cast<vtkIdType>(dims[0]) * dims[1];
+  std::vector<unsigned char> joined;
+  double occupied = 0.0;
+  const int pieces = 3;
+  for (int piece = 0; piece < pieces; ++piece)
+  {
+    vtkNew<vtkShapeSimShapeDescriptor> descriptor;
+    descriptor->SetInputData(banana);
+    descriptor->SetResolution(20);
+    descriptor->SetPiece(piece);
+    descriptor->SetNumberOfPieces(pieces);
+    descriptor->Update();
+    ASSERT_EQ(descriptor->GetErrorCode(), 0u);
+    auto* part = vtkUnsignedCharArray::SafeDownCast(
+      descriptor->GetOutput()->GetPointData()->GetArray("ExteriorBin"));
+    ASSERT_NE(part, nullptr);
+    ASSERT_EQ(part->GetNumberOfValues(), codes->GetNumberOfValues());
+    const vtkIdType first = layer * (dims[2] * piece / pieces);
+    const vtkIdType end = layer * (dims[2] * (piece + 1) / pieces);
+    joined.insert(joined.end(), part->GetPointer(first), part->GetPointer(0) + end);
+    occupied +=
+      descriptor->GetOutput()->GetFieldData()->GetArray("OccupiedVoxels")->GetComponent(0, 0);
+  }
+  ASSERT_EQ(static_cast<vtkIdType>(joined.size()), codes->GetNumberOfValues());
+  EXPECT_TRUE(std::equal(joined.begin(), joined.end(), codes->GetPointer(0)));
+  EXPECT_EQ(occupied, whole->GetFieldData()->GetArray("OccupiedVoxels")->GetComponent(0, 0));
+}
+
 TEST(DescriptorMatcher, AgreesWithTheHistogramFilterOnOneGrid)
 {
   // Two different shapes, each in its canonical pose, sampled on one grid of

@@ -664,3 +664,61 @@ TEST(ExactDistance, CutOffLeavesNearerDistancesExactAndClampsFartherOnes)
     EXPECT_EQ(signs, 0u) << name;
   }
 }
+
+// Pieces of a field (z layers, one per process) joined are the whole field,
+// bit for bit, and a piece writes nothing outside its layers.
+TEST(ExactDistance, PiecesJoinedAreTheWholeField)
+{
+  std::vector<std::pair<std::string, vtkSmartPointer<vtkPolyData>>> surfaces = { { "torus",
+    MakeTorus(96, 48).Surface } };
+  if (vtkSmartPointer<vtkPolyData> femur = ReadBone("MC22/femur_r.ply"))
+  {
+    surfaces.emplace_back("femur", femur);
+  }
+  for (const auto& [name, surface] : surfaces)
+  {
+    double bounds[6];
+    surface->GetBounds(bounds);
+    const double h =
+      std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4] }) / 33.1;
+    int dims[3];
+    double origin[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      dims[a] = static_cast<int>((bounds[2 * a + 1] - bounds[2 * a]) / h) + 9;
+      origin[a] = bounds[2 * a] - 4.2 * h;
+    }
+    const size_t n = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+    std::vector<float> whole(n), joined(n, std::numeric_limits<float>::quiet_NaN());
+    vtkNew<vtkShapeSimExactDistance> exact;
+    exact->SetSurface(surface);
+    exact->SurfaceClosedOn();
+    exact->SetMaximumDistance(6.0 * h);
+    ASSERT_TRUE(exact->Compute(dims, origin, h, whole.data()));
+    const int pieces = 3;
+    exact->SetNumberOfPieces(pieces);
+    for (int piece = 0; piece < pieces; ++piece)
+    {
+      std::vector<float> part(n, std::numeric_limits<float>::quiet_NaN());
+      exact->SetPiece(piece);
+      ASSERT_TRUE(exact->Compute(dims, origin, h, part.data()));
+      int first, end;
+      vtkShapeSimExactDistance::PieceLayers(dims[2], piece, pieces, first, end);
+      const size_t layer = static_cast<size_t>(dims[0]) * dims[1];
+      size_t written = 0;
+      for (size_t i = 0; i < n; ++i)
+      {
+        written += !std::isnan(part[i]);
+      }
+      EXPECT_EQ(written, layer * (end - first)) << name << " piece " << piece;
+      std::copy(
+        part.begin() + layer * first, part.begin() + layer * end, joined.begin() + layer * first);
+    }
+    size_t different = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      different += !(joined[i] == whole[i]);
+    }
+    EXPECT_EQ(different, 0u) << name;
+  }
+}
