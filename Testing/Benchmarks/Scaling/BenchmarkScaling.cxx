@@ -263,7 +263,7 @@ int main(int argc, char** argv)
 
       // Search: per-entry cost over the whole index, single process.
       nlohmann::json searches = nlohmann::json::array();
-      double scoreMs = 0.0, totalMs = 0.0, loadMs = 0.0, queryS = 0.0;
+      double scanMs = 0.0, totalMs = 0.0, queryS = 0.0;
       for (const std::string& query : queries)
       {
         Run searchRun = Execute({ shapesim,
@@ -279,15 +279,14 @@ int main(int argc, char** argv)
           outDir);
         const nlohmann::json search = ParseJson(searchRun, "search " + query);
         const auto& t = search["timings"];
-        const double perEntryScore = 1000.0 * t["score_seconds"].get<double>() / entries;
-        const double perEntryLoad = 1000.0 * t["load_seconds"].get<double>() / entries;
-        scoreMs += perEntryScore;
-        loadMs += perEntryLoad;
+        // The index is streamed: each entry is read, decompressed and scored
+        // in one pass (scan_seconds), which is what a query pays per entry.
+        const double perEntryScan = 1000.0 * t["scan_seconds"].get<double>() / entries;
+        scanMs += perEntryScan;
         totalMs += t["ms_per_entry"].get<double>();
         queryS += t["query_seconds"].get<double>();
         searches.push_back({ { "query", query },
-          { "score_ms_per_entry", perEntryScore },
-          { "load_ms_per_entry", perEntryLoad },
+          { "scan_ms_per_entry", perEntryScan },
           { "ms_per_entry", t["ms_per_entry"] },
           { "query_seconds", t["query_seconds"] },
           { "wall_seconds", searchRun.Seconds },
@@ -295,13 +294,12 @@ int main(int argc, char** argv)
       }
       const double q = static_cast<double>(queries.size());
       atResolution["search"] = { { "queries", searches },
-        { "score_ms_per_entry", scoreMs / q },
-        { "load_ms_per_entry", loadMs / q },
+        { "scan_ms_per_entry", scanMs / q },
         { "ms_per_entry", totalMs / q },
         { "query_seconds", queryS / q } };
-      std::cout << "search (mean of " << queries.size() << " queries): " << totalMs / q
-                << " ms per entry (load " << loadMs / q << " + score " << scoreMs / q
-                << "), query described in " << queryS / q << " s\n\n";
+      std::cout << "search (mean of " << queries.size() << " queries): " << scanMs / q
+                << " ms per entry (read + decompress + score, 2 threads), query described in "
+                << queryS / q << " s\n\n";
 
       // A 2-shard index written by 2 ranks (parallel indexing), and search
       // over it on 1 and 2 ranks.
@@ -338,7 +336,7 @@ int main(int argc, char** argv)
         nlohmann::json shardedSearch = nlohmann::json::array();
         for (int ranks : { 1, 2 })
         {
-          double wall = 0.0, score = 0.0, load = 0.0, described = 0.0;
+          double wall = 0.0, scan = 0.0, described = 0.0;
           for (const std::string& query : queries)
           {
             std::vector<std::string> args;
@@ -359,18 +357,16 @@ int main(int argc, char** argv)
             Run run = Execute(args, {}, outDir);
             const nlohmann::json report = ParseJson(run, "sharded search " + query);
             wall += run.Seconds;
-            score += report["timings"]["score_seconds"].get<double>();
-            load += report["timings"]["load_seconds"].get<double>();
+            scan += report["timings"]["scan_seconds"].get<double>();
             described += report["timings"]["query_seconds"].get<double>();
           }
           shardedSearch.push_back({ { "ranks", ranks },
             { "wall_seconds", wall / q },
-            { "load_seconds", load / q },
             { "query_seconds", described / q },
-            { "score_seconds", score / q } });
+            { "scan_seconds", scan / q } });
           std::cout << "search over 2 shards on " << ranks << " rank(s): " << wall / q
-                    << " s wall per query (load " << load / q << ", query " << described / q
-                    << ", score " << score / q << ")\n";
+                    << " s wall per query (query described " << described / q << " s, scan "
+                    << scan / q << " s)\n";
         }
         atResolution["sharded"] = { { "index_wall_seconds_2_ranks", shardRun.Seconds },
           { "index_wall_seconds_1_rank", indexRun.Seconds },

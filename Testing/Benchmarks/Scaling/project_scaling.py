@@ -45,8 +45,12 @@ def project(name, r):
     # Per-entry costs of one query, measured on the whole process with the
     # machine's threads (2): per core = x 2, assuming threads scale.
     threads = 2
-    score_core_ms = search["score_ms_per_entry"] * threads
-    load_core_ms = search["load_ms_per_entry"] * threads
+    # The search streams its index: reading, decompressing and scoring an
+    # entry are one pass (scan); older runs timed loading and scoring apart.
+    if "scan_ms_per_entry" in search:
+        scan_core_ms = search["scan_ms_per_entry"] * threads
+    else:
+        scan_core_ms = (search["score_ms_per_entry"] + search["load_ms_per_entry"]) * threads
     query_s = search["query_seconds"]
     describe_s = index["seconds_per_shape"]
     pair_core_ms = None
@@ -55,20 +59,20 @@ def project(name, r):
         pair_core_ms = 1000.0 * m["score_seconds"] / (m["shapes"] ** 2)
     # The per-pair cost per core: the matrix on one rank of one thread
     # (n^2 pairs) when measured, else the search (n entries, 2 threads).
-    c_ms = pair_core_ms if pair_core_ms else score_core_ms
+    c_ms = pair_core_ms if pair_core_ms else scan_core_ms
     print(f"## {name}\n")
     print(f"- d = {disk / 1e3:.1f} KB per shape on disk (index bytes / entries)")
     print(f"- m = {memory / 1e6:.2f} MB per prepared shape in memory (code box + voxel lists)")
     print(f"- c = {c_ms:.2f} ms per entry per core (" +
           ("matrix, 1 rank x 1 thread, score_seconds / n^2" if pair_core_ms else "search") +
-          f"; search on 2 threads gives {score_core_ms:.2f} ms per core)")
-    print(f"- l = {load_core_ms:.2f} ms per entry per core to read + decompress + prepare an entry "
-          f"(search load_seconds / entries x 2 threads)")
+          ": an entry already in memory)")
+    print(f"- s = {scan_core_ms:.2f} ms per entry per core for a query that streams the index "
+          f"(read + decompress + score; search scan / entries x 2 threads)")
     print(f"- t_q = {query_s:.2f} s to describe the query (2 threads)")
     print(f"- t_d = {describe_s:.2f} s to describe one shape for the index (2 threads)")
     print()
     print("| N | index N*d | RAM N*m | scoring N*c (core-s) | cores for 1 s | nodes of 64 | "
-          "RAM per node | latency there t_q + 1 s | cold CLI query, 2 cores: t_q + N(c+l)/2 | "
+          "RAM per node | latency there t_q + 1 s | cold CLI query, 2 cores: t_q + N s/2 | "
           "indexing on 64 cores: N t_d 2/64 |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for n in SIZES:
@@ -76,7 +80,7 @@ def project(name, r):
         cores = core_seconds / TARGET_SECONDS
         nodes = max(1, math.ceil(cores / CORES_PER_NODE))
         per_node = n * memory / nodes
-        cold = query_s + n * (c_ms + load_core_ms) / 1000.0 / threads
+        cold = query_s + n * scan_core_ms / 1000.0 / threads
         indexing = n * describe_s * threads / CORES_PER_NODE
         print(f"| 10^{round(math.log10(n))} | {human_bytes(n * disk)} | {human_bytes(n * memory)} | "
               f"{core_seconds:.3g} | {cores:.3g} | {nodes} | {human_bytes(per_node)} | "
