@@ -2,20 +2,17 @@
 // SQLite file, incrementally (files whose content hash is unchanged are
 // skipped), in one transaction: a bad file leaves the index as it was.
 // With --shards S the index is S files, an entry in the shard its key hashes
-// to; under mpirun rank r writes shards r, r + P, ..., the files to describe
-// are dealt to the ranks by cost (their descriptors sent to the shard's rank),
-// and a bad file on any rank leaves every shard as it was (MpiSupport.h).
+// to; under mpirun rank r describes the files of shards r, r + P, ... and a
+// bad file on any rank leaves every shard as it was (MpiSupport.h).
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
 #include "vtkShapeSimShapeIndex.h"
 
-#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <map>
-#include <memory>
 
 namespace shapesim
 {
@@ -220,182 +217,58 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
                  unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
   double describeSeconds = 0.0;
+  ProgressBar progress(options.Common, "indexing", work.size());
   long long at = 0;
-  std::unique_ptr<ProgressBar> progress;
   try
   {
-    // 1. Each rank checks its shards' files: unchanged ones are done; the
-    // others (with their hash, or why it could not be read) are pending.
-    nlohmann::json mine = nlohmann::json::array();
     mpi::Collectively(
       [&]
       {
         for (size_t i : work)
         {
+          at = static_cast<long long>(i); // the first bad file in input order wins
+          const std::string& file = files[i];
+          Shard& shard = shards[owned[ShardOfKey(keys[i], count)]];
           std::string error;
-          const std::string hash = vtkShapeSimShapeIndex::HashFile(files[i], &error);
-          const std::string stored =
-            hash.empty() ? std::string()
-                         : shards[owned[ShardOfKey(keys[i], count)]].Index->FindHash(keys[i]);
-          if (!hash.empty() && stored == hash)
+          const std::string hash = vtkShapeSimShapeIndex::HashFile(file, &error);
+          if (hash.empty())
           {
-            unchanged.push_back({ i, files[i] });
+            throw InputError(file, error);
+          }
+          const std::string stored = shard.Index->FindHash(keys[i]);
+          if (stored == hash)
+          {
+            unchanged.push_back({ i, file });
+            progress.Step(file);
             continue;
           }
-          mine.push_back({ i, hash, error, stored.empty() });
-        }
-      });
-    struct Pending
-    {
-      size_t Position;
-      std::string Hash, Error;
-      bool New;
-    };
-    std::vector<Pending> pending;
-    for (const std::string& text : mpi::AllGather(mine.dump()))
-    {
-      for (const auto& item : nlohmann::json::parse(text))
-      {
-        pending.push_back({ item[0].get<size_t>(),
-          item[1].get<std::string>(),
-          item[2].get<std::string>(),
-          item[3].get<bool>() });
-      }
-    }
-    std::sort(pending.begin(),
-      pending.end(),
-      [](const Pending& a, const Pending& b) { return a.Position < b.Position; });
-
-    // 2. The pending files are described where it balances the work (dealt
-    // by cost, largest first, as the matrix does), not by the rank that owns
-    // their shard: a hash split of few files is uneven. In rounds, in input
-    // order, so descriptors in flight stay few and the first bad file in input
-    // order is the one reported.
-    std::vector<double> costs(pending.size());
-    for (size_t p = 0; p < pending.size(); ++p)
-    {
-      std::error_code error;
-      const auto size = std::filesystem::file_size(files[pending[p].Position], error);
-      costs[p] = (error ? 0.0 : static_cast<double>(size)) + 300e3;
-    }
-    const std::vector<int> describer = mpi::DealByCost(costs);
-    progress = std::make_unique<ProgressBar>(options.Common,
-      "indexing",
-      static_cast<size_t>(std::count(describer.begin(), describer.end(), mpi::Rank())));
-    const size_t round = 16 * static_cast<size_t>(mpi::Size());
-    for (size_t first = 0; first < pending.size(); first += round)
-    {
-      const size_t last = std::min(pending.size(), first + round);
-      // [position, descriptor bytes] of the files this rank described.
-      std::vector<std::pair<size_t, std::string>> described;
-      mpi::Collectively(
-        [&]
-        {
-          for (size_t p = first; p < last; ++p)
+          try
           {
-            if (describer[p] != mpi::Rank())
-            {
-              continue;
-            }
-            const Pending& item = pending[p];
-            const std::string& file = files[item.Position];
-            at = static_cast<long long>(item.Position);
-            if (item.Hash.empty())
-            {
-              throw InputError(file, item.Error);
-            }
-            try
-            {
-              const auto describing = Clock::now();
-              Described shape = DescribeMesh(file, resolution, bins);
-              describeSeconds += SecondsSince(describing);
-              described.emplace_back(item.Position,
-                mpi::Size() > 1 ? mpi::SerializeImage(shape.Descriptor) : std::string());
-              if (mpi::Size() == 1)
-              {
-                // One process: store it at once, no copy.
-                Shard& shard = shards[owned[ShardOfKey(keys[item.Position], count)]];
-                vtkShapeSimShapeIndex::Entry entry{
-                  file, keys[item.Position], item.Hash, shape.Descriptor
-                };
-                if (!shard.Index->Put(entry))
-                {
-                  throw InternalError(
-                    shard.Path + ": cannot store " + file + ": " + shard.Index->GetErrorMessage());
-                }
-                (item.New ? added : updated).push_back({ item.Position, file });
-              }
-            }
-            catch (const InputError& bad)
-            {
-              if (!options.SkipBad)
-              {
-                throw;
-              }
-              skipped.push_back({ item.Position, { { "file", file }, { "error", bad.what() } } });
-              Log(options.Common, std::string("skipped: ") + bad.what());
-            }
-            progress->Step(file);
-          }
-        },
-        &at);
-      if (mpi::Size() == 1)
-      {
-        continue;
-      }
-      // Every rank's descriptors of this round; each rank stores those of its
-      // shards, in input order.
-      std::string packed;
-      for (const auto& [position, bytes] : described)
-      {
-        const uint64_t header[2] = { position, bytes.size() };
-        packed.append(reinterpret_cast<const char*>(header), sizeof(header));
-        packed.append(bytes);
-      }
-      std::map<size_t, std::string> arrived;
-      for (const std::string& part : mpi::AllGather(packed))
-      {
-        for (size_t offset = 0; offset + 2 * sizeof(uint64_t) <= part.size();)
-        {
-          uint64_t header[2];
-          std::memcpy(header, part.data() + offset, sizeof(header));
-          offset += sizeof(header);
-          if (owned.count(ShardOfKey(keys[header[0]], count)))
-          {
-            arrived[header[0]] = part.substr(offset, header[1]);
-          }
-          offset += header[1];
-        }
-      }
-      mpi::Collectively(
-        [&]
-        {
-          for (size_t p = first; p < last; ++p)
-          {
-            const Pending& item = pending[p];
-            auto found = arrived.find(item.Position);
-            if (found == arrived.end())
-            {
-              continue; // another rank's shard, or skipped
-            }
-            const std::string& file = files[item.Position];
-            Shard& shard = shards[owned[ShardOfKey(keys[item.Position], count)]];
-            vtkSmartPointer<vtkImageData> descriptor = mpi::DeserializeImage(found->second);
-            if (!descriptor)
-            {
-              throw InternalError(file + ": its descriptor did not arrive intact from its rank");
-            }
-            vtkShapeSimShapeIndex::Entry entry{ file, keys[item.Position], item.Hash, descriptor };
+            const auto describing = Clock::now();
+            Described described = DescribeMesh(file, resolution, bins);
+            describeSeconds += SecondsSince(describing);
+            vtkShapeSimShapeIndex::Entry entry{ file, keys[i], hash, described.Descriptor };
             if (!shard.Index->Put(entry))
             {
               throw InternalError(
                 shard.Path + ": cannot store " + file + ": " + shard.Index->GetErrorMessage());
             }
-            (item.New ? added : updated).push_back({ item.Position, file });
+            (stored.empty() ? added : updated).push_back({ i, file });
           }
-        });
-    }
-    progress->Done();
+          catch (const InputError& bad)
+          {
+            if (!options.SkipBad)
+            {
+              throw;
+            }
+            skipped.push_back({ i, { { "file", file }, { "error", bad.what() } } });
+            Log(options.Common, std::string("skipped: ") + bad.what());
+          }
+          progress.Step(file);
+        }
+        progress.Done();
+      },
+      &at);
     // Each shard commits alone: a shard that cannot commit after another did
     // is reported, not undone (SQLite commits one file atomically).
     mpi::Collectively(
@@ -412,10 +285,7 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   }
   catch (...)
   {
-    if (progress)
-    {
-      progress->Done();
-    }
+    progress.Done();
     abandon();
     throw;
   }
