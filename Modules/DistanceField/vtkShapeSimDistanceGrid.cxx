@@ -38,7 +38,7 @@ bool vtkShapeSimDistanceGrid::ComputeFromBounds(const double bounds[6])
   for (int a = 0; a < 3; ++a)
   {
     if (!std::isfinite(bounds[2 * a]) || !std::isfinite(bounds[2 * a + 1]) ||
-      bounds[2 * a] > bounds[2 * a + 1])
+        bounds[2 * a] > bounds[2 * a + 1])
     {
       this->ErrorMessage = "the shape has empty or non-finite bounds";
       return false;
@@ -106,6 +106,6 @@ void vtkShapeSimDistanceGrid::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Dimensions: " << this->Dimensions[0] << " " << this->Dimensions[1] << " "
      << this->Dimensions[2] << "\n";
   os << indent << "Spacing: " << this->Spacing << "\n";
-  os << indent << "Origin: " << this->Origin[0] << " " << this->Origin[1] << " "
-     << this->Origin[2] << "\n";
+  os << indent << "Origin: " << this->Origin[0] << " " << this->Origin[1] << " " << this->Origin[2]
+     << "\n";
 }

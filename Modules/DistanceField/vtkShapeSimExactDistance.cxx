@@ -90,8 +90,12 @@ struct Crossing
 // winding, so patches of triangles wound the wrong way do not matter): +-2
 // from a line with an even number of crossings, +-1 from each half-ray of a
 // line with an odd number (it passed through a hole).
-long long VoteAlongAxis(const Mesh& mesh, int axis, const int dims[3], const double origin[3],
-  double h, int8_t* votes)
+long long VoteAlongAxis(const Mesh& mesh,
+  int axis,
+  const int dims[3],
+  const double origin[3],
+  double h,
+  int8_t* votes)
 {
   const int u = (axis + 1) % 3, v = (axis + 2) % 3;
   const int nu = dims[u], nv = dims[v], na = dims[axis];
@@ -118,90 +122,93 @@ long long VoteAlongAxis(const Mesh& mesh, int axis, const int dims[3], const dou
   }
 
   std::atomic<long long> inconsistent(0);
-  vtkSMPTools::For(0, nv, [&](int vBegin, int vEnd) {
-    std::vector<Crossing> crossings;
-    long long localInconsistent = 0;
-    for (int iv = vBegin; iv < vEnd; ++iv)
+  vtkSMPTools::For(0,
+    nv,
+    [&](int vBegin, int vEnd)
     {
-      crossings.clear();
-      const double qv = origin[v] + iv * h;
-      for (const int64_t t : buckets[iv])
+      std::vector<Crossing> crossings;
+      long long localInconsistent = 0;
+      for (int iv = vBegin; iv < vEnd; ++iv)
       {
-        double p[3][2], w[3];
-        for (int k = 0; k < 3; ++k)
+        crossings.clear();
+        const double qv = origin[v] + iv * h;
+        for (const int64_t t : buckets[iv])
         {
-          const Vec3& x = mesh.Points[mesh.Triangles[t][k]];
-          p[k][0] = x[u];
-          p[k][1] = x[v];
-          w[k] = x[axis];
-        }
-        const double area = EdgeFunction(p[1], p[2], p[0]);
-        if (area == 0.0)
-        {
-          continue; // parallel to the lines: its neighbours are crossed instead
-        }
-        // Counter-clockwise in (u, v), so the tie rule sees shared edges reversed.
-        if (area < 0.0)
-        {
-          std::swap(p[1], p[2]);
-          std::swap(w[1], w[2]);
-        }
-        const double ulo = std::min({ p[0][0], p[1][0], p[2][0] });
-        const double uhi = std::max({ p[0][0], p[1][0], p[2][0] });
-        const int i0 = std::max(0, static_cast<int>(std::floor((ulo - origin[u]) / h)));
-        const int i1 = std::min(nu - 1, static_cast<int>(std::ceil((uhi - origin[u]) / h)));
-        for (int iu = i0; iu <= i1; ++iu)
-        {
-          const double q[2] = { origin[u] + iu * h, qv };
-          const double e0 = EdgeFunction(p[0], p[1], q);
-          const double e1 = EdgeFunction(p[1], p[2], q);
-          const double e2 = EdgeFunction(p[2], p[0], q);
-          if (Covers(e0, p[0], p[1]) && Covers(e1, p[1], p[2]) && Covers(e2, p[2], p[0]))
+          double p[3][2], w[3];
+          for (int k = 0; k < 3; ++k)
           {
-            const double sum = e0 + e1 + e2;
-            const double position =
-              sum > 0.0 ? (e1 * w[0] + e2 * w[1] + e0 * w[2]) / sum : w[0];
-            crossings.push_back({ iu, position });
+            const Vec3& x = mesh.Points[mesh.Triangles[t][k]];
+            p[k][0] = x[u];
+            p[k][1] = x[v];
+            w[k] = x[axis];
+          }
+          const double area = EdgeFunction(p[1], p[2], p[0]);
+          if (area == 0.0)
+          {
+            continue; // parallel to the lines: its neighbours are crossed instead
+          }
+          // Counter-clockwise in (u, v), so the tie rule sees shared edges reversed.
+          if (area < 0.0)
+          {
+            std::swap(p[1], p[2]);
+            std::swap(w[1], w[2]);
+          }
+          const double ulo = std::min({ p[0][0], p[1][0], p[2][0] });
+          const double uhi = std::max({ p[0][0], p[1][0], p[2][0] });
+          const int i0 = std::max(0, static_cast<int>(std::floor((ulo - origin[u]) / h)));
+          const int i1 = std::min(nu - 1, static_cast<int>(std::ceil((uhi - origin[u]) / h)));
+          for (int iu = i0; iu <= i1; ++iu)
+          {
+            const double q[2] = { origin[u] + iu * h, qv };
+            const double e0 = EdgeFunction(p[0], p[1], q);
+            const double e1 = EdgeFunction(p[1], p[2], q);
+            const double e2 = EdgeFunction(p[2], p[0], q);
+            if (Covers(e0, p[0], p[1]) && Covers(e1, p[1], p[2]) && Covers(e2, p[2], p[0]))
+            {
+              const double sum = e0 + e1 + e2;
+              const double position = sum > 0.0 ? (e1 * w[0] + e2 * w[1] + e0 * w[2]) / sum : w[0];
+              crossings.push_back({ iu, position });
+            }
+          }
+        }
+        std::sort(crossings.begin(),
+          crossings.end(),
+          [](const Crossing& a, const Crossing& b)
+          { return a.Line < b.Line || (a.Line == b.Line && a.Position < b.Position); });
+        size_t c = 0;
+        for (int iu = 0; iu < nu; ++iu)
+        {
+          const size_t first = c;
+          while (c < crossings.size() && crossings[c].Line == iu)
+          {
+            ++c;
+          }
+          const size_t last = c;
+          const int total = static_cast<int>(last - first);
+          if (total % 2 != 0)
+          {
+            ++localInconsistent;
+          }
+          vtkIdType index = static_cast<vtkIdType>(iu) * stride[u] + iv * stride[v];
+          size_t next = first;
+          int fromBelow = 0;
+          for (int ia = 0; ia < na; ++ia, index += stride[axis])
+          {
+            const double x = origin[axis] + ia * h;
+            while (next < last && crossings[next].Position < x)
+            {
+              ++fromBelow;
+              ++next;
+            }
+            const int fromAbove = total - fromBelow;
+            const int below = fromBelow % 2 != 0 ? 1 : -1;
+            const int above = fromAbove % 2 != 0 ? 1 : -1;
+            votes[index] += static_cast<int8_t>(total % 2 == 0 ? 2 * below : below + above);
           }
         }
       }
-      std::sort(crossings.begin(), crossings.end(), [](const Crossing& a, const Crossing& b) {
-        return a.Line < b.Line || (a.Line == b.Line && a.Position < b.Position);
-      });
-      size_t c = 0;
-      for (int iu = 0; iu < nu; ++iu)
-      {
-        const size_t first = c;
-        while (c < crossings.size() && crossings[c].Line == iu)
-        {
-          ++c;
-        }
-        const size_t last = c;
-        const int total = static_cast<int>(last - first);
-        if (total % 2 != 0)
-        {
-          ++localInconsistent;
-        }
-        vtkIdType index = static_cast<vtkIdType>(iu) * stride[u] + iv * stride[v];
-        size_t next = first;
-        int fromBelow = 0;
-        for (int ia = 0; ia < na; ++ia, index += stride[axis])
-        {
-          const double x = origin[axis] + ia * h;
-          while (next < last && crossings[next].Position < x)
-          {
-            ++fromBelow;
-            ++next;
-          }
-          const int fromAbove = total - fromBelow;
-          const int below = fromBelow % 2 != 0 ? 1 : -1;
-          const int above = fromAbove % 2 != 0 ? 1 : -1;
-          votes[index] += static_cast<int8_t>(total % 2 == 0 ? 2 * below : below + above);
-        }
-      }
-    }
-    inconsistent += localInconsistent;
-  });
+      inconsistent += localInconsistent;
+    });
   return inconsistent.load();
 }
 }
@@ -227,8 +234,10 @@ void vtkShapeSimExactDistance::SetSurface(vtkPolyData* surface)
   this->Modified();
 }
 
-bool vtkShapeSimExactDistance::Compute(
-  const int dims[3], const double origin[3], double h, float* values)
+bool vtkShapeSimExactDistance::Compute(const int dims[3],
+  const double origin[3],
+  double h,
+  float* values)
 {
   this->NumberOfInconsistentLines = 0;
   this->NumberOfNormalSigns = 0;
@@ -238,7 +247,8 @@ bool vtkShapeSimExactDistance::Compute(
   {
     return false;
   }
-  auto progress = [this](double fraction) {
+  auto progress = [this](double fraction)
+  {
     if (this->ProgressCallback)
     {
       this->ProgressCallback(fraction);
@@ -247,7 +257,8 @@ bool vtkShapeSimExactDistance::Compute(
 
   const vtkIdType total = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
   std::vector<int8_t> votes(total, 0);
-  auto vote = [&]() {
+  auto vote = [&]()
+  {
     // The longest axis first: its lines are the fewest.
     int axes[3] = { 0, 1, 2 };
     std::stable_sort(axes, axes + 3, [&](int a, int b) { return dims[a] > dims[b]; });
@@ -264,28 +275,34 @@ bool vtkShapeSimExactDistance::Compute(
   // The tree does not depend on the votes: build it while they run (their
   // own loop is nested and takes whichever threads are free).
   vtkShapeSimTriangleBVH bvh;
-  vtkSMPTools::For(0, 2, 1, [&](vtkIdType begin, vtkIdType end) {
-    for (vtkIdType job = begin; job < end; ++job)
+  vtkSMPTools::For(0,
+    2,
+    1,
+    [&](vtkIdType begin, vtkIdType end)
     {
-      if (job == 0)
+      for (vtkIdType job = begin; job < end; ++job)
       {
-        bvh.Build(mesh.Points, mesh.Triangles);
+        if (job == 0)
+        {
+          bvh.Build(mesh.Points, mesh.Triangles);
+        }
+        else
+        {
+          vote();
+        }
       }
-      else
-      {
-        vote();
-      }
-    }
-  });
+    });
   progress(0.1);
-  auto normal = [&mesh](int64_t t) {
+  auto normal = [&mesh](int64_t t)
+  {
     const Vec3& a = mesh.Points[mesh.Triangles[t][0]];
     const Vec3& b = mesh.Points[mesh.Triangles[t][1]];
     const Vec3& c = mesh.Points[mesh.Triangles[t][2]];
     const double ab[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
     const double ac[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
-    return Vec3{ ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
-      ab[0] * ac[1] - ab[1] * ac[0] };
+    return Vec3{
+      ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2], ab[0] * ac[1] - ab[1] * ac[0]
+    };
   };
 
   // Rows along x, in blocks so progress is reported from this thread. Each
@@ -305,51 +322,54 @@ bool vtkShapeSimExactDistance::Compute(
   {
     const vtkIdType rowBegin = firstRow + rows * b / blocks;
     const vtkIdType rowEnd = firstRow + rows * (b + 1) / blocks;
-    vtkSMPTools::For(rowBegin, rowEnd, [&](vtkIdType begin, vtkIdType end) {
-      long long localNormalSigns = 0;
-      int64_t rowHint = -1;
-      for (vtkIdType row = begin; row < end; ++row)
+    vtkSMPTools::For(rowBegin,
+      rowEnd,
+      [&](vtkIdType begin, vtkIdType end)
       {
-        const int j = static_cast<int>(row % dims[1]);
-        const int k = static_cast<int>(row / dims[1]);
-        Vec3 p = { origin[0], origin[1] + j * h, origin[2] + k * h };
-        int64_t hint = rowHint;
-        vtkIdType index = row * dims[0];
-        for (int i = 0; i < dims[0]; ++i, ++index)
+        long long localNormalSigns = 0;
+        int64_t rowHint = -1;
+        for (vtkIdType row = begin; row < end; ++row)
         {
-          p[0] = origin[0] + i * h;
-          int64_t nearest;
-          const double d = std::min(
-            std::sqrt(bvh.ClosestTriangle(p, hint, cutOff2, nearest)), this->MaximumDistance);
-          if (nearest >= 0)
+          const int j = static_cast<int>(row % dims[1]);
+          const int k = static_cast<int>(row / dims[1]);
+          Vec3 p = { origin[0], origin[1] + j * h, origin[2] + k * h };
+          int64_t hint = rowHint;
+          vtkIdType index = row * dims[0];
+          for (int i = 0; i < dims[0]; ++i, ++index)
           {
-            hint = nearest;
-          }
-          if (i == 0)
-          {
-            rowHint = hint;
-          }
-          bool inside = votes[index] > 0;
-          if (votes[index] == 0)
-          {
-            if (nearest < 0)
+            p[0] = origin[0] + i * h;
+            int64_t nearest;
+            const double d = std::min(
+              std::sqrt(bvh.ClosestTriangle(p, hint, cutOff2, nearest)), this->MaximumDistance);
+            if (nearest >= 0)
             {
-              // Beyond the cut-off; the normal needs the nearest triangle.
-              bvh.ClosestTriangle(p, hint, nearest);
+              hint = nearest;
             }
-            Vec3 closest;
-            bvh.TriangleDistance2(p, nearest, &closest);
-            const Vec3 n = normal(nearest);
-            inside = (p[0] - closest[0]) * n[0] + (p[1] - closest[1]) * n[1] +
-                (p[2] - closest[2]) * n[2] <
-              0.0;
-            ++localNormalSigns;
+            if (i == 0)
+            {
+              rowHint = hint;
+            }
+            bool inside = votes[index] > 0;
+            if (votes[index] == 0)
+            {
+              if (nearest < 0)
+              {
+                // Beyond the cut-off; the normal needs the nearest triangle.
+                bvh.ClosestTriangle(p, hint, nearest);
+              }
+              Vec3 closest;
+              bvh.TriangleDistance2(p, nearest, &closest);
+              const Vec3 n = normal(nearest);
+              inside = (p[0] - closest[0]) * n[0] + (p[1] - closest[1]) * n[1] +
+                         (p[2] - closest[2]) * n[2] <
+                       0.0;
+              ++localNormalSigns;
+            }
+            values[index] = static_cast<float>(inside ? -d : d);
           }
-          values[index] = static_cast<float>(inside ? -d : d);
         }
-      }
-      normalSigns += localNormalSigns;
-    });
+        normalSigns += localNormalSigns;
+      });
     progress(0.1 + 0.9 * (b + 1) / blocks);
   }
   this->NumberOfNormalSigns = normalSigns.load();

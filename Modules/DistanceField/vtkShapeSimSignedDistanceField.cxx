@@ -50,7 +50,7 @@ double SignedVolume(vtkPolyData* surface)
       points->GetPoint(ids[k + 1], c);
       volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
                   a[2] * (b[0] * c[1] - b[1] * c[0])) /
-        6.0;
+                6.0;
     }
   }
   return volume;
@@ -63,7 +63,8 @@ vtkIdType CountOpenEdges(vtkPolyData* triangles)
 {
   const vtkIdType points = triangles->GetNumberOfPoints();
   std::vector<vtkIdType> first(points + 1, 0);
-  auto forEachEdge = [&](auto&& visit) {
+  auto forEachEdge = [&](auto&& visit)
+  {
     auto cells = vtk::TakeSmartPointer(triangles->GetPolys()->NewIterator());
     for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
     {
@@ -141,14 +142,16 @@ int vtkShapeSimSignedDistanceField::FillInputPortInformation(int port, vtkInform
   return 1;
 }
 
-int vtkShapeSimSignedDistanceField::RequestInformation(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimSignedDistanceField::RequestInformation(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   // Defects found here are reported by RequestData (error code + ErrorEvent on
   // this filter), not by failing the request, so callers see one message.
   this->GridError.clear();
-  auto refuse = [&](const std::string& message) {
+  auto refuse = [&](const std::string& message)
+  {
     this->GridError = message;
     const int empty[6] = { 0, -1, 0, -1, 0, -1 };
     const double unit[3] = { 1.0, 1.0, 1.0 }, zero[3] = { 0.0, 0.0, 0.0 };
@@ -166,12 +169,12 @@ int vtkShapeSimSignedDistanceField::RequestInformation(
     gridInfo->Get(vtkDataObject::SPACING(), spacing);
     gridInfo->Get(vtkDataObject::ORIGIN(), origin);
     if (!(spacing[0] > 0.0) || std::abs(spacing[1] - spacing[0]) > 1e-9 * spacing[0] ||
-      std::abs(spacing[2] - spacing[0]) > 1e-9 * spacing[0])
+        std::abs(spacing[2] - spacing[0]) > 1e-9 * spacing[0])
     {
       return refuse("the reference grid must have cubic voxels (equal positive spacing)");
     }
     const double points = static_cast<double>(extent[1] - extent[0] + 1) *
-      (extent[3] - extent[2] + 1) * (extent[5] - extent[4] + 1);
+                          (extent[3] - extent[2] + 1) * (extent[5] - extent[4] + 1);
     if (points > this->MaximumNumberOfPoints)
     {
       return refuse("the reference grid has more points than this machine's memory allows");
@@ -197,8 +200,8 @@ int vtkShapeSimSignedDistanceField::RequestInformation(
     vtkNew<vtkShapeSimDistanceGrid> grid;
     grid->SetResolution(this->Resolution);
     grid->SetMargin(this->Margin >= 0.0
-        ? this->Margin
-        : vtkShapeSimDistanceGrid::DefaultMarginForVolume(SignedVolume(surface)));
+                      ? this->Margin
+                      : vtkShapeSimDistanceGrid::DefaultMarginForVolume(SignedVolume(surface)));
     grid->SetSymmetricAboutOrigin(this->SymmetricAboutOrigin);
     grid->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
     if (!grid->ComputeFromBounds(bounds))
@@ -221,8 +224,9 @@ int vtkShapeSimSignedDistanceField::RequestInformation(
   return 1;
 }
 
-int vtkShapeSimSignedDistanceField::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+int vtkShapeSimSignedDistanceField::RequestUpdateExtent(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector*)
 {
   // The whole surface, always; of the reference grid only its geometry is
   // used, but asking for less than its whole extent would be unusual.
@@ -240,8 +244,9 @@ int vtkShapeSimSignedDistanceField::RequestUpdateExtent(
   return 1;
 }
 
-int vtkShapeSimSignedDistanceField::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* input = vtkPolyData::GetData(inputVector[0]);
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
@@ -266,10 +271,12 @@ int vtkShapeSimSignedDistanceField::RequestData(
   outInfo->Get(vtkDataObject::SPACING(), spacing);
   outInfo->Get(vtkDataObject::ORIGIN(), origin);
   // Extents start at 0 here so indices and the output's points agree.
-  const int dims[3] = { extent[1] - extent[0] + 1, extent[3] - extent[2] + 1,
-    extent[5] - extent[4] + 1 };
+  const int dims[3] = {
+    extent[1] - extent[0] + 1, extent[3] - extent[2] + 1, extent[5] - extent[4] + 1
+  };
   const double first[3] = { origin[0] + extent[0] * spacing[0],
-    origin[1] + extent[2] * spacing[1], origin[2] + extent[4] * spacing[2] };
+    origin[1] + extent[2] * spacing[1],
+    origin[2] + extent[4] * spacing[2] };
   output->SetExtent(extent);
   output->SetSpacing(spacing);
   output->SetOrigin(origin);
@@ -364,9 +371,8 @@ int vtkShapeSimSignedDistanceField::RequestData(
     zbuffer->SetSurface(triangles);
     zbuffer->SetRenderBackend(this->RenderBackend);
     zbuffer->SetSlicesPerRender(this->SlicesPerRender);
-    zbuffer->SetPropagation(this->Propagation == Euclidean
-        ? vtkShapeSimZBufferDistance::Euclidean
-        : vtkShapeSimZBufferDistance::PaperD3D);
+    zbuffer->SetPropagation(this->Propagation == Euclidean ? vtkShapeSimZBufferDistance::Euclidean
+                                                           : vtkShapeSimZBufferDistance::PaperD3D);
     zbuffer->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
     const bool computed = zbuffer->Compute(dims, first, spacing[0], values);
     this->RenderBackendUsed = zbuffer->GetBackendUsed();

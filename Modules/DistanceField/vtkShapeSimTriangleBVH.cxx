@@ -34,14 +34,18 @@ inline double SegmentDistance2(const double* p, const double* a, const double* b
 
 // Ericson, Real-Time Collision Detection, 5.1.5: the closest point of a
 // triangle by Voronoi regions; exact up to rounding, no iteration.
-inline double PointTriangleDistance2(const double* p, const double* a, const double* b,
-  const double* c, double* closest)
+inline double PointTriangleDistance2(const double* p,
+  const double* a,
+  const double* b,
+  const double* c,
+  double* closest)
 {
   const double ab[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
   const double ac[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
   const double ap[3] = { p[0] - a[0], p[1] - a[1], p[2] - a[2] };
   double q[3];
-  auto finish = [&](const double* x) {
+  auto finish = [&](const double* x)
+  {
     const double d[3] = { p[0] - x[0], p[1] - x[1], p[2] - x[2] };
     if (closest)
     {
@@ -100,8 +104,9 @@ inline double PointTriangleDistance2(const double* p, const double* a, const dou
   // va, vb, vc, whose products of dot products cancel badly for points far
   // away or thin triangles. A sliver (sine of its angle at a below 1e-6) is
   // its edges, as is a zero-area triangle that fell through the tests above.
-  const double n[3] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
-    ab[0] * ac[1] - ab[1] * ac[0] };
+  const double n[3] = {
+    ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2], ab[0] * ac[1] - ab[1] * ac[0]
+  };
   const double nn = Dot(n, n);
   if (!(nn > 1e-12 * Dot(ab, ab) * Dot(ac, ac)))
   {
@@ -123,10 +128,12 @@ inline double PointTriangleDistance2(const double* p, const double* a, const dou
     }
     return finish(q);
   }
-  const double apac[3] = { ap[1] * ac[2] - ap[2] * ac[1], ap[2] * ac[0] - ap[0] * ac[2],
-    ap[0] * ac[1] - ap[1] * ac[0] };
-  const double abap[3] = { ab[1] * ap[2] - ab[2] * ap[1], ab[2] * ap[0] - ab[0] * ap[2],
-    ab[0] * ap[1] - ab[1] * ap[0] };
+  const double apac[3] = {
+    ap[1] * ac[2] - ap[2] * ac[1], ap[2] * ac[0] - ap[0] * ac[2], ap[0] * ac[1] - ap[1] * ac[0]
+  };
+  const double abap[3] = {
+    ab[1] * ap[2] - ab[2] * ap[1], ab[2] * ap[0] - ab[0] * ap[2], ab[0] * ap[1] - ab[1] * ap[0]
+  };
   const double v = Dot(apac, n) / nn, w = Dot(abap, n) / nn;
   q[0] = a[0] + ab[0] * v + ac[0] * w;
   q[1] = a[1] + ab[1] * v + ac[1] * w;
@@ -172,7 +179,10 @@ struct alignas(16) Bounds
     }
 #endif
   }
-  void Add(const Bounds& b) { this->Add(b.Lo, b.Hi); }
+  void Add(const Bounds& b)
+  {
+    this->Add(b.Lo, b.Hi);
+  }
 };
 }
 
@@ -193,8 +203,8 @@ struct vtkShapeSimTriangleBVH::Range
   Bounds Box;
 };
 
-void vtkShapeSimTriangleBVH::Build(
-  const std::vector<Vec3>& points, const std::vector<std::array<int64_t, 3>>& triangles)
+void vtkShapeSimTriangleBVH::Build(const std::vector<Vec3>& points,
+  const std::vector<std::array<int64_t, 3>>& triangles)
 {
   const int64_t n = static_cast<int64_t>(triangles.size());
   this->Points = &points;
@@ -226,8 +236,9 @@ void vtkShapeSimTriangleBVH::Build(
     Primitive& prim = primitives[t];
     prim.Id = t;
     prim.Lo[3] = prim.Hi[3] = 0.0f;
-    const Vec3* v[3] = { &points[triangles[t][0]], &points[triangles[t][1]],
-      &points[triangles[t][2]] };
+    const Vec3* v[3] = {
+      &points[triangles[t][0]], &points[triangles[t][1]], &points[triangles[t][2]]
+    };
     for (int a = 0; a < 3; ++a)
     {
       prim.Lo[a] = Below(std::min({ (*v[0])[a], (*v[1])[a], (*v[2])[a] }) - this->Centre[a]);
@@ -279,9 +290,10 @@ void vtkShapeSimTriangleBVH::Split(Range& range, Range& left, Range& right, int 
     Bounds bin[bins];
     int64_t count[bins] = {};
     const float scale = bins / extent, origin = 2.0f * box.Lo[axis];
-    auto binOf = [&](const Primitive& p) {
-      return std::max(0,
-        std::min(bins - 1, static_cast<int>(scale * (p.Lo[axis] + p.Hi[axis] - origin))));
+    auto binOf = [&](const Primitive& p)
+    {
+      return std::max(
+        0, std::min(bins - 1, static_cast<int>(scale * (p.Lo[axis] + p.Hi[axis] - origin))));
     };
     for (int64_t i = range.Begin; i < range.End; ++i)
     {
@@ -319,9 +331,10 @@ void vtkShapeSimTriangleBVH::Split(Range& range, Range& left, Range& right, int 
     }
     if (split > 0)
     {
-      const int64_t mid = std::partition(prims + range.Begin, prims + range.End,
+      const int64_t mid = std::partition(prims + range.Begin,
+                            prims + range.End,
                             [&](const Primitive& p) { return binOf(p) < split; }) -
-        prims;
+                          prims;
       left = { range.Begin, mid, {} };
       right = { mid, range.End, {} };
       for (int b = 0; b < bins; ++b)
@@ -332,10 +345,11 @@ void vtkShapeSimTriangleBVH::Split(Range& range, Range& left, Range& right, int 
     }
   }
   const int64_t mid = range.Begin + (range.End - range.Begin) / 2;
-  std::nth_element(prims + range.Begin, prims + mid, prims + range.End,
-    [&](const Primitive& x, const Primitive& y) {
-      return x.Lo[axis] + x.Hi[axis] < y.Lo[axis] + y.Hi[axis];
-    });
+  std::nth_element(prims + range.Begin,
+    prims + mid,
+    prims + range.End,
+    [&](const Primitive& x, const Primitive& y)
+    { return x.Lo[axis] + x.Hi[axis] < y.Lo[axis] + y.Hi[axis]; });
   left = { range.Begin, mid, {} };
   right = { mid, range.End, {} };
   for (Range* part : { &left, &right })
@@ -439,8 +453,9 @@ void vtkShapeSimTriangleBVH::FillLeaf(Leaf& leaf, const Range& range) const
       const double l2 = Dot(edges[e], edges[e]);
       leaf.InvLength2[e][k] = l2 > 0.0 ? static_cast<float>(1.0 / l2) : 0.0f;
     }
-    const double n[3] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
-      ab[0] * ac[1] - ab[1] * ac[0] };
+    const double n[3] = {
+      ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2], ab[0] * ac[1] - ab[1] * ac[0]
+    };
     const double nn = Dot(n, n);
     // Slivers (the exact test's own threshold) keep N = M = 0: their bound is
     // the plane distance 0, so they are always tested exactly.
@@ -457,8 +472,9 @@ void vtkShapeSimTriangleBVH::FillLeaf(Leaf& leaf, const Range& range) const
     for (int e = 0; e < 3; ++e)
     {
       const double* d = sides[e];
-      double m[3] = { u[1] * d[2] - u[2] * d[1], u[2] * d[0] - u[0] * d[2],
-        u[0] * d[1] - u[1] * d[0] };
+      double m[3] = {
+        u[1] * d[2] - u[2] * d[1], u[2] * d[0] - u[0] * d[2], u[0] * d[1] - u[1] * d[0]
+      };
       const double mm = std::sqrt(Dot(m, m));
       for (int a = 0; a < 3; ++a)
       {
@@ -484,18 +500,24 @@ double vtkShapeSimTriangleBVH::TriangleDistance2(const Vec3& p, int64_t t, Vec3*
 {
   const auto& tri = (*this->Triangles)[t];
   const std::vector<Vec3>& points = *this->Points;
-  return PointTriangleDistance2(p.data(), points[tri[0]].data(), points[tri[1]].data(),
-    points[tri[2]].data(), closest ? closest->data() : nullptr);
+  return PointTriangleDistance2(p.data(),
+    points[tri[0]].data(),
+    points[tri[1]].data(),
+    points[tri[2]].data(),
+    closest ? closest->data() : nullptr);
 }
 
-double vtkShapeSimTriangleBVH::ClosestTriangle(
-  const Vec3& p, int64_t hintTriangle, int64_t& nearest) const
+double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
+  int64_t hintTriangle,
+  int64_t& nearest) const
 {
   return this->ClosestTriangle(p, hintTriangle, std::numeric_limits<double>::infinity(), nearest);
 }
 
-double vtkShapeSimTriangleBVH::ClosestTriangle(
-  const Vec3& p, int64_t hintTriangle, double maximumDistance2, int64_t& nearest) const
+double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
+  int64_t hintTriangle,
+  double maximumDistance2,
+  int64_t& nearest) const
 {
   double best = std::numeric_limits<double>::infinity();
   nearest = -1;
@@ -503,12 +525,13 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
   {
     return best;
   }
-  const double local[3] = { p[0] - this->Centre[0], p[1] - this->Centre[1],
-    p[2] - this->Centre[2] };
-  const float q[3] = { static_cast<float>(local[0]), static_cast<float>(local[1]),
-    static_cast<float>(local[2]) };
-  const double magnitude =
-    std::max({ std::abs(local[0]), std::abs(local[1]), std::abs(local[2]) });
+  const double local[3] = {
+    p[0] - this->Centre[0], p[1] - this->Centre[1], p[2] - this->Centre[2]
+  };
+  const float q[3] = {
+    static_cast<float>(local[0]), static_cast<float>(local[1]), static_cast<float>(local[2])
+  };
+  const double magnitude = std::max({ std::abs(local[0]), std::abs(local[1]), std::abs(local[2]) });
   // Rounding q moves it by at most `slack` (2^-23 of its largest coordinate,
   // twice the bound, times sqrt 3). A float box distance b of q (itself
   // rounded by < 1e-6 relative) bounds the true distance from below by
@@ -522,14 +545,16 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
   float leafThreshold = threshold;
   // The pruning thresholds for a best squared distance d2 (conservative, as
   // above).
-  auto limit = [&](double d2) {
+  auto limit = [&](double d2)
+  {
     const double d = std::sqrt(d2);
     const double bound = (d + slack) * (d + slack) * (1.0 + 1e-6);
     const double leafBound = (d + leafSlack) * (d + leafSlack) * (1.0 + 1e-5);
     threshold = bound < 1e38 ? Above(bound) : std::numeric_limits<float>::infinity();
     leafThreshold = leafBound < 1e38 ? Above(leafBound) : std::numeric_limits<float>::infinity();
   };
-  auto improve = [&](double d2, int64_t stored) {
+  auto improve = [&](double d2, int64_t stored)
+  {
     best = d2;
     nearest = this->Order[stored];
     limit(d2);
@@ -557,7 +582,8 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
   // distance where q projects inside the triangle (or nearly: 2^-18 of the
   // magnitudes), else the nearest edge's distance.
   const float inside = -static_cast<float>(std::ldexp(1.0, -18) * (magnitude + this->Scale));
-  auto leafBounds = [&](const Leaf& leaf, float* out) {
+  auto leafBounds = [&](const Leaf& leaf, float* out)
+  {
 #if defined(__SSE2__)
     const __m128 px = _mm_sub_ps(qx, _mm_load_ps(leaf.A[0]));
     const __m128 py = _mm_sub_ps(qy, _mm_load_ps(leaf.A[1]));
@@ -571,12 +597,14 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
     {
       _mm_store_ps(bc[a], _mm_sub_ps(_mm_load_ps(leaf.AC[a]), _mm_load_ps(leaf.AB[a])));
     }
-    auto dot = [](__m128 ax, __m128 ay, __m128 az, const float (*v)[4]) {
-      return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, _mm_load_ps(v[0])),
-                          _mm_mul_ps(ay, _mm_load_ps(v[1]))),
+    auto dot = [](__m128 ax, __m128 ay, __m128 az, const float(*v)[4])
+    {
+      return _mm_add_ps(
+        _mm_add_ps(_mm_mul_ps(ax, _mm_load_ps(v[0])), _mm_mul_ps(ay, _mm_load_ps(v[1]))),
         _mm_mul_ps(az, _mm_load_ps(v[2])));
     };
-    auto segment = [&](__m128 ax, __m128 ay, __m128 az, const float (*e)[4], const float* inv) {
+    auto segment = [&](__m128 ax, __m128 ay, __m128 az, const float(*e)[4], const float* inv)
+    {
       const __m128 t =
         _mm_min_ps(one, _mm_max_ps(zero, _mm_mul_ps(dot(ax, ay, az, e), _mm_load_ps(inv))));
       const __m128 dx = _mm_sub_ps(ax, _mm_mul_ps(t, _mm_load_ps(e[0])));
@@ -592,8 +620,8 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
     const __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(dot(px, py, pz, leaf.M[0]), limit),
                                    _mm_cmpge_ps(dot(rx, ry, rz, leaf.M[1]), limit)),
       _mm_cmpge_ps(dot(px, py, pz, leaf.M[2]), limit));
-    _mm_store_ps(out,
-      _mm_or_ps(_mm_and_ps(in, _mm_mul_ps(plane, plane)), _mm_andnot_ps(in, edges)));
+    _mm_store_ps(
+      out, _mm_or_ps(_mm_and_ps(in, _mm_mul_ps(plane, plane)), _mm_andnot_ps(in, edges)));
 #else
     for (int k = 0; k < 4; ++k)
     {
@@ -605,10 +633,10 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
         pb[a] = pa[a] - leaf.AB[a][k];
         bc[a][k] = leaf.AC[a][k] - leaf.AB[a][k];
       }
-      auto dot = [&](const float* x, const float (*v)[4]) {
-        return x[0] * v[0][k] + x[1] * v[1][k] + x[2] * v[2][k];
-      };
-      auto segment = [&](const float* x, const float (*e)[4], float inv) {
+      auto dot = [&](const float* x, const float(*v)[4])
+      { return x[0] * v[0][k] + x[1] * v[1][k] + x[2] * v[2][k]; };
+      auto segment = [&](const float* x, const float(*e)[4], float inv)
+      {
         const float t = std::min(1.0f, std::max(0.0f, dot(x, e) * inv));
         float sum = 0.0f;
         for (int a = 0; a < 3; ++a)
@@ -619,7 +647,7 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
         return sum;
       };
       if (dot(pa, leaf.M[0]) >= inside && dot(pb, leaf.M[1]) >= inside &&
-        dot(pa, leaf.M[2]) >= inside)
+          dot(pa, leaf.M[2]) >= inside)
       {
         const float plane = dot(pa, leaf.N);
         out[k] = plane * plane;
@@ -638,7 +666,8 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
   // nearer than the threshold, tested again when it is popped because the
   // best may have improved since it was pushed. Leaves are searched when
   // their parent is, nearest first, without going through the stack.
-  auto searchLeaf = [&](int32_t child) {
+  auto searchLeaf = [&](int32_t child)
+  {
     const Leaf& leaf = this->Leaves[-1 - static_cast<int64_t>(child)];
     alignas(16) float bound[4];
     leafBounds(leaf, bound);
@@ -683,8 +712,8 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(
       const __m128 dz = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(node.Lo[2]), qz),
                                      _mm_sub_ps(qz, _mm_load_ps(node.Hi[2]))),
         zero);
-      _mm_store_ps(d2,
-        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
+      _mm_store_ps(
+        d2, _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
     }
 #else
     for (int c = 0; c < 4; ++c)

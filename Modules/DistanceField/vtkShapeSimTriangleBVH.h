@@ -39,8 +39,10 @@ public:
   // subtrees farther away are pruned. Exact when the nearest triangle lies
   // within the cut-off; otherwise +inf with `nearest` = -1 (or, just beyond
   // it, the exact result).
-  double ClosestTriangle(
-    const Vec3& p, int64_t hintTriangle, double maximumDistance2, int64_t& nearest) const;
+  double ClosestTriangle(const Vec3& p,
+    int64_t hintTriangle,
+    double maximumDistance2,
+    int64_t& nearest) const;
 
   // Squared distance from p to triangle `t` and the closest point on it.
   double TriangleDistance2(const Vec3& p, int64_t t, Vec3* closest = nullptr) const;

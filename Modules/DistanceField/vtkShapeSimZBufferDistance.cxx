@@ -68,17 +68,23 @@ struct TriangleMesh
 // the plane counts as above it (a symbolic perturbation), so every triangle
 // is cut in zero or two edges and contour points shared by two triangles are
 // computed once, from the same edge: the segments form closed polygons.
-void CutSlice(const TriangleMesh& surface, const std::vector<vtkIdType>& candidates, int w, int u,
-  int v, double level, Contour& contour)
+void CutSlice(const TriangleMesh& surface,
+  const std::vector<vtkIdType>& candidates,
+  int w,
+  int u,
+  int v,
+  double level,
+  Contour& contour)
 {
   std::unordered_map<unsigned long long, int> pointOfEdge;
-  auto edgePoint = [&](vtkIdType a, vtkIdType b) {
+  auto edgePoint = [&](vtkIdType a, vtkIdType b)
+  {
     if (a > b)
     {
       std::swap(a, b);
     }
-    const unsigned long long key = (static_cast<unsigned long long>(a) << 32) ^
-      static_cast<unsigned long long>(b);
+    const unsigned long long key =
+      (static_cast<unsigned long long>(a) << 32) ^ static_cast<unsigned long long>(b);
     auto found = pointOfEdge.find(key);
     if (found != pointOfEdge.end())
     {
@@ -122,12 +128,22 @@ void CutSlice(const TriangleMesh& surface, const std::vector<vtkIdType>& candida
 }
 
 // Adds the triangle (p, q, r) with distances (dp, dq, dr).
-inline void AddTriangle(std::vector<float>& corners, const Point2& p, double dp, const Point2& q,
-  double dq, const Point2& r, double dr)
+inline void AddTriangle(std::vector<float>& corners,
+  const Point2& p,
+  double dp,
+  const Point2& q,
+  double dq,
+  const Point2& r,
+  double dr)
 {
-  const float values[9] = { static_cast<float>(p.U), static_cast<float>(p.V),
-    static_cast<float>(-dp), static_cast<float>(q.U), static_cast<float>(q.V),
-    static_cast<float>(-dq), static_cast<float>(r.U), static_cast<float>(r.V),
+  const float values[9] = { static_cast<float>(p.U),
+    static_cast<float>(p.V),
+    static_cast<float>(-dp),
+    static_cast<float>(q.U),
+    static_cast<float>(q.V),
+    static_cast<float>(-dq),
+    static_cast<float>(r.U),
+    static_cast<float>(r.V),
     static_cast<float>(-dr) };
   corners.insert(corners.end(), values, values + 9);
 }
@@ -139,7 +155,10 @@ inline void AddTriangle(std::vector<float>& corners, const Point2& p, double dp,
 // rounding leaves no crack). Cone rim points lie on the circle of radius
 // `reach`, every `step` radians at most: the depth between them overestimates
 // the distance by a factor of at most 1/cos(step/2).
-void BuildGeometry(const Contour& contour, const Point2& centre, double reach, double step,
+void BuildGeometry(const Contour& contour,
+  const Point2& centre,
+  double reach,
+  double step,
   SliceGeometry& geometry)
 {
   geometry.Corners.clear();
@@ -219,7 +238,12 @@ void BuildGeometry(const Contour& contour, const Point2& centre, double reach, d
 // Inside (true) or outside of every pixel of a slice: parity of the contour
 // crossings left of the pixel centre along its row (half-open in v, so a
 // crossing through a contour vertex counts once).
-void SignSlice(const Contour& contour, int nu, int nv, double ou, double ov, double h,
+void SignSlice(const Contour& contour,
+  int nu,
+  int nv,
+  double ou,
+  double ov,
+  double h,
   std::vector<uint8_t>& inside)
 {
   inside.assign(static_cast<size_t>(nu) * nv, 0);
@@ -311,15 +335,24 @@ inline void Propagate(float& from, float& to, float s)
 // them by the top-left rule of rasterisation, with each edge function
 // evaluated from its lower-numbered vertex so both triangles of an edge
 // compute the same value.
-void CrossColumns(const TriangleMesh& surface, int w, int u, int v, int nu, int nv,
-  const double origin[3], double h, std::vector<vtkIdType>& offsets, std::vector<double>& crossings)
+void CrossColumns(const TriangleMesh& surface,
+  int w,
+  int u,
+  int v,
+  int nu,
+  int nv,
+  const double origin[3],
+  double h,
+  std::vector<vtkIdType>& offsets,
+  std::vector<double>& crossings)
 {
   std::vector<std::pair<vtkIdType, double>> hits;
   for (const auto& tri : surface.Triangles)
   {
     vtkIdType id[3] = { tri[0], tri[1], tri[2] };
     double pu[3], pv[3], pw[3];
-    auto load = [&]() {
+    auto load = [&]()
+    {
       for (int k = 0; k < 3; ++k)
       {
         const auto& x = surface.Points[id[k]];
@@ -401,8 +434,14 @@ void CrossColumns(const TriangleMesh& surface, int w, int u, int v, int nu, int 
 // 8-neighbourhood (vector propagation as in Danielsson's Euclidean distance
 // mapping): it can miss the optimal source by a little, but every value it
 // gives is a distance to a point of the surface, so it never underestimates.
-void SpreadInSlice(int nu, int nv, double h, bool euclidean, const std::vector<float>& base,
-  const std::vector<uint8_t>& source, std::vector<vtkIdType>& nearest, std::vector<float>& best)
+void SpreadInSlice(int nu,
+  int nv,
+  double h,
+  bool euclidean,
+  const std::vector<float>& base,
+  const std::vector<uint8_t>& source,
+  std::vector<vtkIdType>& nearest,
+  std::vector<float>& best)
 {
   const vtkIdType n = static_cast<vtkIdType>(nu) * nv;
   best = base;
@@ -414,7 +453,8 @@ void SpreadInSlice(int nu, int nv, double h, bool euclidean, const std::vector<f
       nearest[p] = p;
     }
   }
-  auto offer = [&](int i, int j, int ni, int nj) {
+  auto offer = [&](int i, int j, int ni, int nj)
+  {
     if (ni < 0 || nj < 0 || ni >= nu || nj >= nv)
     {
       return;
@@ -476,8 +516,13 @@ void SpreadInSlice(int nu, int nv, double h, bool euclidean, const std::vector<f
 // increasing), evaluated at the sorted points at[] into out[]
 // (Felzenszwalb & Huttenlocher, Distance transforms of sampled functions,
 // Theory of Computing 8, 2012). Scratch vectors are the caller's.
-void LowerEnvelope(const std::vector<double>& x, const std::vector<double>& f, const double* at,
-  int count, double* out, std::vector<int>& vertex, std::vector<double>& boundary)
+void LowerEnvelope(const std::vector<double>& x,
+  const std::vector<double>& f,
+  const double* at,
+  int count,
+  double* out,
+  std::vector<int>& vertex,
+  std::vector<double>& boundary)
 {
   const int n = static_cast<int>(x.size());
   vertex.resize(n);
@@ -486,9 +531,8 @@ void LowerEnvelope(const std::vector<double>& x, const std::vector<double>& f, c
   vertex[0] = 0;
   boundary[0] = -std::numeric_limits<double>::infinity();
   boundary[1] = std::numeric_limits<double>::infinity();
-  auto cut = [&](int q, int r) {
-    return ((f[q] + x[q] * x[q]) - (f[r] + x[r] * x[r])) / (2.0 * (x[q] - x[r]));
-  };
+  auto cut = [&](int q, int r)
+  { return ((f[q] + x[q] * x[q]) - (f[r] + x[r] * x[r])) / (2.0 * (x[q] - x[r])); };
   for (int q = 1; q < n; ++q)
   {
     double c = cut(q, vertex[k]);
@@ -524,20 +568,24 @@ void vtkShapeSimZBufferDistance::SetSurface(vtkPolyData* surface)
   this->Modified();
 }
 
-bool vtkShapeSimZBufferDistance::Compute(
-  const int dims[3], const double origin[3], double h, float* values)
+bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
+  const double origin[3],
+  double h,
+  float* values)
 {
   this->ErrorMessage.clear();
   this->ErrorCode = 0;
   this->NumberOfRenders = 0;
   this->RenderSeconds = 0.0;
   this->SweepSeconds = 0.0;
-  auto fail = [this](unsigned long code, const std::string& message) {
+  auto fail = [this](unsigned long code, const std::string& message)
+  {
     this->ErrorCode = code;
     this->ErrorMessage = message;
     return false;
   };
-  auto progress = [this](double fraction) {
+  auto progress = [this](double fraction)
+  {
     if (this->ProgressCallback)
     {
       this->ProgressCallback(fraction);
@@ -631,7 +679,8 @@ bool vtkShapeSimZBufferDistance::Compute(
     Tile& tile = tiles[t];
     const int column = t % columns, row = t / columns;
     tile.Renderer->SetViewport(static_cast<double>(column * nu) / width,
-      static_cast<double>(row * nv) / height, static_cast<double>((column + 1) * nu) / width,
+      static_cast<double>(row * nv) / height,
+      static_cast<double>((column + 1) * nu) / width,
       static_cast<double>((row + 1) * nv) / height);
     tile.Renderer->SetBackground(0, 0, 0);
     tile.Mapper->SetInputData(tile.Data);
@@ -675,16 +724,19 @@ bool vtkShapeSimZBufferDistance::Compute(
   for (int first = 0; first < nw; first += perRender)
   {
     const int count = std::min(perRender, nw - first);
-    vtkSMPTools::For(0, count, [&](int begin, int end) {
-      for (int t = begin; t < end; ++t)
+    vtkSMPTools::For(0,
+      count,
+      [&](int begin, int end)
       {
-        const int k = first + t;
-        contours[t] = Contour();
-        CutSlice(surface, buckets[k], w, u, v, origin[w] + k * h, contours[t]);
-        BuildGeometry(contours[t], centre, reach, step, geometry[t]);
-        SignSlice(contours[t], nu, nv, origin[u], origin[v], h, insides[t]);
-      }
-    });
+        for (int t = begin; t < end; ++t)
+        {
+          const int k = first + t;
+          contours[t] = Contour();
+          CutSlice(surface, buckets[k], w, u, v, origin[w] + k * h, contours[t]);
+          BuildGeometry(contours[t], centre, reach, step, geometry[t]);
+          SignSlice(contours[t], nu, nv, origin[u], origin[v], h, insides[t]);
+        }
+      });
     bool anything = false;
     for (int t = 0; t < perRender; ++t)
     {
@@ -718,26 +770,30 @@ bool vtkShapeSimZBufferDistance::Compute(
       ++this->NumberOfRenders;
     }
     // Depth back to distance, signed by inside/outside.
-    vtkSMPTools::For(0, count, [&](int begin, int end) {
-      for (int t = begin; t < end; ++t)
+    vtkSMPTools::For(0,
+      count,
+      [&](int begin, int end)
       {
-        const int k = first + t;
-        const int column = t % columns, row = t / columns;
-        for (int j = 0; j < nv; ++j)
+        for (int t = begin; t < end; ++t)
         {
-          vtkIdType index = k * stride[w] + j * stride[v];
-          const size_t pixel = static_cast<size_t>(row * nv + j) * width + column * nu;
-          for (int i = 0; i < nu; ++i, index += stride[u])
+          const int k = first + t;
+          const int column = t % columns, row = t / columns;
+          for (int j = 0; j < nv; ++j)
           {
-            const double d = geometry[t].Empty
-              ? std::numeric_limits<double>::infinity()
-              : std::max(0.0, depth[pixel + i] * (farPlane - nearPlane) - (1.0 - nearPlane));
-            values[index] =
-              static_cast<float>(insides[t][static_cast<size_t>(j) * nu + i] ? -d : d);
+            vtkIdType index = k * stride[w] + j * stride[v];
+            const size_t pixel = static_cast<size_t>(row * nv + j) * width + column * nu;
+            for (int i = 0; i < nu; ++i, index += stride[u])
+            {
+              const double d =
+                geometry[t].Empty
+                  ? std::numeric_limits<double>::infinity()
+                  : std::max(0.0, depth[pixel + i] * (farPlane - nearPlane) - (1.0 - nearPlane));
+              values[index] =
+                static_cast<float>(insides[t][static_cast<size_t>(j) * nu + i] ? -d : d);
+            }
           }
         }
-      }
-    });
+      });
     progress(0.9 * (first + count) / nw);
   }
   this->RenderSeconds = Seconds(renderStart);
@@ -760,29 +816,32 @@ bool vtkShapeSimZBufferDistance::Compute(
   const bool euclidean = this->Propagation == Euclidean;
   const float none = std::numeric_limits<float>::quiet_NaN();
   std::vector<float> crossingAt(static_cast<size_t>(pixels) * nw, none);
-  vtkSMPTools::For(0, pixels, [&](vtkIdType begin, vtkIdType end) {
-    for (vtkIdType p = begin; p < end; ++p)
+  vtkSMPTools::For(0,
+    pixels,
+    [&](vtkIdType begin, vtkIdType end)
     {
-      const vtkIdType first = offsets[p], last = offsets[p + 1];
-      const vtkIdType base = columnBase(p);
-      for (vtkIdType c = first, k = 0; first < last && k < nw; ++k)
+      for (vtkIdType p = begin; p < end; ++p)
       {
-        while (c + 1 < last && crossings[c + 1] <= k)
+        const vtkIdType first = offsets[p], last = offsets[p + 1];
+        const vtkIdType base = columnBase(p);
+        for (vtkIdType c = first, k = 0; first < last && k < nw; ++k)
         {
-          ++c;
-        }
-        double at = crossings[c];
-        if (c + 1 < last && std::abs(crossings[c + 1] - k) < std::abs(at - k))
-        {
-          at = crossings[c + 1];
-        }
-        if (std::abs(at - k) * h < std::abs(values[base + k * stride[w]]))
-        {
-          crossingAt[p + k * pixels] = static_cast<float>(at);
+          while (c + 1 < last && crossings[c + 1] <= k)
+          {
+            ++c;
+          }
+          double at = crossings[c];
+          if (c + 1 < last && std::abs(crossings[c + 1] - k) < std::abs(at - k))
+          {
+            at = crossings[c + 1];
+          }
+          if (std::abs(at - k) * h < std::abs(values[base + k * stride[w]]))
+          {
+            crossingAt[p + k * pixels] = static_cast<float>(at);
+          }
         }
       }
-    }
-  });
+    });
 
   // Within each slice a voxel bounded by its column's crossing bounds its
   // neighbours too (SpreadInSlice). Without this, a voxel beside a face that
@@ -797,46 +856,49 @@ bool vtkShapeSimZBufferDistance::Compute(
     siteAt.assign(static_cast<size_t>(pixels) * nw, none);
     siteValue.assign(static_cast<size_t>(pixels) * nw, none);
   }
-  vtkSMPTools::For(0, nw, [&](int begin, int end) {
-    std::vector<float> base(pixels), best;
-    std::vector<uint8_t> source(pixels);
-    std::vector<vtkIdType> nearest;
-    for (int k = begin; k < end; ++k)
+  vtkSMPTools::For(0,
+    nw,
+    [&](int begin, int end)
     {
-      bool any = false;
-      for (vtkIdType p = 0; p < pixels; ++p)
+      std::vector<float> base(pixels), best;
+      std::vector<uint8_t> source(pixels);
+      std::vector<vtkIdType> nearest;
+      for (int k = begin; k < end; ++k)
       {
-        const float at = crossingAt[p + k * pixels];
-        const float own = std::abs(values[columnBase(p) + k * stride[w]]);
-        source[p] = !std::isnan(at);
-        base[p] = source[p] ? static_cast<float>(std::abs(at - k) * h) : own;
-        any = any || source[p];
-      }
-      if (!any)
-      {
-        continue;
-      }
-      SpreadInSlice(nu, nv, h, euclidean, base, source, nearest, best);
-      for (vtkIdType p = 0; p < pixels; ++p)
-      {
-        float& value = values[columnBase(p) + k * stride[w]];
-        if (!euclidean)
+        bool any = false;
+        for (vtkIdType p = 0; p < pixels; ++p)
         {
-          if (best[p] < std::abs(value))
+          const float at = crossingAt[p + k * pixels];
+          const float own = std::abs(values[columnBase(p) + k * stride[w]]);
+          source[p] = !std::isnan(at);
+          base[p] = source[p] ? static_cast<float>(std::abs(at - k) * h) : own;
+          any = any || source[p];
+        }
+        if (!any)
+        {
+          continue;
+        }
+        SpreadInSlice(nu, nv, h, euclidean, base, source, nearest, best);
+        for (vtkIdType p = 0; p < pixels; ++p)
+        {
+          float& value = values[columnBase(p) + k * stride[w]];
+          if (!euclidean)
           {
-            value = value < 0.0f ? -best[p] : best[p];
+            if (best[p] < std::abs(value))
+            {
+              value = value < 0.0f ? -best[p] : best[p];
+            }
+          }
+          else if (nearest[p] >= 0)
+          {
+            const vtkIdType q = nearest[p];
+            const double di = p % nu - q % nu, dj = p / nu - q / nu;
+            siteAt[p + k * pixels] = crossingAt[q + k * pixels];
+            siteValue[p + k * pixels] = static_cast<float>(di * di + dj * dj);
           }
         }
-        else if (nearest[p] >= 0)
-        {
-          const vtkIdType q = nearest[p];
-          const double di = p % nu - q % nu, dj = p / nu - q / nu;
-          siteAt[p + k * pixels] = crossingAt[q + k * pixels];
-          siteValue[p + k * pixels] = static_cast<float>(di * di + dj * dj);
-        }
       }
-    }
-  });
+    });
 
   if (euclidean)
   {
@@ -844,59 +906,62 @@ bool vtkShapeSimZBufferDistance::Compute(
     // slices (height k, d_k^2), its crossings (height z_c, 0) and the
     // neighbours' crossings found above; the voxel's distance is the
     // envelope's root at its height, its sign its slice's (voxel units).
-    vtkSMPTools::For(0, pixels, [&](vtkIdType begin, vtkIdType end) {
-      std::vector<std::pair<double, double>> sites;
-      std::vector<double> x, f, at(nw), out(nw), boundary;
-      std::vector<int> vertex;
-      for (int k = 0; k < nw; ++k)
+    vtkSMPTools::For(0,
+      pixels,
+      [&](vtkIdType begin, vtkIdType end)
       {
-        at[k] = k;
-      }
-      for (vtkIdType p = begin; p < end; ++p)
-      {
-        const vtkIdType base = columnBase(p);
-        sites.clear();
-        for (vtkIdType c = offsets[p]; c < offsets[p + 1]; ++c)
-        {
-          sites.emplace_back(crossings[c], 0.0);
-        }
+        std::vector<std::pair<double, double>> sites;
+        std::vector<double> x, f, at(nw), out(nw), boundary;
+        std::vector<int> vertex;
         for (int k = 0; k < nw; ++k)
         {
-          const float value = values[base + k * stride[w]];
-          if (!std::isinf(value))
+          at[k] = k;
+        }
+        for (vtkIdType p = begin; p < end; ++p)
+        {
+          const vtkIdType base = columnBase(p);
+          sites.clear();
+          for (vtkIdType c = offsets[p]; c < offsets[p + 1]; ++c)
           {
-            sites.emplace_back(k, static_cast<double>(value) * value / (h * h));
+            sites.emplace_back(crossings[c], 0.0);
           }
-          const float neighbour = siteAt[p + k * pixels];
-          if (!std::isnan(neighbour))
+          for (int k = 0; k < nw; ++k)
           {
-            sites.emplace_back(neighbour, siteValue[p + k * pixels]);
+            const float value = values[base + k * stride[w]];
+            if (!std::isinf(value))
+            {
+              sites.emplace_back(k, static_cast<double>(value) * value / (h * h));
+            }
+            const float neighbour = siteAt[p + k * pixels];
+            if (!std::isnan(neighbour))
+            {
+              sites.emplace_back(neighbour, siteValue[p + k * pixels]);
+            }
+          }
+          if (sites.empty())
+          {
+            continue; // no slice meets the shape: stays +inf
+          }
+          std::sort(sites.begin(), sites.end());
+          x.clear();
+          f.clear();
+          for (const auto& [position, value] : sites)
+          {
+            if (x.empty() || position > x.back())
+            {
+              x.push_back(position);
+              f.push_back(value);
+            } // equal heights: the first, lowest value is kept
+          }
+          LowerEnvelope(x, f, at.data(), nw, out.data(), vertex, boundary);
+          for (int k = 0; k < nw; ++k)
+          {
+            float& value = values[base + k * stride[w]];
+            const float d = static_cast<float>(std::sqrt(out[k]) * h);
+            value = value < 0.0f ? -d : d;
           }
         }
-        if (sites.empty())
-        {
-          continue; // no slice meets the shape: stays +inf
-        }
-        std::sort(sites.begin(), sites.end());
-        x.clear();
-        f.clear();
-        for (const auto& [position, value] : sites)
-        {
-          if (x.empty() || position > x.back())
-          {
-            x.push_back(position);
-            f.push_back(value);
-          } // equal heights: the first, lowest value is kept
-        }
-        LowerEnvelope(x, f, at.data(), nw, out.data(), vertex, boundary);
-        for (int k = 0; k < nw; ++k)
-        {
-          float& value = values[base + k * stride[w]];
-          const float d = static_cast<float>(std::sqrt(out[k]) * h);
-          value = value < 0.0f ? -d : d;
-        }
-      }
-    });
+      });
   }
   else
   {
@@ -905,14 +970,18 @@ bool vtkShapeSimZBufferDistance::Compute(
     // a + b <= s and changes nothing there; it still acts where the slices'
     // signs change without a crossing between them.
     const float s = static_cast<float>(h);
-    auto sweep = [&](int from, int to) {
-      vtkSMPTools::For(0, pixels, [&](vtkIdType begin, vtkIdType end) {
-        for (vtkIdType p = begin; p < end; ++p)
+    auto sweep = [&](int from, int to)
+    {
+      vtkSMPTools::For(0,
+        pixels,
+        [&](vtkIdType begin, vtkIdType end)
         {
-          const vtkIdType base = columnBase(p);
-          Propagate(values[base + from * stride[w]], values[base + to * stride[w]], s);
-        }
-      });
+          for (vtkIdType p = begin; p < end; ++p)
+          {
+            const vtkIdType base = columnBase(p);
+            Propagate(values[base + from * stride[w]], values[base + to * stride[w]], s);
+          }
+        });
     };
     for (int k = 1; k < nw; ++k)
     {

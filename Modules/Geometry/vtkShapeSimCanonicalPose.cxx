@@ -22,8 +22,9 @@ vtkShapeSimCanonicalPose::vtkShapeSimCanonicalPose() = default;
 vtkShapeSimCanonicalPose::~vtkShapeSimCanonicalPose() = default;
 
 //------------------------------------------------------------------------------
-int vtkShapeSimCanonicalPose::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimCanonicalPose::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* input = vtkPolyData::GetData(inputVector[0], 0);
   vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
@@ -39,8 +40,9 @@ int vtkShapeSimCanonicalPose::RequestData(
   if (mass->GetErrorCode() != 0 || mass->GetVolume() <= 0.0)
   {
     vtkErrorMacro("no canonical pose: " << errors->GetFirstError());
-    this->SetErrorCode(mass->GetErrorCode() ? mass->GetErrorCode()
-                                            : static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput));
+    this->SetErrorCode(mass->GetErrorCode()
+                         ? mass->GetErrorCode()
+                         : static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput));
     return 0;
   }
 

@@ -64,8 +64,9 @@ struct MomentSums
     {
       this->First[i].Add(det * s[i]);
     }
-    static constexpr int pairs[6][2] = { { 0, 0 }, { 1, 1 }, { 2, 2 }, { 0, 1 }, { 0, 2 },
-      { 1, 2 } };
+    static constexpr int pairs[6][2] = {
+      { 0, 0 }, { 1, 1 }, { 2, 2 }, { 0, 1 }, { 0, 2 }, { 1, 2 }
+    };
     for (int k = 0; k < 6; ++k)
     {
       const int i = pairs[k][0];
@@ -102,8 +103,9 @@ void vtkShapeSimMassProperties::Reset()
 }
 
 //------------------------------------------------------------------------------
-int vtkShapeSimMassProperties::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimMassProperties::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* input = vtkPolyData::GetData(inputVector[0], 0);
   vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
@@ -124,12 +126,14 @@ int vtkShapeSimMassProperties::RequestData(
   Eigen::Vector3d origin;
   bool haveOrigin = false;
   MomentSums sums;
-  auto vertex = [&](vtkIdType id) -> Eigen::Vector3d {
+  auto vertex = [&](vtkIdType id) -> Eigen::Vector3d
+  {
     double p[3];
     points->GetPoint(id, p);
     return Eigen::Vector3d(p[0], p[1], p[2]) - origin;
   };
-  auto setOrigin = [&](vtkIdType id) {
+  auto setOrigin = [&](vtkIdType id)
+  {
     if (!haveOrigin)
     {
       points->GetPoint(id, origin.data());
@@ -181,7 +185,7 @@ int vtkShapeSimMassProperties::RequestData(
   if (!(volume > 0.0) || !std::isfinite(volume))
   {
     vtkErrorMacro("the surface encloses no positive volume (volume "
-      << volume << "): it is open, inside-out or degenerate");
+                  << volume << "): it is open, inside-out or degenerate");
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
     return 0;
   }
@@ -203,8 +207,7 @@ int vtkShapeSimMassProperties::RequestData(
   const double c12 = sums.Second[5].Value() / 120.0;
   covariance << c00, c01, c02, c01, c11, c12, c02, c12, c22;
   covariance -= volume * r * r.transpose();
-  const Eigen::Matrix3d inertia =
-    covariance.trace() * Eigen::Matrix3d::Identity() - covariance;
+  const Eigen::Matrix3d inertia = covariance.trace() * Eigen::Matrix3d::Identity() - covariance;
 
   const Eigen::Vector3d centroid = origin + r;
   for (int i = 0; i < 3; ++i)

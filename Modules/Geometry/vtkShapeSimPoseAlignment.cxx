@@ -56,7 +56,10 @@ public:
   {
   }
 
-  uint64_t* Row(int j, int k) { return this->Bits.data() + (static_cast<size_t>(k) * Ny + j) * Words; }
+  uint64_t* Row(int j, int k)
+  {
+    return this->Bits.data() + (static_cast<size_t>(k) * Ny + j) * Words;
+  }
   const uint64_t* Row(int j, int k) const
   {
     return this->Bits.data() + (static_cast<size_t>(k) * Ny + j) * Words;
@@ -71,8 +74,8 @@ public:
       const int word = i >> 6;
       const int lo = i & 63;
       const int hi = std::min(63, lo + (last - i));
-      const uint64_t mask = (hi == 63 ? ~uint64_t(0) : ((uint64_t(1) << (hi + 1)) - 1)) &
-        ~((uint64_t(1) << lo) - 1);
+      const uint64_t mask =
+        (hi == 63 ? ~uint64_t(0) : ((uint64_t(1) << (hi + 1)) - 1)) & ~((uint64_t(1) << lo) - 1);
       row[word] |= mask;
       i += hi - lo + 1;
     }
@@ -174,8 +177,8 @@ bool SnapSignedPermutation(Matrix3& q)
 {
   Matrix3 snapped = q.array().round();
   if ((snapped - q).cwiseAbs().maxCoeff() > 1e-9 ||
-    (snapped.cwiseAbs().rowwise().sum().array() != 1.0).any() ||
-    (snapped.cwiseAbs().colwise().sum().array() != 1.0).any())
+      (snapped.cwiseAbs().rowwise().sum().array() != 1.0).any() ||
+      (snapped.cwiseAbs().colwise().sum().array() != 1.0).any())
   {
     return false;
   }
@@ -271,8 +274,8 @@ std::vector<Matrix3> SuperFibonacci(int n)
     const double R = std::sqrt(1.0 - t);
     const double alpha = 2.0 * M_PI * s / phi;
     const double beta = 2.0 * M_PI * s / psi;
-    const Eigen::Quaterniond q(R * std::cos(beta), r * std::sin(alpha), r * std::cos(alpha),
-      R * std::sin(beta));
+    const Eigen::Quaterniond q(
+      R * std::cos(beta), r * std::sin(alpha), r * std::cos(alpha), R * std::sin(beta));
     rotations.push_back(q.normalized().toRotationMatrix());
   }
   return rotations;
@@ -282,8 +285,9 @@ std::vector<Matrix3> SuperFibonacci(int n)
 std::vector<Matrix3> AxisPermutations()
 {
   std::vector<Matrix3> out;
-  const int perms[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 },
-    { 2, 1, 0 } };
+  const int perms[6][3] = {
+    { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 }, { 2, 1, 0 }
+  };
   for (const auto& p : perms)
   {
     for (int signs = 0; signs < 8; ++signs)
@@ -352,8 +356,9 @@ void vtkShapeSimPoseAlignment::Reset()
 }
 
 //------------------------------------------------------------------------------
-int vtkShapeSimPoseAlignment::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* inputA = vtkPolyData::GetData(inputVector[0], 0);
   vtkPolyData* inputB = vtkPolyData::GetData(inputVector[1], 0);
@@ -450,8 +455,8 @@ int vtkShapeSimPoseAlignment::RequestData(
   {
     // Unit volume, diagonal inertia: int x_d^2 = (I_e + I_f - I_d) / 2.
     const int e = (d + 1) % 3, f = (d + 2) % 3;
-    sigma[d] = std::sqrt(std::max(0.0,
-      std::max(mA[e] + mA[f] - mA[d], mB[e] + mB[f] - mB[d]) / 2.0));
+    sigma[d] =
+      std::sqrt(std::max(0.0, std::max(mA[e] + mA[f] - mA[d], mB[e] + mB[f] - mB[d]) / 2.0));
   }
   double limit[3];
   if (this->CaseName == "spherical")
@@ -554,7 +559,8 @@ int vtkShapeSimPoseAlignment::RequestData(
   // rotations about the symmetry axis (NaN otherwise) for the refinement.
   std::set<std::array<long long, 9>> seen;
   std::vector<double> candidateAngles;
-  auto evaluate = [&](Matrix3 q, double angle) {
+  auto evaluate = [&](Matrix3 q, double angle)
+  {
     // Skip a base when all its flipped versions were already tried.
     bool anyNew = false;
     for (const auto& s : flips)
@@ -591,7 +597,8 @@ int vtkShapeSimPoseAlignment::RequestData(
       candidateAngles.push_back(angle);
     }
   };
-  auto bestIndex = [&]() {
+  auto bestIndex = [&]()
+  {
     // First among equals: the unflipped pose wins ties.
     size_t best = 0;
     for (size_t i = 1; i < this->Candidates.size(); ++i)
@@ -665,18 +672,17 @@ int vtkShapeSimPoseAlignment::RequestData(
   std::ostringstream warning;
   if (this->CaseName == "spherical")
   {
-    warning << "ambiguous alignment: all three principal moments are within "
-            << 100 * tol << "%, the pose was chosen among " << this->Candidates.size()
-            << " sampled rotations";
+    warning << "ambiguous alignment: all three principal moments are within " << 100 * tol
+            << "%, the pose was chosen among " << this->Candidates.size() << " sampled rotations";
     this->Warnings.push_back(warning.str());
   }
   if (std::isfinite(runnerUp) &&
-    runnerUp - chosen.SymmetricDifference <= this->AmbiguityTolerance * runnerUp)
+      runnerUp - chosen.SymmetricDifference <= this->AmbiguityTolerance * runnerUp)
   {
     warning.str("");
     warning << "ambiguous alignment: a pose " << vtkMath::DegreesFromRadians(runnerUpAngle)
-            << " degrees away has nearly the same symmetric difference (" << runnerUp
-            << " vs " << chosen.SymmetricDifference << ")";
+            << " degrees away has nearly the same symmetric difference (" << runnerUp << " vs "
+            << chosen.SymmetricDifference << ")";
     this->Warnings.push_back(warning.str());
   }
   for (const std::string& w : this->Warnings)

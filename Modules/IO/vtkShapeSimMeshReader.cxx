@@ -54,7 +54,9 @@ struct ReadError : std::runtime_error
 
 std::string Lower(std::string text)
 {
-  std::transform(text.begin(), text.end(), text.begin(),
+  std::transform(text.begin(),
+    text.end(),
+    text.begin(),
     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return text;
 }
@@ -128,7 +130,7 @@ std::vector<std::string_view> Tokens(std::string_view line)
   return tokens;
 }
 
-template <typename Function>
+template<typename Function>
 void ForEachLine(std::string_view data, Function&& function)
 {
   size_t start = 0;
@@ -155,7 +157,10 @@ std::string LineRef(size_t line)
 class ExactPointMerger
 {
 public:
-  explicit ExactPointMerger(vtkPoints* points) : Points(points) {}
+  explicit ExactPointMerger(vtkPoints* points)
+    : Points(points)
+  {
+  }
   vtkIdType Insert(double x, double y, double z)
   {
     // +0.0 turns -0 into +0 so both spellings of zero merge.
@@ -229,7 +234,7 @@ vtkSmartPointer<vtkPolyData> ReadBinaryStl(const std::string& data)
   if (data.size() < 84)
   {
     throw ReadError("truncated binary STL: " + std::to_string(data.size()) +
-      " bytes, shorter than the 84-byte header");
+                    " bytes, shorter than the 84-byte header");
   }
   std::uint32_t count = 0;
   std::memcpy(&count, data.data() + 80, 4);
@@ -238,8 +243,8 @@ vtkSmartPointer<vtkPolyData> ReadBinaryStl(const std::string& data)
   if (needed > data.size())
   {
     throw ReadError("truncated binary STL: header claims " + std::to_string(count) +
-      " triangles (" + std::to_string(needed) + " bytes) but the file has " +
-      std::to_string(data.size()) + " bytes");
+                    " triangles (" + std::to_string(needed) + " bytes) but the file has " +
+                    std::to_string(data.size()) + " bytes");
   }
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -275,67 +280,69 @@ vtkSmartPointer<vtkPolyData> ReadAsciiStl(const std::string& data)
   std::vector<vtkIdType> loop;
   bool inFacet = false;
   size_t lastLine = 0;
-  ForEachLine(data, [&](std::string_view line, size_t number) {
-    lastLine = number;
-    const auto tokens = Tokens(line);
-    if (tokens.empty())
+  ForEachLine(data,
+    [&](std::string_view line, size_t number)
     {
-      return;
-    }
-    const std::string keyword = Lower(std::string(tokens[0]));
-    if (keyword == "solid" || keyword == "endsolid" || keyword == "outer" ||
-      keyword == "endloop")
-    {
-      return;
-    }
-    if (keyword == "facet")
-    {
-      if (inFacet)
+      lastLine = number;
+      const auto tokens = Tokens(line);
+      if (tokens.empty())
       {
-        throw ReadError(LineRef(number) + "'facet' inside a facet");
+        return;
       }
-      inFacet = true;
-      loop.clear();
-    }
-    else if (keyword == "vertex")
-    {
-      double x[3];
-      if (!inFacet)
+      const std::string keyword = Lower(std::string(tokens[0]));
+      if (keyword == "solid" || keyword == "endsolid" || keyword == "outer" || keyword == "endloop")
       {
-        throw ReadError(LineRef(number) + "'vertex' outside a facet");
+        return;
       }
-      if (tokens.size() != 4)
+      if (keyword == "facet")
       {
-        throw ReadError(LineRef(number) + "a vertex needs 3 coordinates");
-      }
-      for (int k = 0; k < 3; ++k)
-      {
-        if (!ParseDouble(tokens[k + 1], x[k]))
+        if (inFacet)
         {
-          throw ReadError(
-            LineRef(number) + "non-numeric coordinate '" + std::string(tokens[k + 1]) + "'");
+          throw ReadError(LineRef(number) + "'facet' inside a facet");
         }
-        if (!std::isfinite(x[k]))
-        {
-          throw ReadError(LineRef(number) + "non-finite coordinate (NaN or inf)");
-        }
+        inFacet = true;
+        loop.clear();
       }
-      loop.push_back(merger.Insert(x[0], x[1], x[2]));
-    }
-    else if (keyword == "endfacet")
-    {
-      if (!inFacet || loop.size() < 3)
+      else if (keyword == "vertex")
       {
-        throw ReadError(LineRef(number) + "facet with fewer than 3 vertices");
+        double x[3];
+        if (!inFacet)
+        {
+          throw ReadError(LineRef(number) + "'vertex' outside a facet");
+        }
+        if (tokens.size() != 4)
+        {
+          throw ReadError(LineRef(number) + "a vertex needs 3 coordinates");
+        }
+        for (int k = 0; k < 3; ++k)
+        {
+          if (!ParseDouble(tokens[k + 1], x[k]))
+          {
+            throw ReadError(
+              LineRef(number) + "non-numeric coordinate '" + std::string(tokens[k + 1]) + "'");
+          }
+          if (!std::isfinite(x[k]))
+          {
+            throw ReadError(LineRef(number) + "non-finite coordinate (NaN or inf)");
+          }
+        }
+        loop.push_back(merger.Insert(x[0], x[1], x[2]));
       }
-      polys->InsertNextCell(static_cast<vtkIdType>(loop.size()), loop.data());
-      inFacet = false;
-    }
-    else
-    {
-      throw ReadError(LineRef(number) + "unexpected '" + std::string(tokens[0]) + "' in ascii STL");
-    }
-  });
+      else if (keyword == "endfacet")
+      {
+        if (!inFacet || loop.size() < 3)
+        {
+          throw ReadError(LineRef(number) + "facet with fewer than 3 vertices");
+        }
+        polys->InsertNextCell(static_cast<vtkIdType>(loop.size()), loop.data());
+        inFacet = false;
+      }
+      else
+      {
+        throw ReadError(
+          LineRef(number) + "unexpected '" + std::string(tokens[0]) + "' in ascii STL");
+      }
+    });
   if (inFacet)
   {
     throw ReadError(LineRef(lastLine) + "file ends inside a facet (truncated ascii STL)");
@@ -374,80 +381,83 @@ vtkSmartPointer<vtkPolyData> ReadObj(const std::string& data, vtkIdType& lineCou
   std::vector<vtkIdType> face;
   long long maxIndex = -1;
   size_t maxIndexLine = 0;
-  ForEachLine(data, [&](std::string_view line, size_t number) {
-    const auto tokens = Tokens(line);
-    if (tokens.empty())
+  ForEachLine(data,
+    [&](std::string_view line, size_t number)
     {
-      return;
-    }
-    if (tokens[0] == "v")
-    {
-      if (tokens.size() < 4)
+      const auto tokens = Tokens(line);
+      if (tokens.empty())
       {
-        throw ReadError(LineRef(number) + "a vertex needs 3 coordinates");
+        return;
       }
-      double x[3];
-      for (int k = 0; k < 3; ++k)
+      if (tokens[0] == "v")
       {
-        if (!ParseDouble(tokens[k + 1], x[k]))
+        if (tokens.size() < 4)
         {
-          throw ReadError(
-            LineRef(number) + "non-numeric coordinate '" + std::string(tokens[k + 1]) + "'");
+          throw ReadError(LineRef(number) + "a vertex needs 3 coordinates");
         }
-        if (!std::isfinite(x[k]))
+        double x[3];
+        for (int k = 0; k < 3; ++k)
         {
-          throw ReadError(LineRef(number) + "non-finite coordinate (NaN or inf)");
+          if (!ParseDouble(tokens[k + 1], x[k]))
+          {
+            throw ReadError(
+              LineRef(number) + "non-numeric coordinate '" + std::string(tokens[k + 1]) + "'");
+          }
+          if (!std::isfinite(x[k]))
+          {
+            throw ReadError(LineRef(number) + "non-finite coordinate (NaN or inf)");
+          }
         }
+        points->InsertNextPoint(x);
       }
-      points->InsertNextPoint(x);
-    }
-    else if (tokens[0] == "f")
-    {
-      face.clear();
-      const long long defined = points->GetNumberOfPoints();
-      for (size_t k = 1; k < tokens.size(); ++k)
+      else if (tokens[0] == "f")
       {
-        const std::string_view position = tokens[k].substr(0, tokens[k].find('/'));
-        long long index = 0;
-        if (!ParseInt(position, index))
+        face.clear();
+        const long long defined = points->GetNumberOfPoints();
+        for (size_t k = 1; k < tokens.size(); ++k)
         {
-          throw ReadError(
-            LineRef(number) + "non-numeric face index '" + std::string(tokens[k]) + "'");
+          const std::string_view position = tokens[k].substr(0, tokens[k].find('/'));
+          long long index = 0;
+          if (!ParseInt(position, index))
+          {
+            throw ReadError(
+              LineRef(number) + "non-numeric face index '" + std::string(tokens[k]) + "'");
+          }
+          if (index == 0)
+          {
+            throw ReadError(LineRef(number) + "face index 0 (OBJ indices start at 1)");
+          }
+          // Negative indices count back from the last vertex defined so far.
+          const long long zeroBased = index < 0 ? defined + index : index - 1;
+          if (zeroBased < 0)
+          {
+            throw ReadError(LineRef(number) + "relative face index " + std::to_string(index) +
+                            " points before the first vertex (" + std::to_string(defined) +
+                            " defined)");
+          }
+          if (zeroBased > maxIndex)
+          {
+            maxIndex = zeroBased;
+            maxIndexLine = number;
+          }
+          face.push_back(static_cast<vtkIdType>(zeroBased));
         }
-        if (index == 0)
+        if (face.size() < 3)
         {
-          throw ReadError(LineRef(number) + "face index 0 (OBJ indices start at 1)");
+          throw ReadError(LineRef(number) + "face with fewer than 3 vertices");
         }
-        // Negative indices count back from the last vertex defined so far.
-        const long long zeroBased = index < 0 ? defined + index : index - 1;
-        if (zeroBased < 0)
-        {
-          throw ReadError(LineRef(number) + "relative face index " + std::to_string(index) +
-            " points before the first vertex (" + std::to_string(defined) + " defined)");
-        }
-        if (zeroBased > maxIndex)
-        {
-          maxIndex = zeroBased;
-          maxIndexLine = number;
-        }
-        face.push_back(static_cast<vtkIdType>(zeroBased));
+        polys->InsertNextCell(static_cast<vtkIdType>(face.size()), face.data());
       }
-      if (face.size() < 3)
+      else if (tokens[0] == "l" || tokens[0] == "p")
       {
-        throw ReadError(LineRef(number) + "face with fewer than 3 vertices");
+        ++lineCount;
       }
-      polys->InsertNextCell(static_cast<vtkIdType>(face.size()), face.data());
-    }
-    else if (tokens[0] == "l" || tokens[0] == "p")
-    {
-      ++lineCount;
-    }
-    // Other records (vt, vn, o, g, s, usemtl, mtllib, comments) carry no geometry.
-  });
+      // Other records (vt, vn, o, g, s, usemtl, mtllib, comments) carry no geometry.
+    });
   if (maxIndex >= points->GetNumberOfPoints())
   {
     throw ReadError(LineRef(maxIndexLine) + "face index " + std::to_string(maxIndex + 1) +
-      " out of range (" + std::to_string(points->GetNumberOfPoints()) + " vertices)");
+                    " out of range (" + std::to_string(points->GetNumberOfPoints()) + " vertices)");
   }
   return NewPolyData(points, polys);
 }
@@ -476,7 +486,7 @@ std::vector<double> PrecheckPly(const std::string& data)
   {
     std::string Name;
     std::uint64_t Count = 0;
-    std::uint64_t FixedBytes = 0;  // scalar properties
+    std::uint64_t FixedBytes = 0;   // scalar properties
     std::uint64_t MinListBytes = 0; // list properties, at their smallest
     std::uint64_t MinTokens = 0;
     std::vector<std::pair<std::string, std::string>> Scalars; // (type, name)
@@ -484,76 +494,92 @@ std::vector<double> PrecheckPly(const std::string& data)
   };
   std::vector<Element> elements;
   std::string format;
-  auto typeSize = [](const std::string& type) -> int {
-    static const std::unordered_map<std::string, int> sizes{ { "char", 1 }, { "int8", 1 },
-      { "uchar", 1 }, { "uint8", 1 }, { "short", 2 }, { "int16", 2 }, { "ushort", 2 },
-      { "uint16", 2 }, { "int", 4 }, { "int32", 4 }, { "uint", 4 }, { "uint32", 4 },
-      { "float", 4 }, { "float32", 4 }, { "double", 8 }, { "float64", 8 } };
+  auto typeSize = [](const std::string& type) -> int
+  {
+    static const std::unordered_map<std::string, int> sizes{ { "char", 1 },
+      { "int8", 1 },
+      { "uchar", 1 },
+      { "uint8", 1 },
+      { "short", 2 },
+      { "int16", 2 },
+      { "ushort", 2 },
+      { "uint16", 2 },
+      { "int", 4 },
+      { "int32", 4 },
+      { "uint", 4 },
+      { "uint32", 4 },
+      { "float", 4 },
+      { "float32", 4 },
+      { "double", 8 },
+      { "float64", 8 } };
     auto found = sizes.find(type);
     return found == sizes.end() ? 0 : found->second;
   };
   bool hasX = false;
-  ForEachLine(std::string_view(data).substr(0, bodyStart), [&](std::string_view line, size_t number) {
-    const auto tokens = Tokens(line);
-    if (tokens.empty())
+  ForEachLine(std::string_view(data).substr(0, bodyStart),
+    [&](std::string_view line, size_t number)
     {
-      return;
-    }
-    if (tokens[0] == "format" && tokens.size() >= 2)
-    {
-      format = std::string(tokens[1]);
-    }
-    else if (tokens[0] == "element")
-    {
-      long long count = 0;
-      if (tokens.size() != 3 || !ParseInt(tokens[2], count) || count < 0)
+      const auto tokens = Tokens(line);
+      if (tokens.empty())
       {
-        throw ReadError(LineRef(number) + "malformed PLY element line");
+        return;
       }
-      elements.push_back({ std::string(tokens[1]), static_cast<std::uint64_t>(count), 0, 0, 0, {}, false });
-    }
-    else if (tokens[0] == "property")
-    {
-      if (elements.empty())
+      if (tokens[0] == "format" && tokens.size() >= 2)
       {
-        throw ReadError(LineRef(number) + "PLY property before any element");
+        format = std::string(tokens[1]);
       }
-      Element& element = elements.back();
-      if (tokens.size() == 5 && tokens[1] == "list")
+      else if (tokens[0] == "element")
       {
-        const int countSize = typeSize(std::string(tokens[2]));
-        const int itemSize = typeSize(std::string(tokens[3]));
-        if (!countSize || !itemSize)
+        long long count = 0;
+        if (tokens.size() != 3 || !ParseInt(tokens[2], count) || count < 0)
         {
-          throw ReadError(LineRef(number) + "unknown PLY property type");
+          throw ReadError(LineRef(number) + "malformed PLY element line");
         }
-        const bool isFace = tokens[4].find("vertex_ind") != std::string_view::npos;
-        element.MinListBytes += countSize + (isFace ? 3 * itemSize : 0);
-        element.HasList = true;
-        element.MinTokens += isFace ? 4 : 1;
+        elements.push_back(
+          { std::string(tokens[1]), static_cast<std::uint64_t>(count), 0, 0, 0, {}, false });
       }
-      else if (tokens.size() == 3)
+      else if (tokens[0] == "property")
       {
-        const int size = typeSize(std::string(tokens[1]));
-        if (!size)
+        if (elements.empty())
         {
-          throw ReadError(LineRef(number) + "unknown PLY property type '" +
-            std::string(tokens[1]) + "'");
+          throw ReadError(LineRef(number) + "PLY property before any element");
         }
-        element.FixedBytes += size;
-        element.MinTokens += 1;
-        element.Scalars.emplace_back(std::string(tokens[1]), std::string(tokens[2]));
-        if (element.Name == "vertex" && tokens[2] == "x")
+        Element& element = elements.back();
+        if (tokens.size() == 5 && tokens[1] == "list")
         {
-          hasX = true;
+          const int countSize = typeSize(std::string(tokens[2]));
+          const int itemSize = typeSize(std::string(tokens[3]));
+          if (!countSize || !itemSize)
+          {
+            throw ReadError(LineRef(number) + "unknown PLY property type");
+          }
+          const bool isFace = tokens[4].find("vertex_ind") != std::string_view::npos;
+          element.MinListBytes += countSize + (isFace ? 3 * itemSize : 0);
+          element.HasList = true;
+          element.MinTokens += isFace ? 4 : 1;
+        }
+        else if (tokens.size() == 3)
+        {
+          const int size = typeSize(std::string(tokens[1]));
+          if (!size)
+          {
+            throw ReadError(
+              LineRef(number) + "unknown PLY property type '" + std::string(tokens[1]) + "'");
+          }
+          element.FixedBytes += size;
+          element.MinTokens += 1;
+          element.Scalars.emplace_back(std::string(tokens[1]), std::string(tokens[2]));
+          if (element.Name == "vertex" && tokens[2] == "x")
+          {
+            hasX = true;
+          }
+        }
+        else
+        {
+          throw ReadError(LineRef(number) + "malformed PLY property line");
         }
       }
-      else
-      {
-        throw ReadError(LineRef(number) + "malformed PLY property line");
-      }
-    }
-  });
+    });
   std::uint64_t vertices = 0, faces = 0;
   for (const auto& element : elements)
   {
@@ -569,20 +595,21 @@ std::vector<double> PrecheckPly(const std::string& data)
     throw ReadError("PLY vertex element has no x/y/z properties");
   }
   const std::uint64_t bodySize = data.size() - bodyStart;
-  const std::string declared = "header declares " + std::to_string(vertices) +
-    " vertices and " + std::to_string(faces) + " faces";
+  const std::string declared = "header declares " + std::to_string(vertices) + " vertices and " +
+                               std::to_string(faces) + " faces";
   if (format == "binary_little_endian" || format == "binary_big_endian")
   {
     long double needed = 0;
     for (const auto& element : elements)
     {
-      needed += static_cast<long double>(element.Count) * (element.FixedBytes + element.MinListBytes);
+      needed +=
+        static_cast<long double>(element.Count) * (element.FixedBytes + element.MinListBytes);
     }
     if (needed > bodySize)
     {
       throw ReadError("truncated PLY: " + declared + " (at least " +
-        std::to_string(static_cast<std::uint64_t>(needed)) + " bytes) but the body has " +
-        std::to_string(bodySize) + " bytes");
+                      std::to_string(static_cast<std::uint64_t>(needed)) +
+                      " bytes) but the body has " + std::to_string(bodySize) + " bytes");
     }
   }
   else if (format == "ascii")
@@ -593,23 +620,25 @@ std::vector<double> PrecheckPly(const std::string& data)
       needed += static_cast<long double>(element.Count) * element.MinTokens;
     }
     std::uint64_t tokens = 0;
-    ForEachLine(std::string_view(data).substr(bodyStart), [&](std::string_view line, size_t number) {
-      for (auto token : Tokens(line))
+    ForEachLine(std::string_view(data).substr(bodyStart),
+      [&](std::string_view line, size_t number)
       {
-        double value;
-        if (!ParseDouble(token, value))
+        for (auto token : Tokens(line))
         {
-          throw ReadError("PLY body line " + std::to_string(number) + ": non-numeric value '" +
-            std::string(token.substr(0, 40)) + "'");
+          double value;
+          if (!ParseDouble(token, value))
+          {
+            throw ReadError("PLY body line " + std::to_string(number) + ": non-numeric value '" +
+                            std::string(token.substr(0, 40)) + "'");
+          }
+          ++tokens;
         }
-        ++tokens;
-      }
-    });
+      });
     if (needed > tokens)
     {
       throw ReadError("truncated PLY: " + declared + " (at least " +
-        std::to_string(static_cast<std::uint64_t>(needed)) + " values) but the body has " +
-        std::to_string(tokens));
+                      std::to_string(static_cast<std::uint64_t>(needed)) +
+                      " values) but the body has " + std::to_string(tokens));
     }
   }
   else
@@ -632,12 +661,13 @@ std::vector<double> PrecheckPly(const std::string& data)
       anyDouble = anyDouble || type == "double" || type == "float64";
     }
   }
-  auto isReal = [&](int a) {
+  auto isReal = [&](int a)
+  {
     const std::string& type = first.Scalars[axis[a]].first;
     return type == "double" || type == "float64" || type == "float" || type == "float32";
   };
   if (first.Name != "vertex" || first.HasList || !anyDouble || axis[0] < 0 || axis[1] < 0 ||
-    axis[2] < 0 || !isReal(0) || !isReal(1) || !isReal(2))
+      axis[2] < 0 || !isReal(0) || !isReal(1) || !isReal(2))
   {
     return coordinates;
   }
@@ -645,24 +675,26 @@ std::vector<double> PrecheckPly(const std::string& data)
   if (format == "ascii")
   {
     std::uint64_t row = 0;
-    ForEachLine(std::string_view(data).substr(bodyStart), [&](std::string_view line, size_t) {
-      if (row >= vertices)
+    ForEachLine(std::string_view(data).substr(bodyStart),
+      [&](std::string_view line, size_t)
       {
-        return;
-      }
-      const auto tokens = Tokens(line);
-      if (tokens.size() < first.Scalars.size())
-      {
-        return; // blank line
-      }
-      for (int a = 0; a < 3; ++a)
-      {
-        double value = 0;
-        ParseDouble(tokens[axis[a]], value);
-        coordinates.push_back(value);
-      }
-      ++row;
-    });
+        if (row >= vertices)
+        {
+          return;
+        }
+        const auto tokens = Tokens(line);
+        if (tokens.size() < first.Scalars.size())
+        {
+          return; // blank line
+        }
+        for (int a = 0; a < 3; ++a)
+        {
+          double value = 0;
+          ParseDouble(tokens[axis[a]], value);
+          coordinates.push_back(value);
+        }
+        ++row;
+      });
     return coordinates;
   }
   std::vector<size_t> offset(first.Scalars.size(), 0);
@@ -671,7 +703,8 @@ std::vector<double> PrecheckPly(const std::string& data)
     offset[k] = offset[k - 1] + typeSize(first.Scalars[k - 1].first);
   }
   const bool swap = format == "binary_big_endian";
-  auto load = [&](const char* at, const std::string& type) -> double {
+  auto load = [&](const char* at, const std::string& type) -> double
+  {
     const int size = typeSize(type);
     unsigned char bytes[8];
     std::memcpy(bytes, at, size);
@@ -701,7 +734,7 @@ std::vector<double> PrecheckPly(const std::string& data)
 }
 
 // Runs a VTK reader, turning its error events into a ReadError.
-template <typename Reader>
+template<typename Reader>
 vtkSmartPointer<vtkPolyData> RunVtkReader(Reader* reader, const std::string& what)
 {
   vtkNew<vtkShapeSimErrorObserver> observer;
@@ -725,7 +758,10 @@ class OffImporter : public OpenMesh::IO::ImporterT<OffMesh>
 {
 public:
   using Base = OpenMesh::IO::ImporterT<OffMesh>;
-  explicit OffImporter(OffMesh& mesh) : Base(mesh) {}
+  explicit OffImporter(OffMesh& mesh)
+    : Base(mesh)
+  {
+  }
   OpenMesh::FaceHandle add_face(const VHandles& indices) override
   {
     std::vector<long long> face;
@@ -736,11 +772,13 @@ public:
     this->Faces.push_back(std::move(face));
     return OpenMesh::FaceHandle(); // nothing is stored per face
   }
-  void add_face_texcoords(OpenMesh::FaceHandle, OpenMesh::VertexHandle,
+  void add_face_texcoords(OpenMesh::FaceHandle,
+    OpenMesh::VertexHandle,
     const std::vector<OpenMesh::Vec2f>&) override
   {
   }
-  void add_face_texcoords(OpenMesh::FaceHandle, OpenMesh::VertexHandle,
+  void add_face_texcoords(OpenMesh::FaceHandle,
+    OpenMesh::VertexHandle,
     const std::vector<OpenMesh::Vec3f>&) override
   {
   }
@@ -753,19 +791,23 @@ public:
 // into zeros and reads coordinates as float; so comments are stripped and every
 // ascii line is checked here (keeping the coordinates in double precision), and
 // OpenMesh reads the cleaned text.
-std::string CleanAsciiOff(
-  const std::string& data, long long& vertices, long long& faces, std::vector<double>& coordinates)
+std::string CleanAsciiOff(const std::string& data,
+  long long& vertices,
+  long long& faces,
+  std::vector<double>& coordinates)
 {
   std::vector<std::pair<std::vector<std::string_view>, size_t>> lines;
   std::string cleaned;
-  ForEachLine(data, [&](std::string_view line, size_t number) {
-    const size_t hash = line.find('#');
-    auto tokens = Tokens(hash == std::string_view::npos ? line : line.substr(0, hash));
-    if (!tokens.empty())
+  ForEachLine(data,
+    [&](std::string_view line, size_t number)
     {
-      lines.emplace_back(std::move(tokens), number);
-    }
-  });
+      const size_t hash = line.find('#');
+      auto tokens = Tokens(hash == std::string_view::npos ? line : line.substr(0, hash));
+      if (!tokens.empty())
+      {
+        lines.emplace_back(std::move(tokens), number);
+      }
+    });
   if (lines.empty() || lines[0].first[0].find("OFF") == std::string_view::npos)
   {
     throw ReadError("not an OFF file (no OFF keyword)");
@@ -779,7 +821,7 @@ std::string CleanAsciiOff(
     next = 2;
   }
   if (counts.size() < 2 || !ParseInt(counts[0], vertices) || !ParseInt(counts[1], faces) ||
-    vertices < 0 || faces < 0)
+      vertices < 0 || faces < 0)
   {
     throw ReadError("malformed OFF header (expected vertex and face counts)");
   }
@@ -791,14 +833,14 @@ std::string CleanAsciiOff(
   if (6.0L * vertices + 8.0L * faces > data.size())
   {
     throw ReadError("truncated OFF: header declares " + std::to_string(vertices) +
-      " vertices and " + std::to_string(faces) + " faces, more than " +
-      std::to_string(data.size()) + " bytes can hold");
+                    " vertices and " + std::to_string(faces) + " faces, more than " +
+                    std::to_string(data.size()) + " bytes can hold");
   }
   if (lines.size() < next + static_cast<size_t>(vertices + faces))
   {
     throw ReadError("truncated OFF: header declares " + std::to_string(vertices) +
-      " vertices and " + std::to_string(faces) + " faces, the file has " +
-      std::to_string(lines.size() - next) + " data lines");
+                    " vertices and " + std::to_string(faces) + " faces, the file has " +
+                    std::to_string(lines.size() - next) + " data lines");
   }
   cleaned = "OFF\n";
   for (auto token : counts)
@@ -848,13 +890,13 @@ std::string CleanAsciiOff(
         long long index = 0;
         if (!ParseInt(tokens[k], index))
         {
-          throw ReadError(LineRef(number) + "non-integer vertex index '" +
-            std::string(tokens[k]) + "'");
+          throw ReadError(
+            LineRef(number) + "non-integer vertex index '" + std::string(tokens[k]) + "'");
         }
         if (index < 0 || index >= vertices)
         {
           throw ReadError(LineRef(number) + "vertex index " + std::to_string(index) +
-            " out of range (" + std::to_string(vertices) + " vertices)");
+                          " out of range (" + std::to_string(vertices) + " vertices)");
         }
       }
     }
@@ -887,16 +929,15 @@ vtkSmartPointer<vtkPolyData> ReadOff(const std::string& path, const std::string&
     std::uint32_t raw[2];
     std::memcpy(raw, data.data() + at + 1, sizeof raw);
     // The format is big-endian.
-    auto swap = [](std::uint32_t v) {
-      return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24);
-    };
+    auto swap = [](std::uint32_t v)
+    { return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24); };
     vertices = swap(raw[0]);
     faces = swap(raw[1]);
     if (12.0L * vertices + 16.0L * faces > data.size())
     {
       throw ReadError("truncated binary OFF: header declares " + std::to_string(vertices) +
-        " vertices and " + std::to_string(faces) + " faces, more than " +
-        std::to_string(data.size()) + " bytes can hold");
+                      " vertices and " + std::to_string(faces) + " faces, more than " +
+                      std::to_string(data.size()) + " bytes can hold");
     }
   }
   else
@@ -926,11 +967,12 @@ vtkSmartPointer<vtkPolyData> ReadOff(const std::string& path, const std::string&
     throw ReadError("OpenMesh could not parse the OFF file");
   }
   if (static_cast<long long>(mesh.n_vertices()) != vertices ||
-    static_cast<long long>(importer.Faces.size()) != faces)
+      static_cast<long long>(importer.Faces.size()) != faces)
   {
     throw ReadError("malformed OFF: read " + std::to_string(mesh.n_vertices()) + " of " +
-      std::to_string(vertices) + " vertices and " + std::to_string(importer.Faces.size()) +
-      " of " + std::to_string(faces) + " faces");
+                    std::to_string(vertices) + " vertices and " +
+                    std::to_string(importer.Faces.size()) + " of " + std::to_string(faces) +
+                    " faces");
   }
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -958,7 +1000,8 @@ vtkSmartPointer<vtkPolyData> ReadOff(const std::string& path, const std::string&
       if (index < 0 || index >= vertices)
       {
         throw ReadError("OFF face " + std::to_string(f) + ": vertex index " +
-          std::to_string(index) + " out of range (" + std::to_string(vertices) + " vertices)");
+                        std::to_string(index) + " out of range (" + std::to_string(vertices) +
+                        " vertices)");
       }
       ids.push_back(static_cast<vtkIdType>(index));
     }
@@ -974,8 +1017,10 @@ vtkSmartPointer<vtkPolyData> ReadOff(const std::string& path, const std::string&
 // ---------------------------------------------------------------- VTK/VTP
 // Both VTK readers allocate the declared counts: bound them by the file size
 // (zlib compresses at most ~1032:1, hence the factor for VTP).
-void PrecheckDeclaredCounts(const std::string& data, const std::vector<std::string>& keys,
-  bool xmlAttributes, long double bytesPerItemFloor)
+void PrecheckDeclaredCounts(const std::string& data,
+  const std::vector<std::string>& keys,
+  bool xmlAttributes,
+  long double bytesPerItemFloor)
 {
   const std::string_view head(data.data(), std::min<size_t>(data.size(), 1 << 20));
   for (const auto& key : keys)
@@ -1006,12 +1051,14 @@ void PrecheckDeclaredCounts(const std::string& data, const std::vector<std::stri
       if (count * bytesPerItemFloor > static_cast<long double>(data.size()))
       {
         std::string label = key;
-        label.erase(std::remove_if(label.begin(), label.end(),
-                      [](char c) { return c == '\n' || c == '=' || c == ' '; }),
+        label.erase(
+          std::remove_if(
+            label.begin(), label.end(), [](char c) { return c == '\n' || c == '=' || c == ' '; }),
           label.end());
-        throw ReadError("declared " + label +
-          " count " + std::string(head.substr(p, std::min<size_t>(q - p, 30))) +
-          " is more than the file's " + std::to_string(data.size()) + " bytes can hold");
+        throw ReadError("declared " + label + " count " +
+                        std::string(head.substr(p, std::min<size_t>(q - p, 30))) +
+                        " is more than the file's " + std::to_string(data.size()) +
+                        " bytes can hold");
       }
       at = q;
     }
@@ -1026,7 +1073,9 @@ vtkSmartPointer<vtkPolyData> ReadLegacyVtk(const std::string& path, const std::s
   }
   // Ascii values take at least 2 bytes, binary at least 4.
   PrecheckDeclaredCounts(data,
-    { "\nPOINTS ", "\nPOLYGONS ", "\nTRIANGLE_STRIPS ", "\nLINES ", "\nVERTICES " }, false, 2);
+    { "\nPOINTS ", "\nPOLYGONS ", "\nTRIANGLE_STRIPS ", "\nLINES ", "\nVERTICES " },
+    false,
+    2);
   vtkNew<vtkPolyDataReader> reader;
   reader->SetFileName(path.c_str());
   if (!reader->IsFilePolyData())
@@ -1039,9 +1088,9 @@ vtkSmartPointer<vtkPolyData> ReadLegacyVtk(const std::string& path, const std::s
 vtkSmartPointer<vtkPolyData> ReadVtp(const std::string& path, const std::string& data)
 {
   PrecheckDeclaredCounts(data,
-    { "NumberOfPoints=", "NumberOfPolys=", "NumberOfStrips=", "NumberOfLines=",
-      "NumberOfVerts=" },
-    true, 12.0L / 1100.0L);
+    { "NumberOfPoints=", "NumberOfPolys=", "NumberOfStrips=", "NumberOfLines=", "NumberOfVerts=" },
+    true,
+    12.0L / 1100.0L);
   vtkNew<vtkXMLPolyDataReader> reader;
   if (!reader->CanReadFile(path.c_str()))
   {
@@ -1065,8 +1114,9 @@ void CheckAndDescribe(vtkPolyData* mesh, vtkIdType extraLines)
       throw ReadError("non-finite coordinate (NaN or inf) at point " + std::to_string(i));
     }
   }
-  vtkCellArray* arrays[] = { mesh->GetVerts(), mesh->GetLines(), mesh->GetPolys(),
-    mesh->GetStrips() };
+  vtkCellArray* arrays[] = {
+    mesh->GetVerts(), mesh->GetLines(), mesh->GetPolys(), mesh->GetStrips()
+  };
   for (int a = 0; a < 4; ++a)
   {
     if (!arrays[a])
@@ -1084,14 +1134,14 @@ void CheckAndDescribe(vtkPolyData* mesh, vtkIdType extraLines)
         if (ids[k] < 0 || ids[k] >= numberOfPoints)
         {
           throw ReadError("cell " + std::to_string(it->GetCurrentCellId()) + ": point index " +
-            std::to_string(ids[k]) + " out of range (" + std::to_string(numberOfPoints) +
-            " points)");
+                          std::to_string(ids[k]) + " out of range (" +
+                          std::to_string(numberOfPoints) + " points)");
         }
       }
       if (a == 2 && n < 3)
       {
         throw ReadError("face " + std::to_string(it->GetCurrentCellId()) + " has only " +
-          std::to_string(n) + " vertices");
+                        std::to_string(n) + " vertices");
       }
     }
   }
@@ -1153,11 +1203,12 @@ bool vtkShapeSimMeshReader::IsSupportedExtension(const std::string& path)
 {
   const std::string ext = Extension(path);
   return ext == ".stl" || ext == ".ply" || ext == ".obj" || ext == ".off" || ext == ".vtp" ||
-    ext == ".vtk";
+         ext == ".vtk";
 }
 
-int vtkShapeSimMeshReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+int vtkShapeSimMeshReader::RequestData(vtkInformation*,
+  vtkInformationVector**,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector);
   this->ErrorMessage.clear();
@@ -1187,8 +1238,8 @@ int vtkShapeSimMeshReader::RequestData(
     const std::string ext = Extension(path);
     if (!IsSupportedExtension(path))
     {
-      throw ReadError("unknown extension '" + ext +
-        "' (supported: .stl .ply .obj .off .vtp .vtk, any case)");
+      throw ReadError(
+        "unknown extension '" + ext + "' (supported: .stl .ply .obj .off .vtp .vtk, any case)");
     }
     const std::uintmax_t size = std::filesystem::file_size(path, error);
     if (error)
@@ -1220,7 +1271,7 @@ int vtkShapeSimMeshReader::RequestData(
       reader->SetFileName(path.c_str());
       mesh = RunVtkReader(reader.Get(), "VTK PLY reader");
       if (mesh->GetPoints() &&
-        coordinates.size() == 3 * static_cast<size_t>(mesh->GetNumberOfPoints()))
+          coordinates.size() == 3 * static_cast<size_t>(mesh->GetNumberOfPoints()))
       {
         vtkNew<vtkPoints> points;
         points->SetDataTypeToDouble();

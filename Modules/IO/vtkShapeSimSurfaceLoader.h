@@ -12,8 +12,8 @@
 #include "ShapeSimIOModule.h"
 #include "vtkNew.h"
 #include "vtkObject.h"
-#include "vtkSmartPointer.h"
 #include "vtkShapeSimSurfaceReport.h"
+#include "vtkSmartPointer.h"
 
 #include <string>
 

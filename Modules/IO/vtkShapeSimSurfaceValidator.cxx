@@ -56,7 +56,11 @@ std::string Format(double value)
 class UnionFind
 {
 public:
-  explicit UnionFind(size_t n) : Parent(n) { std::iota(this->Parent.begin(), this->Parent.end(), 0); }
+  explicit UnionFind(size_t n)
+    : Parent(n)
+  {
+    std::iota(this->Parent.begin(), this->Parent.end(), 0);
+  }
   size_t Find(size_t x)
   {
     while (this->Parent[x] != x)
@@ -76,7 +80,9 @@ private:
 class ParityUnionFind
 {
 public:
-  explicit ParityUnionFind(size_t n) : Parent(n), Parity(n, 0)
+  explicit ParityUnionFind(size_t n)
+    : Parent(n)
+    , Parity(n, 0)
   {
     std::iota(this->Parent.begin(), this->Parent.end(), 0);
   }
@@ -146,14 +152,15 @@ std::vector<EdgeUse> BuildEdgeUses(const std::vector<Triangle>& triangles)
       uses.push_back({ std::min(u, v), std::max(u, v), static_cast<vtkIdType>(f), u < v });
     }
   }
-  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    return x.A != y.A ? x.A < y.A : (x.B != y.B ? x.B < y.B : x.Face < y.Face);
-  });
+  std::sort(uses.begin(),
+    uses.end(),
+    [](const EdgeUse& x, const EdgeUse& y)
+    { return x.A != y.A ? x.A < y.A : (x.B != y.B ? x.B < y.B : x.Face < y.Face); });
   return uses;
 }
 
 // Calls function(first, last) for each run of uses of one undirected edge.
-template <typename Function>
+template<typename Function>
 void ForEachEdge(const std::vector<EdgeUse>& uses, Function&& function)
 {
   size_t i = 0;
@@ -180,12 +187,14 @@ bool IsWatertight(const std::vector<Triangle>& triangles)
   }
   const auto uses = BuildEdgeUses(triangles);
   bool watertight = !uses.empty();
-  ForEachEdge(uses, [&](size_t first, size_t last) {
-    if (last - first != 2 || uses[first].Forward == uses[first + 1].Forward)
+  ForEachEdge(uses,
+    [&](size_t first, size_t last)
     {
-      watertight = false;
-    }
-  });
+      if (last - first != 2 || uses[first].Forward == uses[first + 1].Forward)
+      {
+        watertight = false;
+      }
+    });
   return watertight;
 }
 
@@ -201,8 +210,10 @@ double Area(const std::vector<Vec3>& p, const Triangle& t)
 
 // Generalised winding number of `q` with respect to the triangles `faces`
 // (van Oosterom & Strackee solid angles): about +-1 inside a closed surface, 0 outside.
-double WindingNumber(const std::vector<Vec3>& p, const std::vector<Triangle>& triangles,
-  const std::vector<vtkIdType>& faces, const Vec3& q)
+double WindingNumber(const std::vector<Vec3>& p,
+  const std::vector<Triangle>& triangles,
+  const std::vector<vtkIdType>& faces,
+  const Vec3& q)
 {
   double total = 0.0;
   for (vtkIdType f : faces)
@@ -229,7 +240,8 @@ class Validation
 {
 public:
   Validation(const Parameters& parameters, vtkShapeSimSurfaceReport& report)
-    : Options(parameters), Report(report)
+    : Options(parameters)
+    , Report(report)
   {
   }
 
@@ -298,7 +310,7 @@ void Validation::Load(vtkPolyData* input)
         if (ids[k] < 0 || ids[k] >= n)
         {
           throw Refusal("face " + std::to_string(it->GetCurrentCellId()) +
-            " refers to a point that does not exist");
+                        " refers to a point that does not exist");
         }
       }
       this->Triangles.push_back({ ids[0], ids[1], ids[2] });
@@ -309,7 +321,7 @@ void Validation::Load(vtkPolyData* input)
   if (this->Triangles.empty())
   {
     throw Refusal(input->GetNumberOfLines() > 0 ? "lines but no faces: cannot enclose a volume"
-                                                 : "no faces: cannot enclose a volume");
+                                                : "no faces: cannot enclose a volume");
   }
   Eigen::AlignedBox3d box;
   for (const auto& t : this->Triangles)
@@ -371,10 +383,10 @@ void Validation::MergePoints()
   }
   if (merged > 0)
   {
-    this->AddDefect("coincident_points", merged,
-      "merged (tolerance " + Format(this->Options.MergeTolerance) +
-        " x bounding-box diagonal = " + Format(this->Options.MergeTolerance * this->Diagonal) +
-        ")");
+    this->AddDefect("coincident_points",
+      merged,
+      "merged (tolerance " + Format(this->Options.MergeTolerance) + " x bounding-box diagonal = " +
+        Format(this->Options.MergeTolerance * this->Diagonal) + ")");
   }
   if (collapsed > 0)
   {
@@ -402,23 +414,26 @@ void Validation::MergePoints()
 void Validation::RemoveDegenerateFaces()
 {
   const size_t before = this->Triangles.size();
-  this->Triangles.erase(std::remove_if(this->Triangles.begin(), this->Triangles.end(),
-                          [](const Triangle& t) {
-                            return t[0] == t[1] || t[1] == t[2] || t[2] == t[0];
-                          }),
+  this->Triangles.erase(
+    std::remove_if(this->Triangles.begin(),
+      this->Triangles.end(),
+      [](const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[2] == t[0]; }),
     this->Triangles.end());
   if (this->Triangles.size() != before)
   {
-    this->AddDefect("degenerate_faces", static_cast<vtkIdType>(before - this->Triangles.size()),
+    this->AddDefect("degenerate_faces",
+      static_cast<vtkIdType>(before - this->Triangles.size()),
       "removed (repeated vertex)");
   }
   // Zero-area faces with distinct corners close the surface topologically.
   const double threshold = 1e-12 * this->Diagonal * this->Diagonal;
-  const auto zeroArea = std::count_if(this->Triangles.begin(), this->Triangles.end(),
+  const auto zeroArea = std::count_if(this->Triangles.begin(),
+    this->Triangles.end(),
     [&](const Triangle& t) { return Area(this->Points, t) <= threshold; });
   if (zeroArea > 0)
   {
-    this->AddDefect("zero_area_faces", zeroArea,
+    this->AddDefect("zero_area_faces",
+      zeroArea,
       "kept (removing them would open a crack; they add no volume or area)");
   }
 }
@@ -448,9 +463,10 @@ void Validation::RemoveDuplicateFaces()
     const vtkIdType a = t[start], b = t[(start + 1) % 3], c = t[(start + 2) % 3];
     keys.push_back({ { a, std::min(b, c), std::max(b, c) }, b < c, f });
   }
-  std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
-    return x.Sorted != y.Sorted ? x.Sorted < y.Sorted : x.Face < y.Face;
-  });
+  std::sort(keys.begin(),
+    keys.end(),
+    [](const Key& x, const Key& y)
+    { return x.Sorted != y.Sorted ? x.Sorted < y.Sorted : x.Face < y.Face; });
   std::vector<char> keep(this->Triangles.size(), 1);
   vtkIdType sameWinding = 0, oppositePairs = 0;
   size_t i = 0;
@@ -502,9 +518,8 @@ void Validation::RemoveDuplicateFaces()
   }
   if (oppositePairs > 0)
   {
-    action += std::string(action.empty() ? "" : "; ") + "removed " +
-      std::to_string(oppositePairs) +
-      " oppositely wound pairs (internal walls, their volumes cancel)";
+    action += std::string(action.empty() ? "" : "; ") + "removed " + std::to_string(oppositePairs) +
+              " oppositely wound pairs (internal walls, their volumes cancel)";
   }
   this->AddDefect("duplicate_faces", sameWinding + 2 * oppositePairs, action);
   if (this->Triangles.empty())
@@ -521,29 +536,32 @@ void Validation::CheckManifoldness()
   // more than one fan at a vertex makes it non-manifold.
   const size_t corners = 3 * this->Triangles.size();
   UnionFind fans(corners);
-  auto corner = [&](vtkIdType face, vtkIdType vertex) {
+  auto corner = [&](vtkIdType face, vtkIdType vertex)
+  {
     const Triangle& t = this->Triangles[face];
     const int k = t[0] == vertex ? 0 : (t[1] == vertex ? 1 : 2);
     return static_cast<size_t>(3 * face + k);
   };
-  ForEachEdge(uses, [&](size_t first, size_t last) {
-    const size_t count = last - first;
-    if (count == 1)
+  ForEachEdge(uses,
+    [&](size_t first, size_t last)
     {
-      ++boundary;
-    }
-    else if (count > 2)
-    {
-      ++nonManifold;
-    }
-    else
-    {
-      const EdgeUse& x = uses[first];
-      const EdgeUse& y = uses[first + 1];
-      fans.Unite(corner(x.Face, x.A), corner(y.Face, x.A));
-      fans.Unite(corner(x.Face, x.B), corner(y.Face, x.B));
-    }
-  });
+      const size_t count = last - first;
+      if (count == 1)
+      {
+        ++boundary;
+      }
+      else if (count > 2)
+      {
+        ++nonManifold;
+      }
+      else
+      {
+        const EdgeUse& x = uses[first];
+        const EdgeUse& y = uses[first + 1];
+        fans.Unite(corner(x.Face, x.A), corner(y.Face, x.A));
+        fans.Unite(corner(x.Face, x.B), corner(y.Face, x.B));
+      }
+    });
   std::unordered_map<vtkIdType, size_t> firstFan;
   std::vector<char> nonManifoldVertex(this->Points.size(), 0);
   for (size_t c = 0; c < corners; ++c)
@@ -563,12 +581,14 @@ void Validation::CheckManifoldness()
   }
   if (nonManifold > 0)
   {
-    this->AddDefect("non_manifold_edges", nonManifold,
+    this->AddDefect("non_manifold_edges",
+      nonManifold,
       "kept if their faces pair up into a closed surface (checked below)");
   }
   if (vertices > 0)
   {
-    this->AddDefect("non_manifold_vertices", vertices, "kept (surface pieces touching at a vertex)");
+    this->AddDefect(
+      "non_manifold_vertices", vertices, "kept (surface pieces touching at a vertex)");
   }
 }
 
@@ -577,21 +597,23 @@ void Validation::MakeOrientationConsistent()
   const auto uses = BuildEdgeUses(this->Triangles);
   ParityUnionFind patches(this->Triangles.size());
   vtkIdType conflicts = 0;
-  ForEachEdge(uses, [&](size_t first, size_t last) {
-    if (last - first == 2)
+  ForEachEdge(uses,
+    [&](size_t first, size_t last)
     {
-      // Consistent neighbours run their shared edge in opposite directions.
-      const int relation = uses[first].Forward == uses[first + 1].Forward ? 1 : 0;
-      if (!patches.Unite(uses[first].Face, uses[first + 1].Face, relation))
+      if (last - first == 2)
       {
-        ++conflicts;
+        // Consistent neighbours run their shared edge in opposite directions.
+        const int relation = uses[first].Forward == uses[first + 1].Forward ? 1 : 0;
+        if (!patches.Unite(uses[first].Face, uses[first + 1].Face, relation))
+        {
+          ++conflicts;
+        }
       }
-    }
-  });
+    });
   if (conflicts > 0)
   {
     throw Refusal("non-orientable surface (Moebius-like): " + std::to_string(conflicts) +
-      " edges where no consistent orientation exists");
+                  " edges where no consistent orientation exists");
   }
   // Flip the minority of each patch: the fewest faces change.
   std::unordered_map<size_t, std::pair<size_t, size_t>> counts; // root -> (parity 0, parity 1)
@@ -619,7 +641,8 @@ void Validation::MakeOrientationConsistent()
   if (flipped > 0)
   {
     this->Report.Reoriented = true;
-    this->AddDefect("inconsistent_orientation", flipped,
+    this->AddDefect("inconsistent_orientation",
+      flipped,
       "flipped " + std::to_string(flipped) + " faces to agree with their neighbours");
   }
 }
@@ -628,12 +651,14 @@ std::vector<std::vector<vtkIdType>> Validation::Components()
 {
   const auto uses = BuildEdgeUses(this->Triangles);
   UnionFind pieces(this->Triangles.size());
-  ForEachEdge(uses, [&](size_t first, size_t last) {
-    for (size_t k = first + 1; k < last; ++k)
+  ForEachEdge(uses,
+    [&](size_t first, size_t last)
     {
-      pieces.Unite(uses[first].Face, uses[k].Face);
-    }
-  });
+      for (size_t k = first + 1; k < last; ++k)
+      {
+        pieces.Unite(uses[first].Face, uses[k].Face);
+      }
+    });
   std::unordered_map<size_t, size_t> index;
   std::vector<std::vector<vtkIdType>> components;
   this->ComponentOfFace.assign(this->Triangles.size(), 0);
@@ -657,14 +682,16 @@ void Validation::CloseHoles()
   // Boundary half-edges in the direction their face runs them.
   std::vector<std::pair<vtkIdType, vtkIdType>> boundary;
   std::vector<vtkIdType> boundaryFace;
-  ForEachEdge(uses, [&](size_t first, size_t last) {
-    if (last - first == 1)
+  ForEachEdge(uses,
+    [&](size_t first, size_t last)
     {
-      const EdgeUse& e = uses[first];
-      boundary.push_back(e.Forward ? std::make_pair(e.A, e.B) : std::make_pair(e.B, e.A));
-      boundaryFace.push_back(e.Face);
-    }
-  });
+      if (last - first == 1)
+      {
+        const EdgeUse& e = uses[first];
+        boundary.push_back(e.Forward ? std::make_pair(e.A, e.B) : std::make_pair(e.B, e.A));
+        boundaryFace.push_back(e.Face);
+      }
+    });
   if (boundary.empty())
   {
     return;
@@ -750,7 +777,7 @@ void Validation::CloseHoles()
     const Loop& loop = loops[l];
     const double fraction = loop.Perimeter / componentDiagonal[loop.Component];
     if (!loop.Closed || loop.Vertices.size() < 3 ||
-      fraction > this->Options.MaxHolePerimeterFraction)
+        fraction > this->Options.MaxHolePerimeterFraction)
     {
       componentOpen[loop.Component] = 1;
       if (!loop.Closed || fraction > worstFraction)
@@ -776,9 +803,10 @@ void Validation::CloseHoles()
                       "(they end at non-manifold edges)");
       }
       throw Refusal("open surface, cannot enclose a volume: hole of " +
-        std::to_string(loop.Vertices.size()) + " edges with perimeter " + Format(loop.Perimeter) +
-        " (" + Format(100.0 * worstFraction) + "% of its component's size; at most " +
-        Format(100.0 * this->Options.MaxHolePerimeterFraction) + "% is filled)");
+                    std::to_string(loop.Vertices.size()) + " edges with perimeter " +
+                    Format(loop.Perimeter) + " (" + Format(100.0 * worstFraction) +
+                    "% of its component's size; at most " +
+                    Format(100.0 * this->Options.MaxHolePerimeterFraction) + "% is filled)");
     }
     ++debrisComponents;
     debrisFaces += static_cast<vtkIdType>(components[c].size());
@@ -824,7 +852,8 @@ void Validation::CloseHoles()
   }
   if (filled > 0)
   {
-    this->AddDefect("holes", filled,
+    this->AddDefect("holes",
+      filled,
       "filled " + std::to_string(filled) + " small holes with a fan around their centroid " +
         "(largest perimeter " + Format(100.0 * largestFilled) + "% of its component's size)");
   }
@@ -839,7 +868,8 @@ void Validation::CloseHoles()
       }
     }
     this->Triangles.swap(kept);
-    this->AddDefect("open_debris_components", debrisComponents,
+    this->AddDefect("open_debris_components",
+      debrisComponents,
       "removed " + std::to_string(debrisFaces) + " faces of open pieces carrying under " +
         Format(100.0 * this->Options.MaxDebrisAreaFraction) + "% of the area");
   }
@@ -851,18 +881,20 @@ void Validation::CheckClosed()
   // closed cycle, so its divergence-theorem volume does not depend on the origin.
   const auto uses = BuildEdgeUses(this->Triangles);
   vtkIdType unpaired = 0, open = 0;
-  ForEachEdge(uses, [&](size_t first, size_t last) {
-    vtkIdType balance = 0;
-    for (size_t k = first; k < last; ++k)
+  ForEachEdge(uses,
+    [&](size_t first, size_t last)
     {
-      balance += uses[k].Forward ? 1 : -1;
-    }
-    if (balance != 0)
-    {
-      ++unpaired;
-      open += (last - first == 1) ? 1 : 0;
-    }
-  });
+      vtkIdType balance = 0;
+      for (size_t k = first; k < last; ++k)
+      {
+        balance += uses[k].Forward ? 1 : -1;
+      }
+      if (balance != 0)
+      {
+        ++unpaired;
+        open += (last - first == 1) ? 1 : 0;
+      }
+    });
   if (open > 0)
   {
     throw Refusal("open surface: " + std::to_string(open) + " boundary edges remain");
@@ -870,8 +902,8 @@ void Validation::CheckClosed()
   if (unpaired > 0)
   {
     throw Refusal("non-manifold edges: " + std::to_string(unpaired) +
-      " edges shared by 3 or more faces whose orientations do not pair up "
-      "(not a closed surface)");
+                  " edges shared by 3 or more faces whose orientations do not pair up "
+                  "(not a closed surface)");
   }
 }
 
@@ -931,7 +963,7 @@ void Validation::RemoveFarDebris()
   {
     gap[c] = BoxGap(boxes[c], body);
     if (c != largest && volume[c] <= fraction * total &&
-      gap[c] > this->Options.MinDebrisDistanceFraction * bodyDiagonal)
+        gap[c] > this->Options.MinDebrisDistanceFraction * bodyDiagonal)
     {
       debris.push_back(c);
       debrisVolume += volume[c];
@@ -963,8 +995,8 @@ void Validation::RemoveFarDebris()
     if (k < listed)
     {
       pieces += std::string(k == 0 ? "" : "; ") + std::to_string(components[c].size()) +
-        " faces, volume " + Format(volume[c]) + " (" + Format(100.0 * volume[c] / total) +
-        "%), " + Format(gap[c]) + " away (" + Format(gap[c] / bodyDiagonal) + " x)";
+                " faces, volume " + Format(volume[c]) + " (" + Format(100.0 * volume[c] / total) +
+                "%), " + Format(gap[c]) + " away (" + Format(gap[c] / bodyDiagonal) + " x)";
     }
   }
   if (debris.size() > listed)
@@ -981,7 +1013,8 @@ void Validation::RemoveFarDebris()
     }
   }
   this->Triangles.swap(kept);
-  this->AddDefect("closed_debris_components", static_cast<vtkIdType>(debris.size()),
+  this->AddDefect("closed_debris_components",
+    static_cast<vtkIdType>(debris.size()),
     "removed " + std::to_string(faces) + " faces of closed pieces carrying under " +
       Format(100.0 * fraction) + "% of the volume and farther than " +
       Format(this->Options.MinDebrisDistanceFraction) + " x the body's bounding-box diagonal (" +
@@ -998,31 +1031,35 @@ void Validation::OrientComponents()
   // patches (one of two solids touching along an edge may be the inverted one).
   const auto uses = BuildEdgeUses(this->Triangles);
   UnionFind patches(this->Triangles.size());
-  ForEachEdge(uses, [&](size_t first, size_t last) {
-    if (last - first == 2)
+  ForEachEdge(uses,
+    [&](size_t first, size_t last)
     {
-      patches.Unite(uses[first].Face, uses[first + 1].Face);
-    }
-  });
-  std::vector<char> patchOpen(this->Triangles.size(), 0); // indexed by patch root
-  ForEachEdge(uses, [&](size_t first, size_t last) {
-    if (last - first <= 2)
-    {
-      return;
-    }
-    std::unordered_map<size_t, int> balance;
-    for (size_t k = first; k < last; ++k)
-    {
-      balance[patches.Find(uses[k].Face)] += uses[k].Forward ? 1 : -1;
-    }
-    for (const auto& [root, b] : balance)
-    {
-      if (b != 0)
+      if (last - first == 2)
       {
-        patchOpen[root] = 1;
+        patches.Unite(uses[first].Face, uses[first + 1].Face);
       }
-    }
-  });
+    });
+  std::vector<char> patchOpen(this->Triangles.size(), 0); // indexed by patch root
+  ForEachEdge(uses,
+    [&](size_t first, size_t last)
+    {
+      if (last - first <= 2)
+      {
+        return;
+      }
+      std::unordered_map<size_t, int> balance;
+      for (size_t k = first; k < last; ++k)
+      {
+        balance[patches.Find(uses[k].Face)] += uses[k].Forward ? 1 : -1;
+      }
+      for (const auto& [root, b] : balance)
+      {
+        if (b != 0)
+        {
+          patchOpen[root] = 1;
+        }
+      }
+    });
   std::vector<std::vector<vtkIdType>> units;
   std::vector<size_t> unitComponent;
   for (size_t c = 0; c < n; ++c)
@@ -1079,7 +1116,7 @@ void Validation::OrientComponents()
     for (size_t other = 0; other < m && !nested; ++other)
     {
       if (other != u && boxes[other].contains(boxes[u]) &&
-        std::abs(WindingNumber(this->Points, this->Triangles, units[other], probe)) > 0.5)
+          std::abs(WindingNumber(this->Points, this->Triangles, units[other], probe)) > 0.5)
       {
         nested = true;
       }
@@ -1100,7 +1137,8 @@ void Validation::OrientComponents()
   if (reversed > 0)
   {
     this->Report.Reoriented = true;
-    this->AddDefect("inverted_components", reversed,
+    this->AddDefect("inverted_components",
+      reversed,
       "reversed " + std::to_string(reversed) + " closed pieces with negative volume (inside out)");
   }
   if (cavities > 0)
@@ -1122,7 +1160,8 @@ void Validation::OrientComponents()
   // Largest first, so reports read naturally.
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
+  std::stable_sort(order.begin(),
+    order.end(),
     [&](size_t a, size_t b) { return std::abs(volume[a]) > std::abs(volume[b]); });
   std::vector<vtkIdType> rank(n);
   this->Report.Components.clear();
@@ -1198,13 +1237,15 @@ void Validation::Run(vtkPolyData* input)
 
 void AddReportToFieldData(const vtkShapeSimSurfaceReport& report, vtkFieldData* fields)
 {
-  auto addInt = [&](const char* name, int value) {
+  auto addInt = [&](const char* name, int value)
+  {
     vtkNew<vtkIntArray> a;
     a->SetName(name);
     a->InsertNextValue(value);
     fields->AddArray(a);
   };
-  auto addDouble = [&](const char* name, double value) {
+  auto addDouble = [&](const char* name, double value)
+  {
     vtkNew<vtkDoubleArray> a;
     a->SetName(name);
     a->InsertNextValue(value);
@@ -1245,8 +1286,9 @@ void AddReportToFieldData(const vtkShapeSimSurfaceReport& report, vtkFieldData* 
 }
 }
 
-int vtkShapeSimSurfaceValidator::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimSurfaceValidator::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* input = vtkPolyData::GetData(inputVector[0]);
   vtkPolyData* output = vtkPolyData::GetData(outputVector);
@@ -1262,8 +1304,10 @@ int vtkShapeSimSurfaceValidator::RequestData(
     return 1;
   }
 
-  Validation validation({ this->MergeTolerance, this->MaxHolePerimeterFraction,
-                          this->MaxDebrisAreaFraction, this->MaxDebrisVolumeFraction,
+  Validation validation({ this->MergeTolerance,
+                          this->MaxHolePerimeterFraction,
+                          this->MaxDebrisAreaFraction,
+                          this->MaxDebrisVolumeFraction,
                           this->MinDebrisDistanceFraction },
     this->Report);
   try

@@ -25,8 +25,7 @@
 #include <memory>
 #include <string>
 
-class SHAPESIMRENDERING_EXPORT vtkShapeSimEGLRenderWindow
-  : public vtkShapeSimHeadlessRenderWindow
+class SHAPESIMRENDERING_EXPORT vtkShapeSimEGLRenderWindow : public vtkShapeSimHeadlessRenderWindow
 {
 public:
   static vtkShapeSimEGLRenderWindow* New();

@@ -25,9 +25,9 @@ void vtkShapeSimHeadlessRenderWindow::Initialize()
   {
     // No call reached our glewInit: the interposition is not in effect.
     this->ContextError = std::string(this->GetBackendLabel()) + ": " +
-      (vtkShapeSimGLCompatibility::GetGlewInitCalls() == glewCalls
-          ? vtkShapeSimGLCompatibility::InterpositionFailureMessage()
-          : std::string("VTK refused the context (OpenGL 3.2 not available?)"));
+                         (vtkShapeSimGLCompatibility::GetGlewInitCalls() == glewCalls
+                             ? vtkShapeSimGLCompatibility::InterpositionFailureMessage()
+                             : std::string("VTK refused the context (OpenGL 3.2 not available?)"));
     vtkErrorMacro(<< this->ContextError);
   }
 }

@@ -10,8 +10,7 @@
 
 #include <string>
 
-class SHAPESIMRENDERING_EXPORT vtkShapeSimHeadlessRenderWindow
-  : public vtkGenericOpenGLRenderWindow
+class SHAPESIMRENDERING_EXPORT vtkShapeSimHeadlessRenderWindow : public vtkGenericOpenGLRenderWindow
 {
 public:
   vtkTypeMacro(vtkShapeSimHeadlessRenderWindow, vtkGenericOpenGLRenderWindow);

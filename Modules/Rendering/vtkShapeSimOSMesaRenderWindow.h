@@ -30,7 +30,6 @@ public:
   vtkTypeMacro(vtkShapeSimOSMesaRenderWindow, vtkShapeSimHeadlessRenderWindow);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-
   void MakeCurrent() override;
   bool IsCurrent() override;
   void ReleaseCurrent() override;

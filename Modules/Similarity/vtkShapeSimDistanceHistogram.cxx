@@ -12,8 +12,8 @@
 #include "vtkObjectFactory.h"
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPTools.h"
-#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTable.h"
 #include "vtkTypeInt64Array.h"
 
@@ -46,61 +46,64 @@ struct HistogramWorker
     return scaled < this->Bins ? static_cast<int>(scaled) : -1;
   }
 
-  template <typename ArrayA, typename ArrayB>
+  template<typename ArrayA, typename ArrayB>
   void operator()(ArrayA* fieldA, ArrayB* fieldB)
   {
     const auto a = vtk::DataArrayValueRange<1>(fieldA);
     const auto b = vtk::DataArrayValueRange<1>(fieldB);
-    vtkSMPTools::For(0, static_cast<vtkIdType>(a.size()), [&](vtkIdType begin, vtkIdType end) {
-      Tally& tally = this->Tallies.Local();
-      if (tally.CountA.empty())
+    vtkSMPTools::For(0,
+      static_cast<vtkIdType>(a.size()),
+      [&](vtkIdType begin, vtkIdType end)
       {
-        tally.CountA.assign(this->Bins, 0);
-        tally.CountB.assign(this->Bins, 0);
-      }
-      for (vtkIdType p = begin; p < end; ++p)
-      {
-        const double da = static_cast<double>(a[p]);
-        const double db = static_cast<double>(b[p]);
-        const bool inA = da < 0.0;
-        const bool inB = db < 0.0;
-        if (inB)
+        Tally& tally = this->Tallies.Local();
+        if (tally.CountA.empty())
         {
-          ++tally.InsideB;
-          if (inA)
-          {
-            ++tally.CountA[0];
-          }
-          else
-          {
-            tally.ExteriorBA += da;
-            const int j = this->BinOf(da);
-            if (j >= 0)
-            {
-              ++tally.CountA[j];
-            }
-          }
+          tally.CountA.assign(this->Bins, 0);
+          tally.CountB.assign(this->Bins, 0);
         }
-        if (inA)
+        for (vtkIdType p = begin; p < end; ++p)
         {
-          ++tally.InsideA;
+          const double da = static_cast<double>(a[p]);
+          const double db = static_cast<double>(b[p]);
+          const bool inA = da < 0.0;
+          const bool inB = db < 0.0;
           if (inB)
           {
-            ++tally.CountB[0];
-            ++tally.InsideBoth;
-          }
-          else
-          {
-            tally.ExteriorAB += db;
-            const int j = this->BinOf(db);
-            if (j >= 0)
+            ++tally.InsideB;
+            if (inA)
             {
-              ++tally.CountB[j];
+              ++tally.CountA[0];
+            }
+            else
+            {
+              tally.ExteriorBA += da;
+              const int j = this->BinOf(da);
+              if (j >= 0)
+              {
+                ++tally.CountA[j];
+              }
+            }
+          }
+          if (inA)
+          {
+            ++tally.InsideA;
+            if (inB)
+            {
+              ++tally.CountB[0];
+              ++tally.InsideBoth;
+            }
+            else
+            {
+              tally.ExteriorAB += db;
+              const int j = this->BinOf(db);
+              if (j >= 0)
+              {
+                ++tally.CountB[j];
+              }
             }
           }
         }
-      }
-    });
+      });
   }
 };
 }
@@ -108,10 +111,8 @@ struct HistogramWorker
 vtkShapeSimDistanceHistogram::vtkShapeSimDistanceHistogram()
 {
   this->SetNumberOfInputPorts(2);
-  this->SetInputArrayToProcess(
-    0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "SignedDistance");
-  this->SetInputArrayToProcess(
-    1, 1, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "SignedDistance");
+  this->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "SignedDistance");
+  this->SetInputArrayToProcess(1, 1, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "SignedDistance");
 }
 
 int vtkShapeSimDistanceHistogram::FillInputPortInformation(int, vtkInformation* info)
@@ -120,8 +121,9 @@ int vtkShapeSimDistanceHistogram::FillInputPortInformation(int, vtkInformation* 
   return 1;
 }
 
-int vtkShapeSimDistanceHistogram::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+int vtkShapeSimDistanceHistogram::RequestUpdateExtent(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector*)
 {
   // Each field whole: the pipeline's default would give both inputs the first
   // one's extent and so hide a mismatch of the grids.
@@ -131,14 +133,16 @@ int vtkShapeSimDistanceHistogram::RequestUpdateExtent(
     if (info && info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
     {
       info->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
-        info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
+        info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()),
+        6);
     }
   }
   return 1;
 }
 
-int vtkShapeSimDistanceHistogram::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimDistanceHistogram::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkImageData* imageA = vtkImageData::GetData(inputVector[0]);
   vtkImageData* imageB = vtkImageData::GetData(inputVector[1]);
@@ -154,8 +158,9 @@ int vtkShapeSimDistanceHistogram::RequestData(
   int dimsA[3], dimsB[3];
   imageA->GetDimensions(dimsA);
   imageB->GetDimensions(dimsB);
-  if (!std::equal(dimsA, dimsA + 3, dimsB) || fieldA->GetNumberOfTuples() != fieldB->GetNumberOfTuples() ||
-    fieldA->GetNumberOfComponents() != 1 || fieldB->GetNumberOfComponents() != 1)
+  if (!std::equal(dimsA, dimsA + 3, dimsB) ||
+      fieldA->GetNumberOfTuples() != fieldB->GetNumberOfTuples() ||
+      fieldA->GetNumberOfComponents() != 1 || fieldB->GetNumberOfComponents() != 1)
   {
     this->SetErrorCode(vtkShapeSimErrorCode::InternalFailure);
     vtkErrorMacro("The two fields are not on one grid (" << dimsA[0] << "x" << dimsA[1] << "x"
@@ -272,7 +277,8 @@ int vtkShapeSimDistanceHistogram::RequestData(
   output->AddColumn(columnB);
   output->AddColumn(countA);
   output->AddColumn(countB);
-  auto addScalar = [output](const char* name, double value) {
+  auto addScalar = [output](const char* name, double value)
+  {
     vtkNew<vtkDoubleArray> array;
     array->SetName(name);
     array->InsertNextValue(value);

@@ -65,22 +65,25 @@ vtkSmartPointer<vtkPolyData> WithDistanceTo(vtkPolyData* points, vtkPolyData* to
   vtkSMPThreadLocalObject<vtkImplicitPolyDataDistance> distances;
   vtkSMPThreadLocal<unsigned char> ready(0);
   std::mutex setup;
-  vtkSMPTools::For(0, points->GetNumberOfPoints(), [&](vtkIdType begin, vtkIdType end) {
-    vtkImplicitPolyDataDistance* local = distances.Local();
-    unsigned char& isReady = ready.Local();
-    if (!isReady)
+  vtkSMPTools::For(0,
+    points->GetNumberOfPoints(),
+    [&](vtkIdType begin, vtkIdType end)
     {
-      std::lock_guard<std::mutex> lock(setup);
-      local->SetInput(to);
-      isReady = 1;
-    }
-    for (vtkIdType i = begin; i < end; ++i)
-    {
-      double p[3];
-      points->GetPoint(i, p);
-      distance->SetValue(i, local->EvaluateFunction(p));
-    }
-  });
+      vtkImplicitPolyDataDistance* local = distances.Local();
+      unsigned char& isReady = ready.Local();
+      if (!isReady)
+      {
+        std::lock_guard<std::mutex> lock(setup);
+        local->SetInput(to);
+        isReady = 1;
+      }
+      for (vtkIdType i = begin; i < end; ++i)
+      {
+        double p[3];
+        points->GetPoint(i, p);
+        distance->SetValue(i, local->EvaluateFunction(p));
+      }
+    });
   result->GetPointData()->AddArray(distance);
   result->GetPointData()->SetActiveScalars("SignedDistance");
   return result;
@@ -108,8 +111,9 @@ int vtkShapeSimShapeComparison::FillOutputPortInformation(int port, vtkInformati
   return 1;
 }
 
-int vtkShapeSimShapeComparison::ProcessRequest(
-  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimShapeComparison::ProcessRequest(vtkInformation* request,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
   {
@@ -118,8 +122,9 @@ int vtkShapeSimShapeComparison::ProcessRequest(
   return this->Superclass::ProcessRequest(request, inputVector, outputVector);
 }
 
-int vtkShapeSimShapeComparison::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimShapeComparison::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* surfaceA = vtkPolyData::GetData(inputVector[0]);
   vtkPolyData* surfaceB = vtkPolyData::GetData(inputVector[1]);
@@ -127,7 +132,8 @@ int vtkShapeSimShapeComparison::RequestData(
   this->Warnings.clear();
   vtkNew<vtkShapeSimErrorObserver> observer;
   vtkNew<vtkTimerLog> timer;
-  auto step = [&](const char* name, vtkAlgorithm* algorithm) -> bool {
+  auto step = [&](const char* name, vtkAlgorithm* algorithm) -> bool
+  {
     observer->Clear();
     observer->ObserveErrorsOf(algorithm);
     timer->StartTimer();
@@ -136,15 +142,14 @@ int vtkShapeSimShapeComparison::RequestData(
     this->Timings.emplace_back(name, timer->GetElapsedTime());
     for (const std::string& warning : observer->GetWarnings())
     {
-      this->Warnings.push_back(warning.substr(warning.rfind("): ") == std::string::npos
-          ? 0
-          : warning.rfind("): ") + 3));
+      this->Warnings.push_back(
+        warning.substr(warning.rfind("): ") == std::string::npos ? 0 : warning.rfind("): ") + 3));
     }
     if (observer->HasErrors() || algorithm->GetErrorCode() != 0)
     {
       const unsigned long code = algorithm->GetErrorCode();
-      this->SetErrorCode(code >= vtkShapeSimErrorCode::BadInput ? code
-                                                                : vtkShapeSimErrorCode::InternalFailure);
+      this->SetErrorCode(
+        code >= vtkShapeSimErrorCode::BadInput ? code : vtkShapeSimErrorCode::InternalFailure);
       vtkErrorMacro(<< name << ": "
                     << (observer->HasErrors() ? observer->GetFirstError() : "failed"));
       return false;

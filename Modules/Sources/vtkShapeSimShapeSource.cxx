@@ -20,15 +20,18 @@ namespace
 {
 using Point = std::array<double, 3>;
 
-const char* const ShapeNames[] = { "box", "sphere", "ellipsoid", "torus", "capsule", "banana",
-  "apple" };
+const char* const
+  ShapeNames[] = { "box", "sphere", "ellipsoid", "torus", "capsule", "banana", "apple" };
 
 // A surface of revolution-like sheet from pole to pole: `at(u, v)` for u in
 // [0, 1] (u = 0 and u = 1 are the poles, single points) and v in [0, 2pi).
 // Each shape's parameterisation runs v anticlockwise about +z, so the
 // outward normal is (d/dv x d/du); the triangles are wound accordingly.
-void PoleToPoleSurface(int rings, int segments, const std::function<Point(double, double)>& at,
-  vtkPoints* points, vtkCellArray* triangles)
+void PoleToPoleSurface(int rings,
+  int segments,
+  const std::function<Point(double, double)>& at,
+  vtkPoints* points,
+  vtkCellArray* triangles)
 {
   const double twoPi = 2.0 * vtkMath::Pi();
   const vtkIdType south = points->InsertNextPoint(at(0.0, 0.0).data());
@@ -64,12 +67,14 @@ void BoxSurface(const double size[3], vtkPoints* points, vtkCellArray* triangles
 {
   for (int k = 0; k < 8; ++k)
   {
-    points->InsertNextPoint((k & 1 ? 0.5 : -0.5) * size[0], (k & 2 ? 0.5 : -0.5) * size[1],
+    points->InsertNextPoint((k & 1 ? 0.5 : -0.5) * size[0],
+      (k & 2 ? 0.5 : -0.5) * size[1],
       (k & 4 ? 0.5 : -0.5) * size[2]);
   }
   // Outward-wound quads of the unit cube, corners indexed by bit pattern zyx.
-  const int quads[6][4] = { { 0, 4, 6, 2 }, { 1, 3, 7, 5 }, { 0, 1, 5, 4 }, { 2, 6, 7, 3 },
-    { 0, 2, 3, 1 }, { 4, 5, 7, 6 } };
+  const int quads[6][4] = {
+    { 0, 4, 6, 2 }, { 1, 3, 7, 5 }, { 0, 1, 5, 4 }, { 2, 6, 7, 3 }, { 0, 2, 3, 1 }, { 4, 5, 7, 6 }
+  };
   for (const auto& q : quads)
   {
     const vtkIdType a[3] = { q[0], q[1], q[2] };
@@ -79,11 +84,14 @@ void BoxSurface(const double size[3], vtkPoints* points, vtkCellArray* triangles
   }
 }
 
-void TorusSurface(double centreRadius, double tubeRadius, int segments, vtkPoints* points,
+void TorusSurface(double centreRadius,
+  double tubeRadius,
+  int segments,
+  vtkPoints* points,
   vtkCellArray* triangles)
 {
   const double twoPi = 2.0 * vtkMath::Pi();
-  const int around = segments; // along the centre circle
+  const int around = segments;                  // along the centre circle
   const int across = std::max(8, segments / 2); // around the tube
   for (int i = 0; i < around; ++i)
   {
@@ -132,8 +140,9 @@ const char* vtkShapeSimShapeSource::GetShapeName(int shape)
   return (shape >= Box && shape <= Apple) ? ShapeNames[shape] : "unknown";
 }
 
-int vtkShapeSimShapeSource::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+int vtkShapeSimShapeSource::RequestData(vtkInformation*,
+  vtkInformationVector**,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector);
   vtkNew<vtkPoints> points;
@@ -160,13 +169,18 @@ int vtkShapeSimShapeSource::RequestData(
       const double a = this->Shape == Sphere ? r : this->Size[0];
       const double b = this->Shape == Sphere ? r : this->Size[1];
       const double c = this->Shape == Sphere ? r : this->Size[2];
-      PoleToPoleSurface(segments / 2, segments,
-        [&](double u, double v) -> Point {
+      PoleToPoleSurface(
+        segments / 2,
+        segments,
+        [&](double u, double v) -> Point
+        {
           const double theta = pi * (1.0 - u);
-          return { a * std::sin(theta) * std::cos(v), b * std::sin(theta) * std::sin(v),
+          return { a * std::sin(theta) * std::cos(v),
+            b * std::sin(theta) * std::sin(v),
             c * std::cos(theta) };
         },
-        points, triangles);
+        points,
+        triangles);
       break;
     }
     case Apple:
@@ -174,15 +188,19 @@ int vtkShapeSimShapeSource::RequestData(
       // Radius dips near both poles: the stem dimple on top, a shallower one below.
       const double depth = this->DimpleDepth;
       const double width = 0.35;
-      PoleToPoleSurface(segments / 2, segments,
-        [&](double u, double v) -> Point {
+      PoleToPoleSurface(
+        segments / 2,
+        segments,
+        [&](double u, double v) -> Point
+        {
           const double theta = pi * (1.0 - u); // 0 at the top
           const double dip = depth * std::exp(-theta * theta / (width * width)) +
-            0.5 * depth * std::exp(-(pi - theta) * (pi - theta) / (width * width));
+                             0.5 * depth * std::exp(-(pi - theta) * (pi - theta) / (width * width));
           const double radius = r * (1.0 - dip) * (1.0 + 0.08 * std::sin(theta));
           return polar(radius * std::sin(theta), radius * std::cos(theta), v);
         },
-        points, triangles);
+        points,
+        triangles);
       break;
     }
     case Capsule:
@@ -196,8 +214,11 @@ int vtkShapeSimShapeSource::RequestData(
       const double taper = this->Shape == Banana ? this->Taper : 0.0;
       const double bendRadius = bent ? this->Length / this->BendAngle : 0.0;
       const int rings = std::max(4, int(segments * total / (2.0 * pi * r)));
-      PoleToPoleSurface(rings, segments,
-        [&](double u, double v) -> Point {
+      PoleToPoleSurface(
+        rings,
+        segments,
+        [&](double u, double v) -> Point
+        {
           const double s = u * total;
           double z, rho;
           if (s < capArc)
@@ -232,14 +253,17 @@ int vtkShapeSimShapeSource::RequestData(
           const double angle = along / bendRadius;
           const double tangent[3] = { std::sin(angle), 0.0, std::cos(angle) };
           const double normal[3] = { std::cos(angle), 0.0, -std::sin(angle) };
-          const double centre[3] = { bendRadius * (1.0 - std::cos(angle)) , 0.0,
-            bendRadius * std::sin(angle) };
+          const double centre[3] = {
+            bendRadius * (1.0 - std::cos(angle)), 0.0, bendRadius * std::sin(angle)
+          };
           const double x = rho * scale * std::cos(v);
           const double y = rho * scale * std::sin(v);
           return { centre[0] + beyond * tangent[0] + x * normal[0],
-            y, centre[2] + beyond * tangent[2] + x * normal[2] };
+            y,
+            centre[2] + beyond * tangent[2] + x * normal[2] };
         },
-        points, triangles);
+        points,
+        triangles);
       break;
     }
     case Torus:
@@ -259,8 +283,7 @@ void vtkShapeSimShapeSource::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Shape: " << GetShapeName(this->Shape) << "\n";
-  os << indent << "Size: " << this->Size[0] << " " << this->Size[1] << " " << this->Size[2]
-     << "\n";
+  os << indent << "Size: " << this->Size[0] << " " << this->Size[1] << " " << this->Size[2] << "\n";
   os << indent << "Radius: " << this->Radius << "\n";
   os << indent << "Length: " << this->Length << "\n";
   os << indent << "BendAngle: " << this->BendAngle << "\n";

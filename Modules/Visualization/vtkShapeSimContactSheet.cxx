@@ -232,8 +232,9 @@ int vtkShapeSimContactSheet::Reject(const std::string& defect)
   return 0;
 }
 
-int vtkShapeSimContactSheet::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimContactSheet::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkImageData* output = vtkImageData::GetData(outputVector);
   this->Columns = this->Rows = 0;
@@ -254,8 +255,8 @@ int vtkShapeSimContactSheet::RequestData(
   for (int i = 0; i < count; ++i)
   {
     captions[i] = size_t(i) < this->Captions.size() && !this->Captions[i].empty()
-      ? this->Captions[i]
-      : (i == 0 ? std::string("query") : std::to_string(i) + ".");
+                    ? this->Captions[i]
+                    : (i == 0 ? std::string("query") : std::to_string(i) + ".");
     lineCount = std::max(lineCount, Lines(captions[i]).size());
   }
 
@@ -298,7 +299,8 @@ int vtkShapeSimContactSheet::RequestData(
   {
     this->Columns = this->Rows = 0;
     return this->Reject(std::to_string(count) + " surfaces do not fit a " +
-      std::to_string(this->Width) + " x " + std::to_string(this->Height) + " picture");
+                        std::to_string(this->Width) + " x " + std::to_string(this->Height) +
+                        " picture");
   }
   const double band = captionBand(font);
 
@@ -323,8 +325,7 @@ int vtkShapeSimContactSheet::RequestData(
   }
 
   // One view for every tile: look along the direction, up orthogonalised.
-  double direction[3] = { this->ViewDirection[0], this->ViewDirection[1],
-    this->ViewDirection[2] };
+  double direction[3] = { this->ViewDirection[0], this->ViewDirection[1], this->ViewDirection[2] };
   if (vtkMath::Normalize(direction) == 0.0)
   {
     direction[1] = -1.0;
@@ -336,8 +337,8 @@ int vtkShapeSimContactSheet::RequestData(
   {
     // Up along the direction: take the world axis least aligned with it.
     const int axis = std::abs(direction[0]) < std::abs(direction[1])
-      ? (std::abs(direction[0]) < std::abs(direction[2]) ? 0 : 2)
-      : (std::abs(direction[1]) < std::abs(direction[2]) ? 1 : 2);
+                       ? (std::abs(direction[0]) < std::abs(direction[2]) ? 0 : 2)
+                       : (std::abs(direction[1]) < std::abs(direction[2]) ? 1 : 2);
     up[0] = up[1] = up[2] = 0.0;
     up[axis] = 1.0;
     vtkMath::Cross(direction, up, right);
@@ -454,7 +455,8 @@ int vtkShapeSimContactSheet::RequestData(
     camera->ParallelProjectionOn();
     camera->SetFocalPoint(centre);
     camera->SetPosition(centre[0] - 3.0 * depth * direction[0],
-      centre[1] - 3.0 * depth * direction[1], centre[2] - 3.0 * depth * direction[2]);
+      centre[1] - 3.0 * depth * direction[1],
+      centre[2] - 3.0 * depth * direction[2]);
     camera->SetViewUp(up);
     // Parallel scale: half the view's height in world units, 6% margin.
     camera->SetParallelScale(0.53 * std::max({ along, across / aspect, 1e-12 }));

@@ -53,16 +53,21 @@ int vtkShapeSimDeviationView::FillInputPortInformation(int, vtkInformation* info
   return 1;
 }
 
-int vtkShapeSimDeviationView::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimDeviationView::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* surfaces[2] = { vtkPolyData::GetData(inputVector[0]),
     vtkPolyData::GetData(inputVector[1]) };
   vtkImageData* output = vtkImageData::GetData(outputVector);
   const char* name = this->ArrayName ? this->ArrayName : "";
   std::vector<double> magnitudes;
-  double bounds[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
-    VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
+  double bounds[6] = { VTK_DOUBLE_MAX,
+    -VTK_DOUBLE_MAX,
+    VTK_DOUBLE_MAX,
+    -VTK_DOUBLE_MAX,
+    VTK_DOUBLE_MAX,
+    -VTK_DOUBLE_MAX };
   for (vtkPolyData* surface : surfaces)
   {
     vtkDataArray* values = surface ? surface->GetPointData()->GetArray(name) : nullptr;
@@ -165,14 +170,14 @@ int vtkShapeSimDeviationView::RequestData(
     vtkCamera* camera = renderer->GetActiveCamera();
     camera->SetFocalPoint(centre);
     camera->SetPosition(centre[0] + direction[0] * 4.0 * size,
-      centre[1] + direction[1] * 4.0 * size, centre[2] + direction[2] * 4.0 * size);
+      centre[1] + direction[1] * 4.0 * size,
+      centre[2] + direction[2] * 4.0 * size);
     camera->SetViewUp(up);
     camera->ParallelProjectionOn();
     // Parallel scale is half the viewport's height in world units: fit the
     // longest extent across and the middle one up, with a 15% margin.
     const double aspect = this->Width * width / this->Height;
-    camera->SetParallelScale(
-      0.575 * std::max(size / aspect, extent[order[1]]));
+    camera->SetParallelScale(0.575 * std::max(size / aspect, extent[order[1]]));
     renderer->ResetCameraClippingRange();
     vtkNew<vtkTextActor> caption;
     caption->SetInput(titles[side]);

@@ -7,15 +7,15 @@
 #include "vtkContextScene.h"
 #include "vtkContextView.h"
 #include "vtkImageData.h"
-#include "vtkRenderWindow.h"
-#include "vtkShapeSimErrorCode.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPen.h"
 #include "vtkPlot.h"
+#include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
+#include "vtkShapeSimErrorCode.h"
 #include "vtkTable.h"
 #include "vtkTextProperty.h"
 
@@ -45,13 +45,14 @@ int vtkShapeSimHistogramChart::FillInputPortInformation(int, vtkInformation* inf
   return 1;
 }
 
-int vtkShapeSimHistogramChart::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimHistogramChart::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkTable* table = vtkTable::GetData(inputVector[0]);
   vtkImageData* output = vtkImageData::GetData(outputVector);
   if (!table || !table->GetColumnByName("offset") || !table->GetColumnByName("h_A") ||
-    !table->GetColumnByName("h_B"))
+      !table->GetColumnByName("h_B"))
   {
     this->SetErrorCode(vtkShapeSimErrorCode::InternalFailure);
     vtkErrorMacro("The input is not a distance histogram table (offset, h_A, h_B)");

@@ -53,9 +53,15 @@ const double Ink[3] = { 0.12, 0.12, 0.12 };
 
 // matplotlib's viridis at nine evenly spaced points; between them the map is
 // interpolated in RGB, which stays within a few levels of the full table.
-const unsigned char Viridis[9][3] = { { 0x44, 0x01, 0x54 }, { 0x47, 0x2c, 0x7a },
-  { 0x3b, 0x51, 0x8b }, { 0x2c, 0x71, 0x8e }, { 0x21, 0x90, 0x8d }, { 0x27, 0xad, 0x81 },
-  { 0x5c, 0xc8, 0x63 }, { 0xaa, 0xdc, 0x32 }, { 0xfd, 0xe7, 0x25 } };
+const unsigned char Viridis[9][3] = { { 0x44, 0x01, 0x54 },
+  { 0x47, 0x2c, 0x7a },
+  { 0x3b, 0x51, 0x8b },
+  { 0x2c, 0x71, 0x8e },
+  { 0x21, 0x90, 0x8d },
+  { 0x27, 0xad, 0x81 },
+  { 0x5c, 0xc8, 0x63 },
+  { 0xaa, 0xdc, 0x32 },
+  { 0xfd, 0xe7, 0x25 } };
 
 void Style(vtkTextProperty* text, int size, bool bold = false)
 {
@@ -83,8 +89,14 @@ std::pair<int, int> Measure(vtkTextProperty* property, const std::string& text)
 }
 
 // A text actor anchored at display pixel (x, y), VTK's y up.
-vtkSmartPointer<vtkTextActor> Text(const std::string& text, int size, double x, double y,
-  int horizontal, int vertical, double orientation = 0.0, bool bold = false)
+vtkSmartPointer<vtkTextActor> Text(const std::string& text,
+  int size,
+  double x,
+  double y,
+  int horizontal,
+  int vertical,
+  double orientation = 0.0,
+  bool bold = false)
 {
   auto actor = vtkSmartPointer<vtkTextActor>::New();
   actor->SetInput(text.c_str());
@@ -225,7 +237,8 @@ public:
 private:
   vtkNew<vtkPoints> Points;
   vtkNew<vtkCellArray> Cells;
-  vtkSmartPointer<vtkUnsignedCharArray> Colours = [] {
+  vtkSmartPointer<vtkUnsignedCharArray> Colours = []
+  {
     auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
     colours->SetNumberOfComponents(3);
     return colours;
@@ -233,8 +246,9 @@ private:
 };
 
 // Line segments in display pixels, one colour and width.
-vtkSmartPointer<vtkActor2D> Lines(
-  const std::vector<std::array<double, 4>>& segments, const double rgb[3], double width)
+vtkSmartPointer<vtkActor2D> Lines(const std::vector<std::array<double, 4>>& segments,
+  const double rgb[3],
+  double width)
 {
   vtkNew<vtkPoints> points;
   vtkNew<vtkCellArray> cells;
@@ -301,8 +315,9 @@ int vtkShapeSimMatrixHeatMap::Reject(const std::string& defect)
   return 0;
 }
 
-int vtkShapeSimMatrixHeatMap::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimMatrixHeatMap::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   vtkTable* table = vtkTable::GetData(inputVector[0]);
   vtkImageData* output = vtkImageData::GetData(outputVector);
@@ -316,8 +331,8 @@ int vtkShapeSimMatrixHeatMap::RequestData(
   const int n = static_cast<int>(table->GetNumberOfColumns());
   if (table->GetNumberOfRows() != n)
   {
-    return this->Reject("the table has " + std::to_string(table->GetNumberOfRows()) +
-      " rows and " + std::to_string(n) + " columns; an all-pairs matrix is square");
+    return this->Reject("the table has " + std::to_string(table->GetNumberOfRows()) + " rows and " +
+                        std::to_string(n) + " columns; an all-pairs matrix is square");
   }
   std::vector<double> scores(size_t(n) * n);
   for (int j = 0; j < n; ++j)
@@ -332,17 +347,18 @@ int vtkShapeSimMatrixHeatMap::RequestData(
       scores[size_t(i) * n + j] = column->GetComponent(i, 0);
     }
   }
-  auto checkLength = [&](vtkAbstractArray* array, const char* what) {
+  auto checkLength = [&](vtkAbstractArray* array, const char* what)
+  {
     if (array && array->GetNumberOfValues() != n)
     {
       this->Reject(std::string(what) + ": " + std::to_string(array->GetNumberOfValues()) +
-        " given for " + std::to_string(n) + " shapes");
+                   " given for " + std::to_string(n) + " shapes");
       return false;
     }
     return true;
   };
   if (!checkLength(this->Names, "names") || !checkLength(this->Groups, "group ids") ||
-    !checkLength(this->ClassLabels, "class labels"))
+      !checkLength(this->ClassLabels, "class labels"))
   {
     return 0;
   }
@@ -360,7 +376,8 @@ int vtkShapeSimMatrixHeatMap::RequestData(
   std::iota(this->DisplayOrder.begin(), this->DisplayOrder.end(), 0);
   if (this->Groups)
   {
-    std::stable_sort(this->DisplayOrder.begin(), this->DisplayOrder.end(),
+    std::stable_sort(this->DisplayOrder.begin(),
+      this->DisplayOrder.end(),
       [&](int a, int b) { return this->Groups->GetValue(a) < this->Groups->GetValue(b); });
   }
   const std::vector<int>& order = this->DisplayOrder;
@@ -384,8 +401,8 @@ int vtkShapeSimMatrixHeatMap::RequestData(
   std::vector<vtkColor3ub> palette;
   {
     vtkNew<vtkColorSeries> series;
-    for (int scheme : { vtkColorSeries::BREWER_QUALITATIVE_SET1,
-           vtkColorSeries::BREWER_QUALITATIVE_DARK2 })
+    for (int scheme :
+      { vtkColorSeries::BREWER_QUALITATIVE_SET1, vtkColorSeries::BREWER_QUALITATIVE_DARK2 })
     {
       series->SetColorScheme(scheme);
       for (int c = 0; c < series->GetNumberOfColors(); ++c)
@@ -444,8 +461,10 @@ int vtkShapeSimMatrixHeatMap::RequestData(
   vtkNew<vtkColorTransferFunction> viridis;
   for (int k = 0; k < 9; ++k)
   {
-    viridis->AddRGBPoint(range[0] + (range[1] - range[0]) * k / 8.0, Viridis[k][0] / 255.0,
-      Viridis[k][1] / 255.0, Viridis[k][2] / 255.0);
+    viridis->AddRGBPoint(range[0] + (range[1] - range[0]) * k / 8.0,
+      Viridis[k][0] / 255.0,
+      Viridis[k][1] / 255.0,
+      Viridis[k][2] / 255.0);
   }
   this->LookupTable = vtkSmartPointer<vtkLookupTable>::New();
   vtkLookupTable* colours = this->LookupTable;
@@ -501,15 +520,15 @@ int vtkShapeSimMatrixHeatMap::RequestData(
       Style(probe, showLabels ? labelFont : 11, true);
       for (int i = 0; i < n; ++i)
       {
-        groupBand = std::max(groupBand,
-          double(Measure(probe, std::to_string(this->Groups->GetValue(i))).first));
+        groupBand = std::max(
+          groupBand, double(Measure(probe, std::to_string(this->Groups->GetValue(i))).first));
       }
       Style(probe, legendFont);
       groupBand = std::max(groupBand, double(Measure(probe, "group").first)) + 2 * gap;
       Style(probe, labelFont);
     }
-    const double fixedWidth = 2 * margin + axisBand + labelWidth + gap + strip + stripGap +
-      groupBand + 3 * gap + rightBand;
+    const double fixedWidth =
+      2 * margin + axisBand + labelWidth + gap + strip + stripGap + groupBand + 3 * gap + rightBand;
     const double fixedHeight =
       margin + titleBand + stripGap + strip + gap + labelWidth + axisBand + margin;
     size = std::min(W - fixedWidth, H - fixedHeight);
@@ -535,12 +554,12 @@ int vtkShapeSimMatrixHeatMap::RequestData(
   if (!(size >= 32) || !(cell > 0.5))
   {
     return this->Reject("a " + std::to_string(W) + " x " + std::to_string(H) +
-      " picture is too small for a matrix of " + std::to_string(n) + " shapes");
+                        " picture is too small for a matrix of " + std::to_string(n) + " shapes");
   }
   // Without names beside them, the group ids need not be as small as the rows.
   const int groupFont = showLabels ? labelFont : 11;
   const double usedWidth = 2 * margin + axisBand + labelWidth + gap + strip + stripGap + size +
-    groupBand + 3 * gap + rightBand;
+                           groupBand + 3 * gap + rightBand;
   const double usedHeight =
     margin + titleBand + size + stripGap + strip + gap + labelWidth + axisBand + margin;
   const double left = std::floor(std::max(0.0, (W - usedWidth) / 2));
@@ -628,8 +647,14 @@ int vtkShapeSimMatrixHeatMap::RequestData(
       const double middle = y0 + (start + k) * cell / 2;
       if (middle - 0.6 * groupFont >= freeFrom)
       {
-        renderer->AddActor2D(Text(std::to_string(group), groupFont, groupX, Y(middle),
-          VTK_TEXT_LEFT, VTK_TEXT_CENTERED, 0.0, true));
+        renderer->AddActor2D(Text(std::to_string(group),
+          groupFont,
+          groupX,
+          Y(middle),
+          VTK_TEXT_LEFT,
+          VTK_TEXT_CENTERED,
+          0.0,
+          true));
         freeFrom = middle + 0.6 * groupFont;
       }
       start = k;
@@ -646,12 +671,11 @@ int vtkShapeSimMatrixHeatMap::RequestData(
   {
     for (int k = 0; k < n; ++k)
     {
-      const vtkColor3ub colour =
-        classColour(classIndex[this->ClassLabels->GetValue(order[k])]);
-      swatches.Add(stripX0, Y(y0 + (k + 1) * cell), stripX0 + strip, Y(y0 + k * cell),
-        colour.GetData());
-      swatches.Add(x0 + k * cell, Y(stripY0 + strip), x0 + (k + 1) * cell, Y(stripY0),
-        colour.GetData());
+      const vtkColor3ub colour = classColour(classIndex[this->ClassLabels->GetValue(order[k])]);
+      swatches.Add(
+        stripX0, Y(y0 + (k + 1) * cell), stripX0 + strip, Y(y0 + k * cell), colour.GetData());
+      swatches.Add(
+        x0 + k * cell, Y(stripY0 + strip), x0 + (k + 1) * cell, Y(stripY0), colour.GetData());
     }
   }
 
@@ -664,18 +688,29 @@ int vtkShapeSimMatrixHeatMap::RequestData(
       renderer->AddActor2D(Text(
         name, labelFont, labelRight, Y(y0 + (k + 0.5) * cell), VTK_TEXT_RIGHT, VTK_TEXT_CENTERED));
       // Read bottom to top, ending just under the column.
-      renderer->AddActor2D(Text(name, labelFont, x0 + (k + 0.5) * cell, Y(labelTop),
-        VTK_TEXT_RIGHT, VTK_TEXT_CENTERED, 90.0));
+      renderer->AddActor2D(Text(name,
+        labelFont,
+        x0 + (k + 0.5) * cell,
+        Y(labelTop),
+        VTK_TEXT_RIGHT,
+        VTK_TEXT_CENTERED,
+        90.0));
     }
   }
-  renderer->AddActor2D(Text("query (row)", axisFont, axisX, Y((y0 + y1) / 2), VTK_TEXT_CENTERED,
-    VTK_TEXT_CENTERED, 90.0));
-  renderer->AddActor2D(Text("candidate (column)", axisFont, (x0 + x1) / 2, Y(axisY),
-    VTK_TEXT_CENTERED, VTK_TEXT_CENTERED));
+  renderer->AddActor2D(Text(
+    "query (row)", axisFont, axisX, Y((y0 + y1) / 2), VTK_TEXT_CENTERED, VTK_TEXT_CENTERED, 90.0));
+  renderer->AddActor2D(Text(
+    "candidate (column)", axisFont, (x0 + x1) / 2, Y(axisY), VTK_TEXT_CENTERED, VTK_TEXT_CENTERED));
   if (hasTitle)
   {
-    renderer->AddActor2D(Text(this->Title, titleFont, (x0 + x1) / 2, Y(top + margin + 4),
-      VTK_TEXT_CENTERED, VTK_TEXT_TOP, 0.0, true));
+    renderer->AddActor2D(Text(this->Title,
+      titleFont,
+      (x0 + x1) / 2,
+      Y(top + margin + 4),
+      VTK_TEXT_CENTERED,
+      VTK_TEXT_TOP,
+      0.0,
+      true));
   }
 
   // --- Colour bar and class legend -------------------------------------------
@@ -733,7 +768,11 @@ int vtkShapeSimMatrixHeatMap::RequestData(
       if (shown + 1 == room && int(classIndex.size()) > room)
       {
         renderer->AddActor2D(Text("+" + std::to_string(classIndex.size() - shown) + " more",
-          legendFont, rightX0, Y(y), VTK_TEXT_LEFT, VTK_TEXT_TOP));
+          legendFont,
+          rightX0,
+          Y(y),
+          VTK_TEXT_LEFT,
+          VTK_TEXT_TOP));
         break;
       }
       const vtkColor3ub colour = classColour(entry.second);
@@ -760,8 +799,7 @@ void vtkShapeSimMatrixHeatMap::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Names: " << (this->Names ? this->Names->GetNumberOfValues() : 0) << "\n";
   os << indent << "Groups: " << (this->Groups ? "set" : "(none)") << "\n";
   os << indent << "ClassLabels: " << (this->ClassLabels ? "set" : "(none)") << "\n";
-  os << indent << "ColourRange: " << this->ColourRange[0] << ", " << this->ColourRange[1]
-     << "\n";
+  os << indent << "ColourRange: " << this->ColourRange[0] << ", " << this->ColourRange[1] << "\n";
   os << indent << "MaximumLabelledShapes: " << this->MaximumLabelledShapes << "\n";
   os << indent << "MaximumLabelLength: " << this->MaximumLabelLength << "\n";
 }

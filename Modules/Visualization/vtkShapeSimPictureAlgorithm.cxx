@@ -27,8 +27,9 @@ vtkShapeSimPictureAlgorithm::~vtkShapeSimPictureAlgorithm()
   this->SetRenderBackend(nullptr);
 }
 
-int vtkShapeSimPictureAlgorithm::RequestInformation(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+int vtkShapeSimPictureAlgorithm::RequestInformation(vtkInformation*,
+  vtkInformationVector**,
+  vtkInformationVector* outputVector)
 {
   int extent[6] = { 0, this->Width - 1, 0, this->Height - 1, 0, 0 };
   vtkInformation* info = outputVector->GetInformationObject(0);

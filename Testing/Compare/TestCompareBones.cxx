@@ -23,7 +23,8 @@ TEST(CompareBones, FemurIsNearestToAnotherFemur)
     GTEST_SKIP() << "no " << bones;
   }
   std::map<std::string, vtkSmartPointer<vtkPolyData>> loaded;
-  auto load = [&](const fs::path& path) -> vtkPolyData* {
+  auto load = [&](const fs::path& path) -> vtkPolyData*
+  {
     auto& slot = loaded[path.string()];
     if (!slot)
     {

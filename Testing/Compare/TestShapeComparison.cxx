@@ -176,8 +176,7 @@ TEST(ShapeComparison, WithinFamilyIsNearerThanBetweenFamilies)
             continue;
           }
           const double nve = Nve(surfaces[f][i], surfaces[g][j], 40);
-          (f == g ? within : between) =
-            f == g ? std::max(within, nve) : std::min(between, nve);
+          (f == g ? within : between) = f == g ? std::max(within, nve) : std::min(between, nve);
         }
       }
     }

@@ -53,7 +53,8 @@ inline AnalyticShape MakeBox()
   cube->SetZLength(2 * half[2]);
   AnalyticShape shape;
   shape.Surface = Triangulate(cube);
-  shape.Distance = [](const double* p) {
+  shape.Distance = [](const double* p)
+  {
     double q[3], outside = 0.0;
     for (int a = 0; a < 3; ++a)
     {
@@ -89,8 +90,8 @@ inline double SphereTessellationDeviation(vtkPolyData* surface, double radius)
     normal[0] = u[1] * v[2] - u[2] * v[1];
     normal[1] = u[2] * v[0] - u[0] * v[2];
     normal[2] = u[0] * v[1] - u[1] * v[0];
-    const double length = std::sqrt(
-      normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+    const double length =
+      std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
     if (length > 0.0)
     {
       const double plane =
@@ -109,9 +110,8 @@ inline AnalyticShape MakeSphere(int thetaResolution = 360, int phiResolution = 1
   sphere->SetPhiResolution(phiResolution);
   AnalyticShape shape;
   shape.Surface = Triangulate(sphere);
-  shape.Distance = [](const double* p) {
-    return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) - 1.0;
-  };
+  shape.Distance = [](const double* p)
+  { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) - 1.0; };
   shape.Deviation = SphereTessellationDeviation(shape.Surface, 1.0);
   return shape;
 }
@@ -140,7 +140,8 @@ inline AnalyticShape MakeTorus(int uResolution = 480, int vResolution = 160)
   merge->SetAbsoluteTolerance(1e-9);
   AnalyticShape shape;
   shape.Surface = Triangulate(merge);
-  shape.Distance = [](const double* p) {
+  shape.Distance = [](const double* p)
+  {
     const double ring = std::sqrt(p[0] * p[0] + p[1] * p[1]) - 1.0;
     return std::sqrt(ring * ring + p[2] * p[2]) - 0.35;
   };

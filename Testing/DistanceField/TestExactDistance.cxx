@@ -9,8 +9,8 @@
 #include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimSignedDistanceField.h"
 
-#include "vtkFlyingEdges3D.h"
 #include "vtkFloatArray.h"
+#include "vtkFlyingEdges3D.h"
 #include "vtkGenericCell.h"
 #include "vtkIdList.h"
 #include "vtkMath.h"
@@ -29,8 +29,11 @@ using namespace shapesim_test;
 
 namespace
 {
-vtkSmartPointer<vtkImageData> ComputeField(vtkPolyData* surface, int resolution, double margin,
-  bool symmetric = false, vtkShapeSimErrorObserver* observer = nullptr)
+vtkSmartPointer<vtkImageData> ComputeField(vtkPolyData* surface,
+  int resolution,
+  double margin,
+  bool symmetric = false,
+  vtkShapeSimErrorObserver* observer = nullptr)
 {
   vtkNew<vtkShapeSimSignedDistanceField> field;
   field->SetInputData(surface);
@@ -144,7 +147,8 @@ TEST(DistanceGrid, SymmetricAboutTheOriginInTheCanonicalFrame)
   {
     int ijk[3];
     const int index[3] = { static_cast<int>(i % dims[0]),
-      static_cast<int>((i / dims[0]) % dims[1]), static_cast<int>(i / dims[0] / dims[1]) };
+      static_cast<int>((i / dims[0]) % dims[1]),
+      static_cast<int>(i / dims[0] / dims[1]) };
     for (int a = 0; a < 3; ++a)
     {
       ijk[a] = dims[a] - 1 - index[a];
@@ -400,8 +404,9 @@ namespace
 // collinear triangles) placed at `offset`, `scale` times the unit size,
 // against an independent brute-force minimum over all triangles; the grid
 // around the soup, moved by `gridOffset`.
-void ExpectBruteForceOnARandomTriangleSoup(
-  const std::array<double, 3>& offset, double scale, const std::array<double, 3>& gridOffset)
+void ExpectBruteForceOnARandomTriangleSoup(const std::array<double, 3>& offset,
+  double scale,
+  const std::array<double, 3>& gridOffset)
 {
   std::mt19937 random(11);
   std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
@@ -434,14 +439,16 @@ void ExpectBruteForceOnARandomTriangleSoup(
     }
     corners.push_back(c);
     const vtkIdType ids[3] = { points->InsertNextPoint(c[0].data()),
-      points->InsertNextPoint(c[1].data()), points->InsertNextPoint(c[2].data()) };
+      points->InsertNextPoint(c[1].data()),
+      points->InsertNextPoint(c[2].data()) };
     triangles->InsertNextCell(3, ids);
   }
   vtkNew<vtkPolyData> soup;
   soup->SetPoints(points);
   soup->SetPolys(triangles);
 
-  auto segment = [](const P& p, const P& a, const P& b) {
+  auto segment = [](const P& p, const P& a, const P& b)
+  {
     double ab[3], ap[3], len2 = 0.0, dot = 0.0;
     for (int k = 0; k < 3; ++k)
     {
@@ -458,9 +465,10 @@ void ExpectBruteForceOnARandomTriangleSoup(
     }
     return d2;
   };
-  auto distance = [&](const P& p, const std::array<P, 3>& c) {
-    double best = std::min({ segment(p, c[0], c[1]), segment(p, c[1], c[2]),
-      segment(p, c[2], c[0]) });
+  auto distance = [&](const P& p, const std::array<P, 3>& c)
+  {
+    double best =
+      std::min({ segment(p, c[0], c[1]), segment(p, c[1], c[2]), segment(p, c[2], c[0]) });
     double e1[3], e2[3], n[3];
     for (int k = 0; k < 3; ++k)
     {
@@ -498,7 +506,8 @@ void ExpectBruteForceOnARandomTriangleSoup(
   exact->SetSurface(soup);
   const int dims[3] = { 23, 19, 21 };
   const double origin[3] = { gridOffset[0] + offset[0] - 1.5 * scale,
-    gridOffset[1] + offset[1] - 1.4 * scale, gridOffset[2] + offset[2] - 1.45 * scale };
+    gridOffset[1] + offset[1] - 1.4 * scale,
+    gridOffset[2] + offset[2] - 1.45 * scale };
   const double h = 3.0 / 22 * scale;
   std::vector<float> values(dims[0] * dims[1] * dims[2]);
   ASSERT_TRUE(exact->Compute(dims, origin, h, values.data()));
@@ -559,8 +568,8 @@ TEST(ExactDistance, OneDirectionOfLinesSignsAClosedSurfaceLikeAllSix)
     surface->GetBounds(bounds);
     int dims[3];
     double origin[3];
-    const double h = std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2],
-                       bounds[5] - bounds[4] }) /
+    const double h =
+      std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4] }) /
       37.3; // not aligned with the shapes' faces
     for (int a = 0; a < 3; ++a)
     {
@@ -586,7 +595,6 @@ TEST(ExactDistance, OneDirectionOfLinesSignsAClosedSurfaceLikeAllSix)
     EXPECT_GT(inside, n / 100) << name << ": the grid should reach inside";
   }
 }
-
 
 // A cut-off changes nothing nearer than it, clamps what lies beyond, keeps
 // every sign, on a closed femur and on a sphere with a hole (where some

@@ -7,8 +7,8 @@
 #include "vtkShapeSimSignedDistanceField.h"
 
 #include "vtkCleanPolyData.h"
-#include "vtkFlyingEdges3D.h"
 #include "vtkFloatArray.h"
+#include "vtkFlyingEdges3D.h"
 #include "vtkPLYReader.h"
 #include "vtkStaticCellLocator.h"
 
@@ -29,8 +29,11 @@ struct ZBufferRun
   std::string Error;
 };
 
-ZBufferRun ComputeZBuffer(vtkPolyData* surface, const std::string& gl, int resolution,
-  double margin, int slicesPerRender = 0,
+ZBufferRun ComputeZBuffer(vtkPolyData* surface,
+  const std::string& gl,
+  int resolution,
+  double margin,
+  int slicesPerRender = 0,
   int propagation = vtkShapeSimSignedDistanceField::PaperD3D)
 {
   vtkNew<vtkShapeSimSignedDistanceField> field;
@@ -67,8 +70,7 @@ struct Accuracy
 Accuracy Measure(const AnalyticShape& shape, vtkImageData* image)
 {
   Accuracy a;
-  auto* values =
-    vtkFloatArray::SafeDownCast(image->GetPointData()->GetArray("SignedDistance"));
+  auto* values = vtkFloatArray::SafeDownCast(image->GetPointData()->GetArray("SignedDistance"));
   EXPECT_NE(values, nullptr);
   if (!values)
   {
@@ -127,8 +129,8 @@ protected:
     std::cout << GetParam() << ": max near " << a.MaxNear << ", max below " << a.MaxBelow
               << ", mean far " << a.MeanFar << ", max far " << a.MaxFar << " voxel, signs "
               << 100 * a.SignsRight << "%; worst near at (" << a.WorstNear[0] << ", "
-              << a.WorstNear[1] << ", " << a.WorstNear[2] << "): " << a.WorstNearValue
-              << " for " << a.WorstNearTruth << std::endl;
+              << a.WorstNear[1] << ", " << a.WorstNear[2] << "): " << a.WorstNearValue << " for "
+              << a.WorstNearTruth << std::endl;
     EXPECT_LE(a.MaxNear, 1.0);
     EXPECT_LE(a.MaxBelow, 0.75);
     EXPECT_GE(a.SignsRight, 0.999);
@@ -157,8 +159,7 @@ TEST_P(ZBufferDistance, Box)
   EXPECT_GE(a.SignsRight, 0.999);
   EXPECT_LE(a.MaxNear, 1.0);
 
-  auto* values =
-    vtkFloatArray::SafeDownCast(run.Field->GetPointData()->GetArray("SignedDistance"));
+  auto* values = vtkFloatArray::SafeDownCast(run.Field->GetPointData()->GetArray("SignedDistance"));
   const double h = run.Field->GetSpacing()[0];
   const double centre[3] = { 0.1, 0.2, -0.3 }, half[3] = { 0.5, 0.3, 0.4 };
   double worstFace = 0.0;
@@ -210,13 +211,16 @@ TEST_P(ZBufferDistance, Torus)
 // 0.24 / 0.31 / 0.19 for sphere / torus / box; what is left is the sampling
 // of the surface by slices and columns). The paper's D3D is never below it
 // (it overestimates by construction), up to float rounding.
-void ExpectEuclidean(const AnalyticShape& shape, const std::string& gl, int resolution,
-  double margin, double tolerance)
+void ExpectEuclidean(const AnalyticShape& shape,
+  const std::string& gl,
+  int resolution,
+  double margin,
+  double tolerance)
 {
-  const ZBufferRun euclid = ComputeZBuffer(shape.Surface, gl, resolution, margin, 0,
-    vtkShapeSimSignedDistanceField::Euclidean);
-  const ZBufferRun d3d = ComputeZBuffer(shape.Surface, gl, resolution, margin, 0,
-    vtkShapeSimSignedDistanceField::PaperD3D);
+  const ZBufferRun euclid = ComputeZBuffer(
+    shape.Surface, gl, resolution, margin, 0, vtkShapeSimSignedDistanceField::Euclidean);
+  const ZBufferRun d3d = ComputeZBuffer(
+    shape.Surface, gl, resolution, margin, 0, vtkShapeSimSignedDistanceField::PaperD3D);
   ASSERT_EQ(euclid.ErrorCode, 0u) << euclid.Error;
   ASSERT_EQ(d3d.ErrorCode, 0u) << d3d.Error;
   const Accuracy a = Measure(shape, euclid.Field);
@@ -321,8 +325,8 @@ TEST_P(ZBufferDistance, ZeroLevelSetOfARealFemurLiesOnTheSurface)
     worst = std::max(worst, std::sqrt(d2));
   }
   const double mean = sum / level->GetNumberOfPoints();
-  std::cout << GetParam() << " femur: mean " << mean / h << " voxel, max " << worst / h
-            << " voxel" << std::endl;
+  std::cout << GetParam() << " femur: mean " << mean / h << " voxel, max " << worst / h << " voxel"
+            << std::endl;
   EXPECT_LT(mean, 0.1 * h);
   EXPECT_LT(worst, 1.0 * h);
 }
@@ -344,16 +348,19 @@ TEST_P(ZBufferDistance, PropagationsAgainstTheExactBackendOnARealFemur)
   exact->SetInputData(reader->GetOutput());
   exact->SetResolution(128);
   exact->Update();
-  auto* truth = vtkFloatArray::SafeDownCast(exact->GetOutput()->GetPointData()->GetArray("SignedDistance"));
+  auto* truth =
+    vtkFloatArray::SafeDownCast(exact->GetOutput()->GetPointData()->GetArray("SignedDistance"));
   ASSERT_NE(truth, nullptr);
   const double h = exact->GetOutput()->GetSpacing()[0];
   std::vector<float> euclidean;
   for (const int propagation :
     { vtkShapeSimSignedDistanceField::Euclidean, vtkShapeSimSignedDistanceField::PaperD3D })
   {
-    const ZBufferRun run = ComputeZBuffer(reader->GetOutput(), GetParam(), 128, -1.0, 1, propagation);
+    const ZBufferRun run =
+      ComputeZBuffer(reader->GetOutput(), GetParam(), 128, -1.0, 1, propagation);
     ASSERT_EQ(run.ErrorCode, 0u) << run.Error;
-    auto* values = vtkFloatArray::SafeDownCast(run.Field->GetPointData()->GetArray("SignedDistance"));
+    auto* values =
+      vtkFloatArray::SafeDownCast(run.Field->GetPointData()->GetArray("SignedDistance"));
     ASSERT_EQ(values->GetNumberOfTuples(), truth->GetNumberOfTuples());
     double maxNear = 0, sumNear = 0, maxFar = 0, sumFar = 0, below = 0, belowEuclidean = 0;
     vtkIdType nNear = 0, nFar = 0, signs = 0, signsRight = 0;
@@ -386,9 +393,10 @@ TEST_P(ZBufferDistance, PropagationsAgainstTheExactBackendOnARealFemur)
     const double right = static_cast<double>(signsRight) / std::max<vtkIdType>(1, signs);
     std::cout << GetParam() << " femur "
               << vtkShapeSimSignedDistanceField::GetPropagationName(propagation)
-              << " vs exact: near max " << maxNear << " mean " << sumNear / std::max<vtkIdType>(1, nNear)
-              << ", far max " << maxFar << " mean " << sumFar / std::max<vtkIdType>(1, nFar)
-              << ", below " << below << " voxel, signs " << 100 * right << "%" << std::endl;
+              << " vs exact: near max " << maxNear << " mean "
+              << sumNear / std::max<vtkIdType>(1, nNear) << ", far max " << maxFar << " mean "
+              << sumFar / std::max<vtkIdType>(1, nFar) << ", below " << below << " voxel, signs "
+              << 100 * right << "%" << std::endl;
     EXPECT_GE(right, 0.999);
     EXPECT_LE(below, 0.75);
     if (propagation == vtkShapeSimSignedDistanceField::Euclidean)

@@ -5,8 +5,8 @@
 #define GeometryTestShapes_h
 
 #include "vtkCellArray.h"
-#include "vtkPointData.h"
 #include "vtkNew.h"
+#include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkReverseSense.h"
@@ -81,8 +81,8 @@ inline Mat3 RandomRotation(std::mt19937_64& rng)
 }
 
 // Polydata from vertices and triangles, double-precision points.
-inline vtkSmartPointer<vtkPolyData> MakeMesh(
-  const std::vector<std::array<double, 3>>& vertices, const std::vector<std::array<vtkIdType, 3>>& triangles)
+inline vtkSmartPointer<vtkPolyData> MakeMesh(const std::vector<std::array<double, 3>>& vertices,
+  const std::vector<std::array<vtkIdType, 3>>& triangles)
 {
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -98,8 +98,11 @@ inline vtkSmartPointer<vtkPolyData> MakeMesh(
 }
 
 // Axis-aligned box [0,a]x[0,b]x[0,c], outward triangles, mapped by p -> R p + t.
-inline vtkSmartPointer<vtkPolyData> MakeBox(
-  double a, double b, double c, const Mat3& R = Identity3(), std::array<double, 3> t = { 0, 0, 0 })
+inline vtkSmartPointer<vtkPolyData> MakeBox(double a,
+  double b,
+  double c,
+  const Mat3& R = Identity3(),
+  std::array<double, 3> t = { 0, 0, 0 })
 {
   std::vector<std::array<double, 3>> v;
   for (int k = 0; k < 8; ++k)
@@ -111,8 +114,9 @@ inline vtkSmartPointer<vtkPolyData> MakeBox(
     v.push_back(q);
   }
   // Faces as quads (counter-clockwise seen from outside), split in two.
-  const int quads[6][4] = { { 0, 2, 3, 1 }, { 4, 5, 7, 6 }, { 0, 1, 5, 4 }, { 2, 6, 7, 3 },
-    { 0, 4, 6, 2 }, { 1, 3, 7, 5 } };
+  const int quads[6][4] = {
+    { 0, 2, 3, 1 }, { 4, 5, 7, 6 }, { 0, 1, 5, 4 }, { 2, 6, 7, 3 }, { 0, 4, 6, 2 }, { 1, 3, 7, 5 }
+  };
   std::vector<std::array<vtkIdType, 3>> tris;
   for (const auto& q : quads)
   {
@@ -124,8 +128,10 @@ inline vtkSmartPointer<vtkPolyData> MakeBox(
 
 // Applies p -> s R p + t to a copy of `mesh` (points in double); a mirror
 // (det R < 0) also reverses the winding so the copy stays outward-oriented.
-inline vtkSmartPointer<vtkPolyData> Transformed(
-  vtkPolyData* mesh, const Mat3& R, double s, const std::array<double, 3>& t)
+inline vtkSmartPointer<vtkPolyData> Transformed(vtkPolyData* mesh,
+  const Mat3& R,
+  double s,
+  const std::array<double, 3>& t)
 {
   auto out = vtkSmartPointer<vtkPolyData>::New();
   out->DeepCopy(mesh);
@@ -143,8 +149,8 @@ inline vtkSmartPointer<vtkPolyData> Transformed(
   out->SetPoints(points);
   out->GetPointData()->Initialize();
   const double det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) -
-    R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0]) +
-    R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
+                     R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0]) +
+                     R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
   if (det < 0)
   {
     vtkNew<vtkReverseSense> reverse;
@@ -162,8 +168,14 @@ inline vtkSmartPointer<vtkPolyData> Transformed(
 // to z = bend * (2x / length)^2, the ellipse turned by twist * 2x / length
 // about the centreline (a twist makes the tube chiral), closed by flat caps;
 // outward triangles.
-inline vtkSmartPointer<vtkPolyData> MakeTube(double length, double ry, double rz, double bend,
-  double taper, double twist = 0.0, int rings = 48, int segments = 48)
+inline vtkSmartPointer<vtkPolyData> MakeTube(double length,
+  double ry,
+  double rz,
+  double bend,
+  double taper,
+  double twist = 0.0,
+  int rings = 48,
+  int segments = 48)
 {
   std::vector<std::array<double, 3>> v;
   for (int i = 0; i <= rings; ++i)
@@ -202,7 +214,7 @@ inline vtkSmartPointer<vtkPolyData> MakeTube(double length, double ry, double rz
   {
     const auto &a = v[t[0]], &b = v[t[1]], &c = v[t[2]];
     six += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-      a[2] * (b[0] * c[1] - b[1] * c[0]);
+           a[2] * (b[0] * c[1] - b[1] * c[0]);
   }
   if (six < 0)
     for (auto& t : tris)
@@ -220,8 +232,8 @@ inline double VertexRms(vtkPolyData* a, vtkPolyData* b)
     double p[3], q[3];
     a->GetPoint(i, p);
     b->GetPoint(i, q);
-    sum += (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
-      (p[2] - q[2]) * (p[2] - q[2]);
+    sum +=
+      (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
   }
   return std::sqrt(sum / std::max<vtkIdType>(n, 1));
 }

@@ -45,7 +45,7 @@ CliRun RunShapesim(const std::string& arguments, int limitSeconds = 60)
   static int counter = 0;
   const std::string errFile = Scratch("stderr_" + std::to_string(counter++) + ".txt");
   const std::string command = "timeout -s KILL " + std::to_string(limitSeconds) + " '" +
-    SHAPESIM_EXECUTABLE + "' " + arguments + " 2>'" + errFile + "'";
+                              SHAPESIM_EXECUTABLE + "' " + arguments + " 2>'" + errFile + "'";
   CliRun run;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe)
@@ -147,8 +147,8 @@ TEST(AlignCommand, SphereLikeWarns)
   Write(sphere->GetOutput(), b);
   auto moved = Transformed(sphere->GetOutput(), Rotation({ 1, 1, 0 }, 0.3), 2.0, { 1, 2, 3 });
   Write(moved, a);
-  const CliRun run = RunShapesim(
-    "align '" + a + "' '" + b + "' --json --resolution 24 --spherical-samples 32");
+  const CliRun run =
+    RunShapesim("align '" + a + "' '" + b + "' --json --resolution 24 --spherical-samples 32");
   ASSERT_EQ(run.ExitCode, 0) << run.Stderr;
   const auto json = nlohmann::json::parse(run.Stdout);
   EXPECT_EQ(json["case"], "spherical");

@@ -37,8 +37,8 @@ TEST(CadParts, SevenEighthsCubeMatchesItsDesign)
   // to the centroid, the tensor is a E + b (J - E) with
   //   a = 14933333.33 - 56000 * 200/49, b = 800000 + 56000 * 100/49,
   // so the principal moments are a - b (twice) and a + 2b.
-  const double a = 64000.0 * 3200.0 / 12.0 - (8000.0 * 800.0 / 12.0 + 8000.0 * 200.0) -
-    56000.0 * 200.0 / 49.0;
+  const double a =
+    64000.0 * 3200.0 / 12.0 - (8000.0 * 800.0 / 12.0 + 8000.0 * 200.0) - 56000.0 * 200.0 / 49.0;
   const double b = 8000.0 * 100.0 + 56000.0 * 100.0 / 49.0;
   const double expected[3] = { a - b, a - b, a + 2.0 * b };
   for (int k = 0; k < 3; ++k)

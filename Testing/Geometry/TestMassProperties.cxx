@@ -58,8 +58,7 @@ void CheckBox(double a, double b, double c, const Mat3& R, const std::array<doub
   const double size = std::max({ a, b, c });
   for (int i = 0; i < 3; ++i)
   {
-    const double expected =
-      t[i] + R[i][0] * a / 2 + R[i][1] * b / 2 + R[i][2] * c / 2;
+    const double expected = t[i] + R[i][0] * a / 2 + R[i][1] * b / 2 + R[i][2] * c / 2;
     ExpectRelNear(mass->GetCentroid()[i], expected, size, "centroid");
   }
   const Mat3 inertia = BoxInertia(a, b, c, R);
@@ -68,8 +67,9 @@ void CheckBox(double a, double b, double c, const Mat3& R, const std::array<doub
     for (int j = 0; j < 3; ++j)
       ExpectRelNear(mass->GetInertiaTensor()[3 * i + j], inertia[i][j], scale, "inertia");
   // Principal moments: the sorted analytic diagonal.
-  std::array<double, 3> moments = { v * (b * b + c * c) / 12, v * (a * a + c * c) / 12,
-    v * (a * a + b * b) / 12 };
+  std::array<double, 3> moments = {
+    v * (b * b + c * c) / 12, v * (a * a + c * c) / 12, v * (a * a + b * b) / 12
+  };
   std::sort(moments.begin(), moments.end());
   for (int k = 0; k < 3; ++k)
     ExpectRelNear(mass->GetPrincipalMoments()[k], moments[k], moments[k], "principal moment");
@@ -116,7 +116,8 @@ TEST(MassProperties, PrincipalAxesOfRotatedBox)
   }
   // Right-handed: axis0 x axis1 = axis2.
   const double cross[3] = { axes[1] * axes[5] - axes[2] * axes[4],
-    axes[2] * axes[3] - axes[0] * axes[5], axes[0] * axes[4] - axes[1] * axes[3] };
+    axes[2] * axes[3] - axes[0] * axes[5],
+    axes[0] * axes[4] - axes[1] * axes[3] };
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR(cross[i], axes[6 + i], 1e-12);
 }
@@ -127,7 +128,8 @@ TEST(MassProperties, TononTetrahedron)
   // in terms of its vertex coordinates", J. Math. Stat. 1(1):8-11, 2004,
   // worked example.
   const std::vector<std::array<double, 3>> v = { { 8.33220, -11.86875, 0.93355 },
-    { 0.75523, 5.00000, 16.37072 }, { 52.61236, 5.00000, -5.38580 },
+    { 0.75523, 5.00000, 16.37072 },
+    { 52.61236, 5.00000, -5.38580 },
     { 2.00000, 5.00000, 3.00000 } };
   // Faces oriented outward: each face's normal points away from the fourth vertex.
   std::vector<std::array<vtkIdType, 3>> faces;
@@ -142,7 +144,8 @@ TEST(MassProperties, TononTetrahedron)
       e3[i] = v[f[3]][i] - v[f[0]][i];
     }
     const double det = e3[0] * (e1[1] * e2[2] - e1[2] * e2[1]) -
-      e3[1] * (e1[0] * e2[2] - e1[2] * e2[0]) + e3[2] * (e1[0] * e2[1] - e1[1] * e2[0]);
+                       e3[1] * (e1[0] * e2[2] - e1[2] * e2[0]) +
+                       e3[2] * (e1[0] * e2[1] - e1[1] * e2[0]);
     faces.push_back(det < 0 ? std::array<vtkIdType, 3>{ f[0], f[1], f[2] }
                             : std::array<vtkIdType, 3>{ f[0], f[2], f[1] });
   }
@@ -155,8 +158,9 @@ TEST(MassProperties, TononTetrahedron)
   // printed decimals, so they match the printed vertices to ~1.7e-8 relative
   // (and the centroid's x is truncated, 2.7e-5 off); (2) below is the 1e-9
   // reference.
-  const double published[6] = { 43520.33257, 194711.28938, 191168.76173, 4417.66150,
-    -46343.16662, 11996.20119 };
+  const double published[6] = {
+    43520.33257, 194711.28938, 191168.76173, 4417.66150, -46343.16662, 11996.20119
+  };
   const double* I = mass->GetInertiaTensor();
   EXPECT_NEAR(mass->GetCentroid()[0], 15.92492, 3e-5);
   EXPECT_NEAR(mass->GetCentroid()[1], 0.78281, 1e-5);
@@ -182,17 +186,20 @@ TEST(MassProperties, TononTetrahedron)
     y[k] = v[k][1] - c[1];
     z[k] = v[k][2] - c[2];
   }
-  const double detJ = std::abs((x[1] - x[0]) * ((y[2] - y[0]) * (z[3] - z[0]) - (z[2] - z[0]) * (y[3] - y[0])) -
-    (y[1] - y[0]) * ((x[2] - x[0]) * (z[3] - z[0]) - (z[2] - z[0]) * (x[3] - x[0])) +
-    (z[1] - z[0]) * ((x[2] - x[0]) * (y[3] - y[0]) - (y[2] - y[0]) * (x[3] - x[0])));
-  auto square = [](const double* u) {
+  const double detJ =
+    std::abs((x[1] - x[0]) * ((y[2] - y[0]) * (z[3] - z[0]) - (z[2] - z[0]) * (y[3] - y[0])) -
+             (y[1] - y[0]) * ((x[2] - x[0]) * (z[3] - z[0]) - (z[2] - z[0]) * (x[3] - x[0])) +
+             (z[1] - z[0]) * ((x[2] - x[0]) * (y[3] - y[0]) - (y[2] - y[0]) * (x[3] - x[0])));
+  auto square = [](const double* u)
+  {
     double s = 0;
     for (int i = 0; i < 4; ++i)
       for (int j = i; j < 4; ++j)
         s += u[i] * u[j];
     return s;
   };
-  auto product = [](const double* u, const double* w) {
+  auto product = [](const double* u, const double* w)
+  {
     double s = 0;
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j)
@@ -225,7 +232,7 @@ TEST(MassProperties, FieldDataMatchesGetters)
   auto* inertia = vtkDoubleArray::SafeDownCast(fd->GetArray("InertiaTensor"));
   auto* axes = vtkDoubleArray::SafeDownCast(fd->GetArray("PrincipalAxes"));
   ASSERT_TRUE(volume && inertia && axes && fd->GetArray("Centroid") &&
-    fd->GetArray("PrincipalMoments") && fd->GetArray("Area"));
+              fd->GetArray("PrincipalMoments") && fd->GetArray("Area"));
   EXPECT_DOUBLE_EQ(volume->GetValue(0), mass->GetVolume());
   EXPECT_EQ(inertia->GetNumberOfComponents(), 9);
   for (int i = 0; i < 9; ++i)
@@ -270,8 +277,8 @@ TEST(MassProperties, VolumeAgreesWithVtkMassPropertiesOnBones)
     GTEST_SKIP() << "no shared bone data";
   // A few bones here (one per subject); the Data-labelled test does them all.
   int checked = 0;
-  for (const std::string file : { "TLEM2_MRI/femur_r.ply", "MC22/patella_r.ply",
-         "LHDL_CT/talus_r.ply", "JIA_MRI/toes_l.ply" })
+  for (const std::string file :
+    { "TLEM2_MRI/femur_r.ply", "MC22/patella_r.ply", "LHDL_CT/talus_r.ply", "JIA_MRI/toes_l.ply" })
   {
     SCOPED_TRACE(file);
     auto bone = ReadBone(file);

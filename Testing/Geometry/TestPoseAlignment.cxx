@@ -8,8 +8,8 @@
 #include "vtkShapeSimMassProperties.h"
 #include "vtkShapeSimPoseAlignment.h"
 
-#include "vtkMatrix4x4.h"
 #include "vtkDecimatePro.h"
+#include "vtkMatrix4x4.h"
 #include "vtkSphereSource.h"
 #include "vtkTriangleFilter.h"
 
@@ -47,7 +47,7 @@ Motion RandomMotion(uint64_t seed, bool mirror = false)
 
 struct Result
 {
-  double Rms = 0;      // aligned A vs B, vertex to vertex
+  double Rms = 0;       // aligned A vs B, vertex to vertex
   double Tolerance = 0; // 0.5% of cbrt(volume of B)
   std::string Case;
   double SymmetricDifference = 0;
@@ -57,7 +57,10 @@ struct Result
 };
 
 // Moves `shape` by `motion`, aligns the copy back onto `shape`, measures.
-Result RoundTrip(vtkPolyData* shape, const Motion& motion, bool allowReflection, int resolution = 64)
+Result RoundTrip(vtkPolyData* shape,
+  const Motion& motion,
+  bool allowReflection,
+  int resolution = 64)
 {
   auto moved = Transformed(shape, motion.R, motion.Scale, motion.T);
   vtkNew<vtkShapeSimPoseAlignment> align;
@@ -171,13 +174,15 @@ TEST(PoseAlignment, NearSymmetryAxisSweep)
   poseA->Update();
   poseB->Update();
   // Precondition of the test: the transverse axes really are swapped.
-  auto axis = [](vtkShapeSimCanonicalPose* p, int k) {
+  auto axis = [](vtkShapeSimCanonicalPose* p, int k)
+  {
     return std::array<double, 3>{ p->GetMatrix()->GetElement(k, 0),
-      p->GetMatrix()->GetElement(k, 1), p->GetMatrix()->GetElement(k, 2) };
+      p->GetMatrix()->GetElement(k, 1),
+      p->GetMatrix()->GetElement(k, 2) };
   };
   const auto a1 = axis(poseA, 1), b1 = axis(poseB, 1);
   const double n = std::sqrt(a1[0] * a1[0] + a1[1] * a1[1] + a1[2] * a1[2]) *
-    std::sqrt(b1[0] * b1[0] + b1[1] * b1[1] + b1[2] * b1[2]);
+                   std::sqrt(b1[0] * b1[0] + b1[1] * b1[1] + b1[2] * b1[2]);
   ASSERT_LT(std::abs(a1[0] * b1[0] + a1[1] * b1[1] + a1[2] * b1[2]) / n, 0.1);
 
   const double step = 5.0;
@@ -302,9 +307,9 @@ TEST(PoseAlignment, OneBoneOfEveryClassComesBack)
     auto bone = ReadBone(e.File);
     const Result r = RoundTrip(bone, RandomMotion(++seed), false);
     EXPECT_LT(r.Rms, r.Tolerance) << cls << " case " << r.Case;
-    std::cout << "[ bone     ] " << e.File << " case " << r.Case << " candidates "
-              << r.Candidates << " dV " << r.SymmetricDifference << " rms/cbrt(V) "
-              << r.Rms / (r.Tolerance / 0.005) << std::endl;
+    std::cout << "[ bone     ] " << e.File << " case " << r.Case << " candidates " << r.Candidates
+              << " dV " << r.SymmetricDifference << " rms/cbrt(V) " << r.Rms / (r.Tolerance / 0.005)
+              << std::endl;
     if (cls == "femur")
     {
       const Result m = RoundTrip(bone, RandomMotion(++seed, true), true);
@@ -323,8 +328,8 @@ TEST(PoseAlignment, DecimatedCopyComesBack)
   if (!HaveBones())
     GTEST_SKIP() << "no shared bone data";
   uint64_t seed = 500;
-  for (const std::string file : { "TLEM2_MRI/femur_r.ply", "TLEM2_MRI/calcn_l.ply",
-         "TLEM2_MRI/patella_l.ply" })
+  for (const std::string file :
+    { "TLEM2_MRI/femur_r.ply", "TLEM2_MRI/calcn_l.ply", "TLEM2_MRI/patella_l.ply" })
   {
     SCOPED_TRACE(file);
     auto bone = ReadBone(file);
@@ -353,7 +358,7 @@ TEST(PoseAlignment, DecimatedCopyComesBack)
       align->GetMatrix()->MultiplyPoint(p, q);
       bone->GetPoint(i, o);
       sum += (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) +
-        (q[2] - o[2]) * (q[2] - o[2]);
+             (q[2] - o[2]) * (q[2] - o[2]);
     }
     const double rms = std::sqrt(sum / moved->GetNumberOfPoints()) / std::cbrt(mass->GetVolume());
     std::cout << "[ decimated] " << file << " case " << align->GetCaseName() << " dV "

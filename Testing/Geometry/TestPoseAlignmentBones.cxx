@@ -1,15 +1,16 @@
 // Every bone of /work/shared/data/bones (LABELS Data): exact mass-property
 // agreement with VTK, and the alignment round trip (random similarity,
 // then align back: vertex RMS below 0.5% of cbrt(volume)), plain, mirrored,
-// and from a copy decimated to half its triangles (so A is not B exactly; topology-preserving decimation).
+// and from a copy decimated to half its triangles (so A is not B exactly; topology-preserving
+// decimation).
 #include "GeometryTestShapes.h"
 
 #include "vtkShapeSimMassProperties.h"
 #include "vtkShapeSimPoseAlignment.h"
 
+#include "vtkDecimatePro.h"
 #include "vtkMassProperties.h"
 #include "vtkMatrix4x4.h"
-#include "vtkDecimatePro.h"
 #include "vtkTriangleFilter.h"
 
 #include <gtest/gtest.h>
@@ -101,7 +102,7 @@ TEST(PoseAlignmentBones, EveryBoneComesBack)
         align->GetMatrix()->MultiplyPoint(p, q);
         bone->GetPoint(i, o);
         sum += (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) +
-          (q[2] - o[2]) * (q[2] - o[2]);
+               (q[2] - o[2]) * (q[2] - o[2]);
       }
       const double rms = std::sqrt(sum / moved->GetNumberOfPoints()) / size;
       // The decimated copy has (slightly) other principal axes, so the pose

@@ -15,16 +15,23 @@ namespace iotest
 {
 inline const std::vector<std::array<double, 3>>& CubePoints()
 {
-  static const std::vector<std::array<double, 3>> points{ { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 },
-    { 0, 1, 0 }, { 0, 0, 1 }, { 1, 0, 1 }, { 1, 1, 1 }, { 0, 1, 1 } };
+  static const std::vector<std::array<double, 3>> points{ { 0, 0, 0 },
+    { 1, 0, 0 },
+    { 1, 1, 0 },
+    { 0, 1, 0 },
+    { 0, 0, 1 },
+    { 1, 0, 1 },
+    { 1, 1, 1 },
+    { 0, 1, 1 } };
   return points;
 }
 
 // Outward quads (counter-clockwise seen from outside).
 inline const std::vector<std::array<int, 4>>& CubeQuads()
 {
-  static const std::vector<std::array<int, 4>> quads{ { 0, 3, 2, 1 }, { 4, 5, 6, 7 },
-    { 0, 1, 5, 4 }, { 3, 7, 6, 2 }, { 0, 4, 7, 3 }, { 1, 2, 6, 5 } };
+  static const std::vector<std::array<int, 4>> quads{
+    { 0, 3, 2, 1 }, { 4, 5, 6, 7 }, { 0, 1, 5, 4 }, { 3, 7, 6, 2 }, { 0, 4, 7, 3 }, { 1, 2, 6, 5 }
+  };
   return quads;
 }
 
@@ -55,8 +62,11 @@ inline std::string WriteText(const std::string& path, const std::string& text)
 
 // Binary STL of the cube; `claimed` overrides the triangle count in the header,
 // `keepTriangles` truncates the records written.
-inline std::string WriteBinaryStl(const std::string& path, const std::string& header = "binary cube",
-  std::int64_t claimed = -1, std::int64_t keepTriangles = -1, float poison = 0.0f,
+inline std::string WriteBinaryStl(const std::string& path,
+  const std::string& header = "binary cube",
+  std::int64_t claimed = -1,
+  std::int64_t keepTriangles = -1,
+  float poison = 0.0f,
   bool usePoison = false)
 {
   std::ofstream out(path, std::ios::binary);
@@ -64,8 +74,8 @@ inline std::string WriteBinaryStl(const std::string& path, const std::string& he
   std::memcpy(head, header.data(), std::min<size_t>(header.size(), 80));
   out.write(head, 80);
   const auto triangles = CubeTriangles();
-  const std::uint32_t count =
-    claimed >= 0 ? static_cast<std::uint32_t>(claimed) : static_cast<std::uint32_t>(triangles.size());
+  const std::uint32_t count = claimed >= 0 ? static_cast<std::uint32_t>(claimed)
+                                           : static_cast<std::uint32_t>(triangles.size());
   out.write(reinterpret_cast<const char*>(&count), 4);
   const size_t keep = keepTriangles >= 0 ? static_cast<size_t>(keepTriangles) : triangles.size();
   for (size_t t = 0; t < keep; ++t)
@@ -106,7 +116,7 @@ inline std::string AsciiStl(const std::string& coordinateOverride = "")
       else
       {
         text += "      vertex " + std::to_string(p[0]) + " " + std::to_string(p[1]) + " " +
-          std::to_string(p[2]) + "\n";
+                std::to_string(p[2]) + "\n";
       }
     }
     text += "    endloop\n  endfacet\n";
@@ -116,7 +126,8 @@ inline std::string AsciiStl(const std::string& coordinateOverride = "")
 }
 
 // OBJ with quads; with `relative`, faces use negative (relative) indices.
-inline std::string Obj(bool relative = false, const std::string& extraFace = "",
+inline std::string Obj(bool relative = false,
+  const std::string& extraFace = "",
   const std::string& vertexOverride = "")
 {
   std::string text = "# cube\no cube\n";
@@ -128,7 +139,8 @@ inline std::string Obj(bool relative = false, const std::string& extraFace = "",
       text += "v " + vertexOverride + "\n";
       continue;
     }
-    text += "v " + std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + "\n";
+    text +=
+      "v " + std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + "\n";
   }
   text += "vn 0 0 1\n";
   for (const auto& q : CubeQuads())
@@ -153,17 +165,18 @@ inline std::string Off(const std::string& extraFace = "", int declaredFaces = 6)
   for (const auto& q : CubeQuads())
   {
     text += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) +
-      " " + std::to_string(q[3]) + "\n";
+            " " + std::to_string(q[3]) + "\n";
   }
   return text + extraFace;
 }
 
-inline std::string AsciiPly(const std::string& vertexOverride = "", int badIndex = -1,
+inline std::string AsciiPly(const std::string& vertexOverride = "",
+  int badIndex = -1,
   long long declaredVertices = 8)
 {
   std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(declaredVertices) +
-    "\nproperty float x\nproperty float y\nproperty float z\nelement face 6\n"
-    "property list uchar int vertex_indices\nend_header\n";
+                     "\nproperty float x\nproperty float y\nproperty float z\nelement face 6\n"
+                     "property list uchar int vertex_indices\nend_header\n";
   int i = 0;
   for (const auto& p : CubePoints())
   {
@@ -178,7 +191,8 @@ inline std::string AsciiPly(const std::string& vertexOverride = "", int badIndex
   for (const auto& q : CubeQuads())
   {
     text += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " +
-      std::to_string(f++ == 2 && badIndex >= 0 ? badIndex : q[2]) + " " + std::to_string(q[3]) + "\n";
+            std::to_string(f++ == 2 && badIndex >= 0 ? badIndex : q[2]) + " " +
+            std::to_string(q[3]) + "\n";
   }
   return text;
 }

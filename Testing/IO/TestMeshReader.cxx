@@ -105,8 +105,8 @@ TEST(MeshReader, ReadsEveryFormat)
   ExpectCube(WriteText(dir + "/cube_ascii.stl", AsciiStl()), "stl-ascii");
   ExpectCube(WriteBinaryStl(dir + "/cube_binary.stl"), "stl-binary");
   // A binary STL whose header starts with "solid" is sniffed by its size.
-  ExpectCube(WriteBinaryStl(dir + "/cube_solid_header.STL", "solid cube exported as binary"),
-    "stl-binary");
+  ExpectCube(
+    WriteBinaryStl(dir + "/cube_solid_header.STL", "solid cube exported as binary"), "stl-binary");
   ExpectCube(WriteText(dir + "/cube.obj", Obj()), "obj");
   ExpectCube(WriteText(dir + "/cube_relative.OBJ", Obj(true)), "obj");
   ExpectCube(WriteText(dir + "/cube.off", Off()), "off");
@@ -140,7 +140,8 @@ TEST(MeshReader, ReadsEveryFormat)
 TEST(MeshReader, KeepsDoublePrecision)
 {
   const std::string dir = OutputDir("precision");
-  std::string obj = "v 0.1234567890123 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  std::string obj =
+    "v 0.1234567890123 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
   const auto r = Read(WriteText(dir + "/tetra.obj", obj));
   ASSERT_EQ(r.ErrorCode, 0u) << r.Message;
   double p[3];
@@ -164,8 +165,8 @@ TEST(MeshReader, KeepsDoublePrecision)
     binary.push_back(3);
     binary.append(reinterpret_cast<const char*>(f), sizeof f);
   }
-  for (const auto& [name, text] : { std::make_pair("tetra_ascii.ply", ascii),
-         std::make_pair("tetra_binary.ply", binary) })
+  for (const auto& [name, text] :
+    { std::make_pair("tetra_ascii.ply", ascii), std::make_pair("tetra_binary.ply", binary) })
   {
     const auto y = Read(WriteText(dir + "/" + name, text));
     ASSERT_EQ(y.ErrorCode, 0u) << y.Message;
@@ -197,8 +198,8 @@ TEST(MeshReader, MissingDirectoryAndExtension)
 TEST(MeshReader, EmptyFiles)
 {
   const std::string dir = OutputDir("bad");
-  for (const char* name : { "empty.stl", "empty.ply", "empty.obj", "empty.off", "empty.vtp",
-         "empty.vtk" })
+  for (const char* name :
+    { "empty.stl", "empty.ply", "empty.obj", "empty.off", "empty.vtp", "empty.vtk" })
   {
     ExpectBadInput(WriteText(dir + "/" + name, ""), "empty");
   }
@@ -210,8 +211,8 @@ TEST(MeshReader, PointsOrLinesButNoFaces)
 {
   const std::string dir = OutputDir("bad");
   ExpectBadInput(WriteText(dir + "/points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), "no faces");
-  ExpectBadInput(
-    WriteText(dir + "/wire.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n"), "lines but no faces");
+  ExpectBadInput(WriteText(dir + "/wire.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n"),
+    "lines but no faces");
   ExpectBadInput(WriteText(dir + "/points.ply",
                    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                    "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n"),
@@ -253,7 +254,8 @@ TEST(MeshReader, NonNumericAndNonFiniteCoordinates)
   ExpectBadInput(WriteText(dir + "/text.stl", AsciiStl("1 x 0")), "non-numeric");
   ExpectBadInput(WriteText(dir + "/nan.stl", AsciiStl("1 NaN 0")), "non-finite");
   ExpectBadInput(WriteBinaryStl(dir + "/nan_binary.stl", "bin", -1, -1, NAN, true), "non-finite");
-  ExpectBadInput(WriteBinaryStl(dir + "/inf_binary.stl", "bin", -1, -1, INFINITY, true), "non-finite");
+  ExpectBadInput(
+    WriteBinaryStl(dir + "/inf_binary.stl", "bin", -1, -1, INFINITY, true), "non-finite");
   ExpectBadInput(WriteText(dir + "/text.ply", AsciiPly("0 one 0")), "non-numeric");
   ExpectBadInput(WriteText(dir + "/nan.ply", AsciiPly("0 nan 0")), "non-finite");
   std::string off = Off();
@@ -265,10 +267,11 @@ TEST(MeshReader, FaceIndices)
 {
   const std::string dir = OutputDir("bad");
   ExpectBadInput(WriteText(dir + "/index_high.obj", Obj(false, "f 1 2 9\n")), "out of range");
-  ExpectBadInput(WriteText(dir + "/index_low.obj", Obj(false, "f -1 -2 -9\n")), "before the first vertex");
+  ExpectBadInput(
+    WriteText(dir + "/index_low.obj", Obj(false, "f -1 -2 -9\n")), "before the first vertex");
   ExpectBadInput(WriteText(dir + "/index_zero.obj", Obj(false, "f 0 1 2\n")), "index 0");
   ExpectBadInput(WriteText(dir + "/index.ply", AsciiPly("", 8)), "out of range");
-    ExpectBadInput(WriteText(dir + "/index.off", Off("3 0 1 8\n", 7)), "out of range");
+  ExpectBadInput(WriteText(dir + "/index.off", Off("3 0 1 8\n", 7)), "out of range");
   ExpectBadInput(WriteText(dir + "/two_corners.obj", Obj(false, "f 1 2\n")), "fewer than 3");
 
   // A legacy file whose polygon refers to a point that does not exist.
@@ -282,15 +285,18 @@ TEST(MeshReader, HeaderCountsBeyondFileSize)
 {
   const std::string dir = OutputDir("bad");
   ExpectBadInput(WriteText(dir + "/huge.ply", AsciiPly("", -1, 1000000000LL)), "truncated");
-  ExpectBadInput(WriteText(dir + "/huge.off", "OFF\n1000000000 2000000000 0\n0 0 0\n"), "truncated");
-  ExpectBadInput(WriteText(dir + "/huge.vtk",
-                   "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\nPOINTS 4000000000 float\n"
-                   "0 0 0\n"),
+  ExpectBadInput(
+    WriteText(dir + "/huge.off", "OFF\n1000000000 2000000000 0\n0 0 0\n"), "truncated");
+  ExpectBadInput(
+    WriteText(dir + "/huge.vtk",
+      "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\nPOINTS 4000000000 float\n"
+      "0 0 0\n"),
     "POINTS");
-  ExpectBadInput(WriteText(dir + "/huge.vtp",
-                   "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\">\n<PolyData>\n"
-                   "<Piece NumberOfPoints=\"4000000000\" NumberOfPolys=\"1\">\n</Piece>\n</PolyData>\n"
-                   "</VTKFile>\n"),
+  ExpectBadInput(
+    WriteText(dir + "/huge.vtp",
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\">\n<PolyData>\n"
+      "<Piece NumberOfPoints=\"4000000000\" NumberOfPolys=\"1\">\n</Piece>\n</PolyData>\n"
+      "</VTKFile>\n"),
     "NumberOfPoints");
 }
 

@@ -45,9 +45,9 @@ CliRun RunShapesim(const std::string& arguments, int limitSeconds)
   static int counter = 0;
   // One file per process and run: ctest runs the cases in parallel processes.
   const std::string errFile = OutputDir("cli") + "/stderr_" + std::to_string(getpid()) + "_" +
-    std::to_string(counter++) + ".txt";
+                              std::to_string(counter++) + ".txt";
   const std::string command = "timeout -s KILL " + std::to_string(limitSeconds) + " '" +
-    SHAPESIM_EXECUTABLE + "' " + arguments + " 2>'" + errFile + "'";
+                              SHAPESIM_EXECUTABLE + "' " + arguments + " 2>'" + errFile + "'";
   CliRun run;
   rusage before{};
   getrusage(RUSAGE_CHILDREN, &before);
@@ -68,8 +68,8 @@ CliRun RunShapesim(const std::string& arguments, int limitSeconds)
   rusage after{};
   getrusage(RUSAGE_CHILDREN, &after);
   auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
-  run.CpuSeconds = seconds(after.ru_utime) + seconds(after.ru_stime) -
-    seconds(before.ru_utime) - seconds(before.ru_stime);
+  run.CpuSeconds = seconds(after.ru_utime) + seconds(after.ru_stime) - seconds(before.ru_utime) -
+                   seconds(before.ru_stime);
   run.ExitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   std::ifstream err(errFile);
   std::stringstream text;
@@ -154,40 +154,44 @@ const std::map<std::string, int>& ExpectedMeshes()
     { "20mm-xyz-cube.stl", 0 }, // binary, closed calibration cube
     { "7_8ths_cube.stl", 0 },   // binary, closed cube with a notch
     { "angle_block.STL", 0 },   // binary with a "solid" header, closed CAD part
-    { "ballA.off", 0 }, { "ballB.off", 0 }, // closed spheres
-    { "box.obj", 0 },             // closed quad box
-    { "bunny.ply", 2 },           // scan with open holes in its base
-    { "busted.STL", 0 },          // SolidWorks header text, closed geometry
-    { "capsule.obj", 0 },         // closed, poles stored as repeated vertices
-    { "comments.off", 0 },        // cube with comments and face colours
-    { "cube.OBJ", 0 },            // closed cube, uppercase extension
-    { "cylinder.stl", 0 },        // binary with an all-zero header, closed
-    { "empty.obj", 2 }, { "empty.ply", 2 }, { "empty.stl", 2 }, // no geometry
-    { "fandisk.obj", 0 },         // closed CAD model
-    { "featuretype.STL", 0 },     // closed CAD part
-    { "fuze.obj", 0 },            // closed
-    { "ico4.obj", 0 },            // closed icosphere
-    { "idler_riser.STL", 0 },     // closed CAD part
+    { "ballA.off", 0 },
+    { "ballB.off", 0 },    // closed spheres
+    { "box.obj", 0 },      // closed quad box
+    { "bunny.ply", 2 },    // scan with open holes in its base
+    { "busted.STL", 0 },   // SolidWorks header text, closed geometry
+    { "capsule.obj", 0 },  // closed, poles stored as repeated vertices
+    { "comments.off", 0 }, // cube with comments and face colours
+    { "cube.OBJ", 0 },     // closed cube, uppercase extension
+    { "cylinder.stl", 0 }, // binary with an all-zero header, closed
+    { "empty.obj", 2 },
+    { "empty.ply", 2 },
+    { "empty.stl", 2 },             // no geometry
+    { "fandisk.obj", 0 },           // closed CAD model
+    { "featuretype.STL", 0 },       // closed CAD part
+    { "fuze.obj", 0 },              // closed
+    { "ico4.obj", 0 },              // closed icosphere
+    { "idler_riser.STL", 0 },       // closed CAD part
     { "joined_tetrahedra.obj", 0 }, // two tetrahedra glued along a face
-    { "large_block.STL", 0 },     // closed block, large coordinates
-    { "mirror.ply", 0 },          // closed (binary PLY)
-    { "multibody.stl", 0 },       // ascii, two closed bodies
-    { "negative_indices.obj", 0 }, // closed cube with relative indices
-    { "not_convex.obj", 0 },      // closed, touching along edges
-    { "notenoughindices.obj", 2 }, // a 2-vertex face, then a single triangle
-    { "obj_points.obj", 2 },      // points only
-    { "obj_wireframe.obj", 2 },   // lines only
-    { "octagonal_pocket.stl", 0 }, // closed CAD part
-    { "origin_inside.STL", 0 },   // closed
-    { "plane.ply", 2 },           // one open quad
-    { "plate_holes.STL", 0 },     // closed plate with through-holes (genus > 0)
-    { "ply_empty_header.ply", 2 }, // header only
-    { "ply_points_bin.ply", 2 },  // points only
-    { "points_ascii.ply", 2 },    // points only
-    { "quadknot.obj", 0 },        // closed knot
-    { "rabbit.obj", 0 },          // closed pieces
-    { "round.stl", 0 },           // closed
-    { "stl_empty_ascii.stl", 2 }, { "stl_empty_bin.stl", 2 }, // no facets
+    { "large_block.STL", 0 },       // closed block, large coordinates
+    { "mirror.ply", 0 },            // closed (binary PLY)
+    { "multibody.stl", 0 },         // ascii, two closed bodies
+    { "negative_indices.obj", 0 },  // closed cube with relative indices
+    { "not_convex.obj", 0 },        // closed, touching along edges
+    { "notenoughindices.obj", 2 },  // a 2-vertex face, then a single triangle
+    { "obj_points.obj", 2 },        // points only
+    { "obj_wireframe.obj", 2 },     // lines only
+    { "octagonal_pocket.stl", 0 },  // closed CAD part
+    { "origin_inside.STL", 0 },     // closed
+    { "plane.ply", 2 },             // one open quad
+    { "plate_holes.STL", 0 },       // closed plate with through-holes (genus > 0)
+    { "ply_empty_header.ply", 2 },  // header only
+    { "ply_points_bin.ply", 2 },    // points only
+    { "points_ascii.ply", 2 },      // points only
+    { "quadknot.obj", 0 },          // closed knot
+    { "rabbit.obj", 0 },            // closed pieces
+    { "round.stl", 0 },             // closed
+    { "stl_empty_ascii.stl", 2 },
+    { "stl_empty_bin.stl", 2 }, // no facets
   };
   return expected;
 }
@@ -281,7 +285,9 @@ TEST_P(SharedMesh, ExitCodeAndJson)
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Meshes, SharedMesh, testing::ValuesIn(MeshNames()),
+INSTANTIATE_TEST_SUITE_P(Meshes,
+  SharedMesh,
+  testing::ValuesIn(MeshNames()),
   [](const testing::TestParamInfo<std::string>& info) { return TestName(info.param); });
 
 class SharedBone : public testing::TestWithParam<std::string>
@@ -332,7 +338,9 @@ TEST_P(SharedBone, UsableAndTranslationInvariant)
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Bones, SharedBone, testing::ValuesIn(BoneFiles()),
+INSTANTIATE_TEST_SUITE_P(Bones,
+  SharedBone,
+  testing::ValuesIn(BoneFiles()),
   [](const testing::TestParamInfo<std::string>& info) { return TestName(info.param); });
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(SharedBone);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(SharedMesh);

@@ -118,8 +118,8 @@ Result Validate(vtkPolyData* input, double volumeFraction = 0.01, double distanc
   return result;
 }
 
-const vtkShapeSimSurfaceReport::Defect* FindDefect(
-  const vtkShapeSimSurfaceReport& report, const std::string& kind)
+const vtkShapeSimSurfaceReport::Defect* FindDefect(const vtkShapeSimSurfaceReport& report,
+  const std::string& kind)
 {
   for (const auto& d : report.Defects)
   {
@@ -231,9 +231,9 @@ TEST(SurfaceDebris, ManySmallFarPiecesThatTogetherAreNotSmallAreKept)
 TEST(SurfaceDebris, InvertedFarPieceAndTheCavityInsideAFarPieceGoToo)
 {
   Scene scene;
-  scene.AddCube(110.0, 0.0, 0.0, 1.0, true);      // inside out
-  scene.AddCube(0.0, 120.0, 0.0, 3.0);            // far box ...
-  scene.AddCube(1.0, 121.0, 1.0, 1.0, true);      // ... with a cavity in it
+  scene.AddCube(110.0, 0.0, 0.0, 1.0, true); // inside out
+  scene.AddCube(0.0, 120.0, 0.0, 3.0);       // far box ...
+  scene.AddCube(1.0, 121.0, 1.0, 1.0, true); // ... with a cavity in it
   const Result r = Validate(scene.PolyData());
   ASSERT_TRUE(r.Ok);
   EXPECT_EQ(r.Report.Components.size(), 1u);

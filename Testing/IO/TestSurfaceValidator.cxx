@@ -89,11 +89,13 @@ Result Validate(vtkPolyData* input)
   vtkObject::GlobalWarningDisplayOn();
   auto output = vtkSmartPointer<vtkPolyData>::New();
   output->DeepCopy(validator->GetOutput());
-  return { output, validator->GetReport(), validator->GetErrorCode(), validator->GetErrorMessage() };
+  return {
+    output, validator->GetReport(), validator->GetErrorCode(), validator->GetErrorMessage()
+  };
 }
 
-const vtkShapeSimSurfaceReport::Defect* FindDefect(
-  const vtkShapeSimSurfaceReport& report, const std::string& kind)
+const vtkShapeSimSurfaceReport::Defect* FindDefect(const vtkShapeSimSurfaceReport& report,
+  const std::string& kind)
 {
   for (const auto& d : report.Defects)
   {
@@ -382,7 +384,8 @@ TEST(SurfaceValidator, MoebiusStripIsRefused)
     {
       const double w = 0.3 * s;
       band.Points.push_back({ (1 + w * std::cos(a / 2)) * std::cos(a),
-        (1 + w * std::cos(a / 2)) * std::sin(a), w * std::sin(a / 2) });
+        (1 + w * std::cos(a / 2)) * std::sin(a),
+        w * std::sin(a / 2) });
     }
   }
   for (int i = 0; i < n; ++i)

@@ -19,7 +19,7 @@
 namespace
 {
 // A grid of n^3 points over [-1.5, 1.5]^3 with a signed distance from `sdf`.
-template <typename ArrayType = vtkDoubleArray>
+template<typename ArrayType = vtkDoubleArray>
 vtkSmartPointer<vtkImageData> Field(int n, const std::function<double(double, double, double)>& sdf)
 {
   auto image = vtkSmartPointer<vtkImageData>::New();
@@ -41,9 +41,8 @@ vtkSmartPointer<vtkImageData> Field(int n, const std::function<double(double, do
 
 auto Sphere(double radius, double cx = 0.0)
 {
-  return [=](double x, double y, double z) {
-    return std::sqrt((x - cx) * (x - cx) + y * y + z * z) - radius;
-  };
+  return [=](double x, double y, double z)
+  { return std::sqrt((x - cx) * (x - cx) + y * y + z * z) - radius; };
 }
 }
 

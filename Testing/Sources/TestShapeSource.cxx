@@ -116,7 +116,8 @@ TEST(GenerateCommand, RandomPoseKeepsClosednessAndScalesVolume)
   const std::string exe = SHAPESIM_EXECUTABLE;
   ASSERT_EQ(std::system((exe + " generate banana -q -o " + plain).c_str()), 0);
   ASSERT_EQ(std::system((exe + " generate banana -q --random-pose 3 -o " + posed).c_str()), 0);
-  auto read = [](const std::string& path) {
+  auto read = [](const std::string& path)
+  {
     vtkNew<vtkXMLPolyDataReader> reader;
     reader->SetFileName(path.c_str());
     reader->Update();
@@ -144,7 +145,8 @@ TEST(GenerateCommand, BadUsageExitsWithTwo)
 {
   const std::string exe = SHAPESIM_EXECUTABLE;
   const std::string out = std::string(SHAPESIM_TEST_OUTPUT) + "/generate_bad.vtp";
-  auto code = [](const std::string& command) {
+  auto code = [](const std::string& command)
+  {
     const int status = std::system((command + " 2>/dev/null").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   };

@@ -52,7 +52,7 @@ RGB Pixel(vtkImageData* image, int x, int y)
 bool Near(const RGB& a, const RGB& b, int tolerance)
 {
   return std::abs(a[0] - b[0]) <= tolerance && std::abs(a[1] - b[1]) <= tolerance &&
-    std::abs(a[2] - b[2]) <= tolerance;
+         std::abs(a[2] - b[2]) <= tolerance;
 }
 
 // Pixels of rectangle r (x0, x1, y0, y1) that are not `background`, and
@@ -172,9 +172,12 @@ TEST_P(ContactSheet, QueryAndTenResults)
   sheet->SetWidth(1300);
   sheet->SetHeight(900);
   sheet->SetTitle("Search results");
-  const int kinds[] = { vtkShapeSimShapeSource::Banana, vtkShapeSimShapeSource::Apple,
-    vtkShapeSimShapeSource::Box, vtkShapeSimShapeSource::Sphere,
-    vtkShapeSimShapeSource::Ellipsoid, vtkShapeSimShapeSource::Torus,
+  const int kinds[] = { vtkShapeSimShapeSource::Banana,
+    vtkShapeSimShapeSource::Apple,
+    vtkShapeSimShapeSource::Box,
+    vtkShapeSimShapeSource::Sphere,
+    vtkShapeSimShapeSource::Ellipsoid,
+    vtkShapeSimShapeSource::Torus,
     vtkShapeSimShapeSource::Capsule };
   const int count = 11;
   for (int i = 0; i < count; ++i)
@@ -182,8 +185,8 @@ TEST_P(ContactSheet, QueryAndTenResults)
     // Sizes over four orders of magnitude and far-apart positions: each tile
     // is zoomed to its own surface.
     sheet->AddInputData(Shape(kinds[i % 7], std::pow(10.0, (i % 5) - 2.0), 50.0 * i));
-    const std::string name = std::string(vtkShapeSimShapeSource::GetShapeName(kinds[i % 7])) +
-      "_" + std::to_string(i) + ".ply";
+    const std::string name = std::string(vtkShapeSimShapeSource::GetShapeName(kinds[i % 7])) + "_" +
+                             std::to_string(i) + ".ply";
     sheet->SetCaption(i,
       (i == 0 ? vtkShapeSimContactSheet::QueryCaption(name)
               : vtkShapeSimContactSheet::ResultCaption(i, name, 0.37 * i))
@@ -224,7 +227,9 @@ TEST(ContactSheetLayout, TwentyFiveTiles)
   for (int i = 0; i < 25; ++i)
   {
     sheet->AddInputData(Shape(i % 7, 1.0 + 0.1 * i, 0.0));
-    sheet->SetCaption(i, vtkShapeSimContactSheet::ResultCaption(i, "shape_" + std::to_string(i) + ".ply", 1.5 + i).c_str());
+    sheet->SetCaption(i,
+      vtkShapeSimContactSheet::ResultCaption(i, "shape_" + std::to_string(i) + ".ply", 1.5 + i)
+        .c_str());
   }
   sheet->Update();
   ASSERT_EQ(sheet->GetErrorCode(), 0u);
@@ -282,7 +287,8 @@ TEST(ContactSheetLayout, LongCaptionsAreFittedAndEmptySurfacesNamed)
     path += "/very_long_directory_name";
   sheet->SetCaption(0, vtkShapeSimContactSheet::QueryCaption(path + "/apple.ply").c_str());
   sheet->SetCaption(1, vtkShapeSimContactSheet::ResultCaption(1, "empty.ply", 0.5).c_str());
-  sheet->SetCaption(2, vtkShapeSimContactSheet::ResultCaption(2, path + "/torus.ply", 2.25).c_str());
+  sheet->SetCaption(
+    2, vtkShapeSimContactSheet::ResultCaption(2, path + "/torus.ply", 2.25).c_str());
   sheet->Update();
   ASSERT_EQ(sheet->GetErrorCode(), 0u);
   vtkImageData* image = sheet->GetOutput();
@@ -328,8 +334,8 @@ TEST(ContactSheetErrors, NothingOrTooMuchIsRefused)
     sheet->SetHeight(150);
     sheet->Update();
     EXPECT_EQ(sheet->GetErrorCode(), vtkShapeSimErrorCode::BadInput);
-    EXPECT_NE(errors->GetFirstError().find("25 surfaces do not fit a 200 x 150 picture"),
-      std::string::npos)
+    EXPECT_NE(
+      errors->GetFirstError().find("25 surfaces do not fit a 200 x 150 picture"), std::string::npos)
       << errors->GetFirstError();
     EXPECT_EQ(sheet->GetOutput()->GetPointData()->GetScalars(), nullptr);
   }
@@ -345,9 +351,17 @@ TEST(ContactSheetLayout, SharedBones)
   {
     GTEST_SKIP() << "no shared bones";
   }
-  const char* files[] = { "JIA_MRI/femur_l.ply", "JIA_MRI/femur_r.ply", "MC22/femur_l.ply",
-    "MC22/femur_r.ply", "TLEM2_MRI/femur_l.ply", "TLEM2_MRI/femur_r.ply", "LHDL_CT/femur_r.ply",
-    "JIA_MRI/tibia_l.ply", "MC22/tibia_l.ply", "TLEM2_MRI/tibia_l.ply", "JIA_MRI/patella_l.ply" };
+  const char* files[] = { "JIA_MRI/femur_l.ply",
+    "JIA_MRI/femur_r.ply",
+    "MC22/femur_l.ply",
+    "MC22/femur_r.ply",
+    "TLEM2_MRI/femur_l.ply",
+    "TLEM2_MRI/femur_r.ply",
+    "LHDL_CT/femur_r.ply",
+    "JIA_MRI/tibia_l.ply",
+    "MC22/tibia_l.ply",
+    "TLEM2_MRI/tibia_l.ply",
+    "JIA_MRI/patella_l.ply" };
   vtkNew<vtkShapeSimContactSheet> sheet;
   int i = 0;
   for (const char* file : files)

@@ -89,8 +89,8 @@ RGB Expected(vtkLookupTable* table, double value)
     if (std::abs(actual[k] - expected[k]) > tolerance)
     {
       return ::testing::AssertionFailure()
-        << "(" << actual[0] << "," << actual[1] << "," << actual[2] << ") vs expected ("
-        << expected[0] << "," << expected[1] << "," << expected[2] << ")";
+             << "(" << actual[0] << "," << actual[1] << "," << actual[2] << ") vs expected ("
+             << expected[0] << "," << expected[1] << "," << expected[2] << ")";
     }
   }
   return ::testing::AssertionSuccess();
@@ -173,11 +173,13 @@ TEST_P(HeatMap, CellsShowTheirScoresAndTheDiagonalIsZero)
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
     {
-      EXPECT_TRUE(Near(Pixel(image, cells.X(j), cells.Y(i)), Expected(map->GetLookupTable(), m[i][j])))
+      EXPECT_TRUE(
+        Near(Pixel(image, cells.X(j), cells.Y(i)), Expected(map->GetLookupTable(), m[i][j])))
         << "cell " << i << ", " << j;
       // Nearest-neighbour: the cell is flat up to near its border.
       EXPECT_TRUE(Near(Pixel(image, cells.X(j) - 0.4 * cells.Size, cells.Y(i) + 0.4 * cells.Size),
-        Pixel(image, cells.X(j), cells.Y(i)), 1))
+        Pixel(image, cells.X(j), cells.Y(i)),
+        1))
         << "cell " << i << ", " << j;
     }
   for (int i = 0; i < n; ++i)
@@ -195,7 +197,8 @@ TEST_P(HeatMap, DefaultRangeIsTheRobustMaximum)
 {
   const int n = 20;
   unsigned state = 12345;
-  auto next = [&state] {
+  auto next = [&state]
+  {
     state = state * 1664525u + 1013904223u;
     return (state >> 8) / double(1u << 24);
   };
@@ -258,7 +261,8 @@ TEST_P(HeatMap, GroupsReorderRowsAndColumns)
         Expected(map->GetLookupTable(), m[expected[k]][expected[c]])))
         << "drawn at " << k << ", " << c;
   // White lines between groups {4} | {1, 3} | {0, 2}, none inside a group.
-  auto isLine = [&](double x, double y) {
+  auto isLine = [&](double x, double y)
+  {
     const RGB p = Pixel(image, x, y);
     return p[0] > 235 && p[1] > 235 && p[2] > 235;
   };
@@ -273,9 +277,8 @@ TEST_P(HeatMap, GroupsReorderRowsAndColumns)
   for (double middle : { 0.5, 2.0, 4.0 }) // of the blocks, in cells from the top
   {
     const double y = cells.Y1 - middle * cells.Size;
-    EXPECT_GT(Ink(image, cells.X0 + n * cells.Size + 2, cells.X0 + n * cells.Size + 30, y - 6,
-                y + 6),
-      3)
+    EXPECT_GT(
+      Ink(image, cells.X0 + n * cells.Size + 2, cells.X0 + n * cells.Size + 30, y - 6, y + 6), 3)
       << "group id at " << middle;
   }
   WritePng(image, "heatmap-groups-" + GetParam() + ".png");
@@ -302,8 +305,9 @@ TEST(HeatMapLayout, ClassStripsShowEachShapesClass)
   double r[4];
   map->GetMatrixRectangle(r);
   // ColorBrewer Set1 in alphabetical order of the classes: a red, b blue, c green.
-  const std::map<std::string, RGB> colour = { { "a", { 228, 26, 28 } }, { "b", { 55, 126, 184 } },
-    { "c", { 77, 175, 74 } } };
+  const std::map<std::string, RGB> colour = {
+    { "a", { 228, 26, 28 } }, { "b", { 55, 126, 184 } }, { "c", { 77, 175, 74 } }
+  };
   for (int k = 0; k < n; ++k)
   {
     const RGB expected = colour.at(classes->GetValue(k));
@@ -321,7 +325,8 @@ TEST(HeatMapLayout, NamesAreDrawnForSmallMatricesOnly)
     vtkNew<vtkStringArray> names;
     for (int i = 0; i < n; ++i)
       names->InsertNextValue("/data/set/subject_" + std::to_string(i / 12) + "/shape_" +
-        std::to_string(i) + (n == 80 ? "_with_a_rather_long_name.ply" : ".ply"));
+                             std::to_string(i) +
+                             (n == 80 ? "_with_a_rather_long_name.ply" : ".ply"));
     vtkNew<vtkShapeSimMatrixHeatMap> map;
     map->SetInputData(MakeTable(m));
     map->SetNames(names);
@@ -337,14 +342,16 @@ TEST(HeatMapLayout, NamesAreDrawnForSmallMatricesOnly)
       const std::vector<int>& order = map->GetDisplayOrder();
       ASSERT_EQ(order.size(), size_t(n));
       for (int k = 1; k < n; ++k)
-        EXPECT_TRUE(groups->GetValue(order[k - 1]) < groups->GetValue(order[k]) ||
+        EXPECT_TRUE(
+          groups->GetValue(order[k - 1]) < groups->GetValue(order[k]) ||
           (groups->GetValue(order[k - 1]) == groups->GetValue(order[k]) && order[k - 1] < order[k]))
           << k;
     }
     double r[4];
     map->GetMatrixRectangle(r);
     // The top fifth of the rows, left of the matrix (clear of the axis title).
-    const long long ink = Ink(map->GetOutput(), r[0] - 45, r[0] - 4, r[3] - 0.2 * (r[3] - r[2]), r[3]);
+    const long long ink =
+      Ink(map->GetOutput(), r[0] - 45, r[0] - 4, r[3] - 0.2 * (r[3] - r[2]), r[3]);
     if (n <= 80)
     {
       EXPECT_GT(ink, 50) << "names of " << n << " shapes";
@@ -425,10 +432,12 @@ TEST(HeatMapLayout, FortyFiveBonesAreReadable)
     classes->InsertNextValue(kinds[i]);
     groups->InsertNextValue(groupOf[kinds[i]]);
   }
-  const Matrix m = MakeMatrix(n, [&](int i, int j) {
-    const double noise = ((i * 37 + j * 11) % 17) / 17.0;
-    return kinds[i] == kinds[j] ? 0.3 + 0.6 * noise : 1.2 + 2.5 * noise;
-  });
+  const Matrix m = MakeMatrix(n,
+    [&](int i, int j)
+    {
+      const double noise = ((i * 37 + j * 11) % 17) / 17.0;
+      return kinds[i] == kinds[j] ? 0.3 + 0.6 * noise : 1.2 + 2.5 * noise;
+    });
   vtkNew<vtkShapeSimMatrixHeatMap> map;
   map->SetInputData(MakeTable(m));
   map->SetNames(names);
@@ -441,7 +450,8 @@ TEST(HeatMapLayout, FortyFiveBonesAreReadable)
   // Readable: cells of at least 16 pixels, names beside every row.
   EXPECT_GE(cells.Size, 16.0);
   for (int k = 0; k < n; ++k)
-    EXPECT_GT(Ink(map->GetOutput(), cells.X0 - 60, cells.X0 - 18, cells.Y(k) - 5, cells.Y(k) + 5), 5)
+    EXPECT_GT(
+      Ink(map->GetOutput(), cells.X0 - 60, cells.X0 - 18, cells.Y(k) - 5, cells.Y(k) + 5), 5)
       << "row " << k;
   WritePng(map->GetOutput(), "heatmap-bones.png");
 }
@@ -456,17 +466,20 @@ TEST(HeatMapErrors, BadTablesAreRefused)
   };
   const Matrix three = MakeMatrix(3, [](int i, int j) { return i + j; });
   const std::vector<Case> cases = {
-    { "empty table", [](vtkShapeSimMatrixHeatMap* map) { map->SetInputData(vtkNew<vtkTable>()); },
+    { "empty table",
+      [](vtkShapeSimMatrixHeatMap* map) { map->SetInputData(vtkNew<vtkTable>()); },
       "empty" },
     { "3 columns, 2 rows",
-      [&](vtkShapeSimMatrixHeatMap* map) {
+      [&](vtkShapeSimMatrixHeatMap* map)
+      {
         Matrix m = three;
         m.pop_back();
         map->SetInputData(MakeTable(m));
       },
       "square" },
     { "text column",
-      [&](vtkShapeSimMatrixHeatMap* map) {
+      [&](vtkShapeSimMatrixHeatMap* map)
+      {
         auto table = MakeTable(MakeMatrix(2, [](int, int) { return 1.0; }));
         vtkNew<vtkStringArray> text;
         text->SetName("name");
@@ -478,7 +491,8 @@ TEST(HeatMapErrors, BadTablesAreRefused)
       },
       "not a numeric column" },
     { "two names for three shapes",
-      [&](vtkShapeSimMatrixHeatMap* map) {
+      [&](vtkShapeSimMatrixHeatMap* map)
+      {
         map->SetInputData(MakeTable(three));
         vtkNew<vtkStringArray> names;
         names->InsertNextValue("a");
@@ -487,7 +501,8 @@ TEST(HeatMapErrors, BadTablesAreRefused)
       },
       "names: 2 given for 3 shapes" },
     { "four groups for three shapes",
-      [&](vtkShapeSimMatrixHeatMap* map) {
+      [&](vtkShapeSimMatrixHeatMap* map)
+      {
         map->SetInputData(MakeTable(three));
         vtkNew<vtkIntArray> groups;
         for (int g : { 1, 1, 2, 2 })
@@ -496,7 +511,8 @@ TEST(HeatMapErrors, BadTablesAreRefused)
       },
       "group ids: 4 given for 3 shapes" },
     { "one class for three shapes",
-      [&](vtkShapeSimMatrixHeatMap* map) {
+      [&](vtkShapeSimMatrixHeatMap* map)
+      {
         map->SetInputData(MakeTable(three));
         vtkNew<vtkStringArray> classes;
         classes->InsertNextValue("a");

@@ -54,7 +54,7 @@ long long CountNear(vtkImageData* image, int r, int g, int b, int tolerance = 40
   {
     const unsigned char* p = rgb->GetPointer(3 * i);
     count += std::abs(p[0] - r) < tolerance && std::abs(p[1] - g) < tolerance &&
-      std::abs(p[2] - b) < tolerance;
+             std::abs(p[2] - b) < tolerance;
   }
   return count;
 }

@@ -219,8 +219,9 @@ int main(int argc, char** argv)
     {
       scan += ScanSeconds(query, big, &scanned) / chosen.size();
     }
-    inProcess.push_back("| " + std::to_string(resolution) + " | " + std::to_string(scanned) + " | " +
-      std::to_string(scan) + " s | " + std::to_string(1000.0 * scan / scanned) + " |");
+    inProcess.push_back("| " + std::to_string(resolution) + " | " + std::to_string(scanned) +
+                        " | " + std::to_string(scan) + " s | " +
+                        std::to_string(1000.0 * scan / scanned) + " |");
     const Run matrix = Shapesim("matrix --index " + db.string() + " --png none --json -q");
     const double pairs = shapes * shapes;
     std::cout << std::fixed << std::setprecision(3) << "| " << resolution << " | " << shapes

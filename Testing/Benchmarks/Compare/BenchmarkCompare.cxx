@@ -94,16 +94,16 @@ int main(int argc, char** argv)
             << readSeconds[1] << " s)\n"
             << "zbuffer propagation: "
             << vtkShapeSimSignedDistanceField::GetPropagationName(propagation) << "\n"
-            << "hardware threads: " << std::thread::hardware_concurrency()
-            << ", best of " << repeats << "\n\n";
+            << "hardware threads: " << std::thread::hardware_concurrency() << ", best of "
+            << repeats << "\n\n";
   std::cout << "| resolution | backend | grid | alignment s | field A s | field B s | "
                "histograms s | deviation s | total s | NVE |\n"
                "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int resolution : resolutions)
   {
     std::map<int, std::pair<double, double>> totals; // backend -> (seconds, nve)
-    for (int backend : { vtkShapeSimSignedDistanceField::Exact,
-           vtkShapeSimSignedDistanceField::ZBuffer })
+    for (int backend :
+      { vtkShapeSimSignedDistanceField::Exact, vtkShapeSimSignedDistanceField::ZBuffer })
     {
       std::map<std::string, double> best;
       double bestTotal = 1e300, nve = 0.0;
@@ -148,9 +148,8 @@ int main(int argc, char** argv)
                 << " | " << std::setprecision(4) << nve << std::setprecision(3) << " |\n";
     }
     std::cout << "| " << resolution << " | zbuffer / exact | | | | | | | "
-              << totals[1].first / totals[0].first << " | "
-              << std::setprecision(4) << totals[1].second / totals[0].second
-              << std::setprecision(3) << " |\n";
+              << totals[1].first / totals[0].first << " | " << std::setprecision(4)
+              << totals[1].second / totals[0].second << std::setprecision(3) << " |\n";
   }
   return 0;
 }

@@ -61,7 +61,10 @@ struct Run
   std::string Error;
 };
 
-Run RunFilter(vtkPolyData* mesh, int resolution, int backend, const std::string& gl,
+Run RunFilter(vtkPolyData* mesh,
+  int resolution,
+  int backend,
+  const std::string& gl,
   int slicesPerRender)
 {
   vtkNew<vtkShapeSimSignedDistanceField> filter;
@@ -75,7 +78,7 @@ Run RunFilter(vtkPolyData* mesh, int resolution, int backend, const std::string&
   Run run;
   run.Seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.Ok = filter->GetErrorCode() == 0 &&
-    filter->GetOutput()->GetPointData()->GetArray("SignedDistance") != nullptr;
+           filter->GetOutput()->GetPointData()->GetArray("SignedDistance") != nullptr;
   if (!run.Ok)
   {
     run.Error = "failed (error code " + std::to_string(filter->GetErrorCode()) + ")";
@@ -93,11 +96,11 @@ const float* Values(vtkImageData* image)
 // Error statistics of `values` against the exact field, in voxels.
 struct Agreement
 {
-  double MaxNear = 0.0;     // |error| within 2 voxels of the surface
-  double MaxBelow = 0.0;    // largest amount below the truth (|value| < |truth|)
-  double MeanFar = 0.0;     // mean |error| farther than 2 voxels
-  double MaxAll = 0.0;      // |error| anywhere
-  double SignsRight = 1.0;  // fraction right among points farther than half a voxel
+  double MaxNear = 0.0;    // |error| within 2 voxels of the surface
+  double MaxBelow = 0.0;   // largest amount below the truth (|value| < |truth|)
+  double MeanFar = 0.0;    // mean |error| farther than 2 voxels
+  double MaxAll = 0.0;     // |error| anywhere
+  double SignsRight = 1.0; // fraction right among points farther than half a voxel
 };
 
 Agreement Compare(const float* values, const float* exact, vtkIdType n, double h, bool unsigned_)
@@ -150,7 +153,8 @@ int main(int argc, char** argv)
   for (int i = 1; i < argc; ++i)
   {
     const std::string arg = argv[i];
-    auto next = [&]() -> std::string {
+    auto next = [&]() -> std::string
+    {
       if (i + 1 >= argc)
       {
         std::cerr << arg << " needs a value" << std::endl;
@@ -224,8 +228,9 @@ int main(int argc, char** argv)
     const float* truth = Values(grid);
     const std::string gridText =
       std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]);
-    auto row = [&](const std::string& method, double seconds, const Agreement* a,
-                 const std::string& note) {
+    auto row =
+      [&](const std::string& method, double seconds, const Agreement* a, const std::string& note)
+    {
       std::cout << "| " << n << " | " << gridText << " | " << points << " | " << method << " | "
                 << Fixed(seconds, 3) << " | ";
       if (a)
@@ -250,8 +255,8 @@ int main(int argc, char** argv)
       {
         Run z = RunFilter(mesh, n, vtkShapeSimSignedDistanceField::ZBuffer, gl, batch);
         const std::string name = "zbuffer " + gl +
-          (batch == 0 ? ", all slices that fit 2048x2048 per render"
-                      : ", " + std::to_string(batch) + " slice(s)/render");
+                                 (batch == 0 ? ", all slices that fit 2048x2048 per render"
+                                             : ", " + std::to_string(batch) + " slice(s)/render");
         if (!z.Ok)
         {
           row(name, z.Seconds, nullptr, z.Error);
@@ -283,13 +288,14 @@ int main(int argc, char** argv)
       std::vector<float> distances(points);
       std::ifstream in(raw, std::ios::binary);
       if (seconds >= 0.0 &&
-        in.read(reinterpret_cast<char*>(distances.data()), points * sizeof(float)))
+          in.read(reinterpret_cast<char*>(distances.data()), points * sizeof(float)))
       {
         const Agreement a = Compare(distances.data(), truth, points, h, true);
         row("Open3D compute_distance (unsigned)", seconds, &a, "unsigned");
         summary.push_back("N = " + std::to_string(n) + ": exact " + Fixed(exact.Seconds, 3) +
-          " s, Open3D " + Fixed(seconds, 3) + " s, ratio " + Fixed(seconds / exact.Seconds, 2) +
-          "x, max |difference| " + Fixed(a.MaxAll, 6) + " voxel");
+                          " s, Open3D " + Fixed(seconds, 3) + " s, ratio " +
+                          Fixed(seconds / exact.Seconds, 2) + "x, max |difference| " +
+                          Fixed(a.MaxAll, 6) + " voxel");
       }
       else
       {

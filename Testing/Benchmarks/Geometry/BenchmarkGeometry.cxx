@@ -17,7 +17,7 @@ using namespace geometrytest;
 
 namespace
 {
-template <typename F>
+template<typename F>
 double Seconds(F&& f, int repeat = 1)
 {
   const auto start = std::chrono::steady_clock::now();
@@ -48,8 +48,8 @@ void SummationError(vtkPolyData* mesh, double compensated)
         p[k][i] -= origin[i];
     }
     const double det = p[0][0] * (p[1][1] * p[2][2] - p[1][2] * p[2][1]) -
-      p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
-      p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0]);
+                       p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
+                       p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0]);
     plain += det;
     wide += det;
   }
@@ -74,10 +74,13 @@ int main(int argc, char** argv)
 
   vtkNew<vtkShapeSimMassProperties> mass;
   mass->SetInputData(bone);
-  const double tMass = Seconds([&] {
-    mass->Modified();
-    mass->Update();
-  }, 10);
+  const double tMass = Seconds(
+    [&]
+    {
+      mass->Modified();
+      mass->Update();
+    },
+    10);
   std::cout << std::setprecision(4) << "mass properties: " << 1e3 * tMass << " ms\n";
   SummationError(bone, mass->GetVolume());
   auto far = Transformed(bone, Identity3(), 1.0, { 1e5, -2e5, 3e5 });
@@ -100,11 +103,11 @@ int main(int argc, char** argv)
       align->SetResolution(resolution);
       align->SetSymmetryTolerance(tolerance);
       const double t = Seconds([&] { align->Update(); });
-      std::cout << "align at " << resolution << " (symmetry tolerance " << tolerance
-                << "): " << t << " s, case " << align->GetCaseName() << ", "
-                << align->GetCandidates().size() << " candidates, grid "
-                << align->GetGridDimensions()[0] << "x" << align->GetGridDimensions()[1] << "x"
-                << align->GetGridDimensions()[2] << ", RMS/cbrt(V) "
+      std::cout << "align at " << resolution << " (symmetry tolerance " << tolerance << "): " << t
+                << " s, case " << align->GetCaseName() << ", " << align->GetCandidates().size()
+                << " candidates, grid " << align->GetGridDimensions()[0] << "x"
+                << align->GetGridDimensions()[1] << "x" << align->GetGridDimensions()[2]
+                << ", RMS/cbrt(V) "
                 << VertexRms(align->GetOutput(), bone) / std::cbrt(mass->GetVolume()) << "\n";
     }
   }
