@@ -152,6 +152,23 @@ std::string LineRef(size_t line)
   return "line " + std::to_string(line) + ": ";
 }
 
+// tokens[1..3] of line `number` as finite coordinates, or a ReadError.
+void ParseCoordinates(const std::vector<std::string_view>& tokens, size_t number, double x[3])
+{
+  for (int k = 0; k < 3; ++k)
+  {
+    if (!ParseDouble(tokens[k + 1], x[k]))
+    {
+      throw ReadError(
+        LineRef(number) + "non-numeric coordinate '" + std::string(tokens[k + 1]) + "'");
+    }
+    if (!std::isfinite(x[k]))
+    {
+      throw ReadError(LineRef(number) + "non-finite coordinate (NaN or inf)");
+    }
+  }
+}
+
 // Merges corners with bit-identical coordinates: STL stores each triangle's
 // corners separately, and only exact equality is an unambiguous merge here.
 class ExactPointMerger
@@ -314,18 +331,7 @@ vtkSmartPointer<vtkPolyData> ReadAsciiStl(const std::string& data)
         {
           throw ReadError(LineRef(number) + "a vertex needs 3 coordinates");
         }
-        for (int k = 0; k < 3; ++k)
-        {
-          if (!ParseDouble(tokens[k + 1], x[k]))
-          {
-            throw ReadError(
-              LineRef(number) + "non-numeric coordinate '" + std::string(tokens[k + 1]) + "'");
-          }
-          if (!std::isfinite(x[k]))
-          {
-            throw ReadError(LineRef(number) + "non-finite coordinate (NaN or inf)");
-          }
-        }
+        ParseCoordinates(tokens, number, x);
         loop.push_back(merger.Insert(x[0], x[1], x[2]));
       }
       else if (keyword == "endfacet")
@@ -396,18 +402,7 @@ vtkSmartPointer<vtkPolyData> ReadObj(const std::string& data, vtkIdType& lineCou
           throw ReadError(LineRef(number) + "a vertex needs 3 coordinates");
         }
         double x[3];
-        for (int k = 0; k < 3; ++k)
-        {
-          if (!ParseDouble(tokens[k + 1], x[k]))
-          {
-            throw ReadError(
-              LineRef(number) + "non-numeric coordinate '" + std::string(tokens[k + 1]) + "'");
-          }
-          if (!std::isfinite(x[k]))
-          {
-            throw ReadError(LineRef(number) + "non-finite coordinate (NaN or inf)");
-          }
-        }
+        ParseCoordinates(tokens, number, x);
         points->InsertNextPoint(x);
       }
       else if (tokens[0] == "f")

@@ -97,6 +97,62 @@ vtkSmartPointer<vtkPolyData> ReadBone(const std::string& relative)
   reader->Update();
   return reader->GetOutput();
 }
+
+// The surface without the triangles whose first vertex lies within `radius`
+// of `centre` (a hole); `removed` counts them.
+vtkSmartPointer<vtkPolyData> WithHole(vtkPolyData* surface,
+  const double centre[3],
+  double radius,
+  int* removed = nullptr)
+{
+  vtkNew<vtkCellArray> kept;
+  auto cells = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+  int count = 0;
+  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    cells->GetCurrentCell(n, ids);
+    double p[3];
+    surface->GetPoint(ids[0], p);
+    if (std::hypot(p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]) < radius)
+    {
+      ++count;
+      continue;
+    }
+    kept->InsertNextCell(n, ids);
+  }
+  if (removed)
+  {
+    *removed = count;
+  }
+  auto holed = vtkSmartPointer<vtkPolyData>::New();
+  holed->SetPoints(surface->GetPoints());
+  holed->SetPolys(kept);
+  return holed;
+}
+
+// A grid of spacing (longest side) / divisions over the surface's bounds,
+// `pad` voxels wider on each side than the bounds' voxel count, starting
+// `offset` voxels before them. Returns the spacing.
+double GridAround(vtkPolyData* surface,
+  double divisions,
+  int pad,
+  double offset,
+  int dims[3],
+  double origin[3])
+{
+  double bounds[6];
+  surface->GetBounds(bounds);
+  const double h =
+    std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4] }) / divisions;
+  for (int a = 0; a < 3; ++a)
+  {
+    dims[a] = static_cast<int>((bounds[2 * a + 1] - bounds[2 * a]) / h) + pad;
+    origin[a] = bounds[2 * a] - offset * h;
+  }
+  return h;
+}
 }
 
 TEST(DistanceGrid, LongestSideHasResolutionPointsAndCoversTheMargin)
@@ -255,28 +311,9 @@ TEST(ExactDistance, SignsSurviveASmallHole)
   AnalyticShape sphere = MakeSphere(120, 60);
   // Remove the triangles around one point of the equator.
   const double hole[3] = { 1.0, 0.0, 0.0 };
-  vtkNew<vtkCellArray> kept;
-  auto cells = vtk::TakeSmartPointer(sphere.Surface->GetPolys()->NewIterator());
   int removed = 0;
-  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
-  {
-    vtkIdType n;
-    const vtkIdType* ids;
-    cells->GetCurrentCell(n, ids);
-    double p[3];
-    sphere.Surface->GetPoint(ids[0], p);
-    const double d = std::hypot(p[0] - hole[0], p[1] - hole[1], p[2] - hole[2]);
-    if (d < 0.06)
-    {
-      ++removed;
-      continue;
-    }
-    kept->InsertNextCell(n, ids);
-  }
+  vtkSmartPointer<vtkPolyData> holed = WithHole(sphere.Surface, hole, 0.06, &removed);
   ASSERT_GT(removed, 4);
-  vtkNew<vtkPolyData> holed;
-  holed->SetPoints(sphere.Surface->GetPoints());
-  holed->SetPolys(kept);
   vtkNew<vtkShapeSimErrorObserver> observer;
   vtkSmartPointer<vtkImageData> image = ComputeField(holed, 48, 0.8, false, observer);
   ASSERT_FALSE(observer->GetWarnings().empty());
@@ -564,18 +601,10 @@ TEST(ExactDistance, OneDirectionOfLinesSignsAClosedSurfaceLikeAllSix)
   }
   for (const auto& [name, surface] : surfaces)
   {
-    double bounds[6];
-    surface->GetBounds(bounds);
     int dims[3];
     double origin[3];
     const double h =
-      std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4] }) /
-      37.3; // not aligned with the shapes' faces
-    for (int a = 0; a < 3; ++a)
-    {
-      dims[a] = static_cast<int>((bounds[2 * a + 1] - bounds[2 * a]) / h) + 7;
-      origin[a] = bounds[2 * a] - 3.1 * h;
-    }
+      GridAround(surface, 37.3, 7, 3.1, dims, origin); // not aligned with the shapes' faces
     const size_t n = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
     std::vector<float> six(n), one(n);
     vtkNew<vtkShapeSimExactDistance> exact;
@@ -604,45 +633,17 @@ TEST(ExactDistance, CutOffLeavesNearerDistancesExactAndClampsFartherOnes)
   AnalyticShape sphere = MakeSphere(120, 60);
   std::vector<std::pair<std::string, vtkSmartPointer<vtkPolyData>>> surfaces = { { "sphere",
     sphere.Surface } };
-  {
-    // Open the sphere around one point of the equator.
-    vtkNew<vtkCellArray> kept;
-    auto cells = vtk::TakeSmartPointer(sphere.Surface->GetPolys()->NewIterator());
-    for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
-    {
-      vtkIdType n;
-      const vtkIdType* ids;
-      cells->GetCurrentCell(n, ids);
-      double p[3];
-      sphere.Surface->GetPoint(ids[0], p);
-      if (std::hypot(p[0] - 1.0, p[1], p[2]) >= 0.06)
-      {
-        kept->InsertNextCell(n, ids);
-      }
-    }
-    vtkNew<vtkPolyData> holed;
-    holed->SetPoints(sphere.Surface->GetPoints());
-    holed->SetPolys(kept);
-    surfaces.emplace_back("holed sphere", holed);
-  }
+  const double hole[3] = { 1.0, 0.0, 0.0 }; // open the sphere around a point of the equator
+  surfaces.emplace_back("holed sphere", WithHole(sphere.Surface, hole, 0.06));
   if (vtkSmartPointer<vtkPolyData> femur = ReadBone("MC22/femur_r.ply"))
   {
     surfaces.emplace_back("femur", femur);
   }
   for (const auto& [name, surface] : surfaces)
   {
-    double bounds[6];
-    surface->GetBounds(bounds);
-    const double size =
-      std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4] });
-    const double h = size / 41.7;
     int dims[3];
     double origin[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      dims[a] = static_cast<int>((bounds[2 * a + 1] - bounds[2 * a]) / h) + 21;
-      origin[a] = bounds[2 * a] - 10.3 * h;
-    }
+    const double h = GridAround(surface, 41.7, 21, 10.3, dims, origin);
     const size_t n = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
     std::vector<float> full(n), cut(n);
     vtkNew<vtkShapeSimExactDistance> exact;
@@ -685,17 +686,9 @@ TEST(ExactDistance, PiecesJoinedAreTheWholeField)
   }
   for (const auto& [name, surface] : surfaces)
   {
-    double bounds[6];
-    surface->GetBounds(bounds);
-    const double h =
-      std::max({ bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4] }) / 33.1;
     int dims[3];
     double origin[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      dims[a] = static_cast<int>((bounds[2 * a + 1] - bounds[2 * a]) / h) + 9;
-      origin[a] = bounds[2 * a] - 4.2 * h;
-    }
+    const double h = GridAround(surface, 33.1, 9, 4.2, dims, origin);
     const size_t n = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
     std::vector<float> whole(n), joined(n, std::numeric_limits<float>::quiet_NaN());
     vtkNew<vtkShapeSimExactDistance> exact;
