@@ -14,7 +14,13 @@ vtk_module_add_module(ShapeSim::IO
     vtkShapeSimSurfaceLoader
   HEADERS
     vtkShapeSimSurfaceReport.h
+  SOURCES
+    vtkShapeSimMeshParsing.cxx
+    vtkShapeSimPlyParser.cxx
+    vtkShapeSimLegacyVtkParser.cxx
+    vtkShapeSimOffParser.cxx
   PRIVATE_HEADERS
+    vtkShapeSimMeshParsing.h
     vtkShapeSimTriangles.h)
 vtk_module_link(ShapeSim::IO
   PRIVATE

@@ -1,4 +1,5 @@
 #include "vtkShapeSimMeshReader.h"
+#include "vtkShapeSimMeshParsing.h"
 #include "vtkShapeSimTriangles.h"
 
 #include "vtkShapeSimErrorCode.h"
@@ -6,26 +7,17 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkDoubleArray.h"
+#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
-#include "vtkPLYReader.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
-#include "vtkPolyDataReader.h"
 #include "vtkSmartPointer.h"
 #include "vtkTriangleFilter.h"
 #include "vtkXMLPolyDataReader.h"
-
-// GCC 12 reports a false -Wmaybe-uninitialized inside OpenMesh's property
-// containers when they are inlined here; not ours to fix.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include <OpenMesh/Core/IO/IOManager.hh>
-#include <OpenMesh/Core/IO/importer/ImporterT.hh>
-#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 
 #include <algorithm>
 #include <array>
@@ -46,11 +38,14 @@ vtkStandardNewMacro(vtkShapeSimMeshReader);
 
 namespace
 {
-// A defect of the file; becomes the reader's one-line error message.
-struct ReadError : std::runtime_error
-{
-  using std::runtime_error::runtime_error;
-};
+using vtkShapeSimMeshParsing::IsSpace;
+using vtkShapeSimMeshParsing::LineRef;
+using vtkShapeSimMeshParsing::ParseDouble;
+using vtkShapeSimMeshParsing::ParseInt;
+using vtkShapeSimMeshParsing::Quote;
+using vtkShapeSimMeshParsing::ReadError;
+using vtkShapeSimMeshParsing::TokenCursor;
+using vtkShapeSimMeshParsing::Tokens;
 
 std::string Lower(std::string text)
 {
@@ -82,54 +77,6 @@ std::string ReadWholeFile(const std::string& path, std::uintmax_t size)
   return data;
 }
 
-// Strict number parsing: the whole token must be a number.
-bool ParseDouble(std::string_view token, double& value)
-{
-  if (!token.empty() && token.front() == '+')
-  {
-    token.remove_prefix(1);
-  }
-  const char* end = token.data() + token.size();
-  auto result = std::from_chars(token.data(), end, value);
-  return result.ec == std::errc() && result.ptr == end && !token.empty();
-}
-
-bool ParseInt(std::string_view token, long long& value)
-{
-  if (!token.empty() && token.front() == '+')
-  {
-    token.remove_prefix(1);
-  }
-  const char* end = token.data() + token.size();
-  auto result = std::from_chars(token.data(), end, value);
-  return result.ec == std::errc() && result.ptr == end && !token.empty();
-}
-
-// Splits text into lines (LF or CRLF) and lines into whitespace tokens.
-std::vector<std::string_view> Tokens(std::string_view line)
-{
-  std::vector<std::string_view> tokens;
-  size_t i = 0;
-  while (i < line.size())
-  {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i])))
-    {
-      ++i;
-    }
-    size_t j = i;
-    while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j])))
-    {
-      ++j;
-    }
-    if (j > i)
-    {
-      tokens.push_back(line.substr(i, j - i));
-    }
-    i = j;
-  }
-  return tokens;
-}
-
 template<typename Function>
 void ForEachLine(std::string_view data, Function&& function)
 {
@@ -145,11 +92,6 @@ void ForEachLine(std::string_view data, Function&& function)
     function(data.substr(start, end - start), number++);
     start = end + 1;
   }
-}
-
-std::string LineRef(size_t line)
-{
-  return "line " + std::to_string(line) + ": ";
 }
 
 // tokens[1..3] of line `number` as finite coordinates, or a ReadError.
@@ -457,559 +399,85 @@ vtkSmartPointer<vtkPolyData> ReadObj(const std::string& data, vtkIdType& lineCou
   return NewPolyData(points, polys);
 }
 
-// ---------------------------------------------------------------- PLY
-// Checks the header's element counts against the file size (vtkPLYReader
-// allocates them up front) and, for ascii bodies, that every token is a number
-// (vtkPLYReader turns text into 0 silently). vtkPLYReader also stores points as
-// float: when x/y/z are declared double (and the vertex element is the first,
-// fixed-size one, the usual layout), their double values are returned.
-std::vector<double> PrecheckPly(const std::string& data)
+// ---------------------------------------------------------------- text
+// Text dialects users produce: a UTF-8 byte-order mark is dropped; UTF-16
+// (with a byte-order mark) is narrowed when it holds only ASCII, which is all
+// any of these formats uses, and refused otherwise; UTF-16 without a mark (NUL
+// bytes between the characters of a text format) is refused with the reason.
+void DecodeText(std::string& data, bool textFormat)
 {
-  const size_t headerEnd = data.find("end_header");
-  if (data.compare(0, 3, "ply") != 0)
+  if (data.size() >= 3 && static_cast<unsigned char>(data[0]) == 0xEF &&
+      static_cast<unsigned char>(data[1]) == 0xBB && static_cast<unsigned char>(data[2]) == 0xBF)
   {
-    throw ReadError("not a PLY file (no 'ply' magic)");
+    data.erase(0, 3);
+    return;
   }
-  if (headerEnd == std::string::npos)
+  if (data.size() >= 2)
   {
-    throw ReadError("PLY header has no 'end_header'");
-  }
-  size_t bodyStart = data.find('\n', headerEnd);
-  bodyStart = bodyStart == std::string::npos ? data.size() : bodyStart + 1;
-
-  struct Element
-  {
-    std::string Name;
-    std::uint64_t Count = 0;
-    std::uint64_t FixedBytes = 0;   // scalar properties
-    std::uint64_t MinListBytes = 0; // list properties, at their smallest
-    std::uint64_t MinTokens = 0;
-    std::vector<std::pair<std::string, std::string>> Scalars; // (type, name)
-    bool HasList = false;
-  };
-  std::vector<Element> elements;
-  std::string format;
-  auto typeSize = [](const std::string& type) -> int
-  {
-    static const std::unordered_map<std::string, int> sizes{ { "char", 1 },
-      { "int8", 1 },
-      { "uchar", 1 },
-      { "uint8", 1 },
-      { "short", 2 },
-      { "int16", 2 },
-      { "ushort", 2 },
-      { "uint16", 2 },
-      { "int", 4 },
-      { "int32", 4 },
-      { "uint", 4 },
-      { "uint32", 4 },
-      { "float", 4 },
-      { "float32", 4 },
-      { "double", 8 },
-      { "float64", 8 } };
-    auto found = sizes.find(type);
-    return found == sizes.end() ? 0 : found->second;
-  };
-  bool hasX = false;
-  ForEachLine(std::string_view(data).substr(0, bodyStart),
-    [&](std::string_view line, size_t number)
+    const unsigned char b0 = static_cast<unsigned char>(data[0]);
+    const unsigned char b1 = static_cast<unsigned char>(data[1]);
+    if ((b0 == 0xFF && b1 == 0xFE) || (b0 == 0xFE && b1 == 0xFF))
     {
-      const auto tokens = Tokens(line);
-      if (tokens.empty())
+      const bool little = b0 == 0xFF;
+      if (data.size() % 2 != 0)
       {
-        return;
+        throw ReadError("UTF-16 text with an odd number of bytes (truncated)");
       }
-      if (tokens[0] == "format" && tokens.size() >= 2)
+      std::string narrow;
+      narrow.reserve(data.size() / 2);
+      for (size_t i = 2; i + 1 < data.size(); i += 2)
       {
-        format = std::string(tokens[1]);
+        const unsigned unit =
+          little
+            ? static_cast<unsigned char>(data[i]) | (static_cast<unsigned char>(data[i + 1]) << 8)
+            : (static_cast<unsigned char>(data[i]) << 8) | static_cast<unsigned char>(data[i + 1]);
+        if (unit == 0 || unit >= 0x80)
+        {
+          throw ReadError("UTF-16 text with non-ASCII characters; save the file as UTF-8 or ASCII");
+        }
+        narrow.push_back(static_cast<char>(unit));
       }
-      else if (tokens[0] == "element")
-      {
-        long long count = 0;
-        if (tokens.size() != 3 || !ParseInt(tokens[2], count) || count < 0)
-        {
-          throw ReadError(LineRef(number) + "malformed PLY element line");
-        }
-        elements.push_back(
-          { std::string(tokens[1]), static_cast<std::uint64_t>(count), 0, 0, 0, {}, false });
-      }
-      else if (tokens[0] == "property")
-      {
-        if (elements.empty())
-        {
-          throw ReadError(LineRef(number) + "PLY property before any element");
-        }
-        Element& element = elements.back();
-        if (tokens.size() == 5 && tokens[1] == "list")
-        {
-          const int countSize = typeSize(std::string(tokens[2]));
-          const int itemSize = typeSize(std::string(tokens[3]));
-          if (!countSize || !itemSize)
-          {
-            throw ReadError(LineRef(number) + "unknown PLY property type");
-          }
-          const bool isFace = tokens[4].find("vertex_ind") != std::string_view::npos;
-          element.MinListBytes += countSize + (isFace ? 3 * itemSize : 0);
-          element.HasList = true;
-          element.MinTokens += isFace ? 4 : 1;
-        }
-        else if (tokens.size() == 3)
-        {
-          const int size = typeSize(std::string(tokens[1]));
-          if (!size)
-          {
-            throw ReadError(
-              LineRef(number) + "unknown PLY property type '" + std::string(tokens[1]) + "'");
-          }
-          element.FixedBytes += size;
-          element.MinTokens += 1;
-          element.Scalars.emplace_back(std::string(tokens[1]), std::string(tokens[2]));
-          if (element.Name == "vertex" && tokens[2] == "x")
-          {
-            hasX = true;
-          }
-        }
-        else
-        {
-          throw ReadError(LineRef(number) + "malformed PLY property line");
-        }
-      }
-    });
-  std::uint64_t vertices = 0, faces = 0;
-  for (const auto& element : elements)
-  {
-    vertices = element.Name == "vertex" ? element.Count : vertices;
-    faces = element.Name == "face" ? element.Count : faces;
-  }
-  if (vertices == 0)
-  {
-    throw ReadError(faces ? "PLY file has faces but no vertices" : "PLY file has no vertices");
-  }
-  if (!hasX)
-  {
-    throw ReadError("PLY vertex element has no x/y/z properties");
-  }
-  const std::uint64_t bodySize = data.size() - bodyStart;
-  const std::string declared = "header declares " + std::to_string(vertices) + " vertices and " +
-                               std::to_string(faces) + " faces";
-  if (format == "binary_little_endian" || format == "binary_big_endian")
-  {
-    long double needed = 0;
-    for (const auto& element : elements)
-    {
-      needed +=
-        static_cast<long double>(element.Count) * (element.FixedBytes + element.MinListBytes);
-    }
-    if (needed > bodySize)
-    {
-      throw ReadError("truncated PLY: " + declared + " (at least " +
-                      std::to_string(static_cast<std::uint64_t>(needed)) +
-                      " bytes) but the body has " + std::to_string(bodySize) + " bytes");
+      data.swap(narrow);
+      return;
     }
   }
-  else if (format == "ascii")
+  if (textFormat)
   {
-    long double needed = 0;
-    for (const auto& element : elements)
+    const size_t probe = std::min<size_t>(data.size(), 256);
+    size_t zeros = 0;
+    for (size_t i = 0; i < probe; ++i)
     {
-      needed += static_cast<long double>(element.Count) * element.MinTokens;
+      zeros += data[i] == '\0';
     }
-    std::uint64_t tokens = 0;
-    ForEachLine(std::string_view(data).substr(bodyStart),
-      [&](std::string_view line, size_t number)
-      {
-        for (auto token : Tokens(line))
-        {
-          double value;
-          if (!ParseDouble(token, value))
-          {
-            throw ReadError("PLY body line " + std::to_string(number) + ": non-numeric value '" +
-                            std::string(token.substr(0, 40)) + "'");
-          }
-          ++tokens;
-        }
-      });
-    if (needed > tokens)
+    if (probe >= 8 && zeros * 3 >= probe)
     {
-      throw ReadError("truncated PLY: " + declared + " (at least " +
-                      std::to_string(static_cast<std::uint64_t>(needed)) +
-                      " values) but the body has " + std::to_string(tokens));
+      throw ReadError(
+        "looks like UTF-16 text without a byte-order mark; save the file as UTF-8 or ASCII");
     }
   }
-  else
-  {
-    throw ReadError("unknown PLY format '" + format + "'");
-  }
-
-  // Double-precision coordinates, read here because vtkPLYReader keeps floats.
-  std::vector<double> coordinates;
-  const Element& first = elements.front();
-  int axis[3] = { -1, -1, -1 };
-  bool anyDouble = false;
-  for (size_t k = 0; k < first.Scalars.size(); ++k)
-  {
-    const auto& [type, name] = first.Scalars[k];
-    const int a = name == "x" ? 0 : (name == "y" ? 1 : (name == "z" ? 2 : -1));
-    if (a >= 0)
-    {
-      axis[a] = static_cast<int>(k);
-      anyDouble = anyDouble || type == "double" || type == "float64";
-    }
-  }
-  auto isReal = [&](int a)
-  {
-    const std::string& type = first.Scalars[axis[a]].first;
-    return type == "double" || type == "float64" || type == "float" || type == "float32";
-  };
-  if (first.Name != "vertex" || first.HasList || !anyDouble || axis[0] < 0 || axis[1] < 0 ||
-      axis[2] < 0 || !isReal(0) || !isReal(1) || !isReal(2))
-  {
-    return coordinates;
-  }
-  coordinates.reserve(3 * vertices);
-  if (format == "ascii")
-  {
-    std::uint64_t row = 0;
-    ForEachLine(std::string_view(data).substr(bodyStart),
-      [&](std::string_view line, size_t)
-      {
-        if (row >= vertices)
-        {
-          return;
-        }
-        const auto tokens = Tokens(line);
-        if (tokens.size() < first.Scalars.size())
-        {
-          return; // blank line
-        }
-        for (int a = 0; a < 3; ++a)
-        {
-          double value = 0;
-          ParseDouble(tokens[axis[a]], value);
-          coordinates.push_back(value);
-        }
-        ++row;
-      });
-    return coordinates;
-  }
-  std::vector<size_t> offset(first.Scalars.size(), 0);
-  for (size_t k = 1; k < first.Scalars.size(); ++k)
-  {
-    offset[k] = offset[k - 1] + typeSize(first.Scalars[k - 1].first);
-  }
-  const bool swap = format == "binary_big_endian";
-  auto load = [&](const char* at, const std::string& type) -> double
-  {
-    const int size = typeSize(type);
-    unsigned char bytes[8];
-    std::memcpy(bytes, at, size);
-    if (swap)
-    {
-      std::reverse(bytes, bytes + size);
-    }
-    if (type == "double" || type == "float64")
-    {
-      double v;
-      std::memcpy(&v, bytes, 8);
-      return v;
-    }
-    float v;
-    std::memcpy(&v, bytes, 4);
-    return v;
-  };
-  for (std::uint64_t i = 0; i < vertices; ++i)
-  {
-    const char* record = data.data() + bodyStart + i * first.FixedBytes;
-    for (int a = 0; a < 3; ++a)
-    {
-      coordinates.push_back(load(record + offset[axis[a]], first.Scalars[axis[a]].first));
-    }
-  }
-  return coordinates;
 }
 
-// Runs a VTK reader, turning its error events into a ReadError.
-template<typename Reader>
-vtkSmartPointer<vtkPolyData> RunVtkReader(Reader* reader, const std::string& what)
+// ---------------------------------------------------------------- parsed
+vtkSmartPointer<vtkPolyData> ToPolyData(vtkShapeSimMeshParsing::ParsedMesh&& parsed)
 {
-  vtkNew<vtkShapeSimErrorObserver> observer;
-  observer->ObserveErrorsOf(reader);
-  reader->Update();
-  if (observer->HasErrors() || reader->GetErrorCode() != vtkErrorCode::NoError)
-  {
-    const std::string first = observer->GetFirstError();
-    throw ReadError(what + " failed" + (first.empty() ? std::string() : ": " + first));
-  }
-  auto mesh = vtkSmartPointer<vtkPolyData>::New();
-  mesh->ShallowCopy(reader->GetOutput());
-  return mesh;
-}
-
-// ---------------------------------------------------------------- OFF
-// Collects faces as given: OpenMesh's own mesh refuses non-manifold faces
-// ("complex edge"), and the validator, not the reader, must see and judge them.
-using OffMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
-class OffImporter : public OpenMesh::IO::ImporterT<OffMesh>
-{
-public:
-  using Base = OpenMesh::IO::ImporterT<OffMesh>;
-  explicit OffImporter(OffMesh& mesh)
-    : Base(mesh)
-  {
-  }
-  OpenMesh::FaceHandle add_face(const VHandles& indices) override
-  {
-    std::vector<long long> face;
-    for (const auto& handle : indices)
-    {
-      face.push_back(handle.idx());
-    }
-    this->Faces.push_back(std::move(face));
-    return OpenMesh::FaceHandle(); // nothing is stored per face
-  }
-  void add_face_texcoords(OpenMesh::FaceHandle,
-    OpenMesh::VertexHandle,
-    const std::vector<OpenMesh::Vec2f>&) override
-  {
-  }
-  void add_face_texcoords(OpenMesh::FaceHandle,
-    OpenMesh::VertexHandle,
-    const std::vector<OpenMesh::Vec3f>&) override
-  {
-  }
-  void set_face_texindex(OpenMesh::FaceHandle, int) override {}
-  size_t n_faces() const override { return this->Faces.size(); }
-  std::vector<std::vector<long long>> Faces;
-};
-
-// OpenMesh's OFF parser loops forever on some comment placements, turns text
-// into zeros and reads coordinates as float; so comments are stripped and every
-// ascii line is checked here (keeping the coordinates in double precision), and
-// OpenMesh reads the cleaned text.
-std::string CleanAsciiOff(const std::string& data,
-  long long& vertices,
-  long long& faces,
-  std::vector<double>& coordinates)
-{
-  std::vector<std::pair<std::vector<std::string_view>, size_t>> lines;
-  std::string cleaned;
-  ForEachLine(data,
-    [&](std::string_view line, size_t number)
-    {
-      const size_t hash = line.find('#');
-      auto tokens = Tokens(hash == std::string_view::npos ? line : line.substr(0, hash));
-      if (!tokens.empty())
-      {
-        lines.emplace_back(std::move(tokens), number);
-      }
-    });
-  if (lines.empty() || lines[0].first[0].find("OFF") == std::string_view::npos)
-  {
-    throw ReadError("not an OFF file (no OFF keyword)");
-  }
-  // The counts follow the keyword, on its line or the next.
-  std::vector<std::string_view> counts(lines[0].first.begin() + 1, lines[0].first.end());
-  size_t next = 1;
-  if (counts.empty() && lines.size() > 1)
-  {
-    counts = lines[1].first;
-    next = 2;
-  }
-  if (counts.size() < 2 || !ParseInt(counts[0], vertices) || !ParseInt(counts[1], faces) ||
-      vertices < 0 || faces < 0)
-  {
-    throw ReadError("malformed OFF header (expected vertex and face counts)");
-  }
-  if (vertices == 0)
-  {
-    throw ReadError("OFF file has no vertices");
-  }
-  // Check the declared counts against the file size before anything is reserved.
-  if (6.0L * vertices + 8.0L * faces > data.size())
-  {
-    throw ReadError("truncated OFF: header declares " + std::to_string(vertices) +
-                    " vertices and " + std::to_string(faces) + " faces, more than " +
-                    std::to_string(data.size()) + " bytes can hold");
-  }
-  if (lines.size() < next + static_cast<size_t>(vertices + faces))
-  {
-    throw ReadError("truncated OFF: header declares " + std::to_string(vertices) +
-                    " vertices and " + std::to_string(faces) + " faces, the file has " +
-                    std::to_string(lines.size() - next) + " data lines");
-  }
-  cleaned = "OFF\n";
-  for (auto token : counts)
-  {
-    cleaned += std::string(token) + " ";
-  }
-  cleaned += "\n";
-  for (size_t i = next; i < lines.size(); ++i)
-  {
-    const auto& [tokens, number] = lines[i];
-    const bool isVertex = i < next + static_cast<size_t>(vertices);
-    const bool isFace = !isVertex && i < next + static_cast<size_t>(vertices + faces);
-    if (!isVertex && !isFace)
-    {
-      break; // trailing data is ignored
-    }
-    for (size_t k = 0; k < tokens.size(); ++k)
-    {
-      double value;
-      if (!ParseDouble(tokens[k], value))
-      {
-        throw ReadError(LineRef(number) + "non-numeric value '" + std::string(tokens[k]) + "'");
-      }
-      if (isVertex && k < 3)
-      {
-        if (!std::isfinite(value))
-        {
-          throw ReadError(LineRef(number) + "non-finite coordinate (NaN or inf)");
-        }
-        coordinates.push_back(value);
-      }
-    }
-    if (isVertex && tokens.size() < 3)
-    {
-      throw ReadError(LineRef(number) + "a vertex needs 3 coordinates");
-    }
-    if (isFace)
-    {
-      long long n = 0;
-      if (!ParseInt(tokens[0], n) || n < 3 || static_cast<size_t>(n) + 1 > tokens.size())
-      {
-        throw ReadError(LineRef(number) + "malformed face (needs a count of at least 3 and "
-                                          "that many vertex indices)");
-      }
-      for (long long k = 1; k <= n; ++k)
-      {
-        long long index = 0;
-        if (!ParseInt(tokens[k], index))
-        {
-          throw ReadError(
-            LineRef(number) + "non-integer vertex index '" + std::string(tokens[k]) + "'");
-        }
-        if (index < 0 || index >= vertices)
-        {
-          throw ReadError(LineRef(number) + "vertex index " + std::to_string(index) +
-                          " out of range (" + std::to_string(vertices) + " vertices)");
-        }
-      }
-    }
-    // Plain OFF for OpenMesh: coordinates and indices only (colours, normals
-    // and texture coordinates would need matching reader options).
-    const size_t keep = isVertex ? 3 : static_cast<size_t>(std::stoll(std::string(tokens[0]))) + 1;
-    for (size_t k = 0; k < keep; ++k)
-    {
-      cleaned.append(tokens[k].data(), tokens[k].size()).push_back(' ');
-    }
-    cleaned += "\n";
-  }
-  return cleaned;
-}
-
-vtkSmartPointer<vtkPolyData> ReadOff(const std::string& path, const std::string& data)
-{
-  long long vertices = -1, faces = -1;
-  const bool binary = data.find("BINARY") < std::min<size_t>(data.size(), 64);
-  std::string cleaned;
-  std::vector<double> coordinates;
-  if (binary)
-  {
-    // Binary OFF stores int32 counts after "OFF BINARY\n".
-    const size_t at = data.find('\n');
-    if (at == std::string::npos || at + 13 > data.size())
-    {
-      throw ReadError("truncated binary OFF header");
-    }
-    std::uint32_t raw[2];
-    std::memcpy(raw, data.data() + at + 1, sizeof raw);
-    // The format is big-endian.
-    auto swap = [](std::uint32_t v)
-    { return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24); };
-    vertices = swap(raw[0]);
-    faces = swap(raw[1]);
-    if (12.0L * vertices + 16.0L * faces > data.size())
-    {
-      throw ReadError("truncated binary OFF: header declares " + std::to_string(vertices) +
-                      " vertices and " + std::to_string(faces) + " faces, more than " +
-                      std::to_string(data.size()) + " bytes can hold");
-    }
-  }
-  else
-  {
-    cleaned = CleanAsciiOff(data, vertices, faces, coordinates);
-  }
-
-  OffMesh mesh;
-  OffImporter importer(mesh);
-  OpenMesh::IO::Options options;
-  // OpenMesh reports through its own log streams; keep them off the terminal.
-  omerr().disable();
-  omout().disable();
-  omlog().disable();
-  bool ok = false;
-  if (binary)
-  {
-    ok = OpenMesh::IO::IOManager().read(path, importer, options);
-  }
-  else
-  {
-    std::istringstream stream(cleaned);
-    ok = OpenMesh::IO::IOManager().read(stream, "off", importer, options);
-  }
-  if (!ok)
-  {
-    throw ReadError("OpenMesh could not parse the OFF file");
-  }
-  if (static_cast<long long>(mesh.n_vertices()) != vertices ||
-      static_cast<long long>(importer.Faces.size()) != faces)
-  {
-    throw ReadError("malformed OFF: read " + std::to_string(mesh.n_vertices()) + " of " +
-                    std::to_string(vertices) + " vertices and " +
-                    std::to_string(importer.Faces.size()) + " of " + std::to_string(faces) +
-                    " faces");
-  }
+  CheckFaces(parsed);
+  vtkNew<vtkDoubleArray> coordinates;
+  coordinates->SetNumberOfComponents(3);
+  coordinates->SetNumberOfTuples(parsed.GetNumberOfPoints());
+  std::copy(parsed.Points.begin(), parsed.Points.end(), coordinates->GetPointer(0));
   vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(vertices);
-  for (const auto& vh : mesh.vertices())
-  {
-    const auto& p = mesh.point(vh);
-    const size_t i = 3 * static_cast<size_t>(vh.idx());
-    if (i + 2 < coordinates.size())
-    {
-      points->SetPoint(vh.idx(), coordinates[i], coordinates[i + 1], coordinates[i + 2]);
-    }
-    else
-    {
-      points->SetPoint(vh.idx(), p[0], p[1], p[2]); // binary OFF stores float32
-    }
-  }
+  points->SetData(coordinates);
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  offsets->SetNumberOfTuples(static_cast<vtkIdType>(parsed.Offsets.size()));
+  std::copy(parsed.Offsets.begin(), parsed.Offsets.end(), offsets->GetPointer(0));
+  connectivity->SetNumberOfTuples(static_cast<vtkIdType>(parsed.Connectivity.size()));
+  std::copy(parsed.Connectivity.begin(), parsed.Connectivity.end(), connectivity->GetPointer(0));
   vtkNew<vtkCellArray> polys;
-  std::vector<vtkIdType> ids;
-  for (size_t f = 0; f < importer.Faces.size(); ++f)
-  {
-    ids.clear();
-    for (long long index : importer.Faces[f])
-    {
-      if (index < 0 || index >= vertices)
-      {
-        throw ReadError("OFF face " + std::to_string(f) + ": vertex index " +
-                        std::to_string(index) + " out of range (" + std::to_string(vertices) +
-                        " vertices)");
-      }
-      ids.push_back(static_cast<vtkIdType>(index));
-    }
-    if (ids.size() < 3)
-    {
-      throw ReadError("OFF face " + std::to_string(f) + " has fewer than 3 vertices");
-    }
-    polys->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
-  }
+  polys->SetData(offsets, connectivity);
   return NewPolyData(points, polys);
 }
 
-// ---------------------------------------------------------------- VTK/VTP
+// ---------------------------------------------------------------- VTP
 // Both VTK readers allocate the declared counts: bound them by the file size
 // (zlib compresses at most ~1032:1, hence the factor for VTP).
 void PrecheckDeclaredCounts(const std::string& data,
@@ -1060,24 +528,316 @@ void PrecheckDeclaredCounts(const std::string& data,
   }
 }
 
-vtkSmartPointer<vtkPolyData> ReadLegacyVtk(const std::string& path, const std::string& data)
+// vtkXMLPolyDataReader allocates declared counts and array sizes, skips
+// invalid base64 characters (reading 16 of 42 points, exit 0) and reads an
+// ascii token `1..0` as two numbers (shifting every value after it). So the
+// declared counts are bounded by the file size, every ascii array is checked
+// token by token, every base64 text for its alphabet, every binary array's
+// size header against what the file can hold; after reading, the counts read
+// must be those declared, and any warning of VTK's reader is an error.
+std::string_view XmlAttribute(std::string_view tag, std::string_view name)
 {
-  if (data.compare(0, 22, "# vtk DataFile Version") != 0)
+  size_t at = 0;
+  while ((at = tag.find(name, at)) != std::string_view::npos)
   {
-    throw ReadError("not a legacy VTK file (no '# vtk DataFile Version' line)");
+    const bool starts = at > 0 && IsSpace(tag[at - 1]);
+    size_t p = at + name.size();
+    while (p < tag.size() && IsSpace(tag[p]))
+    {
+      ++p;
+    }
+    if (starts && p < tag.size() && tag[p] == '=')
+    {
+      ++p;
+      while (p < tag.size() && IsSpace(tag[p]))
+      {
+        ++p;
+      }
+      if (p < tag.size() && (tag[p] == '"' || tag[p] == '\''))
+      {
+        const size_t end = tag.find(tag[p], p + 1);
+        if (end != std::string_view::npos)
+        {
+          return tag.substr(p + 1, end - p - 1);
+        }
+      }
+    }
+    at += name.size();
   }
-  // Ascii values take at least 2 bytes, binary at least 4.
-  PrecheckDeclaredCounts(data,
-    { "\nPOINTS ", "\nPOLYGONS ", "\nTRIANGLE_STRIPS ", "\nLINES ", "\nVERTICES " },
-    false,
-    2);
-  vtkNew<vtkPolyDataReader> reader;
-  reader->SetFileName(path.c_str());
-  if (!reader->IsFilePolyData())
+  return {};
+}
+
+int Base64Value(char c)
+{
+  if (c >= 'A' && c <= 'Z')
   {
-    throw ReadError("legacy VTK file does not hold POLYDATA");
+    return c - 'A';
   }
-  return RunVtkReader(reader.Get(), "VTK legacy reader");
+  if (c >= 'a' && c <= 'z')
+  {
+    return c - 'a' + 26;
+  }
+  if (c >= '0' && c <= '9')
+  {
+    return c - '0' + 52;
+  }
+  return c == '+' ? 62 : c == '/' ? 63 : -1;
+}
+
+// Decodes up to `bytes` bytes from the start of base64 text (whitespace
+// skipped); fewer when the text is shorter.
+std::string DecodeBase64Prefix(std::string_view text, size_t bytes)
+{
+  std::string out;
+  unsigned buffer = 0;
+  int bits = 0;
+  for (char c : text)
+  {
+    if (out.size() >= bytes || c == '=')
+    {
+      break;
+    }
+    const int value = Base64Value(c);
+    if (value < 0)
+    {
+      continue;
+    }
+    buffer = (buffer << 6) | static_cast<unsigned>(value);
+    bits += 6;
+    if (bits >= 8)
+    {
+      bits -= 8;
+      out.push_back(static_cast<char>((buffer >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
+
+void CheckBase64Text(std::string_view text, const std::string& what)
+{
+  for (size_t i = 0; i < text.size(); ++i)
+  {
+    const char c = text[i];
+    if (IsSpace(c))
+    {
+      continue;
+    }
+    if (c == '=')
+    {
+      continue;
+    }
+    // '=' may end each separately encoded block (header, then data).
+    if (Base64Value(c) < 0)
+    {
+      throw ReadError(what + ": invalid base64 character " + Quote(text.substr(i, 1)) +
+                      " at byte " + std::to_string(i));
+    }
+  }
+}
+
+struct VtpLayout
+{
+  bool Compressed = false;
+  size_t HeaderBytes = 4; // UInt32 or UInt64 size headers
+  bool LittleEndian = true;
+  size_t FileSize = 0;
+};
+
+std::uint64_t ReadHeaderValue(const std::string& bytes, size_t index, const VtpLayout& layout)
+{
+  std::uint64_t value = 0;
+  for (size_t k = 0; k < layout.HeaderBytes; ++k)
+  {
+    const size_t at =
+      index * layout.HeaderBytes + (layout.LittleEndian ? layout.HeaderBytes - 1 - k : k);
+    value = (value << 8) | static_cast<unsigned char>(bytes[at]);
+  }
+  return value;
+}
+
+// Checks a binary array's size header (the decoded first bytes) against the
+// bytes the array can take: exactly its encoded data when uncompressed, at
+// most zlib's 1032:1 expansion of the whole file when compressed.
+void CheckArrayHeader(const std::string& header,
+  std::uint64_t available,
+  const VtpLayout& layout,
+  const std::string& what)
+{
+  const size_t h = layout.HeaderBytes;
+  if (header.size() < (layout.Compressed ? 3 : 1) * h)
+  {
+    throw ReadError(what + ": truncated binary array header");
+  }
+  if (!layout.Compressed)
+  {
+    const std::uint64_t bytes = ReadHeaderValue(header, 0, layout);
+    if (bytes > available)
+    {
+      throw ReadError(what + " declares " + std::to_string(bytes) + " bytes but holds only " +
+                      std::to_string(available));
+    }
+    return;
+  }
+  const std::uint64_t blocks = ReadHeaderValue(header, 0, layout);
+  const std::uint64_t blockSize = ReadHeaderValue(header, 1, layout);
+  const std::uint64_t lastSize = ReadHeaderValue(header, 2, layout);
+  const long double total = blocks == 0 ? 0.0L
+                                        : static_cast<long double>(blocks - 1) * blockSize +
+                                            (lastSize ? lastSize : blockSize);
+  if (blocks > available || total > 1032.0L * static_cast<long double>(layout.FileSize))
+  {
+    throw ReadError(what + " declares " + std::to_string(blocks) + " compressed blocks of " +
+                    std::to_string(blockSize) + " bytes, more than the file's " +
+                    std::to_string(layout.FileSize) + " bytes can hold");
+  }
+}
+
+struct VtpCounts
+{
+  long long Points = 0, Polys = 0, Strips = 0;
+};
+
+VtpCounts CheckVtpText(const std::string& data)
+{
+  VtpCounts counts;
+  VtpLayout layout;
+  layout.FileSize = data.size();
+  const size_t file = data.find("<VTKFile");
+  if (file == std::string::npos)
+  {
+    throw ReadError("not a VTK XML PolyData (.vtp) file (no VTKFile element)");
+  }
+  const std::string_view fileTag(
+    data.data() + file, std::min(data.find('>', file), data.size()) - file);
+  layout.Compressed = !XmlAttribute(fileTag, "compressor").empty();
+  layout.HeaderBytes = XmlAttribute(fileTag, "header_type") == "UInt64" ? 8 : 4;
+  layout.LittleEndian = XmlAttribute(fileTag, "byte_order") != "BigEndian";
+
+  auto sumAttribute = [&](std::string_view tag, const char* name, long long& sum)
+  {
+    const std::string_view text = XmlAttribute(tag, name);
+    long long value = 0;
+    if (!text.empty())
+    {
+      if (!ParseInt(text, value) || value < 0)
+      {
+        throw ReadError(std::string("malformed ") + name + " " + Quote(text));
+      }
+      sum += value;
+    }
+  };
+
+  // Appended data: where it starts and how it is encoded.
+  const size_t appended = data.find("<AppendedData");
+  size_t appendedStart = std::string::npos, appendedEnd = data.size();
+  bool appendedBase64 = false;
+  if (appended != std::string::npos)
+  {
+    const size_t tagEnd = data.find('>', appended);
+    const std::string_view tag(
+      data.data() + appended, (tagEnd == std::string::npos ? data.size() : tagEnd) - appended);
+    appendedBase64 = XmlAttribute(tag, "encoding") == "base64";
+    appendedStart = data.find('_', appended);
+    appendedStart = appendedStart == std::string::npos ? data.size() : appendedStart + 1;
+    const size_t close = data.rfind("</AppendedData>");
+    appendedEnd = close == std::string::npos || close < appendedStart ? data.size() : close;
+    if (appendedBase64)
+    {
+      CheckBase64Text(
+        std::string_view(data).substr(appendedStart, appendedEnd - appendedStart), "appended data");
+    }
+  }
+
+  size_t at = 0;
+  const size_t limit = appended == std::string::npos ? data.size() : appended;
+  while ((at = data.find('<', at)) != std::string::npos && at < limit)
+  {
+    const size_t tagEnd = data.find('>', at);
+    if (tagEnd == std::string::npos)
+    {
+      throw ReadError("truncated XML: a tag is not closed");
+    }
+    const std::string_view tag(data.data() + at, tagEnd - at);
+    if (tag.substr(0, 6) == "<Piece")
+    {
+      sumAttribute(tag, "NumberOfPoints", counts.Points);
+      sumAttribute(tag, "NumberOfPolys", counts.Polys);
+      sumAttribute(tag, "NumberOfStrips", counts.Strips);
+    }
+    if (tag.substr(0, 10) != "<DataArray")
+    {
+      at = tagEnd + 1;
+      continue;
+    }
+    const std::string name(XmlAttribute(tag, "Name"));
+    const std::string what = "DataArray '" + name.substr(0, 40) + "'";
+    const std::string_view format = XmlAttribute(tag, "format");
+    const std::string_view type = XmlAttribute(tag, "type");
+    const bool selfClosing = tag.back() == '/';
+    size_t contentEnd = tagEnd + 1;
+    if (!selfClosing && format != "appended")
+    {
+      contentEnd = data.find("</DataArray>", tagEnd);
+      if (contentEnd == std::string::npos)
+      {
+        throw ReadError("truncated XML: " + what + " is not closed");
+      }
+    }
+    const std::string_view content =
+      std::string_view(data).substr(tagEnd + 1, contentEnd - tagEnd - 1);
+    if (format == "ascii")
+    {
+      const bool isFloat = type.substr(0, 5) == "Float";
+      TokenCursor tokens(content, 0, 0);
+      for (std::string_view token = tokens.Next(); !token.empty(); token = tokens.Next())
+      {
+        double value = 0;
+        long long integer = 0;
+        if (isFloat ? !ParseDouble(token, value) : !ParseInt(token, integer))
+        {
+          throw ReadError(what + ": non-numeric value " + Quote(token));
+        }
+        if (isFloat && !std::isfinite(value))
+        {
+          throw ReadError(what + ": non-finite value (NaN or inf)");
+        }
+      }
+    }
+    else if (format == "binary")
+    {
+      CheckBase64Text(content, what);
+      size_t encoded = 0;
+      for (char c : content)
+      {
+        encoded += Base64Value(c) >= 0;
+      }
+      const std::string header = DecodeBase64Prefix(content, 3 * layout.HeaderBytes);
+      CheckArrayHeader(header, encoded * 3 / 4, layout, what);
+    }
+    else if (format == "appended")
+    {
+      long long offset = 0;
+      if (appendedStart == std::string::npos || !ParseInt(XmlAttribute(tag, "offset"), offset) ||
+          offset < 0 || static_cast<size_t>(offset) > appendedEnd - appendedStart)
+      {
+        throw ReadError(what + ": appended data offset missing or past the end of the file");
+      }
+      const size_t start = appendedStart + static_cast<size_t>(offset);
+      const std::uint64_t available = appendedEnd - start;
+      const std::string header =
+        appendedBase64
+          ? DecodeBase64Prefix(
+              std::string_view(data).substr(start, appendedEnd - start), 3 * layout.HeaderBytes)
+          : data.substr(start, std::min<size_t>(3 * layout.HeaderBytes, appendedEnd - start));
+      CheckArrayHeader(header, appendedBase64 ? available * 3 / 4 : available, layout, what);
+    }
+    else if (!format.empty())
+    {
+      throw ReadError(what + ": unknown format " + Quote(format));
+    }
+    at = contentEnd;
+  }
+  return counts;
 }
 
 vtkSmartPointer<vtkPolyData> ReadVtp(const std::string& path, const std::string& data)
@@ -1086,16 +846,92 @@ vtkSmartPointer<vtkPolyData> ReadVtp(const std::string& path, const std::string&
     { "NumberOfPoints=", "NumberOfPolys=", "NumberOfStrips=", "NumberOfLines=", "NumberOfVerts=" },
     true,
     12.0L / 1100.0L);
+  const VtpCounts declared = CheckVtpText(data);
   vtkNew<vtkXMLPolyDataReader> reader;
-  if (!reader->CanReadFile(path.c_str()))
+  reader->SetReadFromInputString(true);
+  reader->SetInputString(data);
+  vtkNew<vtkShapeSimErrorObserver> observer;
+  observer->ObserveErrorsOf(reader);
+  reader->Update();
+  if (observer->HasErrors() || !observer->GetWarnings().empty() ||
+      reader->GetErrorCode() != vtkErrorCode::NoError)
   {
-    throw ReadError("not a VTK XML PolyData (.vtp) file");
+    std::string first = observer->GetFirstError();
+    if (first.empty() && !observer->GetWarnings().empty())
+    {
+      first = observer->GetWarnings().front();
+    }
+    const size_t newline = first.find('\n');
+    throw ReadError(
+      "VTK XML reader failed" + (first.empty() ? std::string() : ": " + first.substr(0, newline)));
   }
-  reader->SetFileName(path.c_str());
-  return RunVtkReader(reader.Get(), "VTK XML reader");
+  auto mesh = vtkSmartPointer<vtkPolyData>::New();
+  mesh->ShallowCopy(reader->GetOutput());
+  if (mesh->GetNumberOfPoints() != declared.Points || mesh->GetNumberOfPolys() != declared.Polys ||
+      mesh->GetNumberOfStrips() != declared.Strips)
+  {
+    throw ReadError("read " + std::to_string(mesh->GetNumberOfPoints()) + " points and " +
+                    std::to_string(mesh->GetNumberOfPolys()) + " polygons, but the file declares " +
+                    std::to_string(declared.Points) + " and " + std::to_string(declared.Polys));
+  }
+  (void)path;
+  return mesh;
 }
 
 // ---------------------------------------------------------------- common
+// Coordinates whose magnitude or spread the computations cannot carry: volume
+// goes as L^3 and inertia as L^5 in double, squared distances as L^2 in the
+// distance field's single-precision bounds, and a shape whose size is below
+// the rounding of its own coordinates has no usable geometry. Refused with the
+// range, instead of NaN or a failed eigen decomposition downstream.
+constexpr double kMaxCoordinate = 1e15;
+constexpr double kMinExtent = 1e-12;
+constexpr double kMinRelativeExtent = 1e-9;
+
+void CheckCoordinateRange(vtkPolyData* mesh)
+{
+  const vtkIdType n = mesh->GetNumberOfPoints();
+  if (n == 0)
+  {
+    return;
+  }
+  double lo[3], hi[3];
+  mesh->GetPoint(0, lo);
+  mesh->GetPoint(0, hi);
+  double largest = 0;
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    double p[3];
+    mesh->GetPoint(i, p);
+    for (int k = 0; k < 3; ++k)
+    {
+      lo[k] = std::min(lo[k], p[k]);
+      hi[k] = std::max(hi[k], p[k]);
+      largest = std::max(largest, std::abs(p[k]));
+    }
+  }
+  const double extent = std::max({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] });
+  auto number = [](double v)
+  {
+    std::ostringstream text;
+    text << v;
+    return text.str();
+  };
+  if (largest > kMaxCoordinate)
+  {
+    throw ReadError("coordinates up to " + number(largest) +
+                    " are beyond the supported range (|x| <= " + number(kMaxCoordinate) +
+                    "); rescale the mesh");
+  }
+  if (extent < kMinExtent || extent < kMinRelativeExtent * largest)
+  {
+    throw ReadError("the mesh spans only " + number(extent) + " (at coordinates up to " +
+                    number(largest) + "): below the supported size (>= " + number(kMinExtent) +
+                    " and >= " + number(kMinRelativeExtent) +
+                    " x the coordinates' magnitude); rescale or recentre the mesh");
+  }
+}
+
 // Checks every mesh, whoever parsed it: finite points, ids in range, faces present.
 void CheckAndDescribe(vtkPolyData* mesh, vtkIdType extraLines)
 {
@@ -1118,28 +954,61 @@ void CheckAndDescribe(vtkPolyData* mesh, vtkIdType extraLines)
     {
       continue;
     }
-    auto it = vtk::TakeSmartPointer(arrays[a]->NewIterator());
-    for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+    // The arrays themselves first (a reader may hand over offsets that
+    // run past the connectivity): then every cell's indices.
+    vtkDataArray* offsets = arrays[a]->GetOffsetsArray();
+    vtkDataArray* connectivity = arrays[a]->GetConnectivityArray();
+    const vtkIdType cells = offsets ? offsets->GetNumberOfTuples() - 1 : -1;
+    const vtkIdType size = connectivity ? connectivity->GetNumberOfTuples() : 0;
+    if (cells < 0 || (connectivity && connectivity->GetNumberOfComponents() != 1) ||
+        offsets->GetNumberOfComponents() != 1)
     {
-      vtkIdType n;
-      const vtkIdType* ids;
-      it->GetCurrentCell(n, ids);
-      for (vtkIdType k = 0; k < n; ++k)
+      if (cells < 0 && size == 0)
       {
-        if (ids[k] < 0 || ids[k] >= numberOfPoints)
+        continue;
+      }
+      throw ReadError("malformed cell array (no offsets)");
+    }
+    vtkIdType previous = 0;
+    for (vtkIdType c = 0; c <= cells; ++c)
+    {
+      const double offset = offsets->GetComponent(c, 0);
+      if ((c == 0 && offset != 0) || offset < static_cast<double>(previous) ||
+          offset > static_cast<double>(size))
+      {
+        throw ReadError("cell " + std::to_string(c) + ": offset " +
+                        std::to_string(static_cast<long long>(offset)) +
+                        " out of order or past the connectivity (" + std::to_string(size) +
+                        " entries)");
+      }
+      if (c > 0)
+      {
+        const vtkIdType current = static_cast<vtkIdType>(offset);
+        if (a == 2 && current - previous < 3)
         {
-          throw ReadError("cell " + std::to_string(it->GetCurrentCellId()) + ": point index " +
-                          std::to_string(ids[k]) + " out of range (" +
-                          std::to_string(numberOfPoints) + " points)");
+          throw ReadError("face " + std::to_string(c - 1) + " has only " +
+                          std::to_string(current - previous) + " vertices");
+        }
+        for (vtkIdType k = previous; k < current; ++k)
+        {
+          const double id = connectivity->GetComponent(k, 0);
+          if (!(id >= 0 && id < static_cast<double>(numberOfPoints)))
+          {
+            throw ReadError("cell " + std::to_string(c - 1) + ": point index " +
+                            std::to_string(static_cast<long long>(id)) + " out of range (" +
+                            std::to_string(numberOfPoints) + " points)");
+          }
         }
       }
-      if (a == 2 && n < 3)
-      {
-        throw ReadError("face " + std::to_string(it->GetCurrentCellId()) + " has only " +
-                        std::to_string(n) + " vertices");
-      }
+      previous = static_cast<vtkIdType>(offset);
+    }
+    if (previous != size)
+    {
+      throw ReadError("cell array's offsets end at " + std::to_string(previous) + " of " +
+                      std::to_string(size) + " connectivity entries");
     }
   }
+  CheckCoordinateRange(mesh);
   if (mesh->GetNumberOfPolys() + mesh->GetNumberOfStrips() == 0)
   {
     const vtkIdType lines = mesh->GetNumberOfLines() + extraLines;
@@ -1245,7 +1114,21 @@ int vtkShapeSimMeshReader::RequestData(vtkInformation*,
     {
       throw ReadError("empty file (0 bytes)");
     }
-    const std::string data = ReadWholeFile(path, size);
+    std::string data = ReadWholeFile(path, size);
+    // A binary STL is told by its size alone; everything else may be text
+    // written with a byte-order mark or in UTF-16.
+    const bool binaryStl =
+      ext == ".stl" && data.size() >= 84 &&
+      data.size() ==
+        84 + 50 * static_cast<std::uint64_t>(
+                    static_cast<unsigned char>(data[80]) |
+                    (static_cast<unsigned char>(data[81]) << 8) |
+                    (static_cast<unsigned char>(data[82]) << 16) |
+                    (static_cast<std::uint32_t>(static_cast<unsigned char>(data[83])) << 24));
+    if (!binaryStl)
+    {
+      DecodeText(data, ext == ".obj" || ext == ".off");
+    }
 
     vtkSmartPointer<vtkPolyData> mesh;
     vtkIdType extraLines = 0;
@@ -1258,40 +1141,20 @@ int vtkShapeSimMeshReader::RequestData(vtkInformation*,
       this->Format = "obj";
       mesh = ReadObj(data, extraLines);
     }
-    else if (ext == ".ply")
+    else if (ext == ".ply" || ext == ".off" || ext == ".vtk")
     {
-      this->Format = "ply";
-      const std::vector<double> coordinates = PrecheckPly(data);
-      vtkNew<vtkPLYReader> reader;
-      reader->SetFileName(path.c_str());
-      mesh = RunVtkReader(reader.Get(), "VTK PLY reader");
-      if (mesh->GetPoints() &&
-          coordinates.size() == 3 * static_cast<size_t>(mesh->GetNumberOfPoints()))
-      {
-        vtkNew<vtkPoints> points;
-        points->SetDataTypeToDouble();
-        points->SetNumberOfPoints(mesh->GetNumberOfPoints());
-        for (vtkIdType i = 0; i < mesh->GetNumberOfPoints(); ++i)
-        {
-          points->SetPoint(i, coordinates.data() + 3 * i);
-        }
-        mesh->SetPoints(points);
-      }
-    }
-    else if (ext == ".off")
-    {
-      this->Format = "off";
-      mesh = ReadOff(path, data);
-    }
-    else if (ext == ".vtp")
-    {
-      this->Format = "vtp";
-      mesh = ReadVtp(path, data);
+      this->Format = ext.substr(1);
+      vtkShapeSimMeshParsing::ParsedMesh parsed =
+        ext == ".ply"   ? vtkShapeSimMeshParsing::ParsePly(data)
+        : ext == ".off" ? vtkShapeSimMeshParsing::ParseOff(data)
+                        : vtkShapeSimMeshParsing::ParseLegacyVtk(data);
+      extraLines = parsed.Lines;
+      mesh = ToPolyData(std::move(parsed));
     }
     else
     {
-      this->Format = "vtk";
-      mesh = ReadLegacyVtk(path, data);
+      this->Format = "vtp";
+      mesh = ReadVtp(path, data);
     }
     if (!mesh || !mesh->GetPoints())
     {
