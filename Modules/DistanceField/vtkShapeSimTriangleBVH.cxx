@@ -284,7 +284,7 @@ void vtkShapeSimTriangleBVH::Split(Range& range, Range& left, Range& right, int 
   }
   const float extent = 2.0f * (box.Hi[axis] - box.Lo[axis]);
   Primitive* prims = this->Primitives;
-  if (extent > 0.0f && depth < 40)
+  if (extent > 0.0f && extent < kInf && depth < 40)
   {
     constexpr int bins = 16;
     Bounds bin[bins];
@@ -349,7 +349,12 @@ void vtkShapeSimTriangleBVH::Split(Range& range, Range& left, Range& right, int 
     prims + mid,
     prims + range.End,
     [&](const Primitive& x, const Primitive& y)
-    { return x.Lo[axis] + x.Hi[axis] < y.Lo[axis] + y.Hi[axis]; });
+    {
+      // A strict weak order even for boxes that overflowed single precision
+      // (inf - inf is NaN), which std::nth_element needs to stay in bounds.
+      const float a = x.Lo[axis] + x.Hi[axis], b = y.Lo[axis] + y.Hi[axis];
+      return (a == a ? a : -kInf) < (b == b ? b : -kInf);
+    });
   left = { range.Begin, mid, {} };
   right = { mid, range.End, {} };
   for (Range* part : { &left, &right })
@@ -689,12 +694,26 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
     int32_t Node;
     float Distance2;
   };
-  Entry stack[256]; // depth <= 40 + log2(n) nodes, at most three entries each
+  // Depth <= 40 + log2(n) nodes with at most three entries each fits the
+  // fixed stack; should a degenerate tree ever need more, the overflow goes to
+  // the heap (newer entries on top, so the order stays last in, first out).
+  constexpr int stackSize = 256;
+  Entry stack[stackSize];
+  std::vector<Entry> overflow;
   int top = 0;
   stack[top++] = { 0, 0.0f };
-  while (top > 0)
+  while (top > 0 || !overflow.empty())
   {
-    const Entry entry = stack[--top];
+    Entry entry;
+    if (!overflow.empty())
+    {
+      entry = overflow.back();
+      overflow.pop_back();
+    }
+    else
+    {
+      entry = stack[--top];
+    }
     if (!(entry.Distance2 < threshold))
     {
       continue;
@@ -754,7 +773,14 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
     {
       if (node.Child[hit[k]] >= 0 && d2[hit[k]] < threshold)
       {
-        stack[top++] = { node.Child[hit[k]], d2[hit[k]] };
+        if (top < stackSize && overflow.empty())
+        {
+          stack[top++] = { node.Child[hit[k]], d2[hit[k]] };
+        }
+        else
+        {
+          overflow.push_back({ node.Child[hit[k]], d2[hit[k]] });
+        }
       }
     }
   }

@@ -783,8 +783,10 @@ VtpCounts CheckVtpText(const std::string& data)
         throw ReadError("truncated XML: " + what + " is not closed");
       }
     }
-    const std::string_view content =
-      std::string_view(data).substr(tagEnd + 1, contentEnd - tagEnd - 1);
+    // The array's text ends where a child element (VTK writes InformationKey
+    // elements after the values) or the closing tag begins.
+    std::string_view content = std::string_view(data).substr(tagEnd + 1, contentEnd - tagEnd - 1);
+    content = content.substr(0, content.find('<'));
     if (format == "ascii")
     {
       const bool isFloat = type.substr(0, 5) == "Float";

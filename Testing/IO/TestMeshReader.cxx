@@ -18,6 +18,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 
 using namespace iotest;
 
@@ -308,4 +312,269 @@ TEST(MeshReader, NotTheFormatItsNameSays)
   ExpectBadInput(WriteText(dir + "/text.vtk", "hello world\n"), "not a legacy VTK file");
   ExpectBadInput(WriteText(dir + "/text.vtp", "hello world\n"), "not a VTK XML");
   ExpectBadInput(WriteText(dir + "/garbage.stl", "solid but then\nsomething else\n"), "unexpected");
+}
+
+// ------------------------------------------------------------ hostile input
+// Cases a seeded fuzzer found to crash, hang, blow up memory or read wrongly
+// through VTK's own readers (issue 14); each must now read right or fail
+// cleanly, at once, on one line.
+namespace
+{
+std::string PlyWithFaceCount(const std::string& count)
+{
+  std::string text = AsciiPly();
+  // The first face line: "4 0 3 2 1" -> "<count> 0 3 2 1".
+  const size_t header = text.find("end_header\n") + 11;
+  size_t face = header;
+  for (int line = 0; line < 8; ++line)
+  {
+    face = text.find('\n', face) + 1;
+  }
+  return text.replace(face, 1, count);
+}
+
+std::string LegacyCube(const std::string& polygonsLine, const std::string& pointsLine = "")
+{
+  std::string text = "# vtk DataFile Version 3.0\ncube\nASCII\nDATASET POLYDATA\n";
+  text += pointsLine.empty() ? "POINTS 8 float\n" : pointsLine + "\n";
+  for (const auto& p : CubePoints())
+  {
+    text += std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + "\n";
+  }
+  text += polygonsLine + "\n";
+  for (const auto& q : CubeQuads())
+  {
+    text += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) +
+            " " + std::to_string(q[3]) + "\n";
+  }
+  return text;
+}
+}
+
+TEST(MeshReader, HostilePlyListCountsAndLayouts)
+{
+  const std::string dir = OutputDir("hostile");
+  ExpectBadInput(WriteText(dir + "/count0.ply", PlyWithFaceCount("0")), "0 vertices");
+  ExpectBadInput(WriteText(dir + "/count2.ply", PlyWithFaceCount("2")), "2 vertices");
+  ExpectBadInput(WriteText(dir + "/count255.ply", PlyWithFaceCount("255")), "past the end");
+  ExpectBadInput(WriteText(dir + "/count1e9.ply", PlyWithFaceCount("1000000000")), "past the end");
+  ExpectBadInput(WriteText(dir + "/count-1.ply", PlyWithFaceCount("-1")), "negative list count");
+  ExpectBadInput(WriteText(dir + "/count4g.ply", PlyWithFaceCount("4294967295")), "past the end");
+  ExpectBadInput(WriteText(dir + "/float_count.ply", PlyWithFaceCount("4.5")), "non-integer");
+
+  // Faces before vertices, and a comment that says end_header, are valid PLY.
+  std::string faceFirst = AsciiPly();
+  const size_t vertexAt = faceFirst.find("element vertex");
+  const size_t faceAt = faceFirst.find("element face");
+  const size_t endAt = faceFirst.find("end_header");
+  const std::string vertexDecl = faceFirst.substr(vertexAt, faceAt - vertexAt);
+  const std::string faceDecl = faceFirst.substr(faceAt, endAt - faceAt);
+  std::string body = faceFirst.substr(endAt + 11);
+  size_t split = 0;
+  for (int line = 0; line < 8; ++line)
+  {
+    split = body.find('\n', split) + 1;
+  }
+  faceFirst = faceFirst.substr(0, vertexAt) + faceDecl + vertexDecl + "end_header\n" +
+              body.substr(split) + body.substr(0, split);
+  ExpectCube(WriteText(dir + "/face_first.ply", faceFirst), "ply");
+  std::string comment = AsciiPly();
+  comment.insert(comment.find("element"), "comment an end_header inside a comment\n");
+  ExpectCube(WriteText(dir + "/comment_end_header.ply", comment), "ply");
+
+  // Truncated by one byte, and one byte too many.
+  vtkNew<vtkPLYWriter> ply;
+  ply->SetInputData(CubePolyData());
+  ply->SetFileName((dir + "/binary.ply").c_str());
+  ply->SetFileTypeToBinary();
+  ASSERT_EQ(ply->Write(), 1);
+  std::ifstream in(dir + "/binary.ply", std::ios::binary);
+  const std::string binary((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ExpectBadInput(
+    WriteText(dir + "/short_by_one.ply", binary.substr(0, binary.size() - 1)), "truncated");
+  ExpectBadInput(WriteText(dir + "/long_by_one.ply", binary + "x"), "after the last record");
+  std::string bigEndian = binary;
+  bigEndian.replace(bigEndian.find("binary_little_endian"), 20, "binary_big_endian");
+  EXPECT_EQ(Read(WriteText(dir + "/wrong_endian.ply", bigEndian)).ErrorCode,
+    vtkShapeSimErrorCode::BadInput);
+}
+
+TEST(MeshReader, PrismWithThousandGonCapsIsClosed)
+{
+  const int n = 1000;
+  std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(2 * n) +
+                     "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
+                     std::to_string(n + 2) +
+                     "\nproperty list ushort int vertex_indices\nend_header\n";
+  char line[128];
+  for (int z = 0; z < 2; ++z)
+  {
+    for (int i = 0; i < n; ++i)
+    {
+      const double a = 2 * 3.14159265358979323846 * i / n;
+      std::snprintf(line, sizeof line, "%.17g %.17g %d\n", std::cos(a), std::sin(a), z);
+      text += line;
+    }
+  }
+  text += std::to_string(n);
+  for (int i = n - 1; i >= 0; --i)
+  {
+    text += " " + std::to_string(i);
+  }
+  text += "\n" + std::to_string(n);
+  for (int i = 0; i < n; ++i)
+  {
+    text += " " + std::to_string(n + i);
+  }
+  text += "\n";
+  for (int i = 0; i < n; ++i)
+  {
+    const int j = (i + 1) % n;
+    text += "4 " + std::to_string(i) + " " + std::to_string(j) + " " + std::to_string(n + j) + " " +
+            std::to_string(n + i) + "\n";
+  }
+  const auto r = Read(WriteText(OutputDir("hostile") + "/prism.ply", text));
+  ASSERT_EQ(r.ErrorCode, 0u) << r.Message;
+  EXPECT_EQ(r.Mesh->GetNumberOfPolys(), 2 * (n - 2) + 2 * n);
+  // The regular 1000-gon's area: n/2 sin(2 pi / n).
+  EXPECT_NEAR(Volume(r.Mesh), n / 2.0 * std::sin(2 * 3.14159265358979323846 / n), 1e-9);
+}
+
+TEST(MeshReader, HostileLegacyVtkSizes)
+{
+  const std::string dir = OutputDir("hostile");
+  ExpectCube(WriteText(dir + "/cube.vtk", LegacyCube("POLYGONS 6 30")), "vtk");
+  ExpectCube(
+    WriteText(dir + "/lowercase.vtk", LegacyCube("polygons 6 30", "points 8 float")), "vtk");
+  ExpectBadInput(WriteText(dir + "/size321.vtk", LegacyCube("POLYGONS 6 321")), "321");
+  ExpectBadInput(WriteText(dir + "/size29.vtk", LegacyCube("POLYGONS 6 29")), "past the section");
+  ExpectBadInput(WriteText(dir + "/size31.vtk", LegacyCube("POLYGONS 6 31")), "31");
+  ExpectBadInput(WriteText(dir + "/size2g.vtk", LegacyCube("POLYGONS 6 2147483647")), "bytes left");
+  ExpectBadInput(WriteText(dir + "/size4g.vtk", LegacyCube("POLYGONS 6 4294967295")), "bytes left");
+  ExpectBadInput(
+    WriteText(dir + "/points1e9.vtk", LegacyCube("POLYGONS 6 30", "points 1e9 float")), "1e9");
+  ExpectBadInput(
+    WriteText(dir + "/points1e10.vtk", LegacyCube("POLYGONS 6 30", "POINTS 10000000000 float")),
+    "bytes left");
+  const std::string cube = LegacyCube("POLYGONS 6 30");
+  for (size_t cut : { size_t(60), cube.size() / 2, cube.size() - 4 })
+  {
+    ExpectBadInput(WriteText(dir + "/cut" + std::to_string(cut) + ".vtk", cube.substr(0, cut)), "");
+  }
+  // VTK 5.1 cells: offsets that run past the connectivity or go backwards.
+  const std::string v51 = "# vtk DataFile Version 5.1\nx\nASCII\nDATASET POLYDATA\nPOINTS 4 float\n"
+                          "0 0 0 1 0 0 0 1 0 0 0 1\nPOLYGONS 5 12\nOFFSETS vtktypeint64\n";
+  const std::string connectivity = "CONNECTIVITY vtktypeint64\n0 2 1 0 1 3 0 3 2 1 2 3\n";
+  const auto ok = Read(WriteText(dir + "/tet51.vtk", v51 + "0 3 6 9 12\n" + connectivity));
+  ASSERT_EQ(ok.ErrorCode, 0u) << ok.Message;
+  EXPECT_NEAR(Volume(ok.Mesh), 1.0 / 6, 1e-12);
+  ExpectBadInput(WriteText(dir + "/past51.vtk", v51 + "0 3 6 9 40\n" + connectivity), "offset");
+  ExpectBadInput(WriteText(dir + "/back51.vtk", v51 + "0 6 3 9 12\n" + connectivity), "offset");
+  ExpectBadInput(WriteText(dir + "/start51.vtk", v51 + "1 3 6 9 12\n" + connectivity), "offset");
+}
+
+TEST(MeshReader, OffDialects)
+{
+  const std::string dir = OutputDir("hostile");
+  // 4OFF: homogeneous coordinates, divided by w.
+  std::string homogeneous = "4OFF\n8 6 0\n";
+  for (const auto& p : CubePoints())
+  {
+    homogeneous += std::to_string(2 * p[0]) + " " + std::to_string(2 * p[1]) + " " +
+                   std::to_string(2 * p[2]) + " 2\n";
+  }
+  homogeneous += Off().substr(Off().find("4 0 3 2 1"));
+  ExpectCube(WriteText(dir + "/cube.4off.off", homogeneous), "off");
+  // A comment that says BINARY does not make the file binary.
+  std::string comment = Off();
+  comment.replace(0, 4, "OFF # written in BINARY mode, but ascii\n");
+  ExpectCube(WriteText(dir + "/binary_comment.off", comment), "off");
+  ExpectBadInput(WriteText(dir + "/huge.off", "OFF\n10000000000 6 0\n0 0 0\n"), "truncated OFF");
+  ExpectBadInput(WriteText(dir + "/w0.off", "4OFF\n1 0 0\n1 1 1 0\n"), "w = 0");
+}
+
+TEST(MeshReader, TextEncodings)
+{
+  const std::string dir = OutputDir("hostile");
+  std::string crlf;
+  for (char c : Obj())
+  {
+    crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  }
+  ExpectCube(WriteText(dir + "/bom.obj", "\xEF\xBB\xBF" + crlf), "obj");
+  ExpectCube(WriteText(dir + "/bom.off", "\xEF\xBB\xBF" + Off()), "off");
+  ExpectCube(WriteText(dir + "/bom.stl", "\xEF\xBB\xBF" + AsciiStl()), "stl-ascii");
+  auto utf16 = [](const std::string& text, bool little, bool mark)
+  {
+    std::string out = mark ? (little ? "\xFF\xFE" : "\xFE\xFF") : "";
+    for (char c : text)
+    {
+      out += little ? std::string(1, c) + '\0' : std::string(1, '\0') + c;
+    }
+    return out;
+  };
+  ExpectCube(WriteText(dir + "/utf16le.obj", utf16(crlf, true, true)), "obj");
+  ExpectCube(WriteText(dir + "/utf16be.obj", utf16(Obj(), false, true)), "obj");
+  ExpectBadInput(WriteText(dir + "/utf16_no_mark.obj", utf16(Obj(), true, false)), "UTF-16");
+  ExpectBadInput(
+    WriteText(dir + "/utf16_non_ascii.obj", utf16("# \xE9\n", true, true) + "\xE9"), "UTF-16");
+}
+
+TEST(MeshReader, VtpArraysAreCheckedBeforeVtkReadsThem)
+{
+  const std::string dir = OutputDir("hostile");
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  writer->SetInputData(CubePolyData());
+  writer->SetDataModeToAscii();
+  writer->SetFileName((dir + "/ascii.vtp").c_str());
+  ASSERT_EQ(writer->Write(), 1);
+  std::ifstream in(dir + "/ascii.vtp");
+  const std::string ascii((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ExpectCube(dir + "/ascii.vtp", "vtp");
+  const size_t points = ascii.find('>', ascii.find("Name=\"Points\"")) + 1;
+  std::string dotdot = ascii;
+  dotdot.insert(points, " 1..0 ");
+  ExpectBadInput(WriteText(dir + "/dotdot.vtp", dotdot), "1..0");
+
+  writer->SetDataModeToBinary();
+  writer->SetFileName((dir + "/binary.vtp").c_str());
+  ASSERT_EQ(writer->Write(), 1);
+  std::ifstream bin(dir + "/binary.vtp");
+  const std::string binary((std::istreambuf_iterator<char>(bin)), std::istreambuf_iterator<char>());
+  ExpectCube(dir + "/binary.vtp", "vtp");
+  std::string bad = binary;
+  const size_t at = bad.find('>', bad.find("Name=\"Points\"")) + 20;
+  bad.replace(at, 3, "!*!");
+  ExpectBadInput(WriteText(dir + "/bad_base64.vtp", bad), "base64");
+  std::string huge = binary;
+  const size_t declared = huge.find("NumberOfPoints=\"8\"");
+  ASSERT_NE(declared, std::string::npos);
+  huge.replace(declared, 18, "NumberOfPoints=\"10000000000\"");
+  ExpectBadInput(WriteText(dir + "/huge.vtp", huge), "NumberOfPoints");
+  ExpectBadInput(WriteText(dir + "/cut.vtp", binary.substr(0, binary.size() / 2)), "");
+}
+
+TEST(MeshReader, CoordinatesOutsideTheComputableRange)
+{
+  const std::string dir = OutputDir("hostile");
+  auto scaled = [](double s)
+  {
+    std::string text;
+    for (const auto& p : CubePoints())
+    {
+      char line[128];
+      std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", s * p[0], s * p[1], s * p[2]);
+      text += line;
+    }
+    return text + Obj().substr(Obj().find("f "));
+  };
+  for (double s : { 1e-12, 1e15 })
+  {
+    const auto r = Read(WriteText(dir + "/scaled_ok.obj", scaled(s)));
+    ASSERT_EQ(r.ErrorCode, 0u) << r.Message;
+    EXPECT_NEAR(Volume(r.Mesh) / (s * s * s), 1.0, 1e-9);
+  }
+  ExpectBadInput(WriteText(dir + "/scaled_1e30.obj", scaled(1e30)), "supported range");
+  ExpectBadInput(WriteText(dir + "/scaled_1e62.obj", scaled(1e62)), "supported range");
+  ExpectBadInput(WriteText(dir + "/scaled_1e-30.obj", scaled(1e-30)), "supported size");
 }
