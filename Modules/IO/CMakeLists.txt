@@ -1,12 +1,9 @@
-# OpenMesh (OFF reading) and Eigen stay out of the public headers. OpenMesh is
-# a shared library: the exported package finds it again for consumers. Eigen is
-# header-only and private.
-vtk_module_find_package(
-  PACKAGE OpenMesh)
+# Eigen is header-only and private. (OpenMesh is no longer used here: its OFF
+# reader hung and misread files the own parser now handles; see
+# Documentation/validation.md.)
 vtk_module_find_package(PRIVATE
   PACKAGE Eigen3
   VERSION 3.3)
-
 vtk_module_add_module(ShapeSim::IO
   CLASSES
     vtkShapeSimMeshReader
@@ -24,5 +21,4 @@ vtk_module_add_module(ShapeSim::IO
     vtkShapeSimTriangles.h)
 vtk_module_link(ShapeSim::IO
   PRIVATE
-    OpenMeshCore
     Eigen3::Eigen)
