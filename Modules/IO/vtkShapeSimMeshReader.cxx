@@ -709,7 +709,18 @@ VtpCounts CheckVtpText(const std::string& data)
   }
   const std::string_view fileTag(
     data.data() + file, std::min(data.find('>', file), data.size()) - file);
-  layout.Compressed = !XmlAttribute(fileTag, "compressor").empty();
+  const std::string_view compressor = XmlAttribute(fileTag, "compressor");
+  const std::string_view headerType = XmlAttribute(fileTag, "header_type");
+  if (!compressor.empty() && compressor != "vtkZLibDataCompressor" &&
+      compressor != "vtkLZ4DataCompressor" && compressor != "vtkLZMADataCompressor")
+  {
+    throw ReadError("unknown compressor " + Quote(compressor));
+  }
+  if (!headerType.empty() && headerType != "UInt32" && headerType != "UInt64")
+  {
+    throw ReadError("unsupported header_type " + Quote(headerType) + " (UInt32 or UInt64)");
+  }
+  layout.Compressed = !compressor.empty();
   layout.HeaderBytes = XmlAttribute(fileTag, "header_type") == "UInt64" ? 8 : 4;
   layout.LittleEndian = XmlAttribute(fileTag, "byte_order") != "BigEndian";
 
@@ -722,6 +733,14 @@ VtpCounts CheckVtpText(const std::string& data)
       if (!ParseInt(text, value) || value < 0)
       {
         throw ReadError(std::string("malformed ") + name + " " + Quote(text));
+      }
+      // Whatever the spelling (leading zeros, '+', quotes), a count must fit
+      // the file: 12 bytes a point or cell at zlib's best ratio.
+      if (static_cast<long double>(value) * 12.0L / 1100.0L > static_cast<long double>(data.size()))
+      {
+        throw ReadError(std::string("declared ") + name + " count " + std::to_string(value) +
+                        " is more than the file's " + std::to_string(data.size()) +
+                        " bytes can hold");
       }
       sum += value;
     }
@@ -748,8 +767,17 @@ VtpCounts CheckVtpText(const std::string& data)
     }
   }
 
-  size_t at = 0;
   const size_t limit = appended == std::string::npos ? data.size() : appended;
+  // VTK never writes a document type; entities are how an XML file expands
+  // a few bytes into gigabytes (expat would spend minutes on it).
+  const std::string_view markup(data.data(), limit);
+  if (markup.find("<!DOCTYPE") != std::string_view::npos ||
+      markup.find("<!ENTITY") != std::string_view::npos)
+  {
+    throw ReadError("XML document type or entity declarations are not allowed in a .vtp file");
+  }
+  bool inPoints = false;
+  size_t at = 0;
   while ((at = data.find('<', at)) != std::string::npos && at < limit)
   {
     const size_t tagEnd = data.find('>', at);
@@ -764,6 +792,14 @@ VtpCounts CheckVtpText(const std::string& data)
       sumAttribute(tag, "NumberOfPolys", counts.Polys);
       sumAttribute(tag, "NumberOfStrips", counts.Strips);
     }
+    if (tag.substr(0, 7) == "<Points")
+    {
+      inPoints = true;
+    }
+    else if (tag.substr(0, 8) == "</Points")
+    {
+      inPoints = false;
+    }
     if (tag.substr(0, 10) != "<DataArray")
     {
       at = tagEnd + 1;
@@ -773,6 +809,17 @@ VtpCounts CheckVtpText(const std::string& data)
     const std::string what = "DataArray '" + name.substr(0, 40) + "'";
     const std::string_view format = XmlAttribute(tag, "format");
     const std::string_view type = XmlAttribute(tag, "type");
+    static const char* types[] = {
+      "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64", "Float32", "Float64"
+    };
+    if (std::find(std::begin(types), std::end(types), type) == std::end(types))
+    {
+      throw ReadError(what + ": unsupported data type " + Quote(type));
+    }
+    if (inPoints && XmlAttribute(tag, "NumberOfComponents") != "3")
+    {
+      throw ReadError("the Points array must have NumberOfComponents=\"3\"");
+    }
     const bool selfClosing = tag.back() == '/';
     size_t contentEnd = tagEnd + 1;
     if (!selfClosing && format != "appended")
