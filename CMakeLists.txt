@@ -20,6 +20,10 @@ add_compile_options(-Wall -Wextra)
 
 option(BUILD_SHARED_LIBS "Build the modules as shared libraries" ON)
 option(SHAPESIM_BUILD_TESTING "Build the ShapeSim tests" ON)
+# Set only by Testing/Fuzz for its sanitizer build tree: the IO, Core and
+# Geometry modules and the libFuzzer targets, nothing else.
+option(SHAPESIM_FUZZ_TREE "Build only the fuzz targets and the modules they need" OFF)
+mark_as_advanced(SHAPESIM_FUZZ_TREE)
 
 # The VTK modules ShapeSim's own modules depend on; vtk_module_scan checks the
 # per-module DEPENDS against what is found here.
@@ -34,9 +38,17 @@ find_package(VTK 9.1 REQUIRED COMPONENTS ${ShapeSim_VTK_COMPONENTS})
 
 file(GLOB_RECURSE shapesim_module_files CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/Modules/*/vtk.module")
+if (SHAPESIM_FUZZ_TREE)
+  set(shapesim_want_all OFF)
+  set(shapesim_requested_modules ShapeSim::IO ShapeSim::Geometry)
+else ()
+  set(shapesim_want_all ON)
+  set(shapesim_requested_modules)
+endif ()
 vtk_module_scan(
   MODULE_FILES      ${shapesim_module_files}
-  WANT_BY_DEFAULT   ON
+  REQUEST_MODULES   ${shapesim_requested_modules}
+  WANT_BY_DEFAULT   ${shapesim_want_all}
   PROVIDES_MODULES  shapesim_modules
   HIDE_MODULES_FROM_CACHE ON)
 
@@ -66,6 +78,11 @@ install(FILES
   "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim/ShapeSimConfig.cmake"
   "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim/ShapeSimConfigVersion.cmake"
   DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/ShapeSim")
+
+if (SHAPESIM_FUZZ_TREE)
+  add_subdirectory(Testing/Fuzz)
+  return()
+endif ()
 
 add_subdirectory(Apps)
 

@@ -19,6 +19,7 @@ packages=(
   libeigen3-dev libopenmesh-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
   openmpi-bin libopenmpi-dev
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev
 )
 
 missing=()
