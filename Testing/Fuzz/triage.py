@@ -21,14 +21,20 @@ import sys
 FRAME = re.compile(r"^\s*#(\d+) 0x[0-9a-f]+ in (.+?) (/\S+|\(\S+\))")
 BORING = ("__sanitizer", "__asan", "__ubsan", "__interceptor", "fuzzer::", "LLVMFuzzerTestOneInput",
           "operator new", "malloc", "calloc", "realloc", "std::", "__gnu_cxx", "abort", "raise",
-          "__libc", "_start", "main ")
+          "__libc", "_start", "main", "free", "operator delete", "__memset", "__memcpy",
+          "__memmove")
 
 
 def signature(log):
     summary = ""
+    ubsan = ""
     for line in log.splitlines():
+        if "runtime error:" in line and not ubsan:
+            ubsan = "UndefinedBehaviorSanitizer: " + os.path.basename(line.split(" ", 1)[0]) + \
+                line.split("runtime error:", 1)[1].rstrip()
         if line.startswith("SUMMARY:"):
-            summary = line[len("SUMMARY:"):].strip()
+            summary = re.sub(r" \(BuildId: [0-9a-f]+\)", "", line[len("SUMMARY:"):].strip())
+            summary = re.sub(r"\(/\S+/([^/\s]+)\)", r"(\1)", summary)
         elif "ERROR: libFuzzer: timeout" in line and not summary:
             summary = "libFuzzer: timeout"
         elif "ERROR: libFuzzer: out-of-memory" in line and not summary:
@@ -38,13 +44,16 @@ def signature(log):
         match = FRAME.match(line)
         if not match:
             continue
-        function = match.group(2)
-        if any(function.startswith(b) or b in function for b in BORING):
+        function = match.group(2).replace("(anonymous namespace)::", "")
+        name = function.split("(", 1)[0]
+        if not name or any(name.startswith(b) or name == b.strip() for b in BORING):
             continue
         location = match.group(3).strip("()")
-        frames.append("%s (%s)" % (function, os.path.basename(location)))
+        frames.append("%s (%s)" % (name, os.path.basename(location)))
         if len(frames) == 3:
             break
+    if ubsan:
+        summary = ubsan
     # libFuzzer's OOM summary carries the size; the kind is the signature.
     kind = re.sub(r"\(malloc\(\d+\)\)", "(malloc)", summary)
     kind = re.sub(r" in .*$", "", kind)
@@ -85,7 +94,7 @@ def main():
         if not failed:
             continue
         kind, frames, summary = signature(log)
-        key = (kind, tuple(frames[:1]))
+        key = (kind, tuple(f.split(" (", 1)[0] for f in frames[:1]))
         groups.setdefault(key, []).append((path, summary, frames))
         if args.save:
             os.makedirs(args.save, exist_ok=True)
