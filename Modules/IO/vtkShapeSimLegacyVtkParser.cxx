@@ -315,15 +315,14 @@ void ReadCells(LegacyCursor& cursor,
       keyword + " OFFSETS",
       [&](double value)
       {
-        const vtkIdType offset = static_cast<vtkIdType>(value);
+        const vtkIdType offset = static_cast<vtkIdType>(ToInteger(value));
         if (!(value >= 0 && value <= static_cast<double>(second)) ||
             (!read.empty() && offset < read.back()) || (read.empty() && offset != 0))
         {
-          throw ReadError(LineRef(cursor.GetLine()) + keyword + " offset " +
-                          std::to_string(static_cast<long long>(value)) + " at cell " +
-                          std::to_string(read.size()) +
-                          " is out of order or beyond the connectivity size " +
-                          std::to_string(second));
+          throw ReadError(
+            LineRef(cursor.GetLine()) + keyword + " offset " + std::to_string(ToInteger(value)) +
+            " at cell " + std::to_string(read.size()) +
+            " is out of order or beyond the connectivity size " + std::to_string(second));
         }
         read.push_back(offset);
       });
@@ -347,9 +346,9 @@ void ReadCells(LegacyCursor& cursor,
         if (!(value >= 0 && value < 9.0e18))
         {
           throw ReadError(LineRef(cursor.GetLine()) + keyword + ": negative point index " +
-                          std::to_string(static_cast<long long>(value)));
+                          std::to_string(ToInteger(value)));
         }
-        connectivity.push_back(static_cast<vtkIdType>(value));
+        connectivity.push_back(static_cast<vtkIdType>(ToInteger(value)));
       });
     if (!read.empty())
     {
@@ -380,7 +379,7 @@ void ReadCells(LegacyCursor& cursor,
           throw ReadError(LineRef(cursor.GetLine()) + keyword + " size " + std::to_string(second) +
                           " does not match its " + std::to_string(first) + " cells' counts");
         }
-        const std::uint64_t count = static_cast<std::uint64_t>(value);
+        const std::uint64_t count = static_cast<std::uint64_t>(ToInteger(value));
         if (count > second - index)
         {
           throw ReadError(LineRef(cursor.GetLine()) + keyword + " cell " + std::to_string(cells) +
@@ -398,9 +397,9 @@ void ReadCells(LegacyCursor& cursor,
       if (!(value >= 0))
       {
         throw ReadError(LineRef(cursor.GetLine()) + keyword + ": negative point index " +
-                        std::to_string(static_cast<long long>(value)));
+                        std::to_string(ToInteger(value)));
       }
-      connectivity.push_back(static_cast<vtkIdType>(value));
+      connectivity.push_back(static_cast<vtkIdType>(ToInteger(value)));
       if (--remainingInCell == 0)
       {
         offsets.push_back(static_cast<vtkIdType>(connectivity.size()));

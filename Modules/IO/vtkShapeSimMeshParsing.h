@@ -178,6 +178,31 @@ inline std::string Quote(std::string_view token)
   return text + "'";
 }
 
+// A value read as a double, as an integer for a message or a comparison:
+// clamped, since converting a double beyond long long's range is undefined.
+inline long long ToInteger(double value)
+{
+  if (!(value == value))
+  {
+    return 0;
+  }
+  if (value >= 9.2e18)
+  {
+    return 9200000000000000000LL;
+  }
+  if (value <= -9.2e18)
+  {
+    return -9200000000000000000LL;
+  }
+  return static_cast<long long>(value);
+}
+
+inline std::string CountText(long double value)
+{
+  return value < 1e18L ? std::to_string(static_cast<unsigned long long>(value))
+                       : std::to_string(static_cast<double>(value));
+}
+
 // Checks that every face has >= 3 vertices and every index is in range.
 void CheckFaces(const ParsedMesh& mesh);
 }

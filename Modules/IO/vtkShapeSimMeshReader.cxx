@@ -1026,7 +1026,7 @@ void CheckAndDescribe(vtkPolyData* mesh, vtkIdType extraLines)
           offset > static_cast<double>(size))
       {
         throw ReadError("cell " + std::to_string(c) + ": offset " +
-                        std::to_string(static_cast<long long>(offset)) +
+                        std::to_string(vtkShapeSimMeshParsing::ToInteger(offset)) +
                         " out of order or past the connectivity (" + std::to_string(size) +
                         " entries)");
       }
@@ -1044,8 +1044,8 @@ void CheckAndDescribe(vtkPolyData* mesh, vtkIdType extraLines)
           if (!(id >= 0 && id < static_cast<double>(numberOfPoints)))
           {
             throw ReadError("cell " + std::to_string(c - 1) + ": point index " +
-                            std::to_string(static_cast<long long>(id)) + " out of range (" +
-                            std::to_string(numberOfPoints) + " points)");
+                            std::to_string(vtkShapeSimMeshParsing::ToInteger(id)) +
+                            " out of range (" + std::to_string(numberOfPoints) + " points)");
           }
         }
       }

@@ -430,9 +430,8 @@ ParsedMesh ParsePly(std::string_view data)
   {
     throw ReadError("truncated PLY: header declares " + std::to_string(vertices) +
                     " vertices and " + std::to_string(faces) + " faces (at least " +
-                    std::to_string(static_cast<std::uint64_t>(needed)) +
-                    (binary ? " bytes" : " bytes of text") + ") but the body has " +
-                    std::to_string(bodySize) + " bytes");
+                    CountText(needed) + (binary ? " bytes" : " bytes of text") +
+                    ") but the body has " + std::to_string(bodySize) + " bytes");
   }
 
   ParsedMesh mesh;
@@ -504,7 +503,7 @@ ParsedMesh ParsePly(std::string_view data)
         readValue(property.Count, countValue);
         if (countValue < 0)
         {
-          throw fail("negative list count " + std::to_string(static_cast<long long>(countValue)));
+          throw fail("negative list count " + std::to_string(ToInteger(countValue)));
         }
         const std::uint64_t count = static_cast<std::uint64_t>(countValue);
         // Bound the count by what is left before reading (or reserving) it.
@@ -528,8 +527,8 @@ ParsedMesh ParsePly(std::string_view data)
           {
             if (value < 0 || value >= static_cast<double>(vertices))
             {
-              throw fail("vertex index " + std::to_string(static_cast<long long>(value)) +
-                         " out of range (" + std::to_string(vertices) + " vertices)");
+              throw fail("vertex index " + std::to_string(ToInteger(value)) + " out of range (" +
+                         std::to_string(vertices) + " vertices)");
             }
             mesh.Connectivity.push_back(static_cast<vtkIdType>(value));
           }
