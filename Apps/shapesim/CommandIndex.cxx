@@ -28,6 +28,7 @@ struct IndexOptions
   int Bins = 200;
   bool SkipBad = false;
   int Shards = 1;
+  double Wait = 600.0;
 };
 
 // The files of the index named by -o: one file, or the S shards of
@@ -105,22 +106,16 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       vtkSmartPointer<vtkShapeSimShapeIndex>::New(),
       std::filesystem::exists(paths[s]) });
   }
-  // A failure below must leave no trace: roll back every shard, and remove
-  // the new ones.
+  // A failure below must leave no trace: roll back every shard (a new one
+  // lives in a temporary file until its commit, which closing removes; the
+  // name itself may be another process's index by now, so it is never
+  // removed here).
   auto abandon = [&]()
   {
     for (Shard& shard : shards)
     {
-      if (shard.Index->IsOpen())
-      {
-        shard.Index->Rollback();
-        shard.Index->Close();
-      }
-      if (!shard.Existed)
-      {
-        std::error_code ignored;
-        std::filesystem::remove(shard.Path, ignored);
-      }
+      shard.Index->Rollback();
+      shard.Index->Close();
     }
   };
 
@@ -133,6 +128,17 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         for (Shard& shard : shards)
         {
           vtkShapeSimShapeIndex* index = shard.Index;
+          // A writer waits this long for another writer of the same file.
+          index->SetLockTimeout(options.Wait);
+          if (!shard.Existed && !index->Create(shard.Path, options.Resolution, options.Bins))
+          {
+            // Another process may have created it since: then add to it.
+            if (!std::filesystem::exists(shard.Path))
+            {
+              throw InputError(shard.Path, index->GetErrorMessage());
+            }
+            shard.Existed = true;
+          }
           if (shard.Existed)
           {
             if (!index->Open(shard.Path, true))
@@ -151,10 +157,6 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
                 "index was built with " + std::to_string(index->GetNumberOfBins()) + " bins, not " +
                   std::to_string(options.Bins));
             }
-          }
-          else if (!index->Create(shard.Path, options.Resolution, options.Bins))
-          {
-            throw InputError(shard.Path, index->GetErrorMessage());
           }
           if (!index->Begin())
           {
@@ -278,7 +280,7 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         {
           if (!shard.Index->Commit())
           {
-            throw InternalError(shard.Path + ": cannot commit: " + shard.Index->GetErrorMessage());
+            throw InputError(shard.Path, "cannot commit: " + shard.Index->GetErrorMessage());
           }
         }
       });
@@ -403,6 +405,12 @@ Command RegisterIndexCommand(CLI::App& app)
       "bones-S-of-S.db, an entry in the shard its path hashes to (an existing set keeps its "
       "count); under mpirun each rank writes shards r, r + P, ...")
     ->check(CLI::PositiveNumber);
+  sub
+    ->add_option("--wait",
+      options->Wait,
+      "Seconds to wait for another process writing the same index before giving up")
+    ->capture_default_str()
+    ->check(CLI::Range(0.0, 7.0 * 86400.0));
   sub->add_flag("--skip-bad",
     options->SkipBad,
     "Index the readable files and list the others in the JSON (default: stop at the first)");

@@ -9,20 +9,40 @@
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
+#include "vtkShapeSimDistanceGrid.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkUnsignedCharArray.h"
+#include <vtksys/Directory.hxx>
 #include <vtksys/MD5.h>
 #include <vtksys/SystemTools.hxx>
 
 #include <sqlite3.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <random>
+#include <sstream>
 
 vtkStandardNewMacro(vtkShapeSimShapeIndex);
 
 namespace
 {
 const char* const FormatName = "shapesim-index";
+// What vtkShapeSimShapeDescriptor accepts.
+constexpr int MinimumResolution = 4, MaximumResolution = 1024;
+constexpr int MinimumBins = 1, MaximumBins = 254;
+constexpr unsigned char InsideCode = 255;
+const char* const Columns =
+  "path, key, hash, volume, nx, ny, nz, canonical, moments, occupied, codes, codes_size";
 
 // RAII for one prepared statement.
 class Statement
@@ -50,22 +70,297 @@ std::string BlobOf(const double* values, int count)
   return std::string(reinterpret_cast<const char*>(values), sizeof(double) * count);
 }
 
-// A row read from `shapes`, before decompression.
-struct RawRow
-{
-  vtkShapeSimShapeIndex::Entry Entry;
-  int Dims[3] = { 0, 0, 0 };
-  double Volume = 0.0;
-  std::string Canonical, Moments, Codes;
-  long long CodesSize = 0;
-  long long Occupied = 0;
-};
-
 std::string Column(sqlite3_stmt* s, int i)
 {
   const void* data = sqlite3_column_blob(s, i);
   const int size = sqlite3_column_bytes(s, i);
   return data ? std::string(static_cast<const char*>(data), size) : std::string();
+}
+
+// Messages are one line: SQLite's may hold several.
+std::string OneLine(std::string text)
+{
+  for (char& c : text)
+  {
+    if (c == '\n' || c == '\r')
+    {
+      c = ' ';
+    }
+  }
+  return text;
+}
+
+std::string Number(double value)
+{
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+// A whole decimal integer, nothing else.
+bool ParseInteger(const std::string& text, long long& value)
+{
+  if (text.empty() || text.size() > 18 ||
+      text.find_first_not_of("0123456789", text[0] == '-' ? 1 : 0) != std::string::npos ||
+      text == "-")
+  {
+    return false;
+  }
+  value = std::stoll(text);
+  return true;
+}
+
+bool IsBusy(int code)
+{
+  return (code & 0xff) == SQLITE_BUSY || (code & 0xff) == SQLITE_LOCKED;
+}
+
+// Why `path` cannot be written, or "" when it (and its folder, where SQLite
+// keeps the journal) can.
+std::string WhyNotWritable(const std::string& path)
+{
+  if (access(path.c_str(), W_OK) != 0)
+  {
+    return "the file is not writable (" + std::string(std::strerror(errno)) + ")";
+  }
+  std::string folder = vtksys::SystemTools::GetFilenamePath(path);
+  if (folder.empty())
+  {
+    folder = ".";
+  }
+  if (access(folder.c_str(), W_OK) != 0)
+  {
+    return "its folder is not writable (" + std::string(std::strerror(errno)) + ")";
+  }
+  return std::string();
+}
+
+bool SyncPath(const std::string& path, bool directory)
+{
+  const int fd = open(path.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+  if (fd < 0)
+  {
+    return false;
+  }
+  const bool synced = fsync(fd) == 0;
+  close(fd);
+  return synced;
+}
+
+// One row of `shapes` (the columns of `Columns`), with the storage classes
+// a writer of this format gives them; false with `reason` otherwise.
+bool ReadRow(sqlite3_stmt* s, vtkShapeSimShapeIndex::PackedEntry& row, std::string& reason)
+{
+  row.Path = Column(s, 0);
+  row.Key = Column(s, 1);
+  row.Hash = Column(s, 2);
+  auto integer = [&](int i, const char* name, long long& value)
+  {
+    if (sqlite3_column_type(s, i) != SQLITE_INTEGER)
+    {
+      reason = std::string(name) + " is not an integer";
+      return false;
+    }
+    value = sqlite3_column_int64(s, i);
+    return true;
+  };
+  auto blob = [&](int i, const char* name, std::string& value)
+  {
+    if (sqlite3_column_type(s, i) != SQLITE_BLOB)
+    {
+      reason = std::string(name) + " is not a blob";
+      return false;
+    }
+    value = Column(s, i);
+    return true;
+  };
+  const int volumeType = sqlite3_column_type(s, 3);
+  if (volumeType != SQLITE_FLOAT && volumeType != SQLITE_INTEGER)
+  {
+    reason = "volume is not a number";
+    return false;
+  }
+  row.Volume = sqlite3_column_double(s, 3);
+  const char* const axes[3] = { "nx", "ny", "nz" };
+  for (int a = 0; a < 3; ++a)
+  {
+    long long n = 0;
+    if (!integer(4 + a, axes[a], n))
+    {
+      return false;
+    }
+    if (n < 0 || n > INT_MAX)
+    {
+      reason = "box dimension " + std::string(axes[a]) + " = " + std::to_string(n);
+      return false;
+    }
+    row.Dims[a] = static_cast<int>(n);
+  }
+  return blob(7, "canonical", row.Canonical) && blob(8, "moments", row.Moments) &&
+         integer(9, "occupied", row.Occupied) && blob(10, "codes", row.Codes) &&
+         integer(11, "codes_size", row.CodesSize);
+}
+
+// What can be checked of a row before its codes are decoded, against the
+// lattice of the index: "" when it is a descriptor's, else the reason.
+std::string CheckRow(const vtkShapeSimShapeIndex::PackedEntry& row, int resolution)
+{
+  // The descriptor's box covers the canonical bounds plus d_max = 1 on each
+  // side, symmetric about the origin: an even count, at least 2 resolution.
+  double voxels = 1.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (row.Dims[a] < 2 * resolution || row.Dims[a] % 2)
+    {
+      return "box " + std::to_string(row.Dims[0]) + " x " + std::to_string(row.Dims[1]) + " x " +
+             std::to_string(row.Dims[2]) + " voxels, not a box of resolution " +
+             std::to_string(resolution) + " (even, at least " + std::to_string(2 * resolution) +
+             " per axis)";
+    }
+    voxels *= row.Dims[a];
+  }
+  const double most = vtkShapeSimDistanceGrid::DefaultMaximumNumberOfPoints();
+  if (voxels > most)
+  {
+    return "box of " + Number(voxels) + " voxels, more than a descriptor can have here (" +
+           Number(most) + ")";
+  }
+  if (static_cast<double>(row.CodesSize) != voxels)
+  {
+    return "codes_size " + std::to_string(row.CodesSize) + " is not the box's " + Number(voxels) +
+           " voxels";
+  }
+  // LZ4 expands a block at most about 255 times: a longer promise is a lie
+  // (and would be allocated for nothing).
+  if (row.Codes.empty() ||
+      static_cast<double>(row.CodesSize) > 255.0 * static_cast<double>(row.Codes.size()) + 64.0)
+  {
+    return "the compressed codes (" + std::to_string(row.Codes.size()) + " bytes) cannot hold " +
+           std::to_string(row.CodesSize) + " codes";
+  }
+  if (row.Canonical.size() != 16 * sizeof(double))
+  {
+    return "canonical matrix blob of " + std::to_string(row.Canonical.size()) + " bytes, not 128";
+  }
+  if (row.Moments.size() != 3 * sizeof(double))
+  {
+    return "moments blob of " + std::to_string(row.Moments.size()) + " bytes, not 24";
+  }
+  if (!std::isfinite(row.Volume) || row.Volume <= 0.0)
+  {
+    return "volume " + Number(row.Volume) + " is not a finite positive number";
+  }
+  double m[16], moments[3];
+  std::memcpy(m, row.Canonical.data(), sizeof(m));
+  std::memcpy(moments, row.Moments.data(), sizeof(moments));
+  for (double value : m)
+  {
+    if (!std::isfinite(value))
+    {
+      return "the canonical matrix holds " + Number(value);
+    }
+  }
+  // input -> canonical: an affine map (last row 0 0 0 1) with an inverse.
+  const double det = m[0] * (m[5] * m[10] - m[6] * m[9]) - m[1] * (m[4] * m[10] - m[6] * m[8]) +
+                     m[2] * (m[4] * m[9] - m[5] * m[8]);
+  if (m[12] != 0.0 || m[13] != 0.0 || m[14] != 0.0 || m[15] != 1.0 || !std::isfinite(det) ||
+      det == 0.0)
+  {
+    return "the canonical matrix is not an invertible affine transform";
+  }
+  for (double value : moments)
+  {
+    if (!std::isfinite(value) || value <= 0.0)
+    {
+      return "canonical moment " + Number(value) + " is not a finite positive number";
+    }
+  }
+  if (row.Occupied < 1 || row.Occupied > row.CodesSize)
+  {
+    return "occupied voxel count " + std::to_string(row.Occupied) + " of " +
+           std::to_string(row.CodesSize);
+  }
+  return std::string();
+}
+
+// The decoded codes against the row: every code is a bin count (0..bins)
+// or the inside code, and the inside codes are the stored occupied count.
+std::string CheckCodes(const unsigned char* codes, size_t size, int bins, long long occupied)
+{
+  size_t inside = 0;
+  unsigned char worst = 0;
+  for (size_t v = 0; v < size; ++v)
+  {
+    const unsigned char c = codes[v];
+    inside += c == InsideCode;
+    worst = std::max(worst, c == InsideCode ? static_cast<unsigned char>(0) : c);
+  }
+  if (worst > bins)
+  {
+    return "code " + std::to_string(worst) + " in a descriptor of " + std::to_string(bins) +
+           " bins";
+  }
+  if (static_cast<long long>(inside) != occupied)
+  {
+    return std::to_string(inside) + " occupied voxels, not the stored " + std::to_string(occupied);
+  }
+  return std::string();
+}
+
+std::string HostName()
+{
+  char name[256] = { 0 };
+  if (gethostname(name, sizeof(name) - 1) != 0 || !name[0])
+  {
+    return "host";
+  }
+  std::string host(name);
+  for (char& c : host)
+  {
+    if (c == '-' || c == '/')
+    {
+      c = '_';
+    }
+  }
+  return host;
+}
+
+// Removes the temporary files `prefix`<pid>-... (and their journals) of
+// processes of this host that no longer exist: what a creation killed
+// before its commit leaves.
+void RemoveAbandoned(const std::string& prefix)
+{
+  std::string folder = vtksys::SystemTools::GetFilenamePath(prefix);
+  const std::string stem = vtksys::SystemTools::GetFilenameName(prefix);
+  vtksys::Directory listing;
+  if (!listing.Load(folder.empty() ? std::string(".") : folder))
+  {
+    return;
+  }
+  for (unsigned long f = 0; f < listing.GetNumberOfFiles(); ++f)
+  {
+    const std::string name = listing.GetFile(f);
+    if (name.compare(0, stem.size(), stem) != 0)
+    {
+      continue;
+    }
+    const std::string rest = name.substr(stem.size());
+    const size_t digits = rest.find_first_not_of("0123456789");
+    if (digits == 0 || digits == std::string::npos || rest[digits] != '-' || digits > 9)
+    {
+      continue;
+    }
+    const pid_t pid = static_cast<pid_t>(std::stol(rest.substr(0, digits)));
+    if (kill(pid, 0) != 0 && errno == ESRCH)
+    {
+      std::remove((folder.empty() ? name : folder + "/" + name).c_str());
+    }
+  }
+}
+
+std::string CorruptEntry(const std::string& path, const std::string& reason)
+{
+  return "corrupt entry " + path + ": " + reason;
 }
 }
 
@@ -79,20 +374,39 @@ vtkShapeSimShapeIndex::~vtkShapeSimShapeIndex()
 
 bool vtkShapeSimShapeIndex::Fail(const std::string& message)
 {
-  this->ErrorMessage = message;
+  this->ErrorMessage = OneLine(message);
   return false;
 }
 
 bool vtkShapeSimShapeIndex::Execute(const char* sql)
 {
   char* message = nullptr;
-  if (sqlite3_exec(this->Database, sql, nullptr, nullptr, &message) != SQLITE_OK)
+  const int code = sqlite3_exec(this->Database, sql, nullptr, nullptr, &message);
+  if (code != SQLITE_OK)
   {
+    this->LastCode = code;
     const std::string text = message ? message : "unknown SQLite error";
     sqlite3_free(message);
     return this->Fail(text);
   }
   return true;
+}
+
+std::string vtkShapeSimShapeIndex::BusyMessage(const char* what) const
+{
+  return std::string("another process ") + what + " this index and has not finished within " +
+         Number(this->LockTimeout) +
+         " s (the longest wait allowed): nothing was written; try again " + "when it has finished";
+}
+
+void vtkShapeSimShapeIndex::RemoveTemporary()
+{
+  if (!this->TemporaryPath.empty())
+  {
+    std::remove(this->TemporaryPath.c_str());
+    std::remove((this->TemporaryPath + "-journal").c_str());
+    this->TemporaryPath.clear();
+  }
 }
 
 void vtkShapeSimShapeIndex::Close()
@@ -103,6 +417,23 @@ void vtkShapeSimShapeIndex::Close()
     sqlite3_close_v2(this->Database);
     this->Database = nullptr;
   }
+  // A created index that was never published leaves nothing.
+  this->RemoveTemporary();
+}
+
+bool vtkShapeSimShapeIndex::OpenDatabase(const std::string& file, int flags)
+{
+  this->LastCode = 0;
+  if (sqlite3_open_v2(file.c_str(), &this->Database, flags, nullptr) != SQLITE_OK)
+  {
+    const std::string message = this->Database ? sqlite3_errmsg(this->Database) : "cannot open";
+    sqlite3_close_v2(this->Database);
+    this->Database = nullptr;
+    return this->Fail("cannot open the index: " + message);
+  }
+  sqlite3_extended_result_codes(this->Database, 1);
+  sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
+  return true;
 }
 
 //------------------------------------------------------------------------------
@@ -110,20 +441,37 @@ bool vtkShapeSimShapeIndex::Open(const std::string& path, bool writable)
 {
   this->Close();
   this->Path = path;
+  this->ErrorMessage.clear();
   if (!vtksys::SystemTools::FileExists(path, true))
   {
     return this->Fail(vtksys::SystemTools::FileIsDirectory(path) ? "is a directory, not an index"
                                                                  : "no such index file");
   }
-  const int flags = writable ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY;
-  if (sqlite3_open_v2(path.c_str(), &this->Database, flags, nullptr) != SQLITE_OK)
+  if (!this->OpenDatabase(path, writable ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY))
   {
-    const std::string message = this->Database ? sqlite3_errmsg(this->Database) : "cannot open";
-    this->Close();
-    return this->Fail("cannot open the index: " + message);
+    return false;
   }
-  sqlite3_busy_timeout(this->Database, 10000);
-  if (!this->ReadMeta())
+  if (this->ReadMeta())
+  {
+    return true;
+  }
+  const bool hotJournal = this->LastCode == SQLITE_READONLY_ROLLBACK;
+  this->Close();
+  if (writable || !hotJournal)
+  {
+    return false;
+  }
+  // An interrupted writer left a hot journal: a read-write connection rolls
+  // it back on its first read, restoring the file as it was before.
+  const std::string why = WhyNotWritable(path);
+  if (!why.empty())
+  {
+    return this->Fail(
+      "has a hot journal (" + path +
+      "-journal) left by an interrupted write, and rolling it back needs write access, but " + why +
+      ": run this command once with write access");
+  }
+  if (!this->OpenDatabase(path, SQLITE_OPEN_READWRITE) || !this->ReadMeta())
   {
     this->Close();
     return false;
@@ -136,10 +484,21 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   Statement query(this->Database, "SELECT key, value FROM meta");
   if (!query)
   {
-    const int code = sqlite3_errcode(this->Database);
-    if (code == SQLITE_NOTADB || code == SQLITE_CORRUPT)
+    const int code = sqlite3_extended_errcode(this->Database);
+    this->LastCode = code;
+    if (code == SQLITE_NOTADB || (code & 0xff) == SQLITE_CORRUPT)
     {
       return this->Fail("not a ShapeSim index: not a SQLite database, or a corrupt one");
+    }
+    if (IsBusy(code))
+    {
+      return this->Fail(this->BusyMessage("is writing"));
+    }
+    if (code == SQLITE_READONLY_ROLLBACK)
+    {
+      return this->Fail(
+        "has a hot journal (" + this->Path +
+        "-journal) left by an interrupted write, which a read-only open cannot roll back");
     }
     return this->Fail(std::string("not a ShapeSim index (") + sqlite3_errmsg(this->Database) + ")");
   }
@@ -147,7 +506,8 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   int rc;
   while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
   {
-    const std::string key = reinterpret_cast<const char*>(sqlite3_column_text(*query, 0));
+    const unsigned char* name = sqlite3_column_text(*query, 0);
+    const std::string key = name ? reinterpret_cast<const char*>(name) : "";
     const unsigned char* text = sqlite3_column_text(*query, 1);
     const std::string value = text ? reinterpret_cast<const char*>(text) : "";
     if (key == "format")
@@ -161,6 +521,11 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   }
   if (rc != SQLITE_DONE)
   {
+    this->LastCode = sqlite3_extended_errcode(this->Database);
+    if (IsBusy(this->LastCode))
+    {
+      return this->Fail(this->BusyMessage("is writing"));
+    }
     return this->Fail(std::string("not a ShapeSim index: ") + sqlite3_errmsg(this->Database));
   }
   if (format != FormatName)
@@ -172,15 +537,22 @@ bool vtkShapeSimShapeIndex::ReadMeta()
     return this->Fail("index format version " + version + ", this program reads version " +
                       std::to_string(FormatVersion) + ": rebuild the index");
   }
-  try
+  // The lattice every entry is decoded on: what a descriptor can be, or the
+  // index is refused before anything is allocated for it.
+  long long r = 0, n = 0;
+  if (!ParseInteger(resolution, r) || r < MinimumResolution || r > MaximumResolution)
   {
-    this->Resolution = std::stoi(resolution);
-    this->NumberOfBins = std::stoi(bins);
+    return this->Fail("corrupt index: meta says resolution '" + resolution +
+                      "'; a descriptor's resolution is " + std::to_string(MinimumResolution) +
+                      " to " + std::to_string(MaximumResolution));
   }
-  catch (const std::exception&)
+  if (!ParseInteger(bins, n) || n < MinimumBins || n > MaximumBins)
   {
-    return this->Fail("corrupt index: resolution or bins missing");
+    return this->Fail("corrupt index: meta says bins '" + bins + "'; a descriptor has " +
+                      std::to_string(MinimumBins) + " to " + std::to_string(MaximumBins) + " bins");
   }
+  this->Resolution = static_cast<int>(r);
+  this->NumberOfBins = static_cast<int>(n);
   Statement shapes(this->Database, "SELECT count(*) FROM shapes");
   if (!shapes || sqlite3_step(*shapes) != SQLITE_ROW)
   {
@@ -189,24 +561,81 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   return true;
 }
 
+bool vtkShapeSimShapeIndex::CheckIntegrity()
+{
+  const std::string refused = ": nothing was written; rebuild the index";
+  Statement check(this->Database, "PRAGMA quick_check(1)");
+  if (!check)
+  {
+    return this->Fail(
+      std::string("corrupt index (") + sqlite3_errmsg(this->Database) + ")" + refused);
+  }
+  const int rc = sqlite3_step(*check);
+  if (rc != SQLITE_ROW)
+  {
+    return this->Fail(
+      std::string("corrupt index (") + sqlite3_errmsg(this->Database) + ")" + refused);
+  }
+  const unsigned char* text = sqlite3_column_text(*check, 0);
+  const std::string result = text ? reinterpret_cast<const char*>(text) : "";
+  if (result != "ok")
+  {
+    return this->Fail("corrupt index (SQLite's integrity check: " + result + ")" + refused);
+  }
+  return true;
+}
+
 bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int numberOfBins)
 {
   this->Close();
   this->Path = path;
+  this->ErrorMessage.clear();
+  if (resolution < MinimumResolution || resolution > MaximumResolution ||
+      numberOfBins < MinimumBins || numberOfBins > MaximumBins)
+  {
+    return this->Fail("cannot create the index: resolution " + std::to_string(resolution) +
+                      " with " + std::to_string(numberOfBins) +
+                      " bins is not a descriptor's lattice");
+  }
   if (vtksys::SystemTools::PathExists(path))
   {
     return this->Fail("exists already");
   }
-  if (sqlite3_open_v2(
-        path.c_str(), &this->Database, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
-      SQLITE_OK)
+  // The new index is built beside `path` and published by Commit(), so
+  // `path` never names an incomplete index. The name tells whose it is: one
+  // left by a killed process of this host is removed here.
+  const std::string prefix = path + ".new-" + HostName() + "-";
+  RemoveAbandoned(prefix);
+  static std::atomic<unsigned> serial{ 0 };
+  std::random_device entropy;
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt)
   {
-    const std::string message = this->Database ? sqlite3_errmsg(this->Database) : "cannot create";
-    this->Close();
-    return this->Fail("cannot create the index: " + message);
+    this->TemporaryPath = prefix + std::to_string(getpid()) + "-" + std::to_string(serial++) + "-" +
+                          std::to_string(entropy() % 1000000);
+    fd = open(this->TemporaryPath.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST)
+    {
+      break;
+    }
   }
+  if (fd < 0)
+  {
+    const std::string reason = std::strerror(errno);
+    this->TemporaryPath.clear();
+    return this->Fail("cannot create the index: " + reason);
+  }
+  close(fd);
+  if (!this->OpenDatabase(this->TemporaryPath, SQLITE_OPEN_READWRITE))
+  {
+    this->RemoveTemporary();
+    return false;
+  }
+  // Nobody else sees the file before it is published: its journal can live
+  // in memory (a rollback still works) and one fsync before publishing
+  // replaces SQLite's.
   const std::string sql =
-    std::string("BEGIN;"
+    std::string("PRAGMA journal_mode=MEMORY;PRAGMA synchronous=OFF;BEGIN;"
                 "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
                 "CREATE TABLE shapes(id INTEGER PRIMARY KEY, path TEXT NOT NULL,"
                 " key TEXT NOT NULL UNIQUE, hash TEXT NOT NULL, volume REAL,"
@@ -220,7 +649,6 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
   {
     const std::string message = this->ErrorMessage;
     this->Close();
-    vtksys::SystemTools::RemoveFile(path);
     return this->Fail("cannot create the index: " + message);
   }
   this->Resolution = resolution;
@@ -230,12 +658,138 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
 
 bool vtkShapeSimShapeIndex::Begin()
 {
-  return this->Execute("BEGIN IMMEDIATE");
+  if (!this->Database)
+  {
+    return this->Fail("no open index");
+  }
+  sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
+  // The write lock first (waiting for another writer), then the check, so
+  // what is checked is what is written to.
+  const int code = sqlite3_exec(this->Database, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+  if (code != SQLITE_OK)
+  {
+    this->LastCode = code;
+    return this->Fail(
+      IsBusy(code) ? this->BusyMessage("is writing") : std::string(sqlite3_errmsg(this->Database)));
+  }
+  if (this->TemporaryPath.empty() && !this->CheckIntegrity())
+  {
+    sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    return false;
+  }
+  return true;
 }
 
 bool vtkShapeSimShapeIndex::Commit()
 {
-  return this->Execute("COMMIT");
+  if (!this->Database)
+  {
+    return this->Fail("no open index");
+  }
+  const int code = sqlite3_exec(this->Database, "COMMIT", nullptr, nullptr, nullptr);
+  if (code != SQLITE_OK)
+  {
+    this->LastCode = code;
+    return this->Fail(
+      IsBusy(code) ? this->BusyMessage("is reading") : std::string(sqlite3_errmsg(this->Database)));
+  }
+  return this->TemporaryPath.empty() || this->Publish();
+}
+
+bool vtkShapeSimShapeIndex::Publish()
+{
+  sqlite3_close_v2(this->Database);
+  this->Database = nullptr;
+  const std::string temporary = this->TemporaryPath;
+  if (!SyncPath(temporary, false))
+  {
+    const std::string reason = std::strerror(errno);
+    this->RemoveTemporary();
+    return this->Fail("cannot create the index: " + reason);
+  }
+  // A hard link publishes the complete file and never replaces another;
+  // where links are not supported, a rename that does not replace.
+  int published = link(temporary.c_str(), this->Path.c_str());
+  if (published == 0)
+  {
+    std::remove(temporary.c_str());
+  }
+  else if (errno != EEXIST)
+  {
+    published =
+      renameat2(AT_FDCWD, temporary.c_str(), AT_FDCWD, this->Path.c_str(), RENAME_NOREPLACE);
+  }
+  if (published != 0)
+  {
+    if (errno == EEXIST)
+    {
+      // Another process created the index meanwhile: add to it.
+      return this->MergeTemporary();
+    }
+    const std::string reason = std::strerror(errno);
+    this->RemoveTemporary();
+    return this->Fail("cannot create the index: " + reason);
+  }
+  this->TemporaryPath.clear();
+  std::string folder = vtksys::SystemTools::GetFilenamePath(this->Path);
+  SyncPath(folder.empty() ? std::string(".") : folder, true);
+  if (!this->OpenDatabase(this->Path, SQLITE_OPEN_READWRITE) || !this->ReadMeta())
+  {
+    this->Close();
+    return false;
+  }
+  return true;
+}
+
+bool vtkShapeSimShapeIndex::MergeTemporary()
+{
+  const int resolution = this->Resolution, bins = this->NumberOfBins;
+  const std::string prefix = "was created by another process meanwhile; ";
+  auto fail = [&](const std::string& message)
+  {
+    this->Close(); // removes the temporary file
+    return this->Fail(prefix + message);
+  };
+  if (!this->OpenDatabase(this->Path, SQLITE_OPEN_READWRITE) || !this->ReadMeta())
+  {
+    return fail(this->ErrorMessage);
+  }
+  if (this->Resolution != resolution || this->NumberOfBins != bins)
+  {
+    return fail("it is at resolution " + std::to_string(this->Resolution) + " with " +
+                std::to_string(this->NumberOfBins) + " bins, not " + std::to_string(resolution) +
+                " with " + std::to_string(bins) + ": nothing was added");
+  }
+  Statement attach(this->Database, "ATTACH DATABASE ? AS incoming");
+  if (!attach)
+  {
+    return fail(sqlite3_errmsg(this->Database));
+  }
+  sqlite3_bind_text(*attach, 1, this->TemporaryPath.c_str(), -1, SQLITE_TRANSIENT);
+  if (sqlite3_step(*attach) != SQLITE_DONE)
+  {
+    return fail(sqlite3_errmsg(this->Database));
+  }
+  if (!this->Begin())
+  {
+    return fail(this->ErrorMessage);
+  }
+  if (!this->CheckIntegrity())
+  {
+    sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    return fail(this->ErrorMessage);
+  }
+  const std::string copy = std::string("INSERT OR REPLACE INTO main.shapes(") + Columns +
+                           ") SELECT " + Columns + " FROM incoming.shapes ORDER BY id";
+  if (!this->Execute(copy.c_str()) || !this->Execute("COMMIT"))
+  {
+    const std::string message = this->ErrorMessage;
+    sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    return fail(IsBusy(this->LastCode) ? this->BusyMessage("is reading") : message);
+  }
+  sqlite3_exec(this->Database, "DETACH DATABASE incoming", nullptr, nullptr, nullptr);
+  this->RemoveTemporary();
+  return true;
 }
 
 void vtkShapeSimShapeIndex::Rollback()
@@ -257,7 +811,8 @@ std::string vtkShapeSimShapeIndex::FindHash(const std::string& key)
   sqlite3_bind_text(*query, 1, key.c_str(), -1, SQLITE_TRANSIENT);
   if (sqlite3_step(*query) == SQLITE_ROW)
   {
-    return reinterpret_cast<const char*>(sqlite3_column_text(*query, 0));
+    const unsigned char* text = sqlite3_column_text(*query, 0);
+    return text ? reinterpret_cast<const char*>(text) : std::string();
   }
   return std::string();
 }
@@ -337,34 +892,32 @@ bool vtkShapeSimShapeIndex::Put(const Entry& entry)
 bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDescriptors)
 {
   entries.clear();
-  Statement query(this->Database,
-    withDescriptors ? "SELECT path, key, hash, volume, nx, ny, nz, canonical, moments, occupied,"
-                      " codes, codes_size FROM shapes ORDER BY id"
-                    : "SELECT path, key, hash FROM shapes ORDER BY id");
+  const std::string sql = withDescriptors
+                            ? std::string("SELECT ") + Columns + " FROM shapes ORDER BY id"
+                            : std::string("SELECT path, key, hash FROM shapes ORDER BY id");
+  Statement query(this->Database, sql.c_str());
   if (!query)
   {
     return this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
   }
-  std::vector<RawRow> rows;
+  std::vector<PackedEntry> rows;
   int rc;
   while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
   {
-    RawRow row;
-    row.Entry.Path = Column(*query, 0);
-    row.Entry.Key = Column(*query, 1);
-    row.Entry.Hash = Column(*query, 2);
+    PackedEntry row;
     if (withDescriptors)
     {
-      row.Volume = sqlite3_column_double(*query, 3);
-      for (int a = 0; a < 3; ++a)
+      std::string reason;
+      if (!ReadRow(*query, row, reason) || !(reason = CheckRow(row, this->Resolution)).empty())
       {
-        row.Dims[a] = sqlite3_column_int(*query, 4 + a);
+        return this->Fail(CorruptEntry(row.Path, reason));
       }
-      row.Canonical = Column(*query, 7);
-      row.Moments = Column(*query, 8);
-      row.Occupied = sqlite3_column_int64(*query, 9);
-      row.Codes = Column(*query, 10);
-      row.CodesSize = sqlite3_column_int64(*query, 11);
+    }
+    else
+    {
+      row.Path = Column(*query, 0);
+      row.Key = Column(*query, 1);
+      row.Hash = Column(*query, 2);
     }
     rows.push_back(std::move(row));
   }
@@ -374,31 +927,27 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
   }
   if (!withDescriptors)
   {
-    for (RawRow& row : rows)
+    for (PackedEntry& row : rows)
     {
-      entries.push_back(std::move(row.Entry));
+      entries.push_back({ std::move(row.Path), std::move(row.Key), std::move(row.Hash), nullptr });
     }
     return true;
   }
 
   // Decompression is the bulk of reading: in parallel.
   std::vector<std::string> problems(rows.size());
+  std::vector<vtkSmartPointer<vtkImageData>> images(rows.size());
   const int resolution = this->Resolution, bins = this->NumberOfBins;
   vtkSMPTools::For(0,
     static_cast<vtkIdType>(rows.size()),
     [&](vtkIdType begin, vtkIdType end)
     {
       vtkNew<vtkLZ4DataCompressor> compressor;
+      vtkNew<vtkShapeSimErrorObserver> quiet; // a corrupt block is reported below
+      quiet->ObserveErrorsOf(compressor);
       for (vtkIdType r = begin; r < end; ++r)
       {
-        RawRow& row = rows[r];
-        const double voxels = static_cast<double>(row.Dims[0]) * row.Dims[1] * row.Dims[2];
-        if (row.Dims[0] < 2 || row.Dims[1] < 2 || row.Dims[2] < 2 || voxels != row.CodesSize ||
-            row.Canonical.size() != 16 * sizeof(double) || row.Moments.size() != 3 * sizeof(double))
-        {
-          problems[r] = "corrupt index entry for " + row.Entry.Path;
-          continue;
-        }
+        PackedEntry& row = rows[r];
         vtkNew<vtkUnsignedCharArray> codes;
         codes->SetName("ExteriorBin");
         codes->SetNumberOfValues(row.CodesSize);
@@ -407,9 +956,17 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
               codes->GetPointer(0),
               static_cast<size_t>(row.CodesSize)) != static_cast<size_t>(row.CodesSize))
         {
-          problems[r] = "corrupt index entry for " + row.Entry.Path + " (codes do not decompress)";
+          problems[r] = CorruptEntry(row.Path, "the codes do not decompress to codes_size bytes");
           continue;
         }
+        const std::string wrong =
+          CheckCodes(codes->GetPointer(0), static_cast<size_t>(row.CodesSize), bins, row.Occupied);
+        if (!wrong.empty())
+        {
+          problems[r] = CorruptEntry(row.Path, wrong);
+          continue;
+        }
+        std::string().swap(row.Codes);
         auto image = vtkSmartPointer<vtkImageData>::New();
         image->SetDimensions(row.Dims);
         const double h = 1.0 / resolution;
@@ -444,7 +1001,7 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
         binsArray->InsertNextValue(bins);
         fd->AddArray(resolutionArray);
         fd->AddArray(binsArray);
-        row.Entry.Descriptor = image;
+        images[r] = image;
       }
     });
   for (const std::string& problem : problems)
@@ -454,9 +1011,10 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
       return this->Fail(problem);
     }
   }
-  for (RawRow& row : rows)
+  for (size_t r = 0; r < rows.size(); ++r)
   {
-    entries.push_back(std::move(row.Entry));
+    entries.push_back(
+      { std::move(rows[r].Path), std::move(rows[r].Key), std::move(rows[r].Hash), images[r] });
   }
   return true;
 }
@@ -465,9 +1023,8 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
 bool vtkShapeSimShapeIndex::ReadPacked(size_t batch,
   const std::function<bool(std::vector<PackedEntry>&)>& consume)
 {
-  Statement query(this->Database,
-    "SELECT path, key, hash, volume, nx, ny, nz, canonical, moments, occupied, codes, codes_size"
-    " FROM shapes ORDER BY id");
+  const std::string sql = std::string("SELECT ") + Columns + " FROM shapes ORDER BY id";
+  Statement query(this->Database, sql.c_str());
   if (!query)
   {
     return this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
@@ -478,19 +1035,11 @@ bool vtkShapeSimShapeIndex::ReadPacked(size_t batch,
   while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
   {
     PackedEntry row;
-    row.Path = Column(*query, 0);
-    row.Key = Column(*query, 1);
-    row.Hash = Column(*query, 2);
-    row.Volume = sqlite3_column_double(*query, 3);
-    for (int a = 0; a < 3; ++a)
+    std::string reason;
+    if (!ReadRow(*query, row, reason))
     {
-      row.Dims[a] = sqlite3_column_int(*query, 4 + a);
+      return this->Fail(CorruptEntry(row.Path, reason));
     }
-    row.Canonical = Column(*query, 7);
-    row.Moments = Column(*query, 8);
-    row.Occupied = sqlite3_column_int64(*query, 9);
-    row.Codes = Column(*query, 10);
-    row.CodesSize = sqlite3_column_int64(*query, 11);
     rows.push_back(std::move(row));
     if (rows.size() == batch)
     {
@@ -516,29 +1065,37 @@ bool vtkShapeSimShapeIndex::Unpack(const PackedEntry& row,
   vtkShapeSimDescriptorMatcher::Shape& shape,
   std::string* error) const
 {
-  auto fail = [&](const std::string& message)
+  auto fail = [&](const std::string& reason)
   {
     if (error)
     {
-      *error = "corrupt index entry for " + row.Path + message;
+      *error = CorruptEntry(row.Path, reason);
     }
     return false;
   };
-  const double voxels = static_cast<double>(row.Dims[0]) * row.Dims[1] * row.Dims[2];
-  if (row.Dims[0] < 2 || row.Dims[1] < 2 || row.Dims[2] < 2 || row.Dims[0] % 2 || row.Dims[1] % 2 ||
-      row.Dims[2] % 2 || voxels != static_cast<double>(row.CodesSize) ||
-      row.Canonical.size() != 16 * sizeof(double) || row.Moments.size() != 3 * sizeof(double))
+  // Everything that sizes an allocation or feeds the score is checked
+  // before it is used.
+  const std::string wrong = CheckRow(row, this->Resolution);
+  if (!wrong.empty())
   {
-    return fail("");
+    return fail(wrong);
   }
   shape.Codes.resize(static_cast<size_t>(row.CodesSize));
   vtkNew<vtkLZ4DataCompressor> compressor;
+  vtkNew<vtkShapeSimErrorObserver> quiet; // a corrupt block is reported below
+  quiet->ObserveErrorsOf(compressor);
   if (compressor->Uncompress(reinterpret_cast<const unsigned char*>(row.Codes.data()),
         row.Codes.size(),
         shape.Codes.data(),
         shape.Codes.size()) != shape.Codes.size())
   {
-    return fail(" (codes do not decompress)");
+    return fail("the codes do not decompress to codes_size bytes");
+  }
+  const std::string codes =
+    CheckCodes(shape.Codes.data(), shape.Codes.size(), this->NumberOfBins, row.Occupied);
+  if (!codes.empty())
+  {
+    return fail(codes);
   }
   for (int a = 0; a < 3; ++a)
   {
@@ -551,7 +1108,7 @@ bool vtkShapeSimShapeIndex::Unpack(const PackedEntry& row,
   shape.NumberOfBins = this->NumberOfBins;
   if (!vtkShapeSimDescriptorMatcher::BuildVoxelLists(shape))
   {
-    return fail(" (no occupied voxel)");
+    return fail("no occupied voxel");
   }
   return true;
 }
@@ -593,4 +1150,5 @@ void vtkShapeSimShapeIndex::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Path: " << this->Path << "\n";
   os << indent << "Resolution: " << this->Resolution << "\n";
   os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
+  os << indent << "LockTimeout: " << this->LockTimeout << "\n";
 }

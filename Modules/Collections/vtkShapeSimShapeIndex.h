@@ -5,10 +5,27 @@
 // codes, compressed; occupancy is the code 255).
 //
 // Tables: `meta` (format, version, resolution, bins) and `shapes`. An index
-// is refused when it is not a SQLite file, is another program's database, or
-// was written by another format version; its resolution and number of bins
-// are fixed when it is created. Writes happen inside Begin()/Commit(); a
-// Rollback() (or closing without Commit) leaves the file as it was.
+// is refused when it is not a SQLite file, is another program's database, was
+// written by another format version, or its meta is outside what a
+// descriptor can be (resolution 4-1024, 1-254 bins); its resolution and
+// number of bins are fixed when it is created. Writes happen inside
+// Begin()/Commit(); a Rollback() (or closing without Commit) leaves the file
+// as it was.
+//
+// Hostile files and concurrent use:
+//  - Begin() takes the write lock (waiting up to LockTimeout for another
+//    writer's whole run) and then runs SQLite's quick_check: a damaged file
+//    is refused before anything is written.
+//  - Open() rolls back a hot journal left by an interrupted writer (SQLite
+//    does it on a read-write connection; a read-only Open reopens read-write
+//    for it, or says why it cannot).
+//  - Create() builds the new index in a temporary file beside `path`
+//    (`path`.new-*), which Commit() publishes under `path` only when complete
+//    (a hard link: never over another file). If another process published
+//    `path` meanwhile, Commit() adds this index's entries to that one in one
+//    transaction. A failed or abandoned creation removes the temporary file.
+//  - Every row is validated before it is decoded (ReadEntries, Unpack):
+//    "corrupt entry <path>: <reason>".
 #ifndef vtkShapeSimShapeIndex_h
 #define vtkShapeSimShapeIndex_h
 
@@ -49,6 +66,13 @@ public:
   bool Begin();
   bool Commit();
   void Rollback();
+
+  // How long an operation waits for another process's lock on the file
+  // before it gives up with a message saying so, in seconds (default 600:
+  // a writer waits for another writer's whole run). Applies from the next
+  // Open()/Create()/Begin().
+  vtkSetClampMacro(LockTimeout, double, 0.0, 7.0 * 86400.0);
+  vtkGetMacro(LockTimeout, double);
 
   struct Entry
   {
@@ -99,12 +123,21 @@ private:
 
   bool Fail(const std::string& message);
   bool Execute(const char* sql);
+  bool OpenDatabase(const std::string& file, int flags);
   bool ReadMeta();
+  bool CheckIntegrity();
+  bool Publish();
+  bool MergeTemporary();
+  void RemoveTemporary();
+  std::string BusyMessage(const char* what) const;
 
   sqlite3* Database = nullptr;
   std::string Path;
+  std::string TemporaryPath; // a created index not yet published
   int Resolution = 0;
   int NumberOfBins = 0;
+  int LastCode = 0; // extended SQLite result code of the last failure
+  double LockTimeout = 600.0;
   std::string ErrorMessage;
 };
 

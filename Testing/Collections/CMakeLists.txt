@@ -13,3 +13,7 @@ shapesim_add_gtest(TestRetrievalQuality
   SOURCES TestRetrievalQuality.cxx
   LIBRARIES VTK::CommonCore
   LABELS Data)
+shapesim_add_gtest(TestIndexFaults
+  SOURCES TestIndexFaults.cxx
+  LIBRARIES SQLite::SQLite3
+  LABELS Collections)
