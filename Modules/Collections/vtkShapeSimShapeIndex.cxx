@@ -22,10 +22,12 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -285,19 +287,28 @@ std::string CheckRow(const vtkShapeSimShapeIndex::PackedEntry& row, int resoluti
 
 // The decoded codes against the row: every code is a bin count (0..bins)
 // or the inside code, and the inside codes are the stored occupied count.
+// Blocks of 4096 keep the counter narrow, so the loop vectorises.
 std::string CheckCodes(const unsigned char* codes, size_t size, int bins, long long occupied)
 {
   size_t inside = 0;
-  unsigned char worst = 0;
-  for (size_t v = 0; v < size; ++v)
+  unsigned char worst = 0; // the largest code + 1, the inside code as 0
+  for (size_t at = 0; at < size; at += 4096)
   {
-    const unsigned char c = codes[v];
-    inside += c == InsideCode;
-    worst = std::max(worst, c == InsideCode ? static_cast<unsigned char>(0) : c);
+    const size_t end = std::min(size, at + 4096);
+    uint32_t count = 0;
+    unsigned char top = 0;
+    for (size_t v = at; v < end; ++v)
+    {
+      const unsigned char shifted = static_cast<unsigned char>(codes[v] + 1);
+      count += shifted == 0;
+      top = shifted > top ? shifted : top;
+    }
+    inside += count;
+    worst = std::max(worst, top);
   }
-  if (worst > bins)
+  if (worst > bins + 1)
   {
-    return "code " + std::to_string(worst) + " in a descriptor of " + std::to_string(bins) +
+    return "code " + std::to_string(worst - 1) + " in a descriptor of " + std::to_string(bins) +
            " bins";
   }
   if (static_cast<long long>(inside) != occupied)
@@ -1091,12 +1102,6 @@ bool vtkShapeSimShapeIndex::Unpack(const PackedEntry& row,
   {
     return fail("the codes do not decompress to codes_size bytes");
   }
-  const std::string codes =
-    CheckCodes(shape.Codes.data(), shape.Codes.size(), this->NumberOfBins, row.Occupied);
-  if (!codes.empty())
-  {
-    return fail(codes);
-  }
   for (int a = 0; a < 3; ++a)
   {
     shape.Half[a] = row.Dims[a] / 2;
@@ -1106,9 +1111,15 @@ bool vtkShapeSimShapeIndex::Unpack(const PackedEntry& row,
   shape.Volume = row.Volume;
   shape.Resolution = this->Resolution;
   shape.NumberOfBins = this->NumberOfBins;
-  if (!vtkShapeSimDescriptorMatcher::BuildVoxelLists(shape))
+  // The voxel lists count the inside codes anyway; the codes' range is not
+  // checked here (a pass over every code costs about as much as decoding
+  // them, and the matcher indexes nothing by a code: one out of range only
+  // raises that entry's score; ReadEntries does check it).
+  if (!vtkShapeSimDescriptorMatcher::BuildVoxelLists(shape) ||
+      static_cast<long long>(shape.CountOccupied()) != row.Occupied)
   {
-    return fail("no occupied voxel");
+    return fail(std::to_string(shape.CountOccupied()) + " occupied voxels, not the stored " +
+                std::to_string(row.Occupied));
   }
   return true;
 }

@@ -15,5 +15,5 @@ shapesim_add_gtest(TestRetrievalQuality
   LABELS Data)
 shapesim_add_gtest(TestIndexFaults
   SOURCES TestIndexFaults.cxx
-  LIBRARIES SQLite::SQLite3
+  LIBRARIES VTK::IOCore SQLite::SQLite3
   LABELS Collections)

@@ -3,6 +3,9 @@
 // on a full disk. Each damaged index is made with the SQLite API from a good
 // one; a refusal must exit 2 with one line on stderr naming the file, and a
 // refused write must leave the file byte for byte as it was.
+#include "vtkLZ4DataCompressor.h"
+#include "vtkNew.h"
+
 #include <sqlite3.h>
 
 #include <gtest/gtest.h>
@@ -296,6 +299,38 @@ TEST_F(IndexFaults, CorruptRowsAreRefusedBeforeTheyAreScored)
     ExpectRefusal(RunShapesim("matrix --index rows.db -o rows.csv -q"), entry, damage.Reason);
     EXPECT_FALSE(fs::exists(Out / "rows.csv"));
   }
+}
+
+TEST_F(IndexFaults, CodesOutOfRangeAreRefusedByMatrix)
+{
+  // A code above the number of bins (200), compressed as the index does:
+  // matrix --index decodes every entry and checks every code.
+  const fs::path path = Copy("codes.db");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* read = nullptr;
+  ASSERT_EQ(
+    sqlite3_prepare_v2(db, "SELECT codes, codes_size FROM shapes WHERE id = 2", -1, &read, nullptr),
+    SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(read), SQLITE_ROW);
+  const auto* packed = static_cast<const unsigned char*>(sqlite3_column_blob(read, 0));
+  const size_t packedSize = static_cast<size_t>(sqlite3_column_bytes(read, 0));
+  std::vector<unsigned char> codes(static_cast<size_t>(sqlite3_column_int64(read, 1)));
+  vtkNew<vtkLZ4DataCompressor> lz4;
+  ASSERT_EQ(lz4->Uncompress(packed, packedSize, codes.data(), codes.size()), codes.size());
+  sqlite3_finalize(read);
+  sqlite3_close(db);
+  ASSERT_NE(codes[0], 255);
+  codes[0] = 250;
+  std::string again(lz4->GetMaximumCompressionSpace(codes.size()), '\0');
+  again.resize(lz4->Compress(
+    codes.data(), codes.size(), reinterpret_cast<unsigned char*>(&again[0]), again.size()));
+  ASSERT_FALSE(again.empty());
+  Sql(path, "UPDATE shapes SET codes = ? WHERE id = 2", { again });
+  ExpectRefusal(RunShapesim("matrix --index codes.db -o codes.csv -q"),
+    "codes.db: corrupt entry " + Shapes[1] + ": ",
+    "code 250 in a descriptor of 200 bins");
+  EXPECT_FALSE(fs::exists(Out / "codes.csv"));
 }
 
 TEST_F(IndexFaults, ConcurrentWritersWaitForEachOther)
