@@ -34,7 +34,9 @@ public:
   vtkGetMacro(BatchSize, int);
 
   // Scores `query` against every entry of the open `index`, in index order.
-  // False, with GetErrorMessage(), when an entry cannot be read.
+  // False, with GetErrorMessage(), when an entry cannot be read or is not a
+  // descriptor of the index's lattice (every entry is validated before it is
+  // decoded: "corrupt entry <path>: <reason>", vtkShapeSimShapeIndex::Unpack).
   bool Scan(vtkShapeSimShapeIndex* index,
     const vtkShapeSimDescriptorMatcher* matcher,
     const vtkShapeSimDescriptorMatcher::Shape& query,

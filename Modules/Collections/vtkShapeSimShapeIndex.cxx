@@ -403,11 +403,11 @@ bool vtkShapeSimShapeIndex::Execute(const char* sql)
   return true;
 }
 
-std::string vtkShapeSimShapeIndex::BusyMessage(const char* what) const
+std::string vtkShapeSimShapeIndex::BusyMessage(const char* what, bool writing) const
 {
   return std::string("another process ") + what + " this index and has not finished within " +
-         Number(this->LockTimeout) +
-         " s (the longest wait allowed): nothing was written; try again " + "when it has finished";
+         Number(this->LockTimeout) + " s (the longest wait allowed)" +
+         (writing ? ": nothing was written" : "") + "; try again when it has finished";
 }
 
 void vtkShapeSimShapeIndex::RemoveTemporary()
@@ -503,7 +503,7 @@ bool vtkShapeSimShapeIndex::ReadMeta()
     }
     if (IsBusy(code))
     {
-      return this->Fail(this->BusyMessage("is writing"));
+      return this->Fail(this->BusyMessage("is writing", false));
     }
     if (code == SQLITE_READONLY_ROLLBACK)
     {
@@ -535,7 +535,7 @@ bool vtkShapeSimShapeIndex::ReadMeta()
     this->LastCode = sqlite3_extended_errcode(this->Database);
     if (IsBusy(this->LastCode))
     {
-      return this->Fail(this->BusyMessage("is writing"));
+      return this->Fail(this->BusyMessage("is writing", false));
     }
     return this->Fail(std::string("not a ShapeSim index: ") + sqlite3_errmsg(this->Database));
   }
@@ -680,8 +680,8 @@ bool vtkShapeSimShapeIndex::Begin()
   if (code != SQLITE_OK)
   {
     this->LastCode = code;
-    return this->Fail(
-      IsBusy(code) ? this->BusyMessage("is writing") : std::string(sqlite3_errmsg(this->Database)));
+    return this->Fail(IsBusy(code) ? this->BusyMessage("is writing", true)
+                                   : std::string(sqlite3_errmsg(this->Database)));
   }
   if (this->TemporaryPath.empty() && !this->CheckIntegrity())
   {
@@ -701,8 +701,8 @@ bool vtkShapeSimShapeIndex::Commit()
   if (code != SQLITE_OK)
   {
     this->LastCode = code;
-    return this->Fail(
-      IsBusy(code) ? this->BusyMessage("is reading") : std::string(sqlite3_errmsg(this->Database)));
+    return this->Fail(IsBusy(code) ? this->BusyMessage("is reading", true)
+                                   : std::string(sqlite3_errmsg(this->Database)));
   }
   return this->TemporaryPath.empty() || this->Publish();
 }
@@ -729,6 +729,15 @@ bool vtkShapeSimShapeIndex::Publish()
   {
     published =
       renameat2(AT_FDCWD, temporary.c_str(), AT_FDCWD, this->Path.c_str(), RENAME_NOREPLACE);
+    if (published != 0 && (errno == EINVAL || errno == ENOSYS || errno == EPERM))
+    {
+      // Neither is supported here: a plain rename, unless the name exists
+      // (a creation racing between the two can then replace the other's).
+      errno = EEXIST;
+      published = vtksys::SystemTools::PathExists(this->Path)
+                    ? -1
+                    : std::rename(temporary.c_str(), this->Path.c_str());
+    }
   }
   if (published != 0)
   {
@@ -796,7 +805,7 @@ bool vtkShapeSimShapeIndex::MergeTemporary()
   {
     const std::string message = this->ErrorMessage;
     sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
-    return fail(IsBusy(this->LastCode) ? this->BusyMessage("is reading") : message);
+    return fail(IsBusy(this->LastCode) ? this->BusyMessage("is reading", true) : message);
   }
   sqlite3_exec(this->Database, "DETACH DATABASE incoming", nullptr, nullptr, nullptr);
   this->RemoveTemporary();

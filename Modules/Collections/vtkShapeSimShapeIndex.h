@@ -129,7 +129,7 @@ private:
   bool Publish();
   bool MergeTemporary();
   void RemoveTemporary();
-  std::string BusyMessage(const char* what) const;
+  std::string BusyMessage(const char* what, bool writing) const;
 
   sqlite3* Database = nullptr;
   std::string Path;
