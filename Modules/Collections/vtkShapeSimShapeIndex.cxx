@@ -464,6 +464,11 @@ bool vtkShapeSimShapeIndex::Open(const std::string& path, bool writable)
   }
   if (this->ReadMeta())
   {
+    if (writable)
+    {
+      // What a creation of this name killed on this host left.
+      RemoveAbandoned(path + ".new-" + HostName() + "-");
+    }
     return true;
   }
   const bool hotJournal = this->LastCode == SQLITE_READONLY_ROLLBACK;

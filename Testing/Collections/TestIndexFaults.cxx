@@ -425,24 +425,32 @@ TEST_F(IndexFaults, AKilledIndexRunLeavesTheIndexAsItWas)
   ASSERT_EQ(search.Code, 0) << search.Stderr;
   EXPECT_EQ(Bytes(path), before);
   EXPECT_EQ(Count(path), 3);
-  // A killed creation leaves its temporary file, which the next creation of
-  // that name removes (its process is gone).
-  fs::remove(Out / "killednew.db");
-  ASSERT_TRUE(KillWhen("cd " + Out.string() + " && exec " + Exe + " index " + Shapes[3] + " " +
-                         Shapes[4] + " -o killednew.db --resolution 16 -q",
-    [&]
-    {
-      for (const auto& name : Listing(Out))
-        if (name.rfind("killednew.db.new-", 0) == 0)
-          return true;
-      return false;
-    }));
-  EXPECT_FALSE(fs::exists(Out / "killednew.db"));
-  const Result fresh = RunShapesim("index " + Shapes[2] + " -o killednew.db --resolution 16 -q");
-  ASSERT_EQ(fresh.Code, 0) << fresh.Stderr;
-  for (const auto& name : Listing(Out))
+  // A killed creation leaves no index, only its temporary file, which the
+  // next creation of that name removes (its process is gone), and so does
+  // the next writer when another process has created the index meanwhile.
+  auto leftovers = [&]
   {
-    EXPECT_EQ(name.rfind("killednew.db.", 0), std::string::npos) << "left behind: " << name;
+    std::vector<std::string> found;
+    for (const auto& name : Listing(Out))
+      if (name.rfind("killednew.db.", 0) == 0)
+        found.push_back(name);
+    return found;
+  };
+  for (const bool createdMeanwhile : { false, true })
+  {
+    SCOPED_TRACE(createdMeanwhile ? "then written to" : "then created");
+    fs::remove(Out / "killednew.db");
+    ASSERT_TRUE(KillWhen("cd " + Out.string() + " && exec " + Exe + " index " + Shapes[3] + " " +
+                           Shapes[4] + " -o killednew.db --resolution 16 -q",
+      [&] { return !leftovers().empty(); }));
+    EXPECT_FALSE(fs::exists(Out / "killednew.db"));
+    if (createdMeanwhile)
+    {
+      Copy("killednew.db");
+    }
+    const Result next = RunShapesim("index " + Shapes[2] + " -o killednew.db --resolution 16 -q");
+    ASSERT_EQ(next.Code, 0) << next.Stderr;
+    EXPECT_EQ(Join(leftovers()), "");
   }
 }
 
