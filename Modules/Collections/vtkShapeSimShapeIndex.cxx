@@ -702,7 +702,11 @@ bool vtkShapeSimShapeIndex::Commit()
   {
     return this->Fail("no open index");
   }
-  const int code = sqlite3_exec(this->Database, "COMMIT", nullptr, nullptr, nullptr);
+  // A created index is published even when nothing was begun (empty).
+  const bool nothingBegun =
+    !this->TemporaryPath.empty() && sqlite3_get_autocommit(this->Database) != 0;
+  const int code =
+    nothingBegun ? SQLITE_OK : sqlite3_exec(this->Database, "COMMIT", nullptr, nullptr, nullptr);
   if (code != SQLITE_OK)
   {
     this->LastCode = code;

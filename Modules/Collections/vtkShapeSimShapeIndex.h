@@ -54,7 +54,9 @@ public:
   // Opens an existing index (read-only unless `writable`). False, with
   // GetErrorMessage() saying why, for a missing, corrupt or foreign file.
   bool Open(const std::string& path, bool writable);
-  // Creates a new, empty index at `path` (which must not exist).
+  // Creates a new, empty index for `path` (which must not exist). It is
+  // built in a temporary file beside `path` and appears under `path` at
+  // Commit() (with or without a Begin()); closing before leaves nothing.
   bool Create(const std::string& path, int resolution, int numberOfBins);
   void Close();
   bool IsOpen() const { return this->Database != nullptr; }

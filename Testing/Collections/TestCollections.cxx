@@ -382,6 +382,83 @@ TEST(ShapeIndex, RoundTripAndRefusals)
   EXPECT_FALSE(index->Create(path.string(), 16, 200)); // exists already
 }
 
+TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
+{
+  fs::create_directories(Out);
+  const fs::path path = Out / "atomic.db";
+  fs::remove(path);
+  auto temporaries = [&]
+  {
+    int count = 0;
+    for (const auto& item : fs::directory_iterator(Out))
+      count += item.path().filename().string().rfind("atomic.db.new-", 0) == 0;
+    return count;
+  };
+  auto descriptor = Describe(MakeShape(vtkShapeSimShapeSource::Box), 16);
+  {
+    // Until Commit() the index exists only as a temporary file beside it;
+    // closing before removes that.
+    vtkNew<vtkShapeSimShapeIndex> index;
+    EXPECT_FALSE(index->Create(path.string(), 0, 200));
+    EXPECT_FALSE(index->Create(path.string(), 16, 255));
+    ASSERT_TRUE(index->Create(path.string(), 16, 200)) << index->GetErrorMessage();
+    ASSERT_TRUE(index->Begin());
+    ASSERT_TRUE(index->Put({ "box.obj", "/x/box.obj", "abc", descriptor }));
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_EQ(temporaries(), 1);
+  }
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_EQ(temporaries(), 0);
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    ASSERT_TRUE(index->Create(path.string(), 16, 200));
+    ASSERT_TRUE(index->Begin());
+    ASSERT_TRUE(index->Put({ "box.obj", "/x/box.obj", "abc", descriptor }));
+    ASSERT_TRUE(index->Commit()) << index->GetErrorMessage();
+    EXPECT_TRUE(fs::exists(path));
+    EXPECT_EQ(temporaries(), 0);
+    EXPECT_EQ(index->GetNumberOfEntries(), 1); // still open, on the published file
+  }
+  // An empty index is published by Commit() alone.
+  const fs::path empty = Out / "atomic-empty.db";
+  fs::remove(empty);
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    ASSERT_TRUE(index->Create(empty.string(), 16, 200));
+    ASSERT_TRUE(index->Commit()) << index->GetErrorMessage();
+  }
+  vtkNew<vtkShapeSimShapeIndex> index;
+  ASSERT_TRUE(index->Open(empty.string(), false)) << index->GetErrorMessage();
+  EXPECT_EQ(index->GetNumberOfEntries(), 0);
+
+  // Unpack refuses a damaged entry before it decodes or allocates anything.
+  ASSERT_TRUE(index->Open(path.string(), false)) << index->GetErrorMessage();
+  std::vector<vtkShapeSimShapeIndex::PackedEntry> packed;
+  ASSERT_TRUE(index->ReadPacked(8,
+    [&](std::vector<vtkShapeSimShapeIndex::PackedEntry>& batch)
+    {
+      packed = batch;
+      return true;
+    }));
+  ASSERT_EQ(packed.size(), 1u);
+  vtkShapeSimDescriptorMatcher::Shape shape;
+  std::string error;
+  ASSERT_TRUE(index->Unpack(packed[0], shape, &error)) << error;
+  auto damaged = packed[0];
+  damaged.Volume = std::nan("");
+  EXPECT_FALSE(index->Unpack(damaged, shape, &error));
+  EXPECT_EQ(error, "corrupt entry box.obj: volume nan is not a finite positive number");
+  damaged = packed[0];
+  damaged.Dims[0] = damaged.Dims[1] = damaged.Dims[2] = 1 << 20;
+  damaged.CodesSize = 1LL << 60;
+  EXPECT_FALSE(index->Unpack(damaged, shape, &error));
+  EXPECT_NE(error.find("more than a descriptor can have"), std::string::npos) << error;
+  damaged = packed[0];
+  damaged.Occupied += 1;
+  EXPECT_FALSE(index->Unpack(damaged, shape, &error));
+  EXPECT_NE(error.find("not the stored"), std::string::npos) << error;
+}
+
 TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
 {
   fs::create_directories(Out);
