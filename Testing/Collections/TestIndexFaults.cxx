@@ -169,7 +169,7 @@ const std::vector<std::string> Shapes = { "shapes/banana.ply",
   "shapes/torus.ply",
   "shapes/capsule.ply" };
 
-class IndexFaults : public ::testing::Test
+class CollectionIndexFaults : public ::testing::Test
 {
 protected:
   static void SetUpTestSuite()
@@ -204,7 +204,7 @@ protected:
 };
 }
 
-TEST_F(IndexFaults, OverwrittenPagesAreRefusedBeforeAnyWrite)
+TEST_F(CollectionIndexFaults, OverwrittenPagesAreRefusedBeforeAnyWrite)
 {
   const fs::path path = Copy("pages.db");
   // Random bytes over three pages in the middle of the file.
@@ -225,7 +225,7 @@ TEST_F(IndexFaults, OverwrittenPagesAreRefusedBeforeAnyWrite)
   ExpectRefusal(RunShapesim("search " + Shapes[0] + " --index pages.db -q"), "pages.db", "corrupt");
 }
 
-TEST_F(IndexFaults, MetaOutsideTheDescriptorsRangeIsRefused)
+TEST_F(CollectionIndexFaults, MetaOutsideTheDescriptorsRangeIsRefused)
 {
   const std::vector<std::pair<std::string, std::string>> damage = {
     { "resolution", "0" },
@@ -249,7 +249,7 @@ TEST_F(IndexFaults, MetaOutsideTheDescriptorsRangeIsRefused)
   }
 }
 
-TEST_F(IndexFaults, CorruptRowsAreRefusedBeforeTheyAreScored)
+TEST_F(CollectionIndexFaults, CorruptRowsAreRefusedBeforeTheyAreScored)
 {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> identity = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 };
@@ -301,7 +301,7 @@ TEST_F(IndexFaults, CorruptRowsAreRefusedBeforeTheyAreScored)
   }
 }
 
-TEST_F(IndexFaults, CodesOutOfRangeAreRefusedByMatrix)
+TEST_F(CollectionIndexFaults, CodesOutOfRangeAreRefusedByMatrix)
 {
   // A code above the number of bins (200), compressed as the index does:
   // matrix --index decodes every entry and checks every code.
@@ -333,7 +333,7 @@ TEST_F(IndexFaults, CodesOutOfRangeAreRefusedByMatrix)
   EXPECT_FALSE(fs::exists(Out / "codes.csv"));
 }
 
-TEST_F(IndexFaults, ConcurrentWritersWaitForEachOther)
+TEST_F(CollectionIndexFaults, ConcurrentWritersWaitForEachOther)
 {
   // Two runs at once, on a new index and then on an existing one: both
   // succeed and the index holds the files of both.
@@ -363,7 +363,7 @@ TEST_F(IndexFaults, ConcurrentWritersWaitForEachOther)
   }
 }
 
-TEST_F(IndexFaults, AWriterThatWaitsTooLongSaysSoAndWritesNothing)
+TEST_F(CollectionIndexFaults, AWriterThatWaitsTooLongSaysSoAndWritesNothing)
 {
   const fs::path path = Copy("locked.db");
   const std::string before = Bytes(path);
@@ -411,7 +411,7 @@ bool KillWhen(const std::string& command, Ready ready)
   return happened;
 }
 
-TEST_F(IndexFaults, AKilledIndexRunLeavesTheIndexAsItWas)
+TEST_F(CollectionIndexFaults, AKilledIndexRunLeavesTheIndexAsItWas)
 {
   const fs::path path = Copy("killed.db");
   const std::string before = Bytes(path);
@@ -454,7 +454,7 @@ TEST_F(IndexFaults, AKilledIndexRunLeavesTheIndexAsItWas)
   }
 }
 
-TEST_F(IndexFaults, AHotJournalIsRolledBackByEveryCommand)
+TEST_F(CollectionIndexFaults, AHotJournalIsRolledBackByEveryCommand)
 {
   const fs::path path = Copy("hot.db");
   const std::string before = Bytes(path);
@@ -526,7 +526,7 @@ TEST_F(IndexFaults, AHotJournalIsRolledBackByEveryCommand)
   }
 }
 
-TEST_F(IndexFaults, AFullDiskLeavesNothingBehind)
+TEST_F(CollectionIndexFaults, AFullDiskLeavesNothingBehind)
 {
   const fs::path full = Out / "full";
   if (!MountTmpfs(full, "size=64k"))
