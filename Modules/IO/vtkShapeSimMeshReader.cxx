@@ -443,13 +443,15 @@ void DecodeText(std::string& data, bool textFormat)
   }
   if (textFormat)
   {
-    const size_t probe = std::min<size_t>(data.size(), 256);
+    // The first line only: a binary OFF body holds NUL bytes, its header
+    // line ("OFF BINARY") none.
+    const size_t probe = std::min<size_t>({ data.size(), 256, data.find('\n') });
     size_t zeros = 0;
     for (size_t i = 0; i < probe; ++i)
     {
       zeros += data[i] == '\0';
     }
-    if (probe >= 8 && zeros * 3 >= probe)
+    if (probe >= 4 && zeros * 3 >= probe)
     {
       throw ReadError(
         "looks like UTF-16 text without a byte-order mark; save the file as UTF-8 or ASCII");

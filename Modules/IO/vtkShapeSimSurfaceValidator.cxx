@@ -15,6 +15,7 @@
 #include "vtkIntArray.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkPointLocator.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkStringArray.h"
@@ -365,7 +366,34 @@ void Validation::MergePoints()
   clean->SetInputData(mesh);
   clean->PointMergingOn();
   clean->ToleranceIsAbsoluteOn();
-  clean->SetAbsoluteTolerance(this->Options.MergeTolerance * this->Diagonal);
+  const double tolerance = this->Options.MergeTolerance * this->Diagonal;
+  clean->SetAbsoluteTolerance(tolerance);
+  // vtkPointLocator's automatic buckets are as many along every axis; on a
+  // box that is flat in one axis (a hostile file: one far vertex) they are
+  // far narrower than the tolerance there, and every query then walks
+  // (tolerance / width)^2 buckets per level: minutes for 2,000 points. No
+  // bucket narrower than the tolerance keeps a query to its 27 neighbours.
+  double bounds[6];
+  points->GetBounds(bounds);
+  // At most about one bucket a point (as VTK's own choice), none narrower
+  // than the tolerance.
+  const double budget = std::max<double>(64.0, static_cast<double>(usedPoints));
+  int divisions[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    const double extent = bounds[2 * a + 1] - bounds[2 * a];
+    const double byTolerance = tolerance > 0 ? extent / tolerance : 1.0;
+    divisions[a] = static_cast<int>(std::max(1.0, std::min(byTolerance, 1024.0)));
+  }
+  while (static_cast<double>(divisions[0]) * divisions[1] * divisions[2] > budget)
+  {
+    int& largest = *std::max_element(divisions, divisions + 3);
+    largest = std::max(1, largest / 2);
+  }
+  vtkNew<vtkPointLocator> locator;
+  locator->AutomaticOff();
+  locator->SetDivisions(divisions);
+  clean->SetLocator(locator);
   clean->ConvertPolysToLinesOff();
   clean->ConvertLinesToPointsOff();
   clean->ConvertStripsToPolysOff();

@@ -578,3 +578,29 @@ TEST(MeshReader, CoordinatesOutsideTheComputableRange)
   ExpectBadInput(WriteText(dir + "/scaled_1e62.obj", scaled(1e62)), "supported range");
   ExpectBadInput(WriteText(dir + "/scaled_1e-30.obj", scaled(1e-30)), "supported size");
 }
+
+// The fuzz corpus's clean files (Testing/Fuzz/make_corpus.py: closed meshes in
+// every encoding of every format) must read: the fuzz targets only catch
+// crashes, so a wrong refusal would pass them.
+TEST(MeshReader, FuzzCorpusCleanFilesAreRead)
+{
+  const std::filesystem::path corpus =
+    std::filesystem::path(SHAPESIM_SOURCE_DIR) / "Testing/Fuzz/corpus";
+  int files = 0;
+  for (const auto& format : std::filesystem::directory_iterator(corpus))
+  {
+    for (const auto& entry : std::filesystem::directory_iterator(format.path()))
+    {
+      if (entry.path().filename().string().rfind("clean-", 0) != 0)
+      {
+        continue;
+      }
+      SCOPED_TRACE(entry.path().string());
+      const auto r = Read(entry.path().string());
+      EXPECT_EQ(r.ErrorCode, 0u) << r.Message;
+      EXPECT_GT(r.Mesh->GetNumberOfPolys(), 0);
+      ++files;
+    }
+  }
+  EXPECT_GE(files, 30);
+}
