@@ -104,6 +104,11 @@ Command RegisterAlignCommand(CLI::App& app)
 
   command.Run = [options]()
   {
+    // A read-only or missing target fails now, not after the work.
+    if (!options->Output.empty())
+    {
+      CheckOutputPath(options->Output);
+    }
     const LoadedSurface moving = LoadValidatedSurface(options->Moving);
     const LoadedSurface fixed = LoadValidatedSurface(options->Fixed);
     Log(options->Common, "aligning " + options->Moving + " onto " + options->Fixed);
@@ -141,10 +146,11 @@ Command RegisterAlignCommand(CLI::App& app)
       // Not a progress line: shown even with --quiet.
       std::cerr << "shapesim: warning: " << warning << std::endl;
     }
+    // Staged (written and checked) now, renamed into place after the report.
+    OutputFiles output;
     if (!options->Output.empty())
     {
-      WriteSurface(options->Output, align->GetOutput());
-      Log(options->Common, "wrote " + options->Output);
+      output.Stage(options->Output, SurfaceBytes(options->Output, align->GetOutput()));
     }
 
     nlohmann::json json = AlignmentJson(align);
@@ -154,6 +160,11 @@ Command RegisterAlignCommand(CLI::App& app)
     if (!options->Output.empty())
     {
       json["output"] = options->Output;
+    }
+    output.Commit();
+    if (!options->Output.empty())
+    {
+      Log(options->Common, "wrote " + options->Output);
     }
     if (options->Common.Json)
     {

@@ -8,7 +8,6 @@
 #include "vtkImageData.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
-#include "vtkPNGWriter.h"
 #include "vtkPolyData.h"
 #include "vtkShapeSimDeviationView.h"
 #include "vtkShapeSimErrorCode.h"
@@ -22,10 +21,9 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <memory>
-#include <random>
 #include <sstream>
 
 namespace shapesim
@@ -75,32 +73,21 @@ void UpdateOrThrow(vtkAlgorithm* algorithm, const std::string& what)
 }
 
 template<typename Writer>
-void WriteXml(vtkDataObject* data, const std::filesystem::path& path)
+std::string XmlOf(vtkDataObject* data, const std::string& path)
 {
   vtkNew<Writer> writer;
   writer->SetInputData(data);
-  writer->SetFileName(path.string().c_str());
   // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
   // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
   writer->SetDataModeToBinary();
   writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1)
-  {
-    throw InternalError("could not write " + path.string());
-  }
+  return XmlBytes(writer, path);
 }
 
-void WritePng(vtkAlgorithm* picture, const std::filesystem::path& path, const std::string& what)
+std::string PngOf(vtkAlgorithm* picture, const std::string& path, const std::string& what)
 {
   UpdateOrThrow(picture, what);
-  vtkNew<vtkPNGWriter> writer;
-  writer->SetInputConnection(picture->GetOutputPort());
-  writer->SetFileName(path.string().c_str());
-  writer->Write();
-  if (writer->GetErrorCode() != 0 || !std::filesystem::exists(path))
-  {
-    throw InternalError("could not write " + path.string());
-  }
+  return PngBytes(vtkImageData::SafeDownCast(picture->GetOutputDataObject(0)), path);
 }
 
 std::string Fixed(double value, int digits)
@@ -127,57 +114,27 @@ std::pair<std::string, std::string> DisplayNames(const std::string& a, const std
 
 // --out may name a new directory in an existing one, or an earlier compare
 // output (it holds report.json), which is then replaced. Checked before the
-// work starts and again before writing.
-std::filesystem::path CheckOutputDirectory(const std::string& directory)
+// work starts (so a read-only target fails at once) and again before writing.
+void CheckOutputDirectory(const std::string& directory)
 {
   namespace fs = std::filesystem;
-  const fs::path target = fs::absolute(directory).lexically_normal();
-  if (!fs::is_directory(target.parent_path()))
+  std::error_code error;
+  fs::path target = fs::absolute(directory, error).lexically_normal();
+  if (!target.has_filename())
+  {
+    target = target.parent_path();
+  }
+  if (error || !fs::is_directory(target.parent_path(), error))
   {
     throw InputError(directory, "the parent directory of --out does not exist");
   }
-  if (fs::exists(target) && !(fs::is_directory(target) && fs::exists(target / "report.json")))
+  if (fs::exists(target, error) &&
+      !(fs::is_directory(target, error) && fs::exists(target / "report.json", error)))
   {
     throw InputError(directory,
       "--out exists and is not an earlier compare output (no report.json); not overwriting it");
   }
-  return target;
-}
-
-// Writes every output into a fresh sibling directory, then renames it into
-// place, so DIR appears complete or not at all.
-void WriteOutputDirectory(const std::string& directory,
-  const std::function<void(const std::filesystem::path&)>& writeAll)
-{
-  namespace fs = std::filesystem;
-  const fs::path target = CheckOutputDirectory(directory);
-  const fs::path parent = target.parent_path();
-  const bool replacing = fs::exists(target);
-  std::random_device entropy;
-  const std::string tag = std::to_string(entropy());
-  const fs::path temporary = parent / ("." + target.filename().string() + ".tmp-" + tag);
-  fs::create_directory(temporary);
-  try
-  {
-    writeAll(temporary);
-    if (replacing)
-    {
-      const fs::path old = parent / ("." + target.filename().string() + ".old-" + tag);
-      fs::rename(target, old);
-      fs::rename(temporary, target);
-      fs::remove_all(old);
-    }
-    else
-    {
-      fs::rename(temporary, target);
-    }
-  }
-  catch (...)
-  {
-    std::error_code ignored;
-    fs::remove_all(temporary, ignored);
-    throw;
-  }
+  CheckOutputFolder(directory);
 }
 }
 
@@ -340,81 +297,84 @@ Command RegisterCompareCommand(CLI::App& app)
       Log(options->Common, "warning: " + warning);
     }
 
+    // Every file is written and checked into a temporary folder; the folder
+    // takes its place only when all are whole and nothing else can fail.
+    std::unique_ptr<OutputFolder> folder;
     if (!options->OutputDirectory.empty())
     {
       const auto start = Clock::now();
-      WriteOutputDirectory(options->OutputDirectory,
-        [&](const std::filesystem::path& dir)
+      CheckOutputDirectory(options->OutputDirectory);
+      folder = std::make_unique<OutputFolder>(options->OutputDirectory);
+      const std::string shown = options->OutputDirectory;
+      auto name = [&](const char* file) { return (std::filesystem::path(shown) / file).string(); };
+      folder->Write("A_aligned.vtp",
+        XmlOf<vtkXMLPolyDataWriter>(comparison->GetOutput(0), name("A_aligned.vtp")));
+      folder->Write("B.vtp", XmlOf<vtkXMLPolyDataWriter>(comparison->GetOutput(1), name("B.vtp")));
+      folder->Write(
+        "fields.vti", XmlOf<vtkXMLImageDataWriter>(comparison->GetOutput(2), name("fields.vti")));
+      vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
+      {
+        std::ostringstream csv;
+        csv << "offset,h_A,h_B\n" << std::setprecision(17);
+        for (vtkIdType j = 0; j < table->GetNumberOfRows(); ++j)
         {
-          WriteXml<vtkXMLPolyDataWriter>(comparison->GetOutput(0), dir / "A_aligned.vtp");
-          WriteXml<vtkXMLPolyDataWriter>(comparison->GetOutput(1), dir / "B.vtp");
-          WriteXml<vtkXMLImageDataWriter>(comparison->GetOutput(2), dir / "fields.vti");
-          vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
-          {
-            std::ofstream csv(dir / "histograms.csv");
-            csv << "offset,h_A,h_B\n" << std::setprecision(17);
-            for (vtkIdType j = 0; j < table->GetNumberOfRows(); ++j)
-            {
-              csv << table->GetValueByName(j, "offset").ToDouble() << ","
-                  << table->GetValueByName(j, "h_A").ToDouble() << ","
-                  << table->GetValueByName(j, "h_B").ToDouble() << "\n";
-            }
-            if (!csv)
-            {
-              throw InternalError("could not write " + (dir / "histograms.csv").string());
-            }
-          }
-          auto [nameA, nameB] = DisplayNames(a.File, b.File);
-          vtkNew<vtkShapeSimHistogramChart> chart;
-          chart->SetInputData(table);
-          chart->SetRenderBackend(options->GL.c_str());
-          chart->SetTitle(("NVE = " + Fixed(comparison->GetNormalizedVolumeError(), 3) + "   (" +
-                           nameA + " vs " + nameB + ")")
-                            .c_str());
-          chart->SetLabelA(("h_A: " + nameB + " inside offset hulls of " + nameA).c_str());
-          chart->SetLabelB(("h_B: " + nameA + " inside offset hulls of " + nameB).c_str());
-          WritePng(chart, dir / "histograms.png", "histogram chart");
-          vtkNew<vtkShapeSimDeviationView> view;
-          view->SetInputData(0, comparison->GetOutput(0));
-          view->SetInputData(1, comparison->GetOutput(1));
-          view->SetRenderBackend(options->GL.c_str());
-          view->SetTitleA(("A: " + nameA + " (aligned onto B)").c_str());
-          view->SetTitleB(("B: " + nameB).c_str());
-          view->SetColourBarTitle("distance to the other");
-          WritePng(view, dir / "compare.png", "deviation view");
-          nlohmann::json files = report;
-          files["files"] = { "A_aligned.vtp",
-            "B.vtp",
-            "fields.vti",
-            "histograms.csv",
-            "histograms.png",
-            "compare.png",
-            "report.json" };
-          std::ofstream json(dir / "report.json");
-          json << files.dump(2) << "\n";
-          if (!json)
-          {
-            throw InternalError("could not write " + (dir / "report.json").string());
-          }
-        });
+          csv << table->GetValueByName(j, "offset").ToDouble() << ","
+              << table->GetValueByName(j, "h_A").ToDouble() << ","
+              << table->GetValueByName(j, "h_B").ToDouble() << "\n";
+        }
+        folder->Write("histograms.csv", csv.str());
+      }
+      auto [nameA, nameB] = DisplayNames(a.File, b.File);
+      vtkNew<vtkShapeSimHistogramChart> chart;
+      chart->SetInputData(table);
+      chart->SetRenderBackend(options->GL.c_str());
+      chart->SetTitle(("NVE = " + Fixed(comparison->GetNormalizedVolumeError(), 3) + "   (" +
+                       nameA + " vs " + nameB + ")")
+                        .c_str());
+      chart->SetLabelA(("h_A: " + nameB + " inside offset hulls of " + nameA).c_str());
+      chart->SetLabelB(("h_B: " + nameA + " inside offset hulls of " + nameB).c_str());
+      folder->Write("histograms.png", PngOf(chart, name("histograms.png"), "histogram chart"));
+      vtkNew<vtkShapeSimDeviationView> view;
+      view->SetInputData(0, comparison->GetOutput(0));
+      view->SetInputData(1, comparison->GetOutput(1));
+      view->SetRenderBackend(options->GL.c_str());
+      view->SetTitleA(("A: " + nameA + " (aligned onto B)").c_str());
+      view->SetTitleB(("B: " + nameB).c_str());
+      view->SetColourBarTitle("distance to the other");
+      folder->Write("compare.png", PngOf(view, name("compare.png"), "deviation view"));
+      nlohmann::json files = report;
+      files["files"] = { "A_aligned.vtp",
+        "B.vtp",
+        "fields.vti",
+        "histograms.csv",
+        "histograms.png",
+        "compare.png",
+        "report.json" };
+      folder->Write("report.json", JsonText(files) + "\n");
       timings["write_outputs"] = SecondsSince(start);
       report["out"] = options->OutputDirectory;
-      Log(options->Common, "wrote " + options->OutputDirectory);
     }
     timings["total"] = SecondsSince(started);
     report["timings"] = timings;
 
+    std::string text;
     if (options->Common.Json)
     {
-      PrintJson(report);
+      text = JsonText(report) + "\n";
     }
     else
     {
-      std::cout << "NVE " << Fixed(comparison->GetNormalizedVolumeError(), 6) << "  (A->B "
-                << Fixed(comparison->GetNormalizedVolumeErrorAB(), 6) << ", B->A "
-                << Fixed(comparison->GetNormalizedVolumeErrorBA(), 6) << ")  symmetric difference "
-                << Fixed(comparison->GetSymmetricDifference(), 4) << "\n";
+      text = "NVE " + Fixed(comparison->GetNormalizedVolumeError(), 6) + "  (A->B " +
+             Fixed(comparison->GetNormalizedVolumeErrorAB(), 6) + ", B->A " +
+             Fixed(comparison->GetNormalizedVolumeErrorBA(), 6) + ")  symmetric difference " +
+             Fixed(comparison->GetSymmetricDifference(), 4) + "\n";
     }
+    if (folder)
+    {
+      folder->Commit();
+      Log(options->Common, "wrote " + options->OutputDirectory);
+    }
+    std::cout << text << std::flush;
     return ExitCode::Success;
   };
   return { sub, run };

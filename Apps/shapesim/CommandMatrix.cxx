@@ -7,7 +7,6 @@
 
 #include "vtkDoubleArray.h"
 #include "vtkIntArray.h"
-#include "vtkPNGWriter.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimMatrixHeatMap.h"
 #include "vtkShapeSimRetrievalMetrics.h"
@@ -161,6 +160,18 @@ int RunMatrix(const MatrixOptions& options)
   mpi::Collectively(
     [&]
     {
+      // A read-only or missing target fails now, not after the work.
+      if (mpi::IsRoot())
+      {
+        if (!options.Output.empty())
+        {
+          CheckOutputPath(options.Output);
+        }
+        if (!options.Picture.empty() && options.Picture != "none")
+        {
+          CheckOutputPath(options.Picture);
+        }
+      }
       if (!options.Index.empty())
       {
         // The index's descriptors (every shard of a sharded one): nothing is
@@ -358,26 +369,25 @@ int RunMatrix(const MatrixOptions& options)
       report["bins"] = options.Bins;
       report["allow_reflection"] = options.AllowReflection;
 
+      // The CSV and the picture appear together or not at all: both are
+      // staged (written and checked) and committed after the report is made.
+      OutputFiles output;
       if (!options.Output.empty())
       {
-        WriteFileAtomically(options.Output,
-          [&](const std::string& temporary)
-          {
-            std::ofstream out(temporary);
-            out << std::setprecision(10);
-            out << "query";
-            for (const std::string& file : files)
-              out << "," << CsvField(file);
-            out << "\n";
-            for (size_t i = 0; i < n; ++i)
-            {
-              out << CsvField(files[i]);
-              for (size_t j = 0; j < n; ++j)
-                out << "," << scores[i * n + j];
-              out << "\n";
-            }
-            return static_cast<bool>(out);
-          });
+        std::ostringstream out;
+        out << std::setprecision(10);
+        out << "query";
+        for (const std::string& file : files)
+          out << "," << CsvField(file);
+        out << "\n";
+        for (size_t i = 0; i < n; ++i)
+        {
+          out << CsvField(files[i]);
+          for (size_t j = 0; j < n; ++j)
+            out << "," << scores[i * n + j];
+          out << "\n";
+        }
+        output.Stage(options.Output, out.str());
         report["matrix"] = options.Output;
       }
       else
@@ -508,15 +518,7 @@ int RunMatrix(const MatrixOptions& options)
         {
           throw InternalError("heat map: " + errors->GetFirstError());
         }
-        WriteFileAtomically(picture,
-          [&](const std::string& temporary)
-          {
-            vtkNew<vtkPNGWriter> writer;
-            writer->SetFileName(temporary.c_str());
-            writer->SetInputData(heatMap->GetOutput());
-            writer->Write();
-            return writer->GetErrorCode() == 0;
-          });
+        output.Stage(picture, PngBytes(heatMap->GetOutput(), picture));
         report["picture"] = picture;
       }
 
@@ -527,16 +529,19 @@ int RunMatrix(const MatrixOptions& options)
         { "total_seconds", SecondsSince(start) },
         { "ranks", mpi::Size() },
         { "threads_per_rank", vtkSMPTools::GetEstimatedNumberOfThreads() } };
+      std::string text;
       if (options.Common.Json)
       {
-        PrintJson(report);
+        text = JsonText(report) + "\n";
       }
       else
       {
-        std::cout << summary.str();
+        text = summary.str();
         if (!options.Output.empty())
-          std::cout << "matrix: " << options.Output << "\n";
+          text += "matrix: " + options.Output + "\n";
       }
+      output.Commit();
+      std::cout << text << std::flush;
     });
   return ExitCode::Success;
 }

@@ -76,6 +76,8 @@ int RunSdf(const SdfOptions& options)
   {
     throw UsageError(options.Output + ": the field is written as VTK XML image data, use .vti");
   }
+  // A read-only or missing target fails now, not after the work.
+  CheckOutputPath(options.Output);
   const auto start = Clock::now();
   const LoadedSurface loaded = LoadValidatedSurface(options.Mesh);
   for (const auto& d : loaded.Report.Defects)
@@ -153,19 +155,19 @@ int RunSdf(const SdfOptions& options)
     Log(options.Common, options.Mesh + ": " + warning);
   }
 
+  // Written and checked into a temporary now, renamed into place only once
+  // everything else has succeeded: no output unless the command succeeds.
   const auto writeStart = Clock::now();
-  WriteFileAtomically(options.Output,
-    [&](const std::string& temporary)
-    {
-      vtkNew<vtkXMLImageDataWriter> writer;
-      writer->SetFileName(temporary.c_str());
-      writer->SetInputData(image);
-      // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
-      // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
-      writer->SetDataModeToBinary();
-      writer->SetCompressorTypeToZLib();
-      return writer->Write() == 1;
-    });
+  OutputFiles output;
+  {
+    vtkNew<vtkXMLImageDataWriter> writer;
+    writer->SetInputData(image);
+    // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
+    // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
+    writer->SetDataModeToBinary();
+    writer->SetCompressorTypeToZLib();
+    output.Stage(options.Output, XmlBytes(writer, options.Output));
+  }
   const double writeSeconds = Since(writeStart);
 
   const int* dims = image->GetDimensions();
@@ -173,10 +175,7 @@ int RunSdf(const SdfOptions& options)
   const double* origin = image->GetOrigin();
   double range[2];
   image->GetPointData()->GetArray("SignedDistance")->GetRange(range);
-  Log(options.Common,
-    "sdf: " + options.Output + ": " + std::to_string(dims[0]) + " x " + std::to_string(dims[1]) +
-      " x " + std::to_string(dims[2]) + " points, " + options.Backend + " backend, " +
-      std::to_string(field->GetComputeSeconds()) + " s");
+  std::string text;
   if (options.Common.Json)
   {
     nlohmann::json json;
@@ -201,7 +200,16 @@ int RunSdf(const SdfOptions& options)
       { "distance", field->GetComputeSeconds() },
       { "write", writeSeconds },
       { "total", Since(start) } };
-    PrintJson(json);
+    text = JsonText(json);
+  }
+  output.Commit();
+  Log(options.Common,
+    "sdf: " + options.Output + ": " + std::to_string(dims[0]) + " x " + std::to_string(dims[1]) +
+      " x " + std::to_string(dims[2]) + " points, " + options.Backend + " backend, " +
+      std::to_string(field->GetComputeSeconds()) + " s");
+  if (!text.empty())
+  {
+    std::cout << text << std::endl;
   }
   return ExitCode::Success;
 }

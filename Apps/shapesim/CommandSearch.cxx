@@ -8,7 +8,6 @@
 #include "MpiSupport.h"
 
 #include "vtkMatrix4x4.h"
-#include "vtkPNGWriter.h"
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimContactSheet.h"
@@ -23,7 +22,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
+#include <memory>
 #include <numeric>
+#include <sstream>
 #include <type_traits>
 
 namespace shapesim
@@ -146,6 +148,11 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
         throw UsageError(
           options.OutputDirectory + " exists and is not empty; --out needs a new folder");
       }
+      // A read-only or missing target fails now, not after the work.
+      if (!options.OutputDirectory.empty() && mpi::IsRoot())
+      {
+        CheckOutputFolder(options.OutputDirectory);
+      }
     });
 
   const double openSeconds = SecondsSince(start);
@@ -259,15 +266,15 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
         { "threads_per_rank", vtkSMPTools::GetEstimatedNumberOfThreads() },
         { "total_seconds", SecondsSince(start) } };
 
+      std::unique_ptr<OutputFolder> folder;
       if (!options.OutputDirectory.empty())
       {
         namespace fs = std::filesystem;
-        const fs::path target(options.OutputDirectory);
-        const fs::path temporary = target.string() + ".partial";
-        fs::remove_all(temporary);
-        fs::create_directories(temporary);
+        // Written and checked into a temporary folder that takes the place
+        // of --out only when every file is whole.
+        folder = std::make_unique<OutputFolder>(options.OutputDirectory);
         {
-          std::ofstream csv(temporary / "results.csv");
+          std::ostringstream csv;
           csv << std::setprecision(10) << "rank,file,nve,nve_ab,nve_ba,symmetric_difference\n";
           for (const auto& item : list)
           {
@@ -275,6 +282,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
                 << "," << item["nve_ab"] << "," << item["nve_ba"] << ","
                 << item["symmetric_difference"] << "\n";
           }
+          folder->Write("results.csv", csv.str());
         }
         // The contact sheet: query and results in the query's frame (each
         // result moved by the inverse of its transform, scaled to the query).
@@ -325,45 +333,38 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
         sheet->Update();
         if (sheet->GetErrorCode() != 0 || errors->HasErrors())
         {
-          fs::remove_all(temporary);
           throw InternalError("results.png: " + errors->GetFirstError());
         }
-        vtkNew<vtkPNGWriter> writer;
-        writer->SetFileName((temporary / "results.png").string().c_str());
-        writer->SetInputData(sheet->GetOutput());
-        writer->Write();
-        if (writer->GetErrorCode() != 0)
-        {
-          fs::remove_all(temporary);
-          throw InternalError("cannot write results.png in " + temporary.string());
-        }
+        folder->Write("results.png",
+          PngBytes(
+            sheet->GetOutput(), (fs::path(options.OutputDirectory) / "results.png").string()));
         if (!missing.empty())
         {
           report["picture_missing"] = missing;
         }
-        {
-          std::ofstream json(temporary / "results.json");
-          json << report.dump(2) << "\n";
-        }
-        std::error_code ignored;
-        fs::remove(target, ignored); // an empty folder may be there
-        fs::rename(temporary, target);
+        folder->Write("results.json", JsonText(report) + "\n");
         report["out"] = options.OutputDirectory;
       }
 
+      std::ostringstream text;
       if (options.Common.Json)
       {
-        PrintJson(report);
+        text << JsonText(report) << "\n";
       }
       else
       {
         for (const auto& item : list)
         {
-          std::cout << std::setw(3) << item["rank"].get<int>() << "  " << std::fixed
-                    << std::setprecision(3) << std::setw(9) << item["nve"].get<double>() << "  "
-                    << item["file"].get<std::string>() << "\n";
+          text << std::setw(3) << item["rank"].get<int>() << "  " << std::fixed
+               << std::setprecision(3) << std::setw(9) << item["nve"].get<double>() << "  "
+               << item["file"].get<std::string>() << "\n";
         }
       }
+      if (folder)
+      {
+        folder->Commit();
+      }
+      std::cout << text.str() << std::flush;
     });
   return ExitCode::Success;
 }

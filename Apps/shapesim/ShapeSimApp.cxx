@@ -1,21 +1,34 @@
 #include "ShapeSimApp.h"
+#include "vtkShapeSimOutputWindow.h"
 
+#include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkOBJWriter.h"
 #include "vtkPLYWriter.h"
+#include "vtkPNGWriter.h"
 #include "vtkPolyData.h"
 #include "vtkPolyDataWriter.h"
 #include "vtkSTLWriter.h"
+#include "vtkShapeSimErrorObserver.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkXMLPolyDataWriter.h"
+#include "vtkXMLWriter.h"
 
 #include <algorithm>
 #include <cctype>
-
+#include <cerrno>
 #include <cstdio>
-#include <filesystem>
+#include <cstring>
 #include <iostream>
 #include <random>
+#include <sstream>
 #include <system_error>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace shapesim
 {
@@ -23,12 +36,25 @@ void AddCommonOptions(CLI::App* sub, CommonOptions& options)
 {
   sub->add_flag("--json", options.Json, "Print one JSON object on stdout");
   sub->add_flag("-q,--quiet", options.Quiet, "No log lines on stderr");
+  sub->add_flag_callback(
+    "-v,--verbose",
+    [&options]()
+    {
+      options.Verbose = true;
+      vtkShapeSimOutputWindow::GetCapturingInstance()->SetFoldIntoErrors(true);
+    },
+    "Add VTK's own last message to an error line");
+}
+
+std::string JsonText(const nlohmann::json& object, int indent)
+{
+  // Non-finite numbers would make invalid JSON; nlohmann writes them as null.
+  return object.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 void PrintJson(const nlohmann::json& object)
 {
-  // Non-finite numbers would make invalid JSON; nlohmann writes them as null.
-  std::cout << object.dump(2) << std::endl;
+  std::cout << JsonText(object) << std::endl;
 }
 
 void Log(const CommonOptions& options, const std::string& line)
@@ -39,99 +65,561 @@ void Log(const CommonOptions& options, const std::string& line)
   }
 }
 
-void WriteFileAtomically(const std::string& path,
-  const std::function<bool(const std::string&)>& write)
+namespace
 {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  if (target.has_parent_path() && !fs::is_directory(target.parent_path()))
+namespace fs = std::filesystem;
+
+const std::string TemporaryPrefix = ".shapesim-tmp-";
+
+std::string ErrnoText(int error)
+{
+  return std::strerror(error);
+}
+
+std::string FileSystemText(const std::error_code& error)
+{
+  return error.message();
+}
+
+// This machine's name, without '-' (which separates the fields of a
+// temporary's name). Temporaries of other machines sharing the folder are
+// never judged stale: their pids mean nothing here.
+const std::string& HostTag()
+{
+  static const std::string tag = []
   {
-    throw InputError(path, "output directory does not exist");
-  }
-  // Same directory, so the rename is atomic; keep the extension, since VTK
-  // writers and readers choose the format by it.
-  std::random_device entropy;
-  const fs::path temporary = target.parent_path() / (".shapesim-" + std::to_string(entropy()) +
-                                                      "-" + target.filename().string());
-  bool written = false;
-  try
+    char name[256] = {};
+    std::string host = gethostname(name, sizeof(name) - 1) == 0 ? name : "";
+    std::replace(host.begin(), host.end(), '-', '_');
+    return host.empty() ? std::string("host") : host;
+  }();
+  return tag;
+}
+
+fs::path TemporaryBeside(const fs::path& target)
+{
+  static std::mt19937_64 generator(std::random_device{}());
+  std::ostringstream name;
+  name << TemporaryPrefix << HostTag() << "-" << getpid() << "-" << std::hex
+       << (generator() & 0xffffffffu)
+       << "-"
+       // NAME_MAX is 255 bytes: a long name is cut, keeping its extension.
+       << target.stem().string().substr(0, 100) << target.extension().string().substr(0, 20);
+  return target.parent_path() / name.str();
+}
+
+fs::path DirectoryOf(const fs::path& path)
+{
+  return path.has_parent_path() ? path.parent_path() : fs::path(".");
+}
+
+// Makes renames and new entries in `directory` durable; best effort, as not
+// every file system supports fsync on a directory.
+void SyncDirectory(const fs::path& directory)
+{
+  const int fd = open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0)
   {
-    written = write(temporary.string());
-  }
-  catch (...)
-  {
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw;
-  }
-  std::error_code error;
-  if (!written)
-  {
-    fs::remove(temporary, error);
-    throw InternalError("could not write " + path);
-  }
-  fs::rename(temporary, target, error);
-  if (error)
-  {
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw InternalError("could not write " + path + ": " + error.message());
+    fsync(fd);
+    close(fd);
   }
 }
 
-void WriteSurface(const std::string& path, vtkPolyData* surface)
+// Writes `bytes` into the new file `file`, flushes it to disk and checks that
+// all of it is there; on failure removes `file` and throws an OutputError
+// naming `shown`, the path the user asked for.
+void WriteNewFile(const fs::path& file, const std::string& bytes, const std::string& shown)
 {
-  std::string extension = std::filesystem::path(path).extension().string();
+  const int fd = open(file.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0)
+  {
+    throw OutputError(shown, ErrnoText(errno));
+  }
+  auto fail = [&](const std::string& reason)
+  {
+    close(fd);
+    unlink(file.c_str());
+    throw OutputError(shown, reason);
+  };
+  size_t done = 0;
+  while (done < bytes.size())
+  {
+    const ssize_t n = write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR)
+    {
+      continue;
+    }
+    if (n <= 0)
+    {
+      fail(n < 0 ? ErrnoText(errno) : ErrnoText(EIO));
+    }
+    done += static_cast<size_t>(n);
+  }
+  // Delayed allocation errors (ENOSPC, EIO) surface only here.
+  if (fsync(fd) != 0)
+  {
+    fail(ErrnoText(errno));
+  }
+  struct stat info;
+  if (fstat(fd, &info) != 0)
+  {
+    fail(ErrnoText(errno));
+  }
+  if (info.st_size <= 0 || static_cast<size_t>(info.st_size) != bytes.size())
+  {
+    fail(std::to_string(info.st_size) + " of " + std::to_string(bytes.size()) +
+         " bytes reached the disk");
+  }
+  // The end of the file as the disk has it, so a lost tail (an XML file
+  // without its closing tag) is caught.
+  const size_t tail = std::min<size_t>(bytes.size(), 64);
+  std::string back(tail, '\0');
+  if (pread(fd, &back[0], tail, static_cast<off_t>(bytes.size() - tail)) !=
+        static_cast<ssize_t>(tail) ||
+      back != bytes.substr(bytes.size() - tail))
+  {
+    fail("the file on disk does not end as written");
+  }
+  if (close(fd) != 0)
+  {
+    unlink(file.c_str());
+    throw OutputError(shown, ErrnoText(errno));
+  }
+}
+
+// Exchanges two paths atomically (Linux renameat2); false where unsupported.
+bool ExchangePaths(const fs::path& a, const fs::path& b)
+{
+#ifdef RENAME_EXCHANGE
+  return renameat2(AT_FDCWD, a.c_str(), AT_FDCWD, b.c_str(), RENAME_EXCHANGE) == 0;
+#else
+  (void)a;
+  (void)b;
+  errno = EINVAL;
+  return false;
+#endif
+}
+
+// The bytes a VTK writer wrote into a file only it knows: a memfd, named
+// through /proc, for writers without (working) in-memory output: STL, OBJ,
+// PLY.
+// vtkPLYWriter insists on a name ending in .ply: it is given a symbolic link
+// with the target's temporary name (no data blocks) pointing at the memfd.
+template<typename Writer>
+std::string BytesThroughMemoryFile(Writer* writer,
+  const std::string& path,
+  bool needsExtension = false)
+{
+  const int fd = memfd_create("shapesim-output", MFD_CLOEXEC);
+  if (fd < 0)
+  {
+    throw InternalError("cannot write " + path + ": " + ErrnoText(errno));
+  }
+  std::string name = "/proc/self/fd/" + std::to_string(fd);
+  fs::path link;
+  if (needsExtension)
+  {
+    link = TemporaryBeside(path);
+    if (symlink(name.c_str(), link.c_str()) != 0)
+    {
+      const int error = errno;
+      close(fd);
+      throw OutputError(path, ErrnoText(error));
+    }
+    name = link.string();
+  }
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(writer);
+  writer->SetFileName(name.c_str());
+  const int written = writer->Write();
+  if (!link.empty())
+  {
+    unlink(link.c_str());
+  }
+  std::string bytes;
+  struct stat info;
+  if (written == 1 && writer->GetErrorCode() == 0 && !errors->HasErrors() &&
+      fstat(fd, &info) == 0 && info.st_size > 0)
+  {
+    bytes.resize(static_cast<size_t>(info.st_size));
+    size_t done = 0;
+    while (done < bytes.size())
+    {
+      const ssize_t n = pread(fd, &bytes[done], bytes.size() - done, static_cast<off_t>(done));
+      if (n <= 0)
+      {
+        break;
+      }
+      done += static_cast<size_t>(n);
+    }
+    bytes.resize(done);
+  }
+  close(fd);
+  if (bytes.empty() || errors->HasErrors())
+  {
+    throw InternalError("cannot write " + path + ": VTK's " + writer->GetClassName() + " failed" +
+                        (errors->HasErrors() ? ": " + errors->GetFirstError() : ""));
+  }
+  return bytes;
+}
+}
+
+void RemoveStaleTemporaries(const fs::path& directory)
+{
+  const std::string mine = TemporaryPrefix + HostTag() + "-";
+  std::vector<fs::path> stale;
+  std::error_code error;
+  for (fs::directory_iterator entry(directory.empty() ? fs::path(".") : directory, error), end;
+       !error && entry != end;
+       entry.increment(error))
+  {
+    const std::string name = entry->path().filename().string();
+    if (name.compare(0, mine.size(), mine) != 0)
+    {
+      continue;
+    }
+    const size_t dash = name.find('-', mine.size());
+    const std::string digits = name.substr(mine.size(), dash - mine.size());
+    if (dash == std::string::npos || digits.empty() ||
+        !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+        digits.size() > 9)
+    {
+      continue;
+    }
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    // Alive (or someone else's live process): leave it alone.
+    if (pid == getpid() || kill(pid, 0) == 0 || errno == EPERM)
+    {
+      continue;
+    }
+    stale.push_back(entry->path());
+  }
+  for (const fs::path& path : stale)
+  {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+}
+
+void CheckOutputPath(const std::string& path)
+{
+  const fs::path target(path);
+  const fs::path directory = DirectoryOf(target);
+  std::error_code error;
+  if (!fs::is_directory(directory, error))
+  {
+    throw InputError(path, "output directory does not exist");
+  }
+  // access() reports a read-only file system even to root.
+  if (access(directory.c_str(), W_OK | X_OK) != 0)
+  {
+    throw OutputError(path, ErrnoText(errno));
+  }
+  if (fs::is_directory(target, error))
+  {
+    throw OutputError(path, "is a directory");
+  }
+}
+
+void CheckOutputFolder(const std::string& directory)
+{
+  std::error_code error;
+  fs::path target = fs::absolute(directory, error).lexically_normal();
+  if (!target.has_filename())
+  {
+    target = target.parent_path();
+  }
+  if (error || !fs::is_directory(target.parent_path(), error))
+  {
+    throw InputError(directory, "the parent directory of --out does not exist");
+  }
+  if (access(target.parent_path().c_str(), W_OK | X_OK) != 0)
+  {
+    throw OutputError(directory, ErrnoText(errno));
+  }
+}
+
+OutputFiles::~OutputFiles()
+{
+  for (const Staged& file : this->Files)
+  {
+    if (!file.Temporary.empty())
+    {
+      unlink(file.Temporary.c_str());
+    }
+  }
+}
+
+void OutputFiles::Stage(const std::string& path, const std::string& bytes)
+{
+  CheckOutputPath(path);
+  const fs::path target(path);
+  RemoveStaleTemporaries(DirectoryOf(target));
+  Staged file{ target, TemporaryBeside(target) };
+  WriteNewFile(file.Temporary, bytes, path);
+  this->Files.push_back(file);
+}
+
+void OutputFiles::Commit()
+{
+  // Each target that exists gets a hard link as its backup, so a rename that
+  // fails later can put the earlier files back as they were; replacing stays
+  // atomic for each file.
+  std::vector<fs::path> backups(this->Files.size());
+  size_t placed = 0;
+  auto rollBack = [&]()
+  {
+    for (size_t i = 0; i < placed; ++i)
+    {
+      if (!backups[i].empty())
+      {
+        rename(backups[i].c_str(), this->Files[i].Target.c_str());
+      }
+      else
+      {
+        unlink(this->Files[i].Target.c_str());
+      }
+    }
+    for (size_t i = placed; i < backups.size(); ++i)
+    {
+      if (!backups[i].empty())
+      {
+        unlink(backups[i].c_str());
+      }
+    }
+  };
+  for (size_t i = 0; i < this->Files.size(); ++i)
+  {
+    struct stat info;
+    if (lstat(this->Files[i].Target.c_str(), &info) == 0)
+    {
+      const fs::path backup = TemporaryBeside(this->Files[i].Target);
+      if (link(this->Files[i].Target.c_str(), backup.c_str()) == 0)
+      {
+        backups[i] = backup;
+      }
+    }
+  }
+  for (; placed < this->Files.size(); ++placed)
+  {
+    Staged& file = this->Files[placed];
+    if (rename(file.Temporary.c_str(), file.Target.c_str()) != 0)
+    {
+      const int error = errno;
+      rollBack();
+      throw OutputError(file.Target.string(), ErrnoText(error));
+    }
+    file.Temporary.clear();
+  }
+  for (const fs::path& backup : backups)
+  {
+    if (!backup.empty())
+    {
+      unlink(backup.c_str());
+    }
+  }
+  for (const Staged& file : this->Files)
+  {
+    SyncDirectory(DirectoryOf(file.Target));
+  }
+  this->Files.clear();
+}
+
+OutputFolder::OutputFolder(const std::string& directory)
+  : Shown(directory)
+{
+  std::error_code error;
+  this->Target = fs::absolute(directory, error).lexically_normal();
+  if (error)
+  {
+    throw OutputError(directory, FileSystemText(error));
+  }
+  if (!this->Target.has_filename())
+  {
+    this->Target = this->Target.parent_path();
+  }
+  const fs::path parent = this->Target.parent_path();
+  if (!fs::is_directory(parent, error))
+  {
+    throw InputError(directory, "the parent directory of --out does not exist");
+  }
+  RemoveStaleTemporaries(parent);
+  const fs::path temporary = TemporaryBeside(this->Target);
+  if (mkdir(temporary.c_str(), 0777) != 0)
+  {
+    throw OutputError(directory, ErrnoText(errno));
+  }
+  this->Temporary = temporary;
+}
+
+OutputFolder::~OutputFolder()
+{
+  if (!this->Temporary.empty())
+  {
+    std::error_code ignored;
+    fs::remove_all(this->Temporary, ignored);
+  }
+}
+
+void OutputFolder::Write(const std::string& name, const std::string& bytes)
+{
+  WriteNewFile(this->Temporary / name, bytes, (fs::path(this->Shown) / name).string());
+}
+
+void OutputFolder::Commit()
+{
+  SyncDirectory(this->Temporary);
+  const fs::path parent = this->Target.parent_path();
+  struct stat info;
+  if (lstat(this->Target.c_str(), &info) != 0)
+  {
+    if (rename(this->Temporary.c_str(), this->Target.c_str()) != 0)
+    {
+      throw OutputError(this->Shown, ErrnoText(errno));
+    }
+    this->Temporary.clear();
+  }
+  else if (ExchangePaths(this->Temporary, this->Target))
+  {
+    // The earlier folder now has the temporary name; the destructor removes it.
+  }
+  else
+  {
+    // No atomic exchange here: move the earlier folder aside first, and back
+    // if the new one cannot take its place.
+    const fs::path old = TemporaryBeside(this->Target);
+    if (rename(this->Target.c_str(), old.c_str()) != 0)
+    {
+      throw OutputError(this->Shown, ErrnoText(errno));
+    }
+    if (rename(this->Temporary.c_str(), this->Target.c_str()) != 0)
+    {
+      const int error = errno;
+      rename(old.c_str(), this->Target.c_str());
+      throw OutputError(this->Shown, ErrnoText(error));
+    }
+    this->Temporary = old;
+  }
+  SyncDirectory(parent);
+  if (!this->Temporary.empty())
+  {
+    std::error_code ignored;
+    fs::remove_all(this->Temporary, ignored);
+    this->Temporary.clear();
+  }
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& bytes)
+{
+  OutputFiles files;
+  files.Stage(path, bytes);
+  files.Commit();
+}
+
+std::string XmlBytes(vtkXMLWriter* writer, const std::string& path)
+{
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(writer);
+  writer->WriteToOutputStringOn();
+  const int written = writer->Write();
+  std::string bytes = writer->GetOutputString();
+  // A whole XML file ends with its closing tag (and a newline).
+  const std::string closing = "</VTKFile>";
+  const size_t end = bytes.find_last_not_of("\n\r ");
+  const bool complete = end != std::string::npos && end + 1 >= closing.size() &&
+                        bytes.compare(end + 1 - closing.size(), closing.size(), closing) == 0;
+  if (written != 1 || writer->GetErrorCode() != 0 || errors->HasErrors() || !complete)
+  {
+    throw InternalError("cannot write " + path + ": VTK's " + writer->GetClassName() + " failed" +
+                        (errors->HasErrors() ? ": " + errors->GetFirstError() : ""));
+  }
+  return bytes;
+}
+
+std::string PngBytes(vtkImageData* image, const std::string& path)
+{
+  vtkNew<vtkPNGWriter> writer;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(writer);
+  writer->WriteToMemoryOn();
+  writer->SetInputData(image);
+  writer->Write();
+  vtkUnsignedCharArray* result = writer->GetResult();
+  if (writer->GetErrorCode() != 0 || errors->HasErrors() || !result ||
+      result->GetNumberOfValues() == 0)
+  {
+    throw InternalError("cannot write " + path + ": VTK's vtkPNGWriter failed" +
+                        (errors->HasErrors() ? ": " + errors->GetFirstError() : ""));
+  }
+  return std::string(reinterpret_cast<const char*>(result->GetPointer(0)),
+    static_cast<size_t>(result->GetNumberOfValues()));
+}
+
+std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
+{
+  std::string extension = fs::path(path).extension().string();
   std::transform(extension.begin(),
     extension.end(),
     extension.begin(),
     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  auto writeWith = [&](auto writer)
+  auto failed = [&](vtkObject* writer, vtkShapeSimErrorObserver* errors)
   {
-    WriteFileAtomically(path,
-      [&](const std::string& temporary)
-      {
-        writer->SetFileName(temporary.c_str());
-        writer->SetInputData(surface);
-        return writer->Write() == 1;
-      });
+    return InternalError("cannot write " + path + ": VTK's " + writer->GetClassName() + " failed" +
+                         (errors->HasErrors() ? ": " + errors->GetFirstError() : ""));
   };
   if (extension == ".vtp")
   {
     vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetInputData(surface);
     // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
     // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
     writer->SetDataModeToBinary();
     writer->SetCompressorTypeToZLib();
-    writeWith(writer.Get());
+    return XmlBytes(writer, path);
   }
-  else if (extension == ".vtk")
+  if (extension == ".vtk")
   {
     vtkNew<vtkPolyDataWriter> writer;
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(writer);
+    writer->SetInputData(surface);
     writer->SetFileTypeToBinary();
-    writeWith(writer.Get());
+    writer->WriteToOutputStringOn();
+    if (writer->Write() != 1 || errors->HasErrors() || writer->GetOutputStringLength() <= 0)
+    {
+      throw failed(writer, errors);
+    }
+    return std::string(reinterpret_cast<const char*>(writer->GetBinaryOutputString()),
+      static_cast<size_t>(writer->GetOutputStringLength()));
   }
-  else if (extension == ".stl")
+  if (extension == ".ply")
+  {
+    // Not vtkPLYWriter's WriteToOutputString: in VTK 9.1 it leaves the
+    // string empty.
+    vtkNew<vtkPLYWriter> writer;
+    writer->SetInputData(surface);
+    writer->SetFileTypeToBinary();
+    return BytesThroughMemoryFile(writer.Get(), path, true);
+  }
+  if (extension == ".stl")
   {
     vtkNew<vtkSTLWriter> writer;
+    writer->SetInputData(surface);
     writer->SetFileTypeToBinary();
-    writeWith(writer.Get());
+    return BytesThroughMemoryFile(writer.Get(), path);
   }
-  else if (extension == ".ply")
-  {
-    vtkNew<vtkPLYWriter> writer;
-    writer->SetFileTypeToBinary();
-    writeWith(writer.Get());
-  }
-  else if (extension == ".obj")
+  if (extension == ".obj")
   {
     vtkNew<vtkOBJWriter> writer;
-    writeWith(writer.Get());
+    writer->SetInputData(surface);
+    return BytesThroughMemoryFile(writer.Get(), path);
   }
-  else
-  {
-    throw UsageError(path + ": cannot write a surface with extension '" + extension +
-                     "' (use .vtp, .vtk, .stl, .ply or .obj)");
-  }
+  throw UsageError(path + ": cannot write a surface with extension '" + extension +
+                   "' (use .vtp, .vtk, .stl, .ply or .obj)");
+}
+
+void WriteSurface(const std::string& path, vtkPolyData* surface)
+{
+  WriteFileAtomically(path, SurfaceBytes(path, surface));
 }
 }

@@ -6,11 +6,15 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <functional>
-
-class vtkPolyData;
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+class vtkImageData;
+class vtkPolyData;
+class vtkXMLWriter;
 
 namespace shapesim
 {
@@ -46,11 +50,23 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// An output that could not be written (full or read-only disk, ...): exit 1,
+// one line naming the path and the system's reason.
+class OutputError : public std::runtime_error
+{
+public:
+  OutputError(const std::string& path, const std::string& reason)
+    : std::runtime_error("cannot write " + path + ": " + reason)
+  {
+  }
+};
+
 // Options every subcommand has.
 struct CommonOptions
 {
   bool Json = false;
   bool Quiet = false;
+  bool Verbose = false;
 };
 
 // A subcommand: its CLI11 definition and the function that runs it.
@@ -60,8 +76,12 @@ struct Command
   std::function<int()> Run;
 };
 
-// Adds --json and --quiet to a subcommand.
+// Adds --json, --quiet and --verbose to a subcommand.
 void AddCommonOptions(CLI::App* sub, CommonOptions& options);
+
+// JSON text that never throws: invalid UTF-8 (e.g. in a file name) is
+// replaced by U+FFFD instead of failing the whole output.
+std::string JsonText(const nlohmann::json& object, int indent = 2);
 
 // Prints one JSON object on stdout (pretty, newline-terminated).
 void PrintJson(const nlohmann::json& object);
@@ -69,16 +89,80 @@ void PrintJson(const nlohmann::json& object);
 // A log line on stderr, suppressed by --quiet.
 void Log(const CommonOptions& options, const std::string& line);
 
-// Writes an output file so that it appears whole or not at all: `write` is
-// called with a temporary path in the same directory, which is renamed to
-// `path` only when `write` returns true. On failure the temporary is removed
-// and an InternalError (or the exception `write` threw) propagates.
-void WriteFileAtomically(const std::string& path,
-  const std::function<bool(const std::string&)>& write);
+// Output files are written to temporaries in their target's directory, named
+// ".shapesim-tmp-<host>-<pid>-<random>-<name>", flushed to disk (fsync) and
+// checked (size on disk, tail) before they are renamed into place. Each
+// writer first removes this host's temporaries whose process is gone (left
+// by a killed run).
+void RemoveStaleTemporaries(const std::filesystem::path& directory);
 
-// Writes a surface atomically, in the format its extension names: .vtp (XML,
-// what ParaView prefers), .vtk (legacy), .stl (binary), .ply (binary), .obj.
-// An unknown extension is a UsageError.
+// Fails early, before the work, when `path` cannot be created: its directory
+// is missing (InputError) or not writable, e.g. a read-only file system
+// (OutputError).
+void CheckOutputPath(const std::string& path);
+
+// The same for an output folder (OutputFolder below): its parent must exist
+// and be writable.
+void CheckOutputFolder(const std::string& directory);
+
+// The output files of one command, which appear together or not at all:
+// Stage writes and checks each one into a temporary, Commit renames them all
+// into place (putting back what was there if a rename fails). Whatever was
+// staged but not committed is removed on destruction.
+class OutputFiles
+{
+public:
+  OutputFiles() = default;
+  ~OutputFiles();
+  OutputFiles(const OutputFiles&) = delete;
+  OutputFiles& operator=(const OutputFiles&) = delete;
+
+  void Stage(const std::string& path, const std::string& bytes);
+  void Commit();
+
+private:
+  struct Staged
+  {
+    std::filesystem::path Target;
+    std::filesystem::path Temporary;
+  };
+  std::vector<Staged> Files;
+};
+
+// A folder of outputs that appears whole or not at all: files are written
+// (checked, as above) into a temporary sibling folder that Commit renames into
+// place, atomically replacing an earlier folder of the same name.
+class OutputFolder
+{
+public:
+  explicit OutputFolder(const std::string& directory);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+  void Write(const std::string& name, const std::string& bytes);
+  void Commit();
+
+private:
+  std::filesystem::path Target;
+  std::filesystem::path Temporary;
+  std::string Shown; // the folder as the user named it
+};
+
+// One file written as OutputFiles does.
+void WriteFileAtomically(const std::string& path, const std::string& bytes);
+
+// Serialisers: VTK writes into memory (never onto the disk, where its XML
+// writer misbehaves on write errors); `path` only names the output in
+// errors. A writer failure is an InternalError.
+std::string XmlBytes(vtkXMLWriter* writer, const std::string& path);
+std::string PngBytes(vtkImageData* image, const std::string& path);
+// A surface in the format its extension names: .vtp (XML, what ParaView
+// prefers), .vtk (legacy), .stl (binary), .ply (binary), .obj. An unknown
+// extension is a UsageError.
+std::string SurfaceBytes(const std::string& path, vtkPolyData* surface);
+
+// Writes a surface atomically (SurfaceBytes + WriteFileAtomically).
 void WriteSurface(const std::string& path, vtkPolyData* surface);
 
 // Registration functions, one per Command<Name>.cxx.

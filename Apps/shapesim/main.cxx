@@ -3,18 +3,33 @@
 #include "MpiSupport.h"
 #include "ShapeSimApp.h"
 
-#include "vtkOutputWindow.h"
+#include "vtkShapeSimOutputWindow.h"
 
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <string>
 #include <vector>
+
+// The one stderr line of a failed command: `message` folded onto one line,
+// with VTK's last message appended under --verbose.
+static void PrintError(const std::string& kind, const std::string& message)
+{
+  std::string line = vtkShapeSimOutputWindow::Fold(message);
+  vtkShapeSimOutputWindow* window = vtkShapeSimOutputWindow::GetCapturingInstance();
+  if (window->GetFoldIntoErrors() && !window->GetLastMessage().empty())
+  {
+    line += " [VTK: " + window->GetLastMessage() + "]";
+  }
+  std::cerr << "shapesim: " << kind << line << std::endl;
+}
 
 static int RunShapeSim(int argc, char** argv)
 {
   using namespace shapesim;
   // VTK's own log output would mix multi-line messages into stderr; every
   // error reaches the user through the subcommand's one-line message instead.
-  vtkOutputWindow::GetInstance()->SetDisplayModeToNever();
+  vtkShapeSimOutputWindow::GetCapturingInstance();
 
   CLI::App app{ "shapesim: compare closed 3D surfaces by their geometry "
                 "(Novotni & Klein, \"A Geometric Approach to 3D Object Comparison\")" };
@@ -69,22 +84,33 @@ static int RunShapeSim(int argc, char** argv)
   }
   catch (const InputError& e)
   {
-    std::cerr << "shapesim: error: " << e.what() << std::endl;
+    PrintError("error: ", e.what());
     return ExitCode::BadInput;
   }
   catch (const UsageError& e)
   {
-    std::cerr << "shapesim: usage error: " << e.what() << std::endl;
+    PrintError("usage error: ", e.what());
     return ExitCode::BadInput;
+  }
+  catch (const OutputError& e)
+  {
+    PrintError("error: ", e.what());
+    return ExitCode::InternalFailure;
   }
   catch (const std::bad_alloc&)
   {
-    std::cerr << "shapesim: internal error: out of memory" << std::endl;
+    PrintError("internal error: ", "out of memory");
+    return ExitCode::InternalFailure;
+  }
+  catch (const std::filesystem::filesystem_error& e)
+  {
+    // Not the library's "filesystem error: ..." text: the path and the reason.
+    PrintError("error: ", e.path1().string() + ": " + e.code().message());
     return ExitCode::InternalFailure;
   }
   catch (const std::exception& e)
   {
-    std::cerr << "shapesim: internal error: " << e.what() << std::endl;
+    PrintError("internal error: ", e.what());
     return ExitCode::InternalFailure;
   }
 }
