@@ -66,7 +66,8 @@ static int RunShapeSim(int argc, char** argv)
   }
   catch (const CLI::ParseError& e)
   {
-    app.exit(e);
+    // One line, not CLI11's message plus "Run with --help ...".
+    PrintError("usage error: ", std::string(e.what()) + " (see --help)");
     return ExitCode::BadInput;
   }
 

@@ -267,7 +267,7 @@ TEST_F(OutputFaults, CompareOutOntoAFullDiskFailsInsideEveryFileAndLeavesNothing
     const size_t leave = before + sizes.at(name) / 2 / 4096 * 4096;
     disk.Fill(leave);
     const Result r = Shapesim(CompareArguments(Apple, Banana, out));
-    ExpectOneLineFailure(r, out.string(), "No space left on device");
+    ExpectOneLineFailure(r, (out / name).string(), "No space left on device");
     EXPECT_EQ(Entries(disk.Directory), std::set<std::string>{ "filler" });
     before += (sizes.at(name) + 4095) / 4096 * 4096;
   }
