@@ -5,6 +5,9 @@
 
 #include "vtkShapeSimOutputWindow.h"
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -77,7 +80,17 @@ static int RunShapeSim(int argc, char** argv)
     {
       if (command.Sub->parsed())
       {
-        return command.Run();
+        const int code = command.Run();
+        // Standard output is an output too: a report lost on a full disk
+        // (or /dev/full) is a failure, not a success.
+        errno = 0;
+        std::cout.flush();
+        if (!std::cout || std::fflush(stdout) != 0)
+        {
+          throw OutputError(
+            "standard output", errno != 0 ? std::strerror(errno) : "the report was not written");
+        }
+        return code;
       }
     }
     std::cerr << "shapesim: no subcommand given (see --help)" << std::endl;

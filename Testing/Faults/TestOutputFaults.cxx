@@ -12,6 +12,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -436,4 +437,28 @@ TEST_F(OutputFaults, JsonWorksForFileNamesThatAreNotUtf8)
   EXPECT_NE(json["a"].get<std::string>().find(replaced), std::string::npos);
   std::ifstream report(out / "report.json");
   EXPECT_NO_THROW(nlohmann::json::parse(report));
+}
+
+TEST_F(OutputFaults, AReportLostOnAFullStandardOutputIsAFailure)
+{
+  if (!fs::exists("/dev/full"))
+  {
+    GTEST_SKIP() << "no /dev/full here";
+  }
+  const fs::path err = Work / "stderr.txt";
+  for (const char* json : { "--json", "" })
+  {
+    SCOPED_TRACE(json);
+    const std::string command = "env -u DISPLAY " + Quote(Exe) + " props " + Quote(Banana) + " " +
+                                json + " >/dev/full 2>" + Quote(err.string());
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    std::ifstream in(err);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::vector<std::string> lines = Lines(text.str());
+    ASSERT_EQ(lines.size(), 1u) << text.str();
+    EXPECT_EQ(lines[0].rfind("shapesim: error: cannot write standard output", 0), 0u) << lines[0];
+  }
 }
