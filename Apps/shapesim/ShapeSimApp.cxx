@@ -301,6 +301,49 @@ void RemoveStaleTemporaries(const fs::path& directory)
   }
 }
 
+namespace
+{
+// Temporaries for `target` in the formats of earlier versions, which had no
+// pid to judge them by: ".shapesim-<n>-<name>" (files), ".<name>.tmp-<n>"
+// and ".<name>.old-<n>" (compare --out), "<name>.partial" (search --out).
+// They name this very target, so a run writing it may remove them.
+void RemoveEarlierFormatTemporaries(const fs::path& target)
+{
+  const std::string name = target.filename().string();
+  auto digitsBetween =
+    [](const std::string& text, const std::string& before, const std::string& after)
+  {
+    if (text.size() <= before.size() + after.size() ||
+        text.compare(0, before.size(), before) != 0 ||
+        text.compare(text.size() - after.size(), after.size(), after) != 0)
+    {
+      return false;
+    }
+    const std::string digits =
+      text.substr(before.size(), text.size() - before.size() - after.size());
+    return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  std::vector<fs::path> stale;
+  std::error_code error;
+  for (fs::directory_iterator entry(DirectoryOf(target), error), end; !error && entry != end;
+       entry.increment(error))
+  {
+    const std::string other = entry->path().filename().string();
+    if (digitsBetween(other, ".shapesim-", "-" + name) ||
+        digitsBetween(other, "." + name + ".tmp-", "") ||
+        digitsBetween(other, "." + name + ".old-", "") || other == name + ".partial")
+    {
+      stale.push_back(entry->path());
+    }
+  }
+  for (const fs::path& path : stale)
+  {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+}
+}
+
 void CheckOutputPath(const std::string& path)
 {
   const fs::path target(path);
@@ -355,6 +398,7 @@ void OutputFiles::Stage(const std::string& path, const std::string& bytes)
   CheckOutputPath(path);
   const fs::path target(path);
   RemoveStaleTemporaries(DirectoryOf(target));
+  RemoveEarlierFormatTemporaries(target);
   Staged file{ target, TemporaryBeside(target) };
   WriteNewFile(file.Temporary, bytes, path);
   this->Files.push_back(file);
@@ -444,6 +488,7 @@ OutputFolder::OutputFolder(const std::string& directory)
     throw InputError(directory, "the parent directory of --out does not exist");
   }
   RemoveStaleTemporaries(parent);
+  RemoveEarlierFormatTemporaries(this->Target);
   const fs::path temporary = TemporaryBeside(this->Target);
   if (mkdir(temporary.c_str(), 0777) != 0)
   {

@@ -403,7 +403,10 @@ TEST_F(OutputFaults, AKilledCompareLeavesTemporariesTheNextRunRemoves)
   ASSERT_EQ(r.Code, 0) << r.Err;
   EXPECT_FALSE(fs::exists(killedTemporary));
   EXPECT_EQ(Entries(directory), (std::set<std::string>{ "f.vti", live }));
-  // And compare runs whole into the same place.
+  // And compare runs whole into the same place, removing what a killed run
+  // of an earlier version left for it (no pid in its name).
+  fs::create_directories(directory / ".c.tmp-3141592653");
+  std::ofstream(directory / ".c.tmp-3141592653" / "A_aligned.vtp") << "<VTKFile";
   const Result again = Shapesim(CompareArguments(Apple, Banana, out));
   ASSERT_EQ(again.Code, 0) << again.Err;
   EXPECT_EQ(Entries(directory), (std::set<std::string>{ "c", "f.vti", live }));
