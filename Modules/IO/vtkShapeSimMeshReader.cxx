@@ -28,6 +28,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -38,6 +39,7 @@ vtkStandardNewMacro(vtkShapeSimMeshReader);
 
 namespace
 {
+using vtkShapeSimMeshParsing::CountText;
 using vtkShapeSimMeshParsing::IsSpace;
 using vtkShapeSimMeshParsing::LineRef;
 using vtkShapeSimMeshParsing::ParseDouble;
@@ -660,12 +662,13 @@ std::uint64_t ReadHeaderValue(const std::string& bytes, size_t index, const VtpL
 // Checks a binary array's size header (the decoded first bytes) against the
 // bytes the array can take: exactly its encoded data when uncompressed, at
 // most zlib's 1032:1 expansion of the whole file when compressed.
-void CheckArrayHeader(const std::string& header,
+void CheckArrayHeader(const std::function<std::string(size_t)>& readHeader,
   std::uint64_t available,
   const VtpLayout& layout,
   const std::string& what)
 {
   const size_t h = layout.HeaderBytes;
+  const std::string header = readHeader(3 * h);
   if (header.size() < (layout.Compressed ? 3 : 1) * h)
   {
     throw ReadError(what + ": truncated binary array header");
@@ -691,6 +694,23 @@ void CheckArrayHeader(const std::string& header,
     throw ReadError(what + " declares " + std::to_string(blocks) + " compressed blocks of " +
                     std::to_string(blockSize) + " bytes, more than the file's " +
                     std::to_string(layout.FileSize) + " bytes can hold");
+  }
+  // Each block's compressed size follows; VTK allocates each before reading
+  // it, so together they must fit in the bytes the array has.
+  const std::string sizes = readHeader((3 + blocks) * h);
+  if (sizes.size() < (3 + blocks) * h)
+  {
+    throw ReadError(what + ": truncated compressed-block header");
+  }
+  long double compressed = 0;
+  for (std::uint64_t b = 0; b < blocks; ++b)
+  {
+    compressed += ReadHeaderValue(sizes, 3 + b, layout);
+  }
+  if (compressed > static_cast<long double>(available))
+  {
+    throw ReadError(what + " declares " + CountText(compressed) +
+                    " bytes of compressed blocks but holds only " + std::to_string(available));
   }
 }
 
@@ -862,8 +882,10 @@ VtpCounts CheckVtpText(const std::string& data)
       {
         encoded += Base64Value(c) >= 0;
       }
-      const std::string header = DecodeBase64Prefix(content, 3 * layout.HeaderBytes);
-      CheckArrayHeader(header, encoded * 3 / 4, layout, what);
+      CheckArrayHeader([&](size_t bytes) { return DecodeBase64Prefix(content, bytes); },
+        encoded * 3 / 4,
+        layout,
+        what);
     }
     else if (format == "appended")
     {
@@ -875,12 +897,13 @@ VtpCounts CheckVtpText(const std::string& data)
       }
       const size_t start = appendedStart + static_cast<size_t>(offset);
       const std::uint64_t available = appendedEnd - start;
-      const std::string header =
-        appendedBase64
-          ? DecodeBase64Prefix(
-              std::string_view(data).substr(start, appendedEnd - start), 3 * layout.HeaderBytes)
-          : data.substr(start, std::min<size_t>(3 * layout.HeaderBytes, appendedEnd - start));
-      CheckArrayHeader(header, appendedBase64 ? available * 3 / 4 : available, layout, what);
+      auto readHeader = [&](size_t bytes)
+      {
+        return appendedBase64 ? DecodeBase64Prefix(
+                                  std::string_view(data).substr(start, appendedEnd - start), bytes)
+                              : data.substr(start, std::min<size_t>(bytes, appendedEnd - start));
+      };
+      CheckArrayHeader(readHeader, appendedBase64 ? available * 3 / 4 : available, layout, what);
     }
     else if (!format.empty())
     {
