@@ -2,6 +2,7 @@ set(classes
   vtkShapeSimDistanceGrid
   vtkShapeSimExactDistance
   vtkShapeSimSignedDistanceField
+  vtkShapeSimWindingNumber
   vtkShapeSimZBufferDistance)
 set(private_sources
   vtkShapeSimTriangleBVH.cxx)

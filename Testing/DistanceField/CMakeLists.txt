@@ -7,6 +7,11 @@ shapesim_add_gtest(TestExactDistance
   LIBRARIES ${distance_field_test_libraries}
   LABELS DistanceField)
 
+shapesim_add_gtest(TestWindingNumber
+  SOURCES TestWindingNumber.cxx
+  LIBRARIES ${distance_field_test_libraries} VTK::CommonTransforms
+  LABELS DistanceField)
+
 # Renders off-screen through OSMesa and EGL (ShapeSim::Rendering).
 if (TARGET ShapeSim::Rendering)
   shapesim_add_gtest(TestZBufferDistance

@@ -1,0 +1,528 @@
+#include "vtkShapeSimWindingNumber.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkFieldData.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSMPTools.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+vtkStandardNewMacro(vtkShapeSimWindingNumber);
+
+namespace
+{
+using Vec3 = std::array<double, 3>;
+constexpr int LeafSize = 8;
+constexpr double InverseFourPi = 0.25 / M_PI;
+
+inline Vec3 Sub(const Vec3& a, const double* b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+inline double Dot(const Vec3& a, const Vec3& b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+inline Vec3 Cross(const Vec3& a, const Vec3& b)
+{
+  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+}
+inline double Norm(const Vec3& a)
+{
+  return std::sqrt(Dot(a, a));
+}
+
+// Signed solid angle of triangle (a, b, c) seen from q (van Oosterom &
+// Strackee 1983); positive when q sees the triangle wound counter-clockwise.
+inline double SolidAngle(const Vec3& pa, const Vec3& pb, const Vec3& pc, const double* q)
+{
+  const Vec3 a = Sub(pa, q), b = Sub(pb, q), c = Sub(pc, q);
+  const double la = Norm(a), lb = Norm(b), lc = Norm(c);
+  const double numerator = Dot(a, Cross(b, c));
+  const double denominator = la * lb * lc + Dot(a, b) * lc + Dot(a, c) * lb + Dot(b, c) * la;
+  return 2.0 * std::atan2(numerator, denominator);
+}
+}
+
+bool vtkShapeSimWindingNumber::SetSurface(vtkPolyData* surface)
+{
+  std::vector<int64_t> ids;
+  vtkPoints* points = surface ? surface->GetPoints() : nullptr;
+  if (!points || !surface->GetPolys())
+  {
+    return this->SetTriangles(0, nullptr, 0, nullptr);
+  }
+  std::vector<double> xyz(3 * static_cast<size_t>(points->GetNumberOfPoints()));
+  for (vtkIdType i = 0; i < points->GetNumberOfPoints(); ++i)
+  {
+    points->GetPoint(i, xyz.data() + 3 * i);
+  }
+  auto cells = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* cell;
+    cells->GetCurrentCell(n, cell);
+    for (vtkIdType k = 1; k + 1 < n; ++k)
+    {
+      ids.insert(ids.end(), { cell[0], cell[k], cell[k + 1] });
+    }
+  }
+  return this->SetTriangles(
+    points->GetNumberOfPoints(), xyz.data(), static_cast<int64_t>(ids.size() / 3), ids.data());
+}
+
+bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
+  const double* points,
+  int64_t numberOfTriangles,
+  const int64_t* triangles)
+{
+  this->A.clear();
+  this->B.clear();
+  this->C.clear();
+  this->Nodes.clear();
+  this->Modified();
+  auto point = [&](int64_t id) {
+    return Vec3{ points[3 * id], points[3 * id + 1], points[3 * id + 2] };
+  };
+  for (int64_t t = 0; t < numberOfTriangles; ++t)
+  {
+    const int64_t* ids = triangles + 3 * t;
+    if (ids[0] < 0 || ids[1] < 0 || ids[2] < 0 || ids[0] >= numberOfPoints ||
+        ids[1] >= numberOfPoints || ids[2] >= numberOfPoints)
+    {
+      continue;
+    }
+    this->A.push_back(point(ids[0]));
+    this->B.push_back(point(ids[1]));
+    this->C.push_back(point(ids[2]));
+  }
+  if (this->A.empty())
+  {
+    return false;
+  }
+  for (int d = 0; d < 3; ++d)
+  {
+    this->BoundsMin[d] = std::numeric_limits<double>::infinity();
+    this->BoundsMax[d] = -std::numeric_limits<double>::infinity();
+  }
+  for (const auto* corners : { &this->A, &this->B, &this->C })
+  {
+    for (const Vec3& p : *corners)
+    {
+      for (int d = 0; d < 3; ++d)
+      {
+        this->BoundsMin[d] = std::min(this->BoundsMin[d], p[d]);
+        this->BoundsMax[d] = std::max(this->BoundsMax[d], p[d]);
+      }
+    }
+  }
+  std::vector<int32_t> order(this->A.size());
+  std::iota(order.begin(), order.end(), 0);
+  this->Nodes.reserve(2 * this->A.size() / LeafSize + 2);
+  this->BuildNode(0, static_cast<int32_t>(order.size()), order);
+  // Corners in tree order, so a leaf reads contiguous memory.
+  std::vector<Vec3> a(order.size()), b(order.size()), c(order.size());
+  for (size_t s = 0; s < order.size(); ++s)
+  {
+    a[s] = this->A[order[s]];
+    b[s] = this->B[order[s]];
+    c[s] = this->C[order[s]];
+  }
+  this->A.swap(a);
+  this->B.swap(b);
+  this->C.swap(c);
+  return true;
+}
+
+int32_t vtkShapeSimWindingNumber::BuildNode(int32_t first,
+  int32_t count,
+  std::vector<int32_t>& order)
+{
+  const int32_t index = static_cast<int32_t>(this->Nodes.size());
+  this->Nodes.emplace_back();
+  Node node{};
+  node.First = first;
+  node.Count = count;
+  node.Left = node.Right = -1;
+  // Dipole: vector area and area-weighted centroid.
+  double area = 0.0;
+  Vec3 weighted = { 0, 0, 0 }, lo, hi;
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  for (int32_t s = first; s < first + count; ++s)
+  {
+    const int32_t t = order[s];
+    const Vec3& a = this->A[t];
+    const Vec3& b = this->B[t];
+    const Vec3& c = this->C[t];
+    const Vec3 n = Cross(Sub(b, a.data()), Sub(c, a.data()));
+    const double triangleArea = 0.5 * Norm(n);
+    area += triangleArea;
+    for (int d = 0; d < 3; ++d)
+    {
+      node.Normal[d] += 0.5 * n[d];
+      const double centroid = (a[d] + b[d] + c[d]) / 3.0;
+      weighted[d] += triangleArea * centroid;
+      lo[d] = std::min(lo[d], centroid);
+      hi[d] = std::max(hi[d], centroid);
+    }
+  }
+  for (int d = 0; d < 3; ++d)
+  {
+    node.Centre[d] = area > 0.0 ? weighted[d] / area : 0.5 * (lo[d] + hi[d]);
+  }
+  node.Radius = 0.0;
+  for (int32_t s = first; s < first + count; ++s)
+  {
+    const int32_t t = order[s];
+    // Corners relative to the centre; the triangle's integrals of x and x x^T
+    // are a c and a / 12 (sum v v^T + s s^T).
+    const Vec3 v[3] = { Sub(this->A[t], node.Centre.data()),
+      Sub(this->B[t], node.Centre.data()),
+      Sub(this->C[t], node.Centre.data()) };
+    const Vec3 n = Cross(Sub(v[1], v[0].data()), Sub(v[2], v[0].data())); // 2 a n
+    const Vec3 sum = {
+      v[0][0] + v[1][0] + v[2][0], v[0][1] + v[1][1] + v[2][1], v[0][2] + v[1][2] + v[2][2]
+    };
+    static const int K[6] = { 0, 1, 2, 0, 0, 1 }, L[6] = { 0, 1, 2, 1, 2, 2 };
+    double xx[6];
+    for (int m = 0; m < 6; ++m)
+    {
+      xx[m] = (v[0][K[m]] * v[0][L[m]] + v[1][K[m]] * v[1][L[m]] + v[2][K[m]] * v[2][L[m]] +
+                sum[K[m]] * sum[L[m]]) /
+              12.0;
+    }
+    for (int j = 0; j < 3; ++j)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        node.Moment1[j][k] += 0.5 * n[j] * sum[k] / 3.0;
+      }
+      for (int m = 0; m < 6; ++m)
+      {
+        node.Moment2[j][m] += 0.5 * n[j] * xx[m];
+      }
+    }
+    for (const Vec3& p : v)
+    {
+      node.Radius = std::max(node.Radius, Norm(p));
+    }
+  }
+  if (count > LeafSize)
+  {
+    int axis = 0;
+    for (int d = 1; d < 3; ++d)
+    {
+      if (hi[d] - lo[d] > hi[axis] - lo[axis])
+      {
+        axis = d;
+      }
+    }
+    auto centroid = [&](int32_t t)
+    { return this->A[t][axis] + this->B[t][axis] + this->C[t][axis]; };
+    const int32_t half = count / 2;
+    std::nth_element(order.begin() + first,
+      order.begin() + first + half,
+      order.begin() + first + count,
+      [&](int32_t x, int32_t y) { return centroid(x) < centroid(y); });
+    node.Left = this->BuildNode(first, half, order);
+    node.Right = this->BuildNode(first + half, count - half, order);
+  }
+  this->Nodes[index] = node;
+  return index;
+}
+
+double vtkShapeSimWindingNumber::Evaluate(const double q[3]) const
+{
+  if (this->Nodes.empty())
+  {
+    return 0.0;
+  }
+  const double beta2 = this->Beta * this->Beta;
+  double total = 0.0;
+  int32_t stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0)
+  {
+    const Node& node = this->Nodes[stack[--top]];
+    const Vec3 r = Sub(node.Centre, q); // from q to the node
+    const double r2 = Dot(r, r);
+    if (r2 > beta2 * node.Radius * node.Radius)
+    {
+      // Far field: F(x - q) = (x - q) / |x - q|^3 expanded about the centre,
+      // with r = centre - q and d = x - centre:
+      // F + J d + 1/2 H[d, d], J = I / r^3 - 3 r r^T / r^5,
+      // H_jkl = -3 (d_jk r_l + d_jl r_k + d_kl r_j) / r^5 + 15 r_j r_k r_l / r^7.
+      const double inverse = 1.0 / std::sqrt(r2);
+      const double i3 = inverse * inverse * inverse, i5 = i3 * inverse * inverse,
+                   i7 = i5 * inverse * inverse;
+      double value = Dot(node.Normal, r) * i3;
+      const double(*M)[3] = node.Moment1;
+      const double trace = M[0][0] + M[1][1] + M[2][2];
+      double rMr = 0.0;
+      for (int j = 0; j < 3; ++j)
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          rMr += r[j] * M[j][k] * r[k];
+        }
+      }
+      value += trace * i3 - 3.0 * rMr * i5;
+      // Second order: C_jkl = Moment2[j][kl].
+      const double(*C)[6] = node.Moment2;
+      double jjl = 0.0, jkk = 0.0, rrr = 0.0;
+      for (int j = 0; j < 3; ++j)
+      {
+        // sum_l C_jjl r_l with C_jkl symmetric in k, l.
+        const double* c = C[j];
+        const double row[3][3] = {
+          { c[0], c[3], c[4] }, { c[3], c[1], c[5] }, { c[4], c[5], c[2] }
+        };
+        for (int l = 0; l < 3; ++l)
+        {
+          jjl += row[j][l] * r[l];
+        }
+        jkk += r[j] * (c[0] + c[1] + c[2]);
+        double quadratic = 0.0;
+        for (int k = 0; k < 3; ++k)
+        {
+          for (int l = 0; l < 3; ++l)
+          {
+            quadratic += row[k][l] * r[k] * r[l];
+          }
+        }
+        rrr += r[j] * quadratic;
+      }
+      value += 0.5 * (-3.0 * i5 * (2.0 * jjl + jkk) + 15.0 * i7 * rrr);
+      total += value;
+    }
+    else if (node.Left < 0)
+    {
+      for (int32_t s = node.First; s < node.First + node.Count; ++s)
+      {
+        total += SolidAngle(this->A[s], this->B[s], this->C[s], q);
+      }
+    }
+    else
+    {
+      stack[top++] = node.Left;
+      stack[top++] = node.Right;
+    }
+  }
+  return total * InverseFourPi;
+}
+
+double vtkShapeSimWindingNumber::EvaluateExact(const double q[3]) const
+{
+  double total = 0.0;
+  for (size_t s = 0; s < this->A.size(); ++s)
+  {
+    total += SolidAngle(this->A[s], this->B[s], this->C[s], q);
+  }
+  return total * InverseFourPi;
+}
+
+void vtkShapeSimWindingNumber::EvaluatePoints(int64_t n, const double* points, double* values) const
+{
+  vtkSMPTools::For(0,
+    n,
+    [&](int64_t begin, int64_t end)
+    {
+      for (int64_t i = begin; i < end; ++i)
+      {
+        values[i] = this->Evaluate(points + 3 * i);
+      }
+    });
+}
+
+int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
+  const double origin[3],
+  double h,
+  unsigned char* occupancy,
+  double sign) const
+{
+  const int64_t rows = static_cast<int64_t>(dims[1]) * dims[2];
+  vtkSMPTools::For(0,
+    rows,
+    [&](int64_t begin, int64_t end)
+    {
+      for (int64_t row = begin; row < end; ++row)
+      {
+        const int j = static_cast<int>(row % dims[1]);
+        const int k = static_cast<int>(row / dims[1]);
+        double q[3] = { origin[0], origin[1] + j * h, origin[2] + k * h };
+        unsigned char* out = occupancy + row * dims[0];
+        for (int i = 0; i < dims[0]; ++i)
+        {
+          q[0] = origin[0] + i * h;
+          out[i] = sign * this->Evaluate(q) > 0.5 ? 1 : 0;
+        }
+      }
+    });
+  const int64_t n = rows * dims[0];
+  return std::count(occupancy, occupancy + n, static_cast<unsigned char>(1));
+}
+
+bool vtkShapeSimWindingNumber::ComputeOccupancyMoments(int resolution,
+  double& volume,
+  double centroid[3],
+  double inertia[9]) const
+{
+  volume = 0.0;
+  std::fill(centroid, centroid + 3, 0.0);
+  std::fill(inertia, inertia + 9, 0.0);
+  if (this->Nodes.empty() || resolution < 1)
+  {
+    return false;
+  }
+  double extent = 0.0;
+  for (int d = 0; d < 3; ++d)
+  {
+    extent = std::max(extent, this->BoundsMax[d] - this->BoundsMin[d]);
+  }
+  if (!(extent > 0.0))
+  {
+    return false;
+  }
+  const double h = extent / resolution;
+  int dims[3];
+  double origin[3], centre[3];
+  for (int d = 0; d < 3; ++d)
+  {
+    dims[d] =
+      std::max(1, static_cast<int>(std::ceil((this->BoundsMax[d] - this->BoundsMin[d]) / h)));
+    // Cells centred on the bounds' centre; points are cell centres.
+    centre[d] = 0.5 * (this->BoundsMin[d] + this->BoundsMax[d]);
+    origin[d] = centre[d] - 0.5 * (dims[d] - 1) * h;
+  }
+  std::vector<unsigned char> occupancy(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+  if (this->ComputeOccupancy(dims, origin, h, occupancy.data()) == 0)
+  {
+    return false;
+  }
+  // Sums relative to the bounds' centre (in cell units) lose no digits.
+  double count = 0.0, first[3] = { 0, 0, 0 }, second[3][3] = { { 0 } };
+  size_t index = 0;
+  for (int k = 0; k < dims[2]; ++k)
+  {
+    for (int j = 0; j < dims[1]; ++j)
+    {
+      for (int i = 0; i < dims[0]; ++i, ++index)
+      {
+        if (!occupancy[index])
+        {
+          continue;
+        }
+        const double x[3] = {
+          i - 0.5 * (dims[0] - 1), j - 0.5 * (dims[1] - 1), k - 0.5 * (dims[2] - 1)
+        };
+        count += 1.0;
+        for (int a = 0; a < 3; ++a)
+        {
+          first[a] += x[a];
+          for (int b = 0; b < 3; ++b)
+          {
+            second[a][b] += x[a] * x[b];
+          }
+        }
+      }
+    }
+  }
+  const double cell = h * h * h;
+  volume = count * cell;
+  double mean[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    mean[a] = first[a] / count;
+    centroid[a] = centre[a] + mean[a] * h;
+  }
+  // Second moments about the centroid, plus each cube's own h^2 / 12.
+  double s[3][3];
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int b = 0; b < 3; ++b)
+    {
+      s[a][b] =
+        (second[a][b] - count * mean[a] * mean[b] + (a == b ? count / 12.0 : 0.0)) * cell * h * h;
+    }
+  }
+  const double trace = s[0][0] + s[1][1] + s[2][2];
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int b = 0; b < 3; ++b)
+    {
+      inertia[3 * a + b] = (a == b ? trace : 0.0) - s[a][b];
+    }
+  }
+  return true;
+}
+
+double vtkShapeSimWindingNumber::MaximumNearSurface(int64_t samples) const
+{
+  const int64_t n = static_cast<int64_t>(this->A.size());
+  if (n == 0)
+  {
+    return 0.0;
+  }
+  const int64_t stride = std::max<int64_t>(1, n / std::max<int64_t>(1, samples));
+  std::vector<double> probes;
+  for (int64_t s = 0; s < n; s += stride)
+  {
+    const Vec3 normal =
+      Cross(Sub(this->B[s], this->A[s].data()), Sub(this->C[s], this->A[s].data()));
+    const double length = Norm(normal);
+    if (!(length > 0.0))
+    {
+      continue;
+    }
+    // 1e-3 of the triangle's size off its centroid, on both sides.
+    const double offset = 1e-3 * std::sqrt(0.5 * length) / length;
+    for (double side : { -1.0, 1.0 })
+    {
+      for (int d = 0; d < 3; ++d)
+      {
+        probes.push_back(
+          (this->A[s][d] + this->B[s][d] + this->C[s][d]) / 3.0 + side * offset * normal[d]);
+      }
+    }
+  }
+  std::vector<double> values(probes.size() / 3);
+  this->EvaluatePoints(static_cast<int64_t>(values.size()), probes.data(), values.data());
+  return values.empty() ? 0.0 : *std::max_element(values.begin(), values.end());
+}
+
+bool vtkShapeSimWindingNumber::IsFlagged(vtkPolyData* surface)
+{
+  if (!surface || !surface->GetFieldData())
+  {
+    return false;
+  }
+  vtkDataArray* flag = surface->GetFieldData()->GetArray(GetFlagName());
+  return flag && flag->GetNumberOfTuples() > 0 && flag->GetTuple1(0) != 0.0;
+}
+
+void vtkShapeSimWindingNumber::SetFlag(vtkPolyData* surface)
+{
+  vtkNew<vtkIntArray> flag;
+  flag->SetName(GetFlagName());
+  flag->InsertNextValue(1);
+  surface->GetFieldData()->AddArray(flag);
+}
+
+void vtkShapeSimWindingNumber::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Beta: " << this->Beta << "\n";
+  os << indent << "Triangles: " << this->A.size() << "\n";
+  os << indent << "Nodes: " << this->Nodes.size() << "\n";
+}

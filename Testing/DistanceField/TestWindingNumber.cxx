@@ -1,0 +1,329 @@
+// vtkShapeSimWindingNumber: the tree against the exact sum, and inside/outside
+// (w > 1/2) on surfaces the parity sign cannot handle.
+#include "vtkShapeSimWindingNumber.h"
+
+#include "vtkAppendPolyData.h"
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkNew.h"
+#include "vtkPLYReader.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkSphereSource.h"
+#include "vtkTransform.h"
+#include "vtkTransformPolyDataFilter.h"
+#include "vtkTriangleFilter.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace
+{
+vtkSmartPointer<vtkPolyData> Sphere(double radius = 1.0, const double* centre = nullptr)
+{
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetRadius(radius);
+  if (centre)
+  {
+    sphere->SetCenter(centre[0], centre[1], centre[2]);
+  }
+  sphere->SetThetaResolution(64);
+  sphere->SetPhiResolution(64);
+  vtkNew<vtkTriangleFilter> triangles;
+  triangles->SetInputConnection(sphere->GetOutputPort());
+  triangles->Update();
+  return triangles->GetOutput();
+}
+
+// The triangles of `surface` for which keep(centroid) holds.
+template<typename Keep>
+vtkSmartPointer<vtkPolyData> Filter(vtkPolyData* surface, Keep keep)
+{
+  vtkNew<vtkCellArray> polys;
+  auto it = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+  for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    it->GetCurrentCell(n, ids);
+    double c[3] = { 0, 0, 0 }, p[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      surface->GetPoint(ids[k], p);
+      for (int d = 0; d < 3; ++d)
+      {
+        c[d] += p[d] / 3.0;
+      }
+    }
+    if (keep(c))
+    {
+      polys->InsertNextCell(3, ids);
+    }
+  }
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  out->SetPoints(surface->GetPoints());
+  out->SetPolys(polys);
+  return out;
+}
+
+// Every triangle with its own three points.
+vtkSmartPointer<vtkPolyData> Soup(vtkPolyData* surface)
+{
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkNew<vtkCellArray> polys;
+  auto it = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+  for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    it->GetCurrentCell(n, ids);
+    vtkIdType fresh[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      fresh[k] = points->InsertNextPoint(surface->GetPoint(ids[k]));
+    }
+    polys->InsertNextCell(3, fresh);
+  }
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  out->SetPoints(points);
+  out->SetPolys(polys);
+  return out;
+}
+
+vtkSmartPointer<vtkPolyData> Append(vtkPolyData* a, vtkPolyData* b)
+{
+  vtkNew<vtkAppendPolyData> append;
+  append->AddInputData(a);
+  append->AddInputData(b);
+  append->Update();
+  return append->GetOutput();
+}
+
+std::vector<std::array<double, 3>> RandomPoints(int n, double lo, double hi, unsigned seed)
+{
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> u(lo, hi);
+  std::vector<std::array<double, 3>> points(n);
+  for (auto& p : points)
+  {
+    p = { u(random), u(random), u(random) };
+  }
+  return points;
+}
+
+double Radius(const std::array<double, 3>& p)
+{
+  return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+}
+
+// Largest |fast - exact| over `points`.
+double MaximumError(const vtkShapeSimWindingNumber* w,
+  const std::vector<std::array<double, 3>>& points)
+{
+  double worst = 0.0;
+  for (const auto& p : points)
+  {
+    worst = std::max(worst, std::abs(w->Evaluate(p.data()) - w->EvaluateExact(p.data())));
+  }
+  return worst;
+}
+}
+
+TEST(WindingNumber, SphereInsideOneOutsideZero)
+{
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(Sphere()));
+  const double inside[3] = { 0.1, -0.2, 0.3 }, outside[3] = { 1.5, 0.2, 0.0 };
+  EXPECT_NEAR(w->EvaluateExact(inside), 1.0, 1e-12);
+  EXPECT_NEAR(w->EvaluateExact(outside), 0.0, 1e-12);
+  EXPECT_NEAR(w->Evaluate(inside), 1.0, 1e-2);
+  EXPECT_NEAR(w->Evaluate(outside), 0.0, 1e-2);
+}
+
+TEST(WindingNumber, TreeMatchesExactSum)
+{
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(Sphere()));
+  auto points = RandomPoints(2000, -2.0, 2.0, 1);
+  // Also close to the surface, on both sides.
+  for (const auto& p : RandomPoints(2000, -1.0, 1.0, 2))
+  {
+    const double r = Radius(p);
+    if (r > 1e-3)
+    {
+      const double s = (points.size() % 2 ? 1.01 : 0.99) / r;
+      points.push_back({ p[0] * s, p[1] * s, p[2] * s });
+    }
+  }
+  // The far field's truncation error falls like Beta^-3 (second order).
+  const double error = MaximumError(w, points);
+  w->SetBeta(4.0);
+  const double error4 = MaximumError(w, points);
+  std::cout << "sphere, " << w->GetNumberOfTriangles()
+            << " triangles: max |fast - exact| at Beta 2: " << error << ", Beta 4: " << error4
+            << "\n";
+  EXPECT_LT(error, 1e-2);
+  EXPECT_LT(error4, 2e-3);
+}
+
+TEST(WindingNumber, TreeMatchesExactSumOnABone)
+{
+  const std::string file = std::string(SHAPESIM_SHARED_DATA) + "/bones/MC22/femur_r.ply";
+  vtkNew<vtkPLYReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  vtkPolyData* bone = reader->GetOutput();
+  ASSERT_GT(bone->GetNumberOfPolys(), 0) << file;
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(bone));
+  double b[6];
+  bone->GetBounds(b);
+  std::vector<std::array<double, 3>> points;
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < 1000; ++i)
+  {
+    points.push_back({ b[0] + u(random) * (b[1] - b[0]),
+      b[2] + u(random) * (b[3] - b[2]),
+      b[4] + u(random) * (b[5] - b[4]) });
+  }
+  // And 1e-3 of the box off some vertices.
+  const double offset = 1e-3 * (b[1] - b[0]);
+  for (vtkIdType i = 0; i < bone->GetNumberOfPoints(); i += bone->GetNumberOfPoints() / 500)
+  {
+    const double* p = bone->GetPoint(i);
+    points.push_back({ p[0] + offset, p[1] - offset, p[2] + offset });
+  }
+  const double error = MaximumError(w, points);
+  w->SetBeta(4.0);
+  const double error4 = MaximumError(w, points);
+  std::cout << "femur, " << w->GetNumberOfTriangles()
+            << " triangles: max |fast - exact| at Beta 2: " << error << ", Beta 4: " << error4
+            << " over " << points.size() << " points\n";
+  EXPECT_LT(error, 1e-2);
+  EXPECT_LT(error4, 2e-3);
+}
+
+// Occupancy (w > 1/2) of `surface` at points clearly inside (r < 0.8) and
+// outside (r > 1.2) of the unit sphere, which the defects leave unchanged
+// (below `top`: a large hole is spanned near the plane of its rim).
+void ExpectUnitSphereOccupancy(vtkPolyData* surface, const char* what, double top = 2.0)
+{
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(surface)) << what;
+  int wrong = 0, tested = 0;
+  for (const auto& p : RandomPoints(3000, -1.6, 1.6, 4))
+  {
+    const double r = Radius(p);
+    if ((r < 0.8 && p[2] < top) || r > 1.2)
+    {
+      ++tested;
+      wrong += (w->Evaluate(p.data()) > 0.5) != (r < 1.0) ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(wrong, 0) << what << " (" << tested << " points)";
+}
+
+TEST(WindingNumber, OccupancyOfDefectiveSpheres)
+{
+  auto sphere = Sphere();
+  ExpectUnitSphereOccupancy(sphere, "closed");
+  // Holes: caps of about 1 %, 10 % and 30 % of the area removed (z > 1 - 2f).
+  for (double f : { 0.01, 0.1, 0.3 })
+  {
+    ExpectUnitSphereOccupancy(Filter(sphere, [f](const double* c) { return c[2] < 1.0 - 2.0 * f; }),
+      ("hole " + std::to_string(f)).c_str(),
+      1.0 - 2.0 * f - 0.1);
+  }
+  ExpectUnitSphereOccupancy(Soup(sphere), "unmerged soup");
+  // A duplicated sheet: a patch of the surface twice.
+  ExpectUnitSphereOccupancy(
+    Append(sphere, Filter(sphere, [](const double* c) { return c[0] > 0.5; })), "duplicated sheet");
+  // Two coincident copies as soup (w = 2 inside).
+  ExpectUnitSphereOccupancy(Append(Soup(sphere), Soup(sphere)), "two copies");
+  // A smaller shell nested inside, wound the same way (w = 2 inside it).
+  ExpectUnitSphereOccupancy(Append(sphere, Sphere(0.5)), "nested shell");
+}
+
+TEST(WindingNumber, OverlappingShellsGiveTheUnion)
+{
+  const double c1[3] = { -0.4, 0, 0 }, c2[3] = { 0.4, 0, 0 };
+  auto both = Append(Sphere(1.0, c1), Sphere(1.0, c2));
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(both));
+  int wrong = 0;
+  for (const auto& p : RandomPoints(3000, -1.6, 1.6, 5))
+  {
+    const double d1 = std::hypot(p[0] - c1[0], p[1], p[2]);
+    const double d2 = std::hypot(p[0] - c2[0], p[1], p[2]);
+    if (std::abs(d1 - 1.0) > 0.1 && std::abs(d2 - 1.0) > 0.1)
+    {
+      wrong += (w->Evaluate(p.data()) > 0.5) != (d1 < 1.0 || d2 < 1.0) ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(WindingNumber, FlatSheetEnclosesNothing)
+{
+  // A flat disk (the sphere's faces flattened onto z = 0 from the lower half):
+  // w stays below 1/2 on both sides.
+  auto sphere = Sphere();
+  auto lower = Filter(sphere, [](const double* c) { return c[2] < 0.0; });
+  vtkNew<vtkPoints> flat;
+  flat->DeepCopy(lower->GetPoints());
+  for (vtkIdType i = 0; i < flat->GetNumberOfPoints(); ++i)
+  {
+    double p[3];
+    flat->GetPoint(i, p);
+    flat->SetPoint(i, p[0], p[1], 0.0);
+  }
+  lower->SetPoints(flat);
+  vtkNew<vtkShapeSimWindingNumber> disk;
+  ASSERT_TRUE(disk->SetSurface(lower));
+  EXPECT_LT(disk->MaximumNearSurface(), 0.5);
+  vtkNew<vtkShapeSimWindingNumber> closed;
+  ASSERT_TRUE(closed->SetSurface(sphere));
+  EXPECT_GT(closed->MaximumNearSurface(), 0.9);
+  // A bowl (hemisphere) holds a volume: w > 1/2 below its rim's plane.
+  vtkNew<vtkShapeSimWindingNumber> bowl;
+  ASSERT_TRUE(bowl->SetSurface(Filter(sphere, [](const double* c) { return c[2] < 0.0; })));
+  EXPECT_GT(bowl->MaximumNearSurface(), 0.8);
+  const double below[3] = { 0, 0, -0.5 }, above[3] = { 0, 0, 0.5 };
+  EXPECT_GT(bowl->Evaluate(below), 0.5);
+  EXPECT_LT(bowl->Evaluate(above), 0.5);
+}
+
+TEST(WindingNumber, OccupancyMomentsOfASphere)
+{
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(Sphere()));
+  double volume, centroid[3], inertia[9];
+  ASSERT_TRUE(w->ComputeOccupancyMoments(64, volume, centroid, inertia));
+  // The 64 x 64 tessellation's volume, about 4.18 (4/3 pi = 4.189).
+  EXPECT_NEAR(volume, 4.0 / 3.0 * M_PI, 0.02);
+  for (int d = 0; d < 3; ++d)
+  {
+    EXPECT_NEAR(centroid[d], 0.0, 1e-3);
+  }
+  // 2/5 m r^2 for a ball of unit radius.
+  EXPECT_NEAR(inertia[0], 0.4 * 4.0 / 3.0 * M_PI, 0.02);
+  EXPECT_NEAR(inertia[1], 0.0, 1e-3);
+}
+
+TEST(WindingNumber, NoTriangles)
+{
+  vtkNew<vtkShapeSimWindingNumber> w;
+  vtkNew<vtkPolyData> empty;
+  EXPECT_FALSE(w->SetSurface(empty));
+  const double q[3] = { 0, 0, 0 };
+  EXPECT_EQ(w->Evaluate(q), 0.0);
+  EXPECT_EQ(w->MaximumNearSurface(), 0.0);
+}
