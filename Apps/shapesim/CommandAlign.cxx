@@ -101,6 +101,7 @@ Command RegisterAlignCommand(CLI::App& app)
     ->check(CLI::Range(1, 100000))
     ->capture_default_str();
   AddCommonOptions(command.Sub, options->Common);
+  AddStrictOption(command.Sub);
 
   command.Run = [options]()
   {

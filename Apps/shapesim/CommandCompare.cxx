@@ -243,6 +243,7 @@ Command RegisterCompareCommand(CLI::App& app)
       "Degrees between the rotations tried about a near-symmetry axis")
     ->check(CLI::Range(0.1, 90.0));
   AddCommonOptions(sub, options->Common);
+  AddStrictOption(sub);
 
   auto run = [options]() -> int
   {

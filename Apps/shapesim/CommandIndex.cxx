@@ -407,6 +407,7 @@ Command RegisterIndexCommand(CLI::App& app)
     options->SkipBad,
     "Index the readable files and list the others in the JSON (default: stop at the first)");
   AddCommonOptions(sub, options->Common);
+  AddStrictOption(sub);
   return { sub, [options, sub] { return RunIndex(*options, sub); } };
 }
 }

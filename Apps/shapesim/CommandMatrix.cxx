@@ -606,6 +606,7 @@ Command RegisterMatrixCommand(CLI::App& app)
     ->check(CLI::Range(4, 1024));
   sub->add_option("--bins", options->Bins, "Histogram bins (at most 254)")->capture_default_str();
   AddCommonOptions(sub, options->Common);
+  AddStrictOption(sub);
   return { sub, [options] { return RunMatrix(*options); } };
 }
 }

@@ -18,6 +18,8 @@ nlohmann::json ReportJson(const vtkShapeSimSurfaceReport& report)
   nlohmann::json json;
   json["watertight"] = report.Watertight;
   json["reoriented"] = report.Reoriented;
+  json["inside_outside"] =
+    report.InsideOutsideByWindingNumber ? "winding_number" : "closed_surface";
   json["components"] = nlohmann::json::array();
   for (const auto& c : report.Components)
   {
@@ -60,6 +62,10 @@ void PrintSummary(const LoadedSurface& loaded)
             << "  watertight as read: " << (r.Watertight ? "yes" : "no")
             << ", reoriented: " << (r.Reoriented ? "yes" : "no") << ", components "
             << r.Components.size() << "\n";
+  if (r.InsideOutsideByWindingNumber)
+  {
+    std::cout << "  inside/outside by winding number (not certified closed)\n";
+  }
   for (const auto& d : r.Defects)
   {
     std::cout << "  defect " << d.Kind << " x" << d.Count << ": " << d.Action << "\n";
@@ -83,6 +89,7 @@ Command RegisterPropsCommand(CLI::App& app)
       "MESH", options->Mesh, "Surface mesh: .stl (ascii/binary), .ply, .obj, .off, .vtp, .vtk")
     ->required();
   AddCommonOptions(command.Sub, options->Common);
+  AddStrictOption(command.Sub);
   command.Run = [options]()
   {
     const LoadedSurface loaded = LoadValidatedSurface(options->Mesh);

@@ -260,6 +260,7 @@ Command RegisterSdfCommand(CLI::App& app)
     "Sample the surface in its canonical pose (unit volume, principal axes) on a grid "
     "symmetric about the origin");
   AddCommonOptions(command.Sub, options->Common);
+  AddStrictOption(command.Sub);
   command.Run = [options]() { return RunSdf(*options); };
   return command;
 }

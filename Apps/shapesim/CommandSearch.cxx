@@ -396,6 +396,7 @@ Command RegisterSearchCommand(CLI::App& app)
     ->capture_default_str()
     ->check(CLI::IsMember({ "rigid", "rotation", "none" }));
   AddCommonOptions(sub, options->Common);
+  AddStrictOption(sub);
   return { sub, [options, sub] { return RunSearch(*options, sub); } };
 }
 }

@@ -20,9 +20,28 @@
 
 namespace shapesim
 {
-// Validator settings (defaults are vtkShapeSimSurfaceValidator's).
+// --strict of the subcommands that load meshes (AddStrictOption): refuse every
+// surface that cannot be certified closed, as before the winding-number path.
+inline bool& StrictSurfaces()
+{
+  static bool strict = false;
+  return strict;
+}
+
+inline void AddStrictOption(CLI::App* sub)
+{
+  sub->add_flag("--strict",
+    StrictSurfaces(),
+    "Refuse surfaces that cannot be certified closed (large holes, non-orientable or "
+    "unpaired non-manifold edges) instead of deciding inside/outside by winding number");
+}
+
+// Validator settings (defaults are vtkShapeSimSurfaceValidator's, except that
+// surfaces not certified closed are kept with inside/outside by winding number
+// unless --strict).
 struct SurfaceOptions
 {
+  bool Strict = StrictSurfaces();
   double MergeTolerance = 1e-7;           // x bounding-box diagonal
   double MaxHolePerimeterFraction = 0.1;  // x component diagonal
   double MaxDebrisAreaFraction = 0.01;    // x total area
@@ -34,7 +53,9 @@ struct LoadedSurface
 {
   std::string File;
   std::string Format;
-  vtkSmartPointer<vtkPolyData> Surface; // closed, consistently oriented triangles
+  // Closed, consistently oriented triangles, or (Report.InsideOutsideByWindingNumber,
+  // field-data flag of the same name) triangles whose inside is w > 1/2.
+  vtkSmartPointer<vtkPolyData> Surface;
   vtkShapeSimSurfaceReport Report;
 };
 
@@ -47,6 +68,7 @@ inline LoadedSurface LoadValidatedSurface(const std::string& path,
   loader->GetValidator()->SetMaxDebrisAreaFraction(options.MaxDebrisAreaFraction);
   loader->GetValidator()->SetMaxDebrisVolumeFraction(options.MaxDebrisVolumeFraction);
   loader->GetValidator()->SetMinDebrisDistanceFraction(options.MinDebrisDistanceFraction);
+  loader->GetValidator()->SetWindingNumberFallback(!options.Strict);
   LoadedSurface loaded;
   loaded.File = path;
   loaded.Surface = loader->Load(path);

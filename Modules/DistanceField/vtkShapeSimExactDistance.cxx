@@ -1,9 +1,11 @@
 #include "vtkShapeSimExactDistance.h"
 
 #include "vtkShapeSimTriangleBVH.h"
+#include "vtkShapeSimWindingNumber.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
@@ -256,9 +258,26 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
   };
 
   const vtkIdType total = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
+  // With SignByWindingNumber the votes are +1 inside / -1 outside by w > 1/2.
   std::vector<int8_t> votes(total, 0);
   auto vote = [&]()
   {
+    if (this->SignByWindingNumber)
+    {
+      static_assert(sizeof(Vec3) == 3 * sizeof(double), "points must be packed");
+      vtkNew<vtkShapeSimWindingNumber> winding;
+      winding->SetTriangles(static_cast<int64_t>(mesh.Points.size()),
+        mesh.Points.front().data(),
+        static_cast<int64_t>(mesh.Triangles.size()),
+        mesh.Triangles.front().data());
+      std::vector<unsigned char> inside(total);
+      winding->ComputeOccupancy(dims, origin, h, inside.data());
+      for (vtkIdType i = 0; i < total; ++i)
+      {
+        votes[i] = inside[i] ? 1 : -1;
+      }
+      return;
+    }
     // The longest axis first: its lines are the fewest.
     int axes[3] = { 0, 1, 2 };
     std::stable_sort(axes, axes + 3, [&](int a, int b) { return dims[a] > dims[b]; });
@@ -381,6 +400,7 @@ void vtkShapeSimExactDistance::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Surface: " << this->Surface.Get() << "\n";
   os << indent << "SurfaceClosed: " << this->SurfaceClosed << "\n";
+  os << indent << "SignByWindingNumber: " << this->SignByWindingNumber << "\n";
   os << indent << "MaximumDistance: " << this->MaximumDistance << "\n";
   os << indent << "Piece: " << this->Piece << " of " << this->NumberOfPieces << "\n";
   os << indent << "NumberOfInconsistentLines: " << this->NumberOfInconsistentLines << "\n";

@@ -11,6 +11,11 @@
 // Parity ignores the triangles' winding, so patches wound the wrong way are
 // harmless; shapes that overlap themselves are not supported. Multithreaded
 // with vtkSMPTools.
+//
+// SignByWindingNumber replaces the votes by the generalised winding number
+// (vtkShapeSimWindingNumber, inside where w > 1/2): for surfaces that are not
+// closed (large holes, non-orientable or non-manifold patches, overlapping
+// shells), as flagged by vtkShapeSimSurfaceValidator.
 #ifndef vtkShapeSimExactDistance_h
 #define vtkShapeSimExactDistance_h
 
@@ -38,6 +43,11 @@ public:
   vtkSetMacro(SurfaceClosed, bool);
   vtkGetMacro(SurfaceClosed, bool);
   vtkBooleanMacro(SurfaceClosed, bool);
+
+  // Sign from the winding number instead of the crossing votes (default off).
+  vtkSetMacro(SignByWindingNumber, bool);
+  vtkGetMacro(SignByWindingNumber, bool);
+  vtkBooleanMacro(SignByWindingNumber, bool);
 
   // Distances are exact up to MaximumDistance; points farther from the surface
   // get +/- MaximumDistance (their distance is not computed, which is what
@@ -81,6 +91,7 @@ protected:
   vtkSmartPointer<vtkPolyData> Surface;
   std::function<void(double)> ProgressCallback;
   bool SurfaceClosed = false;
+  bool SignByWindingNumber = false;
   double MaximumDistance = std::numeric_limits<double>::infinity();
   int Piece = 0;
   int NumberOfPieces = 1;

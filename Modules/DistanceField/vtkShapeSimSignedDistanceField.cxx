@@ -3,6 +3,7 @@
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimExactDistance.h"
+#include "vtkShapeSimWindingNumber.h"
 #include "vtkShapeSimZBufferDistance.h"
 
 #include "vtkCellArray.h"
@@ -281,6 +282,9 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
   output->SetSpacing(spacing);
   output->SetOrigin(origin);
 
+  // Surfaces the validator could not certify closed are signed by winding
+  // number (the flag is read before triangulating, which drops field data).
+  const bool windingNumber = vtkShapeSimWindingNumber::IsFlagged(input);
   // Triangles only; polygons and strips are split.
   vtkSmartPointer<vtkPolyData> triangles = input;
   if (input->GetNumberOfStrips() > 0 || input->GetPolys()->IsHomogeneous() != 3)
@@ -310,7 +314,7 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
     triangles = merge->GetOutput();
     openEdges = CountOpenEdges(triangles);
   }
-  if (openEdges > 0)
+  if (openEdges > 0 && !(windingNumber && this->Backend == Exact))
   {
     if (this->Backend == ZBuffer)
     {
@@ -353,6 +357,7 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
     vtkNew<vtkShapeSimExactDistance> exact;
     exact->SetSurface(triangles);
     exact->SetSurfaceClosed(openEdges == 0);
+    exact->SetSignByWindingNumber(windingNumber);
     exact->SetMaximumDistance(this->MaximumDistance);
     exact->SetPiece(this->Piece);
     exact->SetNumberOfPieces(this->NumberOfPieces);

@@ -351,25 +351,103 @@ int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
   unsigned char* occupancy,
   double sign) const
 {
-  const int64_t rows = static_cast<int64_t>(dims[1]) * dims[2];
+  // w jumps only across triangles and is harmonic elsewhere. Blocks of
+  // Block^3 points: w is evaluated at the blocks' corners; a block that no
+  // triangle's bounding box (grown by h) touches and whose corners are all
+  // clearly on one side (beyond 1/4 from the threshold) takes that side,
+  // every other block is evaluated point by point.
+  constexpr int Block = 4;
+  int blocks[3], corners[3];
+  for (int d = 0; d < 3; ++d)
+  {
+    blocks[d] = (dims[d] + Block - 1) / Block;
+    corners[d] = blocks[d] + 1;
+  }
+  const int64_t numberOfBlocks = static_cast<int64_t>(blocks[0]) * blocks[1] * blocks[2];
+  std::vector<unsigned char> touched(numberOfBlocks, 0);
+  for (size_t t = 0; t < this->A.size(); ++t)
+  {
+    int lo[3], hi[3];
+    for (int d = 0; d < 3; ++d)
+    {
+      const double a = std::min({ this->A[t][d], this->B[t][d], this->C[t][d] }) - h;
+      const double b = std::max({ this->A[t][d], this->B[t][d], this->C[t][d] }) + h;
+      lo[d] = std::max(0, static_cast<int>(std::floor((a - origin[d]) / (h * Block))));
+      hi[d] = std::min(blocks[d] - 1, static_cast<int>(std::floor((b - origin[d]) / (h * Block))));
+    }
+    for (int k = lo[2]; k <= hi[2]; ++k)
+    {
+      for (int j = lo[1]; j <= hi[1]; ++j)
+      {
+        for (int i = lo[0]; i <= hi[0]; ++i)
+        {
+          touched[i + static_cast<int64_t>(blocks[0]) * (j + static_cast<int64_t>(blocks[1]) * k)] =
+            1;
+        }
+      }
+    }
+  }
+  const int64_t numberOfCorners = static_cast<int64_t>(corners[0]) * corners[1] * corners[2];
+  std::vector<double> corner(numberOfCorners);
   vtkSMPTools::For(0,
-    rows,
+    numberOfCorners,
     [&](int64_t begin, int64_t end)
     {
-      for (int64_t row = begin; row < end; ++row)
+      for (int64_t c = begin; c < end; ++c)
       {
-        const int j = static_cast<int>(row % dims[1]);
-        const int k = static_cast<int>(row / dims[1]);
-        double q[3] = { origin[0], origin[1] + j * h, origin[2] + k * h };
-        unsigned char* out = occupancy + row * dims[0];
-        for (int i = 0; i < dims[0]; ++i)
+        const int64_t i = c % corners[0], j = (c / corners[0]) % corners[1],
+                      k = c / (static_cast<int64_t>(corners[0]) * corners[1]);
+        const double q[3] = {
+          origin[0] + i * Block * h, origin[1] + j * Block * h, origin[2] + k * Block * h
+        };
+        corner[c] = sign * this->Evaluate(q);
+      }
+    });
+  vtkSMPTools::For(0,
+    numberOfBlocks,
+    [&](int64_t begin, int64_t end)
+    {
+      for (int64_t b = begin; b < end; ++b)
+      {
+        const int bi = static_cast<int>(b % blocks[0]);
+        const int bj = static_cast<int>((b / blocks[0]) % blocks[1]);
+        const int bk = static_cast<int>(b / (static_cast<int64_t>(blocks[0]) * blocks[1]));
+        int side = -1; // 0 or 1 when the whole block is on one side
+        if (!touched[b])
         {
-          q[0] = origin[0] + i * h;
-          out[i] = sign * this->Evaluate(q) > 0.5 ? 1 : 0;
+          double lo = 1e300, hi = -1e300;
+          for (int c = 0; c < 8; ++c)
+          {
+            const double w =
+              corner[(bi + (c & 1)) + static_cast<int64_t>(corners[0]) *
+                                        ((bj + ((c >> 1) & 1)) +
+                                          static_cast<int64_t>(corners[1]) * (bk + (c >> 2)))];
+            lo = std::min(lo, w);
+            hi = std::max(hi, w);
+          }
+          side = lo > 0.75 ? 1 : (hi < 0.25 ? 0 : -1);
+        }
+        for (int k = bk * Block; k < std::min(dims[2], (bk + 1) * Block); ++k)
+        {
+          for (int j = bj * Block; j < std::min(dims[1], (bj + 1) * Block); ++j)
+          {
+            unsigned char* out =
+              occupancy + static_cast<int64_t>(dims[0]) * (j + static_cast<int64_t>(dims[1]) * k);
+            for (int i = bi * Block; i < std::min(dims[0], (bi + 1) * Block); ++i)
+            {
+              if (side >= 0)
+              {
+                out[i] = static_cast<unsigned char>(side);
+                continue;
+              }
+              const double q[3] = { origin[0] + i * h, origin[1] + j * h, origin[2] + k * h };
+              out[i] = sign * this->Evaluate(q) > 0.5 ? 1 : 0;
+            }
+          }
         }
       }
     });
-  const int64_t n = rows * dims[0];
+  const int64_t n = static_cast<int64_t>(dims[0]) * dims[1] * dims[2];
   return std::count(occupancy, occupancy + n, static_cast<unsigned char>(1));
 }
 

@@ -1,6 +1,7 @@
 #include "vtkShapeSimMassProperties.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimWindingNumber.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
@@ -8,6 +9,7 @@
 #include "vtkFieldData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
@@ -180,8 +182,23 @@ int vtkShapeSimMassProperties::RequestData(vtkInformation*,
     return 0;
   }
 
-  const double volume = sums.SixVolume.Value() / 6.0;
+  double volume = sums.SixVolume.Value() / 6.0;
   this->Area = 0.5 * sums.TwiceArea.Value();
+  if (vtkShapeSimWindingNumber::IsFlagged(input))
+  {
+    // Not a closed surface: the solid is {w > 1/2}, summed over a grid.
+    vtkNew<vtkShapeSimWindingNumber> winding;
+    double c[3], tensor[9];
+    if (!winding->SetSurface(input) ||
+        !winding->ComputeOccupancyMoments(this->OccupancyResolution, volume, c, tensor))
+    {
+      vtkErrorMacro("the surface encloses nothing (no point has a winding number above 1/2)");
+      this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+      return 0;
+    }
+    this->Volume = volume;
+    return this->Finish(c, tensor, output) ? 1 : 0;
+  }
   if (!(volume > 0.0) || !std::isfinite(volume))
   {
     vtkErrorMacro("the surface encloses no positive volume (volume "
@@ -207,9 +224,26 @@ int vtkShapeSimMassProperties::RequestData(vtkInformation*,
   const double c12 = sums.Second[5].Value() / 120.0;
   covariance << c00, c01, c02, c01, c11, c12, c02, c12, c22;
   covariance -= volume * r * r.transpose();
-  const Eigen::Matrix3d inertia = covariance.trace() * Eigen::Matrix3d::Identity() - covariance;
+  const Eigen::Matrix3d tensor = covariance.trace() * Eigen::Matrix3d::Identity() - covariance;
+  const Eigen::Vector3d centre = origin + r;
+  double c[3], t[9];
+  for (int i = 0; i < 3; ++i)
+  {
+    c[i] = centre[i];
+    for (int j = 0; j < 3; ++j)
+    {
+      t[3 * i + j] = tensor(i, j);
+    }
+  }
+  return this->Finish(c, t, output) ? 1 : 0;
+}
 
-  const Eigen::Vector3d centroid = origin + r;
+bool vtkShapeSimMassProperties::Finish(const double centroid[3],
+  const double tensor[9],
+  vtkPolyData* output)
+{
+  const Eigen::Matrix3d inertia =
+    Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(tensor);
   for (int i = 0; i < 3; ++i)
   {
     this->Centroid[i] = centroid[i];
@@ -224,7 +258,7 @@ int vtkShapeSimMassProperties::RequestData(vtkInformation*,
   {
     vtkErrorMacro("eigen decomposition of the inertia tensor failed");
     this->SetErrorCode(vtkShapeSimErrorCode::InternalFailure);
-    return 0;
+    return false;
   }
   // Eigen sorts eigenvalues ascending. Signs: the largest component of the
   // first two axes positive (deterministic), the third their cross product.
@@ -255,7 +289,7 @@ int vtkShapeSimMassProperties::RequestData(vtkInformation*,
   fd->AddArray(MakeArray("InertiaTensor", 9, this->InertiaTensor));
   fd->AddArray(MakeArray("PrincipalMoments", 3, this->PrincipalMoments));
   fd->AddArray(MakeArray("PrincipalAxes", 9, this->PrincipalAxes));
-  return 1;
+  return true;
 }
 
 //------------------------------------------------------------------------------
@@ -289,6 +323,7 @@ void vtkShapeSimMassProperties::GetPrincipalAxis(int k, double axis[3]) const
 void vtkShapeSimMassProperties::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
+  os << indent << "OccupancyResolution: " << this->OccupancyResolution << "\n";
   os << indent << "Volume: " << this->Volume << "\n";
   os << indent << "Area: " << this->Area << "\n";
   os << indent << "Centroid: (" << this->Centroid[0] << ", " << this->Centroid[1] << ", "

@@ -14,6 +14,13 @@
 // PrincipalAxes (9: row k is the unit axis of moment k). The axes form a
 // right-handed frame. Errors (vtkShapeSimErrorCode::BadInput): no triangles,
 // or a volume that is not positive (open, inside-out or degenerate surface).
+//
+// A surface flagged InsideOutsideByWindingNumber (vtkShapeSimWindingNumber;
+// set by vtkShapeSimSurfaceValidator on surfaces it could not certify
+// closed) is not closed, so the divergence theorem does not apply: volume,
+// centroid and inertia are then midpoint sums of {w > 1/2} over cubic cells,
+// OccupancyResolution along the longest side of the bounds (area: the
+// triangles').
 #ifndef vtkShapeSimMassProperties_h
 #define vtkShapeSimMassProperties_h
 
@@ -26,6 +33,11 @@ public:
   static vtkShapeSimMassProperties* New();
   vtkTypeMacro(vtkShapeSimMassProperties, vtkPolyDataAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // Cells along the longest side for surfaces flagged for the winding
+  // number (see above). Default 128.
+  vtkSetClampMacro(OccupancyResolution, int, 8, 4096);
+  vtkGetMacro(OccupancyResolution, int);
 
   // Results of the last update (zero before a successful one).
   double GetVolume() const { return this->Volume; }
@@ -55,7 +67,10 @@ private:
   void operator=(const vtkShapeSimMassProperties&) = delete;
 
   void Reset();
+  // Principal moments and axes of `inertia`, results and field data.
+  bool Finish(const double centroid[3], const double inertia[9], vtkPolyData* output);
 
+  int OccupancyResolution = 128;
   double Volume = 0.0;
   double Area = 0.0;
   double Centroid[3] = { 0, 0, 0 };

@@ -3,6 +3,7 @@
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimWindingNumber.h"
 
 #include "vtkImageStencilData.h"
 #include "vtkInformation.h"
@@ -95,9 +96,39 @@ public:
 };
 
 // Scan-converts a closed surface onto the grid (voxel centres inside).
-BitGrid Voxelise(vtkPolyData* mesh, const Grid& grid)
+// `windingNumber`: the mesh is not closed, inside is w > 1/2 (times
+// `orientation`, -1 for a mirrored copy, whose winding is reversed).
+BitGrid Voxelise(vtkPolyData* mesh, const Grid& grid, bool windingNumber, double orientation = 1.0)
 {
   BitGrid bits(grid);
+  if (windingNumber)
+  {
+    vtkNew<vtkShapeSimWindingNumber> winding;
+    winding->SetSurface(mesh);
+    const int dims[3] = { bits.Nx, bits.Ny, bits.Nz };
+    double origin[3];
+    for (int d = 0; d < 3; ++d)
+    {
+      origin[d] = (0.5 - grid.Half[d]) * grid.Spacing;
+    }
+    std::vector<unsigned char> inside(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+    winding->ComputeOccupancy(dims, origin, grid.Spacing, inside.data(), orientation);
+    size_t index = 0;
+    for (int k = 0; k < bits.Nz; ++k)
+    {
+      for (int j = 0; j < bits.Ny; ++j)
+      {
+        for (int i = 0; i < bits.Nx; ++i, ++index)
+        {
+          if (inside[index])
+          {
+            bits.Set(i, j, k);
+          }
+        }
+      }
+    }
+    return bits;
+  }
   vtkNew<vtkPolyDataToImageStencil> stencilizer;
   stencilizer->SetInputData(mesh);
   double origin[3];
@@ -510,8 +541,10 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
   this->VoxelSize = grid.Spacing;
   const double voxelVolume = std::pow(grid.Spacing, 3);
 
-  const BitGrid occupancyB = Voxelise(canonicalB, grid);
-  const BitGrid occupancyA = Voxelise(canonicalA, grid);
+  const bool windingA = vtkShapeSimWindingNumber::IsFlagged(inputs[0]);
+  const bool windingB = vtkShapeSimWindingNumber::IsFlagged(inputs[1]);
+  const BitGrid occupancyB = Voxelise(canonicalB, grid, windingB);
+  const BitGrid occupancyA = Voxelise(canonicalA, grid, windingA);
   if (occupancyA.Count() == 0 || occupancyB.Count() == 0)
   {
     vtkErrorMacro("a surface covers no voxel of the common grid");
@@ -575,7 +608,7 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
     BitGrid rotated;
     if (!(SnapSignedPermutation(q) && Permute(occupancyA, q, rotated)))
     {
-      rotated = Voxelise(Rotated(canonicalA, q), grid);
+      rotated = Voxelise(Rotated(canonicalA, q), grid, windingA, q.determinant() < 0 ? -1.0 : 1.0);
     }
     const BitGrid rotatedMirror = MirrorX(rotated);
     for (const auto& s : flips)

@@ -39,11 +39,16 @@ struct vtkShapeSimSurfaceReport
 
   bool Watertight = false; // of the input as given: closed, manifold, consistently oriented
   bool Reoriented = false; // some faces or whole components were flipped
+  // Not certified closed (holes left open, non-orientable or unpaired
+  // non-manifold edges): inside/outside and Volume come from the generalised
+  // winding number (w > 1/2), and downstream filters must use it too (the
+  // output carries the field-data flag InsideOutsideByWindingNumber = 1).
+  bool InsideOutsideByWindingNumber = false;
   vtkIdType InputPoints = 0;
   vtkIdType InputFaces = 0;
   vtkIdType Points = 0; // of the repaired surface
   vtkIdType Faces = 0;
-  double Volume = 0.0; // signed, of the repaired surface
+  double Volume = 0.0; // signed, of the repaired surface (of {w > 1/2}: see above)
   double Area = 0.0;
   std::vector<Component> Components;
   std::vector<Defect> Defects;

@@ -2,6 +2,7 @@
 #include "vtkShapeSimTriangles.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimWindingNumber.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
@@ -234,6 +235,8 @@ struct Parameters
   double MaxDebrisAreaFraction;
   double MaxDebrisVolumeFraction;
   double MinDebrisDistanceFraction;
+  bool WindingNumberFallback;
+  int OccupancyResolution;
 };
 
 class Validation
@@ -248,6 +251,8 @@ public:
   std::vector<Vec3> Points;
   std::vector<Triangle> Triangles;
   std::vector<vtkIdType> ComponentOfFace;
+  // Not certified closed: inside/outside (and the volume) by winding number.
+  bool UseWindingNumber = false;
 
   void Run(vtkPolyData* input);
 
@@ -266,6 +271,11 @@ private:
   void CheckClosed();
   void RemoveFarDebris();
   void OrientComponents();
+  void FindOverlaps(const std::vector<std::vector<vtkIdType>>& units,
+    const std::vector<double>& unitVolume,
+    const std::vector<char>& unitCavity,
+    const std::vector<Eigen::AlignedBox3d>& boxes);
+  void VolumeByWindingNumber();
   std::vector<std::vector<vtkIdType>> Components();
   void RemoveUnusedPoints();
 
@@ -612,8 +622,18 @@ void Validation::MakeOrientationConsistent()
     });
   if (conflicts > 0)
   {
-    throw Refusal("non-orientable surface (Moebius-like): " + std::to_string(conflicts) +
-                  " edges where no consistent orientation exists");
+    if (!this->Options.WindingNumberFallback)
+    {
+      throw Refusal("non-orientable surface (Moebius-like): " + std::to_string(conflicts) +
+                    " edges where no consistent orientation exists");
+    }
+    // Faces keep the orientation of a spanning tree of their patch; only the
+    // conflicting edges disagree, and the winding number is wrong only near them.
+    this->UseWindingNumber = true;
+    this->AddDefect("non_orientable_edges",
+      conflicts,
+      std::to_string(conflicts) +
+        " non-orientable edges (Moebius-like): inside/outside by winding number");
   }
   // Flip the minority of each patch: the fewest faces change.
   std::unordered_map<size_t, std::pair<size_t, size_t>> counts; // root -> (parity 0, parity 1)
@@ -788,6 +808,7 @@ void Validation::CloseHoles()
     }
   }
   vtkIdType debrisComponents = 0, debrisFaces = 0;
+  std::vector<char> keepOpen(components.size(), 0); // open, kept for the winding number
   for (size_t c = 0; c < components.size(); ++c)
   {
     if (!componentOpen[c])
@@ -797,6 +818,11 @@ void Validation::CloseHoles()
     if (componentArea[c] > this->Options.MaxDebrisAreaFraction * totalArea)
     {
       const Loop& loop = loops[worstLoop];
+      if (this->Options.WindingNumberFallback)
+      {
+        keepOpen[c] = 1;
+        continue;
+      }
       if (!loop.Closed)
       {
         throw Refusal("open surface: boundary edges that do not close into a loop "
@@ -857,12 +883,36 @@ void Validation::CloseHoles()
       "filled " + std::to_string(filled) + " small holes with a fan around their centroid " +
         "(largest perimeter " + Format(100.0 * largestFilled) + "% of its component's size)");
   }
+  vtkIdType openLoops = 0, unclosedLoops = 0, openEdges = 0;
+  double largestOpen = 0.0;
+  for (const Loop& loop : loops)
+  {
+    if (keepOpen[loop.Component])
+    {
+      ++openLoops;
+      unclosedLoops += loop.Closed ? 0 : 1;
+      openEdges += static_cast<vtkIdType>(loop.Vertices.size());
+      largestOpen = std::max(largestOpen, loop.Perimeter / componentDiagonal[loop.Component]);
+    }
+  }
+  if (openLoops > 0)
+  {
+    this->UseWindingNumber = true;
+    std::string action = std::to_string(openEdges) + " boundary edges in " +
+                         std::to_string(openLoops) + " holes left open (largest perimeter " +
+                         Format(100.0 * largestOpen) + "% of its component's size";
+    if (unclosedLoops > 0)
+    {
+      action += "; " + std::to_string(unclosedLoops) + " run into non-manifold edges";
+    }
+    this->AddDefect("open_holes", openLoops, action + "): inside/outside by winding number");
+  }
   if (debrisComponents > 0)
   {
     std::vector<Triangle> kept;
     for (size_t f = 0; f < this->Triangles.size(); ++f)
     {
-      if (!componentOpen[this->ComponentOfFace[f]])
+      if (!componentOpen[this->ComponentOfFace[f]] || keepOpen[this->ComponentOfFace[f]])
       {
         kept.push_back(this->Triangles[f]);
       }
@@ -895,6 +945,19 @@ void Validation::CheckClosed()
         open += (last - first == 1) ? 1 : 0;
       }
     });
+  if (this->Options.WindingNumberFallback && unpaired > 0)
+  {
+    if (unpaired > open)
+    {
+      this->AddDefect("unpaired_non_manifold_edges",
+        unpaired - open,
+        std::to_string(unpaired - open) +
+          " edges shared by 3 or more faces whose orientations do not pair up: inside/outside "
+          "by winding number");
+    }
+    this->UseWindingNumber = true;
+    return;
+  }
   if (open > 0)
   {
     throw Refusal("open surface: " + std::to_string(open) + " boundary edges remain");
@@ -1134,6 +1197,10 @@ void Validation::OrientComponents()
     unitVolume[u] = -unitVolume[u];
     ++reversed;
   }
+  if (this->Options.WindingNumberFallback)
+  {
+    this->FindOverlaps(units, unitVolume, unitCavity, boxes);
+  }
   if (reversed > 0)
   {
     this->Report.Reoriented = true;
@@ -1153,7 +1220,7 @@ void Validation::OrientComponents()
     cavity[unitComponent[u]] = cavity[unitComponent[u]] && unitCavity[u];
   }
   double total = std::accumulate(volume.begin(), volume.end(), 0.0);
-  if (!(total > 0.0))
+  if (!(total > 0.0) && !this->UseWindingNumber)
   {
     throw Refusal("the surface encloses no volume (total signed volume " + Format(total) + ")");
   }
@@ -1188,6 +1255,96 @@ void Validation::OrientComponents()
   }
   this->Report.Volume = total;
   this->Report.Area = area;
+}
+
+void Validation::FindOverlaps(const std::vector<std::vector<vtkIdType>>& units,
+  const std::vector<double>& unitVolume,
+  const std::vector<char>& unitCavity,
+  const std::vector<Eigen::AlignedBox3d>& boxes)
+{
+  // Outward pieces inside (or through) another outward piece: the sum of
+  // their volumes counts the overlap twice; {w > 1/2} is their union.
+  const size_t m = units.size();
+  std::vector<vtkSmartPointer<vtkShapeSimWindingNumber>> trees(m);
+  vtkIdType overlapping = 0;
+  for (size_t u = 0; u < m; ++u)
+  {
+    if (unitCavity[u] || !(unitVolume[u] > 0.0))
+    {
+      continue;
+    }
+    bool overlaps = false;
+    for (size_t o = 0; o < m && !overlaps; ++o)
+    {
+      if (o == u || unitCavity[o] || !(unitVolume[o] > 0.0) || !boxes[o].intersects(boxes[u]))
+      {
+        continue;
+      }
+      if (!trees[o])
+      {
+        std::vector<Triangle> faces;
+        for (vtkIdType f : units[o])
+        {
+          faces.push_back(this->Triangles[f]);
+        }
+        trees[o] = vtkSmartPointer<vtkShapeSimWindingNumber>::New();
+        trees[o]->SetTriangles(static_cast<int64_t>(this->Points.size()),
+          this->Points.front().data(),
+          static_cast<int64_t>(faces.size()),
+          reinterpret_cast<const int64_t*>(faces.front().data()));
+      }
+      // Up to 16 corners spread over the piece, inside the other's box.
+      const size_t step = std::max<size_t>(1, units[u].size() / 16);
+      for (size_t k = 0; k < units[u].size() && !overlaps; k += step)
+      {
+        const Vec3& probe = this->Points[this->Triangles[units[u][k]][0]];
+        overlaps = boxes[o].contains(probe) && trees[o]->Evaluate(probe.data()) > 0.5;
+      }
+    }
+    overlapping += overlaps ? 1 : 0;
+  }
+  if (overlapping > 0)
+  {
+    this->UseWindingNumber = true;
+    this->AddDefect("overlapping_shells",
+      overlapping,
+      std::to_string(overlapping) +
+        " outward closed pieces overlap or lie inside another: inside/outside by winding "
+        "number (their union; the volume is not the sum of the pieces')");
+  }
+}
+
+void Validation::VolumeByWindingNumber()
+{
+  // Every face as oriented above; the volume is that of {w > 1/2}.
+  vtkNew<vtkShapeSimWindingNumber> winding;
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "points must be packed");
+  static_assert(sizeof(vtkIdType) == sizeof(int64_t), "ids must be 64-bit");
+  winding->SetTriangles(static_cast<int64_t>(this->Points.size()),
+    this->Points.front().data(),
+    static_cast<int64_t>(this->Triangles.size()),
+    reinterpret_cast<const int64_t*>(this->Triangles.front().data()));
+  // A margin above the tree's error: a flat sheet's w approaches 1/2 from below.
+  const double maximum = winding->MaximumNearSurface();
+  if (!(maximum > 0.51))
+  {
+    throw Refusal("open surface that encloses nothing: its winding number never exceeds 1/2 "
+                  "(largest near the surface " +
+                  Format(maximum) + "; a sheet, not a solid)");
+  }
+  double volume, centroid[3], inertia[9];
+  if (!winding->ComputeOccupancyMoments(
+        this->Options.OccupancyResolution, volume, centroid, inertia))
+  {
+    throw Refusal("open surface that encloses nothing: no point of its bounding box has a "
+                  "winding number above 1/2");
+  }
+  this->Report.Volume = volume;
+  this->Report.InsideOutsideByWindingNumber = true;
+  for (auto& c : this->Report.Components)
+  {
+    c.VolumeShare = c.Volume / volume;
+  }
 }
 
 void Validation::RemoveUnusedPoints()
@@ -1228,9 +1385,17 @@ void Validation::Run(vtkPolyData* input)
     throw Refusal("only open debris: cannot enclose a volume");
   }
   this->CheckClosed();
-  this->RemoveFarDebris();
+  if (!this->UseWindingNumber)
+  {
+    // Component volumes of an open surface depend on the origin: no debris rule.
+    this->RemoveFarDebris();
+  }
   this->OrientComponents();
   this->RemoveUnusedPoints();
+  if (this->UseWindingNumber)
+  {
+    this->VolumeByWindingNumber();
+  }
   this->Report.Points = static_cast<vtkIdType>(this->Points.size());
   this->Report.Faces = static_cast<vtkIdType>(this->Triangles.size());
 }
@@ -1255,6 +1420,7 @@ void AddReportToFieldData(const vtkShapeSimSurfaceReport& report, vtkFieldData* 
   addInt("Reoriented", report.Reoriented);
   addDouble("Volume", report.Volume);
   addDouble("Area", report.Area);
+  addInt("InsideOutsideByWindingNumber", report.InsideOutsideByWindingNumber);
   vtkNew<vtkIdTypeArray> faces;
   faces->SetName("ComponentFaces");
   vtkNew<vtkDoubleArray> volumes, shares;
@@ -1308,7 +1474,9 @@ int vtkShapeSimSurfaceValidator::RequestData(vtkInformation*,
                           this->MaxHolePerimeterFraction,
                           this->MaxDebrisAreaFraction,
                           this->MaxDebrisVolumeFraction,
-                          this->MinDebrisDistanceFraction },
+                          this->MinDebrisDistanceFraction,
+                          this->WindingNumberFallback,
+                          this->OccupancyResolution },
     this->Report);
   try
   {
@@ -1358,6 +1526,8 @@ void vtkShapeSimSurfaceValidator::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaxDebrisAreaFraction: " << this->MaxDebrisAreaFraction << "\n";
   os << indent << "MaxDebrisVolumeFraction: " << this->MaxDebrisVolumeFraction << "\n";
   os << indent << "MinDebrisDistanceFraction: " << this->MinDebrisDistanceFraction << "\n";
+  os << indent << "WindingNumberFallback: " << this->WindingNumberFallback << "\n";
+  os << indent << "OccupancyResolution: " << this->OccupancyResolution << "\n";
   os << indent << "Watertight: " << this->Report.Watertight << "\n";
   os << indent << "Volume: " << this->Report.Volume << "\n";
   os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";

@@ -32,7 +32,10 @@
 // Refused (error code vtkShapeSimErrorCode::BadInput, empty output, one-line
 // GetErrorMessage()): no faces, non-finite points, open surfaces (sheets,
 // large holes), non-orientable patches, non-manifold edges whose faces do not
-// pair up into a closed surface, and a non-positive total volume.
+// pair up into a closed surface, and a non-positive total volume. With
+// WindingNumberFallback on, only surfaces that enclose nothing are refused
+// among these; the others keep their triangles (oriented as consistently as
+// possible) and are flagged for inside/outside by winding number.
 //
 // Output: the repaired triangles (points in double precision, cell array
 // "ComponentId") with the report as field data (Watertight, Reoriented, Volume,
@@ -81,10 +84,26 @@ public:
   vtkSetClampMacro(MinDebrisDistanceFraction, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(MinDebrisDistanceFraction, double);
 
+  // Off (default): surfaces that cannot be certified closed are refused. On:
+  // large holes, non-orientable patches and non-manifold edges that do not
+  // pair up are reported (each defect names the repair) and the surface is
+  // kept with inside/outside by generalised winding number
+  // (vtkShapeSimWindingNumber; report flag InsideOutsideByWindingNumber);
+  // refused only when it encloses nothing (w never exceeds 1/2).
+  vtkSetMacro(WindingNumberFallback, bool);
+  vtkGetMacro(WindingNumberFallback, bool);
+  vtkBooleanMacro(WindingNumberFallback, bool);
+
+  // Cells along the longest side of the grid on which the volume of {w > 1/2}
+  // is summed for such surfaces. Default 128 (as compare's grid).
+  vtkSetClampMacro(OccupancyResolution, int, 8, 4096);
+  vtkGetMacro(OccupancyResolution, int);
+
   // The report of the last update.
   const vtkShapeSimSurfaceReport& GetReport() const { return this->Report; }
   bool GetWatertight() const { return this->Report.Watertight; }
   bool GetReoriented() const { return this->Report.Reoriented; }
+  bool GetInsideOutsideByWindingNumber() const { return this->Report.InsideOutsideByWindingNumber; }
   double GetVolume() const { return this->Report.Volume; }
   double GetArea() const { return this->Report.Area; }
   vtkIdType GetNumberOfComponents() const
@@ -110,6 +129,8 @@ private:
   double MaxDebrisAreaFraction = 0.01;
   double MaxDebrisVolumeFraction = 0.01;
   double MinDebrisDistanceFraction = 0.5;
+  bool WindingNumberFallback = false;
+  int OccupancyResolution = 128;
   vtkShapeSimSurfaceReport Report;
   std::string ErrorMessage;
 };

@@ -14,6 +14,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
+#include "vtkReverseSense.h"
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPThreadLocalObject.h"
 #include "vtkSMPTools.h"
@@ -24,6 +25,7 @@
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimPoseAlignment.h"
 #include "vtkShapeSimSignedDistanceField.h"
+#include "vtkShapeSimWindingNumber.h"
 #include "vtkTable.h"
 #include "vtkTimerLog.h"
 #include "vtkTransform.h"
@@ -47,7 +49,22 @@ vtkSmartPointer<vtkPolyData> Transformed(vtkPolyData* surface, vtkMatrix4x4* mat
   move->SetTransform(transform);
   move->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
   move->Update();
-  return move->GetOutput();
+  vtkSmartPointer<vtkPolyData> moved = move->GetOutput();
+  if (vtkShapeSimWindingNumber::IsFlagged(surface))
+  {
+    // Inside/outside by winding number: a mirror would turn it inside out.
+    if (matrix->Determinant() < 0.0)
+    {
+      vtkNew<vtkReverseSense> reverse;
+      reverse->SetInputData(moved);
+      reverse->ReverseCellsOn();
+      reverse->ReverseNormalsOff();
+      reverse->Update();
+      moved = reverse->GetOutput();
+    }
+    vtkShapeSimWindingNumber::SetFlag(moved);
+  }
+  return moved;
 }
 
 // Exact signed distance from every point of `points` to the closed surface

@@ -22,3 +22,10 @@ shapesim_add_gtest(TestShapeSimSurfaceDebris
   SOURCES TestSurfaceDebris.cxx
   LIBRARIES ShapeSim::IO ShapeSim::Sources
   LABELS IO)
+
+# Surfaces not certified closed: winding-number inside/outside end to end.
+shapesim_add_gtest(TestShapeSimImperfectMeshes
+  SOURCES TestImperfectMeshes.cxx
+  LIBRARIES ShapeSim::IO ShapeSim::DistanceField ShapeSim::Geometry ShapeSim::Similarity
+    VTK::FiltersCore VTK::FiltersSources
+  LABELS IO)

@@ -157,7 +157,7 @@ const std::map<std::string, int>& ExpectedMeshes()
     { "ballA.off", 0 },
     { "ballB.off", 0 },    // closed spheres
     { "box.obj", 0 },      // closed quad box
-    { "bunny.ply", 2 },    // scan with open holes in its base
+    { "bunny.ply", 0 },    // open holes in its base: winding number (2 with --strict)
     { "busted.STL", 0 },   // SolidWorks header text, closed geometry
     { "capsule.obj", 0 },  // closed, poles stored as repeated vertices
     { "comments.off", 0 }, // cube with comments and face colours
