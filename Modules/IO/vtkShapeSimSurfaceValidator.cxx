@@ -271,6 +271,7 @@ private:
   void CheckClosed();
   void RemoveFarDebris();
   void OrientComponents();
+  double WindingJump(const std::vector<vtkIdType>& faces);
   void FindOverlaps(const std::vector<std::vector<vtkIdType>>& units,
     const std::vector<double>& unitVolume,
     const std::vector<char>& unitCavity,
@@ -1166,11 +1167,24 @@ void Validation::OrientComponents()
       }
     }
   }
+  // Inside out: a negative volume, or, on the winding-number path (where an
+  // open piece's volume depends on the origin), a negative jump of its own
+  // winding number across its faces (about +1 from back to front when the
+  // faces point outwards).
+  std::vector<char> inverted(m, 0);
+  for (size_t u = 0; u < m; ++u)
+  {
+    inverted[u] = unitVolume[u] < 0.0;
+    if (this->UseWindingNumber)
+    {
+      inverted[u] = this->WindingJump(units[u]) < 0.0;
+    }
+  }
   std::vector<char> unitCavity(m, 0);
   vtkIdType reversed = 0, cavities = 0;
   for (size_t u = 0; u < m; ++u)
   {
-    if (unitVolume[u] >= 0.0)
+    if (!inverted[u])
     {
       continue;
     }
@@ -1197,7 +1211,9 @@ void Validation::OrientComponents()
     unitVolume[u] = -unitVolume[u];
     ++reversed;
   }
-  if (this->Options.WindingNumberFallback)
+  // Only for input that was not closed as read: a watertight input is
+  // certified closed and keeps the exact path (its pieces' volumes add up).
+  if (this->Options.WindingNumberFallback && !this->Report.Watertight)
   {
     this->FindOverlaps(units, unitVolume, unitCavity, boxes);
   }
@@ -1257,6 +1273,40 @@ void Validation::OrientComponents()
   this->Report.Area = area;
 }
 
+double Validation::WindingJump(const std::vector<vtkIdType>& faces)
+{
+  std::vector<Triangle> triangles;
+  for (vtkIdType f : faces)
+  {
+    triangles.push_back(this->Triangles[f]);
+  }
+  vtkNew<vtkShapeSimWindingNumber> winding;
+  winding->SetTriangles(static_cast<int64_t>(this->Points.size()),
+    this->Points.front().data(),
+    static_cast<int64_t>(triangles.size()),
+    reinterpret_cast<const int64_t*>(triangles.front().data()));
+  // 1e-3 of each face's size behind and in front of up to 64 faces.
+  double jump = 0.0;
+  const size_t step = std::max<size_t>(1, triangles.size() / 64);
+  for (size_t k = 0; k < triangles.size(); k += step)
+  {
+    const Vec3& a = this->Points[triangles[k][0]];
+    const Vec3& b = this->Points[triangles[k][1]];
+    const Vec3& c = this->Points[triangles[k][2]];
+    const Vec3 n = (b - a).cross(c - a);
+    const double length = n.norm();
+    if (!(length > 0.0))
+    {
+      continue;
+    }
+    const Vec3 centre = (a + b + c) / 3.0;
+    const Vec3 offset = 1e-3 * std::sqrt(0.5 * length) * n / length;
+    const Vec3 back = centre - offset, front = centre + offset;
+    jump += winding->Evaluate(back.data()) - winding->Evaluate(front.data());
+  }
+  return jump;
+}
+
 void Validation::FindOverlaps(const std::vector<std::vector<vtkIdType>>& units,
   const std::vector<double>& unitVolume,
   const std::vector<char>& unitCavity,
@@ -1273,7 +1323,10 @@ void Validation::FindOverlaps(const std::vector<std::vector<vtkIdType>>& units,
     {
       continue;
     }
+    // Overlapping: at least a quarter of 32 corners spread over the piece lie
+    // inside one other piece (copies, nested or interpenetrating shells).
     bool overlaps = false;
+    const size_t step = std::max<size_t>(1, units[u].size() / 32);
     for (size_t o = 0; o < m && !overlaps; ++o)
     {
       if (o == u || unitCavity[o] || !(unitVolume[o] > 0.0) || !boxes[o].intersects(boxes[u]))
@@ -1293,13 +1346,14 @@ void Validation::FindOverlaps(const std::vector<std::vector<vtkIdType>>& units,
           static_cast<int64_t>(faces.size()),
           reinterpret_cast<const int64_t*>(faces.front().data()));
       }
-      // Up to 16 corners spread over the piece, inside the other's box.
-      const size_t step = std::max<size_t>(1, units[u].size() / 16);
-      for (size_t k = 0; k < units[u].size() && !overlaps; k += step)
+      size_t probes = 0, inside = 0;
+      for (size_t k = 0; k < units[u].size(); k += step)
       {
         const Vec3& probe = this->Points[this->Triangles[units[u][k]][0]];
-        overlaps = boxes[o].contains(probe) && trees[o]->Evaluate(probe.data()) > 0.5;
+        ++probes;
+        inside += boxes[o].contains(probe) && trees[o]->Evaluate(probe.data()) > 0.5 ? 1 : 0;
       }
+      overlaps = 4 * inside >= probes;
     }
     overlapping += overlaps ? 1 : 0;
   }

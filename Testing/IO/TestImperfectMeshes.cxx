@@ -179,12 +179,18 @@ TEST(ImperfectMeshes, NonOrientablePatchInsideASphere)
 
 TEST(ImperfectMeshes, OverlappingShellsCountTheirUnion)
 {
-  // Two unit spheres 1 apart: union volume 2 x 4/3 pi - lens (5/12 pi).
-  const auto r = Validate(Append(UnitSphere(1.0, -0.5), UnitSphere(1.0, 0.5)));
+  // Two unit spheres 0.2 apart, as soup: union volume 2 x 4/3 pi - lens
+  // (pi/12 (4 + d)(2 - d)^2 for distance d).
+  const auto r = Validate(Soup(Append(UnitSphere(1.0, -0.1), UnitSphere(1.0, 0.1))));
   ASSERT_TRUE(r.Output) << r.Message;
   EXPECT_TRUE(HasDefect(r.Report, "overlapping_shells"));
+  // Watertight as read, the same two shells are certified closed and keep the
+  // exact path: their volumes add up (as before).
+  const auto closed = Validate(Append(UnitSphere(1.0, -0.1), UnitSphere(1.0, 0.1)));
+  ASSERT_TRUE(closed.Output) << closed.Message;
+  EXPECT_FALSE(closed.Report.InsideOutsideByWindingNumber);
   const double one = ClosedVolume(UnitSphere());
-  const double exact = 2.0 * 4.0 / 3.0 * M_PI - 5.0 / 12.0 * M_PI;
+  const double exact = 2.0 * 4.0 / 3.0 * M_PI - M_PI / 12.0 * 4.2 * 1.8 * 1.8;
   EXPECT_NEAR(r.Report.Volume / (exact * one / (4.0 / 3.0 * M_PI)), 1.0, 0.01);
 }
 
