@@ -318,6 +318,40 @@ TEST(WindingNumber, OccupancyMomentsOfASphere)
   EXPECT_NEAR(inertia[1], 0.0, 1e-3);
 }
 
+TEST(WindingNumber, BlockedOccupancyEqualsPointByPoint)
+{
+  // The block shortcut of ComputeOccupancy against Evaluate at every point,
+  // on a sphere with a 10 % hole and its mirrored (inside-out) copy.
+  auto holed = Filter(Sphere(), [](const double* c) { return c[2] < 0.8; });
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(holed));
+  const int dims[3] = { 37, 41, 43 };
+  const double origin[3] = { -1.3, -1.4, -1.45 }, h = 0.07;
+  std::vector<unsigned char> occupancy(dims[0] * dims[1] * dims[2]);
+  for (double sign : { 1.0, -1.0 })
+  {
+    const int64_t inside = w->ComputeOccupancy(dims, origin, h, occupancy.data(), sign);
+    int64_t different = 0, expected = 0;
+    size_t index = 0;
+    for (int k = 0; k < dims[2]; ++k)
+    {
+      for (int j = 0; j < dims[1]; ++j)
+      {
+        for (int i = 0; i < dims[0]; ++i, ++index)
+        {
+          const double q[3] = { origin[0] + i * h, origin[1] + j * h, origin[2] + k * h };
+          const bool in = sign * w->Evaluate(q) > 0.5;
+          expected += in ? 1 : 0;
+          different += (occupancy[index] != 0) != in ? 1 : 0;
+        }
+      }
+    }
+    EXPECT_EQ(different, 0) << sign;
+    EXPECT_EQ(inside, expected) << sign;
+    EXPECT_GT(expected, sign > 0 ? 10000 : -1);
+  }
+}
+
 TEST(WindingNumber, NoTriangles)
 {
   vtkNew<vtkShapeSimWindingNumber> w;
