@@ -378,3 +378,27 @@ TEST(PropsCli, GeneratedBadInputExitsTwoWithinASecond)
   CheckContract(run, good, 0);
   EXPECT_NEAR(nlohmann::json::parse(run.Stdout)["volume"].get<double>(), 1.0, 1e-12);
 }
+
+// Not certified closed: kept with inside/outside by winding number, refused
+// as before with --strict (Documentation/imperfect-meshes.md).
+TEST(PropsCli, StrictRefusesWhatTheWindingNumberAccepts)
+{
+  const std::string path = SharedData + "/meshes/bunny.ply";
+  if (!std::filesystem::exists(path))
+  {
+    GTEST_SKIP() << "no shared data at " << path;
+  }
+  const CliRun run = RunShapesim("props " + Quote(path) + " --json -q", 60);
+  ASSERT_EQ(run.ExitCode, 0) << run.Stderr;
+  const auto json = nlohmann::json::parse(run.Stdout);
+  EXPECT_EQ(json["inside_outside"].get<std::string>(), "winding_number");
+  bool named = false;
+  for (const auto& d : json["defects"])
+  {
+    named = named || d["action"].get<std::string>().find("winding number") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+  const CliRun strict = RunShapesim("props " + Quote(path) + " --strict --json -q", 60);
+  EXPECT_EQ(strict.ExitCode, 2);
+  EXPECT_NE(strict.Stderr.find("open surface"), std::string::npos) << strict.Stderr;
+}
