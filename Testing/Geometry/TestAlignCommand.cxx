@@ -175,11 +175,18 @@ TEST(AlignCommand, OpenSurfaceIsRejectedWithoutOutput)
   Write(MakeBox(1, 2, 3), good);
   const std::string out = Scratch("never_written.vtp");
   std::filesystem::remove(out);
-  const CliRun run = RunShapesim("align '" + open + "' '" + good + "' -o '" + out + "' --json");
+  // --strict: since the winding-number fallback an open box is aligned by
+  // default (inside/outside by winding number); strict keeps the refusal.
+  const CliRun run =
+    RunShapesim("align '" + open + "' '" + good + "' -o '" + out + "' --json --strict");
   EXPECT_EQ(run.ExitCode, 2) << run.Stderr;
   EXPECT_TRUE(run.Stdout.empty()) << run.Stdout;
   EXPECT_NE(run.Stderr.find("open_box.vtp"), std::string::npos) << run.Stderr;
   EXPECT_FALSE(std::filesystem::exists(out));
+  const CliRun fallback =
+    RunShapesim("align '" + open + "' '" + good + "' -o '" + out + "' --json");
+  EXPECT_EQ(fallback.ExitCode, 0) << fallback.Stderr;
+  EXPECT_TRUE(std::filesystem::exists(out));
 }
 
 TEST(AlignCommand, BadUsageExitsTwo)
