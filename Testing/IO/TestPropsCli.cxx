@@ -157,7 +157,7 @@ const std::map<std::string, int>& ExpectedMeshes()
     { "ballA.off", 0 },
     { "ballB.off", 0 },    // closed spheres
     { "box.obj", 0 },      // closed quad box
-    { "bunny.ply", 2 },    // scan with open holes in its base
+    { "bunny.ply", 0 },    // open holes in its base: winding number (2 with --strict)
     { "busted.STL", 0 },   // SolidWorks header text, closed geometry
     { "capsule.obj", 0 },  // closed, poles stored as repeated vertices
     { "comments.off", 0 }, // cube with comments and face colours
@@ -377,4 +377,28 @@ TEST(PropsCli, GeneratedBadInputExitsTwoWithinASecond)
   const CliRun run = RunShapesim("props " + Quote(good) + " --json", 10);
   CheckContract(run, good, 0);
   EXPECT_NEAR(nlohmann::json::parse(run.Stdout)["volume"].get<double>(), 1.0, 1e-12);
+}
+
+// Not certified closed: kept with inside/outside by winding number, refused
+// as before with --strict (Documentation/imperfect-meshes.md).
+TEST(PropsCli, StrictRefusesWhatTheWindingNumberAccepts)
+{
+  const std::string path = SharedData + "/meshes/bunny.ply";
+  if (!std::filesystem::exists(path))
+  {
+    GTEST_SKIP() << "no shared data at " << path;
+  }
+  const CliRun run = RunShapesim("props " + Quote(path) + " --json -q", 60);
+  ASSERT_EQ(run.ExitCode, 0) << run.Stderr;
+  const auto json = nlohmann::json::parse(run.Stdout);
+  EXPECT_EQ(json["inside_outside"].get<std::string>(), "winding_number");
+  bool named = false;
+  for (const auto& d : json["defects"])
+  {
+    named = named || d["action"].get<std::string>().find("winding number") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+  const CliRun strict = RunShapesim("props " + Quote(path) + " --strict --json -q", 60);
+  EXPECT_EQ(strict.ExitCode, 2);
+  EXPECT_NE(strict.Stderr.find("open surface"), std::string::npos) << strict.Stderr;
 }
