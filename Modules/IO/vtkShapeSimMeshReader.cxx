@@ -597,9 +597,17 @@ std::string DecodeBase64Prefix(std::string_view text, size_t bytes)
   int bits = 0;
   for (char c : text)
   {
-    if (out.size() >= bytes || c == '=')
+    if (out.size() >= bytes)
     {
       break;
+    }
+    if (c == '=')
+    {
+      // The end of one separately encoded block (VTK encodes a header and
+      // its data apart): the next starts afresh.
+      buffer = 0;
+      bits = 0;
+      continue;
     }
     const int value = Base64Value(c);
     if (value < 0)
@@ -714,6 +722,45 @@ void CheckArrayHeader(const std::function<std::string(size_t)>& readHeader,
   }
 }
 
+// The largest value and the number of values of an uncompressed binary
+// array, from its bytes after the size header; false for a type that is not
+// an integer.
+bool IntegerArrayStats(const std::string& bytes,
+  std::string_view type,
+  bool littleEndian,
+  long double& largest,
+  long double& count)
+{
+  const size_t size = type == "Int8" || type == "UInt8"     ? 1
+                      : type == "Int16" || type == "UInt16" ? 2
+                      : type == "Int32" || type == "UInt32" ? 4
+                      : type == "Int64" || type == "UInt64" ? 8
+                                                            : 0;
+  if (size == 0)
+  {
+    return false;
+  }
+  const bool isSigned = type[0] == 'I';
+  count = static_cast<long double>(bytes.size() / size);
+  largest = 0;
+  for (size_t at = 0; at + size <= bytes.size(); at += size)
+  {
+    std::uint64_t value = 0;
+    for (size_t k = 0; k < size; ++k)
+    {
+      const size_t byte = littleEndian ? at + size - 1 - k : at + k;
+      value = (value << 8) | static_cast<unsigned char>(bytes[byte]);
+    }
+    long double number = static_cast<long double>(value);
+    if (isSigned && (value >> (8 * size - 1)) & 1)
+    {
+      number -= std::pow(2.0L, static_cast<long double>(8 * size));
+    }
+    largest = std::max(largest, number);
+  }
+  return true;
+}
+
 struct VtpCounts
 {
   long long Points = 0, Polys = 0, Strips = 0;
@@ -799,6 +846,24 @@ VtpCounts CheckVtpText(const std::string& data)
     throw ReadError("XML document type or entity declarations are not allowed in a .vtp file");
   }
   bool inPoints = false;
+  long double cellOffsetsLargest = -1, cellConnectivityValues = -1;
+  // Records what an uncompressed integer array of a cell section holds.
+  auto noteCellArray = [&](const std::string& name, std::string_view type, const std::string& bytes)
+  {
+    long double largest = 0, count = 0;
+    if (layout.Compressed || !IntegerArrayStats(bytes, type, layout.LittleEndian, largest, count))
+    {
+      return;
+    }
+    if (name == "offsets")
+    {
+      cellOffsetsLargest = largest;
+    }
+    else if (name == "connectivity")
+    {
+      cellConnectivityValues = count;
+    }
+  };
   size_t at = 0;
   while ((at = data.find('<', at)) != std::string::npos && at < limit)
   {
@@ -813,6 +878,30 @@ VtpCounts CheckVtpText(const std::string& data)
       sumAttribute(tag, "NumberOfPoints", counts.Points);
       sumAttribute(tag, "NumberOfPolys", counts.Polys);
       sumAttribute(tag, "NumberOfStrips", counts.Strips);
+    }
+    // A cell section's offsets decide how much VTK allocates for its
+    // connectivity: the largest offset must not exceed the connectivity's
+    // values (or, when those are compressed, what zlib could expand the
+    // file to).
+    const bool opensCells = tag.substr(0, 6) == "<Polys" || tag.substr(0, 6) == "<Lines" ||
+                            tag.substr(0, 6) == "<Verts" || tag.substr(0, 7) == "<Strips";
+    const bool closesCells = tag.substr(0, 7) == "</Polys" || tag.substr(0, 7) == "</Lines" ||
+                             tag.substr(0, 7) == "</Verts" || tag.substr(0, 8) == "</Strips";
+    if (opensCells || closesCells)
+    {
+      if (closesCells && cellOffsetsLargest >= 0)
+      {
+        const long double bound = cellConnectivityValues >= 0
+                                    ? cellConnectivityValues
+                                    : 1032.0L * static_cast<long double>(data.size());
+        if (cellOffsetsLargest > bound)
+        {
+          throw ReadError("cell offsets reach " + CountText(cellOffsetsLargest) +
+                          " but the connectivity holds only " + CountText(bound) + " values");
+        }
+      }
+      cellOffsetsLargest = -1;
+      cellConnectivityValues = -1;
     }
     if (tag.substr(0, 7) == "<Points")
     {
@@ -859,6 +948,7 @@ VtpCounts CheckVtpText(const std::string& data)
     if (format == "ascii")
     {
       const bool isFloat = type.substr(0, 5) == "Float";
+      long double asciiLargest = 0, asciiCount = 0;
       TokenCursor tokens(content, 0, 0);
       for (std::string_view token = tokens.Next(); !token.empty(); token = tokens.Next())
       {
@@ -872,6 +962,19 @@ VtpCounts CheckVtpText(const std::string& data)
         {
           throw ReadError(what + ": non-finite value (NaN or inf)");
         }
+        if (!isFloat)
+        {
+          ++asciiCount;
+          asciiLargest = std::max(asciiLargest, static_cast<long double>(integer));
+        }
+      }
+      if (name == "offsets" && !isFloat)
+      {
+        cellOffsetsLargest = asciiLargest;
+      }
+      else if (name == "connectivity" && !isFloat)
+      {
+        cellConnectivityValues = asciiCount;
       }
     }
     else if (format == "binary")
@@ -886,6 +989,13 @@ VtpCounts CheckVtpText(const std::string& data)
         encoded * 3 / 4,
         layout,
         what);
+      if (!layout.Compressed && (name == "offsets" || name == "connectivity"))
+      {
+        const size_t h = layout.HeaderBytes;
+        const std::string header = DecodeBase64Prefix(content, h);
+        const std::uint64_t bytes = ReadHeaderValue(header, 0, layout);
+        noteCellArray(name, type, DecodeBase64Prefix(content, h + bytes).substr(h));
+      }
     }
     else if (format == "appended")
     {
@@ -904,6 +1014,12 @@ VtpCounts CheckVtpText(const std::string& data)
                               : data.substr(start, std::min<size_t>(bytes, appendedEnd - start));
       };
       CheckArrayHeader(readHeader, appendedBase64 ? available * 3 / 4 : available, layout, what);
+      if (!layout.Compressed && (name == "offsets" || name == "connectivity"))
+      {
+        const size_t h = layout.HeaderBytes;
+        const std::uint64_t bytes = ReadHeaderValue(readHeader(h), 0, layout);
+        noteCellArray(name, type, readHeader(h + bytes).substr(h));
+      }
     }
     else if (!format.empty())
     {

@@ -217,10 +217,13 @@ TEST(SdfCli, BadInputExitsTwoNamingTheFileAndWritesNothing)
   EXPECT_EQ(extension.ExitCode, 2);
   EXPECT_NE(extension.Err.find(".vti"), std::string::npos) << extension.Err;
 
-  // No leftover temporary files in the output directory either.
+  // No leftover temporary of this target either (other tests running in
+  // parallel may have live temporaries of their own in the same folder).
   for (const auto& entry : fs::directory_iterator(SHAPESIM_TEST_OUTPUT))
   {
-    EXPECT_EQ(entry.path().filename().string().find(".shapesim-"), std::string::npos)
+    const std::string name = entry.path().filename().string();
+    EXPECT_FALSE(
+      name.find(".shapesim-") != std::string::npos && name.find("sdf-cli-bad") != std::string::npos)
       << entry.path();
   }
 }

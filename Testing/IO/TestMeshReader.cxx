@@ -552,6 +552,13 @@ TEST(MeshReader, VtpArraysAreCheckedBeforeVtkReadsThem)
   huge.replace(declared, 18, "NumberOfPoints=\"10000000000\"");
   ExpectBadInput(WriteText(dir + "/huge.vtp", huge), "NumberOfPoints");
   ExpectBadInput(WriteText(dir + "/cut.vtp", binary.substr(0, binary.size() / 2)), "");
+
+  // Offsets beyond the connectivity: VTK would allocate for the largest.
+  std::string offsets = ascii;
+  const size_t offsetsAt = offsets.find('>', offsets.find("Name=\"offsets\"")) + 1;
+  const size_t offsetsEnd = offsets.find('<', offsetsAt);
+  offsets.replace(offsetsAt, offsetsEnd - offsetsAt, "\n 4 8 12 16 20 1000000000\n");
+  ExpectBadInput(WriteText(dir + "/offsets.vtp", offsets), "cell offsets reach 1000000000");
 }
 
 TEST(MeshReader, CoordinatesOutsideTheComputableRange)
