@@ -683,11 +683,13 @@ void CheckArrayHeader(const std::function<std::string(size_t)>& readHeader,
   }
   if (!layout.Compressed)
   {
+    // The size header itself is part of what the array holds.
     const std::uint64_t bytes = ReadHeaderValue(header, 0, layout);
-    if (bytes > available)
+    if (bytes > available || bytes + h > available)
     {
-      throw ReadError(what + " declares " + std::to_string(bytes) + " bytes but holds only " +
-                      std::to_string(available));
+      throw ReadError(what + " declares " + std::to_string(bytes) + " bytes after its " +
+                      std::to_string(h) + "-byte size header but holds only " +
+                      std::to_string(available) + " bytes in all");
     }
     return;
   }
@@ -715,7 +717,7 @@ void CheckArrayHeader(const std::function<std::string(size_t)>& readHeader,
   {
     compressed += ReadHeaderValue(sizes, 3 + b, layout);
   }
-  if (compressed > static_cast<long double>(available))
+  if (compressed + static_cast<long double>((3 + blocks) * h) > static_cast<long double>(available))
   {
     throw ReadError(what + " declares " + CountText(compressed) +
                     " bytes of compressed blocks but holds only " + std::to_string(available));
