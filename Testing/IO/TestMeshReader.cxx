@@ -559,6 +559,25 @@ TEST(MeshReader, VtpArraysAreCheckedBeforeVtkReadsThem)
   const size_t offsetsEnd = offsets.find('<', offsetsAt);
   offsets.replace(offsetsAt, offsetsEnd - offsetsAt, "\n 4 8 12 16 20 1000000000\n");
   ExpectBadInput(WriteText(dir + "/offsets.vtp", offsets), "cell offsets reach 1000000000");
+
+  // Raw appended data cut short by one value: VTK read the closing tag as
+  // the last offset and allocated gigabytes for it.
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  writer->SetCompressorTypeToNone();
+  writer->SetFileName((dir + "/raw.vtp").c_str());
+  ASSERT_EQ(writer->Write(), 1);
+  ExpectCube(dir + "/raw.vtp", "vtp");
+  std::ifstream rawIn(dir + "/raw.vtp", std::ios::binary);
+  std::string raw((std::istreambuf_iterator<char>(rawIn)), std::istreambuf_iterator<char>());
+  const size_t close = raw.rfind("</AppendedData>");
+  size_t cut = close;
+  while (cut > 0 && (raw[cut - 1] == '\n' || raw[cut - 1] == ' '))
+  {
+    --cut;
+  }
+  raw.erase(cut - 8, 8);
+  ExpectBadInput(WriteText(dir + "/raw_short.vtp", raw), "size header");
 }
 
 TEST(MeshReader, CoordinatesOutsideTheComputableRange)
