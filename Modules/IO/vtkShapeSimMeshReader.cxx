@@ -869,7 +869,21 @@ VtpCounts CheckVtpText(const std::string& data)
   size_t at = 0;
   while ((at = data.find('<', at)) != std::string::npos && at < limit)
   {
-    const size_t tagEnd = data.find('>', at);
+    // Processing instructions and comments may hold '<' and '>' (expat
+    // skips them whole, and so must this scan, or a tag hidden in one is
+    // checked while the real one is not).
+    size_t tagEnd = data.find('>', at);
+    if (data.compare(at, 2, "<?") == 0 || data.compare(at, 4, "<!--") == 0)
+    {
+      const bool instruction = data[at + 1] == '?';
+      const size_t end = data.find(instruction ? "?>" : "-->", at + 2);
+      if (end == std::string::npos)
+      {
+        throw ReadError("truncated XML: a processing instruction or comment is not closed");
+      }
+      at = end + (instruction ? 2 : 3);
+      continue;
+    }
     if (tagEnd == std::string::npos)
     {
       throw ReadError("truncated XML: a tag is not closed");
