@@ -943,6 +943,16 @@ VtpCounts CheckVtpText(const std::string& data)
     {
       throw ReadError(what + ": unsupported data type " + Quote(type));
     }
+    // VTK works per component when it creates an array (names, ranges): a
+    // count of 10^90 ran for minutes on a 784-byte file.
+    const std::string_view components = XmlAttribute(tag, "NumberOfComponents");
+    long long componentCount = 1;
+    if (!components.empty() &&
+        (!ParseInt(components, componentCount) || componentCount < 1 || componentCount > 1024))
+    {
+      throw ReadError(
+        what + ": NumberOfComponents " + Quote(components) + " out of range (1 to 1024)");
+    }
     if (inPoints && XmlAttribute(tag, "NumberOfComponents") != "3")
     {
       throw ReadError("the Points array must have NumberOfComponents=\"3\"");
