@@ -98,12 +98,7 @@ public:
   {
     while (this->Position < this->Data.size())
     {
-      size_t end = this->Data.find('\n', this->Position);
-      end = end == std::string_view::npos ? this->Data.size() : end;
-      const std::string_view line = this->Data.substr(this->Position, end - this->Position);
-      this->Position = std::min(end + 1, this->Data.size());
-      ++this->Line;
-      auto tokens = Tokens(line);
+      auto tokens = Tokens(this->RawLine());
       if (!tokens.empty())
       {
         return tokens;
@@ -199,12 +194,7 @@ public:
   {
     while (this->Position < this->Data.size())
     {
-      size_t end = this->Data.find('\n', this->Position);
-      end = end == std::string_view::npos ? this->Data.size() : end;
-      const std::string_view line = this->Data.substr(this->Position, end - this->Position);
-      this->Position = std::min(end + 1, this->Data.size());
-      ++this->Line;
-      if (Tokens(line).empty())
+      if (Tokens(this->RawLine()).empty())
       {
         return;
       }
@@ -226,6 +216,17 @@ public:
   void SetLine(size_t line) { this->Line = line; }
 
 private:
+  // The next line as it is, counted.
+  std::string_view RawLine()
+  {
+    size_t end = this->Data.find('\n', this->Position);
+    end = end == std::string_view::npos ? this->Data.size() : end;
+    const std::string_view line = this->Data.substr(this->Position, end - this->Position);
+    this->Position = std::min(end + 1, this->Data.size());
+    ++this->Line;
+    return line;
+  }
+
   static double Decode(const unsigned char* bytes, size_t size, bool isFloat, bool isUnsigned)
   {
     if (isFloat)
