@@ -16,6 +16,7 @@ vtk_module_add_module(ShapeSim::IO
     vtkShapeSimPlyParser.cxx
     vtkShapeSimLegacyVtkParser.cxx
     vtkShapeSimOffParser.cxx
+    vtkShapeSimVtpParser.cxx
   PRIVATE_HEADERS
     vtkShapeSimMeshParsing.h
     vtkShapeSimTriangles.h)

@@ -45,6 +45,7 @@ struct ParsedMesh
 ParsedMesh ParsePly(std::string_view data);
 ParsedMesh ParseLegacyVtk(std::string_view data);
 ParsedMesh ParseOff(std::string_view data);
+ParsedMesh ParseVtp(std::string_view data);
 
 // Strict number parsing: the whole token must be a number (a leading '+' is
 // allowed, as in C's strtod).

@@ -2,7 +2,7 @@ find_package(nlohmann_json 3 REQUIRED)
 
 shapesim_add_gtest(TestShapeSimMeshReader
   SOURCES TestMeshReader.cxx
-  LIBRARIES ShapeSim::IO VTK::FiltersCore VTK::IOPLY VTK::IOLegacy VTK::IOXML
+  LIBRARIES ShapeSim::IO VTK::FiltersCore VTK::FiltersSources VTK::IOPLY VTK::IOLegacy VTK::IOXML
   LABELS IO)
 
 shapesim_add_gtest(TestShapeSimSurfaceValidator

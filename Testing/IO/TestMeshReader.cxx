@@ -12,7 +12,11 @@
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkPolyDataWriter.h"
+#include "vtkIdList.h"
+#include "vtkSphereSource.h"
 #include "vtkStripper.h"
+#include "vtkTriangleFilter.h"
+#include "vtkXMLPolyDataReader.h"
 #include "vtkXMLPolyDataWriter.h"
 
 #include <gtest/gtest.h>
@@ -558,7 +562,7 @@ TEST(MeshReader, VtpArraysAreCheckedBeforeVtkReadsThem)
   const size_t offsetsAt = offsets.find('>', offsets.find("Name=\"offsets\"")) + 1;
   const size_t offsetsEnd = offsets.find('<', offsetsAt);
   offsets.replace(offsetsAt, offsetsEnd - offsetsAt, "\n 4 8 12 16 20 1000000000\n");
-  ExpectBadInput(WriteText(dir + "/offsets.vtp", offsets), "cell offsets reach 1000000000");
+  ExpectBadInput(WriteText(dir + "/offsets.vtp", offsets), "Verts offsets");
 
   // Raw appended data cut short by one value: VTK read the closing tag as
   // the last offset and allocated gigabytes for it.
@@ -577,7 +581,95 @@ TEST(MeshReader, VtpArraysAreCheckedBeforeVtkReadsThem)
     --cut;
   }
   raw.erase(cut - 8, 8);
-  ExpectBadInput(WriteText(dir + "/raw_short.vtp", raw), "size header");
+  ExpectBadInput(WriteText(dir + "/raw_short.vtp", raw), "holds at most 95");
+}
+
+// ShapeSim's own VTP parser must read what VTK writes exactly as VTK's reader
+// does, in every encoding, compressor, header type, byte order, precision,
+// with several pieces and with triangle strips.
+TEST(MeshReader, VtpReadsAsVtkReaderDoesInEveryEncoding)
+{
+  const std::string dir = OutputDir("vtp-encodings");
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetThetaResolution(17);
+  sphere->SetPhiResolution(13);
+  sphere->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
+  vtkNew<vtkStripper> stripper;
+  stripper->SetInputConnection(sphere->GetOutputPort());
+  int files = 0;
+  for (int strips = 0; strips < 2; ++strips)
+  {
+    for (int mode = 0; mode < 4; ++mode) // ascii, binary, appended raw, appended base64
+    {
+      for (int compressor = 0; compressor < 4; ++compressor) // none, zlib, lz4, lzma
+      {
+        if (mode == 0 && compressor > 0)
+        {
+          continue;
+        }
+        for (int variant = 0; variant < 3; ++variant) // UInt32 LE, UInt64 BE, 3 pieces
+        {
+          vtkNew<vtkXMLPolyDataWriter> writer;
+          writer->SetInputConnection(
+            strips ? stripper->GetOutputPort() : sphere->GetOutputPort());
+          mode == 0 ? writer->SetDataModeToAscii()
+          : mode == 1 ? writer->SetDataModeToBinary()
+                      : writer->SetDataModeToAppended();
+          writer->SetEncodeAppendedData(mode == 3);
+          compressor == 0   ? writer->SetCompressorTypeToNone()
+          : compressor == 1 ? writer->SetCompressorTypeToZLib()
+          : compressor == 2 ? writer->SetCompressorTypeToLZ4()
+                            : writer->SetCompressorTypeToLZMA();
+          writer->SetBlockSize(256); // several compressed blocks per array
+          if (variant == 1)
+          {
+            writer->SetHeaderTypeToUInt64();
+            writer->SetByteOrderToBigEndian();
+          }
+          if (variant == 2)
+          {
+            writer->SetNumberOfPieces(3);
+          }
+          const std::string path = dir + "/sphere-" + std::to_string(strips) +
+            std::to_string(mode) + std::to_string(compressor) + std::to_string(variant) + ".vtp";
+          writer->SetFileName(path.c_str());
+          ASSERT_EQ(writer->Write(), 1) << path;
+
+          SCOPED_TRACE(path);
+          vtkNew<vtkXMLPolyDataReader> vtkReader;
+          vtkReader->SetFileName(path.c_str());
+          vtkNew<vtkTriangleFilter> triangles;
+          triangles->SetInputConnection(vtkReader->GetOutputPort());
+          triangles->Update();
+          vtkPolyData* expected = triangles->GetOutput();
+          const auto r = Read(path);
+          ASSERT_EQ(r.ErrorCode, 0u) << r.Message;
+          ASSERT_EQ(r.Mesh->GetNumberOfPoints(), expected->GetNumberOfPoints());
+          ASSERT_EQ(r.Mesh->GetNumberOfPolys(), expected->GetNumberOfPolys());
+          for (vtkIdType i = 0; i < expected->GetNumberOfPoints(); ++i)
+          {
+            double a[3], b[3];
+            r.Mesh->GetPoint(i, a);
+            expected->GetPoint(i, b);
+            ASSERT_TRUE(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]) << "point " << i;
+          }
+          vtkNew<vtkIdList> got, want;
+          for (vtkIdType c = 0; c < expected->GetNumberOfPolys(); ++c)
+          {
+            r.Mesh->GetCellPoints(c, got);
+            expected->GetCellPoints(c, want);
+            ASSERT_EQ(got->GetNumberOfIds(), want->GetNumberOfIds());
+            for (vtkIdType k = 0; k < want->GetNumberOfIds(); ++k)
+            {
+              ASSERT_EQ(got->GetId(k), want->GetId(k)) << "cell " << c;
+            }
+          }
+          ++files;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(files, 78);
 }
 
 TEST(MeshReader, CoordinatesOutsideTheComputableRange)
