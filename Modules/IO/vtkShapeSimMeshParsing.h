@@ -198,8 +198,13 @@ inline long long ToInteger(double value)
   return static_cast<long long>(value);
 }
 
+// Any value (a count, or an index read from a hostile file) for a message.
 inline std::string CountText(long double value)
 {
+  if (value < 0)
+  {
+    return "-" + CountText(-value);
+  }
   return value < 1e18L ? std::to_string(static_cast<unsigned long long>(value))
                        : std::to_string(static_cast<double>(value));
 }

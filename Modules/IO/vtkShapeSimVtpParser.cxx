@@ -738,7 +738,8 @@ void DecodeArray(const XmlElement& array, size_t count, Layout& layout,
   }
 }
 
-long long CountAttribute(const XmlElement& piece, const char* name, long double limit)
+long long CountAttribute(
+  const XmlElement& piece, const char* name, long double limit, size_t fileSize)
 {
   const std::string* text = piece.Find(name);
   long long value = 0;
@@ -749,7 +750,9 @@ long long CountAttribute(const XmlElement& piece, const char* name, long double 
   if (static_cast<long double>(value) > limit)
   {
     throw ReadError(std::string("declared ") + name + " count " + std::to_string(value) +
-                    " is more than the file can hold");
+                    " is more than the file's " + std::to_string(fileSize) +
+                    " bytes can hold (even compressed " +
+                    std::to_string(static_cast<int>(kMaxCompressionRatio)) + " to one)");
   }
   return value;
 }
@@ -817,7 +820,7 @@ void ReadCells(const XmlDocument& document, const XmlElement* section, long long
       if (value < 0 || value >= piecePoints)
       {
         throw ReadError(what + " connectivity: point index " +
-                        CountText(std::max(value, -1.0L)) + " at " + std::to_string(i) +
+                        CountText(value) + " at " + std::to_string(i) +
                         " out of range (" + std::to_string(piecePoints) + " points in the piece)");
       }
       if (ids.empty())
@@ -907,11 +910,11 @@ ParsedMesh ParseVtp(std::string_view data)
     {
       continue;
     }
-    const long long points = CountAttribute(piece, "NumberOfPoints", countLimit);
-    const long long polys = CountAttribute(piece, "NumberOfPolys", countLimit);
-    const long long strips = CountAttribute(piece, "NumberOfStrips", countLimit);
-    const long long lines = CountAttribute(piece, "NumberOfLines", countLimit);
-    const long long verts = CountAttribute(piece, "NumberOfVerts", countLimit);
+    const long long points = CountAttribute(piece, "NumberOfPoints", countLimit, data.size());
+    const long long polys = CountAttribute(piece, "NumberOfPolys", countLimit, data.size());
+    const long long strips = CountAttribute(piece, "NumberOfStrips", countLimit, data.size());
+    const long long lines = CountAttribute(piece, "NumberOfLines", countLimit, data.size());
+    const long long verts = CountAttribute(piece, "NumberOfVerts", countLimit, data.size());
     mesh.Lines += lines;
     const vtkIdType base = mesh.GetNumberOfPoints();
     if (points > 0)

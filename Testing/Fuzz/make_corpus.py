@@ -19,6 +19,7 @@ import os
 import random
 import shutil
 import struct
+import lzma
 import zlib
 
 SEED = 14  # issue 14
@@ -295,7 +296,7 @@ def vtp(mesh, encoding="ascii", header_type="UInt32", points_attr=None, points_t
             elements[name] = '<DataArray %s format="ascii">%s</DataArray>' % (attrs, text)
             continue
         if compress:
-            packed = zlib.compress(raw, 9)
+            packed = lzma.compress(raw) if compress == "lzma" else zlib.compress(raw, 9)
             head = struct.pack("<" + h * 4, 1, len(raw), len(raw), len(packed))
             block = (head, packed)
         else:
@@ -311,7 +312,8 @@ def vtp(mesh, encoding="ascii", header_type="UInt32", points_attr=None, points_t
                                                                                  len(appended))
             appended += block[0] + block[1]
     npts = str(len(points)) if number_of_points is None else number_of_points
-    compressor = ' compressor="vtkZLibDataCompressor"' if compress else ""
+    compressor = (' compressor="vtkLZMADataCompressor"' if compress == "lzma" else
+                  ' compressor="vtkZLibDataCompressor"' if compress else "")
     text = ('<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0" '
             'byte_order="LittleEndian" header_type="%s"%s>\n<PolyData>\n'
             '<Piece NumberOfPoints=%s NumberOfVerts="0" NumberOfLines="0" '
@@ -704,6 +706,20 @@ def corpus_vtp(rng):
         b'<!ENTITY d "&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;"><!ENTITY e "&d;&d;&d;&d;&d;&d;&d;&d;&d;&d;">'
         b'<!ENTITY f "&e;&e;&e;&e;&e;&e;&e;&e;&e;&e;"><!ENTITY g "&f;&f;&f;&f;&f;&f;&f;&f;&f;&f;">'
         b']>\n' + vtp(b).split(b"\n", 1)[1].replace(b"<PolyData>", b"<PolyData>&g;", 1))
+    f["clean-box-appended-lzma.vtp"] = vtp(b, "appended", compress="lzma")
+    # Two pieces (each indexing its own points) make one mesh.
+    two = vtp(b)
+    piece = two[two.index(b"<Piece"):two.index(b"</Piece>") + len(b"</Piece>\n")]
+    f["clean-two-pieces-ascii.vtp"] = two.replace(piece, piece + piece, 1)
+    # Pieces whose arrays all point at one appended offset: the work would
+    # multiply with the pieces.
+    shared = vtp(b, "appended")
+    piece = shared[shared.index(b"<Piece"):shared.index(b"</Piece>") + len(b"</Piece>\n")]
+    f["hostile-appended-shared-by-300-pieces.vtp"] = shared.replace(piece, piece * 300, 1)
+    # Decompression bombs: a million zero points in a few kilobytes.
+    zeros = ([(0.0, 0.0, 0.0)] * 1000000, b[1])
+    f["hostile-lzma-bomb.vtp"] = vtp(zeros, "appended", compress="lzma")
+    f["hostile-zlib-bomb.vtp"] = vtp(zeros, "binary", compress=True)
     f["hostile-image-data-type.vtp"] = vtp(b).replace(b'type="PolyData"', b'type="ImageData"', 1)
     truncations(f, "clean-box-ascii.vtp", [-1, 40, 300, 600])
     truncations(f, "clean-sphere-binary.vtp", [-1, 400, 1000])

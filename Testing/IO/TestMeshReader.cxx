@@ -584,6 +584,26 @@ TEST(MeshReader, VtpArraysAreCheckedBeforeVtkReadsThem)
   ExpectBadInput(WriteText(dir + "/raw_short.vtp", raw), "holds at most 95");
 }
 
+// Cases made for the own VTP parser (Testing/Fuzz/make_corpus.py): bombs
+// and arrays shared by many pieces are refused before the work is done.
+TEST(MeshReader, VtpBombsAndSharedArraysAreRefused)
+{
+  const std::string corpus = std::string(SHAPESIM_SOURCE_DIR) + "/Testing/Fuzz/corpus/vtp/";
+  ExpectBadInput(corpus + "hostile-lzma-bomb.vtp", "can hold");
+  ExpectBadInput(corpus + "hostile-zlib-bomb.vtp", "holds at most");
+  ExpectBadInput(corpus + "hostile-appended-shared-by-300-pieces.vtp", "overlap");
+  ExpectBadInput(corpus + "hostile-entity-expansion.vtp", "entity");
+  ExpectBadInput(corpus + "hostile-image-data-type.vtp", "not PolyData");
+  const auto two = Read(corpus + "clean-two-pieces-ascii.vtp");
+  ASSERT_EQ(two.ErrorCode, 0u) << two.Message;
+  EXPECT_EQ(two.Mesh->GetNumberOfPoints(), 16);
+  EXPECT_NEAR(Volume(two.Mesh), 2 * Volume(Read(corpus + "clean-box-ascii.vtp").Mesh), 1e-12);
+  for (const auto& r : { Read(corpus + "hostile-zlib-bomb.vtp"), two })
+  {
+    EXPECT_LT(r.Seconds, 1.0);
+  }
+}
+
 // ShapeSim's own VTP parser must read what VTK writes exactly as VTK's reader
 // does, in every encoding, compressor, header type, byte order, precision,
 // with several pieces and with triangle strips.
