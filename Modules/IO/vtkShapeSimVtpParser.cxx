@@ -21,6 +21,7 @@
 #include "vtk_expat.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -345,11 +346,13 @@ public:
     }
     std::string out = std::move(this->Pending);
     this->Pending.clear();
-    out.reserve(bytes + 2);
-    while (out.size() < bytes)
+    size_t written = out.size();
+    out.resize(bytes + 2);
+    static const std::array<signed char, 256> table = Base64Table();
+    while (written < bytes)
     {
-      char c[4];
-      for (char& k : c)
+      unsigned char c[4];
+      for (unsigned char& k : c)
       {
         while (this->Inline && this->Position < this->Text.size() &&
           IsSpace(this->Text[this->Position]))
@@ -357,32 +360,32 @@ public:
           ++this->Position;
         }
         if (this->Used >= this->Characters || this->Position >= this->Text.size() ||
-          !IsBase64(this->Text[this->Position]))
+          (table[static_cast<unsigned char>(this->Text[this->Position])] < 0 &&
+            this->Text[this->Position] != '='))
         {
-          throw this->Truncated(bytes - out.size());
+          throw this->Truncated(bytes - written);
         }
-        k = this->Text[this->Position++];
+        k = static_cast<unsigned char>(this->Text[this->Position++]);
         ++this->Used;
       }
+      // "xy==" holds one byte, "xyz=" two; '=' anywhere else is malformed.
       const int pad = c[3] != '=' ? 0 : c[2] != '=' ? 1 : 2;
-      int value[4];
-      for (int k = 0; k < 4; ++k)
-      {
-        value[k] = k >= 4 - pad ? 0 : Base64Value(c[k]);
-      }
-      if (value[0] < 0 || value[1] < 0 || value[2] < 0 || value[3] < 0)
+      const int v0 = table[c[0]], v1 = table[c[1]];
+      const int v2 = pad == 2 ? 0 : table[c[2]], v3 = pad ? 0 : table[c[3]];
+      if ((v0 | v1 | v2 | v3) < 0)
       {
         throw ReadError(this->What + ": malformed base64 padding at character " +
                         std::to_string(this->Used - 4));
       }
-      const unsigned triple = (static_cast<unsigned>(value[0]) << 18) |
-        (static_cast<unsigned>(value[1]) << 12) | (static_cast<unsigned>(value[2]) << 6) |
-        static_cast<unsigned>(value[3]);
-      for (int k = 0; k < 3 - pad; ++k)
-      {
-        out.push_back(static_cast<char>((triple >> (16 - 8 * k)) & 0xFF));
-      }
+      const unsigned triple = (static_cast<unsigned>(v0) << 18) |
+        (static_cast<unsigned>(v1) << 12) | (static_cast<unsigned>(v2) << 6) |
+        static_cast<unsigned>(v3);
+      out[written] = static_cast<char>(triple >> 16);
+      out[written + 1] = static_cast<char>((triple >> 8) & 0xFF);
+      out[written + 2] = static_cast<char>(triple & 0xFF);
+      written += static_cast<size_t>(3 - pad);
     }
+    out.resize(written);
     this->Pending = out.substr(bytes);
     out.resize(bytes);
     return out;
@@ -412,6 +415,15 @@ private:
     return c == '+' ? 62 : c == '/' ? 63 : -1;
   }
   static bool IsBase64(char c) { return c == '=' || Base64Value(c) >= 0; }
+  static std::array<signed char, 256> Base64Table()
+  {
+    std::array<signed char, 256> table{};
+    for (int c = 0; c < 256; ++c)
+    {
+      table[c] = static_cast<signed char>(Base64Value(static_cast<char>(c)));
+    }
+    return table;
+  }
   ReadError Truncated(size_t bytes) const
   {
     return ReadError(this->What + ": base64 data ends after " + std::to_string(this->Used) +
@@ -433,6 +445,13 @@ class ArrayBytes
 public:
   virtual ~ArrayBytes() = default;
   virtual std::string Read(size_t bytes) = 0;
+  // The next `bytes` bytes without a copy where the file holds them as they
+  // are (raw appended data); else decoded into `storage`.
+  virtual std::string_view View(size_t bytes, std::string& storage)
+  {
+    storage = this->Read(bytes);
+    return storage;
+  }
   virtual size_t BytesLeft() const = 0;
   virtual size_t Consumed() const = 0; // bytes (or characters) of the file read
   virtual bool AtEnd() const = 0;
@@ -455,6 +474,16 @@ public:
                       " bytes into the array, " + std::to_string(bytes) + " more expected");
     }
     std::string out(this->Data.substr(this->Position, bytes));
+    this->Position += bytes;
+    return out;
+  }
+  std::string_view View(size_t bytes, std::string&) override
+  {
+    if (bytes > this->Data.size() - this->Position)
+    {
+      this->Read(bytes); // throws with the message
+    }
+    const std::string_view out = this->Data.substr(this->Position, bytes);
     this->Position += bytes;
     return out;
   }
@@ -510,8 +539,8 @@ vtkSmartPointer<vtkDataCompressor> NewCompressor(const std::string& name)
 }
 
 // The payload of a binary or appended array, exactly `expected` bytes.
-std::string ReadPayload(ArrayBytes& bytes, size_t expected, const Layout& layout,
-  const std::string& what)
+std::string_view ReadPayload(ArrayBytes& bytes, size_t expected, const Layout& layout,
+  const std::string& what, std::string& storage)
 {
   const size_t h = layout.HeaderBytes;
   if (layout.Compressor.empty())
@@ -522,7 +551,7 @@ std::string ReadPayload(ArrayBytes& bytes, size_t expected, const Layout& layout
       throw ReadError(what + " declares " + std::to_string(size) + " bytes where its counts need " +
                       std::to_string(expected));
     }
-    return bytes.Read(expected);
+    return bytes.View(expected, storage);
   }
   // Compressed: block count, block size, last block's size, then each
   // block's compressed size; all of it read as one run.
@@ -569,7 +598,8 @@ std::string ReadPayload(ArrayBytes& bytes, size_t expected, const Layout& layout
   }
   const std::string packed = bytes.Read(static_cast<size_t>(compressedTotal));
   auto compressor = NewCompressor(layout.Compressor);
-  std::string out(expected, '\0');
+  std::string& out = storage;
+  out.assign(expected, '\0');
   size_t from = 0, to = 0;
   for (size_t b = 0; b < compressedSizes.size(); ++b)
   {
@@ -603,26 +633,34 @@ T Load(const char* bytes, bool littleEndian)
   return value;
 }
 
-// One value of a decoded payload, as long double (exact for every integer
-// type and for both float types).
-long double ValueAt(const std::string& payload, size_t index, Scalar scalar, size_t size,
-  bool littleEndian)
+// Calls store(i, value) for each of `count` values of type T in `payload`.
+template <typename T, typename Store>
+void StoreValues(std::string_view payload, size_t count, bool littleEndian, Store& store)
 {
-  const char* p = payload.data() + index * size;
+  const char* p = payload.data();
+  for (size_t i = 0; i < count; ++i, p += sizeof(T))
+  {
+    store(i, static_cast<long double>(Load<T>(p, littleEndian)));
+  }
+}
+
+template <typename Store>
+void StoreValues(
+  std::string_view payload, size_t count, Scalar scalar, bool littleEndian, Store& store)
+{
   switch (scalar)
   {
-    case Scalar::Int8: return static_cast<signed char>(*p);
-    case Scalar::UInt8: return static_cast<unsigned char>(*p);
-    case Scalar::Int16: return Load<std::int16_t>(p, littleEndian);
-    case Scalar::UInt16: return Load<std::uint16_t>(p, littleEndian);
-    case Scalar::Int32: return Load<std::int32_t>(p, littleEndian);
-    case Scalar::UInt32: return Load<std::uint32_t>(p, littleEndian);
-    case Scalar::Int64: return static_cast<long double>(Load<std::int64_t>(p, littleEndian));
-    case Scalar::UInt64: return static_cast<long double>(Load<std::uint64_t>(p, littleEndian));
-    case Scalar::Float32: return Load<float>(p, littleEndian);
-    case Scalar::Float64: return Load<double>(p, littleEndian);
+    case Scalar::Int8: StoreValues<std::int8_t>(payload, count, littleEndian, store); break;
+    case Scalar::UInt8: StoreValues<std::uint8_t>(payload, count, littleEndian, store); break;
+    case Scalar::Int16: StoreValues<std::int16_t>(payload, count, littleEndian, store); break;
+    case Scalar::UInt16: StoreValues<std::uint16_t>(payload, count, littleEndian, store); break;
+    case Scalar::Int32: StoreValues<std::int32_t>(payload, count, littleEndian, store); break;
+    case Scalar::UInt32: StoreValues<std::uint32_t>(payload, count, littleEndian, store); break;
+    case Scalar::Int64: StoreValues<std::int64_t>(payload, count, littleEndian, store); break;
+    case Scalar::UInt64: StoreValues<std::uint64_t>(payload, count, littleEndian, store); break;
+    case Scalar::Float32: StoreValues<float>(payload, count, littleEndian, store); break;
+    case Scalar::Float64: StoreValues<double>(payload, count, littleEndian, store); break;
   }
-  return 0;
 }
 
 // Decodes `count` values of a DataArray, handing each to `store` in order.
@@ -719,7 +757,8 @@ void DecodeArray(const XmlElement& array, size_t count, Layout& layout,
     throw ReadError(what + " needs " + std::to_string(expected) + " bytes for " +
                     std::to_string(count) + " values but holds at most " + CountText(reachable));
   }
-  const std::string payload = ReadPayload(*bytes, expected, layout, what);
+  std::string storage;
+  const std::string_view payload = ReadPayload(*bytes, expected, layout, what, storage);
   if (format == "binary" && !bytes->AtEnd())
   {
     throw ReadError(what + " holds more data than its counts need");
@@ -732,10 +771,7 @@ void DecodeArray(const XmlElement& array, size_t count, Layout& layout,
       throw ReadError(what + ": appended arrays overlap (more read than the section holds)");
     }
   }
-  for (size_t i = 0; i < count; ++i)
-  {
-    store(i, ValueAt(payload, i, scalar, size, layout.LittleEndian));
-  }
+  StoreValues(payload, count, scalar, layout.LittleEndian, store);
 }
 
 long long CountAttribute(

@@ -1,0 +1,8 @@
+# Time and peak memory of ShapeSim's VTP parser against vtkXMLPolyDataReader
+# (not a test).
+add_executable(ReaderBenchmark BenchmarkReaders.cxx)
+target_link_libraries(ReaderBenchmark PRIVATE ShapeSim::IO ShapeSim::Core
+  VTK::FiltersCore VTK::IOXML)
+target_compile_definitions(ReaderBenchmark PRIVATE
+  "SHAPESIM_SHARED_DATA=\"${SHAPESIM_SHARED_DATA}\"")
+vtk_module_autoinit(TARGETS ReaderBenchmark MODULES ShapeSim::IO)
