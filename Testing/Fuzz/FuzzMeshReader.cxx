@@ -76,6 +76,19 @@ bool Verbose()
   return verbose;
 }
 
+// SHAPESIM_FUZZ_WINDING=1: the validator repairs what it cannot certify
+// closed with the winding number, as the shapesim app does (the library's
+// default is to refuse).
+bool WindingNumberFallback()
+{
+  static const bool on = []
+  {
+    const char* value = std::getenv("SHAPESIM_FUZZ_WINDING");
+    return value && *value && std::string(value) != "0";
+  }();
+  return on;
+}
+
 bool WriteInput(const std::string& path, const std::uint8_t* data, size_t size)
 {
   std::FILE* file = std::fopen(path.c_str(), "wb");
@@ -131,6 +144,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
   }
 
   vtkNew<vtkShapeSimSurfaceValidator> validator;
+  validator->SetWindingNumberFallback(WindingNumberFallback());
   validator->SetInputData(reader->GetOutput());
   validator->Update();
   if (validator->GetErrorCode() != vtkErrorCode::NoError)
