@@ -375,12 +375,33 @@ int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
       lo[d] = std::max(0, static_cast<int>(std::floor((a - origin[d]) / (h * Block))));
       hi[d] = std::min(blocks[d] - 1, static_cast<int>(std::floor((b - origin[d]) / (h * Block))));
     }
+    // A large triangle's box covers far more blocks than the triangle comes
+    // near (one far vertex of a mesh spans the whole grid): such blocks are
+    // kept only when the triangle's plane passes within the block's
+    // half-diagonal plus h of its centre (the plane is never farther than
+    // the triangle, so no block the triangle touches is missed).
+    const Vec3 normal =
+      Cross(Sub(this->B[t], this->A[t].data()), Sub(this->C[t], this->A[t].data()));
+    const double length = std::sqrt(Dot(normal, normal));
+    const bool planeTest = length > 0.0 && std::isfinite(length) &&
+      static_cast<int64_t>(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > 8;
+    const double reach = (1.5 * std::sqrt(3.0) + 1.0) * h * length;
     for (int k = lo[2]; k <= hi[2]; ++k)
     {
       for (int j = lo[1]; j <= hi[1]; ++j)
       {
         for (int i = lo[0]; i <= hi[0]; ++i)
         {
+          if (planeTest)
+          {
+            const Vec3 centre = { origin[0] + (i * Block + 0.5 * (Block - 1)) * h,
+              origin[1] + (j * Block + 0.5 * (Block - 1)) * h,
+              origin[2] + (k * Block + 0.5 * (Block - 1)) * h };
+            if (std::abs(Dot(normal, Sub(centre, this->A[t].data()))) > reach)
+            {
+              continue;
+            }
+          }
           touched[i + static_cast<int64_t>(blocks[0]) * (j + static_cast<int64_t>(blocks[1]) * k)] =
             1;
         }
