@@ -130,15 +130,20 @@ std::string CanonicalKey(const std::string& path)
 //------------------------------------------------------------------------------
 namespace
 {
-Described DescribePiece(const std::string& path, int resolution, int bins, int piece, int pieces)
+Described DescribeSurface(const std::string& path,
+  vtkPolyData* surface,
+  const vtkShapeSimSurfaceReport& report,
+  int resolution,
+  int bins,
+  int piece,
+  int pieces)
 {
-  LoadedSurface loaded = LoadValidatedSurface(path);
   vtkNew<vtkShapeSimShapeDescriptor> descriptor;
   descriptor->SetResolution(resolution);
   descriptor->SetNumberOfBins(bins);
   descriptor->SetPiece(piece);
   descriptor->SetNumberOfPieces(pieces);
-  descriptor->SetInputData(loaded.Surface);
+  descriptor->SetInputData(surface);
   vtkNew<vtkShapeSimErrorObserver> errors;
   errors->ObserveErrorsOf(descriptor);
   descriptor->Update();
@@ -153,14 +158,20 @@ Described DescribePiece(const std::string& path, int resolution, int bins, int p
   }
   Described described;
   described.Path = path;
-  described.Surface = loaded.Surface;
+  described.Surface = surface;
   described.Descriptor = descriptor->GetOutput();
-  for (const auto& defect : loaded.Report.Defects)
+  for (const auto& defect : report.Defects)
   {
     described.Notes.push_back(
       defect.Kind + " (" + std::to_string(defect.Count) + "): " + defect.Action);
   }
   return described;
+}
+
+Described DescribePiece(const std::string& path, int resolution, int bins, int piece, int pieces)
+{
+  LoadedSurface loaded = LoadValidatedSurface(path);
+  return DescribeSurface(path, loaded.Surface, loaded.Report, resolution, bins, piece, pieces);
 }
 
 void Prepare(Described& described)
@@ -177,6 +188,121 @@ void Prepare(Described& described)
 Described DescribeMesh(const std::string& path, int resolution, int bins)
 {
   Described described = DescribePiece(path, resolution, bins, 0, 1);
+  Prepare(described);
+  return described;
+}
+
+bool ValidatedFiles::IsSkipped(size_t position) const
+{
+  return std::any_of(this->Skipped.begin(),
+    this->Skipped.end(),
+    [position](const SkippedFile& skipped) { return skipped.Position == position; });
+}
+
+nlohmann::json ValidatedFiles::SkippedJson() const
+{
+  nlohmann::json list = nlohmann::json::array();
+  for (const SkippedFile& skipped : this->Skipped)
+  {
+    list.push_back({ { "file", skipped.File }, { "error", skipped.Error } });
+  }
+  return list;
+}
+
+ValidatedFiles ValidateFiles(const CommonOptions& options,
+  const std::vector<std::string>& files,
+  const std::vector<size_t>& mine,
+  bool skipBad)
+{
+  ValidatedFiles validated;
+  validated.Validator = vtkSmartPointer<vtkShapeSimCollectionValidator>::New();
+  vtkShapeSimCollectionValidator* validator = validated.Validator;
+  ConfigureValidator(validator->GetValidator());
+  validator->SetStopAtFirstBad(!skipBad);
+  std::vector<std::string> names;
+  for (size_t position : mine)
+  {
+    validated.Local[position] = static_cast<vtkIdType>(names.size());
+    names.push_back(files[position]);
+  }
+  validator->SetFileNames(names);
+  ProgressBar progress(options, "validating", names.size());
+  validator->SetProgressCallback(
+    [&](vtkIdType i, vtkIdType) { progress.Step(names[static_cast<size_t>(i)]); });
+  long long at = 0;
+  mpi::Collectively(
+    [&]
+    {
+      const bool complete = validator->Validate();
+      progress.Done();
+      if (!complete)
+      {
+        // The first bad file in input order wins across ranks.
+        const vtkIdType bad = validator->GetFirstBad();
+        at = static_cast<long long>(mine[static_cast<size_t>(bad)]);
+        if (validator->GetStatus(bad) == vtkShapeSimCollectionValidator::InternalFailure)
+        {
+          throw InternalError(validator->GetFileErrorMessage(bad));
+        }
+        throw InputError(names[static_cast<size_t>(bad)], validator->GetDefect(bad));
+      }
+    },
+    &at);
+  validated.Seconds = validator->GetValidateSeconds();
+
+  // Every rank's bad files, on every rank, in input order.
+  nlohmann::json bad = nlohmann::json::array();
+  for (vtkIdType i : validator->GetBadFiles())
+  {
+    bad.push_back({ mine[static_cast<size_t>(i)],
+      names[static_cast<size_t>(i)],
+      validator->GetFileErrorMessage(i) });
+  }
+  for (const std::string& part : mpi::AllGather(bad.dump()))
+  {
+    for (const auto& item : nlohmann::json::parse(part))
+    {
+      validated.Skipped.push_back(
+        { item[0].get<size_t>(), item[1].get<std::string>(), item[2].get<std::string>() });
+    }
+  }
+  std::sort(validated.Skipped.begin(),
+    validated.Skipped.end(),
+    [](const auto& a, const auto& b) { return a.Position < b.Position; });
+  for (const auto& skipped : validated.Skipped)
+  {
+    Log(options, "skipped: " + skipped.Error);
+  }
+  Log(options,
+    "validated " + std::to_string(names.size()) + " files in " +
+      std::to_string(validated.Seconds) + " s (" + std::to_string(validated.Skipped.size()) +
+      " skipped)");
+  return validated;
+}
+
+Described DescribeValidated(ValidatedFiles& validated, size_t position, int resolution, int bins)
+{
+  vtkShapeSimCollectionValidator* validator = validated.Validator;
+  const auto found = validated.Local.find(position);
+  if (found == validated.Local.end() || !validator->IsGood(found->second))
+  {
+    throw InternalError("file " + std::to_string(position) + " was not validated by this rank");
+  }
+  const vtkIdType i = found->second;
+  const std::string path = validator->GetFileNames()[static_cast<size_t>(i)];
+  vtkSmartPointer<vtkPolyData> surface = validator->GetSurface(i);
+  if (!surface)
+  {
+    // Read again (not kept in memory) and no longer valid: changed since.
+    if (validator->GetErrorCode() == vtkShapeSimErrorCode::InternalFailure)
+    {
+      throw InternalError(validator->GetErrorMessage());
+    }
+    throw InputError(std::string(), validator->GetErrorMessage());
+  }
+  validator->ReleaseSurface(i);
+  Described described =
+    DescribeSurface(path, surface, validator->GetReport(i), resolution, bins, 0, 1);
   Prepare(described);
   return described;
 }

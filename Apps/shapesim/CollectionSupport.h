@@ -10,12 +10,14 @@
 
 #include "vtkImageData.h"
 #include "vtkNew.h"
+#include "vtkShapeSimCollectionValidator.h"
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkSmartPointer.h"
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -69,6 +71,40 @@ struct Described
 // Loads, validates and describes one mesh. Defects throw InputError naming
 // the file; an impossible lattice too.
 Described DescribeMesh(const std::string& path, int resolution, int bins);
+
+// The files of a collection, read and validated before any is described
+// (vtkShapeSimCollectionValidator, with the subcommand's validator settings):
+// a bad file stops the command in the seconds validation takes. Each rank
+// validates `mine` (input positions, ascending: the files it will describe);
+// a bad file on any rank fails every rank with the first bad file in input
+// order (mpi::Collectively), said once. With skipBad nothing fails for a bad
+// file: every rank learns every rank's bad files (Skipped, in input order,
+// each logged once on stderr as "skipped: <file>: <defect>").
+struct ValidatedFiles
+{
+  struct SkippedFile
+  {
+    size_t Position = 0;
+    std::string File;
+    std::string Error; // "<file>: <defect>"
+  };
+  vtkSmartPointer<vtkShapeSimCollectionValidator> Validator; // this rank's files
+  std::map<size_t, vtkIdType> Local; // input position -> file of Validator
+  std::vector<SkippedFile> Skipped;  // every rank's
+  double Seconds = 0.0;              // this rank's validation
+
+  bool IsSkipped(size_t position) const;
+  // Skipped as [{"file": ..., "error": ...}] (index's and matrix's JSON).
+  nlohmann::json SkippedJson() const;
+};
+ValidatedFiles ValidateFiles(const CommonOptions& options,
+  const std::vector<std::string>& files,
+  const std::vector<size_t>& mine,
+  bool skipBad);
+
+// Describes the validated file at input position `position` (one of this
+// rank's), then drops its kept surface. Throws like DescribeMesh.
+Described DescribeValidated(ValidatedFiles& validated, size_t position, int resolution, int bins);
 
 // The same, called by every rank of an MPI job together: each rank computes
 // the z layers of its piece and the pieces are joined on every rank, so all

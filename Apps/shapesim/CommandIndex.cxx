@@ -1,6 +1,8 @@
 // shapesim index: describe shapes once and store the descriptors in one
 // SQLite file, incrementally (files whose content hash is unchanged are
-// skipped), in one transaction: a bad file leaves the index as it was.
+// skipped), in one transaction: a bad file leaves the index as it was. Every
+// changed file is read and validated before any is described
+// (ValidateFiles), so a bad file stops the command in seconds.
 // With --shards S the index is S files, an entry in the shard its key hashes
 // to; under mpirun rank r describes the files of shards r, r + P, ... and a
 // bad file on any rank leaves every shard as it was (MpiSupport.h).
@@ -218,17 +220,20 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   // Lists of [input position, item], merged on rank 0 in input order.
   nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
                  unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
-  double describeSeconds = 0.0;
-  ProgressBar progress(options.Common, "indexing", work.size());
+  double describeSeconds = 0.0, validateSeconds = 0.0;
   long long at = 0;
   try
   {
+    // Unchanged files (same content hash as stored) are neither validated
+    // nor described.
+    std::vector<size_t> changed;
+    std::map<size_t, std::pair<std::string, std::string>> hashes; // new, stored
     mpi::Collectively(
       [&]
       {
         for (size_t i : work)
         {
-          at = static_cast<long long>(i); // the first bad file in input order wins
+          at = static_cast<long long>(i);
           const std::string& file = files[i];
           Shard& shard = shards[owned[ShardOfKey(keys[i], count)]];
           std::string error;
@@ -241,21 +246,60 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
           if (stored == hash)
           {
             unchanged.push_back({ i, file });
-            progress.Step(file);
             continue;
           }
+          changed.push_back(i);
+          hashes[i] = { hash, stored };
+        }
+      },
+      &at);
+    // Every changed file is read and validated before any is described: a
+    // bad one (on any rank) stops the job in seconds, not after describing
+    // the files before it.
+    ValidatedFiles validated = ValidateFiles(options.Common, files, changed, options.SkipBad);
+    validateSeconds = validated.Seconds;
+    std::vector<size_t> good;
+    for (size_t i : changed)
+    {
+      if (validated.IsSkipped(i))
+      {
+        const auto& item = *std::find_if(validated.Skipped.begin(),
+          validated.Skipped.end(),
+          [i](const ValidatedFiles::SkippedFile& s) { return s.Position == i; });
+        skipped.push_back({ i, { { "file", item.File }, { "error", item.Error } } });
+      }
+      else
+      {
+        good.push_back(i);
+      }
+    }
+    ProgressBar progress(options.Common, "indexing", good.size());
+    struct EndLine // ends a terminal's progress line however the loop ends
+    {
+      ProgressBar& Bar;
+      ~EndLine() { Bar.Done(); }
+    } endLine{ progress };
+    mpi::Collectively(
+      [&]
+      {
+        for (size_t i : good)
+        {
+          at = static_cast<long long>(i); // the first bad file in input order wins
+          const std::string& file = files[i];
+          Shard& shard = shards[owned[ShardOfKey(keys[i], count)]];
           try
           {
             const auto describing = Clock::now();
-            Described described = DescribeMesh(file, resolution, bins);
+            Described described = DescribeValidated(validated, i, resolution, bins);
             describeSeconds += SecondsSince(describing);
-            vtkShapeSimShapeIndex::Entry entry{ file, keys[i], hash, described.Descriptor };
+            vtkShapeSimShapeIndex::Entry entry{ file, keys[i], hashes[i].first,
+              described.Descriptor };
             if (!shard.Index->Put(entry))
             {
               throw InternalError(
                 shard.Path + ": cannot store " + file + ": " + shard.Index->GetErrorMessage());
             }
-            (stored.empty() ? added : updated).push_back({ i, file });
+            (hashes[i].second.empty() ? added : updated).push_back({ i, file });
           }
           catch (const InputError& bad)
           {
@@ -268,7 +312,6 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
           }
           progress.Step(file);
         }
-        progress.Done();
       },
       &at);
     // Each shard commits alone: a shard that cannot commit after another did
@@ -287,7 +330,6 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   }
   catch (...)
   {
-    progress.Done();
     abandon();
     throw;
   }
@@ -303,6 +345,7 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     { "unchanged", unchanged },
     { "skipped", skipped },
     { "entries", entries },
+    { "validate_seconds", validateSeconds },
     { "describe_seconds", describeSeconds } };
   const std::vector<std::string> parts = mpi::Gather(part.dump());
 
@@ -316,7 +359,7 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       }
       std::map<std::string, std::vector<std::pair<size_t, nlohmann::json>>> lists;
       long long total = 0;
-      double seconds = 0.0;
+      double seconds = 0.0, validating = 0.0;
       for (const std::string& text : parts)
       {
         const nlohmann::json rank = nlohmann::json::parse(text);
@@ -329,6 +372,7 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         }
         total += rank["entries"].get<long long>();
         seconds += rank["describe_seconds"].get<double>();
+        validating += rank["validate_seconds"].get<double>();
       }
       nlohmann::json report;
       report["index"] = options.Output;
@@ -354,6 +398,7 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       report["entries"] = total;
       const size_t described = report["added"].size() + report["updated"].size();
       report["timings"] = { { "total_seconds", SecondsSince(start) },
+        { "validate_seconds", validating },
         { "describe_seconds", seconds },
         { "seconds_per_shape", described ? seconds / described : 0.0 },
         { "ranks", mpi::Size() } };
@@ -413,7 +458,8 @@ Command RegisterIndexCommand(CLI::App& app)
     ->check(CLI::Range(0.0, 7.0 * 86400.0));
   sub->add_flag("--skip-bad",
     options->SkipBad,
-    "Index the readable files and list the others in the JSON (default: stop at the first)");
+    "Index the usable files and name the others on stderr and in the JSON (default: stop at "
+    "the first; every file is read and validated before any is described)");
   AddCommonOptions(sub, options->Common);
   AddStrictOption(sub);
   return { sub, [options, sub] { return RunIndex(*options, sub); } };

@@ -2,6 +2,8 @@
 // query, column = candidate), each shape described once on the collection
 // lattice; with --labels the leave-one-out retrieval quality, with --group
 // the threshold groups of the paper's Fig. 8, and a heat map beside the CSV.
+// Every input is read and validated before any is described (ValidateFiles);
+// --skip-bad leaves the bad ones out.
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
@@ -44,6 +46,7 @@ struct MatrixOptions
   double Group = -1.0;
   int Resolution = DefaultCollectionResolution;
   int Bins = 200;
+  bool SkipBad = false;
 };
 
 std::vector<std::string> SplitCsvLine(const std::string& line)
@@ -61,10 +64,12 @@ std::vector<std::string> SplitCsvLine(const std::string& line)
 }
 
 // Labels of `files` from a `file,...` CSV whose paths are relative to the CSV's
-// folder; `labelBy` names one or more columns joined with '/'.
+// folder; `labelBy` names one or more columns joined with '/'. A file without
+// a label is an InputError, or, with `missing`, listed there (label "").
 std::vector<std::string> ReadLabels(const std::string& csv,
   const std::string& labelBy,
-  const std::vector<std::string>& files)
+  const std::vector<std::string>& files,
+  std::vector<size_t>* missing = nullptr)
 {
   std::ifstream in(csv);
   if (!in)
@@ -117,7 +122,13 @@ std::vector<std::string> ReadLabels(const std::string& csv,
     const auto found = labelOfKey.find(CanonicalKey(file));
     if (found == labelOfKey.end())
     {
-      throw InputError(file, "has no label in " + csv);
+      if (!missing)
+      {
+        throw InputError(file, "has no label in " + csv);
+      }
+      missing->push_back(labels.size());
+      labels.emplace_back();
+      continue;
     }
     labels.push_back(found->second);
   }
@@ -155,6 +166,8 @@ int RunMatrix(const MatrixOptions& options)
   std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes;
   int resolution = options.Resolution;
   std::vector<std::string> labels, sources;
+  // With --skip-bad a file may lack a label if it is skipped.
+  std::vector<size_t> unlabelled;
   // The same on every rank; in a collective all the same, so that a rank
   // failing alone cannot leave the others waiting.
   mpi::Collectively(
@@ -214,10 +227,13 @@ int RunMatrix(const MatrixOptions& options)
       }
       if (!options.Labels.empty())
       {
-        labels = ReadLabels(options.Labels, options.LabelBy, files);
+        const bool skipping = options.SkipBad && options.Index.empty();
+        labels = ReadLabels(
+          options.Labels, options.LabelBy, files, skipping ? &unlabelled : nullptr);
         if (!options.UnseenBy.empty())
         {
-          sources = ReadLabels(options.Labels, options.UnseenBy, files);
+          sources = ReadLabels(
+            options.Labels, options.UnseenBy, files, skipping ? &unlabelled : nullptr);
         }
       }
     });
@@ -227,6 +243,11 @@ int RunMatrix(const MatrixOptions& options)
   // rows meet every column). Cost: file size plus 300 KB for the lattice work
   // every shape has (measured on LHDL_CT bones at resolution 32: 0.9 s for a
   // 140 KB patella, 4.2 s for a 1.3 MB femur).
+  // Every file is read and validated before any is described (on the rank
+  // that will describe it): a bad file stops the job in seconds. With
+  // --skip-bad the bad ones are left out of rows and columns.
+  nlohmann::json skippedFiles = nlohmann::json::array();
+  double validateSeconds = 0.0;
   if (shapes.empty())
   {
     const size_t n = files.size();
@@ -246,29 +267,81 @@ int RunMatrix(const MatrixOptions& options)
         share.push_back(i);
       }
     }
-    std::vector<vtkSmartPointer<vtkImageData>> descriptors(n);
-    shapes.resize(n);
-    ProgressBar describing(options.Common, "describing", share.size());
-    long long describingAt = 0;
+    ValidatedFiles validated = ValidateFiles(options.Common, files, share, options.SkipBad);
+    validateSeconds = validated.Seconds;
+    std::map<size_t, std::string> skipped; // input position -> error, every rank's
+    for (const auto& item : validated.Skipped)
+    {
+      skipped[item.Position] = item.Error;
+    }
+    // A usable file needs its label (only skipped files may lack one).
     mpi::Collectively(
       [&]
       {
-        for (size_t i : share)
+        for (size_t i : unlabelled)
+        {
+          if (!skipped.count(i))
+          {
+            throw InputError(files[i], "has no label in " + options.Labels);
+          }
+        }
+      });
+    std::vector<vtkSmartPointer<vtkImageData>> descriptors(n);
+    shapes.resize(n);
+    std::vector<size_t> good;
+    for (size_t i : share)
+    {
+      if (!skipped.count(i))
+      {
+        good.push_back(i);
+      }
+    }
+    ProgressBar describing(options.Common, "describing", good.size());
+    long long describingAt = 0;
+    nlohmann::json failed = nlohmann::json::array(); // this rank's, while describing
+    mpi::Collectively(
+      [&]
+      {
+        for (size_t i : good)
         {
           describingAt = static_cast<long long>(i); // the first bad file in input order wins
-          Described described = DescribeMesh(files[i], options.Resolution, options.Bins);
-          shapes[i] = described.Shape;
-          descriptors[i] = described.Descriptor;
+          try
+          {
+            Described described = DescribeValidated(validated, i, options.Resolution, options.Bins);
+            shapes[i] = described.Shape;
+            descriptors[i] = described.Descriptor;
+          }
+          catch (const InputError& bad)
+          {
+            if (!options.SkipBad)
+            {
+              throw;
+            }
+            failed.push_back({ i, bad.what() });
+          }
           describing.Step(files[i]);
         }
       },
       &describingAt);
     describing.Done();
+    // Files that failed while being described (with --skip-bad), on every rank.
+    for (const std::string& part : mpi::AllGather(failed.dump()))
+    {
+      for (const auto& item : nlohmann::json::parse(part))
+      {
+        skipped[item[0].get<size_t>()] = item[1].get<std::string>();
+        Log(options.Common, "skipped: " + item[1].get<std::string>());
+      }
+    }
     if (mpi::Size() > 1)
     {
       std::string mine;
       for (size_t i : share)
       {
+        if (skipped.count(i))
+        {
+          continue;
+        }
         const std::string bytes = mpi::SerializeImage(descriptors[i]);
         const unsigned long long size = bytes.size();
         mine.append(reinterpret_cast<const char*>(&size), sizeof(size)).append(bytes);
@@ -284,7 +357,7 @@ int RunMatrix(const MatrixOptions& options)
             size_t at = 0;
             for (size_t i = 0; i < n; ++i)
             {
-              if (owners[i] != rank)
+              if (owners[i] != rank || skipped.count(i))
               {
                 continue;
               }
@@ -309,6 +382,45 @@ int RunMatrix(const MatrixOptions& options)
               }
               at += static_cast<size_t>(size);
             }
+          }
+        });
+    }
+    // Rows and columns for the usable files only, in input order.
+    if (!skipped.empty())
+    {
+      std::vector<std::string> keptFiles, keptLabels, keptSources;
+      std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> keptShapes;
+      for (size_t i = 0; i < n; ++i)
+      {
+        const auto found = skipped.find(i);
+        if (found != skipped.end())
+        {
+          skippedFiles.push_back({ { "file", files[i] }, { "error", found->second } });
+          continue;
+        }
+        keptFiles.push_back(files[i]);
+        keptShapes.push_back(shapes[i]);
+        if (!labels.empty())
+        {
+          keptLabels.push_back(labels[i]);
+        }
+        if (!sources.empty())
+        {
+          keptSources.push_back(sources[i]);
+        }
+      }
+      files.swap(keptFiles);
+      shapes.swap(keptShapes);
+      labels.swap(keptLabels);
+      sources.swap(keptSources);
+      mpi::Collectively(
+        [&]
+        {
+          if (files.size() < 2)
+          {
+            throw UsageError("matrix needs at least two shapes; " +
+                             std::to_string(skipped.size()) + " of " + std::to_string(n) +
+                             " files were skipped");
           }
         });
     }
@@ -400,6 +512,7 @@ int RunMatrix(const MatrixOptions& options)
         }
       }
       report["files"] = files;
+      report["skipped"] = skippedFiles;
 
       std::vector<int> groups;
       if (options.Group >= 0.0)
@@ -522,7 +635,8 @@ int RunMatrix(const MatrixOptions& options)
         report["picture"] = picture;
       }
 
-      report["timings"] = { { "describe_seconds", describeSeconds },
+      report["timings"] = { { "validate_seconds", validateSeconds },
+        { "describe_seconds", describeSeconds },
         { "score_seconds", scoreSeconds },
         { "pairs", n * n },
         { "ms_per_pair", 1000.0 * scoreSeconds / static_cast<double>(n * n) },
@@ -610,6 +724,10 @@ Command RegisterMatrixCommand(CLI::App& app)
     ->capture_default_str()
     ->check(CLI::Range(4, 1024));
   sub->add_option("--bins", options->Bins, "Histogram bins (at most 254)")->capture_default_str();
+  sub->add_flag("--skip-bad",
+    options->SkipBad,
+    "Leave out the files that cannot be used (named on stderr and in the JSON's \"skipped\"); "
+    "default: stop at the first (every file is read and validated before any is described)");
   AddCommonOptions(sub, options->Common);
   AddStrictOption(sub);
   return { sub, [options] { return RunMatrix(*options); } };

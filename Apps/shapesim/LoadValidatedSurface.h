@@ -59,16 +59,24 @@ struct LoadedSurface
   vtkShapeSimSurfaceReport Report;
 };
 
+// The validator settings of `options` (also those vtkShapeSimCollectionValidator
+// copies into every file of a collection).
+inline void ConfigureValidator(vtkShapeSimSurfaceValidator* validator,
+  const SurfaceOptions& options = SurfaceOptions())
+{
+  validator->SetMergeTolerance(options.MergeTolerance);
+  validator->SetMaxHolePerimeterFraction(options.MaxHolePerimeterFraction);
+  validator->SetMaxDebrisAreaFraction(options.MaxDebrisAreaFraction);
+  validator->SetMaxDebrisVolumeFraction(options.MaxDebrisVolumeFraction);
+  validator->SetMinDebrisDistanceFraction(options.MinDebrisDistanceFraction);
+  validator->SetWindingNumberFallback(!options.Strict);
+}
+
 inline LoadedSurface LoadValidatedSurface(const std::string& path,
   const SurfaceOptions& options = SurfaceOptions())
 {
   vtkNew<vtkShapeSimSurfaceLoader> loader;
-  loader->GetValidator()->SetMergeTolerance(options.MergeTolerance);
-  loader->GetValidator()->SetMaxHolePerimeterFraction(options.MaxHolePerimeterFraction);
-  loader->GetValidator()->SetMaxDebrisAreaFraction(options.MaxDebrisAreaFraction);
-  loader->GetValidator()->SetMaxDebrisVolumeFraction(options.MaxDebrisVolumeFraction);
-  loader->GetValidator()->SetMinDebrisDistanceFraction(options.MinDebrisDistanceFraction);
-  loader->GetValidator()->SetWindingNumberFallback(!options.Strict);
+  ConfigureValidator(loader->GetValidator(), options);
   LoadedSurface loaded;
   loaded.File = path;
   loaded.Surface = loader->Load(path);

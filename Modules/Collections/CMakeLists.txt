@@ -11,6 +11,7 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimShapeIndex
     vtkShapeSimIndexScan
     vtkShapeSimRetrievalMetrics
-    vtkShapeSimShapeGrouping)
+    vtkShapeSimShapeGrouping
+    vtkShapeSimCollectionValidator)
 # SQLite and Eigen stay out of the public headers.
 vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen)

@@ -1600,6 +1600,21 @@ int vtkShapeSimSurfaceValidator::RequestData(vtkInformation*,
   return 1;
 }
 
+void vtkShapeSimSurfaceValidator::CopySettings(vtkShapeSimSurfaceValidator* other)
+{
+  if (!other || other == this)
+  {
+    return;
+  }
+  this->SetMergeTolerance(other->GetMergeTolerance());
+  this->SetMaxHolePerimeterFraction(other->GetMaxHolePerimeterFraction());
+  this->SetMaxDebrisAreaFraction(other->GetMaxDebrisAreaFraction());
+  this->SetMaxDebrisVolumeFraction(other->GetMaxDebrisVolumeFraction());
+  this->SetMinDebrisDistanceFraction(other->GetMinDebrisDistanceFraction());
+  this->SetWindingNumberFallback(other->GetWindingNumberFallback());
+  this->SetOccupancyResolution(other->GetOccupancyResolution());
+}
+
 void vtkShapeSimSurfaceValidator::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);

@@ -99,6 +99,9 @@ public:
   vtkSetClampMacro(OccupancyResolution, int, 8, 4096);
   vtkGetMacro(OccupancyResolution, int);
 
+  // Takes every setting above from `other` (not its report).
+  void CopySettings(vtkShapeSimSurfaceValidator* other);
+
   // The report of the last update.
   const vtkShapeSimSurfaceReport& GetReport() const { return this->Report; }
   bool GetWatertight() const { return this->Report.Watertight; }

@@ -11,9 +11,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -291,4 +293,122 @@ TEST_F(CollectionCommands, LabelsGroupsAndPictures)
   EXPECT_EQ(bad.Code, 2);
   EXPECT_NE(bad.Stderr.find("broken.stl"), std::string::npos);
   EXPECT_FALSE(fs::exists(Out / "x.csv"));
+}
+
+// Every input is read and validated before any is described: a folder whose
+// last file is broken fails at once (exit 2, the file named), before the
+// progress of describing starts, and writes nothing.
+TEST_F(CollectionCommands, ABadFileLastInAFolderFailsBeforeAnythingIsDescribed)
+{
+  const fs::path folder = Out / "folder";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  for (const auto& shape : Shapes)
+  {
+    fs::copy_file(Out / shape, folder / fs::path(shape).filename());
+  }
+  fs::copy_file(Out / "broken.stl", folder / "zz_broken.stl"); // sorted last
+  fs::remove(Out / "ff.db");
+  fs::remove(Out / "ff.csv");
+  fs::remove(Out / "ff.png");
+  fs::remove(Out / "good.csv");
+
+  auto seconds = [](const std::string& arguments, Result& result)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    result = RunShapesim(arguments);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  // Not quiet: the progress lines ("indexing: 1/5 ...", "describing: ...")
+  // are what would show that describing had started.
+  Result index;
+  const double indexSeconds = seconds("index folder -o ff.db", index);
+  EXPECT_EQ(index.Code, 2) << index.Stderr;
+  EXPECT_NE(index.Stderr.find("shapesim: error: folder/zz_broken.stl"), std::string::npos)
+    << index.Stderr;
+  EXPECT_EQ(index.Stderr.find("indexing:"), std::string::npos) << index.Stderr;
+  EXPECT_TRUE(index.Stdout.empty());
+  EXPECT_FALSE(fs::exists(Out / "ff.db"));
+
+  Result matrix;
+  const double matrixSeconds = seconds("matrix folder -o ff.csv --json", matrix);
+  EXPECT_EQ(matrix.Code, 2) << matrix.Stderr;
+  EXPECT_NE(matrix.Stderr.find("shapesim: error: folder/zz_broken.stl"), std::string::npos)
+    << matrix.Stderr;
+  EXPECT_EQ(matrix.Stderr.find("describing:"), std::string::npos) << matrix.Stderr;
+  EXPECT_TRUE(matrix.Stdout.empty());
+  EXPECT_FALSE(fs::exists(Out / "ff.csv"));
+  EXPECT_FALSE(fs::exists(Out / "ff.png"));
+
+  // The same files without the broken one take longer: they are described.
+  Result good;
+  const double goodSeconds = seconds("matrix" + Inputs() + " -o good.csv --png none -q", good);
+  ASSERT_EQ(good.Code, 0) << good.Stderr;
+  EXPECT_LT(matrixSeconds, goodSeconds);
+  std::cout << "bad file last: index " << indexSeconds << " s, matrix " << matrixSeconds
+            << " s; matrix of the good files " << goodSeconds << " s\n";
+}
+
+// matrix --skip-bad: the bad files are named on stderr and in the JSON, and
+// the matrix is the matrix of the good files alone, byte for byte.
+TEST_F(CollectionCommands, MatrixSkipBadEqualsTheMatrixOfTheGoodFiles)
+{
+  std::ofstream(Out / "sheet.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n";
+  fs::remove(Out / "skip.csv");
+  fs::remove(Out / "only.csv");
+  const std::string common = " --resolution 16 --png none --labels shapes/labels.csv";
+  Result skip = RunShapesim("matrix shapes/banana1.ply broken.stl shapes/apple1.stl sheet.obj "
+                            "shapes/box.obj shapes/banana2.vtp --skip-bad -o skip.csv --json" +
+                            common);
+  ASSERT_EQ(skip.Code, 0) << skip.Stderr;
+  const auto report = nlohmann::json::parse(skip.Stdout);
+  ASSERT_EQ(report["skipped"].size(), 2u) << report.dump();
+  EXPECT_EQ(report["skipped"][0]["file"], "broken.stl");
+  EXPECT_EQ(report["skipped"][1]["file"], "sheet.obj");
+  EXPECT_NE(report["skipped"][1]["error"].get<std::string>().find("encloses nothing"),
+    std::string::npos)
+    << report.dump();
+  EXPECT_EQ(report["files"],
+    nlohmann::json::array(
+      { "shapes/banana1.ply", "shapes/apple1.stl", "shapes/box.obj", "shapes/banana2.vtp" }));
+  EXPECT_EQ(report["shapes"], 4);
+  EXPECT_NE(skip.Stderr.find("skipped: broken.stl"), std::string::npos) << skip.Stderr;
+  EXPECT_NE(skip.Stderr.find("skipped: sheet.obj"), std::string::npos) << skip.Stderr;
+
+  Result only = RunShapesim(
+    "matrix shapes/banana1.ply shapes/apple1.stl shapes/box.obj shapes/banana2.vtp -o only.csv "
+    "--json -q" +
+    common);
+  ASSERT_EQ(only.Code, 0) << only.Stderr;
+  const std::string csv = Bytes(Out / "skip.csv");
+  ASSERT_FALSE(csv.empty());
+  EXPECT_EQ(csv, Bytes(Out / "only.csv"));
+  const auto alone = nlohmann::json::parse(only.Stdout);
+  EXPECT_EQ(report["retrieval"], alone["retrieval"]);
+  EXPECT_TRUE(alone["skipped"].empty());
+
+  // Without --skip-bad the first bad file stops it; with it, fewer than two
+  // usable files is still an error.
+  Result stop = RunShapesim("matrix shapes/banana1.ply sheet.obj broken.stl shapes/box.obj -q");
+  EXPECT_EQ(stop.Code, 2);
+  EXPECT_NE(stop.Stderr.find("sheet.obj"), std::string::npos) << stop.Stderr;
+  EXPECT_EQ(stop.Stderr.find("broken.stl"), std::string::npos) << stop.Stderr;
+  Result few = RunShapesim("matrix shapes/banana1.ply sheet.obj broken.stl --skip-bad -q");
+  EXPECT_EQ(few.Code, 2);
+  EXPECT_NE(few.Stderr.find("at least two shapes"), std::string::npos) << few.Stderr;
+}
+
+// index --skip-bad names the skipped files on stderr as well as in the JSON.
+TEST_F(CollectionCommands, IndexSkipBadNamesTheSkippedFilesOnStderr)
+{
+  fs::remove(Out / "sk.db");
+  Result skip = RunShapesim(
+    "index shapes/box.obj broken.stl shapes/apple1.stl -o sk.db --resolution 16 --skip-bad --json");
+  ASSERT_EQ(skip.Code, 0) << skip.Stderr;
+  const auto report = nlohmann::json::parse(skip.Stdout);
+  ASSERT_EQ(report["skipped"].size(), 1u);
+  EXPECT_EQ(report["skipped"][0]["file"], "broken.stl");
+  EXPECT_EQ(report["added"], nlohmann::json::array({ "shapes/box.obj", "shapes/apple1.stl" }));
+  EXPECT_NE(skip.Stderr.find("skipped: broken.stl"), std::string::npos) << skip.Stderr;
+  EXPECT_TRUE(report["timings"].contains("validate_seconds"));
 }

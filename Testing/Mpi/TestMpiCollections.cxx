@@ -389,3 +389,76 @@ TEST_F(MpiCollections, BrokenQueryOrCorruptShardFailsTheJob)
   EXPECT_EQ(corrupt.Code, 2) << corrupt.Stderr;
   EXPECT_NE(corrupt.Stderr.find(shards[1].string()), std::string::npos) << corrupt.Stderr;
 }
+
+// Every input is read and validated before any is described, on every rank:
+// a broken file last fails the job before anything is described, named once.
+TEST_F(MpiCollections, BrokenFileLastFailsBeforeAnythingIsDescribed)
+{
+  SKIP_WITHOUT_MPI();
+  std::vector<std::string> files = Bones;
+  files.push_back(Broken);
+  const fs::path csv = Out / "last.csv", db = Out / "last.db";
+  // Not quiet: a "describing:" or "indexing:" progress line would show that
+  // describing had started.
+  Result matrix = RunMpi("matrix" + Join(files) + " --resolution 16 -o " + csv.string());
+  ASSERT_NE(matrix.Code, 124) << "mpirun hung";
+  EXPECT_EQ(matrix.Code, 2) << matrix.Stderr;
+  EXPECT_EQ(matrix.Stderr.find("describing:"), std::string::npos) << matrix.Stderr;
+  EXPECT_FALSE(fs::exists(csv));
+  Result index =
+    RunMpi("index" + Join(files) + " --resolution 16 --shards 2 -o " + db.string());
+  ASSERT_NE(index.Code, 124) << "mpirun hung";
+  EXPECT_EQ(index.Code, 2) << index.Stderr;
+  EXPECT_EQ(index.Stderr.find("indexing:"), std::string::npos) << index.Stderr;
+  for (const auto& shard : ShardFiles(db, 2))
+    EXPECT_FALSE(fs::exists(shard)) << shard;
+  for (const Result* run : { &matrix, &index })
+  {
+    size_t said = 0;
+    for (size_t at = run->Stderr.find("shapesim: error: " + Broken); at != std::string::npos;
+         at = run->Stderr.find("shapesim: error: " + Broken, at + 1))
+    {
+      ++said;
+    }
+    EXPECT_EQ(said, 1u) << run->Stderr;
+  }
+}
+
+// matrix --skip-bad on two ranks: the bad files (on either rank) named once
+// each, and the matrix that of the good files alone, as one process gives it.
+TEST_F(MpiCollections, MatrixSkipBadOnTwoRanksIsTheMatrixOfTheGoodFiles)
+{
+  SKIP_WITHOUT_MPI();
+  const std::vector<std::string> files = { Bones[0], Broken, Bones[1], AlsoBroken, Bones[2] };
+  const std::vector<std::string> good = { Bones[0], Bones[1], Bones[2] };
+  const std::string common = " --resolution 16 --png none --json -o ";
+  Result alone = RunAlone("matrix" + Join(good) + common + (Out / "good.csv").string() + " -q");
+  ASSERT_EQ(alone.Code, 0) << alone.Stderr;
+  Result one =
+    RunAlone("matrix" + Join(files) + " --skip-bad" + common + (Out / "skip1.csv").string());
+  ASSERT_EQ(one.Code, 0) << one.Stderr;
+  Result two =
+    RunMpi("matrix" + Join(files) + " --skip-bad" + common + (Out / "skip2.csv").string());
+  ASSERT_NE(two.Code, 124) << "mpirun hung";
+  ASSERT_EQ(two.Code, 0) << two.Stderr;
+  const std::string csv = ReadFile(Out / "good.csv");
+  ASSERT_FALSE(csv.empty());
+  EXPECT_EQ(ReadFile(Out / "skip1.csv"), csv);
+  EXPECT_EQ(ReadFile(Out / "skip2.csv"), csv);
+  const auto a = nlohmann::json::parse(one.Stdout), b = nlohmann::json::parse(two.Stdout);
+  ASSERT_EQ(b["skipped"].size(), 2u) << two.Stdout;
+  EXPECT_EQ(b["skipped"][0]["file"], Broken);
+  EXPECT_EQ(b["skipped"][1]["file"], AlsoBroken);
+  EXPECT_EQ(a["skipped"], b["skipped"]);
+  EXPECT_EQ(b["files"], nlohmann::json(good));
+  for (const std::string& file : { Broken, AlsoBroken })
+  {
+    size_t said = 0;
+    for (size_t at = two.Stderr.find("skipped: " + file); at != std::string::npos;
+         at = two.Stderr.find("skipped: " + file, at + 1))
+    {
+      ++said;
+    }
+    EXPECT_EQ(said, 1u) << two.Stderr;
+  }
+}
