@@ -314,14 +314,15 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
     triangles = merge->GetOutput();
     openEdges = CountOpenEdges(triangles);
   }
-  if (openEdges > 0 && !(windingNumber && this->Backend == Exact))
+  if (openEdges > 0 && !windingNumber)
   {
     if (this->Backend == ZBuffer)
     {
       vtkErrorMacro("the surface is not closed (" << openEdges
                                                   << " edges not shared by exactly two "
                                                      "triangles); the zbuffer backend needs a "
-                                                     "closed surface (the exact one accepts it)");
+                                                     "closed surface or one validated with "
+                                                     "inside/outside by winding number");
       this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
       return 1;
     }
@@ -378,6 +379,7 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
     zbuffer->SetSlicesPerRender(this->SlicesPerRender);
     zbuffer->SetPropagation(this->Propagation == Euclidean ? vtkShapeSimZBufferDistance::Euclidean
                                                            : vtkShapeSimZBufferDistance::PaperD3D);
+    zbuffer->SetSignByWindingNumber(windingNumber);
     zbuffer->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
     const bool computed = zbuffer->Compute(dims, first, spacing[0], values);
     this->RenderBackendUsed = zbuffer->GetBackendUsed();

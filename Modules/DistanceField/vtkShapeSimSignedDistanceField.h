@@ -19,7 +19,12 @@
 //  - ZBuffer: the paper's method (vtkShapeSimZBufferDistance): per-slice 2D
 //    distances rendered into an off-screen depth buffer, then the two sweeps
 //    with D3D = d_xy + |dz| and the sign-change rule of Fig. 5. Needs a closed
-//    surface and an OpenGL context (RenderBackend "osmesa", "egl" or "auto").
+//    surface, or one carrying the flag InsideOutsideByWindingNumber, and an
+//    OpenGL context (RenderBackend "osmesa", "egl" or "auto").
+// A surface carrying that flag (vtkShapeSimSurfaceValidator sets it on
+// surfaces it cannot certify closed) is signed by the generalised winding
+// number (w > 1/2) with either backend, on the same grid points, so both
+// backends give it the same inside/outside.
 //    Propagation Euclidean replaces D3D by the exact Euclidean combination
 //    of the same slice distances, min_k sqrt(d_k^2 + (z - z_k)^2).
 #ifndef vtkShapeSimSignedDistanceField_h

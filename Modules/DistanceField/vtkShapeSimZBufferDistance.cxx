@@ -2,6 +2,7 @@
 
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimRenderWindowFactory.h"
+#include "vtkShapeSimWindingNumber.h"
 
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -306,11 +307,21 @@ inline void Propagate(float& from, float& to, float s)
     to = toOutside ? std::min(to, from + s) : -std::min(-to, -from + s);
     return;
   }
-  const float b = fromOutside ? -to : -from;
+  float b = fromOutside ? -to : -from;
   float a = fromOutside ? from : to;
-  if (std::isinf(a))
+  if (std::isinf(a) && std::isinf(b))
+  {
+    a = b = 0.5f * s; // neither slice met the surface (only with winding-number signs)
+  }
+  else if (std::isinf(a))
   {
     a = std::max(b, s - b);
+  }
+  else if (std::isinf(b))
+  {
+    // An inside voxel of a slice that met no triangle: possible only with
+    // winding-number signs, where {w > 1/2} spans a hole beyond its rim.
+    b = std::max(a, s - a);
   }
   const float sum = a + b;
   const float na = sum > 0.0f ? std::min(a, a / sum * s) : a;
@@ -578,6 +589,7 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
   this->NumberOfRenders = 0;
   this->RenderSeconds = 0.0;
   this->SweepSeconds = 0.0;
+  this->SignSeconds = 0.0;
   auto fail = [this](unsigned long code, const std::string& message)
   {
     this->ErrorCode = code;
@@ -619,6 +631,39 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
   {
     return fail(vtkShapeSimErrorCode::BadInput, "the surface has no triangles");
   }
+
+  // With SignByWindingNumber every grid point's side, as the exact backend
+  // decides it (same triangles, same grid, same occupancy).
+  std::vector<unsigned char> occupancy;
+  if (this->SignByWindingNumber)
+  {
+    const auto signStart = Clock::now();
+    std::vector<double> coordinates(3 * surface.Points.size());
+    for (size_t i = 0; i < surface.Points.size(); ++i)
+    {
+      std::copy_n(surface.Points[i].data(), 3, coordinates.data() + 3 * i);
+    }
+    std::vector<int64_t> corners(3 * surface.Triangles.size());
+    for (size_t t = 0; t < surface.Triangles.size(); ++t)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        corners[3 * t + k] = static_cast<int64_t>(surface.Triangles[t][k]);
+      }
+    }
+    vtkNew<vtkShapeSimWindingNumber> winding;
+    if (!winding->SetTriangles(static_cast<int64_t>(surface.Points.size()),
+          coordinates.data(),
+          static_cast<int64_t>(surface.Triangles.size()),
+          corners.data()))
+    {
+      return fail(vtkShapeSimErrorCode::BadInput, "the surface has no triangles");
+    }
+    occupancy.resize(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+    winding->ComputeOccupancy(dims, origin, h, occupancy.data());
+    this->SignSeconds = Seconds(signStart);
+  }
+  const bool byWinding = this->SignByWindingNumber;
 
   // Slices along the shortest axis: the fewest renders.
   int w = 0;
@@ -734,7 +779,10 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
           contours[t] = Contour();
           CutSlice(surface, buckets[k], w, u, v, origin[w] + k * h, contours[t]);
           BuildGeometry(contours[t], centre, reach, step, geometry[t]);
-          SignSlice(contours[t], nu, nv, origin[u], origin[v], h, insides[t]);
+          if (!byWinding)
+          {
+            SignSlice(contours[t], nu, nv, origin[u], origin[v], h, insides[t]);
+          }
         }
       });
     bool anything = false;
@@ -788,8 +836,10 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
                 geometry[t].Empty
                   ? std::numeric_limits<double>::infinity()
                   : std::max(0.0, depth[pixel + i] * (farPlane - nearPlane) - (1.0 - nearPlane));
-              values[index] =
-                static_cast<float>(insides[t][static_cast<size_t>(j) * nu + i] ? -d : d);
+              const bool inside = byWinding
+                ? occupancy[static_cast<size_t>(index)] != 0
+                : insides[t][static_cast<size_t>(j) * nu + i] != 0;
+              values[index] = static_cast<float>(inside ? -d : d);
             }
           }
         }
@@ -1005,9 +1055,11 @@ void vtkShapeSimZBufferDistance::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumWindowSize: " << this->MaximumWindowSize << "\n";
   os << indent << "Propagation: " << (this->Propagation == Euclidean ? "Euclidean" : "PaperD3D")
      << "\n";
+  os << indent << "SignByWindingNumber: " << this->SignByWindingNumber << "\n";
   os << indent << "BackendUsed: " << this->BackendUsed << "\n";
   os << indent << "SliceAxis: " << this->SliceAxis << "\n";
   os << indent << "NumberOfRenders: " << this->NumberOfRenders << "\n";
   os << indent << "RenderSeconds: " << this->RenderSeconds << "\n";
   os << indent << "SweepSeconds: " << this->SweepSeconds << "\n";
+  os << indent << "SignSeconds: " << this->SignSeconds << "\n";
 }

@@ -11,7 +11,11 @@
 //     slices side by side, one renderer (viewport) per slice, so one render
 //     and one read-back serve them all; depth maps linearly to distance
 //     through the clipping range;
-//  4. each pixel signed by the parity of contour crossings along its row;
+//  4. each pixel signed by the parity of contour crossings along its row, or,
+//     with SignByWindingNumber (surfaces the validator could not certify
+//     closed, whose contours need not be closed polygons), by the generalised
+//     winding number of the grid point (w > 1/2, vtkShapeSimWindingNumber),
+//     the same occupancy the exact backend signs by;
 //  5. every voxel also knows, from the mesh, where the surface crosses its
 //     grid column (the column runs across the slices): the distance along the
 //     column to the nearest crossing bounds its value, which puts the surface
@@ -63,6 +67,12 @@ public:
   void SetPropagation(int propagation) { this->Propagation = propagation; }
   int GetPropagation() const { return this->Propagation; }
 
+  // Inside/outside from the winding number instead of the slices' parity
+  // (step 4). Default off: closed surfaces keep the paper's parity.
+  vtkSetMacro(SignByWindingNumber, bool);
+  vtkGetMacro(SignByWindingNumber, bool);
+  vtkBooleanMacro(SignByWindingNumber, bool);
+
   void SetProgressCallback(std::function<void(double)> callback)
   {
     this->ProgressCallback = std::move(callback);
@@ -83,6 +93,8 @@ public:
   int GetSlicesPerRenderUsed() const { return this->SlicesPerRenderUsed; }
   double GetRenderSeconds() const { return this->RenderSeconds; }
   double GetSweepSeconds() const { return this->SweepSeconds; }
+  // Seconds of the winding-number occupancy (0 without SignByWindingNumber).
+  double GetSignSeconds() const { return this->SignSeconds; }
 
 protected:
   vtkShapeSimZBufferDistance();
@@ -93,6 +105,7 @@ protected:
   int SlicesPerRender = 1;
   int MaximumWindowSize = 2048;
   int Propagation = PaperD3D;
+  bool SignByWindingNumber = false;
   std::function<void(double)> ProgressCallback;
 
   std::string ErrorMessage;
@@ -103,6 +116,7 @@ protected:
   int SlicesPerRenderUsed = 0;
   double RenderSeconds = 0.0;
   double SweepSeconds = 0.0;
+  double SignSeconds = 0.0;
 
 private:
   vtkShapeSimZBufferDistance(const vtkShapeSimZBufferDistance&) = delete;

@@ -29,3 +29,14 @@ shapesim_add_gtest(TestShapeSimImperfectMeshes
   LIBRARIES ShapeSim::IO ShapeSim::DistanceField ShapeSim::Geometry ShapeSim::Similarity
     VTK::FiltersCore VTK::FiltersSources
   LABELS IO)
+
+# The z-buffer field on surfaces signed by winding number (needs an OpenGL
+# context through ShapeSim::Rendering; skips itself without one).
+if (TARGET ShapeSim::Rendering)
+  shapesim_add_gtest(TestShapeSimImperfectZBuffer
+    SOURCES TestImperfectZBuffer.cxx
+    LIBRARIES ShapeSim::IO ShapeSim::DistanceField ShapeSim::Rendering VTK::RenderingOpenGL2
+      VTK::IOXML nlohmann_json::nlohmann_json
+    LABELS IO)
+  add_dependencies(TestShapeSimImperfectZBuffer shapesim)
+endif ()

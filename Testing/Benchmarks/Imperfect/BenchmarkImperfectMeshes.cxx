@@ -6,19 +6,29 @@
 // is compared with its clean original at compare's default resolution (128):
 // NVE and relative volume error. Then the cost of the winding-number sign
 // against the parity votes on one closed femur, at 128 points along it.
+// --backend zbuffer: the same suite with the z-buffer distance field (both
+// shapes; the corrupted ones signed by winding number), beside the exact NVE.
+// --only NAME,...: the corruptions whose names start with one of these.
+// --volume-study: where the volume error of holed bones comes from: the
+// volume of {w > 1/2} at 64, 128 and 256 cells along the longest side for the
+// clean bone (the grid's own error) and for each hole fraction (the spanning
+// of the holes), against the clean bone's divergence-theorem volume.
 #include "CorruptedMeshes.h"
 
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimShapeComparison.h"
+#include "vtkShapeSimSignedDistanceField.h"
 #include "vtkShapeSimSurfaceLoader.h"
 #include "vtkShapeSimSurfaceValidator.h"
+#include "vtkShapeSimWindingNumber.h"
 
 #include "vtkNew.h"
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
 #include "vtkTimerLog.h"
 
+#include <algorithm>
 #include <cstring>
 #include <functional>
 #include <iomanip>
@@ -115,6 +125,59 @@ double SignCost(const std::string& bone)
     << seconds[1] / seconds[0] << " | " << differ << " of " << n << " |\n";
   return seconds[1] / seconds[0];
 }
+
+// Volume of {w > 1/2} of the (validated) surface at `resolution` cells along
+// its longest side.
+double OccupancyVolume(vtkPolyData* surface, int resolution)
+{
+  vtkNew<vtkShapeSimWindingNumber> winding;
+  winding->SetSurface(surface);
+  double volume = 0.0, centroid[3], inertia[9];
+  return winding->ComputeOccupancyMoments(resolution, volume, centroid, inertia) ? volume : 0.0;
+}
+
+void VolumeStudy(const std::vector<std::string>& bones)
+{
+  std::cout << "\n| bone | mesh | volume error of {w > 1/2}: 64 cells | 128 cells | 256 cells |\n"
+               "|---|---|---|---|---|\n";
+  for (const std::string& bone : bones)
+  {
+    vtkNew<vtkShapeSimSurfaceLoader> loader;
+    auto clean = loader->Load(Path(bone));
+    if (!clean)
+    {
+      std::cerr << loader->GetErrorMessage() << "\n";
+      continue;
+    }
+    const double volume = loader->GetReport().Volume;
+    const TriangleMesh mesh = FromPolyData(clean);
+    for (double fraction : { 0.0, 0.01, 0.05, 0.10, 0.20 })
+    {
+      vtkSmartPointer<vtkPolyData> surface = clean;
+      if (fraction > 0.0)
+      {
+        const Validated v = Validate(ToPolyData(PunchHoles(mesh, fraction)));
+        if (!v.Surface)
+        {
+          std::cout << "| " << bone << " | holes " << 100 * fraction << " % | refused: " << v.Error
+                    << " | | |\n";
+          continue;
+        }
+        surface = v.Surface;
+      }
+      std::cout << "| " << bone << " | "
+                << (fraction > 0.0 ? "holes " + std::to_string(int(100 * fraction + 0.5)) + " %"
+                                   : std::string("clean"));
+      for (int resolution : { 64, 128, 256 })
+      {
+        const double v = OccupancyVolume(surface, resolution);
+        std::cout << " | " << std::showpos << std::setprecision(3)
+                  << 100.0 * (v - volume) / volume << std::noshowpos << " %";
+      }
+      std::cout << " |\n" << std::flush;
+    }
+  }
+}
 }
 
 int main(int argc, char** argv)
@@ -124,7 +187,8 @@ int main(int argc, char** argv)
     "JIA_MRI/pelvis_no_sacrum.ply",
     "TLEM2_MRI/calcn_r.ply" };
   int resolution = 128;
-  bool cost = true;
+  bool cost = true, zbuffer = false, volumeStudy = false;
+  std::vector<std::string> only;
   for (int i = 1; i < argc; ++i)
   {
     if (!std::strcmp(argv[i], "--resolution") && i + 1 < argc)
@@ -135,29 +199,46 @@ int main(int argc, char** argv)
     {
       cost = false;
     }
-    else if (!std::strcmp(argv[i], "--bones") && i + 1 < argc)
+    else if (!std::strcmp(argv[i], "--backend") && i + 1 < argc)
     {
-      bones.clear();
+      zbuffer = !std::strcmp(argv[++i], "zbuffer");
+    }
+    else if (!std::strcmp(argv[i], "--volume-study"))
+    {
+      volumeStudy = true;
+    }
+    else if ((!std::strcmp(argv[i], "--bones") || !std::strcmp(argv[i], "--only")) && i + 1 < argc)
+    {
+      std::vector<std::string>& target = !std::strcmp(argv[i], "--bones") ? bones : only;
+      target.clear();
       std::string list = argv[++i];
       for (size_t start = 0; start <= list.size();)
       {
         const size_t end = std::min(list.find(',', start), list.size());
-        bones.push_back(list.substr(start, end - start));
+        target.push_back(list.substr(start, end - start));
         start = end + 1;
       }
     }
     else
     {
       std::cout << "ImperfectMeshesBenchmark [--bones a.ply,b.ply] [--resolution 128] "
-                   "[--no-cost]\n";
+                   "[--no-cost] [--backend exact|zbuffer] [--only holes,5 %] [--volume-study]\n";
       return 0;
     }
+  }
+  if (volumeStudy)
+  {
+    VolumeStudy(bones);
+    return 0;
   }
   std::cout << "threads: " << vtkSMPTools::GetEstimatedNumberOfThreads()
             << ", hardware threads: " << std::thread::hardware_concurrency() << ", resolution "
             << resolution << "\n\n"
-            << "| bone | corruption | faces | inside/outside | defects | NVE | volume error | "
-               "seconds |\n|---|---|---|---|---|---|---|---|\n";
+            << (zbuffer ? "| bone | corruption | faces | inside/outside | defects | NVE exact | "
+                          "NVE zbuffer | volume error | seconds |\n"
+                          "|---|---|---|---|---|---|---|---|---|\n"
+                        : "| bone | corruption | faces | inside/outside | defects | NVE | volume "
+                          "error | seconds |\n|---|---|---|---|---|---|---|---|\n");
   using Corruption = std::function<TriangleMesh(const TriangleMesh&)>;
   for (const std::string& bone : bones)
   {
@@ -192,6 +273,13 @@ int main(int argc, char** argv)
     };
     for (const auto& [name, corrupt] : corruptions)
     {
+      if (!only.empty() &&
+          std::none_of(only.begin(),
+            only.end(),
+            [&name = name](const std::string& prefix) { return name.rfind(prefix, 0) == 0; }))
+      {
+        continue;
+      }
       const double start = vtkTimerLog::GetUniversalTime();
       const TriangleMesh corrupted = corrupt(mesh);
       const Validated v = Validate(ToPolyData(corrupted));
@@ -201,21 +289,32 @@ int main(int argc, char** argv)
         std::cout << "refused | " << v.Error << " | - | - | - |\n" << std::flush;
         continue;
       }
-      vtkNew<vtkShapeSimShapeComparison> comparison;
-      comparison->SetMovingData(v.Surface);
-      comparison->SetFixedData(clean);
-      comparison->SetResolution(resolution);
-      comparison->Update();
+      double nve[2] = { 0.0, 0.0 };
+      for (int backend = 0; backend < (zbuffer ? 2 : 1); ++backend)
+      {
+        vtkNew<vtkShapeSimShapeComparison> comparison;
+        comparison->SetMovingData(v.Surface);
+        comparison->SetFixedData(clean);
+        comparison->SetResolution(resolution);
+        comparison->SetBackend(backend ? vtkShapeSimSignedDistanceField::ZBuffer
+                                       : vtkShapeSimSignedDistanceField::Exact);
+        comparison->Update();
+        nve[backend] = comparison->GetErrorCode() ? -1.0 : comparison->GetNormalizedVolumeError();
+      }
       const double seconds = vtkTimerLog::GetUniversalTime() - start;
       std::cout << (v.Report.InsideOutsideByWindingNumber ? "winding number" : "closed") << " | "
-                << Defects(v.Report) << " | " << std::setprecision(4)
-                << comparison->GetNormalizedVolumeError() << " | " << std::showpos
+                << Defects(v.Report) << " | " << std::setprecision(4) << nve[0] << " | ";
+      if (zbuffer)
+      {
+        std::cout << nve[1] << " | ";
+      }
+      std::cout << std::showpos
                 << 100.0 * (v.Report.Volume - volume) / volume << std::noshowpos << " % | "
                 << std::setprecision(3) << seconds << " |\n"
                 << std::flush;
     }
   }
-  if (cost)
+  if (cost && !zbuffer && only.empty())
   {
     SignCost("MC22/femur_r.ply");
   }
