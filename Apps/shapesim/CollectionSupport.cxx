@@ -274,9 +274,8 @@ ValidatedFiles ValidateFiles(const CommonOptions& options,
     Log(options, "skipped: " + skipped.Error);
   }
   Log(options,
-    "validated " + std::to_string(names.size()) + " files in " +
-      std::to_string(validated.Seconds) + " s (" + std::to_string(validated.Skipped.size()) +
-      " skipped)");
+    "validated " + std::to_string(names.size()) + " files in " + std::to_string(validated.Seconds) +
+      " s (" + std::to_string(validated.Skipped.size()) + " skipped)");
   return validated;
 }
 

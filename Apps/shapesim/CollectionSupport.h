@@ -89,9 +89,9 @@ struct ValidatedFiles
     std::string Error; // "<file>: <defect>"
   };
   vtkSmartPointer<vtkShapeSimCollectionValidator> Validator; // this rank's files
-  std::map<size_t, vtkIdType> Local; // input position -> file of Validator
-  std::vector<SkippedFile> Skipped;  // every rank's
-  double Seconds = 0.0;              // this rank's validation
+  std::map<size_t, vtkIdType> Local;                         // input position -> file of Validator
+  std::vector<SkippedFile> Skipped;                          // every rank's
+  double Seconds = 0.0;                                      // this rank's validation
 
   bool IsSkipped(size_t position) const;
   // Skipped as [{"file": ..., "error": ...}] (index's and matrix's JSON).

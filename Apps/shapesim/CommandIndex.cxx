@@ -292,8 +292,9 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
             const auto describing = Clock::now();
             Described described = DescribeValidated(validated, i, resolution, bins);
             describeSeconds += SecondsSince(describing);
-            vtkShapeSimShapeIndex::Entry entry{ file, keys[i], hashes[i].first,
-              described.Descriptor };
+            vtkShapeSimShapeIndex::Entry entry{
+              file, keys[i], hashes[i].first, described.Descriptor
+            };
             if (!shard.Index->Put(entry))
             {
               throw InternalError(

@@ -228,12 +228,12 @@ int RunMatrix(const MatrixOptions& options)
       if (!options.Labels.empty())
       {
         const bool skipping = options.SkipBad && options.Index.empty();
-        labels = ReadLabels(
-          options.Labels, options.LabelBy, files, skipping ? &unlabelled : nullptr);
+        labels =
+          ReadLabels(options.Labels, options.LabelBy, files, skipping ? &unlabelled : nullptr);
         if (!options.UnseenBy.empty())
         {
-          sources = ReadLabels(
-            options.Labels, options.UnseenBy, files, skipping ? &unlabelled : nullptr);
+          sources =
+            ReadLabels(options.Labels, options.UnseenBy, files, skipping ? &unlabelled : nullptr);
         }
       }
     });
@@ -418,9 +418,8 @@ int RunMatrix(const MatrixOptions& options)
         {
           if (files.size() < 2)
           {
-            throw UsageError("matrix needs at least two shapes; " +
-                             std::to_string(skipped.size()) + " of " + std::to_string(n) +
-                             " files were skipped");
+            throw UsageError("matrix needs at least two shapes; " + std::to_string(skipped.size()) +
+                             " of " + std::to_string(n) + " files were skipped");
           }
         });
     }

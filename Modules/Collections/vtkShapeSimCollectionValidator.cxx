@@ -109,8 +109,9 @@ bool vtkShapeSimCollectionValidator::Validate()
     }
     if (result.Status == InternalFailure || (result.Status == Bad && this->StopAtFirstBad))
     {
-      this->ErrorCode = result.Status == Bad ? static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput)
-                                             : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure);
+      this->ErrorCode = result.Status == Bad
+                          ? static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput)
+                          : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure);
       this->ErrorMessage = result.Message;
       complete = false;
       break;
@@ -209,8 +210,8 @@ vtkSmartPointer<vtkPolyData> vtkShapeSimCollectionValidator::GetSurface(vtkIdTyp
   if (again.Status != Good)
   {
     this->ErrorCode = again.Status == Bad
-      ? static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput)
-      : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure);
+                        ? static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput)
+                        : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure);
     this->ErrorMessage = again.Message;
     return nullptr;
   }

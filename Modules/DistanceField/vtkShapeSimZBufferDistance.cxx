@@ -836,9 +836,8 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
                 geometry[t].Empty
                   ? std::numeric_limits<double>::infinity()
                   : std::max(0.0, depth[pixel + i] * (farPlane - nearPlane) - (1.0 - nearPlane));
-              const bool inside = byWinding
-                ? occupancy[static_cast<size_t>(index)] != 0
-                : insides[t][static_cast<size_t>(j) * nu + i] != 0;
+              const bool inside = byWinding ? occupancy[static_cast<size_t>(index)] != 0
+                                            : insides[t][static_cast<size_t>(j) * nu + i] != 0;
               values[index] = static_cast<float>(inside ? -d : d);
             }
           }

@@ -365,8 +365,8 @@ TEST_F(CollectionCommands, MatrixSkipBadEqualsTheMatrixOfTheGoodFiles)
   ASSERT_EQ(report["skipped"].size(), 2u) << report.dump();
   EXPECT_EQ(report["skipped"][0]["file"], "broken.stl");
   EXPECT_EQ(report["skipped"][1]["file"], "sheet.obj");
-  EXPECT_NE(report["skipped"][1]["error"].get<std::string>().find("encloses nothing"),
-    std::string::npos)
+  EXPECT_NE(
+    report["skipped"][1]["error"].get<std::string>().find("encloses nothing"), std::string::npos)
     << report.dump();
   EXPECT_EQ(report["files"],
     nlohmann::json::array(

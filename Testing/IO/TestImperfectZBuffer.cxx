@@ -161,7 +161,7 @@ Difference Differ(vtkPolyData* surface, int resolution)
     return d;
   }
   if (exact.ErrorCode || zbuffer.ErrorCode ||
-    exact.Image->GetNumberOfPoints() != zbuffer.Image->GetNumberOfPoints())
+      exact.Image->GetNumberOfPoints() != zbuffer.Image->GetNumberOfPoints())
   {
     return d;
   }
@@ -219,8 +219,9 @@ TEST(ImperfectZBuffer, SignAgreesWithTheExactBackendOnCorruptedBones)
     std::cout << c.Bone << ", " << c.Name << ": " << bad.Points << " points, " << bad.Inside
               << " inside; signs differ at " << bad.SignsDiffer << "; near the surface ("
               << bad.Near << " points) mean |exact - zbuffer| " << bad.NearMean
-              << " voxels; clean bone: " << good.Points << " points, " << good.Inside << " inside, signs differ at " << good.SignsDiffer << ", near mean "
-              << good.NearMean << " voxels\n";
+              << " voxels; clean bone: " << good.Points << " points, " << good.Inside
+              << " inside, signs differ at " << good.SignsDiffer << ", near mean " << good.NearMean
+              << " voxels\n";
     EXPECT_GT(bad.Inside, 1000) << c.Name;
     EXPECT_LE(bad.SignsDiffer, bad.Points / 1000) << c.Name; // almost everywhere: 99.9 %
     // Magnitudes as close to the exact ones as on the clean bone.
@@ -252,7 +253,7 @@ TEST(ImperfectZBuffer, CompareWithTheZBufferBackendIsCloseToTheExactOne)
   for (int b = 0; b < 2; ++b)
   {
     const CommandRun run = Shapesim("compare " + holed.string() + " " + path + " --backend " +
-                             backends[b] + " --resolution 64 --json -q");
+                                    backends[b] + " --resolution 64 --json -q");
     if (b == 1 && run.Code == 1)
     {
       GTEST_SKIP() << "no OpenGL context";
@@ -260,8 +261,8 @@ TEST(ImperfectZBuffer, CompareWithTheZBufferBackendIsCloseToTheExactOne)
     ASSERT_EQ(run.Code, 0) << backends[b];
     nve[b] = nlohmann::json::parse(run.Stdout)["nve"].get<double>();
   }
-  std::cout << "JIA_MRI/patella_r, holes 10 %, resolution 64: NVE exact " << nve[0]
-            << ", zbuffer " << nve[1] << "\n";
+  std::cout << "JIA_MRI/patella_r, holes 10 %, resolution 64: NVE exact " << nve[0] << ", zbuffer "
+            << nve[1] << "\n";
   EXPECT_GT(nve[0], 0.0);
   EXPECT_LT(nve[1], 1.0);
   EXPECT_NEAR(nve[1], nve[0], 0.5 * nve[0] + 0.05);

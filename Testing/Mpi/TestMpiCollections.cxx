@@ -405,8 +405,7 @@ TEST_F(MpiCollections, BrokenFileLastFailsBeforeAnythingIsDescribed)
   EXPECT_EQ(matrix.Code, 2) << matrix.Stderr;
   EXPECT_EQ(matrix.Stderr.find("describing:"), std::string::npos) << matrix.Stderr;
   EXPECT_FALSE(fs::exists(csv));
-  Result index =
-    RunMpi("index" + Join(files) + " --resolution 16 --shards 2 -o " + db.string());
+  Result index = RunMpi("index" + Join(files) + " --resolution 16 --shards 2 -o " + db.string());
   ASSERT_NE(index.Code, 124) << "mpirun hung";
   EXPECT_EQ(index.Code, 2) << index.Stderr;
   EXPECT_EQ(index.Stderr.find("indexing:"), std::string::npos) << index.Stderr;

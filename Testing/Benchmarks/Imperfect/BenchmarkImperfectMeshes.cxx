@@ -23,10 +23,14 @@
 #include "vtkShapeSimSurfaceValidator.h"
 #include "vtkShapeSimWindingNumber.h"
 
+#include "vtkFeatureEdges.h"
+#include "vtkFillHolesFilter.h"
+#include "vtkMassProperties.h"
 #include "vtkNew.h"
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
 #include "vtkTimerLog.h"
+#include "vtkTriangleFilter.h"
 
 #include <algorithm>
 #include <cstring>
@@ -136,10 +140,35 @@ double OccupancyVolume(vtkPolyData* surface, int resolution)
   return winding->ComputeOccupancyMoments(resolution, volume, centroid, inertia) ? volume : 0.0;
 }
 
+// Divergence-theorem volume after closing every hole with vtkFillHolesFilter
+// (each boundary loop triangulated as one polygon: a flat-ish patch, no
+// fairing), or 0 when something stays open.
+double FilledVolume(vtkPolyData* surface, vtkIdType& open)
+{
+  vtkNew<vtkFillHolesFilter> fill;
+  fill->SetInputData(surface);
+  fill->SetHoleSize(1e30);
+  vtkNew<vtkTriangleFilter> triangles;
+  triangles->SetInputConnection(fill->GetOutputPort());
+  vtkNew<vtkFeatureEdges> edges;
+  edges->SetInputConnection(triangles->GetOutputPort());
+  edges->BoundaryEdgesOn();
+  edges->NonManifoldEdgesOff();
+  edges->FeatureEdgesOff();
+  edges->ManifoldEdgesOff();
+  edges->Update();
+  open = edges->GetOutput()->GetNumberOfLines();
+  vtkNew<vtkMassProperties> mass;
+  mass->SetInputConnection(triangles->GetOutputPort());
+  mass->Update();
+  return mass->GetVolume();
+}
+
 void VolumeStudy(const std::vector<std::string>& bones)
 {
-  std::cout << "\n| bone | mesh | volume error of {w > 1/2}: 64 cells | 128 cells | 256 cells |\n"
-               "|---|---|---|---|---|\n";
+  std::cout << "\n| bone | mesh | volume error of {w > 1/2}: 64 cells | 128 cells | 256 cells | "
+               "holes filled by vtkFillHolesFilter (divergence theorem) |\n"
+               "|---|---|---|---|---|---|\n";
   for (const std::string& bone : bones)
   {
     vtkNew<vtkShapeSimSurfaceLoader> loader;
@@ -171,8 +200,16 @@ void VolumeStudy(const std::vector<std::string>& bones)
       for (int resolution : { 64, 128, 256 })
       {
         const double v = OccupancyVolume(surface, resolution);
-        std::cout << " | " << std::showpos << std::setprecision(3)
-                  << 100.0 * (v - volume) / volume << std::noshowpos << " %";
+        std::cout << " | " << std::showpos << std::setprecision(3) << 100.0 * (v - volume) / volume
+                  << std::noshowpos << " %";
+      }
+      vtkIdType open = 0;
+      const double filled = FilledVolume(surface, open);
+      std::cout << " | " << std::showpos << std::setprecision(3)
+                << 100.0 * (filled - volume) / volume << std::noshowpos << " %";
+      if (open > 0)
+      {
+        std::cout << " (" << open << " boundary edges left)";
       }
       std::cout << " |\n" << std::flush;
     }
@@ -308,9 +345,8 @@ int main(int argc, char** argv)
       {
         std::cout << nve[1] << " | ";
       }
-      std::cout << std::showpos
-                << 100.0 * (v.Report.Volume - volume) / volume << std::noshowpos << " % | "
-                << std::setprecision(3) << seconds << " |\n"
+      std::cout << std::showpos << 100.0 * (v.Report.Volume - volume) / volume << std::noshowpos
+                << " % | " << std::setprecision(3) << seconds << " |\n"
                 << std::flush;
     }
   }

@@ -5,7 +5,7 @@ add_executable(ImperfectMeshesBenchmark BenchmarkImperfectMeshes.cxx)
 target_include_directories(ImperfectMeshesBenchmark PRIVATE "${CMAKE_SOURCE_DIR}/Testing/IO")
 target_link_libraries(ImperfectMeshesBenchmark PRIVATE ShapeSim::Similarity ShapeSim::DistanceField
   ShapeSim::IO ShapeSim::Core VTK::CommonDataModel VTK::CommonSystem VTK::CommonTransforms
-  VTK::RenderingOpenGL2)
+  VTK::RenderingOpenGL2 VTK::FiltersCore VTK::FiltersModeling)
 target_compile_definitions(ImperfectMeshesBenchmark PRIVATE
   "SHAPESIM_SHARED_DATA=\"${SHAPESIM_SHARED_DATA}\"")
 vtk_module_autoinit(TARGETS ImperfectMeshesBenchmark MODULES ShapeSim::Similarity
