@@ -17,3 +17,7 @@ shapesim_add_gtest(TestIndexFaults
   SOURCES TestIndexFaults.cxx
   LIBRARIES VTK::IOCore SQLite::SQLite3
   LABELS Collections)
+shapesim_add_gtest(TestCollectionValidator
+  SOURCES TestCollectionValidator.cxx
+  LIBRARIES ShapeSim::Collections ShapeSim::IO ShapeSim::DistanceField
+  LABELS Collections)
