@@ -273,6 +273,10 @@ ValidatedFiles ValidateFiles(const CommonOptions& options,
   {
     Log(options, "skipped: " + skipped.Error);
   }
+  if (names.empty())
+  {
+    return validated;
+  }
   Log(options,
     "validated " + std::to_string(names.size()) + " files in " + std::to_string(validated.Seconds) +
       " s (" + std::to_string(validated.Skipped.size()) + " skipped)");
