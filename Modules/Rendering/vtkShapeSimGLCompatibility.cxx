@@ -49,8 +49,11 @@
 #include <GL/osmesa.h>
 
 #include <dlfcn.h>
+#include <elf.h>
+#include <link.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
 
 namespace
@@ -102,6 +105,169 @@ vtkShapeSimGLCompatibility::Backend DetectCurrentBackend()
     return Backend::EGL;
   }
   return Backend::None;
+}
+
+// ---- what the dynamic linker bound a library's calls to ----
+#if defined(__x86_64__)
+#define SHAPESIM_R_JUMP_SLOT R_X86_64_JUMP_SLOT
+#define SHAPESIM_R_GLOB_DAT R_X86_64_GLOB_DAT
+#elif defined(__aarch64__)
+#define SHAPESIM_R_JUMP_SLOT R_AARCH64_JUMP_SLOT
+#define SHAPESIM_R_GLOB_DAT R_AARCH64_GLOB_DAT
+#endif
+
+// One question: in the first loaded object whose file name contains Object,
+// where does the relocation slot (GOT entry) for Symbol point?
+struct BindingQuery
+{
+  const char* Object = nullptr;
+  const char* Symbol = nullptr;
+  bool ObjectFound = false;
+  bool SlotFound = false;
+  // The object's own PLT while a lazy binding has not been resolved yet.
+  bool Unbound = false;
+  void* Target = nullptr;
+};
+
+#ifdef SHAPESIM_R_JUMP_SLOT
+int FindBinding(struct dl_phdr_info* info, size_t, void* data)
+{
+  auto* query = static_cast<BindingQuery*>(data);
+  if (!info->dlpi_name || !std::strstr(info->dlpi_name, query->Object))
+  {
+    return 0;
+  }
+  const ElfW(Dyn)* dynamic = nullptr;
+  for (int i = 0; i < info->dlpi_phnum; ++i)
+  {
+    if (info->dlpi_phdr[i].p_type == PT_DYNAMIC)
+    {
+      dynamic = reinterpret_cast<const ElfW(Dyn)*>(info->dlpi_addr + info->dlpi_phdr[i].p_vaddr);
+    }
+  }
+  if (!dynamic)
+  {
+    return 0;
+  }
+  query->ObjectFound = true;
+  // glibc relocates the dynamic section's addresses in place on these
+  // architectures; an unrelocated (smaller than the load bias) one is an offset.
+  const auto address = [info](ElfW(Addr) value) {
+    return value < info->dlpi_addr ? value + info->dlpi_addr : value;
+  };
+  const ElfW(Sym)* symbols = nullptr;
+  const char* strings = nullptr;
+  const ElfW(Rela)* pltRelocations = nullptr;
+  size_t pltBytes = 0;
+  const ElfW(Rela)* relocations = nullptr;
+  size_t bytes = 0;
+  bool pltIsRela = true;
+  for (const ElfW(Dyn)* entry = dynamic; entry->d_tag != DT_NULL; ++entry)
+  {
+    switch (entry->d_tag)
+    {
+      case DT_SYMTAB:
+        symbols = reinterpret_cast<const ElfW(Sym)*>(address(entry->d_un.d_ptr));
+        break;
+      case DT_STRTAB:
+        strings = reinterpret_cast<const char*>(address(entry->d_un.d_ptr));
+        break;
+      case DT_JMPREL:
+        pltRelocations = reinterpret_cast<const ElfW(Rela)*>(address(entry->d_un.d_ptr));
+        break;
+      case DT_PLTRELSZ:
+        pltBytes = entry->d_un.d_val;
+        break;
+      case DT_PLTREL:
+        pltIsRela = entry->d_un.d_val == DT_RELA;
+        break;
+      case DT_RELA:
+        relocations = reinterpret_cast<const ElfW(Rela)*>(address(entry->d_un.d_ptr));
+        break;
+      case DT_RELASZ:
+        bytes = entry->d_un.d_val;
+        break;
+      default:
+        break;
+    }
+  }
+  if (!symbols || !strings || !pltIsRela)
+  {
+    return 1;
+  }
+  const auto search = [&](const ElfW(Rela)* first, size_t size) {
+    for (size_t i = 0; first && i < size / sizeof(ElfW(Rela)); ++i)
+    {
+      const auto type = ELF64_R_TYPE(first[i].r_info);
+      if (type != SHAPESIM_R_JUMP_SLOT && type != SHAPESIM_R_GLOB_DAT)
+      {
+        continue;
+      }
+      const char* name = strings + symbols[ELF64_R_SYM(first[i].r_info)].st_name;
+      if (std::strcmp(name, query->Symbol) != 0)
+      {
+        continue;
+      }
+      query->SlotFound = true;
+      query->Target = *reinterpret_cast<void* const*>(info->dlpi_addr + first[i].r_offset);
+      Dl_info target{};
+      query->Unbound = !query->Target ||
+        (dladdr(query->Target, &target) && target.dli_fname &&
+          std::strcmp(target.dli_fname, info->dlpi_name) == 0);
+      if (query->Unbound)
+      {
+        query->Target = nullptr;
+      }
+      return true;
+    }
+    return false;
+  };
+  if (!search(pltRelocations, pltBytes))
+  {
+    search(relocations, bytes);
+  }
+  return 1;
+}
+#endif
+
+// `file` without "..", symbolic links resolved (for messages and comparisons).
+std::string RealPath(const char* file)
+{
+  char* resolved = file ? realpath(file, nullptr) : nullptr;
+  const std::string path = resolved ? resolved : (file ? file : "");
+  std::free(resolved);
+  return path;
+}
+
+// The file of the object that calls of `symbol` from `object` reach: read
+// from the slot when bound, else (lazy binding, not called yet) the
+// process-wide look-up from here, which is the global load order the slot
+// will be bound by. Empty when `object` is not loaded or makes no such call.
+std::string BoundLibrary(const char* object, const char* symbol)
+{
+  BindingQuery query;
+  query.Object = object;
+  query.Symbol = symbol;
+#ifdef SHAPESIM_R_JUMP_SLOT
+  dl_iterate_phdr(&FindBinding, &query);
+#endif
+  if (!query.ObjectFound || !query.SlotFound)
+  {
+    return std::string();
+  }
+  void* target = query.Unbound ? dlsym(RTLD_DEFAULT, symbol) : query.Target;
+  Dl_info info{};
+  if (!target || !dladdr(target, &info) || !info.dli_fname)
+  {
+    return "(unresolved)";
+  }
+  return RealPath(info.dli_fname);
+}
+
+std::string LibraryOf(const void* address)
+{
+  Dl_info info{};
+  return dladdr(address, &info) && info.dli_fname ? RealPath(info.dli_fname) : std::string();
 }
 
 ProcAddress LookUp(const char* symbol, const GLubyte* name)
@@ -268,6 +434,48 @@ bool OSMesaEntryPointsInEffect(std::string& errorMessage)
     " (libOSMesa must be loaded before libGL/libOpenGL: link ShapeSim::Rendering before other "
     "GL libraries)";
   return false;
+}
+
+bool InterpositionInEffect(Backend backend, std::string& errorMessage)
+{
+  static const char* const loadOrderAdvice =
+    " (load order: libShapeSimRendering must be loaded before libvtkRenderingOpenGL2, libGLEW "
+    "and libGL; in Python import shapesim before vtkmodules.vtkRenderingOpenGL2 or vtk, in C++ "
+    "link ShapeSim::Rendering before VTK's rendering libraries)";
+  const std::string own = LibraryOf(reinterpret_cast<const void*>(&GetGlewInitCalls));
+  const struct
+  {
+    const char* Object;
+    const char* Symbol;
+  } wrapped[] = { { "libvtkRenderingOpenGL2", "glewInit" },
+    { "libGLEW", "glXGetProcAddressARB" } };
+  for (const auto& call : wrapped)
+  {
+    const std::string bound = BoundLibrary(call.Object, call.Symbol);
+    if (!bound.empty() && bound != own)
+    {
+      errorMessage = std::string(call.Object) + "'s " + call.Symbol + " is bound to " + bound +
+        ", not to ShapeSim's wrapper in " + own + loadOrderAdvice;
+      return false;
+    }
+  }
+  if (backend != Backend::OSMesa)
+  {
+    return true;
+  }
+  // GL 1.x entry points VTK calls directly must be libOSMesa's.
+  const std::string osmesa = LibraryOf(reinterpret_cast<const void*>(&OSMesaCreateContextAttribs));
+  for (const char* symbol : { "glClear", "glReadPixels", "glGetIntegerv", "glViewport" })
+  {
+    const std::string bound = BoundLibrary("libvtkRenderingOpenGL2", symbol);
+    if (!bound.empty() && bound != osmesa)
+    {
+      errorMessage = std::string("libvtkRenderingOpenGL2's ") + symbol + " is bound to " + bound +
+        ", not to " + osmesa + loadOrderAdvice;
+      return false;
+    }
+  }
+  return OSMesaEntryPointsInEffect(errorMessage);
 }
 
 std::string InterpositionFailureMessage()

@@ -64,6 +64,18 @@ SHAPESIMRENDERING_EXPORT Backend GetGlewBackend();
 // naming the library that comes first.
 SHAPESIMRENDERING_EXPORT bool OSMesaEntryPointsInEffect(std::string& errorMessage);
 
+// Checked by a window before it creates its context, so before the first GL
+// call: true when the interposition is in effect for the libraries that will
+// make the calls, i.e. libvtkRenderingOpenGL2's glewInit and libGLEW's
+// glXGetProcAddressARB are bound to ShapeSim's wrappers and, for OSMesa, the
+// GL 1.x functions VTK calls directly to libOSMesa. Read from the dynamic
+// linker's actual bindings (their GOT slots), which load order decides: a
+// Python script that imported vtkmodules.vtkRenderingOpenGL2 before shapesim
+// has VTK bound to libGLEW's and glvnd's definitions, and GL through them would
+// fail (EGL) or crash the process (OSMesa). Otherwise false and a message
+// saying which binding is wrong and what to do.
+SHAPESIMRENDERING_EXPORT bool InterpositionInEffect(Backend backend, std::string& errorMessage);
+
 // The message a window reports when VTK's glewInit was not ours.
 SHAPESIMRENDERING_EXPORT std::string InterpositionFailureMessage();
 }

@@ -4,6 +4,21 @@
 
 void vtkShapeSimHeadlessRenderWindow::Initialize()
 {
+  if (!this->HasContext())
+  {
+    // Before the first GL call: with VTK bound to the system's glewInit and GL
+    // functions, initialising would fail (EGL) or crash (OSMesa).
+    std::string why;
+    const auto backend = std::string(this->GetBackendLabel()) == "OSMesa"
+      ? vtkShapeSimGLCompatibility::Backend::OSMesa
+      : vtkShapeSimGLCompatibility::Backend::EGL;
+    if (!vtkShapeSimGLCompatibility::InterpositionInEffect(backend, why))
+    {
+      this->ContextError = std::string(this->GetBackendLabel()) + ": " + why;
+      vtkErrorMacro(<< this->ContextError);
+      return;
+    }
+  }
   if (!this->HasContext() && !this->CreateContext())
   {
     vtkErrorMacro(<< this->ContextError);
