@@ -3,6 +3,10 @@
 #include "vtkShapeSimShapeDescriptor.h"
 
 #include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkIntArray.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkMatrix4x4.h"
@@ -494,4 +498,81 @@ void vtkShapeSimDescriptorMatcher::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "RefinePose: " << this->RefinePose << "\n";
   os << indent << "RefineTranslation: " << this->RefineTranslation << "\n";
   os << indent << "PoseCriterion: " << this->PoseCriterion << "\n";
+}
+
+//------------------------------------------------------------------------------
+double vtkShapeSimDescriptorMatcher::CompareDescriptors(
+  vtkImageData* query, vtkImageData* candidate, vtkTable* result)
+{
+  std::string error;
+  const auto a = query ? Prepare(query, &error) : nullptr;
+  if (!a)
+  {
+    vtkErrorMacro(<< "query: " << (query ? error : std::string("no descriptor")));
+    return -1.0;
+  }
+  const auto b = candidate ? Prepare(candidate, &error) : nullptr;
+  if (!b)
+  {
+    vtkErrorMacro(<< "candidate: " << (candidate ? error : std::string("no descriptor")));
+    return -1.0;
+  }
+  if (a->Resolution != b->Resolution || a->NumberOfBins != b->NumberOfBins ||
+    a->Half[0] != b->Half[0] || a->Half[1] != b->Half[1] || a->Half[2] != b->Half[2])
+  {
+    vtkErrorMacro(<< "the descriptors are not on one lattice (resolution " << a->Resolution
+                  << " / " << b->Resolution << ", bins " << a->NumberOfBins << " / "
+                  << b->NumberOfBins << ")");
+    return -1.0;
+  }
+  const Result score = this->Compare(*a, *b);
+  if (result)
+  {
+    InitializeResultTable(result);
+    AppendResult(result, score);
+  }
+  return score.NVE;
+}
+
+void vtkShapeSimDescriptorMatcher::InitializeResultTable(
+  vtkTable* table, const std::vector<std::string>& leading)
+{
+  table->Initialize();
+  for (const std::string& name : leading)
+  {
+    vtkNew<vtkStringArray> column;
+    column->SetName(name.c_str());
+    table->AddColumn(column);
+  }
+  for (const char* name : { "nve", "nve_ab", "nve_ba", "symmetric_difference", "scale" })
+  {
+    vtkNew<vtkDoubleArray> column;
+    column->SetName(name);
+    table->AddColumn(column);
+  }
+  for (const char* name : { "reflected", "candidates_tried" })
+  {
+    vtkNew<vtkIntArray> column;
+    column->SetName(name);
+    table->AddColumn(column);
+  }
+  vtkNew<vtkDoubleArray> transform;
+  transform->SetName("transform");
+  transform->SetNumberOfComponents(16);
+  table->AddColumn(transform);
+}
+
+void vtkShapeSimDescriptorMatcher::AppendResult(vtkTable* table, const Result& result)
+{
+  const auto value = [table](const char* name) {
+    return vtkDataArray::SafeDownCast(table->GetColumnByName(name));
+  };
+  value("nve")->InsertNextTuple1(result.NVE);
+  value("nve_ab")->InsertNextTuple1(result.NVEAB);
+  value("nve_ba")->InsertNextTuple1(result.NVEBA);
+  value("symmetric_difference")->InsertNextTuple1(result.SymmetricDifference);
+  value("scale")->InsertNextTuple1(result.Scale);
+  value("reflected")->InsertNextTuple1(result.Reflected ? 1 : 0);
+  value("candidates_tried")->InsertNextTuple1(result.CandidatesTried);
+  value("transform")->InsertNextTuple(result.Transform);
 }

@@ -34,6 +34,7 @@
 #include <vector>
 
 class vtkImageData;
+class vtkTable;
 
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimDescriptorMatcher : public vtkObject
 {
@@ -121,6 +122,22 @@ public:
   vtkSetMacro(RefineTranslation, bool);
   vtkGetMacro(RefineTranslation, bool);
   vtkBooleanMacro(RefineTranslation, bool);
+
+  // Compare() of two descriptor images (vtkShapeSimShapeDescriptor's output)
+  // for wrapped languages. Returns the NVE, or -1 after a VTK error when
+  // either is not a descriptor or their lattices differ. With `result`, its
+  // columns are replaced by one row: "nve", "nve_ab", "nve_ba",
+  // "symmetric_difference", "scale" (doubles), "reflected",
+  // "candidates_tried" (ints) and "transform" (16 components, A input ->
+  // B input, row-major), the layout vtkShapeSimIndexScan uses for its hits.
+  double CompareDescriptors(vtkImageData* query, vtkImageData* candidate, vtkTable* result = nullptr);
+
+#if !defined(__VTK_WRAP__)
+  // The columns above on an emptied `table` (after `leading` string columns
+  // named in it, e.g. { "path", "key" }), and one row of them per result.
+  static void InitializeResultTable(vtkTable* table, const std::vector<std::string>& leading = {});
+  static void AppendResult(vtkTable* table, const Result& result);
+#endif
 
 protected:
   vtkShapeSimDescriptorMatcher();

@@ -2,7 +2,11 @@
 
 #include "vtkShapeSimShapeIndex.h"
 
+#include "vtkCommand.h"
+#include "vtkImageData.h"
 #include "vtkObjectFactory.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPTools.h"
 
@@ -88,4 +92,56 @@ void vtkShapeSimIndexScan::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "BatchSize: " << this->BatchSize << "\n";
+}
+
+//------------------------------------------------------------------------------
+int vtkShapeSimIndexScan::ScanDescriptor(vtkShapeSimShapeIndex* index,
+  vtkShapeSimDescriptorMatcher* matcher,
+  vtkImageData* query,
+  vtkTable* hits)
+{
+  if (!index || !index->IsOpen() || !matcher || !query || !hits)
+  {
+    this->ErrorMessage = "ScanDescriptor needs an open index, a matcher, a query and a table";
+    vtkErrorMacro(<< this->ErrorMessage);
+    return 0;
+  }
+  std::string error;
+  const auto shape = vtkShapeSimDescriptorMatcher::Prepare(query, &error);
+  if (!shape)
+  {
+    this->ErrorMessage = "query: " + error;
+    vtkErrorMacro(<< this->ErrorMessage);
+    return 0;
+  }
+  if (shape->Resolution != index->GetResolution() ||
+    shape->NumberOfBins != index->GetNumberOfBins())
+  {
+    this->ErrorMessage = "query: descriptor of resolution " + std::to_string(shape->Resolution) +
+      " and " + std::to_string(shape->NumberOfBins) + " bins, the index's are " +
+      std::to_string(index->GetResolution()) + " and " + std::to_string(index->GetNumberOfBins());
+    vtkErrorMacro(<< this->ErrorMessage);
+    return 0;
+  }
+  const long long entries = index->GetNumberOfEntries();
+  std::vector<Hit> found;
+  const auto progress = [this, entries](size_t done) {
+    double fraction = entries > 0 ? static_cast<double>(done) / static_cast<double>(entries) : 1.0;
+    this->InvokeEvent(vtkCommand::ProgressEvent, &fraction);
+  };
+  if (!this->Scan(index, matcher, *shape, found, progress))
+  {
+    vtkErrorMacro(<< this->ErrorMessage);
+    return 0;
+  }
+  vtkShapeSimDescriptorMatcher::InitializeResultTable(hits, { "path", "key" });
+  auto* paths = vtkStringArray::SafeDownCast(hits->GetColumnByName("path"));
+  auto* keys = vtkStringArray::SafeDownCast(hits->GetColumnByName("key"));
+  for (const Hit& hit : found)
+  {
+    paths->InsertNextValue(hit.Path);
+    keys->InsertNextValue(hit.Key);
+    vtkShapeSimDescriptorMatcher::AppendResult(hits, hit.Result);
+  }
+  return 1;
 }

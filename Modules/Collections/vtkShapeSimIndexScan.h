@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+class vtkImageData;
 class vtkShapeSimShapeIndex;
+class vtkTable;
 
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimIndexScan : public vtkObject
 {
@@ -49,6 +51,17 @@ public:
     std::vector<Hit>& hits,
     const ProgressCallback& progress);
   const std::string& GetErrorMessage() const { return this->ErrorMessage; }
+
+  // Scan() for wrapped languages: `query` is a descriptor image
+  // (vtkShapeSimShapeDescriptor's output, on the index's lattice); `hits` is
+  // emptied and gets one row per entry in index order, columns "path", "key"
+  // (strings) and those of vtkShapeSimDescriptorMatcher::CompareDescriptors.
+  // ProgressEvent (fraction of entries done) after each batch. Returns 0
+  // after a VTK error (GetErrorMessage()), else 1.
+  int ScanDescriptor(vtkShapeSimShapeIndex* index,
+    vtkShapeSimDescriptorMatcher* matcher,
+    vtkImageData* query,
+    vtkTable* hits);
 
 protected:
   vtkShapeSimIndexScan();

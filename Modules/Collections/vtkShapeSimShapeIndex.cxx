@@ -1181,3 +1181,25 @@ void vtkShapeSimShapeIndex::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
   os << indent << "LockTimeout: " << this->LockTimeout << "\n";
 }
+
+//------------------------------------------------------------------------------
+bool vtkShapeSimShapeIndex::PutDescriptor(
+  const char* path, const char* key, const char* hash, vtkImageData* descriptor)
+{
+  if (!path || !key || !hash || !descriptor)
+  {
+    vtkErrorMacro(<< "PutDescriptor needs a path, a key, a hash and a descriptor");
+    return false;
+  }
+  Entry entry;
+  entry.Path = path;
+  entry.Key = key;
+  entry.Hash = hash;
+  entry.Descriptor = descriptor;
+  if (!this->Put(entry))
+  {
+    vtkErrorMacro(<< this->ErrorMessage);
+    return false;
+  }
+  return true;
+}

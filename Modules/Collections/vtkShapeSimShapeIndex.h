@@ -87,6 +87,11 @@ public:
   std::string FindHash(const std::string& key);
   // Inserts or replaces the entry with Entry::Key.
   bool Put(const Entry& entry);
+  // Put() for wrapped languages: `key` identifies the entry (the CLI uses the
+  // absolute, normalised path), `hash` is the MD5 of the file's bytes in hex
+  // (Python: hashlib.md5(data).hexdigest()), `descriptor` the output of
+  // vtkShapeSimShapeDescriptor on the index's lattice. False with a VTK error.
+  bool PutDescriptor(const char* path, const char* key, const char* hash, vtkImageData* descriptor);
   long long GetNumberOfEntries();
   // Entries in insertion order; with `withDescriptors` false only the paths
   // and hashes are read.

@@ -37,10 +37,10 @@ public:
   // The uniform scale factor Volume^(-1/3) and the input's mass properties.
   double GetScale() const { return this->Scale; }
   double GetVolume() const { return this->Volume; }
-  const double* GetCentroid() const { return this->Centroid; }
+  const double* GetCentroid() const VTK_SIZEHINT(3) { return this->Centroid; }
   // Principal moments of the input (ascending), and of the canonical shape
   // (the same divided by Volume^(5/3)).
-  const double* GetPrincipalMoments() const { return this->PrincipalMoments; }
+  const double* GetPrincipalMoments() const VTK_SIZEHINT(3) { return this->PrincipalMoments; }
   void GetCanonicalMoments(double moments[3]) const;
 
 protected:

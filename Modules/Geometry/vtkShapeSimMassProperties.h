@@ -42,17 +42,17 @@ public:
   // Results of the last update (zero before a successful one).
   double GetVolume() const { return this->Volume; }
   double GetArea() const { return this->Area; }
-  const double* GetCentroid() const { return this->Centroid; }
+  const double* GetCentroid() const VTK_SIZEHINT(3) { return this->Centroid; }
   void GetCentroid(double c[3]) const;
   // Inertia tensor about the centroid, unit density, row-major 3x3.
-  const double* GetInertiaTensor() const { return this->InertiaTensor; }
+  const double* GetInertiaTensor() const VTK_SIZEHINT(9) { return this->InertiaTensor; }
   void GetInertiaTensor(double tensor[9]) const;
   // Eigenvalues of the inertia tensor, ascending.
-  const double* GetPrincipalMoments() const { return this->PrincipalMoments; }
+  const double* GetPrincipalMoments() const VTK_SIZEHINT(3) { return this->PrincipalMoments; }
   void GetPrincipalMoments(double moments[3]) const;
   // Row k (axes[3k..3k+2]) is the unit axis of PrincipalMoments[k];
   // axis2 = axis0 x axis1.
-  const double* GetPrincipalAxes() const { return this->PrincipalAxes; }
+  const double* GetPrincipalAxes() const VTK_SIZEHINT(9) { return this->PrincipalAxes; }
   void GetPrincipalAxes(double axes[9]) const;
   void GetPrincipalAxis(int k, double axis[3]) const;
 

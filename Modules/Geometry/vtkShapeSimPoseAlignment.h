@@ -108,7 +108,7 @@ public:
   const std::vector<Candidate>& GetCandidates() const { return this->Candidates; }
   const std::vector<std::string>& GetWarnings() const { return this->Warnings; }
   // Grid actually used (voxels per axis) and the voxel edge in canonical units.
-  const int* GetGridDimensions() const { return this->GridDimensions; }
+  const int* GetGridDimensions() const VTK_SIZEHINT(3) { return this->GridDimensions; }
   double GetVoxelSize() const { return this->VoxelSize; }
 
 protected:

@@ -5,6 +5,8 @@
 #include "vtkShapeSimSurfaceValidator.h"
 
 #include "vtkErrorCode.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
 #include "vtkObjectFactory.h"
 #include "vtkPolyData.h"
 
@@ -16,12 +18,49 @@ vtkShapeSimSurfaceLoader::vtkShapeSimSurfaceLoader()
   // VTK's multi-line copy of it off the terminal.
   this->Observer->ObserveErrorsOf(this->Reader);
   this->Observer->ObserveErrorsOf(this->Validator);
+  this->SetNumberOfInputPorts(0);
 }
 
-vtkShapeSimSurfaceLoader::~vtkShapeSimSurfaceLoader() = default;
+vtkShapeSimSurfaceLoader::~vtkShapeSimSurfaceLoader()
+{
+  this->SetFileName(nullptr);
+}
 
 vtkSmartPointer<vtkPolyData> vtkShapeSimSurfaceLoader::Load(const std::string& path)
 {
+  auto surface = vtkSmartPointer<vtkPolyData>::New();
+  unsigned long errorCode = vtkErrorCode::NoError;
+  return this->Run(path, surface, errorCode) ? surface : nullptr;
+}
+
+int vtkShapeSimSurfaceLoader::RequestData(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkPolyData* output = vtkPolyData::GetData(outputVector);
+  this->SetErrorCode(vtkErrorCode::NoError);
+  if (!this->FileName || !*this->FileName)
+  {
+    this->ErrorMessage = "no FileName set";
+    this->Defect = this->ErrorMessage;
+    vtkErrorMacro(<< this->ErrorMessage);
+    this->SetErrorCode(vtkErrorCode::NoFileNameError);
+    return 0;
+  }
+  unsigned long errorCode = vtkErrorCode::NoError;
+  if (!this->Run(this->FileName, output, errorCode))
+  {
+    output->Initialize();
+    vtkErrorMacro(<< this->ErrorMessage);
+    this->SetErrorCode(errorCode);
+    return 0;
+  }
+  return 1;
+}
+
+bool vtkShapeSimSurfaceLoader::Run(
+  const std::string& path, vtkPolyData* surface, unsigned long& errorCode)
+{
+  errorCode = vtkErrorCode::NoError;
   this->ErrorMessage.clear();
   this->Defect.clear();
   this->Observer->Clear();
@@ -31,7 +70,8 @@ vtkSmartPointer<vtkPolyData> vtkShapeSimSurfaceLoader::Load(const std::string& p
   {
     this->Defect = this->Reader->GetDefect();
     this->ErrorMessage = this->Reader->GetErrorMessage();
-    return nullptr;
+    errorCode = this->Reader->GetErrorCode();
+    return false;
   }
   this->Validator->SetInputConnection(this->Reader->GetOutputPort());
   this->Validator->Update();
@@ -39,11 +79,11 @@ vtkSmartPointer<vtkPolyData> vtkShapeSimSurfaceLoader::Load(const std::string& p
   {
     this->Defect = this->Validator->GetErrorMessage();
     this->ErrorMessage = path + ": " + this->Defect;
-    return nullptr;
+    errorCode = this->Validator->GetErrorCode();
+    return false;
   }
-  auto surface = vtkSmartPointer<vtkPolyData>::New();
   surface->ShallowCopy(this->Validator->GetOutput());
-  return surface;
+  return true;
 }
 
 const vtkShapeSimSurfaceReport& vtkShapeSimSurfaceLoader::GetReport() const
@@ -59,5 +99,6 @@ const std::string& vtkShapeSimSurfaceLoader::GetFormat() const
 void vtkShapeSimSurfaceLoader::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
+  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
   os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
 }

@@ -5,13 +5,26 @@
 //   vtkSmartPointer<vtkPolyData> surface = loader->Load("bone.ply");
 //   if (!surface) { std::cerr << loader->GetErrorMessage(); } // "<file>: <defect>"
 //
+// It is also a source (a vtkPolyDataAlgorithm without inputs), which is how
+// wrapped languages use it:
+//
+//   loader = shapesim.vtkShapeSimSurfaceLoader()
+//   loader.SetFileName("bone.ply")
+//   loader.Update()          # on failure: a VTK error, GetErrorCode() != 0
+//   surface = loader.GetOutput()
+//
+// The output is the validated, repaired surface with the validator's field
+// data. Failures: vtkErrorMacro with GetErrorMessage(), GetErrorCode() the
+// reader's (vtkErrorCode::FileNotFoundError, ...) or the validator's code, and
+// an empty output.
+//
 // The validator's settings are reachable through GetValidator() before Load().
 #ifndef vtkShapeSimSurfaceLoader_h
 #define vtkShapeSimSurfaceLoader_h
 
 #include "ShapeSimIOModule.h"
 #include "vtkNew.h"
-#include "vtkObject.h"
+#include "vtkPolyDataAlgorithm.h"
 #include "vtkShapeSimSurfaceReport.h"
 #include "vtkSmartPointer.h"
 
@@ -22,23 +35,32 @@ class vtkShapeSimErrorObserver;
 class vtkShapeSimMeshReader;
 class vtkShapeSimSurfaceValidator;
 
-class SHAPESIMIO_EXPORT vtkShapeSimSurfaceLoader : public vtkObject
+class SHAPESIMIO_EXPORT vtkShapeSimSurfaceLoader : public vtkPolyDataAlgorithm
 {
 public:
   static vtkShapeSimSurfaceLoader* New();
-  vtkTypeMacro(vtkShapeSimSurfaceLoader, vtkObject);
+  vtkTypeMacro(vtkShapeSimSurfaceLoader, vtkPolyDataAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
+  // The file the pipeline reads (Update()).
+  vtkSetStringMacro(FileName);
+  vtkGetStringMacro(FileName);
+
+#if !defined(__VTK_WRAP__)
   // The validated, repaired surface, or nullptr when the file cannot be read or
   // does not describe a closed surface (then GetErrorMessage() says why).
+  // Reports no VTK error and does not touch FileName or the output.
   vtkSmartPointer<vtkPolyData> Load(const std::string& path);
+#endif
 
   // "<file>: <defect>" after a failed Load(), empty otherwise.
   const std::string& GetErrorMessage() const { return this->ErrorMessage; }
   // The defect alone.
   const std::string& GetDefect() const { return this->Defect; }
   // Validation report of the last Load() (also filled as far as it got on failure).
+#if !defined(__VTK_WRAP__)
   const vtkShapeSimSurfaceReport& GetReport() const;
+#endif
   // Format the reader detected ("stl-binary", "ply", ...).
   const std::string& GetFormat() const;
 
@@ -49,6 +71,8 @@ protected:
   vtkShapeSimSurfaceLoader();
   ~vtkShapeSimSurfaceLoader() override;
 
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
 private:
   vtkShapeSimSurfaceLoader(const vtkShapeSimSurfaceLoader&) = delete;
   void operator=(const vtkShapeSimSurfaceLoader&) = delete;
@@ -56,6 +80,11 @@ private:
   vtkNew<vtkShapeSimMeshReader> Reader;
   vtkNew<vtkShapeSimSurfaceValidator> Validator;
   vtkNew<vtkShapeSimErrorObserver> Observer;
+  // Reads and validates `path`; the surface into `surface`. False with
+  // ErrorMessage, Defect and `errorCode` set.
+  bool Run(const std::string& path, vtkPolyData* surface, unsigned long& errorCode);
+
+  char* FileName = nullptr;
   std::string ErrorMessage;
   std::string Defect;
 };

@@ -62,6 +62,7 @@ void vtkShapeSimRenderWindowFactory::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Backends: " << JoinNames() << "\n";
+  os << indent << "LastError: " << this->LastError << "\n";
 }
 
 std::vector<std::string> vtkShapeSimRenderWindowFactory::GetBackendNames()
@@ -124,6 +125,31 @@ vtkSmartPointer<vtkRenderWindow> vtkShapeSimRenderWindowFactory::CreateRenderWin
   }
   errorMessage = "no OpenGL context could be created: " + eglError + "; " + osmesaError;
   return nullptr;
+}
+
+vtkRenderWindow* vtkShapeSimRenderWindowFactory::NewRenderWindow(const char* backend)
+{
+  vtkSmartPointer<vtkRenderWindow> window =
+    CreateRenderWindow(backend ? backend : "", this->LastError);
+  if (!window)
+  {
+    vtkErrorMacro(<< this->LastError);
+    return nullptr;
+  }
+  this->LastError.clear();
+  window->Register(nullptr);
+  return window;
+}
+
+std::string vtkShapeSimRenderWindowFactory::DescribeGL(vtkRenderWindow* window)
+{
+  GLInfo info;
+  if (!QueryGLInfo(window, info))
+  {
+    return std::string();
+  }
+  return info.Backend + "|" + info.Platform + "|" + info.Vendor + "|" + info.Renderer + "|" +
+    info.Version;
 }
 
 std::string vtkShapeSimRenderWindowFactory::GetBackendOf(vtkRenderWindow* window)

@@ -28,8 +28,10 @@ public:
   vtkTypeMacro(vtkShapeSimRenderWindowFactory, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
+#if !defined(__VTK_WRAP__)
   // The backend names accepted by CreateRenderWindow (besides "").
   static std::vector<std::string> GetBackendNames();
+#endif
 
   // "" -> $SHAPESIM_GL, or "auto" when that is unset or empty; any other
   // name is returned lower-cased and unchecked.
@@ -43,9 +45,23 @@ public:
   // "EGL: device: eglInitialize failed (EGL_NOT_INITIALIZED); OSMesa: ...".
   // An unknown name is an error listing the allowed values. The caller sizes
   // the window with SetSize (a 1x1 default until then).
+#if !defined(__VTK_WRAP__)
   static vtkSmartPointer<vtkRenderWindow> CreateRenderWindow(const std::string& backend,
     std::string& errorMessage);
+#endif
 
+  // The same for wrapped languages: a new window the caller owns, or nullptr
+  // after a VTK error with the reason in GetLastError().
+  //   window = shapesim.vtkShapeSimRenderWindowFactory().NewRenderWindow("egl")
+  VTK_NEWINSTANCE vtkRenderWindow* NewRenderWindow(const char* backend);
+  // Why the last NewRenderWindow() failed ("" after a success).
+  const char* GetLastError() const { return this->LastError.c_str(); }
+
+  // What a window made here runs on, as one line "backend|platform|vendor|
+  // renderer|version" ("" when QueryGLInfo fails); for wrapped languages.
+  static std::string DescribeGL(vtkRenderWindow* window);
+
+#if !defined(__VTK_WRAP__)
   // What a created window runs on.
   struct GLInfo
   {
@@ -58,6 +74,7 @@ public:
   // Fills `info` from a window made by CreateRenderWindow (makes it current);
   // false when the window is not one of ShapeSim's or has no context.
   static bool QueryGLInfo(vtkRenderWindow* window, GLInfo& info);
+#endif
 
   // The backend name of a ShapeSim window ("osmesa", "egl"), else "".
   static std::string GetBackendOf(vtkRenderWindow* window);
@@ -67,6 +84,8 @@ protected:
   ~vtkShapeSimRenderWindowFactory() override = default;
 
 private:
+  std::string LastError;
+
   vtkShapeSimRenderWindowFactory(const vtkShapeSimRenderWindowFactory&) = delete;
   void operator=(const vtkShapeSimRenderWindowFactory&) = delete;
 };

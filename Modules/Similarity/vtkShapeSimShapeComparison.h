@@ -87,7 +87,7 @@ public:
   int GetNumberOfCandidates() const { return this->NumberOfCandidates; }
   bool GetReflected() const { return this->Reflected; }
   const std::vector<std::string>& GetWarnings() const { return this->Warnings; }
-  const int* GetGridDimensions() const { return this->GridDimensions; }
+  const int* GetGridDimensions() const VTK_SIZEHINT(3) { return this->GridDimensions; }
   // (step, wall-clock seconds) of the last update, in pipeline order.
   const std::vector<std::pair<std::string, double>>& GetTimings() const { return this->Timings; }
 
