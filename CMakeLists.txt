@@ -34,6 +34,12 @@ set(ShapeSim_VTK_COMPONENTS
   RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
   RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle
   CommonColor)
+# VTK's Python modules are built for the system interpreter: find that one (not
+# a python3 that comes first on PATH, e.g. pyenv's) for the wrapping's headers
+# and the Python tests. Override with -DPython3_EXECUTABLE=...
+if (NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter VTK was built for")
+endif ()
 find_package(VTK 9.1 REQUIRED COMPONENTS ${ShapeSim_VTK_COMPONENTS})
 
 file(GLOB_RECURSE shapesim_module_files CONFIGURE_DEPENDS
@@ -82,6 +88,22 @@ install(FILES
 if (SHAPESIM_FUZZ_TREE)
   add_subdirectory(Testing/Fuzz)
   return()
+endif ()
+
+# The Python package `shapesim` (Wrapping/Python), on by default when VTK was
+# built with Python wrapping and its wrapper tools and Python's headers are
+# here (Debian: libvtk9-dev brings python3-vtk9 and libpython3-dev).
+set(shapesim_python_default OFF)
+if (VTK_WRAP_PYTHON AND TARGET VTK::WrapPython AND TARGET VTK::WrapPythonInit)
+  find_package(Python3 QUIET COMPONENTS Interpreter Development.Module)
+  if (Python3_Development.Module_FOUND)
+    set(shapesim_python_default ON)
+  endif ()
+endif ()
+option(SHAPESIM_WRAP_PYTHON "Build the Python package shapesim" ${shapesim_python_default})
+unset(shapesim_python_default)
+if (SHAPESIM_WRAP_PYTHON)
+  add_subdirectory(Wrapping/Python)
 endif ()
 
 add_subdirectory(Apps)

@@ -1,0 +1,31 @@
+# Python tests: each script runs one module's main use through the wrapped
+# package from the build tree, under Debian's interpreter (the one python3-vtk9
+# is built for; the first `python3` on PATH may lack VTK).
+if (NOT SHAPESIM_WRAP_PYTHON)
+  return ()
+endif ()
+if (EXISTS /usr/bin/python3)
+  set(shapesim_python_default /usr/bin/python3)
+else ()
+  set(shapesim_python_default "${Python3_EXECUTABLE}")
+endif ()
+set(SHAPESIM_PYTHON_EXECUTABLE "${shapesim_python_default}" CACHE FILEPATH
+  "Interpreter for the Python tests (must have VTK's vtkmodules and numpy)")
+unset(shapesim_python_default)
+
+set(shapesim_python_tests
+  IO           # read, validate, the loader as a source, errors as error codes
+  Geometry     # mass properties against exact formulas, canonical pose, alignment
+  DistanceField # exact field and z-buffer field (EGL, OSMesa) against the exact distance
+  GLLoadOrder  # z-buffer after `import vtkmodules.vtkRenderingOpenGL2`: clean result or error
+  Similarity   # histograms and NVE, the whole comparison, against the CLI
+  Collections  # describe, index, search, matrix metrics, against the CLI
+  Visualization) # pictures as vtkImageData
+foreach (name IN LISTS shapesim_python_tests)
+  string(TOLOWER "${name}" file)
+  add_test(NAME Python.${name}
+    COMMAND "${SHAPESIM_PYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/test_${file}.py")
+  set_tests_properties(Python.${name} PROPERTIES
+    LABELS python
+    ENVIRONMENT "DISPLAY=;PYTHONPATH=${CMAKE_BINARY_DIR}/${SHAPESIM_PYTHON_DESTINATION};SHAPESIM_EXECUTABLE=$<TARGET_FILE:shapesim>;SHAPESIM_TEST_OUTPUT=${SHAPESIM_TEST_OUTPUT}/Python${name};SHAPESIM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endforeach ()

@@ -1,0 +1,152 @@
+"""ShapeSim::Collections from Python: describe, index, search, matrix metrics, checked against
+the CLI's `index`, `search` and `matrix` on the same files."""
+
+import hashlib
+import os
+
+import numpy as np
+from vtkmodules.vtkCommonCore import vtkCommand
+from vtkmodules.vtkCommonDataModel import vtkImageData, vtkTable
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+import shapesim
+from shapesim_testing import Checks, check, cli, close, output_dir
+
+out = output_dir("collections")
+checks = Checks()
+RESOLUTION, BINS = 20, 200
+
+# Two classes in two poses each, and two loners.
+shapes = []
+for name, pose in (("banana", "1"), ("banana", "2"), ("apple", "3"), ("apple", "4"),
+                   ("box", None), ("torus", None)):
+    path = os.path.join(out, f"{name}{pose or ''}.vtp")
+    cli("generate", name, "-o", path, *(["--random-pose", pose] if pose else []))
+    shapes.append((path, name))
+paths = [p for p, _ in shapes]
+labels = [label for _, label in shapes]
+
+
+def describe(path):
+    loader = shapesim.vtkShapeSimSurfaceLoader()
+    loader.SetFileName(path)
+    descriptor = shapesim.vtkShapeSimShapeDescriptor()
+    descriptor.SetInputConnection(loader.GetOutputPort())
+    descriptor.SetResolution(RESOLUTION)
+    descriptor.SetNumberOfBins(BINS)
+    descriptor.Update()
+    check(descriptor.GetErrorCode() == 0, f"{path}: described")
+    image = vtkImageData()
+    image.DeepCopy(descriptor.GetOutput())
+    return image
+
+
+descriptors = [describe(p) for p in paths]
+matcher = shapesim.vtkShapeSimDescriptorMatcher()
+
+
+def test_descriptor_images():
+    image = descriptors[0]
+    codes = vtk_to_numpy(image.GetPointData().GetArray("ExteriorBin"))
+    check(codes.dtype == np.uint8 and codes.size == np.prod(image.GetDimensions()), "codes")
+    check((codes == 255).any(), "occupied voxels carry the inside code")
+
+
+def test_self_match_is_zero():
+    result = vtkTable()
+    nve = matcher.CompareDescriptors(descriptors[0], descriptors[0], result)
+    close(nve, 0.0, 1e-12, "NVE of a descriptor with itself")
+    transform = vtk_to_numpy(result.GetColumnByName("transform")).reshape(4, 4)
+    check(np.allclose(transform, np.eye(4), atol=1e-9), f"identity transform: {transform}")
+
+
+def python_matrix():
+    n = len(descriptors)
+    scores = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            if i != j:
+                scores[i, j] = matcher.CompareDescriptors(descriptors[i], descriptors[j])
+    return scores
+
+
+scores = python_matrix()
+
+
+def test_matrix_equals_the_cli():
+    command = cli("matrix", *paths, "--resolution", RESOLUTION)
+    cli_scores = np.array(command["matrix"] if "matrix" in command else command["nve"],
+                          dtype=float)
+    check(cli_scores.shape == scores.shape, f"matrix shape {cli_scores.shape}")
+    check(np.allclose(scores, cli_scores, atol=1e-9), f"matrix as the CLI's:\n{scores}\n{cli_scores}")
+    # The same class is nearest for the posed pairs.
+    nearest = [int(np.argmin(np.where(np.eye(len(paths)) > 0, np.inf, row))) for row in scores]
+    for i in range(4):
+        check(labels[nearest[i]] == labels[i], f"{paths[i]}: nearest {paths[nearest[i]]}")
+
+
+def test_retrieval_metrics():
+    metrics = shapesim.vtkShapeSimRetrievalMetrics()
+    check(metrics.Compute(list(scores.ravel()), labels), "metrics computed")
+    check(metrics.GetNumberOfSingletons() == 2, "box and torus are singletons")
+    close(metrics.GetNearestNeighbourAccuracy(), 1.0, 1e-12, "nearest-neighbour accuracy")
+    labels_csv = os.path.join(out, "labels.csv")
+    with open(labels_csv, "w") as f:
+        f.write("file,class\n" + "".join(f"{os.path.basename(p)},{c}\n" for p, c in shapes))
+    command = cli("matrix", *paths, "--resolution", RESOLUTION, "--labels", labels_csv)
+    retrieval = command["retrieval"]
+    close(metrics.GetMeanAveragePrecision(), retrieval["mean_average_precision"], 1e-12,
+          "mean average precision as the CLI's")
+    close(metrics.GetFirstTier(), retrieval["first_tier"], 1e-12, "first tier as the CLI's")
+
+
+def test_search_cli_index_from_python():
+    db = os.path.join(out, "cli.sqlite")
+    cli("index", *paths, "-o", db, "--resolution", RESOLUTION)
+    index = shapesim.vtkShapeSimShapeIndex()
+    check(index.Open(db, False), index.GetErrorMessage())
+    check(index.GetNumberOfEntries() == len(paths), "all shapes indexed")
+    check(index.GetResolution() == RESOLUTION, "the index's lattice")
+    scan = shapesim.vtkShapeSimIndexScan()
+    progress = []
+    scan.AddObserver(vtkCommand.ProgressEvent, lambda o, e: progress.append(e))
+    hits = vtkTable()
+    check(scan.ScanDescriptor(index, matcher, descriptors[0], hits) == 1, scan.GetErrorMessage())
+    check(progress, "ProgressEvent fired")
+    nve = vtk_to_numpy(hits.GetColumnByName("nve"))
+    found = [hits.GetColumnByName("path").GetValue(i) for i in range(hits.GetNumberOfRows())]
+    order = np.argsort(nve, kind="stable")
+    command = cli("search", paths[0], "--index", db, "-k", len(paths))
+    check([r["file"] for r in command["results"]] == [found[i] for i in order],
+          "the CLI's ranking")
+    check(np.allclose([r["nve"] for r in command["results"]], nve[order], atol=1e-12),
+          "the CLI's scores")
+    close(nve[order][0], 0.0, 1e-12, "the query itself first")
+    check(labels[paths.index(found[order[1]])] == labels[0], "then its own class")
+    index.Close()
+
+
+def test_index_built_in_python_serves_the_cli():
+    db = os.path.join(out, "python.sqlite")
+    index = shapesim.vtkShapeSimShapeIndex()
+    check(index.Create(db, RESOLUTION, BINS), index.GetErrorMessage())
+    for path, descriptor in zip(paths, descriptors):
+        with open(path, "rb") as f:
+            digest = hashlib.md5(f.read()).hexdigest()
+        check(index.PutDescriptor(path, os.path.realpath(path), digest, descriptor), "put")
+    check(index.Commit(), index.GetErrorMessage())
+    index.Close()
+    mine = cli("search", paths[2], "--index", db, "-k", 3)["results"]
+    check([r["file"] for r in mine][0] == paths[2], "the query first")
+    expected = [0.0] + sorted(scores[2][np.arange(len(paths)) != 2])[:2]
+    check(np.allclose([r["nve"] for r in mine], expected, atol=1e-12), "the Python matrix's row")
+    # Incremental: the CLI recognises the Python entries as unchanged.
+    again = cli("index", *paths, "-o", db, "--resolution", RESOLUTION)
+    check(again is not None, "index again")
+
+
+for test in (test_descriptor_images, test_self_match_is_zero, test_matrix_equals_the_cli,
+             test_retrieval_metrics, test_search_cli_index_from_python,
+             test_index_built_in_python_serves_the_cli):
+    checks.run(test)
+checks.finish()

@@ -1,0 +1,126 @@
+"""ShapeSim::Geometry from Python: mass properties against exact formulas, canonical
+pose, pose alignment; numpy in and out."""
+
+import math
+import os
+
+import numpy as np
+from vtkmodules.vtkCommonTransforms import vtkTransform
+from vtkmodules.vtkFiltersGeneral import vtkTransformPolyDataFilter
+from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+import shapesim
+from shapesim_testing import Checks, check, cli, close, output_dir
+
+out = output_dir("geometry")
+checks = Checks()
+
+
+def shape(name, **settings):
+    source = shapesim.vtkShapeSimShapeSource()
+    source.SetShapeByName(name)
+    for key, value in settings.items():
+        getattr(source, "Set" + key)(value)
+    source.Update()
+    return source
+
+
+def mass_of(port):
+    mass = shapesim.vtkShapeSimMassProperties()
+    mass.SetInputConnection(port)
+    mass.Update()
+    check(mass.GetErrorCode() == 0, "mass properties succeed")
+    return mass
+
+
+def test_box_exact():
+    a, b, c = 2.0, 3.0, 4.0
+    mass = mass_of(shape("box", Size=(a, b, c)).GetOutputPort())
+    close(mass.GetVolume(), a * b * c, 1e-12, "box volume")
+    close(mass.GetArea(), 2 * (a * b + b * c + a * c), 1e-12, "box area")
+    centroid = mass.GetCentroid()
+    check(isinstance(centroid, tuple) and len(centroid) == 3, f"centroid is a tuple: {centroid!r}")
+    check(np.allclose(centroid, 0.0, atol=1e-12), "centred box")
+    moments = np.array(mass.GetPrincipalMoments())
+    volume = a * b * c
+    expected = sorted([volume / 12 * (b * b + c * c), volume / 12 * (a * a + c * c),
+                       volume / 12 * (a * a + b * b)])
+    check(np.allclose(moments, expected, rtol=1e-12), f"moments {moments} vs {expected}")
+    tensor = np.array(mass.GetInertiaTensor()).reshape(3, 3)
+    check(np.allclose(np.sort(np.linalg.eigvalsh(tensor)), expected, rtol=1e-12),
+          "tensor eigenvalues are the principal moments")
+    axes = np.array(mass.GetPrincipalAxes()).reshape(3, 3)
+    check(np.allclose(np.abs(axes), np.eye(3)[[2, 1, 0]], atol=1e-9), f"axes along z, y, x: {axes}")
+
+
+def test_sphere_against_formula_and_cli():
+    radius = 0.7
+    source = shape("sphere", Radius=radius)
+    path = os.path.join(out, "sphere.vtp")
+    writer = vtkXMLPolyDataWriter()
+    writer.SetFileName(path)
+    writer.SetInputConnection(source.GetOutputPort())
+    writer.Write()
+    mass = mass_of(source.GetOutputPort())
+    exact = 4.0 / 3.0 * math.pi * radius ** 3
+    # A tessellated sphere is inscribed: slightly less, within half a percent.
+    check(0.995 * exact < mass.GetVolume() < exact, f"volume {mass.GetVolume()} vs {exact}")
+    props = cli("props", path)
+    close(mass.GetVolume(), props["volume"], 1e-12, "volume as the CLI's props")
+    check(np.allclose(mass.GetPrincipalMoments(), props["principal_moments"], rtol=1e-12),
+          "moments as the CLI's")
+
+
+def rotated(port, angles, translation):
+    transform = vtkTransform()
+    transform.Translate(*translation)
+    transform.RotateX(angles[0])
+    transform.RotateY(angles[1])
+    transform.RotateZ(angles[2])
+    moved = vtkTransformPolyDataFilter()
+    moved.SetTransform(transform)
+    moved.SetInputConnection(port)
+    moved.Update()
+    return moved, transform
+
+
+def test_canonical_pose():
+    banana = shape("banana")
+    moved, _ = rotated(banana.GetOutputPort(), (30, 50, 70), (1, 2, 3))
+    pose = shapesim.vtkShapeSimCanonicalPose()
+    pose.SetInputConnection(moved.GetOutputPort())
+    pose.Update()
+    close(pose.GetCentroid()[0], mass_of(moved.GetOutputPort()).GetCentroid()[0], 1e-9,
+          "centroid as the mass properties'")
+    canonical = mass_of(pose.GetOutputPort())
+    close(canonical.GetVolume(), 1.0, 1e-9, "canonical volume is 1")
+    check(np.allclose(canonical.GetCentroid(), 0.0, atol=1e-9), "canonical centroid at 0")
+    tensor = np.array(canonical.GetInertiaTensor()).reshape(3, 3)
+    check(np.allclose(tensor, np.diag(np.diag(tensor)), atol=1e-9), "principal axes on x, y, z")
+
+
+def test_alignment_recovers_a_pose():
+    apple = shape("banana")
+    moved, transform = rotated(apple.GetOutputPort(), (10, 120, -40), (0.5, -1, 2))
+    align = shapesim.vtkShapeSimPoseAlignment()
+    align.SetInputConnection(0, moved.GetOutputPort())
+    align.SetInputConnection(1, apple.GetOutputPort())
+    align.Update()
+    check(align.GetErrorCode() == 0, "alignment succeeds")
+    matrix = np.array([[align.GetMatrix().GetElement(i, j) for j in range(4)] for i in range(4)])
+    truth = np.array([[transform.GetMatrix().GetElement(i, j) for j in range(4)]
+                      for i in range(4)])
+    # A's coordinates -> B's: the inverse of the pose that made A.
+    check(np.allclose(matrix @ truth, np.eye(4), atol=2e-2), f"inverse pose: {matrix @ truth}")
+    check(align.GetSymmetricDifference() < 0.05, f"dV {align.GetSymmetricDifference()}")
+    check(len(align.GetGridDimensions()) == 3, "grid dimensions are a tuple")
+    aligned = vtk_to_numpy(align.GetOutput().GetPoints().GetData())
+    original = vtk_to_numpy(apple.GetOutput().GetPoints().GetData())
+    check(np.abs(aligned - original).max() < 0.05, "aligned points onto the original")
+
+
+for test in (test_box_exact, test_sphere_against_formula_and_cli, test_canonical_pose,
+             test_alignment_recovers_a_pose):
+    checks.run(test)
+checks.finish()

@@ -1,0 +1,85 @@
+"""The OpenGL load-order case: a script that imported vtkmodules.vtkRenderingOpenGL2 before
+shapesim (as every VTK script does) asks for the z-buffer field through EGL and through
+OSMesa. Each must give a clean result or a clean VTK error, never a crash: each backend runs
+in a child interpreter whose exit status is checked (a SIGSEGV is a negative status)."""
+
+import os
+import subprocess
+import sys
+
+from shapesim_testing import Checks, check, output_dir
+
+output_dir("glloadorder")
+checks = Checks()
+
+CHILD = r"""
+import sys
+import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  first, as in any VTK script
+from vtkmodules.vtkCommonCore import vtkCommand
+from vtkmodules.vtkCommonMisc import vtkErrorCode
+import shapesim
+
+gl = sys.argv[1]
+sphere = shapesim.vtkShapeSimShapeSource()
+sphere.SetShapeByName("sphere")
+errors = []
+sdf = shapesim.vtkShapeSimSignedDistanceField()
+sdf.AddObserver(vtkCommand.ErrorEvent, lambda o, e, text=None: errors.append(o.GetErrorCode()))
+sdf.SetInputConnection(sphere.GetOutputPort())
+sdf.SetResolution(24)
+sdf.SetBackend(shapesim.vtkShapeSimSignedDistanceField.ZBuffer)
+sdf.SetRenderBackend(gl)
+sdf.Update()
+code = sdf.GetErrorCode()
+field = sdf.GetOutput().GetPointData().GetArray("SignedDistance")
+if code == 0:
+    assert field is not None and field.GetRange()[0] < 0 < field.GetRange()[1], "a real field"
+    print("RESULT ok")
+else:
+    assert code == vtkErrorCode.UserError + 2, f"NoGraphicsContext, got {code}"
+    assert field is None, "no field after an error"
+    # The window's reason reaches the user through the factory.
+    factory = shapesim.vtkShapeSimRenderWindowFactory()
+    window = factory.NewRenderWindow(gl)
+    assert window is None
+    print("RESULT error", factory.GetLastError())
+"""
+
+
+def run_backend(gl):
+    child = subprocess.run([sys.executable, "-c", CHILD, gl], capture_output=True, text=True,
+                           env=dict(os.environ, DISPLAY=""), timeout=300)
+    print(f"--- {gl}: exit {child.returncode}\n{child.stdout}{child.stderr}", flush=True)
+    check(child.returncode == 0, f"{gl}: the interpreter exited cleanly ({child.returncode})")
+    result = [line for line in child.stdout.splitlines() if line.startswith("RESULT ")]
+    check(len(result) == 1, f"{gl}: one result line")
+    if result[0].startswith("RESULT error"):
+        # A clean error names the cause and the remedy.
+        check("load order" in result[0] and "import shapesim before" in result[0],
+              f"{gl}: the error says what to do: {result[0]}")
+    return result[0]
+
+
+def test_egl_after_vtk_opengl_import():
+    run_backend("egl")
+
+
+def test_osmesa_after_vtk_opengl_import():
+    run_backend("osmesa")
+
+
+def test_shapesim_first_renders():
+    # The remedy the message names works: shapesim imported first renders through OSMesa.
+    child = subprocess.run(
+        [sys.executable, "-c", "import shapesim\n" + CHILD.replace(
+            "import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  first, as in any VTK script",
+            "import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  after shapesim"), "osmesa"],
+        capture_output=True, text=True, env=dict(os.environ, DISPLAY=""), timeout=300)
+    print(child.stdout, child.stderr, flush=True)
+    check(child.returncode == 0 and "RESULT ok" in child.stdout, "renders when imported first")
+
+
+for test in (test_egl_after_vtk_opengl_import, test_osmesa_after_vtk_opengl_import,
+             test_shapesim_first_renders):
+    checks.run(test)
+checks.finish()
