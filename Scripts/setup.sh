@@ -16,6 +16,9 @@ action="${1:-build}"
 packages=(
   build-essential cmake ninja-build pkg-config
   libvtk9-dev libosmesa6-dev libegl-dev libegl1-mesa-dev libgl1-mesa-dri
+  # the Python package shapesim: VTK's wrapper tools (vtkWrapPython-9.1) and vtkmodules
+  # (also a dependency of libvtk9-dev), numpy for the Python tests
+  python3-vtk9 python3-numpy
   libeigen3-dev libopenmesh-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
   openmpi-bin libopenmpi-dev

@@ -517,8 +517,7 @@ double vtkShapeSimDescriptorMatcher::CompareDescriptors(
     vtkErrorMacro(<< "candidate: " << (candidate ? error : std::string("no descriptor")));
     return -1.0;
   }
-  if (a->Resolution != b->Resolution || a->NumberOfBins != b->NumberOfBins ||
-    a->Half[0] != b->Half[0] || a->Half[1] != b->Half[1] || a->Half[2] != b->Half[2])
+  if (a->Resolution != b->Resolution || a->NumberOfBins != b->NumberOfBins)
   {
     vtkErrorMacro(<< "the descriptors are not on one lattice (resolution " << a->Resolution
                   << " / " << b->Resolution << ", bins " << a->NumberOfBins << " / "

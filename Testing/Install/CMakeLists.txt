@@ -17,3 +17,12 @@ set_tests_properties(Install.ConsumerBuild PROPERTIES
   FIXTURES_REQUIRED ShapeSimConsumerConfigured FIXTURES_SETUP ShapeSimConsumerBuilt)
 set_tests_properties(Install.ConsumerRun PROPERTIES
   FIXTURES_REQUIRED ShapeSimConsumerBuilt ENVIRONMENT "DISPLAY=")
+
+# The installed Python package, from the prefix alone (no build-tree path).
+if (SHAPESIM_WRAP_PYTHON)
+  add_test(NAME Install.PythonImport
+    COMMAND "${SHAPESIM_PYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/python_import.py" "${prefix}")
+  set_tests_properties(Install.PythonImport PROPERTIES
+    FIXTURES_REQUIRED ShapeSimInstalled
+    ENVIRONMENT "DISPLAY=;PYTHONPATH=${prefix}/${SHAPESIM_PYTHON_DESTINATION}")
+endif ()

@@ -4,14 +4,7 @@
 if (NOT SHAPESIM_WRAP_PYTHON)
   return ()
 endif ()
-if (EXISTS /usr/bin/python3)
-  set(shapesim_python_default /usr/bin/python3)
-else ()
-  set(shapesim_python_default "${Python3_EXECUTABLE}")
-endif ()
-set(SHAPESIM_PYTHON_EXECUTABLE "${shapesim_python_default}" CACHE FILEPATH
-  "Interpreter for the Python tests (must have VTK's vtkmodules and numpy)")
-unset(shapesim_python_default)
+# SHAPESIM_PYTHON_EXECUTABLE: see Wrapping/Python/CMakeLists.txt.
 
 set(shapesim_python_tests
   IO           # read, validate, the loader as a source, errors as error codes

@@ -27,6 +27,7 @@ def shape(name, **settings):
 
 
 def mass_of(port):
+    # A pipeline does not keep its upstream alive: the caller holds the producer of `port`.
     mass = shapesim.vtkShapeSimMassProperties()
     mass.SetInputConnection(port)
     mass.Update()
@@ -36,7 +37,8 @@ def mass_of(port):
 
 def test_box_exact():
     a, b, c = 2.0, 3.0, 4.0
-    mass = mass_of(shape("box", Size=(a, b, c)).GetOutputPort())
+    box = shape("box", Size=(a, b, c))
+    mass = mass_of(box.GetOutputPort())
     close(mass.GetVolume(), a * b * c, 1e-12, "box volume")
     close(mass.GetArea(), 2 * (a * b + b * c + a * c), 1e-12, "box area")
     centroid = mass.GetCentroid()
@@ -101,23 +103,32 @@ def test_canonical_pose():
 
 
 def test_alignment_recovers_a_pose():
-    apple = shape("banana")
-    moved, transform = rotated(apple.GetOutputPort(), (10, 120, -40), (0.5, -1, 2))
+    banana = shape("banana")
+    moved, transform = rotated(banana.GetOutputPort(), (10, 120, -40), (0.5, -1, 2))
     align = shapesim.vtkShapeSimPoseAlignment()
     align.SetInputConnection(0, moved.GetOutputPort())
-    align.SetInputConnection(1, apple.GetOutputPort())
+    align.SetInputConnection(1, banana.GetOutputPort())
     align.Update()
     check(align.GetErrorCode() == 0, "alignment succeeds")
     matrix = np.array([[align.GetMatrix().GetElement(i, j) for j in range(4)] for i in range(4)])
     truth = np.array([[transform.GetMatrix().GetElement(i, j) for j in range(4)]
                       for i in range(4)])
-    # A's coordinates -> B's: the inverse of the pose that made A.
-    check(np.allclose(matrix @ truth, np.eye(4), atol=2e-2), f"inverse pose: {matrix @ truth}")
+    # A's coordinates -> B's undo the pose that made A, up to a symmetry of the banana
+    # (it has a mirror plane, so a turn by 180 degrees fits as well: the filter warns).
+    residual = matrix @ truth
+    check(np.allclose(residual[:3, :3] @ residual[:3, :3].T, np.eye(3), atol=1e-9), "a rotation")
+    close(np.linalg.det(residual[:3, :3]), 1.0, 1e-9, "a proper one")
+    check(np.allclose(np.abs(residual[:3, :3]), np.eye(3), atol=1e-6), f"identity or a half turn: {residual}")
+    check(np.allclose(residual[:3, 3], 0.0, atol=1e-6), "no residual shift")
     check(align.GetSymmetricDifference() < 0.05, f"dV {align.GetSymmetricDifference()}")
     check(len(align.GetGridDimensions()) == 3, "grid dimensions are a tuple")
+    original = vtk_to_numpy(banana.GetOutput().GetPoints().GetData())
     aligned = vtk_to_numpy(align.GetOutput().GetPoints().GetData())
-    original = vtk_to_numpy(apple.GetOutput().GetPoints().GetData())
-    check(np.abs(aligned - original).max() < 0.05, "aligned points onto the original")
+    check(np.allclose(aligned, original @ residual[:3, :3].T, atol=1e-6),
+          "aligned points are the original's under that symmetry")
+    fit, target = mass_of(align.GetOutputPort()), mass_of(banana.GetOutputPort())
+    check(np.allclose(fit.GetInertiaTensor(), target.GetInertiaTensor(), atol=1e-9),
+          "the aligned banana has B's inertia tensor")
 
 
 for test in (test_box_exact, test_sphere_against_formula_and_cli, test_canonical_pose,

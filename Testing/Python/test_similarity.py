@@ -91,9 +91,10 @@ def load(path):
 
 
 def compare(a, b, resolution):
+    loaders = load(a), load(b)  # held while the pipeline runs
     comparison = shapesim.vtkShapeSimShapeComparison()
-    comparison.SetInputConnection(0, load(a).GetOutputPort())
-    comparison.SetInputConnection(1, load(b).GetOutputPort())
+    comparison.SetInputConnection(0, loaders[0].GetOutputPort())
+    comparison.SetInputConnection(1, loaders[1].GetOutputPort())
     comparison.SetResolution(resolution)
     comparison.Update()
     check(comparison.GetErrorCode() == 0, "comparison succeeds")

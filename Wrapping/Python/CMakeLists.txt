@@ -16,7 +16,6 @@ vtk_module_wrap_python(
   MODULE_DESTINATION  "${SHAPESIM_PYTHON_DESTINATION}"
   LIBRARY_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
   INSTALL_HEADERS     OFF
-  INSTALL_EXPORT      ShapeSimPython
   WRAPPED_MODULES     shapesim_python_wrapped_modules)
 
 # __init__.py beside the extension modules, in the build tree and installed.
@@ -31,3 +30,7 @@ add_custom_target(shapesim_python_package ALL DEPENDS "${shapesim_python_init}")
 install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/shapesim/__init__.py"
   DESTINATION "${SHAPESIM_PYTHON_DESTINATION}/shapesim"
   COMPONENT python)
+
+# The interpreter the tests run the package with (Testing/Python, Testing/Install).
+set(SHAPESIM_PYTHON_EXECUTABLE "${Python3_EXECUTABLE}" CACHE FILEPATH
+  "Interpreter for the Python tests (must have VTK's vtkmodules and numpy)")
