@@ -28,10 +28,8 @@ public:
   vtkTypeMacro(vtkShapeSimRenderWindowFactory, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-#if !defined(__VTK_WRAP__)
   // The backend names accepted by CreateRenderWindow (besides "").
   static std::vector<std::string> GetBackendNames();
-#endif
 
   // "" -> $SHAPESIM_GL, or "auto" when that is unset or empty; any other
   // name is returned lower-cased and unchecked.

@@ -11,6 +11,7 @@
 #include "vtkMath.h"
 #include "vtkMatrix3x3.h"
 #include "vtkMatrix4x4.h"
+#include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
@@ -18,6 +19,7 @@
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPThreadLocalObject.h"
 #include "vtkSMPTools.h"
+#include "vtkStringArray.h"
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimDistanceHistogram.h"
@@ -340,4 +342,25 @@ void vtkShapeSimShapeComparison::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "RenderBackend: " << this->RenderBackend << "\n";
   os << indent << "AllowReflection: " << this->AllowReflection << "\n";
   os << indent << "NormalizedVolumeError: " << this->Scores[0] << "\n";
+}
+
+//------------------------------------------------------------------------------
+void vtkShapeSimShapeComparison::GetTimingsTable(vtkTable* table) const
+{
+  if (!table)
+  {
+    return;
+  }
+  table->Initialize();
+  vtkNew<vtkStringArray> steps;
+  steps->SetName("step");
+  vtkNew<vtkDoubleArray> seconds;
+  seconds->SetName("seconds");
+  for (const auto& timing : this->Timings)
+  {
+    steps->InsertNextValue(timing.first);
+    seconds->InsertNextValue(timing.second);
+  }
+  table->AddColumn(steps);
+  table->AddColumn(seconds);
 }

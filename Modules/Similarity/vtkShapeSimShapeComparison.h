@@ -31,6 +31,7 @@
 #include <vector>
 
 class vtkMatrix4x4;
+class vtkTable;
 
 class SHAPESIMSIMILARITY_EXPORT vtkShapeSimShapeComparison : public vtkAlgorithm
 {
@@ -90,6 +91,8 @@ public:
   const int* GetGridDimensions() const VTK_SIZEHINT(3) { return this->GridDimensions; }
   // (step, wall-clock seconds) of the last update, in pipeline order.
   const std::vector<std::pair<std::string, double>>& GetTimings() const { return this->Timings; }
+  // The same as a table (emptied first): columns "step" (strings) and "seconds".
+  void GetTimingsTable(vtkTable* table) const;
 
   vtkDataObject* GetOutput(int port) { return this->GetOutputDataObject(port); }
 

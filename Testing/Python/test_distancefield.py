@@ -2,7 +2,6 @@
 z-buffer field through EGL and through OSMesa against the exact one, as numpy arrays."""
 
 import numpy as np
-from vtkmodules.vtkCommonMisc import vtkErrorCode
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import shapesim  # before any vtkmodules.vtkRenderingOpenGL2 import (see test_glloadorder.py)
@@ -10,7 +9,7 @@ from shapesim_testing import Checks, check, output_dir
 
 output_dir("distancefield")
 checks = Checks()
-NO_GRAPHICS_CONTEXT = vtkErrorCode.UserError + 2  # vtkShapeSimErrorCode::NoGraphicsContext
+NO_GRAPHICS_CONTEXT = shapesim.vtkShapeSimErrorCode.NoGraphicsContext
 RADIUS = 0.5
 
 sphere = shapesim.vtkShapeSimShapeSource()

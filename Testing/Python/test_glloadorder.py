@@ -16,7 +16,6 @@ CHILD = r"""
 import sys
 import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  first, as in any VTK script
 from vtkmodules.vtkCommonCore import vtkCommand
-from vtkmodules.vtkCommonMisc import vtkErrorCode
 import shapesim
 
 gl = sys.argv[1]
@@ -36,7 +35,7 @@ if code == 0:
     assert field is not None and field.GetRange()[0] < 0 < field.GetRange()[1], "a real field"
     print("RESULT ok")
 else:
-    assert code == vtkErrorCode.UserError + 2, f"NoGraphicsContext, got {code}"
+    assert code == shapesim.vtkShapeSimErrorCode.NoGraphicsContext, f"NoGraphicsContext, got {code}"
     assert field is None, "no field after an error"
     # The window's reason reaches the user through the factory.
     factory = shapesim.vtkShapeSimRenderWindowFactory()

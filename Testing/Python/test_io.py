@@ -12,7 +12,7 @@ import shapesim
 from shapesim_testing import Checks, check, cli, close, output_dir
 
 out = output_dir("io")
-BAD_INPUT = vtkErrorCode.UserError + 1  # vtkShapeSimErrorCode::BadInput
+BAD_INPUT = shapesim.vtkShapeSimErrorCode.BadInput
 checks = Checks()
 
 

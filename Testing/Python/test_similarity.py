@@ -5,7 +5,7 @@ filter against the CLI's `compare` on the same files."""
 import os
 
 import numpy as np
-from vtkmodules.vtkCommonDataModel import vtkImageData
+from vtkmodules.vtkCommonDataModel import vtkImageData, vtkTable
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
 import shapesim
@@ -112,6 +112,11 @@ def test_comparison_equals_the_cli():
     close(python.GetNormalizedVolumeErrorAB(), command["nve_ab"], 1e-12, "NVE_AB as the CLI's")
     check(python.GetNormalizedVolumeError() < 3.0, f"a pose recovered: {command['nve']}")
     check(len(python.GetGridDimensions()) == 3, "grid dimensions as a tuple")
+    timings = vtkTable()
+    python.GetTimingsTable(timings)
+    steps = [timings.GetColumnByName("step").GetValue(i) for i in range(timings.GetNumberOfRows())]
+    check(len(steps) >= 3 and all(s for s in steps), f"timed steps {steps}")
+    check((vtk_to_numpy(timings.GetColumnByName("seconds")) >= 0).all(), "seconds")
 
 
 def test_comparison_of_a_shape_with_itself():

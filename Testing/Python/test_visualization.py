@@ -23,6 +23,7 @@ def test_factory_window():
         check(info[0] == backend and info[4], f"GL info {info}")
         window.Finalize()
     check(factory.NewRenderWindow("vulkan") is None, "an unknown backend is refused")
+    check(set(factory.GetBackendNames()) == {"egl", "osmesa", "auto"}, "backend names")
     check("allowed" in factory.GetLastError(), factory.GetLastError())
 
 
