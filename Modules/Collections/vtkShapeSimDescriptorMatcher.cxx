@@ -4,15 +4,15 @@
 
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
-#include "vtkIntArray.h"
-#include "vtkStringArray.h"
-#include "vtkTable.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
+#include "vtkIntArray.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 #include "vtkUnsignedCharArray.h"
 
 #include <Eigen/Geometry>
@@ -501,8 +501,9 @@ void vtkShapeSimDescriptorMatcher::PrintSelf(ostream& os, vtkIndent indent)
 }
 
 //------------------------------------------------------------------------------
-double vtkShapeSimDescriptorMatcher::CompareDescriptors(
-  vtkImageData* query, vtkImageData* candidate, vtkTable* result)
+double vtkShapeSimDescriptorMatcher::CompareDescriptors(vtkImageData* query,
+  vtkImageData* candidate,
+  vtkTable* result)
 {
   std::string error;
   const auto a = query ? Prepare(query, &error) : nullptr;
@@ -519,9 +520,9 @@ double vtkShapeSimDescriptorMatcher::CompareDescriptors(
   }
   if (a->Resolution != b->Resolution || a->NumberOfBins != b->NumberOfBins)
   {
-    vtkErrorMacro(<< "the descriptors are not on one lattice (resolution " << a->Resolution
-                  << " / " << b->Resolution << ", bins " << a->NumberOfBins << " / "
-                  << b->NumberOfBins << ")");
+    vtkErrorMacro(<< "the descriptors are not on one lattice (resolution " << a->Resolution << " / "
+                  << b->Resolution << ", bins " << a->NumberOfBins << " / " << b->NumberOfBins
+                  << ")");
     return -1.0;
   }
   const Result score = this->Compare(*a, *b);
@@ -533,8 +534,8 @@ double vtkShapeSimDescriptorMatcher::CompareDescriptors(
   return score.NVE;
 }
 
-void vtkShapeSimDescriptorMatcher::InitializeResultTable(
-  vtkTable* table, const std::vector<std::string>& leading)
+void vtkShapeSimDescriptorMatcher::InitializeResultTable(vtkTable* table,
+  const std::vector<std::string>& leading)
 {
   table->Initialize();
   for (const std::string& name : leading)
@@ -563,9 +564,8 @@ void vtkShapeSimDescriptorMatcher::InitializeResultTable(
 
 void vtkShapeSimDescriptorMatcher::AppendResult(vtkTable* table, const Result& result)
 {
-  const auto value = [table](const char* name) {
-    return vtkDataArray::SafeDownCast(table->GetColumnByName(name));
-  };
+  const auto value = [table](const char* name)
+  { return vtkDataArray::SafeDownCast(table->GetColumnByName(name)); };
   value("nve")->InsertNextTuple1(result.NVE);
   value("nve_ab")->InsertNextTuple1(result.NVEAB);
   value("nve_ba")->InsertNextTuple1(result.NVEBA);

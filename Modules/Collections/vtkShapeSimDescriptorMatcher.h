@@ -130,14 +130,15 @@ public:
   // "symmetric_difference", "scale" (doubles), "reflected",
   // "candidates_tried" (ints) and "transform" (16 components, A input ->
   // B input, row-major), the layout vtkShapeSimIndexScan uses for its hits.
-  double CompareDescriptors(vtkImageData* query, vtkImageData* candidate, vtkTable* result = nullptr);
+  double CompareDescriptors(vtkImageData* query,
+    vtkImageData* candidate,
+    vtkTable* result = nullptr);
 
-#if !defined(__VTK_WRAP__)
   // The columns above on an emptied `table` (after `leading` string columns
   // named in it, e.g. { "path", "key" }), and one row of them per result.
-  static void InitializeResultTable(vtkTable* table, const std::vector<std::string>& leading = {});
-  static void AppendResult(vtkTable* table, const Result& result);
-#endif
+  VTK_WRAPEXCLUDE static void InitializeResultTable(vtkTable* table,
+    const std::vector<std::string>& leading = {});
+  VTK_WRAPEXCLUDE static void AppendResult(vtkTable* table, const Result& result);
 
 protected:
   vtkShapeSimDescriptorMatcher();

@@ -5,10 +5,10 @@
 #include "vtkCommand.h"
 #include "vtkImageData.h"
 #include "vtkObjectFactory.h"
-#include "vtkStringArray.h"
-#include "vtkTable.h"
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPTools.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 
 vtkStandardNewMacro(vtkShapeSimIndexScan);
 
@@ -115,17 +115,19 @@ int vtkShapeSimIndexScan::ScanDescriptor(vtkShapeSimShapeIndex* index,
     return 0;
   }
   if (shape->Resolution != index->GetResolution() ||
-    shape->NumberOfBins != index->GetNumberOfBins())
+      shape->NumberOfBins != index->GetNumberOfBins())
   {
     this->ErrorMessage = "query: descriptor of resolution " + std::to_string(shape->Resolution) +
-      " and " + std::to_string(shape->NumberOfBins) + " bins, the index's are " +
-      std::to_string(index->GetResolution()) + " and " + std::to_string(index->GetNumberOfBins());
+                         " and " + std::to_string(shape->NumberOfBins) + " bins, the index's are " +
+                         std::to_string(index->GetResolution()) + " and " +
+                         std::to_string(index->GetNumberOfBins());
     vtkErrorMacro(<< this->ErrorMessage);
     return 0;
   }
   const long long entries = index->GetNumberOfEntries();
   std::vector<Hit> found;
-  const auto progress = [this, entries](size_t done) {
+  const auto progress = [this, entries](size_t done)
+  {
     double fraction = entries > 0 ? static_cast<double>(done) / static_cast<double>(entries) : 1.0;
     this->InvokeEvent(vtkCommand::ProgressEvent, &fraction);
   };

@@ -1183,8 +1183,10 @@ void vtkShapeSimShapeIndex::PrintSelf(ostream& os, vtkIndent indent)
 }
 
 //------------------------------------------------------------------------------
-bool vtkShapeSimShapeIndex::PutDescriptor(
-  const char* path, const char* key, const char* hash, vtkImageData* descriptor)
+bool vtkShapeSimShapeIndex::PutDescriptor(const char* path,
+  const char* key,
+  const char* hash,
+  vtkImageData* descriptor)
 {
   if (!path || !key || !hash || !descriptor)
   {

@@ -33,8 +33,9 @@ vtkSmartPointer<vtkPolyData> vtkShapeSimSurfaceLoader::Load(const std::string& p
   return this->Run(path, surface, errorCode) ? surface : nullptr;
 }
 
-int vtkShapeSimSurfaceLoader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+int vtkShapeSimSurfaceLoader::RequestData(vtkInformation*,
+  vtkInformationVector**,
+  vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector);
   this->SetErrorCode(vtkErrorCode::NoError);
@@ -57,8 +58,9 @@ int vtkShapeSimSurfaceLoader::RequestData(
   return 1;
 }
 
-bool vtkShapeSimSurfaceLoader::Run(
-  const std::string& path, vtkPolyData* surface, unsigned long& errorCode)
+bool vtkShapeSimSurfaceLoader::Run(const std::string& path,
+  vtkPolyData* surface,
+  unsigned long& errorCode)
 {
   errorCode = vtkErrorCode::NoError;
   this->ErrorMessage.clear();

@@ -46,21 +46,19 @@ public:
   vtkSetStringMacro(FileName);
   vtkGetStringMacro(FileName);
 
-#if !defined(__VTK_WRAP__)
   // The validated, repaired surface, or nullptr when the file cannot be read or
   // does not describe a closed surface (then GetErrorMessage() says why).
-  // Reports no VTK error and does not touch FileName or the output.
-  vtkSmartPointer<vtkPolyData> Load(const std::string& path);
-#endif
+  // Reports no VTK error and does not touch FileName or the output. (Not
+  // wrapped: wrapped languages use the pipeline.)
+  VTK_WRAPEXCLUDE vtkSmartPointer<vtkPolyData> Load(const std::string& path);
 
   // "<file>: <defect>" after a failed Load(), empty otherwise.
   const std::string& GetErrorMessage() const { return this->ErrorMessage; }
   // The defect alone.
   const std::string& GetDefect() const { return this->Defect; }
   // Validation report of the last Load() (also filled as far as it got on failure).
-#if !defined(__VTK_WRAP__)
-  const vtkShapeSimSurfaceReport& GetReport() const;
-#endif
+  // (Not wrapped: the report is also the output's field data.)
+  VTK_WRAPEXCLUDE const vtkShapeSimSurfaceReport& GetReport() const;
   // Format the reader detected ("stl-binary", "ply", ...).
   const std::string& GetFormat() const;
 

@@ -152,9 +152,8 @@ int FindBinding(struct dl_phdr_info* info, size_t, void* data)
   query->ObjectFound = true;
   // glibc relocates the dynamic section's addresses in place on these
   // architectures; an unrelocated (smaller than the load bias) one is an offset.
-  const auto address = [info](ElfW(Addr) value) {
-    return value < info->dlpi_addr ? value + info->dlpi_addr : value;
-  };
+  const auto address = [info](ElfW(Addr) value)
+  { return value < info->dlpi_addr ? value + info->dlpi_addr : value; };
   const ElfW(Sym)* symbols = nullptr;
   const char* strings = nullptr;
   const ElfW(Rela)* pltRelocations = nullptr;
@@ -195,7 +194,8 @@ int FindBinding(struct dl_phdr_info* info, size_t, void* data)
   {
     return 1;
   }
-  const auto search = [&](const ElfW(Rela)* first, size_t size) {
+  const auto search = [&](const ElfW(Rela) * first, size_t size)
+  {
     for (size_t i = 0; first && i < size / sizeof(ElfW(Rela)); ++i)
     {
       const auto type = ELF64_R_TYPE(first[i].r_info);
@@ -211,9 +211,8 @@ int FindBinding(struct dl_phdr_info* info, size_t, void* data)
       query->SlotFound = true;
       query->Target = *reinterpret_cast<void* const*>(info->dlpi_addr + first[i].r_offset);
       Dl_info target{};
-      query->Unbound = !query->Target ||
-        (dladdr(query->Target, &target) && target.dli_fname &&
-          std::strcmp(target.dli_fname, info->dlpi_name) == 0);
+      query->Unbound = !query->Target || (dladdr(query->Target, &target) && target.dli_fname &&
+                                           std::strcmp(target.dli_fname, info->dlpi_name) == 0);
       if (query->Unbound)
       {
         query->Target = nullptr;
@@ -447,15 +446,14 @@ bool InterpositionInEffect(Backend backend, std::string& errorMessage)
   {
     const char* Object;
     const char* Symbol;
-  } wrapped[] = { { "libvtkRenderingOpenGL2", "glewInit" },
-    { "libGLEW", "glXGetProcAddressARB" } };
+  } wrapped[] = { { "libvtkRenderingOpenGL2", "glewInit" }, { "libGLEW", "glXGetProcAddressARB" } };
   for (const auto& call : wrapped)
   {
     const std::string bound = BoundLibrary(call.Object, call.Symbol);
     if (!bound.empty() && bound != own)
     {
       errorMessage = std::string(call.Object) + "'s " + call.Symbol + " is bound to " + bound +
-        ", not to ShapeSim's wrapper in " + own + loadOrderAdvice;
+                     ", not to ShapeSim's wrapper in " + own + loadOrderAdvice;
       return false;
     }
   }
@@ -471,7 +469,7 @@ bool InterpositionInEffect(Backend backend, std::string& errorMessage)
     if (!bound.empty() && bound != osmesa)
     {
       errorMessage = std::string("libvtkRenderingOpenGL2's ") + symbol + " is bound to " + bound +
-        ", not to " + osmesa + loadOrderAdvice;
+                     ", not to " + osmesa + loadOrderAdvice;
       return false;
     }
   }

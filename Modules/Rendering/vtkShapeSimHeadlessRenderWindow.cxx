@@ -10,8 +10,8 @@ void vtkShapeSimHeadlessRenderWindow::Initialize()
     // functions, initialising would fail (EGL) or crash (OSMesa).
     std::string why;
     const auto backend = std::string(this->GetBackendLabel()) == "OSMesa"
-      ? vtkShapeSimGLCompatibility::Backend::OSMesa
-      : vtkShapeSimGLCompatibility::Backend::EGL;
+                           ? vtkShapeSimGLCompatibility::Backend::OSMesa
+                           : vtkShapeSimGLCompatibility::Backend::EGL;
     if (!vtkShapeSimGLCompatibility::InterpositionInEffect(backend, why))
     {
       this->ContextError = std::string(this->GetBackendLabel()) + ": " + why;

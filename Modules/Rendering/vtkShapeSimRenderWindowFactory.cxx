@@ -149,7 +149,7 @@ std::string vtkShapeSimRenderWindowFactory::DescribeGL(vtkRenderWindow* window)
     return std::string();
   }
   return info.Backend + "|" + info.Platform + "|" + info.Vendor + "|" + info.Renderer + "|" +
-    info.Version;
+         info.Version;
 }
 
 std::string vtkShapeSimRenderWindowFactory::GetBackendOf(vtkRenderWindow* window)

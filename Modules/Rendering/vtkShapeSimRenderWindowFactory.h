@@ -43,10 +43,9 @@ public:
   // "EGL: device: eglInitialize failed (EGL_NOT_INITIALIZED); OSMesa: ...".
   // An unknown name is an error listing the allowed values. The caller sizes
   // the window with SetSize (a 1x1 default until then).
-#if !defined(__VTK_WRAP__)
-  static vtkSmartPointer<vtkRenderWindow> CreateRenderWindow(const std::string& backend,
+  VTK_WRAPEXCLUDE static vtkSmartPointer<vtkRenderWindow> CreateRenderWindow(
+    const std::string& backend,
     std::string& errorMessage);
-#endif
 
   // The same for wrapped languages: a new window the caller owns, or nullptr
   // after a VTK error with the reason in GetLastError().
@@ -59,7 +58,6 @@ public:
   // renderer|version" ("" when QueryGLInfo fails); for wrapped languages.
   static std::string DescribeGL(vtkRenderWindow* window);
 
-#if !defined(__VTK_WRAP__)
   // What a created window runs on.
   struct GLInfo
   {
@@ -71,8 +69,7 @@ public:
   };
   // Fills `info` from a window made by CreateRenderWindow (makes it current);
   // false when the window is not one of ShapeSim's or has no context.
-  static bool QueryGLInfo(vtkRenderWindow* window, GLInfo& info);
-#endif
+  VTK_WRAPEXCLUDE static bool QueryGLInfo(vtkRenderWindow* window, GLInfo& info);
 
   // The backend name of a ShapeSim window ("osmesa", "egl"), else "".
   static std::string GetBackendOf(vtkRenderWindow* window);
