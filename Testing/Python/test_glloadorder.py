@@ -42,6 +42,25 @@ else:
     window = factory.NewRenderWindow(gl)
     assert window is None
     print("RESULT error", factory.GetLastError())
+
+# The other GL path, a picture, behaves alike: a picture or a clean error.
+from vtkmodules.vtkCommonDataModel import vtkTable
+from vtkmodules.vtkCommonCore import vtkDoubleArray
+table = vtkTable()
+for name in ("offset", "h_A", "h_B"):
+    column = vtkDoubleArray()
+    column.SetName(name)
+    for i in range(10):
+        column.InsertNextValue((i + 1) / 10.0)
+    table.AddColumn(column)
+chart = shapesim.vtkShapeSimHistogramChart()
+chart.SetInputData(table)
+chart.SetRenderBackend(gl)
+chart.Update()
+picture = chart.GetErrorCode()
+assert picture in (0, shapesim.vtkShapeSimErrorCode.NoGraphicsContext), picture
+assert (picture == 0) == (code == 0), "both GL paths agree"
+print("PICTURE", "ok" if picture == 0 else "error")
 """
 
 
@@ -52,6 +71,8 @@ def run_backend(gl):
     check(child.returncode == 0, f"{gl}: the interpreter exited cleanly ({child.returncode})")
     result = [line for line in child.stdout.splitlines() if line.startswith("RESULT ")]
     check(len(result) == 1, f"{gl}: one result line")
+    check(any(line.startswith("PICTURE ") for line in child.stdout.splitlines()),
+          f"{gl}: the picture path ended cleanly too")
     if result[0].startswith("RESULT error"):
         # A clean error names the cause and the remedy.
         check("load order" in result[0] and "import shapesim before" in result[0],
