@@ -1,6 +1,10 @@
 #include "vtkShapeSimRetrievalMetrics.h"
 
+#include "vtkIntArray.h"
+#include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 
 #include <algorithm>
 #include <numeric>
@@ -95,4 +99,32 @@ void vtkShapeSimRetrievalMetrics::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NearestNeighbourAccuracy: " << this->NearestNeighbourAccuracy << "\n";
   os << indent << "MeanAveragePrecision: " << this->MeanAveragePrecision << "\n";
   os << indent << "FirstTier: " << this->FirstTier << "\n";
+}
+
+//------------------------------------------------------------------------------
+void vtkShapeSimRetrievalMetrics::GetConfusionTable(vtkTable* table) const
+{
+  if (!table)
+  {
+    return;
+  }
+  table->Initialize();
+  vtkNew<vtkStringArray> label;
+  label->SetName("label");
+  vtkNew<vtkStringArray> nearest;
+  nearest->SetName("nearest_label");
+  vtkNew<vtkIntArray> count;
+  count->SetName("count");
+  for (const auto& row : this->Confusion)
+  {
+    for (const auto& cell : row.second)
+    {
+      label->InsertNextValue(row.first);
+      nearest->InsertNextValue(cell.first);
+      count->InsertNextValue(cell.second);
+    }
+  }
+  table->AddColumn(label);
+  table->AddColumn(nearest);
+  table->AddColumn(count);
 }

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+class vtkTable;
+
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimRetrievalMetrics : public vtkObject
 {
 public:
@@ -50,6 +52,9 @@ public:
   {
     return this->Confusion;
   }
+  // The same as a table (emptied first), one row per non-zero cell in label
+  // order: "label", "nearest_label" (strings) and "count".
+  void GetConfusionTable(vtkTable* table) const;
 
 protected:
   vtkShapeSimRetrievalMetrics();

@@ -5,9 +5,11 @@
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimWindingNumber.h"
 
+#include "vtkDoubleArray.h"
 #include "vtkImageStencilData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIntArray.h"
 #include "vtkMath.h"
 #include "vtkMatrix4x4.h"
 #include "vtkObjectFactory.h"
@@ -15,6 +17,7 @@
 #include "vtkPolyData.h"
 #include "vtkPolyDataToImageStencil.h"
 #include "vtkReverseSense.h"
+#include "vtkTable.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
 
@@ -777,4 +780,30 @@ void vtkShapeSimPoseAlignment::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Case: " << this->CaseName << "\n";
   os << indent << "SymmetricDifference: " << this->SymmetricDifference << "\n";
   os << indent << "Scale: " << this->Scale << "\n";
+}
+
+//------------------------------------------------------------------------------
+void vtkShapeSimPoseAlignment::GetCandidatesTable(vtkTable* table) const
+{
+  if (!table)
+  {
+    return;
+  }
+  table->Initialize();
+  vtkNew<vtkDoubleArray> difference;
+  difference->SetName("symmetric_difference");
+  vtkNew<vtkIntArray> proper;
+  proper->SetName("proper");
+  vtkNew<vtkDoubleArray> rotation;
+  rotation->SetName("rotation");
+  rotation->SetNumberOfComponents(9);
+  for (const Candidate& candidate : this->Candidates)
+  {
+    difference->InsertNextValue(candidate.SymmetricDifference);
+    proper->InsertNextValue(candidate.Proper ? 1 : 0);
+    rotation->InsertNextTuple(candidate.Rotation);
+  }
+  table->AddColumn(difference);
+  table->AddColumn(proper);
+  table->AddColumn(rotation);
 }

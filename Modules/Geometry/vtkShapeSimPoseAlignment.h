@@ -45,6 +45,7 @@
 #include <vector>
 
 class vtkMatrix4x4;
+class vtkTable;
 
 class SHAPESIMGEOMETRY_EXPORT vtkShapeSimPoseAlignment : public vtkPolyDataAlgorithm
 {
@@ -106,6 +107,10 @@ public:
     bool Proper;
   };
   const std::vector<Candidate>& GetCandidates() const { return this->Candidates; }
+  // The candidates as a table (emptied first), one row each in the order
+  // above: "symmetric_difference", "proper" (1, or 0 for a reflection) and
+  // "rotation" (9 components, row-major).
+  void GetCandidatesTable(vtkTable* table) const;
   const std::vector<std::string>& GetWarnings() const { return this->Warnings; }
   // Grid actually used (voxels per axis) and the voxel edge in canonical units.
   const int* GetGridDimensions() const VTK_SIZEHINT(3) { return this->GridDimensions; }

@@ -90,6 +90,22 @@ def test_retrieval_metrics():
     check(metrics.Compute(list(scores.ravel()), labels), "metrics computed")
     check(metrics.GetNumberOfSingletons() == 2, "box and torus are singletons")
     close(metrics.GetNearestNeighbourAccuracy(), 1.0, 1e-12, "nearest-neighbour accuracy")
+    confusion = vtkTable()
+    metrics.GetConfusionTable(confusion)
+    cells = {(confusion.GetColumnByName("label").GetValue(i),
+              confusion.GetColumnByName("nearest_label").GetValue(i)):
+             confusion.GetColumnByName("count").GetValue(i) for i in range(confusion.GetNumberOfRows())}
+    check(cells.get(("banana", "banana")) == 2 and cells.get(("apple", "apple")) == 2,
+          f"confusion {cells}")
+    nearest = metrics.GetNearest()
+    check(paths[nearest[0]] == paths[1] and paths[nearest[2]] == paths[3], f"nearest {nearest}")
+    # Threshold groups: the two bananas and the two apples, the others alone.
+    grouping = shapesim.vtkShapeSimShapeGrouping()
+    grouping.SetThreshold(1.0)
+    check(grouping.Compute(list(scores.ravel()), len(paths)), "grouping computed")
+    groups = grouping.GetGroups()
+    check(groups[0] == groups[1] and groups[2] == groups[3] and len(set(groups)) == 4,
+          f"groups {groups}")
     labels_csv = os.path.join(out, "labels.csv")
     with open(labels_csv, "w") as f:
         f.write("file,class\n" + "".join(f"{os.path.basename(p)},{c}\n" for p, c in shapes))

@@ -5,6 +5,7 @@ import math
 import os
 
 import numpy as np
+from vtkmodules.vtkCommonDataModel import vtkTable
 from vtkmodules.vtkCommonTransforms import vtkTransform
 from vtkmodules.vtkFiltersGeneral import vtkTransformPolyDataFilter
 from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
@@ -121,6 +122,13 @@ def test_alignment_recovers_a_pose():
     check(np.allclose(np.abs(residual[:3, :3]), np.eye(3), atol=1e-6), f"identity or a half turn: {residual}")
     check(np.allclose(residual[:3, 3], 0.0, atol=1e-6), "no residual shift")
     check(align.GetSymmetricDifference() < 0.05, f"dV {align.GetSymmetricDifference()}")
+    candidates = vtkTable()
+    align.GetCandidatesTable(candidates)
+    differences = vtk_to_numpy(candidates.GetColumnByName("symmetric_difference"))
+    check(candidates.GetNumberOfRows() >= 4, "at least the four proper sign flips")
+    close(differences.min(), align.GetSymmetricDifference(), 1e-12, "the best candidate chosen")
+    rotations = vtk_to_numpy(candidates.GetColumnByName("rotation")).reshape(-1, 3, 3)
+    check(np.allclose(np.abs(np.linalg.det(rotations)), 1.0), "candidates are rotations")
     check(len(align.GetGridDimensions()) == 3, "grid dimensions are a tuple")
     original = vtk_to_numpy(banana.GetOutput().GetPoints().GetData())
     aligned = vtk_to_numpy(align.GetOutput().GetPoints().GetData())
