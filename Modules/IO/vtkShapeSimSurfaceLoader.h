@@ -15,8 +15,9 @@
 //
 // The output is the validated, repaired surface with the validator's field
 // data. Failures: vtkErrorMacro with GetErrorMessage(), GetErrorCode() the
-// reader's (vtkErrorCode::FileNotFoundError, ...) or the validator's code, and
-// an empty output.
+// reader's or the validator's code (vtkShapeSimErrorCode::BadInput for a
+// missing, unreadable or malformed file or a surface that encloses nothing;
+// vtkErrorCode::NoFileNameError without a FileName), and an empty output.
 //
 // The validator's settings are reachable through GetValidator() before Load().
 #ifndef vtkShapeSimSurfaceLoader_h
