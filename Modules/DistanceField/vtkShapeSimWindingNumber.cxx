@@ -125,6 +125,7 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
       }
     }
   }
+  this->BisectLongTriangles();
   std::vector<int32_t> order(this->A.size());
   std::iota(order.begin(), order.end(), 0);
   this->Nodes.reserve(2 * this->A.size() / LeafSize + 2);
@@ -141,6 +142,81 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
   this->B.swap(b);
   this->C.swap(c);
   return true;
+}
+
+// Long slivers (the fanned caps of a 1000-gon, CAD output) make every tree
+// node as wide as the shape, so no query is ever far from a node and each
+// one sums every triangle exactly (23 s of CPU for 3,900 triangles, found by
+// fuzzing). Triangles whose longest edge exceeds 1/128 of the bounds'
+// diagonal are bisected at its midpoint until none does: solid angles add
+// over the pieces, so w is unchanged up to rounding. The pieces are capped at
+// max(4 n, 2^18); past that the limit is doubled.
+void vtkShapeSimWindingNumber::BisectLongTriangles()
+{
+  double diagonal2 = 0.0;
+  for (int d = 0; d < 3; ++d)
+  {
+    diagonal2 += (this->BoundsMax[d] - this->BoundsMin[d]) * (this->BoundsMax[d] - this->BoundsMin[d]);
+  }
+  if (!(diagonal2 > 0.0) || !std::isfinite(diagonal2))
+  {
+    return;
+  }
+  const size_t budget = std::max<size_t>(4 * this->A.size(), size_t(1) << 18);
+  auto length2 = [](const Vec3& p, const Vec3& q)
+  {
+    const Vec3 e = Sub(p, q.data());
+    return Dot(e, e);
+  };
+  for (double limit2 = diagonal2 / (128.0 * 128.0);; limit2 *= 4.0)
+  {
+    std::vector<Vec3> a, b, c;
+    std::vector<std::array<Vec3, 3>> work;
+    bool fits = true;
+    for (size_t t = 0; t < this->A.size() && fits; ++t)
+    {
+      work.push_back({ this->A[t], this->B[t], this->C[t] });
+      while (!work.empty())
+      {
+        const std::array<Vec3, 3> v = work.back();
+        work.pop_back();
+        const double e[3] = { length2(v[0], v[1]), length2(v[1], v[2]), length2(v[2], v[0]) };
+        const int longest = e[0] >= e[1] && e[0] >= e[2] ? 0 : (e[1] >= e[2] ? 1 : 2);
+        if (!(e[longest] > limit2)) // a NaN edge is never split
+        {
+          a.push_back(v[0]);
+          b.push_back(v[1]);
+          c.push_back(v[2]);
+          if (a.size() + work.size() > budget)
+          {
+            fits = false;
+            break;
+          }
+          continue;
+        }
+        // Split the edge (v[i], v[i+1]) at m: (v[i], m, v[i+2]) and
+        // (m, v[i+1], v[i+2]) keep the winding.
+        const int i = longest, j = (longest + 1) % 3;
+        Vec3 m;
+        for (int d = 0; d < 3; ++d)
+        {
+          m[d] = 0.5 * (v[i][d] + v[j][d]);
+        }
+        std::array<Vec3, 3> first = v, second = v;
+        first[j] = m;
+        second[i] = m;
+        work.push_back(first);
+        work.push_back(second);
+      }
+    }
+    if (fits)
+    {
+      this->A.swap(a);
+      this->B.swap(b);
+      this->C.swap(c);
+      return;
+    }
+  }
 }
 
 int32_t vtkShapeSimWindingNumber::BuildNode(int32_t first,

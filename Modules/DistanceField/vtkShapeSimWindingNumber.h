@@ -101,6 +101,7 @@ protected:
 private:
   vtkShapeSimWindingNumber(const vtkShapeSimWindingNumber&) = delete;
   void operator=(const vtkShapeSimWindingNumber&) = delete;
+  void BisectLongTriangles();
 
   using Vec3 = std::array<double, 3>;
   struct Node
