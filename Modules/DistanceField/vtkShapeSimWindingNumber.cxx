@@ -156,7 +156,8 @@ void vtkShapeSimWindingNumber::BisectLongTriangles()
   double diagonal2 = 0.0;
   for (int d = 0; d < 3; ++d)
   {
-    diagonal2 += (this->BoundsMax[d] - this->BoundsMin[d]) * (this->BoundsMax[d] - this->BoundsMin[d]);
+    diagonal2 +=
+      (this->BoundsMax[d] - this->BoundsMin[d]) * (this->BoundsMax[d] - this->BoundsMin[d]);
   }
   if (!(diagonal2 > 0.0) || !std::isfinite(diagonal2))
   {
@@ -459,7 +460,8 @@ int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
     const Vec3 normal =
       Cross(Sub(this->B[t], this->A[t].data()), Sub(this->C[t], this->A[t].data()));
     const double length = std::sqrt(Dot(normal, normal));
-    const bool planeTest = length > 0.0 && std::isfinite(length) &&
+    const bool planeTest =
+      length > 0.0 && std::isfinite(length) &&
       static_cast<int64_t>(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > 8;
     const double reach = (1.5 * std::sqrt(3.0) + 1.0) * h * length;
     for (int k = lo[2]; k <= hi[2]; ++k)

@@ -64,8 +64,8 @@ struct XmlElement
 
 struct XmlDocument
 {
-  std::vector<XmlElement> Elements; // [0] is the root once parsed
-  std::vector<size_t> Open;         // the elements not yet closed
+  std::vector<XmlElement> Elements;         // [0] is the root once parsed
+  std::vector<size_t> Open;                 // the elements not yet closed
   size_t AppendedStart = std::string::npos; // first byte after '_'
   std::string Error;
   XML_Parser Parser = nullptr;
@@ -100,13 +100,12 @@ constexpr size_t kIgnored = std::numeric_limits<size_t>::max();
 bool IsKept(std::string_view parent, std::string_view name)
 {
   return (parent == "VTKFile" && (name == "PolyData" || name == "AppendedData")) ||
-    (parent == "PolyData" && name == "Piece") ||
-    (parent == "Piece" &&
-      (name == "Points" || name == "Verts" || name == "Lines" || name == "Polys" ||
-        name == "Strips")) ||
-    ((parent == "Points" || parent == "Verts" || parent == "Lines" || parent == "Polys" ||
-       parent == "Strips") &&
-      name == "DataArray");
+         (parent == "PolyData" && name == "Piece") ||
+         (parent == "Piece" && (name == "Points" || name == "Verts" || name == "Lines" ||
+                                 name == "Polys" || name == "Strips")) ||
+         ((parent == "Points" || parent == "Verts" || parent == "Lines" || parent == "Polys" ||
+            parent == "Strips") &&
+           name == "DataArray");
 }
 
 void XMLCALL StartElement(void* user, const XML_Char* name, const XML_Char** attributes)
@@ -114,7 +113,7 @@ void XMLCALL StartElement(void* user, const XML_Char* name, const XML_Char** att
   auto& document = *static_cast<XmlDocument*>(user);
   const size_t parent = document.Open.empty() ? kIgnored : document.Open.back();
   if (!document.Open.empty() &&
-    (parent == kIgnored || !IsKept(document.Elements[parent].Name, name)))
+      (parent == kIgnored || !IsKept(document.Elements[parent].Name, name)))
   {
     document.Open.push_back(kIgnored);
     return;
@@ -220,8 +219,7 @@ XmlDocument ParseXml(std::string_view data)
   {
     const size_t length = std::min(piece, data.size() - at);
     const bool last = at + length >= data.size();
-    if (XML_Parse(parser.get(), data.data() + at, static_cast<int>(length), last) !=
-        XML_STATUS_OK)
+    if (XML_Parse(parser.get(), data.data() + at, static_cast<int>(length), last) != XML_STATUS_OK)
     {
       if (!document.Error.empty())
       {
@@ -269,10 +267,15 @@ bool ScalarFromName(std::string_view name, Scalar& scalar, size_t& size)
     const char* Name;
     Scalar Value;
     size_t Size;
-  } entries[] = { { "Int8", Scalar::Int8, 1 }, { "UInt8", Scalar::UInt8, 1 },
-    { "Int16", Scalar::Int16, 2 }, { "UInt16", Scalar::UInt16, 2 }, { "Int32", Scalar::Int32, 4 },
-    { "UInt32", Scalar::UInt32, 4 }, { "Int64", Scalar::Int64, 8 },
-    { "UInt64", Scalar::UInt64, 8 }, { "Float32", Scalar::Float32, 4 },
+  } entries[] = { { "Int8", Scalar::Int8, 1 },
+    { "UInt8", Scalar::UInt8, 1 },
+    { "Int16", Scalar::Int16, 2 },
+    { "UInt16", Scalar::UInt16, 2 },
+    { "Int32", Scalar::Int32, 4 },
+    { "UInt32", Scalar::UInt32, 4 },
+    { "Int64", Scalar::Int64, 8 },
+    { "UInt64", Scalar::UInt64, 8 },
+    { "Float32", Scalar::Float32, 4 },
     { "Float64", Scalar::Float64, 8 } };
   for (const auto& entry : entries)
   {
@@ -354,14 +357,14 @@ public:
       unsigned char c[4];
       for (unsigned char& k : c)
       {
-        while (this->Inline && this->Position < this->Text.size() &&
-          IsSpace(this->Text[this->Position]))
+        while (
+          this->Inline && this->Position < this->Text.size() && IsSpace(this->Text[this->Position]))
         {
           ++this->Position;
         }
         if (this->Used >= this->Characters || this->Position >= this->Text.size() ||
-          (table[static_cast<unsigned char>(this->Text[this->Position])] < 0 &&
-            this->Text[this->Position] != '='))
+            (table[static_cast<unsigned char>(this->Text[this->Position])] < 0 &&
+              this->Text[this->Position] != '='))
         {
           throw this->Truncated(bytes - written);
         }
@@ -374,12 +377,12 @@ public:
       const int v2 = pad == 2 ? 0 : table[c[2]], v3 = pad ? 0 : table[c[3]];
       if ((v0 | v1 | v2 | v3) < 0)
       {
-        throw ReadError(this->What + ": malformed base64 padding at character " +
-                        std::to_string(this->Used - 4));
+        throw ReadError(
+          this->What + ": malformed base64 padding at character " + std::to_string(this->Used - 4));
       }
       const unsigned triple = (static_cast<unsigned>(v0) << 18) |
-        (static_cast<unsigned>(v1) << 12) | (static_cast<unsigned>(v2) << 6) |
-        static_cast<unsigned>(v3);
+                              (static_cast<unsigned>(v1) << 12) | (static_cast<unsigned>(v2) << 6) |
+                              static_cast<unsigned>(v3);
       out[written] = static_cast<char>(triple >> 16);
       out[written + 1] = static_cast<char>((triple >> 8) & 0xFF);
       out[written + 2] = static_cast<char>(triple & 0xFF);
@@ -539,8 +542,11 @@ vtkSmartPointer<vtkDataCompressor> NewCompressor(const std::string& name)
 }
 
 // The payload of a binary or appended array, exactly `expected` bytes.
-std::string_view ReadPayload(ArrayBytes& bytes, size_t expected, const Layout& layout,
-  const std::string& what, std::string& storage)
+std::string_view ReadPayload(ArrayBytes& bytes,
+  size_t expected,
+  const Layout& layout,
+  const std::string& what,
+  std::string& storage)
 {
   const size_t h = layout.HeaderBytes;
   if (layout.Compressor.empty())
@@ -558,7 +564,8 @@ std::string_view ReadPayload(ArrayBytes& bytes, size_t expected, const Layout& l
   const std::string head = bytes.Read(3 * h);
   const std::uint64_t blocks = HeaderValue(head, 0, layout);
   const std::uint64_t blockSize = HeaderValue(head, 1, layout);
-  const std::uint64_t lastSize = HeaderValue(head, 2, layout) ? HeaderValue(head, 2, layout) : blockSize;
+  const std::uint64_t lastSize =
+    HeaderValue(head, 2, layout) ? HeaderValue(head, 2, layout) : blockSize;
   const long double total =
     blocks == 0 ? 0.0L : static_cast<long double>(blocks - 1) * blockSize + lastSize;
   if (total != static_cast<long double>(expected) || lastSize > blockSize)
@@ -603,12 +610,14 @@ std::string_view ReadPayload(ArrayBytes& bytes, size_t expected, const Layout& l
   size_t from = 0, to = 0;
   for (size_t b = 0; b < compressedSizes.size(); ++b)
   {
-    const size_t plain = static_cast<size_t>(b + 1 == compressedSizes.size() ? lastSize : blockSize);
-    const size_t got = plain == 0
-      ? 0
-      : compressor->Uncompress(reinterpret_cast<const unsigned char*>(packed.data()) + from,
-          static_cast<size_t>(compressedSizes[b]), reinterpret_cast<unsigned char*>(&out[to]),
-          plain);
+    const size_t plain =
+      static_cast<size_t>(b + 1 == compressedSizes.size() ? lastSize : blockSize);
+    const size_t got = plain == 0 ? 0
+                                  : compressor->Uncompress(
+                                      reinterpret_cast<const unsigned char*>(packed.data()) + from,
+                                      static_cast<size_t>(compressedSizes[b]),
+                                      reinterpret_cast<unsigned char*>(&out[to]),
+                                      plain);
     if (got != plain)
     {
       throw ReadError(what + ": compressed block " + std::to_string(b) + " is corrupt");
@@ -619,7 +628,7 @@ std::string_view ReadPayload(ArrayBytes& bytes, size_t expected, const Layout& l
   return out;
 }
 
-template <typename T>
+template<typename T>
 T Load(const char* bytes, bool littleEndian)
 {
   unsigned char copy[sizeof(T)];
@@ -634,7 +643,7 @@ T Load(const char* bytes, bool littleEndian)
 }
 
 // Calls store(i, value) for each of `count` values of type T in `payload`.
-template <typename T, typename Store>
+template<typename T, typename Store>
 void StoreValues(std::string_view payload, size_t count, bool littleEndian, Store& store)
 {
   const char* p = payload.data();
@@ -644,29 +653,56 @@ void StoreValues(std::string_view payload, size_t count, bool littleEndian, Stor
   }
 }
 
-template <typename Store>
-void StoreValues(
-  std::string_view payload, size_t count, Scalar scalar, bool littleEndian, Store& store)
+template<typename Store>
+void StoreValues(std::string_view payload,
+  size_t count,
+  Scalar scalar,
+  bool littleEndian,
+  Store& store)
 {
   switch (scalar)
   {
-    case Scalar::Int8: StoreValues<std::int8_t>(payload, count, littleEndian, store); break;
-    case Scalar::UInt8: StoreValues<std::uint8_t>(payload, count, littleEndian, store); break;
-    case Scalar::Int16: StoreValues<std::int16_t>(payload, count, littleEndian, store); break;
-    case Scalar::UInt16: StoreValues<std::uint16_t>(payload, count, littleEndian, store); break;
-    case Scalar::Int32: StoreValues<std::int32_t>(payload, count, littleEndian, store); break;
-    case Scalar::UInt32: StoreValues<std::uint32_t>(payload, count, littleEndian, store); break;
-    case Scalar::Int64: StoreValues<std::int64_t>(payload, count, littleEndian, store); break;
-    case Scalar::UInt64: StoreValues<std::uint64_t>(payload, count, littleEndian, store); break;
-    case Scalar::Float32: StoreValues<float>(payload, count, littleEndian, store); break;
-    case Scalar::Float64: StoreValues<double>(payload, count, littleEndian, store); break;
+    case Scalar::Int8:
+      StoreValues<std::int8_t>(payload, count, littleEndian, store);
+      break;
+    case Scalar::UInt8:
+      StoreValues<std::uint8_t>(payload, count, littleEndian, store);
+      break;
+    case Scalar::Int16:
+      StoreValues<std::int16_t>(payload, count, littleEndian, store);
+      break;
+    case Scalar::UInt16:
+      StoreValues<std::uint16_t>(payload, count, littleEndian, store);
+      break;
+    case Scalar::Int32:
+      StoreValues<std::int32_t>(payload, count, littleEndian, store);
+      break;
+    case Scalar::UInt32:
+      StoreValues<std::uint32_t>(payload, count, littleEndian, store);
+      break;
+    case Scalar::Int64:
+      StoreValues<std::int64_t>(payload, count, littleEndian, store);
+      break;
+    case Scalar::UInt64:
+      StoreValues<std::uint64_t>(payload, count, littleEndian, store);
+      break;
+    case Scalar::Float32:
+      StoreValues<float>(payload, count, littleEndian, store);
+      break;
+    case Scalar::Float64:
+      StoreValues<double>(payload, count, littleEndian, store);
+      break;
   }
 }
 
 // Decodes `count` values of a DataArray, handing each to `store` in order.
-template <typename Store>
-void DecodeArray(const XmlElement& array, size_t count, Layout& layout,
-  const std::string& what, bool integers, Store&& store)
+template<typename Store>
+void DecodeArray(const XmlElement& array,
+  size_t count,
+  Layout& layout,
+  const std::string& what,
+  bool integers,
+  Store&& store)
 {
   Scalar scalar;
   size_t size = 0;
@@ -694,8 +730,8 @@ void DecodeArray(const XmlElement& array, size_t count, Layout& layout,
       const std::string_view token = tokens.Next();
       if (token.empty())
       {
-        throw ReadError(what + " holds " + std::to_string(i) + " values, " +
-                        std::to_string(count) + " expected");
+        throw ReadError(
+          what + " holds " + std::to_string(i) + " values, " + std::to_string(count) + " expected");
       }
       long double value = 0;
       double real = 0;
@@ -730,8 +766,8 @@ void DecodeArray(const XmlElement& array, size_t count, Layout& layout,
     if (layout.AppendedStart == std::string::npos || !ParseInt(text, offset) || offset < 0 ||
         static_cast<unsigned long long>(offset) > layout.Data.size() - layout.AppendedStart)
     {
-      throw ReadError(what + ": appended data offset " + Quote(text) +
-                      " missing or past the end of the file");
+      throw ReadError(
+        what + ": appended data offset " + Quote(text) + " missing or past the end of the file");
     }
     const std::string_view rest = layout.Data.substr(layout.AppendedStart + offset);
     if (layout.AppendedBase64)
@@ -749,9 +785,9 @@ void DecodeArray(const XmlElement& array, size_t count, Layout& layout,
   }
   // Nothing the size of the payload is allocated before the bytes it comes
   // from are known to be there (or to expand at a credible ratio).
-  const long double reachable =
-    layout.Compressor.empty() ? static_cast<long double>(bytes->BytesLeft())
-                              : kMaxCompressionRatio * bytes->BytesLeft() + 64.0L;
+  const long double reachable = layout.Compressor.empty()
+                                  ? static_cast<long double>(bytes->BytesLeft())
+                                  : kMaxCompressionRatio * bytes->BytesLeft() + 64.0L;
   if (static_cast<long double>(expected) > reachable)
   {
     throw ReadError(what + " needs " + std::to_string(expected) + " bytes for " +
@@ -774,8 +810,10 @@ void DecodeArray(const XmlElement& array, size_t count, Layout& layout,
   StoreValues(payload, count, scalar, layout.LittleEndian, store);
 }
 
-long long CountAttribute(
-  const XmlElement& piece, const char* name, long double limit, size_t fileSize)
+long long CountAttribute(const XmlElement& piece,
+  const char* name,
+  long double limit,
+  size_t fileSize)
 {
   const std::string* text = piece.Find(name);
   long long value = 0;
@@ -793,8 +831,10 @@ long long CountAttribute(
   return value;
 }
 
-const XmlElement& NamedArray(const XmlDocument& document, const XmlElement& section,
-  std::string_view name, const std::string& what)
+const XmlElement& NamedArray(const XmlDocument& document,
+  const XmlElement& section,
+  std::string_view name,
+  const std::string& what)
 {
   for (size_t child : section.Children)
   {
@@ -809,9 +849,14 @@ const XmlElement& NamedArray(const XmlDocument& document, const XmlElement& sect
 
 // A cell section's (Polys or Strips) offsets and connectivity, checked:
 // offsets rise from 0 to the connectivity's length, indices lie in the piece.
-void ReadCells(const XmlDocument& document, const XmlElement* section, long long cells,
-  long long piecePoints, Layout& layout, const std::string& what,
-  std::vector<vtkIdType>& offsets, std::vector<vtkIdType>& connectivity)
+void ReadCells(const XmlDocument& document,
+  const XmlElement* section,
+  long long cells,
+  long long piecePoints,
+  Layout& layout,
+  const std::string& what,
+  std::vector<vtkIdType>& offsets,
+  std::vector<vtkIdType>& connectivity)
 {
   offsets.assign(1, 0);
   connectivity.clear();
@@ -821,12 +866,16 @@ void ReadCells(const XmlDocument& document, const XmlElement* section, long long
   }
   if (!section)
   {
-    throw ReadError("the piece declares " + std::to_string(cells) + " " + what +
-                    " but has no " + what + " element");
+    throw ReadError("the piece declares " + std::to_string(cells) + " " + what + " but has no " +
+                    what + " element");
   }
   const XmlElement& offsetArray = NamedArray(document, *section, "offsets", what);
   const XmlElement& connectivityArray = NamedArray(document, *section, "connectivity", what);
-  DecodeArray(offsetArray, static_cast<size_t>(cells), layout, what + " offsets", true,
+  DecodeArray(offsetArray,
+    static_cast<size_t>(cells),
+    layout,
+    what + " offsets",
+    true,
     [&](size_t i, long double value)
     {
       if (value > 9.0e15L)
@@ -850,14 +899,18 @@ void ReadCells(const XmlDocument& document, const XmlElement* section, long long
   // The connectivity's length follows from the offsets; DecodeArray checks
   // that the bytes hold it before anything of that size is reserved.
   std::vector<vtkIdType> ids;
-  DecodeArray(connectivityArray, length, layout, what + " connectivity", true,
+  DecodeArray(connectivityArray,
+    length,
+    layout,
+    what + " connectivity",
+    true,
     [&](size_t i, long double value)
     {
       if (value < 0 || value >= piecePoints)
       {
-        throw ReadError(what + " connectivity: point index " +
-                        CountText(value) + " at " + std::to_string(i) +
-                        " out of range (" + std::to_string(piecePoints) + " points in the piece)");
+        throw ReadError(what + " connectivity: point index " + CountText(value) + " at " +
+                        std::to_string(i) + " out of range (" + std::to_string(piecePoints) +
+                        " points in the piece)");
       }
       if (ids.empty())
       {
@@ -883,8 +936,7 @@ ParsedMesh ParseVtp(std::string_view data)
   }
   if (root.Get("type") != "PolyData")
   {
-    throw ReadError("VTK XML file of type " + Quote(root.Get("type")) +
-                    ", not PolyData (.vtp)");
+    throw ReadError("VTK XML file of type " + Quote(root.Get("type")) + ", not PolyData (.vtp)");
   }
   Layout layout;
   layout.Data = data;
@@ -937,8 +989,8 @@ ParsedMesh ParseVtp(std::string_view data)
   ParsedMesh mesh;
   std::vector<vtkIdType> stripOffsets{ 0 }, stripConnectivity;
   // No count can exceed the file's bytes at the best credible compression.
-  const long double countLimit =
-    (layout.Compressor.empty() ? 1.0L : kMaxCompressionRatio) * static_cast<long double>(data.size());
+  const long double countLimit = (layout.Compressor.empty() ? 1.0L : kMaxCompressionRatio) *
+                                 static_cast<long double>(data.size());
   for (size_t p : polyData->Children)
   {
     const XmlElement& piece = document.Elements[p];
@@ -959,21 +1011,25 @@ ParsedMesh ParseVtp(std::string_view data)
       const XmlElement* array = section ? document.Child(*section, "DataArray") : nullptr;
       if (!array)
       {
-        throw ReadError("the piece declares " + std::to_string(points) +
-                        " points but has no Points array");
+        throw ReadError(
+          "the piece declares " + std::to_string(points) + " points but has no Points array");
       }
       if (array->Get("NumberOfComponents") != "3")
       {
         throw ReadError("the Points array must have NumberOfComponents=\"3\"");
       }
       const size_t first = mesh.Points.size();
-      DecodeArray(*array, static_cast<size_t>(points) * 3, layout, "Points", false,
+      DecodeArray(*array,
+        static_cast<size_t>(points) * 3,
+        layout,
+        "Points",
+        false,
         [&](size_t i, long double value)
         {
           if (!std::isfinite(value))
           {
-            throw ReadError("Points: non-finite coordinate (NaN or inf) at point " +
-                            std::to_string(i / 3));
+            throw ReadError(
+              "Points: non-finite coordinate (NaN or inf) at point " + std::to_string(i / 3));
           }
           if (i == 0)
           {
@@ -985,11 +1041,29 @@ ParsedMesh ParseVtp(std::string_view data)
     // Vertices and lines are not surfaces, but a file whose cells are
     // broken is refused whole, as VTK's reader would.
     std::vector<vtkIdType> offsets, connectivity;
-    ReadCells(document, document.Child(piece, "Verts"), verts, points, layout, "Verts", offsets,
+    ReadCells(document,
+      document.Child(piece, "Verts"),
+      verts,
+      points,
+      layout,
+      "Verts",
+      offsets,
       connectivity);
-    ReadCells(document, document.Child(piece, "Lines"), lines, points, layout, "Lines", offsets,
+    ReadCells(document,
+      document.Child(piece, "Lines"),
+      lines,
+      points,
+      layout,
+      "Lines",
+      offsets,
       connectivity);
-    ReadCells(document, document.Child(piece, "Polys"), polys, points, layout, "Polys", offsets,
+    ReadCells(document,
+      document.Child(piece, "Polys"),
+      polys,
+      points,
+      layout,
+      "Polys",
+      offsets,
       connectivity);
     const vtkIdType start = static_cast<vtkIdType>(mesh.Connectivity.size());
     for (size_t c = 1; c < offsets.size(); ++c)
@@ -1000,8 +1074,14 @@ ParsedMesh ParseVtp(std::string_view data)
     {
       mesh.Connectivity.push_back(base + id);
     }
-    ReadCells(document, document.Child(piece, "Strips"), strips, points, layout, "Strips",
-      offsets, connectivity);
+    ReadCells(document,
+      document.Child(piece, "Strips"),
+      strips,
+      points,
+      layout,
+      "Strips",
+      offsets,
+      connectivity);
     const vtkIdType stripStart = static_cast<vtkIdType>(stripConnectivity.size());
     for (size_t c = 1; c < offsets.size(); ++c)
     {
@@ -1020,8 +1100,8 @@ ParsedMesh ParseVtp(std::string_view data)
     const vtkIdType begin = stripOffsets[s], end = stripOffsets[s + 1];
     if (end - begin < 3)
     {
-      throw ReadError("strip " + std::to_string(s) + " has only " + std::to_string(end - begin) +
-                      " points");
+      throw ReadError(
+        "strip " + std::to_string(s) + " has only " + std::to_string(end - begin) + " points");
     }
     for (vtkIdType k = begin; k + 2 < end; ++k)
     {

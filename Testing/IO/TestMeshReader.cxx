@@ -6,13 +6,13 @@
 #include "vtkShapeSimMeshReader.h"
 
 #include "vtkCellArray.h"
+#include "vtkIdList.h"
 #include "vtkMassProperties.h"
 #include "vtkNew.h"
 #include "vtkPLYWriter.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkPolyDataWriter.h"
-#include "vtkIdList.h"
 #include "vtkSphereSource.h"
 #include "vtkStripper.h"
 #include "vtkTriangleFilter.h"
@@ -630,9 +630,8 @@ TEST(MeshReader, VtpReadsAsVtkReaderDoesInEveryEncoding)
         for (int variant = 0; variant < 3; ++variant) // UInt32 LE, UInt64 BE, 3 pieces
         {
           vtkNew<vtkXMLPolyDataWriter> writer;
-          writer->SetInputConnection(
-            strips ? stripper->GetOutputPort() : sphere->GetOutputPort());
-          mode == 0 ? writer->SetDataModeToAscii()
+          writer->SetInputConnection(strips ? stripper->GetOutputPort() : sphere->GetOutputPort());
+          mode == 0   ? writer->SetDataModeToAscii()
           : mode == 1 ? writer->SetDataModeToBinary()
                       : writer->SetDataModeToAppended();
           writer->SetEncodeAppendedData(mode == 3);
@@ -651,7 +650,8 @@ TEST(MeshReader, VtpReadsAsVtkReaderDoesInEveryEncoding)
             writer->SetNumberOfPieces(3);
           }
           const std::string path = dir + "/sphere-" + std::to_string(strips) +
-            std::to_string(mode) + std::to_string(compressor) + std::to_string(variant) + ".vtp";
+                                   std::to_string(mode) + std::to_string(compressor) +
+                                   std::to_string(variant) + ".vtp";
           writer->SetFileName(path.c_str());
           ASSERT_EQ(writer->Write(), 1) << path;
 

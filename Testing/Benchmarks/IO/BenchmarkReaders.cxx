@@ -88,21 +88,34 @@ int main(int argc, char* argv[])
     std::cerr << source->GetErrorMessage() << "\n";
     return 1;
   }
-  const auto dir = std::filesystem::temp_directory_path() / ("shapesim-readers-" + std::to_string(getpid()));
+  const auto dir =
+    std::filesystem::temp_directory_path() / ("shapesim-readers-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   std::cout << mesh << ": " << source->GetOutput()->GetNumberOfPoints() << " points, "
             << source->GetOutput()->GetNumberOfPolys() << " triangles; median of " << repeats
             << " reads\n";
-  std::printf("%-16s %9s %9s %9s %7s %11s %11s\n", "encoding", "MB", "own s", "VTK s",
-    "VTK/own", "own +MB", "VTK +MB");
+  std::printf("%-16s %9s %9s %9s %7s %11s %11s\n",
+    "encoding",
+    "MB",
+    "own s",
+    "VTK s",
+    "VTK/own",
+    "own +MB",
+    "VTK +MB");
   const long idle = ChildPeakKiB([] {});
   {
     // The same mesh through ShapeSim's PLY parser, for scale.
     vtkIdType faces = 0;
     const double own = MedianSeconds([&] { return ReadOwn(mesh); }, repeats, faces);
     const long ownPeak = ChildPeakKiB([&] { ReadOwn(mesh); }) - idle;
-    std::printf("%-16s %9.2f %9.3f %9s %7s %11.1f %11s\n", "source (own)",
-      std::filesystem::file_size(mesh) / 1e6, own, "-", "-", ownPeak / 1024.0, "-");
+    std::printf("%-16s %9.2f %9.3f %9s %7s %11.1f %11s\n",
+      "source (own)",
+      std::filesystem::file_size(mesh) / 1e6,
+      own,
+      "-",
+      "-",
+      ownPeak / 1024.0,
+      "-");
   }
   struct Encoding
   {
@@ -111,14 +124,16 @@ int main(int argc, char* argv[])
     bool Base64;
     int Compressor; // 0 none, 1 zlib, 2 lzma
   };
-  for (const Encoding& e : { Encoding{ "ascii", 0, false, 0 }, Encoding{ "binary", 1, true, 0 },
-         Encoding{ "appended-raw", 2, false, 0 }, Encoding{ "appended-zlib", 2, false, 1 },
+  for (const Encoding& e : { Encoding{ "ascii", 0, false, 0 },
+         Encoding{ "binary", 1, true, 0 },
+         Encoding{ "appended-raw", 2, false, 0 },
+         Encoding{ "appended-zlib", 2, false, 1 },
          Encoding{ "binary-lzma", 1, true, 2 } })
   {
     const std::string path = (dir / (std::string(e.Name) + ".vtp")).string();
     vtkNew<vtkXMLPolyDataWriter> writer;
     writer->SetInputData(source->GetOutput());
-    e.Mode == 0 ? writer->SetDataModeToAscii()
+    e.Mode == 0   ? writer->SetDataModeToAscii()
     : e.Mode == 1 ? writer->SetDataModeToBinary()
                   : writer->SetDataModeToAppended();
     writer->SetEncodeAppendedData(e.Base64);
@@ -132,9 +147,15 @@ int main(int argc, char* argv[])
     const double vtk = MedianSeconds([&] { return ReadVtk(path); }, repeats, vtkFaces);
     const long ownPeak = ChildPeakKiB([&] { ReadOwn(path); }) - idle;
     const long vtkPeak = ChildPeakKiB([&] { ReadVtk(path); }) - idle;
-    std::printf("%-16s %9.2f %9.3f %9.3f %7.2f %11.1f %11.1f%s\n", e.Name,
-      std::filesystem::file_size(path) / 1e6, own, vtk, vtk / own, ownPeak / 1024.0,
-      vtkPeak / 1024.0, ownFaces == vtkFaces ? "" : "  (face counts differ!)");
+    std::printf("%-16s %9.2f %9.3f %9.3f %7.2f %11.1f %11.1f%s\n",
+      e.Name,
+      std::filesystem::file_size(path) / 1e6,
+      own,
+      vtk,
+      vtk / own,
+      ownPeak / 1024.0,
+      vtkPeak / 1024.0,
+      ownFaces == vtkFaces ? "" : "  (face counts differ!)");
   }
   std::filesystem::remove_all(dir);
   return 0;
