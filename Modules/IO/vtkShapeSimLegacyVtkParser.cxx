@@ -17,7 +17,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstring>
 
 namespace vtkShapeSimMeshParsing
 {
@@ -33,55 +32,48 @@ std::string Upper(std::string_view text)
   return upper;
 }
 
-// Bytes per value of a legacy data type name, 0 when unknown.
-size_t TypeSize(std::string_view name, bool& isFloat)
+// A legacy data type name (any case), false when unknown.
+bool TypeFromName(std::string_view name, ScalarType& scalar)
 {
   const std::string type = Upper(name);
-  isFloat =
-    type == "FLOAT" || type == "DOUBLE" || type == "VTKTYPEFLOAT32" || type == "VTKTYPEFLOAT64";
   struct Entry
   {
     const char* Name;
-    size_t Size;
+    ScalarType Value;
   };
-  static const Entry entries[] = { { "UNSIGNED_CHAR", 1 },
-    { "CHAR", 1 },
-    { "SIGNED_CHAR", 1 },
-    { "UNSIGNED_SHORT", 2 },
-    { "SHORT", 2 },
-    { "UNSIGNED_INT", 4 },
-    { "INT", 4 },
-    { "UNSIGNED_LONG", 8 },
-    { "LONG", 8 },
-    { "UNSIGNED_LONG_LONG", 8 },
-    { "LONG_LONG", 8 },
-    { "VTKIDTYPE", 8 },
-    { "FLOAT", 4 },
-    { "DOUBLE", 8 },
-    { "VTKTYPEINT8", 1 },
-    { "VTKTYPEUINT8", 1 },
-    { "VTKTYPEINT16", 2 },
-    { "VTKTYPEUINT16", 2 },
-    { "VTKTYPEINT32", 4 },
-    { "VTKTYPEUINT32", 4 },
-    { "VTKTYPEINT64", 8 },
-    { "VTKTYPEUINT64", 8 },
-    { "VTKTYPEFLOAT32", 4 },
-    { "VTKTYPEFLOAT64", 8 } };
+  static const Entry entries[] = { { "UNSIGNED_CHAR", ScalarType::UInt8 },
+    { "CHAR", ScalarType::Int8 },
+    { "SIGNED_CHAR", ScalarType::Int8 },
+    { "UNSIGNED_SHORT", ScalarType::UInt16 },
+    { "SHORT", ScalarType::Int16 },
+    { "UNSIGNED_INT", ScalarType::UInt32 },
+    { "INT", ScalarType::Int32 },
+    { "UNSIGNED_LONG", ScalarType::UInt64 },
+    { "LONG", ScalarType::Int64 },
+    { "UNSIGNED_LONG_LONG", ScalarType::UInt64 },
+    { "LONG_LONG", ScalarType::Int64 },
+    { "VTKIDTYPE", ScalarType::Int64 },
+    { "FLOAT", ScalarType::Float32 },
+    { "DOUBLE", ScalarType::Float64 },
+    { "VTKTYPEINT8", ScalarType::Int8 },
+    { "VTKTYPEUINT8", ScalarType::UInt8 },
+    { "VTKTYPEINT16", ScalarType::Int16 },
+    { "VTKTYPEUINT16", ScalarType::UInt16 },
+    { "VTKTYPEINT32", ScalarType::Int32 },
+    { "VTKTYPEUINT32", ScalarType::UInt32 },
+    { "VTKTYPEINT64", ScalarType::Int64 },
+    { "VTKTYPEUINT64", ScalarType::UInt64 },
+    { "VTKTYPEFLOAT32", ScalarType::Float32 },
+    { "VTKTYPEFLOAT64", ScalarType::Float64 } };
   for (const auto& entry : entries)
   {
     if (type == entry.Name)
     {
-      return entry.Size;
+      scalar = entry.Value;
+      return true;
     }
   }
-  return 0;
-}
-
-bool IsUnsigned(std::string_view name)
-{
-  const std::string type = Upper(name);
-  return type.rfind("UNSIGNED", 0) == 0 || type.rfind("VTKTYPEUINT", 0) == 0;
+  return false;
 }
 
 class LegacyCursor
@@ -116,12 +108,13 @@ public:
     const std::string& what,
     Consume&& consume)
   {
-    bool isFloat = false;
-    const size_t size = TypeSize(type, isFloat);
-    if (size == 0)
+    ScalarType scalar;
+    if (!TypeFromName(type, scalar))
     {
       throw ReadError(LineRef(this->Line) + "unknown data type " + Quote(type) + " for " + what);
     }
+    const size_t size = SizeOf(scalar);
+    const bool isFloat = !IsInteger(scalar);
     const std::uint64_t left = this->Data.size() - this->Position;
     const std::uint64_t perValue = this->Binary ? size : 2;
     if (count > (left + (this->Binary ? 0 : 1)) / perValue)
@@ -132,15 +125,13 @@ public:
     }
     if (this->Binary)
     {
-      const bool isUnsigned = IsUnsigned(type);
-      for (std::uint64_t i = 0; i < count; ++i)
-      {
-        unsigned char bytes[8];
-        std::memcpy(bytes, this->Data.data() + this->Position, size);
-        this->Position += size;
-        std::reverse(bytes, bytes + size); // big-endian on disk, as VTK writes it
-        consume(Decode(bytes, size, isFloat, isUnsigned));
-      }
+      // Big-endian on disk, as VTK writes it.
+      ForEachBinaryValue(this->Data.data() + this->Position,
+        static_cast<size_t>(count),
+        scalar,
+        true,
+        [&](size_t, long double value) { consume(static_cast<double>(value)); });
+      this->Position += static_cast<size_t>(count) * size;
       // The line end VTK writes after binary data.
       while (this->Position < this->Data.size() && this->Data[this->Position] == '\n')
       {
@@ -225,49 +216,6 @@ private:
     this->Position = std::min(end + 1, this->Data.size());
     ++this->Line;
     return line;
-  }
-
-  static double Decode(const unsigned char* bytes, size_t size, bool isFloat, bool isUnsigned)
-  {
-    if (isFloat)
-    {
-      if (size == 4)
-      {
-        float f;
-        std::memcpy(&f, bytes, 4);
-        return f;
-      }
-      double d;
-      std::memcpy(&d, bytes, 8);
-      return d;
-    }
-    switch (size)
-    {
-      case 1:
-        return isUnsigned ? static_cast<double>(bytes[0])
-                          : static_cast<double>(static_cast<std::int8_t>(bytes[0]));
-      case 2:
-      {
-        std::uint16_t u;
-        std::memcpy(&u, bytes, 2);
-        return isUnsigned ? static_cast<double>(u)
-                          : static_cast<double>(static_cast<std::int16_t>(u));
-      }
-      case 4:
-      {
-        std::uint32_t u;
-        std::memcpy(&u, bytes, 4);
-        return isUnsigned ? static_cast<double>(u)
-                          : static_cast<double>(static_cast<std::int32_t>(u));
-      }
-      default:
-      {
-        std::uint64_t u;
-        std::memcpy(&u, bytes, 8);
-        return isUnsigned ? static_cast<double>(u)
-                          : static_cast<double>(static_cast<std::int64_t>(u));
-      }
-    }
   }
 
   std::string_view Data;

@@ -11,8 +11,10 @@
 
 #include "vtkType.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -46,6 +48,134 @@ ParsedMesh ParsePly(std::string_view data);
 ParsedMesh ParseLegacyVtk(std::string_view data);
 ParsedMesh ParseOff(std::string_view data);
 ParsedMesh ParseVtp(std::string_view data);
+
+// Binary scalars as the formats store them (PLY, legacy VTK, VTP, binary
+// OFF); each format maps its own type names onto these.
+enum class ScalarType
+{
+  Int8,
+  UInt8,
+  Int16,
+  UInt16,
+  Int32,
+  UInt32,
+  Int64,
+  UInt64,
+  Float32,
+  Float64
+};
+
+inline size_t SizeOf(ScalarType type)
+{
+  switch (type)
+  {
+    case ScalarType::Int8:
+    case ScalarType::UInt8:
+      return 1;
+    case ScalarType::Int16:
+    case ScalarType::UInt16:
+      return 2;
+    case ScalarType::Int32:
+    case ScalarType::UInt32:
+    case ScalarType::Float32:
+      return 4;
+    case ScalarType::Int64:
+    case ScalarType::UInt64:
+    case ScalarType::Float64:
+      return 8;
+  }
+  return 1;
+}
+
+inline bool IsInteger(ScalarType type)
+{
+  return type != ScalarType::Float32 && type != ScalarType::Float64;
+}
+
+inline bool IsBigEndianHost()
+{
+  const std::uint16_t one = 1;
+  unsigned char first;
+  std::memcpy(&first, &one, 1);
+  return first == 0;
+}
+
+// One T from unaligned bytes in the given byte order.
+template<typename T>
+T LoadBinary(const char* bytes, bool bigEndian)
+{
+  unsigned char copy[sizeof(T)];
+  std::memcpy(copy, bytes, sizeof(T));
+  if (bigEndian != IsBigEndianHost())
+  {
+    std::reverse(copy, copy + sizeof(T));
+  }
+  T value;
+  std::memcpy(&value, copy, sizeof(T));
+  return value;
+}
+
+// Calls visit(i, value) for `count` consecutive values of `type` at `bytes`
+// (the caller has checked that count x SizeOf(type) bytes are there). Values
+// come as long double, which holds every 64-bit integer exactly; the switch is
+// outside the loop.
+template<typename Visit>
+void ForEachBinaryValue(const char* bytes,
+  size_t count,
+  ScalarType type,
+  bool bigEndian,
+  Visit&& visit)
+{
+  auto each = [&](auto zero)
+  {
+    using T = decltype(zero);
+    for (size_t i = 0; i < count; ++i, bytes += sizeof(T))
+    {
+      visit(i, static_cast<long double>(LoadBinary<T>(bytes, bigEndian)));
+    }
+  };
+  switch (type)
+  {
+    case ScalarType::Int8:
+      each(std::int8_t{});
+      break;
+    case ScalarType::UInt8:
+      each(std::uint8_t{});
+      break;
+    case ScalarType::Int16:
+      each(std::int16_t{});
+      break;
+    case ScalarType::UInt16:
+      each(std::uint16_t{});
+      break;
+    case ScalarType::Int32:
+      each(std::int32_t{});
+      break;
+    case ScalarType::UInt32:
+      each(std::uint32_t{});
+      break;
+    case ScalarType::Int64:
+      each(std::int64_t{});
+      break;
+    case ScalarType::UInt64:
+      each(std::uint64_t{});
+      break;
+    case ScalarType::Float32:
+      each(float{});
+      break;
+    case ScalarType::Float64:
+      each(double{});
+      break;
+  }
+}
+
+// One value of `type` at `bytes`.
+inline long double LoadBinaryValue(const char* bytes, ScalarType type, bool bigEndian)
+{
+  long double value = 0;
+  ForEachBinaryValue(bytes, 1, type, bigEndian, [&](size_t, long double v) { value = v; });
+  return value;
+}
 
 // Strict number parsing: the whole token must be a number (a leading '+' is
 // allowed, as in C's strtod).

@@ -12,7 +12,6 @@
 #include "vtkShapeSimMeshParsing.h"
 
 #include <cmath>
-#include <cstring>
 
 namespace vtkShapeSimMeshParsing
 {
@@ -113,25 +112,19 @@ std::uint64_t CheckCounts(long long vertices,
 ParsedMesh ParseBinaryOff(std::string_view data, size_t bodyStart)
 {
   size_t at = bodyStart;
-  auto readInt = [&](const char* what) -> std::int64_t
+  // Big-endian 32-bit ints and floats, as the format stores them.
+  auto need = [&](const char* what)
   {
     if (data.size() - at < 4)
     {
       throw ReadError(std::string("truncated binary OFF: the file ends inside ") + what);
     }
-    unsigned char b[4];
-    std::memcpy(b, data.data() + at, 4);
     at += 4;
-    return static_cast<std::int32_t>((std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) |
-                                     (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]));
+    return data.data() + at - 4;
   };
-  auto readFloat = [&](const char* what) -> double
-  {
-    const std::uint32_t bits = static_cast<std::uint32_t>(readInt(what));
-    float value;
-    std::memcpy(&value, &bits, 4);
-    return value;
-  };
+  auto readInt = [&](const char* what) -> std::int64_t
+  { return LoadBinary<std::int32_t>(need(what), true); };
+  auto readFloat = [&](const char* what) -> double { return LoadBinary<float>(need(what), true); };
   const std::int64_t vertices = readInt("the counts");
   const std::int64_t faces = readInt("the counts");
   readInt("the counts"); // edges

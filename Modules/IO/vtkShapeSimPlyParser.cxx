@@ -11,48 +11,35 @@
 #include "vtkShapeSimMeshParsing.h"
 
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 namespace vtkShapeSimMeshParsing
 {
 namespace
 {
-enum class Type
-{
-  Int8,
-  UInt8,
-  Int16,
-  UInt16,
-  Int32,
-  UInt32,
-  Float32,
-  Float64
-};
-
-bool TypeFromName(std::string_view name, Type& type)
+bool TypeFromName(std::string_view name, ScalarType& type)
 {
   struct Entry
   {
     const char* Name;
-    Type Value;
+    ScalarType Value;
   };
-  static const Entry entries[] = { { "char", Type::Int8 },
-    { "int8", Type::Int8 },
-    { "uchar", Type::UInt8 },
-    { "uint8", Type::UInt8 },
-    { "short", Type::Int16 },
-    { "int16", Type::Int16 },
-    { "ushort", Type::UInt16 },
-    { "uint16", Type::UInt16 },
-    { "int", Type::Int32 },
-    { "int32", Type::Int32 },
-    { "uint", Type::UInt32 },
-    { "uint32", Type::UInt32 },
-    { "float", Type::Float32 },
-    { "float32", Type::Float32 },
-    { "double", Type::Float64 },
-    { "float64", Type::Float64 } };
+  static const Entry entries[] = { { "char", ScalarType::Int8 },
+    { "int8", ScalarType::Int8 },
+    { "uchar", ScalarType::UInt8 },
+    { "uint8", ScalarType::UInt8 },
+    { "short", ScalarType::Int16 },
+    { "int16", ScalarType::Int16 },
+    { "ushort", ScalarType::UInt16 },
+    { "uint16", ScalarType::UInt16 },
+    { "int", ScalarType::Int32 },
+    { "int32", ScalarType::Int32 },
+    { "uint", ScalarType::UInt32 },
+    { "uint32", ScalarType::UInt32 },
+    { "float", ScalarType::Float32 },
+    { "float32", ScalarType::Float32 },
+    { "double", ScalarType::Float64 },
+    { "float64", ScalarType::Float64 } };
   for (const auto& entry : entries)
   {
     if (name == entry.Name)
@@ -64,37 +51,12 @@ bool TypeFromName(std::string_view name, Type& type)
   return false;
 }
 
-size_t SizeOf(Type type)
-{
-  switch (type)
-  {
-    case Type::Int8:
-    case Type::UInt8:
-      return 1;
-    case Type::Int16:
-    case Type::UInt16:
-      return 2;
-    case Type::Int32:
-    case Type::UInt32:
-    case Type::Float32:
-      return 4;
-    case Type::Float64:
-      return 8;
-  }
-  return 1;
-}
-
-bool IsInteger(Type type)
-{
-  return type != Type::Float32 && type != Type::Float64;
-}
-
 struct Property
 {
   std::string Name;
-  Type Value = Type::Float32;
+  ScalarType Value = ScalarType::Float32;
   bool IsList = false;
-  Type Count = Type::UInt8; // lists only
+  ScalarType Count = ScalarType::UInt8; // lists only
 };
 
 struct Element
@@ -111,14 +73,14 @@ enum class Format
   BinaryBig
 };
 
-// Reads binary values, swapping bytes when the file's order is not ours.
+// Reads binary values in the file's byte order.
 class BinaryCursor
 {
 public:
   BinaryCursor(std::string_view data, size_t position, bool bigEndian)
     : Data(data)
     , Position(position)
-    , Swap(bigEndian != IsBigEndianHost())
+    , BigEndian(bigEndian)
   {
   }
   size_t Remaining() const { return this->Data.size() - this->Position; }
@@ -126,72 +88,24 @@ public:
 
   // The value as a double (every PLY type fits exactly); false when the
   // bytes run out.
-  bool Read(Type type, double& value)
+  bool Read(ScalarType type, double& value)
   {
     const size_t size = SizeOf(type);
     if (this->Remaining() < size)
     {
       return false;
     }
-    unsigned char bytes[8];
-    std::memcpy(bytes, this->Data.data() + this->Position, size);
+    value = static_cast<double>(
+      LoadBinaryValue(this->Data.data() + this->Position, type, this->BigEndian));
     this->Position += size;
-    if (this->Swap)
-    {
-      for (size_t i = 0; i < size / 2; ++i)
-      {
-        std::swap(bytes[i], bytes[size - 1 - i]);
-      }
-    }
-    switch (type)
-    {
-      case Type::Int8:
-        value = static_cast<std::int8_t>(bytes[0]);
-        break;
-      case Type::UInt8:
-        value = bytes[0];
-        break;
-      case Type::Int16:
-        value = Load<std::int16_t>(bytes);
-        break;
-      case Type::UInt16:
-        value = Load<std::uint16_t>(bytes);
-        break;
-      case Type::Int32:
-        value = Load<std::int32_t>(bytes);
-        break;
-      case Type::UInt32:
-        value = Load<std::uint32_t>(bytes);
-        break;
-      case Type::Float32:
-        value = Load<float>(bytes);
-        break;
-      case Type::Float64:
-        value = Load<double>(bytes);
-        break;
-    }
     return true;
   }
   void Skip(size_t bytes) { this->Position += bytes; }
 
 private:
-  template<typename T>
-  static T Load(const unsigned char* bytes)
-  {
-    T value;
-    std::memcpy(&value, bytes, sizeof value);
-    return value;
-  }
-  static bool IsBigEndianHost()
-  {
-    const std::uint16_t one = 1;
-    unsigned char first;
-    std::memcpy(&first, &one, 1);
-    return first == 0;
-  }
   std::string_view Data;
   size_t Position;
-  bool Swap;
+  bool BigEndian;
 };
 
 struct Header
@@ -459,7 +373,7 @@ ParsedMesh ParsePly(std::string_view data)
           const std::string at = binary ? "" : " (line " + std::to_string(text.GetLine()) + ")";
           return ReadError("PLY " + element.Name + " " + std::to_string(r) + at + ": " + what);
         };
-        auto readValue = [&](Type type, double& value)
+        auto readValue = [&](ScalarType type, double& value)
         {
           if (binary)
           {

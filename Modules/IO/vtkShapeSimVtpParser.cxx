@@ -23,7 +23,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <memory>
 
@@ -246,43 +245,27 @@ XmlDocument ParseXml(std::string_view data)
 }
 
 // ------------------------------------------------------------------ arrays
-enum class Scalar
-{
-  Int8,
-  UInt8,
-  Int16,
-  UInt16,
-  Int32,
-  UInt32,
-  Int64,
-  UInt64,
-  Float32,
-  Float64
-};
-
-bool ScalarFromName(std::string_view name, Scalar& scalar, size_t& size)
+bool ScalarFromName(std::string_view name, ScalarType& scalar)
 {
   static const struct
   {
     const char* Name;
-    Scalar Value;
-    size_t Size;
-  } entries[] = { { "Int8", Scalar::Int8, 1 },
-    { "UInt8", Scalar::UInt8, 1 },
-    { "Int16", Scalar::Int16, 2 },
-    { "UInt16", Scalar::UInt16, 2 },
-    { "Int32", Scalar::Int32, 4 },
-    { "UInt32", Scalar::UInt32, 4 },
-    { "Int64", Scalar::Int64, 8 },
-    { "UInt64", Scalar::UInt64, 8 },
-    { "Float32", Scalar::Float32, 4 },
-    { "Float64", Scalar::Float64, 8 } };
+    ScalarType Value;
+  } entries[] = { { "Int8", ScalarType::Int8 },
+    { "UInt8", ScalarType::UInt8 },
+    { "Int16", ScalarType::Int16 },
+    { "UInt16", ScalarType::UInt16 },
+    { "Int32", ScalarType::Int32 },
+    { "UInt32", ScalarType::UInt32 },
+    { "Int64", ScalarType::Int64 },
+    { "UInt64", ScalarType::UInt64 },
+    { "Float32", ScalarType::Float32 },
+    { "Float64", ScalarType::Float64 } };
   for (const auto& entry : entries)
   {
     if (name == entry.Name)
     {
       scalar = entry.Value;
-      size = entry.Size;
       return true;
     }
   }
@@ -628,73 +611,6 @@ std::string_view ReadPayload(ArrayBytes& bytes,
   return out;
 }
 
-template<typename T>
-T Load(const char* bytes, bool littleEndian)
-{
-  unsigned char copy[sizeof(T)];
-  std::memcpy(copy, bytes, sizeof(T));
-  if (!littleEndian)
-  {
-    std::reverse(copy, copy + sizeof(T));
-  }
-  T value;
-  std::memcpy(&value, copy, sizeof(T));
-  return value;
-}
-
-// Calls store(i, value) for each of `count` values of type T in `payload`.
-template<typename T, typename Store>
-void StoreValues(std::string_view payload, size_t count, bool littleEndian, Store& store)
-{
-  const char* p = payload.data();
-  for (size_t i = 0; i < count; ++i, p += sizeof(T))
-  {
-    store(i, static_cast<long double>(Load<T>(p, littleEndian)));
-  }
-}
-
-template<typename Store>
-void StoreValues(std::string_view payload,
-  size_t count,
-  Scalar scalar,
-  bool littleEndian,
-  Store& store)
-{
-  switch (scalar)
-  {
-    case Scalar::Int8:
-      StoreValues<std::int8_t>(payload, count, littleEndian, store);
-      break;
-    case Scalar::UInt8:
-      StoreValues<std::uint8_t>(payload, count, littleEndian, store);
-      break;
-    case Scalar::Int16:
-      StoreValues<std::int16_t>(payload, count, littleEndian, store);
-      break;
-    case Scalar::UInt16:
-      StoreValues<std::uint16_t>(payload, count, littleEndian, store);
-      break;
-    case Scalar::Int32:
-      StoreValues<std::int32_t>(payload, count, littleEndian, store);
-      break;
-    case Scalar::UInt32:
-      StoreValues<std::uint32_t>(payload, count, littleEndian, store);
-      break;
-    case Scalar::Int64:
-      StoreValues<std::int64_t>(payload, count, littleEndian, store);
-      break;
-    case Scalar::UInt64:
-      StoreValues<std::uint64_t>(payload, count, littleEndian, store);
-      break;
-    case Scalar::Float32:
-      StoreValues<float>(payload, count, littleEndian, store);
-      break;
-    case Scalar::Float64:
-      StoreValues<double>(payload, count, littleEndian, store);
-      break;
-  }
-}
-
 // Decodes `count` values of a DataArray, handing each to `store` in order.
 template<typename Store>
 void DecodeArray(const XmlElement& array,
@@ -704,14 +620,14 @@ void DecodeArray(const XmlElement& array,
   bool integers,
   Store&& store)
 {
-  Scalar scalar;
-  size_t size = 0;
+  ScalarType scalar;
   const std::string_view type = array.Get("type");
-  if (!ScalarFromName(type, scalar, size))
+  if (!ScalarFromName(type, scalar))
   {
     throw ReadError(what + ": unsupported data type " + Quote(type));
   }
-  const bool isFloat = scalar == Scalar::Float32 || scalar == Scalar::Float64;
+  const bool isFloat = !IsInteger(scalar);
+  const size_t size = SizeOf(scalar);
   if (integers && isFloat)
   {
     throw ReadError(what + ": indices must be integers, not " + Quote(type));
@@ -807,7 +723,7 @@ void DecodeArray(const XmlElement& array,
       throw ReadError(what + ": appended arrays overlap (more read than the section holds)");
     }
   }
-  StoreValues(payload, count, scalar, layout.LittleEndian, store);
+  ForEachBinaryValue(payload.data(), count, scalar, !layout.LittleEndian, store);
 }
 
 long long CountAttribute(const XmlElement& piece,
