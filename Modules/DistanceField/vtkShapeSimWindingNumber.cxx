@@ -2,6 +2,7 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkIntArray.h"
 #include "vtkNew.h"
@@ -22,6 +23,9 @@ namespace
 using Vec3 = std::array<double, 3>;
 constexpr int LeafSize = 8;
 constexpr double InverseFourPi = 0.25 / M_PI;
+// Longest edge^2 over twice the area above which a triangle counts as a
+// sliver (an equilateral triangle has 1.15, half a square 2).
+constexpr double SliverRatio = 8.0;
 
 inline Vec3 Sub(const Vec3& a, const double* b)
 {
@@ -147,10 +151,12 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
 // Long slivers (the fanned caps of a 1000-gon, CAD output) make every tree
 // node as wide as the shape, so no query is ever far from a node and each
 // one sums every triangle exactly (23 s of CPU for 3,900 triangles, found by
-// fuzzing). Triangles whose longest edge exceeds 1/128 of the bounds'
-// diagonal are bisected at its midpoint until none does: solid angles add
-// over the pieces, so w is unchanged up to rounding. The pieces are capped at
-// max(4 n, 2^18); past that the limit is doubled.
+// fuzzing). Slivers (longest edge^2 above 8 x twice the area) whose longest
+// edge exceeds 1/128 of the bounds' diagonal are bisected at its midpoint
+// until no piece is both: solid angles add over the pieces, so w is unchanged
+// up to rounding. Fat triangles are left whole whatever their size: few of
+// them can crowd one place, and splitting the 12 of a box made 65,000.
+// The pieces are capped at max(4 n, 2^18); past that the limit is doubled.
 void vtkShapeSimWindingNumber::BisectLongTriangles()
 {
   double diagonal2 = 0.0;
@@ -183,7 +189,9 @@ void vtkShapeSimWindingNumber::BisectLongTriangles()
         work.pop_back();
         const double e[3] = { length2(v[0], v[1]), length2(v[1], v[2]), length2(v[2], v[0]) };
         const int longest = e[0] >= e[1] && e[0] >= e[2] ? 0 : (e[1] >= e[2] ? 1 : 2);
-        if (!(e[longest] > limit2)) // a NaN edge is never split
+        const Vec3 n = Cross(Sub(v[1], v[0].data()), Sub(v[2], v[0].data()));
+        const bool sliver = e[longest] > SliverRatio * Norm(n);
+        if (!(e[longest] > limit2 && sliver)) // a NaN edge is never split
         {
           a.push_back(v[0]);
           b.push_back(v[1]);
@@ -694,6 +702,107 @@ void vtkShapeSimWindingNumber::SetFlag(vtkPolyData* surface)
   flag->SetName(GetFlagName());
   flag->InsertNextValue(1);
   surface->GetFieldData()->AddArray(flag);
+}
+
+namespace
+{
+// FNV-1a over the points (as doubles) and the polygons' point ids: equal
+// digests mean, for this purpose, the same surface.
+std::uint64_t SurfaceDigest(vtkPolyData* surface)
+{
+  std::uint64_t hash = 14695981039346656037ull;
+  auto add = [&hash](const void* data, size_t bytes)
+  {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < bytes; ++i)
+    {
+      hash = (hash ^ p[i]) * 1099511628211ull;
+    }
+  };
+  vtkPoints* points = surface->GetPoints();
+  const vtkIdType numberOfPoints = points ? points->GetNumberOfPoints() : 0;
+  add(&numberOfPoints, sizeof numberOfPoints);
+  for (vtkIdType i = 0; i < numberOfPoints; ++i)
+  {
+    double x[3];
+    points->GetPoint(i, x);
+    add(x, sizeof x);
+  }
+  if (vtkCellArray* polys = surface->GetPolys())
+  {
+    auto cells = vtk::TakeSmartPointer(polys->NewIterator());
+    for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+    {
+      vtkIdType n;
+      const vtkIdType* ids;
+      cells->GetCurrentCell(n, ids);
+      add(&n, sizeof n);
+      add(ids, sizeof(vtkIdType) * static_cast<size_t>(n));
+    }
+  }
+  return hash;
+}
+
+// Layout of the moments array: resolution, volume, centroid (3), inertia (9),
+// digest as two 32-bit halves (exact in doubles).
+constexpr int MomentsSize = 16;
+}
+
+void vtkShapeSimWindingNumber::StoreOccupancyMoments(vtkPolyData* surface,
+  int resolution,
+  double volume,
+  const double centroid[3],
+  const double inertia[9])
+{
+  const std::uint64_t digest = SurfaceDigest(surface);
+  vtkNew<vtkDoubleArray> moments;
+  moments->SetName(GetMomentsName());
+  moments->SetNumberOfValues(MomentsSize);
+  moments->SetValue(0, resolution);
+  moments->SetValue(1, volume);
+  for (int i = 0; i < 3; ++i)
+  {
+    moments->SetValue(2 + i, centroid[i]);
+  }
+  for (int i = 0; i < 9; ++i)
+  {
+    moments->SetValue(5 + i, inertia[i]);
+  }
+  moments->SetValue(14, static_cast<double>(digest >> 32));
+  moments->SetValue(15, static_cast<double>(digest & 0xffffffffu));
+  surface->GetFieldData()->AddArray(moments);
+}
+
+bool vtkShapeSimWindingNumber::FindOccupancyMoments(vtkPolyData* surface,
+  int resolution,
+  double& volume,
+  double centroid[3],
+  double inertia[9])
+{
+  vtkDataArray* moments = surface && surface->GetFieldData()
+                            ? surface->GetFieldData()->GetArray(GetMomentsName())
+                            : nullptr;
+  if (!moments || moments->GetNumberOfComponents() != 1 ||
+      moments->GetNumberOfTuples() != MomentsSize || moments->GetTuple1(0) != resolution)
+  {
+    return false;
+  }
+  const std::uint64_t digest = SurfaceDigest(surface);
+  if (moments->GetTuple1(14) != static_cast<double>(digest >> 32) ||
+      moments->GetTuple1(15) != static_cast<double>(digest & 0xffffffffu))
+  {
+    return false;
+  }
+  volume = moments->GetTuple1(1);
+  for (int i = 0; i < 3; ++i)
+  {
+    centroid[i] = moments->GetTuple1(2 + i);
+  }
+  for (int i = 0; i < 9; ++i)
+  {
+    inertia[i] = moments->GetTuple1(5 + i);
+  }
+  return true;
 }
 
 void vtkShapeSimWindingNumber::PrintSelf(ostream& os, vtkIndent indent)

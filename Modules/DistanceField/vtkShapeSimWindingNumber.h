@@ -89,6 +89,25 @@ public:
   // the surface encloses nothing (an open sheet).
   double MaximumNearSurface(int64_t samples = 4096) const;
 
+  // ComputeOccupancyMoments' result kept in `surface`'s field data
+  // (GetMomentsName(): resolution, volume, centroid, inertia and a digest of
+  // the points and polygons), so the next filter (vtkShapeSimMassProperties
+  // after vtkShapeSimSurfaceValidator) need not evaluate the grid again.
+  // FindOccupancyMoments is false unless the resolution and the digest match:
+  // a copy whose points or cells changed but kept the field data (a
+  // transform, an edit) is computed afresh.
+  static const char* GetMomentsName() { return "WindingNumberOccupancyMoments"; }
+  static void StoreOccupancyMoments(vtkPolyData* surface,
+    int resolution,
+    double volume,
+    const double centroid[3],
+    const double inertia[9]);
+  static bool FindOccupancyMoments(vtkPolyData* surface,
+    int resolution,
+    double& volume,
+    double centroid[3],
+    double inertia[9]);
+
   // Field-data flag "InsideOutsideByWindingNumber" (int array, 1).
   static const char* GetFlagName() { return "InsideOutsideByWindingNumber"; }
   static bool IsFlagged(vtkPolyData* surface);

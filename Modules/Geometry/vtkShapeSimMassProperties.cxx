@@ -186,11 +186,14 @@ int vtkShapeSimMassProperties::RequestData(vtkInformation*,
   this->Area = 0.5 * sums.TwiceArea.Value();
   if (vtkShapeSimWindingNumber::IsFlagged(input))
   {
-    // Not a closed surface: the solid is {w > 1/2}, summed over a grid.
+    // Not a closed surface: the solid is {w > 1/2}, summed over a grid (or
+    // as the validator summed it for this very surface).
     vtkNew<vtkShapeSimWindingNumber> winding;
     double c[3], tensor[9];
-    if (!winding->SetSurface(input) ||
-        !winding->ComputeOccupancyMoments(this->OccupancyResolution, volume, c, tensor))
+    if (!vtkShapeSimWindingNumber::FindOccupancyMoments(
+          input, this->OccupancyResolution, volume, c, tensor) &&
+        (!winding->SetSurface(input) ||
+          !winding->ComputeOccupancyMoments(this->OccupancyResolution, volume, c, tensor)))
     {
       vtkErrorMacro("the surface encloses nothing (no point has a winding number above 1/2)");
       this->SetErrorCode(vtkShapeSimErrorCode::BadInput);

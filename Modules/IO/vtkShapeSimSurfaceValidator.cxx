@@ -254,6 +254,9 @@ public:
   std::vector<vtkIdType> ComponentOfFace;
   // Not certified closed: inside/outside (and the volume) by winding number.
   bool UseWindingNumber = false;
+  // Moments of {w > 1/2} (with Report.Volume), kept on the output.
+  double OccupancyCentroid[3] = { 0, 0, 0 };
+  double OccupancyInertia[9] = { 0 };
 
   void Run(vtkPolyData* input);
 
@@ -1423,6 +1426,8 @@ void Validation::VolumeByWindingNumber()
   }
   this->Report.Volume = volume;
   this->Report.InsideOutsideByWindingNumber = true;
+  std::copy(centroid, centroid + 3, this->OccupancyCentroid);
+  std::copy(inertia, inertia + 9, this->OccupancyInertia);
   for (auto& c : this->Report.Components)
   {
     c.VolumeShare = c.Volume / volume;
@@ -1597,6 +1602,14 @@ int vtkShapeSimSurfaceValidator::RequestData(vtkInformation*,
   }
   output->GetCellData()->AddArray(component);
   AddReportToFieldData(this->Report, output->GetFieldData());
+  if (this->Report.InsideOutsideByWindingNumber)
+  {
+    vtkShapeSimWindingNumber::StoreOccupancyMoments(output,
+      this->OccupancyResolution,
+      this->Report.Volume,
+      validation.OccupancyCentroid,
+      validation.OccupancyInertia);
+  }
   return 1;
 }
 

@@ -5,6 +5,7 @@
 #include "vtkAppendPolyData.h"
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkFieldData.h"
 #include "vtkNew.h"
 #include "vtkPLYReader.h"
 #include "vtkPoints.h"
@@ -350,6 +351,81 @@ TEST(WindingNumber, BlockedOccupancyEqualsPointByPoint)
     EXPECT_EQ(inside, expected) << sign;
     EXPECT_GT(expected, sign > 0 ? 10000 : -1);
   }
+}
+
+TEST(WindingNumber, StoredMomentsAreFoundOnlyForTheSameSurface)
+{
+  auto holed = Filter(Sphere(), [](const double* c) { return c[2] < 0.8; });
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(holed));
+  double volume, centroid[3], inertia[9];
+  ASSERT_TRUE(w->ComputeOccupancyMoments(48, volume, centroid, inertia));
+  vtkShapeSimWindingNumber::StoreOccupancyMoments(holed, 48, volume, centroid, inertia);
+  double v, c[3], t[9];
+  ASSERT_TRUE(vtkShapeSimWindingNumber::FindOccupancyMoments(holed, 48, v, c, t));
+  EXPECT_EQ(v, volume);
+  EXPECT_EQ(c[2], centroid[2]);
+  EXPECT_EQ(t[8], inertia[8]);
+  // Another resolution, moved points, a cell less: not the same surface.
+  EXPECT_FALSE(vtkShapeSimWindingNumber::FindOccupancyMoments(holed, 64, v, c, t));
+  vtkNew<vtkTransform> shift;
+  shift->Translate(0, 0, 1e-9);
+  vtkNew<vtkTransformPolyDataFilter> moved;
+  moved->SetTransform(shift);
+  moved->SetInputData(holed);
+  moved->Update();
+  ASSERT_NE(
+    moved->GetOutput()->GetFieldData()->GetArray(vtkShapeSimWindingNumber::GetMomentsName()),
+    nullptr); // VTK passes field data on
+  EXPECT_FALSE(vtkShapeSimWindingNumber::FindOccupancyMoments(moved->GetOutput(), 48, v, c, t));
+  auto fewer = Filter(holed, [](const double* x) { return x[2] > -0.99; });
+  fewer->GetFieldData()->ShallowCopy(holed->GetFieldData());
+  EXPECT_FALSE(vtkShapeSimWindingNumber::FindOccupancyMoments(fewer, 48, v, c, t));
+}
+
+TEST(WindingNumber, SliverFanMatchesExactSum)
+{
+  // A 1000-gon fanned from one corner, closed by a flat copy below it into a
+  // thin slab, and a prism wall: slivers everywhere (bisected for the tree).
+  const int n = 1000;
+  vtkNew<vtkPoints> points;
+  for (int z = 0; z < 2; ++z)
+  {
+    for (int i = 0; i < n; ++i)
+    {
+      const double a = 2.0 * M_PI * i / n;
+      points->InsertNextPoint(std::cos(a), std::sin(a), 0.5 * z);
+    }
+  }
+  vtkNew<vtkCellArray> polys;
+  for (int i = 1; i + 1 < n; ++i)
+  {
+    const vtkIdType bottom[3] = { 0, i + 1, i }, top[3] = { n, n + i, n + i + 1 };
+    polys->InsertNextCell(3, bottom);
+    polys->InsertNextCell(3, top);
+  }
+  for (int i = 0; i + 1 < n / 2; ++i) // half the wall: an open prism
+  {
+    const vtkIdType a[3] = { i, i + 1, n + i + 1 }, b[3] = { i, n + i + 1, n + i };
+    polys->InsertNextCell(3, a);
+    polys->InsertNextCell(3, b);
+  }
+  vtkNew<vtkPolyData> prism;
+  prism->SetPoints(points);
+  prism->SetPolys(polys);
+  vtkNew<vtkShapeSimWindingNumber> w;
+  ASSERT_TRUE(w->SetSurface(prism));
+  EXPECT_GT(w->GetNumberOfTriangles(), prism->GetNumberOfCells()); // slivers were split
+  const auto inside = RandomPoints(300, -0.7, 0.7, 7);
+  std::vector<std::array<double, 3>> probes;
+  for (auto p : inside)
+  {
+    p[2] = 0.25 + 0.3 * p[2];
+    probes.push_back(p);
+  }
+  const auto around = RandomPoints(300, -1.5, 1.5, 8);
+  probes.insert(probes.end(), around.begin(), around.end());
+  EXPECT_LT(MaximumError(w, probes), 0.01);
 }
 
 TEST(WindingNumber, NoTriangles)
