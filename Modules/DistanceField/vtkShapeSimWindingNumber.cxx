@@ -152,7 +152,7 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
 // node as wide as the shape, so no query is ever far from a node and each
 // one sums every triangle exactly (23 s of CPU for 3,900 triangles, found by
 // fuzzing). Slivers (longest edge^2 above 8 x twice the area) whose longest
-// edge exceeds 1/128 of the bounds' diagonal are bisected at its midpoint
+// edge exceeds SliverLength x the bounds' diagonal are bisected at its midpoint
 // until no piece is both: solid angles add over the pieces, so w is unchanged
 // up to rounding. Fat triangles are left whole whatever their size: few of
 // them can crowd one place, and splitting the 12 of a box made 65,000.
@@ -175,7 +175,7 @@ void vtkShapeSimWindingNumber::BisectLongTriangles()
     const Vec3 e = Sub(p, q.data());
     return Dot(e, e);
   };
-  for (double limit2 = diagonal2 / (128.0 * 128.0);; limit2 *= 4.0)
+  for (double limit2 = diagonal2 * this->SliverLength * this->SliverLength;; limit2 *= 4.0)
   {
     std::vector<Vec3> a, b, c;
     std::vector<std::array<Vec3, 3>> work;
@@ -238,72 +238,27 @@ int32_t vtkShapeSimWindingNumber::BuildNode(int32_t first,
   node.First = first;
   node.Count = count;
   node.Left = node.Right = -1;
-  // Dipole: vector area and area-weighted centroid.
-  double area = 0.0;
-  Vec3 weighted = { 0, 0, 0 }, lo, hi;
+  // Bounds of the triangles' centroids: the split axis, and the centre of a
+  // node without area.
+  Vec3 lo, hi;
   lo.fill(std::numeric_limits<double>::infinity());
   hi.fill(-std::numeric_limits<double>::infinity());
   for (int32_t s = first; s < first + count; ++s)
   {
     const int32_t t = order[s];
-    const Vec3& a = this->A[t];
-    const Vec3& b = this->B[t];
-    const Vec3& c = this->C[t];
-    const Vec3 n = Cross(Sub(b, a.data()), Sub(c, a.data()));
-    const double triangleArea = 0.5 * Norm(n);
-    area += triangleArea;
     for (int d = 0; d < 3; ++d)
     {
-      node.Normal[d] += 0.5 * n[d];
-      const double centroid = (a[d] + b[d] + c[d]) / 3.0;
-      weighted[d] += triangleArea * centroid;
+      const double centroid = (this->A[t][d] + this->B[t][d] + this->C[t][d]) / 3.0;
       lo[d] = std::min(lo[d], centroid);
       hi[d] = std::max(hi[d], centroid);
     }
   }
-  for (int d = 0; d < 3; ++d)
-  {
-    node.Centre[d] = area > 0.0 ? weighted[d] / area : 0.5 * (lo[d] + hi[d]);
-  }
-  node.Radius = 0.0;
-  for (int32_t s = first; s < first + count; ++s)
-  {
-    const int32_t t = order[s];
-    // Corners relative to the centre; the triangle's integrals of x and x x^T
-    // are a c and a / 12 (sum v v^T + s s^T).
-    const Vec3 v[3] = { Sub(this->A[t], node.Centre.data()),
-      Sub(this->B[t], node.Centre.data()),
-      Sub(this->C[t], node.Centre.data()) };
-    const Vec3 n = Cross(Sub(v[1], v[0].data()), Sub(v[2], v[0].data())); // 2 a n
-    const Vec3 sum = {
-      v[0][0] + v[1][0] + v[2][0], v[0][1] + v[1][1] + v[2][1], v[0][2] + v[1][2] + v[2][2]
-    };
-    static const int K[6] = { 0, 1, 2, 0, 0, 1 }, L[6] = { 0, 1, 2, 1, 2, 2 };
-    double xx[6];
-    for (int m = 0; m < 6; ++m)
-    {
-      xx[m] = (v[0][K[m]] * v[0][L[m]] + v[1][K[m]] * v[1][L[m]] + v[2][K[m]] * v[2][L[m]] +
-                sum[K[m]] * sum[L[m]]) /
-              12.0;
-    }
-    for (int j = 0; j < 3; ++j)
-    {
-      for (int k = 0; k < 3; ++k)
-      {
-        node.Moment1[j][k] += 0.5 * n[j] * sum[k] / 3.0;
-      }
-      for (int m = 0; m < 6; ++m)
-      {
-        node.Moment2[j][m] += 0.5 * n[j] * xx[m];
-      }
-    }
-    for (const Vec3& p : v)
-    {
-      node.Radius = std::max(node.Radius, Norm(p));
-    }
-  }
+  static const int K[6] = { 0, 1, 2, 0, 0, 1 }, L[6] = { 0, 1, 2, 1, 2, 2 };
   if (count > LeafSize)
   {
+    // Children first; the node's dipole moments are theirs moved to its
+    // centre (d = d' + delta), which is linear in the triangles instead of
+    // a pass over them per level.
     int axis = 0;
     for (int d = 1; d < 3; ++d)
     {
@@ -321,6 +276,95 @@ int32_t vtkShapeSimWindingNumber::BuildNode(int32_t first,
       [&](int32_t x, int32_t y) { return centroid(x) < centroid(y); });
     node.Left = this->BuildNode(first, half, order);
     node.Right = this->BuildNode(first + half, count - half, order);
+    const Node& left = this->Nodes[node.Left];
+    const Node& right = this->Nodes[node.Right];
+    node.Area = left.Area + right.Area;
+    for (int d = 0; d < 3; ++d)
+    {
+      node.Normal[d] = left.Normal[d] + right.Normal[d];
+      node.Centre[d] = node.Area > 0.0
+                         ? (left.Area * left.Centre[d] + right.Area * right.Centre[d]) / node.Area
+                         : 0.5 * (lo[d] + hi[d]);
+    }
+    for (const Node* child : { &left, &right })
+    {
+      const Vec3 delta = Sub(child->Centre, node.Centre.data());
+      for (int j = 0; j < 3; ++j)
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          node.Moment1[j][k] += child->Moment1[j][k] + child->Normal[j] * delta[k];
+        }
+        for (int m = 0; m < 6; ++m)
+        {
+          node.Moment2[j][m] += child->Moment2[j][m] + child->Moment1[j][K[m]] * delta[L[m]] +
+                                child->Moment1[j][L[m]] * delta[K[m]] +
+                                child->Normal[j] * delta[K[m]] * delta[L[m]];
+        }
+      }
+    }
+  }
+  else
+  {
+    // A leaf: vector area, area-weighted centroid, then the moments.
+    Vec3 weighted = { 0, 0, 0 };
+    for (int32_t s = first; s < first + count; ++s)
+    {
+      const int32_t t = order[s];
+      const Vec3& a = this->A[t];
+      const Vec3 n = Cross(Sub(this->B[t], a.data()), Sub(this->C[t], a.data()));
+      const double triangleArea = 0.5 * Norm(n);
+      node.Area += triangleArea;
+      for (int d = 0; d < 3; ++d)
+      {
+        node.Normal[d] += 0.5 * n[d];
+        weighted[d] += triangleArea * (a[d] + this->B[t][d] + this->C[t][d]) / 3.0;
+      }
+    }
+    for (int d = 0; d < 3; ++d)
+    {
+      node.Centre[d] = node.Area > 0.0 ? weighted[d] / node.Area : 0.5 * (lo[d] + hi[d]);
+    }
+    for (int32_t s = first; s < first + count; ++s)
+    {
+      const int32_t t = order[s];
+      // Corners relative to the centre; the triangle's integrals of x and
+      // x x^T are a c and a / 12 (sum v v^T + s s^T).
+      const Vec3 v[3] = { Sub(this->A[t], node.Centre.data()),
+        Sub(this->B[t], node.Centre.data()),
+        Sub(this->C[t], node.Centre.data()) };
+      const Vec3 n = Cross(Sub(v[1], v[0].data()), Sub(v[2], v[0].data())); // 2 a n
+      const Vec3 sum = {
+        v[0][0] + v[1][0] + v[2][0], v[0][1] + v[1][1] + v[2][1], v[0][2] + v[1][2] + v[2][2]
+      };
+      double xx[6];
+      for (int m = 0; m < 6; ++m)
+      {
+        xx[m] = (v[0][K[m]] * v[0][L[m]] + v[1][K[m]] * v[1][L[m]] + v[2][K[m]] * v[2][L[m]] +
+                  sum[K[m]] * sum[L[m]]) /
+                12.0;
+      }
+      for (int j = 0; j < 3; ++j)
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          node.Moment1[j][k] += 0.5 * n[j] * sum[k] / 3.0;
+        }
+        for (int m = 0; m < 6; ++m)
+        {
+          node.Moment2[j][m] += 0.5 * n[j] * xx[m];
+        }
+      }
+    }
+  }
+  node.Radius = 0.0;
+  for (int32_t s = first; s < first + count; ++s)
+  {
+    const int32_t t = order[s];
+    for (const Vec3* p : { &this->A[t], &this->B[t], &this->C[t] })
+    {
+      node.Radius = std::max(node.Radius, Norm(Sub(*p, node.Centre.data())));
+    }
   }
   this->Nodes[index] = node;
   return index;
@@ -652,7 +696,7 @@ bool vtkShapeSimWindingNumber::ComputeOccupancyMoments(int resolution,
   return true;
 }
 
-double vtkShapeSimWindingNumber::MaximumNearSurface(int64_t samples) const
+double vtkShapeSimWindingNumber::MaximumNearSurface(int64_t samples, double enough) const
 {
   const int64_t n = static_cast<int64_t>(this->A.size());
   if (n == 0)
@@ -681,9 +725,27 @@ double vtkShapeSimWindingNumber::MaximumNearSurface(int64_t samples) const
       }
     }
   }
-  std::vector<double> values(probes.size() / 3);
-  this->EvaluatePoints(static_cast<int64_t>(values.size()), probes.data(), values.data());
-  return values.empty() ? 0.0 : *std::max_element(values.begin(), values.end());
+  // Batches spread over the surface (every k-th probe), so that a solid is
+  // usually recognised from the first one.
+  const int64_t count = static_cast<int64_t>(probes.size() / 3);
+  const int64_t batches = std::max<int64_t>(1, count / 256);
+  double maximum = count > 0 ? -std::numeric_limits<double>::infinity() : 0.0;
+  std::vector<double> batch, values;
+  for (int64_t b = 0; b < batches && maximum < enough; ++b)
+  {
+    batch.clear();
+    for (int64_t i = b; i < count; i += batches)
+    {
+      batch.insert(batch.end(), probes.begin() + 3 * i, probes.begin() + 3 * i + 3);
+    }
+    values.resize(batch.size() / 3);
+    this->EvaluatePoints(static_cast<int64_t>(values.size()), batch.data(), values.data());
+    for (double v : values)
+    {
+      maximum = std::max(maximum, v);
+    }
+  }
+  return maximum;
 }
 
 bool vtkShapeSimWindingNumber::IsFlagged(vtkPolyData* surface)
@@ -809,6 +871,7 @@ void vtkShapeSimWindingNumber::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Beta: " << this->Beta << "\n";
+  os << indent << "SliverLength: " << this->SliverLength << "\n";
   os << indent << "Triangles: " << this->A.size() << "\n";
   os << indent << "Nodes: " << this->Nodes.size() << "\n";
 }

@@ -47,6 +47,13 @@ public:
   vtkSetClampMacro(Beta, double, 1.0, 1000.0);
   vtkGetMacro(Beta, double);
 
+  // Slivers longer than this fraction of the bounds' diagonal are bisected
+  // for the tree (see BisectLongTriangles); default 1/128, the scale of the
+  // grids the occupancy is usually evaluated on. Set it before the surface:
+  // a coarser grid needs fewer pieces.
+  vtkSetClampMacro(SliverLength, double, 1e-4, 1.0);
+  vtkGetMacro(SliverLength, double);
+
   // The triangles of `surface` (polygons are fanned); builds the tree. False
   // when there are no triangles.
   bool SetSurface(vtkPolyData* surface);
@@ -86,8 +93,10 @@ public:
 
   // Largest winding number over probes placed on both sides of (up to
   // `samples`) triangles, at a small fraction of their size: below 1/2 means
-  // the surface encloses nothing (an open sheet).
-  double MaximumNearSurface(int64_t samples = 4096) const;
+  // the surface encloses nothing (an open sheet). Probes are evaluated in
+  // batches, and the search stops after a batch whose largest value is at
+  // least `enough` (the answer is then that value, not the maximum).
+  double MaximumNearSurface(int64_t samples = 4096, double enough = 2.0) const;
 
   // ComputeOccupancyMoments' result kept in `surface`'s field data
   // (GetMomentsName(): resolution, volume, centroid, inertia and a digest of
@@ -131,12 +140,14 @@ private:
     double Moment2[3]
                   [6]; // sum of integral n_j (x - Centre)_k (x - Centre)_l, kl in xx yy zz xy xz yz
     double Radius;     // largest distance from Centre to a corner
+    double Area;       // of the node's triangles
     int32_t First, Count; // leaf: triangles [First, First + Count)
     int32_t Left, Right;  // children; -1 for a leaf
   };
   int32_t BuildNode(int32_t first, int32_t count, std::vector<int32_t>& order);
 
   double Beta = 2.0;
+  double SliverLength = 1.0 / 128.0;
   // Corners of the triangles in tree order.
   std::vector<Vec3> A, B, C;
   std::vector<Node> Nodes;

@@ -189,6 +189,7 @@ int vtkShapeSimMassProperties::RequestData(vtkInformation*,
     // Not a closed surface: the solid is {w > 1/2}, summed over a grid (or
     // as the validator summed it for this very surface).
     vtkNew<vtkShapeSimWindingNumber> winding;
+    winding->SetSliverLength(1.0 / this->OccupancyResolution); // the grid's scale
     double c[3], tensor[9];
     if (!vtkShapeSimWindingNumber::FindOccupancyMoments(
           input, this->OccupancyResolution, volume, c, tensor) &&

@@ -1311,11 +1311,22 @@ double Validation::WindingJump(const std::vector<vtkIdType>& faces)
   {
     triangles.push_back(this->Triangles[f]);
   }
+  // At most 128 evaluations: below 2^14 faces the exact sum is cheaper than
+  // building the tree (which bisects slivers).
   vtkNew<vtkShapeSimWindingNumber> winding;
-  winding->SetTriangles(static_cast<int64_t>(this->Points.size()),
-    this->Points.front().data(),
-    static_cast<int64_t>(triangles.size()),
-    reinterpret_cast<const int64_t*>(triangles.front().data()));
+  const bool exact = faces.size() <= (size_t(1) << 14);
+  if (!exact)
+  {
+    winding->SetTriangles(static_cast<int64_t>(this->Points.size()),
+      this->Points.front().data(),
+      static_cast<int64_t>(triangles.size()),
+      reinterpret_cast<const int64_t*>(triangles.front().data()));
+  }
+  auto evaluate = [&](const Vec3& q)
+  {
+    return exact ? WindingNumber(this->Points, this->Triangles, faces, q)
+                 : winding->Evaluate(q.data());
+  };
   // 1e-3 of each face's size behind and in front of up to 64 faces.
   double jump = 0.0;
   const size_t step = std::max<size_t>(1, triangles.size() / 64);
@@ -1333,7 +1344,7 @@ double Validation::WindingJump(const std::vector<vtkIdType>& faces)
     const Vec3 centre = (a + b + c) / 3.0;
     const Vec3 offset = 1e-3 * std::sqrt(0.5 * length) * n / length;
     const Vec3 back = centre - offset, front = centre + offset;
-    jump += winding->Evaluate(back.data()) - winding->Evaluate(front.data());
+    jump += evaluate(back) - evaluate(front);
   }
   return jump;
 }
@@ -1403,6 +1414,7 @@ void Validation::VolumeByWindingNumber()
 {
   // Every face as oriented above; the volume is that of {w > 1/2}.
   vtkNew<vtkShapeSimWindingNumber> winding;
+  winding->SetSliverLength(1.0 / this->Options.OccupancyResolution); // the grid's scale
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "points must be packed");
   static_assert(sizeof(vtkIdType) == sizeof(int64_t), "ids must be 64-bit");
   winding->SetTriangles(static_cast<int64_t>(this->Points.size()),
@@ -1410,7 +1422,8 @@ void Validation::VolumeByWindingNumber()
     static_cast<int64_t>(this->Triangles.size()),
     reinterpret_cast<const int64_t*>(this->Triangles.front().data()));
   // A margin above the tree's error: a flat sheet's w approaches 1/2 from below.
-  const double maximum = winding->MaximumNearSurface();
+  // Stops early once a probe is clearly inside (solids do at once).
+  const double maximum = winding->MaximumNearSurface(4096, 0.75);
   if (!(maximum > 0.51))
   {
     throw Refusal("open surface that encloses nothing: its winding number never exceeds 1/2 "

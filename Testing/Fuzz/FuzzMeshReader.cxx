@@ -78,7 +78,10 @@ bool Verbose()
 
 // SHAPESIM_FUZZ_WINDING=1: the validator repairs what it cannot certify
 // closed with the winding number, as the shapesim app does (the library's
-// default is to refuse).
+// default is to refuse). The occupancy grid is then 32 cells along the
+// longest side instead of the app's 128: the grid's size only scales the
+// work of the same code (64x fewer points), and at 128 the sanitizers make
+// every accepted open input take 5-250 s.
 bool WindingNumberFallback()
 {
   static const bool on = []
@@ -88,6 +91,8 @@ bool WindingNumberFallback()
   }();
   return on;
 }
+
+constexpr int FuzzOccupancyResolution = 32;
 
 bool WriteInput(const std::string& path, const std::uint8_t* data, size_t size)
 {
@@ -145,6 +150,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
 
   vtkNew<vtkShapeSimSurfaceValidator> validator;
   validator->SetWindingNumberFallback(WindingNumberFallback());
+  validator->SetOccupancyResolution(FuzzOccupancyResolution);
   validator->SetInputData(reader->GetOutput());
   validator->Update();
   if (validator->GetErrorCode() != vtkErrorCode::NoError)
@@ -162,6 +168,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
   }
 
   vtkNew<vtkShapeSimMassProperties> mass;
+  mass->SetOccupancyResolution(FuzzOccupancyResolution);
   mass->SetInputData(validator->GetOutput());
   mass->Update();
   if (Verbose())
