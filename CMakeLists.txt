@@ -33,7 +33,7 @@ set(ShapeSim_VTK_COMPONENTS
   FiltersGeometry IOCore IOGeometry IOPLY IOLegacy IOXML IOImage ImagingCore ImagingStencil
   RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
   RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle
-  CommonColor)
+  CommonColor ParallelCore)
 # VTK's Python modules are built for the system interpreter: find that one (not
 # a python3 that comes first on PATH, e.g. pyenv's) for the wrapping's headers
 # and the Python tests. Override with -DPython3_EXECUTABLE=...

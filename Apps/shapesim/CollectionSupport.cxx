@@ -1,23 +1,20 @@
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
+#include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimErrorCode.h"
-#include "vtkShapeSimExactDistance.h"
-#include "vtkUnsignedCharArray.h"
 
 #include <algorithm>
 #include <atomic>
-#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <mutex>
-#include <set>
 #include <sstream>
 #include <unistd.h>
 
@@ -63,6 +60,31 @@ void ProgressBar::Step(const std::string& item)
       line << " " << item;
     }
     std::cerr << line.str() << "\n";
+  }
+}
+
+ProgressBar::~ProgressBar()
+{
+  if (this->Followed)
+  {
+    this->Followed->RemoveObserver(this->FollowTag);
+  }
+}
+
+void ProgressBar::Follow(vtkObject* algorithm)
+{
+  this->Followed = algorithm;
+  this->FollowTag =
+    algorithm->AddObserver(vtkCommand::ProgressEvent, this, &ProgressBar::OnProgress);
+}
+
+void ProgressBar::OnProgress(vtkObject*, unsigned long, void* data)
+{
+  const double fraction = *static_cast<double*>(data);
+  const size_t count = static_cast<size_t>(fraction * static_cast<double>(this->Total) + 0.5);
+  while (this->Count < std::min(count, this->Total))
+  {
+    this->Step();
   }
 }
 
@@ -120,13 +142,6 @@ std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs)
   return files;
 }
 
-std::string CanonicalKey(const std::string& path)
-{
-  std::error_code error;
-  const auto canonical = std::filesystem::weakly_canonical(std::filesystem::absolute(path), error);
-  return error ? std::filesystem::absolute(path).lexically_normal().string() : canonical.string();
-}
-
 //------------------------------------------------------------------------------
 namespace
 {
@@ -135,14 +150,12 @@ Described DescribeSurface(const std::string& path,
   const vtkShapeSimSurfaceReport& report,
   int resolution,
   int bins,
-  int piece,
-  int pieces)
+  vtkMultiProcessController* controller = nullptr)
 {
   vtkNew<vtkShapeSimShapeDescriptor> descriptor;
   descriptor->SetResolution(resolution);
   descriptor->SetNumberOfBins(bins);
-  descriptor->SetPiece(piece);
-  descriptor->SetNumberOfPieces(pieces);
+  descriptor->SetController(controller);
   descriptor->SetInputData(surface);
   vtkNew<vtkShapeSimErrorObserver> errors;
   errors->ObserveErrorsOf(descriptor);
@@ -168,12 +181,6 @@ Described DescribeSurface(const std::string& path,
   return described;
 }
 
-Described DescribePiece(const std::string& path, int resolution, int bins, int piece, int pieces)
-{
-  LoadedSurface loaded = LoadValidatedSurface(path);
-  return DescribeSurface(path, loaded.Surface, loaded.Report, resolution, bins, piece, pieces);
-}
-
 void Prepare(Described& described)
 {
   std::string error;
@@ -187,7 +194,8 @@ void Prepare(Described& described)
 
 Described DescribeMesh(const std::string& path, int resolution, int bins)
 {
-  Described described = DescribePiece(path, resolution, bins, 0, 1);
+  LoadedSurface loaded = LoadValidatedSurface(path);
+  Described described = DescribeSurface(path, loaded.Surface, loaded.Report, resolution, bins);
   Prepare(described);
   return described;
 }
@@ -304,8 +312,7 @@ Described DescribeValidated(ValidatedFiles& validated, size_t position, int reso
     throw InputError(std::string(), validator->GetErrorMessage());
   }
   validator->ReleaseSurface(i);
-  Described described =
-    DescribeSurface(path, surface, validator->GetReport(i), resolution, bins, 0, 1);
+  Described described = DescribeSurface(path, surface, validator->GetReport(i), resolution, bins);
   Prepare(described);
   return described;
 }
@@ -316,189 +323,34 @@ Described DescribeMeshOnAllRanks(const std::string& path, int resolution, int bi
   {
     return DescribeMesh(path, resolution, bins);
   }
+  // Each rank reads the mesh, then describes its piece of the lattice and
+  // all join the pieces (vtkShapeSimShapeDescriptor on the job's controller).
+  LoadedSurface loaded;
+  mpi::Collectively([&] { loaded = LoadValidatedSurface(path); });
   Described described;
-  std::string mine;
   mpi::Collectively(
     [&]
     {
-      described = DescribePiece(path, resolution, bins, mpi::Rank(), mpi::Size());
-      auto* codes = vtkUnsignedCharArray::SafeDownCast(
-        described.Descriptor->GetPointData()->GetArray("ExteriorBin"));
-      if (!codes)
-      {
-        throw InternalError(path + ": the descriptor has no ExteriorBin codes");
-      }
-      int dims[3];
-      described.Descriptor->GetDimensions(dims);
-      int first, end;
-      vtkShapeSimExactDistance::PieceLayers(dims[2], mpi::Rank(), mpi::Size(), first, end);
-      const size_t layer = static_cast<size_t>(dims[0]) * dims[1];
-      mine.assign(
-        reinterpret_cast<const char*>(codes->GetPointer(0)) + layer * first, layer * (end - first));
-    });
-  // Layers are the slowest index: the pieces in rank order are the whole box.
-  const std::vector<std::string> pieces = mpi::AllGather(mine);
-  mpi::Collectively(
-    [&]
-    {
-      auto* codes = vtkUnsignedCharArray::SafeDownCast(
-        described.Descriptor->GetPointData()->GetArray("ExteriorBin"));
-      size_t offset = 0;
-      const size_t total = static_cast<size_t>(codes->GetNumberOfValues());
-      for (const std::string& piece : pieces)
-      {
-        if (offset + piece.size() > total)
-        {
-          throw InternalError(path + ": the ranks' descriptor pieces do not fit one box");
-        }
-        std::copy(piece.begin(), piece.end(), codes->GetPointer(0) + offset);
-        offset += piece.size();
-      }
-      if (offset != total)
-      {
-        throw InternalError(path + ": the ranks' descriptor pieces do not fill the box");
-      }
-      const unsigned char* c = codes->GetPointer(0);
-      const auto occupied = std::count(c, c + total, vtkShapeSimShapeDescriptor::InsideCode);
-      if (occupied == 0)
-      {
-        throw InputError(path,
-          "the shape occupies no voxel of the lattice at resolution " + std::to_string(resolution));
-      }
-      described.Descriptor->GetFieldData()
-        ->GetArray("OccupiedVoxels")
-        ->SetComponent(0, 0, static_cast<double>(occupied));
-      codes->Modified();
+      described =
+        DescribeSurface(path, loaded.Surface, loaded.Report, resolution, bins, mpi::Controller());
       Prepare(described);
     });
   return described;
 }
 
-//------------------------------------------------------------------------------
-std::vector<vtkShapeSimDescriptorMatcher::Result> ScoreAll(
-  const vtkShapeSimDescriptorMatcher* matcher,
-  const std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>>& rows,
-  const std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>>& columns,
-  ProgressBar* progress)
+void RunAlgorithm(vtkAlgorithm* algorithm)
 {
-  const size_t n = rows.size(), m = columns.size();
-  std::vector<vtkShapeSimDescriptorMatcher::Result> results(n * m);
-  // Row by row so the progress bar moves; the pairs of a row in parallel.
-  for (size_t i = 0; i < n; ++i)
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(algorithm);
+  algorithm->Update();
+  if (algorithm->GetErrorCode() == vtkShapeSimErrorCode::BadInput)
   {
-    vtkSMPTools::For(0,
-      static_cast<vtkIdType>(m),
-      [&](vtkIdType begin, vtkIdType end)
-      {
-        for (vtkIdType j = begin; j < end; ++j)
-        {
-          results[i * m + j] = matcher->Compare(*rows[i], *columns[j]);
-        }
-      });
-    if (progress)
-    {
-      progress->Step();
-    }
+    throw InputError(std::string(), errors->GetFirstError());
   }
-  return results;
-}
-
-//------------------------------------------------------------------------------
-std::string ShardPath(const std::string& index, int shard, int count)
-{
-  const std::filesystem::path path(index);
-  const std::string name = path.stem().string() + "-" + std::to_string(shard + 1) + "-of-" +
-                           std::to_string(count) + path.extension().string();
-  return (path.parent_path() / name).string();
-}
-
-int ShardOfKey(const std::string& key, int count)
-{
-  // FNV-1a, 64 bits: the same on every machine and every run (std::hash is not
-  // guaranteed to be).
-  std::uint64_t hash = 14695981039346656037ull;
-  for (unsigned char c : key)
+  if (algorithm->GetErrorCode() != 0 || errors->HasErrors())
   {
-    hash = (hash ^ c) * 1099511628211ull;
+    throw InternalError(errors->GetFirstError());
   }
-  return static_cast<int>(hash % static_cast<std::uint64_t>(std::max(1, count)));
-}
-
-int FindShardCount(const std::string& index)
-{
-  namespace fs = std::filesystem;
-  const fs::path path(index);
-  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  const std::string prefix = path.stem().string() + "-", suffix = path.extension().string();
-  std::set<int> counts;
-  std::error_code error;
-  for (const auto& item : fs::directory_iterator(folder, error))
-  {
-    const std::string name = item.path().filename().string();
-    if (name.size() <= prefix.size() + suffix.size() ||
-        name.compare(0, prefix.size(), prefix) != 0 ||
-        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
-    {
-      continue;
-    }
-    // The middle must be "<i>-of-<S>".
-    const std::string middle =
-      name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-    int shard = 0, count = 0;
-    char tail = 0;
-    if (std::sscanf(middle.c_str(), "%d-of-%d%c", &shard, &count, &tail) == 2 && shard >= 1 &&
-        count >= 1 && shard <= count &&
-        middle == std::to_string(shard) + "-of-" + std::to_string(count))
-    {
-      counts.insert(count);
-    }
-  }
-  if (counts.empty())
-  {
-    return 0;
-  }
-  if (counts.size() > 1)
-  {
-    throw InputError(index,
-      "shard files of " + std::to_string(counts.size()) + " different shard counts exist (" +
-        ShardPath(index, 0, *counts.begin()) + ", " + ShardPath(index, 0, *counts.rbegin()) +
-        "); remove the stale set");
-  }
-  const int count = *counts.begin();
-  for (int s = 0; s < count; ++s)
-  {
-    if (!fs::exists(ShardPath(index, s, count)))
-    {
-      throw InputError(ShardPath(index, s, count),
-        "missing: the index " + index + " has " + std::to_string(count) + " shards");
-    }
-  }
-  return count;
-}
-
-std::vector<std::string> ExpandIndexFiles(const std::vector<std::string>& given)
-{
-  std::vector<std::string> files;
-  for (const std::string& index : given)
-  {
-    std::error_code error;
-    if (std::filesystem::exists(index, error))
-    {
-      files.push_back(index);
-      continue;
-    }
-    const int count = FindShardCount(index);
-    if (count == 0)
-    {
-      files.push_back(index); // opening it says what is wrong
-      continue;
-    }
-    for (int s = 0; s < count; ++s)
-    {
-      files.push_back(ShardPath(index, s, count));
-    }
-  }
-  return files;
 }
 
 nlohmann::json MatrixJson(const double m[16])

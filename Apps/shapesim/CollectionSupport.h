@@ -1,13 +1,15 @@
 // What `index`, `search` and `matrix` share: expanding INPUTS (files, or
 // folders searched for meshes), turning one mesh into its descriptor at the
-// collection's resolution, scoring descriptors in parallel, and a progress
-// bar on stderr.
+// collection's resolution, and a progress bar on stderr. Scoring, searching
+// and the index's shards are Modules/Collections' (vtkShapeSimScoreMatrix,
+// vtkShapeSimIndexSearch, vtkShapeSimShardedIndex).
 #ifndef CollectionSupport_h
 #define CollectionSupport_h
 
 #include "LoadValidatedSurface.h"
 #include "ShapeSimApp.h"
 
+#include "vtkAlgorithm.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkShapeSimCollectionValidator.h"
@@ -15,6 +17,7 @@
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkSmartPointer.h"
+#include "vtkWeakPointer.h"
 
 #include <chrono>
 #include <map>
@@ -41,8 +44,17 @@ public:
   ProgressBar(const CommonOptions& options, std::string what, size_t total);
   void Step(const std::string& item = std::string());
   void Done();
+  // Follows the ProgressEvent of `algorithm` (a fraction of Total), until
+  // either goes away.
+  void Follow(vtkObject* algorithm);
+  ~ProgressBar();
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
 
 private:
+  void OnProgress(vtkObject*, unsigned long, void* data);
+  vtkWeakPointer<vtkObject> Followed;
+  unsigned long FollowTag = 0;
   bool Enabled;
   bool Terminal;
   std::string What;
@@ -55,9 +67,6 @@ private:
 // Mesh files named by INPUTS: a file as given; a folder, its mesh files
 // (by extension), recursively, sorted. A missing path is an InputError.
 std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs);
-
-// The absolute, normalised path that identifies a file in an index.
-std::string CanonicalKey(const std::string& path);
 
 struct Described
 {
@@ -113,27 +122,9 @@ Described DescribeValidated(ValidatedFiles& validated, size_t position, int reso
 // Without MPI (one rank) it is DescribeMesh.
 Described DescribeMeshOnAllRanks(const std::string& path, int resolution, int bins);
 
-// All-pairs scores, rows = queries; entry (i, j) = Compare(rows[i], cols[j]),
-// computed in parallel.
-std::vector<vtkShapeSimDescriptorMatcher::Result> ScoreAll(
-  const vtkShapeSimDescriptorMatcher* matcher,
-  const std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>>& rows,
-  const std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>>& columns,
-  ProgressBar* progress = nullptr);
-
-// Sharded indexes. `-o bones.db --shards S` writes S SQLite files
-// bones-1-of-S.db ... bones-S-of-S.db (no bones.db); an entry goes to shard
-// ShardOfKey(key, S), a stable hash of its key, so a file always lands in the
-// same shard and incremental runs find it there.
-std::string ShardPath(const std::string& index, int shard, int count); // shard 0-based
-int ShardOfKey(const std::string& key, int count);                     // 0-based
-// The shard count of an existing set named `index` (its files
-// stem-i-of-S.ext); 0 when there is none. An incomplete set, or two counts,
-// is an InputError naming the missing file.
-int FindShardCount(const std::string& index);
-// The index files named by --index arguments: a name with no file but a
-// shard set, its shards in order; anything else as given.
-std::vector<std::string> ExpandIndexFiles(const std::vector<std::string>& given);
+// Updates a collection algorithm: its error (vtkErrorMacro + error code)
+// thrown as InputError (BadInput) or InternalError, with its message.
+void RunAlgorithm(vtkAlgorithm* algorithm);
 
 // A 4x4 row-major matrix as JSON rows.
 nlohmann::json MatrixJson(const double m[16]);

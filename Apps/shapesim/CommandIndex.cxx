@@ -10,9 +10,9 @@
 #include "MpiSupport.h"
 
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShardedIndex.h"
 
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -26,196 +26,40 @@ struct IndexOptions
   std::vector<std::string> Inputs;
   std::string Output;
   int Resolution = DefaultCollectionResolution;
-  bool ResolutionGiven = false;
   int Bins = 200;
   bool SkipBad = false;
   int Shards = 1;
   double Wait = 600.0;
 };
 
-// The files of the index named by -o: one file, or the S shards of
-// `--shards S` (an existing set keeps its count; another count is refused).
-std::vector<std::string> IndexFilesToWrite(const IndexOptions& options, bool shardsGiven)
-{
-  const bool single = std::filesystem::exists(options.Output);
-  const int existing = single ? 0 : FindShardCount(options.Output);
-  int count = existing > 0 ? existing : 1;
-  if (shardsGiven)
-  {
-    if (options.Shards < 1)
-    {
-      throw UsageError("--shards must be at least 1");
-    }
-    if (single && options.Shards > 1)
-    {
-      throw InputError(options.Output,
-        "is an index of one file; --shards " + std::to_string(options.Shards) +
-          " needs a new index name");
-    }
-    if (existing > 0 && existing != options.Shards)
-    {
-      throw InputError(options.Output,
-        "is an index of " + std::to_string(existing) + " shards (" +
-          ShardPath(options.Output, 0, existing) + " ...), not " + std::to_string(options.Shards) +
-          ": give --shards " + std::to_string(existing) + " or a new index name");
-    }
-    count = options.Shards;
-  }
-  if (existing == 0 && count == 1)
-  {
-    return { options.Output };
-  }
-  std::vector<std::string> paths;
-  for (int s = 0; s < count; ++s)
-  {
-    paths.push_back(ShardPath(options.Output, s, count));
-  }
-  return paths;
-}
-
-// A shard this rank writes.
-struct Shard
-{
-  std::string Path;
-  vtkSmartPointer<vtkShapeSimShapeIndex> Index;
-  bool Existed = false;
-};
-
 int RunIndex(IndexOptions& options, CLI::App* sub)
 {
   const auto start = Clock::now();
-  options.ResolutionGiven = sub->count("--resolution") > 0;
   if (options.Bins < 1 || options.Bins > 254)
   {
     throw UsageError("--bins must be between 1 and 254");
   }
-  std::vector<std::string> files, paths;
+  // The index's shards (under mpirun rank r writes shards r, r + P, ...,
+  // vtkShapeSimShardedIndex); a failure below leaves every shard as it was.
+  vtkNew<vtkShapeSimShardedIndex> index;
+  index->SetController(mpi::Controller());
+  index->AddFileName(options.Output.c_str());
+  index->SetRequestedNumberOfShards(sub->count("--shards") ? options.Shards : 0);
+  index->SetLockTimeout(options.Wait);
+  index->SetRequiredResolution(sub->count("--resolution") ? options.Resolution : 0);
+  index->SetRequiredNumberOfBins(sub->count("--bins") ? options.Bins : 0);
+  std::vector<std::string> files;
   mpi::Collectively(
     [&]
     {
       files = ExpandInputs(options.Inputs);
-      paths = IndexFilesToWrite(options, sub->count("--shards") > 0);
+      if (!index->OpenForWriting(options.Resolution, options.Bins))
+      {
+        throw InputError(std::string(), index->GetErrorMessage());
+      }
     });
-  const int count = static_cast<int>(paths.size());
-
-  // Under mpirun rank r writes shards r, r + P, ... (all of them alone).
-  std::vector<Shard> shards;
-  std::map<int, size_t> owned; // shard number -> position in `shards`
-  for (size_t s : mpi::MyShare(paths.size()))
-  {
-    owned[static_cast<int>(s)] = shards.size();
-    shards.push_back({ paths[s],
-      vtkSmartPointer<vtkShapeSimShapeIndex>::New(),
-      std::filesystem::exists(paths[s]) });
-  }
-  // A failure below must leave no trace: roll back every shard (a new one
-  // lives in a temporary file until its commit, which closing removes; the
-  // name itself may be another process's index by now, so it is never
-  // removed here).
-  auto abandon = [&]()
-  {
-    for (Shard& shard : shards)
-    {
-      shard.Index->Rollback();
-      shard.Index->Close();
-    }
-  };
-
-  int resolution = options.Resolution, bins = options.Bins;
-  try
-  {
-    mpi::Collectively(
-      [&]
-      {
-        for (Shard& shard : shards)
-        {
-          vtkShapeSimShapeIndex* index = shard.Index;
-          // A writer waits this long for another writer of the same file.
-          index->SetLockTimeout(options.Wait);
-          if (!shard.Existed && !index->Create(shard.Path, options.Resolution, options.Bins))
-          {
-            // Another process may have created it since: then add to it.
-            if (!std::filesystem::exists(shard.Path))
-            {
-              throw InputError(shard.Path, index->GetErrorMessage());
-            }
-            shard.Existed = true;
-          }
-          if (shard.Existed)
-          {
-            if (!index->Open(shard.Path, true))
-            {
-              throw InputError(shard.Path, index->GetErrorMessage());
-            }
-            if (options.ResolutionGiven && index->GetResolution() != options.Resolution)
-            {
-              throw InputError(shard.Path,
-                "index was built at resolution " + std::to_string(index->GetResolution()) +
-                  ", not " + std::to_string(options.Resolution) + ": use another index file");
-            }
-            if (sub->count("--bins") && index->GetNumberOfBins() != options.Bins)
-            {
-              throw InputError(shard.Path,
-                "index was built with " + std::to_string(index->GetNumberOfBins()) + " bins, not " +
-                  std::to_string(options.Bins));
-            }
-          }
-          if (!index->Begin())
-          {
-            throw InputError(shard.Path, "cannot write: " + index->GetErrorMessage());
-          }
-        }
-      });
-    // Every shard of one index has one lattice.
-    std::string mine;
-    for (const auto& [number, position] : owned)
-    {
-      const int lattice[3] = {
-        number, shards[position].Index->GetResolution(), shards[position].Index->GetNumberOfBins()
-      };
-      mine.append(reinterpret_cast<const char*>(lattice), sizeof(lattice));
-    }
-    std::map<int, std::pair<int, int>> lattices;
-    for (const std::string& part : mpi::AllGather(mine))
-    {
-      for (size_t at = 0; at + 3 * sizeof(int) <= part.size(); at += 3 * sizeof(int))
-      {
-        int lattice[3];
-        std::memcpy(lattice, part.data() + at, sizeof(lattice));
-        lattices[lattice[0]] = { lattice[1], lattice[2] };
-      }
-    }
-    resolution = lattices.begin()->second.first;
-    bins = lattices.begin()->second.second;
-    for (const auto& [number, lattice] : lattices)
-    {
-      if (lattice != lattices.begin()->second)
-      {
-        throw InputError(paths[number],
-          "shard built at resolution " + std::to_string(lattice.first) + " with " +
-            std::to_string(lattice.second) + " bins, unlike " + paths[0] + " (" +
-            std::to_string(resolution) + ", " + std::to_string(bins) + ")");
-      }
-    }
-  }
-  catch (...)
-  {
-    abandon();
-    throw;
-  }
-
-  // The files of this rank's shards, in input order: a file's shard is
-  // fixed by its key, so an unchanged file is found where it was put.
-  std::vector<std::string> keys(files.size());
-  std::vector<size_t> work;
-  for (size_t i = 0; i < files.size(); ++i)
-  {
-    keys[i] = CanonicalKey(files[i]);
-    if (owned.count(ShardOfKey(keys[i], count)))
-    {
-      work.push_back(i);
-    }
-  }
+  const int count = index->GetNumberOfShards();
+  const int resolution = index->GetResolution(), bins = index->GetNumberOfBins();
 
   // Lists of [input position, item], merged on rank 0 in input order.
   nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
@@ -224,28 +68,31 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   long long at = 0;
   try
   {
-    // Unchanged files (same content hash as stored) are neither validated
-    // nor described.
+    // The files of this rank's shards, in input order; unchanged ones (same
+    // content hash as stored) are neither validated nor described.
     std::vector<size_t> changed;
     std::map<size_t, std::pair<std::string, std::string>> hashes; // new, stored
     mpi::Collectively(
       [&]
       {
-        for (size_t i : work)
+        for (size_t i = 0; i < files.size(); ++i)
         {
+          const std::string key = vtkShapeSimShardedIndex::CanonicalKey(files[i]);
+          if (!index->IsKeyLocal(key))
+          {
+            continue;
+          }
           at = static_cast<long long>(i);
-          const std::string& file = files[i];
-          Shard& shard = shards[owned[ShardOfKey(keys[i], count)]];
           std::string error;
-          const std::string hash = vtkShapeSimShapeIndex::HashFile(file, &error);
+          const std::string hash = vtkShapeSimShapeIndex::HashFile(files[i], &error);
           if (hash.empty())
           {
-            throw InputError(file, error);
+            throw InputError(files[i], error);
           }
-          const std::string stored = shard.Index->FindHash(keys[i]);
+          const std::string stored = index->FindHash(key);
           if (stored == hash)
           {
-            unchanged.push_back({ i, file });
+            unchanged.push_back({ i, files[i] });
             continue;
           }
           changed.push_back(i);
@@ -254,23 +101,22 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       },
       &at);
     // Every changed file is read and validated before any is described: a
-    // bad one (on any rank) stops the job in seconds, not after describing
-    // the files before it.
+    // bad one (on any rank) stops the job in seconds.
     ValidatedFiles validated = ValidateFiles(options.Common, files, changed, options.SkipBad);
     validateSeconds = validated.Seconds;
     std::vector<size_t> good;
     for (size_t i : changed)
     {
-      if (validated.IsSkipped(i))
-      {
-        const auto& item = *std::find_if(validated.Skipped.begin(),
-          validated.Skipped.end(),
-          [i](const ValidatedFiles::SkippedFile& s) { return s.Position == i; });
-        skipped.push_back({ i, { { "file", item.File }, { "error", item.Error } } });
-      }
-      else
+      if (!validated.IsSkipped(i))
       {
         good.push_back(i);
+      }
+    }
+    for (const auto& item : validated.Skipped)
+    {
+      if (hashes.count(item.Position))
+      {
+        skipped.push_back({ item.Position, { { "file", item.File }, { "error", item.Error } } });
       }
     }
     ProgressBar progress(options.Common, "indexing", good.size());
@@ -285,22 +131,19 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         for (size_t i : good)
         {
           at = static_cast<long long>(i); // the first bad file in input order wins
-          const std::string& file = files[i];
-          Shard& shard = shards[owned[ShardOfKey(keys[i], count)]];
           try
           {
             const auto describing = Clock::now();
             Described described = DescribeValidated(validated, i, resolution, bins);
             describeSeconds += SecondsSince(describing);
-            vtkShapeSimShapeIndex::Entry entry{
-              file, keys[i], hashes[i].first, described.Descriptor
-            };
-            if (!shard.Index->Put(entry))
+            if (!index->Put(files[i],
+                  vtkShapeSimShardedIndex::CanonicalKey(files[i]),
+                  hashes[i].first,
+                  described.Descriptor))
             {
-              throw InternalError(
-                shard.Path + ": cannot store " + file + ": " + shard.Index->GetErrorMessage());
+              throw InternalError(index->GetErrorMessage());
             }
-            (hashes[i].second.empty() ? added : updated).push_back({ i, file });
+            (hashes[i].second.empty() ? added : updated).push_back({ i, files[i] });
           }
           catch (const InputError& bad)
           {
@@ -308,10 +151,10 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
             {
               throw;
             }
-            skipped.push_back({ i, { { "file", file }, { "error", bad.what() } } });
+            skipped.push_back({ i, { { "file", files[i] }, { "error", bad.what() } } });
             Log(options.Common, std::string("skipped: ") + bad.what());
           }
-          progress.Step(file);
+          progress.Step(files[i]);
         }
       },
       &at);
@@ -320,27 +163,19 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     mpi::Collectively(
       [&]
       {
-        for (Shard& shard : shards)
+        if (!index->Commit())
         {
-          if (!shard.Index->Commit())
-          {
-            throw InputError(shard.Path, "cannot commit: " + shard.Index->GetErrorMessage());
-          }
+          throw InputError(std::string(), index->GetErrorMessage());
         }
       });
   }
   catch (...)
   {
-    abandon();
+    index->Close();
     throw;
   }
-
-  long long entries = 0;
-  for (Shard& shard : shards)
-  {
-    entries += shard.Index->GetNumberOfEntries();
-    shard.Index->Close();
-  }
+  const long long entries = index->GetNumberOfLocalEntries();
+  index->Close();
   const nlohmann::json part = { { "added", added },
     { "updated", updated },
     { "unchanged", unchanged },
@@ -374,6 +209,11 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         total += rank["entries"].get<long long>();
         seconds += rank["describe_seconds"].get<double>();
         validating += rank["validate_seconds"].get<double>();
+      }
+      std::vector<std::string> paths;
+      for (int s = 0; s < count; ++s)
+      {
+        paths.emplace_back(index->GetShardFileName(s));
       }
       nlohmann::json report;
       report["index"] = options.Output;

@@ -7,19 +7,20 @@
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
-#include "vtkDoubleArray.h"
+#include "vtkDataArray.h"
 #include "vtkIntArray.h"
 #include "vtkSMPTools.h"
+#include "vtkShapeSimCollectionLabels.h"
 #include "vtkShapeSimMatrixHeatMap.h"
 #include "vtkShapeSimRetrievalMetrics.h"
+#include "vtkShapeSimScoreMatrix.h"
 #include "vtkShapeSimShapeGrouping.h"
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShardedIndex.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -49,88 +50,33 @@ struct MatrixOptions
   bool SkipBad = false;
 };
 
-std::vector<std::string> SplitCsvLine(const std::string& line)
-{
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream stream(line);
-  while (std::getline(stream, field, ','))
-  {
-    while (!field.empty() && (field.back() == '\r' || field.back() == ' '))
-      field.pop_back();
-    fields.push_back(field);
-  }
-  return fields;
-}
-
-// Labels of `files` from a `file,...` CSV whose paths are relative to the CSV's
-// folder; `labelBy` names one or more columns joined with '/'. A file without
-// a label is an InputError, or, with `missing`, listed there (label "").
+// Labels of `files` from a `file,...` CSV (vtkShapeSimCollectionLabels). A
+// file without a label is an InputError, or, with `missing`, listed there
+// (label "").
 std::vector<std::string> ReadLabels(const std::string& csv,
   const std::string& labelBy,
   const std::vector<std::string>& files,
   std::vector<size_t>* missing = nullptr)
 {
-  std::ifstream in(csv);
-  if (!in)
+  vtkNew<vtkShapeSimCollectionLabels> table;
+  table->SetLabelBy(labelBy.c_str());
+  if (!table->ReadFile(csv.c_str()))
   {
-    throw InputError(csv, "cannot be read");
-  }
-  std::string line;
-  if (!std::getline(in, line))
-  {
-    throw InputError(csv, "is empty; expected a header 'file,...,class'");
-  }
-  const std::vector<std::string> header = SplitCsvLine(line);
-  if (header.empty() || header[0] != "file")
-  {
-    throw InputError(csv, "first column must be 'file'");
-  }
-  std::vector<size_t> columns;
-  for (const std::string& name : SplitCsvLine(labelBy))
-  {
-    const auto found = std::find(header.begin(), header.end(), name);
-    if (found == header.end())
-    {
-      throw InputError(csv, "has no column '" + name + "' (for --label-by)");
-    }
-    columns.push_back(static_cast<size_t>(found - header.begin()));
-  }
-  const std::filesystem::path folder = std::filesystem::path(csv).parent_path();
-  std::map<std::string, std::string> labelOfKey;
-  int lineNumber = 1;
-  while (std::getline(in, line))
-  {
-    ++lineNumber;
-    if (line.empty() || line == "\r")
-      continue;
-    const std::vector<std::string> fields = SplitCsvLine(line);
-    std::string label;
-    for (size_t c : columns)
-    {
-      if (c >= fields.size())
-      {
-        throw InputError(csv, "line " + std::to_string(lineNumber) + " has too few columns");
-      }
-      label += (label.empty() ? "" : "/") + fields[c];
-    }
-    labelOfKey[CanonicalKey((folder / fields[0]).string())] = label;
+    throw InputError(std::string(), table->GetErrorMessage());
   }
   std::vector<std::string> labels;
   for (const std::string& file : files)
   {
-    const auto found = labelOfKey.find(CanonicalKey(file));
-    if (found == labelOfKey.end())
+    const char* label = table->GetLabel(file.c_str());
+    if (!label && !missing)
     {
-      if (!missing)
-      {
-        throw InputError(file, "has no label in " + csv);
-      }
-      missing->push_back(labels.size());
-      labels.emplace_back();
-      continue;
+      throw InputError(file, "has no label in " + csv);
     }
-    labels.push_back(found->second);
+    if (!label)
+    {
+      missing->push_back(labels.size());
+    }
+    labels.emplace_back(label ? label : "");
   }
   return labels;
 }
@@ -163,7 +109,7 @@ int RunMatrix(const MatrixOptions& options)
     throw UsageError(options.Output + " is a folder; -o names the CSV file");
   }
   std::vector<std::string> files;
-  std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes;
+  std::vector<vtkSmartPointer<vtkImageData>> descriptors;
   int resolution = options.Resolution;
   std::vector<std::string> labels, sources;
   // With --skip-bad a file may lack a label if it is skipped.
@@ -189,31 +135,24 @@ int RunMatrix(const MatrixOptions& options)
       {
         // The index's descriptors (every shard of a sharded one): nothing is
         // described again.
-        const std::vector<std::string> indexFiles = ExpandIndexFiles({ options.Index });
-        for (size_t f = 0; f < indexFiles.size(); ++f)
+        vtkNew<vtkShapeSimShardedIndex> index;
+        index->AddFileName(options.Index.c_str());
+        if (!index->OpenForReading())
         {
-          vtkNew<vtkShapeSimShapeIndex> index;
+          throw InputError(std::string(), index->GetErrorMessage());
+        }
+        resolution = index->GetResolution();
+        for (int s = 0; s < index->GetNumberOfShards(); ++s)
+        {
           std::vector<vtkShapeSimShapeIndex::Entry> entries;
-          if (!index->Open(indexFiles[f], false) || !index->ReadEntries(entries))
+          if (!index->GetShard(s)->ReadEntries(entries))
           {
-            throw InputError(indexFiles[f], index->GetErrorMessage());
+            throw InputError(index->GetShardFileName(s), index->GetShard(s)->GetErrorMessage());
           }
-          if (f > 0 && index->GetResolution() != resolution)
-          {
-            throw InputError(
-              indexFiles[f], "shard built at another resolution than " + indexFiles[0]);
-          }
-          resolution = index->GetResolution();
           for (auto& entry : entries)
           {
-            std::string error;
-            auto shape = vtkShapeSimDescriptorMatcher::Prepare(entry.Descriptor, &error);
-            if (!shape)
-            {
-              throw InputError(indexFiles[f], "corrupt entry " + entry.Path + ": " + error);
-            }
             files.push_back(entry.Key);
-            shapes.push_back(shape);
+            descriptors.push_back(entry.Descriptor);
           }
         }
       }
@@ -248,7 +187,7 @@ int RunMatrix(const MatrixOptions& options)
   // --skip-bad the bad ones are left out of rows and columns.
   nlohmann::json skippedFiles = nlohmann::json::array();
   double validateSeconds = 0.0;
-  if (shapes.empty())
+  if (descriptors.empty())
   {
     const size_t n = files.size();
     std::vector<double> costs(n);
@@ -286,8 +225,7 @@ int RunMatrix(const MatrixOptions& options)
           }
         }
       });
-    std::vector<vtkSmartPointer<vtkImageData>> descriptors(n);
-    shapes.resize(n);
+    descriptors.resize(n);
     std::vector<size_t> good;
     for (size_t i : share)
     {
@@ -307,9 +245,8 @@ int RunMatrix(const MatrixOptions& options)
           describingAt = static_cast<long long>(i); // the first bad file in input order wins
           try
           {
-            Described described = DescribeValidated(validated, i, options.Resolution, options.Bins);
-            shapes[i] = described.Shape;
-            descriptors[i] = described.Descriptor;
+            descriptors[i] =
+              DescribeValidated(validated, i, options.Resolution, options.Bins).Descriptor;
           }
           catch (const InputError& bad)
           {
@@ -333,63 +270,24 @@ int RunMatrix(const MatrixOptions& options)
         Log(options.Common, "skipped: " + item[1].get<std::string>());
       }
     }
-    if (mpi::Size() > 1)
-    {
-      std::string mine;
-      for (size_t i : share)
+    // Every rank receives every descriptor from the rank that made it (its
+    // rows meet every column).
+    mpi::Collectively(
+      [&]
       {
-        if (skipped.count(i))
+        for (size_t i = 0; mpi::Size() > 1 && i < n; ++i)
         {
-          continue;
-        }
-        const std::string bytes = mpi::SerializeImage(descriptors[i]);
-        const unsigned long long size = bytes.size();
-        mine.append(reinterpret_cast<const char*>(&size), sizeof(size)).append(bytes);
-        descriptors[i] = nullptr;
-      }
-      const std::vector<std::string> all = mpi::AllGather(mine);
-      mpi::Collectively(
-        [&]
-        {
-          for (int rank = 0; rank < mpi::Size(); ++rank)
+          if (!skipped.count(i))
           {
-            const std::string& part = all[static_cast<size_t>(rank)];
-            size_t at = 0;
-            for (size_t i = 0; i < n; ++i)
-            {
-              if (owners[i] != rank || skipped.count(i))
-              {
-                continue;
-              }
-              unsigned long long size = 0;
-              if (at + sizeof(size) > part.size())
-              {
-                throw InternalError("rank " + std::to_string(rank) + " sent too few descriptors");
-              }
-              std::memcpy(&size, part.data() + at, sizeof(size));
-              at += sizeof(size);
-              if (rank != mpi::Rank())
-              {
-                std::string error =
-                  "cannot read the descriptor sent by rank " + std::to_string(rank);
-                auto descriptor = mpi::DeserializeImage(part.substr(at, static_cast<size_t>(size)));
-                shapes[i] =
-                  descriptor ? vtkShapeSimDescriptorMatcher::Prepare(descriptor, &error) : nullptr;
-                if (!shapes[i])
-                {
-                  throw InternalError(files[i] + ": " + error);
-                }
-              }
-              at += static_cast<size_t>(size);
-            }
+            descriptors[i] = mpi::BroadcastImage(descriptors[i], owners[i]);
           }
-        });
-    }
+        }
+      });
     // Rows and columns for the usable files only, in input order.
     if (!skipped.empty())
     {
       std::vector<std::string> keptFiles, keptLabels, keptSources;
-      std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> keptShapes;
+      std::vector<vtkSmartPointer<vtkImageData>> keptDescriptors;
       for (size_t i = 0; i < n; ++i)
       {
         const auto found = skipped.find(i);
@@ -399,7 +297,7 @@ int RunMatrix(const MatrixOptions& options)
           continue;
         }
         keptFiles.push_back(files[i]);
-        keptShapes.push_back(shapes[i]);
+        keptDescriptors.push_back(descriptors[i]);
         if (!labels.empty())
         {
           keptLabels.push_back(labels[i]);
@@ -410,7 +308,7 @@ int RunMatrix(const MatrixOptions& options)
         }
       }
       files.swap(keptFiles);
-      shapes.swap(keptShapes);
+      descriptors.swap(keptDescriptors);
       labels.swap(keptLabels);
       sources.swap(keptSources);
       mpi::Collectively(
@@ -426,7 +324,11 @@ int RunMatrix(const MatrixOptions& options)
   }
   const double describeSeconds = SecondsSince(start);
 
-  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  // Rows r, r + P, ... on rank r; every rank gets the matrix.
+  const auto scoring = Clock::now();
+  const size_t n = files.size();
+  vtkNew<vtkShapeSimScoreMatrix> matrix;
+  vtkShapeSimDescriptorMatcher* matcher = matrix->GetMatcher();
   matcher->SetAllowReflection(options.AllowReflection);
   matcher->SetRefinePose(options.Refine != "none");
   matcher->SetRefineTranslation(options.Refine == "rigid");
@@ -435,33 +337,27 @@ int RunMatrix(const MatrixOptions& options)
   matcher->SetPoseCriterion(options.PoseCriterion == "nve"
                               ? vtkShapeSimDescriptorMatcher::VolumeError
                               : vtkShapeSimDescriptorMatcher::SymmetricDifference);
-  // Rows r, r + P, ... on rank r; rank 0 gathers them.
-  const auto scoring = Clock::now();
-  const size_t n = files.size();
-  const std::vector<size_t> rows = mpi::MyShare(n);
-  std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> rowShapes;
-  for (size_t i : rows)
+  matrix->SetController(mpi::Controller());
+  vtkNew<vtkStringArray> names;
+  for (size_t i = 0; i < n; ++i)
   {
-    rowShapes.push_back(shapes[i]);
+    matrix->AddInputData(descriptors[i]);
+    names->InsertNextValue(files[i]);
   }
-  ProgressBar progress(options.Common, "scoring", rows.size());
-  const auto results = ScoreAll(matcher, rowShapes, shapes, &progress);
+  matrix->SetNames(names);
+  ProgressBar progress(
+    options.Common, "scoring", static_cast<size_t>(matrix->GetNumberOfLocalRows()));
+  progress.Follow(matrix);
+  mpi::Collectively([&] { RunAlgorithm(matrix); });
   progress.Done();
-  std::vector<double> mine(rows.size() * n);
-  for (size_t i = 0; i < mine.size(); ++i)
-  {
-    mine[i] = results[i].NVE;
-  }
+  vtkTable* table = matrix->GetOutput();
   std::vector<double> scores(n * n);
-  const std::vector<std::string> parts = mpi::Gather(
-    std::string(reinterpret_cast<const char*>(mine.data()), mine.size() * sizeof(double)));
-  for (size_t rank = 0; rank < parts.size(); ++rank)
+  for (size_t j = 0; j < n; ++j)
   {
-    const double* values = reinterpret_cast<const double*>(parts[rank].data());
-    size_t row = 0;
-    for (size_t i = rank; i < n; i += parts.size(), ++row)
+    vtkDataArray* column = vtkDataArray::SafeDownCast(table->GetColumn(static_cast<vtkIdType>(j)));
+    for (size_t i = 0; i < n; ++i)
     {
-      std::copy(values + row * n, values + (row + 1) * n, scores.begin() + i * n);
+      scores[i * n + j] = column->GetTuple1(static_cast<vtkIdType>(i));
     }
   }
   const double scoreSeconds = SecondsSince(scoring);
@@ -588,23 +484,14 @@ int RunMatrix(const MatrixOptions& options)
       }
       if (!picture.empty() && picture != "none")
       {
-        vtkNew<vtkTable> table;
-        for (size_t j = 0; j < n; ++j)
-        {
-          vtkNew<vtkDoubleArray> column;
-          column->SetName(files[j].c_str());
-          column->SetNumberOfValues(static_cast<vtkIdType>(n));
-          for (size_t i = 0; i < n; ++i)
-            column->SetValue(static_cast<vtkIdType>(i), scores[i * n + j]);
-          table->AddColumn(column);
-        }
-        vtkNew<vtkStringArray> names;
+        vtkNew<vtkStringArray> shortNames;
         for (const std::string& file : files)
-          names->InsertNextValue(std::filesystem::path(file).parent_path().filename().string() +
-                                 "/" + std::filesystem::path(file).stem().string());
+          shortNames->InsertNextValue(
+            std::filesystem::path(file).parent_path().filename().string() + "/" +
+            std::filesystem::path(file).stem().string());
         vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
         heatMap->SetInputData(table);
-        heatMap->SetNames(names);
+        heatMap->SetNames(shortNames);
         vtkNew<vtkIntArray> groupArray;
         if (!groups.empty())
         {

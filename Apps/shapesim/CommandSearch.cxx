@@ -3,30 +3,30 @@
 // costs the flips as index permutations, a refinement on a voxel sample and
 // one histogram pass, entries scored in parallel. Several index files (or a
 // sharded index) are one collection; under mpirun each rank scores its
-// shards and rank 0 merges the per-rank top k (MpiSupport.h).
+// shards and the per-rank top k are merged (vtkShapeSimIndexSearch).
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
 #include "vtkMatrix4x4.h"
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimContactSheet.h"
+#include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimErrorObserver.h"
-#include "vtkShapeSimIndexScan.h"
-#include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimIndexSearch.h"
+#include "vtkShapeSimShardedIndex.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
 
-#include <algorithm>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
-#include <numeric>
 #include <sstream>
-#include <type_traits>
 
 namespace shapesim
 {
@@ -44,61 +44,10 @@ struct SearchOptions
   std::string Refine = "rigid";
 };
 
-// One scored entry: the ranking is by NVE, ties by position in the
-// concatenation of the index files (what one process's stable sort gives),
-// so merging per-rank lists reproduces a single process exactly.
-struct Candidate
+// The column `name` of the results as a number.
+double Value(vtkTable* results, const char* name, vtkIdType row)
 {
-  vtkShapeSimDescriptorMatcher::Result Result;
-  unsigned long long Shard = 0;
-  unsigned long long Entry = 0;
-  std::string Path;
-};
-static_assert(std::is_trivially_copyable<vtkShapeSimDescriptorMatcher::Result>::value,
-  "results travel between ranks as bytes");
-
-bool Before(const Candidate& a, const Candidate& b)
-{
-  if (a.Result.NVE != b.Result.NVE)
-  {
-    return a.Result.NVE < b.Result.NVE;
-  }
-  return a.Shard != b.Shard ? a.Shard < b.Shard : a.Entry < b.Entry;
-}
-
-std::string Pack(const std::vector<Candidate>& candidates)
-{
-  std::string bytes;
-  for (const Candidate& c : candidates)
-  {
-    const unsigned long long size = c.Path.size();
-    bytes.append(reinterpret_cast<const char*>(&c.Result), sizeof(c.Result));
-    bytes.append(reinterpret_cast<const char*>(&c.Shard), sizeof(c.Shard));
-    bytes.append(reinterpret_cast<const char*>(&c.Entry), sizeof(c.Entry));
-    bytes.append(reinterpret_cast<const char*>(&size), sizeof(size));
-    bytes.append(c.Path);
-  }
-  return bytes;
-}
-
-void Unpack(const std::string& bytes, std::vector<Candidate>& candidates)
-{
-  for (size_t at = 0; at < bytes.size();)
-  {
-    Candidate c;
-    unsigned long long size = 0;
-    std::memcpy(&c.Result, bytes.data() + at, sizeof(c.Result));
-    at += sizeof(c.Result);
-    std::memcpy(&c.Shard, bytes.data() + at, sizeof(c.Shard));
-    at += sizeof(c.Shard);
-    std::memcpy(&c.Entry, bytes.data() + at, sizeof(c.Entry));
-    at += sizeof(c.Entry);
-    std::memcpy(&size, bytes.data() + at, sizeof(size));
-    at += sizeof(size);
-    c.Path = bytes.substr(at, static_cast<size_t>(size));
-    at += static_cast<size_t>(size);
-    candidates.push_back(std::move(c));
-  }
+  return vtkDataArray::SafeDownCast(results->GetColumnByName(name))->GetTuple1(row);
 }
 
 int RunSearch(const SearchOptions& options, CLI::App* sub)
@@ -106,41 +55,19 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   const auto start = Clock::now();
   // Several index files are shards of one collection. Every rank opens all
   // of them (their meta only) so all agree on the lattice; under mpirun
-  // rank r then reads shards r, r + P, ... and scores their entries.
-  std::vector<std::string> indexFiles;
-  std::vector<vtkSmartPointer<vtkShapeSimShapeIndex>> indexes;
-  int resolution = 0, bins = 0;
+  // rank r then scans shards r, r + P, ... (vtkShapeSimIndexSearch).
+  vtkNew<vtkShapeSimShardedIndex> index;
+  for (const std::string& name : options.Indexes)
+  {
+    index->AddFileName(name.c_str());
+  }
+  index->SetRequiredResolution(sub->count("--resolution") ? options.Resolution : 0);
   mpi::Collectively(
     [&]
     {
-      indexFiles = ExpandIndexFiles(options.Indexes);
-      for (const std::string& file : indexFiles)
+      if (!index->OpenForReading())
       {
-        auto index = vtkSmartPointer<vtkShapeSimShapeIndex>::New();
-        if (!index->Open(file, false))
-        {
-          throw InputError(file, index->GetErrorMessage());
-        }
-        if (indexes.empty())
-        {
-          resolution = index->GetResolution();
-          bins = index->GetNumberOfBins();
-          if (sub->count("--resolution") && options.Resolution != resolution)
-          {
-            throw InputError(file,
-              "index was built at resolution " + std::to_string(resolution) + ", not " +
-                std::to_string(options.Resolution));
-          }
-        }
-        else if (index->GetResolution() != resolution || index->GetNumberOfBins() != bins)
-        {
-          throw InputError(file,
-            "built at resolution " + std::to_string(index->GetResolution()) + " with " +
-              std::to_string(index->GetNumberOfBins()) + " bins, unlike " + indexFiles[0] + " (" +
-              std::to_string(resolution) + ", " + std::to_string(bins) +
-              "): shards of one search must share the lattice");
-        }
-        indexes.push_back(index);
+        throw InputError(std::string(), index->GetErrorMessage());
       }
       if (!options.OutputDirectory.empty() && std::filesystem::exists(options.OutputDirectory) &&
           !std::filesystem::is_empty(options.OutputDirectory))
@@ -154,70 +81,30 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
         CheckOutputFolder(options.OutputDirectory);
       }
     });
-
+  const int resolution = index->GetResolution();
   const double openSeconds = SecondsSince(start);
 
   // The query is described once: under mpirun every rank computes a piece
   // of it and all join the pieces (the same bytes as one process).
   const auto describing = Clock::now();
-  const Described query = DescribeMeshOnAllRanks(options.Query, resolution, bins);
+  const Described query =
+    DescribeMeshOnAllRanks(options.Query, resolution, index->GetNumberOfBins());
   const double querySeconds = SecondsSince(describing);
 
-  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
-  matcher->SetAllowReflection(options.AllowReflection);
-  matcher->SetRefinePose(options.Refine != "none");
-  matcher->SetRefineTranslation(options.Refine == "rigid");
-
-  // Each rank streams its shards: entries are decoded a batch at a time into
-  // per-thread buffers and scored at once (vtkShapeSimIndexScan), so memory
-  // does not grow with the index.
+  // Every entry scored, batch by batch; the per-rank top k merged.
   const auto scoring = Clock::now();
-  std::vector<Candidate> mine;
-  long long shardAt = 0;
-  mpi::Collectively(
-    [&]
-    {
-      vtkNew<vtkShapeSimIndexScan> scan;
-      std::vector<vtkShapeSimIndexScan::Hit> hits;
-      for (size_t s : mpi::MyShare(indexFiles.size()))
-      {
-        shardAt = static_cast<long long>(s);
-        if (!scan->Scan(indexes[s], matcher, *query.Shape, hits))
-        {
-          throw InputError(indexFiles[s], scan->GetErrorMessage());
-        }
-        for (size_t e = 0; e < hits.size(); ++e)
-        {
-          Candidate candidate;
-          candidate.Shard = s;
-          candidate.Entry = e;
-          candidate.Path = hits[e].Path;
-          candidate.Result = hits[e].Result;
-          mine.push_back(std::move(candidate));
-        }
-      }
-    },
-    &shardAt);
-  size_t total = 0;
-  for (const std::string& count : mpi::AllGather(std::to_string(mine.size())))
-  {
-    total += std::stoull(count);
-  }
-  if (total == 0)
-  {
-    throw InputError(options.Indexes.front(), "index has no shapes");
-  }
-  const size_t k = std::min(total, static_cast<size_t>(std::max(1, options.K)));
-  // Each rank's top k, merged on rank 0.
-  std::stable_sort(mine.begin(), mine.end(), Before);
-  mine.resize(std::min(mine.size(), k));
-  std::vector<Candidate> ranked;
-  for (const std::string& part : mpi::Gather(Pack(mine)))
-  {
-    Unpack(part, ranked);
-  }
-  std::stable_sort(ranked.begin(), ranked.end(), Before);
-  ranked.resize(std::min(ranked.size(), k));
+  vtkNew<vtkShapeSimIndexSearch> search;
+  search->SetIndex(index);
+  search->SetController(mpi::Controller());
+  search->SetNumberOfResults(options.K);
+  search->GetMatcher()->SetAllowReflection(options.AllowReflection);
+  search->GetMatcher()->SetRefinePose(options.Refine != "none");
+  search->GetMatcher()->SetRefineTranslation(options.Refine == "rigid");
+  search->SetInputData(query.Descriptor);
+  mpi::Collectively([&] { RunAlgorithm(search); });
+  vtkTable* results = search->GetOutput();
+  const size_t total = static_cast<size_t>(
+    vtkDataArray::SafeDownCast(results->GetFieldData()->GetArray("NumberOfEntries"))->GetTuple1(0));
   const double scoreSeconds = SecondsSince(scoring);
   // Rank 0 reports and writes; the others wait for it, so all exit alike.
   mpi::Collectively(
@@ -227,19 +114,25 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
       {
         return;
       }
+      auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
+      auto* transforms = vtkDataArray::SafeDownCast(results->GetColumnByName("transform"));
       nlohmann::json list = nlohmann::json::array();
-      for (size_t r = 0; r < ranked.size(); ++r)
+      for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
       {
-        const auto& result = ranked[r].Result;
-        list.push_back({ { "file", ranked[r].Path },
-          { "nve", result.NVE },
-          { "nve_ab", result.NVEAB },
-          { "nve_ba", result.NVEBA },
+        list.push_back({ { "file", paths->GetValue(r) },
+          { "nve", Value(results, "nve", r) },
+          { "nve_ab", Value(results, "nve_ab", r) },
+          { "nve_ba", Value(results, "nve_ba", r) },
           { "rank", r + 1 },
-          { "symmetric_difference", result.SymmetricDifference },
-          { "scale", result.Scale },
-          { "reflected", result.Reflected },
-          { "transform", MatrixJson(result.Transform) } });
+          { "symmetric_difference", Value(results, "symmetric_difference", r) },
+          { "scale", Value(results, "scale", r) },
+          { "reflected", Value(results, "reflected", r) != 0 },
+          { "transform", MatrixJson(transforms->GetTuple(r)) } });
+      }
+      std::vector<std::string> indexFiles;
+      for (int s = 0; s < index->GetNumberOfShards(); ++s)
+      {
+        indexFiles.emplace_back(index->GetShardFileName(s));
       }
       nlohmann::json report;
       report["query"] = options.Query;
@@ -250,7 +143,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
         report["shards"] = indexFiles;
       }
       report["entries"] = total;
-      report["k"] = k;
+      report["k"] = results->GetNumberOfRows();
       report["resolution"] = resolution;
       report["allow_reflection"] = options.AllowReflection;
       report["results"] = list;
@@ -293,9 +186,9 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
             .c_str());
         nlohmann::json missing = nlohmann::json::array();
         int tile = 1;
-        for (size_t r = 0; r < ranked.size(); ++r)
+        for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
         {
-          const std::string& file = ranked[r].Path;
+          const std::string file = paths->GetValue(r);
           vtkSmartPointer<vtkPolyData> surface;
           try
           {
@@ -308,7 +201,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
             continue;
           }
           vtkNew<vtkMatrix4x4> toQuery;
-          toQuery->DeepCopy(ranked[r].Result.Transform);
+          toQuery->DeepCopy(transforms->GetTuple(r));
           toQuery->Invert();
           vtkNew<vtkTransform> transform;
           transform->SetMatrix(toQuery);
@@ -321,7 +214,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
                                    fs::path(file).filename().string();
           sheet->SetCaption(tile++,
             vtkShapeSimContactSheet::ResultCaption(
-              static_cast<int>(r + 1), name, ranked[r].Result.NVE)
+              static_cast<int>(r + 1), name, Value(results, "nve", r))
               .c_str());
         }
         sheet->SetTitle(("search: " + fs::path(options.Query).filename().string() + " in " +

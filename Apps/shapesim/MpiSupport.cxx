@@ -2,7 +2,10 @@
 
 #include "ShapeSimApp.h"
 
+#include "vtkCharArray.h"
 #include "vtkImageData.h"
+#include "vtkMultiProcessController.h"
+#include "vtkMultiProcessStream.h"
 #include "vtkNew.h"
 #include "vtkSMPTools.h"
 #include "vtkXMLImageDataReader.h"
@@ -24,6 +27,8 @@
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 #include <sched.h>
+
+#include "vtkMPIController.h"
 #endif
 
 namespace shapesim
@@ -87,6 +92,7 @@ struct State
   // The exit handshake has a communicator of its own, so it can never be
   // matched against a collective another rank is still waiting in.
   MPI_Comm ExitComm = MPI_COMM_NULL;
+  vtkSmartPointer<vtkMPIController> Controller;
 #endif
 };
 
@@ -127,21 +133,6 @@ enum FailureKind : long long
 };
 
 #ifdef SHAPESIM_HAVE_MPI
-constexpr int ChunkBytes = 1 << 30; // MPI counts are int
-
-void BroadcastBytes(std::string& bytes, int root)
-{
-  unsigned long long size = bytes.size();
-  MPI_Bcast(&size, 1, MPI_UNSIGNED_LONG_LONG, root, MPI_COMM_WORLD);
-  bytes.resize(static_cast<size_t>(size));
-  for (unsigned long long done = 0; done < size;)
-  {
-    const int count = static_cast<int>(std::min<unsigned long long>(ChunkBytes, size - done));
-    MPI_Bcast(&bytes[static_cast<size_t>(done)], count, MPI_BYTE, root, MPI_COMM_WORLD);
-    done += static_cast<unsigned long long>(count);
-  }
-}
-
 // Threads per rank for vtkSMPTools: the cores this process is bound to, or,
 // unbound, this node's cores shared among its ranks (so `mpirun -np 2` on
 // two cores runs two threads, not four). VTK_SMP_MAX_THREADS overrides.
@@ -194,6 +185,8 @@ bool Initialize(int* argc, char*** argv)
   MPI_Comm_rank(MPI_COMM_WORLD, &state.Rank);
   MPI_Comm_size(MPI_COMM_WORLD, &state.Size);
   MPI_Comm_dup(MPI_COMM_WORLD, &state.ExitComm);
+  state.Controller = vtkSmartPointer<vtkMPIController>::New();
+  state.Controller->Initialize(argc, argv, 1);
   ChooseThreads();
   if (state.Rank != 0)
   {
@@ -277,6 +270,8 @@ int Finalize(int exitCode)
     release();
   }
   MPI_Comm_free(&state.ExitComm);
+  state.Controller->Finalize(1);
+  state.Controller = nullptr;
   MPI_Finalize();
   state.Active = false;
   return *std::max_element(codes.begin(), codes.end());
@@ -302,100 +297,124 @@ int Size()
 
 void Barrier()
 {
-#ifdef SHAPESIM_HAVE_MPI
-  if (Active())
+  if (vtkMultiProcessController* controller = Controller())
   {
-    MPI_Barrier(MPI_COMM_WORLD);
+    controller->Barrier();
+  }
+}
+
+vtkMultiProcessController* Controller()
+{
+#ifdef SHAPESIM_HAVE_MPI
+  if (Active() && Size() > 1)
+  {
+    return Global().Controller;
   }
 #endif
+  return nullptr;
+}
+
+// Strings travel as vtkMultiProcessStream (VTK::ParallelMPI's framing).
+namespace
+{
+std::vector<std::string> Exchange(const std::string& mine, bool everyRank)
+{
+  vtkMultiProcessController* controller = Controller();
+  if (!controller)
+  {
+    return { mine };
+  }
+  vtkMultiProcessStream stream;
+  stream << mine;
+  std::vector<vtkMultiProcessStream> parts;
+  if (everyRank)
+  {
+    controller->AllGather(stream, parts);
+  }
+  else
+  {
+    controller->Gather(stream, parts, 0);
+  }
+  std::vector<std::string> all(parts.size());
+  for (size_t r = 0; r < parts.size(); ++r)
+  {
+    parts[r] >> all[r];
+  }
+  return all;
+}
 }
 
 std::vector<std::string> AllGather(const std::string& mine)
 {
-  std::vector<std::string> all(static_cast<size_t>(Size()));
-  if (!Active())
-  {
-    all[0] = mine;
-    return all;
-  }
-#ifdef SHAPESIM_HAVE_MPI
-  // One broadcast per rank: sizes are not bounded by int, unlike Allgatherv.
-  for (int root = 0; root < Size(); ++root)
-  {
-    if (root == Rank())
-    {
-      all[static_cast<size_t>(root)] = mine;
-    }
-    BroadcastBytes(all[static_cast<size_t>(root)], root);
-  }
-#endif
-  return all;
+  return Exchange(mine, true);
 }
 
 std::vector<std::string> Gather(const std::string& mine)
 {
-  if (!Active())
-  {
-    return { mine };
-  }
-  std::vector<std::string> all;
-#ifdef SHAPESIM_HAVE_MPI
-  constexpr int sizeTag = 7301, dataTag = 7302;
-  if (Rank() == 0)
-  {
-    all.resize(static_cast<size_t>(Size()));
-    all[0] = mine;
-    for (int source = 1; source < Size(); ++source)
-    {
-      unsigned long long size = 0;
-      MPI_Recv(
-        &size, 1, MPI_UNSIGNED_LONG_LONG, source, sizeTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      std::string& bytes = all[static_cast<size_t>(source)];
-      bytes.resize(static_cast<size_t>(size));
-      for (unsigned long long done = 0; done < size;)
-      {
-        const int count = static_cast<int>(std::min<unsigned long long>(ChunkBytes, size - done));
-        MPI_Recv(&bytes[static_cast<size_t>(done)],
-          count,
-          MPI_BYTE,
-          source,
-          dataTag,
-          MPI_COMM_WORLD,
-          MPI_STATUS_IGNORE);
-        done += static_cast<unsigned long long>(count);
-      }
-    }
-  }
-  else
-  {
-    unsigned long long size = mine.size();
-    MPI_Send(&size, 1, MPI_UNSIGNED_LONG_LONG, 0, sizeTag, MPI_COMM_WORLD);
-    for (unsigned long long done = 0; done < size;)
-    {
-      const int count = static_cast<int>(std::min<unsigned long long>(ChunkBytes, size - done));
-      MPI_Send(mine.data() + done, count, MPI_BYTE, 0, dataTag, MPI_COMM_WORLD);
-      done += static_cast<unsigned long long>(count);
-    }
-  }
-#endif
-  return all;
+  return Exchange(mine, false);
 }
 
-std::string Broadcast(const std::string& fromRoot)
+std::string Broadcast(const std::string& fromRoot, int root)
 {
-  std::string bytes = fromRoot;
-#ifdef SHAPESIM_HAVE_MPI
-  if (Active())
+  vtkMultiProcessController* controller = Controller();
+  if (!controller)
   {
-    BroadcastBytes(bytes, 0);
+    return fromRoot;
   }
-#endif
-  return bytes;
+  vtkMultiProcessStream stream;
+  stream << fromRoot;
+  controller->Broadcast(stream, root);
+  std::string text;
+  stream >> text;
+  return text;
+}
+
+vtkSmartPointer<vtkImageData> BroadcastImage(vtkImageData* image, int root)
+{
+  vtkMultiProcessController* controller = Controller();
+  if (!controller)
+  {
+    return image;
+  }
+  // The XML bytes (binary, LZ4: every value as it is) in one array.
+  vtkNew<vtkCharArray> bytes;
+  if (controller->GetLocalProcessId() == root)
+  {
+    vtkNew<vtkXMLImageDataWriter> writer;
+    writer->SetInputData(image);
+    writer->SetWriteToOutputString(true);
+    writer->SetDataModeToBinary();
+    writer->SetCompressorTypeToLZ4();
+    writer->SetHeaderTypeToUInt64();
+    const bool written = writer->Write() != 0;
+    const std::string text = written ? writer->GetOutputString() : std::string();
+    bytes->SetNumberOfValues(static_cast<vtkIdType>(text.size()));
+    std::copy(text.begin(), text.end(), bytes->GetPointer(0));
+  }
+  controller->Broadcast(bytes, root);
+  if (controller->GetLocalProcessId() == root)
+  {
+    return image;
+  }
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetReadFromInputString(true);
+  reader->SetInputString(
+    std::string(bytes->GetPointer(0), static_cast<size_t>(bytes->GetNumberOfValues())));
+  reader->Update();
+  vtkImageData* output = reader->GetOutput();
+  if (bytes->GetNumberOfValues() == 0 || reader->GetErrorCode() != 0 || !output ||
+      output->GetNumberOfPoints() == 0)
+  {
+    throw InternalError("cannot read the descriptor sent by rank " + std::to_string(root));
+  }
+  vtkSmartPointer<vtkImageData> received = output;
+  return received;
 }
 
 void Collectively(const std::function<void()>& step, const long long* order)
 {
-  if (!Active())
+  vtkMultiProcessController* controller = Controller();
+  if (!controller)
   {
     step();
     return;
@@ -431,10 +450,9 @@ void Collectively(const std::function<void()>& step, const long long* order)
     kind = Internal;
     message = "unknown failure";
   }
-#ifdef SHAPESIM_HAVE_MPI
-  const long long mine[2] = { kind, kind != NoFailure && order ? *order : 0 };
+  long long mine[2] = { kind, kind != NoFailure && order ? *order : 0 };
   std::vector<long long> all(2 * static_cast<size_t>(Size()));
-  MPI_Allgather(mine, 2, MPI_LONG_LONG, all.data(), 2, MPI_LONG_LONG, MPI_COMM_WORLD);
+  controller->AllGather(mine, all.data(), 2);
   int first = -1;
   for (int r = 0; r < Size(); ++r)
   {
@@ -447,7 +465,7 @@ void Collectively(const std::function<void()>& step, const long long* order)
   {
     return;
   }
-  BroadcastBytes(message, first);
+  message = Broadcast(message, first);
   Global().FailureAgreed = true;
   switch (all[2 * first])
   {
@@ -460,10 +478,6 @@ void Collectively(const std::function<void()>& step, const long long* order)
     default:
       throw InternalError(message);
   }
-#else
-  (void)order;
-  (void)kind;
-#endif
 }
 
 std::vector<size_t> MyShare(size_t n)
@@ -497,34 +511,5 @@ std::vector<int> DealByCost(const std::vector<double>& costs)
   return owner;
 }
 
-std::string SerializeImage(vtkImageData* image)
-{
-  vtkNew<vtkXMLImageDataWriter> writer;
-  writer->SetInputData(image);
-  writer->SetWriteToOutputString(true);
-  writer->SetDataModeToBinary();
-  writer->SetCompressorTypeToLZ4();
-  writer->SetHeaderTypeToUInt64();
-  if (!writer->Write())
-  {
-    throw InternalError("cannot serialise a descriptor for the other ranks");
-  }
-  return writer->GetOutputString();
-}
-
-vtkSmartPointer<vtkImageData> DeserializeImage(const std::string& bytes)
-{
-  vtkNew<vtkXMLImageDataReader> reader;
-  reader->SetReadFromInputString(true);
-  reader->SetInputString(bytes);
-  reader->Update();
-  vtkImageData* output = reader->GetOutput();
-  if (reader->GetErrorCode() != 0 || !output || output->GetNumberOfPoints() == 0)
-  {
-    return nullptr;
-  }
-  vtkSmartPointer<vtkImageData> image = output;
-  return image;
-}
 }
 }

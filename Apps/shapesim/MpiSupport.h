@@ -27,6 +27,7 @@
 #include <vector>
 
 class vtkImageData;
+class vtkMultiProcessController;
 
 namespace shapesim
 {
@@ -57,12 +58,20 @@ inline bool IsRoot()
 
 void Barrier();
 
+// The job as a VTK controller (a vtkMPIController on MPI_COMM_WORLD) for the
+// collection algorithms' SetController and the calls below; null without MPI
+// or for one rank, so that they run serially.
+vtkMultiProcessController* Controller();
+
 // Every rank's string, in rank order, on every rank.
 std::vector<std::string> AllGather(const std::string& mine);
 // Every rank's string, in rank order, on rank 0; empty on the others.
 std::vector<std::string> Gather(const std::string& mine);
-// Rank 0's string on every rank.
-std::string Broadcast(const std::string& fromRoot);
+// Rank `root`'s string on every rank.
+std::string Broadcast(const std::string& fromRoot, int root = 0);
+// Rank `root`'s image (a descriptor: every value as it is, field data
+// included) on every rank. Throws InternalError when it cannot be read.
+vtkSmartPointer<vtkImageData> BroadcastImage(vtkImageData* image, int root);
 
 // Runs `step` on this rank, then agrees on failures with every other rank:
 // when any step threw, every rank throws the failure with the smallest
@@ -82,10 +91,6 @@ std::vector<size_t> MyShare(size_t n);
 // The same on every rank for the same costs.
 std::vector<int> DealByCost(const std::vector<double>& costs);
 
-// A descriptor (or any image) as bytes and back: XML, binary, compressed;
-// field data included. Null from Deserialize for bytes that are not one.
-std::string SerializeImage(vtkImageData* image);
-vtkSmartPointer<vtkImageData> DeserializeImage(const std::string& bytes);
 }
 }
 

@@ -10,6 +10,11 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimDescriptorMatcher
     vtkShapeSimShapeIndex
     vtkShapeSimIndexScan
+    vtkShapeSimShardedIndex
+    vtkShapeSimCollectionAlgorithm
+    vtkShapeSimIndexSearch
+    vtkShapeSimScoreMatrix
+    vtkShapeSimCollectionLabels
     vtkShapeSimRetrievalMetrics
     vtkShapeSimShapeGrouping
     vtkShapeSimCollectionValidator)

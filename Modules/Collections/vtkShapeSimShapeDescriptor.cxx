@@ -4,6 +4,7 @@
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimSignedDistanceField.h"
 
 #include "vtkDoubleArray.h"
@@ -14,6 +15,8 @@
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
 #include "vtkMatrix4x4.h"
+#include "vtkMultiProcessController.h"
+#include "vtkMultiProcessStream.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -25,8 +28,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <sstream>
+#include <vector>
 
 vtkStandardNewMacro(vtkShapeSimShapeDescriptor);
+vtkCxxSetObjectMacro(vtkShapeSimShapeDescriptor, Controller, vtkMultiProcessController);
 
 namespace
 {
@@ -44,7 +50,10 @@ vtkShapeSimShapeDescriptor::vtkShapeSimShapeDescriptor()
 {
 }
 
-vtkShapeSimShapeDescriptor::~vtkShapeSimShapeDescriptor() = default;
+vtkShapeSimShapeDescriptor::~vtkShapeSimShapeDescriptor()
+{
+  this->SetController(nullptr);
+}
 
 int vtkShapeSimShapeDescriptor::FillInputPortInformation(int, vtkInformation* info)
 {
@@ -109,11 +118,104 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   this->SetErrorCode(0);
   vtkPolyData* input = vtkPolyData::GetData(inputVector[0]);
   vtkImageData* output = vtkImageData::GetData(outputVector);
+  const int size = this->Controller ? this->Controller->GetNumberOfProcesses() : 1;
+  unsigned long code = 0;
+  std::string message;
+  int ok = 0;
+  if (size <= 1)
+  {
+    ok = this->DescribePiece(input, output, this->Piece, this->NumberOfPieces, code, message);
+  }
+  else
+  {
+    // Every process learns whether any failed before the pieces travel.
+    ok = this->DescribePiece(
+      input, output, this->Controller->GetLocalProcessId(), size, code, message);
+    vtkMultiProcessStream mine;
+    mine << ok << static_cast<unsigned int>(code) << message;
+    std::vector<vtkMultiProcessStream> all;
+    this->Controller->AllGather(mine, all);
+    ok = 1;
+    for (vtkMultiProcessStream& part : all)
+    {
+      int partOk = 0;
+      unsigned int partCode = 0;
+      std::string partMessage;
+      part >> partOk >> partCode >> partMessage;
+      if (!partOk)
+      {
+        ok = 0;
+        code = partCode;
+        message = partMessage;
+        break;
+      }
+    }
+    ok = ok && this->JoinPieces(output, code, message);
+  }
+  if (!ok)
+  {
+    vtkErrorMacro(<< message);
+    this->SetErrorCode(code);
+    return 0;
+  }
+  return 1;
+}
+
+int vtkShapeSimShapeDescriptor::JoinPieces(vtkImageData* output,
+  unsigned long& code,
+  std::string& message)
+{
+  auto* codes = vtkUnsignedCharArray::SafeDownCast(output->GetPointData()->GetArray("ExteriorBin"));
+  int dims[3];
+  output->GetDimensions(dims);
+  const int size = this->Controller->GetNumberOfProcesses();
+  const vtkIdType layer = static_cast<vtkIdType>(dims[0]) * dims[1];
+  std::vector<vtkIdType> lengths(size), offsets(size);
+  for (int p = 0; p < size; ++p)
+  {
+    int first = 0, end = 0;
+    vtkShapeSimExactDistance::PieceLayers(dims[2], p, size, first, end);
+    lengths[p] = layer * (end - first);
+    offsets[p] = layer * first;
+  }
+  // Layers are the slowest index: the pieces in process order are the box.
+  const int rank = this->Controller->GetLocalProcessId();
+  std::vector<unsigned char> piece(
+    codes->GetPointer(offsets[rank]), codes->GetPointer(offsets[rank]) + lengths[rank]);
+  this->Controller->AllGatherV(
+    piece.data(), codes->GetPointer(0), lengths[rank], lengths.data(), offsets.data());
+  codes->Modified();
+  const unsigned char* c = codes->GetPointer(0);
+  const auto occupied = std::count(c, c + codes->GetNumberOfValues(), InsideCode);
+  output->GetFieldData()
+    ->GetArray("OccupiedVoxels")
+    ->SetComponent(0, 0, static_cast<double>(occupied));
+  if (occupied == 0)
+  {
+    code = vtkShapeSimErrorCode::BadInput;
+    message = "the shape occupies no voxel of the lattice at resolution " +
+              std::to_string(this->Resolution);
+    return 0;
+  }
+  return 1;
+}
+
+int vtkShapeSimShapeDescriptor::DescribePiece(vtkPolyData* input,
+  vtkImageData* output,
+  int piece,
+  int pieces,
+  unsigned long& code,
+  std::string& message)
+{
+  const auto fail = [&](unsigned long failure, const std::string& text)
+  {
+    code = failure;
+    message = text;
+    return 0;
+  };
   if (!input || input->GetNumberOfPolys() == 0)
   {
-    vtkErrorMacro("the surface has no polygons");
-    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    return 0;
+    return fail(vtkShapeSimErrorCode::BadInput, "the surface has no polygons");
   }
 
   vtkNew<vtkPolyData> copy;
@@ -125,9 +227,7 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   pose->Update();
   if (pose->GetErrorCode() != 0)
   {
-    vtkErrorMacro(<< errors->GetFirstError());
-    this->SetErrorCode(pose->GetErrorCode());
-    return 0;
+    return fail(pose->GetErrorCode(), errors->GetFirstError());
   }
   vtkPolyData* canonical = pose->GetOutput();
 
@@ -147,11 +247,10 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   }
   if (points > this->MaximumNumberOfPoints)
   {
-    vtkErrorMacro("a descriptor at resolution "
-                  << this->Resolution << " needs " << points
-                  << " voxels, more than this machine's memory allows");
-    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    return 0;
+    std::ostringstream text;
+    text << "a descriptor at resolution " << this->Resolution << " needs " << points
+         << " voxels, more than this machine's memory allows";
+    return fail(vtkShapeSimErrorCode::BadInput, text.str());
   }
 
   vtkNew<vtkImageData> grid;
@@ -166,8 +265,8 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   // distances are left uncomputed, which saves the costliest queries (those
   // far from the surface, where many triangles are about as near).
   field->SetMaximumDistance(1.0 + 1.0 / this->NumberOfBins);
-  field->SetPiece(this->Piece);
-  field->SetNumberOfPieces(this->NumberOfPieces);
+  field->SetPiece(piece);
+  field->SetNumberOfPieces(pieces);
   field->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
   errors->Clear();
   errors->ObserveErrorsOf(field);
@@ -176,19 +275,17 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   field->Update();
   if (field->GetErrorCode() != 0 || errors->HasErrors())
   {
-    vtkErrorMacro(<< errors->GetFirstError());
-    this->SetErrorCode(field->GetErrorCode()
-                         ? field->GetErrorCode()
-                         : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure));
-    return 0;
+    return fail(field->GetErrorCode()
+                  ? field->GetErrorCode()
+                  : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure),
+      errors->GetFirstError());
   }
   auto* distances =
     vtkFloatArray::SafeDownCast(field->GetOutput()->GetPointData()->GetArray("SignedDistance"));
   if (!distances)
   {
-    vtkErrorMacro("the distance field has no SignedDistance array");
-    this->SetErrorCode(vtkShapeSimErrorCode::InternalFailure);
-    return 0;
+    return fail(
+      vtkShapeSimErrorCode::InternalFailure, "the distance field has no SignedDistance array");
   }
 
   const vtkIdType count = distances->GetNumberOfTuples();
@@ -261,11 +358,11 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
   voxels->SetName("OccupiedVoxels");
   voxels->InsertNextValue(static_cast<double>(occupied.load()));
   fd->AddArray(voxels);
-  if (occupied.load() == 0 && this->NumberOfPieces == 1)
+  if (occupied.load() == 0 && pieces == 1)
   {
-    vtkErrorMacro("the shape occupies no voxel of the lattice at resolution " << this->Resolution);
-    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    return 0;
+    return fail(vtkShapeSimErrorCode::BadInput,
+      "the shape occupies no voxel of the lattice at resolution " +
+        std::to_string(this->Resolution));
   }
   return 1;
 }
@@ -285,4 +382,5 @@ void vtkShapeSimShapeDescriptor::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
   os << indent << "MaximumNumberOfPoints: " << this->MaximumNumberOfPoints << "\n";
   os << indent << "Piece: " << this->Piece << " of " << this->NumberOfPieces << "\n";
+  os << indent << "Controller: " << this->Controller << "\n";
 }

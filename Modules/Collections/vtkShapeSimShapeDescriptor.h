@@ -28,6 +28,12 @@
 #include "ShapeSimCollectionsModule.h"
 #include "vtkImageAlgorithm.h"
 
+#include <string>
+
+class vtkImageData;
+class vtkMultiProcessController;
+class vtkPolyData;
+
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShapeDescriptor : public vtkImageAlgorithm
 {
 public:
@@ -60,6 +66,15 @@ public:
   vtkSetClampMacro(NumberOfPieces, int, 1, VTK_INT_MAX);
   vtkGetMacro(NumberOfPieces, int);
 
+  // With a controller of P > 1 processes (each given the same surface),
+  // process r describes piece r of P and the pieces are joined on every
+  // process: each holds the descriptor one process computes, byte for byte,
+  // in about 1/P of the distance work (Piece and NumberOfPieces are then
+  // not used). A failure on any process is every process's, with the
+  // message of the lowest that failed.
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+
   static constexpr unsigned char InsideCode = 255;
 
 protected:
@@ -77,8 +92,19 @@ protected:
   double MaximumNumberOfPoints;
   int Piece = 0;
   int NumberOfPieces = 1;
+  vtkMultiProcessController* Controller = nullptr;
 
 private:
+  // One piece into `output`; 0 with `code` and `message` on failure.
+  int DescribePiece(vtkPolyData* input,
+    vtkImageData* output,
+    int piece,
+    int pieces,
+    unsigned long& code,
+    std::string& message);
+  // The pieces of every process joined; 0 with `code` and `message`.
+  int JoinPieces(vtkImageData* output, unsigned long& code, std::string& message);
+
   vtkShapeSimShapeDescriptor(const vtkShapeSimShapeDescriptor&) = delete;
   void operator=(const vtkShapeSimShapeDescriptor&) = delete;
 };

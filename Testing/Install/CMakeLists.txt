@@ -18,6 +18,25 @@ set_tests_properties(Install.ConsumerBuild PROPERTIES
 set_tests_properties(Install.ConsumerRun PROPERTIES
   FIXTURES_REQUIRED ShapeSimConsumerBuilt ENVIRONMENT "DISPLAY=")
 
+# A second project: index, search and matrix from C++ with the installed
+# collection modules alone.
+set(collections_build "${CMAKE_BINARY_DIR}/Testing/CollectionsConsumerBuild")
+add_test(NAME Install.CollectionsConsumerConfigure
+  COMMAND "${CMAKE_COMMAND}" -S "${CMAKE_CURRENT_SOURCE_DIR}/CollectionsConsumer"
+    -B "${collections_build}" "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_BUILD_TYPE=Release)
+add_test(NAME Install.CollectionsConsumerBuild
+  COMMAND "${CMAKE_COMMAND}" --build "${collections_build}")
+add_test(NAME Install.CollectionsConsumerRun
+  COMMAND "${collections_build}/shapesim_collections_consumer"
+    "${CMAKE_BINARY_DIR}/Testing/CollectionsConsumerScratch")
+set_tests_properties(Install.CollectionsConsumerConfigure PROPERTIES
+  FIXTURES_REQUIRED ShapeSimInstalled FIXTURES_SETUP ShapeSimCollectionsConsumerConfigured)
+set_tests_properties(Install.CollectionsConsumerBuild PROPERTIES
+  FIXTURES_REQUIRED ShapeSimCollectionsConsumerConfigured
+  FIXTURES_SETUP ShapeSimCollectionsConsumerBuilt)
+set_tests_properties(Install.CollectionsConsumerRun PROPERTIES
+  FIXTURES_REQUIRED ShapeSimCollectionsConsumerBuilt ENVIRONMENT "DISPLAY=")
+
 # The installed Python package, from the prefix alone (no build-tree path).
 if (SHAPESIM_WRAP_PYTHON)
   add_test(NAME Install.PythonImport

@@ -13,6 +13,7 @@ set(shapesim_python_tests
   GLLoadOrder  # z-buffer after `import vtkmodules.vtkRenderingOpenGL2`: clean result or error
   Similarity   # histograms and NVE, the whole comparison, against the CLI
   Collections  # describe, index, search, matrix metrics, against the CLI
+  CollectionAlgorithms # index -> search -> matrix through the collection algorithms, against the CLI
   Visualization) # pictures as vtkImageData
 foreach (name IN LISTS shapesim_python_tests)
   string(TOLOWER "${name}" file)

@@ -59,3 +59,20 @@ class Checks:
     def finish(self):
         print(f"{self.passed} passed, {len(self.failed)} failed", flush=True)
         sys.exit(1 if self.failed else 0)
+
+
+def describe(path, resolution, bins):
+    """The descriptor of a mesh file (vtkShapeSimShapeDescriptor), as an image of its own."""
+    import shapesim
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    loader = shapesim.vtkShapeSimSurfaceLoader()
+    loader.SetFileName(path)
+    descriptor = shapesim.vtkShapeSimShapeDescriptor()
+    descriptor.SetInputConnection(loader.GetOutputPort())
+    descriptor.SetResolution(resolution)
+    descriptor.SetNumberOfBins(bins)
+    descriptor.Update()
+    check(descriptor.GetErrorCode() == 0, f"{path}: described")
+    image = vtkImageData()
+    image.DeepCopy(descriptor.GetOutput())
+    return image

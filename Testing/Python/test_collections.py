@@ -6,11 +6,11 @@ import os
 
 import numpy as np
 from vtkmodules.vtkCommonCore import vtkCommand
-from vtkmodules.vtkCommonDataModel import vtkImageData, vtkTable
+from vtkmodules.vtkCommonDataModel import vtkTable
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import shapesim
-from shapesim_testing import Checks, check, cli, close, output_dir
+from shapesim_testing import Checks, check, cli, close, describe, output_dir
 
 out = output_dir("collections")
 checks = Checks()
@@ -27,21 +27,7 @@ paths = [p for p, _ in shapes]
 labels = [label for _, label in shapes]
 
 
-def describe(path):
-    loader = shapesim.vtkShapeSimSurfaceLoader()
-    loader.SetFileName(path)
-    descriptor = shapesim.vtkShapeSimShapeDescriptor()
-    descriptor.SetInputConnection(loader.GetOutputPort())
-    descriptor.SetResolution(RESOLUTION)
-    descriptor.SetNumberOfBins(BINS)
-    descriptor.Update()
-    check(descriptor.GetErrorCode() == 0, f"{path}: described")
-    image = vtkImageData()
-    image.DeepCopy(descriptor.GetOutput())
-    return image
-
-
-descriptors = [describe(p) for p in paths]
+descriptors = [describe(p, RESOLUTION, BINS) for p in paths]
 matcher = shapesim.vtkShapeSimDescriptorMatcher()
 
 

@@ -1,0 +1,130 @@
+#include "vtkShapeSimCollectionLabels.h"
+
+#include "vtkObjectFactory.h"
+#include "vtkShapeSimShardedIndex.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <vector>
+
+vtkStandardNewMacro(vtkShapeSimCollectionLabels);
+
+struct vtkShapeSimCollectionLabels::Internals
+{
+  std::map<std::string, std::string> LabelOfKey;
+};
+
+namespace
+{
+std::vector<std::string> SplitCsvLine(const std::string& line)
+{
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream stream(line);
+  while (std::getline(stream, field, ','))
+  {
+    while (!field.empty() && (field.back() == '\r' || field.back() == ' '))
+      field.pop_back();
+    fields.push_back(field);
+  }
+  return fields;
+}
+}
+
+vtkShapeSimCollectionLabels::vtkShapeSimCollectionLabels()
+  : Internal(std::make_unique<Internals>())
+{
+  this->SetLabelBy("class");
+}
+
+vtkShapeSimCollectionLabels::~vtkShapeSimCollectionLabels()
+{
+  this->SetLabelBy(nullptr);
+}
+
+int vtkShapeSimCollectionLabels::Fail(const std::string& message)
+{
+  this->ErrorMessage = message;
+  return 0;
+}
+
+int vtkShapeSimCollectionLabels::ReadFile(const char* name)
+{
+  const std::string csv = name ? name : "";
+  this->FileName = csv;
+  this->ErrorMessage.clear();
+  this->Internal->LabelOfKey.clear();
+  std::ifstream in(csv);
+  if (!in)
+  {
+    return this->Fail(csv + ": cannot be read");
+  }
+  std::string line;
+  if (!std::getline(in, line))
+  {
+    return this->Fail(csv + ": is empty; expected a header 'file,...,class'");
+  }
+  const std::vector<std::string> header = SplitCsvLine(line);
+  if (header.empty() || header[0] != "file")
+  {
+    return this->Fail(csv + ": first column must be 'file'");
+  }
+  std::vector<size_t> columns;
+  for (const std::string& column : SplitCsvLine(this->LabelBy ? this->LabelBy : ""))
+  {
+    const auto found = std::find(header.begin(), header.end(), column);
+    if (found == header.end())
+    {
+      return this->Fail(csv + ": has no column '" + column + "' (for --label-by)");
+    }
+    columns.push_back(static_cast<size_t>(found - header.begin()));
+  }
+  const std::filesystem::path folder = std::filesystem::path(csv).parent_path();
+  int lineNumber = 1;
+  while (std::getline(in, line))
+  {
+    ++lineNumber;
+    if (line.empty() || line == "\r")
+      continue;
+    const std::vector<std::string> fields = SplitCsvLine(line);
+    std::string label;
+    for (size_t c : columns)
+    {
+      if (c >= fields.size())
+      {
+        this->Internal->LabelOfKey.clear();
+        return this->Fail(csv + ": line " + std::to_string(lineNumber) + " has too few columns");
+      }
+      label += (label.empty() ? "" : "/") + fields[c];
+    }
+    this->Internal
+      ->LabelOfKey[vtkShapeSimShardedIndex::CanonicalKey((folder / fields[0]).string())] = label;
+  }
+  return 1;
+}
+
+const char* vtkShapeSimCollectionLabels::GetLabel(const char* file) const
+{
+  if (!file)
+  {
+    return nullptr;
+  }
+  const auto found = this->Internal->LabelOfKey.find(vtkShapeSimShardedIndex::CanonicalKey(file));
+  return found == this->Internal->LabelOfKey.end() ? nullptr : found->second.c_str();
+}
+
+int vtkShapeSimCollectionLabels::GetNumberOfLabelledFiles() const
+{
+  return static_cast<int>(this->Internal->LabelOfKey.size());
+}
+
+void vtkShapeSimCollectionLabels::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "LabelBy: " << (this->LabelBy ? this->LabelBy : "(none)") << "\n";
+  os << indent << "FileName: " << this->FileName << "\n";
+  os << indent << "NumberOfLabelledFiles: " << this->GetNumberOfLabelledFiles() << "\n";
+}

@@ -1,0 +1,67 @@
+// The K entries of an index most like a query: input port 0 is the query's
+// descriptor (vtkShapeSimShapeDescriptor's output on the index's lattice),
+// Index the collection (a vtkShapeSimShardedIndex, opened for reading here
+// unless it is open already), and the output a vtkTable of the top K in
+// order, one row per result:
+//   "rank" (1, 2, ...), "path", "key" (strings), "nve", "nve_ab", "nve_ba",
+//   "symmetric_difference", "scale", "reflected", "candidates_tried",
+//   "transform" (16 components, query input -> entry input, row-major; the
+//   columns of vtkShapeSimDescriptorMatcher::CompareDescriptors), "shard"
+//   and "entry" (where it is stored: shard, position in the shard),
+// and the field data array "NumberOfEntries" (entries scored, all shards).
+//
+// Every entry is scored (vtkShapeSimIndexScan: batches decoded into one
+// buffer per thread); the ranking is by NVE, ties by (shard, entry), the
+// order of one stable sort over the concatenated shards. With a Controller
+// of P > 1 processes (each given the same query and index names), process r
+// scans shards r, r + P, ... and the per-process top K are merged on every
+// process: the same table one process makes. A shard that cannot be read
+// fails every process with the message of the first such shard.
+// ProgressEvent: the fraction of this process's entries scanned.
+// Errors: a VTK error, error code vtkShapeSimErrorCode::BadInput, empty output.
+#ifndef vtkShapeSimIndexSearch_h
+#define vtkShapeSimIndexSearch_h
+
+#include "ShapeSimCollectionsModule.h"
+#include "vtkShapeSimCollectionAlgorithm.h"
+
+class vtkShapeSimShardedIndex;
+
+class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimIndexSearch : public vtkShapeSimCollectionAlgorithm
+{
+public:
+  static vtkShapeSimIndexSearch* New();
+  vtkTypeMacro(vtkShapeSimIndexSearch, vtkShapeSimCollectionAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  virtual void SetIndex(vtkShapeSimShardedIndex*);
+  vtkGetObjectMacro(Index, vtkShapeSimShardedIndex);
+
+  // Results wanted (default 10; fewer when the index has fewer entries).
+  vtkSetClampMacro(NumberOfResults, int, 1, VTK_INT_MAX);
+  vtkGetMacro(NumberOfResults, int);
+
+  // Entries decoded and scored per batch (default 64).
+  vtkSetClampMacro(BatchSize, int, 1, 1 << 20);
+  vtkGetMacro(BatchSize, int);
+
+  vtkMTimeType GetMTime() override;
+
+protected:
+  vtkShapeSimIndexSearch();
+  ~vtkShapeSimIndexSearch() override;
+
+  int RequestData(vtkInformation* request,
+    vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
+
+  vtkShapeSimShardedIndex* Index = nullptr;
+  int NumberOfResults = 10;
+  int BatchSize = 64;
+
+private:
+  vtkShapeSimIndexSearch(const vtkShapeSimIndexSearch&) = delete;
+  void operator=(const vtkShapeSimIndexSearch&) = delete;
+};
+
+#endif

@@ -1,0 +1,153 @@
+// A collection index of one or more SQLite files (vtkShapeSimShapeIndex),
+// opened as one: its naming, its opening for reading or for incremental
+// writing, and the routing of each entry to its shard.
+//
+// Naming: an index `bones.db` of S > 1 shards is the S files
+// bones-1-of-S.db ... bones-S-of-S.db (no bones.db); an entry lives in shard
+// ShardOfKey(key, S), a stable hash of its key (CanonicalKey of the file), so
+// a file always lands in the same shard and an incremental run finds it
+// there.
+//
+// Reading (OpenForReading): the names added with AddFileName are files, or
+// shard sets by name (a name with no file but a complete set of shards);
+// every shard is opened read-only and all must share one lattice. The
+// shards, in order, are one collection (vtkShapeSimIndexSearch).
+//
+// Writing (OpenForWriting): the first name is the index to create or add to;
+// RequestedNumberOfShards sets the count of a new index (an existing one keeps its
+// own; asking for another is refused). With a Controller of P > 1 processes,
+// process r opens and writes shards r, r + P, ... only (IsShardLocal), and
+// every process learns whether any failed: all return 0 with the message of
+// the lowest failing process. Put routes an entry to its shard (which must
+// be local); Commit commits every local shard, Rollback undoes them.
+//
+// Failures: 0 / false / -1, with GetErrorMessage() ("<file>: <defect>"), as
+// vtkShapeSimShapeIndex.
+#ifndef vtkShapeSimShardedIndex_h
+#define vtkShapeSimShardedIndex_h
+
+#include "ShapeSimCollectionsModule.h"
+#include "vtkObject.h"
+
+#include <memory>
+#include <string>
+
+class vtkImageData;
+class vtkMultiProcessController;
+class vtkShapeSimShapeIndex;
+
+class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShardedIndex : public vtkObject
+{
+public:
+  static vtkShapeSimShardedIndex* New();
+  vtkTypeMacro(vtkShapeSimShardedIndex, vtkObject);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // The file of shard `shard` (0-based) of `count` for the index `index`.
+  static std::string ShardFileName(const std::string& index, int shard, int count);
+  // The shard (0-based) of `count` an entry with this key lives in.
+  static int ShardOfKey(const std::string& key, int count);
+  // The absolute, normalised path that identifies a file in an index.
+  static std::string CanonicalKey(const std::string& path);
+
+  // The shard count of an existing set named `index` (files stem-i-of-S.ext);
+  // 0 when there is none; -1 (GetErrorMessage) for an incomplete set or two
+  // counts.
+  int FindShardCount(const std::string& index);
+
+  // The index names: files, or shard sets by name.
+  void AddFileName(const char* name);
+  void RemoveAllFileNames();
+  int GetNumberOfFileNames() const;
+  const char* GetFileName(int i) const;
+
+  // For OpenForWriting: the shard count of a new index (0, the default: as
+  // the existing index, else 1).
+  vtkSetClampMacro(RequestedNumberOfShards, int, 0, 1 << 20);
+  vtkGetMacro(RequestedNumberOfShards, int);
+
+  // A writer waits this long (seconds) for another writer of the same file.
+  vtkSetClampMacro(LockTimeout, double, 0.0, 7.0 * 86400.0);
+  vtkGetMacro(LockTimeout, double);
+
+  // Refuse shards of another lattice: 0 (the default) accepts any.
+  vtkSetClampMacro(RequiredResolution, int, 0, 1024);
+  vtkGetMacro(RequiredResolution, int);
+  vtkSetClampMacro(RequiredNumberOfBins, int, 0, 254);
+  vtkGetMacro(RequiredNumberOfBins, int);
+
+  // Which processes share the shards of a writer (null or one process: this
+  // one writes them all).
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+
+  // Opens every shard read-only. 1, or 0 with GetErrorMessage().
+  int OpenForReading();
+  // Opens the local shards of the first name for writing, creating the ones
+  // that do not exist at `resolution` and `numberOfBins`, and begins a
+  // transaction on each. Collective with a Controller. 1, or 0.
+  int OpenForWriting(int resolution, int numberOfBins);
+  // Rolls back what is not committed and closes every shard.
+  void Close();
+
+  // The shards of the open index, in order.
+  int GetNumberOfShards() const;
+  const char* GetShardFileName(int shard) const;
+  // Open on this process (every shard when reading).
+  bool IsShardLocal(int shard) const;
+  // The shard itself, or null when it is not local.
+  vtkShapeSimShapeIndex* GetShard(int shard) const;
+
+  // The lattice every shard shares.
+  vtkGetMacro(Resolution, int);
+  vtkGetMacro(NumberOfBins, int);
+
+  // The shard of an entry with this key, and whether this process writes it.
+  int GetShardOfKey(const std::string& key) const;
+  bool IsKeyLocal(const std::string& key) const;
+  // The hash stored for `key` (in its shard), or "" when there is none.
+  std::string FindHash(const std::string& key);
+  // Inserts or replaces the entry `key` in its (local) shard.
+  bool Put(const std::string& path,
+    const std::string& key,
+    const std::string& hash,
+    vtkImageData* descriptor);
+  // Commits every local shard (each alone: SQLite commits one file
+  // atomically). False with the first that cannot.
+  bool Commit();
+  void Rollback();
+  // Entries in the local shards.
+  long long GetNumberOfLocalEntries();
+
+  const char* GetErrorMessage() const { return this->ErrorMessage.c_str(); }
+
+protected:
+  vtkShapeSimShardedIndex();
+  ~vtkShapeSimShardedIndex() override;
+
+  int RequestedNumberOfShards = 0;
+  double LockTimeout = 600.0;
+  int RequiredResolution = 0;
+  int RequiredNumberOfBins = 0;
+  int Resolution = 0;
+  int NumberOfBins = 0;
+  vtkMultiProcessController* Controller = nullptr;
+
+private:
+  vtkShapeSimShardedIndex(const vtkShapeSimShardedIndex&) = delete;
+  void operator=(const vtkShapeSimShardedIndex&) = delete;
+
+  bool Fail(const std::string& message);
+  bool ExpandFileNames();
+  bool ChooseShardsToWrite();
+  bool OpenLocalShards(int resolution, int numberOfBins);
+  bool AgreeOnLattice(bool openedHere);
+  int LocalProcess() const;
+  int NumberOfProcesses() const;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+  std::string ErrorMessage;
+};
+
+#endif
