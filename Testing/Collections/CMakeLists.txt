@@ -21,3 +21,7 @@ shapesim_add_gtest(TestCollectionValidator
   SOURCES TestCollectionValidator.cxx
   LIBRARIES ShapeSim::Collections ShapeSim::IO ShapeSim::DistanceField
   LABELS Collections)
+shapesim_add_gtest(TestCollectionAlgorithms
+  SOURCES TestCollectionAlgorithms.cxx
+  LIBRARIES ShapeSim::Collections ShapeSim::Sources
+  LABELS Collections)
