@@ -20,6 +20,8 @@ packages=(
   # (also a dependency of libvtk9-dev), numpy for the Python tests
   python3-vtk9 python3-numpy
   libeigen3-dev libopenmesh-dev libsqlite3-dev
+  # CGAL (header-only): the validator's faired hole fills (Polygon Mesh Processing)
+  libcgal-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
   openmpi-bin libopenmpi-dev
   clang-14 libclang-rt-14-dev libfuzzer-14-dev
