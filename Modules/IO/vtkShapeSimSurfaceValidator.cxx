@@ -2,6 +2,7 @@
 #include "vtkShapeSimTriangles.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimHoleFiller.h"
 #include "vtkShapeSimWindingNumber.h"
 
 #include "vtkCellArray.h"
@@ -28,6 +29,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -229,6 +231,39 @@ double WindingNumber(const std::vector<Vec3>& p,
   return total / (4.0 * M_PI);
 }
 
+// Splits a closed boundary walk that visits a vertex more than once (holes
+// touching at a vertex) into cycles that visit each vertex once.
+std::vector<std::vector<vtkIdType>> SimpleLoops(const std::vector<vtkIdType>& walk)
+{
+  std::vector<std::vector<vtkIdType>> loops;
+  std::vector<vtkIdType> stack;
+  std::unordered_map<vtkIdType, size_t> position;
+  for (vtkIdType v : walk)
+  {
+    const auto it = position.find(v);
+    if (it == position.end())
+    {
+      position.emplace(v, stack.size());
+      stack.push_back(v);
+      continue;
+    }
+    // The part after v's first visit closes at v: a cycle of its own.
+    std::vector<vtkIdType> loop(
+      stack.begin() + static_cast<std::ptrdiff_t>(it->second), stack.end());
+    for (size_t k = it->second + 1; k < stack.size(); ++k)
+    {
+      position.erase(stack[k]);
+    }
+    stack.resize(it->second + 1);
+    loops.push_back(std::move(loop));
+  }
+  if (!stack.empty())
+  {
+    loops.push_back(std::move(stack));
+  }
+  return loops;
+}
+
 struct Parameters
 {
   double MergeTolerance;
@@ -238,6 +273,8 @@ struct Parameters
   double MinDebrisDistanceFraction;
   bool WindingNumberFallback;
   int OccupancyResolution;
+  bool FillLargeHoles;
+  double MaxFilledAreaFraction;
 };
 
 class Validation
@@ -771,6 +808,8 @@ void Validation::CloseHoles()
     outgoing.emplace(boundary[e].first, e);
   }
   std::vector<char> usedEdge(boundary.size(), 0);
+  const bool sameComponentWalks =
+    this->Options.WindingNumberFallback && this->Options.FillLargeHoles;
   struct Loop
   {
     std::vector<vtkIdType> Vertices;
@@ -805,6 +844,22 @@ void Validation::CloseHoles()
         {
           next = it->second;
           break;
+        }
+      }
+      // Where pieces touch at a vertex, the hole fills need each walk to stay
+      // on its own piece (otherwise a piece removed as debris takes part of a
+      // kept piece's walk with it).
+      if (sameComponentWalks && next != boundary.size() &&
+          this->ComponentOfFace[boundaryFace[next]] != static_cast<vtkIdType>(loop.Component))
+      {
+        for (auto it = range.first; it != range.second; ++it)
+        {
+          if (!usedEdge[it->second] && this->ComponentOfFace[boundaryFace[it->second]] ==
+                                         static_cast<vtkIdType>(loop.Component))
+          {
+            next = it->second;
+            break;
+          }
         }
       }
       if (next == boundary.size())
@@ -867,16 +922,27 @@ void Validation::CloseHoles()
     debrisFaces += static_cast<vtkIdType>(components[c].size());
   }
 
+  // A kept open component (winding-number path) has its holes closed where
+  // that is safe: small ones with a fan, as in a closed component, larger ones
+  // with a faired patch (FillLargeHoles). A component whose holes all close is
+  // closed again and takes the exact path.
+  std::vector<char> loopClosed(loops.size(), 0);
   vtkIdType filled = 0;
   double largestFilled = 0.0;
-  for (const Loop& loop : loops)
+  for (size_t l = 0; l < loops.size(); ++l)
   {
-    if (componentOpen[loop.Component])
+    const Loop& loop = loops[l];
+    const size_t c = loop.Component;
+    const bool small =
+      loop.Closed && loop.Vertices.size() >= 3 &&
+      loop.Perimeter / componentDiagonal[c] <= this->Options.MaxHolePerimeterFraction;
+    if (componentOpen[c] && !(keepOpen[c] && small && this->Options.FillLargeHoles))
     {
       continue;
     }
+    loopClosed[l] = 1;
     ++filled;
-    largestFilled = std::max(largestFilled, loop.Perimeter / componentDiagonal[loop.Component]);
+    largestFilled = std::max(largestFilled, loop.Perimeter / componentDiagonal[c]);
     const auto& v = loop.Vertices;
     const size_t n = v.size();
     const size_t face = this->Triangles.size();
@@ -905,6 +971,117 @@ void Validation::CloseHoles()
       this->ComponentOfFace.push_back(static_cast<vtkIdType>(loop.Component));
     }
   }
+
+  vtkIdType faired = 0, fairedFaces = 0, fairedPoints = 0;
+  std::array<vtkIdType, 4> byContinuity{}; // unfaired, harmonic, biharmonic, triharmonic
+  double largestFaired = 0.0, largestFairedArea = 0.0;
+  std::map<std::string, vtkIdType> notFilled; // reason -> holes
+  if (this->Options.FillLargeHoles && std::count(keepOpen.begin(), keepOpen.end(), 1) > 0)
+  {
+    vtkNew<vtkShapeSimHoleFiller> filler;
+    filler->SetSurface(static_cast<vtkIdType>(this->Points.size()),
+      this->Points.front().data(),
+      static_cast<vtkIdType>(this->Triangles.size()),
+      this->Triangles.front().data(),
+      this->ComponentOfFace.data());
+    std::vector<double> newPoints;
+    std::vector<vtkIdType> newTriangles;
+    for (size_t l = 0; l < loops.size(); ++l)
+    {
+      const Loop& loop = loops[l];
+      const size_t c = loop.Component;
+      if (!keepOpen[c] || loopClosed[l])
+      {
+        continue;
+      }
+      if (!loop.Closed)
+      {
+        ++notFilled["its boundary runs into non-manifold edges"];
+        continue;
+      }
+      bool all = true;
+      for (const auto& simple : SimpleLoops(loop.Vertices))
+      {
+        const size_t n = simple.size();
+        if (n < 3)
+        {
+          ++notFilled["a slit (boundary of 2 edges)"];
+          all = false;
+          continue;
+        }
+        double perimeter = 0.0;
+        for (size_t i = 0; i < n; ++i)
+        {
+          perimeter += (this->Points[simple[(i + 1) % n]] - this->Points[simple[i]]).norm();
+        }
+        double area = 0.0;
+        if (filler->FillHole(simple,
+              this->Options.MaxFilledAreaFraction * componentArea[c],
+              newPoints,
+              newTriangles,
+              area))
+        {
+          ++faired;
+          ++byContinuity[static_cast<size_t>(filler->GetLastContinuity() + 1)];
+          fairedPoints += static_cast<vtkIdType>(newPoints.size() / 3);
+          fairedFaces += static_cast<vtkIdType>(newTriangles.size() / 3);
+          largestFaired = std::max(largestFaired, perimeter / componentDiagonal[c]);
+          largestFairedArea = std::max(largestFairedArea, area / componentArea[c]);
+        }
+        else if (perimeter <= this->Options.MaxHolePerimeterFraction * componentDiagonal[c])
+        {
+          // A small part of a walk that touches itself, with no patch that
+          // does not cut the surface: the small holes' fan, as elsewhere.
+          Vec3 centroid = Vec3::Zero();
+          for (vtkIdType id : simple)
+          {
+            centroid += this->Points[id];
+          }
+          centroid /= static_cast<double>(n);
+          const vtkIdType centre = static_cast<vtkIdType>(this->Points.size());
+          newPoints.assign({ centroid.x(), centroid.y(), centroid.z() });
+          newTriangles.clear();
+          for (size_t i = 0; i < n; ++i)
+          {
+            newTriangles.insert(newTriangles.end(), { centre, simple[(i + 1) % n], simple[i] });
+          }
+          filler->AddPatch(newPoints, newTriangles, static_cast<vtkIdType>(c));
+          ++filled;
+          largestFilled = std::max(largestFilled, perimeter / componentDiagonal[c]);
+        }
+        else
+        {
+          ++notFilled[filler->GetFailure()];
+          all = false;
+          continue;
+        }
+        for (size_t i = 0; i < newPoints.size(); i += 3)
+        {
+          this->Points.emplace_back(newPoints[i], newPoints[i + 1], newPoints[i + 2]);
+        }
+        for (size_t i = 0; i < newTriangles.size(); i += 3)
+        {
+          this->Triangles.push_back({ newTriangles[i], newTriangles[i + 1], newTriangles[i + 2] });
+          this->ComponentOfFace.push_back(static_cast<vtkIdType>(c));
+        }
+      }
+      loopClosed[l] = all ? 1 : 0;
+    }
+    // Components whose every hole is closed are closed again.
+    std::vector<char> stillOpen(components.size(), 0);
+    for (size_t l = 0; l < loops.size(); ++l)
+    {
+      stillOpen[loops[l].Component] |= loopClosed[l] ? 0 : 1;
+    }
+    for (size_t c = 0; c < components.size(); ++c)
+    {
+      if (keepOpen[c] && !stillOpen[c])
+      {
+        keepOpen[c] = 0;
+        componentOpen[c] = 0;
+      }
+    }
+  }
   if (filled > 0)
   {
     this->AddDefect("holes",
@@ -912,11 +1089,37 @@ void Validation::CloseHoles()
       "filled " + std::to_string(filled) + " small holes with a fan around their centroid " +
         "(largest perimeter " + Format(100.0 * largestFilled) + "% of its component's size)");
   }
+  if (faired > 0)
+  {
+    // The fairing each patch got (a lower one where the smoother patch would
+    // have cut the surface).
+    const char* names[] = { "unfaired", "harmonic", "biharmonic", "triharmonic" };
+    std::string fairing;
+    for (size_t k = byContinuity.size(); k-- > 0;)
+    {
+      if (byContinuity[k] > 0)
+      {
+        fairing += std::string(fairing.empty() ? "" : ", ") + std::to_string(byContinuity[k]) +
+                   " " + names[k];
+      }
+    }
+    this->AddDefect("faired_holes",
+      faired,
+      "filled " + std::to_string(faired) + " holes above " +
+        Format(100.0 * this->Options.MaxHolePerimeterFraction) +
+        "% of their component's size with a faired patch (Liepa 2003, CGAL: minimal-area "
+        "triangulation refined to the rim's edge density, then faired: " +
+        fairing + "): " + std::to_string(fairedFaces) + " faces, " + std::to_string(fairedPoints) +
+        " new points (largest perimeter " + Format(100.0 * largestFaired) +
+        "% of its component's size, largest patch " + Format(100.0 * largestFairedArea) +
+        "% of its area)");
+  }
   vtkIdType openLoops = 0, unclosedLoops = 0, openEdges = 0;
   double largestOpen = 0.0;
-  for (const Loop& loop : loops)
+  for (size_t l = 0; l < loops.size(); ++l)
   {
-    if (keepOpen[loop.Component])
+    const Loop& loop = loops[l];
+    if (keepOpen[loop.Component] && !loopClosed[l])
     {
       ++openLoops;
       unclosedLoops += loop.Closed ? 0 : 1;
@@ -933,6 +1136,14 @@ void Validation::CloseHoles()
     if (unclosedLoops > 0)
     {
       action += "; " + std::to_string(unclosedLoops) + " run into non-manifold edges";
+    }
+    if (!notFilled.empty())
+    {
+      action += "; not filled:";
+      for (const auto& [reason, count] : notFilled)
+      {
+        action += (action.back() == ':' ? " " : ", ") + std::to_string(count) + " x " + reason;
+      }
     }
     this->AddDefect("open_holes", openLoops, action + "): inside/outside by winding number");
   }
@@ -1558,7 +1769,9 @@ int vtkShapeSimSurfaceValidator::RequestData(vtkInformation*,
                           this->MaxDebrisVolumeFraction,
                           this->MinDebrisDistanceFraction,
                           this->WindingNumberFallback,
-                          this->OccupancyResolution },
+                          this->OccupancyResolution,
+                          this->FillLargeHoles,
+                          this->MaxFilledAreaFraction },
     this->Report);
   try
   {
@@ -1613,6 +1826,8 @@ void vtkShapeSimSurfaceValidator::CopySettings(vtkShapeSimSurfaceValidator* othe
   this->SetMinDebrisDistanceFraction(other->GetMinDebrisDistanceFraction());
   this->SetWindingNumberFallback(other->GetWindingNumberFallback());
   this->SetOccupancyResolution(other->GetOccupancyResolution());
+  this->SetFillLargeHoles(other->GetFillLargeHoles());
+  this->SetMaxFilledAreaFraction(other->GetMaxFilledAreaFraction());
 }
 
 void vtkShapeSimSurfaceValidator::PrintSelf(ostream& os, vtkIndent indent)
@@ -1625,6 +1840,8 @@ void vtkShapeSimSurfaceValidator::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MinDebrisDistanceFraction: " << this->MinDebrisDistanceFraction << "\n";
   os << indent << "WindingNumberFallback: " << this->WindingNumberFallback << "\n";
   os << indent << "OccupancyResolution: " << this->OccupancyResolution << "\n";
+  os << indent << "FillLargeHoles: " << this->FillLargeHoles << "\n";
+  os << indent << "MaxFilledAreaFraction: " << this->MaxFilledAreaFraction << "\n";
   os << indent << "Watertight: " << this->Report.Watertight << "\n";
   os << indent << "Volume: " << this->Report.Volume << "\n";
   os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";

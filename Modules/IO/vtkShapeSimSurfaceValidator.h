@@ -17,6 +17,8 @@
 //   minority of faces is flipped);
 // - holes whose perimeter is at most MaxHolePerimeterFraction x the diagonal of
 //   their component's bounding box are closed with a fan around their centroid;
+// - with WindingNumberFallback, larger holes are filled with a faired patch
+//   where that is safe (FillLargeHoles);
 // - open components (with a larger hole) that carry less than MaxDebrisAreaFraction
 //   of the total area are removed as debris;
 // - closed components that carry at most MaxDebrisVolumeFraction of the total
@@ -94,6 +96,24 @@ public:
   vtkGetMacro(WindingNumberFallback, bool);
   vtkBooleanMacro(WindingNumberFallback, bool);
 
+  // On (default), and only with WindingNumberFallback: a hole above
+  // MaxHolePerimeterFraction in a component that is kept open is filled with a
+  // patch that continues the surface (Liepa 2003: triangulated, refined to the
+  // rim's edge density and faired; vtkShapeSimHoleFiller, by CGAL) unless its
+  // boundary is not a simple loop of a manifold neighbourhood, the patch would
+  // cut the surface or cover more than MaxFilledAreaFraction of the
+  // component's area; the small holes of such a component get their fan. A
+  // component whose holes all close is closed and takes the exact path.
+  vtkSetMacro(FillLargeHoles, bool);
+  vtkGetMacro(FillLargeHoles, bool);
+  vtkBooleanMacro(FillLargeHoles, bool);
+
+  // A faired patch may cover at most this fraction of its component's area
+  // (a lone sheet's rim would otherwise be "filled" by a copy of the sheet).
+  // Default 0.25.
+  vtkSetClampMacro(MaxFilledAreaFraction, double, 0.0, 10.0);
+  vtkGetMacro(MaxFilledAreaFraction, double);
+
   // Cells along the longest side of the grid on which the volume of {w > 1/2}
   // is summed for such surfaces. Default 128 (as compare's grid).
   vtkSetClampMacro(OccupancyResolution, int, 8, 4096);
@@ -134,6 +154,8 @@ private:
   double MinDebrisDistanceFraction = 0.5;
   bool WindingNumberFallback = false;
   int OccupancyResolution = 128;
+  bool FillLargeHoles = true;
+  double MaxFilledAreaFraction = 0.25;
   vtkShapeSimSurfaceReport Report;
   std::string ErrorMessage;
 };
