@@ -97,15 +97,21 @@ TEST_F(CollectionValidator, RecordsEveryBadFileWhenAskedTo)
   EXPECT_EQ(validator->GetErrorCode(), 0u);
 
   // The prototype's settings are every file's: with the winding-number
-  // fallback the open cube is kept, flagged.
+  // fallback the open cube is kept, its missing top filled (closed again);
+  // without the fills, flagged for the winding number.
   vtkNew<vtkShapeSimCollectionValidator> fallback;
   fallback->GetValidator()->SetWindingNumberFallback(true);
   fallback->SetFileNames(Files({ "open.obj", "cube.obj" }));
   EXPECT_TRUE(fallback->Validate());
   ASSERT_TRUE(fallback->IsGood(0));
+  EXPECT_FALSE(fallback->GetReport(0).InsideOutsideByWindingNumber);
+  EXPECT_NEAR(fallback->GetReport(0).Volume, 1.0, 1e-12);
+  EXPECT_FALSE(fallback->GetReport(1).InsideOutsideByWindingNumber);
+  fallback->GetValidator()->SetFillLargeHoles(false);
+  EXPECT_TRUE(fallback->Validate());
+  ASSERT_TRUE(fallback->IsGood(0));
   EXPECT_TRUE(fallback->GetReport(0).InsideOutsideByWindingNumber);
   EXPECT_TRUE(vtkShapeSimWindingNumber::IsFlagged(fallback->GetSurface(0)));
-  EXPECT_FALSE(fallback->GetReport(1).InsideOutsideByWindingNumber);
 }
 
 TEST_F(CollectionValidator, SurfacesBeyondTheBudgetAreReadAgain)

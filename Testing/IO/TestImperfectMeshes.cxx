@@ -38,10 +38,11 @@ struct Result
   std::string Message;
 };
 
-Result Validate(const TriangleMesh& mesh, bool fallback = true)
+Result Validate(const TriangleMesh& mesh, bool fallback = true, bool fill = true)
 {
   vtkNew<vtkShapeSimSurfaceValidator> validator;
   validator->SetWindingNumberFallback(fallback);
+  validator->SetFillLargeHoles(fill);
   validator->SetInputData(ToPolyData(mesh));
   vtkObject::GlobalWarningDisplayOff();
   validator->Update();
@@ -57,13 +58,16 @@ Result Validate(const TriangleMesh& mesh, bool fallback = true)
   return r;
 }
 
-bool HasDefect(const vtkShapeSimSurfaceReport& report, const std::string& kind)
+// A defect of this kind whose action names `repair`.
+bool HasDefect(const vtkShapeSimSurfaceReport& report,
+  const std::string& kind,
+  const std::string& repair = "winding number")
 {
   for (const auto& d : report.Defects)
   {
     if (d.Kind == kind)
     {
-      return d.Action.find("winding number") != std::string::npos;
+      return d.Action.find(repair) != std::string::npos;
     }
   }
   return false;
@@ -128,7 +132,28 @@ TriangleMesh Moebius(double r, double w)
 }
 }
 
-TEST(ImperfectMeshes, BigHolesAreKeptWithWindingNumber)
+TEST(ImperfectMeshes, BigHolesAreFilledWithAFairedPatch)
+{
+  const TriangleMesh sphere = UnitSphere();
+  const double volume = ClosedVolume(sphere);
+  for (double f : { 0.05, 0.1, 0.2 })
+  {
+    const auto r = Validate(PunchHoles(sphere, f));
+    ASSERT_TRUE(r.Output) << f << ": " << r.Message;
+    // Every hole closed by a patch that continues the sphere: certified
+    // closed again, exact volume (a planar fill of a 20 % cap loses a tenth).
+    EXPECT_FALSE(r.Report.InsideOutsideByWindingNumber) << f;
+    EXPECT_FALSE(vtkShapeSimWindingNumber::IsFlagged(r.Output)) << f;
+    EXPECT_TRUE(HasDefect(r.Report, "faired_holes", "faired patch")) << f;
+    EXPECT_FALSE(HasDefect(r.Report, "open_holes")) << f;
+    EXPECT_NEAR(r.Report.Volume / volume, 1.0, 0.005) << f;
+    // --strict: refused as before.
+    EXPECT_NE(
+      Validate(PunchHoles(sphere, f), false).Message.find("open surface"), std::string::npos);
+  }
+}
+
+TEST(ImperfectMeshes, BigHolesAreKeptWithWindingNumberWithoutFills)
 {
   const TriangleMesh sphere = UnitSphere();
   const double volume = ClosedVolume(sphere);
@@ -136,16 +161,36 @@ TEST(ImperfectMeshes, BigHolesAreKeptWithWindingNumber)
   // cap (a tenth of the ball's volume) is filled only in part.
   for (double f : { 0.05, 0.1, 0.2 })
   {
-    const auto r = Validate(PunchHoles(sphere, f));
+    const auto r = Validate(PunchHoles(sphere, f), true, false);
     ASSERT_TRUE(r.Output) << f << ": " << r.Message;
     EXPECT_TRUE(r.Report.InsideOutsideByWindingNumber) << f;
     EXPECT_TRUE(HasDefect(r.Report, "open_holes")) << f;
+    EXPECT_FALSE(HasDefect(r.Report, "faired_holes", "")) << f;
     EXPECT_TRUE(vtkShapeSimWindingNumber::IsFlagged(r.Output)) << f;
     EXPECT_NEAR(r.Report.Volume / volume, 1.0, f <= 0.1 ? 0.01 : 0.05) << f;
-    // --strict: refused as before.
-    EXPECT_NE(
-      Validate(PunchHoles(sphere, f), false).Message.find("open surface"), std::string::npos);
   }
+}
+
+TEST(ImperfectMeshes, AHoleThatIsMostOfItsPieceStaysOpen)
+{
+  // A bowl (the lower 45 % of a sphere): its rim is not a hole in a solid,
+  // the patch would be as large as the bowl. Left open, winding number.
+  TriangleMesh sphere = UnitSphere();
+  std::vector<char> drop(sphere.Triangles.size(), 0);
+  for (size_t f = 0; f < sphere.Triangles.size(); ++f)
+  {
+    double z = 0.0;
+    for (vtkIdType id : sphere.Triangles[f])
+    {
+      z += sphere.Points[id][2] / 3.0;
+    }
+    drop[f] = z > -0.1 ? 1 : 0;
+  }
+  const auto r = Validate(WithoutFaces(sphere, drop));
+  ASSERT_TRUE(r.Output) << r.Message;
+  EXPECT_TRUE(r.Report.InsideOutsideByWindingNumber);
+  EXPECT_TRUE(HasDefect(r.Report, "open_holes", "cover most of the component"));
+  EXPECT_FALSE(HasDefect(r.Report, "faired_holes", ""));
 }
 
 TEST(ImperfectMeshes, CleanSurfacesKeepTheExactPath)
@@ -234,7 +279,8 @@ TEST(ImperfectMeshes, HostileSoupsAreRefusedClearly)
 TEST(ImperfectMeshes, DownstreamUsesTheWindingNumber)
 {
   const TriangleMesh sphere = UnitSphere();
-  const auto r = Validate(PunchHoles(sphere, 0.1));
+  // Holes left open (no fills), so the winding number is what signs.
+  const auto r = Validate(PunchHoles(sphere, 0.1), true, false);
   ASSERT_TRUE(r.Output) << r.Message;
   // Mass properties of {w > 1/2}.
   vtkNew<vtkShapeSimMassProperties> mass;
@@ -269,6 +315,34 @@ TEST(ImperfectMeshes, DownstreamUsesTheWindingNumber)
   EXPECT_EQ(wrong, 0);
 }
 
+// The corruption suite's target (Documentation/imperfect-meshes.md): volume
+// within 1 % with 10 % of the area in holes. Left open for the winding number
+// (before the faired fills) this femur lost 2.3 % (NVE 0.26).
+TEST(ImperfectMeshes, FairedFillsKeepAHoledFemursVolume)
+{
+  vtkNew<vtkShapeSimSurfaceLoader> loader;
+  auto clean = loader->Load(std::string(SHAPESIM_SHARED_DATA) + "/bones/MC22/femur_r.ply");
+  ASSERT_TRUE(clean) << loader->GetErrorMessage();
+  const double volume = loader->GetReport().Volume;
+  const TriangleMesh holed = PunchHoles(FromPolyData(clean), 0.10);
+  const auto r = Validate(holed);
+  ASSERT_TRUE(r.Output) << r.Message;
+  EXPECT_TRUE(HasDefect(r.Report, "faired_holes", "faired patch"));
+  EXPECT_FALSE(r.Report.InsideOutsideByWindingNumber);
+  EXPECT_NEAR(r.Report.Volume / volume, 1.0, 0.01);
+  vtkNew<vtkShapeSimShapeComparison> comparison;
+  comparison->SetMovingData(r.Output);
+  comparison->SetFixedData(clean);
+  comparison->SetResolution(64);
+  comparison->Update();
+  EXPECT_LT(comparison->GetNormalizedVolumeError(), 0.1);
+
+  const auto open = Validate(holed, true, false);
+  ASSERT_TRUE(open.Output) << open.Message;
+  EXPECT_TRUE(open.Report.InsideOutsideByWindingNumber);
+  EXPECT_LT(open.Report.Volume / volume, 0.985); // what the fills repair
+}
+
 TEST(ImperfectMeshes, SmallCorruptionSuiteOnAPatella)
 {
   vtkNew<vtkShapeSimSurfaceLoader> loader;
@@ -281,8 +355,9 @@ TEST(ImperfectMeshes, SmallCorruptionSuiteOnAPatella)
   {
     const auto r = Validate(corrupted);
     ASSERT_TRUE(r.Output) << name << ": " << r.Message;
-    EXPECT_TRUE(r.Report.InsideOutsideByWindingNumber) << name;
-    EXPECT_NEAR(r.Report.Volume / volume, 1.0, 0.01) << name;
+    // The holes are filled (closed again); the copies overlap (winding number).
+    EXPECT_EQ(r.Report.InsideOutsideByWindingNumber, name[0] == 'o') << name;
+    EXPECT_NEAR(r.Report.Volume / volume, 1.0, name[0] == 'o' ? 0.01 : 0.003) << name;
     vtkNew<vtkShapeSimShapeComparison> comparison;
     comparison->SetMovingData(r.Output);
     comparison->SetFixedData(clean);

@@ -157,7 +157,7 @@ const std::map<std::string, int>& ExpectedMeshes()
     { "ballA.off", 0 },
     { "ballB.off", 0 },    // closed spheres
     { "box.obj", 0 },      // closed quad box
-    { "bunny.ply", 0 },    // open holes in its base: winding number (2 with --strict)
+    { "bunny.ply", 0 },    // open holes in its base: filled (2 with --strict)
     { "busted.STL", 0 },   // SolidWorks header text, closed geometry
     { "capsule.obj", 0 },  // closed, poles stored as repeated vertices
     { "comments.off", 0 }, // cube with comments and face colours
@@ -379,9 +379,10 @@ TEST(PropsCli, GeneratedBadInputExitsTwoWithinASecond)
   EXPECT_NEAR(nlohmann::json::parse(run.Stdout)["volume"].get<double>(), 1.0, 1e-12);
 }
 
-// Not certified closed: kept with inside/outside by winding number, refused
-// as before with --strict (Documentation/imperfect-meshes.md).
-TEST(PropsCli, StrictRefusesWhatTheWindingNumberAccepts)
+// Not certified closed as read: the bunny's five holes in its base are filled
+// with faired patches (closed again, exact path), refused as before with
+// --strict (Documentation/imperfect-meshes.md).
+TEST(PropsCli, StrictRefusesWhatTheFallbackRepairs)
 {
   const std::string path = SharedData + "/meshes/bunny.ply";
   if (!std::filesystem::exists(path))
@@ -391,13 +392,16 @@ TEST(PropsCli, StrictRefusesWhatTheWindingNumberAccepts)
   const CliRun run = RunShapesim("props " + Quote(path) + " --json -q", 60);
   ASSERT_EQ(run.ExitCode, 0) << run.Stderr;
   const auto json = nlohmann::json::parse(run.Stdout);
-  EXPECT_EQ(json["inside_outside"].get<std::string>(), "winding_number");
+  EXPECT_EQ(json["inside_outside"].get<std::string>(), "closed_surface");
   bool named = false;
   for (const auto& d : json["defects"])
   {
-    named = named || d["action"].get<std::string>().find("winding number") != std::string::npos;
+    named = named || (d["kind"].get<std::string>() == "faired_holes" &&
+                       d["action"].get<std::string>().find("faired patch") != std::string::npos);
   }
   EXPECT_TRUE(named);
+  // Before the fills, {w > 1/2} of the open bunny: 0.0007525.
+  EXPECT_NEAR(json["volume"].get<double>(), 0.0007525, 0.0000075);
   const CliRun strict = RunShapesim("props " + Quote(path) + " --strict --json -q", 60);
   EXPECT_EQ(strict.ExitCode, 2);
   EXPECT_NE(strict.Stderr.find("open surface"), std::string::npos) << strict.Stderr;
