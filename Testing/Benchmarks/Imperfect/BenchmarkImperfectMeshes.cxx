@@ -9,6 +9,9 @@
 // --backend zbuffer: the same suite with the z-buffer distance field (both
 // shapes; the corrupted ones signed by winding number), beside the exact NVE.
 // --only NAME,...: the corruptions whose names start with one of these.
+// --no-fill: the validator's FillLargeHoles off (large holes left open for the
+// winding number, as before the faired fills). --verbose: each defect's action
+// to stderr.
 // --volume-study: where the volume error of holed bones comes from: the
 // volume of {w > 1/2} at 64, 128 and 256 cells along the longest side for the
 // clean bone (the grid's own error) and for each hole fraction (the spanning
@@ -57,10 +60,16 @@ struct Validated
   std::string Error;
 };
 
+// --no-fill: large holes left open, as before the faired fills.
+bool FillLargeHoles = true;
+// --verbose: every defect's action to stderr.
+bool Verbose = false;
+
 Validated Validate(vtkPolyData* mesh)
 {
   vtkNew<vtkShapeSimSurfaceValidator> validator;
   validator->SetWindingNumberFallback(true);
+  validator->SetFillLargeHoles(FillLargeHoles);
   validator->SetInputData(mesh);
   validator->Update();
   Validated v;
@@ -240,6 +249,14 @@ int main(int argc, char** argv)
     {
       zbuffer = !std::strcmp(argv[++i], "zbuffer");
     }
+    else if (!std::strcmp(argv[i], "--no-fill"))
+    {
+      FillLargeHoles = false;
+    }
+    else if (!std::strcmp(argv[i], "--verbose"))
+    {
+      Verbose = true;
+    }
     else if (!std::strcmp(argv[i], "--volume-study"))
     {
       volumeStudy = true;
@@ -259,7 +276,8 @@ int main(int argc, char** argv)
     else
     {
       std::cout << "ImperfectMeshesBenchmark [--bones a.ply,b.ply] [--resolution 128] "
-                   "[--no-cost] [--backend exact|zbuffer] [--only holes,5 %] [--volume-study]\n";
+                   "[--no-cost] [--backend exact|zbuffer] [--only holes,5 %] [--volume-study] "
+                   "[--no-fill] [--verbose]\n";
       return 0;
     }
   }
@@ -321,6 +339,12 @@ int main(int argc, char** argv)
       const TriangleMesh corrupted = corrupt(mesh);
       const Validated v = Validate(ToPolyData(corrupted));
       std::cout << "| " << bone << " | " << name << " | " << corrupted.Triangles.size() << " | ";
+      for (const auto& d : v.Report.Defects)
+      {
+        std::cerr << (Verbose
+                        ? "  " + d.Kind + " x" + std::to_string(d.Count) + ": " + d.Action + "\n"
+                        : std::string());
+      }
       if (!v.Surface)
       {
         std::cout << "refused | " << v.Error << " | - | - | - |\n" << std::flush;
@@ -339,6 +363,16 @@ int main(int argc, char** argv)
         nve[backend] = comparison->GetErrorCode() ? -1.0 : comparison->GetNormalizedVolumeError();
       }
       const double seconds = vtkTimerLog::GetUniversalTime() - start;
+      if (Verbose)
+      {
+        // Divergence-theorem volume of the repaired triangles (meaningful when
+        // they are closed, e.g. all holes filled, even on the winding-number path).
+        vtkNew<vtkMassProperties> mass;
+        mass->SetInputData(v.Surface);
+        mass->Update();
+        std::cerr << "  divergence-theorem volume of the output: " << std::showpos
+                  << 100.0 * (mass->GetVolume() - volume) / volume << std::noshowpos << " %\n";
+      }
       std::cout << (v.Report.InsideOutsideByWindingNumber ? "winding number" : "closed") << " | "
                 << Defects(v.Report) << " | " << std::setprecision(4) << nve[0] << " | ";
       if (zbuffer)
