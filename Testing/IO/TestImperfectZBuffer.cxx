@@ -44,6 +44,9 @@ vtkSmartPointer<vtkPolyData> ValidateWithFallback(const TriangleMesh& mesh, std:
 {
   vtkNew<vtkShapeSimSurfaceValidator> validator;
   validator->SetWindingNumberFallback(true);
+  // Holes left open, so the winding number signs (filled, they take the
+  // parity path, which the z-buffer tests cover elsewhere).
+  validator->SetFillLargeHoles(false);
   validator->SetInputData(ToPolyData(mesh));
   vtkObject::GlobalWarningDisplayOff();
   validator->Update();
