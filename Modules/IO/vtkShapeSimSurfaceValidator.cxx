@@ -264,6 +264,10 @@ std::vector<std::vector<vtkIdType>> SimpleLoops(const std::vector<vtkIdType>& wa
   return loops;
 }
 
+// Pieces up to this many faces get exact winding numbers where only a few
+// (<= 128) are needed: cheaper than building a tree.
+constexpr size_t ExactWindingFaces = size_t(1) << 14;
+
 struct Parameters
 {
   double MergeTolerance;
@@ -1522,10 +1526,10 @@ double Validation::WindingJump(const std::vector<vtkIdType>& faces)
   {
     triangles.push_back(this->Triangles[f]);
   }
-  // At most 128 evaluations: below 2^14 faces the exact sum is cheaper than
+  // At most 128 evaluations: for small pieces the exact sum is cheaper than
   // building the tree (which bisects slivers).
   vtkNew<vtkShapeSimWindingNumber> winding;
-  const bool exact = faces.size() <= (size_t(1) << 14);
+  const bool exact = faces.size() <= ExactWindingFaces;
   if (!exact)
   {
     winding->SetTriangles(static_cast<int64_t>(this->Points.size()),
@@ -1586,7 +1590,9 @@ void Validation::FindOverlaps(const std::vector<std::vector<vtkIdType>>& units,
       {
         continue;
       }
-      if (!trees[o])
+      // Up to 32 probes: small pieces are summed exactly (see WindingJump).
+      const bool exact = units[o].size() <= ExactWindingFaces;
+      if (!exact && !trees[o])
       {
         std::vector<Triangle> faces;
         for (vtkIdType f : units[o])
@@ -1604,7 +1610,11 @@ void Validation::FindOverlaps(const std::vector<std::vector<vtkIdType>>& units,
       {
         const Vec3& probe = this->Points[this->Triangles[units[u][k]][0]];
         ++probes;
-        inside += boxes[o].contains(probe) && trees[o]->Evaluate(probe.data()) > 0.5 ? 1 : 0;
+        inside += boxes[o].contains(probe) &&
+                      (exact ? WindingNumber(this->Points, this->Triangles, units[o], probe)
+                             : trees[o]->Evaluate(probe.data())) > 0.5
+                    ? 1
+                    : 0;
       }
       overlaps = 4 * inside >= probes;
     }
