@@ -89,8 +89,10 @@ def test_search_algorithm_is_the_cli_search():
     command = cli("search", paths[2], "--index", db, "-k", 4)
     check([r["file"] for r in command["results"]] == found, f"the CLI's ranking {found}")
     check([r["nve"] for r in command["results"]] == list(nve), "the CLI's scores, to the bit")
-    check(ranks == [1, 2, 3, 4] and found[0] == paths[2] and found[1] == paths[3],
-          "the query, then its own class")
+    # The query and its own class first; the two score 0 (one apple in two poses), and ties
+    # are ordered by (shard, entry), i.e. by the hash of the files' paths.
+    check(ranks == [1, 2, 3, 4] and sorted(found[:2]) == sorted(paths[2:4]),
+          f"the query and its own class first: {found}")
 
 
 def test_matrix_algorithm_is_the_cli_matrix():
