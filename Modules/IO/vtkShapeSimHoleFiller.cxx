@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <iterator>
 #include <numeric>
 #include <unordered_map>
@@ -105,6 +106,27 @@ bool vtkShapeSimHoleFiller::Fail(const std::string& why)
 }
 
 bool vtkShapeSimHoleFiller::FillHole(const std::vector<vtkIdType>& loop,
+  double maxArea,
+  std::vector<double>& newPoints,
+  std::vector<vtkIdType>& newTriangles,
+  double& area)
+{
+  // CGAL reports broken preconditions (hostile geometry) by exceptions: such
+  // a hole is left open like any other refused fill, never a crash.
+  try
+  {
+    return this->FillHoleUnguarded(loop, maxArea, newPoints, newTriangles, area);
+  }
+  catch (const std::exception& e)
+  {
+    newPoints.clear();
+    newTriangles.clear();
+    area = 0.0;
+    return this->Fail(std::string("the hole filling failed (") + e.what() + ")");
+  }
+}
+
+bool vtkShapeSimHoleFiller::FillHoleUnguarded(const std::vector<vtkIdType>& loop,
   double maxArea,
   std::vector<double>& newPoints,
   std::vector<vtkIdType>& newTriangles,

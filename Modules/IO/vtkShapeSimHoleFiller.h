@@ -82,6 +82,11 @@ protected:
   ~vtkShapeSimHoleFiller() override;
 
 private:
+  bool FillHoleUnguarded(const std::vector<vtkIdType>& loop,
+    double maxArea,
+    std::vector<double>& newPoints,
+    std::vector<vtkIdType>& newTriangles,
+    double& area);
   vtkShapeSimHoleFiller(const vtkShapeSimHoleFiller&) = delete;
   void operator=(const vtkShapeSimHoleFiller&) = delete;
 
