@@ -1,5 +1,6 @@
 #include "vtkShapeSimExactDistance.h"
 
+#include "vtkShapeSimGridLineCrossings.h"
 #include "vtkShapeSimTriangleBVH.h"
 #include "vtkShapeSimWindingNumber.h"
 
@@ -60,33 +61,6 @@ void ExtractTriangles(vtkPolyData* surface, Mesh& mesh)
   }
 }
 
-// Twice the signed area of (q, p0, p1) in the (u, v) plane: positive when q is
-// left of p0 -> p1. Written so that swapping p0 and p1 negates it exactly,
-// which makes the tie rule below count a line through a shared edge once.
-inline double EdgeFunction(const double* p0, const double* p1, const double* q)
-{
-  return (p0[0] - q[0]) * (p1[1] - q[1]) - (p0[1] - q[1]) * (p1[0] - q[0]);
-}
-
-// Rasterisation's top-left rule: of an edge and its reverse exactly one owns
-// the points on it.
-inline bool OwnsEdge(const double* p0, const double* p1)
-{
-  const double du = p1[0] - p0[0], dv = p1[1] - p0[1];
-  return dv < 0.0 || (dv == 0.0 && du < 0.0);
-}
-
-inline bool Covers(double e, const double* p0, const double* p1)
-{
-  return e > 0.0 || (e == 0.0 && OwnsEdge(p0, p1));
-}
-
-struct Crossing
-{
-  int Line;
-  double Position;
-};
-
 // Adds to votes[] the inside/outside votes of the two half-rays along `axis`
 // through every grid point, by the parity of their crossings (parity, not
 // winding, so patches of triangles wound the wrong way do not matter): +-2
@@ -102,81 +76,20 @@ long long VoteAlongAxis(const Mesh& mesh,
   const int u = (axis + 1) % 3, v = (axis + 2) % 3;
   const int nu = dims[u], nv = dims[v], na = dims[axis];
   const vtkIdType stride[3] = { 1, dims[0], static_cast<vtkIdType>(dims[0]) * dims[1] };
-
-  // Triangles by the v index of the grid lines they may cover: [floor, ceil]
-  // of the box's ends in grid units already includes a line on the box's
-  // boundary under any rounding of the division; the exact test decides.
-  std::vector<std::vector<int64_t>> buckets(nv);
-  for (int64_t t = 0; t < static_cast<int64_t>(mesh.Triangles.size()); ++t)
-  {
-    double lo = mesh.Points[mesh.Triangles[t][0]][v], hi = lo;
-    for (int k = 1; k < 3; ++k)
-    {
-      lo = std::min(lo, mesh.Points[mesh.Triangles[t][k]][v]);
-      hi = std::max(hi, mesh.Points[mesh.Triangles[t][k]][v]);
-    }
-    const int i0 = std::max(0, static_cast<int>(std::floor((lo - origin[v]) / h)));
-    const int i1 = std::min(nv - 1, static_cast<int>(std::ceil((hi - origin[v]) / h)));
-    for (int i = i0; i <= i1; ++i)
-    {
-      buckets[i].push_back(t);
-    }
-  }
+  auto corner = [&mesh](int64_t t, int k) { return mesh.Points[mesh.Triangles[t][k]].data(); };
+  vtkShapeSimGridLineCrossings lines;
+  lines.Build(static_cast<int64_t>(mesh.Triangles.size()), corner, axis, dims, origin, h);
 
   std::atomic<long long> inconsistent(0);
   vtkSMPTools::For(0,
     nv,
     [&](int vBegin, int vEnd)
     {
-      std::vector<Crossing> crossings;
+      std::vector<vtkShapeSimGridLineCrossings::Crossing> crossings;
       long long localInconsistent = 0;
       for (int iv = vBegin; iv < vEnd; ++iv)
       {
-        crossings.clear();
-        const double qv = origin[v] + iv * h;
-        for (const int64_t t : buckets[iv])
-        {
-          double p[3][2], w[3];
-          for (int k = 0; k < 3; ++k)
-          {
-            const Vec3& x = mesh.Points[mesh.Triangles[t][k]];
-            p[k][0] = x[u];
-            p[k][1] = x[v];
-            w[k] = x[axis];
-          }
-          const double area = EdgeFunction(p[1], p[2], p[0]);
-          if (area == 0.0)
-          {
-            continue; // parallel to the lines: its neighbours are crossed instead
-          }
-          // Counter-clockwise in (u, v), so the tie rule sees shared edges reversed.
-          if (area < 0.0)
-          {
-            std::swap(p[1], p[2]);
-            std::swap(w[1], w[2]);
-          }
-          const double ulo = std::min({ p[0][0], p[1][0], p[2][0] });
-          const double uhi = std::max({ p[0][0], p[1][0], p[2][0] });
-          const int i0 = std::max(0, static_cast<int>(std::floor((ulo - origin[u]) / h)));
-          const int i1 = std::min(nu - 1, static_cast<int>(std::ceil((uhi - origin[u]) / h)));
-          for (int iu = i0; iu <= i1; ++iu)
-          {
-            const double q[2] = { origin[u] + iu * h, qv };
-            const double e0 = EdgeFunction(p[0], p[1], q);
-            const double e1 = EdgeFunction(p[1], p[2], q);
-            const double e2 = EdgeFunction(p[2], p[0], q);
-            if (Covers(e0, p[0], p[1]) && Covers(e1, p[1], p[2]) && Covers(e2, p[2], p[0]))
-            {
-              const double sum = e0 + e1 + e2;
-              const double position = sum > 0.0 ? (e1 * w[0] + e2 * w[1] + e0 * w[2]) / sum : w[0];
-              crossings.push_back({ iu, position });
-            }
-          }
-        }
-        std::sort(crossings.begin(),
-          crossings.end(),
-          [](const Crossing& a, const Crossing& b)
-          { return a.Line < b.Line || (a.Line == b.Line && a.Position < b.Position); });
+        lines.Collect(iv, corner, crossings);
         size_t c = 0;
         for (int iu = 0; iu < nu; ++iu)
         {

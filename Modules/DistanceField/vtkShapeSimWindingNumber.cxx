@@ -1,5 +1,7 @@
 #include "vtkShapeSimWindingNumber.h"
 
+#include "vtkShapeSimGridLineCrossings.h"
+
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
 #include "vtkDoubleArray.h"
@@ -12,6 +14,7 @@
 #include "vtkSMPTools.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -93,6 +96,7 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
   this->B.clear();
   this->C.clear();
   this->Nodes.clear();
+  this->OpenEdges.clear();
   this->Modified();
   auto point = [&](int64_t id) {
     return Vec3{ points[3 * id], points[3 * id + 1], points[3 * id + 2] };
@@ -113,6 +117,7 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
   {
     return false;
   }
+  this->FindOpenEdges(numberOfPoints, points, numberOfTriangles, triangles);
   for (int d = 0; d < 3; ++d)
   {
     this->BoundsMin[d] = std::numeric_limits<double>::infinity();
@@ -146,6 +151,64 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
   this->B.swap(b);
   this->C.swap(c);
   return true;
+}
+
+// Edges whose two directions the triangles do not use equally often: a
+// hole's rim, a seam between patches wound against each other, a
+// non-manifold edge with an odd fan. Away from the triangles the gradient of
+// w is the Biot-Savart field of these edges alone (the solid angle of a
+// surface varies with its boundary only), so where there are none w is an
+// integer that changes only across triangles. Ids are the caller's: points
+// shared by position but not by id count as open (safe, only slower).
+void vtkShapeSimWindingNumber::FindOpenEdges(int64_t numberOfPoints,
+  const double* points,
+  int64_t numberOfTriangles,
+  const int64_t* triangles)
+{
+  struct Use
+  {
+    int64_t Low, High;
+    int Direction; // +1 when used low -> high
+  };
+  std::vector<Use> uses;
+  uses.reserve(3 * static_cast<size_t>(numberOfTriangles));
+  for (int64_t t = 0; t < numberOfTriangles; ++t)
+  {
+    const int64_t* ids = triangles + 3 * t;
+    if (ids[0] < 0 || ids[1] < 0 || ids[2] < 0 || ids[0] >= numberOfPoints ||
+        ids[1] >= numberOfPoints || ids[2] >= numberOfPoints)
+    {
+      continue; // skipped by SetTriangles too
+    }
+    for (int k = 0; k < 3; ++k)
+    {
+      const int64_t a = ids[k], b = ids[(k + 1) % 3];
+      if (a != b)
+      {
+        uses.push_back({ std::min(a, b), std::max(a, b), a < b ? 1 : -1 });
+      }
+    }
+  }
+  std::sort(uses.begin(),
+    uses.end(),
+    [](const Use& x, const Use& y) { return x.Low < y.Low || (x.Low == y.Low && x.High < y.High); });
+  for (size_t i = 0; i < uses.size();)
+  {
+    size_t j = i;
+    int net = 0;
+    while (j < uses.size() && uses[j].Low == uses[i].Low && uses[j].High == uses[i].High)
+    {
+      net += uses[j++].Direction;
+    }
+    if (net != 0)
+    {
+      const double* a = points + 3 * uses[i].Low;
+      const double* b = points + 3 * uses[i].High;
+      this->OpenEdges.push_back(
+        { Vec3{ a[0], a[1], a[2] }, Vec3{ b[0], b[1], b[2] }, std::abs(static_cast<double>(net)) });
+    }
+    i = j;
+  }
 }
 
 // Long slivers (the fanned caps of a 1000-gon, CAD output) make every tree
@@ -474,17 +537,199 @@ void vtkShapeSimWindingNumber::EvaluatePoints(int64_t n, const double* points, d
     });
 }
 
+// The crossing walk. Along a grid line, w changes by -1 at each triangle
+// crossed the way its normal points (+1 the other way) and in between only by
+// the field of the open edges: |grad w| <= sum_e |m_e| int_e dl / (4 pi r^2)
+// (Biot-Savart), so over a piece of line of length S that field changes w by
+// at most sum_e |m_e| L_e / (4 pi) x min(pi / rho_e, S / d_e^2), rho_e the
+// edge's distance from the line, d_e from the piece. Lines of the longest
+// axis are walked in pieces (the whole line when there are no open edges;
+// else pieces of SegmentPoints points); a piece whose bound is below
+// MaximumBound takes w = w(its first point) - crossings at each of its points
+// once the tree agrees at its last point, and a point is decided where that
+// value is beyond bound + Tolerance from 1/2 (Tolerance covers the tree's
+// error, below 0.01 in the tests). Closed surfaces have no open edges: each
+// line costs two evaluations.
+int64_t vtkShapeSimWindingNumber::WalkGridLines(const int dims[3],
+  const double origin[3],
+  double h,
+  double sign,
+  unsigned char* occupancy,
+  unsigned char* decided) const
+{
+  constexpr double MaximumBound = 0.2;
+  constexpr double Tolerance = 0.05;
+  constexpr int SegmentPoints = 16;
+  int axis = 2;
+  for (int d = 1; d >= 0; --d)
+  {
+    if (dims[d] > dims[axis])
+    {
+      axis = d;
+    }
+  }
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  const int nu = dims[u], nv = dims[v], na = dims[axis];
+  const int64_t numberOfLines = static_cast<int64_t>(nu) * nv;
+  const int pieceLength = this->OpenEdges.empty() ? na - 1 : SegmentPoints - 1; // in steps
+  const int pieces = na < 2 ? 0 : (na - 2) / std::max(1, pieceLength) + 1;
+  // Bounding every piece against every open edge costs pieces x edges: past
+  // this the blocks alone are cheaper (triangle soup, fuzzed input).
+  if (pieces == 0 ||
+    static_cast<double>(numberOfLines) * pieces * this->OpenEdges.size() > 4e7)
+  {
+    return 0;
+  }
+  auto pieceEnd = [&](int p) { return std::min(na - 1, (p + 1) * pieceLength); };
+  std::vector<double> bound(numberOfLines * pieces, 0.0);
+  if (!this->OpenEdges.empty())
+  {
+    vtkSMPTools::For(0,
+      numberOfLines,
+      [&](int64_t begin, int64_t end)
+      {
+        for (int64_t line = begin; line < end; ++line)
+        {
+          const double q[2] = { origin[u] + (line % nu) * h, origin[v] + (line / nu) * h };
+          double* lineBound = bound.data() + line * pieces;
+          for (const OpenEdge& edge : this->OpenEdges)
+          {
+            // Distance from the line = distance in the (u, v) plane from q
+            // to the edge's projection.
+            const double a[2] = { edge.A[u] - q[0], edge.A[v] - q[1] };
+            const double e[2] = { edge.B[u] - edge.A[u], edge.B[v] - edge.A[v] };
+            const double e2 = e[0] * e[0] + e[1] * e[1];
+            const double t =
+              e2 > 0.0 ? std::clamp(-(a[0] * e[0] + a[1] * e[1]) / e2, 0.0, 1.0) : 0.0;
+            const double rho = std::hypot(a[0] + t * e[0], a[1] + t * e[1]);
+            const double weight = edge.Multiplicity * Norm(Sub(edge.B, edge.A.data())) * InverseFourPi;
+            const double lo = std::min(edge.A[axis], edge.B[axis]);
+            const double hi = std::max(edge.A[axis], edge.B[axis]);
+            for (int p = 0; p < pieces; ++p)
+            {
+              if (!(lineBound[p] < MaximumBound))
+              {
+                continue; // also a NaN
+              }
+              const double x0 = origin[axis] + p * pieceLength * h;
+              const double x1 = origin[axis] + pieceEnd(p) * h;
+              const double gap = std::max({ 0.0, lo - x1, x0 - hi });
+              const double d2 = rho * rho + gap * gap;
+              lineBound[p] += weight * std::min(M_PI / rho, (x1 - x0) / d2);
+            }
+          }
+        }
+      });
+  }
+  vtkShapeSimGridLineCrossings lines;
+  auto corner = [this](int64_t t, int k)
+  { return (k == 0 ? this->A[t] : (k == 1 ? this->B[t] : this->C[t])).data(); };
+  lines.Build(static_cast<int64_t>(this->A.size()), corner, axis, dims, origin, h);
+  const int64_t stride[3] = { 1, dims[0], static_cast<int64_t>(dims[0]) * dims[1] };
+  std::atomic<int64_t> walked(0);
+  vtkSMPTools::For(0,
+    nv,
+    [&](int vBegin, int vEnd)
+    {
+      std::vector<vtkShapeSimGridLineCrossings::Crossing> crossings;
+      std::vector<double> ends(pieces + 1);
+      for (int iv = vBegin; iv < vEnd; ++iv)
+      {
+        lines.Collect(iv, corner, crossings);
+        size_t c = 0;
+        for (int iu = 0; iu < nu; ++iu)
+        {
+          const size_t first = c;
+          while (c < crossings.size() && crossings[c].Line == iu)
+          {
+            ++c;
+          }
+          const double* lineBound = bound.data() + (iu + static_cast<int64_t>(nu) * iv) * pieces;
+          double q[3];
+          q[u] = origin[u] + iu * h;
+          q[v] = origin[v] + iv * h;
+          // w at the pieces' ends, evaluated when a piece needs them.
+          std::fill(ends.begin(), ends.end(), std::numeric_limits<double>::quiet_NaN());
+          auto wAt = [&](int p)
+          {
+            if (std::isnan(ends[p]))
+            {
+              q[axis] = origin[axis] + (p < pieces ? p * pieceLength : na - 1) * h;
+              ends[p] = this->Evaluate(q);
+            }
+            return ends[p];
+          };
+          size_t next = first;
+          for (int p = 0; p < pieces; ++p)
+          {
+            const double b = lineBound[p];
+            const int ia0 = p * pieceLength, ia1 = pieceEnd(p);
+            const double x0 = origin[axis] + ia0 * h, x1 = origin[axis] + ia1 * h;
+            // Only crossings between the piece's first and last point count.
+            while (next < c && crossings[next].Position < x0)
+            {
+              ++next;
+            }
+            if (!(b < MaximumBound))
+            {
+              continue;
+            }
+            int between = 0;
+            for (size_t k = next; k < c && crossings[k].Position < x1; ++k)
+            {
+              between += crossings[k].Orientation;
+            }
+            const double start = wAt(p);
+            if (!(std::abs(wAt(p + 1) - (start - between)) <= b + Tolerance))
+            {
+              continue; // a crossing miscounted (a line through a gap): evaluate
+            }
+            int64_t index = iu * stride[u] + iv * stride[v] + ia0 * stride[axis];
+            int crossed = 0;
+            size_t k = next;
+            for (int ia = ia0; ia <= ia1; ++ia, index += stride[axis])
+            {
+              const double x = origin[axis] + ia * h;
+              while (k < c && crossings[k].Position < x)
+              {
+                crossed += crossings[k++].Orientation;
+              }
+              const double value = sign * (start - crossed);
+              if (std::abs(value - 0.5) > b + Tolerance)
+              {
+                occupancy[index] = value > 0.5 ? 1 : 0;
+                decided[index] = 1;
+                ++walked;
+              }
+            }
+          }
+        }
+      }
+    });
+  return walked.load();
+}
+
 int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
   const double origin[3],
   double h,
   unsigned char* occupancy,
   double sign) const
 {
-  // w jumps only across triangles and is harmonic elsewhere. Blocks of
-  // Block^3 points: w is evaluated at the blocks' corners; a block that no
-  // triangle's bounding box (grown by h) touches and whose corners are all
-  // clearly on one side (beyond 1/4 from the threshold) takes that side,
-  // every other block is evaluated point by point.
+  // First the crossing walk (WalkGridLines), which decides every point of a
+  // closed surface and those of an open one far from its open edges. Then,
+  // for what it left: w jumps only across triangles and is harmonic
+  // elsewhere. Blocks of Block^3 points: w is evaluated at the blocks'
+  // corners; a block that no triangle's bounding box (grown by h) touches
+  // and whose corners are all clearly on one side (beyond 1/4 from the
+  // threshold) takes that side, every other point is evaluated.
+  const int64_t n = static_cast<int64_t>(dims[0]) * dims[1] * dims[2];
+  std::vector<unsigned char> decided(n, 0);
+  this->WalkGridLines(dims, origin, h, sign, occupancy, decided.data());
+  this->WalkedPoints = std::count(decided.begin(), decided.end(), static_cast<unsigned char>(1));
+  if (std::all_of(decided.begin(), decided.end(), [](unsigned char d) { return d != 0; }))
+  {
+    return std::count(occupancy, occupancy + n, static_cast<unsigned char>(1));
+  }
   constexpr int Block = 4;
   int blocks[3], corners[3];
   for (int d = 0; d < 3; ++d)
@@ -538,14 +783,57 @@ int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
       }
     }
   }
+  // Blocks with a point the walk left; their corners only where untouched.
+  auto blockIndex = [&](int64_t b, int& bi, int& bj, int& bk)
+  {
+    bi = static_cast<int>(b % blocks[0]);
+    bj = static_cast<int>((b / blocks[0]) % blocks[1]);
+    bk = static_cast<int>(b / (static_cast<int64_t>(blocks[0]) * blocks[1]));
+  };
+  auto cornerIndex = [&](int i, int j, int k)
+  { return i + static_cast<int64_t>(corners[0]) * (j + static_cast<int64_t>(corners[1]) * k); };
+  std::vector<unsigned char> pending(numberOfBlocks, 0);
   const int64_t numberOfCorners = static_cast<int64_t>(corners[0]) * corners[1] * corners[2];
-  std::vector<double> corner(numberOfCorners);
+  std::vector<double> corner(numberOfCorners, 0.0);
+  std::vector<unsigned char> cornerNeeded(numberOfCorners, 0);
+  for (int64_t b = 0; b < numberOfBlocks; ++b)
+  {
+    int bi, bj, bk;
+    blockIndex(b, bi, bj, bk);
+    for (int k = bk * Block; k < std::min(dims[2], (bk + 1) * Block) && !pending[b]; ++k)
+    {
+      for (int j = bj * Block; j < std::min(dims[1], (bj + 1) * Block) && !pending[b]; ++j)
+      {
+        const unsigned char* row =
+          decided.data() + static_cast<int64_t>(dims[0]) * (j + static_cast<int64_t>(dims[1]) * k);
+        for (int i = bi * Block; i < std::min(dims[0], (bi + 1) * Block); ++i)
+        {
+          if (!row[i])
+          {
+            pending[b] = 1;
+            break;
+          }
+        }
+      }
+    }
+    if (pending[b] && !touched[b])
+    {
+      for (int c = 0; c < 8; ++c)
+      {
+        cornerNeeded[cornerIndex(bi + (c & 1), bj + ((c >> 1) & 1), bk + (c >> 2))] = 1;
+      }
+    }
+  }
   vtkSMPTools::For(0,
     numberOfCorners,
     [&](int64_t begin, int64_t end)
     {
       for (int64_t c = begin; c < end; ++c)
       {
+        if (!cornerNeeded[c])
+        {
+          continue;
+        }
         const int64_t i = c % corners[0], j = (c / corners[0]) % corners[1],
                       k = c / (static_cast<int64_t>(corners[0]) * corners[1]);
         const double q[3] = {
@@ -560,19 +848,19 @@ int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
     {
       for (int64_t b = begin; b < end; ++b)
       {
-        const int bi = static_cast<int>(b % blocks[0]);
-        const int bj = static_cast<int>((b / blocks[0]) % blocks[1]);
-        const int bk = static_cast<int>(b / (static_cast<int64_t>(blocks[0]) * blocks[1]));
+        if (!pending[b])
+        {
+          continue;
+        }
+        int bi, bj, bk;
+        blockIndex(b, bi, bj, bk);
         int side = -1; // 0 or 1 when the whole block is on one side
         if (!touched[b])
         {
           double lo = 1e300, hi = -1e300;
           for (int c = 0; c < 8; ++c)
           {
-            const double w =
-              corner[(bi + (c & 1)) + static_cast<int64_t>(corners[0]) *
-                                        ((bj + ((c >> 1) & 1)) +
-                                          static_cast<int64_t>(corners[1]) * (bk + (c >> 2)))];
+            const double w = corner[cornerIndex(bi + (c & 1), bj + ((c >> 1) & 1), bk + (c >> 2))];
             lo = std::min(lo, w);
             hi = std::max(hi, w);
           }
@@ -582,10 +870,15 @@ int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
         {
           for (int j = bj * Block; j < std::min(dims[1], (bj + 1) * Block); ++j)
           {
-            unsigned char* out =
-              occupancy + static_cast<int64_t>(dims[0]) * (j + static_cast<int64_t>(dims[1]) * k);
+            const int64_t row = static_cast<int64_t>(dims[0]) * (j + static_cast<int64_t>(dims[1]) * k);
+            unsigned char* out = occupancy + row;
+            const unsigned char* known = decided.data() + row;
             for (int i = bi * Block; i < std::min(dims[0], (bi + 1) * Block); ++i)
             {
+              if (known[i])
+              {
+                continue;
+              }
               if (side >= 0)
               {
                 out[i] = static_cast<unsigned char>(side);
@@ -598,7 +891,6 @@ int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
         }
       }
     });
-  const int64_t n = static_cast<int64_t>(dims[0]) * dims[1] * dims[2];
   return std::count(occupancy, occupancy + n, static_cast<unsigned char>(1));
 }
 

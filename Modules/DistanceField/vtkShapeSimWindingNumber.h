@@ -30,6 +30,7 @@
 #include "vtkObject.h"
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -82,6 +83,9 @@ public:
     unsigned char* occupancy,
     double sign = 1.0) const;
 
+  // Points of the last ComputeOccupancy decided by its crossing walk rather
+  // than evaluated (all of a closed surface's; for statistics and tests).
+  int64_t GetNumberOfWalkedPoints() const { return this->WalkedPoints.load(); }
   // Volume, centroid and inertia tensor about the centroid (unit density,
   // row-major) of {w > 1/2}, by a midpoint sum over cubic cells of edge h
   // covering the surface's bounds with `resolution` cells along the longest
@@ -145,12 +149,29 @@ private:
     int32_t Left, Right;  // children; -1 for a leaf
   };
   int32_t BuildNode(int32_t first, int32_t count, std::vector<int32_t>& order);
+  void FindOpenEdges(int64_t numberOfPoints,
+    const double* points,
+    int64_t numberOfTriangles,
+    const int64_t* triangles);
+  int64_t WalkGridLines(const int dims[3],
+    const double origin[3],
+    double h,
+    double sign,
+    unsigned char* occupancy,
+    unsigned char* decided) const;
 
   double Beta = 2.0;
   double SliverLength = 1.0 / 128.0;
   // Corners of the triangles in tree order.
   std::vector<Vec3> A, B, C;
   std::vector<Node> Nodes;
+  struct OpenEdge
+  {
+    Vec3 A, B;
+    double Multiplicity; // |uses one way - uses the other way|
+  };
+  std::vector<OpenEdge> OpenEdges;
+  mutable std::atomic<int64_t> WalkedPoints{ 0 };
   double BoundsMin[3] = { 0, 0, 0 };
   double BoundsMax[3] = { 0, 0, 0 };
 };

@@ -12,6 +12,7 @@
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkSphereSource.h"
+#include "vtkStaticCellLocator.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
 #include "vtkTriangleFilter.h"
@@ -20,6 +21,8 @@
 
 #include <array>
 #include <cmath>
+#include <iostream>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -351,6 +354,127 @@ TEST(WindingNumber, BlockedOccupancyEqualsPointByPoint)
     EXPECT_EQ(inside, expected) << sign;
     EXPECT_GT(expected, sign > 0 ? 10000 : -1);
   }
+}
+
+// A closed axis-aligned cube [-1, 1]^3 of 12 triangles.
+vtkSmartPointer<vtkPolyData> Cube()
+{
+  vtkNew<vtkPoints> points;
+  for (int c = 0; c < 8; ++c)
+  {
+    points->InsertNextPoint(c & 1 ? 1.0 : -1.0, c & 2 ? 1.0 : -1.0, c & 4 ? 1.0 : -1.0);
+  }
+  const vtkIdType faces[12][3] = { { 0, 2, 1 }, { 1, 2, 3 }, { 4, 5, 6 }, { 5, 7, 6 }, { 0, 1, 4 },
+    { 1, 5, 4 }, { 2, 6, 3 }, { 3, 6, 7 }, { 0, 4, 2 }, { 2, 4, 6 }, { 1, 3, 5 }, { 3, 7, 5 } };
+  vtkNew<vtkCellArray> polys;
+  for (const auto& f : faces)
+  {
+    polys->InsertNextCell(3, f);
+  }
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  out->SetPoints(points);
+  out->SetPolys(polys);
+  return out;
+}
+
+TEST(WindingNumber, WalkedOccupancyEqualsPointByPoint)
+{
+  // ComputeOccupancy walks grid lines by their crossings where the surface's
+  // open edges are far (every line of a closed surface): it must agree with
+  // the tree at every point not within 0.02 of the threshold, on closed,
+  // overlapping, nested, doubled, holed and mis-wound surfaces, and on a cube
+  // whose faces, edges and corners lie exactly on grid points and lines.
+  const double c1[3] = { -0.4, 0, 0 }, c2[3] = { 0.4, 0, 0 };
+  auto sphere = Sphere();
+  auto flipped = Filter(sphere, [](const double* c) { return c[0] <= 0.6; });
+  {
+    // The cap x > 0.6 wound the other way: seams of doubly used edges.
+    auto cap = Filter(sphere, [](const double* c) { return c[0] > 0.6; });
+    vtkNew<vtkCellArray> reversed;
+    auto it = vtk::TakeSmartPointer(cap->GetPolys()->NewIterator());
+    for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+    {
+      vtkIdType n;
+      const vtkIdType* ids;
+      it->GetCurrentCell(n, ids);
+      const vtkIdType back[3] = { ids[0], ids[2], ids[1] };
+      reversed->InsertNextCell(3, back);
+    }
+    cap->SetPolys(reversed);
+    flipped = Append(flipped, cap);
+  }
+  const std::vector<std::pair<std::string, vtkSmartPointer<vtkPolyData>>> surfaces = {
+    { "closed sphere", sphere },
+    { "cube on the grid", Cube() },
+    { "overlapping spheres", Append(Sphere(1.0, c1), Sphere(1.0, c2)) },
+    { "nested shell", Append(sphere, Sphere(0.5)) },
+    { "two copies", Append(sphere, sphere) },
+    { "1 % hole", Filter(sphere, [](const double* c) { return c[2] < 0.98; }) },
+    { "mis-wound cap", flipped },
+  };
+  std::map<std::string, int64_t> walked;
+  for (const auto& [name, surface] : surfaces)
+  {
+    // Lines through the cube's edges and the spheres' poles (x, y exact
+    // multiples of h), points off their faces along the walked axis z.
+    const int dims[3] = { 25, 25, 41 };
+    const double origin[3] = { -1.5, -1.5, -2.0625 }, h = 0.125;
+    std::vector<unsigned char> occupancy(dims[0] * dims[1] * dims[2]);
+    vtkNew<vtkShapeSimWindingNumber> w;
+    ASSERT_TRUE(w->SetSurface(surface)) << name;
+    vtkNew<vtkStaticCellLocator> locator;
+    locator->SetDataSet(surface);
+    locator->BuildLocator();
+    for (double sign : { 1.0, -1.0 })
+    {
+      w->ComputeOccupancy(dims, origin, h, occupancy.data(), sign);
+      int64_t different = 0, compared = 0, inside = 0;
+      size_t index = 0;
+      for (int k = 0; k < dims[2]; ++k)
+      {
+        for (int j = 0; j < dims[1]; ++j)
+        {
+          for (int i = 0; i < dims[0]; ++i, ++index)
+          {
+            const double q[3] = { origin[0] + i * h, origin[1] + j * h, origin[2] + k * h };
+            const double value = sign * w->Evaluate(q);
+            if (std::abs(value - 0.5) < 0.02)
+            {
+              continue; // where the tree's error decides
+            }
+            if ((occupancy[index] != 0) != (value > 0.5))
+            {
+              double closest[3], distance2;
+              vtkIdType cell;
+              int subId;
+              locator->FindClosestPoint(q, closest, cell, subId, distance2);
+              different += distance2 < 1e-18 ? 0 : 1; // on the surface: either
+            }
+            ++compared;
+            inside += value > 0.5 ? 1 : 0;
+
+          }
+        }
+      }
+      EXPECT_EQ(different, 0) << name << ", sign " << sign;
+      walked[name] = std::max(walked[name], w->GetNumberOfWalkedPoints());
+      EXPECT_GT(compared, 20000) << name;
+      if (sign > 0)
+      {
+        EXPECT_GT(inside, 1000) << name;
+      }
+    }
+  }
+  // Closed surfaces are walked whole; on the open ones some lines are.
+  const int64_t all = 25 * 25 * 41;
+  for (const char* closed : { "closed sphere", "cube on the grid", "overlapping spheres",
+         "nested shell", "two copies" })
+  {
+    EXPECT_EQ(walked[closed], all) << closed;
+  }
+  EXPECT_GT(walked["1 % hole"], all / 2);
+  EXPECT_LT(walked["1 % hole"], all);
+  // The mis-wound cap's seam (multiplicity 2) bends w everywhere: compared only.
 }
 
 TEST(WindingNumber, StoredMomentsAreFoundOnlyForTheSameSurface)

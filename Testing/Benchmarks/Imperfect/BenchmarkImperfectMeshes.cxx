@@ -37,6 +37,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <iomanip>
 #include <iostream>
@@ -95,7 +96,37 @@ std::string Defects(const vtkShapeSimSurfaceReport& report)
   return text.empty() ? "none" : text;
 }
 
-double SignCost(const std::string& bone)
+// The exact field's time on `surface` at the grid of `dims`: the fastest of
+// `repeats` runs (a loaded machine only ever adds time) and that run's CPU.
+struct Timed
+{
+  double Wall = 1e300, Cpu = 0.0;
+};
+void TimeExactField(vtkPolyData* surface, bool byWindingNumber, const int dims[3],
+  const double origin[3], double spacing, std::vector<float>& values, Timed& timed)
+{
+  vtkNew<vtkShapeSimExactDistance> exact;
+  exact->SetSurface(surface);
+  exact->SetSurfaceClosed(!byWindingNumber);
+  exact->SetSignByWindingNumber(byWindingNumber);
+  const double start = vtkTimerLog::GetUniversalTime();
+  const std::clock_t cpuStart = std::clock();
+  exact->Compute(dims, origin, spacing, values.data());
+  const double wall = vtkTimerLog::GetUniversalTime() - start;
+  if (wall < timed.Wall)
+  {
+    timed.Wall = wall;
+    timed.Cpu = static_cast<double>(std::clock() - cpuStart) / CLOCKS_PER_SEC;
+  }
+}
+
+// The exact field signed by parity and by winding number on the closed bone,
+// then by winding number on open versions of it (holes punched, validated
+// without fills; two overlapping copies, validated: the walk's worst and best
+// open cases), all on the clean bone's grid of 128 points along its length,
+// each `repeats` times, alternated. "walked": the points of the grid that the
+// occupancy's crossing walk decides (the rest are evaluated one by one).
+double SignCost(const std::string& bone, int repeats)
 {
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   auto surface = loader->Load(Path(bone));
@@ -113,30 +144,68 @@ double SignCost(const std::string& bone)
   grid->GetOrigin(origin);
   const double spacing = grid->GetSpacing();
   const size_t n = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
-  std::vector<float> parity(n), winding(n);
-  double seconds[2];
-  for (int mode = 0; mode < 2; ++mode)
+
+  const bool fill = FillLargeHoles;
+  FillLargeHoles = false;
+  const TriangleMesh mesh = FromPolyData(surface);
+  struct Case
   {
-    vtkNew<vtkShapeSimExactDistance> exact;
-    exact->SetSurface(surface);
-    exact->SetSurfaceClosed(true);
-    exact->SetSignByWindingNumber(mode == 1);
-    const double start = vtkTimerLog::GetUniversalTime();
-    exact->Compute(dims, origin, spacing, (mode ? winding : parity).data());
-    seconds[mode] = vtkTimerLog::GetUniversalTime() - start;
+    std::string Name;
+    vtkSmartPointer<vtkPolyData> Surface;
+    Timed Time;
+    std::vector<float> Values;
+  };
+  std::vector<Case> cases;
+  cases.push_back({ "closed, parity sign", surface, {}, std::vector<float>(n) });
+  cases.push_back({ "closed, winding-number sign", surface, {}, std::vector<float>(n) });
+  for (const auto& [name, corrupted] :
+    { std::make_pair(std::string("holes 1 %, not filled"), PunchHoles(mesh, 0.01)),
+      std::make_pair(std::string("holes 5 %, not filled"), PunchHoles(mesh, 0.05)),
+      std::make_pair(std::string("two overlapping copies (0.5 deg)"), OverlappingCopies(mesh, 0.5)) })
+  {
+    const Validated v = Validate(ToPolyData(corrupted));
+    if (v.Surface)
+    {
+      cases.push_back({ name + ", winding-number sign", v.Surface, {}, std::vector<float>(n) });
+    }
+  }
+  FillLargeHoles = fill;
+  for (int r = 0; r < std::max(1, repeats); ++r)
+  {
+    for (size_t c = 0; c < cases.size(); ++c)
+    {
+      TimeExactField(cases[c].Surface, c > 0, dims, origin, spacing, cases[c].Values, cases[c].Time);
+    }
   }
   size_t differ = 0;
   for (size_t i = 0; i < n; ++i)
   {
-    differ += (parity[i] < 0) != (winding[i] < 0) ? 1 : 0;
+    differ += (cases[0].Values[i] < 0) != (cases[1].Values[i] < 0) ? 1 : 0;
   }
-  std::cout
-    << "\n| surface | triangles | grid | parity sign (s) | winding-number sign (s) | ratio | "
-       "points whose sign differs |\n|---|---|---|---|---|---|---|\n"
-    << "| " << bone << " | " << surface->GetNumberOfPolys() << " | " << dims[0] << "x" << dims[1]
-    << "x" << dims[2] << " | " << std::setprecision(3) << seconds[0] << " | " << seconds[1] << " | "
-    << seconds[1] / seconds[0] << " | " << differ << " of " << n << " |\n";
-  return seconds[1] / seconds[0];
+  std::cout << "\n" << bone << ", " << surface->GetNumberOfPolys() << " triangles, grid "
+            << dims[0] << "x" << dims[1] << "x" << dims[2] << " (" << n
+            << " points); closed: parity and winding-number signs differ at " << differ
+            << " points\n\n| surface, sign | triangles | field (s) | CPU (s) | ratio to the parity sign "
+               "| walked |\n|---|---|---|---|---|---|\n";
+  for (const Case& c : cases)
+  {
+    vtkNew<vtkShapeSimWindingNumber> winding;
+    winding->SetSurface(c.Surface);
+    std::vector<unsigned char> occupancy(n);
+    winding->ComputeOccupancy(dims, origin, spacing, occupancy.data());
+    std::cout << "| " << c.Name << " | " << c.Surface->GetNumberOfPolys() << " | "
+              << std::setprecision(3) << c.Time.Wall << " | " << c.Time.Cpu << " | "
+              << c.Time.Wall / cases[0].Time.Wall << " | ";
+    if (&c == &cases[0])
+    {
+      std::cout << "- |\n";
+    }
+    else
+    {
+      std::cout << std::setprecision(3) << 100.0 * winding->GetNumberOfWalkedPoints() / n << " % |\n";
+    }
+  }
+  return cases[1].Time.Wall / cases[0].Time.Wall;
 }
 
 // Volume of {w > 1/2} of the (validated) surface at `resolution` cells along
@@ -234,12 +303,19 @@ int main(int argc, char** argv)
     "TLEM2_MRI/calcn_r.ply" };
   int resolution = 128;
   bool cost = true, zbuffer = false, volumeStudy = false;
+  int costRepeats = 1;
   std::vector<std::string> only;
   for (int i = 1; i < argc; ++i)
   {
     if (!std::strcmp(argv[i], "--resolution") && i + 1 < argc)
     {
       resolution = std::atoi(argv[++i]);
+    }
+    else if (!std::strcmp(argv[i], "--cost-only") && i + 1 < argc)
+    {
+      costRepeats = std::atoi(argv[++i]);
+      std::cout << "threads: " << vtkSMPTools::GetEstimatedNumberOfThreads() << "\n";
+      return SignCost("MC22/femur_r.ply", costRepeats) > 0.0 ? 0 : 1;
     }
     else if (!std::strcmp(argv[i], "--no-cost"))
     {
@@ -277,7 +353,7 @@ int main(int argc, char** argv)
     {
       std::cout << "ImperfectMeshesBenchmark [--bones a.ply,b.ply] [--resolution 128] "
                    "[--no-cost] [--backend exact|zbuffer] [--only holes,5 %] [--volume-study] "
-                   "[--no-fill] [--verbose]\n";
+                   "[--no-fill] [--verbose] [--cost-only REPEATS]\n";
       return 0;
     }
   }
@@ -386,7 +462,7 @@ int main(int argc, char** argv)
   }
   if (cost && !zbuffer && only.empty())
   {
-    SignCost("MC22/femur_r.ply");
+    SignCost("MC22/femur_r.ply", costRepeats);
   }
   return 0;
 }
