@@ -7,6 +7,7 @@ set(classes
 set(private_sources
   vtkShapeSimTriangleBVH.cxx)
 set(private_headers
+  vtkShapeSimGridLineCrossings.h
   vtkShapeSimTriangleBVH.h)
 
 vtk_module_add_module(ShapeSim::DistanceField
