@@ -27,6 +27,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <memory>
 #include <array>
 #include <cmath>
 #include <map>
@@ -180,7 +181,8 @@ void ForEachEdge(const std::vector<EdgeUse>& uses, Function&& function)
   }
 }
 
-bool IsWatertight(const std::vector<Triangle>& triangles)
+// `uses` = BuildEdgeUses(triangles).
+bool IsWatertight(const std::vector<Triangle>& triangles, const std::vector<EdgeUse>& uses)
 {
   for (const auto& t : triangles)
   {
@@ -189,7 +191,6 @@ bool IsWatertight(const std::vector<Triangle>& triangles)
       return false;
     }
   }
-  const auto uses = BuildEdgeUses(triangles);
   bool watertight = !uses.empty();
   ForEachEdge(uses,
     [&](size_t first, size_t last)
@@ -324,12 +325,31 @@ private:
   void VolumeByWindingNumber();
   std::vector<std::vector<vtkIdType>> Components();
   void RemoveUnusedPoints();
+  // BuildEdgeUses(Triangles), sorted once and rebuilt only when the
+  // triangles changed since (compared by content, which costs far less than
+  // the sort and cannot be forgotten by a pass that edits them). Shared, so
+  // a pass may keep it while another rebuilds it.
+  std::shared_ptr<const std::vector<EdgeUse>> EdgeUses();
+  std::shared_ptr<const std::vector<EdgeUse>> CachedUses;
+  std::vector<Triangle> CachedTriangles;
+  bool HaveCachedUses = false;
 
   Parameters Options;
   vtkShapeSimSurfaceReport& Report;
   double Diagonal = 0.0;
   Vec3 Centre = Vec3::Zero();
 };
+
+std::shared_ptr<const std::vector<EdgeUse>> Validation::EdgeUses()
+{
+  if (!this->HaveCachedUses || this->CachedTriangles != this->Triangles)
+  {
+    this->CachedUses = std::make_shared<const std::vector<EdgeUse>>(BuildEdgeUses(this->Triangles));
+    this->CachedTriangles = this->Triangles;
+    this->HaveCachedUses = true;
+  }
+  return this->CachedUses;
+}
 
 void Validation::Load(vtkPolyData* input)
 {
@@ -613,7 +633,8 @@ void Validation::RemoveDuplicateFaces()
 
 void Validation::CheckManifoldness()
 {
-  const auto uses = BuildEdgeUses(this->Triangles);
+  const auto sharedUses = this->EdgeUses();
+  const std::vector<EdgeUse>& uses = *sharedUses;
   vtkIdType boundary = 0, nonManifold = 0;
   // Corners (face, vertex) around a vertex joined across its manifold edges:
   // more than one fan at a vertex makes it non-manifold.
@@ -677,7 +698,8 @@ void Validation::CheckManifoldness()
 
 void Validation::MakeOrientationConsistent()
 {
-  const auto uses = BuildEdgeUses(this->Triangles);
+  const auto sharedUses = this->EdgeUses();
+  const std::vector<EdgeUse>& uses = *sharedUses;
   ParityUnionFind patches(this->Triangles.size());
   vtkIdType conflicts = 0;
   ForEachEdge(uses,
@@ -742,7 +764,8 @@ void Validation::MakeOrientationConsistent()
 
 std::vector<std::vector<vtkIdType>> Validation::Components()
 {
-  const auto uses = BuildEdgeUses(this->Triangles);
+  const auto sharedUses = this->EdgeUses();
+  const std::vector<EdgeUse>& uses = *sharedUses;
   UnionFind pieces(this->Triangles.size());
   ForEachEdge(uses,
     [&](size_t first, size_t last)
@@ -771,7 +794,8 @@ std::vector<std::vector<vtkIdType>> Validation::Components()
 
 void Validation::CloseHoles()
 {
-  const auto uses = BuildEdgeUses(this->Triangles);
+  const auto sharedUses = this->EdgeUses();
+  const std::vector<EdgeUse>& uses = *sharedUses;
   // Boundary half-edges in the direction their face runs them.
   std::vector<std::pair<vtkIdType, vtkIdType>> boundary;
   std::vector<vtkIdType> boundaryFace;
@@ -1176,7 +1200,8 @@ void Validation::CheckClosed()
 {
   // Every edge used as often in one direction as in the other: the surface is a
   // closed cycle, so its divergence-theorem volume does not depend on the origin.
-  const auto uses = BuildEdgeUses(this->Triangles);
+  const auto sharedUses = this->EdgeUses();
+  const std::vector<EdgeUse>& uses = *sharedUses;
   vtkIdType unpaired = 0, open = 0;
   ForEachEdge(uses,
     [&](size_t first, size_t last)
@@ -1339,7 +1364,8 @@ void Validation::OrientComponents()
   // Orientation units: a component or, when it is made of several patches
   // joined only along non-manifold edges and each closed on its own, those
   // patches (one of two solids touching along an edge may be the inverted one).
-  const auto uses = BuildEdgeUses(this->Triangles);
+  const auto sharedUses = this->EdgeUses();
+  const std::vector<EdgeUse>& uses = *sharedUses;
   UnionFind patches(this->Triangles.size());
   ForEachEdge(uses,
     [&](size_t first, size_t last)
@@ -1690,7 +1716,7 @@ void Validation::RemoveUnusedPoints()
 void Validation::Run(vtkPolyData* input)
 {
   this->Load(input);
-  this->Report.Watertight = IsWatertight(this->Triangles);
+  this->Report.Watertight = IsWatertight(this->Triangles, *this->EdgeUses());
   this->MergePoints();
   this->RemoveDegenerateFaces();
   if (this->Triangles.empty())

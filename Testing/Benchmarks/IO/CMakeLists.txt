@@ -6,3 +6,11 @@ target_link_libraries(ReaderBenchmark PRIVATE ShapeSim::IO ShapeSim::Core
 target_compile_definitions(ReaderBenchmark PRIVATE
   "SHAPESIM_SHARED_DATA=\"${SHAPESIM_SHARED_DATA}\"")
 vtk_module_autoinit(TARGETS ReaderBenchmark MODULES ShapeSim::IO)
+
+# Reading and validating one mesh in one process (not a test).
+add_executable(ReadValidateBenchmark BenchmarkReadValidate.cxx)
+target_link_libraries(ReadValidateBenchmark PRIVATE ShapeSim::IO ShapeSim::Core
+  VTK::CommonSystem)
+target_compile_definitions(ReadValidateBenchmark PRIVATE
+  "SHAPESIM_SHARED_DATA=\"${SHAPESIM_SHARED_DATA}\"")
+vtk_module_autoinit(TARGETS ReadValidateBenchmark MODULES ShapeSim::IO)
