@@ -58,13 +58,22 @@ Command RegisterAlignCommand(CLI::App& app)
     std::string Moving;
     std::string Fixed;
     std::string Output;
-    int Resolution = 64;
+    int Resolution = 0;
+    // The pose search's defaults, from a default-constructed filter below.
     bool AllowReflection = false;
-    double SymmetryTolerance = 0.05;
-    double AngleStep = 5.0;
-    int SphericalSamples = 512;
+    double SymmetryTolerance = 0.0;
+    double SweepStep = 0.0;
+    int SphericalSamples = 0;
   };
   auto options = std::make_shared<Options>();
+  {
+    vtkNew<vtkShapeSimPoseAlignment> defaults;
+    options->Resolution = defaults->GetResolution();
+    options->AllowReflection = defaults->GetAllowReflection();
+    options->SymmetryTolerance = defaults->GetSymmetryTolerance();
+    options->SweepStep = defaults->GetSweepStep();
+    options->SphericalSamples = defaults->GetSphericalSamples();
+  }
   Command command;
   command.Sub = app.add_subcommand(
     "align", "Pose of mesh A that matches mesh B (canonical poses + minimal symmetric difference)");
@@ -89,8 +98,8 @@ Command RegisterAlignCommand(CLI::App& app)
     ->check(CLI::Range(0.0, 1.0))
     ->capture_default_str();
   command.Sub
-    ->add_option("--angle-step",
-      options->AngleStep,
+    ->add_option("--sweep-step,--angle-step",
+      options->SweepStep,
       "Angular step (degrees) of the sweep about a near-symmetry axis")
     ->check(CLI::Range(0.1, 90.0))
     ->capture_default_str();
@@ -122,7 +131,7 @@ Command RegisterAlignCommand(CLI::App& app)
     align->SetResolution(options->Resolution);
     align->SetAllowReflection(options->AllowReflection);
     align->SetSymmetryTolerance(options->SymmetryTolerance);
-    align->SetAngleStep(options->AngleStep);
+    align->SetSweepStep(options->SweepStep);
     align->SetSphericalSamples(options->SphericalSamples);
     const auto start = std::chrono::steady_clock::now();
     align->Update();

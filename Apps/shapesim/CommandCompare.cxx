@@ -44,7 +44,7 @@ struct CompareOptions
   std::string Propagation = "euclidean";
   bool AllowReflection = false;
   double SymmetryTolerance = -1.0;
-  double AngleStep = -1.0;
+  double SweepStep = -1.0;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -195,8 +195,8 @@ Command RegisterCompareCommand(CLI::App& app)
       "Relative difference below which two principal moments count as equal")
     ->check(CLI::Range(0.0, 1.0));
   sub
-    ->add_option("--angle-step",
-      options->AngleStep,
+    ->add_option("--sweep-step,--angle-step",
+      options->SweepStep,
       "Degrees between the rotations tried about a near-symmetry axis")
     ->check(CLI::Range(0.1, 90.0));
   AddCommonOptions(sub, options->Common);
@@ -235,7 +235,7 @@ Command RegisterCompareCommand(CLI::App& app)
                                         : vtkShapeSimSignedDistanceField::PaperD3D);
     comparison->SetAllowReflection(options->AllowReflection);
     comparison->SetSymmetryTolerance(options->SymmetryTolerance);
-    comparison->SetAngleStep(options->AngleStep);
+    comparison->SetSweepStep(options->SweepStep);
     {
       vtkNew<vtkShapeSimErrorObserver> observer;
       observer->ObserveErrorsOf(comparison);

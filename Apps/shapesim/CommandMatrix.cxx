@@ -42,8 +42,10 @@ struct MatrixOptions
   bool AllowReflection = false;
   std::string Refine = "rigid";
   std::string PoseCriterion = "dv";
-  double SymmetryTolerance = 0.05;
-  double AngleStep = 30.0; // the matcher's default, so that matrix and search agree
+  // The matcher's defaults (set from a default-constructed one), so that
+  // matrix and search agree.
+  double SymmetryTolerance = 0.0;
+  double SweepStep = 0.0;
   double Group = -1.0;
   int Resolution = DefaultCollectionResolution;
   int Bins = 200;
@@ -332,11 +334,11 @@ int RunMatrix(const MatrixOptions& options)
   matcher->SetAllowReflection(options.AllowReflection);
   matcher->SetRefinePose(options.Refine != "none");
   matcher->SetRefineTranslation(options.Refine == "rigid");
-  matcher->SetAxisTolerance(options.SymmetryTolerance);
-  matcher->SetSweepStepDegrees(options.AngleStep);
+  matcher->SetSymmetryTolerance(options.SymmetryTolerance);
+  matcher->SetSweepStep(options.SweepStep);
   matcher->SetPoseCriterion(options.PoseCriterion == "nve"
                               ? vtkShapeSimDescriptorMatcher::VolumeError
-                              : vtkShapeSimDescriptorMatcher::SymmetricDifference);
+                              : vtkShapeSimDescriptorMatcher::OutsideFractions);
   matrix->SetController(mpi::Controller());
   vtkNew<vtkStringArray> names;
   for (size_t i = 0; i < n; ++i)
@@ -550,6 +552,11 @@ int RunMatrix(const MatrixOptions& options)
 Command RegisterMatrixCommand(CLI::App& app)
 {
   auto options = std::make_shared<MatrixOptions>();
+  {
+    vtkNew<vtkShapeSimDescriptorMatcher> defaults;
+    options->SymmetryTolerance = defaults->GetSymmetryTolerance();
+    options->SweepStep = defaults->GetSweepStep();
+  }
   CLI::App* sub = app.add_subcommand("matrix",
     "All-pairs normalised volume error of a collection (row = query, column = candidate)");
   sub->add_option("inputs", options->Inputs, "Mesh files, or folders searched for meshes");
@@ -593,8 +600,8 @@ Command RegisterMatrixCommand(CLI::App& app)
     ->capture_default_str()
     ->check(CLI::Range(0.0, 1.0));
   sub
-    ->add_option("--angle-step",
-      options->AngleStep,
+    ->add_option("--sweep-step,--angle-step",
+      options->SweepStep,
       "Degrees between the rotations tried about the axis of a near-cylindrical pair")
     ->capture_default_str()
     ->check(CLI::Range(1.0, 90.0));

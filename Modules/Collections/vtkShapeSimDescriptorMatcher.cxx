@@ -157,15 +157,16 @@ Rotation AxisRotation(int axis, double radians)
 {
   return Eigen::AngleAxisd(radians, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
 }
-
-bool Close(double p, double q, double tolerance)
-{
-  return std::abs(p - q) <= tolerance * std::max(std::abs(p), std::abs(q));
-}
 }
 
 //------------------------------------------------------------------------------
-vtkShapeSimDescriptorMatcher::vtkShapeSimDescriptorMatcher() = default;
+vtkShapeSimDescriptorMatcher::vtkShapeSimDescriptorMatcher()
+{
+  // The ranking on samples is followed by the refinement: see the header.
+  this->PoseCandidates->SetOrder(vtkShapeSimPoseCandidates::SweepOutermost);
+  this->PoseCandidates->SetSweepStep(30.0);
+  this->PoseCandidates->SetSphericalSamples(0);
+}
 vtkShapeSimDescriptorMatcher::~vtkShapeSimDescriptorMatcher() = default;
 
 //------------------------------------------------------------------------------
@@ -352,71 +353,19 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Score(const S
 vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const Shape& a,
   const Shape& b) const
 {
-  // Axes that may be exchanged: principal moments within the tolerance in
-  // either shape (the canonical axes are sorted by moment).
-  std::array<bool, 2> closePair{};
-  for (int p = 0; p < 2; ++p)
-  {
-    closePair[p] = Close(a.Moments[p], a.Moments[p + 1], this->AxisTolerance) ||
-                   Close(b.Moments[p], b.Moments[p + 1], this->AxisTolerance);
-  }
-  // Signed permutations: group axes joined by a close pair.
-  std::vector<Rotation> candidates;
-  const int permutations[6][3] = {
-    { 0, 1, 2 }, { 1, 0, 2 }, { 0, 2, 1 }, { 2, 1, 0 }, { 1, 2, 0 }, { 2, 0, 1 }
-  };
-  for (const auto& perm : permutations)
-  {
-    bool allowed = true;
-    for (int axis = 0; axis < 3 && allowed; ++axis)
-    {
-      const int lo = std::min(axis, perm[axis]), hi = std::max(axis, perm[axis]);
-      for (int p = lo; p < hi; ++p)
-      {
-        allowed = allowed && closePair[p];
-      }
-    }
-    if (!allowed)
-    {
-      continue;
-    }
-    for (int signs = 0; signs < 8; ++signs)
-    {
-      Rotation r = Rotation::Zero();
-      for (int axis = 0; axis < 3; ++axis)
-      {
-        r(axis, perm[axis]) = (signs >> axis & 1) ? -1.0 : 1.0;
-      }
-      if (this->AllowReflection || r.determinant() > 0.0)
-      {
-        candidates.push_back(r);
-      }
-    }
-  }
-  // A near-cylindrical pair (two close moments, not three): sweep about the
-  // distinct axis, where the principal axes say nothing.
-  const int closeCount = int(closePair[0]) + int(closePair[1]);
-  if (closeCount == 1)
-  {
-    const int axis = closePair[0] ? 2 : 0;
-    const double step = this->SweepStepDegrees * M_PI / 180.0;
-    const size_t base = candidates.size();
-    for (double angle = step; angle < M_PI - 1e-9; angle += step)
-    {
-      // Half a turn suffices: the flips supply the other half.
-      for (size_t c = 0; c < base; ++c)
-      {
-        candidates.push_back(AxisRotation(axis, angle) * candidates[c]);
-      }
-    }
-  }
+  std::vector<double> candidates;
+  this->PoseCandidates->GenerateRotations(a.Moments, b.Moments, candidates);
 
   Pose best;
   double bestScore = std::numeric_limits<double>::infinity();
-  for (const Rotation& r : candidates)
+  const int count = static_cast<int>(candidates.size() / 9);
+  for (int c = 0; c < count; ++c)
   {
     Pose pose;
-    pose.R = r;
+    for (int i = 0; i < 9; ++i)
+    {
+      pose.R(i / 3, i % 3) = candidates[9 * c + i];
+    }
     const double score = SampledCriterion(a, b, pose, false, this->PoseCriterion, bestScore);
     if (score < bestScore)
     {
@@ -424,7 +373,7 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
       best = pose;
     }
   }
-  int tried = static_cast<int>(candidates.size());
+  int tried = count;
 
   if (this->RefinePose)
   {
@@ -489,12 +438,16 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
   return result;
 }
 
+vtkMTimeType vtkShapeSimDescriptorMatcher::GetMTime()
+{
+  return std::max(this->Superclass::GetMTime(), this->PoseCandidates->GetMTime());
+}
+
 void vtkShapeSimDescriptorMatcher::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "AllowReflection: " << this->AllowReflection << "\n";
-  os << indent << "AxisTolerance: " << this->AxisTolerance << "\n";
-  os << indent << "SweepStepDegrees: " << this->SweepStepDegrees << "\n";
+  os << indent << "PoseCandidates:\n";
+  this->PoseCandidates->PrintSelf(os, indent.GetNextIndent());
   os << indent << "RefinePose: " << this->RefinePose << "\n";
   os << indent << "RefineTranslation: " << this->RefineTranslation << "\n";
   os << indent << "PoseCriterion: " << this->PoseCriterion << "\n";

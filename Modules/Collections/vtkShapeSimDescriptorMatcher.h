@@ -15,19 +15,30 @@
 // NVE_BA. NVE = NVE_AB + NVE_BA, as vtkShapeSimDistanceHistogram computes it
 // from two fields on one grid.
 //
-// The pose is chosen as in vtkShapeSimPoseAlignment: the candidates (4
-// proper flips, 8 with AllowReflection; axis permutations where principal
-// moments are within AxisTolerance; a sweep about the distinct axis when two
-// moments are close) are ranked by dV estimated on a fixed sample of each
-// shape's voxels (both directions, so the choice does not depend on which
-// shape is the query), the best is refined by small rotations about the
-// three axes (RefinePose), and the chosen pose is scored on all voxels.
+// The pose is chosen as in vtkShapeSimPoseAlignment, among the candidates of
+// a vtkShapeSimPoseCandidates in its SweepOutermost order (4 proper flips, 8
+// with AllowReflection; axis permutations where principal moments are within
+// SymmetryTolerance; a sweep about the distinct axis when two moments are
+// close; SphericalSamples rotations of SO(3) when all three are), ranked by
+// their outside fractions estimated on a fixed sample of each shape's voxels
+// (both directions, so the choice does not depend on which shape is the
+// query); the best is refined by small rotations about the three axes
+// (RefinePose), and the chosen pose is scored on all voxels.
+//
+// Two knobs default differently from the alignment's, because the
+// refinement (8 down to 1 degree about each axis) follows the ranking here:
+// SweepStep 30 degrees (the refinement covers the 15 degrees either side)
+// instead of 5, and SphericalSamples 0 (the refinement descends from the
+// best axis permutation) instead of 512, which would multiply the ranking
+// cost of a sphere-like pair by 20 in a collection search.
 // Compare() is const and thread-safe: call it from many threads at once.
 #ifndef vtkShapeSimDescriptorMatcher_h
 #define vtkShapeSimDescriptorMatcher_h
 
 #include "ShapeSimCollectionsModule.h"
+#include "vtkNew.h"
 #include "vtkObject.h"
+#include "vtkShapeSimPoseCandidates.h"
 
 #include <memory>
 #include <string>
@@ -42,6 +53,8 @@ public:
   static vtkShapeSimDescriptorMatcher* New();
   vtkTypeMacro(vtkShapeSimDescriptorMatcher, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
+  // Includes the pose candidates' knobs.
+  vtkMTimeType GetMTime() override;
 
   // A descriptor made ready for matching: immutable, shared between threads.
   struct Shape
@@ -75,7 +88,9 @@ public:
     double NVE = 0.0;
     double NVEAB = 0.0; // A's volume outside B's offset hulls
     double NVEBA = 0.0;
-    double SymmetricDifference = 0.0;                   // |A xor B| / mean(|A|, |B|), voxels
+    // |A xor B| / mean(|A|, |B|) in lattice voxels: the symmetric difference
+    // as a fraction of the (unit) volume, as vtkShapeSimPoseAlignment's.
+    double SymmetricDifference = 0.0;
     double Rotation[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; // A canonical -> B canonical
     double Translation[3] = { 0, 0, 0 };                // after it, canonical units
     double Transform[16];                               // A input -> B input, row-major
@@ -93,26 +108,38 @@ public:
     const double rotation[9],
     const double translation[3] = nullptr) const;
 
-  // What ranks the candidate poses: the symmetric difference of the volumes
-  // (the paper's choice) or the normalised volume error itself.
+  // What ranks the candidate poses: the fractions of each shape's sample
+  // outside the other, |A \ B| / |A| + |B \ A| / |B| (the paper's symmetric
+  // difference, per shape), or the normalised volume error itself.
   enum Criterion
   {
-    SymmetricDifference = 0,
+    OutsideFractions = 0,
     VolumeError = 1
   };
-  vtkSetClampMacro(PoseCriterion, int, SymmetricDifference, VolumeError);
+  vtkSetClampMacro(PoseCriterion, int, OutsideFractions, VolumeError);
   vtkGetMacro(PoseCriterion, int);
 
-  vtkSetMacro(AllowReflection, bool);
-  vtkGetMacro(AllowReflection, bool);
-  vtkBooleanMacro(AllowReflection, bool);
+  // The pose search's knobs (vtkShapeSimPoseCandidates), kept in its
+  // generator. Also try improper rotations (default off).
+  void SetAllowReflection(bool allow) { this->PoseCandidates->SetAllowReflection(allow); }
+  bool GetAllowReflection() { return this->PoseCandidates->GetAllowReflection(); }
+  void AllowReflectionOn() { this->SetAllowReflection(true); }
+  void AllowReflectionOff() { this->SetAllowReflection(false); }
   // Relative difference of two principal moments below which their axes are
-  // treated as interchangeable (default 0.05, as vtkShapeSimPoseAlignment).
-  vtkSetClampMacro(AxisTolerance, double, 0.0, 1.0);
-  vtkGetMacro(AxisTolerance, double);
-  // Step of the sweep about the symmetry axis of a near-cylindrical pair.
-  vtkSetClampMacro(SweepStepDegrees, double, 1.0, 90.0);
-  vtkGetMacro(SweepStepDegrees, double);
+  // treated as interchangeable (default 0.05).
+  void SetSymmetryTolerance(double tolerance)
+  {
+    this->PoseCandidates->SetSymmetryTolerance(tolerance);
+  }
+  double GetSymmetryTolerance() { return this->PoseCandidates->GetSymmetryTolerance(); }
+  // Degrees between the rotations about the symmetry axis of a
+  // near-cylindrical pair (default 30, see above).
+  void SetSweepStep(double degrees) { this->PoseCandidates->SetSweepStep(degrees); }
+  double GetSweepStep() { return this->PoseCandidates->GetSweepStep(); }
+  // Rotations sampled from SO(3) for a sphere-like pair (default 0, see
+  // above).
+  void SetSphericalSamples(int samples) { this->PoseCandidates->SetSphericalSamples(samples); }
+  int GetSphericalSamples() { return this->PoseCandidates->GetSphericalSamples(); }
   // Refine the best candidate by small rotations (default on).
   vtkSetMacro(RefinePose, bool);
   vtkGetMacro(RefinePose, bool);
@@ -144,10 +171,8 @@ protected:
   vtkShapeSimDescriptorMatcher();
   ~vtkShapeSimDescriptorMatcher() override;
 
-  bool AllowReflection = false;
-  int PoseCriterion = SymmetricDifference;
-  double AxisTolerance = 0.05;
-  double SweepStepDegrees = 30.0;
+  int PoseCriterion = OutsideFractions;
+  vtkNew<vtkShapeSimPoseCandidates> PoseCandidates;
   bool RefinePose = true;
   bool RefineTranslation = true;
 

@@ -28,7 +28,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <set>
 #include <sstream>
 
 vtkStandardNewMacro(vtkShapeSimPoseAlignment);
@@ -206,18 +205,12 @@ size_t XorCount(const BitGrid& v, const BitGrid& vMirrorX, const BitGrid& b, con
   return n;
 }
 
-// A matrix whose entries are all within 1e-9 of -1, 0 or 1, snapped to them.
-bool SnapSignedPermutation(Matrix3& q)
+// Whether q is exactly a signed permutation (the candidates snap those).
+bool IsSignedPermutation(const Matrix3& q)
 {
-  Matrix3 snapped = q.array().round();
-  if ((snapped - q).cwiseAbs().maxCoeff() > 1e-9 ||
-      (snapped.cwiseAbs().rowwise().sum().array() != 1.0).any() ||
-      (snapped.cwiseAbs().colwise().sum().array() != 1.0).any())
-  {
-    return false;
-  }
-  q = snapped;
-  return true;
+  return (q.array().abs() == 1.0 || q.array() == 0.0).all() &&
+         (q.cwiseAbs().rowwise().sum().array() == 1.0).all() &&
+         (q.cwiseAbs().colwise().sum().array() == 1.0).all();
 }
 
 // occupancy of Q(A) from that of A, for a signed permutation Q whose permuted
@@ -287,80 +280,14 @@ vtkSmartPointer<vtkPolyData> Rotated(vtkPolyData* mesh, const Matrix3& q)
   return out;
 }
 
-Matrix3 AxisRotation(int axis, double angle)
-{
-  return Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
-}
-
-// Deterministic, uniform sampling of SO(3): super-Fibonacci spirals
-// (M. Alexa, "Super-Fibonacci Spirals", CVPR 2022).
-std::vector<Matrix3> SuperFibonacci(int n)
-{
-  constexpr double phi = 1.4142135623730950488; // sqrt(2)
-  constexpr double psi = 1.533751168755204288118041;
-  std::vector<Matrix3> rotations;
-  rotations.reserve(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i)
-  {
-    const double s = i + 0.5;
-    const double t = s / n;
-    const double r = std::sqrt(t);
-    const double R = std::sqrt(1.0 - t);
-    const double alpha = 2.0 * M_PI * s / phi;
-    const double beta = 2.0 * M_PI * s / psi;
-    const Eigen::Quaterniond q(
-      R * std::cos(beta), r * std::sin(alpha), r * std::cos(alpha), R * std::sin(beta));
-    rotations.push_back(q.normalized().toRotationMatrix());
-  }
-  return rotations;
-}
-
-// All 24 rotations that map the coordinate axes onto themselves.
-std::vector<Matrix3> AxisPermutations()
-{
-  std::vector<Matrix3> out;
-  const int perms[6][3] = {
-    { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 }, { 2, 1, 0 }
-  };
-  for (const auto& p : perms)
-  {
-    for (int signs = 0; signs < 8; ++signs)
-    {
-      Matrix3 q = Matrix3::Zero();
-      for (int r = 0; r < 3; ++r)
-      {
-        q(r, p[r]) = (signs >> r) & 1 ? -1.0 : 1.0;
-      }
-      if (q.determinant() > 0)
-      {
-        out.push_back(q);
-      }
-    }
-  }
-  return out;
-}
-
-std::array<long long, 9> Key(const Matrix3& m)
-{
-  std::array<long long, 9> key;
-  for (int i = 0; i < 9; ++i)
-  {
-    key[i] = std::llround(m(i / 3, i % 3) * 1e6);
-  }
-  return key;
-}
-
-double RelativeGap(double smaller, double larger)
-{
-  return larger > 0 ? (larger - smaller) / larger : 0.0;
-}
-
 }
 
 //------------------------------------------------------------------------------
 vtkShapeSimPoseAlignment::vtkShapeSimPoseAlignment()
 {
   this->SetNumberOfInputPorts(2);
+  // Rows of one base share a rotated occupancy (see RequestData).
+  this->PoseCandidates->SetOrder(vtkShapeSimPoseCandidates::FlipsInnermost);
 }
 
 vtkShapeSimPoseAlignment::~vtkShapeSimPoseAlignment() = default;
@@ -433,23 +360,9 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
   double mA[3], mB[3];
   poseA->GetCanonicalMoments(mA);
   poseB->GetCanonicalMoments(mB);
-  const double tol = this->SymmetryTolerance;
-  const bool close01 = RelativeGap(mA[0], mA[1]) < tol || RelativeGap(mB[0], mB[1]) < tol;
-  const bool close12 = RelativeGap(mA[1], mA[2]) < tol || RelativeGap(mB[1], mB[2]) < tol;
-  int symmetryAxis = -1;
-  if (close01 && close12)
-  {
-    this->CaseName = "spherical";
-  }
-  else if (close01 || close12)
-  {
-    this->CaseName = "cylindrical";
-    symmetryAxis = close01 ? 2 : 0;
-  }
-  else
-  {
-    this->CaseName = "distinct";
-  }
+  const double tol = this->PoseCandidates->GetSymmetryTolerance();
+  this->CaseName = vtkShapeSimPoseCandidates::GetCaseName(this->PoseCandidates->GetCase(mA, mB));
+  const int symmetryAxis = this->PoseCandidates->GetSymmetryAxis(mA, mB);
 
   // Grid half-extents: what every candidate pose of A (and B) needs.
   double extent[3] = { 0, 0, 0 };
@@ -555,82 +468,54 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
     return 0;
   }
 
-  // Base rotations; each is combined with the diagonal sign flips below.
-  std::vector<Matrix3> bases;
-  const double step = vtkMath::RadiansFromDegrees(this->AngleStep);
-  if (this->CaseName == "distinct")
-  {
-    bases.push_back(Matrix3::Identity());
-  }
-  else if (this->CaseName == "cylindrical")
-  {
-    const int count = std::max(1, static_cast<int>(std::lround(2.0 * M_PI / step)));
-    for (int k = 0; k < count; ++k)
-    {
-      bases.push_back(AxisRotation(symmetryAxis, 2.0 * M_PI * k / count));
-    }
-    // The swap of the two close axes, whatever the step.
-    bases.push_back(AxisRotation(symmetryAxis, M_PI / 2));
-  }
-  else
-  {
-    bases = AxisPermutations();
-    for (const Matrix3& q : SuperFibonacci(this->SphericalSamples))
-    {
-      bases.push_back(q);
-    }
-  }
-  std::vector<std::array<int, 3>> flips;
-  for (int f = 0; f < 8; ++f)
-  {
-    const std::array<int, 3> s = { f & 1 ? -1 : 1, f & 2 ? -1 : 1, f & 4 ? -1 : 1 };
-    const bool proper = s[0] * s[1] * s[2] > 0;
-    if (proper || this->AllowReflection)
-    {
-      flips.push_back(s);
-    }
-  }
-
-  // Evaluates base rotation q combined with every flip; `angle` tags sweep
-  // rotations about the symmetry axis (NaN otherwise) for the refinement.
-  std::set<std::array<long long, 9>> seen;
+  // Candidates grouped by base rotation: one rotated occupancy of A per
+  // base, its sign flips as index reversals.
+  vtkNew<vtkTable> candidates;
+  this->PoseCandidates->Generate(mA, mB, candidates);
+  auto* rotations = vtkDoubleArray::SafeDownCast(candidates->GetColumnByName("rotation"));
+  auto* baseIds = vtkIntArray::SafeDownCast(candidates->GetColumnByName("base"));
+  auto* flipSigns = vtkIntArray::SafeDownCast(candidates->GetColumnByName("flip"));
+  auto* sweepAngles = vtkDoubleArray::SafeDownCast(candidates->GetColumnByName("sweep_angle"));
+  // The sweep angle of each candidate, for the refinement.
   std::vector<double> candidateAngles;
-  auto evaluate = [&](Matrix3 q, double angle)
+  // Scores the rows from `first` on.
+  auto evaluate = [&](vtkIdType first)
   {
-    // Skip a base when all its flipped versions were already tried.
-    bool anyNew = false;
-    for (const auto& s : flips)
+    const vtkIdType rows = candidates->GetNumberOfRows();
+    for (vtkIdType group = first; group < rows;)
     {
-      const Matrix3 m = Eigen::Vector3d(s[0], s[1], s[2]).asDiagonal() * q;
-      anyNew = anyNew || !seen.count(Key(m));
-    }
-    if (!anyNew)
-    {
-      return;
-    }
-    BitGrid rotated;
-    if (!(SnapSignedPermutation(q) && Permute(occupancyA, q, rotated)))
-    {
-      rotated = Voxelise(Rotated(canonicalA, q), grid, windingA, q.determinant() < 0 ? -1.0 : 1.0);
-    }
-    const BitGrid rotatedMirror = MirrorX(rotated);
-    for (const auto& s : flips)
-    {
-      const Matrix3 m = Eigen::Vector3d(s[0], s[1], s[2]).asDiagonal() * q;
-      if (!seen.insert(Key(m)).second)
+      vtkIdType end = group + 1;
+      while (end < rows && baseIds->GetValue(end) == baseIds->GetValue(group))
       {
-        continue;
+        ++end;
       }
-      Candidate c;
+      // The base: the first row without its flip.
+      Matrix3 q;
+      int s[3];
+      flipSigns->GetTypedTuple(group, s);
       for (int i = 0; i < 9; ++i)
       {
-        c.Rotation[i] = m(i / 3, i % 3);
+        q(i / 3, i % 3) = s[i / 3] * rotations->GetComponent(group, i);
       }
-      c.SymmetricDifference =
-        static_cast<double>(XorCount(rotated, rotatedMirror, occupancyB, s.data())) * voxelVolume;
-      c.Proper = s[0] * s[1] * s[2] > 0;
-      this->Candidates.push_back(c);
-      candidateAngles.push_back(angle);
+      BitGrid rotated;
+      if (!(IsSignedPermutation(q) && Permute(occupancyA, q, rotated)))
+      {
+        rotated =
+          Voxelise(Rotated(canonicalA, q), grid, windingA, q.determinant() < 0 ? -1.0 : 1.0);
+      }
+      const BitGrid rotatedMirror = MirrorX(rotated);
+      for (vtkIdType row = group; row < end; ++row)
+      {
+        flipSigns->GetTypedTuple(row, s);
+        Candidate c;
+        rotations->GetTypedTuple(row, c.Rotation);
+        c.SymmetricDifference =
+          static_cast<double>(XorCount(rotated, rotatedMirror, occupancyB, s)) * voxelVolume;
+        c.Proper = s[0] * s[1] * s[2] > 0;
+        this->Candidates.push_back(c);
+        candidateAngles.push_back(sweepAngles->GetValue(row));
+      }
+      group = end;
     }
   };
   auto bestIndex = [&]()
@@ -647,25 +532,20 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
     return best;
   };
 
-  for (size_t b = 0; b < bases.size(); ++b)
-  {
-    double angle = std::numeric_limits<double>::quiet_NaN();
-    if (this->CaseName == "cylindrical")
-    {
-      angle = b + 1 < bases.size() ? 2.0 * M_PI * b / (bases.size() - 1) : M_PI / 2;
-    }
-    evaluate(bases[b], angle);
-  }
+  evaluate(0);
   // Cylindrical: refine the best sweep angle by halving the step three times,
   // so the result is not limited to the sweep's grid of angles.
-  if (this->CaseName == "cylindrical")
+  const double step = vtkMath::RadiansFromDegrees(this->PoseCandidates->GetSweepStep());
+  if (symmetryAxis >= 0)
   {
     for (double delta = step / 2; delta > step / 16; delta /= 2)
     {
       const double angle = candidateAngles[bestIndex()];
       for (double a : { angle - delta, angle + delta })
       {
-        evaluate(AxisRotation(symmetryAxis, a), a);
+        const vtkIdType first = candidates->GetNumberOfRows();
+        this->PoseCandidates->AppendSweepRotation(symmetryAxis, a, candidates);
+        evaluate(first);
       }
     }
   }
@@ -772,14 +652,18 @@ void vtkShapeSimPoseAlignment::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Resolution: " << this->Resolution << "\n";
-  os << indent << "AllowReflection: " << this->AllowReflection << "\n";
-  os << indent << "SymmetryTolerance: " << this->SymmetryTolerance << "\n";
-  os << indent << "AngleStep: " << this->AngleStep << "\n";
-  os << indent << "SphericalSamples: " << this->SphericalSamples << "\n";
+  os << indent << "PoseCandidates:\n";
+  this->PoseCandidates->PrintSelf(os, indent.GetNextIndent());
   os << indent << "AmbiguityTolerance: " << this->AmbiguityTolerance << "\n";
   os << indent << "Case: " << this->CaseName << "\n";
   os << indent << "SymmetricDifference: " << this->SymmetricDifference << "\n";
   os << indent << "Scale: " << this->Scale << "\n";
+}
+
+//------------------------------------------------------------------------------
+vtkMTimeType vtkShapeSimPoseAlignment::GetMTime()
+{
+  return std::max(this->Superclass::GetMTime(), this->PoseCandidates->GetMTime());
 }
 
 //------------------------------------------------------------------------------

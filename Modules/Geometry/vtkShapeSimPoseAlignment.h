@@ -6,18 +6,20 @@
 // frame by T = inverse(T_B) * Q * T_A (a similarity: rotation, translation and
 // the uniform scale cbrt(V_B / V_A)).
 //
-// Candidates, by case (principal moments within SymmetryTolerance, relative,
-// in A or in B):
+// Candidates (vtkShapeSimPoseCandidates, in its FlipsInnermost order), by
+// case (principal moments within SymmetryTolerance, relative, in A or in B):
 //  - distinct: the 4 proper sign flips diag(+-1, +-1, +-1);
 //  - cylindrical (two moments close): rotations about the remaining axis at
-//    AngleStep degrees, plus the swap of the two close axes, each combined with
-//    the sign flips (so both ends of the axis are tried); the best angle is
-//    then refined by three halvings of the step (6 more rotations);
-//  - spherical (all three close): SphericalSamples rotations from a
-//    deterministic, uniform super-Fibonacci sampling of SO(3) (Alexa 2022) plus
-//    the 24 rotations that permute the axes, each with the sign flips.
+//    SweepStep degrees over a full turn, plus the swap of the two close axes,
+//    each combined with the sign flips (so both ends of the axis are tried);
+//    the best angle is then refined by three halvings of the step (6 more
+//    rotations);
+//  - spherical (all three close): the 24 rotations that permute the axes
+//    plus SphericalSamples rotations from a deterministic, uniform
+//    super-Fibonacci sampling of SO(3) (Alexa 2022), each with the sign flips.
 // AllowReflection adds the improper flips (a left bone may then match a
-// right one).
+// right one). The knobs are those of vtkShapeSimPoseCandidates, with its
+// defaults (0.05, 5 degrees, 512 samples).
 //
 // dV is measured on one grid shared by both solids, centred and symmetric
 // about the origin with cubic voxels (Resolution voxels along its longest
@@ -40,6 +42,7 @@
 #include "ShapeSimGeometryModule.h"
 #include "vtkNew.h"
 #include "vtkPolyDataAlgorithm.h"
+#include "vtkShapeSimPoseCandidates.h"
 
 #include <string>
 #include <vector>
@@ -53,6 +56,8 @@ public:
   static vtkShapeSimPoseAlignment* New();
   vtkTypeMacro(vtkShapeSimPoseAlignment, vtkPolyDataAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
+  // Includes the pose candidates' knobs.
+  vtkMTimeType GetMTime() override;
 
   // Port 0: the moving surface A; port 1: the fixed surface B.
   void SetMovingData(vtkDataObject* input) { this->SetInputData(0, input); }
@@ -64,25 +69,31 @@ public:
   vtkSetClampMacro(Resolution, int, 8, 1024);
   vtkGetMacro(Resolution, int);
 
+  // The pose search's knobs, kept in its vtkShapeSimPoseCandidates.
   // Also try improper flips (mirror images). Default off.
-  vtkSetMacro(AllowReflection, bool);
-  vtkGetMacro(AllowReflection, bool);
-  vtkBooleanMacro(AllowReflection, bool);
+  void SetAllowReflection(bool allow) { this->PoseCandidates->SetAllowReflection(allow); }
+  bool GetAllowReflection() { return this->PoseCandidates->GetAllowReflection(); }
+  void AllowReflectionOn() { this->SetAllowReflection(true); }
+  void AllowReflectionOff() { this->SetAllowReflection(false); }
 
-  // Two principal moments m_i < m_j count as close when (m_j - m_i) / m_j is
-  // below this (default 0.05).
-  vtkSetClampMacro(SymmetryTolerance, double, 0.0, 1.0);
-  vtkGetMacro(SymmetryTolerance, double);
+  // Two principal moments count as close when their difference, relative
+  // to the larger, is below this (default 0.05).
+  void SetSymmetryTolerance(double tolerance)
+  {
+    this->PoseCandidates->SetSymmetryTolerance(tolerance);
+  }
+  double GetSymmetryTolerance() { return this->PoseCandidates->GetSymmetryTolerance(); }
 
-  // Angular step of the sweep about a near-symmetry axis, degrees (default 5).
-  vtkSetClampMacro(AngleStep, double, 0.1, 90.0);
-  vtkGetMacro(AngleStep, double);
+  // Degrees between the rotations of the sweep about a near-symmetry axis
+  // (default 5).
+  void SetSweepStep(double degrees) { this->PoseCandidates->SetSweepStep(degrees); }
+  double GetSweepStep() { return this->PoseCandidates->GetSweepStep(); }
 
   // Number of SO(3) samples in the spherical case (default 512).
-  vtkSetClampMacro(SphericalSamples, int, 1, 100000);
-  vtkGetMacro(SphericalSamples, int);
+  void SetSphericalSamples(int samples) { this->PoseCandidates->SetSphericalSamples(samples); }
+  int GetSphericalSamples() { return this->PoseCandidates->GetSphericalSamples(); }
 
-  // The best two candidates more than 30 degrees (and two angle steps) apart
+  // The best two candidates more than 30 degrees (and two sweep steps) apart
   // are ambiguous when their dV differ by less than this fraction of the
   // larger (default 0.1).
   vtkSetClampMacro(AmbiguityTolerance, double, 0.0, 1.0);
@@ -130,11 +141,8 @@ private:
   void Reset();
 
   int Resolution = 64;
-  bool AllowReflection = false;
-  double SymmetryTolerance = 0.05;
-  double AngleStep = 5.0;
-  int SphericalSamples = 512;
   double AmbiguityTolerance = 0.1;
+  vtkNew<vtkShapeSimPoseCandidates> PoseCandidates;
 
   vtkNew<vtkMatrix4x4> Matrix;
   double Scale = 1.0;

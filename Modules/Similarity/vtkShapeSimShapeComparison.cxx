@@ -187,9 +187,9 @@ int vtkShapeSimShapeComparison::RequestData(vtkInformation*,
   {
     alignment->SetSymmetryTolerance(this->SymmetryTolerance);
   }
-  if (this->AngleStep > 0.0)
+  if (this->SweepStep > 0.0)
   {
-    alignment->SetAngleStep(this->AngleStep);
+    alignment->SetSweepStep(this->SweepStep);
   }
   if (!step("alignment", alignment))
   {

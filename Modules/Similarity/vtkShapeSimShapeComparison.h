@@ -69,8 +69,8 @@ public:
   // Passed to vtkShapeSimPoseAlignment (its defaults when negative).
   vtkSetMacro(SymmetryTolerance, double);
   vtkGetMacro(SymmetryTolerance, double);
-  vtkSetMacro(AngleStep, double);
-  vtkGetMacro(AngleStep, double);
+  vtkSetMacro(SweepStep, double);
+  vtkGetMacro(SweepStep, double);
 
   // Results of the last update.
   double GetNormalizedVolumeError() const { return this->Scores[0]; }
@@ -118,7 +118,7 @@ private:
   int ZBufferPropagation = 1;
   bool AllowReflection = false;
   double SymmetryTolerance = -1.0;
-  double AngleStep = -1.0;
+  double SweepStep = -1.0;
 
   double Scores[5] = { 0, 0, 0, 0, 0 };
   vtkNew<vtkMatrix4x4> Matrix;

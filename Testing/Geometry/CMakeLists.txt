@@ -8,6 +8,11 @@ shapesim_add_gtest(GeometryMassPropertiesTest
   LIBRARIES ${geometry_test_libraries}
   LABELS Geometry)
 
+shapesim_add_gtest(GeometryPoseCandidatesTest
+  SOURCES TestPoseCandidates.cxx
+  LIBRARIES ${geometry_test_libraries}
+  LABELS Geometry)
+
 shapesim_add_gtest(GeometryPoseAlignmentTest
   SOURCES TestPoseAlignment.cxx
   LIBRARIES ${geometry_test_libraries}

@@ -194,7 +194,7 @@ TEST(PoseAlignment, NearSymmetryAxisSweep)
     vtkNew<vtkShapeSimPoseAlignment> align;
     align->SetMovingData(moved);
     align->SetFixedData(fixed);
-    align->SetAngleStep(step);
+    align->SetSweepStep(step);
     align->SetSymmetryTolerance(0.05);
     align->Update();
     ASSERT_EQ(align->GetErrorCode(), 0u);

@@ -139,7 +139,47 @@ def test_alignment_recovers_a_pose():
           "the aligned banana has B's inertia tensor")
 
 
+def test_pose_candidates_from_numpy_moments():
+    generator = shapesim.vtkShapeSimPoseCandidates()
+    check(generator.GetSweepStep() == 5.0 and generator.GetSymmetryTolerance() == 0.05,
+          "the alignment's defaults")
+    table = vtkTable()
+
+    def rotations(a, b):
+        generator.Generate(a, b, table)
+        return vtk_to_numpy(table.GetColumnByName("rotation")).reshape(-1, 3, 3)
+
+    distinct = np.array([1.0, 2.0, 3.0])
+    cylinder = np.array([1.0, 1.01, 2.0])
+    check(generator.GetCase(distinct, distinct) == generator.Distinct, "distinct case")
+    flips = rotations(distinct, distinct)
+    check(len(flips) == 4, f"4 proper flips, got {len(flips)}")
+    check(np.allclose(flips[0], np.eye(3)), "the identity first")
+    check(np.allclose(np.linalg.det(flips), 1.0), "proper")
+    generator.AllowReflectionOn()
+    flips = rotations(distinct, distinct)
+    proper = vtk_to_numpy(table.GetColumnByName("proper"))
+    check(len(flips) == 8 and proper.sum() == 4, "8 flips with reflections, 4 proper")
+    check(np.allclose(np.linalg.det(flips), np.where(proper == 1, 1.0, -1.0)), "det as flagged")
+    generator.AllowReflectionOff()
+    check(generator.GetCase(cylinder, distinct) == generator.Cylindrical
+          and generator.GetSymmetryAxis(cylinder, distinct) == 2, "cylindrical about z")
+    sweep = rotations(cylinder, distinct)
+    check(len(sweep) == 144, f"72 angles, both ends of the axis: {len(sweep)}")
+    check(np.allclose(sweep @ sweep.transpose(0, 2, 1), np.eye(3), atol=1e-12), "orthonormal")
+    check(np.allclose(np.abs(sweep[:, 2, 2]), 1.0), "z stays on its axis")
+    angles = vtk_to_numpy(table.GetColumnByName("sweep_angle"))
+    check(np.all(np.isfinite(angles)), "sweep angles given")
+    generator.SetOrder(generator.SweepOutermost)
+    generator.SetSweepStep(30.0)
+    check(len(rotations(cylinder, distinct)) == 48, "the matcher's layout at 30 degrees")
+    ball = [1.0, 1.01, 1.02]
+    generator.SetOrder(generator.FlipsInnermost)
+    generator.SetSphericalSamples(8)
+    check(len(rotations(ball, ball)) == 24 + 4 * 8, "axis permutations and 8 samples")
+
+
 for test in (test_box_exact, test_sphere_against_formula_and_cli, test_canonical_pose,
-             test_alignment_recovers_a_pose):
+             test_alignment_recovers_a_pose, test_pose_candidates_from_numpy_moments):
     checks.run(test)
 checks.finish()
