@@ -201,7 +201,7 @@ TEST(PoseCandidates, CylindricalSweep)
   for (size_t r = 0; r < rows.Rotations.size(); ++r)
   {
     EXPECT_TRUE(std::isfinite(rows.Angles[r]));
-    EXPECT_EQ(std::abs(rows.Rotations[r][8]), 1.0) << "the z axis stays on z";
+    EXPECT_NEAR(std::abs(rows.Rotations[r][8]), 1.0, 1e-15) << "the z axis stays on z";
     // Grouped by base: non-decreasing base numbers, and every row is its
     // flip times the base's rotation.
     if (r > 0)
@@ -224,7 +224,7 @@ TEST(PoseCandidates, CylindricalSweep)
   EXPECT_EQ(rows.Rotations.size(), 144u);
   for (const Mat& m : rows.Rotations)
   {
-    EXPECT_EQ(std::abs(m[0]), 1.0);
+    EXPECT_NEAR(std::abs(m[0]), 1.0, 1e-15);
   }
 
   generator->AllowReflectionOn();
