@@ -58,6 +58,13 @@ vtk_module_scan(
   PROVIDES_MODULES  shapesim_modules
   HIDE_MODULES_FROM_CACHE ON)
 
+# ShapeSim::DistanceField is IMPLEMENTABLE (ShapeSim::DistanceFieldOpenGL
+# registers the z-buffer renderer through VTK's object factory): its module
+# header expands VTK_MODULE_AUTOINIT, which this header defines. VTK 9.1's
+# vtk_module_add_module does not parse its documented AUTOINIT_INCLUDE
+# argument, so the global property it falls back to is set instead.
+set_property(GLOBAL PROPERTY _vtk_module_autoinit_include "\"vtkAutoInit.h\"")
+
 vtk_module_build(
   MODULES             ${shapesim_modules}
   INSTALL_EXPORT      ShapeSim

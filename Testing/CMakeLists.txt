@@ -5,7 +5,15 @@ include(GoogleTest)
 # themselves when the folder is absent.
 get_filename_component(SHAPESIM_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
 set(SHAPESIM_TEST_OUTPUT "${CMAKE_BINARY_DIR}/Testing/Output")
+set(shapesim_testing_dir "${CMAKE_CURRENT_SOURCE_DIR}")
 file(MAKE_DIRECTORY "${SHAPESIM_TEST_OUTPUT}")
+
+# Whether ShapeSim::Rendering was built with OSMesa (SHAPESIM_ENABLE_OSMESA);
+# tests that need it skip themselves or run on EGL alone without it.
+get_property(shapesim_have_osmesa GLOBAL PROPERTY SHAPESIM_HAVE_OSMESA)
+if (NOT shapesim_have_osmesa)
+  set(shapesim_have_osmesa OFF)
+endif ()
 
 # shapesim_add_gtest(<name> SOURCES ... LIBRARIES ...)
 function(shapesim_add_gtest name)
@@ -16,7 +24,10 @@ function(shapesim_add_gtest name)
     "SHAPESIM_SHARED_DATA=\"${SHAPESIM_SHARED_DATA}\""
     "SHAPESIM_TEST_OUTPUT=\"${SHAPESIM_TEST_OUTPUT}\""
     "SHAPESIM_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\""
-    "SHAPESIM_EXECUTABLE=\"$<TARGET_FILE:shapesim>\"")
+    "SHAPESIM_EXECUTABLE=\"$<TARGET_FILE:shapesim>\""
+    "SHAPESIM_HAVE_OSMESA=$<BOOL:${shapesim_have_osmesa}>")
+  # ShapeSimTestGLBackends.h: the GL backends this build has.
+  target_include_directories(${name} PRIVATE "${shapesim_testing_dir}")
   vtk_module_autoinit(TARGETS ${name} MODULES ${arg_LIBRARIES})
   # No test may need an X display. One label per test: gtest_discover_tests
   # writes PROPERTIES unquoted, so a list would split into separate properties.

@@ -1,6 +1,8 @@
 // shapesim glinfo: creates an off-screen OpenGL context the way the z-buffer
 // distance field does and reports what it runs on. Exit 1 when no context can
 // be made (the machine's fault, not the input's), 2 for an unknown --gl value.
+// A build without OSMesa (SHAPESIM_ENABLE_OSMESA=OFF) also lists it as not
+// built ("not_built" in --json), and `--gl osmesa` fails saying so.
 #include "ShapeSimApp.h"
 
 #include "vtkRenderWindow.h"
@@ -10,6 +12,8 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace shapesim
 {
@@ -62,15 +66,30 @@ Command RegisterGlInfoCommand(CLI::App& app)
       return ExitCode::InternalFailure;
     }
     Log(options->Common, "requested backend '" + backend + "', got '" + info.Backend + "'");
+    // Backends this build left out (only OSMesa can be): listed only when
+    // there are any, so a full build prints what it always did.
+    std::vector<std::string> notBuilt;
+    for (const auto& name : vtkShapeSimRenderWindowFactory::GetBackendNames())
+    {
+      if (!vtkShapeSimRenderWindowFactory::IsBackendBuilt(name))
+      {
+        notBuilt.push_back(name);
+      }
+    }
     if (options->Common.Json)
     {
-      PrintJson({ { "requested", backend },
+      nlohmann::json report = { { "requested", backend },
         { "backend", info.Backend },
         { "platform", info.Platform.empty() ? nlohmann::json() : nlohmann::json(info.Platform) },
         { "vendor", info.Vendor },
         { "renderer", info.Renderer },
         { "version", info.Version },
-        { "create_seconds", seconds } });
+        { "create_seconds", seconds } };
+      if (!notBuilt.empty())
+      {
+        report["not_built"] = notBuilt;
+      }
+      PrintJson(report);
     }
     else
     {
@@ -79,6 +98,11 @@ Command RegisterGlInfoCommand(CLI::App& app)
                 << "vendor:   " << info.Vendor << "\n"
                 << "renderer: " << info.Renderer << "\n"
                 << "version:  " << info.Version << std::endl;
+      for (const auto& name : notBuilt)
+      {
+        std::cout << "not built: " << name << " (configured with SHAPESIM_ENABLE_OSMESA=OFF)"
+                  << std::endl;
+      }
     }
     return ExitCode::Success;
   };

@@ -2,6 +2,7 @@ set(classes
   vtkShapeSimDistanceGrid
   vtkShapeSimExactDistance
   vtkShapeSimSignedDistanceField
+  vtkShapeSimSliceDepthRenderer
   vtkShapeSimWindingNumber
   vtkShapeSimZBufferDistance)
 set(private_sources

@@ -1,22 +1,14 @@
 #include "vtkShapeSimZBufferDistance.h"
 
 #include "vtkShapeSimErrorCode.h"
-#include "vtkShapeSimRenderWindowFactory.h"
+#include "vtkShapeSimSliceDepthRenderer.h"
 #include "vtkShapeSimWindingNumber.h"
 
-#include "vtkActor.h"
-#include "vtkCamera.h"
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
-#include "vtkFloatArray.h"
-#include "vtkIdTypeArray.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
-#include "vtkPoints.h"
 #include "vtkPolyData.h"
-#include "vtkPolyDataMapper.h"
-#include "vtkRenderWindow.h"
-#include "vtkRenderer.h"
 #include "vtkSMPTools.h"
 
 #include <algorithm>
@@ -631,6 +623,21 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
   {
     return fail(vtkShapeSimErrorCode::BadInput, "the surface has no triangles");
   }
+  // The rendering lives in an optional module (vtkShapeSimSliceDepthRenderer):
+  // without it, say so before any work.
+  if (!vtkShapeSimSliceDepthRenderer::HasImplementation())
+  {
+    return fail(vtkShapeSimErrorCode::NoGraphicsContext,
+      vtkShapeSimSliceDepthRenderer::GetMissingImplementationMessage());
+  }
+  vtkSmartPointer<vtkShapeSimSliceDepthRenderer> renderer =
+    vtk::TakeSmartPointer(vtkShapeSimSliceDepthRenderer::New());
+  if (!renderer)
+  {
+    return fail(vtkShapeSimErrorCode::NoGraphicsContext,
+      vtkShapeSimSliceDepthRenderer::GetMissingImplementationMessage());
+  }
+  renderer->SetRenderBackend(this->RenderBackend.c_str());
 
   // With SignByWindingNumber every grid point's side, as the exact backend
   // decides it (same triangles, same grid, same occupancy).
@@ -698,49 +705,14 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
   const int rows = (perRender + columns - 1) / columns;
   this->SlicesPerRenderUsed = perRender;
 
-  std::string factoryError;
-  vtkSmartPointer<vtkRenderWindow> window =
-    vtkShapeSimRenderWindowFactory::CreateRenderWindow(this->RenderBackend, factoryError);
-  if (!window)
+  if (!renderer->Start(perRender, columns, nu, nv, 0.5 * nv * h, nearPlane, farPlane))
   {
-    return fail(vtkShapeSimErrorCode::NoGraphicsContext,
-      "no OpenGL context for the zbuffer backend: " + factoryError);
+    return fail(
+      renderer->GetErrorCode() ? renderer->GetErrorCode() : vtkShapeSimErrorCode::NoGraphicsContext,
+      renderer->GetErrorMessage());
   }
-  this->BackendUsed = vtkShapeSimRenderWindowFactory::GetBackendOf(window);
+  this->BackendUsed = renderer->GetBackendUsed();
   const int width = columns * nu, height = rows * nv;
-  window->SetSize(width, height);
-  window->SetMultiSamples(0);
-
-  struct Tile
-  {
-    vtkNew<vtkRenderer> Renderer;
-    vtkNew<vtkActor> Actor;
-    vtkNew<vtkPolyDataMapper> Mapper;
-    vtkNew<vtkPolyData> Data;
-  };
-  std::vector<Tile> tiles(perRender);
-  for (int t = 0; t < perRender; ++t)
-  {
-    Tile& tile = tiles[t];
-    const int column = t % columns, row = t / columns;
-    tile.Renderer->SetViewport(static_cast<double>(column * nu) / width,
-      static_cast<double>(row * nv) / height,
-      static_cast<double>((column + 1) * nu) / width,
-      static_cast<double>((row + 1) * nv) / height);
-    tile.Renderer->SetBackground(0, 0, 0);
-    tile.Mapper->SetInputData(tile.Data);
-    tile.Mapper->ScalarVisibilityOff();
-    tile.Actor->SetMapper(tile.Mapper);
-    tile.Renderer->AddActor(tile.Actor);
-    vtkCamera* camera = tile.Renderer->GetActiveCamera();
-    camera->ParallelProjectionOn();
-    camera->SetPosition(0.0, 0.0, 1.0);
-    camera->SetFocalPoint(0.0, 0.0, 0.0);
-    camera->SetViewUp(0.0, 1.0, 0.0);
-    camera->SetParallelScale(0.5 * nv * h);
-    camera->SetClippingRange(nearPlane, farPlane);
-    window->AddRenderer(tile.Renderer);
-  }
 
   // Triangles by the slices they may cut (one slice of slack each side).
   std::vector<std::vector<vtkIdType>> buckets(nw);
@@ -788,33 +760,20 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
     bool anything = false;
     for (int t = 0; t < perRender; ++t)
     {
-      Tile& tile = tiles[t];
       const std::vector<float>& corners = geometry[t].Corners;
       const vtkIdType n = t < count ? static_cast<vtkIdType>(corners.size() / 3) : 0;
-      vtkNew<vtkFloatArray> coordinates;
-      coordinates->SetNumberOfComponents(3);
-      coordinates->SetNumberOfTuples(n);
-      std::copy_n(corners.data(), 3 * n, coordinates->GetPointer(0));
-      vtkNew<vtkPoints> points;
-      points->SetData(coordinates);
-      vtkNew<vtkIdTypeArray> connectivity;
-      connectivity->SetNumberOfTuples(n);
-      for (vtkIdType i = 0; i < n; ++i)
-      {
-        connectivity->SetValue(i, i);
-      }
-      vtkNew<vtkCellArray> triangles;
-      triangles->SetData(3, connectivity);
-      tile.Data->SetPoints(points);
-      tile.Data->SetPolys(triangles);
-      tile.Data->Modified();
-      tile.Actor->SetVisibility(n > 0);
+      renderer->SetTileTriangles(t, n, corners.data());
       anything = anything || n > 0;
     }
     if (anything)
     {
-      window->Render();
-      window->GetZbufferData(0, 0, width - 1, height - 1, depth.data());
+      if (!renderer->RenderDepth(depth.data()))
+      {
+        renderer->Finish();
+        return fail(renderer->GetErrorCode() ? renderer->GetErrorCode()
+                                             : vtkShapeSimErrorCode::NoGraphicsContext,
+          renderer->GetErrorMessage());
+      }
       ++this->NumberOfRenders;
     }
     // Depth back to distance, signed by inside/outside.
@@ -846,11 +805,7 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
     progress(0.9 * (first + count) / nw);
   }
   this->RenderSeconds = Seconds(renderStart);
-  for (Tile& tile : tiles)
-  {
-    window->RemoveRenderer(tile.Renderer);
-  }
-  window->Finalize();
+  renderer->Finish();
 
   // Where the surface crosses each column, from the mesh.
   const auto sweepStart = Clock::now();

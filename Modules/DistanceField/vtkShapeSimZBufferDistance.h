@@ -6,11 +6,13 @@
 //  2. per contour segment two quadrilaterals whose depth is the distance to
 //     the segment, per contour vertex the sector of a cone (apex at the
 //     vertex) between the normals of its two segments on the convex side;
-//  3. rendered with an orthographic camera into the depth buffer of an
-//     off-screen window (vtkShapeSimRenderWindowFactory); optionally several
-//     slices side by side, one renderer (viewport) per slice, so one render
-//     and one read-back serve them all; depth maps linearly to distance
-//     through the clipping range;
+//  3. rendered with an orthographic camera into a depth buffer by a
+//     vtkShapeSimSliceDepthRenderer, the one step that needs a graphics
+//     context, implemented in the optional module ShapeSim::DistanceFieldOpenGL
+//     (off-screen OSMesa/EGL windows; without it Compute fails with
+//     NoGraphicsContext); optionally several slices side by side, one
+//     viewport per slice, so one render and one read-back serve them all;
+//     depth maps linearly to distance through the clipping range;
 //  4. each pixel signed by the parity of contour crossings along its row, or,
 //     with SignByWindingNumber (surfaces the validator could not certify
 //     closed, whose contours need not be closed polygons), by the generalised
@@ -51,7 +53,8 @@ public:
   // A closed surface of triangles.
   void SetSurface(vtkPolyData* surface);
 
-  // "osmesa", "egl", "auto" or "" (see vtkShapeSimRenderWindowFactory).
+  // "osmesa", "egl", "auto" or "" (the renderer's graphics backend, see
+  // vtkShapeSimRenderWindowFactory in ShapeSim::Rendering).
   void SetRenderBackend(const std::string& backend) { this->RenderBackend = backend; }
   // Slices per render (1 = one at a time; 0 = as many as fit MaximumWindowSize).
   void SetSlicesPerRender(int slices) { this->SlicesPerRender = slices; }

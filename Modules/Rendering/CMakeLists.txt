@@ -10,6 +10,9 @@
 # EGL: CMake's own FindOpenGL (OpenGL::EGL, glvnd's libEGL).
 vtk_module_find_package(PACKAGE OpenGL COMPONENTS EGL)
 
+# OSMesa is optional (Mesa 25.1 removed it): SHAPESIM_ENABLE_OSMESA defaults to
+# ON when libOSMesa and GL/osmesa.h are found. Without it the module has the
+# EGL window only, and the factory reports "osmesa" as not built.
 # OSMesa has no CMake package; pkg-config names the library, find_library
 # gives an absolute path that an installed ShapeSim's export can carry.
 find_package(PkgConfig QUIET)
@@ -22,25 +25,50 @@ find_library(SHAPESIM_OSMESA_LIBRARY NAMES OSMesa OSMesa8
 find_path(SHAPESIM_OSMESA_INCLUDE_DIR NAMES GL/osmesa.h
   HINTS ${SHAPESIM_PC_OSMESA_INCLUDE_DIRS}
   DOC "Directory holding GL/osmesa.h (Debian: libosmesa6-dev)")
-if (NOT SHAPESIM_OSMESA_LIBRARY OR NOT SHAPESIM_OSMESA_INCLUDE_DIR)
-  message(FATAL_ERROR "ShapeSim::Rendering needs OSMesa (Debian: apt-get install libosmesa6-dev)")
+set(_shapesim_osmesa_found OFF)
+if (SHAPESIM_OSMESA_LIBRARY AND SHAPESIM_OSMESA_INCLUDE_DIR)
+  set(_shapesim_osmesa_found ON)
 endif ()
+option(SHAPESIM_ENABLE_OSMESA
+  "Build the OSMesa render window (needs libOSMesa; Mesa 25.1 removed it)"
+  ${_shapesim_osmesa_found})
+if (SHAPESIM_ENABLE_OSMESA AND NOT _shapesim_osmesa_found)
+  message(FATAL_ERROR "SHAPESIM_ENABLE_OSMESA is ON but OSMesa was not found "
+    "(Debian: apt-get install libosmesa6-dev), or configure with -DSHAPESIM_ENABLE_OSMESA=OFF "
+    "for EGL only")
+endif ()
+unset(_shapesim_osmesa_found)
+if (SHAPESIM_ENABLE_OSMESA)
+  message(STATUS "ShapeSim::Rendering: EGL and OSMesa (${SHAPESIM_OSMESA_LIBRARY})")
+  set(_shapesim_osmesa_classes vtkShapeSimOSMesaRenderWindow)
+  set(_shapesim_osmesa_library "${SHAPESIM_OSMESA_LIBRARY}")
+else ()
+  message(STATUS "ShapeSim::Rendering: EGL only (SHAPESIM_ENABLE_OSMESA is OFF)")
+  set(_shapesim_osmesa_classes)
+  set(_shapesim_osmesa_library)
+endif ()
+set_property(GLOBAL PROPERTY SHAPESIM_HAVE_OSMESA ${SHAPESIM_ENABLE_OSMESA})
 
 vtk_module_add_module(ShapeSim::Rendering
   CLASSES
     vtkShapeSimHeadlessRenderWindow
     vtkShapeSimEGLRenderWindow
-    vtkShapeSimOSMesaRenderWindow
+    ${_shapesim_osmesa_classes}
     vtkShapeSimRenderWindowFactory
   SOURCES
     vtkShapeSimGLCompatibility.cxx
   HEADERS
     vtkShapeSimGLCompatibility.h)
 
-vtk_module_include(ShapeSim::Rendering PRIVATE "${SHAPESIM_OSMESA_INCLUDE_DIR}")
+if (SHAPESIM_ENABLE_OSMESA)
+  vtk_module_include(ShapeSim::Rendering PRIVATE "${SHAPESIM_OSMESA_INCLUDE_DIR}")
+  vtk_module_definitions(ShapeSim::Rendering PRIVATE SHAPESIM_HAVE_OSMESA=1)
+else ()
+  vtk_module_definitions(ShapeSim::Rendering PRIVATE SHAPESIM_HAVE_OSMESA=0)
+endif ()
 
 # Link interface for every consumer (build tree and installed package):
-#  1. a linker flag that records libShapeSimRendering and libOSMesa as direct
+#  1. a linker flag that records libShapeSimRendering and libOSMesa (when built) as direct
 #     DT_NEEDED entries of the consumer even under Debian's default
 #     --as-needed, so at run time they are searched before libGLEW, libGL and
 #     libOpenGL, which are only pulled in as dependencies of VTK's libraries.
@@ -53,12 +81,19 @@ target_link_libraries(${_shapesim_rendering_target} PRIVATE ${CMAKE_DL_LIBS})
 get_target_property(_shapesim_rendering_link ${_shapesim_rendering_target} LINK_LIBRARIES)
 get_target_property(_shapesim_rendering_interface ${_shapesim_rendering_target} INTERFACE_LINK_LIBRARIES)
 set_property(TARGET ${_shapesim_rendering_target} PROPERTY LINK_LIBRARIES
-  "${SHAPESIM_OSMESA_LIBRARY};OpenGL::EGL;${_shapesim_rendering_link}")
-set(_shapesim_rendering_first
-  "-Wl,--push-state,--no-as-needed,$<TARGET_FILE:ShapeSim::Rendering>,${SHAPESIM_OSMESA_LIBRARY},--pop-state")
+  "${_shapesim_osmesa_library};OpenGL::EGL;${_shapesim_rendering_link}")
+if (SHAPESIM_ENABLE_OSMESA)
+  set(_shapesim_rendering_first
+    "-Wl,--push-state,--no-as-needed,$<TARGET_FILE:ShapeSim::Rendering>,${SHAPESIM_OSMESA_LIBRARY},--pop-state")
+else ()
+  set(_shapesim_rendering_first
+    "-Wl,--push-state,--no-as-needed,$<TARGET_FILE:ShapeSim::Rendering>,--pop-state")
+endif ()
 set_property(TARGET ${_shapesim_rendering_target} PROPERTY INTERFACE_LINK_LIBRARIES
-  "${_shapesim_rendering_first};${SHAPESIM_OSMESA_LIBRARY};OpenGL::EGL;${_shapesim_rendering_interface}")
+  "${_shapesim_rendering_first};${_shapesim_osmesa_library};OpenGL::EGL;${_shapesim_rendering_interface}")
 unset(_shapesim_rendering_first)
 unset(_shapesim_rendering_link)
 unset(_shapesim_rendering_interface)
 unset(_shapesim_rendering_target)
+unset(_shapesim_osmesa_classes)
+unset(_shapesim_osmesa_library)

@@ -39,6 +39,7 @@
 #define EGL_NO_X11
 #define MESA_EGL_NO_X11_HEADERS
 #include <EGL/egl.h>
+#if SHAPESIM_HAVE_OSMESA
 // glew.h undefines GLAPI, which osmesa.h's declarations use.
 #ifndef GLAPI
 #define GLAPI extern
@@ -47,6 +48,7 @@
 #define GLAPIENTRY
 #endif
 #include <GL/osmesa.h>
+#endif
 
 #include <dlfcn.h>
 #include <elf.h>
@@ -95,10 +97,12 @@ ProcAddress RealGlxLookup(const char* symbol, const GLubyte* name)
 vtkShapeSimGLCompatibility::Backend DetectCurrentBackend()
 {
   using vtkShapeSimGLCompatibility::Backend;
+#if SHAPESIM_HAVE_OSMESA
   if (CurrentBackend == Backend::OSMesa && OSMesaGetCurrentContext() == CurrentContext)
   {
     return Backend::OSMesa;
   }
+#endif
   // glvnd's answer is reliable, also for EGL contexts that are not ours.
   if (eglGetCurrentContext() != EGL_NO_CONTEXT)
   {
@@ -290,8 +294,12 @@ ProcAddress LookUp(const char* symbol, const GLubyte* name)
   switch (backend)
   {
     case Backend::OSMesa:
+#if SHAPESIM_HAVE_OSMESA
       return reinterpret_cast<ProcAddress>(
         OSMesaGetProcAddress(reinterpret_cast<const char*>(name)));
+#else
+      break; // never current in a build without OSMesa
+#endif
     case Backend::EGL:
       return reinterpret_cast<ProcAddress>(eglGetProcAddress(reinterpret_cast<const char*>(name)));
     case Backend::None:
@@ -349,10 +357,12 @@ unsigned long GetProcAddressCalls()
 
 void ReleaseOtherBackend(Backend backend)
 {
+#if SHAPESIM_HAVE_OSMESA
   if (backend != Backend::OSMesa && CurrentBackend == Backend::OSMesa)
   {
     OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
   }
+#endif
   if (backend != Backend::EGL && eglGetCurrentContext() != EGL_NO_CONTEXT)
   {
     eglMakeCurrent(eglGetCurrentDisplay(), EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
@@ -405,8 +415,23 @@ Backend GetGlewBackend()
   return GlewBackend;
 }
 
+bool IsOSMesaBuilt()
+{
+  return SHAPESIM_HAVE_OSMESA != 0;
+}
+
+std::string OSMesaNotBuiltMessage()
+{
+  return "not built (ShapeSim was configured without OSMesa, SHAPESIM_ENABLE_OSMESA=OFF; "
+         "Mesa 25.1 removed it): use egl";
+}
+
 bool OSMesaEntryPointsInEffect(std::string& errorMessage)
 {
+#if !SHAPESIM_HAVE_OSMESA
+  errorMessage = "OSMesa is " + OSMesaNotBuiltMessage();
+  return false;
+#else
   // Which library the process-wide look-up of glClear lands in, against the
   // one that defines OSMesaCreateContextAttribs.
   Dl_info osmesa{}, first{};
@@ -433,6 +458,7 @@ bool OSMesaEntryPointsInEffect(std::string& errorMessage)
     " (libOSMesa must be loaded before libGL/libOpenGL: link ShapeSim::Rendering before other "
     "GL libraries)";
   return false;
+#endif
 }
 
 bool InterpositionInEffect(Backend backend, std::string& errorMessage)
@@ -461,6 +487,10 @@ bool InterpositionInEffect(Backend backend, std::string& errorMessage)
   {
     return true;
   }
+#if !SHAPESIM_HAVE_OSMESA
+  errorMessage = "OSMesa is " + OSMesaNotBuiltMessage();
+  return false;
+#else
   // GL 1.x entry points VTK calls directly must be libOSMesa's.
   const std::string osmesa = LibraryOf(reinterpret_cast<const void*>(&OSMesaCreateContextAttribs));
   for (const char* symbol : { "glClear", "glReadPixels", "glGetIntegerv", "glViewport" })
@@ -474,6 +504,7 @@ bool InterpositionInEffect(Backend backend, std::string& errorMessage)
     }
   }
   return OSMesaEntryPointsInEffect(errorMessage);
+#endif
 }
 
 std::string InterpositionFailureMessage()

@@ -59,6 +59,12 @@ SHAPESIMRENDERING_EXPORT bool EnsureGlewFor(Backend backend, std::string& errorM
 // The backend GLEW's pointers were last resolved for.
 SHAPESIMRENDERING_EXPORT Backend GetGlewBackend();
 
+// False when ShapeSim was configured without OSMesa (SHAPESIM_ENABLE_OSMESA
+// OFF, e.g. for Mesa 25.1+, which removed it): only EGL windows exist then.
+SHAPESIMRENDERING_EXPORT bool IsOSMesaBuilt();
+// What the factory says about "osmesa" in such a build.
+SHAPESIMRENDERING_EXPORT std::string OSMesaNotBuiltMessage();
+
 // True when the GL 1.x functions VTK calls directly (glClear, ...) resolve to
 // libOSMesa in this process, as OSMesa needs; otherwise false and a message
 // naming the library that comes first.

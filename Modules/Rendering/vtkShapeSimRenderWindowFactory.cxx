@@ -1,7 +1,10 @@
 #include "vtkShapeSimRenderWindowFactory.h"
 
 #include "vtkShapeSimEGLRenderWindow.h"
+#include "vtkShapeSimGLCompatibility.h"
+#if SHAPESIM_HAVE_OSMESA
 #include "vtkShapeSimOSMesaRenderWindow.h"
+#endif
 
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
@@ -38,6 +41,17 @@ vtkSmartPointer<vtkRenderWindow> TryCreate(std::string& errorMessage)
   return window;
 }
 
+// OSMesa's window, or the reason there is none in a build without OSMesa.
+vtkSmartPointer<vtkRenderWindow> TryCreateOSMesa(std::string& errorMessage)
+{
+#if SHAPESIM_HAVE_OSMESA
+  return TryCreate<vtkShapeSimOSMesaRenderWindow>(errorMessage);
+#else
+  errorMessage = "OSMesa: " + vtkShapeSimGLCompatibility::OSMesaNotBuiltMessage();
+  return nullptr;
+#endif
+}
+
 std::string Lower(std::string text)
 {
   std::transform(text.begin(),
@@ -62,6 +76,7 @@ void vtkShapeSimRenderWindowFactory::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Backends: " << JoinNames() << "\n";
+  os << indent << "OSMesaBuilt: " << (IsBackendBuilt("osmesa") ? "yes" : "no") << "\n";
   os << indent << "LastError: " << this->LastError << "\n";
 }
 
@@ -90,6 +105,16 @@ bool vtkShapeSimRenderWindowFactory::IsKnownBackend(const std::string& backend)
   return std::find(names.begin(), names.end(), ResolveBackend(backend)) != names.end();
 }
 
+bool vtkShapeSimRenderWindowFactory::IsBackendBuilt(const std::string& backend)
+{
+  const std::string resolved = ResolveBackend(backend);
+  if (!IsKnownBackend(resolved))
+  {
+    return false;
+  }
+  return resolved != "osmesa" || vtkShapeSimGLCompatibility::IsOSMesaBuilt();
+}
+
 vtkSmartPointer<vtkRenderWindow> vtkShapeSimRenderWindowFactory::CreateRenderWindow(
   const std::string& backend,
   std::string& errorMessage)
@@ -104,7 +129,7 @@ vtkSmartPointer<vtkRenderWindow> vtkShapeSimRenderWindowFactory::CreateRenderWin
   }
   if (resolved == "osmesa")
   {
-    return TryCreate<vtkShapeSimOSMesaRenderWindow>(errorMessage);
+    return TryCreateOSMesa(errorMessage);
   }
   if (resolved == "egl")
   {
@@ -118,7 +143,7 @@ vtkSmartPointer<vtkRenderWindow> vtkShapeSimRenderWindowFactory::CreateRenderWin
     return window;
   }
   std::string osmesaError;
-  if (auto window = TryCreate<vtkShapeSimOSMesaRenderWindow>(osmesaError))
+  if (auto window = TryCreateOSMesa(osmesaError))
   {
     errorMessage.clear();
     return window;
@@ -154,10 +179,12 @@ std::string vtkShapeSimRenderWindowFactory::DescribeGL(vtkRenderWindow* window)
 
 std::string vtkShapeSimRenderWindowFactory::GetBackendOf(vtkRenderWindow* window)
 {
+#if SHAPESIM_HAVE_OSMESA
   if (vtkShapeSimOSMesaRenderWindow::SafeDownCast(window))
   {
     return "osmesa";
   }
+#endif
   if (vtkShapeSimEGLRenderWindow::SafeDownCast(window))
   {
     return "egl";

@@ -9,6 +9,9 @@
 // Backend names: "osmesa", "egl", "auto"; "" reads the environment variable
 // SHAPESIM_GL and falls back to "auto". "auto" tries EGL first (Mesa 25.1
 // removed OSMesa; EGL also reaches a GPU without X), then OSMesa.
+// A build configured with SHAPESIM_ENABLE_OSMESA=OFF has no OSMesa window:
+// "osmesa" is still a known name, but creating it fails with "OSMesa: not
+// built (...)" and "auto" means EGL alone (IsBackendBuilt tells beforehand).
 #ifndef vtkShapeSimRenderWindowFactory_h
 #define vtkShapeSimRenderWindowFactory_h
 
@@ -37,6 +40,10 @@ public:
 
   // True when `backend` (after ResolveBackend) is one of GetBackendNames().
   static bool IsKnownBackend(const std::string& backend);
+
+  // True when `backend` (after ResolveBackend) is known and compiled into
+  // this build: false for "osmesa" without OSMesa, and for unknown names.
+  static bool IsBackendBuilt(const std::string& backend);
 
   // An off-screen window with a current, initialised OpenGL 3.2+ context, or
   // nullptr with errorMessage naming what failed, e.g.

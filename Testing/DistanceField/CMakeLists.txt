@@ -12,11 +12,17 @@ shapesim_add_gtest(TestWindingNumber
   LIBRARIES ${distance_field_test_libraries} VTK::CommonTransforms
   LABELS DistanceField)
 
-# Renders off-screen through OSMesa and EGL (ShapeSim::Rendering).
-if (TARGET ShapeSim::Rendering)
+# The z-buffer field without its rendering module: a clean error, no GL loaded.
+shapesim_add_gtest(TestZBufferWithoutOpenGL
+  SOURCES TestZBufferWithoutOpenGL.cxx
+  LIBRARIES ${distance_field_test_libraries}
+  LABELS DistanceField)
+
+# Renders off-screen through OSMesa and EGL (ShapeSim::DistanceFieldOpenGL).
+if (TARGET ShapeSim::DistanceFieldOpenGL)
   shapesim_add_gtest(TestZBufferDistance
     SOURCES TestZBufferDistance.cxx
-    LIBRARIES ${distance_field_test_libraries} ShapeSim::Rendering VTK::RenderingOpenGL2
+    LIBRARIES ${distance_field_test_libraries} ShapeSim::DistanceFieldOpenGL
     LABELS DistanceField)
 endif ()
 

@@ -1,6 +1,8 @@
 // shapesim sdf: the .vti it writes reads back with the SignedDistance array
 // and the right values; --canonical gives a grid symmetric about the origin;
 // bad input exits 2 naming the file and leaves no output.
+#include "ShapeSimTestGLBackends.h"
+
 #include "vtkCubeSource.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -175,7 +177,7 @@ TEST(SdfCli, CanonicalGridIsSymmetricAboutTheOrigin)
 TEST(SdfCli, ZBufferThroughOSMesaAndEGL)
 {
   const std::string box = WriteBox();
-  for (const std::string gl : { "osmesa", "egl" })
+  for (const std::string& gl : shapesim_testing::BuiltGLBackends())
   {
     const std::string out =
       (fs::path(SHAPESIM_TEST_OUTPUT) / ("sdf-cli-zbuffer-" + gl + ".vti")).string();

@@ -1,10 +1,12 @@
 // The paper's z-buffer backend through both off-screen GL backends (OSMesa
 // and EGL, no DISPLAY) against analytic signed distances.
 #include "DistanceFieldTestShapes.h"
+#include "ShapeSimTestGLBackends.h"
 
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimSignedDistanceField.h"
+#include "vtkShapeSimSliceDepthRenderer.h"
 
 #include "vtkCleanPolyData.h"
 #include "vtkFloatArray.h"
@@ -267,7 +269,9 @@ TEST_P(ZBufferDistance, EuclideanPropagationBox)
   ExpectEuclidean(MakeBox(), GetParam(), 48, 0.6, 0.5);
 }
 
-INSTANTIATE_TEST_SUITE_P(GL, ZBufferDistance, ::testing::Values("osmesa", "egl"));
+INSTANTIATE_TEST_SUITE_P(GL,
+  ZBufferDistance,
+  ::testing::ValuesIn(shapesim_testing::BuiltGLBackends()));
 
 // Slices side by side in one window give the same field as one slice a render.
 TEST_P(ZBufferDistance, BatchedSlicesMatchOneSliceARender)
@@ -442,4 +446,25 @@ TEST(ZBufferDistanceInput, UnknownGLBackendIsAClearGraphicsError)
   EXPECT_EQ(run.ErrorCode, static_cast<unsigned long>(vtkShapeSimErrorCode::NoGraphicsContext));
   EXPECT_NE(run.Error.find("no OpenGL context"), std::string::npos) << run.Error;
   EXPECT_NE(run.Error.find("glide"), std::string::npos) << run.Error;
+}
+
+// This test links ShapeSim::DistanceFieldOpenGL: its override is registered.
+TEST(ZBufferDistanceInput, TheOpenGLRendererIsRegistered)
+{
+  EXPECT_TRUE(vtkShapeSimSliceDepthRenderer::HasImplementation());
+  auto renderer = vtk::TakeSmartPointer(vtkShapeSimSliceDepthRenderer::New());
+  ASSERT_NE(renderer, nullptr);
+  EXPECT_STREQ(renderer->GetClassName(), "vtkShapeSimOpenGLSliceDepthRenderer");
+}
+
+// Without OSMesa in the build, asking for it is the same clean graphics error.
+TEST(ZBufferDistanceInput, OSMesaNotBuiltIsAClearGraphicsError)
+{
+  if (shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa is built";
+  }
+  const ZBufferRun run = ComputeZBuffer(MakeBox().Surface, "osmesa", 32, 0.5);
+  EXPECT_EQ(run.ErrorCode, static_cast<unsigned long>(vtkShapeSimErrorCode::NoGraphicsContext));
+  EXPECT_NE(run.Error.find("OSMesa: not built"), std::string::npos) << run.Error;
 }

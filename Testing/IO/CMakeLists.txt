@@ -31,11 +31,11 @@ shapesim_add_gtest(TestShapeSimImperfectMeshes
   LABELS IO)
 
 # The z-buffer field on surfaces signed by winding number (needs an OpenGL
-# context through ShapeSim::Rendering; skips itself without one).
-if (TARGET ShapeSim::Rendering)
+# context through ShapeSim::DistanceFieldOpenGL; skips itself without one).
+if (TARGET ShapeSim::DistanceFieldOpenGL)
   shapesim_add_gtest(TestShapeSimImperfectZBuffer
     SOURCES TestImperfectZBuffer.cxx
-    LIBRARIES ShapeSim::IO ShapeSim::DistanceField ShapeSim::Rendering VTK::RenderingOpenGL2
+    LIBRARIES ShapeSim::IO ShapeSim::DistanceField ShapeSim::DistanceFieldOpenGL
       VTK::IOXML nlohmann_json::nlohmann_json
     LABELS IO)
   add_dependencies(TestShapeSimImperfectZBuffer shapesim)

@@ -1,6 +1,8 @@
 // `shapesim glinfo`: creates a window with no X display and reports what it
 // runs on, as JSON with --json; clear exit codes for bad --gl values and for
 // machines where no context can be made.
+#include "ShapeSimTestGLBackends.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -64,7 +66,7 @@ std::string Stderr()
 
 TEST(RenderingGlInfo, JsonForEachBackend)
 {
-  for (const std::string backend : { "osmesa", "egl" })
+  for (const std::string& backend : shapesim_testing::BuiltGLBackends())
   {
     const CommandRun run = Shapesim("glinfo --gl " + backend + " --json");
     ASSERT_EQ(run.ExitCode, 0) << backend << ": " << Stderr();
@@ -77,11 +79,17 @@ TEST(RenderingGlInfo, JsonForEachBackend)
     const auto version = json.at("version").get<std::string>();
     ASSERT_EQ(std::sscanf(version.c_str(), "%d.%d", &major, &minor), 2) << version;
     EXPECT_GE(major * 10 + minor, 32) << version;
+    // A full build lists nothing as not built (and prints what it always did).
+    EXPECT_EQ(json.contains("not_built"), !shapesim_testing::OSMesaBuilt()) << run.Out;
   }
 }
 
 TEST(RenderingGlInfo, EnvironmentSelectsBackendAndAutoPrefersEgl)
 {
+  if (!shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa not built (SHAPESIM_ENABLE_OSMESA=OFF)";
+  }
   const CommandRun fromEnvironment = Shapesim("glinfo --json", "SHAPESIM_GL=osmesa");
   ASSERT_EQ(fromEnvironment.ExitCode, 0) << Stderr();
   EXPECT_EQ(nlohmann::json::parse(fromEnvironment.Out).at("backend"), "osmesa");
@@ -117,4 +125,25 @@ TEST(RenderingGlInfo, NoContextIsAnEnvironmentFailure)
   EXPECT_NE(error.find("eglCreateContext"), std::string::npos) << error;
   EXPECT_NE(error.find("OSMesa: "), std::string::npos) << error;
   EXPECT_EQ(error.find('\n'), error.size() - 1) << "one line expected: " << error;
+}
+
+TEST(RenderingGlInfo, OSMesaNotBuiltIsSaid)
+{
+  if (shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa is built";
+  }
+  // Asked for: exit 1 (the build's limit, not the input's) with the reason.
+  const CommandRun run = Shapesim("glinfo --gl osmesa --json");
+  EXPECT_EQ(run.ExitCode, 1);
+  EXPECT_TRUE(run.Out.empty()) << run.Out;
+  const std::string error = Stderr();
+  EXPECT_NE(error.find("OSMesa: not built"), std::string::npos) << error;
+  // Listed by a working context, in JSON and text.
+  const CommandRun json = Shapesim("glinfo --json");
+  ASSERT_EQ(json.ExitCode, 0) << Stderr();
+  EXPECT_EQ(nlohmann::json::parse(json.Out).at("not_built"), nlohmann::json::array({ "osmesa" }));
+  const CommandRun text = Shapesim("glinfo");
+  ASSERT_EQ(text.ExitCode, 0) << Stderr();
+  EXPECT_NE(text.Out.find("not built: osmesa"), std::string::npos) << text.Out;
 }

@@ -4,8 +4,12 @@
 // process, many windows in a loop, backend selection and its errors.
 #include "vtkShapeSimEGLRenderWindow.h"
 #include "vtkShapeSimGLCompatibility.h"
+#if SHAPESIM_HAVE_OSMESA
 #include "vtkShapeSimOSMesaRenderWindow.h"
+#endif
 #include "vtkShapeSimRenderWindowFactory.h"
+
+#include "ShapeSimTestGLBackends.h"
 
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -269,11 +273,13 @@ TEST_P(RenderWindowBackend, DirectConstructionAndFinalize)
 {
   ASSERT_TRUE(DisplayUnset());
   vtkSmartPointer<vtkRenderWindow> window;
+#if SHAPESIM_HAVE_OSMESA
   if (GetParam() == "osmesa")
   {
     window = vtkSmartPointer<vtkShapeSimOSMesaRenderWindow>::New();
   }
-  else
+#endif
+  if (!window)
   {
     window = vtkSmartPointer<vtkShapeSimEGLRenderWindow>::New();
   }
@@ -293,11 +299,15 @@ TEST_P(RenderWindowBackend, DirectConstructionAndFinalize)
 
 INSTANTIATE_TEST_SUITE_P(Rendering,
   RenderWindowBackend,
-  ::testing::Values("osmesa", "egl"),
+  ::testing::ValuesIn(shapesim_testing::BuiltGLBackends()),
   [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 TEST(Rendering, BothBackendsOneAfterTheOther)
 {
+  if (!shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa not built (SHAPESIM_ENABLE_OSMESA=OFF)";
+  }
   ASSERT_TRUE(DisplayUnset());
   for (const char* backend : { "osmesa", "egl", "osmesa", "egl" })
   {
@@ -310,6 +320,10 @@ TEST(Rendering, BothBackendsOneAfterTheOther)
 
 TEST(Rendering, BothBackendsInterleaved)
 {
+  if (!shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa not built (SHAPESIM_ENABLE_OSMESA=OFF)";
+  }
   ASSERT_TRUE(DisplayUnset());
   auto osmesa = Create("osmesa");
   auto egl = Create("egl");
@@ -324,6 +338,10 @@ TEST(Rendering, BothBackendsInterleaved)
 
 TEST(Rendering, ManyWindowsCreatedAndDestroyed)
 {
+  if (!shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa not built (SHAPESIM_ENABLE_OSMESA=OFF)";
+  }
   ASSERT_TRUE(DisplayUnset());
   long residentAfterWarmUp = 0;
   const int rounds = 24;
@@ -350,6 +368,10 @@ TEST(Rendering, ManyWindowsCreatedAndDestroyed)
 
 TEST(Rendering, BackendSelection)
 {
+  if (!shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa not built (SHAPESIM_ENABLE_OSMESA=OFF)";
+  }
   std::string error;
   EXPECT_EQ(vtkShapeSimRenderWindowFactory::ResolveBackend("EGL"), "egl");
   EXPECT_EQ(vtkShapeSimRenderWindowFactory::ResolveBackend("osmesa"), "osmesa");
@@ -389,7 +411,7 @@ TEST(Rendering, UnknownBackendIsAClearError)
 
 TEST(Rendering, GLInfoOfBothBackends)
 {
-  for (const char* backend : { "osmesa", "egl" })
+  for (const std::string& backend : shapesim_testing::BuiltGLBackends())
   {
     auto window = Create(backend);
     ASSERT_TRUE(window);
@@ -402,9 +424,36 @@ TEST(Rendering, GLInfoOfBothBackends)
     int major = 0, minor = 0;
     ASSERT_EQ(std::sscanf(info.Version.c_str(), "%d.%d", &major, &minor), 2) << info.Version;
     EXPECT_GE(major * 10 + minor, 32) << info.Version;
-    EXPECT_EQ(info.Platform.empty(), std::string(backend) == "osmesa");
+    EXPECT_EQ(info.Platform.empty(), backend == "osmesa");
   }
   vtkNew<vtkRenderWindow> notOurs;
   vtkShapeSimRenderWindowFactory::GLInfo info;
   EXPECT_FALSE(vtkShapeSimRenderWindowFactory::QueryGLInfo(notOurs, info));
+}
+
+// A build without OSMesa (SHAPESIM_ENABLE_OSMESA=OFF, for Mesa 25.1+): "osmesa"
+// stays a known name but is a clear "not built" error, and "auto" is EGL.
+TEST(Rendering, OSMesaNotBuiltIsAClearError)
+{
+  EXPECT_EQ(
+    vtkShapeSimRenderWindowFactory::IsBackendBuilt("osmesa"), shapesim_testing::OSMesaBuilt());
+  EXPECT_EQ(vtkShapeSimGLCompatibility::IsOSMesaBuilt(), shapesim_testing::OSMesaBuilt());
+  EXPECT_TRUE(vtkShapeSimRenderWindowFactory::IsBackendBuilt("egl"));
+  EXPECT_TRUE(vtkShapeSimRenderWindowFactory::IsBackendBuilt("auto"));
+  EXPECT_FALSE(vtkShapeSimRenderWindowFactory::IsBackendBuilt("vulkan"));
+  if (shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa is built";
+  }
+  std::string error;
+  EXPECT_TRUE(vtkShapeSimRenderWindowFactory::IsKnownBackend("osmesa"));
+  EXPECT_EQ(vtkShapeSimRenderWindowFactory::CreateRenderWindow("osmesa", error), nullptr);
+  EXPECT_NE(error.find("OSMesa: not built"), std::string::npos) << error;
+  EXPECT_NE(error.find("SHAPESIM_ENABLE_OSMESA"), std::string::npos) << error;
+  auto automatic = vtkShapeSimRenderWindowFactory::CreateRenderWindow("auto", error);
+  EXPECT_EQ(vtkShapeSimRenderWindowFactory::GetBackendOf(automatic), "egl") << error;
+  std::string why;
+  EXPECT_FALSE(vtkShapeSimGLCompatibility::InterpositionInEffect(
+    vtkShapeSimGLCompatibility::Backend::OSMesa, why));
+  EXPECT_NE(why.find("not built"), std::string::npos) << why;
 }

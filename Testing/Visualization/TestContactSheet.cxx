@@ -3,6 +3,7 @@
 // the common orientation, with its caption fitted under it; the query's tile
 // is framed and tinted; between the tiles is the sheet's background; one
 // input works, 25 fit, and impossible requests are refused.
+#include "ShapeSimTestGLBackends.h"
 #include "vtkShapeSimContactSheet.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
@@ -219,7 +220,9 @@ TEST_P(ContactSheet, QueryOnly)
   WritePng(sheet->GetOutput(), "contact-sheet-query-" + GetParam() + ".png");
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, ContactSheet, ::testing::Values("osmesa", "egl"));
+INSTANTIATE_TEST_SUITE_P(Backends,
+  ContactSheet,
+  ::testing::ValuesIn(shapesim_testing::BuiltGLBackends()));
 
 TEST(ContactSheetLayout, TwentyFiveTiles)
 {

@@ -3,6 +3,7 @@
 // is viridis' dark end, the robust maximum its bright end), groups reorder
 // rows and columns and are separated by lines, classes colour the strips,
 // names appear for small matrices only, and bad tables are refused.
+#include "ShapeSimTestGLBackends.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimMatrixHeatMap.h"
@@ -284,7 +285,9 @@ TEST_P(HeatMap, GroupsReorderRowsAndColumns)
   WritePng(image, "heatmap-groups-" + GetParam() + ".png");
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, HeatMap, ::testing::Values("osmesa", "egl"));
+INSTANTIATE_TEST_SUITE_P(Backends,
+  HeatMap,
+  ::testing::ValuesIn(shapesim_testing::BuiltGLBackends()));
 
 TEST(HeatMapLayout, ClassStripsShowEachShapesClass)
 {

@@ -1,6 +1,7 @@
 // The pictures are drawn, through both off-screen backends, with no display:
 // the chart shows both curves in their colours, the deviation view shows
 // surfaces coloured on both sides of zero and a colour bar.
+#include "ShapeSimTestGLBackends.h"
 #include "vtkShapeSimDeviationView.h"
 #include "vtkShapeSimDistanceHistogram.h"
 #include "vtkShapeSimHistogramChart.h"
@@ -141,4 +142,6 @@ TEST_P(Pictures, DeviationViewShowsBothSignsAndABar)
   WritePng(image, "deviation-" + GetParam() + ".png");
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, Pictures, ::testing::Values("osmesa", "egl"));
+INSTANTIATE_TEST_SUITE_P(Backends,
+  Pictures,
+  ::testing::ValuesIn(shapesim_testing::BuiltGLBackends()));
