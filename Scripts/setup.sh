@@ -15,6 +15,8 @@ action="${1:-build}"
 
 packages=(
   build-essential cmake ninja-build pkg-config
+  # libosmesa6-dev: the OSMesa window, optional (-DSHAPESIM_ENABLE_OSMESA=OFF builds EGL only,
+  # e.g. on Mesa 25.1+, which removed OSMesa; see Documentation/rendering.md)
   libvtk9-dev libosmesa6-dev libegl-dev libegl1-mesa-dev libgl1-mesa-dri
   # the Python package shapesim: VTK's wrapper tools (vtkWrapPython-9.1) and vtkmodules
   # (also a dependency of libvtk9-dev), numpy for the Python tests

@@ -20,7 +20,9 @@
 //    distances rendered into an off-screen depth buffer, then the two sweeps
 //    with D3D = d_xy + |dz| and the sign-change rule of Fig. 5. Needs a closed
 //    surface, or one carrying the flag InsideOutsideByWindingNumber, and an
-//    OpenGL context (RenderBackend "osmesa", "egl" or "auto").
+//    OpenGL context (RenderBackend "osmesa", "egl" or "auto") made by the
+//    optional module ShapeSim::DistanceFieldOpenGL (vtkShapeSimSliceDepthRenderer;
+//    without it: NoGraphicsContext, naming the module).
 // A surface carrying that flag (vtkShapeSimSurfaceValidator sets it on
 // surfaces it cannot certify closed) is signed by the generalised winding
 // number (w > 1/2) with either backend, on the same grid points, so both

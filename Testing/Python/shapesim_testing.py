@@ -27,6 +27,17 @@ def cli(*args, expect=0):
     return json.loads(run.stdout) if run.stdout.strip() else None
 
 
+def osmesa_built():
+    """Whether this ShapeSim was built with OSMesa (SHAPESIM_ENABLE_OSMESA); imports shapesim."""
+    import shapesim
+    return bool(shapesim.vtkShapeSimRenderWindowFactory.IsBackendBuilt("osmesa"))
+
+
+def built_gl_backends():
+    """The off-screen GL backends of this build: EGL always, OSMesa when built."""
+    return ("egl", "osmesa") if osmesa_built() else ("egl",)
+
+
 def close(a, b, tolerance, what):
     if not abs(a - b) <= tolerance:
         raise AssertionError(f"{what}: {a!r} differs from {b!r} by more than {tolerance!r}")

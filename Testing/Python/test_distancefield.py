@@ -5,7 +5,7 @@ import numpy as np
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import shapesim  # before any vtkmodules.vtkRenderingOpenGL2 import (see test_glloadorder.py)
-from shapesim_testing import Checks, check, output_dir
+from shapesim_testing import Checks, check, osmesa_built, output_dir
 
 output_dir("distancefield")
 checks = Checks()
@@ -78,7 +78,23 @@ def test_zbuffer_egl():
 
 
 def test_zbuffer_osmesa():
-    zbuffer_against_exact("osmesa")
+    if osmesa_built():
+        zbuffer_against_exact("osmesa")
+        return
+    # A build without OSMesa: a clean graphics error saying so, no field.
+    zb = field(shapesim.vtkShapeSimSignedDistanceField.ZBuffer, exact.GetOutput(), "osmesa")
+    check(zb.GetErrorCode() == NO_GRAPHICS_CONTEXT, f"NoGraphicsContext, got {zb.GetErrorCode()}")
+    check(zb.GetOutput().GetPointData().GetArray("SignedDistance") is None, "no field")
+
+
+def test_zbuffer_renderer_is_registered():
+    # `import shapesim` imported ShapeSimDistanceFieldOpenGL, whose factory override is the
+    # z-buffer field's renderer.
+    check(shapesim.vtkShapeSimSliceDepthRenderer.HasImplementation(), "renderer registered")
+    from vtkmodules.vtkCommonCore import vtkObjectFactory
+    renderer = vtkObjectFactory.CreateInstance("vtkShapeSimSliceDepthRenderer")
+    check(renderer is not None and renderer.GetClassName() == "vtkShapeSimOpenGLSliceDepthRenderer",
+          f"the OpenGL renderer, got {renderer}")
 
 
 def test_bad_backend_is_a_clean_error():
@@ -88,6 +104,6 @@ def test_bad_backend_is_a_clean_error():
 
 
 for test in (test_exact_is_the_sphere_distance, test_zbuffer_egl, test_zbuffer_osmesa,
-             test_bad_backend_is_a_clean_error):
+             test_zbuffer_renderer_is_registered, test_bad_backend_is_a_clean_error):
     checks.run(test)
 checks.finish()

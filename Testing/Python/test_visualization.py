@@ -6,7 +6,7 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import shapesim  # first: its Rendering library must precede VTK's OpenGL libraries
 from vtkmodules.vtkRenderingCore import vtkRenderWindow
-from shapesim_testing import Checks, check, output_dir
+from shapesim_testing import Checks, built_gl_backends, check, osmesa_built, output_dir
 
 output_dir("visualization")
 checks = Checks()
@@ -14,7 +14,7 @@ checks = Checks()
 
 def test_factory_window():
     factory = shapesim.vtkShapeSimRenderWindowFactory()
-    for backend in ("egl", "osmesa"):
+    for backend in built_gl_backends():
         window = factory.NewRenderWindow(backend)
         check(isinstance(window, vtkRenderWindow), f"{backend}: a render window ({factory.GetLastError()})")
         check(factory.GetLastError() == "", "no error")
@@ -48,7 +48,7 @@ compare = comparison()
 def picture(filter_):
     filter_.SetWidth(320)
     filter_.SetHeight(240)
-    filter_.SetRenderBackend("osmesa")
+    filter_.SetRenderBackend("osmesa" if osmesa_built() else "egl")
     filter_.Update()
     check(filter_.GetErrorCode() == 0, "rendered")
     image = filter_.GetOutput()

@@ -2,9 +2,10 @@
 # resolutions and both distance backends. Run by hand (not a ctest test):
 #   build/bin/BenchmarkCompare [A.ply B.ply] [--resolutions 64,128,256]
 add_executable(BenchmarkCompare BenchmarkCompare.cxx)
-target_link_libraries(BenchmarkCompare PRIVATE ShapeSim::Similarity ShapeSim::DistanceField ShapeSim::IO VTK::CommonCore
+target_link_libraries(BenchmarkCompare PRIVATE ShapeSim::Similarity ShapeSim::DistanceField
+  ShapeSim::DistanceFieldOpenGL ShapeSim::IO VTK::CommonCore
   VTK::CommonSystem)
 target_compile_definitions(BenchmarkCompare PRIVATE
   "SHAPESIM_SHARED_DATA=\"${SHAPESIM_SHARED_DATA}\"")
 vtk_module_autoinit(TARGETS BenchmarkCompare MODULES ShapeSim::Similarity ShapeSim::IO
-  VTK::RenderingOpenGL2)
+  ShapeSim::DistanceFieldOpenGL VTK::RenderingOpenGL2)

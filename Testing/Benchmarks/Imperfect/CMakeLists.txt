@@ -4,9 +4,9 @@
 add_executable(ImperfectMeshesBenchmark BenchmarkImperfectMeshes.cxx)
 target_include_directories(ImperfectMeshesBenchmark PRIVATE "${CMAKE_SOURCE_DIR}/Testing/IO")
 target_link_libraries(ImperfectMeshesBenchmark PRIVATE ShapeSim::Similarity ShapeSim::DistanceField
-  ShapeSim::IO ShapeSim::Core VTK::CommonDataModel VTK::CommonSystem VTK::CommonTransforms
+  ShapeSim::DistanceFieldOpenGL ShapeSim::IO ShapeSim::Core VTK::CommonDataModel VTK::CommonSystem VTK::CommonTransforms
   VTK::RenderingOpenGL2 VTK::FiltersCore VTK::FiltersModeling)
 target_compile_definitions(ImperfectMeshesBenchmark PRIVATE
   "SHAPESIM_SHARED_DATA=\"${SHAPESIM_SHARED_DATA}\"")
 vtk_module_autoinit(TARGETS ImperfectMeshesBenchmark MODULES ShapeSim::Similarity
-  ShapeSim::DistanceField ShapeSim::IO VTK::RenderingOpenGL2)
+  ShapeSim::DistanceField ShapeSim::DistanceFieldOpenGL ShapeSim::IO VTK::RenderingOpenGL2)

@@ -6,8 +6,10 @@ set(CMAKE_CXX_STANDARD 17)
 find_package(ShapeSim REQUIRED)
 find_package(VTK REQUIRED COMPONENTS RenderingCore RenderingOpenGL2)
 add_executable(shapesim_consumer consumer.cxx)
+# ShapeSim::DistanceFieldOpenGL: the z-buffer field's renderer, registered for
+# ShapeSim::DistanceField by autoinit.
 target_link_libraries(shapesim_consumer PRIVATE
   ShapeSim::Core ShapeSim::Sources ShapeSim::Rendering ShapeSim::DistanceField
-  VTK::RenderingCore VTK::RenderingOpenGL2)
+  ShapeSim::DistanceFieldOpenGL VTK::RenderingCore VTK::RenderingOpenGL2)
 vtk_module_autoinit(TARGETS shapesim_consumer MODULES ShapeSim::Rendering
-  ShapeSim::DistanceField VTK::RenderingOpenGL2)
+  ShapeSim::DistanceField ShapeSim::DistanceFieldOpenGL VTK::RenderingOpenGL2)

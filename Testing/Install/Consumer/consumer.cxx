@@ -1,6 +1,7 @@
 // Uses installed ShapeSim modules from an outside project: a generated
-// sphere, its exact signed distance field, and a depth rendering through an
-// off-screen window of each backend.
+// sphere, its exact and its z-buffer signed distance field (the renderer from
+// ShapeSim::DistanceFieldOpenGL), and a depth rendering through an off-screen
+// window of each backend this ShapeSim was built with.
 #include "vtkActor.h"
 #include "vtkCamera.h"
 #include "vtkFloatArray.h"
@@ -41,8 +42,31 @@ int main()
     return 1;
   }
 
+  // The paper's z-buffer method agrees at the centre to about a voxel.
+  field->SetBackendToZBuffer();
+  field->Update();
+  if (field->GetErrorCode() != 0)
+  {
+    std::cerr << "the zbuffer field failed (error code " << field->GetErrorCode() << ")"
+              << std::endl;
+    return 1;
+  }
+  const double zbufferCentre =
+    field->GetOutput()->GetPointData()->GetArray("SignedDistance")->GetTuple1(centre);
+  if (std::abs(zbufferCentre + 1.0) > 0.1)
+  {
+    std::cerr << "zbuffer signed distance at the centre: " << zbufferCentre << std::endl;
+    return 1;
+  }
+
+  int rendered = 0;
   for (const char* backend : { "osmesa", "egl" })
   {
+    if (!vtkShapeSimRenderWindowFactory::IsBackendBuilt(backend))
+    {
+      continue; // OSMesa is optional (SHAPESIM_ENABLE_OSMESA)
+    }
+    ++rendered;
     std::string error;
     auto window = vtkShapeSimRenderWindowFactory::CreateRenderWindow(backend, error);
     if (!window)
@@ -75,7 +99,7 @@ int main()
       return 1;
     }
   }
-  std::cout << "ShapeSim found, linked, computed a field and rendered with both backends"
-            << std::endl;
+  std::cout << "ShapeSim found, linked, computed exact and zbuffer fields (" << zbufferCentre
+            << " at the centre) and rendered with " << rendered << " backend(s)" << std::endl;
   return 0;
 }
