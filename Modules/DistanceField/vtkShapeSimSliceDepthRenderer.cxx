@@ -1,12 +1,26 @@
 #include "vtkShapeSimSliceDepthRenderer.h"
 
 #include "vtkObjectFactory.h"
+#include "vtkObjectFactoryCollection.h"
 
 vtkAbstractObjectFactoryNewMacro(vtkShapeSimSliceDepthRenderer);
 
 bool vtkShapeSimSliceDepthRenderer::HasImplementation()
 {
-  return vtkObjectFactory::HasOverrideAny("vtkShapeSimSliceDepthRenderer") != 0;
+  // Not vtkObjectFactory::HasOverrideAny: in VTK 9.1 it dereferences the
+  // factory list before anything created it (a crash in a process that never
+  // registered a factory); GetRegisteredFactories creates it.
+  vtkObjectFactoryCollection* factories = vtkObjectFactory::GetRegisteredFactories();
+  vtkCollectionSimpleIterator position;
+  factories->InitTraversal(position);
+  while (vtkObjectFactory* factory = factories->GetNextObjectFactory(position))
+  {
+    if (factory->HasOverride("vtkShapeSimSliceDepthRenderer"))
+    {
+      return true;
+    }
+  }
+  return false;
 }
 
 std::string vtkShapeSimSliceDepthRenderer::GetMissingImplementationMessage()

@@ -17,6 +17,7 @@
 #include "vtkShapeSimSignedDistanceField.h"
 
 #include "vtkCubeSource.h"
+#include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
