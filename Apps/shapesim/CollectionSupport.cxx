@@ -4,17 +4,16 @@
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
-#include "vtkPointData.h"
-#include "vtkSMPTools.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkStringArray.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <mutex>
+#include <memory>
+#include <set>
 #include <sstream>
 #include <unistd.h>
 
@@ -143,199 +142,161 @@ std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs)
 }
 
 //------------------------------------------------------------------------------
-namespace
-{
-Described DescribeSurface(const std::string& path,
-  vtkPolyData* surface,
-  const vtkShapeSimSurfaceReport& report,
+void ConfigureDescriber(vtkShapeSimCollectionDescriber* describer,
+  const std::vector<std::string>& files,
   int resolution,
   int bins,
-  vtkMultiProcessController* controller = nullptr)
-{
-  vtkNew<vtkShapeSimShapeDescriptor> descriptor;
-  descriptor->SetResolution(resolution);
-  descriptor->SetNumberOfBins(bins);
-  descriptor->SetController(controller);
-  descriptor->SetInputData(surface);
-  vtkNew<vtkShapeSimErrorObserver> errors;
-  errors->ObserveErrorsOf(descriptor);
-  descriptor->Update();
-  if (descriptor->GetErrorCode() != 0 || errors->HasErrors())
-  {
-    const std::string message = errors->GetFirstError();
-    if (descriptor->GetErrorCode() == vtkShapeSimErrorCode::BadInput)
-    {
-      throw InputError(path, message);
-    }
-    throw InternalError(path + ": " + message);
-  }
-  Described described;
-  described.Path = path;
-  described.Surface = surface;
-  described.Descriptor = descriptor->GetOutput();
-  for (const auto& defect : report.Defects)
-  {
-    described.Notes.push_back(
-      defect.Kind + " (" + std::to_string(defect.Count) + "): " + defect.Action);
-  }
-  return described;
-}
-
-void Prepare(Described& described)
-{
-  std::string error;
-  described.Shape = vtkShapeSimDescriptorMatcher::Prepare(described.Descriptor, &error);
-  if (!described.Shape)
-  {
-    throw InternalError(described.Path + ": " + error);
-  }
-}
-}
-
-Described DescribeMesh(const std::string& path, int resolution, int bins)
-{
-  LoadedSurface loaded = LoadValidatedSurface(path);
-  Described described = DescribeSurface(path, loaded.Surface, loaded.Report, resolution, bins);
-  Prepare(described);
-  return described;
-}
-
-bool ValidatedFiles::IsSkipped(size_t position) const
-{
-  return std::any_of(this->Skipped.begin(),
-    this->Skipped.end(),
-    [position](const SkippedFile& skipped) { return skipped.Position == position; });
-}
-
-nlohmann::json ValidatedFiles::SkippedJson() const
-{
-  nlohmann::json list = nlohmann::json::array();
-  for (const SkippedFile& skipped : this->Skipped)
-  {
-    list.push_back({ { "file", skipped.File }, { "error", skipped.Error } });
-  }
-  return list;
-}
-
-ValidatedFiles ValidateFiles(const CommonOptions& options,
-  const std::vector<std::string>& files,
-  const std::vector<size_t>& mine,
   bool skipBad)
 {
-  ValidatedFiles validated;
-  validated.Validator = vtkSmartPointer<vtkShapeSimCollectionValidator>::New();
-  vtkShapeSimCollectionValidator* validator = validated.Validator;
-  ConfigureValidator(validator->GetValidator());
-  validator->SetStopAtFirstBad(!skipBad);
-  std::vector<std::string> names;
-  for (size_t position : mine)
+  vtkNew<vtkStringArray> names;
+  for (const std::string& file : files)
   {
-    validated.Local[position] = static_cast<vtkIdType>(names.size());
-    names.push_back(files[position]);
+    names->InsertNextValue(file);
   }
-  validator->SetFileNames(names);
-  ProgressBar progress(options, "validating", names.size());
-  validator->SetProgressCallback(
-    [&](vtkIdType i, vtkIdType) { progress.Step(names[static_cast<size_t>(i)]); });
-  long long at = 0;
-  mpi::Collectively(
-    [&]
+  describer->SetFileNames(names);
+  describer->SetResolution(resolution);
+  describer->SetNumberOfBins(bins);
+  describer->SetSkipBad(skipBad);
+  describer->SetController(mpi::Controller());
+  ConfigureValidator(describer->GetValidator());
+}
+
+std::vector<size_t> FilesWithStatus(vtkTable* status, int which)
+{
+  std::vector<size_t> files;
+  vtkDataArray* column = vtkDataArray::SafeDownCast(status->GetColumnByName("status"));
+  for (vtkIdType i = 0; column && i < column->GetNumberOfTuples(); ++i)
+  {
+    if (static_cast<int>(column->GetTuple1(i)) == which)
     {
-      const bool complete = validator->Validate();
-      progress.Done();
-      if (!complete)
+      files.push_back(static_cast<size_t>(i));
+    }
+  }
+  return files;
+}
+
+namespace
+{
+// The progress bars and logs of a describer's run (RunDescriber).
+class DescriberLog
+{
+public:
+  DescriberLog(const CommonOptions& options,
+    vtkShapeSimCollectionDescriber* describer,
+    const char* describing)
+    : Options(options)
+    , Describer(describer)
+    , Describing(describing)
+  {
+    this->Tags[0] =
+      describer->AddObserver(vtkCommand::ProgressEvent, this, &DescriberLog::OnProgress);
+    this->Tags[1] = describer->AddObserver(
+      vtkShapeSimCollectionDescriber::ValidatedEvent, this, &DescriberLog::OnValidated);
+  }
+  ~DescriberLog()
+  {
+    this->EndBar();
+    this->Describer->RemoveObserver(this->Tags[0]);
+    this->Describer->RemoveObserver(this->Tags[1]);
+  }
+  DescriberLog(const DescriberLog&) = delete;
+  DescriberLog& operator=(const DescriberLog&) = delete;
+
+  // "skipped: ..." for the files that failed after validation.
+  void LogLateSkips(bool onlyMine)
+  {
+    vtkTable* table = this->Describer->GetStatusTable();
+    auto* errors = vtkStringArray::SafeDownCast(table->GetColumnByName("error"));
+    auto* owners = vtkDataArray::SafeDownCast(table->GetColumnByName("owner"));
+    for (int status :
+      { vtkShapeSimCollectionDescriber::Invalid, vtkShapeSimCollectionDescriber::Undescribable })
+    {
+      for (size_t i : FilesWithStatus(table, status))
       {
-        // The first bad file in input order wins across ranks.
-        const vtkIdType bad = validator->GetFirstBad();
-        at = static_cast<long long>(mine[static_cast<size_t>(bad)]);
-        if (validator->GetStatus(bad) == vtkShapeSimCollectionValidator::InternalFailure)
+        const auto row = static_cast<vtkIdType>(i);
+        if (this->Logged.count(i) || (onlyMine && owners->GetTuple1(row) != mpi::Rank()))
         {
-          throw InternalError(validator->GetFileErrorMessage(bad));
+          continue;
         }
-        throw InputError(names[static_cast<size_t>(bad)], validator->GetDefect(bad));
+        Log(this->Options, "skipped: " + errors->GetValue(row));
       }
-    },
-    &at);
-  validated.Seconds = validator->GetValidateSeconds();
-
-  // Every rank's bad files, on every rank, in input order.
-  nlohmann::json bad = nlohmann::json::array();
-  for (vtkIdType i : validator->GetBadFiles())
-  {
-    bad.push_back({ mine[static_cast<size_t>(i)],
-      names[static_cast<size_t>(i)],
-      validator->GetFileErrorMessage(i) });
-  }
-  for (const std::string& part : mpi::AllGather(bad.dump()))
-  {
-    for (const auto& item : nlohmann::json::parse(part))
-    {
-      validated.Skipped.push_back(
-        { item[0].get<size_t>(), item[1].get<std::string>(), item[2].get<std::string>() });
     }
   }
-  std::sort(validated.Skipped.begin(),
-    validated.Skipped.end(),
-    [](const auto& a, const auto& b) { return a.Position < b.Position; });
-  for (const auto& skipped : validated.Skipped)
-  {
-    Log(options, "skipped: " + skipped.Error);
-  }
-  if (names.empty())
-  {
-    return validated;
-  }
-  Log(options,
-    "validated " + std::to_string(names.size()) + " files in " + std::to_string(validated.Seconds) +
-      " s (" + std::to_string(validated.Skipped.size()) + " skipped)");
-  return validated;
-}
 
-Described DescribeValidated(ValidatedFiles& validated, size_t position, int resolution, int bins)
-{
-  vtkShapeSimCollectionValidator* validator = validated.Validator;
-  const auto found = validated.Local.find(position);
-  if (found == validated.Local.end() || !validator->IsGood(found->second))
+private:
+  void EndBar()
   {
-    throw InternalError("file " + std::to_string(position) + " was not validated by this rank");
-  }
-  const vtkIdType i = found->second;
-  const std::string path = validator->GetFileNames()[static_cast<size_t>(i)];
-  vtkSmartPointer<vtkPolyData> surface = validator->GetSurface(i);
-  if (!surface)
-  {
-    // Read again (not kept in memory) and no longer valid: changed since.
-    if (validator->GetErrorCode() == vtkShapeSimErrorCode::InternalFailure)
+    if (this->Bar)
     {
-      throw InternalError(validator->GetErrorMessage());
+      this->Bar->Done();
+      this->Bar.reset();
     }
-    throw InputError(std::string(), validator->GetErrorMessage());
   }
-  validator->ReleaseSurface(i);
-  Described described = DescribeSurface(path, surface, validator->GetReport(i), resolution, bins);
-  Prepare(described);
-  return described;
+
+  void OnProgress(vtkObject*, unsigned long, void*)
+  {
+    const vtkIdType file = this->Describer->GetCurrentFile();
+    const int phase = this->Describer->GetPhase();
+    if (file < 0 || (file == this->LastFile && phase == this->BarPhase))
+    {
+      return; // the pipeline's own 0 and 1
+    }
+    if (phase != this->BarPhase)
+    {
+      this->EndBar();
+      this->BarPhase = phase;
+      this->Bar = std::make_unique<ProgressBar>(this->Options,
+        phase == vtkShapeSimCollectionDescriber::Validating ? "validating" : this->Describing,
+        static_cast<size_t>(this->Describer->GetPhaseSize()));
+    }
+    this->LastFile = file;
+    const char* text = this->Describer->GetProgressText();
+    this->Bar->Step(text ? text : "");
+  }
+
+  // Every process's bad files, once all are validated.
+  void OnValidated(vtkObject*, unsigned long, void*)
+  {
+    this->EndBar();
+    vtkTable* table = this->Describer->GetStatusTable();
+    auto* errors = vtkStringArray::SafeDownCast(table->GetColumnByName("error"));
+    const std::vector<size_t> bad = FilesWithStatus(table, vtkShapeSimCollectionDescriber::Invalid);
+    for (size_t i : bad)
+    {
+      this->Logged.insert(i);
+      Log(this->Options, "skipped: " + errors->GetValue(static_cast<vtkIdType>(i)));
+    }
+    const vtkIdType mine = this->Describer->GetPhaseSize();
+    if (mine > 0)
+    {
+      const double seconds =
+        vtkDataArray::SafeDownCast(table->GetFieldData()->GetArray("ValidateSeconds"))
+          ->GetTuple1(0);
+      Log(this->Options,
+        "validated " + std::to_string(mine) + " files in " + std::to_string(seconds) + " s (" +
+          std::to_string(bad.size()) + " skipped)");
+    }
+  }
+
+  const CommonOptions& Options;
+  vtkShapeSimCollectionDescriber* Describer;
+  std::string Describing;
+  unsigned long Tags[2] = { 0, 0 };
+  std::unique_ptr<ProgressBar> Bar;
+  int BarPhase = -1;
+  vtkIdType LastFile = -1;
+  std::set<size_t> Logged;
+};
 }
 
-Described DescribeMeshOnAllRanks(const std::string& path, int resolution, int bins)
+void RunDescriber(const CommonOptions& options,
+  vtkShapeSimCollectionDescriber* describer,
+  const char* describing,
+  bool onlyMine)
 {
-  if (mpi::Size() == 1)
-  {
-    return DescribeMesh(path, resolution, bins);
-  }
-  // Each rank reads the mesh, then describes its piece of the lattice and
-  // all join the pieces (vtkShapeSimShapeDescriptor on the job's controller).
-  LoadedSurface loaded;
-  mpi::Collectively([&] { loaded = LoadValidatedSurface(path); });
-  Described described;
-  mpi::Collectively(
-    [&]
-    {
-      described =
-        DescribeSurface(path, loaded.Surface, loaded.Report, resolution, bins, mpi::Controller());
-      Prepare(described);
-    });
-  return described;
+  DescriberLog log(options, describer, describing);
+  mpi::Collectively([&] { RunAlgorithm(describer); });
+  log.LogLateSkips(onlyMine);
 }
 
 void RunAlgorithm(vtkAlgorithm* algorithm)

@@ -1,8 +1,9 @@
 // What `index`, `search` and `matrix` share: expanding INPUTS (files, or
-// folders searched for meshes), turning one mesh into its descriptor at the
-// collection's resolution, and a progress bar on stderr. Scoring, searching
-// and the index's shards are Modules/Collections' (vtkShapeSimScoreMatrix,
-// vtkShapeSimIndexSearch, vtkShapeSimShardedIndex).
+// folders searched for meshes), running the collection describer with
+// progress bars and logs on stderr, and turning an algorithm's failure into
+// the exit code. Describing, scoring, searching and the index's shards are
+// Modules/Collections' (vtkShapeSimCollectionDescriber,
+// vtkShapeSimScoreMatrix, vtkShapeSimIndexSearch, vtkShapeSimShardedIndex).
 #ifndef CollectionSupport_h
 #define CollectionSupport_h
 
@@ -10,18 +11,14 @@
 #include "ShapeSimApp.h"
 
 #include "vtkAlgorithm.h"
-#include "vtkImageData.h"
 #include "vtkNew.h"
-#include "vtkShapeSimCollectionValidator.h"
-#include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimCollectionDescriber.h"
 #include "vtkShapeSimErrorObserver.h"
-#include "vtkShapeSimShapeDescriptor.h"
 #include "vtkSmartPointer.h"
+#include "vtkTable.h"
 #include "vtkWeakPointer.h"
 
 #include <chrono>
-#include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -68,59 +65,29 @@ private:
 // (by extension), recursively, sorted. A missing path is an InputError.
 std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs);
 
-struct Described
-{
-  std::string Path;
-  vtkSmartPointer<vtkPolyData> Surface; // as loaded and validated
-  vtkSmartPointer<vtkImageData> Descriptor;
-  std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> Shape;
-  std::vector<std::string> Notes; // repairs made while loading
-};
-
-// Loads, validates and describes one mesh. Defects throw InputError naming
-// the file; an impossible lattice too.
-Described DescribeMesh(const std::string& path, int resolution, int bins);
-
-// The files of a collection, read and validated before any is described
-// (vtkShapeSimCollectionValidator, with the subcommand's validator settings):
-// a bad file stops the command in the seconds validation takes. Each rank
-// validates `mine` (input positions, ascending: the files it will describe);
-// a bad file on any rank fails every rank with the first bad file in input
-// order (mpi::Collectively), said once. With skipBad nothing fails for a bad
-// file: every rank learns every rank's bad files (Skipped, in input order,
-// each logged once on stderr as "skipped: <file>: <defect>").
-struct ValidatedFiles
-{
-  struct SkippedFile
-  {
-    size_t Position = 0;
-    std::string File;
-    std::string Error; // "<file>: <defect>"
-  };
-  vtkSmartPointer<vtkShapeSimCollectionValidator> Validator; // this rank's files
-  std::map<size_t, vtkIdType> Local;                         // input position -> file of Validator
-  std::vector<SkippedFile> Skipped;                          // every rank's
-  double Seconds = 0.0;                                      // this rank's validation
-
-  bool IsSkipped(size_t position) const;
-  // Skipped as [{"file": ..., "error": ...}] (index's and matrix's JSON).
-  nlohmann::json SkippedJson() const;
-};
-ValidatedFiles ValidateFiles(const CommonOptions& options,
+// A describer (vtkShapeSimCollectionDescriber) for `files` on the lattice
+// `resolution` x `bins`: the subcommand's validator settings, and the job's
+// processes (mpi::Controller).
+void ConfigureDescriber(vtkShapeSimCollectionDescriber* describer,
   const std::vector<std::string>& files,
-  const std::vector<size_t>& mine,
+  int resolution,
+  int bins,
   bool skipBad);
 
-// Describes the validated file at input position `position` (one of this
-// rank's), then drops its kept surface. Throws like DescribeMesh.
-Described DescribeValidated(ValidatedFiles& validated, size_t position, int resolution, int bins);
+// Runs a describer with a "validating" and a `describing` progress bar;
+// once every process's files are validated, "skipped: <file>: <defect>" for
+// each bad one and "validated N files in S s (K skipped)" on stderr; after
+// describing, "skipped: ..." for the files the descriptor refused (of every
+// process, or with `onlyMine` of this process). A failure throws as
+// RunAlgorithm, the same on every process.
+void RunDescriber(const CommonOptions& options,
+  vtkShapeSimCollectionDescriber* describer,
+  const char* describing,
+  bool onlyMine = false);
 
-// The same, called by every rank of an MPI job together: each rank computes
-// the z layers of its piece and the pieces are joined on every rank, so all
-// hold the descriptor one process computes, byte for byte, in about 1/P of
-// its distance work. A failure on any rank is every rank's (Collectively).
-// Without MPI (one rank) it is DescribeMesh.
-Described DescribeMeshOnAllRanks(const std::string& path, int resolution, int bins);
+// The input positions of the rows of a describer's status table with this
+// status.
+std::vector<size_t> FilesWithStatus(vtkTable* status, int which);
 
 // Updates a collection algorithm: its error (vtkErrorMacro + error code)
 // thrown as InputError (BadInput) or InternalError, with its message.

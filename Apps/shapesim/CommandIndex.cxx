@@ -2,13 +2,17 @@
 // SQLite file, incrementally (files whose content hash is unchanged are
 // skipped), in one transaction: a bad file leaves the index as it was. Every
 // changed file is read and validated before any is described
-// (ValidateFiles), so a bad file stops the command in seconds.
+// (vtkShapeSimCollectionDescriber), so a bad file stops the command in seconds.
 // With --shards S the index is S files, an entry in the shard its key hashes
 // to; under mpirun rank r describes the files of shards r, r + P, ... and a
 // bad file on any rank leaves every shard as it was (MpiSupport.h).
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
+#include "vtkFieldData.h"
+#include "vtkImageData.h"
+#include "vtkIntArray.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShardedIndex.h"
 
@@ -100,61 +104,48 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         }
       },
       &at);
-    // Every changed file is read and validated before any is described: a
-    // bad one (on any rank) stops the job in seconds.
-    ValidatedFiles validated = ValidateFiles(options.Common, files, changed, options.SkipBad);
-    validateSeconds = validated.Seconds;
-    std::vector<size_t> good;
+    // Every changed file is read and validated before any is described
+    // (vtkShapeSimCollectionDescriber, by the rank of its shard): a bad one
+    // (on any rank) stops the job in seconds.
+    vtkNew<vtkShapeSimCollectionDescriber> describer;
+    ConfigureDescriber(describer, files, resolution, bins, options.SkipBad);
+    vtkNew<vtkIntArray> owners;
+    owners->SetNumberOfValues(static_cast<vtkIdType>(files.size()));
+    owners->FillValue(-1);
     for (size_t i : changed)
     {
-      if (!validated.IsSkipped(i))
-      {
-        good.push_back(i);
-      }
+      owners->SetValue(static_cast<vtkIdType>(i), mpi::Rank());
     }
-    for (const auto& item : validated.Skipped)
-    {
-      if (hashes.count(item.Position))
-      {
-        skipped.push_back({ item.Position, { { "file", item.File }, { "error", item.Error } } });
-      }
-    }
-    ProgressBar progress(options.Common, "indexing", good.size());
-    struct EndLine // ends a terminal's progress line however the loop ends
-    {
-      ProgressBar& Bar;
-      ~EndLine() { Bar.Done(); }
-    } endLine{ progress };
+    describer->SetOwners(owners);
+    describer->SetGatherDescriptors(false);
+    RunDescriber(options.Common, describer, "indexing", true);
+    vtkTable* status = describer->GetStatusTable();
+    validateSeconds = status->GetFieldData()->GetArray("ValidateSeconds")->GetTuple1(0);
     mpi::Collectively(
       [&]
       {
-        for (size_t i : good)
+        for (size_t i : changed)
         {
-          at = static_cast<long long>(i); // the first bad file in input order wins
-          try
+          const auto row = static_cast<vtkIdType>(i);
+          at = static_cast<long long>(i);
+          if (status->GetValueByName(row, "status").ToInt() !=
+              vtkShapeSimCollectionDescriber::Described)
           {
-            const auto describing = Clock::now();
-            Described described = DescribeValidated(validated, i, resolution, bins);
-            describeSeconds += SecondsSince(describing);
-            if (!index->Put(files[i],
-                  vtkShapeSimShardedIndex::CanonicalKey(files[i]),
-                  hashes[i].first,
-                  described.Descriptor))
-            {
-              throw InternalError(index->GetErrorMessage());
-            }
-            (hashes[i].second.empty() ? added : updated).push_back({ i, files[i] });
+            skipped.push_back({ i,
+              { { "file", files[i] },
+                { "error", status->GetValueByName(row, "error").ToString() } } });
+            continue;
           }
-          catch (const InputError& bad)
+          describeSeconds += status->GetValueByName(row, "describe_seconds").ToDouble();
+          if (!index->Put(files[i],
+                vtkShapeSimShardedIndex::CanonicalKey(files[i]),
+                hashes[i].first,
+                vtkImageData::SafeDownCast(
+                  describer->GetOutput()->GetBlock(static_cast<unsigned int>(i)))))
           {
-            if (!options.SkipBad)
-            {
-              throw;
-            }
-            skipped.push_back({ i, { { "file", files[i] }, { "error", bad.what() } } });
-            Log(options.Common, std::string("skipped: ") + bad.what());
+            throw InternalError(index->GetErrorMessage());
           }
-          progress.Step(files[i]);
+          (hashes[i].second.empty() ? added : updated).push_back({ i, files[i] });
         }
       },
       &at);

@@ -2,27 +2,28 @@
 // query, column = candidate), each shape described once on the collection
 // lattice; with --labels the leave-one-out retrieval quality, with --group
 // the threshold groups of the paper's Fig. 8, and a heat map beside the CSV.
-// Every input is read and validated before any is described (ValidateFiles);
-// --skip-bad leaves the bad ones out.
+// Every input is read and validated before any is described
+// (vtkShapeSimCollectionDescriber); --skip-bad leaves the bad ones out.
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
 #include "vtkDataArray.h"
+#include "vtkFieldData.h"
 #include "vtkIntArray.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimCollectionLabels.h"
+#include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimMatrixHeatMap.h"
 #include "vtkShapeSimRetrievalMetrics.h"
 #include "vtkShapeSimScoreMatrix.h"
 #include "vtkShapeSimShapeGrouping.h"
-#include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShardedIndex.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <filesystem>
 #include <iomanip>
-#include <map>
 #include <sstream>
 
 namespace shapesim
@@ -109,7 +110,7 @@ int RunMatrix(const MatrixOptions& options)
     throw UsageError(options.Output + " is a folder; -o names the CSV file");
   }
   std::vector<std::string> files;
-  std::vector<vtkSmartPointer<vtkImageData>> descriptors;
+  vtkNew<vtkMultiBlockDataSet> descriptors; // one block per file
   int resolution = options.Resolution;
   std::vector<std::string> labels, sources;
   // With --skip-bad a file may lack a label if it is skipped.
@@ -137,23 +138,16 @@ int RunMatrix(const MatrixOptions& options)
         // described again.
         vtkNew<vtkShapeSimShardedIndex> index;
         index->AddFileName(options.Index.c_str());
-        if (!index->OpenForReading())
+        vtkNew<vtkTable> entries;
+        if (!index->OpenForReading() || !index->ReadEntries(entries, descriptors))
         {
           throw InputError(std::string(), index->GetErrorMessage());
         }
         resolution = index->GetResolution();
-        for (int s = 0; s < index->GetNumberOfShards(); ++s)
+        auto* keys = vtkStringArray::SafeDownCast(entries->GetColumnByName("key"));
+        for (vtkIdType e = 0; e < keys->GetNumberOfValues(); ++e)
         {
-          std::vector<vtkShapeSimShapeIndex::Entry> entries;
-          if (!index->GetShard(s)->ReadEntries(entries))
-          {
-            throw InputError(index->GetShardFileName(s), index->GetShard(s)->GetErrorMessage());
-          }
-          for (auto& entry : entries)
-          {
-            files.push_back(entry.Key);
-            descriptors.push_back(entry.Descriptor);
-          }
+          files.push_back(keys->GetValue(e));
         }
       }
       else
@@ -177,150 +171,70 @@ int RunMatrix(const MatrixOptions& options)
       }
     });
 
-  // Each shape once: under mpirun the shapes are dealt by cost, largest first
-  // to the least-loaded rank, and every rank receives all descriptors (its
-  // rows meet every column). Cost: file size plus 300 KB for the lattice work
-  // every shape has (measured on LHDL_CT bones at resolution 32: 0.9 s for a
-  // 140 KB patella, 4.2 s for a 1.3 MB femur).
-  // Every file is read and validated before any is described (on the rank
-  // that will describe it): a bad file stops the job in seconds. With
-  // --skip-bad the bad ones are left out of rows and columns.
+  // Each shape once (vtkShapeSimCollectionDescriber): every file read and
+  // validated before any is described, under mpirun the shapes dealt by
+  // cost and every rank given every descriptor (its rows meet every
+  // column). With --skip-bad the bad ones are left out of rows and columns.
   nlohmann::json skippedFiles = nlohmann::json::array();
   double validateSeconds = 0.0;
-  if (descriptors.empty())
+  if (options.Index.empty())
   {
     const size_t n = files.size();
-    std::vector<double> costs(n);
-    for (size_t i = 0; i < n; ++i)
-    {
-      std::error_code error;
-      const auto size = std::filesystem::file_size(files[i], error);
-      costs[i] = (error ? 0.0 : static_cast<double>(size)) + 300e3;
-    }
-    const std::vector<int> owners = mpi::DealByCost(costs);
-    std::vector<size_t> share;
-    for (size_t i = 0; i < n; ++i)
-    {
-      if (owners[i] == mpi::Rank())
-      {
-        share.push_back(i);
-      }
-    }
-    ValidatedFiles validated = ValidateFiles(options.Common, files, share, options.SkipBad);
-    validateSeconds = validated.Seconds;
-    std::map<size_t, std::string> skipped; // input position -> error, every rank's
-    for (const auto& item : validated.Skipped)
-    {
-      skipped[item.Position] = item.Error;
-    }
+    vtkNew<vtkShapeSimCollectionDescriber> describer;
+    ConfigureDescriber(describer, files, options.Resolution, options.Bins, options.SkipBad);
+    RunDescriber(options.Common, describer, "describing");
+    vtkTable* status = describer->GetStatusTable();
+    validateSeconds = status->GetFieldData()->GetArray("ValidateSeconds")->GetTuple1(0);
+    const auto statusOf = [status](size_t i)
+    { return status->GetValueByName(static_cast<vtkIdType>(i), "status").ToInt(); };
     // A usable file needs its label (only skipped files may lack one).
     mpi::Collectively(
       [&]
       {
         for (size_t i : unlabelled)
         {
-          if (!skipped.count(i))
+          if (statusOf(i) != vtkShapeSimCollectionDescriber::Invalid)
           {
             throw InputError(files[i], "has no label in " + options.Labels);
           }
         }
       });
-    descriptors.resize(n);
-    std::vector<size_t> good;
-    for (size_t i : share)
+    // Rows and columns for the usable files only, in input order.
+    std::vector<std::string> keptFiles, keptLabels, keptSources;
+    descriptors->SetNumberOfBlocks(0);
+    for (size_t i = 0; i < n; ++i)
     {
-      if (!skipped.count(i))
+      if (statusOf(i) != vtkShapeSimCollectionDescriber::Described)
       {
-        good.push_back(i);
+        skippedFiles.push_back({ { "file", files[i] },
+          { "error", status->GetValueByName(static_cast<vtkIdType>(i), "error").ToString() } });
+        continue;
+      }
+      keptFiles.push_back(files[i]);
+      descriptors->SetBlock(descriptors->GetNumberOfBlocks(),
+        describer->GetOutput()->GetBlock(static_cast<unsigned>(i)));
+      if (!labels.empty())
+      {
+        keptLabels.push_back(labels[i]);
+      }
+      if (!sources.empty())
+      {
+        keptSources.push_back(sources[i]);
       }
     }
-    ProgressBar describing(options.Common, "describing", good.size());
-    long long describingAt = 0;
-    nlohmann::json failed = nlohmann::json::array(); // this rank's, while describing
+    files.swap(keptFiles);
+    labels.swap(keptLabels);
+    sources.swap(keptSources);
     mpi::Collectively(
       [&]
       {
-        for (size_t i : good)
+        if (files.size() < 2)
         {
-          describingAt = static_cast<long long>(i); // the first bad file in input order wins
-          try
-          {
-            descriptors[i] =
-              DescribeValidated(validated, i, options.Resolution, options.Bins).Descriptor;
-          }
-          catch (const InputError& bad)
-          {
-            if (!options.SkipBad)
-            {
-              throw;
-            }
-            failed.push_back({ i, bad.what() });
-          }
-          describing.Step(files[i]);
-        }
-      },
-      &describingAt);
-    describing.Done();
-    // Files that failed while being described (with --skip-bad), on every rank.
-    for (const std::string& part : mpi::AllGather(failed.dump()))
-    {
-      for (const auto& item : nlohmann::json::parse(part))
-      {
-        skipped[item[0].get<size_t>()] = item[1].get<std::string>();
-        Log(options.Common, "skipped: " + item[1].get<std::string>());
-      }
-    }
-    // Every rank receives every descriptor from the rank that made it (its
-    // rows meet every column).
-    mpi::Collectively(
-      [&]
-      {
-        for (size_t i = 0; mpi::Size() > 1 && i < n; ++i)
-        {
-          if (!skipped.count(i))
-          {
-            descriptors[i] = mpi::BroadcastImage(descriptors[i], owners[i]);
-          }
+          throw UsageError("matrix needs at least two shapes; " +
+                           std::to_string(skippedFiles.size()) + " of " + std::to_string(n) +
+                           " files were skipped");
         }
       });
-    // Rows and columns for the usable files only, in input order.
-    if (!skipped.empty())
-    {
-      std::vector<std::string> keptFiles, keptLabels, keptSources;
-      std::vector<vtkSmartPointer<vtkImageData>> keptDescriptors;
-      for (size_t i = 0; i < n; ++i)
-      {
-        const auto found = skipped.find(i);
-        if (found != skipped.end())
-        {
-          skippedFiles.push_back({ { "file", files[i] }, { "error", found->second } });
-          continue;
-        }
-        keptFiles.push_back(files[i]);
-        keptDescriptors.push_back(descriptors[i]);
-        if (!labels.empty())
-        {
-          keptLabels.push_back(labels[i]);
-        }
-        if (!sources.empty())
-        {
-          keptSources.push_back(sources[i]);
-        }
-      }
-      files.swap(keptFiles);
-      descriptors.swap(keptDescriptors);
-      labels.swap(keptLabels);
-      sources.swap(keptSources);
-      mpi::Collectively(
-        [&]
-        {
-          if (files.size() < 2)
-          {
-            throw UsageError("matrix needs at least two shapes; " + std::to_string(skipped.size()) +
-                             " of " + std::to_string(n) + " files were skipped");
-          }
-        });
-    }
   }
   const double describeSeconds = SecondsSince(start);
 
@@ -341,7 +255,7 @@ int RunMatrix(const MatrixOptions& options)
   vtkNew<vtkStringArray> names;
   for (size_t i = 0; i < n; ++i)
   {
-    matrix->AddInputData(descriptors[i]);
+    matrix->AddInputData(descriptors->GetBlock(static_cast<unsigned int>(i)));
     names->InsertNextValue(files[i]);
   }
   matrix->SetNames(names);

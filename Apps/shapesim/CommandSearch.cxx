@@ -9,7 +9,9 @@
 
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
+#include "vtkImageData.h"
 #include "vtkMatrix4x4.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimContactSheet.h"
@@ -87,8 +89,19 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   // The query is described once: under mpirun every rank computes a piece
   // of it and all join the pieces (the same bytes as one process).
   const auto describing = Clock::now();
-  const Described query =
-    DescribeMeshOnAllRanks(options.Query, resolution, index->GetNumberOfBins());
+  vtkNew<vtkShapeSimCollectionDescriber> describer;
+  ConfigureDescriber(describer, { options.Query }, resolution, index->GetNumberOfBins(), false);
+  describer->ShareEachFileOn();
+  describer->KeepSurfacesOn();
+  mpi::Collectively([&] { RunAlgorithm(describer); });
+  vtkImageData* query = vtkImageData::SafeDownCast(describer->GetOutput()->GetBlock(0));
+  vtkPolyData* querySurface = vtkPolyData::SafeDownCast(describer->GetSurfaces()->GetBlock(0));
+  std::vector<std::string> queryNotes;
+  std::istringstream notes(describer->GetStatusTable()->GetValueByName(0, "notes").ToString());
+  for (std::string note; std::getline(notes, note);)
+  {
+    queryNotes.push_back(note);
+  }
   const double querySeconds = SecondsSince(describing);
 
   // Every entry scored, batch by batch; the per-rank top k merged.
@@ -100,7 +113,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   search->GetMatcher()->SetAllowReflection(options.AllowReflection);
   search->GetMatcher()->SetRefinePose(options.Refine != "none");
   search->GetMatcher()->SetRefineTranslation(options.Refine == "rigid");
-  search->SetInputData(query.Descriptor);
+  search->SetInputData(query);
   mpi::Collectively([&] { RunAlgorithm(search); });
   vtkTable* results = search->GetOutput();
   const size_t total = static_cast<size_t>(
@@ -147,9 +160,9 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
       report["resolution"] = resolution;
       report["allow_reflection"] = options.AllowReflection;
       report["results"] = list;
-      if (!query.Notes.empty())
+      if (!queryNotes.empty())
       {
-        report["query_notes"] = query.Notes;
+        report["query_notes"] = queryNotes;
       }
       report["timings"] = { { "open_seconds", openSeconds },
         { "query_seconds", querySeconds },
@@ -180,7 +193,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
         // The contact sheet: query and results in the query's frame (each
         // result moved by the inverse of its transform, scaled to the query).
         vtkNew<vtkShapeSimContactSheet> sheet;
-        sheet->AddInputData(query.Surface);
+        sheet->AddInputData(querySurface);
         sheet->SetCaption(0,
           vtkShapeSimContactSheet::QueryCaption(fs::path(options.Query).filename().string())
             .c_str());

@@ -2,14 +2,9 @@
 
 #include "ShapeSimApp.h"
 
-#include "vtkCharArray.h"
-#include "vtkImageData.h"
 #include "vtkMultiProcessController.h"
 #include "vtkMultiProcessStream.h"
-#include "vtkNew.h"
 #include "vtkSMPTools.h"
-#include "vtkXMLImageDataReader.h"
-#include "vtkXMLImageDataWriter.h"
 
 #include <algorithm>
 #include <chrono>
@@ -344,11 +339,6 @@ std::vector<std::string> Exchange(const std::string& mine, bool everyRank)
 }
 }
 
-std::vector<std::string> AllGather(const std::string& mine)
-{
-  return Exchange(mine, true);
-}
-
 std::vector<std::string> Gather(const std::string& mine)
 {
   return Exchange(mine, false);
@@ -367,48 +357,6 @@ std::string Broadcast(const std::string& fromRoot, int root)
   std::string text;
   stream >> text;
   return text;
-}
-
-vtkSmartPointer<vtkImageData> BroadcastImage(vtkImageData* image, int root)
-{
-  vtkMultiProcessController* controller = Controller();
-  if (!controller)
-  {
-    return image;
-  }
-  // The XML bytes (binary, LZ4: every value as it is) in one array.
-  vtkNew<vtkCharArray> bytes;
-  if (controller->GetLocalProcessId() == root)
-  {
-    vtkNew<vtkXMLImageDataWriter> writer;
-    writer->SetInputData(image);
-    writer->SetWriteToOutputString(true);
-    writer->SetDataModeToBinary();
-    writer->SetCompressorTypeToLZ4();
-    writer->SetHeaderTypeToUInt64();
-    const bool written = writer->Write() != 0;
-    const std::string text = written ? writer->GetOutputString() : std::string();
-    bytes->SetNumberOfValues(static_cast<vtkIdType>(text.size()));
-    std::copy(text.begin(), text.end(), bytes->GetPointer(0));
-  }
-  controller->Broadcast(bytes, root);
-  if (controller->GetLocalProcessId() == root)
-  {
-    return image;
-  }
-  vtkNew<vtkXMLImageDataReader> reader;
-  reader->SetReadFromInputString(true);
-  reader->SetInputString(
-    std::string(bytes->GetPointer(0), static_cast<size_t>(bytes->GetNumberOfValues())));
-  reader->Update();
-  vtkImageData* output = reader->GetOutput();
-  if (bytes->GetNumberOfValues() == 0 || reader->GetErrorCode() != 0 || !output ||
-      output->GetNumberOfPoints() == 0)
-  {
-    throw InternalError("cannot read the descriptor sent by rank " + std::to_string(root));
-  }
-  vtkSmartPointer<vtkImageData> received = output;
-  return received;
 }
 
 void Collectively(const std::function<void()>& step, const long long* order)
@@ -478,37 +426,6 @@ void Collectively(const std::function<void()>& step, const long long* order)
     default:
       throw InternalError(message);
   }
-}
-
-std::vector<size_t> MyShare(size_t n)
-{
-  std::vector<size_t> share;
-  for (size_t i = static_cast<size_t>(Rank()); i < n; i += static_cast<size_t>(Size()))
-  {
-    share.push_back(i);
-  }
-  return share;
-}
-
-std::vector<int> DealByCost(const std::vector<double>& costs)
-{
-  std::vector<size_t> order(costs.size());
-  for (size_t i = 0; i < order.size(); ++i)
-  {
-    order[i] = i;
-  }
-  std::stable_sort(
-    order.begin(), order.end(), [&](size_t a, size_t b) { return costs[a] > costs[b]; });
-  std::vector<double> load(static_cast<size_t>(Size()), 0.0);
-  std::vector<int> owner(costs.size(), 0);
-  for (size_t i : order)
-  {
-    const size_t least =
-      static_cast<size_t>(std::min_element(load.begin(), load.end()) - load.begin());
-    owner[i] = static_cast<int>(least);
-    load[least] += costs[i];
-  }
-  return owner;
 }
 
 }

@@ -20,13 +20,10 @@
 #ifndef MpiSupport_h
 #define MpiSupport_h
 
-#include "vtkSmartPointer.h"
-
 #include <functional>
 #include <string>
 #include <vector>
 
-class vtkImageData;
 class vtkMultiProcessController;
 
 namespace shapesim
@@ -63,15 +60,10 @@ void Barrier();
 // or for one rank, so that they run serially.
 vtkMultiProcessController* Controller();
 
-// Every rank's string, in rank order, on every rank.
-std::vector<std::string> AllGather(const std::string& mine);
 // Every rank's string, in rank order, on rank 0; empty on the others.
 std::vector<std::string> Gather(const std::string& mine);
 // Rank `root`'s string on every rank.
 std::string Broadcast(const std::string& fromRoot, int root = 0);
-// Rank `root`'s image (a descriptor: every value as it is, field data
-// included) on every rank. Throws InternalError when it cannot be read.
-vtkSmartPointer<vtkImageData> BroadcastImage(vtkImageData* image, int root);
 
 // Runs `step` on this rank, then agrees on failures with every other rank:
 // when any step threw, every rank throws the failure with the smallest
@@ -81,15 +73,6 @@ vtkSmartPointer<vtkImageData> BroadcastImage(vtkImageData* image, int root);
 // InternalError and std::bad_alloc keep their type; any other exception
 // becomes an InternalError with its message. Without MPI, `step` just runs.
 void Collectively(const std::function<void()>& step, const long long* order = nullptr);
-
-// The items i of n that this rank owns when they are dealt round-robin:
-// i = Rank(), Rank() + Size(), ...
-std::vector<size_t> MyShare(size_t n);
-
-// The rank that owns each item when items of unequal cost are dealt
-// largest first to the least-loaded rank (ties: lower item, lower rank).
-// The same on every rank for the same costs.
-std::vector<int> DealByCost(const std::vector<double>& costs);
 
 }
 }

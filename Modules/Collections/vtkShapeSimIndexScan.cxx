@@ -1,6 +1,9 @@
 #include "vtkShapeSimIndexScan.h"
 
+#include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeIndexRows.h"
 
 #include "vtkCommand.h"
 #include "vtkImageData.h"
@@ -10,42 +13,39 @@
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
+#include <algorithm>
+
 vtkStandardNewMacro(vtkShapeSimIndexScan);
 
 vtkShapeSimIndexScan::vtkShapeSimIndexScan() = default;
 vtkShapeSimIndexScan::~vtkShapeSimIndexScan() = default;
 
-bool vtkShapeSimIndexScan::Scan(vtkShapeSimShapeIndex* index,
+bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
   const vtkShapeSimDescriptorMatcher* matcher,
   const vtkShapeSimDescriptorMatcher::Shape& query,
-  std::vector<Hit>& hits)
-{
-  return this->Scan(index, matcher, query, hits, ProgressCallback());
-}
-
-bool vtkShapeSimIndexScan::Scan(vtkShapeSimShapeIndex* index,
-  const vtkShapeSimDescriptorMatcher* matcher,
-  const vtkShapeSimDescriptorMatcher::Shape& query,
-  std::vector<Hit>& hits,
-  const ProgressCallback& progress)
+  int batchSize,
+  std::vector<vtkShapeSimIndexHit>& hits,
+  const std::function<void(size_t)>& progress,
+  std::string& error)
 {
   hits.clear();
-  this->ErrorMessage.clear();
+  error.clear();
   if (!index || !index->IsOpen() || !matcher)
   {
-    this->ErrorMessage = "no open index";
+    error = "no open index";
     return false;
   }
   if (query.Resolution != index->GetResolution() || query.NumberOfBins != index->GetNumberOfBins())
   {
-    this->ErrorMessage = "the query was described at another resolution or number of bins";
+    error = "the query was described at another resolution or number of bins";
     return false;
   }
   // One decoding buffer per thread, reused for every entry it scores.
   vtkSMPThreadLocal<vtkShapeSimDescriptorMatcher::Shape> buffers;
   std::vector<std::string> problems;
-  const bool read = index->ReadPacked(static_cast<size_t>(this->BatchSize),
-    [&](std::vector<vtkShapeSimShapeIndex::PackedEntry>& batch)
+  const bool read = vtkShapeSimShapeIndexRows::ReadPacked(index,
+    static_cast<size_t>(std::max(1, batchSize)),
+    [&](std::vector<vtkShapeSimPackedEntry>& batch)
     {
       const size_t first = hits.size();
       hits.resize(first + batch.size());
@@ -57,10 +57,10 @@ bool vtkShapeSimIndexScan::Scan(vtkShapeSimShapeIndex* index,
           vtkShapeSimDescriptorMatcher::Shape& shape = buffers.Local();
           for (vtkIdType e = begin; e < end; ++e)
           {
-            Hit& hit = hits[first + e];
+            vtkShapeSimIndexHit& hit = hits[first + e];
             hit.Path = batch[e].Path;
             hit.Key = batch[e].Key;
-            if (index->Unpack(batch[e], shape, &problems[e]))
+            if (vtkShapeSimShapeIndexRows::Unpack(index, batch[e], shape, &problems[e]))
             {
               hit.Result = matcher->Compare(query, shape);
             }
@@ -70,7 +70,7 @@ bool vtkShapeSimIndexScan::Scan(vtkShapeSimShapeIndex* index,
       {
         if (!problem.empty())
         {
-          this->ErrorMessage = problem;
+          error = problem;
           return false;
         }
       }
@@ -82,10 +82,10 @@ bool vtkShapeSimIndexScan::Scan(vtkShapeSimShapeIndex* index,
     });
   if (!read)
   {
-    this->ErrorMessage = index->GetErrorMessage();
+    error = index->GetErrorMessage();
     return false;
   }
-  return this->ErrorMessage.empty();
+  return error.empty();
 }
 
 void vtkShapeSimIndexScan::PrintSelf(ostream& os, vtkIndent indent)
@@ -125,13 +125,14 @@ int vtkShapeSimIndexScan::ScanDescriptor(vtkShapeSimShapeIndex* index,
     return 0;
   }
   const long long entries = index->GetNumberOfEntries();
-  std::vector<Hit> found;
+  std::vector<vtkShapeSimIndexHit> found;
   const auto progress = [this, entries](size_t done)
   {
     double fraction = entries > 0 ? static_cast<double>(done) / static_cast<double>(entries) : 1.0;
     this->InvokeEvent(vtkCommand::ProgressEvent, &fraction);
   };
-  if (!this->Scan(index, matcher, *shape, found, progress))
+  if (!vtkShapeSimScanIndex(
+        index, matcher, *shape, this->BatchSize, found, progress, this->ErrorMessage))
   {
     vtkErrorMacro(<< this->ErrorMessage);
     return 0;
@@ -139,7 +140,7 @@ int vtkShapeSimIndexScan::ScanDescriptor(vtkShapeSimShapeIndex* index,
   vtkShapeSimDescriptorMatcher::InitializeResultTable(hits, { "path", "key" });
   auto* paths = vtkStringArray::SafeDownCast(hits->GetColumnByName("path"));
   auto* keys = vtkStringArray::SafeDownCast(hits->GetColumnByName("key"));
-  for (const Hit& hit : found)
+  for (const vtkShapeSimIndexHit& hit : found)
   {
     paths->InsertNextValue(hit.Path);
     keys->InsertNextValue(hit.Key);

@@ -11,7 +11,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimErrorCode.h"
-#include "vtkShapeSimIndexScan.h"
+#include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShardedIndex.h"
 #include "vtkStringArray.h"
@@ -126,10 +126,8 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   {
     localEntries += static_cast<double>(index->GetShard(s)->GetNumberOfEntries());
   }
-  vtkNew<vtkShapeSimIndexScan> scan;
-  scan->SetBatchSize(this->BatchSize);
   std::vector<Candidate> mine;
-  std::vector<vtkShapeSimIndexScan::Hit> hits;
+  std::vector<vtkShapeSimIndexHit> hits;
   vtkTypeInt64 scanned = 0;
   int failedShard = -1;
   std::string failure;
@@ -138,10 +136,12 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
     const double before = static_cast<double>(scanned);
     const auto progress = [&](size_t done)
     { this->UpdateProgress(localEntries > 0 ? (before + done) / localEntries : 1.0); };
-    if (!scan->Scan(index->GetShard(s), this->Matcher, *query, hits, progress))
+    std::string error;
+    if (!vtkShapeSimScanIndex(
+          index->GetShard(s), this->Matcher, *query, this->BatchSize, hits, progress, error))
     {
       failedShard = s;
-      failure = std::string(index->GetShardFileName(s)) + ": " + scan->GetErrorMessage();
+      failure = std::string(index->GetShardFileName(s)) + ": " + error;
       break;
     }
     for (size_t e = 0; e < hits.size(); ++e)

@@ -1,16 +1,21 @@
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeIndexRows.h"
 
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
+#include "vtkInformation.h"
 #include "vtkIntArray.h"
 #include "vtkLZ4DataCompressor.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 #include "vtkUnsignedCharArray.h"
 #include <vtksys/Directory.hxx>
 #include <vtksys/MD5.h>
@@ -151,7 +156,7 @@ bool SyncPath(const std::string& path, bool directory)
 
 // One row of `shapes` (the columns of `Columns`), with the storage classes
 // a writer of this format gives them; false with `reason` otherwise.
-bool ReadRow(sqlite3_stmt* s, vtkShapeSimShapeIndex::PackedEntry& row, std::string& reason)
+bool ReadRow(sqlite3_stmt* s, vtkShapeSimPackedEntry& row, std::string& reason)
 {
   row.Path = Column(s, 0);
   row.Key = Column(s, 1);
@@ -205,7 +210,7 @@ bool ReadRow(sqlite3_stmt* s, vtkShapeSimShapeIndex::PackedEntry& row, std::stri
 
 // What can be checked of a row before its codes are decoded, against the
 // lattice of the index: "" when it is a descriptor's, else the reason.
-std::string CheckRow(const vtkShapeSimShapeIndex::PackedEntry& row, int resolution)
+std::string CheckRow(const vtkShapeSimPackedEntry& row, int resolution)
 {
   // The descriptor's box covers the canonical bounds plus d_max = 1 on each
   // side, symmetric about the origin: an even count, at least 2 resolution.
@@ -852,7 +857,7 @@ long long vtkShapeSimShapeIndex::GetNumberOfEntries()
   return query && sqlite3_step(*query) == SQLITE_ROW ? sqlite3_column_int64(*query, 0) : 0;
 }
 
-bool vtkShapeSimShapeIndex::Put(const Entry& entry)
+bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeSimIndexEntry& entry)
 {
   vtkImageData* descriptor = entry.Descriptor;
   auto* codes = descriptor ? vtkUnsignedCharArray::SafeDownCast(
@@ -862,7 +867,7 @@ bool vtkShapeSimShapeIndex::Put(const Entry& entry)
   if (!codes || !fd->GetArray("CanonicalMatrix") || !fd->GetArray("CanonicalMoments") ||
       !fd->GetArray("Volume") || !fd->GetArray("OccupiedVoxels"))
   {
-    return this->Fail("not a shape descriptor");
+    return self->Fail("not a shape descriptor");
   }
   double canonical[16], moments[3];
   for (int i = 0; i < 16; ++i)
@@ -880,18 +885,18 @@ bool vtkShapeSimShapeIndex::Put(const Entry& entry)
     codes->GetPointer(0), rawSize, reinterpret_cast<unsigned char*>(&packed[0]), packed.size());
   if (packedSize == 0)
   {
-    return this->Fail("cannot compress the descriptor");
+    return self->Fail("cannot compress the descriptor");
   }
   packed.resize(packedSize);
   int dims[3];
   descriptor->GetDimensions(dims);
 
-  Statement insert(this->Database,
+  Statement insert(self->Database,
     "INSERT OR REPLACE INTO shapes(path, key, hash, volume, nx, ny, nz, canonical, moments,"
     " occupied, codes, codes_size) VALUES(?,?,?,?,?,?,?,?,?,?,?,?)");
   if (!insert)
   {
-    return this->Fail(sqlite3_errmsg(this->Database));
+    return self->Fail(sqlite3_errmsg(self->Database));
   }
   const std::string canonicalBlob = BlobOf(canonical, 16), momentsBlob = BlobOf(moments, 3);
   sqlite3_bind_text(*insert, 1, entry.Path.c_str(), -1, SQLITE_TRANSIENT);
@@ -912,34 +917,36 @@ bool vtkShapeSimShapeIndex::Put(const Entry& entry)
   sqlite3_bind_int64(*insert, 12, static_cast<long long>(rawSize));
   if (sqlite3_step(*insert) != SQLITE_DONE)
   {
-    return this->Fail(sqlite3_errmsg(this->Database));
+    return self->Fail(sqlite3_errmsg(self->Database));
   }
   return true;
 }
 
 //------------------------------------------------------------------------------
-bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDescriptors)
+bool vtkShapeSimShapeIndexRows::ReadEntries(vtkShapeSimShapeIndex* self,
+  std::vector<vtkShapeSimIndexEntry>& entries,
+  bool withDescriptors)
 {
   entries.clear();
   const std::string sql = withDescriptors
                             ? std::string("SELECT ") + Columns + " FROM shapes ORDER BY id"
                             : std::string("SELECT path, key, hash FROM shapes ORDER BY id");
-  Statement query(this->Database, sql.c_str());
+  Statement query(self->Database, sql.c_str());
   if (!query)
   {
-    return this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
+    return self->Fail(std::string("corrupt index: ") + sqlite3_errmsg(self->Database));
   }
-  std::vector<PackedEntry> rows;
+  std::vector<vtkShapeSimPackedEntry> rows;
   int rc;
   while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
   {
-    PackedEntry row;
+    vtkShapeSimPackedEntry row;
     if (withDescriptors)
     {
       std::string reason;
-      if (!ReadRow(*query, row, reason) || !(reason = CheckRow(row, this->Resolution)).empty())
+      if (!ReadRow(*query, row, reason) || !(reason = CheckRow(row, self->Resolution)).empty())
       {
-        return this->Fail(CorruptEntry(row.Path, reason));
+        return self->Fail(CorruptEntry(row.Path, reason));
       }
     }
     else
@@ -952,11 +959,11 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
   }
   if (rc != SQLITE_DONE)
   {
-    return this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
+    return self->Fail(std::string("corrupt index: ") + sqlite3_errmsg(self->Database));
   }
   if (!withDescriptors)
   {
-    for (PackedEntry& row : rows)
+    for (vtkShapeSimPackedEntry& row : rows)
     {
       entries.push_back({ std::move(row.Path), std::move(row.Key), std::move(row.Hash), nullptr });
     }
@@ -966,7 +973,7 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
   // Decompression is the bulk of reading: in parallel.
   std::vector<std::string> problems(rows.size());
   std::vector<vtkSmartPointer<vtkImageData>> images(rows.size());
-  const int resolution = this->Resolution, bins = this->NumberOfBins;
+  const int resolution = self->Resolution, bins = self->NumberOfBins;
   vtkSMPTools::For(0,
     static_cast<vtkIdType>(rows.size()),
     [&](vtkIdType begin, vtkIdType end)
@@ -976,7 +983,7 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
       quiet->ObserveErrorsOf(compressor);
       for (vtkIdType r = begin; r < end; ++r)
       {
-        PackedEntry& row = rows[r];
+        vtkShapeSimPackedEntry& row = rows[r];
         vtkNew<vtkUnsignedCharArray> codes;
         codes->SetName("ExteriorBin");
         codes->SetNumberOfValues(row.CodesSize);
@@ -1037,7 +1044,7 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
   {
     if (!problem.empty())
     {
-      return this->Fail(problem);
+      return self->Fail(problem);
     }
   }
   for (size_t r = 0; r < rows.size(); ++r)
@@ -1049,25 +1056,26 @@ bool vtkShapeSimShapeIndex::ReadEntries(std::vector<Entry>& entries, bool withDe
 }
 
 //------------------------------------------------------------------------------
-bool vtkShapeSimShapeIndex::ReadPacked(size_t batch,
-  const std::function<bool(std::vector<PackedEntry>&)>& consume)
+bool vtkShapeSimShapeIndexRows::ReadPacked(vtkShapeSimShapeIndex* self,
+  size_t batch,
+  const std::function<bool(std::vector<vtkShapeSimPackedEntry>&)>& consume)
 {
   const std::string sql = std::string("SELECT ") + Columns + " FROM shapes ORDER BY id";
-  Statement query(this->Database, sql.c_str());
+  Statement query(self->Database, sql.c_str());
   if (!query)
   {
-    return this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
+    return self->Fail(std::string("corrupt index: ") + sqlite3_errmsg(self->Database));
   }
-  std::vector<PackedEntry> rows;
+  std::vector<vtkShapeSimPackedEntry> rows;
   rows.reserve(batch);
   int rc;
   while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
   {
-    PackedEntry row;
+    vtkShapeSimPackedEntry row;
     std::string reason;
     if (!ReadRow(*query, row, reason))
     {
-      return this->Fail(CorruptEntry(row.Path, reason));
+      return self->Fail(CorruptEntry(row.Path, reason));
     }
     rows.push_back(std::move(row));
     if (rows.size() == batch)
@@ -1081,7 +1089,7 @@ bool vtkShapeSimShapeIndex::ReadPacked(size_t batch,
   }
   if (rc != SQLITE_DONE)
   {
-    return this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
+    return self->Fail(std::string("corrupt index: ") + sqlite3_errmsg(self->Database));
   }
   if (!rows.empty())
   {
@@ -1090,9 +1098,10 @@ bool vtkShapeSimShapeIndex::ReadPacked(size_t batch,
   return true;
 }
 
-bool vtkShapeSimShapeIndex::Unpack(const PackedEntry& row,
+bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
+  const vtkShapeSimPackedEntry& row,
   vtkShapeSimDescriptorMatcher::Shape& shape,
-  std::string* error) const
+  std::string* error)
 {
   auto fail = [&](const std::string& reason)
   {
@@ -1104,7 +1113,7 @@ bool vtkShapeSimShapeIndex::Unpack(const PackedEntry& row,
   };
   // Everything that sizes an allocation or feeds the score is checked
   // before it is used.
-  const std::string wrong = CheckRow(row, this->Resolution);
+  const std::string wrong = CheckRow(row, self->Resolution);
   if (!wrong.empty())
   {
     return fail(wrong);
@@ -1127,8 +1136,8 @@ bool vtkShapeSimShapeIndex::Unpack(const PackedEntry& row,
   std::memcpy(shape.CanonicalMatrix, row.Canonical.data(), sizeof(shape.CanonicalMatrix));
   std::memcpy(shape.Moments, row.Moments.data(), sizeof(shape.Moments));
   shape.Volume = row.Volume;
-  shape.Resolution = this->Resolution;
-  shape.NumberOfBins = this->NumberOfBins;
+  shape.Resolution = self->Resolution;
+  shape.NumberOfBins = self->NumberOfBins;
   // The voxel lists count the inside codes anyway; the codes' range is not
   // checked here (a pass over every code costs about as much as decoding
   // them, and the matcher indexes nothing by a code: one out of range only
@@ -1193,15 +1202,51 @@ bool vtkShapeSimShapeIndex::PutDescriptor(const char* path,
     vtkErrorMacro(<< "PutDescriptor needs a path, a key, a hash and a descriptor");
     return false;
   }
-  Entry entry;
-  entry.Path = path;
-  entry.Key = key;
-  entry.Hash = hash;
-  entry.Descriptor = descriptor;
-  if (!this->Put(entry))
+  if (!vtkShapeSimShapeIndexRows::Put(this, { path, key, hash, descriptor }))
   {
     vtkErrorMacro(<< this->ErrorMessage);
     return false;
+  }
+  return true;
+}
+
+bool vtkShapeSimShapeIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors)
+{
+  if (!entries)
+  {
+    vtkErrorMacro(<< "ReadEntries needs a table");
+    return false;
+  }
+  std::vector<vtkShapeSimIndexEntry> read;
+  if (!vtkShapeSimShapeIndexRows::ReadEntries(this, read, descriptors != nullptr))
+  {
+    vtkErrorMacro(<< this->ErrorMessage);
+    return false;
+  }
+  vtkNew<vtkStringArray> paths, keys, hashes;
+  paths->SetName("path");
+  keys->SetName("key");
+  hashes->SetName("hash");
+  for (const vtkShapeSimIndexEntry& entry : read)
+  {
+    paths->InsertNextValue(entry.Path);
+    keys->InsertNextValue(entry.Key);
+    hashes->InsertNextValue(entry.Hash);
+  }
+  entries->Initialize();
+  entries->AddColumn(paths);
+  entries->AddColumn(keys);
+  entries->AddColumn(hashes);
+  if (descriptors)
+  {
+    descriptors->Initialize();
+    descriptors->SetNumberOfBlocks(static_cast<unsigned int>(read.size()));
+    for (size_t e = 0; e < read.size(); ++e)
+    {
+      const auto block = static_cast<unsigned int>(e);
+      descriptors->SetBlock(block, read[e].Descriptor);
+      descriptors->GetMetaData(block)->Set(vtkCompositeDataSet::NAME(), read[e].Path.c_str());
+    }
   }
   return true;
 }

@@ -24,22 +24,20 @@
 //    (a hard link: never over another file). If another process published
 //    `path` meanwhile, Commit() adds this index's entries to that one in one
 //    transaction. A failed or abandoned creation removes the temporary file.
-//  - Every row is validated before it is decoded (ReadEntries, Unpack):
+//  - Every row is validated before it is decoded (ReadEntries, and the
+//    module's streaming scan):
 //    "corrupt entry <path>: <reason>".
 #ifndef vtkShapeSimShapeIndex_h
 #define vtkShapeSimShapeIndex_h
 
 #include "ShapeSimCollectionsModule.h"
 #include "vtkObject.h"
-#include "vtkShapeSimDescriptorMatcher.h"
-#include "vtkSmartPointer.h"
-
-#include <functional>
 
 #include <string>
-#include <vector>
 
 class vtkImageData;
+class vtkMultiBlockDataSet;
+class vtkTable;
 struct sqlite3;
 
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShapeIndex : public vtkObject
@@ -76,46 +74,20 @@ public:
   vtkSetClampMacro(LockTimeout, double, 0.0, 7.0 * 86400.0);
   vtkGetMacro(LockTimeout, double);
 
-  struct Entry
-  {
-    std::string Path; // as the user gave it
-    std::string Key;  // absolute, normalised path: identifies the entry
-    std::string Hash; // MD5 of the file's bytes
-    vtkSmartPointer<vtkImageData> Descriptor;
-  };
   // The hash stored for `key`, or "" when there is no such entry.
   std::string FindHash(const std::string& key);
-  // Inserts or replaces the entry with Entry::Key.
-  bool Put(const Entry& entry);
-  // Put() for wrapped languages: `key` identifies the entry (the CLI uses the
+  // Inserts or replaces an entry: `key` identifies it (the CLI uses the
   // absolute, normalised path), `hash` is the MD5 of the file's bytes in hex
   // (Python: hashlib.md5(data).hexdigest()), `descriptor` the output of
   // vtkShapeSimShapeDescriptor on the index's lattice. False with a VTK error.
   bool PutDescriptor(const char* path, const char* key, const char* hash, vtkImageData* descriptor);
   long long GetNumberOfEntries();
-  // Entries in insertion order; with `withDescriptors` false only the paths
-  // and hashes are read.
-  bool ReadEntries(std::vector<Entry>& entries, bool withDescriptors = true);
-
-  // An entry as stored: the codes still compressed.
-  struct PackedEntry
-  {
-    std::string Path, Key, Hash;
-    int Dims[3] = { 0, 0, 0 };
-    double Volume = 0.0;
-    std::string Canonical, Moments, Codes; // blobs
-    long long CodesSize = 0;
-    long long Occupied = 0;
-  };
-  // Reads the entries in insertion order, `batch` at a time, and hands each
-  // batch to `consume` (which may work on it in parallel and returns false to
-  // stop). Memory stays at one batch, whatever the index's size.
-  bool ReadPacked(size_t batch, const std::function<bool(std::vector<PackedEntry>&)>& consume);
-  // Decodes a packed entry into `shape`, reusing its memory. False (and
-  // `error`) for a corrupt entry.
-  bool Unpack(const PackedEntry& packed,
-    vtkShapeSimDescriptorMatcher::Shape& shape,
-    std::string* error) const;
+  // The entries in insertion order: `entries` gets the columns "path" (as
+  // the user gave it), "key" (absolute, normalised path: identifies the
+  // entry) and "hash" (MD5 of the file's bytes); with `descriptors`, one
+  // block per entry, its descriptor (named by its path), every row validated
+  // before it is decoded. False with GetErrorMessage() and a VTK error.
+  bool ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors = nullptr);
 
   // MD5 of a file's content (hex), or "" with `error` set.
   static std::string HashFile(const std::string& path, std::string* error);
@@ -127,6 +99,8 @@ protected:
 private:
   vtkShapeSimShapeIndex(const vtkShapeSimShapeIndex&) = delete;
   void operator=(const vtkShapeSimShapeIndex&) = delete;
+  // The rows as C++ structs (vtkShapeSimShapeIndexRows.h, private).
+  friend class vtkShapeSimShapeIndexRows;
 
   bool Fail(const std::string& message);
   bool Execute(const char* sql);

@@ -1,11 +1,17 @@
 #include "vtkShapeSimShardedIndex.h"
 
 #include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkMultiProcessController.h"
 #include "vtkMultiProcessStream.h"
+#include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeIndexRows.h"
 #include "vtkSmartPointer.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -483,7 +489,7 @@ bool vtkShapeSimShardedIndex::Put(const std::string& path,
   {
     return this->Fail(path + ": its shard is not open on this process");
   }
-  if (!shard->Put({ path, key, hash, descriptor }))
+  if (!vtkShapeSimShapeIndexRows::Put(shard, { path, key, hash, descriptor }))
   {
     return this->Fail(
       this->Internal->Paths[number] + ": cannot store " + path + ": " + shard->GetErrorMessage());
@@ -499,6 +505,56 @@ bool vtkShapeSimShardedIndex::Commit()
     if (shard && !shard->Commit())
     {
       return this->Fail(this->Internal->Paths[s] + ": cannot commit: " + shard->GetErrorMessage());
+    }
+  }
+  return true;
+}
+
+bool vtkShapeSimShardedIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors)
+{
+  if (!entries)
+  {
+    return this->Fail("ReadEntries needs a table");
+  }
+  vtkNew<vtkStringArray> paths, keys, hashes;
+  paths->SetName("path");
+  keys->SetName("key");
+  hashes->SetName("hash");
+  std::vector<vtkSmartPointer<vtkImageData>> images;
+  for (int s = 0; s < this->GetNumberOfShards(); ++s)
+  {
+    vtkShapeSimShapeIndex* shard = this->GetShard(s);
+    std::vector<vtkShapeSimIndexEntry> read;
+    if (!shard)
+    {
+      return this->Fail(this->Internal->Paths[s] + ": not open on this process");
+    }
+    if (!vtkShapeSimShapeIndexRows::ReadEntries(shard, read, descriptors != nullptr))
+    {
+      return this->Fail(this->Internal->Paths[s] + ": " + shard->GetErrorMessage());
+    }
+    for (vtkShapeSimIndexEntry& entry : read)
+    {
+      paths->InsertNextValue(entry.Path);
+      keys->InsertNextValue(entry.Key);
+      hashes->InsertNextValue(entry.Hash);
+      images.push_back(entry.Descriptor);
+    }
+  }
+  entries->Initialize();
+  entries->AddColumn(paths);
+  entries->AddColumn(keys);
+  entries->AddColumn(hashes);
+  if (descriptors)
+  {
+    descriptors->Initialize();
+    descriptors->SetNumberOfBlocks(static_cast<unsigned int>(images.size()));
+    for (size_t e = 0; e < images.size(); ++e)
+    {
+      const auto block = static_cast<unsigned int>(e);
+      descriptors->SetBlock(block, images[e]);
+      descriptors->GetMetaData(block)->Set(
+        vtkCompositeDataSet::NAME(), paths->GetValue(static_cast<vtkIdType>(e)).c_str());
     }
   }
   return true;

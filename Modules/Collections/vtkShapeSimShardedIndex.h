@@ -33,8 +33,10 @@
 #include <string>
 
 class vtkImageData;
+class vtkMultiBlockDataSet;
 class vtkMultiProcessController;
 class vtkShapeSimShapeIndex;
+class vtkTable;
 
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShardedIndex : public vtkObject
 {
@@ -116,6 +118,11 @@ public:
   // atomically). False with the first that cannot.
   bool Commit();
   void Rollback();
+  // Every entry of every shard (shards in order, each in insertion order),
+  // as vtkShapeSimShapeIndex::ReadEntries: columns "path", "key", "hash";
+  // with `descriptors`, one block per entry. Every shard must be open here
+  // (reading). False with GetErrorMessage() ("<shard file>: <reason>").
+  bool ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors = nullptr);
   // Entries in the local shards.
   long long GetNumberOfLocalEntries();
 

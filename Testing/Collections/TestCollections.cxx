@@ -5,23 +5,29 @@
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDistanceHistogram.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexScan.h"
+#include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimRetrievalMetrics.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeGrouping.h"
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeIndexRows.h"
 #include "vtkShapeSimShapeSource.h"
 #include "vtkShapeSimSignedDistanceField.h"
 
 #include "vtkAppendPolyData.h"
+#include "vtkCallbackCommand.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkMatrix4x4.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkReverseSense.h"
+#include "vtkTable.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
 #include "vtkUnsignedCharArray.h"
@@ -326,11 +332,13 @@ TEST(ShapeIndex, RoundTripAndRefusals)
     vtkNew<vtkShapeSimShapeIndex> index;
     ASSERT_TRUE(index->Create(path.string(), 16, 200)) << index->GetErrorMessage();
     ASSERT_TRUE(index->Begin());
-    ASSERT_TRUE(index->Put({ "apple.ply", "/x/apple.ply", "abc", descriptor }));
+    ASSERT_TRUE(
+      vtkShapeSimShapeIndexRows::Put(index, { "apple.ply", "/x/apple.ply", "abc", descriptor }));
     ASSERT_TRUE(index->Commit());
     // A rolled-back write leaves nothing.
     ASSERT_TRUE(index->Begin());
-    ASSERT_TRUE(index->Put({ "pear.ply", "/x/pear.ply", "def", descriptor }));
+    ASSERT_TRUE(
+      vtkShapeSimShapeIndexRows::Put(index, { "pear.ply", "/x/pear.ply", "def", descriptor }));
     index->Rollback();
     EXPECT_EQ(index->GetNumberOfEntries(), 1);
   }
@@ -339,11 +347,30 @@ TEST(ShapeIndex, RoundTripAndRefusals)
   EXPECT_EQ(index->GetResolution(), 16);
   EXPECT_EQ(index->FindHash("/x/apple.ply"), "abc");
   EXPECT_EQ(index->FindHash("/x/pear.ply"), "");
-  std::vector<vtkShapeSimShapeIndex::Entry> entries;
-  ASSERT_TRUE(index->ReadEntries(entries));
+  // The public (wrapped) view: a table of paths, keys and hashes, and the
+  // descriptors as blocks.
+  vtkNew<vtkTable> table;
+  vtkNew<vtkMultiBlockDataSet> blocks;
+  ASSERT_TRUE(index->ReadEntries(table, blocks)) << index->GetErrorMessage();
+  ASSERT_EQ(table->GetNumberOfRows(), 1);
+  EXPECT_EQ(table->GetValueByName(0, "path").ToString(), "apple.ply");
+  EXPECT_EQ(table->GetValueByName(0, "key").ToString(), "/x/apple.ply");
+  EXPECT_EQ(table->GetValueByName(0, "hash").ToString(), "abc");
+  ASSERT_EQ(blocks->GetNumberOfBlocks(), 1u);
+  vtkNew<vtkTable> namesOnly;
+  ASSERT_TRUE(index->ReadEntries(namesOnly));
+  EXPECT_EQ(namesOnly->GetNumberOfRows(), 1);
+  std::vector<vtkShapeSimIndexEntry> entries;
+  ASSERT_TRUE(vtkShapeSimShapeIndexRows::ReadEntries(index, entries));
   ASSERT_EQ(entries.size(), 1u);
   auto* stored = vtkUnsignedCharArray::SafeDownCast(
+    vtkImageData::SafeDownCast(blocks->GetBlock(0))->GetPointData()->GetArray("ExteriorBin"));
+  auto* storedRow = vtkUnsignedCharArray::SafeDownCast(
     entries[0].Descriptor->GetPointData()->GetArray("ExteriorBin"));
+  ASSERT_EQ(storedRow->GetNumberOfValues(), stored->GetNumberOfValues());
+  EXPECT_TRUE(std::equal(stored->GetPointer(0),
+    stored->GetPointer(0) + stored->GetNumberOfValues(),
+    storedRow->GetPointer(0)));
   auto* original =
     vtkUnsignedCharArray::SafeDownCast(descriptor->GetPointData()->GetArray("ExteriorBin"));
   ASSERT_EQ(stored->GetNumberOfValues(), original->GetNumberOfValues());
@@ -403,7 +430,8 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
     EXPECT_FALSE(index->Create(path.string(), 16, 255));
     ASSERT_TRUE(index->Create(path.string(), 16, 200)) << index->GetErrorMessage();
     ASSERT_TRUE(index->Begin());
-    ASSERT_TRUE(index->Put({ "box.obj", "/x/box.obj", "abc", descriptor }));
+    ASSERT_TRUE(
+      vtkShapeSimShapeIndexRows::Put(index, { "box.obj", "/x/box.obj", "abc", descriptor }));
     EXPECT_FALSE(fs::exists(path));
     EXPECT_EQ(temporaries(), 1);
   }
@@ -413,7 +441,8 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
     vtkNew<vtkShapeSimShapeIndex> index;
     ASSERT_TRUE(index->Create(path.string(), 16, 200));
     ASSERT_TRUE(index->Begin());
-    ASSERT_TRUE(index->Put({ "box.obj", "/x/box.obj", "abc", descriptor }));
+    ASSERT_TRUE(
+      vtkShapeSimShapeIndexRows::Put(index, { "box.obj", "/x/box.obj", "abc", descriptor }));
     ASSERT_TRUE(index->Commit()) << index->GetErrorMessage();
     EXPECT_TRUE(fs::exists(path));
     EXPECT_EQ(temporaries(), 0);
@@ -433,9 +462,10 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
 
   // Unpack refuses a damaged entry before it decodes or allocates anything.
   ASSERT_TRUE(index->Open(path.string(), false)) << index->GetErrorMessage();
-  std::vector<vtkShapeSimShapeIndex::PackedEntry> packed;
-  ASSERT_TRUE(index->ReadPacked(8,
-    [&](std::vector<vtkShapeSimShapeIndex::PackedEntry>& batch)
+  std::vector<vtkShapeSimPackedEntry> packed;
+  ASSERT_TRUE(vtkShapeSimShapeIndexRows::ReadPacked(index,
+    8,
+    [&](std::vector<vtkShapeSimPackedEntry>& batch)
     {
       packed = batch;
       return true;
@@ -446,16 +476,16 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
   ASSERT_TRUE(index->Unpack(packed[0], shape, &error)) << error;
   auto damaged = packed[0];
   damaged.Volume = std::nan("");
-  EXPECT_FALSE(index->Unpack(damaged, shape, &error));
+  EXPECT_FALSE(vtkShapeSimShapeIndexRows::Unpack(index, damaged, shape, &error));
   EXPECT_EQ(error, "corrupt entry box.obj: volume nan is not a finite positive number");
   damaged = packed[0];
   damaged.Dims[0] = damaged.Dims[1] = damaged.Dims[2] = 1 << 20;
   damaged.CodesSize = 1LL << 60;
-  EXPECT_FALSE(index->Unpack(damaged, shape, &error));
+  EXPECT_FALSE(vtkShapeSimShapeIndexRows::Unpack(index, damaged, shape, &error));
   EXPECT_NE(error.find("more than a descriptor can have"), std::string::npos) << error;
   damaged = packed[0];
   damaged.Occupied += 1;
-  EXPECT_FALSE(index->Unpack(damaged, shape, &error));
+  EXPECT_FALSE(vtkShapeSimShapeIndexRows::Unpack(index, damaged, shape, &error));
   EXPECT_NE(error.find("not the stored"), std::string::npos) << error;
 }
 
@@ -477,29 +507,54 @@ TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
   {
     descriptors.push_back(Describe(MakeShape(s), 16));
     const std::string name = "shape" + std::to_string(s);
-    ASSERT_TRUE(index->Put({ name, "/" + name, "h", descriptors.back() }));
+    ASSERT_TRUE(
+      vtkShapeSimShapeIndexRows::Put(index, { name, "/" + name, "h", descriptors.back() }));
   }
   ASSERT_TRUE(index->Commit());
-  auto query = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 16));
+  const auto ellipsoid = Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 16);
+  auto query = Prepared(ellipsoid);
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
-  vtkNew<vtkShapeSimIndexScan> scan;
-  scan->SetBatchSize(2); // batches of 2, 2 and 1
-  std::vector<vtkShapeSimIndexScan::Hit> hits;
+  // The module's streaming scan (private C++ view)...
+  std::vector<vtkShapeSimIndexHit> hits;
   size_t reported = 0;
-  ASSERT_TRUE(scan->Scan(index, matcher, *query, hits, [&](size_t done) { reported = done; }))
-    << scan->GetErrorMessage();
+  std::string error;
+  ASSERT_TRUE(vtkShapeSimScanIndex(
+    index, matcher, *query, 2, hits, [&](size_t done) { reported = done; }, error))
+    << error;
   ASSERT_EQ(hits.size(), descriptors.size());
   EXPECT_EQ(reported, descriptors.size());
+  // ... and the public one: a table, ProgressEvent per batch (2, 2 and 1).
+  vtkNew<vtkShapeSimIndexScan> scan;
+  scan->SetBatchSize(2);
+  std::vector<double> fractions;
+  vtkNew<vtkCallbackCommand> progress;
+  progress->SetClientData(&fractions);
+  progress->SetCallback([](vtkObject*, unsigned long, void* list, void* data)
+    { static_cast<std::vector<double>*>(list)->push_back(*static_cast<double*>(data)); });
+  scan->AddObserver(vtkCommand::ProgressEvent, progress);
+  vtkNew<vtkTable> table;
+  ASSERT_EQ(scan->ScanDescriptor(index, matcher, ellipsoid, table), 1) << scan->GetErrorMessage();
+  ASSERT_EQ(table->GetNumberOfRows(), static_cast<vtkIdType>(descriptors.size()));
+  EXPECT_EQ(fractions, (std::vector<double>{ 0.4, 0.8, 1.0 }));
   for (size_t e = 0; e < hits.size(); ++e)
   {
     const auto expected = matcher->Compare(*query, *Prepared(descriptors[e]));
     EXPECT_EQ(hits[e].Key, "/shape" + std::to_string(shapes[e]));
     EXPECT_EQ(hits[e].Result.NVE, expected.NVE) << e;
     EXPECT_GT(hits[e].Result.NVE, 0.0);
+    const auto row = static_cast<vtkIdType>(e);
+    EXPECT_EQ(table->GetValueByName(row, "key").ToString(), hits[e].Key);
+    EXPECT_EQ(table->GetValueByName(row, "nve").ToDouble(), expected.NVE) << e;
   }
   // A query at another resolution is refused.
   auto coarse = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 12));
-  EXPECT_FALSE(scan->Scan(index, matcher, *coarse, hits));
+  EXPECT_FALSE(vtkShapeSimScanIndex(index, matcher, *coarse, 2, hits, nullptr, error));
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(scan);
+  EXPECT_EQ(scan->ScanDescriptor(
+              index, matcher, Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 12), table),
+    0);
+  EXPECT_TRUE(errors->HasErrors());
 }
 
 TEST(RetrievalMetrics, HandWorkedExample)

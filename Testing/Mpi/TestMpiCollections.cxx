@@ -9,6 +9,7 @@
 #include "vtkShapeSimShapeIndex.h"
 
 #include "vtkNew.h"
+#include "vtkTable.h"
 
 #include <nlohmann/json.hpp>
 
@@ -103,12 +104,12 @@ nlohmann::json WithoutTimings(nlohmann::json report)
 std::vector<std::string> KeysOf(const fs::path& db)
 {
   vtkNew<vtkShapeSimShapeIndex> index;
-  std::vector<vtkShapeSimShapeIndex::Entry> entries;
+  vtkNew<vtkTable> entries;
   EXPECT_TRUE(index->Open(db.string(), false)) << db << ": " << index->GetErrorMessage();
-  EXPECT_TRUE(index->ReadEntries(entries, false)) << index->GetErrorMessage();
+  EXPECT_TRUE(index->ReadEntries(entries)) << index->GetErrorMessage();
   std::vector<std::string> keys;
-  for (const auto& e : entries)
-    keys.push_back(e.Key);
+  for (vtkIdType e = 0; e < entries->GetNumberOfRows(); ++e)
+    keys.push_back(entries->GetValueByName(e, "key").ToString());
   std::sort(keys.begin(), keys.end());
   return keys;
 }

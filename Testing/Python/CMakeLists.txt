@@ -14,6 +14,7 @@ set(shapesim_python_tests
   Similarity   # histograms and NVE, the whole comparison, against the CLI
   Collections  # describe, index, search, matrix metrics, against the CLI
   CollectionAlgorithms # index -> search -> matrix through the collection algorithms, against the CLI
+  CollectionDescriber # files -> descriptors with their status, against the CLI's index and matrix
   Visualization) # pictures as vtkImageData
 foreach (name IN LISTS shapesim_python_tests)
   string(TOLOWER "${name}" file)

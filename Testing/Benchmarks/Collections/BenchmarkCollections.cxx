@@ -9,8 +9,10 @@
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimIndexScan.h"
+#include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeIndexRows.h"
 #include "vtkShapeSimSurfaceLoader.h"
 
 #include "vtkImageData.h"
@@ -85,8 +87,8 @@ void Replicate(const fs::path& source, const fs::path& target, int replicas)
 {
   fs::remove(target);
   vtkNew<vtkShapeSimShapeIndex> in, out;
-  std::vector<vtkShapeSimShapeIndex::Entry> entries;
-  if (!in->Open(source.string(), false) || !in->ReadEntries(entries) ||
+  std::vector<vtkShapeSimIndexEntry> entries;
+  if (!in->Open(source.string(), false) || !vtkShapeSimShapeIndexRows::ReadEntries(in, entries) ||
       !out->Create(target.string(), in->GetResolution(), in->GetNumberOfBins()) || !out->Begin())
   {
     std::cerr << "cannot replicate " << source << "\n";
@@ -96,7 +98,7 @@ void Replicate(const fs::path& source, const fs::path& target, int replicas)
     for (auto entry : entries)
     {
       entry.Key += "#" + std::to_string(r);
-      out->Put(entry);
+      vtkShapeSimShapeIndexRows::Put(out, entry);
     }
   out->Commit();
 }
@@ -117,12 +119,14 @@ double ScanSeconds(const std::string& queryFile, const fs::path& db, size_t* ent
   std::string error;
   auto query = vtkShapeSimDescriptorMatcher::Prepare(descriptor->GetOutput(), &error);
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
-  vtkNew<vtkShapeSimIndexScan> scan;
-  std::vector<vtkShapeSimIndexScan::Hit> hits;
+  vtkNew<vtkShapeSimIndexScan> scan; // for its default batch size
+  std::vector<vtkShapeSimIndexHit> hits;
   const auto start = Clock::now();
-  if (!query || !scan->Scan(index, matcher, *query, hits))
+  std::string scanError;
+  if (!query ||
+      !vtkShapeSimScanIndex(index, matcher, *query, scan->GetBatchSize(), hits, nullptr, scanError))
   {
-    std::cerr << "scan failed: " << error << scan->GetErrorMessage() << "\n";
+    std::cerr << "scan failed: " << error << scanError << "\n";
     std::exit(1);
   }
   *entries = hits.size();

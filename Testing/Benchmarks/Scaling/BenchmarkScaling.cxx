@@ -16,6 +16,7 @@
 // A config RxT is R ranks (R > 1 under mpirun) with T vtkSMPTools threads each.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeIndexRows.h"
 
 #include "vtkImageData.h"
 #include "vtkNew.h"
@@ -232,8 +233,9 @@ int main(int argc, char** argv)
       // Prepared descriptors in memory (what each rank holds per shape).
       {
         vtkNew<vtkShapeSimShapeIndex> reader;
-        std::vector<vtkShapeSimShapeIndex::Entry> list;
-        if (!reader->Open(db.string(), false) || !reader->ReadEntries(list))
+        std::vector<vtkShapeSimIndexEntry> list;
+        if (!reader->Open(db.string(), false) ||
+            !vtkShapeSimShapeIndexRows::ReadEntries(reader, list))
         {
           throw std::runtime_error(db.string() + ": " + reader->GetErrorMessage());
         }

@@ -1,14 +1,19 @@
 // Uses the installed collection modules from an outside project: generated
-// shapes described on one lattice, a sharded index written with incremental
+// shapes written to mesh files and the files described as a collection
+// (vtkShapeSimCollectionDescriber), a sharded index written with incremental
 // puts, the index searched, and the all-pairs matrix, each checked against
 // the others. Usage: shapesim_collections_consumer <scratch folder>
+#include "vtkCellArray.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
+#include "vtkIdList.h"
 #include "vtkImageData.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
+#include "vtkPolyData.h"
+#include "vtkShapeSimCollectionDescriber.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimScoreMatrix.h"
-#include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeSource.h"
 #include "vtkShapeSimShardedIndex.h"
 #include "vtkSmartPointer.h"
@@ -17,6 +22,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -27,6 +34,32 @@ int Fail(const std::string& what)
 {
   std::cerr << "collections consumer: " << what << std::endl;
   return 1;
+}
+
+// A surface as an OFF file (every coordinate as it is).
+bool WriteOff(vtkPolyData* surface, const std::string& file)
+{
+  std::ofstream out(file);
+  out << std::setprecision(17) << "OFF\n"
+      << surface->GetNumberOfPoints() << " " << surface->GetNumberOfPolys() << " 0\n";
+  for (vtkIdType p = 0; p < surface->GetNumberOfPoints(); ++p)
+  {
+    double x[3];
+    surface->GetPoint(p, x);
+    out << x[0] << " " << x[1] << " " << x[2] << "\n";
+  }
+  vtkNew<vtkIdList> cell;
+  vtkCellArray* polys = surface->GetPolys();
+  for (polys->InitTraversal(); polys->GetNextCell(cell);)
+  {
+    out << cell->GetNumberOfIds();
+    for (vtkIdType k = 0; k < cell->GetNumberOfIds(); ++k)
+    {
+      out << " " << cell->GetId(k);
+    }
+    out << "\n";
+  }
+  return static_cast<bool>(out.flush());
 }
 }
 
@@ -54,22 +87,42 @@ int main(int argc, char* argv[])
     { "torus", vtkShapeSimShapeSource::Torus, 1.0 },
     { "banana", vtkShapeSimShapeSource::Banana, 1.0 } };
   const int resolution = 16, bins = 100;
-  std::vector<vtkSmartPointer<vtkImageData>> descriptors;
+  // Each shape written to a mesh file, and the files described as a
+  // collection: read and validated first, then described on one lattice.
+  vtkNew<vtkStringArray> files;
   for (const Made& shape : made)
   {
     vtkNew<vtkShapeSimShapeSource> source;
     source->SetShape(shape.Shape);
     source->SetRadius(shape.Radius);
-    vtkNew<vtkShapeSimShapeDescriptor> descriptor;
-    descriptor->SetInputConnection(source->GetOutputPort());
-    descriptor->SetResolution(resolution);
-    descriptor->SetNumberOfBins(bins);
-    descriptor->Update();
-    if (descriptor->GetErrorCode() != 0)
+    source->Update();
+    const std::string file = (folder / (shape.Name + ".off")).string();
+    if (!WriteOff(source->GetOutput(), file))
     {
-      return Fail(shape.Name + ": not described");
+      return Fail(file + ": not written");
     }
-    descriptors.emplace_back(descriptor->GetOutput());
+    files->InsertNextValue(file);
+  }
+  vtkNew<vtkShapeSimCollectionDescriber> describer;
+  describer->SetFileNames(files);
+  describer->SetResolution(resolution);
+  describer->SetNumberOfBins(bins);
+  describer->Update();
+  vtkTable* status = describer->GetStatusTable();
+  if (describer->GetErrorCode() != 0 || status->GetNumberOfRows() != 5)
+  {
+    return Fail("describer: not 5 shapes described");
+  }
+  std::vector<vtkSmartPointer<vtkImageData>> descriptors;
+  for (vtkIdType i = 0; i < 5; ++i)
+  {
+    auto* descriptor =
+      vtkImageData::SafeDownCast(describer->GetOutput()->GetBlock(static_cast<unsigned int>(i)));
+    if (status->GetValueByName(i, "ok").ToInt() != 1 || !descriptor)
+    {
+      return Fail(files->GetValue(i) + ": " + status->GetValueByName(i, "error").ToString());
+    }
+    descriptors.emplace_back(descriptor);
   }
 
   // The index in two shards, an entry in the shard its key hashes to.

@@ -1,0 +1,64 @@
+// The rows of a vtkShapeSimShapeIndex as C++ structs, for the module's own
+// streaming scans (vtkShapeSimIndexScan, vtkShapeSimIndexSearch) and its
+// tests: a private header, outside the wrapped and installed surface (the
+// public one reads entries as a vtkTable, ReadEntries).
+#ifndef vtkShapeSimShapeIndexRows_h
+#define vtkShapeSimShapeIndexRows_h
+
+#include "ShapeSimCollectionsModule.h"
+#include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkSmartPointer.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+class vtkImageData;
+class vtkShapeSimShapeIndex;
+
+// One entry: what the index stores of one shape.
+struct vtkShapeSimIndexEntry
+{
+  std::string Path; // as the user gave it
+  std::string Key;  // absolute, normalised path: identifies the entry
+  std::string Hash; // MD5 of the file's bytes
+  vtkSmartPointer<vtkImageData> Descriptor;
+};
+
+// An entry as stored: the codes still compressed.
+struct vtkShapeSimPackedEntry
+{
+  std::string Path, Key, Hash;
+  int Dims[3] = { 0, 0, 0 };
+  double Volume = 0.0;
+  std::string Canonical, Moments, Codes; // blobs
+  long long CodesSize = 0;
+  long long Occupied = 0;
+};
+
+class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShapeIndexRows
+{
+public:
+  // Inserts or replaces the entry with Key. False with the index's
+  // GetErrorMessage().
+  static bool Put(vtkShapeSimShapeIndex* index, const vtkShapeSimIndexEntry& entry);
+  // Entries in insertion order; with `withDescriptors` false only the paths
+  // and hashes are read. Every row is validated before it is decoded.
+  static bool ReadEntries(vtkShapeSimShapeIndex* index,
+    std::vector<vtkShapeSimIndexEntry>& entries,
+    bool withDescriptors = true);
+  // Reads the entries in insertion order, `batch` at a time, and hands each
+  // batch to `consume` (which may work on it in parallel and returns false to
+  // stop). Memory stays at one batch, whatever the index's size.
+  static bool ReadPacked(vtkShapeSimShapeIndex* index,
+    size_t batch,
+    const std::function<bool(std::vector<vtkShapeSimPackedEntry>&)>& consume);
+  // Decodes a packed entry into `shape`, reusing its memory. False (and
+  // `error`) for a corrupt entry.
+  static bool Unpack(const vtkShapeSimShapeIndex* index,
+    const vtkShapeSimPackedEntry& packed,
+    vtkShapeSimDescriptorMatcher::Shape& shape,
+    std::string* error);
+};
+
+#endif

@@ -1,0 +1,183 @@
+"""vtkShapeSimCollectionDescriber from Python on a few bones (and one file that is no
+surface): its status table, its progress and events, and its descriptors, which are those
+`shapesim index` stores and `shapesim matrix` scores, to the bit. Also what the index and
+scan classes offer a wrapped language now that their C++-only views are private."""
+
+import os
+
+import numpy as np
+from vtkmodules.vtkCommonCore import vtkCommand, vtkDoubleArray, vtkIntArray, vtkStringArray
+from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet, vtkTable
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+import shapesim
+from shapesim_testing import Checks, check, cli, output_dir
+
+out = output_dir("collection-describer")
+checks = Checks()
+RESOLUTION, BINS = 16, 200
+DATA = os.path.join(os.environ.get("SHAPESIM_SOURCE_DIR", "."), "..", "shared", "data")
+bones = [os.path.join(DATA, "bones", "JIA_MRI", name)
+         for name in ("patella_l.ply", "patella_r.ply", "talus_l.ply", "talus_r.ply")]
+bad = os.path.join(out, "sheet.obj")  # a flat square: encloses nothing
+with open(bad, "w") as f:
+    f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
+files = bones[:2] + [bad] + bones[2:]
+
+
+def names(paths):
+    array = vtkStringArray()
+    for path in paths:
+        array.InsertNextValue(path)
+    return array
+
+
+def describer_of(paths, skip_bad):
+    describer = shapesim.vtkShapeSimCollectionDescriber()
+    describer.SetFileNames(names(paths))
+    describer.SetResolution(RESOLUTION)
+    describer.SetNumberOfBins(BINS)
+    describer.SetSkipBad(skip_bad)
+    # The CLI's validator settings: inside/outside by winding number unless --strict.
+    describer.GetValidator().SetWindingNumberFallback(True)
+    return describer
+
+
+def column(table, name):
+    array = table.GetColumnByName(name)
+    return [array.GetValue(i) for i in range(array.GetNumberOfValues())]
+
+
+def codes(image):
+    return vtk_to_numpy(image.GetPointData().GetArray("ExteriorBin"))
+
+
+def field(image, name):
+    return vtk_to_numpy(image.GetFieldData().GetArray(name))
+
+
+def test_describer_skips_the_bad_file_and_reports_it():
+    describer = describer_of(files, True)
+    seen, validated = [], []
+    describer.AddObserver(vtkCommand.ProgressEvent, lambda o, e: seen.append(
+        (o.GetPhase(), o.GetCurrentFile(), o.GetProgressText())))
+    describer.AddObserver(shapesim.vtkShapeSimCollectionDescriber.ValidatedEvent,
+                          lambda o, e: validated.append(column(o.GetStatusTable(), "status")))
+    describer.Update()
+    check(describer.GetErrorCode() == 0, "described")
+    table = describer.GetStatusTable()
+    check(column(table, "path") == files, "one row per file, in input order")
+    check(column(table, "ok") == [1, 1, 0, 1, 1], f"ok {column(table, 'ok')}")
+    status = column(table, "status")
+    check(status[2] == shapesim.vtkShapeSimCollectionDescriber.Invalid and
+          status.count(shapesim.vtkShapeSimCollectionDescriber.Described) == 4, f"status {status}")
+    error = column(table, "error")[2]
+    check(error.startswith(bad + ": ") and column(table, "error_code")[2] != 0, error)
+    check(table.GetFieldData().GetArray("FirstFailure").GetValue(0) == -1, "nothing stopped it")
+    check(len(validated) == 1 and validated[0][2] == shapesim.vtkShapeSimCollectionDescriber.Invalid,
+          f"ValidatedEvent once, with every validation result: {validated}")
+    # A progress event per file validated (5), then per file described (4), in input order.
+    per_file = [s for s in seen if s[1] >= 0]
+    check([s[0] for s in per_file] == [0] * 5 + [1] * 4, f"phases {per_file}")
+    check([s[1] for s in per_file] == [0, 1, 2, 3, 4, 0, 1, 3, 4], f"files {per_file}")
+    check(per_file[0][2] == files[0], "the progress text names the file")
+    blocks = describer.GetOutput()
+    check(blocks.GetNumberOfBlocks() == 5 and blocks.GetBlock(2) is None and
+          all(blocks.GetBlock(i) is not None for i in (0, 1, 3, 4)), "a block per file")
+
+    # Scored, the descriptors are the CLI's matrix (which skips the same file), to the bit.
+    matrix = shapesim.vtkShapeSimScoreMatrix()
+    for i in (0, 1, 3, 4):
+        matrix.AddInputData(blocks.GetBlock(i))
+    matrix.Update()
+    scores = np.array([vtk_to_numpy(matrix.GetOutput().GetColumn(j)) for j in range(4)]).T
+    command = cli("matrix", *files, "--resolution", RESOLUTION, "--bins", BINS, "--skip-bad")
+    check(command["files"] == bones, f"the CLI's files {command['files']}")
+    check(command["skipped"] == [{"file": bad, "error": error}], f"skipped {command['skipped']}")
+    check(np.array_equal(scores, np.array(command["nve"])), "the CLI's matrix, to the bit")
+
+    # The CLI's index holds the same descriptors, byte for byte.
+    db = os.path.join(out, "bones.db")
+    report = cli("index", *files, "-o", db, "--resolution", RESOLUTION, "--skip-bad")
+    check(report["skipped"] == [{"file": bad, "error": error}], f"index skipped {report}")
+    index = shapesim.vtkShapeSimShardedIndex()
+    index.AddFileName(db)
+    check(index.OpenForReading() == 1, index.GetErrorMessage())
+    entries, stored = vtkTable(), vtkMultiBlockDataSet()
+    check(index.ReadEntries(entries, stored), index.GetErrorMessage())
+    check(column(entries, "path") == bones, f"indexed {column(entries, 'path')}")
+    for e, i in enumerate((0, 1, 3, 4)):
+        mine, theirs = blocks.GetBlock(i), stored.GetBlock(e)
+        check(np.array_equal(codes(mine), codes(theirs)), f"{files[i]}: the stored codes")
+        check(mine.GetDimensions() == theirs.GetDimensions(), f"{files[i]}: the box")
+        for name in ("CanonicalMatrix", "CanonicalMoments", "Volume", "OccupiedVoxels"):
+            check(np.array_equal(field(mine, name), field(theirs, name)), f"{files[i]}: {name}")
+
+    # The index's public views from Python: one shard's entries as a table, and a scan.
+    shard = shapesim.vtkShapeSimShapeIndex()
+    check(shard.Open(db, False), shard.GetErrorMessage())
+    names_only = vtkTable()
+    check(shard.ReadEntries(names_only) and column(names_only, "path") == bones, "ReadEntries")
+    hits = vtkTable()
+    scan = shapesim.vtkShapeSimIndexScan()
+    fractions = []
+    scan.AddObserver(vtkCommand.ProgressEvent, lambda o, e: fractions.append(e))
+    check(scan.ScanDescriptor(shard, shapesim.vtkShapeSimDescriptorMatcher(), blocks.GetBlock(0),
+                              hits) == 1, scan.GetErrorMessage())
+    check(column(hits, "path") == bones and fractions, "a scan of every entry")
+    check(list(vtk_to_numpy(hits.GetColumnByName("nve"))) == list(scores[0]),
+          "the scan scores the matrix row, to the bit")
+
+
+def test_describer_stops_at_the_first_bad_file():
+    describer = describer_of(files, False)
+    errors = []
+    describer.AddObserver(vtkCommand.ErrorEvent, lambda o, e: errors.append(e))
+    describer.Update()
+    check(describer.GetErrorCode() != 0 and errors, "a bad file stops it")
+    table = describer.GetStatusTable()
+    check(table.GetFieldData().GetArray("FirstFailure").GetValue(0) == 2, "named in the table")
+    check(column(table, "error")[2].startswith(bad + ": "), "with its defect")
+    check(all(describer.GetOutput().GetBlock(i) is None
+              for i in range(describer.GetOutput().GetNumberOfBlocks())), "no descriptors")
+
+
+def test_owners_and_dealing_by_cost():
+    costs, owners = vtkDoubleArray(), vtkIntArray()
+    for cost in (1.0, 5.0, 2.0, 4.0):
+        costs.InsertNextValue(cost)
+    shapesim.vtkShapeSimCollectionDescriber.DealByCost(costs, 2, owners)
+    check([owners.GetValue(i) for i in range(4)] == [0, 0, 1, 1],
+          "largest first to the least loaded")
+    # Owners: a file of no process is not read.
+    describer = describer_of(bones, False)
+    mine = vtkIntArray()
+    for owner in (0, -1, 0, -1):
+        mine.InsertNextValue(owner)
+    describer.SetOwners(mine)
+    describer.Update()
+    table = describer.GetStatusTable()
+    check(column(table, "ok") == [1, 0, 1, 0] and column(table, "owner") == [0, -1, 0, -1],
+          f"only the owned files: {column(table, 'ok')}")
+
+
+def test_wrapped_surface():
+    # What the wrapped classes offer, and that the C++-only views are gone from them.
+    for cls, methods in ((shapesim.vtkShapeSimShapeIndex, ("ReadEntries", "PutDescriptor",
+                                                            "FindHash", "GetNumberOfEntries")),
+                         (shapesim.vtkShapeSimIndexScan, ("ScanDescriptor", "SetBatchSize")),
+                         (shapesim.vtkShapeSimCollectionDescriber,
+                          ("SetFileNames", "SetOwners", "SetController", "GetStatusTable",
+                           "GetSurfaces", "DealByCost", "GetValidator"))):
+        for method in methods:
+            check(callable(getattr(cls, method, None)), f"{cls.__name__}.{method}")
+    check(not hasattr(shapesim.vtkShapeSimIndexScan, "Scan"), "Scan(Shape, hits) is private")
+    check(not hasattr(shapesim.vtkShapeSimShapeIndex, "ReadPacked") and
+          not hasattr(shapesim.vtkShapeSimShapeIndex, "Unpack"), "packed rows are private")
+
+
+for test in (test_describer_skips_the_bad_file_and_reports_it,
+             test_describer_stops_at_the_first_bad_file, test_owners_and_dealing_by_cost,
+             test_wrapped_surface):
+    checks.run(test)
+checks.finish()
