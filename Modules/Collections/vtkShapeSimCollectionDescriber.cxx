@@ -210,11 +210,6 @@ int vtkShapeSimCollectionDescriber::FillOutputPortInformation(int port, vtkInfor
   return 1;
 }
 
-vtkMultiBlockDataSet* vtkShapeSimCollectionDescriber::GetOutput()
-{
-  return vtkMultiBlockDataSet::SafeDownCast(this->GetOutputDataObject(0));
-}
-
 vtkTable* vtkShapeSimCollectionDescriber::GetStatusTable()
 {
   return vtkTable::SafeDownCast(this->GetOutputDataObject(1));

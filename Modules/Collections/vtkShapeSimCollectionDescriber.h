@@ -118,7 +118,7 @@ public:
   virtual void SetController(vtkMultiProcessController*);
   vtkGetObjectMacro(Controller, vtkMultiProcessController);
 
-  vtkMultiBlockDataSet* GetOutput();
+  // Port 1 and port 2 (GetOutput() is port 0).
   vtkTable* GetStatusTable();
   vtkMultiBlockDataSet* GetSurfaces();
 
