@@ -473,7 +473,7 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
   ASSERT_EQ(packed.size(), 1u);
   vtkShapeSimDescriptorMatcher::Shape shape;
   std::string error;
-  ASSERT_TRUE(index->Unpack(packed[0], shape, &error)) << error;
+  ASSERT_TRUE(vtkShapeSimShapeIndexRows::Unpack(index, packed[0], shape, &error)) << error;
   auto damaged = packed[0];
   damaged.Volume = std::nan("");
   EXPECT_FALSE(vtkShapeSimShapeIndexRows::Unpack(index, damaged, shape, &error));

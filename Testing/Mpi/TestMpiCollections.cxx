@@ -10,6 +10,7 @@
 
 #include "vtkNew.h"
 #include "vtkTable.h"
+#include "vtkVariant.h"
 
 #include <nlohmann/json.hpp>
 

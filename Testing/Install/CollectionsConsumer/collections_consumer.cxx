@@ -19,6 +19,7 @@
 #include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
+#include "vtkVariant.h"
 
 #include <cmath>
 #include <filesystem>
