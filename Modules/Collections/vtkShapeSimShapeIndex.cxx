@@ -1210,19 +1210,10 @@ bool vtkShapeSimShapeIndex::PutDescriptor(const char* path,
   return true;
 }
 
-bool vtkShapeSimShapeIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors)
+void vtkShapeSimShapeIndexRows::ToTable(const std::vector<vtkShapeSimIndexEntry>& read,
+  vtkTable* entries,
+  vtkMultiBlockDataSet* descriptors)
 {
-  if (!entries)
-  {
-    vtkErrorMacro(<< "ReadEntries needs a table");
-    return false;
-  }
-  std::vector<vtkShapeSimIndexEntry> read;
-  if (!vtkShapeSimShapeIndexRows::ReadEntries(this, read, descriptors != nullptr))
-  {
-    vtkErrorMacro(<< this->ErrorMessage);
-    return false;
-  }
   vtkNew<vtkStringArray> paths, keys, hashes;
   paths->SetName("path");
   keys->SetName("key");
@@ -1248,5 +1239,21 @@ bool vtkShapeSimShapeIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSet*
       descriptors->GetMetaData(block)->Set(vtkCompositeDataSet::NAME(), read[e].Path.c_str());
     }
   }
+}
+
+bool vtkShapeSimShapeIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors)
+{
+  if (!entries)
+  {
+    vtkErrorMacro(<< "ReadEntries needs a table");
+    return false;
+  }
+  std::vector<vtkShapeSimIndexEntry> read;
+  if (!vtkShapeSimShapeIndexRows::ReadEntries(this, read, descriptors != nullptr))
+  {
+    vtkErrorMacro(<< this->ErrorMessage);
+    return false;
+  }
+  vtkShapeSimShapeIndexRows::ToTable(read, entries, descriptors);
   return true;
 }

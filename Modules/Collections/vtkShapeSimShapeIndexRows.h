@@ -36,6 +36,9 @@ struct vtkShapeSimPackedEntry
   long long Occupied = 0;
 };
 
+class vtkMultiBlockDataSet;
+class vtkTable;
+
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShapeIndexRows
 {
 public:
@@ -47,6 +50,12 @@ public:
   static bool ReadEntries(vtkShapeSimShapeIndex* index,
     std::vector<vtkShapeSimIndexEntry>& entries,
     bool withDescriptors = true);
+  // `entries` as the public ReadEntries gives them: a table (path, key,
+  // hash) and, when `descriptors` is given, one block per entry named by its
+  // path.
+  static void ToTable(const std::vector<vtkShapeSimIndexEntry>& entries,
+    vtkTable* table,
+    vtkMultiBlockDataSet* descriptors);
   // Reads the entries in insertion order, `batch` at a time, and hands each
   // batch to `consume` (which may work on it in parallel and returns false to
   // stop). Memory stays at one batch, whatever the index's size.

@@ -516,11 +516,7 @@ bool vtkShapeSimShardedIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSe
   {
     return this->Fail("ReadEntries needs a table");
   }
-  vtkNew<vtkStringArray> paths, keys, hashes;
-  paths->SetName("path");
-  keys->SetName("key");
-  hashes->SetName("hash");
-  std::vector<vtkSmartPointer<vtkImageData>> images;
+  std::vector<vtkShapeSimIndexEntry> all;
   for (int s = 0; s < this->GetNumberOfShards(); ++s)
   {
     vtkShapeSimShapeIndex* shard = this->GetShard(s);
@@ -533,30 +529,9 @@ bool vtkShapeSimShardedIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSe
     {
       return this->Fail(this->Internal->Paths[s] + ": " + shard->GetErrorMessage());
     }
-    for (vtkShapeSimIndexEntry& entry : read)
-    {
-      paths->InsertNextValue(entry.Path);
-      keys->InsertNextValue(entry.Key);
-      hashes->InsertNextValue(entry.Hash);
-      images.push_back(entry.Descriptor);
-    }
+    all.insert(all.end(), std::make_move_iterator(read.begin()), std::make_move_iterator(read.end()));
   }
-  entries->Initialize();
-  entries->AddColumn(paths);
-  entries->AddColumn(keys);
-  entries->AddColumn(hashes);
-  if (descriptors)
-  {
-    descriptors->Initialize();
-    descriptors->SetNumberOfBlocks(static_cast<unsigned int>(images.size()));
-    for (size_t e = 0; e < images.size(); ++e)
-    {
-      const auto block = static_cast<unsigned int>(e);
-      descriptors->SetBlock(block, images[e]);
-      descriptors->GetMetaData(block)->Set(
-        vtkCompositeDataSet::NAME(), paths->GetValue(static_cast<vtkIdType>(e)).c_str());
-    }
-  }
+  vtkShapeSimShapeIndexRows::ToTable(all, entries, descriptors);
   return true;
 }
 
