@@ -400,9 +400,11 @@ bool KillWhen(const std::string& command, Ready ready)
     _exit(127);
   }
   bool happened = false;
-  for (int i = 0; i < 2400 && !happened; ++i)
+  // Polled every millisecond: an index run describes every file before it
+  // writes, so its transaction (the journal's life) lasts only milliseconds.
+  for (int i = 0; i < 60000 && !happened; ++i)
   {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
     happened = ready();
   }
   kill(child, SIGKILL);
