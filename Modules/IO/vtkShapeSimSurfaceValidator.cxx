@@ -8,7 +8,6 @@
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
 #include "vtkCellData.h"
-#include "vtkCleanPolyData.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkIdTypeArray.h"
@@ -17,7 +16,8 @@
 #include "vtkIntArray.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
-#include "vtkPointLocator.h"
+#include "vtkStaticPointLocator.h"
+#include "vtkIdList.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkStringArray.h"
@@ -142,25 +142,65 @@ struct EdgeUse
 
 std::vector<EdgeUse> BuildEdgeUses(const std::vector<Triangle>& triangles)
 {
-  std::vector<EdgeUse> uses;
-  uses.reserve(3 * triangles.size());
+  // Ordered by (A, B, Face): a counting sort by A (faces in order, so each
+  // bucket is already by face), then each small bucket by B. About 3x less
+  // than one comparison sort of all uses on a 35k-face bone.
+  vtkIdType largest = -1;
+  for (const Triangle& t : triangles)
+  {
+    largest = std::max({ largest, t[0], t[1], t[2] });
+  }
+  std::vector<vtkIdType> start(static_cast<size_t>(largest + 2), 0);
+  size_t count = 0;
+  for (const Triangle& t : triangles)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      const vtkIdType u = t[k], v = t[(k + 1) % 3];
+      if (u != v)
+      {
+        ++start[static_cast<size_t>(std::min(u, v)) + 1];
+        ++count;
+      }
+    }
+  }
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<EdgeUse> uses(count);
+  std::vector<vtkIdType> next(start.begin(), start.end() - 1);
   for (size_t f = 0; f < triangles.size(); ++f)
   {
     const Triangle& t = triangles[f];
     for (int k = 0; k < 3; ++k)
     {
       const vtkIdType u = t[k], v = t[(k + 1) % 3];
-      if (u == v)
+      if (u != v)
       {
-        continue;
+        const vtkIdType a = std::min(u, v);
+        uses[static_cast<size_t>(next[a]++)] = { a, std::max(u, v), static_cast<vtkIdType>(f), u < v };
       }
-      uses.push_back({ std::min(u, v), std::max(u, v), static_cast<vtkIdType>(f), u < v });
     }
   }
-  std::sort(uses.begin(),
-    uses.end(),
-    [](const EdgeUse& x, const EdgeUse& y)
-    { return x.A != y.A ? x.A < y.A : (x.B != y.B ? x.B < y.B : x.Face < y.Face); });
+  // Stably (equal B keep their face order); insertion for the usual few.
+  const auto byB = [](const EdgeUse& x, const EdgeUse& y) { return x.B < y.B; };
+  for (size_t a = 0; a + 1 < start.size(); ++a)
+  {
+    const auto first = uses.begin() + start[a], last = uses.begin() + start[a + 1];
+    if (last - first > 32)
+    {
+      std::stable_sort(first, last, byB);
+      continue;
+    }
+    for (auto i = first + 1; i < last; ++i)
+    {
+      const EdgeUse use = *i;
+      auto j = i;
+      for (; j > first && byB(use, *(j - 1)); --j)
+      {
+        *j = *(j - 1);
+      }
+      *j = use;
+    }
+  }
   return uses;
 }
 
@@ -417,42 +457,35 @@ void Validation::Load(vtkPolyData* input)
 
 void Validation::MergePoints()
 {
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(static_cast<vtkIdType>(this->Points.size()));
-  for (size_t i = 0; i < this->Points.size(); ++i)
-  {
-    points->SetPoint(static_cast<vtkIdType>(i), this->Points[i].data());
-  }
-  vtkNew<vtkCellArray> polys;
-  std::vector<char> used(this->Points.size(), 0);
+  // Only the points faces use, ranked in the order faces first use them (the
+  // order vtkCleanPolyData gives its output).
+  constexpr vtkIdType unset = -1;
+  std::vector<vtkIdType> rank(this->Points.size(), unset);
+  vtkNew<vtkPoints> used;
+  used->SetDataTypeToDouble();
+  used->Allocate(static_cast<vtkIdType>(this->Points.size()));
   for (const auto& t : this->Triangles)
   {
-    polys->InsertNextCell({ t[0], t[1], t[2] });
-    used[t[0]] = used[t[1]] = used[t[2]] = 1;
+    for (vtkIdType id : t)
+    {
+      if (rank[id] == unset)
+      {
+        rank[id] = used->InsertNextPoint(this->Points[id].data());
+      }
+    }
   }
-  const vtkIdType usedPoints = std::count(used.begin(), used.end(), 1);
-  vtkNew<vtkPolyData> mesh;
-  mesh->SetPoints(points);
-  mesh->SetPolys(polys);
+  const vtkIdType usedPoints = used->GetNumberOfPoints();
+  vtkNew<vtkPolyData> cloud;
+  cloud->SetPoints(used);
 
-  // Faces that collapse are dropped (not turned into lines) and counted below.
-  vtkNew<vtkCleanPolyData> clean;
-  clean->SetInputData(mesh);
-  clean->PointMergingOn();
-  clean->ToleranceIsAbsoluteOn();
   const double tolerance = this->Options.MergeTolerance * this->Diagonal;
-  clean->SetAbsoluteTolerance(tolerance);
-  // vtkPointLocator's automatic buckets are as many along every axis; on a
-  // box that is flat in one axis (a hostile file: one far vertex) they are
-  // far narrower than the tolerance there, and every query then walks
-  // (tolerance / width)^2 buckets per level: minutes for 2,000 points. No
-  // bucket narrower than the tolerance keeps a query to its 27 neighbours.
-  double bounds[6];
-  points->GetBounds(bounds);
-  // At most about one bucket a point (as VTK's own choice), none narrower
-  // than the tolerance.
+  // Automatic buckets are as many along every axis; on a box that is flat in
+  // one axis (a hostile file: one far vertex) they are far narrower than the
+  // tolerance there and a query walks (tolerance / width)^2 of them. No
+  // bucket narrower than the tolerance, and at most about one a point.
   const double budget = std::max<double>(64.0, static_cast<double>(usedPoints));
+  double bounds[6];
+  used->GetBounds(bounds);
   int divisions[3];
   for (int a = 0; a < 3; ++a)
   {
@@ -465,21 +498,63 @@ void Validation::MergePoints()
     int& largest = *std::max_element(divisions, divisions + 3);
     largest = std::max(1, largest / 2);
   }
-  vtkNew<vtkPointLocator> locator;
+  // A static locator visits only the buckets the tolerance ball touches
+  // (usually one); vtkPointLocator's insertion visited all 27 neighbours.
+  vtkNew<vtkStaticPointLocator> locator;
+  locator->SetDataSet(cloud);
   locator->AutomaticOff();
   locator->SetDivisions(divisions);
-  clean->SetLocator(locator);
-  clean->ConvertPolysToLinesOff();
-  clean->ConvertLinesToPointsOff();
-  clean->ConvertStripsToPolysOff();
-  clean->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
-  clean->Update();
-  vtkPolyData* cleaned = clean->GetOutput();
+  locator->BuildLocator();
+
+  // As vtkCleanPolyData merges: a point within the tolerance of one kept
+  // before it becomes that point (the earliest such), otherwise it is kept.
+  std::vector<vtkIdType> output(static_cast<size_t>(usedPoints), unset);
+  std::vector<char> keptHere(static_cast<size_t>(usedPoints), 0);
+  std::vector<Vec3> keptPoints;
+  keptPoints.reserve(static_cast<size_t>(usedPoints));
+  vtkNew<vtkIdList> near;
+  double x[3];
+  for (vtkIdType p = 0; p < usedPoints; ++p)
+  {
+    used->GetPoint(p, x);
+    locator->FindPointsWithinRadius(tolerance, x, near);
+    vtkIdType into = p;
+    for (vtkIdType k = 0; k < near->GetNumberOfIds(); ++k)
+    {
+      const vtkIdType q = near->GetId(k);
+      if (q < into && keptHere[q])
+      {
+        into = q;
+      }
+    }
+    if (into == p)
+    {
+      keptHere[p] = 1;
+      output[p] = static_cast<vtkIdType>(keptPoints.size());
+      keptPoints.emplace_back(x[0], x[1], x[2]);
+    }
+    else
+    {
+      output[p] = output[into];
+    }
+  }
+
+  // A face left with a repeated corner collapses and is dropped.
+  const size_t faces = this->Triangles.size();
+  std::vector<Triangle> kept;
+  kept.reserve(faces);
+  for (const auto& t : this->Triangles)
+  {
+    const Triangle m{ output[rank[t[0]]], output[rank[t[1]]], output[rank[t[2]]] };
+    if (m[0] != m[1] && m[1] != m[2] && m[2] != m[0])
+    {
+      kept.push_back(m);
+    }
+  }
 
   const vtkIdType unused = static_cast<vtkIdType>(this->Points.size()) - usedPoints;
-  const vtkIdType merged = usedPoints - cleaned->GetNumberOfPoints();
-  const vtkIdType collapsed =
-    static_cast<vtkIdType>(this->Triangles.size()) - cleaned->GetNumberOfPolys();
+  const vtkIdType merged = usedPoints - static_cast<vtkIdType>(keptPoints.size());
+  const vtkIdType collapsed = static_cast<vtkIdType>(faces - kept.size());
   if (unused > 0)
   {
     this->AddDefect("unused_points", unused, "removed (not part of any face)");
@@ -495,23 +570,8 @@ void Validation::MergePoints()
   {
     this->AddDefect("degenerate_faces", collapsed, "removed (repeated vertex after merging)");
   }
-  this->Points.resize(cleaned->GetNumberOfPoints());
-  for (vtkIdType i = 0; i < cleaned->GetNumberOfPoints(); ++i)
-  {
-    cleaned->GetPoint(i, this->Points[i].data());
-  }
-  this->Triangles.clear();
-  auto it = vtk::TakeSmartPointer(cleaned->GetPolys()->NewIterator());
-  for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
-  {
-    vtkIdType size;
-    const vtkIdType* ids;
-    it->GetCurrentCell(size, ids);
-    if (size == 3)
-    {
-      this->Triangles.push_back({ ids[0], ids[1], ids[2] });
-    }
-  }
+  this->Points = std::move(keptPoints);
+  this->Triangles = std::move(kept);
 }
 
 void Validation::RemoveDegenerateFaces()
