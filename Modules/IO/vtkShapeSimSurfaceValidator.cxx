@@ -30,6 +30,7 @@
 #include <memory>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -726,14 +727,19 @@ void Validation::CheckManifoldness()
         fans.Unite(corner(x.Face, x.B), corner(y.Face, x.B));
       }
     });
-  std::unordered_map<vtkIdType, size_t> firstFan;
+  constexpr size_t none = std::numeric_limits<size_t>::max();
+  std::vector<size_t> firstFan(this->Points.size(), none);
   std::vector<char> nonManifoldVertex(this->Points.size(), 0);
   for (size_t c = 0; c < corners; ++c)
   {
     const vtkIdType vertex = this->Triangles[c / 3][c % 3];
     const size_t root = fans.Find(c);
-    auto [it, inserted] = firstFan.emplace(vertex, root);
-    if (!inserted && it->second != root)
+    size_t& first = firstFan[vertex];
+    if (first == none)
+    {
+      first = root;
+    }
+    else if (first != root)
     {
       nonManifoldVertex[vertex] = 1;
     }
@@ -791,7 +797,8 @@ void Validation::MakeOrientationConsistent()
         " non-orientable edges (Moebius-like): inside/outside by winding number");
   }
   // Flip the minority of each patch: the fewest faces change.
-  std::unordered_map<size_t, std::pair<size_t, size_t>> counts; // root -> (parity 0, parity 1)
+  // Indexed by patch root: (faces of parity 0, of parity 1).
+  std::vector<std::pair<size_t, size_t>> counts(this->Triangles.size(), { 0, 0 });
   std::vector<int> parity(this->Triangles.size());
   std::vector<size_t> root(this->Triangles.size());
   for (size_t f = 0; f < this->Triangles.size(); ++f)
@@ -835,19 +842,21 @@ std::vector<std::vector<vtkIdType>> Validation::Components()
         pieces.Unite(uses[first].Face, uses[k].Face);
       }
     });
-  std::unordered_map<size_t, size_t> index;
+  // Indexed by root: the component's number, in order of first face.
+  constexpr size_t none = std::numeric_limits<size_t>::max();
+  std::vector<size_t> index(this->Triangles.size(), none);
   std::vector<std::vector<vtkIdType>> components;
   this->ComponentOfFace.assign(this->Triangles.size(), 0);
   for (size_t f = 0; f < this->Triangles.size(); ++f)
   {
-    const size_t r = pieces.Find(f);
-    auto [it, inserted] = index.emplace(r, components.size());
-    if (inserted)
+    size_t& number = index[pieces.Find(f)];
+    if (number == none)
     {
+      number = components.size();
       components.emplace_back();
     }
-    components[it->second].push_back(static_cast<vtkIdType>(f));
-    this->ComponentOfFace[f] = static_cast<vtkIdType>(it->second);
+    components[number].push_back(static_cast<vtkIdType>(f));
+    this->ComponentOfFace[f] = static_cast<vtkIdType>(number);
   }
   return components;
 }
