@@ -92,10 +92,14 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
   int64_t numberOfTriangles,
   const int64_t* triangles)
 {
+  this->SurfaceA.clear();
+  this->SurfaceB.clear();
+  this->SurfaceC.clear();
   this->A.clear();
   this->B.clear();
   this->C.clear();
   this->Nodes.clear();
+  this->TreeBuilt.store(false);
   this->OpenEdges.clear();
   this->Modified();
   auto point = [&](int64_t id) {
@@ -109,11 +113,11 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
     {
       continue;
     }
-    this->A.push_back(point(ids[0]));
-    this->B.push_back(point(ids[1]));
-    this->C.push_back(point(ids[2]));
+    this->SurfaceA.push_back(point(ids[0]));
+    this->SurfaceB.push_back(point(ids[1]));
+    this->SurfaceC.push_back(point(ids[2]));
   }
-  if (this->A.empty())
+  if (this->SurfaceA.empty())
   {
     return false;
   }
@@ -123,7 +127,7 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
     this->BoundsMin[d] = std::numeric_limits<double>::infinity();
     this->BoundsMax[d] = -std::numeric_limits<double>::infinity();
   }
-  for (const auto* corners : { &this->A, &this->B, &this->C })
+  for (const auto* corners : { &this->SurfaceA, &this->SurfaceB, &this->SurfaceC })
   {
     for (const Vec3& p : *corners)
     {
@@ -134,6 +138,42 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
       }
     }
   }
+  return true;
+}
+
+void vtkShapeSimWindingNumber::EnsureTree() const
+{
+  if (this->TreeBuilt.load(std::memory_order_acquire))
+  {
+    return;
+  }
+  std::lock_guard<std::mutex> lock(this->TreeMutex);
+  if (!this->TreeBuilt.load(std::memory_order_relaxed))
+  {
+    // The tree is a cache of the triangles SetTriangles stored: built on
+    // first use, so a closed surface whose grid the crossing walk decides
+    // whole never pays for it.
+    const_cast<vtkShapeSimWindingNumber*>(this)->BuildTree();
+    this->TreeBuilt.store(true, std::memory_order_release);
+  }
+}
+
+int64_t vtkShapeSimWindingNumber::GetNumberOfTriangles() const
+{
+  this->EnsureTree();
+  return static_cast<int64_t>(this->A.size());
+}
+
+void vtkShapeSimWindingNumber::BuildTree()
+{
+  this->Nodes.clear();
+  if (this->SurfaceA.empty())
+  {
+    return;
+  }
+  this->A = this->SurfaceA;
+  this->B = this->SurfaceB;
+  this->C = this->SurfaceC;
   this->BisectLongTriangles();
   std::vector<int32_t> order(this->A.size());
   std::iota(order.begin(), order.end(), 0);
@@ -150,7 +190,6 @@ bool vtkShapeSimWindingNumber::SetTriangles(int64_t numberOfPoints,
   this->A.swap(a);
   this->B.swap(b);
   this->C.swap(c);
-  return true;
 }
 
 // Edges whose two directions the triangles do not use equally often: a
@@ -435,10 +474,11 @@ int32_t vtkShapeSimWindingNumber::BuildNode(int32_t first,
 
 double vtkShapeSimWindingNumber::Evaluate(const double q[3]) const
 {
-  if (this->Nodes.empty())
+  if (this->SurfaceA.empty())
   {
     return 0.0;
   }
+  this->EnsureTree();
   const double beta2 = this->Beta * this->Beta;
   double total = 0.0;
   int32_t stack[128];
@@ -517,9 +557,9 @@ double vtkShapeSimWindingNumber::Evaluate(const double q[3]) const
 double vtkShapeSimWindingNumber::EvaluateExact(const double q[3]) const
 {
   double total = 0.0;
-  for (size_t s = 0; s < this->A.size(); ++s)
+  for (size_t s = 0; s < this->SurfaceA.size(); ++s)
   {
-    total += SolidAngle(this->A[s], this->B[s], this->C[s], q);
+    total += SolidAngle(this->SurfaceA[s], this->SurfaceB[s], this->SurfaceC[s], q);
   }
   return total * InverseFourPi;
 }
@@ -548,8 +588,12 @@ void vtkShapeSimWindingNumber::EvaluatePoints(int64_t n, const double* points, d
 // MaximumBound takes w = w(its first point) - crossings at each of its points
 // once the tree agrees at its last point, and a point is decided where that
 // value is beyond bound + Tolerance from 1/2 (Tolerance covers the tree's
-// error, below 0.01 in the tests). Closed surfaces have no open edges: each
-// line costs two evaluations.
+// error, below 0.01 in the tests). Closed surfaces have no open edges: w is
+// then an integer, 0 far away, so each line takes w = -(crossings before its
+// first point) with no evaluation at all, once its crossings sum to zero (as
+// they do where every crossing is counted; a line where they do not is left
+// to the evaluation). Crossings are those of the triangles as given (before
+// BisectLongTriangles, whose T-junctions could let a line slip through).
 int64_t vtkShapeSimWindingNumber::WalkGridLines(const int dims[3],
   const double origin[3],
   double h,
@@ -621,10 +665,13 @@ int64_t vtkShapeSimWindingNumber::WalkGridLines(const int dims[3],
         }
       });
   }
+  const bool closed = this->OpenEdges.empty();
   vtkShapeSimGridLineCrossings lines;
   auto corner = [this](int64_t t, int k)
-  { return (k == 0 ? this->A[t] : (k == 1 ? this->B[t] : this->C[t])).data(); };
-  lines.Build(static_cast<int64_t>(this->A.size()), corner, axis, dims, origin, h);
+  {
+    return (k == 0 ? this->SurfaceA[t] : (k == 1 ? this->SurfaceB[t] : this->SurfaceC[t])).data();
+  };
+  lines.Build(static_cast<int64_t>(this->SurfaceA.size()), corner, axis, dims, origin, h);
   const int64_t stride[3] = { 1, dims[0], static_cast<int64_t>(dims[0]) * dims[1] };
   std::atomic<int64_t> walked(0);
   vtkSMPTools::For(0,
@@ -650,6 +697,20 @@ int64_t vtkShapeSimWindingNumber::WalkGridLines(const int dims[3],
           q[v] = origin[v] + iv * h;
           // w at the pieces' ends, evaluated when a piece needs them.
           std::fill(ends.begin(), ends.end(), std::numeric_limits<double>::quiet_NaN());
+          if (closed)
+          {
+            int before = 0, total = 0;
+            for (size_t k = first; k < c; ++k)
+            {
+              total += crossings[k].Orientation;
+              before += crossings[k].Position < origin[axis] ? crossings[k].Orientation : 0;
+            }
+            if (total != 0)
+            {
+              continue;
+            }
+            ends[0] = -before; // and no end to check: every crossing is there
+          }
           auto wAt = [&](int p)
           {
             if (std::isnan(ends[p]))
@@ -680,7 +741,7 @@ int64_t vtkShapeSimWindingNumber::WalkGridLines(const int dims[3],
               between += crossings[k].Orientation;
             }
             const double start = wAt(p);
-            if (!(std::abs(wAt(p + 1) - (start - between)) <= b + Tolerance))
+            if (!closed && !(std::abs(wAt(p + 1) - (start - between)) <= b + Tolerance))
             {
               continue; // a crossing miscounted (a line through a gap): evaluate
             }
@@ -730,6 +791,7 @@ int64_t vtkShapeSimWindingNumber::ComputeOccupancy(const int dims[3],
   {
     return std::count(occupancy, occupancy + n, static_cast<unsigned char>(1));
   }
+  this->EnsureTree();
   constexpr int Block = 4;
   int blocks[3], corners[3];
   for (int d = 0; d < 3; ++d)
@@ -902,7 +964,7 @@ bool vtkShapeSimWindingNumber::ComputeOccupancyMoments(int resolution,
   volume = 0.0;
   std::fill(centroid, centroid + 3, 0.0);
   std::fill(inertia, inertia + 9, 0.0);
-  if (this->Nodes.empty() || resolution < 1)
+  if (this->SurfaceA.empty() || resolution < 1)
   {
     return false;
   }
@@ -990,6 +1052,7 @@ bool vtkShapeSimWindingNumber::ComputeOccupancyMoments(int resolution,
 
 double vtkShapeSimWindingNumber::MaximumNearSurface(int64_t samples, double enough) const
 {
+  this->EnsureTree(); // probes the triangles in tree order
   const int64_t n = static_cast<int64_t>(this->A.size());
   if (n == 0)
   {
@@ -1164,6 +1227,6 @@ void vtkShapeSimWindingNumber::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Beta: " << this->Beta << "\n";
   os << indent << "SliverLength: " << this->SliverLength << "\n";
-  os << indent << "Triangles: " << this->A.size() << "\n";
+  os << indent << "Triangles: " << this->SurfaceA.size() << "\n";
   os << indent << "Nodes: " << this->Nodes.size() << "\n";
 }

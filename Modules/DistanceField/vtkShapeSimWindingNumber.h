@@ -32,6 +32,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <vector>
 
 class vtkPolyData;
@@ -55,8 +56,8 @@ public:
   vtkSetClampMacro(SliverLength, double, 1e-4, 1.0);
   vtkGetMacro(SliverLength, double);
 
-  // The triangles of `surface` (polygons are fanned); builds the tree. False
-  // when there are no triangles.
+  // The triangles of `surface` (polygons are fanned); the tree is built on
+  // first use. False when there are no triangles.
   bool SetSurface(vtkPolyData* surface);
   // The same from plain arrays: `points` x, y, z per point, `triangles` three
   // point ids per triangle.
@@ -65,7 +66,8 @@ public:
     int64_t numberOfTriangles,
     const int64_t* triangles);
 
-  int64_t GetNumberOfTriangles() const { return static_cast<int64_t>(this->A.size()); }
+  // Triangles in the tree (slivers bisected; builds it).
+  int64_t GetNumberOfTriangles() const;
 
   // Fast (tree) and exact (every triangle) winding number at `q`.
   double Evaluate(const double q[3]) const;
@@ -162,9 +164,17 @@ private:
 
   double Beta = 2.0;
   double SliverLength = 1.0 / 128.0;
-  // Corners of the triangles in tree order.
+  // Builds the tree (BuildTree) on first use; safe from several threads.
+  void EnsureTree() const;
+  void BuildTree();
+
+  // The triangles as given (what the crossing walk counts).
+  std::vector<Vec3> SurfaceA, SurfaceB, SurfaceC;
+  // The tree: corners of the triangles, long slivers bisected, in tree order.
   std::vector<Vec3> A, B, C;
   std::vector<Node> Nodes;
+  mutable std::mutex TreeMutex;
+  mutable std::atomic<bool> TreeBuilt{ false };
   struct OpenEdge
   {
     Vec3 A, B;
