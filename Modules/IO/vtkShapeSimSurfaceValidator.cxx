@@ -1915,13 +1915,19 @@ int vtkShapeSimSurfaceValidator::RequestData(vtkInformation*,
   {
     points->SetPoint(static_cast<vtkIdType>(i), validation.Points[i].data());
   }
-  vtkNew<vtkCellArray> polys;
-  polys->AllocateExact(static_cast<vtkIdType>(validation.Triangles.size()),
-    3 * static_cast<vtkIdType>(validation.Triangles.size()));
-  for (const auto& t : validation.Triangles)
+  // Offsets and connectivity filled in place (not cell by cell).
+  const vtkIdType faces = static_cast<vtkIdType>(validation.Triangles.size());
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  offsets->SetNumberOfValues(faces + 1);
+  connectivity->SetNumberOfValues(3 * faces);
+  for (vtkIdType f = 0; f <= faces; ++f)
   {
-    polys->InsertNextCell({ t[0], t[1], t[2] });
+    offsets->SetValue(f, 3 * f);
   }
+  static_assert(sizeof(Triangle) == 3 * sizeof(vtkIdType), "triangles must be packed");
+  std::copy_n(validation.Triangles.front().data(), 3 * faces, connectivity->GetPointer(0));
+  vtkNew<vtkCellArray> polys;
+  polys->SetData(offsets, connectivity);
   output->SetPoints(points);
   output->SetPolys(polys);
   vtkNew<vtkIdTypeArray> component;
