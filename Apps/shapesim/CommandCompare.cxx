@@ -236,6 +236,8 @@ Command RegisterCompareCommand(CLI::App& app)
     comparison->SetAllowReflection(options->AllowReflection);
     comparison->SetSymmetryTolerance(options->SymmetryTolerance);
     comparison->SetSweepStep(options->SweepStep);
+    // Only the files of --out show the deviation maps.
+    comparison->SetComputeDeviationMaps(!options->OutputDirectory.empty());
     {
       vtkNew<vtkShapeSimErrorObserver> observer;
       observer->ObserveErrorsOf(comparison);

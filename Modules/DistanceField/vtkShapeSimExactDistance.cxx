@@ -6,6 +6,7 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkDoubleArray.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPoints.h"
@@ -16,6 +17,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 vtkStandardNewMacro(vtkShapeSimExactDistance);
@@ -60,6 +62,163 @@ void ExtractTriangles(vtkPolyData* surface, Mesh& mesh)
     }
   }
 }
+
+// The votes of the two half-rays of one line through a point, `fromBelow` of
+// its `total` crossings below it: +-2 from a line with an even number of
+// crossings, +-1 from each half-ray of a line with an odd number (it passed
+// through a hole); positive inside.
+int LineVote(int fromBelow, int total)
+{
+  const int below = fromBelow % 2 != 0 ? 1 : -1;
+  const int above = (total - fromBelow) % 2 != 0 ? 1 : -1;
+  return total % 2 == 0 ? 2 * below : below + above;
+}
+
+// Inside by the nearest triangle's normal (for points whose votes tie).
+bool InsideByNearestNormal(const Mesh& mesh,
+  const vtkShapeSimTriangleBVH& bvh,
+  const Vec3& p,
+  int64_t hint,
+  int64_t nearest)
+{
+  if (nearest < 0)
+  {
+    // Beyond the cut-off; the normal needs the nearest triangle.
+    bvh.ClosestTriangle(p, hint, nearest);
+  }
+  Vec3 closest;
+  bvh.TriangleDistance2(p, nearest, &closest);
+  const Vec3& a = mesh.Points[mesh.Triangles[nearest][0]];
+  const Vec3& b = mesh.Points[mesh.Triangles[nearest][1]];
+  const Vec3& c = mesh.Points[mesh.Triangles[nearest][2]];
+  const double ab[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+  const double ac[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+  const double n[3] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+    ab[0] * ac[1] - ab[1] * ac[0] };
+  return (p[0] - closest[0]) * n[0] + (p[1] - closest[1]) * n[1] + (p[2] - closest[2]) * n[2] <
+    0.0;
+}
+
+// Lines along `axis` through arbitrary points (not a grid's): the triangles
+// binned on a uniform grid across the axis by their projected boxes, so a
+// point's line meets only the triangles of its bin, each tested by the grid
+// lines' crossing rule (vtkShapeSimGridLineCrossings::Crosses).
+class PointLineCrossings
+{
+public:
+  void Build(const Mesh& mesh, int axis)
+  {
+    this->Axis = axis;
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    const double inf = std::numeric_limits<double>::infinity();
+    this->Lo[0] = this->Lo[1] = inf;
+    double hi[2] = { -inf, -inf };
+    for (const Vec3& x : mesh.Points)
+    {
+      this->Lo[0] = std::min(this->Lo[0], x[u]);
+      this->Lo[1] = std::min(this->Lo[1], x[v]);
+      hi[0] = std::max(hi[0], x[u]);
+      hi[1] = std::max(hi[1], x[v]);
+    }
+    this->Hi[0] = hi[0];
+    this->Hi[1] = hi[1];
+    // About one triangle a bin.
+    const double eu = hi[0] - this->Lo[0], ev = hi[1] - this->Lo[1];
+    const double n = std::max<double>(1.0, static_cast<double>(mesh.Triangles.size()));
+    this->Size = std::max({ std::sqrt(eu * ev / n), std::max(eu, ev) / 4096.0,
+      std::numeric_limits<double>::min() });
+    for (int d = 0; d < 2; ++d)
+    {
+      const double e = d == 0 ? eu : ev;
+      this->Bins[d] = std::clamp(static_cast<int>(std::ceil(e / this->Size)), 1, 4096);
+    }
+    // Counting sort of (bin, triangle) pairs.
+    this->First.assign(static_cast<size_t>(this->Bins[0]) * this->Bins[1] + 1, 0);
+    auto corner = [&mesh](int64_t t, int k) { return mesh.Points[mesh.Triangles[t][k]].data(); };
+    const int64_t triangles = static_cast<int64_t>(mesh.Triangles.size());
+    for (int pass = 0; pass < 2; ++pass)
+    {
+      std::vector<int64_t> next;
+      if (pass == 1)
+      {
+        for (size_t b = 1; b < this->First.size(); ++b)
+        {
+          this->First[b] += this->First[b - 1];
+        }
+        this->Triangles.resize(this->First.back());
+        next.assign(this->First.begin(), this->First.end() - 1);
+      }
+      for (int64_t t = 0; t < triangles; ++t)
+      {
+        double p[3][2], w[3];
+        if (vtkShapeSimGridLineCrossings::Project(corner, t, axis, p, w) == 0)
+        {
+          continue; // parallel to the lines: its neighbours are crossed instead
+        }
+        const int b0 = this->Bin(std::min({ p[0][0], p[1][0], p[2][0] }), 0);
+        const int b1 = this->Bin(std::max({ p[0][0], p[1][0], p[2][0] }), 0);
+        const int c0 = this->Bin(std::min({ p[0][1], p[1][1], p[2][1] }), 1);
+        const int c1 = this->Bin(std::max({ p[0][1], p[1][1], p[2][1] }), 1);
+        for (int c = c0; c <= c1; ++c)
+        {
+          for (int b = b0; b <= b1; ++b)
+          {
+            const size_t bin = static_cast<size_t>(c) * this->Bins[0] + b;
+            if (pass == 0)
+            {
+              ++this->First[bin + 1];
+            }
+            else
+            {
+              this->Triangles[next[bin]++] = t;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // The number of crossings of the line through `x` along the axis, and of
+  // those below x.
+  void Count(const Mesh& mesh, const Vec3& x, int& total, int& below) const
+  {
+    total = below = 0;
+    const int u = (this->Axis + 1) % 3, v = (this->Axis + 2) % 3;
+    const double q[2] = { x[u], x[v] };
+    if (!(q[0] >= this->Lo[0] && q[0] <= this->Hi[0] && q[1] >= this->Lo[1] && q[1] <= this->Hi[1]))
+    {
+      return;
+    }
+    const size_t bin = static_cast<size_t>(this->Bin(q[1], 1)) * this->Bins[0] + this->Bin(q[0], 0);
+    auto corner = [&mesh](int64_t t, int k) { return mesh.Points[mesh.Triangles[t][k]].data(); };
+    for (int64_t s = this->First[bin]; s < this->First[bin + 1]; ++s)
+    {
+      double p[3][2], w[3], position;
+      vtkShapeSimGridLineCrossings::Project(corner, this->Triangles[s], this->Axis, p, w);
+      if (vtkShapeSimGridLineCrossings::Crosses(p, w, q, position))
+      {
+        ++total;
+        below += position < x[this->Axis] ? 1 : 0;
+      }
+    }
+  }
+
+private:
+  // Monotone in c, so a point inside a triangle's projected box falls in one
+  // of the box's bins.
+  int Bin(double c, int d) const
+  {
+    return std::clamp(static_cast<int>(std::floor((c - this->Lo[d]) / this->Size)), 0,
+      this->Bins[d] - 1);
+  }
+
+  int Axis = 0;
+  double Lo[2] = { 0, 0 }, Hi[2] = { 0, 0 };
+  double Size = 1.0;
+  int Bins[2] = { 1, 1 };
+  std::vector<int64_t> First;
+  std::vector<int64_t> Triangles;
+};
 
 // Adds to votes[] the inside/outside votes of the two half-rays along `axis`
 // through every grid point, by the parity of their crossings (parity, not
@@ -115,10 +274,7 @@ long long VoteAlongAxis(const Mesh& mesh,
               ++fromBelow;
               ++next;
             }
-            const int fromAbove = total - fromBelow;
-            const int below = fromBelow % 2 != 0 ? 1 : -1;
-            const int above = fromAbove % 2 != 0 ? 1 : -1;
-            votes[index] += static_cast<int8_t>(total % 2 == 0 ? 2 * below : below + above);
+            votes[index] += static_cast<int8_t>(LineVote(fromBelow, total));
           }
         }
       }
@@ -225,17 +381,6 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
       }
     });
   progress(0.1);
-  auto normal = [&mesh](int64_t t)
-  {
-    const Vec3& a = mesh.Points[mesh.Triangles[t][0]];
-    const Vec3& b = mesh.Points[mesh.Triangles[t][1]];
-    const Vec3& c = mesh.Points[mesh.Triangles[t][2]];
-    const double ab[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
-    const double ac[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
-    return Vec3{
-      ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2], ab[0] * ac[1] - ab[1] * ac[0]
-    };
-  };
 
   // Rows along x, in blocks so progress is reported from this thread. Each
   // block ends with the threads waiting for each other, which on a loaded
@@ -284,17 +429,7 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
             bool inside = votes[index] > 0;
             if (votes[index] == 0)
             {
-              if (nearest < 0)
-              {
-                // Beyond the cut-off; the normal needs the nearest triangle.
-                bvh.ClosestTriangle(p, hint, nearest);
-              }
-              Vec3 closest;
-              bvh.TriangleDistance2(p, nearest, &closest);
-              const Vec3 n = normal(nearest);
-              inside = (p[0] - closest[0]) * n[0] + (p[1] - closest[1]) * n[1] +
-                         (p[2] - closest[2]) * n[2] <
-                       0.0;
+              inside = InsideByNearestNormal(mesh, bvh, p, hint, nearest);
               ++localNormalSigns;
             }
             values[index] = static_cast<float>(inside ? -d : d);
@@ -304,6 +439,191 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
       });
     progress(0.1 + 0.9 * (b + 1) / blocks);
   }
+  this->NumberOfNormalSigns = normalSigns.load();
+  return true;
+}
+
+bool vtkShapeSimExactDistance::ComputeOccupancy(const int dims[3],
+  const double origin[3],
+  double h,
+  unsigned char* inside)
+{
+  this->NumberOfInconsistentLines = 0;
+  this->NumberOfNormalSigns = 0;
+  Mesh mesh;
+  ExtractTriangles(this->Surface, mesh);
+  if (mesh.Triangles.empty())
+  {
+    return false;
+  }
+  const vtkIdType total = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
+  if (this->SignByWindingNumber)
+  {
+    vtkNew<vtkShapeSimWindingNumber> winding;
+    winding->SetTriangles(static_cast<int64_t>(mesh.Points.size()),
+      mesh.Points.front().data(),
+      static_cast<int64_t>(mesh.Triangles.size()),
+      mesh.Triangles.front().data());
+    winding->ComputeOccupancy(dims, origin, h, inside);
+    return true;
+  }
+  std::vector<int8_t> votes(total, 0);
+  int axes[3] = { 0, 1, 2 };
+  std::stable_sort(axes, axes + 3, [&](int a, int b) { return dims[a] > dims[b]; });
+  for (int k = 0; k < 3; ++k)
+  {
+    this->NumberOfInconsistentLines += VoteAlongAxis(mesh, axes[k], dims, origin, h, votes.data());
+    if (k == 0 && this->SurfaceClosed && this->NumberOfInconsistentLines == 0)
+    {
+      break; // every other line would vote the same
+    }
+  }
+  std::vector<vtkIdType> ties;
+  for (vtkIdType i = 0; i < total; ++i)
+  {
+    inside[i] = votes[i] > 0 ? 1 : 0;
+    if (votes[i] == 0)
+    {
+      ties.push_back(i);
+    }
+  }
+  if (!ties.empty())
+  {
+    // Only ties need the tree (surfaces with holes).
+    vtkShapeSimTriangleBVH bvh;
+    bvh.Build(mesh.Points, mesh.Triangles);
+    int64_t hint = -1;
+    for (const vtkIdType i : ties)
+    {
+      const vtkIdType row = i / dims[0];
+      const Vec3 p = { origin[0] + (i % dims[0]) * h, origin[1] + (row % dims[1]) * h,
+        origin[2] + (row / dims[1]) * h };
+      int64_t nearest;
+      bvh.ClosestTriangle(p, hint, nearest);
+      hint = nearest;
+      inside[i] = InsideByNearestNormal(mesh, bvh, p, hint, nearest) ? 1 : 0;
+    }
+    this->NumberOfNormalSigns = static_cast<long long>(ties.size());
+  }
+  return true;
+}
+
+bool vtkShapeSimExactDistance::ComputeAtPoints(vtkPoints* points, vtkDoubleArray* values)
+{
+  this->NumberOfInconsistentLines = 0;
+  this->NumberOfNormalSigns = 0;
+  Mesh mesh;
+  ExtractTriangles(this->Surface, mesh);
+  if (mesh.Triangles.empty() || !points || !values)
+  {
+    return false;
+  }
+  const vtkIdType n = points->GetNumberOfPoints();
+  std::vector<Vec3> queries(n);
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    points->GetPoint(i, queries[i].data());
+  }
+  values->SetNumberOfComponents(1);
+  values->SetNumberOfTuples(n);
+  double* result = values->GetPointer(0);
+
+  // Signs first (positive inside), the tree built meanwhile as in Compute.
+  std::vector<int8_t> votes(n, 0);
+  std::atomic<long long> inconsistent(0);
+  auto vote = [&]()
+  {
+    if (this->SignByWindingNumber)
+    {
+      vtkNew<vtkShapeSimWindingNumber> winding;
+      winding->SetTriangles(static_cast<int64_t>(mesh.Points.size()),
+        mesh.Points.front().data(),
+        static_cast<int64_t>(mesh.Triangles.size()),
+        mesh.Triangles.front().data());
+      std::vector<double> w(n);
+      winding->EvaluatePoints(n, queries.front().data(), w.data());
+      for (vtkIdType i = 0; i < n; ++i)
+      {
+        votes[i] = w[i] > 0.5 ? 1 : -1;
+      }
+      return;
+    }
+    PointLineCrossings lines[3];
+    for (int axis = 0; axis < 3; ++axis)
+    {
+      lines[axis].Build(mesh, axis);
+    }
+    vtkSMPTools::For(0,
+      n,
+      [&](vtkIdType begin, vtkIdType end)
+      {
+        long long localInconsistent = 0;
+        for (vtkIdType i = begin; i < end; ++i)
+        {
+          int sum = 0;
+          for (int axis = 0; axis < 3; ++axis)
+          {
+            int total, below;
+            lines[axis].Count(mesh, queries[i], total, below);
+            sum += LineVote(below, total);
+            localInconsistent += total % 2;
+            if (axis == 0 && this->SurfaceClosed && total % 2 == 0)
+            {
+              break; // every other line would vote the same
+            }
+          }
+          votes[i] = static_cast<int8_t>(sum);
+        }
+        inconsistent += localInconsistent;
+      });
+  };
+  vtkShapeSimTriangleBVH bvh;
+  vtkSMPTools::For(0,
+    2,
+    1,
+    [&](vtkIdType begin, vtkIdType end)
+    {
+      for (vtkIdType job = begin; job < end; ++job)
+      {
+        if (job == 0)
+        {
+          bvh.Build(mesh.Points, mesh.Triangles);
+        }
+        else
+        {
+          vote();
+        }
+      }
+    });
+
+  std::atomic<long long> normalSigns(0);
+  const double cutOff2 = this->MaximumDistance * this->MaximumDistance;
+  vtkSMPTools::For(0,
+    n,
+    [&](vtkIdType begin, vtkIdType end)
+    {
+      long long localNormalSigns = 0;
+      int64_t hint = -1; // a surface's points come in runs of neighbours
+      for (vtkIdType i = begin; i < end; ++i)
+      {
+        int64_t nearest;
+        const double d = std::min(
+          std::sqrt(bvh.ClosestTriangle(queries[i], hint, cutOff2, nearest)), this->MaximumDistance);
+        if (nearest >= 0)
+        {
+          hint = nearest;
+        }
+        bool inside = votes[i] > 0;
+        if (votes[i] == 0)
+        {
+          inside = InsideByNearestNormal(mesh, bvh, queries[i], hint, nearest);
+          ++localNormalSigns;
+        }
+        result[i] = inside ? -d : d;
+      }
+      normalSigns += localNormalSigns;
+    });
+  this->NumberOfInconsistentLines = inconsistent.load();
   this->NumberOfNormalSigns = normalSigns.load();
   return true;
 }

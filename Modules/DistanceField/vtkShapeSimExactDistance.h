@@ -26,6 +26,8 @@
 #include <functional>
 #include <limits>
 
+class vtkDoubleArray;
+class vtkPoints;
 class vtkPolyData;
 
 class SHAPESIMDISTANCEFIELD_EXPORT vtkShapeSimExactDistance : public vtkObject
@@ -78,9 +80,29 @@ public:
   // surface has no triangles.
   bool Compute(const int dims[3], const double origin[3], double spacing, float* values);
 
+  // The inside/outside of Compute alone: inside[i + dims[0]*(j + dims[1]*k)]
+  // = 1 where Compute's value would be negative, else 0 (the votes, or the
+  // winding number; the nearest triangle's normal only where the votes tie).
+  // No distances are computed, so it costs a small part of Compute: for
+  // occupancies that must agree with the field. Pieces do not apply. False
+  // when the surface has no triangles.
+  bool ComputeOccupancy(const int dims[3], const double origin[3], double spacing, unsigned char* inside);
+
+  // The signed distance at each of `points` into `values` (one component,
+  // resized), by Compute's rules: the exact distance to the nearest triangle
+  // (cut off at MaximumDistance), signed by the winding number
+  // (SignByWindingNumber) or else by the parity votes of the six half-rays
+  // along the x, y and z lines through the point, counted by the grid lines'
+  // crossing rule (one line on a SurfaceClosed surface unless its count is
+  // odd), the nearest triangle's normal on a tie. For deviation maps: the
+  // points of another surface. Multithreaded. False when the surface has no
+  // triangles.
+  bool ComputeAtPoints(vtkPoints* points, vtkDoubleArray* values);
+
   // Diagnostics of the last Compute: grid lines with an odd number of
   // crossings (they passed through a hole), and points where the ray vote tied
-  // and the nearest triangle's normal gave the sign.
+  // and the nearest triangle's normal gave the sign (ComputeAtPoints: lines
+  // through its points).
   vtkGetMacro(NumberOfInconsistentLines, long long);
   vtkGetMacro(NumberOfNormalSigns, long long);
 

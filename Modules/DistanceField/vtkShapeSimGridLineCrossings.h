@@ -75,25 +75,11 @@ public:
     for (const int64_t t : this->Buckets[iv])
     {
       double p[3][2], w[3];
-      for (int k = 0; k < 3; ++k)
-      {
-        const double* x = corner(t, k);
-        p[k][0] = x[this->U];
-        p[k][1] = x[this->V];
-        w[k] = x[this->Axis];
-      }
-      const double area = EdgeFunction(p[1], p[2], p[0]);
-      if (area == 0.0)
+      const int orientation = this->Project(corner, t, p, w);
+      if (orientation == 0)
       {
         continue; // parallel to the lines: its neighbours are crossed instead
       }
-      // Counter-clockwise in (u, v), so the tie rule sees shared edges reversed.
-      if (area < 0.0)
-      {
-        std::swap(p[1], p[2]);
-        std::swap(w[1], w[2]);
-      }
-      const int orientation = area > 0.0 ? 1 : -1;
       const double ulo = std::min({ p[0][0], p[1][0], p[2][0] });
       const double uhi = std::max({ p[0][0], p[1][0], p[2][0] });
       const int i0 = std::max(0, static_cast<int>(std::floor((ulo - this->OriginU) / this->H)));
@@ -102,13 +88,9 @@ public:
       for (int iu = i0; iu <= i1; ++iu)
       {
         const double q[2] = { this->OriginU + iu * this->H, qv };
-        const double e0 = EdgeFunction(p[0], p[1], q);
-        const double e1 = EdgeFunction(p[1], p[2], q);
-        const double e2 = EdgeFunction(p[2], p[0], q);
-        if (Covers(e0, p[0], p[1]) && Covers(e1, p[1], p[2]) && Covers(e2, p[2], p[0]))
+        double position;
+        if (Crosses(p, w, q, position))
         {
-          const double sum = e0 + e1 + e2;
-          const double position = sum > 0.0 ? (e1 * w[0] + e2 * w[1] + e0 * w[2]) / sum : w[0];
           crossings.push_back({ iu, position, orientation });
         }
       }
@@ -119,7 +101,59 @@ public:
       { return a.Line < b.Line || (a.Line == b.Line && a.Position < b.Position); });
   }
 
+  // Triangle t projected across lines along `axis` (u = axis + 1, v = axis + 2
+  // mod 3): p its corners' (u, v), counter-clockwise, w their axis
+  // coordinates. Returns the side it faces along the axis (+1 where its
+  // normal has a positive axis component), 0 when it is parallel to the lines.
+  template <typename Corner>
+  static int Project(const Corner& corner, int64_t t, int axis, double p[3][2], double w[3])
+  {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    for (int k = 0; k < 3; ++k)
+    {
+      const double* x = corner(t, k);
+      p[k][0] = x[u];
+      p[k][1] = x[v];
+      w[k] = x[axis];
+    }
+    const double area = EdgeFunction(p[1], p[2], p[0]);
+    if (area == 0.0)
+    {
+      return 0;
+    }
+    // Counter-clockwise in (u, v), so the tie rule sees shared edges reversed.
+    if (area < 0.0)
+    {
+      std::swap(p[1], p[2]);
+      std::swap(w[1], w[2]);
+    }
+    return area > 0.0 ? 1 : -1;
+  }
+
+  // Whether the line through q (in the plane across the lines) crosses the
+  // projected triangle (p, w) of Project(), counted watertight, and where
+  // along the axis. The one crossing test of every line, on a grid or not.
+  static bool Crosses(const double p[3][2], const double w[3], const double q[2], double& position)
+  {
+    const double e0 = EdgeFunction(p[0], p[1], q);
+    const double e1 = EdgeFunction(p[1], p[2], q);
+    const double e2 = EdgeFunction(p[2], p[0], q);
+    if (!(Covers(e0, p[0], p[1]) && Covers(e1, p[1], p[2]) && Covers(e2, p[2], p[0])))
+    {
+      return false;
+    }
+    const double sum = e0 + e1 + e2;
+    position = sum > 0.0 ? (e1 * w[0] + e2 * w[1] + e0 * w[2]) / sum : w[0];
+    return true;
+  }
+
 private:
+  template <typename Corner>
+  int Project(const Corner& corner, int64_t t, double p[3][2], double w[3]) const
+  {
+    return Project(corner, t, this->Axis, p, w);
+  }
+
   // Twice the signed area of (q, p0, p1) in the (u, v) plane: positive when q
   // is left of p0 -> p1. Written so that swapping p0 and p1 negates it
   // exactly, which makes the tie rule count a line through a shared edge once.

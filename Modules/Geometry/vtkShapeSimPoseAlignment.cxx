@@ -5,6 +5,7 @@
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimWindingNumber.h"
 
+#include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkImageStencilData.h"
 #include "vtkInformation.h"
@@ -17,6 +18,7 @@
 #include "vtkPolyData.h"
 #include "vtkPolyDataToImageStencil.h"
 #include "vtkReverseSense.h"
+#include "vtkSMPTools.h"
 #include "vtkTable.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
@@ -25,6 +27,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -275,8 +278,13 @@ vtkSmartPointer<vtkPolyData> Rotated(vtkPolyData* mesh, const Matrix3& q)
   }
   auto out = vtkSmartPointer<vtkPolyData>::New();
   out->SetPoints(points);
-  out->SetPolys(mesh->GetPolys());
-  out->SetStrips(mesh->GetStrips());
+  // Own copies of the cells: rotations are voxelised concurrently, and
+  // traversing a shared cell array is not thread-safe.
+  vtkNew<vtkCellArray> polys, strips;
+  polys->DeepCopy(mesh->GetPolys());
+  strips->DeepCopy(mesh->GetStrips());
+  out->SetPolys(polys);
+  out->SetStrips(strips);
   return out;
 }
 
@@ -314,6 +322,8 @@ void vtkShapeSimPoseAlignment::Reset()
   this->Warnings.clear();
   std::fill(this->GridDimensions, this->GridDimensions + 3, 0);
   this->VoxelSize = 0.0;
+  this->CanonicalPoseSeconds = this->OccupancySeconds = 0.0;
+  this->CandidatesSeconds = this->RefinementSeconds = 0.0;
 }
 
 //------------------------------------------------------------------------------
@@ -331,6 +341,11 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
     return 0;
   }
+
+  using Clock = std::chrono::steady_clock;
+  auto secondsSince = [](Clock::time_point start)
+  { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  auto stepStart = Clock::now();
 
   // Canonical poses of both.
   vtkNew<vtkShapeSimCanonicalPose> poseA;
@@ -355,6 +370,8 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
   }
   vtkPolyData* canonicalA = poseA->GetOutput();
   vtkPolyData* canonicalB = poseB->GetOutput();
+  this->CanonicalPoseSeconds = secondsSince(stepStart);
+  stepStart = Clock::now();
 
   // Which moments are close (in either shape) decides the case.
   double mA[3], mB[3];
@@ -467,6 +484,8 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
     return 0;
   }
+  this->OccupancySeconds = secondsSince(stepStart);
+  stepStart = Clock::now();
 
   // Candidates grouped by base rotation: one rotated occupancy of A per
   // base, its sign flips as index reversals.
@@ -478,44 +497,63 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
   auto* sweepAngles = vtkDoubleArray::SafeDownCast(candidates->GetColumnByName("sweep_angle"));
   // The sweep angle of each candidate, for the refinement.
   std::vector<double> candidateAngles;
-  // Scores the rows from `first` on.
+  // Scores the rows from `first` on, one base (group of rows) a task: the
+  // re-voxelisations dominate and are independent. Each row's score goes to
+  // its own slot, so the results do not depend on the threads.
   auto evaluate = [&](vtkIdType first)
   {
     const vtkIdType rows = candidates->GetNumberOfRows();
+    std::vector<vtkIdType> groups;
     for (vtkIdType group = first; group < rows;)
     {
+      groups.push_back(group);
       vtkIdType end = group + 1;
       while (end < rows && baseIds->GetValue(end) == baseIds->GetValue(group))
       {
         ++end;
       }
-      // The base: the first row without its flip.
-      Matrix3 q;
-      int s[3];
-      flipSigns->GetTypedTuple(group, s);
-      for (int i = 0; i < 9; ++i)
-      {
-        q(i / 3, i % 3) = s[i / 3] * rotations->GetComponent(group, i);
-      }
-      BitGrid rotated;
-      if (!(IsSignedPermutation(q) && Permute(occupancyA, q, rotated)))
-      {
-        rotated =
-          Voxelise(Rotated(canonicalA, q), grid, windingA, q.determinant() < 0 ? -1.0 : 1.0);
-      }
-      const BitGrid rotatedMirror = MirrorX(rotated);
-      for (vtkIdType row = group; row < end; ++row)
-      {
-        flipSigns->GetTypedTuple(row, s);
-        Candidate c;
-        rotations->GetTypedTuple(row, c.Rotation);
-        c.SymmetricDifference =
-          static_cast<double>(XorCount(rotated, rotatedMirror, occupancyB, s)) * voxelVolume;
-        c.Proper = s[0] * s[1] * s[2] > 0;
-        this->Candidates.push_back(c);
-        candidateAngles.push_back(sweepAngles->GetValue(row));
-      }
       group = end;
+    }
+    groups.push_back(rows);
+    std::vector<Candidate> scored(rows - first);
+    vtkSMPTools::For(0,
+      static_cast<vtkIdType>(groups.size()) - 1,
+      1,
+      [&](vtkIdType gBegin, vtkIdType gEnd)
+      {
+        for (vtkIdType g = gBegin; g < gEnd; ++g)
+        {
+          const vtkIdType group = groups[g], end = groups[g + 1];
+          // The base: the first row without its flip.
+          Matrix3 q;
+          int s[3];
+          flipSigns->GetTypedTuple(group, s);
+          for (int i = 0; i < 9; ++i)
+          {
+            q(i / 3, i % 3) = s[i / 3] * rotations->GetComponent(group, i);
+          }
+          BitGrid rotated;
+          if (!(IsSignedPermutation(q) && Permute(occupancyA, q, rotated)))
+          {
+            rotated =
+              Voxelise(Rotated(canonicalA, q), grid, windingA, q.determinant() < 0 ? -1.0 : 1.0);
+          }
+          const BitGrid rotatedMirror = MirrorX(rotated);
+          for (vtkIdType row = group; row < end; ++row)
+          {
+            flipSigns->GetTypedTuple(row, s);
+            Candidate& c = scored[row - first];
+            rotations->GetTypedTuple(row, c.Rotation);
+            c.SymmetricDifference =
+              static_cast<double>(XorCount(rotated, rotatedMirror, occupancyB, s)) * voxelVolume;
+            c.Proper = s[0] * s[1] * s[2] > 0;
+          }
+        }
+      });
+    for (vtkIdType row = first; row < rows; ++row)
+    {
+      this->Candidates.push_back(scored[row - first]);
+      candidateAngles.push_back(sweepAngles->GetValue(row));
     }
   };
   auto bestIndex = [&]()
@@ -533,6 +571,8 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
   };
 
   evaluate(0);
+  this->CandidatesSeconds = secondsSince(stepStart);
+  stepStart = Clock::now();
   // Cylindrical: refine the best sweep angle by halving the step three times,
   // so the result is not limited to the sweep's grid of angles.
   const double step = vtkMath::RadiansFromDegrees(this->PoseCandidates->GetSweepStep());
@@ -541,14 +581,17 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
     for (double delta = step / 2; delta > step / 16; delta /= 2)
     {
       const double angle = candidateAngles[bestIndex()];
+      // Both neighbours at once (two bases, two tasks).
+      const vtkIdType first = candidates->GetNumberOfRows();
       for (double a : { angle - delta, angle + delta })
       {
-        const vtkIdType first = candidates->GetNumberOfRows();
         this->PoseCandidates->AppendSweepRotation(symmetryAxis, a, candidates);
-        evaluate(first);
       }
+      evaluate(first);
     }
   }
+
+  this->RefinementSeconds = secondsSince(stepStart);
 
   const size_t best = bestIndex();
   const Candidate& chosen = this->Candidates[best];
@@ -658,6 +701,9 @@ void vtkShapeSimPoseAlignment::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Case: " << this->CaseName << "\n";
   os << indent << "SymmetricDifference: " << this->SymmetricDifference << "\n";
   os << indent << "Scale: " << this->Scale << "\n";
+  os << indent << "Seconds: canonical poses " << this->CanonicalPoseSeconds << ", occupancies "
+     << this->OccupancySeconds << ", candidates " << this->CandidatesSeconds << ", refinement "
+     << this->RefinementSeconds << "\n";
 }
 
 //------------------------------------------------------------------------------

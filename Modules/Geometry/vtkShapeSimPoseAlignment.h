@@ -36,6 +36,9 @@
 // Ambiguity (the best two candidates at least 30 degrees apart within
 // AmbiguityTolerance, or the spherical case) is reported through GetWarnings()
 // and a vtkWarningMacro; the result is still produced.
+//
+// The candidates' bases are scored concurrently (vtkSMPTools), each into its
+// own slot: the result does not depend on the number of threads.
 #ifndef vtkShapeSimPoseAlignment_h
 #define vtkShapeSimPoseAlignment_h
 
@@ -126,6 +129,13 @@ public:
   // Grid actually used (voxels per axis) and the voxel edge in canonical units.
   const int* GetGridDimensions() const VTK_SIZEHINT(3) { return this->GridDimensions; }
   double GetVoxelSize() const { return this->VoxelSize; }
+  // Wall-clock seconds of the last update's steps: both canonical poses, the
+  // grid and the occupancies of A and B, scoring the candidates (the
+  // re-voxelisations of A's rotations), the refinement of the sweep angle.
+  vtkGetMacro(CanonicalPoseSeconds, double);
+  vtkGetMacro(OccupancySeconds, double);
+  vtkGetMacro(CandidatesSeconds, double);
+  vtkGetMacro(RefinementSeconds, double);
 
 protected:
   vtkShapeSimPoseAlignment();
@@ -154,6 +164,10 @@ private:
   std::vector<std::string> Warnings;
   int GridDimensions[3] = { 0, 0, 0 };
   double VoxelSize = 0.0;
+  double CanonicalPoseSeconds = 0.0;
+  double OccupancySeconds = 0.0;
+  double CandidatesSeconds = 0.0;
+  double RefinementSeconds = 0.0;
 };
 
 #endif

@@ -5,7 +5,6 @@
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
-#include "vtkImplicitPolyDataDistance.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkMath.h"
@@ -16,14 +15,12 @@
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkReverseSense.h"
-#include "vtkSMPThreadLocal.h"
-#include "vtkSMPThreadLocalObject.h"
-#include "vtkSMPTools.h"
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimDistanceHistogram.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimPoseAlignment.h"
 #include "vtkShapeSimSignedDistanceField.h"
 #include "vtkShapeSimWindingNumber.h"
@@ -36,7 +33,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 
 vtkStandardNewMacro(vtkShapeSimShapeComparison);
 
@@ -69,40 +65,24 @@ vtkSmartPointer<vtkPolyData> Transformed(vtkPolyData* surface, vtkMatrix4x4* mat
   return moved;
 }
 
-// Exact signed distance from every point of `points` to the closed surface
-// `to` (negative inside), as a point array "SignedDistance" of a copy.
+// Exact signed distance from every point of `points` to the surface `to`
+// (negative inside), as a point array "SignedDistance" of a copy: the exact
+// backend's distance and sign (vtkShapeSimExactDistance::ComputeAtPoints;
+// winding number where `to` is flagged for it). Null when `to` has no
+// triangles.
 vtkSmartPointer<vtkPolyData> WithDistanceTo(vtkPolyData* points, vtkPolyData* to)
 {
-  auto result = vtkSmartPointer<vtkPolyData>::New();
-  result->ShallowCopy(points);
+  vtkNew<vtkShapeSimExactDistance> exact;
+  exact->SetSurface(to);
+  exact->SetSignByWindingNumber(vtkShapeSimWindingNumber::IsFlagged(to));
   vtkNew<vtkDoubleArray> distance;
   distance->SetName("SignedDistance");
-  distance->SetNumberOfValues(points->GetNumberOfPoints());
-  // One distance object per thread, each on its own triangulated copy of `to`
-  // (SetInput copies and builds a locator): queries then share nothing. The
-  // copies are made one at a time, as reading `to` may build its cells.
-  vtkSMPThreadLocalObject<vtkImplicitPolyDataDistance> distances;
-  vtkSMPThreadLocal<unsigned char> ready(0);
-  std::mutex setup;
-  vtkSMPTools::For(0,
-    points->GetNumberOfPoints(),
-    [&](vtkIdType begin, vtkIdType end)
-    {
-      vtkImplicitPolyDataDistance* local = distances.Local();
-      unsigned char& isReady = ready.Local();
-      if (!isReady)
-      {
-        std::lock_guard<std::mutex> lock(setup);
-        local->SetInput(to);
-        isReady = 1;
-      }
-      for (vtkIdType i = begin; i < end; ++i)
-      {
-        double p[3];
-        points->GetPoint(i, p);
-        distance->SetValue(i, local->EvaluateFunction(p));
-      }
-    });
+  if (!exact->ComputeAtPoints(points->GetPoints(), distance))
+  {
+    return nullptr;
+  }
+  auto result = vtkSmartPointer<vtkPolyData>::New();
+  result->ShallowCopy(points);
   result->GetPointData()->AddArray(distance);
   result->GetPointData()->SetActiveScalars("SignedDistance");
   return result;
@@ -195,6 +175,11 @@ int vtkShapeSimShapeComparison::RequestData(vtkInformation*,
   {
     return 0;
   }
+  // The alignment's own split (they add up to about "alignment").
+  this->Timings.emplace_back("alignment_canonical_poses", alignment->GetCanonicalPoseSeconds());
+  this->Timings.emplace_back("alignment_occupancies", alignment->GetOccupancySeconds());
+  this->Timings.emplace_back("alignment_candidates", alignment->GetCandidatesSeconds());
+  this->Timings.emplace_back("alignment_refinement", alignment->GetRefinementSeconds());
   this->Matrix->DeepCopy(alignment->GetMatrix());
   this->Scale = alignment->GetScale();
   this->SymmetricDifference = alignment->GetSymmetricDifference();
@@ -277,12 +262,31 @@ int vtkShapeSimShapeComparison::RequestData(vtkInformation*,
   this->Scores[3] = histogram->GetMeanExteriorDistanceAB();
   this->Scores[4] = histogram->GetMeanExteriorDistanceBA();
 
-  // 6. Outputs in B's frame: deviation maps, and the grid mapped back by the
-  // inverse canonical pose (a rotation, a uniform scale and a translation).
+  // 6. Outputs in B's frame: deviation maps (when asked for), and the grid
+  // mapped back by the inverse canonical pose (a rotation, a uniform scale
+  // and a translation).
   timer->StartTimer();
   auto alignedA = Transformed(surfaceA, this->Matrix);
-  vtkPolyData::GetData(outputVector, 0)->ShallowCopy(WithDistanceTo(alignedA, surfaceB));
-  vtkPolyData::GetData(outputVector, 1)->ShallowCopy(WithDistanceTo(surfaceB, alignedA));
+  vtkPolyData* outputA = vtkPolyData::GetData(outputVector, 0);
+  vtkPolyData* outputB = vtkPolyData::GetData(outputVector, 1);
+  if (this->ComputeDeviationMaps)
+  {
+    auto mapA = WithDistanceTo(alignedA, surfaceB);
+    auto mapB = WithDistanceTo(surfaceB, alignedA);
+    if (!mapA || !mapB)
+    {
+      this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+      vtkErrorMacro("deviation_maps: a surface has no triangles");
+      return 0;
+    }
+    outputA->ShallowCopy(mapA);
+    outputB->ShallowCopy(mapB);
+  }
+  else
+  {
+    outputA->ShallowCopy(alignedA);
+    outputB->ShallowCopy(surfaceB);
+  }
   timer->StopTimer();
   this->Timings.emplace_back("deviation_maps", timer->GetElapsedTime());
 
@@ -341,6 +345,7 @@ void vtkShapeSimShapeComparison::PrintSelf(ostream& os, vtkIndent indent)
      << "\n";
   os << indent << "RenderBackend: " << this->RenderBackend << "\n";
   os << indent << "AllowReflection: " << this->AllowReflection << "\n";
+  os << indent << "ComputeDeviationMaps: " << this->ComputeDeviationMaps << "\n";
   os << indent << "NormalizedVolumeError: " << this->Scores[0] << "\n";
 }
 

@@ -8,8 +8,10 @@
 // consistently oriented: e.g. from vtkShapeSimSurfaceLoader).
 // Outputs, all in B's input frame and units:
 //  0  A aligned onto B, with point array "SignedDistance": each point's
-//     exact signed distance to B's surface (negative inside B);
+//     exact signed distance to B's surface (negative inside B; distance and
+//     sign as the exact distance field's, vtkShapeSimExactDistance);
 //  1  B, with "SignedDistance" towards aligned A;
+//     (without ComputeDeviationMaps, 0 and 1 carry no "SignedDistance")
 //  2  the common grid (vtkImageData whose direction matrix carries B's
 //     principal axes, so it overlays outputs 0 and 1 in ParaView) with
 //     "SignedDistanceA", "SignedDistanceB" (float, B's units) and
@@ -66,6 +68,12 @@ public:
   vtkSetMacro(AllowReflection, bool);
   vtkGetMacro(AllowReflection, bool);
   vtkBooleanMacro(AllowReflection, bool);
+  // The deviation maps of outputs 0 and 1 (point arrays "SignedDistance");
+  // default on. Off, those outputs are the surfaces alone and the score
+  // costs nothing more (shapesim compare computes them only for --out).
+  vtkSetMacro(ComputeDeviationMaps, bool);
+  vtkGetMacro(ComputeDeviationMaps, bool);
+  vtkBooleanMacro(ComputeDeviationMaps, bool);
   // Passed to vtkShapeSimPoseAlignment (its defaults when negative).
   vtkSetMacro(SymmetryTolerance, double);
   vtkGetMacro(SymmetryTolerance, double);
@@ -89,7 +97,10 @@ public:
   bool GetReflected() const { return this->Reflected; }
   const std::vector<std::string>& GetWarnings() const { return this->Warnings; }
   const int* GetGridDimensions() const VTK_SIZEHINT(3) { return this->GridDimensions; }
-  // (step, wall-clock seconds) of the last update, in pipeline order.
+  // (step, wall-clock seconds) of the last update, in pipeline order:
+  // alignment (split into alignment_canonical_poses, _occupancies,
+  // _candidates and _refinement), canonical_pose, distance_field_a,
+  // distance_field_b, histograms, deviation_maps.
   const std::vector<std::pair<std::string, double>>& GetTimings() const { return this->Timings; }
   // The same as a table (emptied first): columns "step" (strings) and "seconds".
   void GetTimingsTable(vtkTable* table) const;
@@ -117,6 +128,7 @@ private:
   std::string RenderBackend;
   int ZBufferPropagation = 1;
   bool AllowReflection = false;
+  bool ComputeDeviationMaps = true;
   double SymmetryTolerance = -1.0;
   double SweepStep = -1.0;
 

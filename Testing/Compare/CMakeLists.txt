@@ -1,7 +1,7 @@
 shapesim_add_gtest(TestShapeComparison
   SOURCES TestShapeComparison.cxx
   LIBRARIES ShapeSim::Similarity ShapeSim::Sources ShapeSim::Geometry VTK::CommonTransforms
-    VTK::FiltersGeneral
+    VTK::FiltersCore VTK::FiltersGeneral
   LABELS Compare)
 shapesim_add_gtest(TestCompareCommand
   SOURCES TestCompareCommand.cxx

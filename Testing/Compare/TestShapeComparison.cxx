@@ -5,7 +5,10 @@
 #include "vtkShapeSimShapeComparison.h"
 #include "vtkShapeSimShapeSource.h"
 
+#include "vtkDoubleArray.h"
+#include "vtkGenericCell.h"
 #include "vtkImageData.h"
+#include "vtkImplicitPolyDataDistance.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
@@ -244,4 +247,76 @@ TEST(ShapeComparison, OutputsAreInBsFrame)
     }
   }
   EXPECT_NEAR(inside * h * h * h / volume, 1.0, 0.03);
+}
+
+// The deviation maps: exact point-to-surface distances (a brute-force minimum
+// over all of the other surface's triangles), the sign of a well-wound
+// surface's normals; none without ComputeDeviationMaps, and the score the same.
+TEST(ShapeComparison, DeviationMapsAreExactDistancesAndOptional)
+{
+  auto b = Make(Banana(1.2));
+  auto a = Posed(Make(Banana(0.9)), 70.0, 1.3);
+  vtkNew<vtkShapeSimShapeComparison> comparison;
+  comparison->SetMovingData(a);
+  comparison->SetFixedData(b);
+  comparison->SetResolution(32);
+  comparison->Update();
+  ASSERT_EQ(comparison->GetErrorCode(), 0UL);
+  const double nve = comparison->GetNormalizedVolumeError();
+  vtkNew<vtkPolyData> alignedA, mapB;
+  alignedA->DeepCopy(vtkPolyData::SafeDownCast(comparison->GetOutput(0)));
+  mapB->DeepCopy(vtkPolyData::SafeDownCast(comparison->GetOutput(1)));
+  struct Map
+  {
+    vtkPolyData* Points;
+    vtkPolyData* To;
+  };
+  for (const Map& map : { Map{ alignedA, b }, Map{ mapB, alignedA } })
+  {
+    auto* values = vtkDoubleArray::SafeDownCast(map.Points->GetPointData()->GetArray("SignedDistance"));
+    ASSERT_NE(values, nullptr);
+    ASSERT_EQ(values->GetNumberOfTuples(), map.Points->GetNumberOfPoints());
+    vtkNew<vtkImplicitPolyDataDistance> normals; // sign reference
+    normals->SetInput(map.To);
+    vtkNew<vtkGenericCell> cell;
+    double worst = 0.0;
+    int wrongSigns = 0;
+    const vtkIdType step = std::max<vtkIdType>(1, map.Points->GetNumberOfPoints() / 300);
+    for (vtkIdType i = 0; i < map.Points->GetNumberOfPoints(); i += step)
+    {
+      double p[3], closest[3], pcoords[3], weights[3], d2, best = VTK_DOUBLE_MAX;
+      int subId;
+      map.Points->GetPoint(i, p);
+      for (vtkIdType c = 0; c < map.To->GetNumberOfCells(); ++c)
+      {
+        map.To->GetCell(c, cell);
+        cell->EvaluatePosition(p, closest, subId, pcoords, d2, weights);
+        best = std::min(best, d2);
+      }
+      const double truth = std::sqrt(best), value = values->GetValue(i);
+      worst = std::max(worst, std::abs(std::abs(value) - truth) / std::max(truth, 1e-6));
+      if (truth > 1e-6 && (value < 0) != (normals->EvaluateFunction(p) < 0))
+      {
+        ++wrongSigns;
+      }
+    }
+    EXPECT_LT(worst, 1e-9);
+    EXPECT_EQ(wrongSigns, 0);
+  }
+
+  comparison->ComputeDeviationMapsOff();
+  comparison->Update();
+  EXPECT_EQ(comparison->GetNormalizedVolumeError(), nve);
+  for (int port : { 0, 1 })
+  {
+    auto* surface = vtkPolyData::SafeDownCast(comparison->GetOutput(port));
+    ASSERT_NE(surface, nullptr);
+    EXPECT_GT(surface->GetNumberOfPoints(), 0);
+    EXPECT_EQ(surface->GetPointData()->GetArray("SignedDistance"), nullptr);
+  }
+  auto* aligned = vtkPolyData::SafeDownCast(comparison->GetOutput(0));
+  double p[3], q[3];
+  aligned->GetPoint(17, p);
+  alignedA->GetPoint(17, q);
+  EXPECT_EQ(std::vector<double>(p, p + 3), std::vector<double>(q, q + 3));
 }

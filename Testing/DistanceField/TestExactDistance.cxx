@@ -9,6 +9,7 @@
 #include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimSignedDistanceField.h"
 
+#include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
 #include "vtkFlyingEdges3D.h"
 #include "vtkGenericCell.h"
@@ -441,17 +442,20 @@ namespace
 // collinear triangles) placed at `offset`, `scale` times the unit size,
 // against an independent brute-force minimum over all triangles; the grid
 // around the soup, moved by `gridOffset`.
-void ExpectBruteForceOnARandomTriangleSoup(const std::array<double, 3>& offset,
+using P = std::array<double, 3>;
+
+// 300 random triangles around `offset` (size `scale`), some with two equal
+// corners, some collinear; `corners` gets their corners.
+vtkSmartPointer<vtkPolyData> RandomTriangleSoup(const std::array<double, 3>& offset,
   double scale,
-  const std::array<double, 3>& gridOffset)
+  std::vector<std::array<P, 3>>& corners)
 {
   std::mt19937 random(11);
   std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble(); // the brute force uses the same corners
   vtkNew<vtkCellArray> triangles;
-  using P = std::array<double, 3>;
-  std::vector<std::array<P, 3>> corners;
+  corners.clear();
   for (int t = 0; t < 300; ++t)
   {
     std::array<P, 3> c;
@@ -480,64 +484,86 @@ void ExpectBruteForceOnARandomTriangleSoup(const std::array<double, 3>& offset,
       points->InsertNextPoint(c[2].data()) };
     triangles->InsertNextCell(3, ids);
   }
-  vtkNew<vtkPolyData> soup;
+  auto soup = vtkSmartPointer<vtkPolyData>::New();
   soup->SetPoints(points);
   soup->SetPolys(triangles);
+  return soup;
+}
 
-  auto segment = [](const P& p, const P& a, const P& b)
+double SegmentDistance2(const P& p, const P& a, const P& b)
+{
+  double ab[3], ap[3], len2 = 0.0, dot = 0.0;
+  for (int k = 0; k < 3; ++k)
   {
-    double ab[3], ap[3], len2 = 0.0, dot = 0.0;
-    for (int k = 0; k < 3; ++k)
-    {
-      ab[k] = b[k] - a[k];
-      ap[k] = p[k] - a[k];
-      len2 += ab[k] * ab[k];
-      dot += ap[k] * ab[k];
-    }
-    const double t = len2 > 0.0 ? std::clamp(dot / len2, 0.0, 1.0) : 0.0;
-    double d2 = 0.0;
-    for (int k = 0; k < 3; ++k)
-    {
-      d2 += (ap[k] - t * ab[k]) * (ap[k] - t * ab[k]);
-    }
-    return d2;
-  };
-  auto distance = [&](const P& p, const std::array<P, 3>& c)
+    ab[k] = b[k] - a[k];
+    ap[k] = p[k] - a[k];
+    len2 += ab[k] * ab[k];
+    dot += ap[k] * ab[k];
+  }
+  const double t = len2 > 0.0 ? std::clamp(dot / len2, 0.0, 1.0) : 0.0;
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k)
   {
-    double best =
-      std::min({ segment(p, c[0], c[1]), segment(p, c[1], c[2]), segment(p, c[2], c[0]) });
-    double e1[3], e2[3], n[3];
+    d2 += (ap[k] - t * ab[k]) * (ap[k] - t * ab[k]);
+  }
+  return d2;
+}
+
+// Distance from p to the triangle c, computed independently of the BVH's
+// closest-point code (edges, then the projection if it falls inside).
+double TriangleDistance(const P& p, const std::array<P, 3>& c)
+{
+  double best = std::min(
+    { SegmentDistance2(p, c[0], c[1]), SegmentDistance2(p, c[1], c[2]), SegmentDistance2(p, c[2], c[0]) });
+  double e1[3], e2[3], n[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    e1[k] = c[1][k] - c[0][k];
+    e2[k] = c[2][k] - c[0][k];
+  }
+  vtkMath::Cross(e1, e2, n);
+  const double n2 = vtkMath::Dot(n, n);
+  if (n2 > 1e-20)
+  {
+    double q[3], w[3];
     for (int k = 0; k < 3; ++k)
     {
-      e1[k] = c[1][k] - c[0][k];
-      e2[k] = c[2][k] - c[0][k];
+      w[k] = p[k] - c[0][k];
     }
-    vtkMath::Cross(e1, e2, n);
-    const double n2 = vtkMath::Dot(n, n);
-    if (n2 > 1e-20)
+    const double s = vtkMath::Dot(w, n) / n2;
+    for (int k = 0; k < 3; ++k)
     {
-      double q[3], w[3];
-      for (int k = 0; k < 3; ++k)
-      {
-        w[k] = p[k] - c[0][k];
-      }
-      const double s = vtkMath::Dot(w, n) / n2;
-      for (int k = 0; k < 3; ++k)
-      {
-        q[k] = w[k] - s * n[k]; // projection, relative to corner 0
-      }
-      // Barycentric coordinates of the projection.
-      double c1[3], c2[3];
-      vtkMath::Cross(q, e2, c1);
-      vtkMath::Cross(e1, q, c2);
-      const double u = vtkMath::Dot(c1, n) / n2, v = vtkMath::Dot(c2, n) / n2;
-      if (u >= 0.0 && v >= 0.0 && u + v <= 1.0)
-      {
-        best = std::min(best, s * s * n2);
-      }
+      q[k] = w[k] - s * n[k]; // projection, relative to corner 0
     }
-    return std::sqrt(best);
-  };
+    // Barycentric coordinates of the projection.
+    double c1[3], c2[3];
+    vtkMath::Cross(q, e2, c1);
+    vtkMath::Cross(e1, q, c2);
+    const double u = vtkMath::Dot(c1, n) / n2, v = vtkMath::Dot(c2, n) / n2;
+    if (u >= 0.0 && v >= 0.0 && u + v <= 1.0)
+    {
+      best = std::min(best, s * s * n2);
+    }
+  }
+  return std::sqrt(best);
+}
+
+double BruteForceDistance(const P& p, const std::vector<std::array<P, 3>>& corners)
+{
+  double truth = std::numeric_limits<double>::infinity();
+  for (const auto& c : corners)
+  {
+    truth = std::min(truth, TriangleDistance(p, c));
+  }
+  return truth;
+}
+
+void ExpectBruteForceOnARandomTriangleSoup(const std::array<double, 3>& offset,
+  double scale,
+  const std::array<double, 3>& gridOffset)
+{
+  std::vector<std::array<P, 3>> corners;
+  vtkSmartPointer<vtkPolyData> soup = RandomTriangleSoup(offset, scale, corners);
 
   vtkNew<vtkShapeSimExactDistance> exact;
   exact->SetSurface(soup);
@@ -556,11 +582,7 @@ void ExpectBruteForceOnARandomTriangleSoup(const std::array<double, 3>& offset,
       for (int i = 0; i < dims[0]; ++i)
       {
         const P p = { origin[0] + i * h, origin[1] + j * h, origin[2] + k * h };
-        double truth = std::numeric_limits<double>::infinity();
-        for (const auto& c : corners)
-        {
-          truth = std::min(truth, distance(p, c));
-        }
+        const double truth = BruteForceDistance(p, corners);
         const double value = std::abs(values[i + dims[0] * (j + dims[1] * k)]);
         // Stored as float: relative rounding 2^-24 = 6e-8.
         worst = std::max(worst, std::abs(value - truth) / std::max(truth, 1e-3 * scale));
@@ -721,5 +743,90 @@ TEST(ExactDistance, PiecesJoinedAreTheWholeField)
       different += !(joined[i] == whole[i]);
     }
     EXPECT_EQ(different, 0u) << name;
+  }
+}
+
+// ComputeAtPoints (the deviation maps' distances): at random points around a
+// triangle soup, the brute-force minimum over all triangles in double
+// precision; at grid points, bitwise the grid's values and signs.
+TEST(ExactDistance, AtPointsEqualsBruteForceAndTheGrid)
+{
+  std::vector<std::array<P, 3>> corners;
+  vtkSmartPointer<vtkPolyData> soup = RandomTriangleSoup({ 0.0, 0.0, 0.0 }, 1.0, corners);
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> coordinate(-1.6, 1.6);
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  for (int i = 0; i < 3000; ++i)
+  {
+    points->InsertNextPoint(coordinate(random), coordinate(random), coordinate(random));
+  }
+  // And the soup's own corners (distance 0).
+  for (const auto& c : corners)
+  {
+    points->InsertNextPoint(c[0].data());
+  }
+  vtkNew<vtkShapeSimExactDistance> exact;
+  exact->SetSurface(soup);
+  vtkNew<vtkDoubleArray> values;
+  ASSERT_TRUE(exact->ComputeAtPoints(points, values));
+  ASSERT_EQ(values->GetNumberOfTuples(), points->GetNumberOfPoints());
+  double worst = 0.0;
+  for (vtkIdType i = 0; i < points->GetNumberOfPoints(); ++i)
+  {
+    P p;
+    points->GetPoint(i, p.data());
+    const double truth = BruteForceDistance(p, corners);
+    worst = std::max(worst, std::abs(std::abs(values->GetValue(i)) - truth) / std::max(truth, 1e-3));
+  }
+  EXPECT_LT(worst, 1e-12) << "largest relative difference " << worst;
+
+  std::vector<std::pair<std::string, vtkSmartPointer<vtkPolyData>>> surfaces = {
+    { "soup", soup }, { "torus", MakeTorus(96, 48).Surface }, { "box", MakeBox().Surface }
+  };
+  if (vtkSmartPointer<vtkPolyData> femur = ReadBone("MC22/femur_r.ply"))
+  {
+    surfaces.emplace_back("femur", femur);
+  }
+  for (const auto& [name, surface] : surfaces)
+  {
+    for (const bool closed : { false, true })
+    {
+      if (closed && name == "soup")
+      {
+        continue;
+      }
+      int dims[3];
+      double origin[3];
+      const double h = GridAround(surface, 23.3, 7, 3.1, dims, origin);
+      std::vector<float> grid(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+      exact->SetSurface(surface);
+      exact->SetSurfaceClosed(closed);
+      ASSERT_TRUE(exact->Compute(dims, origin, h, grid.data()));
+      vtkNew<vtkPoints> gridPoints;
+      gridPoints->SetDataTypeToDouble();
+      for (int k = 0; k < dims[2]; ++k)
+      {
+        for (int j = 0; j < dims[1]; ++j)
+        {
+          for (int i = 0; i < dims[0]; ++i)
+          {
+            gridPoints->InsertNextPoint(origin[0] + i * h, origin[1] + j * h, origin[2] + k * h);
+          }
+        }
+      }
+      ASSERT_TRUE(exact->ComputeAtPoints(gridPoints, values));
+      size_t different = 0, inside = 0;
+      for (size_t i = 0; i < grid.size(); ++i)
+      {
+        different += static_cast<float>(values->GetValue(i)) != grid[i];
+        inside += grid[i] < 0;
+      }
+      EXPECT_EQ(different, 0u) << name << (closed ? " closed" : "");
+      if (name != "soup")
+      {
+        EXPECT_GT(inside, grid.size() / 100) << name;
+      }
+    }
   }
 }
