@@ -3,11 +3,11 @@
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimWindingNumber.h"
 
 #include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
-#include "vtkImageStencilData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
@@ -16,7 +16,6 @@
 #include "vtkObjectFactory.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
-#include "vtkPolyDataToImageStencil.h"
 #include "vtkReverseSense.h"
 #include "vtkSMPTools.h"
 #include "vtkTable.h"
@@ -134,29 +133,33 @@ BitGrid Voxelise(vtkPolyData* mesh, const Grid& grid, bool windingNumber, double
     }
     return bits;
   }
-  vtkNew<vtkPolyDataToImageStencil> stencilizer;
-  stencilizer->SetInputData(mesh);
+  // Inside/outside exactly as the exact distance field decides it (parity of
+  // the grid lines' crossings, counted watertight), votes only: a line
+  // through a hole brings in the other two directions.
+  vtkNew<vtkShapeSimExactDistance> parity;
+  parity->SetSurface(mesh);
+  parity->SurfaceClosedOn();
+  const int dims[3] = { bits.Nx, bits.Ny, bits.Nz };
   double origin[3];
   for (int d = 0; d < 3; ++d)
   {
     origin[d] = (0.5 - grid.Half[d]) * grid.Spacing;
   }
-  stencilizer->SetOutputOrigin(origin);
-  stencilizer->SetOutputSpacing(grid.Spacing, grid.Spacing, grid.Spacing);
-  stencilizer->SetOutputWholeExtent(0, bits.Nx - 1, 0, bits.Ny - 1, 0, bits.Nz - 1);
-  stencilizer->Update();
-  vtkImageStencilData* stencil = stencilizer->GetOutput();
+  std::vector<unsigned char> inside(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+  if (!parity->ComputeOccupancy(dims, origin, grid.Spacing, inside.data()))
+  {
+    return bits; // no triangles: empty
+  }
+  size_t index = 0;
   for (int k = 0; k < bits.Nz; ++k)
   {
     for (int j = 0; j < bits.Ny; ++j)
     {
-      int iter = 0;
-      int r1, r2;
-      while (stencil->GetNextExtent(r1, r2, 0, bits.Nx - 1, j, k, iter))
+      for (int i = 0; i < bits.Nx; ++i, ++index)
       {
-        if (r1 <= r2)
+        if (inside[index])
         {
-          bits.SetRange(j, k, std::max(r1, 0), std::min(r2, bits.Nx - 1));
+          bits.Set(i, j, k);
         }
       }
     }

@@ -30,8 +30,12 @@
 // canonical mesh of A exactly rather than resampling A's occupancy: resampling
 // a binary grid at an arbitrary angle misplaces a layer of boundary voxels,
 // an error of the same size as the dV differences being compared and biased
-// towards axis-aligned angles. Occupancies are bit sets; dV is an XOR
-// popcount times the voxel volume (a fraction of the unit volume).
+// towards axis-aligned angles. A voxel is inside where the exact distance
+// field would call its centre inside (vtkShapeSimExactDistance::
+// ComputeOccupancy: parity of the grid line's crossings, counted watertight;
+// the winding number for flagged surfaces), which costs a few milliseconds a
+// rotation. Occupancies are bit sets; dV is an XOR popcount times the voxel
+// volume (a fraction of the unit volume).
 //
 // Ambiguity (the best two candidates at least 30 degrees apart within
 // AmbiguityTolerance, or the spherical case) is reported through GetWarnings()
