@@ -4,6 +4,35 @@ vtk_module_find_package(PRIVATE
   PACKAGE Eigen3
   VERSION 3.3)
 
+# FAISS (Debian's libfaiss-dev: a static libfaiss.a with a CMake package that
+# needs OpenMP::OpenMP_CXX defined first) is optional: SHAPESIM_ENABLE_FAISS
+# defaults to ON when it is found; without it the module has the embedding but
+# no embedding index. hnswlib (libhnswlib-dev, header-only) would be the
+# alternative ANN library.
+find_package(OpenMP QUIET COMPONENTS CXX)
+set(_shapesim_faiss_found OFF)
+if (OpenMP_CXX_FOUND)
+  find_package(faiss CONFIG QUIET)
+  if (TARGET faiss)
+    set(_shapesim_faiss_found ON)
+  endif ()
+endif ()
+option(SHAPESIM_ENABLE_FAISS
+  "Build the embedding index on FAISS (Debian: libfaiss-dev)" ${_shapesim_faiss_found})
+if (SHAPESIM_ENABLE_FAISS AND NOT _shapesim_faiss_found)
+  message(FATAL_ERROR "SHAPESIM_ENABLE_FAISS is ON but FAISS (or OpenMP) was not found "
+    "(Debian: apt-get install libfaiss-dev), or configure with -DSHAPESIM_ENABLE_FAISS=OFF")
+endif ()
+unset(_shapesim_faiss_found)
+if (SHAPESIM_ENABLE_FAISS)
+  message(STATUS "ShapeSim::Collections: embedding index on FAISS")
+  set(_shapesim_faiss_classes vtkShapeSimEmbeddingIndex)
+else ()
+  message(STATUS "ShapeSim::Collections: no embedding index (SHAPESIM_ENABLE_FAISS is OFF)")
+  set(_shapesim_faiss_classes)
+endif ()
+set_property(GLOBAL PROPERTY SHAPESIM_HAVE_FAISS ${SHAPESIM_ENABLE_FAISS})
+
 vtk_module_add_module(ShapeSim::Collections
   CLASSES
     vtkShapeSimShapeDescriptor
@@ -19,6 +48,8 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimShapeGrouping
     vtkShapeSimCollectionValidator
     vtkShapeSimCollectionDescriber
+    vtkShapeSimShapeEmbedding
+    ${_shapesim_faiss_classes}
   # C++ views of the index rows and scan for the module and its tests only
   # (not wrapped, not installed).
   PRIVATE_HEADERS
@@ -26,3 +57,7 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimIndexScanHits.h)
 # SQLite and Eigen stay out of the public headers.
 vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen)
+if (SHAPESIM_ENABLE_FAISS)
+  # FAISS stays out of the public headers too.
+  vtk_module_link(ShapeSim::Collections PRIVATE faiss)
+endif ()

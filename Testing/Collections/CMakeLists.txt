@@ -25,3 +25,11 @@ shapesim_add_gtest(TestCollectionAlgorithms
   SOURCES TestCollectionAlgorithms.cxx
   LIBRARIES ShapeSim::Collections ShapeSim::Sources
   LABELS Collections)
+get_property(_shapesim_have_faiss GLOBAL PROPERTY SHAPESIM_HAVE_FAISS)
+if (_shapesim_have_faiss)
+  shapesim_add_gtest(TestEmbedding
+    SOURCES TestEmbedding.cxx
+    LIBRARIES ShapeSim::Collections ShapeSim::Sources
+    LABELS Collections)
+endif ()
+unset(_shapesim_have_faiss)

@@ -1,0 +1,693 @@
+// The embedding pre-filter of collection search, measured (issue 13):
+//
+//  generate --count N --resolution R --seed S -o DB
+//      a collection of N shapes of the `generate` families (box, ellipsoid,
+//      torus, capsule, banana, apple) with random proportions and a random
+//      pose, described at lattice resolution R into a ShapeSim index DB.
+//  recall --index DB [--queries Q] [--variants V;V;...] [--json FILE]
+//      for Q queries of DB (all when Q is 0: leave-one-out), the exhaustive
+//      top 10 by the exact matcher score (vtkShapeSimDescriptorMatcher, the
+//      defaults of `search`), with and without reflections; then for each
+//      embedding variant "gx,gy,gz,cell,channels" the fraction of queries
+//      whose exhaustive top 10 is inside the embedding's top K (K = 10, 20,
+//      50, 100, 200), searched with the query's poses (vtkShapeSimShapeEmbedding
+//      QueryPoses) in an exact flat vtkShapeSimEmbeddingIndex.
+//  ann --index DB [--index DB2] --sizes 1000,...,1000000 [--json FILE]
+//      query time and memory of vtkShapeSimEmbeddingIndex against its size,
+//      flat and IVF, on the embeddings of the given indexes plus random
+//      perturbations of them (each copy: every component + N(0, sigma), sigma
+//      = PerturbationSigma x the component's standard deviation over the real
+//      embeddings, clamped to [0, 1]); the IVF's recall of the flat top K.
+// Prints the machine's load with the figures: the machine is shared.
+#include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimEmbeddingIndex.h"
+#include "vtkShapeSimShapeDescriptor.h"
+#include "vtkShapeSimShapeEmbedding.h"
+#include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeSource.h"
+
+#include "vtkDataArray.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkImageData.h"
+#include "vtkIntArray.h"
+#include "vtkMultiBlockDataSet.h"
+#include "vtkNew.h"
+#include "vtkPolyData.h"
+#include "vtkSMPTools.h"
+#include "vtkTable.h"
+#include "vtkTransform.h"
+#include "vtkTransformPolyDataFilter.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using Clock = std::chrono::steady_clock;
+
+namespace
+{
+constexpr int TopN = 10;
+const std::vector<int> ShortlistSizes{ 10, 20, 50, 100, 200 };
+constexpr double PerturbationSigma = 0.25;
+
+double Seconds(Clock::time_point since)
+{
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+std::string Load()
+{
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+double PeakRssMegabytes()
+{
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+  {
+    if (line.rfind("VmHWM:", 0) == 0)
+    {
+      return std::stod(line.substr(6)) / 1024.0;
+    }
+  }
+  return 0.0;
+}
+
+std::vector<std::string> Split(const std::string& text, char separator)
+{
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  for (std::string part; std::getline(in, part, separator);)
+  {
+    if (!part.empty())
+    {
+      parts.push_back(part);
+    }
+  }
+  return parts;
+}
+
+struct Options
+{
+  std::string Mode;
+  std::vector<std::string> Indexes;
+  std::string Output;
+  std::string Json;
+  int Count = 1000;
+  int Resolution = 16;
+  unsigned long long Seed = 1;
+  int Queries = 0;
+  std::string Variants = "10,6,6,0.5,1";
+  std::vector<long long> Sizes{ 1000, 10000, 100000, 1000000 };
+};
+
+Options Parse(int argc, char* argv[])
+{
+  Options options;
+  if (argc < 2)
+  {
+    std::cerr << "usage: BenchmarkEmbedding generate|recall|ann [options] (see the source)\n";
+    std::exit(2);
+  }
+  options.Mode = argv[1];
+  for (int i = 2; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string
+    {
+      if (i + 1 >= argc)
+      {
+        std::cerr << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--index")
+      options.Indexes.push_back(next());
+    else if (a == "-o")
+      options.Output = next();
+    else if (a == "--json")
+      options.Json = next();
+    else if (a == "--count")
+      options.Count = std::stoi(next());
+    else if (a == "--resolution")
+      options.Resolution = std::stoi(next());
+    else if (a == "--seed")
+      options.Seed = std::stoull(next());
+    else if (a == "--queries")
+      options.Queries = std::stoi(next());
+    else if (a == "--variants")
+      options.Variants = next();
+    else if (a == "--sizes")
+    {
+      options.Sizes.clear();
+      for (const auto& s : Split(next(), ','))
+        options.Sizes.push_back(std::stoll(s));
+    }
+    else
+    {
+      std::cerr << "unknown option " << a << "\n";
+      std::exit(2);
+    }
+  }
+  return options;
+}
+
+// --- generate -------------------------------------------------------------
+
+vtkSmartPointer<vtkPolyData> RandomShape(std::mt19937_64& random, std::string& name)
+{
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto in = [&](double lo, double hi) { return lo + (hi - lo) * unit(random); };
+  static const char* families[] = { "box", "ellipsoid", "torus", "capsule", "banana", "apple" };
+  const int family = static_cast<int>(random() % 6);
+  vtkNew<vtkShapeSimShapeSource> source;
+  source->SetShapeByName(families[family]);
+  source->SetResolution(32);
+  switch (family)
+  {
+    case 0:
+      source->SetSize(in(0.4, 2.0), in(0.4, 2.0), in(0.4, 2.0));
+      break;
+    case 1:
+      source->SetSize(in(0.3, 1.5), in(0.3, 1.5), in(0.3, 1.5));
+      break;
+    case 2:
+      source->SetLength(1.0);
+      source->SetRadius(in(0.15, 0.6));
+      break;
+    case 3:
+      source->SetRadius(in(0.2, 0.6));
+      source->SetLength(in(0.0, 3.0));
+      break;
+    case 4:
+      source->SetRadius(in(0.2, 0.5));
+      source->SetLength(in(1.0, 3.0));
+      source->SetBendAngle(in(0.2, 2.5));
+      source->SetTaper(in(0.0, 0.7));
+      break;
+    default:
+      source->SetRadius(1.0);
+      source->SetDimpleDepth(in(0.0, 0.45));
+      break;
+  }
+  // A uniformly random rotation (normalised Gaussian quaternion), a shift
+  // and a scale: the descriptor's canonical pose must undo them.
+  std::normal_distribution<double> gaussian;
+  double q[4], norm = 0.0;
+  for (double& c : q)
+  {
+    c = gaussian(random);
+    norm += c * c;
+  }
+  norm = std::sqrt(norm);
+  vtkNew<vtkTransform> pose;
+  pose->PostMultiply();
+  pose->Scale(in(0.5, 2.0), 1.0, 1.0);
+  const double scale = pose->GetMatrix()->GetElement(0, 0);
+  pose->Identity();
+  pose->Scale(scale, scale, scale);
+  pose->RotateWXYZ(2.0 * std::acos(std::min(1.0, std::abs(q[0]) / norm)) * 180.0 / M_PI,
+    q[1], q[2], q[3]);
+  pose->Translate(in(-10, 10), in(-10, 10), in(-10, 10));
+  vtkNew<vtkTransformPolyDataFilter> moved;
+  moved->SetInputConnection(source->GetOutputPort());
+  moved->SetTransform(pose);
+  moved->Update();
+  name = families[family];
+  return moved->GetOutput();
+}
+
+int Generate(const Options& options)
+{
+  std::mt19937_64 random(options.Seed);
+  vtkNew<vtkShapeSimShapeIndex> index;
+  if (!index->Create(options.Output, options.Resolution, 200) || !index->Begin())
+  {
+    std::cerr << index->GetErrorMessage() << "\n";
+    return 1;
+  }
+  vtkNew<vtkShapeSimShapeDescriptor> describe;
+  describe->SetResolution(options.Resolution);
+  const auto start = Clock::now();
+  std::cout << "load before: " << Load() << "\n";
+  for (int i = 0; i < options.Count; ++i)
+  {
+    std::string family;
+    auto shape = RandomShape(random, family);
+    describe->SetInputData(shape);
+    describe->Update();
+    std::ostringstream name;
+    name << "generated/" << std::setw(6) << std::setfill('0') << i << "-" << family;
+    if (describe->GetErrorCode() ||
+        !index->PutDescriptor(name.str().c_str(), name.str().c_str(),
+          ("seed-" + std::to_string(options.Seed) + "-" + std::to_string(i)).c_str(),
+          describe->GetOutput()))
+    {
+      std::cerr << "cannot describe " << name.str() << ": " << index->GetErrorMessage() << "\n";
+      return 1;
+    }
+    if ((i + 1) % 100 == 0)
+    {
+      std::cout << (i + 1) << " shapes, " << Seconds(start) << " s, load " << Load() << "\n";
+    }
+  }
+  if (!index->Commit())
+  {
+    std::cerr << index->GetErrorMessage() << "\n";
+    return 1;
+  }
+  std::cout << "generated " << options.Count << " shapes at resolution " << options.Resolution
+            << " in " << Seconds(start) << " s (" << Seconds(start) / options.Count
+            << " s per shape), load after: " << Load() << "\n";
+  return 0;
+}
+
+// --- shared: descriptors and embeddings -----------------------------------
+
+struct Collection
+{
+  std::vector<std::string> Paths;
+  std::vector<vtkSmartPointer<vtkImageData>> Descriptors;
+};
+
+bool ReadCollection(const std::string& path, Collection& collection)
+{
+  vtkNew<vtkShapeSimShapeIndex> index;
+  vtkNew<vtkTable> entries;
+  vtkNew<vtkMultiBlockDataSet> descriptors;
+  if (!index->Open(path, false) || !index->ReadEntries(entries, descriptors))
+  {
+    std::cerr << path << ": " << index->GetErrorMessage() << "\n";
+    return false;
+  }
+  for (unsigned int b = 0; b < descriptors->GetNumberOfBlocks(); ++b)
+  {
+    collection.Descriptors.emplace_back(vtkImageData::SafeDownCast(descriptors->GetBlock(b)));
+    collection.Paths.push_back(entries->GetValueByName(b, "path").ToString());
+  }
+  return true;
+}
+
+struct Variant
+{
+  int Grid[3] = { 10, 6, 6 };
+  double Cell = 0.5;
+  int Channels = 1;
+  std::string Name() const
+  {
+    std::ostringstream out;
+    out << Grid[0] << "x" << Grid[1] << "x" << Grid[2] << " cell " << Cell << " channels "
+        << Channels;
+    return out.str();
+  }
+};
+
+Variant ParseVariant(const std::string& text)
+{
+  const auto parts = Split(text, ',');
+  if (parts.size() != 5)
+  {
+    std::cerr << "a variant is gx,gy,gz,cell,channels: " << text << "\n";
+    std::exit(2);
+  }
+  Variant v;
+  for (int a = 0; a < 3; ++a)
+    v.Grid[a] = std::stoi(parts[a]);
+  v.Cell = std::stod(parts[3]);
+  v.Channels = std::stoi(parts[4]);
+  return v;
+}
+
+// Row 0 (the stored embedding) or every pose row of one descriptor.
+vtkSmartPointer<vtkFloatArray> Embed(
+  vtkImageData* descriptor, const Variant& v, bool queryPoses, bool allowReflection)
+{
+  vtkNew<vtkShapeSimShapeEmbedding> embedding;
+  embedding->SetGridSize(v.Grid[0], v.Grid[1], v.Grid[2]);
+  embedding->SetCellSize(v.Cell);
+  embedding->SetChannels(v.Channels);
+  embedding->SetQueryPoses(queryPoses);
+  embedding->SetAllowReflection(allowReflection);
+  embedding->SetInputData(descriptor);
+  embedding->Update();
+  auto* table = embedding->GetOutput();
+  auto* rows = vtkFloatArray::SafeDownCast(table->GetColumnByName("embedding"));
+  if (embedding->GetErrorCode() || !rows)
+  {
+    std::cerr << "embedding failed\n";
+    std::exit(1);
+  }
+  return rows;
+}
+
+// --- recall ---------------------------------------------------------------
+
+int Recall(const Options& options)
+{
+  Collection collection;
+  for (const auto& path : options.Indexes)
+  {
+    if (!ReadCollection(path, collection))
+      return 1;
+  }
+  const int n = static_cast<int>(collection.Descriptors.size());
+  std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes(n);
+  for (int i = 0; i < n; ++i)
+  {
+    std::string error;
+    shapes[i] = vtkShapeSimDescriptorMatcher::Prepare(collection.Descriptors[i], &error);
+    if (!shapes[i])
+    {
+      std::cerr << collection.Paths[i] << ": " << error << "\n";
+      return 1;
+    }
+  }
+  std::vector<int> queries(n);
+  std::iota(queries.begin(), queries.end(), 0);
+  if (options.Queries > 0 && options.Queries < n)
+  {
+    std::mt19937_64 random(options.Seed);
+    std::shuffle(queries.begin(), queries.end(), random);
+    queries.resize(options.Queries);
+    std::sort(queries.begin(), queries.end());
+  }
+  const int nq = static_cast<int>(queries.size());
+  nlohmann::json report;
+  report["entries"] = n;
+  report["queries"] = nq;
+  report["load_before"] = Load();
+  std::cout << n << " entries, " << nq << " queries (leave-one-out), load " << Load() << "\n";
+
+  // Exhaustive exact top 10 per query and reflection setting.
+  std::vector<std::vector<int>> truth[2];
+  for (int reflect = 0; reflect < 2; ++reflect)
+  {
+    vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+    matcher->SetAllowReflection(reflect == 1);
+    std::vector<double> scores(static_cast<size_t>(nq) * n);
+    const auto start = Clock::now();
+    vtkSMPTools::For(0, static_cast<vtkIdType>(nq) * n,
+      [&](vtkIdType begin, vtkIdType end)
+      {
+        for (vtkIdType p = begin; p < end; ++p)
+        {
+          const int q = queries[p / n];
+          const int e = static_cast<int>(p % n);
+          scores[p] = q == e ? 1e300 : matcher->Compare(*shapes[q], *shapes[e]).NVE;
+        }
+      });
+    const double seconds = Seconds(start);
+    std::cout << "exhaustive scores, reflection " << (reflect ? "allowed" : "not allowed") << ": "
+              << seconds << " s wall for " << static_cast<double>(nq) * n << " pairs ("
+              << 1e3 * seconds / (static_cast<double>(nq) * n) << " ms per pair, 2 threads), load "
+              << Load() << "\n";
+    report[reflect ? "exact_mirrors" : "exact_proper"] = { { "seconds", seconds },
+      { "pairs", static_cast<double>(nq) * n } };
+    truth[reflect].resize(nq);
+    for (int qi = 0; qi < nq; ++qi)
+    {
+      std::vector<int> order(n);
+      std::iota(order.begin(), order.end(), 0);
+      const double* row = scores.data() + static_cast<size_t>(qi) * n;
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return row[a] < row[b]; });
+      order.resize(std::min(TopN, n - 1));
+      truth[reflect][qi] = order;
+    }
+  }
+
+  for (const auto& text : Split(options.Variants, ';'))
+  {
+    const Variant v = ParseVariant(text);
+    // Stored embeddings: row 0 of every entry.
+    const auto start = Clock::now();
+    std::vector<vtkSmartPointer<vtkFloatArray>> stored(n);
+    for (int i = 0; i < n; ++i)
+      stored[i] = Embed(collection.Descriptors[i], v, false, false);
+    const double embedSeconds = Seconds(start) / n;
+    const int d = stored[0]->GetNumberOfComponents();
+    vtkNew<vtkShapeSimEmbeddingIndex> ann;
+    ann->Initialize(d);
+    vtkNew<vtkFloatArray> all;
+    all->SetNumberOfComponents(d);
+    all->SetNumberOfTuples(n);
+    vtkNew<vtkIdTypeArray> ids;
+    ids->SetNumberOfTuples(n);
+    for (int i = 0; i < n; ++i)
+    {
+      all->SetTuple(i, stored[i]->GetTuple(0));
+      ids->SetValue(i, i);
+    }
+    if (!ann->AddVectors(ids, all))
+      return 1;
+    nlohmann::json variantReport;
+    variantReport["variant"] = v.Name();
+    variantReport["dimension"] = d;
+    variantReport["embed_seconds_per_shape"] = embedSeconds;
+    std::cout << "variant " << v.Name() << ": dimension " << d << ", " << embedSeconds * 1e3
+              << " ms per stored embedding\n";
+    for (int reflect = 0; reflect < 2; ++reflect)
+    {
+      std::vector<int> containedAt(ShortlistSizes.size(), 0), top1At(ShortlistSizes.size(), 0);
+      double poses = 0.0, searchSeconds = 0.0, queryEmbedSeconds = 0.0;
+      std::vector<int> worstRank(nq, 0);
+      for (int qi = 0; qi < nq; ++qi)
+      {
+        const int q = queries[qi];
+        auto t0 = Clock::now();
+        auto rows = Embed(collection.Descriptors[q], v, true, reflect == 1);
+        queryEmbedSeconds += Seconds(t0);
+        poses += rows->GetNumberOfTuples();
+        vtkNew<vtkIdTypeArray> found;
+        vtkNew<vtkFloatArray> distances;
+        t0 = Clock::now();
+        ann->Search(rows, ShortlistSizes.back() + 1, found, distances);
+        searchSeconds += Seconds(t0);
+        // The rank of every entry in the shortlist, the query itself left out.
+        std::vector<int> rank(n, 1 << 30);
+        int r = 0;
+        for (vtkIdType j = 0; j < found->GetNumberOfTuples(); ++j)
+        {
+          if (found->GetValue(j) != q)
+            rank[found->GetValue(j)] = r++;
+        }
+        int worst = 0;
+        for (int e : truth[reflect][qi])
+          worst = std::max(worst, rank[e]);
+        worstRank[qi] = worst;
+        for (size_t k = 0; k < ShortlistSizes.size(); ++k)
+        {
+          const int K = std::min(ShortlistSizes[k], n - 1);
+          containedAt[k] += worst < K;
+          top1At[k] += rank[truth[reflect][qi][0]] < K;
+        }
+      }
+      nlohmann::json recall;
+      std::cout << "  reflection " << (reflect ? "allowed" : "not allowed") << ", "
+                << poses / nq << " query poses: top-" << TopN << " inside top-K:";
+      for (size_t k = 0; k < ShortlistSizes.size(); ++k)
+      {
+        const double fraction = static_cast<double>(containedAt[k]) / nq;
+        recall[std::to_string(ShortlistSizes[k])] = fraction;
+        std::cout << " K=" << ShortlistSizes[k] << " " << std::fixed << std::setprecision(3)
+                  << fraction << std::defaultfloat;
+      }
+      std::sort(worstRank.begin(), worstRank.end());
+      const int p99 = worstRank[std::min<int>(nq - 1, static_cast<int>(std::ceil(0.99 * nq)) - 1)];
+      std::cout << "; K needed for 99 %: " << p99 + 1 << ", for all: " << worstRank.back() + 1
+                << "; top-1 inside top-10: " << static_cast<double>(top1At[0]) / nq
+                << "; query embedding " << 1e3 * queryEmbedSeconds / nq << " ms, search "
+                << 1e3 * searchSeconds / nq << " ms\n";
+      variantReport[reflect ? "mirrors" : "proper"] = { { "contained", recall },
+        { "k_for_99_percent", p99 + 1 }, { "k_for_all", worstRank.back() + 1 },
+        { "query_poses", poses / nq }, { "query_embed_ms", 1e3 * queryEmbedSeconds / nq },
+        { "search_ms", 1e3 * searchSeconds / nq } };
+    }
+    report["variants"].push_back(variantReport);
+  }
+  report["load_after"] = Load();
+  if (!options.Json.empty())
+    std::ofstream(options.Json) << report.dump(2) << "\n";
+  return 0;
+}
+
+// --- ann ------------------------------------------------------------------
+
+int Ann(const Options& options)
+{
+  Collection collection;
+  for (const auto& path : options.Indexes)
+  {
+    if (!ReadCollection(path, collection))
+      return 1;
+  }
+  const Variant v = ParseVariant(Split(options.Variants, ';').front());
+  const int n0 = static_cast<int>(collection.Descriptors.size());
+  std::vector<float> real;
+  int d = 0;
+  std::vector<vtkSmartPointer<vtkFloatArray>> queryPoses[2];
+  for (int i = 0; i < n0; ++i)
+  {
+    auto row = Embed(collection.Descriptors[i], v, false, false);
+    d = row->GetNumberOfComponents();
+    real.insert(real.end(), row->GetPointer(0), row->GetPointer(0) + d);
+  }
+  std::mt19937_64 random(options.Seed);
+  std::vector<int> queryEntries(std::min(n0, 200));
+  for (int& q : queryEntries)
+    q = static_cast<int>(random() % n0);
+  for (int q : queryEntries)
+    for (int reflect = 0; reflect < 2; ++reflect)
+      queryPoses[reflect].push_back(Embed(collection.Descriptors[q], v, true, reflect == 1));
+  collection = Collection(); // the descriptors are not needed any more
+
+  // Per-component spread of the real embeddings: the perturbations' scale.
+  std::vector<double> mean(d, 0.0), spread(d, 0.0);
+  for (int i = 0; i < n0; ++i)
+    for (int c = 0; c < d; ++c)
+      mean[c] += real[static_cast<size_t>(i) * d + c] / n0;
+  for (int i = 0; i < n0; ++i)
+    for (int c = 0; c < d; ++c)
+      spread[c] += std::pow(real[static_cast<size_t>(i) * d + c] - mean[c], 2) / n0;
+  for (double& s : spread)
+    s = std::sqrt(s);
+  auto vectorAt = [&](long long i, std::mt19937_64& generator, float* out)
+  {
+    const float* base = real.data() + static_cast<size_t>(i % n0) * d;
+    std::normal_distribution<double> gaussian;
+    for (int c = 0; c < d; ++c)
+    {
+      const double value = i < n0 ? base[c] : base[c] + PerturbationSigma * spread[c] * gaussian(generator);
+      out[c] = static_cast<float>(std::clamp(value, 0.0, 1.0));
+    }
+  };
+
+  nlohmann::json report;
+  report["dimension"] = d;
+  report["real_embeddings"] = n0;
+  report["perturbation_sigma_of_spread"] = PerturbationSigma;
+  std::cout << n0 << " real embeddings of dimension " << d << " (" << v.Name()
+            << "), perturbed copies with sigma " << PerturbationSigma
+            << " x each component's spread; load " << Load() << "\n";
+  const int searchK = 200;
+  // Adds `size` vectors in batches of 100000 (as incremental adds would
+  // come); an IVF is trained on the first batch.
+  auto build = [&](vtkShapeSimEmbeddingIndex* index, long long size)
+  {
+    std::mt19937_64 generator(options.Seed + 7);
+    const long long batch = 100000;
+    for (long long first = 0; first < size; first += batch)
+    {
+      const long long count = std::min(batch, size - first);
+      vtkNew<vtkFloatArray> vectors;
+      vectors->SetNumberOfComponents(d);
+      vectors->SetNumberOfTuples(count);
+      vtkNew<vtkIdTypeArray> ids;
+      ids->SetNumberOfTuples(count);
+      for (long long j = 0; j < count; ++j)
+      {
+        vectorAt(first + j, generator, vectors->GetPointer(0) + j * d);
+        ids->SetValue(j, first + j);
+      }
+      if (!index->AddVectors(ids, vectors))
+        std::exit(1);
+    }
+  };
+  for (const long long size : options.Sizes)
+  {
+    vtkNew<vtkShapeSimEmbeddingIndex> flat;
+    vtkNew<vtkShapeSimEmbeddingIndex> ivf;
+    for (const bool approximate : { false, true })
+    {
+      if (approximate && size < 20000)
+        continue; // too few vectors to train the lists
+      vtkShapeSimEmbeddingIndex* index = approximate ? ivf.Get() : flat.Get();
+      index->Initialize(d);
+      index->SetFlatLimit(approximate ? 1 : size + 1);
+      const auto buildStart = Clock::now();
+      build(index, size);
+      const double buildSeconds = Seconds(buildStart);
+      nlohmann::json row;
+      row["size"] = size;
+      row["kind"] = index->GetIndexKind();
+      row["build_seconds"] = buildSeconds;
+      row["memory_mb"] = index->GetMemoryBytes() / 1e6;
+      std::cout << "size " << size << " " << index->GetIndexKind() << ": built in " << buildSeconds
+                << " s, " << index->GetMemoryBytes() / 1e6 << " MB";
+      for (int reflect = 0; reflect < 2; ++reflect)
+      {
+        vtkNew<vtkIdTypeArray> found;
+        vtkNew<vtkFloatArray> distances;
+        double poses = 0.0;
+        const auto start = Clock::now();
+        for (auto& rows : queryPoses[reflect])
+        {
+          index->Search(rows, searchK, found, distances);
+          poses += rows->GetNumberOfTuples();
+        }
+        const double ms = 1e3 * Seconds(start) / queryPoses[reflect].size();
+        row[reflect ? "query_ms_mirrors" : "query_ms_proper"] = ms;
+        std::cout << "; query (k " << searchK << ", " << poses / queryPoses[reflect].size()
+                  << " poses) " << ms << " ms";
+      }
+      if (approximate)
+      {
+        // The IVF's recall of the flat top K, proper poses.
+        double recalled = 0.0;
+        for (auto& rows : queryPoses[0])
+        {
+          vtkNew<vtkIdTypeArray> a, b;
+          vtkNew<vtkFloatArray> da, db;
+          flat->Search(rows, searchK, a, da);
+          ivf->Search(rows, searchK, b, db);
+          std::vector<vtkIdType> x(a->GetPointer(0), a->GetPointer(0) + a->GetNumberOfTuples());
+          std::vector<vtkIdType> y(b->GetPointer(0), b->GetPointer(0) + b->GetNumberOfTuples());
+          std::sort(x.begin(), x.end());
+          std::sort(y.begin(), y.end());
+          std::vector<vtkIdType> both;
+          std::set_intersection(x.begin(), x.end(), y.begin(), y.end(), std::back_inserter(both));
+          recalled += static_cast<double>(both.size()) / std::max<size_t>(1, x.size());
+        }
+        row["recall_of_flat_top_k"] = recalled / queryPoses[0].size();
+        std::cout << "; recall of the flat top " << searchK << ": "
+                  << recalled / queryPoses[0].size();
+      }
+      row["peak_rss_mb"] = PeakRssMegabytes();
+      row["load"] = Load();
+      std::cout << "; peak RSS " << PeakRssMegabytes() << " MB; load " << Load() << std::endl;
+      report["sizes"].push_back(row);
+    }
+  }
+  if (!options.Json.empty())
+    std::ofstream(options.Json) << report.dump(2) << "\n";
+  return 0;
+}
+}
+
+int main(int argc, char* argv[])
+{
+  const Options options = Parse(argc, argv);
+  if (options.Mode == "generate" && !options.Output.empty())
+    return Generate(options);
+  if (options.Mode == "recall" && !options.Indexes.empty())
+    return Recall(options);
+  if (options.Mode == "ann" && !options.Indexes.empty())
+    return Ann(options);
+  std::cerr << "usage: BenchmarkEmbedding generate -o DB | recall --index DB | ann --index DB\n";
+  return 2;
+}
