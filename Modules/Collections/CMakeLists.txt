@@ -59,5 +59,5 @@ vtk_module_add_module(ShapeSim::Collections
 vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen)
 if (SHAPESIM_ENABLE_FAISS)
   # FAISS stays out of the public headers too.
-  vtk_module_link(ShapeSim::Collections PRIVATE faiss)
+  vtk_module_link(ShapeSim::Collections PRIVATE faiss OpenMP::OpenMP_CXX)
 endif ()

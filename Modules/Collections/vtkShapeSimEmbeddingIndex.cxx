@@ -13,9 +13,11 @@
 #include <faiss/impl/IDSelector.h>
 #include <faiss/impl/io.h>
 #include <faiss/index_io.h>
+#include <faiss/utils/distances.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <sstream>
 #include <unordered_map>
@@ -23,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include <omp.h>
 #include <unistd.h>
 
 vtkStandardNewMacro(vtkShapeSimEmbeddingIndex);
@@ -30,6 +33,15 @@ vtkStandardNewMacro(vtkShapeSimEmbeddingIndex);
 namespace
 {
 using FaissId = faiss::Index::idx_t;
+
+// FAISS computes many distances at once through BLAS when there are at least
+// distance_compute_blas_threshold query vectors; Debian's libfaiss links the
+// system libblas (the reference BLAS unless an optimised one is selected),
+// which was slower here than FAISS's own loop, so the loop is used always.
+void UseFaissOwnDistanceLoop()
+{
+  faiss::distance_compute_blas_threshold = std::numeric_limits<int>::max();
+}
 }
 
 struct vtkShapeSimEmbeddingIndex::Internals
@@ -51,6 +63,7 @@ struct vtkShapeSimEmbeddingIndex::Internals
 vtkShapeSimEmbeddingIndex::vtkShapeSimEmbeddingIndex()
   : Impl(new Internals)
 {
+  UseFaissOwnDistanceLoop();
 }
 
 vtkShapeSimEmbeddingIndex::~vtkShapeSimEmbeddingIndex() = default;
@@ -63,6 +76,7 @@ void vtkShapeSimEmbeddingIndex::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "IndexKind: " << this->GetIndexKind() << "\n";
   os << indent << "FlatLimit: " << this->FlatLimit << "\n";
   os << indent << "Probes: " << this->Probes << "\n";
+  os << indent << "SearchThreads: " << this->SearchThreads << "\n";
 }
 
 bool vtkShapeSimEmbeddingIndex::Fail(const std::string& message)
@@ -201,15 +215,17 @@ bool vtkShapeSimEmbeddingIndex::AddVectors(vtkIdTypeArray* ids, vtkFloatArray* v
       allIds.insert(allIds.end(), newIds.begin(), newIds.end());
       const FaissId total = before + n;
       const size_t lists = std::max<size_t>(
-        1, static_cast<size_t>(4.0 * std::sqrt(static_cast<double>(total))));
+        1, static_cast<size_t>(std::sqrt(static_cast<double>(total))));
       auto* quantizer = new faiss::IndexFlatL2(d);
       auto* ivf = new faiss::IndexIVFFlat(quantizer, d, lists, faiss::METRIC_L2);
       ivf->own_fields = true;
       auto map = std::make_unique<faiss::IndexIDMap2>(ivf);
       map->own_fields = true;
-      // k-means on a random sample of at most 64 points per list (FAISS
-      // subsamples; its advice is 30-256).
-      ivf->cp.max_points_per_centroid = 64;
+      // k-means, 10 iterations on a random sample of at most 32 points per
+      // list (FAISS subsamples; its advice is 30-256 and 25 iterations): the
+      // lists only need to group the vectors, the search is exact within them.
+      ivf->cp.max_points_per_centroid = 32;
+      ivf->cp.niter = 10;
       ivf->train(total, all.data());
       map->add_with_ids(total, all.data(), allIds.data());
       this->Impl->Index = std::move(map);
@@ -257,6 +273,10 @@ bool vtkShapeSimEmbeddingIndex::Search(
   }
   std::vector<float> dist(static_cast<size_t>(nq * kk));
   std::vector<FaissId> labels(static_cast<size_t>(nq * kk));
+  // FAISS parallelises over the query vectors with OpenMP's default team
+  // size: limited here for this call, restored after.
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(this->SearchThreads);
   try
   {
     if (auto* ivf = this->Impl->Ivf())
@@ -267,8 +287,10 @@ bool vtkShapeSimEmbeddingIndex::Search(
   }
   catch (const std::exception& e)
   {
+    omp_set_num_threads(threads);
     return this->Fail(std::string("FAISS search failed: ") + e.what());
   }
+  omp_set_num_threads(threads);
   std::unordered_map<FaissId, float> best;
   for (size_t i = 0; i < labels.size(); ++i)
   {

@@ -7,7 +7,7 @@
 // Vectors are kept with 64-bit ids (the caller's: e.g. SQLite row ids). The
 // index is exact (faiss::IndexFlatL2) while it holds at most FlatLimit vectors;
 // an add that takes it beyond converts it once to an inverted file
-// (faiss::IndexIVFFlat, Lists = 4 sqrt(N) lists trained by k-means on the
+// (faiss::IndexIVFFlat, sqrt(N) lists trained by k-means on the
 // vectors it holds then, searched with Probes lists), which stores the same
 // floats and answers in a fraction of the time.
 //
@@ -56,6 +56,13 @@ public:
   vtkSetClampMacro(Probes, int, 1, 1 << 20);
   vtkGetMacro(Probes, int);
 
+  // OpenMP threads FAISS may use for one Search (default 1: a query's few
+  // pose vectors gain little from more, and on a busy machine FAISS's team
+  // start-up and spinning cost 40-70 ms per search, measured on the bones).
+  // Adds and the IVF's training use every thread OpenMP offers.
+  vtkSetClampMacro(SearchThreads, int, 1, 1024);
+  vtkGetMacro(SearchThreads, int);
+
   // Adds one vector per tuple of `vectors` (GetDimension() components) with
   // the id in the same position of `ids`. False, with GetErrorMessage() and
   // the index unchanged, when they do not fit or an id is already present.
@@ -79,6 +86,7 @@ protected:
 
   long long FlatLimit = 100000;
   int Probes = 32;
+  int SearchThreads = 1;
 
 private:
   vtkShapeSimEmbeddingIndex(const vtkShapeSimEmbeddingIndex&) = delete;

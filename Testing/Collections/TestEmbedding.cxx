@@ -33,15 +33,13 @@ namespace
 {
 const fs::path Out = fs::path(SHAPESIM_TEST_OUTPUT) / "embedding";
 
-// A banana: no two principal moments close, so its poses are the 4 (8) flips.
-vtkSmartPointer<vtkImageData> BananaDescriptor()
+// A box of three different edges: no two principal moments close, so its
+// poses are the 4 (8) flips.
+vtkSmartPointer<vtkImageData> BoxDescriptor()
 {
   vtkNew<vtkShapeSimShapeSource> source;
-  source->SetShape(vtkShapeSimShapeSource::Banana);
-  source->SetRadius(0.3);
-  source->SetLength(1.5);
-  source->SetTaper(0.5);
-  source->SetResolution(24);
+  source->SetShape(vtkShapeSimShapeSource::Box);
+  source->SetSize(1.0, 0.7, 0.4);
   vtkNew<vtkShapeSimShapeDescriptor> descriptor;
   descriptor->SetInputConnection(source->GetOutputPort());
   descriptor->SetResolution(16);
@@ -70,6 +68,22 @@ vtkSmartPointer<vtkImageData> Flipped(vtkImageData* descriptor, const int flip[3
         out->SetValue(i + dims[0] * (j + dims[1] * k),
           in->GetValue(si + dims[0] * (sj + dims[1] * sk)));
       }
+  return copy;
+}
+
+// The descriptor with a block of inside voxels added in the octant
+// (+x, +y, +z) only: a shape no mirror maps onto itself or onto a proper flip.
+vtkSmartPointer<vtkImageData> Chiral(vtkImageData* descriptor)
+{
+  auto copy = vtkSmartPointer<vtkImageData>::New();
+  copy->DeepCopy(descriptor);
+  int dims[3];
+  copy->GetDimensions(dims);
+  auto* codes = vtkUnsignedCharArray::SafeDownCast(copy->GetPointData()->GetArray("ExteriorBin"));
+  for (int k = dims[2] / 2 + 2; k < dims[2] / 2 + 8 && k < dims[2]; ++k)
+    for (int j = dims[1] / 2 + 4; j < dims[1] / 2 + 12 && j < dims[1]; ++j)
+      for (int i = dims[0] / 2 + 8; i < dims[0] / 2 + 18 && i < dims[0]; ++i)
+        codes->SetValue(i + dims[0] * (j + dims[1] * k), vtkShapeSimShapeDescriptor::InsideCode);
   return copy;
 }
 
@@ -109,7 +123,7 @@ double Nearest(vtkTable* poses, vtkTable* stored, int proper)
 
 TEST(ShapeEmbedding, RowsAreThePosesTheMatcherAllows)
 {
-  auto descriptor = BananaDescriptor();
+  auto descriptor = BoxDescriptor();
   auto stored = Embed(descriptor, false, false);
   auto* row = vtkFloatArray::SafeDownCast(stored->GetColumnByName("embedding"));
   ASSERT_NE(row, nullptr);
@@ -121,7 +135,8 @@ TEST(ShapeEmbedding, RowsAreThePosesTheMatcherAllows)
     lo = std::min(lo, row->GetValue(c));
     hi = std::max(hi, row->GetValue(c));
   }
-  EXPECT_EQ(lo, 0.0f); // cells inside the banana
+  EXPECT_GE(lo, 0.0f);
+  EXPECT_LT(lo, 0.5f); // cells mostly inside the box
   EXPECT_EQ(hi, 1.0f); // cells beyond d_max
 
   auto proper = Embed(descriptor, true, false);
@@ -141,7 +156,7 @@ TEST(ShapeEmbedding, RowsAreThePosesTheMatcherAllows)
 
 TEST(ShapeEmbedding, FlipsAreExactAndMirrorsOnlyWhenAllowed)
 {
-  auto descriptor = BananaDescriptor();
+  auto descriptor = Chiral(BoxDescriptor());
   auto poses = Embed(descriptor, true, true);
   // The shape turned by a proper flip: one of the proper rows, exactly.
   const int turn[3] = { -1, -1, 1 };

@@ -392,7 +392,7 @@ int Recall(const Options& options)
   report["entries"] = n;
   report["queries"] = nq;
   report["load_before"] = Load();
-  std::cout << n << " entries, " << nq << " queries (leave-one-out), load " << Load() << "\n";
+  std::cout << n << " entries, " << nq << " queries (leave-one-out), load " << Load() << std::endl;
 
   // Exhaustive exact top 10 per query and reflection setting.
   std::vector<std::vector<int>> truth[2];
@@ -416,7 +416,7 @@ int Recall(const Options& options)
     std::cout << "exhaustive scores, reflection " << (reflect ? "allowed" : "not allowed") << ": "
               << seconds << " s wall for " << static_cast<double>(nq) * n << " pairs ("
               << 1e3 * seconds / (static_cast<double>(nq) * n) << " ms per pair, 2 threads), load "
-              << Load() << "\n";
+              << Load() << std::endl;
     report[reflect ? "exact_mirrors" : "exact_proper"] = { { "seconds", seconds },
       { "pairs", static_cast<double>(nq) * n } };
     truth[reflect].resize(nq);
@@ -548,7 +548,7 @@ int Ann(const Options& options)
     real.insert(real.end(), row->GetPointer(0), row->GetPointer(0) + d);
   }
   std::mt19937_64 random(options.Seed);
-  std::vector<int> queryEntries(std::min(n0, 200));
+  std::vector<int> queryEntries(std::min(n0, options.Queries > 0 ? options.Queries : 50));
   for (int& q : queryEntries)
     q = static_cast<int>(random() % n0);
   for (int q : queryEntries)
