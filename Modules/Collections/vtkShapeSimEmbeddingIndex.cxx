@@ -17,8 +17,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -164,13 +164,13 @@ bool vtkShapeSimEmbeddingIndex::AddVectors(vtkIdTypeArray* ids, vtkFloatArray* v
   if (vectors->GetNumberOfComponents() != d)
   {
     return this->Fail("vectors of " + std::to_string(vectors->GetNumberOfComponents()) +
-      " components for an index of dimension " + std::to_string(d));
+                      " components for an index of dimension " + std::to_string(d));
   }
   const vtkIdType n = vectors->GetNumberOfTuples();
   if (ids->GetNumberOfTuples() != n || ids->GetNumberOfComponents() != 1)
   {
     return this->Fail("AddVectors: " + std::to_string(ids->GetNumberOfTuples()) + " ids for " +
-      std::to_string(n) + " vectors");
+                      std::to_string(n) + " vectors");
   }
   const float* x = vectors->GetPointer(0);
   for (vtkIdType i = 0; i < n * d; ++i)
@@ -214,8 +214,8 @@ bool vtkShapeSimEmbeddingIndex::AddVectors(vtkIdTypeArray* ids, vtkFloatArray* v
       std::vector<FaissId> allIds(index->id_map.begin(), index->id_map.end());
       allIds.insert(allIds.end(), newIds.begin(), newIds.end());
       const FaissId total = before + n;
-      const size_t lists = std::max<size_t>(
-        1, static_cast<size_t>(std::sqrt(static_cast<double>(total))));
+      const size_t lists =
+        std::max<size_t>(1, static_cast<size_t>(std::sqrt(static_cast<double>(total))));
       auto* quantizer = new faiss::IndexFlatL2(d);
       auto* ivf = new faiss::IndexIVFFlat(quantizer, d, lists, faiss::METRIC_L2);
       ivf->own_fields = true;
@@ -245,8 +245,10 @@ bool vtkShapeSimEmbeddingIndex::AddVectors(vtkIdTypeArray* ids, vtkFloatArray* v
   return true;
 }
 
-bool vtkShapeSimEmbeddingIndex::Search(
-  vtkFloatArray* queries, int k, vtkIdTypeArray* ids, vtkFloatArray* distances)
+bool vtkShapeSimEmbeddingIndex::Search(vtkFloatArray* queries,
+  int k,
+  vtkIdTypeArray* ids,
+  vtkFloatArray* distances)
 {
   faiss::IndexIDMap2* index = this->Impl->Index.get();
   if (!index)
@@ -261,7 +263,7 @@ bool vtkShapeSimEmbeddingIndex::Search(
   if (queries->GetNumberOfComponents() != d)
   {
     return this->Fail("query vectors of " + std::to_string(queries->GetNumberOfComponents()) +
-      " components for an index of dimension " + std::to_string(d));
+                      " components for an index of dimension " + std::to_string(d));
   }
   ids->Initialize();
   distances->Initialize();

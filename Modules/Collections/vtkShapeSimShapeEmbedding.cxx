@@ -62,8 +62,9 @@ inline int VoxelOf(double x, int half)
 }
 }
 
-int vtkShapeSimShapeEmbedding::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+int vtkShapeSimShapeEmbedding::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   this->SetErrorCode(0);
   vtkImageData* descriptor = vtkImageData::GetData(inputVector[0]);
@@ -112,8 +113,9 @@ int vtkShapeSimShapeEmbedding::RequestData(
   {
     return fail("descriptor has an invalid resolution or number of bins");
   }
-  const double shapeMoments[3] = { moments->GetComponent(0, 0), moments->GetComponent(1, 0),
-    moments->GetComponent(2, 0) };
+  const double shapeMoments[3] = {
+    moments->GetComponent(0, 0), moments->GetComponent(1, 0), moments->GetComponent(2, 0)
+  };
 
   // The poses: the identity, then (QueryPoses) the matcher's candidates.
   std::vector<double> rotations{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
@@ -129,9 +131,9 @@ int vtkShapeSimShapeEmbedding::RequestData(
     candidates->GenerateRotations(shapeMoments, shapeMoments, all);
     for (size_t r = 0; r + 9 <= all.size(); r += 9)
     {
-      const bool identity = all[r] == 1 && all[r + 4] == 1 && all[r + 8] == 1 &&
-        all[r + 1] == 0 && all[r + 2] == 0 && all[r + 3] == 0 && all[r + 5] == 0 &&
-        all[r + 6] == 0 && all[r + 7] == 0;
+      const bool identity = all[r] == 1 && all[r + 4] == 1 && all[r + 8] == 1 && all[r + 1] == 0 &&
+                            all[r + 2] == 0 && all[r + 3] == 0 && all[r + 5] == 0 &&
+                            all[r + 6] == 0 && all[r + 7] == 0;
       if (!identity)
       {
         rotations.insert(rotations.end(), all.begin() + r, all.begin() + r + 9);
@@ -165,7 +167,7 @@ int vtkShapeSimShapeEmbedding::RequestData(
   {
     const double* R = rotations.data() + 9 * pose;
     const double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
-      R[2] * (R[3] * R[7] - R[4] * R[6]);
+                       R[2] * (R[3] * R[7] - R[4] * R[6]);
     std::fill(values.begin(), values.end(), 0.0f);
     int cell = 0;
     for (int cz = 0; cz < this->GridSize[2]; ++cz)

@@ -56,7 +56,8 @@ vtkSmartPointer<vtkImageData> Flipped(vtkImageData* descriptor, const int flip[3
   copy->DeepCopy(descriptor);
   int dims[3];
   descriptor->GetDimensions(dims);
-  auto* in = vtkUnsignedCharArray::SafeDownCast(descriptor->GetPointData()->GetArray("ExteriorBin"));
+  auto* in =
+    vtkUnsignedCharArray::SafeDownCast(descriptor->GetPointData()->GetArray("ExteriorBin"));
   auto* out = vtkUnsignedCharArray::SafeDownCast(copy->GetPointData()->GetArray("ExteriorBin"));
   for (int k = 0; k < dims[2]; ++k)
     for (int j = 0; j < dims[1]; ++j)
@@ -65,8 +66,8 @@ vtkSmartPointer<vtkImageData> Flipped(vtkImageData* descriptor, const int flip[3
         const int si = flip[0] < 0 ? dims[0] - 1 - i : i;
         const int sj = flip[1] < 0 ? dims[1] - 1 - j : j;
         const int sk = flip[2] < 0 ? dims[2] - 1 - k : k;
-        out->SetValue(i + dims[0] * (j + dims[1] * k),
-          in->GetValue(si + dims[0] * (sj + dims[1] * sk)));
+        out->SetValue(
+          i + dims[0] * (j + dims[1] * k), in->GetValue(si + dims[0] * (sj + dims[1] * sk)));
       }
   return copy;
 }
@@ -149,8 +150,8 @@ TEST(ShapeEmbedding, RowsAreThePosesTheMatcherAllows)
     properRows += p->GetValue(r);
   EXPECT_EQ(properRows, 4);
   // Row 0 is the stored embedding.
-  EXPECT_EQ(SquaredDistance(
-              vtkFloatArray::SafeDownCast(proper->GetColumnByName("embedding")), 0, row, 0),
+  EXPECT_EQ(
+    SquaredDistance(vtkFloatArray::SafeDownCast(proper->GetColumnByName("embedding")), 0, row, 0),
     0.0);
 }
 
@@ -184,7 +185,11 @@ namespace
 {
 constexpr int Dimension = 24;
 
-void RandomVectors(int n, unsigned seed, vtkFloatArray* vectors, vtkIdTypeArray* ids, vtkIdType firstId)
+void RandomVectors(int n,
+  unsigned seed,
+  vtkFloatArray* vectors,
+  vtkIdTypeArray* ids,
+  vtkIdType firstId)
 {
   std::mt19937 random(seed);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
@@ -200,8 +205,10 @@ void RandomVectors(int n, unsigned seed, vtkFloatArray* vectors, vtkIdTypeArray*
 }
 
 // Brute force: every stored vector's best distance over the query rows.
-std::vector<std::pair<double, vtkIdType>> BruteForce(
-  vtkFloatArray* stored, vtkIdTypeArray* ids, vtkFloatArray* queries, int k)
+std::vector<std::pair<double, vtkIdType>> BruteForce(vtkFloatArray* stored,
+  vtkIdTypeArray* ids,
+  vtkFloatArray* queries,
+  int k)
 {
   std::vector<std::pair<double, vtkIdType>> all;
   for (vtkIdType i = 0; i < stored->GetNumberOfTuples(); ++i)

@@ -12,7 +12,8 @@
 //      whose exhaustive top 10 is inside the embedding's top K (K = 10, 20,
 //      50, 100, 200), searched with the query's poses (vtkShapeSimShapeEmbedding
 //      QueryPoses) in an exact flat vtkShapeSimEmbeddingIndex.
-//  ann --index DB [--index DB2] --sizes 1000,...,1000000 [--json FILE]
+//  ann --index DB [--index DB2] --sizes 1000,...,1000000 [--queries Q]
+//      [--probes P] [--json FILE]
 //      query time and memory of vtkShapeSimEmbeddingIndex against its size,
 //      flat and IVF, on the embeddings of the given indexes plus random
 //      perturbations of them (each copy: every component + N(0, sigma), sigma
@@ -112,6 +113,7 @@ struct Options
   int Resolution = 16;
   unsigned long long Seed = 1;
   int Queries = 0;
+  int Probes = 32;
   std::string Variants = "10,6,6,0.5,1";
   std::vector<long long> Sizes{ 1000, 10000, 100000, 1000000 };
 };
@@ -151,6 +153,8 @@ Options Parse(int argc, char* argv[])
       options.Seed = std::stoull(next());
     else if (a == "--queries")
       options.Queries = std::stoi(next());
+    else if (a == "--probes")
+      options.Probes = std::stoi(next());
     else if (a == "--variants")
       options.Variants = next();
     else if (a == "--sizes")
@@ -222,8 +226,8 @@ vtkSmartPointer<vtkPolyData> RandomShape(std::mt19937_64& random, std::string& n
   const double scale = pose->GetMatrix()->GetElement(0, 0);
   pose->Identity();
   pose->Scale(scale, scale, scale);
-  pose->RotateWXYZ(2.0 * std::acos(std::min(1.0, std::abs(q[0]) / norm)) * 180.0 / M_PI,
-    q[1], q[2], q[3]);
+  pose->RotateWXYZ(
+    2.0 * std::acos(std::min(1.0, std::abs(q[0]) / norm)) * 180.0 / M_PI, q[1], q[2], q[3]);
   pose->Translate(in(-10, 10), in(-10, 10), in(-10, 10));
   vtkNew<vtkTransformPolyDataFilter> moved;
   moved->SetInputConnection(source->GetOutputPort());
@@ -255,7 +259,8 @@ int Generate(const Options& options)
     std::ostringstream name;
     name << "generated/" << std::setw(6) << std::setfill('0') << i << "-" << family;
     if (describe->GetErrorCode() ||
-        !index->PutDescriptor(name.str().c_str(), name.str().c_str(),
+        !index->PutDescriptor(name.str().c_str(),
+          name.str().c_str(),
           ("seed-" + std::to_string(options.Seed) + "-" + std::to_string(i)).c_str(),
           describe->GetOutput()))
     {
@@ -335,8 +340,10 @@ Variant ParseVariant(const std::string& text)
 }
 
 // Row 0 (the stored embedding) or every pose row of one descriptor.
-vtkSmartPointer<vtkFloatArray> Embed(
-  vtkImageData* descriptor, const Variant& v, bool queryPoses, bool allowReflection)
+vtkSmartPointer<vtkFloatArray> Embed(vtkImageData* descriptor,
+  const Variant& v,
+  bool queryPoses,
+  bool allowReflection)
 {
   vtkNew<vtkShapeSimShapeEmbedding> embedding;
   embedding->SetGridSize(v.Grid[0], v.Grid[1], v.Grid[2]);
@@ -402,7 +409,8 @@ int Recall(const Options& options)
     matcher->SetAllowReflection(reflect == 1);
     std::vector<double> scores(static_cast<size_t>(nq) * n);
     const auto start = Clock::now();
-    vtkSMPTools::For(0, static_cast<vtkIdType>(nq) * n,
+    vtkSMPTools::For(0,
+      static_cast<vtkIdType>(nq) * n,
       [&](vtkIdType begin, vtkIdType end)
       {
         for (vtkIdType p = begin; p < end; ++p)
@@ -498,8 +506,8 @@ int Recall(const Options& options)
         }
       }
       nlohmann::json recall;
-      std::cout << "  reflection " << (reflect ? "allowed" : "not allowed") << ", "
-                << poses / nq << " query poses: top-" << TopN << " inside top-K:";
+      std::cout << "  reflection " << (reflect ? "allowed" : "not allowed") << ", " << poses / nq
+                << " query poses: top-" << TopN << " inside top-K:";
       for (size_t k = 0; k < ShortlistSizes.size(); ++k)
       {
         const double fraction = static_cast<double>(containedAt[k]) / nq;
@@ -514,8 +522,10 @@ int Recall(const Options& options)
                 << "; query embedding " << 1e3 * queryEmbedSeconds / nq << " ms, search "
                 << 1e3 * searchSeconds / nq << " ms\n";
       variantReport[reflect ? "mirrors" : "proper"] = { { "contained", recall },
-        { "k_for_99_percent", p99 + 1 }, { "k_for_all", worstRank.back() + 1 },
-        { "query_poses", poses / nq }, { "query_embed_ms", 1e3 * queryEmbedSeconds / nq },
+        { "k_for_99_percent", p99 + 1 },
+        { "k_for_all", worstRank.back() + 1 },
+        { "query_poses", poses / nq },
+        { "query_embed_ms", 1e3 * queryEmbedSeconds / nq },
         { "search_ms", 1e3 * searchSeconds / nq } };
     }
     report["variants"].push_back(variantReport);
@@ -572,7 +582,8 @@ int Ann(const Options& options)
     std::normal_distribution<double> gaussian;
     for (int c = 0; c < d; ++c)
     {
-      const double value = i < n0 ? base[c] : base[c] + PerturbationSigma * spread[c] * gaussian(generator);
+      const double value =
+        i < n0 ? base[c] : base[c] + PerturbationSigma * spread[c] * gaussian(generator);
       out[c] = static_cast<float>(std::clamp(value, 0.0, 1.0));
     }
   };
@@ -619,12 +630,14 @@ int Ann(const Options& options)
       vtkShapeSimEmbeddingIndex* index = approximate ? ivf.Get() : flat.Get();
       index->Initialize(d);
       index->SetFlatLimit(approximate ? 1 : size + 1);
+      index->SetProbes(options.Probes);
       const auto buildStart = Clock::now();
       build(index, size);
       const double buildSeconds = Seconds(buildStart);
       nlohmann::json row;
       row["size"] = size;
       row["kind"] = index->GetIndexKind();
+      row["probes"] = options.Probes;
       row["build_seconds"] = buildSeconds;
       row["memory_mb"] = index->GetMemoryBytes() / 1e6;
       std::cout << "size " << size << " " << index->GetIndexKind() << ": built in " << buildSeconds
