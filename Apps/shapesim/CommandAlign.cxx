@@ -137,20 +137,15 @@ Command RegisterAlignCommand(CLI::App& app)
     align->Update();
     const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (align->GetErrorCode() != 0 || errors->HasErrors())
+    // The filter tells which input failed (its port); a failure that is not
+    // one input's is the alignment's own.
+    const int port = align->GetFailedInputPort();
+    if (port < 0 && (align->GetErrorCode() != 0 || errors->HasErrors()))
     {
-      const std::string message = errors->GetFirstError();
-      // The filter names the input at fault; map it to its file.
-      if (message.rfind("moving surface", 0) == 0)
-      {
-        throw InputError(options->Moving, message.substr(message.find(": ") + 2));
-      }
-      if (message.rfind("fixed surface", 0) == 0)
-      {
-        throw InputError(options->Fixed, message.substr(message.find(": ") + 2));
-      }
-      throw InternalError("alignment failed: " + message);
+      throw InternalError("alignment failed: " + errors->GetFirstError());
     }
+    ThrowIfFailed(
+      align, errors, port == 0 ? options->Moving : options->Fixed, "alignment failed: ");
     for (const std::string& warning : align->GetWarnings())
     {
       // Not a progress line: shown even with --quiet.

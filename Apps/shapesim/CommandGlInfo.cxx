@@ -5,7 +5,9 @@
 // built ("not_built" in --json), and `--gl osmesa` fails saying so.
 #include "ShapeSimApp.h"
 
+#include "vtkNew.h"
 #include "vtkRenderWindow.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimRenderWindowFactory.h"
 #include "vtkSmartPointer.h"
 
@@ -41,19 +43,20 @@ Command RegisterGlInfoCommand(CLI::App& app)
   auto run = [options]() -> int
   {
     const std::string backend = vtkShapeSimRenderWindowFactory::ResolveBackend(options->Backend);
-    std::string error;
+    vtkNew<vtkShapeSimRenderWindowFactory> factory;
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(factory);
     if (!vtkShapeSimRenderWindowFactory::IsKnownBackend(backend))
     {
-      vtkShapeSimRenderWindowFactory::CreateRenderWindow(options->Backend, error);
-      throw UsageError("--gl: " + error);
+      factory->CreateRenderWindow(options->Backend);
+      throw UsageError("--gl: " + errors->GetFirstError());
     }
     const auto start = std::chrono::steady_clock::now();
-    vtkSmartPointer<vtkRenderWindow> window =
-      vtkShapeSimRenderWindowFactory::CreateRenderWindow(backend, error);
+    vtkSmartPointer<vtkRenderWindow> window = factory->CreateRenderWindow(backend);
     if (!window)
     {
       // Not bad input and not a bug: the machine offers no usable context.
-      std::cerr << "shapesim: error: " << error << std::endl;
+      std::cerr << "shapesim: error: " << errors->GetFirstError() << std::endl;
       return ExitCode::InternalFailure;
     }
     const double seconds =

@@ -92,14 +92,8 @@ int RunSdf(const SdfOptions& options)
   nlohmann::json canonical = nullptr;
   if (options.Canonical)
   {
-    vtkNew<vtkShapeSimErrorObserver> poseErrors;
-    poseErrors->ObserveErrorsOf(pose);
     pose->SetInputData(surface);
-    pose->Update();
-    if (poseErrors->HasErrors())
-    {
-      throw InputError(options.Mesh, poseErrors->GetFirstError());
-    }
+    UpdateOrThrow(pose, options.Mesh);
     surface = pose->GetOutput();
     nlohmann::json matrix = nlohmann::json::array();
     for (int i = 0; i < 4; ++i)
@@ -137,18 +131,11 @@ int RunSdf(const SdfOptions& options)
     field->AddObserver(vtkCommand::ProgressEvent, progress);
   }
   field->Update();
-  const unsigned long code = field->GetErrorCode();
+  ThrowIfFailed(field, errors, options.Mesh);
   vtkImageData* image = field->GetOutput();
-  if (code != 0 || errors->HasErrors() || !image->GetPointData()->GetArray("SignedDistance"))
+  if (!image->GetPointData()->GetArray("SignedDistance"))
   {
-    const std::string message =
-      errors->HasErrors() ? errors->GetFirstError() : "the distance field could not be computed";
-    if (code == vtkShapeSimErrorCode::NoGraphicsContext ||
-        code == vtkShapeSimErrorCode::InternalFailure)
-    {
-      throw InternalError(message);
-    }
-    throw InputError(options.Mesh, message);
+    throw InternalError("the distance field could not be computed");
   }
   for (const auto& warning : errors->GetWarnings())
   {

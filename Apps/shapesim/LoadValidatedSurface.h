@@ -10,6 +10,7 @@
 #include "vtkNew.h"
 #include "vtkPolyData.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimMeshReader.h"
 #include "vtkShapeSimSurfaceLoader.h"
 #include "vtkShapeSimSurfaceReport.h"
@@ -76,18 +77,14 @@ inline LoadedSurface LoadValidatedSurface(const std::string& path,
   const SurfaceOptions& options = SurfaceOptions())
 {
   vtkNew<vtkShapeSimSurfaceLoader> loader;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(loader);
   ConfigureValidator(loader->GetValidator(), options);
   LoadedSurface loaded;
   loaded.File = path;
   loaded.Surface = loader->Load(path);
-  if (!loaded.Surface)
-  {
-    if (loader->GetReader()->GetErrorCode() == vtkShapeSimErrorCode::InternalFailure)
-    {
-      throw InternalError(loader->GetErrorMessage());
-    }
-    throw InputError(path, loader->GetDefect());
-  }
+  // The file at fault is the one given (the message names only the defect).
+  ThrowIfFailed(loader, errors, path, path + ": ");
   loaded.Format = loader->GetFormat();
   loaded.Report = loader->GetReport();
   return loaded;

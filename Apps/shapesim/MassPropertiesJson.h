@@ -8,7 +8,6 @@
 
 #include "vtkNew.h"
 #include "vtkPolyData.h"
-#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimMassProperties.h"
 
 #include <string>
@@ -18,14 +17,8 @@ namespace shapesim
 inline nlohmann::json MassPropertiesJson(const std::string& file, vtkPolyData* surface)
 {
   vtkNew<vtkShapeSimMassProperties> mass;
-  vtkNew<vtkShapeSimErrorObserver> errors;
-  errors->ObserveErrorsOf(mass);
   mass->SetInputData(surface);
-  mass->Update();
-  if (mass->GetErrorCode() != 0)
-  {
-    throw InputError(file, errors->GetFirstError());
-  }
+  UpdateOrThrow(mass, file);
   auto rows = [](const double* m)
   {
     return nlohmann::json::array(

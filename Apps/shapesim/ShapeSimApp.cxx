@@ -1,6 +1,7 @@
 #include "ShapeSimApp.h"
 #include "vtkShapeSimOutputWindow.h"
 
+#include "vtkAlgorithm.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkOBJWriter.h"
@@ -9,6 +10,7 @@
 #include "vtkPolyData.h"
 #include "vtkPolyDataWriter.h"
 #include "vtkSTLWriter.h"
+#include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkXMLPolyDataWriter.h"
@@ -666,5 +668,33 @@ std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
 void WriteSurface(const std::string& path, vtkPolyData* surface)
 {
   WriteFileAtomically(path, SurfaceBytes(path, surface));
+}
+
+void ThrowIfFailed(vtkAlgorithm* algorithm,
+  const vtkShapeSimErrorObserver* errors,
+  const std::string& input,
+  const std::string& internalContext)
+{
+  const unsigned long code = algorithm->GetErrorCode();
+  if (code == vtkErrorCode::NoError && !errors->HasErrors())
+  {
+    return;
+  }
+  const std::string message = errors->HasErrors() ? errors->GetFirstError() : "failed";
+  if (vtkShapeSimErrorCode::IsInputDefect(code))
+  {
+    throw InputError(input, message);
+  }
+  throw InternalError(internalContext + message);
+}
+
+void UpdateOrThrow(vtkAlgorithm* algorithm,
+  const std::string& input,
+  const std::string& internalContext)
+{
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(algorithm);
+  algorithm->Update();
+  ThrowIfFailed(algorithm, errors, input, internalContext);
 }
 }

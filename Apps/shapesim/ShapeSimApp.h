@@ -12,8 +12,10 @@
 #include <string>
 #include <vector>
 
+class vtkAlgorithm;
 class vtkImageData;
 class vtkPolyData;
+class vtkShapeSimErrorObserver;
 class vtkXMLWriter;
 
 namespace shapesim
@@ -60,6 +62,26 @@ public:
   {
   }
 };
+
+// The one place a failed ShapeSim algorithm becomes the user's one-line error
+// and exit code (the library's convention: a VTK error naming the defect and
+// an error code, Documentation/README.md "Errors"). `errors` observed
+// `algorithm` while it ran (vtkShapeSimErrorObserver::ObserveErrorsOf);
+// nothing happens when it has no error code and reported no error. A defect of
+// the input (vtkShapeSimErrorCode::IsInputDefect: VTK's file codes, BadInput)
+// throws InputError(input, message), `input` being the file at fault as the
+// caller knows it structurally (the path it gave, the failing port's file;
+// empty when the message names it). Any other failure (NoGraphicsContext,
+// InternalFailure, no code) throws InternalError(internalContext + message).
+void ThrowIfFailed(vtkAlgorithm* algorithm,
+  const vtkShapeSimErrorObserver* errors,
+  const std::string& input,
+  const std::string& internalContext = std::string());
+
+// Update()s `algorithm` under an observer of its own and ThrowIfFailed.
+void UpdateOrThrow(vtkAlgorithm* algorithm,
+  const std::string& input,
+  const std::string& internalContext = std::string());
 
 // Options every subcommand has.
 struct CommonOptions

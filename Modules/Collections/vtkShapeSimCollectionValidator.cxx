@@ -1,6 +1,7 @@
 #include "vtkShapeSimCollectionValidator.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimMeshReader.h"
 #include "vtkShapeSimSurfaceLoader.h"
 #include "vtkShapeSimSurfaceValidator.h"
@@ -46,6 +47,8 @@ void vtkShapeSimCollectionValidator::Load(vtkIdType i, FileResult& result) const
   try
   {
     vtkNew<vtkShapeSimSurfaceLoader> loader;
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(loader);
     loader->GetValidator()->CopySettings(this->Validator);
     vtkSmartPointer<vtkPolyData> surface = loader->Load(path);
     result.Report = loader->GetReport();
@@ -56,16 +59,11 @@ void vtkShapeSimCollectionValidator::Load(vtkIdType i, FileResult& result) const
       result.Surface = surface;
       result.Megabytes = static_cast<double>(surface->GetActualMemorySize()) / 1024.0;
     }
-    else if (loader->GetReader()->GetErrorCode() == vtkShapeSimErrorCode::InternalFailure)
-    {
-      result.Status = InternalFailure;
-      result.Defect = loader->GetDefect();
-      result.Message = loader->GetErrorMessage();
-    }
     else
     {
-      result.Status = Bad;
-      result.Defect = loader->GetDefect();
+      result.Status =
+        vtkShapeSimErrorCode::IsInputDefect(loader->GetErrorCode()) ? Bad : InternalFailure;
+      result.Defect = errors->GetFirstError();
       result.Message = path + ": " + result.Defect;
     }
   }

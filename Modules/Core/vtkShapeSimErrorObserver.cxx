@@ -1,5 +1,7 @@
 #include "vtkShapeSimErrorObserver.h"
 
+#include "vtkAlgorithm.h"
+#include "vtkExecutive.h"
 #include "vtkObject.h"
 #include "vtkObjectFactory.h"
 
@@ -12,10 +14,18 @@ void vtkShapeSimErrorObserver::ObserveErrorsOf(vtkObject* object)
     object->AddObserver(vtkCommand::ErrorEvent, this);
     object->AddObserver(vtkCommand::WarningEvent, this);
   }
+  if (auto* algorithm = vtkAlgorithm::SafeDownCast(object))
+  {
+    algorithm->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, this);
+  }
 }
 
-void vtkShapeSimErrorObserver::Execute(vtkObject*, unsigned long eventId, void* callData)
+void vtkShapeSimErrorObserver::Execute(vtkObject* caller, unsigned long eventId, void* callData)
 {
+  if (vtkExecutive::SafeDownCast(caller))
+  {
+    return;
+  }
   std::string text = callData ? static_cast<const char*>(callData) : "";
   while (!text.empty() && (text.back() == '\n' || text.back() == ' '))
   {

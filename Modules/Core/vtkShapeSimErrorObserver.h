@@ -1,5 +1,11 @@
 // Collects the text of ErrorEvent/WarningEvent invocations on VTK objects so a
 // program can print one clear message instead of VTK's multi-line log output.
+// How a caller reads a ShapeSim failure (Documentation/README.md, "Errors"):
+//
+//   vtkNew<vtkShapeSimErrorObserver> errors;
+//   errors->ObserveErrorsOf(reader);
+//   reader->Update();
+//   if (reader->GetErrorCode()) { std::cerr << errors->GetFirstError(); }
 #ifndef vtkShapeSimErrorObserver_h
 #define vtkShapeSimErrorObserver_h
 
@@ -15,7 +21,10 @@ public:
   static vtkShapeSimErrorObserver* New();
   vtkTypeMacro(vtkShapeSimErrorObserver, vtkCommand);
 
-  // Observe errors and warnings of `object` with this observer.
+  // Observe errors and warnings of `object` with this observer. For an
+  // algorithm also its executive, whose "returned failure for request" error
+  // (when RequestData returns 0) repeats what the algorithm said: it is kept
+  // off VTK's output window and not collected.
   void ObserveErrorsOf(vtkObject* object);
 
   void Execute(vtkObject* caller, unsigned long eventId, void* callData) override;

@@ -33,14 +33,13 @@ double vtkShapeSimDistanceGrid::DefaultMaximumNumberOfPoints()
 
 bool vtkShapeSimDistanceGrid::ComputeFromBounds(const double bounds[6])
 {
-  this->ErrorMessage.clear();
   double lo[3], hi[3];
   for (int a = 0; a < 3; ++a)
   {
     if (!std::isfinite(bounds[2 * a]) || !std::isfinite(bounds[2 * a + 1]) ||
         bounds[2 * a] > bounds[2 * a + 1])
     {
-      this->ErrorMessage = "the shape has empty or non-finite bounds";
+      vtkErrorMacro("the shape has empty or non-finite bounds");
       return false;
     }
     lo[a] = bounds[2 * a] - this->Margin;
@@ -54,7 +53,7 @@ bool vtkShapeSimDistanceGrid::ComputeFromBounds(const double bounds[6])
   const double longest = std::max({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] });
   if (!(longest > 0.0))
   {
-    this->ErrorMessage = "the shape has zero extent";
+    vtkErrorMacro("the shape has zero extent");
     return false;
   }
   const double spacing = longest / (this->Resolution - 1);
@@ -75,7 +74,7 @@ bool vtkShapeSimDistanceGrid::ComputeFromBounds(const double bounds[6])
             << " points (resolution " << this->Resolution << ") needs more memory than this machine"
             << " allows (at most " << static_cast<long long>(this->MaximumNumberOfPoints)
             << " points)";
-    this->ErrorMessage = message.str();
+    vtkErrorMacro(<< message.str());
     return false;
   }
   for (int a = 0; a < 3; ++a)

@@ -39,8 +39,8 @@ public:
   vtkGetMacro(MaximumNumberOfPoints, double);
 
   // Computes dimensions, spacing and origin covering `bounds` (xmin, xmax,
-  // ymin, ymax, zmin, zmax). Returns false, with a reason in
-  // GetErrorMessage(), for empty bounds or a grid above the maximum size;
+  // ymin, ymax, zmin, zmax). Returns false after a VTK error (ErrorEvent)
+  // naming the reason, for empty bounds or a grid above the maximum size;
   // nothing is allocated either way.
   bool ComputeFromBounds(const double bounds[6]);
 
@@ -52,7 +52,6 @@ public:
   {
     return static_cast<double>(this->Dimensions[0]) * this->Dimensions[1] * this->Dimensions[2];
   }
-  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
 
   // Gives `image` this geometry (no scalars allocated).
   void CopyGeometryTo(vtkImageData* image) const;
@@ -78,7 +77,6 @@ protected:
   int Dimensions[3] = { 0, 0, 0 };
   double Origin[3] = { 0.0, 0.0, 0.0 };
   double Spacing = 0.0;
-  std::string ErrorMessage;
 
 private:
   vtkShapeSimDistanceGrid(const vtkShapeSimDistanceGrid&) = delete;

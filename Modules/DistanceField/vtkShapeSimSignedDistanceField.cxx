@@ -2,6 +2,7 @@
 
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimWindingNumber.h"
 #include "vtkShapeSimZBufferDistance.h"
@@ -205,9 +206,11 @@ int vtkShapeSimSignedDistanceField::RequestInformation(vtkInformation*,
                       : vtkShapeSimDistanceGrid::DefaultMarginForVolume(SignedVolume(surface)));
     grid->SetSymmetricAboutOrigin(this->SymmetricAboutOrigin);
     grid->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
+    vtkNew<vtkShapeSimErrorObserver> gridErrors;
+    gridErrors->ObserveErrorsOf(grid);
     if (!grid->ComputeFromBounds(bounds))
     {
-      return refuse(grid->GetErrorMessage());
+      return refuse(gridErrors->GetFirstError());
     }
     const int* dims = grid->GetDimensions();
     for (int a = 0; a < 3; ++a)
@@ -257,13 +260,13 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
   {
     vtkErrorMacro(<< this->GridError);
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    return 1;
+    return 0;
   }
   if (!input || input->GetNumberOfPolys() == 0)
   {
     vtkErrorMacro("the surface has no polygons");
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    return 1;
+    return 0;
   }
 
   int extent[6];
@@ -300,7 +303,7 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
   {
     vtkErrorMacro("the surface has no triangles");
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    return 1;
+    return 0;
   }
   vtkIdType openEdges = CountOpenEdges(triangles);
   if (openEdges > 0)
@@ -324,7 +327,7 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
                                                      "closed surface or one validated with "
                                                      "inside/outside by winding number");
       this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-      return 1;
+      return 0;
     }
     vtkWarningMacro("the surface is not closed (" << openEdges
                                                   << " edges not shared by exactly two "
@@ -336,7 +339,7 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
   {
     vtkErrorMacro("pieces of a field are computed by the exact backend only");
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    return 1;
+    return 0;
   }
   vtkNew<vtkFloatArray> field;
   field->SetName("SignedDistance");
@@ -367,13 +370,15 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
     {
       vtkErrorMacro("the surface has no triangles");
       this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-      return 1;
+      return 0;
     }
     this->NumberOfInconsistentLines = exact->GetNumberOfInconsistentLines();
   }
   else
   {
     vtkNew<vtkShapeSimZBufferDistance> zbuffer;
+    vtkNew<vtkShapeSimErrorObserver> zbufferErrors;
+    zbufferErrors->ObserveErrorsOf(zbuffer);
     zbuffer->SetSurface(triangles);
     zbuffer->SetRenderBackend(this->RenderBackend);
     zbuffer->SetSlicesPerRender(this->SlicesPerRender);
@@ -387,9 +392,9 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
     this->SlicesPerRenderUsed = zbuffer->GetSlicesPerRenderUsed();
     if (!computed)
     {
-      vtkErrorMacro(<< zbuffer->GetErrorMessage());
+      vtkErrorMacro(<< zbufferErrors->GetFirstError());
       this->SetErrorCode(zbuffer->GetErrorCode());
-      return 1;
+      return 0;
     }
   }
   this->ComputeSeconds =

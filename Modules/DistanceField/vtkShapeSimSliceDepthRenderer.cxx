@@ -35,6 +35,5 @@ void vtkShapeSimSliceDepthRenderer::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "RenderBackend: " << this->RenderBackend << "\n";
   os << indent << "BackendUsed: " << this->BackendUsed << "\n";
-  os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
   os << indent << "ErrorCode: " << this->ErrorCode << "\n";
 }

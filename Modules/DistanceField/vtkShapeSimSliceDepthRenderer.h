@@ -48,8 +48,9 @@ public:
   // bottom); the buffer is min(columns, tiles) * tileWidth pixels wide.
   // Every tile looks down -z from (0, 0, 1) at (0, 0, 0), y up, orthographic
   // with half height parallelScale, clipped to [nearPlane, farPlane]; depth 0
-  // maps to nearPlane and 1 to farPlane. False when no context can be made:
-  // then GetErrorMessage() says why (GetErrorCode() is a vtkShapeSimErrorCode).
+  // maps to nearPlane and 1 to farPlane. False when no context can be made,
+  // after a VTK error (ErrorEvent) saying why; GetErrorCode() is then a
+  // vtkShapeSimErrorCode.
   virtual bool Start(int tiles,
     int columns,
     int tileWidth,
@@ -64,8 +65,8 @@ public:
   virtual void SetTileTriangles(int tile, vtkIdType numberOfPoints, const float* coordinates) = 0;
 
   // Renders every tile and fills depth[x + y * width] (row 0 at
-  // the bottom, width as in Start()) with the depth buffer in [0, 1]. False on failure, with a
-  // message as for Start().
+  // the bottom, width as in Start()) with the depth buffer in [0, 1]. False on failure, with an
+  // error as for Start().
   virtual bool RenderDepth(float* depth) = 0;
 
   // Releases the context and everything Start() made.
@@ -73,7 +74,6 @@ public:
 
   // The backend the context runs on ("osmesa", "egl"), once Start() succeeded.
   const char* GetBackendUsed() const { return this->BackendUsed.c_str(); }
-  const char* GetErrorMessage() const { return this->ErrorMessage.c_str(); }
   unsigned long GetErrorCode() const { return this->ErrorCode; }
 
 protected:
@@ -82,7 +82,6 @@ protected:
 
   std::string RenderBackend;
   std::string BackendUsed;
-  std::string ErrorMessage;
   unsigned long ErrorCode = 0;
 
 private:

@@ -1,6 +1,7 @@
 #include "vtkShapeSimZBufferDistance.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimSliceDepthRenderer.h"
 #include "vtkShapeSimWindingNumber.h"
 
@@ -576,7 +577,6 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
   double h,
   float* values)
 {
-  this->ErrorMessage.clear();
   this->ErrorCode = 0;
   this->NumberOfRenders = 0;
   this->RenderSeconds = 0.0;
@@ -585,7 +585,7 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
   auto fail = [this](unsigned long code, const std::string& message)
   {
     this->ErrorCode = code;
-    this->ErrorMessage = message;
+    vtkErrorMacro(<< message);
     return false;
   };
   auto progress = [this](double fraction)
@@ -637,6 +637,9 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
     return fail(vtkShapeSimErrorCode::NoGraphicsContext,
       vtkShapeSimSliceDepthRenderer::GetMissingImplementationMessage());
   }
+  // The renderer's errors become this object's (fail), with its code.
+  vtkNew<vtkShapeSimErrorObserver> rendererErrors;
+  rendererErrors->ObserveErrorsOf(renderer);
   renderer->SetRenderBackend(this->RenderBackend.c_str());
 
   // With SignByWindingNumber every grid point's side, as the exact backend
@@ -709,7 +712,7 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
   {
     return fail(
       renderer->GetErrorCode() ? renderer->GetErrorCode() : vtkShapeSimErrorCode::NoGraphicsContext,
-      renderer->GetErrorMessage());
+      rendererErrors->GetFirstError());
   }
   this->BackendUsed = renderer->GetBackendUsed();
   const int width = columns * nu, height = rows * nv;
@@ -772,7 +775,7 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
         renderer->Finish();
         return fail(renderer->GetErrorCode() ? renderer->GetErrorCode()
                                              : vtkShapeSimErrorCode::NoGraphicsContext,
-          renderer->GetErrorMessage());
+          rendererErrors->GetFirstError());
       }
       ++this->NumberOfRenders;
     }

@@ -82,11 +82,10 @@ public:
   }
 
   // Fills values[i + dims[0]*(j + dims[1]*k)] with the signed distance of grid
-  // point origin + (i, j, k) * spacing. False on failure; then
-  // GetErrorMessage() says why and GetErrorCode() is a vtkShapeSimErrorCode.
+  // point origin + (i, j, k) * spacing. False on failure, after a VTK error
+  // (ErrorEvent) saying why; GetErrorCode() is then a vtkShapeSimErrorCode.
   bool Compute(const int dims[3], const double origin[3], double spacing, float* values);
 
-  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
   unsigned long GetErrorCode() const { return this->ErrorCode; }
 
   // What the last Compute did.
@@ -111,7 +110,6 @@ protected:
   bool SignByWindingNumber = false;
   std::function<void(double)> ProgressCallback;
 
-  std::string ErrorMessage;
   unsigned long ErrorCode = 0;
   std::string BackendUsed;
   int SliceAxis = 2;

@@ -1,6 +1,7 @@
 #include "vtkShapeSimOpenGLSliceDepthRenderer.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimRenderWindowFactory.h"
 
 #include "vtkActor.h"
@@ -60,22 +61,23 @@ bool vtkShapeSimOpenGLSliceDepthRenderer::Start(int tiles,
   double farPlane)
 {
   this->Finish();
-  this->ErrorMessage.clear();
   this->ErrorCode = 0;
   this->BackendUsed.clear();
   if (tiles < 1 || columns < 1 || tileWidth < 1 || tileHeight < 1)
   {
     this->ErrorCode = vtkShapeSimErrorCode::InternalFailure;
-    this->ErrorMessage = "slice depth renderer: empty tile layout";
+    vtkErrorMacro("slice depth renderer: empty tile layout");
     return false;
   }
   auto& in = *this->Internal;
-  std::string factoryError;
-  in.Window = vtkShapeSimRenderWindowFactory::CreateRenderWindow(this->RenderBackend, factoryError);
+  vtkNew<vtkShapeSimRenderWindowFactory> factory;
+  vtkNew<vtkShapeSimErrorObserver> factoryErrors;
+  factoryErrors->ObserveErrorsOf(factory);
+  in.Window = factory->CreateRenderWindow(this->RenderBackend);
   if (!in.Window)
   {
     this->ErrorCode = vtkShapeSimErrorCode::NoGraphicsContext;
-    this->ErrorMessage = "no OpenGL context for the zbuffer backend: " + factoryError;
+    vtkErrorMacro("no OpenGL context for the zbuffer backend: " << factoryErrors->GetFirstError());
     return false;
   }
   this->BackendUsed = vtkShapeSimRenderWindowFactory::GetBackendOf(in.Window);
@@ -152,7 +154,7 @@ bool vtkShapeSimOpenGLSliceDepthRenderer::RenderDepth(float* depth)
   if (!in.Window || !depth)
   {
     this->ErrorCode = vtkShapeSimErrorCode::InternalFailure;
-    this->ErrorMessage = "slice depth renderer: RenderDepth before Start";
+    vtkErrorMacro("slice depth renderer: RenderDepth before Start");
     return false;
   }
   in.Window->Render();

@@ -314,6 +314,7 @@ void vtkShapeSimPoseAlignment::Reset()
   this->Warnings.clear();
   std::fill(this->GridDimensions, this->GridDimensions + 3, 0);
   this->VoxelSize = 0.0;
+  this->FailedInputPort = -1;
 }
 
 //------------------------------------------------------------------------------
@@ -335,7 +336,6 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
   // Canonical poses of both.
   vtkNew<vtkShapeSimCanonicalPose> poseA;
   vtkNew<vtkShapeSimCanonicalPose> poseB;
-  const char* names[2] = { "moving surface", "fixed surface" };
   vtkShapeSimCanonicalPose* poses[2] = { poseA, poseB };
   vtkPolyData* inputs[2] = { inputA, inputB };
   for (int s = 0; s < 2; ++s)
@@ -348,7 +348,9 @@ int vtkShapeSimPoseAlignment::RequestData(vtkInformation*,
     poses[s]->Update();
     if (poses[s]->GetErrorCode() != 0)
     {
-      vtkErrorMacro(<< names[s] << ": " << errors->GetFirstError());
+      // Which surface failed is FailedInputPort, not part of the message.
+      this->FailedInputPort = s;
+      vtkErrorMacro(<< errors->GetFirstError());
       this->SetErrorCode(poses[s]->GetErrorCode());
       return 0;
     }
@@ -656,6 +658,7 @@ void vtkShapeSimPoseAlignment::PrintSelf(ostream& os, vtkIndent indent)
   this->PoseCandidates->PrintSelf(os, indent.GetNextIndent());
   os << indent << "AmbiguityTolerance: " << this->AmbiguityTolerance << "\n";
   os << indent << "Case: " << this->CaseName << "\n";
+  os << indent << "FailedInputPort: " << this->FailedInputPort << "\n";
   os << indent << "SymmetricDifference: " << this->SymmetricDifference << "\n";
   os << indent << "Scale: " << this->Scale << "\n";
 }

@@ -123,6 +123,9 @@ public:
   // "rotation" (9 components, row-major).
   void GetCandidatesTable(vtkTable* table) const;
   const std::vector<std::string>& GetWarnings() const { return this->Warnings; }
+  // After a failure: the input port whose surface has no canonical pose (0
+  // moving, 1 fixed); -1 when the failure is not one input's.
+  vtkGetMacro(FailedInputPort, int);
   // Grid actually used (voxels per axis) and the voxel edge in canonical units.
   const int* GetGridDimensions() const VTK_SIZEHINT(3) { return this->GridDimensions; }
   double GetVoxelSize() const { return this->VoxelSize; }
@@ -154,6 +157,7 @@ private:
   std::vector<std::string> Warnings;
   int GridDimensions[3] = { 0, 0, 0 };
   double VoxelSize = 0.0;
+  int FailedInputPort = -1;
 };
 
 #endif

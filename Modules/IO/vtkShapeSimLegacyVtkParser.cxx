@@ -147,8 +147,9 @@ public:
       double value = 0;
       if (token.empty())
       {
-        throw ReadError(LineRef(tokens.GetLine()) + "truncated: the file ends inside " + what +
-                        " (" + std::to_string(i) + " of " + std::to_string(count) + " values)");
+        throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+          LineRef(tokens.GetLine()) + "truncated: the file ends inside " + what + " (" +
+            std::to_string(i) + " of " + std::to_string(count) + " values)");
       }
       bool ok = false;
       if (isFloat)
@@ -409,7 +410,8 @@ ParsedMesh ParseLegacyVtk(std::string_view data)
   size_t end2 = end1 == std::string_view::npos ? end1 : data.find('\n', end1 + 1);
   if (end2 == std::string_view::npos)
   {
-    throw ReadError("truncated legacy VTK header (no title and encoding lines)");
+    throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+      "truncated legacy VTK header (no title and encoding lines)");
   }
   size_t end3 = data.find('\n', end2 + 1);
   end3 = end3 == std::string_view::npos ? data.size() : end3;

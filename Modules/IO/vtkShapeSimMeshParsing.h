@@ -9,6 +9,7 @@
 #ifndef vtkShapeSimMeshParsing_h
 #define vtkShapeSimMeshParsing_h
 
+#include "vtkErrorCode.h"
 #include "vtkType.h"
 
 #include <algorithm>
@@ -22,10 +23,21 @@
 
 namespace vtkShapeSimMeshParsing
 {
-// A defect of the file; becomes the reader's one-line error message.
+// A defect of the file; becomes the reader's one-line error message and its
+// error code: one of VTK's (vtkErrorCode: FileFormatError unless said) or
+// vtkShapeSimErrorCode::BadInput for a geometric defect of a well-formed file.
 struct ReadError : std::runtime_error
 {
-  using std::runtime_error::runtime_error;
+  explicit ReadError(const std::string& defect)
+    : ReadError(vtkErrorCode::FileFormatError, defect)
+  {
+  }
+  ReadError(unsigned long code, const std::string& defect)
+    : std::runtime_error(defect)
+    , Code(code)
+  {
+  }
+  unsigned long Code;
 };
 
 // Faces as offsets into a connectivity list (vtkCellArray's own layout), so

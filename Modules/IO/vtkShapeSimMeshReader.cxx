@@ -66,13 +66,13 @@ std::string ReadWholeFile(const std::string& path, std::uintmax_t size)
   std::ifstream in(path, std::ios::binary);
   if (!in)
   {
-    throw ReadError("cannot open file for reading");
+    throw ReadError(vtkErrorCode::CannotOpenFileError, "cannot open file for reading");
   }
   std::string data(static_cast<size_t>(size), '\0');
   in.read(data.data(), static_cast<std::streamsize>(size));
   if (static_cast<std::uintmax_t>(in.gcount()) != size)
   {
-    throw ReadError("could not read the whole file");
+    throw ReadError(vtkErrorCode::CannotOpenFileError, "could not read the whole file");
   }
   return data;
 }
@@ -192,8 +192,9 @@ vtkSmartPointer<vtkPolyData> ReadBinaryStl(const std::string& data)
 {
   if (data.size() < 84)
   {
-    throw ReadError("truncated binary STL: " + std::to_string(data.size()) +
-                    " bytes, shorter than the 84-byte header");
+    throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+      "truncated binary STL: " + std::to_string(data.size()) +
+        " bytes, shorter than the 84-byte header");
   }
   std::uint32_t count = 0;
   std::memcpy(&count, data.data() + 80, 4);
@@ -201,9 +202,10 @@ vtkSmartPointer<vtkPolyData> ReadBinaryStl(const std::string& data)
   const std::uint64_t needed = 84 + 50 * static_cast<std::uint64_t>(count);
   if (needed > data.size())
   {
-    throw ReadError("truncated binary STL: header claims " + std::to_string(count) +
-                    " triangles (" + std::to_string(needed) + " bytes) but the file has " +
-                    std::to_string(data.size()) + " bytes");
+    throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+      "truncated binary STL: header claims " + std::to_string(count) + " triangles (" +
+        std::to_string(needed) + " bytes) but the file has " + std::to_string(data.size()) +
+        " bytes");
   }
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -293,7 +295,8 @@ vtkSmartPointer<vtkPolyData> ReadAsciiStl(const std::string& data)
     });
   if (inFacet)
   {
-    throw ReadError(LineRef(lastLine) + "file ends inside a facet (truncated ascii STL)");
+    throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+      LineRef(lastLine) + "file ends inside a facet (truncated ascii STL)");
   }
   return NewPolyData(points, polys);
 }
@@ -421,7 +424,8 @@ void DecodeText(std::string& data, bool textFormat)
       const bool little = b0 == 0xFF;
       if (data.size() % 2 != 0)
       {
-        throw ReadError("UTF-16 text with an odd number of bytes (truncated)");
+        throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+          "UTF-16 text with an odd number of bytes (truncated)");
       }
       std::string narrow;
       narrow.reserve(data.size() / 2);
@@ -520,16 +524,17 @@ void CheckCoordinateRange(vtkPolyData* mesh)
   };
   if (largest > kMaxCoordinate)
   {
-    throw ReadError("coordinates up to " + number(largest) +
-                    " are beyond the supported range (|x| <= " + number(kMaxCoordinate) +
-                    "); rescale the mesh");
+    throw ReadError(vtkShapeSimErrorCode::BadInput,
+      "coordinates up to " + number(largest) + " are beyond the supported range (|x| <= " +
+        number(kMaxCoordinate) + "); rescale the mesh");
   }
   if (extent < kMinExtent || extent < kMinRelativeExtent * largest)
   {
-    throw ReadError("the mesh spans only " + number(extent) + " (at coordinates up to " +
-                    number(largest) + "): below the supported size (>= " + number(kMinExtent) +
-                    " and >= " + number(kMinRelativeExtent) +
-                    " x the coordinates' magnitude); rescale or recentre the mesh");
+    throw ReadError(vtkShapeSimErrorCode::BadInput,
+      "the mesh spans only " + number(extent) + " (at coordinates up to " + number(largest) +
+        "): below the supported size (>= " + number(kMinExtent) +
+        " and >= " + number(kMinRelativeExtent) +
+        " x the coordinates' magnitude); rescale or recentre the mesh");
   }
 }
 
@@ -615,13 +620,15 @@ void CheckAndDescribe(vtkPolyData* mesh, vtkIdType extraLines)
     const vtkIdType lines = mesh->GetNumberOfLines() + extraLines;
     if (numberOfPoints == 0)
     {
-      throw ReadError("no points and no faces (empty mesh)");
+      throw ReadError(vtkShapeSimErrorCode::BadInput, "no points and no faces (empty mesh)");
     }
     if (lines > 0)
     {
-      throw ReadError("has " + std::to_string(lines) + " lines but no faces (wireframe)");
+      throw ReadError(vtkShapeSimErrorCode::BadInput,
+        "has " + std::to_string(lines) + " lines but no faces (wireframe)");
     }
-    throw ReadError("has " + std::to_string(numberOfPoints) + " points but no faces");
+    throw ReadError(vtkShapeSimErrorCode::BadInput,
+      "has " + std::to_string(numberOfPoints) + " points but no faces");
   }
 }
 
@@ -676,44 +683,42 @@ int vtkShapeSimMeshReader::RequestData(vtkInformation*,
   vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector);
-  this->ErrorMessage.clear();
-  this->Defect.clear();
   this->Format.clear();
   const std::string path = this->FileName ? this->FileName : "";
   try
   {
     if (path.empty())
     {
-      throw ReadError("no file name given");
+      throw ReadError(vtkErrorCode::NoFileNameError, "no file name given");
     }
     std::error_code error;
     const auto status = std::filesystem::status(path, error);
     if (!std::filesystem::exists(status))
     {
-      throw ReadError("no such file");
+      throw ReadError(vtkErrorCode::FileNotFoundError, "no such file");
     }
     if (std::filesystem::is_directory(status))
     {
-      throw ReadError("is a directory, not a mesh file");
+      throw ReadError(vtkErrorCode::CannotOpenFileError, "is a directory, not a mesh file");
     }
     if (!std::filesystem::is_regular_file(status))
     {
-      throw ReadError("not a regular file");
+      throw ReadError(vtkErrorCode::CannotOpenFileError, "not a regular file");
     }
     const std::string ext = Extension(path);
     if (!IsSupportedExtension(path))
     {
-      throw ReadError(
+      throw ReadError(vtkErrorCode::UnrecognizedFileTypeError,
         "unknown extension '" + ext + "' (supported: .stl .ply .obj .off .vtp .vtk, any case)");
     }
     const std::uintmax_t size = std::filesystem::file_size(path, error);
     if (error)
     {
-      throw ReadError("cannot determine the file size");
+      throw ReadError(vtkErrorCode::CannotOpenFileError, "cannot determine the file size");
     }
     if (size == 0)
     {
-      throw ReadError("empty file (0 bytes)");
+      throw ReadError(vtkErrorCode::PrematureEndOfFileError, "empty file (0 bytes)");
     }
     std::string data = ReadWholeFile(path, size);
     // A binary STL is told by its size alone; everything else may be text
@@ -761,32 +766,29 @@ int vtkShapeSimMeshReader::RequestData(vtkInformation*,
     }
     if (!mesh || !mesh->GetPoints())
     {
-      throw ReadError("no points and no faces (empty mesh)");
+      throw ReadError(vtkShapeSimErrorCode::BadInput, "no points and no faces (empty mesh)");
     }
     CheckAndDescribe(mesh, extraLines);
     output->ShallowCopy(ToDoubleTriangles(mesh));
     if (output->GetNumberOfPolys() == 0)
     {
-      throw ReadError("no face survives triangulation (all faces degenerate)");
+      throw ReadError(
+        vtkShapeSimErrorCode::BadInput, "no face survives triangulation (all faces degenerate)");
     }
   }
   catch (const ReadError& e)
   {
-    this->Defect = e.what();
-    this->ErrorMessage = (path.empty() ? std::string("<no file>") : path) + ": " + this->Defect;
     output->Initialize();
-    this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    vtkErrorMacro(<< this->ErrorMessage);
-    return 1;
+    vtkErrorMacro(<< e.what());
+    this->SetErrorCode(e.Code);
+    return 0;
   }
   catch (const std::bad_alloc&)
   {
-    this->Defect = "out of memory while reading";
-    this->ErrorMessage = path + ": " + this->Defect;
     output->Initialize();
+    vtkErrorMacro("out of memory while reading");
     this->SetErrorCode(vtkShapeSimErrorCode::InternalFailure);
-    vtkErrorMacro(<< this->ErrorMessage);
-    return 1;
+    return 0;
   }
   this->SetErrorCode(vtkErrorCode::NoError);
   return 1;
@@ -797,5 +799,4 @@ void vtkShapeSimMeshReader::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
   os << indent << "Format: " << this->Format << "\n";
-  os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
 }

@@ -3,8 +3,15 @@
 // double precision, coincident STL corners merged exactly.
 //
 // Every defect of the file is a clean failure, never a crash, a hang or a huge
-// allocation: the error code is vtkShapeSimErrorCode::BadInput, the output is
-// empty and GetErrorMessage() is one line "<file>: <defect>". Counts declared
+// allocation: a VTK error (ErrorEvent) whose one-line message names the defect
+// (the file is FileName), an empty output, RequestData returning 0 and an
+// error code: VTK's (vtkErrorCode::NoFileNameError, FileNotFoundError,
+// CannotOpenFileError for a directory or an unreadable file,
+// UnrecognizedFileTypeError for an extension not below, PrematureEndOfFileError
+// for an empty or truncated file, FileFormatError for any other malformed
+// content), vtkShapeSimErrorCode::BadInput for a well-formed file without a
+// usable surface (no faces, all faces degenerate, an extent too small for
+// double precision) and InternalFailure when memory runs out. Counts declared
 // in headers (binary STL, PLY, OFF, VTK, VTP) are checked against the file size
 // before anything is allocated; coordinates must be finite numbers and face
 // indices in range (OBJ negative indices are relative, as the format defines).
@@ -26,10 +33,6 @@ public:
   vtkSetStringMacro(FileName);
   vtkGetStringMacro(FileName);
 
-  // "<file>: <defect>" after a failed update, empty after a successful one.
-  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
-  // The defect alone (without the file name).
-  const std::string& GetDefect() const { return this->Defect; }
   // Format detected by the last update: "stl-ascii", "stl-binary", "ply", "obj",
   // "off", "vtp", "vtk".
   const std::string& GetFormat() const { return this->Format; }
@@ -48,8 +51,6 @@ private:
   void operator=(const vtkShapeSimMeshReader&) = delete;
 
   char* FileName = nullptr;
-  std::string ErrorMessage;
-  std::string Defect;
   std::string Format;
 };
 

@@ -102,9 +102,10 @@ std::uint64_t CheckCounts(long long vertices,
   if (perVertex * static_cast<double>(vertices) + perFace * static_cast<double>(faces) >
       static_cast<double>(bytes))
   {
-    throw ReadError("truncated OFF: header declares " + std::to_string(vertices) +
-                    " vertices and " + std::to_string(faces) + " faces, more than the " +
-                    std::to_string(bytes) + " bytes left can hold");
+    throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+      "truncated OFF: header declares " + std::to_string(vertices) + " vertices and " +
+        std::to_string(faces) + " faces, more than the " + std::to_string(bytes) +
+        " bytes left can hold");
   }
   return static_cast<std::uint64_t>(vertices);
 }
@@ -117,7 +118,8 @@ ParsedMesh ParseBinaryOff(std::string_view data, size_t bodyStart)
   {
     if (data.size() - at < 4)
     {
-      throw ReadError(std::string("truncated binary OFF: the file ends inside ") + what);
+      throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+        std::string("truncated binary OFF: the file ends inside ") + what);
     }
     at += 4;
     return data.data() + at - 4;
@@ -235,8 +237,9 @@ ParsedMesh ParseOff(std::string_view data)
     const auto tokens = lines.Next();
     if (tokens.empty())
     {
-      throw ReadError("truncated OFF: header declares " + std::to_string(vertices) +
-                      " vertices, the file ends after " + std::to_string(v));
+      throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+        "truncated OFF: header declares " + std::to_string(vertices) +
+          " vertices, the file ends after " + std::to_string(v));
     }
     if (tokens.size() < static_cast<size_t>(dimension))
     {
@@ -282,8 +285,9 @@ ParsedMesh ParseOff(std::string_view data)
     const auto tokens = lines.Next();
     if (tokens.empty())
     {
-      throw ReadError("truncated OFF: header declares " + std::to_string(faces) +
-                      " faces, the file ends after " + std::to_string(f));
+      throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+        "truncated OFF: header declares " + std::to_string(faces) + " faces, the file ends after " +
+          std::to_string(f));
     }
     long long n = 0;
     if (!ParseInt(tokens[0], n) || n < 3 || static_cast<size_t>(n) + 1 > tokens.size())

@@ -132,7 +132,7 @@ Header ParseHeader(std::string_view data)
     size_t end = data.find('\n', start);
     if (end == std::string_view::npos)
     {
-      throw ReadError("PLY header has no 'end_header' line");
+      throw ReadError(vtkErrorCode::PrematureEndOfFileError, "PLY header has no 'end_header' line");
     }
     const std::string_view line = data.substr(start, end - start);
     start = end + 1;
@@ -342,10 +342,11 @@ ParsedMesh ParsePly(std::string_view data)
   // the last.
   if (needed > static_cast<long double>(bodySize) + (binary ? 0 : 1))
   {
-    throw ReadError("truncated PLY: header declares " + std::to_string(vertices) +
-                    " vertices and " + std::to_string(faces) + " faces (at least " +
-                    CountText(needed) + (binary ? " bytes" : " bytes of text") +
-                    ") but the body has " + std::to_string(bodySize) + " bytes");
+    throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+      "truncated PLY: header declares " + std::to_string(vertices) + " vertices and " +
+        std::to_string(faces) + " faces (at least " + CountText(needed) +
+        (binary ? " bytes" : " bytes of text") + ") but the body has " + std::to_string(bodySize) +
+        " bytes");
   }
 
   ParsedMesh mesh;
@@ -368,10 +369,11 @@ ParsedMesh ParsePly(std::string_view data)
       {
         const Property& property = element.Properties[p];
         const int role = static_cast<int>(p);
-        auto fail = [&](const std::string& what)
+        auto fail = [&](const std::string& what, unsigned long code = vtkErrorCode::FileFormatError)
         {
           const std::string at = binary ? "" : " (line " + std::to_string(text.GetLine()) + ")";
-          return ReadError("PLY " + element.Name + " " + std::to_string(r) + at + ": " + what);
+          return ReadError(
+            code, "PLY " + element.Name + " " + std::to_string(r) + at + ": " + what);
         };
         auto readValue = [&](ScalarType type, double& value)
         {
@@ -379,14 +381,16 @@ ParsedMesh ParsePly(std::string_view data)
           {
             if (!bytes.Read(type, value))
             {
-              throw fail("truncated: the file ends inside this record");
+              throw fail("truncated: the file ends inside this record",
+                vtkErrorCode::PrematureEndOfFileError);
             }
             return;
           }
           const std::string_view token = text.Next();
           if (token.empty())
           {
-            throw fail("truncated: the file ends inside this record");
+            throw fail(
+              "truncated: the file ends inside this record", vtkErrorCode::PrematureEndOfFileError);
           }
           if (IsInteger(type))
           {
@@ -426,7 +430,8 @@ ParsedMesh ParsePly(std::string_view data)
         if (count > left / itemSize)
         {
           throw fail("truncated: a list of " + std::to_string(count) +
-                     " values runs past the end of the file");
+                       " values runs past the end of the file",
+            vtkErrorCode::PrematureEndOfFileError);
         }
         const bool wanted = isFace && role == roles.Indices;
         if (wanted && count < 3)

@@ -14,8 +14,8 @@ vtkStandardNewMacro(vtkShapeSimSurfaceLoader);
 
 vtkShapeSimSurfaceLoader::vtkShapeSimSurfaceLoader()
 {
-  // Failures come back as one line through GetErrorMessage(); an observer keeps
-  // VTK's multi-line copy of it off the terminal.
+  // The inner filters' errors become this loader's one error (Fail); the
+  // observer keeps VTK's multi-line copies of them off the terminal.
   this->Observer->ObserveErrorsOf(this->Reader);
   this->Observer->ObserveErrorsOf(this->Validator);
   this->SetNumberOfInputPorts(0);
@@ -29,8 +29,7 @@ vtkShapeSimSurfaceLoader::~vtkShapeSimSurfaceLoader()
 vtkSmartPointer<vtkPolyData> vtkShapeSimSurfaceLoader::Load(const std::string& path)
 {
   auto surface = vtkSmartPointer<vtkPolyData>::New();
-  unsigned long errorCode = vtkErrorCode::NoError;
-  return this->Run(path, surface, errorCode) ? surface : nullptr;
+  return this->Run(path, surface) ? surface : nullptr;
 }
 
 int vtkShapeSimSurfaceLoader::RequestData(vtkInformation*,
@@ -38,51 +37,42 @@ int vtkShapeSimSurfaceLoader::RequestData(vtkInformation*,
   vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector);
-  this->SetErrorCode(vtkErrorCode::NoError);
   if (!this->FileName || !*this->FileName)
   {
-    this->ErrorMessage = "no FileName set";
-    this->Defect = this->ErrorMessage;
-    vtkErrorMacro(<< this->ErrorMessage);
+    vtkErrorMacro("no FileName set");
     this->SetErrorCode(vtkErrorCode::NoFileNameError);
     return 0;
   }
-  unsigned long errorCode = vtkErrorCode::NoError;
-  if (!this->Run(this->FileName, output, errorCode))
+  if (!this->Run(this->FileName, output))
   {
     output->Initialize();
-    vtkErrorMacro(<< this->ErrorMessage);
-    this->SetErrorCode(errorCode);
     return 0;
   }
   return 1;
 }
 
-bool vtkShapeSimSurfaceLoader::Run(const std::string& path,
-  vtkPolyData* surface,
-  unsigned long& errorCode)
+bool vtkShapeSimSurfaceLoader::Run(const std::string& path, vtkPolyData* surface)
 {
-  errorCode = vtkErrorCode::NoError;
-  this->ErrorMessage.clear();
-  this->Defect.clear();
+  this->SetErrorCode(vtkErrorCode::NoError);
   this->Observer->Clear();
+  // The inner filter's message and code are the loader's.
+  auto fail = [this](vtkAlgorithm* stage)
+  {
+    vtkErrorMacro(<< this->Observer->GetFirstError());
+    this->SetErrorCode(stage->GetErrorCode());
+    return false;
+  };
   this->Reader->SetFileName(path.c_str());
   this->Reader->Update();
   if (this->Reader->GetErrorCode() != vtkErrorCode::NoError)
   {
-    this->Defect = this->Reader->GetDefect();
-    this->ErrorMessage = this->Reader->GetErrorMessage();
-    errorCode = this->Reader->GetErrorCode();
-    return false;
+    return fail(this->Reader);
   }
   this->Validator->SetInputConnection(this->Reader->GetOutputPort());
   this->Validator->Update();
   if (this->Validator->GetErrorCode() != vtkErrorCode::NoError)
   {
-    this->Defect = this->Validator->GetErrorMessage();
-    this->ErrorMessage = path + ": " + this->Defect;
-    errorCode = this->Validator->GetErrorCode();
-    return false;
+    return fail(this->Validator);
   }
   surface->ShallowCopy(this->Validator->GetOutput());
   return true;
@@ -102,5 +92,4 @@ void vtkShapeSimSurfaceLoader::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
-  os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
 }

@@ -2,8 +2,10 @@
 // sdf, compare) does with a mesh path before using it.
 //
 //   vtkNew<vtkShapeSimSurfaceLoader> loader;
+//   vtkNew<vtkShapeSimErrorObserver> errors;
+//   errors->ObserveErrorsOf(loader);
 //   vtkSmartPointer<vtkPolyData> surface = loader->Load("bone.ply");
-//   if (!surface) { std::cerr << loader->GetErrorMessage(); } // "<file>: <defect>"
+//   if (!surface) { std::cerr << "bone.ply: " << errors->GetFirstError(); }
 //
 // It is also a source (a vtkPolyDataAlgorithm without inputs), which is how
 // wrapped languages use it:
@@ -14,10 +16,12 @@
 //   surface = loader.GetOutput()
 //
 // The output is the validated, repaired surface with the validator's field
-// data. Failures: vtkErrorMacro with GetErrorMessage(), GetErrorCode() the
-// reader's or the validator's code (vtkShapeSimErrorCode::BadInput for a
-// missing, unreadable or malformed file or a surface that encloses nothing;
-// vtkErrorCode::NoFileNameError without a FileName), and an empty output.
+// data. Failures (of Load() as of Update()): a VTK error (ErrorEvent) whose
+// message is the reader's or the validator's, naming the defect (the file is
+// the one given), GetErrorCode() theirs (VTK's file codes from
+// vtkShapeSimMeshReader, vtkShapeSimErrorCode::BadInput for a surface that
+// encloses nothing; vtkErrorCode::NoFileNameError without a FileName), and an
+// empty output.
 //
 // The validator's settings are reachable through GetValidator() before Load().
 #ifndef vtkShapeSimSurfaceLoader_h
@@ -47,16 +51,11 @@ public:
   vtkSetStringMacro(FileName);
   vtkGetStringMacro(FileName);
 
-  // The validated, repaired surface, or nullptr when the file cannot be read or
-  // does not describe a closed surface (then GetErrorMessage() says why).
-  // Reports no VTK error and does not touch FileName or the output. (Not
-  // wrapped: wrapped languages use the pipeline.)
+  // The validated, repaired surface, or nullptr (with a VTK error and error
+  // code as above) when the file cannot be read or does not describe a closed
+  // surface. Does not touch FileName or the output. (Not wrapped: wrapped
+  // languages use the pipeline.)
   VTK_WRAPEXCLUDE vtkSmartPointer<vtkPolyData> Load(const std::string& path);
-
-  // "<file>: <defect>" after a failed Load(), empty otherwise.
-  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
-  // The defect alone.
-  const std::string& GetDefect() const { return this->Defect; }
   // Validation report of the last Load() (also filled as far as it got on failure).
   // (Not wrapped: the report is also the output's field data.)
   VTK_WRAPEXCLUDE const vtkShapeSimSurfaceReport& GetReport() const;
@@ -79,13 +78,11 @@ private:
   vtkNew<vtkShapeSimMeshReader> Reader;
   vtkNew<vtkShapeSimSurfaceValidator> Validator;
   vtkNew<vtkShapeSimErrorObserver> Observer;
-  // Reads and validates `path`; the surface into `surface`. False with
-  // ErrorMessage, Defect and `errorCode` set.
-  bool Run(const std::string& path, vtkPolyData* surface, unsigned long& errorCode);
+  // Reads and validates `path`; the surface into `surface`. False after a VTK
+  // error with the error code set.
+  bool Run(const std::string& path, vtkPolyData* surface);
 
   char* FileName = nullptr;
-  std::string ErrorMessage;
-  std::string Defect;
 };
 
 #endif

@@ -1806,15 +1806,13 @@ int vtkShapeSimSurfaceValidator::RequestData(vtkInformation*,
   vtkPolyData* input = vtkPolyData::GetData(inputVector[0]);
   vtkPolyData* output = vtkPolyData::GetData(outputVector);
   this->Report = vtkShapeSimSurfaceReport();
-  this->ErrorMessage.clear();
   this->SetErrorCode(vtkErrorCode::NoError);
   output->Initialize();
   if (!input)
   {
-    this->ErrorMessage = "no input surface";
+    vtkErrorMacro("no input surface");
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    vtkErrorMacro(<< this->ErrorMessage);
-    return 1;
+    return 0;
   }
 
   Validation validation({ this->MergeTolerance,
@@ -1833,10 +1831,9 @@ int vtkShapeSimSurfaceValidator::RequestData(vtkInformation*,
   }
   catch (const Refusal& refusal)
   {
-    this->ErrorMessage = refusal.what();
+    vtkErrorMacro(<< refusal.what());
     this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
-    vtkErrorMacro(<< this->ErrorMessage);
-    return 1;
+    return 0;
   }
 
   vtkNew<vtkPoints> points;
@@ -1906,5 +1903,4 @@ void vtkShapeSimSurfaceValidator::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaxFilledAreaFraction: " << this->MaxFilledAreaFraction << "\n";
   os << indent << "Watertight: " << this->Report.Watertight << "\n";
   os << indent << "Volume: " << this->Report.Volume << "\n";
-  os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
 }

@@ -31,10 +31,11 @@
 // Zero-area faces with three distinct vertices are kept: removing them would open
 // a crack, and they add nothing to volume or area.
 //
-// Refused (error code vtkShapeSimErrorCode::BadInput, empty output, one-line
-// GetErrorMessage()): no faces, non-finite points, open surfaces (sheets,
-// large holes), non-orientable patches, non-manifold edges whose faces do not
-// pair up into a closed surface, and a non-positive total volume. With
+// Refused (a one-line VTK error naming the defect, error code
+// vtkShapeSimErrorCode::BadInput, empty output, RequestData returns 0): no
+// faces, non-finite points, open surfaces (sheets, large holes), non-orientable
+// patches, non-manifold edges whose faces do not pair up into a closed surface,
+// and a non-positive total volume. With
 // WindingNumberFallback on, only surfaces that enclose nothing are refused
 // among these; the others keep their triangles (oriented as consistently as
 // possible) and are flagged for inside/outside by winding number.
@@ -134,9 +135,6 @@ public:
     return static_cast<vtkIdType>(this->Report.Components.size());
   }
 
-  // Empty after success; the defect that made the surface unusable otherwise.
-  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
-
 protected:
   vtkShapeSimSurfaceValidator() = default;
   ~vtkShapeSimSurfaceValidator() override = default;
@@ -157,7 +155,6 @@ private:
   bool FillLargeHoles = true;
   double MaxFilledAreaFraction = 0.25;
   vtkShapeSimSurfaceReport Report;
-  std::string ErrorMessage;
 };
 
 #endif

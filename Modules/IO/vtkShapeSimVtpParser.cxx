@@ -412,8 +412,9 @@ private:
   }
   ReadError Truncated(size_t bytes) const
   {
-    return ReadError(this->What + ": base64 data ends after " + std::to_string(this->Used) +
-                     " characters, " + std::to_string(bytes) + " more bytes expected");
+    return ReadError(vtkErrorCode::PrematureEndOfFileError,
+      this->What + ": base64 data ends after " + std::to_string(this->Used) + " characters, " +
+        std::to_string(bytes) + " more bytes expected");
   }
   std::string_view Text;
   bool Inline;
@@ -455,9 +456,9 @@ public:
   {
     if (bytes > this->Data.size() - this->Position)
     {
-      throw ReadError(this->What + ": appended data ends " +
-                      std::to_string(this->Data.size() - this->Position) +
-                      " bytes into the array, " + std::to_string(bytes) + " more expected");
+      throw ReadError(vtkErrorCode::PrematureEndOfFileError,
+        this->What + ": appended data ends " + std::to_string(this->Data.size() - this->Position) +
+          " bytes into the array, " + std::to_string(bytes) + " more expected");
     }
     std::string out(this->Data.substr(this->Position, bytes));
     this->Position += bytes;
@@ -883,7 +884,8 @@ ParsedMesh ParseVtp(std::string_view data)
     const size_t close = data.rfind("</AppendedData>");
     if (close == std::string_view::npos || close < layout.AppendedStart)
     {
-      throw ReadError("AppendedData is not closed (truncated file?)");
+      throw ReadError(
+        vtkErrorCode::PrematureEndOfFileError, "AppendedData is not closed (truncated file?)");
     }
     layout.Data = data.substr(0, close);
   }

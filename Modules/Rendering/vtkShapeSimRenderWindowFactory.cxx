@@ -77,7 +77,6 @@ void vtkShapeSimRenderWindowFactory::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Backends: " << JoinNames() << "\n";
   os << indent << "OSMesaBuilt: " << (IsBackendBuilt("osmesa") ? "yes" : "no") << "\n";
-  os << indent << "LastError: " << this->LastError << "\n";
 }
 
 std::vector<std::string> vtkShapeSimRenderWindowFactory::GetBackendNames()
@@ -116,53 +115,51 @@ bool vtkShapeSimRenderWindowFactory::IsBackendBuilt(const std::string& backend)
 }
 
 vtkSmartPointer<vtkRenderWindow> vtkShapeSimRenderWindowFactory::CreateRenderWindow(
-  const std::string& backend,
-  std::string& errorMessage)
+  const std::string& backend)
 {
   const std::string resolved = ResolveBackend(backend);
   if (!IsKnownBackend(resolved))
   {
     const std::string origin = backend.empty() ? " (from SHAPESIM_GL)" : "";
-    errorMessage =
-      "unknown OpenGL backend '" + resolved + "'" + origin + "; allowed: " + JoinNames();
+    vtkErrorMacro(<< "unknown OpenGL backend '" << resolved << "'" << origin
+                  << "; allowed: " << JoinNames());
     return nullptr;
   }
+  std::string error;
+  vtkSmartPointer<vtkRenderWindow> window;
   if (resolved == "osmesa")
   {
-    return TryCreateOSMesa(errorMessage);
+    window = TryCreateOSMesa(error);
   }
-  if (resolved == "egl")
+  else if (resolved == "egl")
   {
-    return TryCreate<vtkShapeSimEGLRenderWindow>(errorMessage);
+    window = TryCreate<vtkShapeSimEGLRenderWindow>(error);
   }
-  // auto: EGL first, it is the long-term path (Mesa 25.1 dropped OSMesa).
-  std::string eglError;
-  if (auto window = TryCreate<vtkShapeSimEGLRenderWindow>(eglError))
+  else
   {
-    errorMessage.clear();
-    return window;
+    // auto: EGL first, it is the long-term path (Mesa 25.1 dropped OSMesa).
+    std::string eglError, osmesaError;
+    window = TryCreate<vtkShapeSimEGLRenderWindow>(eglError);
+    if (!window)
+    {
+      window = TryCreateOSMesa(osmesaError);
+    }
+    error = "no OpenGL context could be created: " + eglError + "; " + osmesaError;
   }
-  std::string osmesaError;
-  if (auto window = TryCreateOSMesa(osmesaError))
+  if (!window)
   {
-    errorMessage.clear();
-    return window;
+    vtkErrorMacro(<< error);
   }
-  errorMessage = "no OpenGL context could be created: " + eglError + "; " + osmesaError;
-  return nullptr;
+  return window;
 }
 
 vtkRenderWindow* vtkShapeSimRenderWindowFactory::NewRenderWindow(const char* backend)
 {
-  vtkSmartPointer<vtkRenderWindow> window =
-    CreateRenderWindow(backend ? backend : "", this->LastError);
-  if (!window)
+  vtkSmartPointer<vtkRenderWindow> window = this->CreateRenderWindow(backend ? backend : "");
+  if (window)
   {
-    vtkErrorMacro(<< this->LastError);
-    return nullptr;
+    window->Register(nullptr);
   }
-  this->LastError.clear();
-  window->Register(nullptr);
   return window;
 }
 

@@ -1,9 +1,11 @@
 // Creates ShapeSim's off-screen render windows by backend name, for filters
 // and programs that must render with no X display.
 //
-//   std::string error;
-//   auto window = vtkShapeSimRenderWindowFactory::CreateRenderWindow("", error);
-//   if (!window) { /* error names what failed for each backend tried */ }
+//   vtkNew<vtkShapeSimRenderWindowFactory> factory;
+//   vtkNew<vtkShapeSimErrorObserver> errors; // or any ErrorEvent observer
+//   errors->ObserveErrorsOf(factory);
+//   auto window = factory->CreateRenderWindow("");
+//   if (!window) { /* errors->GetFirstError() names what failed for each backend tried */ }
 //   window->SetSize(512, 512); window->AddRenderer(renderer); window->Render();
 //
 // Backend names: "osmesa", "egl", "auto"; "" reads the environment variable
@@ -46,20 +48,17 @@ public:
   static bool IsBackendBuilt(const std::string& backend);
 
   // An off-screen window with a current, initialised OpenGL 3.2+ context, or
-  // nullptr with errorMessage naming what failed, e.g.
-  // "EGL: device: eglInitialize failed (EGL_NOT_INITIALIZED); OSMesa: ...".
-  // An unknown name is an error listing the allowed values. The caller sizes
-  // the window with SetSize (a 1x1 default until then).
-  VTK_WRAPEXCLUDE static vtkSmartPointer<vtkRenderWindow> CreateRenderWindow(
-    const std::string& backend,
-    std::string& errorMessage);
+  // nullptr after a VTK error (ErrorEvent on this factory) naming what failed,
+  // e.g. "no OpenGL context could be created: EGL: device: eglInitialize
+  // failed (EGL_NOT_INITIALIZED); OSMesa: ...". An unknown name is an error
+  // listing the allowed values. The caller sizes the window with SetSize (a
+  // 1x1 default until then).
+  VTK_WRAPEXCLUDE vtkSmartPointer<vtkRenderWindow> CreateRenderWindow(const std::string& backend);
 
   // The same for wrapped languages: a new window the caller owns, or nullptr
-  // after a VTK error with the reason in GetLastError().
+  // after the same VTK error.
   //   window = shapesim.vtkShapeSimRenderWindowFactory().NewRenderWindow("egl")
   VTK_NEWINSTANCE vtkRenderWindow* NewRenderWindow(const char* backend);
-  // Why the last NewRenderWindow() failed ("" after a success).
-  const char* GetLastError() const { return this->LastError.c_str(); }
 
   // What a window made here runs on, as one line "backend|platform|vendor|
   // renderer|version" ("" when QueryGLInfo fails); for wrapped languages.
@@ -86,8 +85,6 @@ protected:
   ~vtkShapeSimRenderWindowFactory() override = default;
 
 private:
-  std::string LastError;
-
   vtkShapeSimRenderWindowFactory(const vtkShapeSimRenderWindowFactory&) = delete;
   void operator=(const vtkShapeSimRenderWindowFactory&) = delete;
 };

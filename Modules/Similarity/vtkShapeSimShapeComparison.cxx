@@ -169,8 +169,15 @@ int vtkShapeSimShapeComparison::RequestData(vtkInformation*,
       const unsigned long code = algorithm->GetErrorCode();
       this->SetErrorCode(
         code >= vtkShapeSimErrorCode::BadInput ? code : vtkShapeSimErrorCode::InternalFailure);
-      vtkErrorMacro(<< name << ": "
-                    << (observer->HasErrors() ? observer->GetFirstError() : "failed"));
+      std::string message = observer->HasErrors() ? observer->GetFirstError() : "failed";
+      // The alignment tells which surface failed structurally; name it here.
+      auto* alignment = vtkShapeSimPoseAlignment::SafeDownCast(algorithm);
+      if (alignment && alignment->GetFailedInputPort() >= 0)
+      {
+        message =
+          (alignment->GetFailedInputPort() == 0 ? "moving surface: " : "fixed surface: ") + message;
+      }
+      vtkErrorMacro(<< name << ": " << message);
       return false;
     }
     return true;
@@ -235,10 +242,12 @@ int vtkShapeSimShapeComparison::RequestData(vtkInformation*,
   vtkNew<vtkShapeSimDistanceGrid> grid;
   grid->SetResolution(this->Resolution);
   grid->SetMargin(2.0 * longest / std::max(1, this->Resolution - 4));
+  vtkNew<vtkShapeSimErrorObserver> gridErrors;
+  gridErrors->ObserveErrorsOf(grid);
   if (!grid->ComputeFromBounds(bounds))
   {
     this->SetErrorCode(vtkShapeSimErrorCode::InternalFailure);
-    vtkErrorMacro("grid: " << grid->GetErrorMessage());
+    vtkErrorMacro("grid: " << gridErrors->GetFirstError());
     return 0;
   }
   grid->GetDimensions(this->GridDimensions);

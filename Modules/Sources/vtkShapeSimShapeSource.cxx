@@ -1,4 +1,5 @@
 #include "vtkShapeSimShapeSource.h"
+#include "vtkShapeSimErrorCode.h"
 
 #include "vtkCellArray.h"
 #include "vtkInformation.h"
@@ -271,6 +272,7 @@ int vtkShapeSimShapeSource::RequestData(vtkInformation*,
       break;
     default:
       vtkErrorMacro("Unknown shape " << this->Shape);
+      this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
       return 0;
   }
 

@@ -9,6 +9,7 @@
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimRenderWindowFactory.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkWindowToImageFilter.h"
@@ -40,13 +41,15 @@ int vtkShapeSimPictureAlgorithm::RequestInformation(vtkInformation*,
 
 vtkSmartPointer<vtkRenderWindow> vtkShapeSimPictureAlgorithm::CreateRenderWindow(const char* what)
 {
-  std::string error;
-  auto window = vtkShapeSimRenderWindowFactory::CreateRenderWindow(
-    this->RenderBackend ? this->RenderBackend : "", error);
+  vtkNew<vtkShapeSimRenderWindowFactory> factory;
+  vtkNew<vtkShapeSimErrorObserver> factoryErrors;
+  factoryErrors->ObserveErrorsOf(factory);
+  auto window = factory->CreateRenderWindow(this->RenderBackend ? this->RenderBackend : "");
   if (!window)
   {
     this->SetErrorCode(vtkShapeSimErrorCode::NoGraphicsContext);
-    vtkErrorMacro("No off-screen OpenGL context for the " << what << ": " << error);
+    vtkErrorMacro(
+      "No off-screen OpenGL context for the " << what << ": " << factoryErrors->GetFirstError());
     return nullptr;
   }
   window->SetSize(this->Width, this->Height);

@@ -30,7 +30,7 @@ TEST(CompareBones, FemurIsNearestToAnotherFemur)
     {
       vtkNew<vtkShapeSimSurfaceLoader> loader;
       slot = loader->Load(path.string());
-      EXPECT_NE(slot, nullptr) << loader->GetErrorMessage();
+      EXPECT_NE(slot, nullptr) << "error code " << loader->GetErrorCode();
     }
     return slot;
   };

@@ -161,7 +161,7 @@ TEST(DistanceGrid, LongestSideHasResolutionPointsAndCoversTheMargin)
   vtkNew<vtkShapeSimDistanceGrid> grid;
   grid->SetResolution(50);
   grid->SetMargin(0.25);
-  ASSERT_TRUE(grid->ComputeFromBounds(bounds)) << grid->GetErrorMessage();
+  ASSERT_TRUE(grid->ComputeFromBounds(bounds));
   const int* dims = grid->GetDimensions();
   EXPECT_EQ(dims[0], 50);
   // The other sides follow the extents (1.5 and 1.7 with the margin), not a cube.
@@ -223,9 +223,13 @@ TEST(DistanceGrid, RefusesGridsTheMachineCannotHoldBeforeAllocating)
 {
   const double bounds[6] = { 0, 1, 0, 1, 0, 1 };
   vtkNew<vtkShapeSimDistanceGrid> grid;
+  vtkNew<vtkShapeSimErrorObserver> gridErrors;
+  gridErrors->ObserveErrorsOf(grid);
   grid->SetResolution(200000);
   EXPECT_FALSE(grid->ComputeFromBounds(bounds));
-  EXPECT_NE(grid->GetErrorMessage().find("memory"), std::string::npos);
+  // A helper reports through ErrorEvent, as algorithms do.
+  ASSERT_EQ(gridErrors->GetErrors().size(), 1u);
+  EXPECT_NE(gridErrors->GetFirstError().find("memory"), std::string::npos);
 
   const AnalyticShape box = MakeBox();
   vtkNew<vtkShapeSimSignedDistanceField> field;

@@ -9,6 +9,7 @@
 // -rss_limit_mb/-malloc_limit_mb is a finding; a clean refusal (BadInput) is
 // the expected answer to hostile input. SHAPESIM_FUZZ_VERBOSE=1 in the
 // environment prints each verdict on stderr (to triage a corpus).
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimMassProperties.h"
 #include "vtkShapeSimMeshReader.h"
 #include "vtkShapeSimSurfaceValidator.h"
@@ -110,7 +111,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***)
 {
   vtkNew<SilentOutputWindow> silent;
   vtkOutputWindow::SetInstance(silent);
-  vtkObject::GlobalWarningDisplayOff();
 
   // /dev/shm keeps the per-execution rewrite off the disk; elsewhere TMPDIR.
   struct stat status;
@@ -134,7 +134,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
     std::abort(); // the harness cannot work; not a finding of the reader
   }
 
+  // The failures' one-line messages, as a program reads them.
+  vtkNew<vtkShapeSimErrorObserver> errors;
   vtkNew<vtkShapeSimMeshReader> reader;
+  errors->ObserveErrorsOf(reader);
   reader->SetFileName(path.c_str());
   reader->Update();
   const unsigned long readCode = reader->GetErrorCode();
@@ -142,13 +145,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
   {
     if (Verbose())
     {
-      std::fprintf(
-        stderr, "fuzz: refused by reader (code %lu): %s\n", readCode, reader->GetDefect().c_str());
+      std::fprintf(stderr,
+        "fuzz: refused by reader (code %lu): %s\n",
+        readCode,
+        errors->GetFirstError().c_str());
     }
     return 0;
   }
 
   vtkNew<vtkShapeSimSurfaceValidator> validator;
+  errors->ObserveErrorsOf(validator);
   validator->SetWindingNumberFallback(WindingNumberFallback());
   validator->SetOccupancyResolution(FuzzOccupancyResolution);
   validator->SetInputData(reader->GetOutput());
@@ -162,12 +168,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
         reader->GetFormat().c_str(),
         static_cast<long long>(reader->GetOutput()->GetNumberOfPoints()),
         static_cast<long long>(reader->GetOutput()->GetNumberOfPolys()),
-        validator->GetErrorMessage().c_str());
+        errors->GetFirstError().c_str());
     }
     return 0;
   }
 
   vtkNew<vtkShapeSimMassProperties> mass;
+  errors->ObserveErrorsOf(mass);
   mass->SetOccupancyResolution(FuzzOccupancyResolution);
   mass->SetInputData(validator->GetOutput());
   mass->Update();

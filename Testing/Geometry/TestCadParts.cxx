@@ -21,7 +21,7 @@ TEST(CadParts, SevenEighthsCubeMatchesItsDesign)
   }
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   auto surface = loader->Load(file);
-  ASSERT_NE(surface, nullptr) << loader->GetErrorMessage();
+  ASSERT_NE(surface, nullptr) << "error code " << loader->GetErrorCode();
   vtkNew<vtkShapeSimMassProperties> mass;
   mass->SetInputData(surface);
   mass->Update();
@@ -58,7 +58,7 @@ TEST(CadParts, UnitCubesAreExact)
     }
     vtkNew<vtkShapeSimSurfaceLoader> loader;
     auto surface = loader->Load(file);
-    ASSERT_NE(surface, nullptr) << loader->GetErrorMessage();
+    ASSERT_NE(surface, nullptr) << "error code " << loader->GetErrorCode();
     vtkNew<vtkShapeSimMassProperties> mass;
     mass->SetInputData(surface);
     mass->Update();

@@ -278,7 +278,9 @@ TEST(PoseAlignment, RejectsInsideOutInput)
   align->SetFixedData(tube);
   align->Update();
   EXPECT_EQ(align->GetErrorCode(), vtkShapeSimErrorCode::BadInput);
-  EXPECT_NE(observer->GetFirstError().find("moving surface"), std::string::npos)
+  // Which input failed is structural (the port), not part of the message.
+  EXPECT_EQ(align->GetFailedInputPort(), 0);
+  EXPECT_NE(observer->GetFirstError().find("no canonical pose"), std::string::npos)
     << observer->GetFirstError();
 }
 

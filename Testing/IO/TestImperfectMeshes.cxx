@@ -7,6 +7,7 @@
 #include "CorruptedMeshes.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimMassProperties.h"
 #include "vtkShapeSimShapeComparison.h"
 #include "vtkShapeSimSignedDistanceField.h"
@@ -44,13 +45,13 @@ Result Validate(const TriangleMesh& mesh, bool fallback = true, bool fill = true
   validator->SetWindingNumberFallback(fallback);
   validator->SetFillLargeHoles(fill);
   validator->SetInputData(ToPolyData(mesh));
-  vtkObject::GlobalWarningDisplayOff();
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(validator);
   validator->Update();
-  vtkObject::GlobalWarningDisplayOn();
   Result r;
   r.Report = validator->GetReport();
-  r.Message = validator->GetErrorMessage();
-  if (r.Message.empty())
+  r.Message = errors->GetFirstError();
+  if (validator->GetErrorCode() == 0)
   {
     r.Output = vtkSmartPointer<vtkPolyData>::New();
     r.Output->DeepCopy(validator->GetOutput());
@@ -322,7 +323,7 @@ TEST(ImperfectMeshes, FairedFillsKeepAHoledFemursVolume)
 {
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   auto clean = loader->Load(std::string(SHAPESIM_SHARED_DATA) + "/bones/MC22/femur_r.ply");
-  ASSERT_TRUE(clean) << loader->GetErrorMessage();
+  ASSERT_TRUE(clean) << "error code " << loader->GetErrorCode();
   const double volume = loader->GetReport().Volume;
   const TriangleMesh holed = PunchHoles(FromPolyData(clean), 0.10);
   const auto r = Validate(holed);
@@ -347,7 +348,7 @@ TEST(ImperfectMeshes, SmallCorruptionSuiteOnAPatella)
 {
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   auto clean = loader->Load(std::string(SHAPESIM_SHARED_DATA) + "/bones/JIA_MRI/patella_r.ply");
-  ASSERT_TRUE(clean) << loader->GetErrorMessage();
+  ASSERT_TRUE(clean) << "error code " << loader->GetErrorCode();
   const double volume = loader->GetReport().Volume;
   const TriangleMesh mesh = FromPolyData(clean);
   for (const auto& [name, corrupted] : { std::make_pair("holes 10 %", PunchHoles(mesh, 0.10)),

@@ -6,6 +6,7 @@
 #include "CorruptedMeshes.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimSignedDistanceField.h"
 #include "vtkShapeSimSurfaceLoader.h"
 #include "vtkShapeSimSurfaceValidator.h"
@@ -48,11 +49,11 @@ vtkSmartPointer<vtkPolyData> ValidateWithFallback(const TriangleMesh& mesh, std:
   // parity path, which the z-buffer tests cover elsewhere).
   validator->SetFillLargeHoles(false);
   validator->SetInputData(ToPolyData(mesh));
-  vtkObject::GlobalWarningDisplayOff();
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(validator);
   validator->Update();
-  vtkObject::GlobalWarningDisplayOn();
-  message = validator->GetErrorMessage();
-  if (!message.empty())
+  message = errors->GetFirstError();
+  if (validator->GetErrorCode() != 0)
   {
     return nullptr;
   }
@@ -205,7 +206,7 @@ TEST(ImperfectZBuffer, SignAgreesWithTheExactBackendOnCorruptedBones)
     }
     vtkNew<vtkShapeSimSurfaceLoader> loader;
     auto clean = loader->Load(path);
-    ASSERT_TRUE(clean) << loader->GetErrorMessage();
+    ASSERT_TRUE(clean) << "error code " << loader->GetErrorCode();
     std::string message;
     auto corrupted = ValidateWithFallback(c.Corrupt(FromPolyData(clean)), message);
     ASSERT_TRUE(corrupted) << c.Name << ": " << message;
@@ -243,7 +244,7 @@ TEST(ImperfectZBuffer, CompareWithTheZBufferBackendIsCloseToTheExactOne)
   fs::create_directories(Out);
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   auto clean = loader->Load(path);
-  ASSERT_TRUE(clean) << loader->GetErrorMessage();
+  ASSERT_TRUE(clean) << "error code " << loader->GetErrorCode();
   const fs::path holed = Out / "patella_r_holes10.vtp";
   {
     vtkNew<vtkXMLPolyDataWriter> writer;

@@ -1,11 +1,15 @@
 // vtkShapeSimMeshReader: every format reads a known cube; every bad input is a
-// clean BadInput failure with a one-line message naming the file and defect.
+// clean failure: a one-line VTK error naming the defect, an input-defect error
+// code (VTK's file codes or BadInput), RequestData returning 0.
 #include "IOTestFiles.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimMeshReader.h"
 
 #include "vtkCellArray.h"
+#include "vtkErrorCode.h"
+#include "vtkExecutive.h"
 #include "vtkIdList.h"
 #include "vtkMassProperties.h"
 #include "vtkNew.h"
@@ -26,6 +30,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <vector>
 
 using namespace iotest;
 
@@ -61,16 +66,17 @@ struct ReadResult
 ReadResult Read(const std::string& path)
 {
   vtkNew<vtkShapeSimMeshReader> reader;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(reader);
   reader->SetFileName(path.c_str());
-  reader->GlobalWarningDisplayOff();
   const auto start = std::chrono::steady_clock::now();
   reader->Update();
   const double seconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  vtkObject::GlobalWarningDisplayOn();
   auto mesh = vtkSmartPointer<vtkPolyData>::New();
   mesh->ShallowCopy(reader->GetOutput());
-  return { mesh, reader->GetErrorCode(), reader->GetErrorMessage(), reader->GetFormat(), seconds };
+  EXPECT_EQ(errors->HasErrors(), reader->GetErrorCode() != 0) << errors->GetFirstError();
+  return { mesh, reader->GetErrorCode(), errors->GetFirstError(), reader->GetFormat(), seconds };
 }
 
 double Volume(vtkPolyData* mesh)
@@ -98,9 +104,9 @@ void ExpectBadInput(const std::string& path, const std::string& defectWord)
 {
   SCOPED_TRACE(path);
   const auto r = Read(path);
-  EXPECT_EQ(r.ErrorCode, vtkShapeSimErrorCode::BadInput);
+  EXPECT_TRUE(vtkShapeSimErrorCode::IsInputDefect(r.ErrorCode)) << r.ErrorCode;
   EXPECT_EQ(r.Mesh->GetNumberOfPoints(), 0);
-  EXPECT_NE(r.Message.find(path), std::string::npos) << r.Message;
+  EXPECT_FALSE(r.Message.empty());
   EXPECT_NE(r.Message.find(defectWord), std::string::npos) << r.Message;
   EXPECT_EQ(r.Message.find('\n'), std::string::npos) << r.Message;
   EXPECT_LT(r.Seconds, 1.0);
@@ -201,6 +207,56 @@ TEST(MeshReader, MissingDirectoryAndExtension)
   std::filesystem::create_directories(dir + "/folder.stl");
   ExpectBadInput(dir + "/folder.stl", "directory");
   ExpectBadInput(WriteText(dir + "/cube.xyz", "1 2 3\n"), "unknown extension");
+}
+
+// Each kind of failure has its code: VTK's for what is wrong with the file,
+// ShapeSim's BadInput for a well-formed file without a surface.
+TEST(MeshReader, ErrorCodesAndMessages)
+{
+  const std::string dir = OutputDir("codes");
+  std::filesystem::create_directories(dir + "/folder.stl");
+  struct Case
+  {
+    std::string Path;
+    unsigned long Code;
+    std::string Message;
+  };
+  const std::vector<Case> cases = {
+    { "", vtkErrorCode::NoFileNameError, "no file name given" },
+    { dir + "/missing.stl", vtkErrorCode::FileNotFoundError, "no such file" },
+    { dir + "/folder.stl", vtkErrorCode::CannotOpenFileError, "is a directory, not a mesh file" },
+    { WriteText(dir + "/cube.xyz", "1 2 3\n"),
+      vtkErrorCode::UnrecognizedFileTypeError,
+      "unknown extension '.xyz' (supported: .stl .ply .obj .off .vtp .vtk, any case)" },
+    { WriteText(dir + "/empty.ply", ""),
+      vtkErrorCode::PrematureEndOfFileError,
+      "empty file (0 bytes)" },
+    { WriteBinaryStl(dir + "/truncated.stl", "bin", -1, 7),
+      vtkErrorCode::PrematureEndOfFileError,
+      "truncated binary STL" },
+    { WriteText(dir + "/words.ply", "hello world\n"),
+      vtkErrorCode::FileFormatError,
+      "not a PLY file" },
+    { WriteText(dir + "/points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
+      vtkShapeSimErrorCode::BadInput,
+      "no faces" },
+  };
+  for (const Case& c : cases)
+  {
+    SCOPED_TRACE(c.Path);
+    vtkNew<vtkShapeSimMeshReader> reader;
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(reader);
+    reader->SetFileName(c.Path.empty() ? nullptr : c.Path.c_str());
+    // RequestData fails (0), which the executive's Update returns.
+    EXPECT_EQ(reader->GetExecutive()->Update(), 0);
+    EXPECT_EQ(reader->GetErrorCode(), c.Code);
+    ASSERT_EQ(errors->GetErrors().size(), 1u);
+    // The message names the defect; the file is the reader's FileName.
+    EXPECT_NE(errors->GetFirstError().find(c.Message), std::string::npos)
+      << errors->GetFirstError();
+    EXPECT_EQ(reader->GetOutput()->GetNumberOfPoints(), 0);
+  }
 }
 
 TEST(MeshReader, EmptyFiles)
@@ -400,7 +456,7 @@ TEST(MeshReader, HostilePlyListCountsAndLayouts)
   std::string bigEndian = binary;
   bigEndian.replace(bigEndian.find("binary_little_endian"), 20, "binary_big_endian");
   EXPECT_EQ(Read(WriteText(dir + "/wrong_endian.ply", bigEndian)).ErrorCode,
-    vtkShapeSimErrorCode::BadInput);
+    static_cast<unsigned long>(vtkErrorCode::FileFormatError));
 }
 
 TEST(MeshReader, PrismWithThousandGonCapsIsClosed)

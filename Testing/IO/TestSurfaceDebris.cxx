@@ -254,12 +254,12 @@ TEST(SurfaceDebris, Mc22PatellaLosesItsTwoFarPieces)
   }
   vtkNew<vtkShapeSimSurfaceLoader> kept;
   kept->GetValidator()->SetMaxDebrisVolumeFraction(0.0);
-  ASSERT_NE(kept->Load(path), nullptr) << kept->GetErrorMessage();
+  ASSERT_NE(kept->Load(path), nullptr) << "error code " << kept->GetErrorCode();
   ASSERT_EQ(kept->GetReport().Components.size(), 3u);
 
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   auto surface = loader->Load(path);
-  ASSERT_NE(surface, nullptr) << loader->GetErrorMessage();
+  ASSERT_NE(surface, nullptr) << "error code " << loader->GetErrorCode();
   const auto& report = loader->GetReport();
   ASSERT_EQ(report.Components.size(), 1u);
   EXPECT_EQ(report.Components[0].Faces, kept->GetReport().Components[0].Faces);

@@ -2,12 +2,14 @@
 #include "IOTestFiles.h"
 
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimSurfaceValidator.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
 #include "vtkCellData.h"
 #include "vtkDoubleArray.h"
+#include "vtkExecutive.h"
 #include "vtkFieldData.h"
 #include "vtkIntArray.h"
 #include "vtkMassProperties.h"
@@ -83,15 +85,15 @@ struct Result
 Result Validate(vtkPolyData* input)
 {
   vtkNew<vtkShapeSimSurfaceValidator> validator;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(validator);
   validator->SetInputData(input);
-  vtkObject::GlobalWarningDisplayOff();
   validator->Update();
-  vtkObject::GlobalWarningDisplayOn();
   auto output = vtkSmartPointer<vtkPolyData>::New();
   output->DeepCopy(validator->GetOutput());
-  return {
-    output, validator->GetReport(), validator->GetErrorCode(), validator->GetErrorMessage()
-  };
+  // One VTK error exactly when there is an error code.
+  EXPECT_EQ(errors->GetErrors().size(), validator->GetErrorCode() != 0 ? 1u : 0u);
+  return { output, validator->GetReport(), validator->GetErrorCode(), errors->GetFirstError() };
 }
 
 const vtkShapeSimSurfaceReport::Defect* FindDefect(const vtkShapeSimSurfaceReport& report,
@@ -357,6 +359,16 @@ TEST(SurfaceValidator, OpenSheetsAndEmptyInputAreRefused)
   sheet.Points = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 } };
   sheet.Triangles = { { 0, 1, 2 }, { 0, 2, 3 } };
   auto r = Validate(sheet.PolyData());
+  EXPECT_EQ(r.Output->GetNumberOfPoints(), 0);
+  {
+    // The failure is the request's too: RequestData returns 0.
+    vtkNew<vtkShapeSimSurfaceValidator> validator;
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(validator);
+    validator->SetInputData(sheet.PolyData());
+    EXPECT_EQ(validator->GetExecutive()->Update(), 0);
+    EXPECT_EQ(validator->GetErrorCode(), vtkShapeSimErrorCode::BadInput);
+  }
   EXPECT_EQ(r.ErrorCode, vtkShapeSimErrorCode::BadInput);
   EXPECT_NE(r.Message.find("open surface"), std::string::npos) << r.Message;
 

@@ -55,9 +55,11 @@ else:
     assert "DistanceFieldOpenGL" not in errors_text[0], errors_text[0]
     # The window's reason reaches the user through the factory.
     factory = shapesim.vtkShapeSimRenderWindowFactory()
+    reasons = shapesim.vtkShapeSimErrorObserver()
+    reasons.ObserveErrorsOf(factory)
     window = factory.NewRenderWindow(gl)
-    assert window is None
-    print("RESULT error", factory.GetLastError())
+    assert window is None and reasons.HasErrors()
+    print("RESULT error", reasons.GetFirstError())
 
 # The other GL path, a picture, behaves alike: a picture or a clean error.
 from vtkmodules.vtkCommonDataModel import vtkTable

@@ -71,15 +71,20 @@ def test_loader_is_a_source():
 
 
 def test_loader_errors_are_codes():
-    errors = []
+    events = []
     loader = shapesim.vtkShapeSimSurfaceLoader()
     loader.SetFileName(os.path.join(out, "missing.stl"))
-    loader.AddObserver(vtkCommand.ErrorEvent, lambda caller, event: errors.append(event))
+    loader.AddObserver(vtkCommand.ErrorEvent, lambda caller, event: events.append(event))
+    # The message of the ErrorEvent, as a program reads it (one line).
+    errors = shapesim.vtkShapeSimErrorObserver()
+    errors.ObserveErrorsOf(loader)
     loader.Update()
-    # The reader's code: vtkShapeSimErrorCode::BadInput (bad input, CLI exit 2).
-    check(loader.GetErrorCode() == BAD_INPUT, f"BadInput, got {loader.GetErrorCode()}")
-    check(errors, "an ErrorEvent")
-    check("missing.stl" in loader.GetErrorMessage(), loader.GetErrorMessage())
+    # The reader's code: VTK's FileNotFoundError (an input defect, CLI exit 2).
+    check(loader.GetErrorCode() == vtkErrorCode.FileNotFoundError,
+          f"FileNotFoundError, got {loader.GetErrorCode()}")
+    check(events, "an ErrorEvent")
+    check(errors.GetFirstError() == "no such file", errors.GetFirstError())
+    check(loader.GetFileName().endswith("missing.stl"), "the file is the loader's FileName")
     check(loader.GetOutput().GetNumberOfCells() == 0, "empty output")
 
     # An open surface that encloses nothing is refused by the validator.
@@ -87,9 +92,10 @@ def test_loader_errors_are_codes():
     with open(flat, "w") as f:
         f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     loader.SetFileName(flat)
+    errors.Clear()
     loader.Update()
-    check(loader.GetErrorCode() != 0, "a lone triangle is refused")
-    check(loader.GetDefect() != "", "with the defect named")
+    check(loader.GetErrorCode() == BAD_INPUT, f"a lone triangle is BadInput, got {loader.GetErrorCode()}")
+    check(errors.GetFirstError() != "", "with the defect named")
     # And the same loader reads a good file again afterwards.
     loader.SetFileName(sphere_stl)
     loader.Update()

@@ -86,7 +86,7 @@ def load(path):
     loader = shapesim.vtkShapeSimSurfaceLoader()
     loader.SetFileName(path)
     loader.Update()
-    check(loader.GetErrorCode() == 0, loader.GetErrorMessage())
+    check(loader.GetErrorCode() == 0, f"{path}: error code {loader.GetErrorCode()}")
     return loader
 
 

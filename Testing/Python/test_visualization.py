@@ -14,17 +14,20 @@ checks = Checks()
 
 def test_factory_window():
     factory = shapesim.vtkShapeSimRenderWindowFactory()
+    # The factory's failures are VTK errors (ErrorEvent), read here one line each.
+    errors = shapesim.vtkShapeSimErrorObserver()
+    errors.ObserveErrorsOf(factory)
     for backend in built_gl_backends():
         window = factory.NewRenderWindow(backend)
-        check(isinstance(window, vtkRenderWindow), f"{backend}: a render window ({factory.GetLastError()})")
-        check(factory.GetLastError() == "", "no error")
+        check(isinstance(window, vtkRenderWindow), f"{backend}: a render window ({errors.GetFirstError()})")
+        check(not errors.HasErrors(), "no error")
         check(shapesim.vtkShapeSimRenderWindowFactory.GetBackendOf(window) == backend, "its backend")
         info = shapesim.vtkShapeSimRenderWindowFactory.DescribeGL(window).split("|")
         check(info[0] == backend and info[4], f"GL info {info}")
         window.Finalize()
     check(factory.NewRenderWindow("vulkan") is None, "an unknown backend is refused")
     check(set(factory.GetBackendNames()) == {"egl", "osmesa", "auto"}, "backend names")
-    check("allowed" in factory.GetLastError(), factory.GetLastError())
+    check("allowed" in errors.GetFirstError(), errors.GetFirstError())
 
 
 def comparison():

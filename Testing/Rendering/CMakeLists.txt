@@ -2,7 +2,7 @@
 # selection, and the `shapesim glinfo` command.
 shapesim_add_gtest(RenderingTests
   SOURCES TestRenderWindows.cxx
-  LIBRARIES ShapeSim::Rendering VTK::FiltersSources VTK::RenderingCore VTK::RenderingOpenGL2
+  LIBRARIES ShapeSim::Rendering ShapeSim::Core VTK::FiltersSources VTK::RenderingCore VTK::RenderingOpenGL2
   LABELS Rendering)
 
 find_package(nlohmann_json 3 REQUIRED)

@@ -32,6 +32,17 @@
 
 namespace
 {
+// The factory's window for `backend`; the factory's error message in `error`.
+vtkSmartPointer<vtkRenderWindow> CreateWindowFor(const std::string& backend, std::string& error)
+{
+  vtkNew<vtkShapeSimRenderWindowFactory> factory;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(factory);
+  auto window = factory->CreateRenderWindow(backend);
+  error = errors->GetFirstError();
+  return window;
+}
+
 std::string Preloaded()
 {
   const char* value = std::getenv("SHAPESIM_TEST_PRELOADED");
@@ -94,7 +105,7 @@ TEST(InterpositionFailure, GlewFirstRefusesBothBackendsCleanly)
 
     std::string error;
     const unsigned long lookUps = vtkShapeSimGLCompatibility::GetProcAddressCalls();
-    auto window = vtkShapeSimRenderWindowFactory::CreateRenderWindow(backend, error);
+    auto window = CreateWindowFor(backend, error);
     EXPECT_EQ(window, nullptr) << backend;
     EXPECT_NE(error.find("glewInit is bound to"), std::string::npos) << error;
     // Refused before any GL initialisation: GLEW's glewInit would have looked
@@ -122,7 +133,7 @@ TEST(InterpositionFailure, LibOpenGLFirstRefusesOSMesaAndEGLStillRenders)
   if (shapesim_testing::OSMesaBuilt())
   {
     std::string error;
-    auto osmesa = vtkShapeSimRenderWindowFactory::CreateRenderWindow("osmesa", error);
+    auto osmesa = CreateWindowFor("osmesa", error);
     EXPECT_EQ(osmesa, nullptr);
     EXPECT_NE(error.find("libOpenGL"), std::string::npos) << error;
     const FieldRun field = ZBufferField("osmesa");

@@ -3,6 +3,7 @@
 // orthographic camera, colour read-back, resizing, both backends in one
 // process, many windows in a loop, backend selection and its errors.
 #include "vtkShapeSimEGLRenderWindow.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimGLCompatibility.h"
 #if SHAPESIM_HAVE_OSMESA
 #include "vtkShapeSimOSMesaRenderWindow.h"
@@ -37,6 +38,17 @@
 
 namespace
 {
+// The factory's window for `backend`; the factory's error message in `error`.
+vtkSmartPointer<vtkRenderWindow> CreateWindowFor(const std::string& backend, std::string& error)
+{
+  vtkNew<vtkShapeSimRenderWindowFactory> factory;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(factory);
+  auto window = factory->CreateRenderWindow(backend);
+  error = errors->GetFirstError();
+  return window;
+}
+
 // Scene: a unit sphere at the origin, camera on +z looking down -z,
 // orthographic, clipping range [Near, Far] along the view direction.
 constexpr double Radius = 1.0;
@@ -154,7 +166,7 @@ void ExpectSphereDepth(const DepthComparison& result, int width, int height, con
 vtkSmartPointer<vtkRenderWindow> Create(const std::string& backend)
 {
   std::string error;
-  auto window = vtkShapeSimRenderWindowFactory::CreateRenderWindow(backend, error);
+  auto window = CreateWindowFor(backend, error);
   EXPECT_TRUE(window) << backend << ": " << error;
   EXPECT_TRUE(error.empty()) << error;
   return window;
@@ -380,26 +392,26 @@ TEST(Rendering, BackendSelection)
   EXPECT_EQ(vtkShapeSimRenderWindowFactory::ResolveBackend(""), "auto");
   setenv("SHAPESIM_GL", "osmesa", 1);
   EXPECT_EQ(vtkShapeSimRenderWindowFactory::ResolveBackend(""), "osmesa");
-  auto fromEnvironment = vtkShapeSimRenderWindowFactory::CreateRenderWindow("", error);
+  auto fromEnvironment = CreateWindowFor("", error);
   EXPECT_EQ(vtkShapeSimRenderWindowFactory::GetBackendOf(fromEnvironment), "osmesa") << error;
   // An explicit name wins over the environment.
-  auto explicitEgl = vtkShapeSimRenderWindowFactory::CreateRenderWindow("egl", error);
+  auto explicitEgl = CreateWindowFor("egl", error);
   EXPECT_EQ(vtkShapeSimRenderWindowFactory::GetBackendOf(explicitEgl), "egl") << error;
   setenv("SHAPESIM_GL", "metal", 1);
-  EXPECT_EQ(vtkShapeSimRenderWindowFactory::CreateRenderWindow("", error), nullptr);
+  EXPECT_EQ(CreateWindowFor("", error), nullptr);
   EXPECT_NE(error.find("'metal'"), std::string::npos) << error;
   EXPECT_NE(error.find("SHAPESIM_GL"), std::string::npos) << error;
   unsetenv("SHAPESIM_GL");
 
   // auto prefers EGL where it works (it does here).
-  auto automatic = vtkShapeSimRenderWindowFactory::CreateRenderWindow("auto", error);
+  auto automatic = CreateWindowFor("auto", error);
   EXPECT_EQ(vtkShapeSimRenderWindowFactory::GetBackendOf(automatic), "egl") << error;
 }
 
 TEST(Rendering, UnknownBackendIsAClearError)
 {
   std::string error;
-  EXPECT_EQ(vtkShapeSimRenderWindowFactory::CreateRenderWindow("vulkan", error), nullptr);
+  EXPECT_EQ(CreateWindowFor("vulkan", error), nullptr);
   EXPECT_NE(error.find("unknown OpenGL backend 'vulkan'"), std::string::npos) << error;
   for (const char* allowed : { "osmesa", "egl", "auto" })
   {
@@ -447,10 +459,10 @@ TEST(Rendering, OSMesaNotBuiltIsAClearError)
   }
   std::string error;
   EXPECT_TRUE(vtkShapeSimRenderWindowFactory::IsKnownBackend("osmesa"));
-  EXPECT_EQ(vtkShapeSimRenderWindowFactory::CreateRenderWindow("osmesa", error), nullptr);
+  EXPECT_EQ(CreateWindowFor("osmesa", error), nullptr);
   EXPECT_NE(error.find("OSMesa: not built"), std::string::npos) << error;
   EXPECT_NE(error.find("SHAPESIM_ENABLE_OSMESA"), std::string::npos) << error;
-  auto automatic = vtkShapeSimRenderWindowFactory::CreateRenderWindow("auto", error);
+  auto automatic = CreateWindowFor("auto", error);
   EXPECT_EQ(vtkShapeSimRenderWindowFactory::GetBackendOf(automatic), "egl") << error;
   std::string why;
   EXPECT_FALSE(vtkShapeSimGLCompatibility::InterpositionInEffect(

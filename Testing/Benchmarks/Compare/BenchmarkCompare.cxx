@@ -84,7 +84,8 @@ int main(int argc, char** argv)
     readSeconds[s] = timer->GetElapsedTime();
     if (!surfaces[s])
     {
-      std::cerr << loader->GetErrorMessage() << std::endl;
+      std::cerr << paths[s] << ": not loaded (error code " << loader->GetErrorCode() << ")"
+                << std::endl;
       return 2;
     }
   }

@@ -85,7 +85,7 @@ int main(int argc, char* argv[])
   source->Update();
   if (source->GetErrorCode() != 0)
   {
-    std::cerr << source->GetErrorMessage() << "\n";
+    std::cerr << mesh << ": not read (error code " << source->GetErrorCode() << ")\n";
     return 1;
   }
   const auto dir =

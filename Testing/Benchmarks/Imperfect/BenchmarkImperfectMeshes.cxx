@@ -19,6 +19,7 @@
 #include "CorruptedMeshes.h"
 
 #include "vtkShapeSimDistanceGrid.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimExactDistance.h"
 #include "vtkShapeSimShapeComparison.h"
 #include "vtkShapeSimSignedDistanceField.h"
@@ -72,11 +73,13 @@ Validated Validate(vtkPolyData* mesh)
   validator->SetWindingNumberFallback(true);
   validator->SetFillLargeHoles(FillLargeHoles);
   validator->SetInputData(mesh);
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(validator);
   validator->Update();
   Validated v;
   v.Report = validator->GetReport();
-  v.Error = validator->GetErrorMessage();
-  if (v.Error.empty())
+  v.Error = errors->GetFirstError();
+  if (validator->GetErrorCode() == 0)
   {
     v.Surface = validator->GetOutput();
   }
@@ -132,7 +135,7 @@ double SignCost(const std::string& bone, int repeats)
   auto surface = loader->Load(Path(bone));
   if (!surface)
   {
-    std::cerr << loader->GetErrorMessage() << "\n";
+    std::cerr << Path(bone) << ": not loaded (error code " << loader->GetErrorCode() << ")\n";
     return 0.0;
   }
   vtkNew<vtkShapeSimDistanceGrid> grid;
@@ -253,7 +256,7 @@ void VolumeStudy(const std::vector<std::string>& bones)
     auto clean = loader->Load(Path(bone));
     if (!clean)
     {
-      std::cerr << loader->GetErrorMessage() << "\n";
+      std::cerr << Path(bone) << ": not loaded (error code " << loader->GetErrorCode() << ")\n";
       continue;
     }
     const double volume = loader->GetReport().Volume;
@@ -377,7 +380,7 @@ int main(int argc, char** argv)
     auto clean = loader->Load(Path(bone));
     if (!clean)
     {
-      std::cerr << loader->GetErrorMessage() << "\n";
+      std::cerr << Path(bone) << ": not loaded (error code " << loader->GetErrorCode() << ")\n";
       return 1;
     }
     const double volume = loader->GetReport().Volume;

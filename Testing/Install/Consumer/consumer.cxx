@@ -67,11 +67,12 @@ int main()
       continue; // OSMesa is optional (SHAPESIM_ENABLE_OSMESA)
     }
     ++rendered;
-    std::string error;
-    auto window = vtkShapeSimRenderWindowFactory::CreateRenderWindow(backend, error);
+    // A failure is a VTK error of the factory (printed by VTK's output window).
+    vtkNew<vtkShapeSimRenderWindowFactory> factory;
+    auto window = factory->CreateRenderWindow(backend);
     if (!window)
     {
-      std::cerr << backend << ": " << error << std::endl;
+      std::cerr << backend << ": no render window" << std::endl;
       return 1;
     }
     window->SetSize(64, 64);
