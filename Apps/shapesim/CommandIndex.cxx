@@ -15,6 +15,8 @@
 #include "vtkMultiBlockDataSet.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShardedIndex.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -69,41 +71,27 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
                  unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
   double describeSeconds = 0.0, validateSeconds = 0.0;
-  long long at = 0;
   try
   {
-    // The files of this rank's shards, in input order; unchanged ones (same
-    // content hash as stored) are neither validated nor described.
-    std::vector<size_t> changed;
-    std::map<size_t, std::pair<std::string, std::string>> hashes; // new, stored
+    // The files of this rank's shards against their stored content hashes
+    // (vtkShapeSimShardedIndex::FindChanges): unchanged ones are neither
+    // validated nor described.
+    vtkNew<vtkStringArray> names;
+    for (const std::string& file : files)
+      names->InsertNextValue(file);
+    vtkNew<vtkTable> changes;
+    long long at = 0;
     mpi::Collectively(
       [&]
       {
-        for (size_t i = 0; i < files.size(); ++i)
+        if (!index->FindChanges(names, changes))
         {
-          const std::string key = vtkShapeSimShardedIndex::CanonicalKey(files[i]);
-          if (!index->IsKeyLocal(key))
-          {
-            continue;
-          }
-          at = static_cast<long long>(i);
-          std::string error;
-          const std::string hash = vtkShapeSimShapeIndex::HashFile(files[i], &error);
-          if (hash.empty())
-          {
-            throw InputError(files[i], error);
-          }
-          const std::string stored = index->FindHash(key);
-          if (stored == hash)
-          {
-            unchanged.push_back({ i, files[i] });
-            continue;
-          }
-          changed.push_back(i);
-          hashes[i] = { hash, stored };
+          at = index->GetFailedFile();
+          throw InputError(std::string(), index->GetErrorMessage());
         }
       },
       &at);
+    auto* change = vtkIntArray::SafeDownCast(changes->GetColumnByName("change"));
     // Every changed file is read and validated before any is described
     // (vtkShapeSimCollectionDescriber, by the rank of its shard): a bad one
     // (on any rank) stops the job in seconds.
@@ -111,10 +99,12 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     ConfigureDescriber(describer, files, resolution, bins, options.SkipBad);
     vtkNew<vtkIntArray> owners;
     owners->SetNumberOfValues(static_cast<vtkIdType>(files.size()));
-    owners->FillValue(-1);
-    for (size_t i : changed)
+    for (vtkIdType i = 0; i < owners->GetNumberOfValues(); ++i)
     {
-      owners->SetValue(static_cast<vtkIdType>(i), mpi::Rank());
+      const int kind = change->GetValue(i);
+      const bool changed =
+        kind == vtkShapeSimShardedIndex::Added || kind == vtkShapeSimShardedIndex::Updated;
+      owners->SetValue(i, changed ? mpi::Rank() : -1);
     }
     describer->SetOwners(owners);
     describer->SetGatherDescriptors(false);
@@ -124,31 +114,36 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     mpi::Collectively(
       [&]
       {
-        for (size_t i : changed)
+        if (!index->PutChanges(changes, describer->GetOutput(), status))
         {
-          const auto row = static_cast<vtkIdType>(i);
-          at = static_cast<long long>(i);
-          if (status->GetValueByName(row, "status").ToInt() !=
-              vtkShapeSimCollectionDescriber::Described)
-          {
-            skipped.push_back({ i,
-              { { "file", files[i] },
-                { "error", status->GetValueByName(row, "error").ToString() } } });
-            continue;
-          }
-          describeSeconds += status->GetValueByName(row, "describe_seconds").ToDouble();
-          if (!index->Put(files[i],
-                vtkShapeSimShardedIndex::CanonicalKey(files[i]),
-                hashes[i].first,
-                vtkImageData::SafeDownCast(
-                  describer->GetOutput()->GetBlock(static_cast<unsigned int>(i)))))
-          {
-            throw InternalError(index->GetErrorMessage());
-          }
-          (hashes[i].second.empty() ? added : updated).push_back({ i, files[i] });
+          at = index->GetFailedFile();
+          throw InternalError(index->GetErrorMessage());
         }
       },
       &at);
+    for (size_t i = 0; i < files.size(); ++i)
+    {
+      const auto row = static_cast<vtkIdType>(i);
+      switch (change->GetValue(row))
+      {
+        case vtkShapeSimShardedIndex::Unchanged:
+          unchanged.push_back({ i, files[i] });
+          break;
+        case vtkShapeSimShardedIndex::Skipped:
+          skipped.push_back({ i,
+            { { "file", files[i] },
+              { "error", changes->GetValueByName(row, "error").ToString() } } });
+          break;
+        case vtkShapeSimShardedIndex::Added:
+        case vtkShapeSimShardedIndex::Updated:
+          describeSeconds += status->GetValueByName(row, "describe_seconds").ToDouble();
+          (change->GetValue(row) == vtkShapeSimShardedIndex::Added ? added : updated)
+            .push_back({ i, files[i] });
+          break;
+        default:
+          break;
+      }
+    }
     // Each shard commits alone: a shard that cannot commit after another did
     // is reported, not undone (SQLite commits one file atomically).
     mpi::Collectively(

@@ -84,6 +84,14 @@ std::vector<std::string> ReadLabels(const std::string& csv,
   return labels;
 }
 
+vtkSmartPointer<vtkStringArray> Strings(const std::vector<std::string>& values)
+{
+  vtkNew<vtkStringArray> strings;
+  for (const std::string& value : values)
+    strings->InsertNextValue(value);
+  return strings.Get();
+}
+
 std::string CsvField(const std::string& text)
 {
   if (text.find_first_of(",\"\n") == std::string::npos)
@@ -325,19 +333,19 @@ int RunMatrix(const MatrixOptions& options)
       report["files"] = files;
       report["skipped"] = skippedFiles;
 
-      std::vector<int> groups;
+      vtkNew<vtkIntArray> groups;
       if (options.Group >= 0.0)
       {
         vtkNew<vtkShapeSimShapeGrouping> grouping;
         grouping->SetThreshold(options.Group);
-        grouping->Compute(scores, n);
-        groups = grouping->GetGroups();
+        grouping->Compute(table);
+        grouping->GetGroups(groups);
         nlohmann::json list = nlohmann::json::array();
         for (int g = 0; g < grouping->GetNumberOfGroups(); ++g)
         {
           nlohmann::json members = nlohmann::json::array();
           for (size_t i = 0; i < n; ++i)
-            if (groups[i] == g)
+            if (grouping->GetGroup(static_cast<vtkIdType>(i)) == g)
               members.push_back(files[i]);
           list.push_back(members);
         }
@@ -350,16 +358,21 @@ int RunMatrix(const MatrixOptions& options)
       if (!labels.empty())
       {
         vtkNew<vtkShapeSimRetrievalMetrics> metrics;
-        metrics->Compute(scores, labels, sources);
+        metrics->Compute(
+          table, Strings(labels), sources.empty() ? nullptr : Strings(sources).Get());
+        vtkNew<vtkTable> cells;
+        metrics->GetConfusionTable(cells);
         nlohmann::json confusion;
-        for (const auto& row : metrics->GetConfusion())
-          for (const auto& cell : row.second)
-            confusion[row.first][cell.first] = cell.second;
+        for (vtkIdType c = 0; c < cells->GetNumberOfRows(); ++c)
+          confusion[cells->GetValueByName(c, "label").ToString()]
+                   [cells->GetValueByName(c, "nearest_label").ToString()] =
+                     cells->GetValueByName(c, "count").ToInt();
         nlohmann::json misses = nlohmann::json::array();
         for (size_t i = 0; i < n; ++i)
         {
-          const int nearest = metrics->GetNearest()[i];
-          if (metrics->GetAveragePrecision()[i] >= 0.0 && labels[nearest] != labels[i])
+          const int nearest = metrics->GetNearest(static_cast<vtkIdType>(i));
+          if (metrics->GetAveragePrecision(static_cast<vtkIdType>(i)) >= 0.0 &&
+              labels[nearest] != labels[i])
           {
             misses.push_back({ { "query", files[i] },
               { "label", labels[i] },
@@ -408,19 +421,13 @@ int RunMatrix(const MatrixOptions& options)
         vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
         heatMap->SetInputData(table);
         heatMap->SetNames(shortNames);
-        vtkNew<vtkIntArray> groupArray;
-        if (!groups.empty())
+        if (groups->GetNumberOfValues() > 0)
         {
-          for (int g : groups)
-            groupArray->InsertNextValue(g);
-          heatMap->SetGroups(groupArray);
+          heatMap->SetGroups(groups);
         }
-        vtkNew<vtkStringArray> classes;
         if (!labels.empty())
         {
-          for (const std::string& label : labels)
-            classes->InsertNextValue(label);
-          heatMap->SetClassLabels(classes);
+          heatMap->SetClassLabels(Strings(labels));
         }
         heatMap->SetTitle(("NVE, " + std::to_string(n) + " shapes, resolution " +
                            std::to_string(options.Resolution) +

@@ -19,10 +19,12 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimShapeGrouping
     vtkShapeSimCollectionValidator
     vtkShapeSimCollectionDescriber
-  # C++ views of the index rows and scan for the module and its tests only
-  # (not wrapped, not installed).
+  # C++ views of the index rows, the scan, prepared shapes and score values
+  # for the module and its tests only (not wrapped, not installed).
   PRIVATE_HEADERS
     vtkShapeSimShapeIndexRows.h
-    vtkShapeSimIndexScanHits.h)
+    vtkShapeSimIndexScanHits.h
+    vtkShapeSimDescriptorMatching.h
+    vtkShapeSimScoreValues.h)
 # SQLite and Eigen stay out of the public headers.
 vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen)

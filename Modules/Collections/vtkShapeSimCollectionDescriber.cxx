@@ -1,5 +1,6 @@
 #include "vtkShapeSimCollectionDescriber.h"
 
+#include "vtkCallbackCommand.h"
 #include "vtkCharArray.h"
 #include "vtkCommunicator.h"
 #include "vtkDoubleArray.h"
@@ -17,6 +18,7 @@
 #include "vtkPolyData.h"
 #include "vtkShapeSimCollectionValidator.h"
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeDescriptor.h"
@@ -379,21 +381,27 @@ int vtkShapeSimCollectionDescriber::RequestData(vtkInformation*,
   validator->GetValidator()->CopySettings(in.Settings);
   validator->SetStopAtFirstBad(!this->SkipBad);
   validator->SetMaximumKeptMegabytes(this->MaximumKeptMegabytes);
-  std::vector<std::string> names;
+  vtkNew<vtkStringArray> names;
   for (vtkIdType i : in.Mine)
   {
-    names.push_back(this->FileNames->GetValue(i));
+    names->InsertNextValue(this->FileNames->GetValue(i));
   }
   validator->SetFileNames(names);
   this->Phase = Validating;
   this->PhaseSize = mine;
-  validator->SetProgressCallback(
-    [this, &in, mine](vtkIdType k, vtkIdType)
-    {
-      this->CurrentFile = in.Mine[static_cast<size_t>(k)];
-      this->SetProgressText(this->FileNames->GetValue(this->CurrentFile).c_str());
-      this->UpdateProgress(0.5 * static_cast<double>(k + 1) / static_cast<double>(mine));
-    });
+  // The validator's progress (after each file) as this filter's first half.
+  auto validated = [this, &in, mine, &validator]()
+  {
+    const vtkIdType k = validator->GetCurrentFile();
+    this->CurrentFile = in.Mine[static_cast<size_t>(k)];
+    this->SetProgressText(this->FileNames->GetValue(this->CurrentFile).c_str());
+    this->UpdateProgress(0.5 * static_cast<double>(k + 1) / static_cast<double>(mine));
+  };
+  vtkNew<vtkCallbackCommand> forwardProgress;
+  forwardProgress->SetClientData(&validated);
+  forwardProgress->SetCallback([](vtkObject*, unsigned long, void* client, void*)
+    { (*static_cast<decltype(validated)*>(client))(); });
+  validator->AddObserver(vtkCommand::ProgressEvent, forwardProgress);
   validator->Validate();
   in.ValidateSeconds = SecondsSince(validating);
   for (vtkIdType k = 0; k < mine; ++k)
@@ -514,7 +522,7 @@ int vtkShapeSimCollectionDescriber::RequestData(vtkInformation*,
         {
           // A descriptor the matcher cannot use is ShapeSim's failure.
           std::string problem;
-          if (!vtkShapeSimDescriptorMatcher::Prepare(descriptor->GetOutput(), &problem))
+          if (!vtkShapeSimDescriptorMatching::Prepare(descriptor->GetOutput(), &problem))
           {
             row.Status = InternalFailure;
             row.Code = vtkShapeSimErrorCode::InternalFailure;

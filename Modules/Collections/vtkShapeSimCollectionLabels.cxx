@@ -1,7 +1,9 @@
 #include "vtkShapeSimCollectionLabels.h"
 
+#include "vtkIdList.h"
 #include "vtkObjectFactory.h"
 #include "vtkShapeSimShardedIndex.h"
+#include "vtkStringArray.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -114,6 +116,36 @@ const char* vtkShapeSimCollectionLabels::GetLabel(const char* file) const
   }
   const auto found = this->Internal->LabelOfKey.find(vtkShapeSimShardedIndex::CanonicalKey(file));
   return found == this->Internal->LabelOfKey.end() ? nullptr : found->second.c_str();
+}
+
+vtkIdType vtkShapeSimCollectionLabels::GetLabels(vtkStringArray* files,
+  vtkStringArray* labels,
+  vtkIdList* unlabelled) const
+{
+  if (unlabelled)
+  {
+    unlabelled->Reset();
+  }
+  if (!files || !labels)
+  {
+    return 0;
+  }
+  labels->Reset();
+  vtkIdType missing = 0;
+  for (vtkIdType i = 0; i < files->GetNumberOfValues(); ++i)
+  {
+    const char* label = this->GetLabel(files->GetValue(i).c_str());
+    labels->InsertNextValue(label ? label : "");
+    if (!label)
+    {
+      ++missing;
+      if (unlabelled)
+      {
+        unlabelled->InsertNextId(i);
+      }
+    }
+  }
+  return missing;
 }
 
 int vtkShapeSimCollectionLabels::GetNumberOfLabelledFiles() const

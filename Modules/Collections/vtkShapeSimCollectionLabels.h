@@ -20,6 +20,9 @@
 #include <memory>
 #include <string>
 
+class vtkIdList;
+class vtkStringArray;
+
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimCollectionLabels : public vtkObject
 {
 public:
@@ -38,6 +41,12 @@ public:
   // The label of `file`, or null when the CSV has none for it.
   const char* GetLabel(const char* file) const;
   int GetNumberOfLabelledFiles() const;
+  // The labels of `files` in order (`labels` emptied first; "" for a file
+  // without one) and the positions of the files without (`unlabelled`
+  // emptied first; may be null). Returns how many have none.
+  vtkIdType GetLabels(vtkStringArray* files,
+    vtkStringArray* labels,
+    vtkIdList* unlabelled = nullptr) const;
 
   const char* GetErrorMessage() const { return this->ErrorMessage.c_str(); }
 

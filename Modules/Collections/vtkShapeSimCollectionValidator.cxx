@@ -5,11 +5,16 @@
 #include "vtkShapeSimSurfaceLoader.h"
 #include "vtkShapeSimSurfaceValidator.h"
 
+#include "vtkCommand.h"
+#include "vtkIdList.h"
 #include "vtkObjectFactory.h"
 #include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStringArray.h"
 
 #include <chrono>
 #include <new>
+#include <vector>
 
 vtkStandardNewMacro(vtkShapeSimCollectionValidator);
 
@@ -24,13 +29,48 @@ const vtkShapeSimSurfaceReport& EmptyReport()
 }
 }
 
-vtkShapeSimCollectionValidator::vtkShapeSimCollectionValidator() = default;
+namespace
+{
+struct FileResult
+{
+  int Status = vtkShapeSimCollectionValidator::NotValidated;
+  std::string Defect;
+  std::string Message;
+  std::string Format;
+  vtkShapeSimSurfaceReport Report;
+  vtkSmartPointer<vtkPolyData> Surface;
+  double Megabytes = 0.0;
+  double Seconds = 0.0;
+};
+}
+
+struct vtkShapeSimCollectionValidator::Internals
+{
+  std::vector<std::string> FileNames;
+  std::vector<FileResult> Results;
+  // A surface read again by GetSurface(), held for its caller.
+  vtkSmartPointer<vtkPolyData> ReadAgain;
+
+  // Reads and validates file i into `result` (surface included when good)
+  // with the settings of `settings`.
+  void Load(vtkIdType i, vtkShapeSimSurfaceValidator* settings, FileResult& result) const;
+};
+
+vtkShapeSimCollectionValidator::vtkShapeSimCollectionValidator()
+  : Internal(new Internals)
+{
+}
 vtkShapeSimCollectionValidator::~vtkShapeSimCollectionValidator() = default;
 
-void vtkShapeSimCollectionValidator::SetFileNames(const std::vector<std::string>& files)
+void vtkShapeSimCollectionValidator::SetFileNames(vtkStringArray* files)
 {
-  this->FileNames = files;
-  this->Results.assign(files.size(), FileResult());
+  this->Internal->FileNames.clear();
+  for (vtkIdType i = 0; files && i < files->GetNumberOfValues(); ++i)
+  {
+    this->Internal->FileNames.push_back(files->GetValue(i));
+  }
+  this->Internal->Results.assign(this->Internal->FileNames.size(), FileResult());
+  this->Internal->ReadAgain = nullptr;
   this->KeptMegabytes = 0.0;
   this->ErrorCode = 0;
   this->ErrorMessage.clear();
@@ -38,7 +78,21 @@ void vtkShapeSimCollectionValidator::SetFileNames(const std::vector<std::string>
   this->Modified();
 }
 
-void vtkShapeSimCollectionValidator::Load(vtkIdType i, FileResult& result) const
+vtkIdType vtkShapeSimCollectionValidator::GetNumberOfFiles() const
+{
+  return static_cast<vtkIdType>(this->Internal->FileNames.size());
+}
+
+const char* vtkShapeSimCollectionValidator::GetFileName(vtkIdType i) const
+{
+  return i >= 0 && i < this->GetNumberOfFiles()
+           ? this->Internal->FileNames[static_cast<size_t>(i)].c_str()
+           : nullptr;
+}
+
+void vtkShapeSimCollectionValidator::Internals::Load(vtkIdType i,
+  vtkShapeSimSurfaceValidator* settings,
+  FileResult& result) const
 {
   const auto start = Clock::now();
   const std::string& path = this->FileNames[static_cast<size_t>(i)];
@@ -46,7 +100,7 @@ void vtkShapeSimCollectionValidator::Load(vtkIdType i, FileResult& result) const
   try
   {
     vtkNew<vtkShapeSimSurfaceLoader> loader;
-    loader->GetValidator()->CopySettings(this->Validator);
+    loader->GetValidator()->CopySettings(settings);
     vtkSmartPointer<vtkPolyData> surface = loader->Load(path);
     result.Report = loader->GetReport();
     if (surface)
@@ -82,7 +136,8 @@ void vtkShapeSimCollectionValidator::Load(vtkIdType i, FileResult& result) const
 bool vtkShapeSimCollectionValidator::Validate()
 {
   const auto start = Clock::now();
-  this->Results.assign(this->FileNames.size(), FileResult());
+  this->Internal->Results.assign(this->Internal->FileNames.size(), FileResult());
+  this->Internal->ReadAgain = nullptr;
   this->KeptMegabytes = 0.0;
   this->ErrorCode = 0;
   this->ErrorMessage.clear();
@@ -90,8 +145,8 @@ bool vtkShapeSimCollectionValidator::Validate()
   bool complete = true;
   for (vtkIdType i = 0; i < n; ++i)
   {
-    FileResult& result = this->Results[static_cast<size_t>(i)];
-    this->Load(i, result);
+    FileResult& result = this->Internal->Results[static_cast<size_t>(i)];
+    this->Internal->Load(i, this->Validator, result);
     if (result.Status == Good)
     {
       if (this->KeptMegabytes + result.Megabytes <= this->MaximumKeptMegabytes)
@@ -103,10 +158,9 @@ bool vtkShapeSimCollectionValidator::Validate()
         result.Surface = nullptr; // read again by GetSurface()
       }
     }
-    if (this->ProgressCallback)
-    {
-      this->ProgressCallback(i, n);
-    }
+    this->CurrentFile = i;
+    double fraction = static_cast<double>(i + 1) / static_cast<double>(n);
+    this->InvokeEvent(vtkCommand::ProgressEvent, &fraction);
     if (result.Status == InternalFailure || (result.Status == Bad && this->StopAtFirstBad))
     {
       this->ErrorCode = result.Status == Bad
@@ -117,53 +171,61 @@ bool vtkShapeSimCollectionValidator::Validate()
       break;
     }
   }
+  this->CurrentFile = -1;
   this->ValidateSeconds = std::chrono::duration<double>(Clock::now() - start).count();
   return complete;
 }
 
 int vtkShapeSimCollectionValidator::GetStatus(vtkIdType i) const
 {
-  if (i < 0 || i >= static_cast<vtkIdType>(this->Results.size()))
+  if (i < 0 || i >= static_cast<vtkIdType>(this->Internal->Results.size()))
   {
     return NotValidated;
   }
-  return this->Results[static_cast<size_t>(i)].Status;
+  return this->Internal->Results[static_cast<size_t>(i)].Status;
 }
 
 std::string vtkShapeSimCollectionValidator::GetDefect(vtkIdType i) const
 {
-  return this->GetStatus(i) == NotValidated ? std::string()
-                                            : this->Results[static_cast<size_t>(i)].Defect;
+  return this->GetStatus(i) == NotValidated
+           ? std::string()
+           : this->Internal->Results[static_cast<size_t>(i)].Defect;
 }
 
 std::string vtkShapeSimCollectionValidator::GetFileErrorMessage(vtkIdType i) const
 {
-  return this->GetStatus(i) == NotValidated ? std::string()
-                                            : this->Results[static_cast<size_t>(i)].Message;
+  return this->GetStatus(i) == NotValidated
+           ? std::string()
+           : this->Internal->Results[static_cast<size_t>(i)].Message;
 }
 
 const vtkShapeSimSurfaceReport& vtkShapeSimCollectionValidator::GetReport(vtkIdType i) const
 {
-  return this->GetStatus(i) == NotValidated ? EmptyReport()
-                                            : this->Results[static_cast<size_t>(i)].Report;
+  return this->GetStatus(i) == NotValidated
+           ? EmptyReport()
+           : this->Internal->Results[static_cast<size_t>(i)].Report;
 }
 
 std::string vtkShapeSimCollectionValidator::GetFormat(vtkIdType i) const
 {
-  return this->GetStatus(i) == NotValidated ? std::string()
-                                            : this->Results[static_cast<size_t>(i)].Format;
+  return this->GetStatus(i) == NotValidated
+           ? std::string()
+           : this->Internal->Results[static_cast<size_t>(i)].Format;
 }
 
 double vtkShapeSimCollectionValidator::GetSeconds(vtkIdType i) const
 {
-  return this->GetStatus(i) == NotValidated ? 0.0 : this->Results[static_cast<size_t>(i)].Seconds;
+  return this->GetStatus(i) == NotValidated
+           ? 0.0
+           : this->Internal->Results[static_cast<size_t>(i)].Seconds;
 }
 
 vtkIdType vtkShapeSimCollectionValidator::GetFirstBad() const
 {
-  for (size_t i = 0; i < this->Results.size(); ++i)
+  for (size_t i = 0; i < this->Internal->Results.size(); ++i)
   {
-    if (this->Results[i].Status == Bad || this->Results[i].Status == InternalFailure)
+    if (this->Internal->Results[i].Status == Bad ||
+        this->Internal->Results[i].Status == InternalFailure)
     {
       return static_cast<vtkIdType>(i);
     }
@@ -171,42 +233,46 @@ vtkIdType vtkShapeSimCollectionValidator::GetFirstBad() const
   return -1;
 }
 
-std::vector<vtkIdType> vtkShapeSimCollectionValidator::GetBadFiles() const
+void vtkShapeSimCollectionValidator::GetBadFiles(vtkIdList* bad) const
 {
-  std::vector<vtkIdType> bad;
-  for (size_t i = 0; i < this->Results.size(); ++i)
+  if (!bad)
   {
-    if (this->Results[i].Status == Bad || this->Results[i].Status == InternalFailure)
+    return;
+  }
+  bad->Reset();
+  for (size_t i = 0; i < this->Internal->Results.size(); ++i)
+  {
+    if (this->Internal->Results[i].Status == Bad ||
+        this->Internal->Results[i].Status == InternalFailure)
     {
-      bad.push_back(static_cast<vtkIdType>(i));
+      bad->InsertNextId(static_cast<vtkIdType>(i));
     }
   }
-  return bad;
 }
 
 vtkIdType vtkShapeSimCollectionValidator::GetNumberOfGoodFiles() const
 {
   vtkIdType good = 0;
-  for (const FileResult& result : this->Results)
+  for (const FileResult& result : this->Internal->Results)
   {
     good += result.Status == Good;
   }
   return good;
 }
 
-vtkSmartPointer<vtkPolyData> vtkShapeSimCollectionValidator::GetSurface(vtkIdType i)
+vtkPolyData* vtkShapeSimCollectionValidator::GetSurface(vtkIdType i)
 {
   if (!this->IsGood(i))
   {
     return nullptr;
   }
-  FileResult& result = this->Results[static_cast<size_t>(i)];
+  FileResult& result = this->Internal->Results[static_cast<size_t>(i)];
   if (result.Surface)
   {
     return result.Surface;
   }
   FileResult again;
-  this->Load(i, again);
+  this->Internal->Load(i, this->Validator, again);
   if (again.Status != Good)
   {
     this->ErrorCode = again.Status == Bad
@@ -215,17 +281,20 @@ vtkSmartPointer<vtkPolyData> vtkShapeSimCollectionValidator::GetSurface(vtkIdTyp
     this->ErrorMessage = again.Message;
     return nullptr;
   }
-  return again.Surface; // not kept: the budget was spent when it was validated
+  // Not kept: the budget was spent when it was validated.
+  this->Internal->ReadAgain = again.Surface;
+  return this->Internal->ReadAgain;
 }
 
 void vtkShapeSimCollectionValidator::ReleaseSurface(vtkIdType i)
 {
-  if (this->IsGood(i) && this->Results[static_cast<size_t>(i)].Surface)
+  if (this->IsGood(i) && this->Internal->Results[static_cast<size_t>(i)].Surface)
   {
-    FileResult& result = this->Results[static_cast<size_t>(i)];
+    FileResult& result = this->Internal->Results[static_cast<size_t>(i)];
     result.Surface = nullptr;
     this->KeptMegabytes -= result.Megabytes;
   }
+  this->Internal->ReadAgain = nullptr;
 }
 
 void vtkShapeSimCollectionValidator::PrintSelf(ostream& os, vtkIndent indent)
@@ -233,7 +302,7 @@ void vtkShapeSimCollectionValidator::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "StopAtFirstBad: " << this->StopAtFirstBad << "\n";
   os << indent << "MaximumKeptMegabytes: " << this->MaximumKeptMegabytes << "\n";
-  os << indent << "NumberOfFiles: " << this->FileNames.size() << "\n";
+  os << indent << "NumberOfFiles: " << this->Internal->FileNames.size() << "\n";
   os << indent << "NumberOfGoodFiles: " << this->GetNumberOfGoodFiles() << "\n";
   os << indent << "KeptMegabytes: " << this->KeptMegabytes << "\n";
   os << indent << "ValidateSeconds: " << this->ValidateSeconds << "\n";

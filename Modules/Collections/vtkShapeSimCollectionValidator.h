@@ -5,7 +5,7 @@
 //
 //   vtkNew<vtkShapeSimCollectionValidator> files;
 //   files->GetValidator()->SetWindingNumberFallback(true); // settings of every file
-//   files->SetFileNames(paths);
+//   files->SetFileNames(paths); // a vtkStringArray
 //   if (!files->Validate()) // stopped at the first bad file (StopAtFirstBad)
 //   {
 //     std::cerr << files->GetErrorMessage() << "\n"; // "<file>: <defect>"
@@ -13,6 +13,9 @@
 //   for (vtkIdType i = 0; i < files->GetNumberOfFiles(); ++i)
 //     if (files->IsGood(i))
 //       describe(files->GetSurface(i)); // the validated surface, kept or read again
+//
+// Progress: a vtkCommand::ProgressEvent (fraction done, a double*) after each
+// file, GetCurrentFile() naming the one just validated.
 //
 // Files are validated one after the other in the order given (each
 // validation is multithreaded where it needs to be); with StopAtFirstBad
@@ -35,14 +38,14 @@
 #include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkShapeSimSurfaceReport.h"
-#include "vtkSmartPointer.h"
 
-#include <functional>
+#include <memory>
 #include <string>
-#include <vector>
 
+class vtkIdList;
 class vtkPolyData;
 class vtkShapeSimSurfaceValidator;
+class vtkStringArray;
 
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimCollectionValidator : public vtkObject
 {
@@ -69,16 +72,14 @@ public:
   vtkGetMacro(MaximumKeptMegabytes, double);
 
   // The files, in the order they are validated. Clears earlier results.
-  void SetFileNames(const std::vector<std::string>& files);
-  const std::vector<std::string>& GetFileNames() const { return this->FileNames; }
-  vtkIdType GetNumberOfFiles() const { return static_cast<vtkIdType>(this->FileNames.size()); }
+  void SetFileNames(vtkStringArray* files);
+  vtkIdType GetNumberOfFiles() const;
+  // File i as given (null outside the range).
+  const char* GetFileName(vtkIdType i) const;
 
-  // Called after each file is validated with its position and the number of
-  // files.
-  void SetProgressCallback(std::function<void(vtkIdType, vtkIdType)> callback)
-  {
-    this->ProgressCallback = std::move(callback);
-  }
+  // During Validate(): the file just validated, at each ProgressEvent (-1
+  // outside Validate()).
+  vtkGetMacro(CurrentFile, vtkIdType);
 
   // Validates the files. Returns false when it stopped early: at the first
   // bad file with StopAtFirstBad, or at an internal failure (see
@@ -100,21 +101,26 @@ public:
   std::string GetFileErrorMessage(vtkIdType i) const;
   // The validation report of file i (what was repaired; as far as it got for
   // a bad file) and the format the reader detected.
-  const vtkShapeSimSurfaceReport& GetReport(vtkIdType i) const;
+  // (The report's C++ struct; its counts are in vtkShapeSimSurfaceLoader's
+  // field data for wrapped languages.)
+  VTK_WRAPEXCLUDE const vtkShapeSimSurfaceReport& GetReport(vtkIdType i) const;
   std::string GetFormat(vtkIdType i) const;
   // Seconds spent reading and validating file i.
   double GetSeconds(vtkIdType i) const;
 
   // The first bad file (Bad or InternalFailure; -1 when there is none), and
-  // every one (ascending). Files after a stop are NotValidated, not bad.
+  // every one (ascending, `bad` emptied first). Files after a stop are
+  // NotValidated, not bad.
   vtkIdType GetFirstBad() const;
-  std::vector<vtkIdType> GetBadFiles() const;
+  void GetBadFiles(vtkIdList* bad) const;
   vtkIdType GetNumberOfGoodFiles() const;
 
   // The validated surface of good file i: the one kept, or read and
-  // validated again. Null for a file that is not good, or when reading it
-  // again fails now (the file changed since; GetErrorMessage() says why).
-  vtkSmartPointer<vtkPolyData> GetSurface(vtkIdType i);
+  // validated again (then held until the next GetSurface() or
+  // ReleaseSurface(); take a reference to keep it longer). Null for a file
+  // that is not good, or when reading it again fails now (the file changed
+  // since; GetErrorMessage() says why).
+  vtkPolyData* GetSurface(vtkIdType i);
   // Drops the kept surface of file i (e.g. once it is described).
   void ReleaseSurface(vtkIdType i);
   // Megabytes of surfaces kept now.
@@ -139,24 +145,10 @@ private:
   vtkShapeSimCollectionValidator(const vtkShapeSimCollectionValidator&) = delete;
   void operator=(const vtkShapeSimCollectionValidator&) = delete;
 
-  struct FileResult
-  {
-    int Status = NotValidated;
-    std::string Defect;
-    std::string Message;
-    std::string Format;
-    vtkShapeSimSurfaceReport Report;
-    vtkSmartPointer<vtkPolyData> Surface;
-    double Megabytes = 0.0;
-    double Seconds = 0.0;
-  };
-  // Reads and validates file i into `result` (surface included when good).
-  void Load(vtkIdType i, FileResult& result) const;
-
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
   vtkNew<vtkShapeSimSurfaceValidator> Validator;
-  std::vector<std::string> FileNames;
-  std::vector<FileResult> Results;
-  std::function<void(vtkIdType, vtkIdType)> ProgressCallback;
+  vtkIdType CurrentFile = -1;
   double KeptMegabytes = 0.0;
   unsigned long ErrorCode = 0;
   std::string ErrorMessage;

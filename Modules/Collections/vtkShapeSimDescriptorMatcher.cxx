@@ -1,5 +1,6 @@
 #include "vtkShapeSimDescriptorMatcher.h"
 
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimShapeDescriptor.h"
 
 #include "vtkDataArray.h"
@@ -52,7 +53,7 @@ struct Pose
 PassResult Pass(const std::vector<float>& points,
   const Rotation& r,
   const Eigen::Vector3d& shift,
-  const vtkShapeSimDescriptorMatcher::Shape& fixed,
+  const vtkShapeSimPreparedShape& fixed,
   int criterion = -1,
   double budget = std::numeric_limits<double>::infinity())
 {
@@ -125,8 +126,8 @@ PassResult Pass(const std::vector<float>& points,
 // dV estimated on both samples: the choice of pose is symmetric in A and B.
 // The criterion on the samples of both shapes, or infinity once it exceeds
 // `bound` (the pose cannot beat the best so far).
-double SampledCriterion(const vtkShapeSimDescriptorMatcher::Shape& a,
-  const vtkShapeSimDescriptorMatcher::Shape& b,
+double SampledCriterion(const vtkShapeSimPreparedShape& a,
+  const vtkShapeSimPreparedShape& b,
   const Pose& pose,
   bool fine,
   int criterion,
@@ -170,7 +171,7 @@ vtkShapeSimDescriptorMatcher::vtkShapeSimDescriptorMatcher()
 vtkShapeSimDescriptorMatcher::~vtkShapeSimDescriptorMatcher() = default;
 
 //------------------------------------------------------------------------------
-std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptorMatcher::Prepare(
+std::shared_ptr<const vtkShapeSimPreparedShape> vtkShapeSimDescriptorMatching::Prepare(
   vtkImageData* descriptor,
   std::string* error,
   int sampleSize,
@@ -182,7 +183,7 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
     {
       *error = message;
     }
-    return std::shared_ptr<const Shape>();
+    return std::shared_ptr<const vtkShapeSimPreparedShape>();
   };
   if (!descriptor)
   {
@@ -201,7 +202,7 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
   {
     return fail("not a shape descriptor (ExteriorBin or its field data missing)");
   }
-  auto shape = std::make_shared<Shape>();
+  auto shape = std::make_shared<vtkShapeSimPreparedShape>();
   int dims[3];
   descriptor->GetDimensions(dims);
   for (int a = 0; a < 3; ++a)
@@ -242,7 +243,9 @@ std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> vtkShapeSimDescriptor
 }
 
 //------------------------------------------------------------------------------
-bool vtkShapeSimDescriptorMatcher::BuildVoxelLists(Shape& shape, int sampleSize, int fineSampleSize)
+bool vtkShapeSimDescriptorMatching::BuildVoxelLists(vtkShapeSimPreparedShape& shape,
+  int sampleSize,
+  int fineSampleSize)
 {
   // Occupied voxel centres in lattice units: index i -> i - Half + 1/2. The
   // vectors keep their capacity, so a reused Shape allocates nothing.
@@ -296,10 +299,10 @@ bool vtkShapeSimDescriptorMatcher::BuildVoxelLists(Shape& shape, int sampleSize,
 }
 
 //------------------------------------------------------------------------------
-vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Score(const Shape& a,
-  const Shape& b,
+vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Score(const vtkShapeSimPreparedShape& a,
+  const vtkShapeSimPreparedShape& b,
   const double rotation[9],
-  const double translation[3]) const
+  const double translation[3])
 {
   Pose pose;
   for (int i = 0; i < 9; ++i)
@@ -312,7 +315,7 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Score(const S
   }
   const PassResult ab = Pass(a.Voxels, pose.R, pose.Shift, b);
   const PassResult ba = Pass(b.Voxels, pose.InverseR(), pose.InverseShift(), a);
-  Result result;
+  vtkShapeSimMatchResult result;
   result.NVEAB = static_cast<double>(ab.Bins) / static_cast<double>(ab.Voxels);
   result.NVEBA = static_cast<double>(ba.Bins) / static_cast<double>(ba.Voxels);
   result.NVE = result.NVEAB + result.NVEBA;
@@ -350,11 +353,13 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Score(const S
 }
 
 //------------------------------------------------------------------------------
-vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const Shape& a,
-  const Shape& b) const
+vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
+  const vtkShapeSimDescriptorMatcher* matcher,
+  const vtkShapeSimPreparedShape& a,
+  const vtkShapeSimPreparedShape& b)
 {
   std::vector<double> candidates;
-  this->PoseCandidates->GenerateRotations(a.Moments, b.Moments, candidates);
+  matcher->PoseCandidates->GenerateRotations(a.Moments, b.Moments, candidates);
 
   Pose best;
   double bestScore = std::numeric_limits<double>::infinity();
@@ -366,7 +371,7 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
     {
       pose.R(i / 3, i % 3) = candidates[9 * c + i];
     }
-    const double score = SampledCriterion(a, b, pose, false, this->PoseCriterion, bestScore);
+    const double score = SampledCriterion(a, b, pose, false, matcher->PoseCriterion, bestScore);
     if (score < bestScore)
     {
       bestScore = score;
@@ -375,18 +380,18 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
   }
   int tried = count;
 
-  if (this->RefinePose)
+  if (matcher->RefinePose)
   {
     // Coordinate descent over small rotations about B's canonical axes: the
     // coarse steps on the small sample, the last (1 degree) on the larger.
     bool fine = false;
-    bestScore = SampledCriterion(a, b, best, fine, this->PoseCriterion);
+    bestScore = SampledCriterion(a, b, best, fine, matcher->PoseCriterion);
     for (double degrees : { 8.0, 4.0, 2.0, 1.0 })
     {
       if (degrees < 1.5 && !fine)
       {
         fine = true;
-        bestScore = SampledCriterion(a, b, best, fine, this->PoseCriterion);
+        bestScore = SampledCriterion(a, b, best, fine, matcher->PoseCriterion);
       }
       bool improved = true;
       for (int round = 0; improved && round < 2; ++round)
@@ -394,7 +399,7 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
         improved = false;
         // Three rotations about B's canonical axes (about the origin), and
         // with RefineTranslation three shifts of a voxel * degrees / 4.
-        const int moves = this->RefineTranslation ? 6 : 3;
+        const int moves = matcher->RefineTranslation ? 6 : 3;
         for (int move = 0; move < moves; ++move)
         {
           for (double sign : { -1.0, 1.0 })
@@ -410,7 +415,8 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
             {
               pose.Shift[move - 3] += sign * degrees / 4.0;
             }
-            const double score = SampledCriterion(a, b, pose, fine, this->PoseCriterion, bestScore);
+            const double score =
+              SampledCriterion(a, b, pose, fine, matcher->PoseCriterion, bestScore);
             ++tried;
             if (score < bestScore - 1e-12)
             {
@@ -433,7 +439,7 @@ vtkShapeSimDescriptorMatcher::Result vtkShapeSimDescriptorMatcher::Compare(const
   {
     translation[i] = best.Shift[i] / b.Resolution;
   }
-  Result result = this->Score(a, b, rotation, translation);
+  vtkShapeSimMatchResult result = Score(a, b, rotation, translation);
   result.CandidatesTried = tried;
   return result;
 }
@@ -454,40 +460,79 @@ void vtkShapeSimDescriptorMatcher::PrintSelf(ostream& os, vtkIndent indent)
 }
 
 //------------------------------------------------------------------------------
+namespace
+{
+// Both descriptors prepared, or null after a VTK error of `matcher`.
+bool PreparePair(vtkShapeSimDescriptorMatcher* matcher,
+  vtkImageData* query,
+  vtkImageData* candidate,
+  std::shared_ptr<const vtkShapeSimPreparedShape>& a,
+  std::shared_ptr<const vtkShapeSimPreparedShape>& b)
+{
+  std::string error;
+  a = query ? vtkShapeSimDescriptorMatching::Prepare(query, &error) : nullptr;
+  if (!a)
+  {
+    vtkErrorWithObjectMacro(
+      matcher, << "query: " << (query ? error : std::string("no descriptor")));
+    return false;
+  }
+  b = candidate ? vtkShapeSimDescriptorMatching::Prepare(candidate, &error) : nullptr;
+  if (!b)
+  {
+    vtkErrorWithObjectMacro(
+      matcher, << "candidate: " << (candidate ? error : std::string("no descriptor")));
+    return false;
+  }
+  if (a->Resolution != b->Resolution || a->NumberOfBins != b->NumberOfBins)
+  {
+    vtkErrorWithObjectMacro(matcher,
+      << "the descriptors are not on one lattice (resolution " << a->Resolution << " / "
+      << b->Resolution << ", bins " << a->NumberOfBins << " / " << b->NumberOfBins << ")");
+    return false;
+  }
+  return true;
+}
+
+double ReportResult(const vtkShapeSimMatchResult& score, vtkTable* result)
+{
+  if (result)
+  {
+    vtkShapeSimDescriptorMatching::InitializeResultTable(result);
+    vtkShapeSimDescriptorMatching::AppendResult(result, score);
+  }
+  return score.NVE;
+}
+}
+
 double vtkShapeSimDescriptorMatcher::CompareDescriptors(vtkImageData* query,
   vtkImageData* candidate,
   vtkTable* result)
 {
-  std::string error;
-  const auto a = query ? Prepare(query, &error) : nullptr;
-  if (!a)
+  std::shared_ptr<const vtkShapeSimPreparedShape> a, b;
+  if (!PreparePair(this, query, candidate, a, b))
   {
-    vtkErrorMacro(<< "query: " << (query ? error : std::string("no descriptor")));
     return -1.0;
   }
-  const auto b = candidate ? Prepare(candidate, &error) : nullptr;
-  if (!b)
-  {
-    vtkErrorMacro(<< "candidate: " << (candidate ? error : std::string("no descriptor")));
-    return -1.0;
-  }
-  if (a->Resolution != b->Resolution || a->NumberOfBins != b->NumberOfBins)
-  {
-    vtkErrorMacro(<< "the descriptors are not on one lattice (resolution " << a->Resolution << " / "
-                  << b->Resolution << ", bins " << a->NumberOfBins << " / " << b->NumberOfBins
-                  << ")");
-    return -1.0;
-  }
-  const Result score = this->Compare(*a, *b);
-  if (result)
-  {
-    InitializeResultTable(result);
-    AppendResult(result, score);
-  }
-  return score.NVE;
+  return ReportResult(vtkShapeSimDescriptorMatching::Compare(this, *a, *b), result);
 }
 
-void vtkShapeSimDescriptorMatcher::InitializeResultTable(vtkTable* table,
+double vtkShapeSimDescriptorMatcher::ScoreDescriptors(vtkImageData* query,
+  vtkImageData* candidate,
+  const double rotation[9],
+  const double translation[3],
+  vtkTable* result)
+{
+  std::shared_ptr<const vtkShapeSimPreparedShape> a, b;
+  if (!PreparePair(this, query, candidate, a, b))
+  {
+    return -1.0;
+  }
+  return ReportResult(vtkShapeSimDescriptorMatching::Score(*a, *b, rotation, translation), result);
+}
+
+//------------------------------------------------------------------------------
+void vtkShapeSimDescriptorMatching::InitializeResultTable(vtkTable* table,
   const std::vector<std::string>& leading)
 {
   table->Initialize();
@@ -515,7 +560,8 @@ void vtkShapeSimDescriptorMatcher::InitializeResultTable(vtkTable* table,
   table->AddColumn(transform);
 }
 
-void vtkShapeSimDescriptorMatcher::AppendResult(vtkTable* table, const Result& result)
+void vtkShapeSimDescriptorMatching::AppendResult(vtkTable* table,
+  const vtkShapeSimMatchResult& result)
 {
   const auto value = [table](const char* name)
   { return vtkDataArray::SafeDownCast(table->GetColumnByName(name)); };

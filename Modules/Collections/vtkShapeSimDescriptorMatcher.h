@@ -31,7 +31,9 @@
 // instead of 5, and SphericalSamples 0 (the refinement descends from the
 // best axis permutation) instead of 512, which would multiply the ranking
 // cost of a sphere-like pair by 20 in a collection search.
-// Compare() is const and thread-safe: call it from many threads at once.
+// The C++ form on prepared shapes (vtkShapeSimDescriptorMatching, a private
+// header of the module) is const and thread-safe: scans call it from many
+// threads at once.
 #ifndef vtkShapeSimDescriptorMatcher_h
 #define vtkShapeSimDescriptorMatcher_h
 
@@ -39,10 +41,6 @@
 #include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkShapeSimPoseCandidates.h"
-
-#include <memory>
-#include <string>
-#include <vector>
 
 class vtkImageData;
 class vtkTable;
@@ -55,58 +53,6 @@ public:
   void PrintSelf(ostream& os, vtkIndent indent) override;
   // Includes the pose candidates' knobs.
   vtkMTimeType GetMTime() override;
-
-  // A descriptor made ready for matching: immutable, shared between threads.
-  struct Shape
-  {
-    int Half[3] = { 0, 0, 0 };        // lattice voxels i in [-Half, Half) per axis
-    std::vector<unsigned char> Codes; // ExteriorBin, x fastest
-    std::vector<float> Voxels;        // occupied voxel centres, lattice units
-    std::vector<float> Sample;        // a fixed subset of Voxels (ranks candidates)
-    std::vector<float> FineSample;    // a larger subset (refines the pose)
-    double CanonicalMatrix[16];       // input -> canonical, row-major
-    double Volume = 0.0;
-    double Moments[3] = { 0, 0, 0 };
-    int Resolution = 0;
-    int NumberOfBins = 0;
-    size_t CountOccupied() const { return this->Voxels.size() / 3; }
-  };
-  // Null (and `error` set) when the image is not a descriptor. The sample
-  // that ranks candidates is every k-th occupied voxel, k chosen so that
-  // about `sampleSize` remain (the final score uses all).
-  static std::shared_ptr<const Shape> Prepare(vtkImageData* descriptor,
-    std::string* error,
-    int sampleSize = 1024,
-    int fineSampleSize = 2048);
-  // Fills Voxels, Sample and FineSample of a shape whose Codes and Half are
-  // set, reusing the vectors' memory (for scans that decode entries into
-  // one Shape per thread). False when no voxel is occupied.
-  static bool BuildVoxelLists(Shape& shape, int sampleSize = 1024, int fineSampleSize = 2048);
-
-  struct Result
-  {
-    double NVE = 0.0;
-    double NVEAB = 0.0; // A's volume outside B's offset hulls
-    double NVEBA = 0.0;
-    // |A xor B| / mean(|A|, |B|) in lattice voxels: the symmetric difference
-    // as a fraction of the (unit) volume, as vtkShapeSimPoseAlignment's.
-    double SymmetricDifference = 0.0;
-    double Rotation[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; // A canonical -> B canonical
-    double Translation[3] = { 0, 0, 0 };                // after it, canonical units
-    double Transform[16];                               // A input -> B input, row-major
-    double Scale = 1.0;                                 // cbrt(V_B / V_A)
-    bool Reflected = false;
-    int CandidatesTried = 0;
-  };
-  // Pose search and score of `a` (the query) against `b`. The shapes must
-  // share Resolution and NumberOfBins.
-  Result Compare(const Shape& a, const Shape& b) const;
-  // The score of one given pose (q = R p + t in canonical coordinates; t may
-  // be null), on all voxels.
-  Result Score(const Shape& a,
-    const Shape& b,
-    const double rotation[9],
-    const double translation[3] = nullptr) const;
 
   // What ranks the candidate poses: the fractions of each shape's sample
   // outside the other, |A \ B| / |A| + |B \ A| / |B| (the paper's symmetric
@@ -150,22 +96,24 @@ public:
   vtkGetMacro(RefineTranslation, bool);
   vtkBooleanMacro(RefineTranslation, bool);
 
-  // Compare() of two descriptor images (vtkShapeSimShapeDescriptor's output)
-  // for wrapped languages. Returns the NVE, or -1 after a VTK error when
-  // either is not a descriptor or their lattices differ. With `result`, its
-  // columns are replaced by one row: "nve", "nve_ab", "nve_ba",
-  // "symmetric_difference", "scale" (doubles), "reflected",
+  // The pose search and score of two descriptor images
+  // (vtkShapeSimShapeDescriptor's output). Returns the NVE, or -1 after a
+  // VTK error when either is not a descriptor or their lattices differ. With
+  // `result`, its columns are replaced by one row: "nve", "nve_ab",
+  // "nve_ba", "symmetric_difference", "scale" (doubles), "reflected",
   // "candidates_tried" (ints) and "transform" (16 components, A input ->
   // B input, row-major), the layout vtkShapeSimIndexScan uses for its hits.
   double CompareDescriptors(vtkImageData* query,
     vtkImageData* candidate,
     vtkTable* result = nullptr);
-
-  // The columns above on an emptied `table` (after `leading` string columns
-  // named in it, e.g. { "path", "key" }), and one row of them per result.
-  VTK_WRAPEXCLUDE static void InitializeResultTable(vtkTable* table,
-    const std::vector<std::string>& leading = {});
-  VTK_WRAPEXCLUDE static void AppendResult(vtkTable* table, const Result& result);
+  // The score of one given pose instead of the search: q = R p + t in
+  // canonical coordinates (R row-major, A canonical -> B canonical, t in
+  // canonical units), on all voxels; returns and fills as above.
+  double ScoreDescriptors(vtkImageData* query,
+    vtkImageData* candidate,
+    const double rotation[9],
+    const double translation[3],
+    vtkTable* result = nullptr);
 
 protected:
   vtkShapeSimDescriptorMatcher();
@@ -179,6 +127,8 @@ protected:
 private:
   vtkShapeSimDescriptorMatcher(const vtkShapeSimDescriptorMatcher&) = delete;
   void operator=(const vtkShapeSimDescriptorMatcher&) = delete;
+  // The search on prepared shapes reads the knobs (vtkShapeSimDescriptorMatching.h).
+  friend class vtkShapeSimDescriptorMatching;
 };
 
 #endif

@@ -1,6 +1,7 @@
 #include "vtkShapeSimIndexScan.h"
 
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShapeIndexRows.h"
@@ -22,7 +23,7 @@ vtkShapeSimIndexScan::~vtkShapeSimIndexScan() = default;
 
 bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
   const vtkShapeSimDescriptorMatcher* matcher,
-  const vtkShapeSimDescriptorMatcher::Shape& query,
+  const vtkShapeSimPreparedShape& query,
   int batchSize,
   std::vector<vtkShapeSimIndexHit>& hits,
   const std::function<void(size_t)>& progress,
@@ -41,7 +42,7 @@ bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
     return false;
   }
   // One decoding buffer per thread, reused for every entry it scores.
-  vtkSMPThreadLocal<vtkShapeSimDescriptorMatcher::Shape> buffers;
+  vtkSMPThreadLocal<vtkShapeSimPreparedShape> buffers;
   std::vector<std::string> problems;
   const bool read = vtkShapeSimShapeIndexRows::ReadPacked(index,
     static_cast<size_t>(std::max(1, batchSize)),
@@ -54,7 +55,7 @@ bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
         static_cast<vtkIdType>(batch.size()),
         [&](vtkIdType begin, vtkIdType end)
         {
-          vtkShapeSimDescriptorMatcher::Shape& shape = buffers.Local();
+          vtkShapeSimPreparedShape& shape = buffers.Local();
           for (vtkIdType e = begin; e < end; ++e)
           {
             vtkShapeSimIndexHit& hit = hits[first + e];
@@ -62,7 +63,7 @@ bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
             hit.Key = batch[e].Key;
             if (vtkShapeSimShapeIndexRows::Unpack(index, batch[e], shape, &problems[e]))
             {
-              hit.Result = matcher->Compare(query, shape);
+              hit.Result = vtkShapeSimDescriptorMatching::Compare(matcher, query, shape);
             }
           }
         });
@@ -107,7 +108,7 @@ int vtkShapeSimIndexScan::ScanDescriptor(vtkShapeSimShapeIndex* index,
     return 0;
   }
   std::string error;
-  const auto shape = vtkShapeSimDescriptorMatcher::Prepare(query, &error);
+  const auto shape = vtkShapeSimDescriptorMatching::Prepare(query, &error);
   if (!shape)
   {
     this->ErrorMessage = "query: " + error;
@@ -137,14 +138,14 @@ int vtkShapeSimIndexScan::ScanDescriptor(vtkShapeSimShapeIndex* index,
     vtkErrorMacro(<< this->ErrorMessage);
     return 0;
   }
-  vtkShapeSimDescriptorMatcher::InitializeResultTable(hits, { "path", "key" });
+  vtkShapeSimDescriptorMatching::InitializeResultTable(hits, { "path", "key" });
   auto* paths = vtkStringArray::SafeDownCast(hits->GetColumnByName("path"));
   auto* keys = vtkStringArray::SafeDownCast(hits->GetColumnByName("key"));
   for (const vtkShapeSimIndexHit& hit : found)
   {
     paths->InsertNextValue(hit.Path);
     keys->InsertNextValue(hit.Key);
-    vtkShapeSimDescriptorMatcher::AppendResult(hits, hit.Result);
+    vtkShapeSimDescriptorMatching::AppendResult(hits, hit.Result);
   }
   return 1;
 }

@@ -7,6 +7,7 @@
 
 #include "ShapeSimCollectionsModule.h"
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 
 #include <functional>
 #include <string>
@@ -18,7 +19,7 @@ struct vtkShapeSimIndexHit
 {
   std::string Path; // as indexed
   std::string Key;
-  vtkShapeSimDescriptorMatcher::Result Result;
+  vtkShapeSimMatchResult Result;
 };
 
 // Scores `query` against every entry of the open `index`, in index order,
@@ -29,7 +30,7 @@ struct vtkShapeSimIndexHit
 // <path>: <reason>").
 SHAPESIMCOLLECTIONS_EXPORT bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
   const vtkShapeSimDescriptorMatcher* matcher,
-  const vtkShapeSimDescriptorMatcher::Shape& query,
+  const vtkShapeSimPreparedShape& query,
   int batchSize,
   std::vector<vtkShapeSimIndexHit>& hits,
   const std::function<void(size_t)>& progress,

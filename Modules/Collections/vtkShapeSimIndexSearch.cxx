@@ -10,6 +10,7 @@
 #include "vtkMultiProcessStream.h"
 #include "vtkObjectFactory.h"
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeIndex.h"
@@ -28,7 +29,7 @@ namespace
 // One scored entry.
 struct Candidate
 {
-  vtkShapeSimDescriptorMatcher::Result Result;
+  vtkShapeSimMatchResult Result;
   int Shard = 0;
   vtkTypeInt64 Entry = 0;
   std::string Path, Key;
@@ -104,7 +105,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   std::string error = "no descriptor";
   vtkImageData* descriptor = vtkImageData::GetData(inputVector[0], 0);
   const auto query =
-    descriptor ? vtkShapeSimDescriptorMatcher::Prepare(descriptor, &error) : nullptr;
+    descriptor ? vtkShapeSimDescriptorMatching::Prepare(descriptor, &error) : nullptr;
   if (!query)
   {
     return this->Fail("query: " + error);
@@ -204,7 +205,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   ranked.resize(std::min(ranked.size(), wanted));
 
   vtkNew<vtkTable> table;
-  vtkShapeSimDescriptorMatcher::InitializeResultTable(table, { "path", "key" });
+  vtkShapeSimDescriptorMatching::InitializeResultTable(table, { "path", "key" });
   vtkNew<vtkIntArray> ranks;
   ranks->SetName("rank");
   vtkNew<vtkIntArray> shardColumn;
@@ -218,7 +219,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
     ranks->InsertNextValue(static_cast<int>(r + 1));
     paths->InsertNextValue(ranked[r].Path);
     keys->InsertNextValue(ranked[r].Key);
-    vtkShapeSimDescriptorMatcher::AppendResult(table, ranked[r].Result);
+    vtkShapeSimDescriptorMatching::AppendResult(table, ranked[r].Result);
     shardColumn->InsertNextValue(ranked[r].Shard);
     entryColumn->InsertNextValue(static_cast<vtkIdType>(ranked[r].Entry));
   }

@@ -1,8 +1,10 @@
 #include "vtkShapeSimRetrievalMetrics.h"
 
+#include "vtkDoubleArray.h"
 #include "vtkIntArray.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkShapeSimScoreValues.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
@@ -14,21 +16,57 @@ vtkStandardNewMacro(vtkShapeSimRetrievalMetrics);
 vtkShapeSimRetrievalMetrics::vtkShapeSimRetrievalMetrics() = default;
 vtkShapeSimRetrievalMetrics::~vtkShapeSimRetrievalMetrics() = default;
 
-bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
-  const std::vector<std::string>& labels)
+bool vtkShapeSimRetrievalMetrics::Compute(vtkTable* scores,
+  vtkStringArray* labels,
+  vtkStringArray* sources)
 {
-  return this->Compute(scores, labels, std::vector<std::string>());
+  std::vector<double> values;
+  size_t n = 0;
+  if (!vtkShapeSimScoreValues(scores, values, n))
+  {
+    vtkErrorMacro("the score table is not n x n numeric columns");
+    return false;
+  }
+  return this->Compute(values, n, labels, sources);
+}
+
+bool vtkShapeSimRetrievalMetrics::Compute(vtkDataArray* scores,
+  vtkStringArray* labels,
+  vtkStringArray* sources)
+{
+  std::vector<double> values;
+  size_t n = 0;
+  if (!vtkShapeSimScoreValues(scores, values, n))
+  {
+    vtkErrorMacro("the scores are not n x n values");
+    return false;
+  }
+  return this->Compute(values, n, labels, sources);
 }
 
 bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
-  const std::vector<std::string>& labels,
-  const std::vector<std::string>& sources)
+  size_t n,
+  vtkStringArray* labelArray,
+  vtkStringArray* sourceArray)
 {
-  const size_t n = labels.size();
-  if (scores.size() != n * n || n < 2 || (!sources.empty() && sources.size() != n))
+  if (!labelArray || static_cast<size_t>(labelArray->GetNumberOfValues()) != n || n < 2 ||
+      (sourceArray && static_cast<size_t>(sourceArray->GetNumberOfValues()) != n))
   {
     vtkErrorMacro("need an n x n matrix for n >= 2 labels (and n sources, if any)");
     return false;
+  }
+  std::vector<std::string> labels(n), sources;
+  for (size_t i = 0; i < n; ++i)
+  {
+    labels[i] = labelArray->GetValue(static_cast<vtkIdType>(i));
+  }
+  if (sourceArray)
+  {
+    sources.resize(n);
+    for (size_t i = 0; i < n; ++i)
+    {
+      sources[i] = sourceArray->GetValue(static_cast<vtkIdType>(i));
+    }
   }
   auto visible = [&](size_t q, size_t j)
   { return j != q && (sources.empty() || sources[j] != sources[q]); };
@@ -127,4 +165,37 @@ void vtkShapeSimRetrievalMetrics::GetConfusionTable(vtkTable* table) const
   table->AddColumn(label);
   table->AddColumn(nearest);
   table->AddColumn(count);
+}
+
+//------------------------------------------------------------------------------
+int vtkShapeSimRetrievalMetrics::GetNearest(vtkIdType q) const
+{
+  return q >= 0 && static_cast<size_t>(q) < this->Nearest.size() ? this->Nearest[q] : -1;
+}
+
+double vtkShapeSimRetrievalMetrics::GetAveragePrecision(vtkIdType q) const
+{
+  return q >= 0 && static_cast<size_t>(q) < this->AveragePrecision.size()
+           ? this->AveragePrecision[q]
+           : -1.0;
+}
+
+void vtkShapeSimRetrievalMetrics::GetQueryTable(vtkTable* table) const
+{
+  if (!table)
+  {
+    return;
+  }
+  table->Initialize();
+  vtkNew<vtkIntArray> nearest;
+  nearest->SetName("nearest");
+  vtkNew<vtkDoubleArray> precision;
+  precision->SetName("average_precision");
+  for (size_t q = 0; q < this->Nearest.size(); ++q)
+  {
+    nearest->InsertNextValue(this->Nearest[q]);
+    precision->InsertNextValue(this->AveragePrecision[q]);
+  }
+  table->AddColumn(nearest);
+  table->AddColumn(precision);
 }

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+class vtkDataArray;
+class vtkStringArray;
 class vtkTable;
 
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimRetrievalMetrics : public vtkObject
@@ -30,30 +32,30 @@ public:
   vtkTypeMacro(vtkShapeSimRetrievalMetrics, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  // `scores` is n x n row-major; false when the sizes disagree. With
-  // `sources` (one per shape, e.g. the subject), a query never sees shapes
-  // of its own source: retrieval of shapes from subjects it has not seen.
-  bool Compute(const std::vector<double>& scores, const std::vector<std::string>& labels);
-  bool Compute(const std::vector<double>& scores,
-    const std::vector<std::string>& labels,
-    const std::vector<std::string>& sources);
+  // The score matrix either as vtkShapeSimScoreMatrix's output (n numeric
+  // columns, row = query) or as n * n values row-major (a flattened numpy
+  // matrix), and one label per shape. False (and a VTK error) when the sizes
+  // disagree. With `sources` (one per shape, e.g. the subject), a query never
+  // sees shapes of its own source: retrieval of shapes from subjects it has
+  // not seen.
+  bool Compute(vtkTable* scores, vtkStringArray* labels, vtkStringArray* sources = nullptr);
+  bool Compute(vtkDataArray* scores, vtkStringArray* labels, vtkStringArray* sources = nullptr);
 
   double GetNearestNeighbourAccuracy() const { return this->NearestNeighbourAccuracy; }
   double GetMeanAveragePrecision() const { return this->MeanAveragePrecision; }
   double GetFirstTier() const { return this->FirstTier; }
   int GetNumberOfQueries() const { return this->NumberOfQueries; }
   int GetNumberOfSingletons() const { return this->NumberOfSingletons; }
-  // Per shape: its nearest other shape (index), its average precision (-1
-  // for a singleton), whether the nearest has its label.
-  const std::vector<int>& GetNearest() const { return this->Nearest; }
-  const std::vector<double>& GetAveragePrecision() const { return this->AveragePrecision; }
-  // confusion[true label][nearest's label] = count.
-  const std::map<std::string, std::map<std::string, int>>& GetConfusion() const
-  {
-    return this->Confusion;
-  }
-  // The same as a table (emptied first), one row per non-zero cell in label
-  // order: "label", "nearest_label" (strings) and "count".
+  // Per shape q: its nearest other visible shape (-1 when it sees none) and
+  // its average precision (-1 for a query left out, a singleton).
+  int GetNearest(vtkIdType q) const;
+  double GetAveragePrecision(vtkIdType q) const;
+  // The same as a table (emptied first), one row per shape: "nearest" (int)
+  // and "average_precision" (double).
+  void GetQueryTable(vtkTable* table) const;
+  // How often each label was the nearest of each label, as a table (emptied
+  // first), one row per non-zero cell in label order: "label",
+  // "nearest_label" (strings) and "count".
   void GetConfusionTable(vtkTable* table) const;
 
 protected:
@@ -63,6 +65,11 @@ protected:
 private:
   vtkShapeSimRetrievalMetrics(const vtkShapeSimRetrievalMetrics&) = delete;
   void operator=(const vtkShapeSimRetrievalMetrics&) = delete;
+
+  bool Compute(const std::vector<double>& scores,
+    size_t n,
+    vtkStringArray* labels,
+    vtkStringArray* sources);
 
   double NearestNeighbourAccuracy = 0.0;
   double MeanAveragePrecision = 0.0;

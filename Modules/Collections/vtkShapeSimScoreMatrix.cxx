@@ -8,6 +8,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
@@ -70,12 +71,12 @@ int vtkShapeSimScoreMatrix::RequestData(vtkInformation*,
   { return this->Names ? this->Names->GetValue(i) : vtkStdString(std::to_string(i)); };
 
   // Every shape made ready once.
-  std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes(n);
+  std::vector<std::shared_ptr<const vtkShapeSimPreparedShape>> shapes(n);
   for (int i = 0; i < n; ++i)
   {
     std::string error = "no descriptor";
     vtkImageData* descriptor = vtkImageData::GetData(inputVector[0], i);
-    shapes[i] = descriptor ? vtkShapeSimDescriptorMatcher::Prepare(descriptor, &error) : nullptr;
+    shapes[i] = descriptor ? vtkShapeSimDescriptorMatching::Prepare(descriptor, &error) : nullptr;
     if (!shapes[i])
     {
       return this->Fail(name(i) + ": " + error);
@@ -106,7 +107,7 @@ int vtkShapeSimScoreMatrix::RequestData(vtkInformation*,
       {
         for (vtkIdType j = begin; j < end; ++j)
         {
-          row[j] = matcher->Compare(query, *shapes[j]).NVE;
+          row[j] = vtkShapeSimDescriptorMatching::Compare(matcher, query, *shapes[j]).NVE;
         }
       });
     this->UpdateProgress(static_cast<double>(r + 1) / rows);

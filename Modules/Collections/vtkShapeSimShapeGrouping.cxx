@@ -1,6 +1,8 @@
 #include "vtkShapeSimShapeGrouping.h"
 
+#include "vtkIntArray.h"
 #include "vtkObjectFactory.h"
+#include "vtkShapeSimScoreValues.h"
 
 #include <algorithm>
 #include <numeric>
@@ -10,13 +12,34 @@ vtkStandardNewMacro(vtkShapeSimShapeGrouping);
 vtkShapeSimShapeGrouping::vtkShapeSimShapeGrouping() = default;
 vtkShapeSimShapeGrouping::~vtkShapeSimShapeGrouping() = default;
 
-bool vtkShapeSimShapeGrouping::Compute(const std::vector<double>& scores, size_t n)
+bool vtkShapeSimShapeGrouping::Compute(vtkTable* scores)
 {
-  if (scores.size() != n * n)
+  std::vector<double> values;
+  size_t n = 0;
+  if (!vtkShapeSimScoreValues(scores, values, n))
   {
-    vtkErrorMacro("the score matrix is not " << n << " x " << n);
+    vtkErrorMacro("the score table is not n x n numeric columns");
     return false;
   }
+  this->Compute(values, n);
+  return true;
+}
+
+bool vtkShapeSimShapeGrouping::Compute(vtkDataArray* scores)
+{
+  std::vector<double> values;
+  size_t n = 0;
+  if (!vtkShapeSimScoreValues(scores, values, n))
+  {
+    vtkErrorMacro("the scores are not n x n values");
+    return false;
+  }
+  this->Compute(values, n);
+  return true;
+}
+
+void vtkShapeSimShapeGrouping::Compute(const std::vector<double>& scores, size_t n)
+{
   // Union-find over the links.
   std::vector<size_t> parent(n);
   std::iota(parent.begin(), parent.end(), size_t(0));
@@ -52,16 +75,44 @@ bool vtkShapeSimShapeGrouping::Compute(const std::vector<double>& scores, size_t
     }
     this->Groups[i] = idOfRoot[r];
   }
-  return true;
 }
 
-std::vector<int> vtkShapeSimShapeGrouping::GetOrder() const
+int vtkShapeSimShapeGrouping::GetGroup(vtkIdType i) const
 {
-  std::vector<int> order(this->Groups.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(
-    order.begin(), order.end(), [this](int a, int b) { return this->Groups[a] < this->Groups[b]; });
-  return order;
+  return i >= 0 && static_cast<size_t>(i) < this->Groups.size() ? this->Groups[i] : -1;
+}
+
+void vtkShapeSimShapeGrouping::GetGroups(vtkIntArray* groups) const
+{
+  if (!groups)
+  {
+    return;
+  }
+  groups->SetNumberOfComponents(1);
+  groups->SetNumberOfValues(static_cast<vtkIdType>(this->Groups.size()));
+  for (size_t i = 0; i < this->Groups.size(); ++i)
+  {
+    groups->SetValue(static_cast<vtkIdType>(i), this->Groups[i]);
+  }
+}
+
+void vtkShapeSimShapeGrouping::GetOrder(vtkIntArray* order) const
+{
+  if (!order)
+  {
+    return;
+  }
+  std::vector<int> sorted(this->Groups.size());
+  std::iota(sorted.begin(), sorted.end(), 0);
+  std::stable_sort(sorted.begin(),
+    sorted.end(),
+    [this](int a, int b) { return this->Groups[a] < this->Groups[b]; });
+  order->SetNumberOfComponents(1);
+  order->SetNumberOfValues(static_cast<vtkIdType>(sorted.size()));
+  for (size_t i = 0; i < sorted.size(); ++i)
+  {
+    order->SetValue(static_cast<vtkIdType>(i), sorted[i]);
+  }
 }
 
 void vtkShapeSimShapeGrouping::PrintSelf(ostream& os, vtkIndent indent)

@@ -11,6 +11,10 @@
 
 #include <vector>
 
+class vtkDataArray;
+class vtkIntArray;
+class vtkTable;
+
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShapeGrouping : public vtkObject
 {
 public:
@@ -21,12 +25,17 @@ public:
   vtkSetMacro(Threshold, double);
   vtkGetMacro(Threshold, double);
 
-  // `scores` is n x n row-major; false when it is not.
-  bool Compute(const std::vector<double>& scores, size_t n);
+  // The score matrix either as vtkShapeSimScoreMatrix's output (n numeric
+  // columns, row = query) or as n * n values row-major (a flattened numpy
+  // matrix). False (and a VTK error) when it is not square.
+  bool Compute(vtkTable* scores);
+  bool Compute(vtkDataArray* scores);
 
-  // Group of each shape, and the shapes ordered by group (then by index).
-  const std::vector<int>& GetGroups() const { return this->Groups; }
-  std::vector<int> GetOrder() const;
+  // Group of shape i (-1 outside), every shape's group, and the shapes
+  // ordered by group (then by index); the arrays are emptied first.
+  int GetGroup(vtkIdType i) const;
+  void GetGroups(vtkIntArray* groups) const;
+  void GetOrder(vtkIntArray* order) const;
   int GetNumberOfGroups() const { return this->NumberOfGroups; }
 
 protected:
@@ -38,6 +47,8 @@ protected:
 private:
   vtkShapeSimShapeGrouping(const vtkShapeSimShapeGrouping&) = delete;
   void operator=(const vtkShapeSimShapeGrouping&) = delete;
+
+  void Compute(const std::vector<double>& scores, size_t n);
 
   std::vector<int> Groups;
   int NumberOfGroups = 0;

@@ -1100,7 +1100,7 @@ bool vtkShapeSimShapeIndexRows::ReadPacked(vtkShapeSimShapeIndex* self,
 
 bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
   const vtkShapeSimPackedEntry& row,
-  vtkShapeSimDescriptorMatcher::Shape& shape,
+  vtkShapeSimPreparedShape& shape,
   std::string* error)
 {
   auto fail = [&](const std::string& reason)
@@ -1142,7 +1142,7 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
   // checked here (a pass over every code costs about as much as decoding
   // them, and the matcher indexes nothing by a code: one out of range only
   // raises that entry's score; ReadEntries does check it).
-  if (!vtkShapeSimDescriptorMatcher::BuildVoxelLists(shape) ||
+  if (!vtkShapeSimDescriptorMatching::BuildVoxelLists(shape) ||
       static_cast<long long>(shape.CountOccupied()) != row.Occupied)
   {
     return fail(std::to_string(shape.CountOccupied()) + " occupied voxels, not the stored " +

@@ -7,6 +7,7 @@
 
 #include "ShapeSimCollectionsModule.h"
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkSmartPointer.h"
 
 #include <functional>
@@ -66,7 +67,7 @@ public:
   // `error`) for a corrupt entry.
   static bool Unpack(const vtkShapeSimShapeIndex* index,
     const vtkShapeSimPackedEntry& packed,
-    vtkShapeSimDescriptorMatcher::Shape& shape,
+    vtkShapeSimPreparedShape& shape,
     std::string* error);
 };
 

@@ -2,6 +2,7 @@
 
 #include "vtkImageData.h"
 #include "vtkInformation.h"
+#include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkMultiProcessController.h"
 #include "vtkMultiProcessStream.h"
@@ -510,6 +511,97 @@ bool vtkShapeSimShardedIndex::Commit()
   return true;
 }
 
+//------------------------------------------------------------------------------
+bool vtkShapeSimShardedIndex::FindChanges(vtkStringArray* files, vtkTable* changes)
+{
+  this->FailedFile = -1;
+  if (!files || !changes)
+  {
+    return this->Fail("FindChanges needs the files and a table");
+  }
+  changes->Initialize();
+  vtkNew<vtkStringArray> paths, keys, hashes, errors;
+  vtkNew<vtkIntArray> kinds;
+  paths->SetName("path");
+  keys->SetName("key");
+  hashes->SetName("hash");
+  kinds->SetName("change");
+  errors->SetName("error");
+  for (vtkIdType i = 0; i < files->GetNumberOfValues(); ++i)
+  {
+    const std::string path = files->GetValue(i);
+    const std::string key = CanonicalKey(path);
+    std::string hash;
+    int change = NotLocal;
+    if (this->IsKeyLocal(key))
+    {
+      std::string error;
+      hash = vtkShapeSimShapeIndex::HashFile(path, &error);
+      if (hash.empty())
+      {
+        this->FailedFile = i;
+        return this->Fail(path + ": " + error);
+      }
+      const std::string stored = this->FindHash(key);
+      change = stored == hash ? Unchanged : (stored.empty() ? Added : Updated);
+    }
+    paths->InsertNextValue(path);
+    keys->InsertNextValue(key);
+    hashes->InsertNextValue(hash);
+    kinds->InsertNextValue(change);
+    errors->InsertNextValue("");
+  }
+  changes->AddColumn(paths);
+  changes->AddColumn(keys);
+  changes->AddColumn(hashes);
+  changes->AddColumn(kinds);
+  changes->AddColumn(errors);
+  return true;
+}
+
+bool vtkShapeSimShardedIndex::PutChanges(vtkTable* changes,
+  vtkMultiBlockDataSet* descriptors,
+  vtkTable* status)
+{
+  this->FailedFile = -1;
+  auto* paths = changes ? vtkStringArray::SafeDownCast(changes->GetColumnByName("path")) : nullptr;
+  auto* keys = changes ? vtkStringArray::SafeDownCast(changes->GetColumnByName("key")) : nullptr;
+  auto* hashes = changes ? vtkStringArray::SafeDownCast(changes->GetColumnByName("hash")) : nullptr;
+  auto* kinds = changes ? vtkIntArray::SafeDownCast(changes->GetColumnByName("change")) : nullptr;
+  auto* errors =
+    changes ? vtkStringArray::SafeDownCast(changes->GetColumnByName("error")) : nullptr;
+  if (!paths || !keys || !hashes || !kinds || !errors || !descriptors)
+  {
+    return this->Fail("PutChanges needs a table of FindChanges and the descriptors");
+  }
+  auto* reasons = status ? vtkStringArray::SafeDownCast(status->GetColumnByName("error")) : nullptr;
+  for (vtkIdType i = 0; i < changes->GetNumberOfRows(); ++i)
+  {
+    const int change = kinds->GetValue(i);
+    if (change != Added && change != Updated)
+    {
+      continue;
+    }
+    auto* descriptor =
+      i < static_cast<vtkIdType>(descriptors->GetNumberOfBlocks())
+        ? vtkImageData::SafeDownCast(descriptors->GetBlock(static_cast<unsigned int>(i)))
+        : nullptr;
+    if (!descriptor)
+    {
+      kinds->SetValue(i, Skipped);
+      errors->SetValue(i, reasons && i < reasons->GetNumberOfValues() ? reasons->GetValue(i) : "");
+      continue;
+    }
+    if (!this->Put(paths->GetValue(i), keys->GetValue(i), hashes->GetValue(i), descriptor))
+    {
+      this->FailedFile = i;
+      return false;
+    }
+  }
+  changes->Modified();
+  return true;
+}
+
 bool vtkShapeSimShardedIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors)
 {
   if (!entries)
@@ -529,7 +621,8 @@ bool vtkShapeSimShardedIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSe
     {
       return this->Fail(this->Internal->Paths[s] + ": " + shard->GetErrorMessage());
     }
-    all.insert(all.end(), std::make_move_iterator(read.begin()), std::make_move_iterator(read.end()));
+    all.insert(
+      all.end(), std::make_move_iterator(read.begin()), std::make_move_iterator(read.end()));
   }
   vtkShapeSimShapeIndexRows::ToTable(all, entries, descriptors);
   return true;

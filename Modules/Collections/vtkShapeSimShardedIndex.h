@@ -21,6 +21,11 @@
 // the lowest failing process. Put routes an entry to its shard (which must
 // be local); Commit commits every local shard, Rollback undoes them.
 //
+// Incremental writing (FindChanges, PutChanges): which files of a collection
+// this process's shards lack or hold with another content hash, and the
+// descriptors of those put; unchanged files are neither read again nor
+// described (`shapesim index`).
+//
 // Failures: 0 / false / -1, with GetErrorMessage() ("<file>: <defect>"), as
 // vtkShapeSimShapeIndex.
 #ifndef vtkShapeSimShardedIndex_h
@@ -36,6 +41,7 @@ class vtkImageData;
 class vtkMultiBlockDataSet;
 class vtkMultiProcessController;
 class vtkShapeSimShapeIndex;
+class vtkStringArray;
 class vtkTable;
 
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShardedIndex : public vtkObject
@@ -126,6 +132,33 @@ public:
   // Entries in the local shards.
   long long GetNumberOfLocalEntries();
 
+  // What an incremental run does with each file.
+  enum Change
+  {
+    NotLocal = -1, // its shard is another process's
+    Unchanged = 0, // stored with the file's content hash: left as it is
+    Added,         // no entry has its key
+    Updated,       // stored with another hash
+    Skipped        // changed, but no descriptor was put (PutChanges)
+  };
+  // The change of each of `files` against the open (writable) index, one row
+  // per file in order (`changes` emptied first): "path", "key" (CanonicalKey),
+  // "hash" (MD5 of the file's bytes; "" when not local), "change" (int,
+  // Change) and "error" ("" so far). False at the first local file that
+  // cannot be read, with GetErrorMessage() ("<file>: <reason>") and
+  // GetFailedFile() its position.
+  bool FindChanges(vtkStringArray* files, vtkTable* changes);
+  // Puts the Added and Updated files of `changes` (FindChanges) with their
+  // descriptors, block i of `descriptors` for row i; a file without one (a
+  // null block) becomes Skipped with the "error" of row i of `status` (e.g.
+  // vtkShapeSimCollectionDescriber's status table; may be null). Commit()
+  // afterwards. False at the first entry that cannot be stored
+  // (GetErrorMessage(), GetFailedFile()).
+  bool PutChanges(vtkTable* changes, vtkMultiBlockDataSet* descriptors, vtkTable* status);
+  // The input position of the file the last FindChanges/PutChanges failed
+  // at (-1 when none did).
+  vtkGetMacro(FailedFile, vtkIdType);
+
   const char* GetErrorMessage() const { return this->ErrorMessage.c_str(); }
 
 protected:
@@ -139,6 +172,7 @@ protected:
   int Resolution = 0;
   int NumberOfBins = 0;
   vtkMultiProcessController* Controller = nullptr;
+  vtkIdType FailedFile = -1;
 
 private:
   vtkShapeSimShardedIndex(const vtkShapeSimShardedIndex&) = delete;

@@ -6,6 +6,7 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkCommand.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPoints.h"
@@ -163,12 +164,7 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
     return false;
   }
   auto progress = [this](double fraction)
-  {
-    if (this->ProgressCallback)
-    {
-      this->ProgressCallback(fraction);
-    }
-  };
+  { this->InvokeEvent(vtkCommand::ProgressEvent, &fraction); };
 
   const vtkIdType total = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
   // With SignByWindingNumber the votes are +1 inside / -1 outside by w > 1/2.

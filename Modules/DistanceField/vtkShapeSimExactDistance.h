@@ -23,7 +23,6 @@
 #include "vtkObject.h"
 #include "vtkSmartPointer.h"
 
-#include <functional>
 #include <limits>
 
 class vtkPolyData;
@@ -67,11 +66,8 @@ public:
   // The layers [first, end) of `layers` that piece `piece` of `numberOfPieces` has.
   static void PieceLayers(int layers, int piece, int numberOfPieces, int& first, int& end);
 
-  // Called from the calling thread with the fraction done; may be empty.
-  void SetProgressCallback(std::function<void(double)> callback)
-  {
-    this->ProgressCallback = std::move(callback);
-  }
+  // Compute invokes vtkCommand::ProgressEvent with the fraction done
+  // (a double*) from the calling thread.
 
   // Fills values[i + dims[0]*(j + dims[1]*k)] with the signed distance of the
   // grid point origin + (i, j, k) * spacing, negative inside. False when the
@@ -89,7 +85,6 @@ protected:
   ~vtkShapeSimExactDistance() override;
 
   vtkSmartPointer<vtkPolyData> Surface;
-  std::function<void(double)> ProgressCallback;
   bool SurfaceClosed = false;
   bool SignByWindingNumber = false;
   double MaximumDistance = std::numeric_limits<double>::infinity();

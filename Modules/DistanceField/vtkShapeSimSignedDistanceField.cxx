@@ -6,6 +6,7 @@
 #include "vtkShapeSimWindingNumber.h"
 #include "vtkShapeSimZBufferDistance.h"
 
+#include "vtkCallbackCommand.h"
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
 #include "vtkCleanPolyData.h"
@@ -353,6 +354,11 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
   this->SlicesPerRenderUsed = 0;
   this->NumberOfInconsistentLines = 0;
   const auto start = std::chrono::steady_clock::now();
+  // The backends' ProgressEvent (fraction done) as this filter's progress.
+  vtkNew<vtkCallbackCommand> forwardProgress;
+  forwardProgress->SetClientData(this);
+  forwardProgress->SetCallback([](vtkObject*, unsigned long, void* filter, void* fraction)
+    { static_cast<vtkAlgorithm*>(filter)->UpdateProgress(*static_cast<double*>(fraction)); });
   if (this->Backend == Exact)
   {
     vtkNew<vtkShapeSimExactDistance> exact;
@@ -362,7 +368,7 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
     exact->SetMaximumDistance(this->MaximumDistance);
     exact->SetPiece(this->Piece);
     exact->SetNumberOfPieces(this->NumberOfPieces);
-    exact->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
+    exact->AddObserver(vtkCommand::ProgressEvent, forwardProgress);
     if (!exact->Compute(dims, first, spacing[0], values))
     {
       vtkErrorMacro("the surface has no triangles");
@@ -380,7 +386,7 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
     zbuffer->SetPropagation(this->Propagation == Euclidean ? vtkShapeSimZBufferDistance::Euclidean
                                                            : vtkShapeSimZBufferDistance::PaperD3D);
     zbuffer->SetSignByWindingNumber(windingNumber);
-    zbuffer->SetProgressCallback([this](double fraction) { this->UpdateProgress(fraction); });
+    zbuffer->AddObserver(vtkCommand::ProgressEvent, forwardProgress);
     const bool computed = zbuffer->Compute(dims, first, spacing[0], values);
     this->RenderBackendUsed = zbuffer->GetBackendUsed();
     this->NumberOfRenders = zbuffer->GetNumberOfRenders();

@@ -6,6 +6,7 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkCommand.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPolyData.h"
@@ -589,12 +590,7 @@ bool vtkShapeSimZBufferDistance::Compute(const int dims[3],
     return false;
   };
   auto progress = [this](double fraction)
-  {
-    if (this->ProgressCallback)
-    {
-      this->ProgressCallback(fraction);
-    }
-  };
+  { this->InvokeEvent(vtkCommand::ProgressEvent, &fraction); };
 
   TriangleMesh surface;
   if (!this->Surface || !this->Surface->GetPoints() || !this->Surface->GetPolys())

@@ -38,7 +38,6 @@
 #include "vtkObject.h"
 #include "vtkSmartPointer.h"
 
-#include <functional>
 #include <string>
 
 class vtkPolyData;
@@ -76,10 +75,8 @@ public:
   vtkGetMacro(SignByWindingNumber, bool);
   vtkBooleanMacro(SignByWindingNumber, bool);
 
-  void SetProgressCallback(std::function<void(double)> callback)
-  {
-    this->ProgressCallback = std::move(callback);
-  }
+  // Compute invokes vtkCommand::ProgressEvent with the fraction done
+  // (a double*) from the calling thread.
 
   // Fills values[i + dims[0]*(j + dims[1]*k)] with the signed distance of grid
   // point origin + (i, j, k) * spacing. False on failure; then
@@ -109,7 +106,6 @@ protected:
   int MaximumWindowSize = 2048;
   int Propagation = PaperD3D;
   bool SignByWindingNumber = false;
-  std::function<void(double)> ProgressCallback;
 
   std::string ErrorMessage;
   unsigned long ErrorCode = 0;

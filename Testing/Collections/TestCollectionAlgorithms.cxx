@@ -5,6 +5,7 @@
 // CSV.
 #include "vtkShapeSimCollectionLabels.h"
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexSearch.h"
@@ -17,6 +18,7 @@
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
+#include "vtkIdList.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkSmartPointer.h"
@@ -63,9 +65,9 @@ std::vector<vtkSmartPointer<vtkImageData>> Descriptors(int resolution = 16)
 double Compare(vtkShapeSimDescriptorMatcher* matcher, vtkImageData* a, vtkImageData* b)
 {
   std::string error;
-  const auto shapeA = vtkShapeSimDescriptorMatcher::Prepare(a, &error);
-  const auto shapeB = vtkShapeSimDescriptorMatcher::Prepare(b, &error);
-  return matcher->Compare(*shapeA, *shapeB).NVE;
+  const auto shapeA = vtkShapeSimDescriptorMatching::Prepare(a, &error);
+  const auto shapeB = vtkShapeSimDescriptorMatching::Prepare(b, &error);
+  return vtkShapeSimDescriptorMatching::Compare(matcher, *shapeA, *shapeB).NVE;
 }
 
 std::string Name(int i)
@@ -303,6 +305,20 @@ TEST(CollectionAlgorithms, LabelsComeFromTheCsvByCanonicalPath)
     labels->GetLabel((folder / "sub" / ".." / "sub" / "a.ply").string().c_str()), "femur/l");
   EXPECT_STREQ(labels->GetLabel((folder / "b.ply").string().c_str()), "tibia/r");
   EXPECT_EQ(labels->GetLabel((folder / "c.ply").string().c_str()), nullptr);
+  // Every file's label at once, and the files without one.
+  vtkNew<vtkStringArray> files, found;
+  for (const char* name : { "c.ply", "b.ply", "sub/a.ply" })
+  {
+    files->InsertNextValue((folder / name).string());
+  }
+  vtkNew<vtkIdList> unlabelled;
+  EXPECT_EQ(labels->GetLabels(files, found, unlabelled), 1);
+  ASSERT_EQ(found->GetNumberOfValues(), 3);
+  EXPECT_EQ(found->GetValue(0), "");
+  EXPECT_EQ(found->GetValue(1), "tibia/r");
+  EXPECT_EQ(found->GetValue(2), "femur/l");
+  ASSERT_EQ(unlabelled->GetNumberOfIds(), 1);
+  EXPECT_EQ(unlabelled->GetId(0), 0);
 
   labels->SetLabelBy("colour");
   EXPECT_EQ(labels->ReadFile(csv.c_str()), 0);

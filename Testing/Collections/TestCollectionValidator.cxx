@@ -6,8 +6,13 @@
 #include "vtkShapeSimSurfaceValidator.h"
 #include "vtkShapeSimWindingNumber.h"
 
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
+#include "vtkIdList.h"
 #include "vtkNew.h"
 #include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStringArray.h"
 
 #include <gtest/gtest.h>
 
@@ -48,14 +53,21 @@ protected:
   }
   static void TearDownTestSuite() { fs::remove_all(Out); }
 
-  static std::vector<std::string> Files(const std::vector<std::string>& names)
+  static vtkSmartPointer<vtkStringArray> Files(const std::vector<std::string>& names)
   {
-    std::vector<std::string> files;
+    vtkNew<vtkStringArray> files;
     for (const auto& name : names)
     {
-      files.push_back((Out / name).string());
+      files->InsertNextValue((Out / name).string());
     }
-    return files;
+    return files.Get();
+  }
+
+  static std::vector<vtkIdType> BadFiles(vtkShapeSimCollectionValidator* validator)
+  {
+    vtkNew<vtkIdList> bad;
+    validator->GetBadFiles(bad);
+    return std::vector<vtkIdType>(bad->begin(), bad->end());
   }
 };
 }
@@ -64,15 +76,30 @@ TEST_F(CollectionValidator, StopsAtTheFirstBadFileInOrder)
 {
   vtkNew<vtkShapeSimCollectionValidator> validator;
   validator->SetFileNames(Files({ "tetra.obj", "broken.stl", "cube.obj", "points.obj" }));
-  vtkIdType calls = 0;
-  validator->SetProgressCallback([&calls](vtkIdType, vtkIdType) { ++calls; });
+  // A ProgressEvent after each file validated, naming it.
+  std::vector<std::pair<vtkIdType, double>> calls;
+  vtkNew<vtkCallbackCommand> progress;
+  progress->SetClientData(&calls);
+  progress->SetCallback(
+    [](vtkObject* caller, unsigned long, void* client, void* fraction)
+    {
+      static_cast<std::vector<std::pair<vtkIdType, double>>*>(client)->emplace_back(
+        static_cast<vtkShapeSimCollectionValidator*>(caller)->GetCurrentFile(),
+        *static_cast<double*>(fraction));
+    });
+  validator->AddObserver(vtkCommand::ProgressEvent, progress);
   EXPECT_FALSE(validator->Validate());
-  EXPECT_EQ(calls, 2);
+  ASSERT_EQ(calls.size(), 2u);
+  EXPECT_EQ(calls[0], std::make_pair(vtkIdType(0), 0.25));
+  EXPECT_EQ(calls[1], std::make_pair(vtkIdType(1), 0.5));
+  EXPECT_EQ(validator->GetCurrentFile(), -1);
+  EXPECT_STREQ(validator->GetFileName(1), (Out / "broken.stl").string().c_str());
+  EXPECT_EQ(validator->GetFileName(4), nullptr);
   EXPECT_EQ(validator->GetFirstBad(), 1);
   EXPECT_EQ(validator->GetStatus(0), vtkShapeSimCollectionValidator::Good);
   EXPECT_EQ(validator->GetStatus(1), vtkShapeSimCollectionValidator::Bad);
   EXPECT_EQ(validator->GetStatus(2), vtkShapeSimCollectionValidator::NotValidated);
-  EXPECT_EQ(validator->GetBadFiles(), std::vector<vtkIdType>({ 1 }));
+  EXPECT_EQ(BadFiles(validator), std::vector<vtkIdType>({ 1 }));
   EXPECT_EQ(validator->GetErrorCode(), static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput));
   EXPECT_EQ(validator->GetErrorMessage().rfind((Out / "broken.stl").string() + ": ", 0), 0u)
     << validator->GetErrorMessage();
@@ -91,7 +118,7 @@ TEST_F(CollectionValidator, RecordsEveryBadFileWhenAskedTo)
   validator->SetFileNames(
     Files({ "tetra.obj", "broken.stl", "cube.obj", "points.obj", "open.obj" }));
   EXPECT_TRUE(validator->Validate());
-  EXPECT_EQ(validator->GetBadFiles(), std::vector<vtkIdType>({ 1, 3, 4 }));
+  EXPECT_EQ(BadFiles(validator), std::vector<vtkIdType>({ 1, 3, 4 }));
   EXPECT_EQ(validator->GetNumberOfGoodFiles(), 2);
   EXPECT_NE(validator->GetDefect(3).find("no faces"), std::string::npos) << validator->GetDefect(3);
   EXPECT_EQ(validator->GetErrorCode(), 0u);
@@ -140,7 +167,9 @@ TEST_F(CollectionValidator, SurfacesBeyondTheBudgetAreReadAgain)
   // A file that changed into a bad one since validation is reported then.
   const fs::path changing = Out / "changing.obj";
   fs::copy_file(Out / "cube.obj", changing, fs::copy_options::overwrite_existing);
-  none->SetFileNames({ changing.string() });
+  vtkNew<vtkStringArray> changed;
+  changed->InsertNextValue(changing.string());
+  none->SetFileNames(changed);
   ASSERT_TRUE(none->Validate());
   std::ofstream(changing, std::ios::trunc) << "v 0 0 0\n";
   EXPECT_FALSE(none->GetSurface(0));

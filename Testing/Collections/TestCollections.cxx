@@ -4,6 +4,7 @@
 // retrieval metrics and grouping on matrices worked out by hand.
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimDistanceHistogram.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexScan.h"
@@ -19,14 +20,17 @@
 #include "vtkAppendPolyData.h"
 #include "vtkCallbackCommand.h"
 #include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
+#include "vtkIntArray.h"
 #include "vtkMatrix4x4.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkReverseSense.h"
+#include "vtkStringArray.h"
 #include "vtkTable.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
@@ -78,10 +82,10 @@ vtkSmartPointer<vtkImageData> Describe(vtkPolyData* surface, int resolution = 24
   return descriptor->GetOutput();
 }
 
-std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape> Prepared(vtkImageData* descriptor)
+std::shared_ptr<const vtkShapeSimPreparedShape> Prepared(vtkImageData* descriptor)
 {
   std::string error;
-  auto shape = vtkShapeSimDescriptorMatcher::Prepare(descriptor, &error);
+  auto shape = vtkShapeSimDescriptorMatching::Prepare(descriptor, &error);
   EXPECT_TRUE(shape) << error;
   return shape;
 }
@@ -204,7 +208,7 @@ TEST(DescriptorMatcher, AgreesWithTheHistogramFilterOnOneGrid)
   auto b = MakeShape(vtkShapeSimShapeSource::Ellipsoid);
   auto da = Describe(a, resolution), db = Describe(b, resolution);
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
-  const auto result = matcher->Score(*Prepared(da), *Prepared(db), Identity);
+  const auto result = vtkShapeSimDescriptorMatching::Score(*Prepared(da), *Prepared(db), Identity);
 
   int dimsA[3], dimsB[3], dims[3];
   da->GetDimensions(dimsA);
@@ -255,8 +259,8 @@ TEST(DescriptorMatcher, SelfIsZeroAndAMovedCopyIsFoundAgain)
   auto moved = Moved(banana, move);
   auto a = Prepared(Describe(moved)), b = Prepared(Describe(banana));
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
-  EXPECT_EQ(matcher->Compare(*b, *b).NVE, 0.0);
-  const auto result = matcher->Compare(*a, *b);
+  EXPECT_EQ(vtkShapeSimDescriptorMatching::Compare(matcher, *b, *b).NVE, 0.0);
+  const auto result = vtkShapeSimDescriptorMatching::Compare(matcher, *a, *b);
   EXPECT_LT(result.NVE, 0.05);
   EXPECT_LT(result.SymmetricDifference, 0.01);
   EXPECT_NEAR(result.Scale, 1.0 / 2.5, 1e-9);
@@ -304,9 +308,9 @@ TEST(DescriptorMatcher, ReflectionsOnlyWhenAllowed)
   auto a = Prepared(Describe(outward->GetOutput())), b = Prepared(Describe(chiral));
   ASSERT_TRUE(a && b);
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
-  const auto proper = matcher->Compare(*a, *b);
+  const auto proper = vtkShapeSimDescriptorMatching::Compare(matcher, *a, *b);
   matcher->AllowReflectionOn();
-  const auto any = matcher->Compare(*a, *b);
+  const auto any = vtkShapeSimDescriptorMatching::Compare(matcher, *a, *b);
   EXPECT_FALSE(proper.Reflected);
   EXPECT_TRUE(any.Reflected);
   EXPECT_LT(any.NVE, 0.05);
@@ -318,7 +322,7 @@ TEST(DescriptorMatcher, RefusesWhatIsNotADescriptor)
   vtkNew<vtkImageData> image;
   image->SetDimensions(4, 4, 4);
   std::string error;
-  EXPECT_FALSE(vtkShapeSimDescriptorMatcher::Prepare(image, &error));
+  EXPECT_FALSE(vtkShapeSimDescriptorMatching::Prepare(image, &error));
   EXPECT_NE(error.find("not a shape descriptor"), std::string::npos) << error;
 }
 
@@ -378,7 +382,10 @@ TEST(ShapeIndex, RoundTripAndRefusals)
     original->GetPointer(0) + original->GetNumberOfValues(),
     stored->GetPointer(0)));
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
-  EXPECT_EQ(matcher->Compare(*Prepared(entries[0].Descriptor), *Prepared(descriptor)).NVE, 0.0);
+  EXPECT_EQ(vtkShapeSimDescriptorMatching::Compare(
+              matcher, *Prepared(entries[0].Descriptor), *Prepared(descriptor))
+              .NVE,
+    0.0);
   index->Close();
 
   // Not SQLite at all.
@@ -471,7 +478,7 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
       return true;
     }));
   ASSERT_EQ(packed.size(), 1u);
-  vtkShapeSimDescriptorMatcher::Shape shape;
+  vtkShapeSimPreparedShape shape;
   std::string error;
   ASSERT_TRUE(vtkShapeSimShapeIndexRows::Unpack(index, packed[0], shape, &error)) << error;
   auto damaged = packed[0];
@@ -538,7 +545,8 @@ TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
   EXPECT_EQ(fractions, (std::vector<double>{ 0.4, 0.8, 1.0 }));
   for (size_t e = 0; e < hits.size(); ++e)
   {
-    const auto expected = matcher->Compare(*query, *Prepared(descriptors[e]));
+    const auto expected =
+      vtkShapeSimDescriptorMatching::Compare(matcher, *query, *Prepared(descriptors[e]));
     EXPECT_EQ(hits[e].Key, "/shape" + std::to_string(shapes[e]));
     EXPECT_EQ(hits[e].Result.NVE, expected.NVE) << e;
     EXPECT_GT(hits[e].Result.NVE, 0.0);
@@ -555,6 +563,51 @@ TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
               index, matcher, Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 12), table),
     0);
   EXPECT_TRUE(errors->HasErrors());
+}
+
+namespace
+{
+// The public forms of a score matrix and of labels.
+vtkSmartPointer<vtkDoubleArray> Scores(const std::vector<double>& values)
+{
+  vtkNew<vtkDoubleArray> scores;
+  for (double v : values)
+  {
+    scores->InsertNextValue(v);
+  }
+  return scores.Get();
+}
+
+vtkSmartPointer<vtkTable> ScoreTable(const std::vector<double>& values, size_t n)
+{
+  vtkNew<vtkTable> table;
+  for (size_t j = 0; j < n; ++j)
+  {
+    vtkNew<vtkDoubleArray> column;
+    column->SetName(std::to_string(j).c_str());
+    for (size_t i = 0; i < n; ++i)
+    {
+      column->InsertNextValue(values[i * n + j]);
+    }
+    table->AddColumn(column);
+  }
+  return table.Get();
+}
+
+vtkSmartPointer<vtkStringArray> Strings(const std::vector<std::string>& values)
+{
+  vtkNew<vtkStringArray> strings;
+  for (const std::string& v : values)
+  {
+    strings->InsertNextValue(v);
+  }
+  return strings.Get();
+}
+
+std::vector<int> Values(vtkIntArray* array)
+{
+  return std::vector<int>(array->GetPointer(0), array->GetPointer(0) + array->GetNumberOfValues());
+}
 }
 
 TEST(RetrievalMetrics, HandWorkedExample)
@@ -589,26 +642,48 @@ TEST(RetrievalMetrics, HandWorkedExample)
     0, // a singleton: left out
   };
   vtkNew<vtkShapeSimRetrievalMetrics> metrics;
-  ASSERT_TRUE(metrics->Compute(m, labels));
+  ASSERT_TRUE(metrics->Compute(Scores(m), Strings(labels)));
   EXPECT_EQ(metrics->GetNumberOfQueries(), 4);
   EXPECT_EQ(metrics->GetNumberOfSingletons(), 1);
   EXPECT_DOUBLE_EQ(metrics->GetNearestNeighbourAccuracy(), 0.75);
   // AP: query 0: 1.0; query 1: relevant 0 at rank 2 -> 0.5; queries 2, 3: 1.0.
   EXPECT_DOUBLE_EQ(metrics->GetMeanAveragePrecision(), (1.0 + 0.5 + 1.0 + 1.0) / 4);
   EXPECT_DOUBLE_EQ(metrics->GetFirstTier(), 0.75);
-  EXPECT_EQ(metrics->GetConfusion().at("a").at("b"), 1);
-  EXPECT_EQ(metrics->GetNearest()[1], 2);
+  vtkNew<vtkTable> confusion;
+  metrics->GetConfusionTable(confusion);
+  ASSERT_EQ(confusion->GetNumberOfRows(), 3); // a->a, a->b, b->b (twice)
+  EXPECT_EQ(confusion->GetValueByName(1, "label").ToString(), "a");
+  EXPECT_EQ(confusion->GetValueByName(1, "nearest_label").ToString(), "b");
+  EXPECT_EQ(confusion->GetValueByName(1, "count").ToInt(), 1);
+  EXPECT_EQ(metrics->GetNearest(1), 2);
+  EXPECT_EQ(metrics->GetNearest(7), -1);
+  EXPECT_DOUBLE_EQ(metrics->GetAveragePrecision(1), 0.5);
+  EXPECT_EQ(metrics->GetAveragePrecision(4), -1.0);
+  vtkNew<vtkTable> queries;
+  metrics->GetQueryTable(queries);
+  ASSERT_EQ(queries->GetNumberOfRows(), 5);
+  EXPECT_EQ(queries->GetValueByName(1, "nearest").ToInt(), 2);
+  EXPECT_DOUBLE_EQ(queries->GetValueByName(1, "average_precision").ToDouble(), 0.5);
+  // The matrix as vtkShapeSimScoreMatrix gives it: the same numbers.
+  vtkNew<vtkShapeSimRetrievalMetrics> fromTable;
+  ASSERT_TRUE(fromTable->Compute(ScoreTable(m, 5), Strings(labels)));
+  EXPECT_EQ(fromTable->GetMeanAveragePrecision(), metrics->GetMeanAveragePrecision());
+  EXPECT_EQ(fromTable->GetFirstTier(), metrics->GetFirstTier());
 
   // Sources: shapes 0 and 2 come from subject s, 1 and 3 from t, 4 from u.
   // Query 0 sees 1, 3, 4: nearest 1 (a, right); query 1 sees 0, 2, 4:
   // nearest 2 (b, wrong); query 2 sees 1, 3, 4: 3 (right); query 3 sees 0,
   // 2, 4: 2 (right).
-  ASSERT_TRUE(metrics->Compute(m, labels, { "s", "t", "s", "t", "u" }));
+  ASSERT_TRUE(metrics->Compute(Scores(m), Strings(labels), Strings({ "s", "t", "s", "t", "u" })));
   EXPECT_EQ(metrics->GetNumberOfQueries(), 4);
   EXPECT_DOUBLE_EQ(metrics->GetNearestNeighbourAccuracy(), 0.75);
-  EXPECT_EQ(metrics->GetNearest()[0], 1);
-  EXPECT_EQ(metrics->GetNearest()[3], 2);
-  EXPECT_FALSE(metrics->Compute(m, labels, { "s" }));
+  EXPECT_EQ(metrics->GetNearest(0), 1);
+  EXPECT_EQ(metrics->GetNearest(3), 2);
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(metrics);
+  EXPECT_FALSE(metrics->Compute(Scores(m), Strings(labels), Strings({ "s" })));
+  EXPECT_FALSE(metrics->Compute(Scores({ 0, 1, 2 }), Strings(labels)));
+  EXPECT_TRUE(errors->HasErrors());
 }
 
 TEST(ShapeGrouping, SingleLinkageAtTheThreshold)
@@ -633,12 +708,21 @@ TEST(ShapeGrouping, SingleLinkageAtTheThreshold)
   };
   vtkNew<vtkShapeSimShapeGrouping> grouping;
   grouping->SetThreshold(3.0);
-  ASSERT_TRUE(grouping->Compute(m, 4));
+  ASSERT_TRUE(grouping->Compute(Scores(m)));
   EXPECT_EQ(grouping->GetNumberOfGroups(), 2);
-  EXPECT_EQ(grouping->GetGroups(), (std::vector<int>{ 0, 0, 0, 1 }));
+  vtkNew<vtkIntArray> groups, order;
+  grouping->GetGroups(groups);
+  EXPECT_EQ(Values(groups), (std::vector<int>{ 0, 0, 0, 1 }));
+  EXPECT_EQ(grouping->GetGroup(3), 1);
+  EXPECT_EQ(grouping->GetGroup(4), -1);
   grouping->SetThreshold(2.5);
-  grouping->Compute(m, 4);
-  EXPECT_EQ(grouping->GetGroups(), (std::vector<int>{ 0, 0, 1, 2 }));
-  EXPECT_EQ(grouping->GetOrder(), (std::vector<int>{ 0, 1, 2, 3 }));
-  EXPECT_FALSE(grouping->Compute(m, 3));
+  ASSERT_TRUE(grouping->Compute(ScoreTable(m, 4)));
+  grouping->GetGroups(groups);
+  EXPECT_EQ(Values(groups), (std::vector<int>{ 0, 0, 1, 2 }));
+  grouping->GetOrder(order);
+  EXPECT_EQ(Values(order), (std::vector<int>{ 0, 1, 2, 3 }));
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(grouping);
+  EXPECT_FALSE(grouping->Compute(Scores({ 0, 1, 2 })));
+  EXPECT_TRUE(errors->HasErrors());
 }

@@ -8,6 +8,7 @@ import os
 
 import numpy as np
 from vtkmodules.vtkCommonCore import vtkCommand, vtkStringArray
+from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet, vtkTable
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import shapesim
@@ -60,6 +61,43 @@ def test_sharded_index_built_in_python():
     for path in paths:
         check(again.FindHash(shapesim.vtkShapeSimShardedIndex.CanonicalKey(path)) == md5(path),
               f"{path}: its stored hash")
+    # The incremental bookkeeping of `shapesim index`: two new files, one put, one skipped
+    # (no descriptor), then rolled back so the index stays as the CLI made it.
+    Index = shapesim.vtkShapeSimShardedIndex
+    new = [os.path.join(out, "torus.vtp"), os.path.join(out, "capsule.vtp")]
+    for path, name in zip(new, ("torus", "capsule")):
+        cli("generate", name, "-o", path)
+    files = vtkStringArray()
+    for path in paths + new:
+        files.InsertNextValue(path)
+    changes = vtkTable()
+    check(again.FindChanges(files, changes), again.GetErrorMessage())
+    kinds = list(vtk_to_numpy(changes.GetColumnByName("change")))
+    check(kinds == [Index.Unchanged] * len(paths) + [Index.Added] * 2, f"changes {kinds}")
+    check(changes.GetColumnByName("hash").GetValue(len(paths)) == md5(new[0]) and
+          changes.GetColumnByName("key").GetValue(0) == Index.CanonicalKey(paths[0]),
+          "hashes and keys")
+    blocks = vtkMultiBlockDataSet()
+    blocks.SetNumberOfBlocks(len(paths) + 2)
+    blocks.SetBlock(len(paths), describe(new[0], RESOLUTION, BINS))
+    status = vtkTable()
+    reasons = vtkStringArray()
+    reasons.SetName("error")
+    for i in range(len(paths) + 2):
+        reasons.InsertNextValue("capsule: refused" if i == len(paths) + 1 else "")
+    status.AddColumn(reasons)
+    check(again.PutChanges(changes, blocks, status), again.GetErrorMessage())
+    kinds = list(vtk_to_numpy(changes.GetColumnByName("change")))
+    check(kinds[-2:] == [Index.Added, Index.Skipped] and
+          changes.GetColumnByName("error").GetValue(len(paths) + 1) == "capsule: refused",
+          f"put and skipped {kinds}")
+    check(again.FindHash(Index.CanonicalKey(new[0])) == md5(new[0]), "the new entry is stored")
+    missing = vtkStringArray()
+    missing.InsertNextValue(os.path.join(out, "no-such-file.stl"))
+    check(not again.FindChanges(missing, changes) and again.GetFailedFile() == 0 and
+          "no-such-file.stl" in again.GetErrorMessage(), again.GetErrorMessage())
+    again.Rollback()
+    check(again.FindHash(Index.CanonicalKey(new[0])) == "", "rolled back")
     again.Close()
     report = cli("index", *paths, "-o", db)
     check(len(report["unchanged"]) == len(paths) and report["shards"] == [
@@ -130,7 +168,11 @@ def test_matrix_algorithm_is_the_cli_matrix():
     check(labels.GetLabel(paths[0]) == "banana" and labels.GetLabel("elsewhere.stl") is None,
           "labels by file")
     metrics = shapesim.vtkShapeSimRetrievalMetrics()
-    check(metrics.Compute(list(scores.ravel()), [labels.GetLabel(p) for p in paths]), "metrics")
+    label_array = vtkStringArray()
+    for p in paths:
+        label_array.InsertNextValue(labels.GetLabel(p))
+    # The score matrix filter's table as it comes.
+    check(metrics.Compute(table, label_array), "metrics")
     retrieval = cli("matrix", *paths, "--resolution", RESOLUTION, "--labels",
                     labels_csv)["retrieval"]
     check(metrics.GetMeanAveragePrecision() == retrieval["mean_average_precision"] and

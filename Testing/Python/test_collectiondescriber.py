@@ -6,8 +6,9 @@ scan classes offer a wrapped language now that their C++-only views are private.
 import os
 
 import numpy as np
-from vtkmodules.vtkCommonCore import vtkCommand, vtkDoubleArray, vtkIntArray, vtkStringArray
-from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet, vtkTable
+from vtkmodules.vtkCommonCore import (vtkCommand, vtkDoubleArray, vtkIdList, vtkIntArray,
+                                      vtkStringArray)
+from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet, vtkPolyData, vtkTable
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import shapesim
@@ -176,8 +177,48 @@ def test_wrapped_surface():
           not hasattr(shapesim.vtkShapeSimShapeIndex, "Unpack"), "packed rows are private")
 
 
+def test_collection_validator():
+    # The validator the describer runs first, on its own: names in, progress per file, the bad
+    # ones as a vtkIdList, the validated surfaces as vtkPolyData.
+    validator = shapesim.vtkShapeSimCollectionValidator()
+    validator.StopAtFirstBadOff()
+    validator.SetFileNames(names(files))
+    check(validator.GetNumberOfFiles() == len(files) and validator.GetFileName(2) == bad,
+          "file names from a vtkStringArray")
+    seen = []
+    validator.AddObserver(vtkCommand.ProgressEvent,
+                          lambda o, e: seen.append(o.GetCurrentFile()))
+    check(validator.Validate(), "validated every file")
+    check(seen == list(range(len(files))), f"a ProgressEvent per file, naming it: {seen}")
+    bad_files = vtkIdList()
+    validator.GetBadFiles(bad_files)
+    check([bad_files.GetId(i) for i in range(bad_files.GetNumberOfIds())] == [2],
+          "the sheet is the bad file")
+    check(validator.GetFirstBad() == 2 and validator.GetStatus(2) == validator.Bad and
+          validator.GetFileErrorMessage(2).startswith(bad + ": "), validator.GetFileErrorMessage(2))
+    check(validator.GetNumberOfGoodFiles() == 4, "four good bones")
+    surface = validator.GetSurface(0)
+    check(isinstance(surface, vtkPolyData) and surface.GetNumberOfPolys() > 0,
+          "the validated surface as vtkPolyData")
+    check(validator.GetSurface(2) is None, "no surface for the bad file")
+    # Read again when none is kept: the same surface.
+    again = shapesim.vtkShapeSimCollectionValidator()
+    again.SetMaximumKeptMegabytes(0.0)
+    again.SetFileNames(names(bones[:1]))
+    check(again.Validate() and again.GetKeptMegabytes() == 0.0, "nothing kept")
+    reread = again.GetSurface(0)
+    check(reread is not None and reread.GetNumberOfPolys() == surface.GetNumberOfPolys(),
+          "read again on demand")
+    for name in ("Prepare", "Compare", "Score", "BuildVoxelLists", "InitializeResultTable"):
+        check(not hasattr(shapesim.vtkShapeSimDescriptorMatcher, name),
+              f"matcher's C++ view {name} is private")
+    for name in ("CompareDescriptors", "ScoreDescriptors", "SetSweepStep", "GetSweepStep"):
+        check(callable(getattr(shapesim.vtkShapeSimDescriptorMatcher, name, None)),
+              f"vtkShapeSimDescriptorMatcher.{name}")
+
+
 for test in (test_describer_skips_the_bad_file_and_reports_it,
              test_describer_stops_at_the_first_bad_file, test_owners_and_dealing_by_cost,
-             test_wrapped_surface):
+             test_wrapped_surface, test_collection_validator):
     checks.run(test)
 checks.finish()

@@ -5,9 +5,9 @@ import hashlib
 import os
 
 import numpy as np
-from vtkmodules.vtkCommonCore import vtkCommand
+from vtkmodules.vtkCommonCore import vtkCommand, vtkIntArray, vtkStringArray
 from vtkmodules.vtkCommonDataModel import vtkTable
-from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
 import shapesim
 from shapesim_testing import Checks, check, cli, close, describe, output_dir
@@ -46,6 +46,20 @@ def test_self_match_is_zero():
     check(np.allclose(transform, np.eye(4), atol=1e-9), f"identity transform: {transform}")
 
 
+def test_score_of_one_pose():
+    # The pose given instead of searched: numpy in, the hit's columns out.
+    identity, zero = np.eye(3).ravel(), np.zeros(3)
+    result = vtkTable()
+    close(matcher.ScoreDescriptors(descriptors[0], descriptors[0], identity, zero, result), 0.0,
+          1e-12, "a descriptor with itself in the identity pose")
+    check(result.GetNumberOfRows() == 1 and result.GetColumnByName("nve") is not None,
+          "one row of the hit's columns")
+    quarter = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]).ravel()
+    turned = matcher.ScoreDescriptors(descriptors[0], descriptors[0], quarter, zero, result)
+    check(turned > 0.0 and vtk_to_numpy(result.GetColumnByName("nve"))[0] == turned,
+          f"a quarter turn of a banana scores {turned}")
+
+
 def python_matrix():
     n = len(descriptors)
     scores = np.zeros((n, n))
@@ -72,8 +86,13 @@ def test_matrix_equals_the_cli():
 
 
 def test_retrieval_metrics():
+    # The matrix as a numpy array in (flattened), labels as a vtkStringArray.
+    label_array = vtkStringArray()
+    for label in labels:
+        label_array.InsertNextValue(label)
     metrics = shapesim.vtkShapeSimRetrievalMetrics()
-    check(metrics.Compute(list(scores.ravel()), labels), "metrics computed")
+    check(metrics.Compute(numpy_to_vtk(np.ascontiguousarray(scores.ravel()), deep=1), label_array),
+          "metrics computed")
     check(metrics.GetNumberOfSingletons() == 2, "box and torus are singletons")
     close(metrics.GetNearestNeighbourAccuracy(), 1.0, 1e-12, "nearest-neighbour accuracy")
     confusion = vtkTable()
@@ -83,13 +102,30 @@ def test_retrieval_metrics():
              confusion.GetColumnByName("count").GetValue(i) for i in range(confusion.GetNumberOfRows())}
     check(cells.get(("banana", "banana")) == 2 and cells.get(("apple", "apple")) == 2,
           f"confusion {cells}")
-    nearest = metrics.GetNearest()
+    # Per query as a table, numpy out.
+    queries = vtkTable()
+    metrics.GetQueryTable(queries)
+    nearest = vtk_to_numpy(queries.GetColumnByName("nearest"))
+    precision = vtk_to_numpy(queries.GetColumnByName("average_precision"))
     check(paths[nearest[0]] == paths[1] and paths[nearest[2]] == paths[3], f"nearest {nearest}")
+    check(metrics.GetNearest(0) == nearest[0] and metrics.GetAveragePrecision(2) == precision[2],
+          "per-query getters as the table")
+    check(np.array_equal(precision < 0, np.array([False] * 4 + [True] * 2)),
+          f"singletons have no average precision {precision}")
+    close(metrics.GetMeanAveragePrecision(), precision[precision >= 0].mean(), 1e-12,
+          "mean average precision from the table")
     # Threshold groups: the two bananas and the two apples, the others alone.
     grouping = shapesim.vtkShapeSimShapeGrouping()
     grouping.SetThreshold(1.0)
-    check(grouping.Compute(list(scores.ravel()), len(paths)), "grouping computed")
-    groups = grouping.GetGroups()
+    check(grouping.Compute(numpy_to_vtk(np.ascontiguousarray(scores.ravel()), deep=1)),
+          "grouping computed")
+    group_array = vtkIntArray()
+    grouping.GetGroups(group_array)
+    groups = list(vtk_to_numpy(group_array))
+    check(all(grouping.GetGroup(i) == groups[i] for i in range(len(paths))), "GetGroup as GetGroups")
+    order = vtkIntArray()
+    grouping.GetOrder(order)
+    check(sorted(vtk_to_numpy(order)) == list(range(len(paths))), "order is a permutation")
     check(groups[0] == groups[1] and groups[2] == groups[3] and len(set(groups)) == 4,
           f"groups {groups}")
     labels_csv = os.path.join(out, "labels.csv")
@@ -147,7 +183,8 @@ def test_index_built_in_python_serves_the_cli():
     check(again is not None, "index again")
 
 
-for test in (test_descriptor_images, test_self_match_is_zero, test_matrix_equals_the_cli,
+for test in (test_descriptor_images, test_self_match_is_zero, test_score_of_one_pose,
+             test_matrix_equals_the_cli,
              test_retrieval_metrics, test_search_cli_index_from_python,
              test_index_built_in_python_serves_the_cli):
     checks.run(test)

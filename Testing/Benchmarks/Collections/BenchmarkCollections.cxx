@@ -8,6 +8,7 @@
 //    the index (all pairs only).
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimIndexScan.h"
 #include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeDescriptor.h"
@@ -117,7 +118,7 @@ double ScanSeconds(const std::string& queryFile, const fs::path& db, size_t* ent
   descriptor->SetResolution(index->GetResolution());
   descriptor->Update();
   std::string error;
-  auto query = vtkShapeSimDescriptorMatcher::Prepare(descriptor->GetOutput(), &error);
+  auto query = vtkShapeSimDescriptorMatching::Prepare(descriptor->GetOutput(), &error);
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
   vtkNew<vtkShapeSimIndexScan> scan; // for its default batch size
   std::vector<vtkShapeSimIndexHit> hits;

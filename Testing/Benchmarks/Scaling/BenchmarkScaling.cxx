@@ -15,6 +15,7 @@
 //                        [--data DIR] [--out DIR] [--json FILE]
 // A config RxT is R ranks (R > 1 under mpirun) with T vtkSMPTools threads each.
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShapeIndexRows.h"
 
@@ -144,7 +145,7 @@ std::vector<std::string> Split(const std::string& list)
 }
 
 // Memory of one prepared descriptor: the code box and the voxel lists.
-size_t PreparedBytes(const vtkShapeSimDescriptorMatcher::Shape& shape)
+size_t PreparedBytes(const vtkShapeSimPreparedShape& shape)
 {
   return shape.Codes.size() +
          sizeof(float) * (shape.Voxels.size() + shape.Sample.size() + shape.FineSample.size()) +
@@ -243,7 +244,7 @@ int main(int argc, char** argv)
         for (auto& entry : list)
         {
           std::string error;
-          auto shape = vtkShapeSimDescriptorMatcher::Prepare(entry.Descriptor, &error);
+          auto shape = vtkShapeSimDescriptorMatching::Prepare(entry.Descriptor, &error);
           if (!shape)
             throw std::runtime_error(entry.Path + ": " + error);
           prepared += static_cast<double>(PreparedBytes(*shape));
