@@ -103,7 +103,27 @@ def test_bad_backend_is_a_clean_error():
     check(zb.GetOutput().GetPointData().GetArray("SignedDistance") is None, "no field")
 
 
+def test_progress_of_both_backends():
+    # The backends report progress as ProgressEvent; the field filter forwards it.
+    from vtkmodules.vtkCommonCore import vtkCommand
+    for backend, gl in ((shapesim.vtkShapeSimSignedDistanceField.Exact, ""),
+                        (shapesim.vtkShapeSimSignedDistanceField.ZBuffer, "egl")):
+        sdf = shapesim.vtkShapeSimSignedDistanceField()
+        sdf.SetInputConnection(sphere.GetOutputPort())
+        sdf.SetResolution(32)
+        sdf.SetBackend(backend)
+        sdf.SetRenderBackend(gl)
+        seen = []
+        sdf.AddObserver(vtkCommand.ProgressEvent, lambda o, e: seen.append(o.GetProgress()))
+        sdf.Update()
+        check(sdf.GetErrorCode() == 0, f"backend {backend}: computed")
+        inner = [p for p in seen if 0.0 < p < 1.0]
+        check(inner and seen == sorted(seen) and seen[-1] == 1.0,
+              f"backend {backend}: progress from the backend {seen}")
+
+
 for test in (test_exact_is_the_sphere_distance, test_zbuffer_egl, test_zbuffer_osmesa,
-             test_zbuffer_renderer_is_registered, test_bad_backend_is_a_clean_error):
+             test_zbuffer_renderer_is_registered, test_bad_backend_is_a_clean_error,
+             test_progress_of_both_backends):
     checks.run(test)
 checks.finish()
