@@ -21,6 +21,7 @@
 //      embeddings, clamped to [0, 1]); the IVF's recall of the flat top K.
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimEmbeddingIndex.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeEmbedding.h"
@@ -374,11 +375,11 @@ int Recall(const Options& options)
       return 1;
   }
   const int n = static_cast<int>(collection.Descriptors.size());
-  std::vector<std::shared_ptr<const vtkShapeSimDescriptorMatcher::Shape>> shapes(n);
+  std::vector<std::shared_ptr<const vtkShapeSimPreparedShape>> shapes(n);
   for (int i = 0; i < n; ++i)
   {
     std::string error;
-    shapes[i] = vtkShapeSimDescriptorMatcher::Prepare(collection.Descriptors[i], &error);
+    shapes[i] = vtkShapeSimDescriptorMatching::Prepare(collection.Descriptors[i], &error);
     if (!shapes[i])
     {
       std::cerr << collection.Paths[i] << ": " << error << "\n";
@@ -417,7 +418,9 @@ int Recall(const Options& options)
         {
           const int q = queries[p / n];
           const int e = static_cast<int>(p % n);
-          scores[p] = q == e ? 1e300 : matcher->Compare(*shapes[q], *shapes[e]).NVE;
+          scores[p] =
+            q == e ? 1e300
+                   : vtkShapeSimDescriptorMatching::Compare(matcher, *shapes[q], *shapes[e]).NVE;
         }
       });
     const double seconds = Seconds(start);
