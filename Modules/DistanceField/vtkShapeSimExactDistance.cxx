@@ -100,6 +100,30 @@ bool InsideByNearestNormal(const Mesh& mesh,
     0.0;
 }
 
+// The tree does not depend on the votes: build it while they run (their own
+// loop is nested and takes whichever threads are free).
+template <typename Vote>
+void BuildTreeWhileVoting(vtkShapeSimTriangleBVH& bvh, const Mesh& mesh, Vote&& vote)
+{
+  vtkSMPTools::For(0,
+    2,
+    1,
+    [&](vtkIdType begin, vtkIdType end)
+    {
+      for (vtkIdType job = begin; job < end; ++job)
+      {
+        if (job == 0)
+        {
+          bvh.Build(mesh.Points, mesh.Triangles);
+        }
+        else
+        {
+          vote();
+        }
+      }
+    });
+}
+
 // Lines along `axis` through arbitrary points (not a grid's): the triangles
 // binned on a uniform grid across the axis by their projected boxes, so a
 // point's line meets only the triangles of its bin, each tested by the grid
@@ -356,26 +380,8 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
       }
     }
   };
-  // The tree does not depend on the votes: build it while they run (their
-  // own loop is nested and takes whichever threads are free).
   vtkShapeSimTriangleBVH bvh;
-  vtkSMPTools::For(0,
-    2,
-    1,
-    [&](vtkIdType begin, vtkIdType end)
-    {
-      for (vtkIdType job = begin; job < end; ++job)
-      {
-        if (job == 0)
-        {
-          bvh.Build(mesh.Points, mesh.Triangles);
-        }
-        else
-        {
-          vote();
-        }
-      }
-    });
+  BuildTreeWhileVoting(bvh, mesh, vote);
   progress(0.1);
 
   // Rows along x, in blocks so progress is reported from this thread. Each
@@ -574,23 +580,7 @@ bool vtkShapeSimExactDistance::ComputeAtPoints(vtkPoints* points, vtkDoubleArray
       });
   };
   vtkShapeSimTriangleBVH bvh;
-  vtkSMPTools::For(0,
-    2,
-    1,
-    [&](vtkIdType begin, vtkIdType end)
-    {
-      for (vtkIdType job = begin; job < end; ++job)
-      {
-        if (job == 0)
-        {
-          bvh.Build(mesh.Points, mesh.Triangles);
-        }
-        else
-        {
-          vote();
-        }
-      }
-    });
+  BuildTreeWhileVoting(bvh, mesh, vote);
 
   std::atomic<long long> normalSigns(0);
   const double cutOff2 = this->MaximumDistance * this->MaximumDistance;
