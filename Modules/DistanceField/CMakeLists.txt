@@ -6,7 +6,8 @@ set(classes
   vtkShapeSimWindingNumber
   vtkShapeSimZBufferDistance)
 set(private_sources
-  vtkShapeSimTriangleBVH.cxx)
+  vtkShapeSimTriangleBVH.cxx
+  vtkShapeSimTriangleBVHPacket.cxx)
 set(private_headers
   vtkShapeSimGridLineCrossings.h
   vtkShapeSimTriangleBVH.h)
@@ -15,6 +16,19 @@ vtk_module_add_module(ShapeSim::DistanceField
   CLASSES ${classes}
   SOURCES ${private_sources}
   PRIVATE_HEADERS ${private_headers})
+
+# The BVH's packet query is compiled for AVX2 function by function
+# (target attribute) and chosen at run time, so the library still runs on
+# CPUs without it.
+include(CheckCXXSourceCompiles)
+check_cxx_source_compiles("
+#include <immintrin.h>
+__attribute__((target(\"avx2\"))) int f() { return _mm256_movemask_ps(_mm256_setzero_ps()); }
+int main() { return __builtin_cpu_supports(\"avx2\") ? f() : 0; }" SHAPESIM_HAVE_AVX2_TARGET)
+if (SHAPESIM_HAVE_AVX2_TARGET)
+  set_property(SOURCE vtkShapeSimTriangleBVHPacket.cxx
+    APPEND PROPERTY COMPILE_DEFINITIONS SHAPESIM_BVH_AVX2)
+endif ()
 
 if (SHAPESIM_FUZZ_TREE)
   # In the sanitizer tree: the winding number's inner loops are numerics, not

@@ -391,12 +391,75 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
   // grid, so every point gets exactly the value a whole computation gives).
   int firstLayer, endLayer;
   PieceLayers(dims[2], this->Piece, this->NumberOfPieces, firstLayer, endLayer);
-  const vtkIdType firstRow = static_cast<vtkIdType>(dims[1]) * firstLayer;
-  const vtkIdType rows = static_cast<vtkIdType>(dims[1]) * (endLayer - firstLayer);
-  const vtkIdType points = rows * dims[0];
-  const vtkIdType blocks = std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, points >> 18 }));
+  const vtkIdType points =
+    static_cast<vtkIdType>(dims[0]) * dims[1] * (endLayer - firstLayer);
   std::atomic<long long> normalSigns(0);
   const double cutOff2 = this->MaximumDistance * this->MaximumDistance;
+  // Bricks need no tie of the votes: where one breaks by the nearest
+  // triangle's normal, which of two equally near triangles a search finds
+  // first matters, so such surfaces keep the point-by-point order.
+  const bool bricks = this->Bricks && vtkShapeSimTriangleBVH::HasPacketQueries() &&
+    std::find(votes.begin(), votes.end(), 0) == votes.end();
+  if (bricks)
+  {
+    // Rows of 2 x 2 x 2 bricks along x; the last brick of an odd side
+    // repeats its last grid plane (computed twice, the same value).
+    const int bricksX = (dims[0] + 1) / 2, bricksY = (dims[1] + 1) / 2;
+    const vtkIdType rows = static_cast<vtkIdType>(bricksY) * ((endLayer - firstLayer + 1) / 2);
+    const vtkIdType blocks =
+      std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, points >> 18 }));
+    for (vtkIdType b = 0; b < blocks; ++b)
+    {
+      vtkSMPTools::For(rows * b / blocks,
+        rows * (b + 1) / blocks,
+        [&](vtkIdType begin, vtkIdType end)
+        {
+          int64_t rowHints[8] = { -1, -1, -1, -1, -1, -1, -1, -1 };
+          for (vtkIdType row = begin; row < end; ++row)
+          {
+            const int j0 = 2 * static_cast<int>(row % bricksY);
+            const int k0 = firstLayer + 2 * static_cast<int>(row / bricksY);
+            const int j[2] = { j0, std::min(j0 + 1, dims[1] - 1) };
+            const int k[2] = { k0, std::min(k0 + 1, endLayer - 1) };
+            int64_t hints[8];
+            std::copy(rowHints, rowHints + 8, hints);
+            for (int brick = 0; brick < bricksX; ++brick)
+            {
+              const int i[2] = { 2 * brick, std::min(2 * brick + 1, dims[0] - 1) };
+              Vec3 p[8];
+              vtkIdType index[8];
+              for (int l = 0; l < 8; ++l)
+              {
+                const int x = i[l & 1], y = j[(l >> 1) & 1], z = k[l >> 2];
+                p[l] = { origin[0] + x * h, origin[1] + y * h, origin[2] + z * h };
+                index[l] = x + dims[0] * (y + static_cast<vtkIdType>(dims[1]) * z);
+              }
+              double d2[8];
+              int64_t nearest[8];
+              bvh.ClosestTriangles8(p, hints, cutOff2, d2, nearest);
+              for (int l = 0; l < 8; ++l)
+              {
+                const double d = std::min(std::sqrt(d2[l]), this->MaximumDistance);
+                if (nearest[l] >= 0)
+                {
+                  hints[l] = nearest[l];
+                }
+                values[index[l]] = static_cast<float>(votes[index[l]] > 0 ? -d : d);
+              }
+              if (brick == 0)
+              {
+                std::copy(hints, hints + 8, rowHints);
+              }
+            }
+          }
+        });
+      progress(0.1 + 0.9 * (b + 1) / blocks);
+    }
+    return true;
+  }
+  const vtkIdType firstRow = static_cast<vtkIdType>(dims[1]) * firstLayer;
+  const vtkIdType rows = static_cast<vtkIdType>(dims[1]) * (endLayer - firstLayer);
+  const vtkIdType blocks = std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, points >> 18 }));
   for (vtkIdType b = 0; b < blocks; ++b)
   {
     const vtkIdType rowBegin = firstRow + rows * b / blocks;
@@ -620,6 +683,7 @@ void vtkShapeSimExactDistance::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Surface: " << this->Surface.Get() << "\n";
   os << indent << "SurfaceClosed: " << this->SurfaceClosed << "\n";
   os << indent << "SignByWindingNumber: " << this->SignByWindingNumber << "\n";
+  os << indent << "Bricks: " << this->Bricks << "\n";
   os << indent << "MaximumDistance: " << this->MaximumDistance << "\n";
   os << indent << "Piece: " << this->Piece << " of " << this->NumberOfPieces << "\n";
   os << indent << "NumberOfInconsistentLines: " << this->NumberOfInconsistentLines << "\n";

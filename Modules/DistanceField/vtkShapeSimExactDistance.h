@@ -50,6 +50,13 @@ public:
   vtkGetMacro(SignByWindingNumber, bool);
   vtkBooleanMacro(SignByWindingNumber, bool);
 
+  // Grid points in 2 x 2 x 2 bricks, eight a tree search, where the CPU has
+  // AVX2 (default on; off, or without AVX2: one point a search). The values
+  // are the same either way; only the time differs.
+  vtkSetMacro(Bricks, bool);
+  vtkGetMacro(Bricks, bool);
+  vtkBooleanMacro(Bricks, bool);
+
   // Distances are exact up to MaximumDistance; points farther from the surface
   // get +/- MaximumDistance (their distance is not computed, which is what
   // makes a cut-off cheap). Default +inf: exact everywhere.
@@ -109,6 +116,7 @@ protected:
   vtkSmartPointer<vtkPolyData> Surface;
   bool SurfaceClosed = false;
   bool SignByWindingNumber = false;
+  bool Bricks = true;
   double MaximumDistance = std::numeric_limits<double>::infinity();
   int Piece = 0;
   int NumberOfPieces = 1;

@@ -44,6 +44,18 @@ public:
     double maximumDistance2,
     int64_t& nearest) const;
 
+  // ClosestTriangle(p[l], hintTriangles[l], maximumDistance2, nearest[l])
+  // for eight points at once (best[l] the squared distance), with the same
+  // results; one AVX2 lane a point, so only where HasPacketQueries() (the
+  // CPU has AVX2 and the compiler could target it). Nearby points share
+  // most of their search (vtkShapeSimTriangleBVHPacket.cxx).
+  void ClosestTriangles8(const Vec3* p,
+    const int64_t* hintTriangles,
+    double maximumDistance2,
+    double* best,
+    int64_t* nearest) const;
+  static bool HasPacketQueries();
+
   // Squared distance from p to triangle `t` and the closest point on it.
   double TriangleDistance2(const Vec3& p, int64_t t, Vec3* closest = nullptr) const;
 

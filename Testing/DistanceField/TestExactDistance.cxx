@@ -700,6 +700,59 @@ TEST(ExactDistance, CutOffLeavesNearerDistancesExactAndClampsFartherOnes)
   }
 }
 
+// Eight grid points a search (2 x 2 x 2 bricks, AVX2) give bit for bit the
+// values of one point a search: the femur, a torus, the random triangle soup
+// and the soup far from the grid, with and without a cut-off, odd and even
+// sides, in pieces.
+TEST(ExactDistance, BricksEqualOnePointASearch)
+{
+  std::vector<std::array<P, 3>> corners;
+  std::vector<std::pair<std::string, vtkSmartPointer<vtkPolyData>>> surfaces = {
+    { "torus", MakeTorus(96, 48).Surface },
+    { "soup", RandomTriangleSoup({ 0.0, 0.0, 0.0 }, 1.0, corners) },
+    { "far soup", RandomTriangleSoup({ 8000.0, -12000.0, 5000.0 }, 1.0, corners) }
+  };
+  if (vtkSmartPointer<vtkPolyData> femur = ReadBone("MC22/femur_r.ply"))
+  {
+    surfaces.emplace_back("femur", femur);
+  }
+  for (const auto& [name, surface] : surfaces)
+  {
+    for (const double resolution : { 33.0, 48.0 })
+    {
+      int dims[3];
+      double origin[3];
+      const double h = GridAround(surface, resolution, 7, 3.1, dims, origin);
+      const size_t n = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+      for (const double cutOff : { std::numeric_limits<double>::infinity(), 3.5 * h })
+      {
+        for (const int pieces : { 1, 3 })
+        {
+          std::vector<float> one(n, 7.0f), eight(n, 7.0f);
+          vtkNew<vtkShapeSimExactDistance> exact;
+          exact->SetSurface(surface);
+          exact->SetSurfaceClosed(name == "torus" || name == "femur");
+          exact->SetMaximumDistance(cutOff);
+          exact->SetNumberOfPieces(pieces);
+          exact->SetPiece(pieces - 1);
+          exact->BricksOff();
+          ASSERT_TRUE(exact->Compute(dims, origin, h, one.data()));
+          exact->BricksOn();
+          ASSERT_TRUE(exact->Compute(dims, origin, h, eight.data()));
+          size_t different = 0;
+          for (size_t i = 0; i < n; ++i)
+          {
+            different += !(one[i] == eight[i]);
+          }
+          EXPECT_EQ(different, 0u) << name << " N " << resolution << " cut-off " << cutOff
+                                   << " pieces " << pieces << " dims " << dims[0] << " x "
+                                   << dims[1] << " x " << dims[2];
+        }
+      }
+    }
+  }
+}
+
 // Pieces of a field (z layers, one per process) joined are the whole field,
 // bit for bit, and a piece writes nothing outside its layers.
 TEST(ExactDistance, PiecesJoinedAreTheWholeField)

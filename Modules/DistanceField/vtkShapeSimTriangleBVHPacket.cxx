@@ -1,0 +1,315 @@
+// vtkShapeSimTriangleBVH::ClosestTriangles8: eight query points searched
+// together, one AVX2 lane each (compiled for AVX2 per function, called only
+// where the CPU has it). A node is entered when any lane's box distance is
+// below that lane's threshold, and a triangle gets the exact test only for
+// the lanes whose own leaf bound does not rule it out, so every lane prunes
+// exactly as ClosestTriangle does with its own best: the result is the same
+// double-precision minimum. Nearby points (a 2 x 2 x 2 brick of grid points)
+// visit nearly the same nodes, so one box test serves eight queries.
+#include "vtkShapeSimTriangleBVH.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#if defined(SHAPESIM_BVH_AVX2)
+#include <immintrin.h>
+
+#define SHAPESIM_AVX2 __attribute__((target("avx2")))
+
+namespace
+{
+constexpr int kLanes = 8;
+
+inline float Above(double x)
+{
+  return std::nextafter(static_cast<float>(x), std::numeric_limits<float>::infinity());
+}
+
+// The same operation order as the single-point SSE code (no fused
+// multiply-add: this file is not compiled with FMA).
+SHAPESIM_AVX2 inline __m256 Dot(__m256 ax, __m256 ay, __m256 az, float vx, float vy, float vz)
+{
+  return _mm256_add_ps(
+    _mm256_add_ps(_mm256_mul_ps(ax, _mm256_set1_ps(vx)), _mm256_mul_ps(ay, _mm256_set1_ps(vy))),
+    _mm256_mul_ps(az, _mm256_set1_ps(vz)));
+}
+
+SHAPESIM_AVX2 inline __m256 Segment(
+  __m256 ax, __m256 ay, __m256 az, float ex, float ey, float ez, float inv)
+{
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m256 t = _mm256_min_ps(
+    one, _mm256_max_ps(zero, _mm256_mul_ps(Dot(ax, ay, az, ex, ey, ez), _mm256_set1_ps(inv))));
+  const __m256 dx = _mm256_sub_ps(ax, _mm256_mul_ps(t, _mm256_set1_ps(ex)));
+  const __m256 dy = _mm256_sub_ps(ay, _mm256_mul_ps(t, _mm256_set1_ps(ey)));
+  const __m256 dz = _mm256_sub_ps(az, _mm256_mul_ps(t, _mm256_set1_ps(ez)));
+  return _mm256_add_ps(
+    _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
+}
+
+SHAPESIM_AVX2 inline __m256 BoxDistance2(
+  __m256 qx, __m256 qy, __m256 qz, const float* lo, const float* hi)
+{
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 dx = _mm256_max_ps(
+    _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[0]), qx), _mm256_sub_ps(qx, _mm256_set1_ps(hi[0]))),
+    zero);
+  const __m256 dy = _mm256_max_ps(
+    _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[1]), qy), _mm256_sub_ps(qy, _mm256_set1_ps(hi[1]))),
+    zero);
+  const __m256 dz = _mm256_max_ps(
+    _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[2]), qz), _mm256_sub_ps(qz, _mm256_set1_ps(hi[2]))),
+    zero);
+  return _mm256_add_ps(
+    _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
+}
+}
+
+bool vtkShapeSimTriangleBVH::HasPacketQueries()
+{
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+
+SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
+  const int64_t* hintTriangles,
+  double maximumDistance2,
+  double* best,
+  int64_t* nearest) const
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int l = 0; l < kLanes; ++l)
+  {
+    best[l] = inf;
+    nearest[l] = -1;
+  }
+  if (this->Nodes.empty())
+  {
+    return;
+  }
+  // Per lane exactly the single-point query's quantities (see there).
+  alignas(32) float q[3][kLanes];
+  alignas(32) float threshold[kLanes];
+  alignas(32) float leafThreshold[kLanes];
+  alignas(32) float inside[kLanes];
+  double slack[kLanes], leafSlack[kLanes];
+  for (int l = 0; l < kLanes; ++l)
+  {
+    const double local[3] = { p[l][0] - this->Centre[0], p[l][1] - this->Centre[1],
+      p[l][2] - this->Centre[2] };
+    for (int a = 0; a < 3; ++a)
+    {
+      q[a][l] = static_cast<float>(local[a]);
+    }
+    const double magnitude =
+      std::max({ std::abs(local[0]), std::abs(local[1]), std::abs(local[2]) });
+    slack[l] = 1.7320508075688772 * std::ldexp(1.0, -23) * magnitude;
+    leafSlack[l] = slack[l] + std::ldexp(1.0, -16) * (magnitude + this->Scale);
+    inside[l] = -static_cast<float>(std::ldexp(1.0, -18) * (magnitude + this->Scale));
+    threshold[l] = leafThreshold[l] = std::numeric_limits<float>::infinity();
+  }
+  auto limit = [&](int l, double d2)
+  {
+    const double d = std::sqrt(d2);
+    const double bound = (d + slack[l]) * (d + slack[l]) * (1.0 + 1e-6);
+    const double leafBound = (d + leafSlack[l]) * (d + leafSlack[l]) * (1.0 + 1e-5);
+    threshold[l] = bound < 1e38 ? Above(bound) : std::numeric_limits<float>::infinity();
+    leafThreshold[l] =
+      leafBound < 1e38 ? Above(leafBound) : std::numeric_limits<float>::infinity();
+  };
+  if (maximumDistance2 < inf)
+  {
+    for (int l = 0; l < kLanes; ++l)
+    {
+      limit(l, maximumDistance2);
+    }
+  }
+  for (int l = 0; l < kLanes; ++l)
+  {
+    if (hintTriangles[l] >= 0)
+    {
+      const int64_t s = this->Stored[hintTriangles[l]];
+      const double d2 = this->Distance2(p[l].data(), s);
+      if (d2 <= maximumDistance2)
+      {
+        best[l] = d2;
+        nearest[l] = this->Order[s];
+        limit(l, d2);
+      }
+    }
+  }
+  const __m256 qx = _mm256_load_ps(q[0]), qy = _mm256_load_ps(q[1]), qz = _mm256_load_ps(q[2]);
+  const __m256 insideLimit = _mm256_load_ps(inside);
+  __m256 thresholds = _mm256_load_ps(threshold);
+  __m256 leafThresholds = _mm256_load_ps(leafThreshold);
+
+  struct alignas(32) Entry
+  {
+    float Distance2[kLanes];
+    int32_t Node;
+  };
+  constexpr int stackSize = 256;
+  Entry stack[stackSize];
+  std::vector<Entry> overflow;
+  int top = 0;
+  _mm256_store_ps(stack[0].Distance2, _mm256_setzero_ps());
+  stack[0].Node = 0;
+  top = 1;
+  while (top > 0 || !overflow.empty())
+  {
+    Entry entry;
+    if (!overflow.empty())
+    {
+      entry = overflow.back();
+      overflow.pop_back();
+    }
+    else
+    {
+      entry = stack[--top];
+    }
+    if (_mm256_movemask_ps(
+          _mm256_cmp_ps(_mm256_load_ps(entry.Distance2), thresholds, _CMP_LT_OQ)) == 0)
+    {
+      continue;
+    }
+    const Node& node = this->Nodes[entry.Node];
+    __m256 d2[4];
+    float key[4];
+    int hit[4], hits = 0;
+    for (int c = 0; c < 4; ++c)
+    {
+      const float lo[3] = { node.Lo[0][c], node.Lo[1][c], node.Lo[2][c] };
+      const float hi[3] = { node.Hi[0][c], node.Hi[1][c], node.Hi[2][c] };
+      d2[c] = BoxDistance2(qx, qy, qz, lo, hi);
+      const __m256 near = _mm256_cmp_ps(d2[c], thresholds, _CMP_LT_OQ);
+      if (_mm256_movemask_ps(near) == 0)
+      {
+        continue;
+      }
+      // Ordered by the nearest lane among those that need the child.
+      const __m256 masked =
+        _mm256_blendv_ps(_mm256_set1_ps(std::numeric_limits<float>::infinity()), d2[c], near);
+      __m128 m = _mm_min_ps(_mm256_castps256_ps128(masked), _mm256_extractf128_ps(masked, 1));
+      m = _mm_min_ps(m, _mm_movehl_ps(m, m));
+      m = _mm_min_ss(m, _mm_shuffle_ps(m, m, 1));
+      key[c] = _mm_cvtss_f32(m);
+      int k = hits++;
+      for (; k > 0 && key[hit[k - 1]] > key[c]; --k)
+      {
+        hit[k] = hit[k - 1];
+      }
+      hit[k] = c;
+    }
+    // Leaves first, nearest first; inner nodes pushed farthest first.
+    for (int k = 0; k < hits; ++k)
+    {
+      const int c = hit[k];
+      if (node.Child[c] >= 0)
+      {
+        continue;
+      }
+      if (_mm256_movemask_ps(_mm256_cmp_ps(d2[c], thresholds, _CMP_LT_OQ)) == 0)
+      {
+        continue;
+      }
+      const Leaf& leaf = this->Leaves[-1 - static_cast<int64_t>(node.Child[c])];
+      for (int t = 0; t < leaf.Count; ++t)
+      {
+        const __m256 px = _mm256_sub_ps(qx, _mm256_set1_ps(leaf.A[0][t]));
+        const __m256 py = _mm256_sub_ps(qy, _mm256_set1_ps(leaf.A[1][t]));
+        const __m256 pz = _mm256_sub_ps(qz, _mm256_set1_ps(leaf.A[2][t]));
+        const __m256 rx = _mm256_sub_ps(px, _mm256_set1_ps(leaf.AB[0][t]));
+        const __m256 ry = _mm256_sub_ps(py, _mm256_set1_ps(leaf.AB[1][t]));
+        const __m256 rz = _mm256_sub_ps(pz, _mm256_set1_ps(leaf.AB[2][t]));
+        const float bc[3] = { leaf.AC[0][t] - leaf.AB[0][t], leaf.AC[1][t] - leaf.AB[1][t],
+          leaf.AC[2][t] - leaf.AB[2][t] };
+        const __m256 edges = _mm256_min_ps(
+          _mm256_min_ps(Segment(px, py, pz, leaf.AB[0][t], leaf.AB[1][t], leaf.AB[2][t],
+                          leaf.InvLength2[0][t]),
+            Segment(px, py, pz, leaf.AC[0][t], leaf.AC[1][t], leaf.AC[2][t], leaf.InvLength2[1][t])),
+          Segment(rx, ry, rz, bc[0], bc[1], bc[2], leaf.InvLength2[2][t]));
+        const __m256 plane = Dot(px, py, pz, leaf.N[0][t], leaf.N[1][t], leaf.N[2][t]);
+        const __m256 in = _mm256_and_ps(
+          _mm256_and_ps(
+            _mm256_cmp_ps(Dot(px, py, pz, leaf.M[0][0][t], leaf.M[0][1][t], leaf.M[0][2][t]),
+              insideLimit, _CMP_GE_OQ),
+            _mm256_cmp_ps(Dot(rx, ry, rz, leaf.M[1][0][t], leaf.M[1][1][t], leaf.M[1][2][t]),
+              insideLimit, _CMP_GE_OQ)),
+          _mm256_cmp_ps(Dot(px, py, pz, leaf.M[2][0][t], leaf.M[2][1][t], leaf.M[2][2][t]),
+            insideLimit, _CMP_GE_OQ));
+        const __m256 bound = _mm256_blendv_ps(edges, _mm256_mul_ps(plane, plane), in);
+        unsigned lanes = static_cast<unsigned>(
+          _mm256_movemask_ps(_mm256_cmp_ps(bound, leafThresholds, _CMP_LT_OQ)));
+        if (lanes == 0)
+        {
+          continue;
+        }
+        const int64_t s = leaf.First + t;
+        bool improved = false;
+        while (lanes != 0)
+        {
+          const int l = __builtin_ctz(lanes);
+          lanes &= lanes - 1;
+          const double d = this->Distance2(p[l].data(), s);
+          if (d < best[l])
+          {
+            best[l] = d;
+            nearest[l] = this->Order[s];
+            limit(l, d);
+            improved = true;
+          }
+        }
+        if (improved)
+        {
+          thresholds = _mm256_load_ps(threshold);
+          leafThresholds = _mm256_load_ps(leafThreshold);
+        }
+      }
+    }
+    for (int k = hits - 1; k >= 0; --k)
+    {
+      const int c = hit[k];
+      if (node.Child[c] < 0 ||
+        _mm256_movemask_ps(_mm256_cmp_ps(d2[c], thresholds, _CMP_LT_OQ)) == 0)
+      {
+        continue;
+      }
+      Entry next;
+      _mm256_store_ps(next.Distance2, d2[c]);
+      next.Node = node.Child[c];
+      if (top < stackSize && overflow.empty())
+      {
+        stack[top++] = next;
+      }
+      else
+      {
+        overflow.push_back(next);
+      }
+    }
+  }
+}
+
+#else
+
+bool vtkShapeSimTriangleBVH::HasPacketQueries()
+{
+  return false;
+}
+
+void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
+  const int64_t* hintTriangles,
+  double maximumDistance2,
+  double* best,
+  int64_t* nearest) const
+{
+  // Without AVX2 in the compiler: one point at a time (callers check
+  // HasPacketQueries() and do not get here).
+  for (int l = 0; l < 8; ++l)
+  {
+    best[l] = this->ClosestTriangle(p[l], hintTriangles[l], maximumDistance2, nearest[l]);
+  }
+}
+
+#endif
