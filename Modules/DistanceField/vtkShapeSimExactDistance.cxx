@@ -271,9 +271,47 @@ long long VoteAlongAxis(const Mesh& mesh,
     {
       std::vector<vtkShapeSimGridLineCrossings::Crossing> crossings;
       long long localInconsistent = 0;
+      // Where a step along u is shorter in memory than one along the axis,
+      // all lines of the slab walk the axis together, so the votes are
+      // written in order along u instead of one far-apart point per step
+      // (the same sums, in another order).
+      const bool together = stride[u] < stride[axis];
+      std::vector<size_t> next(together ? nu : 0), end(together ? nu : 0);
+      std::vector<int> totals(together ? nu : 0), fromBelow(together ? nu : 0);
       for (int iv = vBegin; iv < vEnd; ++iv)
       {
         lines.Collect(iv, corner, crossings);
+        if (together)
+        {
+          size_t c = 0;
+          for (int iu = 0; iu < nu; ++iu)
+          {
+            next[iu] = c;
+            while (c < crossings.size() && crossings[c].Line == iu)
+            {
+              ++c;
+            }
+            end[iu] = c;
+            totals[iu] = static_cast<int>(c - next[iu]);
+            fromBelow[iu] = 0;
+            localInconsistent += totals[iu] % 2 != 0 ? 1 : 0;
+          }
+          for (int ia = 0; ia < na; ++ia)
+          {
+            const double x = origin[axis] + ia * h;
+            int8_t* row = votes + iv * stride[v] + ia * stride[axis];
+            for (int iu = 0; iu < nu; ++iu)
+            {
+              while (next[iu] < end[iu] && crossings[next[iu]].Position < x)
+              {
+                ++fromBelow[iu];
+                ++next[iu];
+              }
+              row[iu * stride[u]] += static_cast<int8_t>(LineVote(fromBelow[iu], totals[iu]));
+            }
+          }
+          continue;
+        }
         size_t c = 0;
         for (int iu = 0; iu < nu; ++iu)
         {
@@ -647,6 +685,44 @@ bool vtkShapeSimExactDistance::ComputeAtPoints(vtkPoints* points, vtkDoubleArray
 
   std::atomic<long long> normalSigns(0);
   const double cutOff2 = this->MaximumDistance * this->MaximumDistance;
+  // Eight consecutive points a search (a surface's points come in runs of
+  // neighbours), where no vote ties (as in Compute).
+  if (this->Bricks && vtkShapeSimTriangleBVH::HasPacketQueries() &&
+    std::find(votes.begin(), votes.end(), 0) == votes.end())
+  {
+    const vtkIdType packets = (n + 7) / 8;
+    vtkSMPTools::For(0,
+      packets,
+      [&](vtkIdType begin, vtkIdType end)
+      {
+        int64_t hints[8] = { -1, -1, -1, -1, -1, -1, -1, -1 };
+        for (vtkIdType packet = begin; packet < end; ++packet)
+        {
+          // The last packet repeats its last point.
+          Vec3 p[8];
+          vtkIdType index[8];
+          for (int l = 0; l < 8; ++l)
+          {
+            index[l] = std::min(8 * packet + l, n - 1);
+            p[l] = queries[index[l]];
+          }
+          double d2[8];
+          int64_t nearest[8];
+          bvh.ClosestTriangles8(p, hints, cutOff2, d2, nearest);
+          for (int l = 0; l < 8; ++l)
+          {
+            const double d = std::min(std::sqrt(d2[l]), this->MaximumDistance);
+            if (nearest[l] >= 0)
+            {
+              hints[l] = nearest[l];
+            }
+            result[index[l]] = votes[index[l]] > 0 ? -d : d;
+          }
+        }
+      });
+    this->NumberOfInconsistentLines = inconsistent.load();
+    return true;
+  }
   vtkSMPTools::For(0,
     n,
     [&](vtkIdType begin, vtkIdType end)

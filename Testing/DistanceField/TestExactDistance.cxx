@@ -750,6 +750,43 @@ TEST(ExactDistance, BricksEqualOnePointASearch)
         }
       }
     }
+    // At arbitrary points (eight consecutive points a search): random points
+    // over the bounds (a count that is no multiple of eight) and the surface's
+    // own vertices.
+    double bounds[6];
+    surface->GetBounds(bounds);
+    std::mt19937 random(11);
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    for (int i = 0; i < 3001; ++i)
+    {
+      double x[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        const double e = bounds[2 * a + 1] - bounds[2 * a];
+        x[a] = std::uniform_real_distribution<double>(
+          bounds[2 * a] - 0.3 * e, bounds[2 * a + 1] + 0.3 * e)(random);
+      }
+      points->InsertNextPoint(x);
+    }
+    for (vtkIdType i = 0; i < surface->GetNumberOfPoints(); ++i)
+    {
+      points->InsertNextPoint(surface->GetPoint(i));
+    }
+    vtkNew<vtkShapeSimExactDistance> exact;
+    exact->SetSurface(surface);
+    exact->SetSurfaceClosed(name == "torus" || name == "femur");
+    vtkNew<vtkDoubleArray> one, eight;
+    exact->BricksOff();
+    ASSERT_TRUE(exact->ComputeAtPoints(points, one));
+    exact->BricksOn();
+    ASSERT_TRUE(exact->ComputeAtPoints(points, eight));
+    size_t different = 0;
+    for (vtkIdType i = 0; i < points->GetNumberOfPoints(); ++i)
+    {
+      different += !(one->GetValue(i) == eight->GetValue(i));
+    }
+    EXPECT_EQ(different, 0u) << name << " at points";
   }
 }
 
