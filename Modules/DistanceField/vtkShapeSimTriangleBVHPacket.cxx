@@ -36,8 +36,8 @@ SHAPESIM_AVX2 inline __m256 Dot(__m256 ax, __m256 ay, __m256 az, float vx, float
     _mm256_mul_ps(az, _mm256_set1_ps(vz)));
 }
 
-SHAPESIM_AVX2 inline __m256 Segment(
-  __m256 ax, __m256 ay, __m256 az, float ex, float ey, float ez, float inv)
+SHAPESIM_AVX2 inline __m256
+Segment(__m256 ax, __m256 ay, __m256 az, float ex, float ey, float ez, float inv)
 {
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
   const __m256 t = _mm256_min_ps(
@@ -49,18 +49,21 @@ SHAPESIM_AVX2 inline __m256 Segment(
     _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
 }
 
-SHAPESIM_AVX2 inline __m256 BoxDistance2(
-  __m256 qx, __m256 qy, __m256 qz, const float* lo, const float* hi)
+SHAPESIM_AVX2 inline __m256 BoxDistance2(__m256 qx,
+  __m256 qy,
+  __m256 qz,
+  const float* lo,
+  const float* hi)
 {
   const __m256 zero = _mm256_setzero_ps();
-  const __m256 dx = _mm256_max_ps(
-    _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[0]), qx), _mm256_sub_ps(qx, _mm256_set1_ps(hi[0]))),
+  const __m256 dx = _mm256_max_ps(_mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[0]), qx),
+                                    _mm256_sub_ps(qx, _mm256_set1_ps(hi[0]))),
     zero);
-  const __m256 dy = _mm256_max_ps(
-    _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[1]), qy), _mm256_sub_ps(qy, _mm256_set1_ps(hi[1]))),
+  const __m256 dy = _mm256_max_ps(_mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[1]), qy),
+                                    _mm256_sub_ps(qy, _mm256_set1_ps(hi[1]))),
     zero);
-  const __m256 dz = _mm256_max_ps(
-    _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[2]), qz), _mm256_sub_ps(qz, _mm256_set1_ps(hi[2]))),
+  const __m256 dz = _mm256_max_ps(_mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(lo[2]), qz),
+                                    _mm256_sub_ps(qz, _mm256_set1_ps(hi[2]))),
     zero);
   return _mm256_add_ps(
     _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
@@ -97,8 +100,9 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
   double slack[kLanes], leafSlack[kLanes];
   for (int l = 0; l < kLanes; ++l)
   {
-    const double local[3] = { p[l][0] - this->Centre[0], p[l][1] - this->Centre[1],
-      p[l][2] - this->Centre[2] };
+    const double local[3] = {
+      p[l][0] - this->Centre[0], p[l][1] - this->Centre[1], p[l][2] - this->Centre[2]
+    };
     for (int a = 0; a < 3; ++a)
     {
       q[a][l] = static_cast<float>(local[a]);
@@ -116,8 +120,7 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
     const double bound = (d + slack[l]) * (d + slack[l]) * (1.0 + 1e-6);
     const double leafBound = (d + leafSlack[l]) * (d + leafSlack[l]) * (1.0 + 1e-5);
     threshold[l] = bound < 1e38 ? Above(bound) : std::numeric_limits<float>::infinity();
-    leafThreshold[l] =
-      leafBound < 1e38 ? Above(leafBound) : std::numeric_limits<float>::infinity();
+    leafThreshold[l] = leafBound < 1e38 ? Above(leafBound) : std::numeric_limits<float>::infinity();
   };
   if (maximumDistance2 < inf)
   {
@@ -223,22 +226,27 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
         const __m256 rx = _mm256_sub_ps(px, _mm256_set1_ps(leaf.AB[0][t]));
         const __m256 ry = _mm256_sub_ps(py, _mm256_set1_ps(leaf.AB[1][t]));
         const __m256 rz = _mm256_sub_ps(pz, _mm256_set1_ps(leaf.AB[2][t]));
-        const float bc[3] = { leaf.AC[0][t] - leaf.AB[0][t], leaf.AC[1][t] - leaf.AB[1][t],
+        const float bc[3] = { leaf.AC[0][t] - leaf.AB[0][t],
+          leaf.AC[1][t] - leaf.AB[1][t],
           leaf.AC[2][t] - leaf.AB[2][t] };
         const __m256 edges = _mm256_min_ps(
-          _mm256_min_ps(Segment(px, py, pz, leaf.AB[0][t], leaf.AB[1][t], leaf.AB[2][t],
-                          leaf.InvLength2[0][t]),
-            Segment(px, py, pz, leaf.AC[0][t], leaf.AC[1][t], leaf.AC[2][t], leaf.InvLength2[1][t])),
+          _mm256_min_ps(
+            Segment(px, py, pz, leaf.AB[0][t], leaf.AB[1][t], leaf.AB[2][t], leaf.InvLength2[0][t]),
+            Segment(
+              px, py, pz, leaf.AC[0][t], leaf.AC[1][t], leaf.AC[2][t], leaf.InvLength2[1][t])),
           Segment(rx, ry, rz, bc[0], bc[1], bc[2], leaf.InvLength2[2][t]));
         const __m256 plane = Dot(px, py, pz, leaf.N[0][t], leaf.N[1][t], leaf.N[2][t]);
         const __m256 in = _mm256_and_ps(
           _mm256_and_ps(
             _mm256_cmp_ps(Dot(px, py, pz, leaf.M[0][0][t], leaf.M[0][1][t], leaf.M[0][2][t]),
-              insideLimit, _CMP_GE_OQ),
+              insideLimit,
+              _CMP_GE_OQ),
             _mm256_cmp_ps(Dot(rx, ry, rz, leaf.M[1][0][t], leaf.M[1][1][t], leaf.M[1][2][t]),
-              insideLimit, _CMP_GE_OQ)),
+              insideLimit,
+              _CMP_GE_OQ)),
           _mm256_cmp_ps(Dot(px, py, pz, leaf.M[2][0][t], leaf.M[2][1][t], leaf.M[2][2][t]),
-            insideLimit, _CMP_GE_OQ));
+            insideLimit,
+            _CMP_GE_OQ));
         const __m256 bound = _mm256_blendv_ps(edges, _mm256_mul_ps(plane, plane), in);
         unsigned lanes = static_cast<unsigned>(
           _mm256_movemask_ps(_mm256_cmp_ps(bound, leafThresholds, _CMP_LT_OQ)));
@@ -272,7 +280,7 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
     {
       const int c = hit[k];
       if (node.Child[c] < 0 ||
-        _mm256_movemask_ps(_mm256_cmp_ps(d2[c], thresholds, _CMP_LT_OQ)) == 0)
+          _mm256_movemask_ps(_mm256_cmp_ps(d2[c], thresholds, _CMP_LT_OQ)) == 0)
       {
         continue;
       }
