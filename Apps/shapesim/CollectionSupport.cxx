@@ -161,6 +161,66 @@ void ConfigureDescriber(vtkShapeSimCollectionDescriber* describer,
   ConfigureValidator(describer->GetValidator());
 }
 
+void ConfigureDescriber(vtkShapeSimCollectionDescriber* describer,
+  vtkStringArray* files,
+  int resolution,
+  int bins,
+  bool skipBad)
+{
+  describer->SetFileNames(files);
+  describer->SetResolution(resolution);
+  describer->SetNumberOfBins(bins);
+  describer->SetSkipBad(skipBad);
+  describer->SetController(mpi::Controller());
+  ConfigureValidator(describer->GetValidator());
+}
+
+void AddMatcherOptions(CLI::App* sub, MatcherOptions& options)
+{
+  {
+    vtkNew<vtkShapeSimDescriptorMatcher> defaults;
+    options.SymmetryTolerance = defaults->GetSymmetryTolerance();
+    options.SweepStep = defaults->GetSweepStep();
+  }
+  sub->add_flag("--allow-reflection", options.AllowReflection, "Let mirror images match");
+  sub
+    ->add_option("--refine",
+      options.Refine,
+      "Pose refinement after the flip search: rigid (rotation and shift), rotation, or none")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "rigid", "rotation", "none" }));
+  sub
+    ->add_option("--symmetry-tolerance",
+      options.SymmetryTolerance,
+      "Relative difference of principal moments below which their axes are interchangeable")
+    ->capture_default_str()
+    ->check(CLI::Range(0.0, 1.0));
+  sub
+    ->add_option("--sweep-step,--angle-step",
+      options.SweepStep,
+      "Degrees between the rotations tried about the axis of a near-cylindrical pair")
+    ->capture_default_str()
+    ->check(CLI::Range(1.0, 90.0));
+  sub
+    ->add_option("--pose-criterion",
+      options.PoseCriterion,
+      "What ranks candidate poses: dv (symmetric difference, the paper's) or nve")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "dv", "nve" }));
+}
+
+void ConfigureMatcher(vtkShapeSimDescriptorMatcher* matcher, const MatcherOptions& options)
+{
+  matcher->SetAllowReflection(options.AllowReflection);
+  matcher->SetRefinePose(options.Refine != "none");
+  matcher->SetRefineTranslation(options.Refine == "rigid");
+  matcher->SetSymmetryTolerance(options.SymmetryTolerance);
+  matcher->SetSweepStep(options.SweepStep);
+  matcher->SetPoseCriterion(options.PoseCriterion == "nve"
+                              ? vtkShapeSimDescriptorMatcher::VolumeError
+                              : vtkShapeSimDescriptorMatcher::OutsideFractions);
+}
+
 std::vector<size_t> FilesWithStatus(vtkTable* status, int which)
 {
   std::vector<size_t> files;

@@ -13,8 +13,10 @@
 #include "vtkAlgorithm.h"
 #include "vtkNew.h"
 #include "vtkShapeSimCollectionDescriber.h"
+#include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkSmartPointer.h"
+#include "vtkStringArray.h"
 #include "vtkTable.h"
 #include "vtkWeakPointer.h"
 
@@ -73,6 +75,27 @@ void ConfigureDescriber(vtkShapeSimCollectionDescriber* describer,
   int resolution,
   int bins,
   bool skipBad);
+
+// The same for files as a vtkStringArray.
+void ConfigureDescriber(vtkShapeSimCollectionDescriber* describer,
+  vtkStringArray* files,
+  int resolution,
+  int bins,
+  bool skipBad);
+
+// The pose search options of `matrix`: what the descriptor matcher is told,
+// the numbers' defaults a default-constructed vtkShapeSimDescriptorMatcher's
+// (so that matrix and search agree).
+struct MatcherOptions
+{
+  bool AllowReflection = false;
+  std::string Refine = "rigid";
+  std::string PoseCriterion = "dv";
+  double SymmetryTolerance = 0.0;
+  double SweepStep = 0.0;
+};
+void AddMatcherOptions(CLI::App* sub, MatcherOptions& options);
+void ConfigureMatcher(vtkShapeSimDescriptorMatcher* matcher, const MatcherOptions& options);
 
 // Runs a describer with a "validating" and a `describing` progress bar;
 // once every process's files are validated, "skipped: <file>: <defect>" for

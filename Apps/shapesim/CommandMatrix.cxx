@@ -2,24 +2,26 @@
 // query, column = candidate), each shape described once on the collection
 // lattice; with --labels the leave-one-out retrieval quality, with --group
 // the threshold groups of the paper's Fig. 8, and a heat map beside the CSV.
-// Every input is read and validated before any is described
-// (vtkShapeSimCollectionDescriber); --skip-bad leaves the bad ones out.
+// The work is Modules/Collections' (vtkShapeSimCollectionDescriber: every
+// input read and validated before any is described, --skip-bad leaving the
+// bad ones out; vtkShapeSimScoreMatrix: rows over the ranks;
+// vtkShapeSimCollectionLabels, vtkShapeSimRetrievalMetrics,
+// vtkShapeSimShapeGrouping) and vtkShapeSimMatrixHeatMap's.
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
+#include "vtkIdList.h"
 #include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimCollectionLabels.h"
-#include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimMatrixHeatMap.h"
 #include "vtkShapeSimRetrievalMetrics.h"
 #include "vtkShapeSimScoreMatrix.h"
 #include "vtkShapeSimShapeGrouping.h"
 #include "vtkShapeSimShardedIndex.h"
-#include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <filesystem>
@@ -33,257 +35,145 @@ namespace
 struct MatrixOptions
 {
   CommonOptions Common;
+  MatcherOptions Matcher;
   std::vector<std::string> Inputs;
-  std::string Output;
-  std::string Labels;
-  std::string LabelBy = "class";
-  std::string UnseenBy;
-  std::string Picture;
-  std::string Index;
-  bool AllowReflection = false;
-  std::string Refine = "rigid";
-  std::string PoseCriterion = "dv";
-  // The matcher's defaults (set from a default-constructed one), so that
-  // matrix and search agree.
-  double SymmetryTolerance = 0.0;
-  double SweepStep = 0.0;
+  std::string Output, Labels, LabelBy = "class", UnseenBy, Picture, Index;
   double Group = -1.0;
   int Resolution = DefaultCollectionResolution;
   int Bins = 200;
   bool SkipBad = false;
 };
 
-// Labels of `files` from a `file,...` CSV (vtkShapeSimCollectionLabels). A
-// file without a label is an InputError, or, with `missing`, listed there
-// (label "").
-std::vector<std::string> ReadLabels(const std::string& csv,
-  const std::string& labelBy,
-  const std::vector<std::string>& files,
-  std::vector<size_t>* missing = nullptr)
+// The `by` labels of `files` (vtkShapeSimCollectionLabels). A file without one
+// is an InputError, or, given `unlabelled`, appended there.
+void ReadLabels(const std::string& csv,
+  const std::string& by,
+  vtkStringArray* files,
+  vtkStringArray* labels,
+  vtkIdList* unlabelled)
 {
   vtkNew<vtkShapeSimCollectionLabels> table;
-  table->SetLabelBy(labelBy.c_str());
+  table->SetLabelBy(by.c_str());
   if (!table->ReadFile(csv.c_str()))
-  {
     throw InputError(std::string(), table->GetErrorMessage());
-  }
-  std::vector<std::string> labels;
-  for (const std::string& file : files)
-  {
-    const char* label = table->GetLabel(file.c_str());
-    if (!label && !missing)
-    {
-      throw InputError(file, "has no label in " + csv);
-    }
-    if (!label)
-    {
-      missing->push_back(labels.size());
-    }
-    labels.emplace_back(label ? label : "");
-  }
-  return labels;
-}
-
-vtkSmartPointer<vtkStringArray> Strings(const std::vector<std::string>& values)
-{
-  vtkNew<vtkStringArray> strings;
-  for (const std::string& value : values)
-    strings->InsertNextValue(value);
-  return strings.Get();
-}
-
-std::string CsvField(const std::string& text)
-{
-  if (text.find_first_of(",\"\n") == std::string::npos)
-    return text;
-  std::string quoted = "\"";
-  for (char c : text)
-  {
-    quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  }
-  return quoted + "\"";
+  vtkNew<vtkIdList> missing;
+  if (table->GetLabels(files, labels, missing) > 0 && !unlabelled)
+    throw InputError(files->GetValue(missing->GetId(0)), "has no label in " + csv);
+  for (vtkIdType m = 0; unlabelled && m < missing->GetNumberOfIds(); ++m)
+    unlabelled->InsertNextId(missing->GetId(m));
 }
 
 int RunMatrix(const MatrixOptions& options)
 {
   const auto start = Clock::now();
   if (options.Bins < 1 || options.Bins > 254)
-  {
     throw UsageError("--bins must be between 1 and 254");
-  }
   if (options.Inputs.empty() == options.Index.empty())
-  {
     throw UsageError("give either INPUTS or --index");
-  }
   if (!options.Output.empty() && std::filesystem::is_directory(options.Output))
-  {
     throw UsageError(options.Output + " is a folder; -o names the CSV file");
-  }
-  std::vector<std::string> files;
+  vtkNew<vtkStringArray> files, labels, sources;
   vtkNew<vtkMultiBlockDataSet> descriptors; // one block per file
   int resolution = options.Resolution;
-  std::vector<std::string> labels, sources;
-  // With --skip-bad a file may lack a label if it is skipped.
-  std::vector<size_t> unlabelled;
-  // The same on every rank; in a collective all the same, so that a rank
-  // failing alone cannot leave the others waiting.
+  vtkNew<vtkIdList> unlabelled; // with --skip-bad only skipped files may lack a label
+  // The same on every rank, in a collective: no rank fails alone.
   mpi::Collectively(
     [&]
     {
       // A read-only or missing target fails now, not after the work.
-      if (mpi::IsRoot())
-      {
-        if (!options.Output.empty())
-        {
-          CheckOutputPath(options.Output);
-        }
-        if (!options.Picture.empty() && options.Picture != "none")
-        {
-          CheckOutputPath(options.Picture);
-        }
-      }
+      if (mpi::IsRoot() && !options.Output.empty())
+        CheckOutputPath(options.Output);
+      if (mpi::IsRoot() && !options.Picture.empty() && options.Picture != "none")
+        CheckOutputPath(options.Picture);
       if (!options.Index.empty())
       {
-        // The index's descriptors (every shard of a sharded one): nothing is
-        // described again.
+        // The index's descriptors (of every shard): nothing is described again.
         vtkNew<vtkShapeSimShardedIndex> index;
         index->AddFileName(options.Index.c_str());
         vtkNew<vtkTable> entries;
         if (!index->OpenForReading() || !index->ReadEntries(entries, descriptors))
-        {
           throw InputError(std::string(), index->GetErrorMessage());
-        }
         resolution = index->GetResolution();
-        auto* keys = vtkStringArray::SafeDownCast(entries->GetColumnByName("key"));
-        for (vtkIdType e = 0; e < keys->GetNumberOfValues(); ++e)
-        {
-          files.push_back(keys->GetValue(e));
-        }
+        files->DeepCopy(entries->GetColumnByName("key"));
       }
       else
       {
-        files = ExpandInputs(options.Inputs);
+        for (const std::string& file : ExpandInputs(options.Inputs))
+          files->InsertNextValue(file);
       }
-      if (files.size() < 2)
-      {
+      if (files->GetNumberOfValues() < 2)
         throw UsageError("matrix needs at least two shapes");
-      }
+      vtkIdList* missing = options.SkipBad && options.Index.empty() ? unlabelled.Get() : nullptr;
       if (!options.Labels.empty())
-      {
-        const bool skipping = options.SkipBad && options.Index.empty();
-        labels =
-          ReadLabels(options.Labels, options.LabelBy, files, skipping ? &unlabelled : nullptr);
-        if (!options.UnseenBy.empty())
-        {
-          sources =
-            ReadLabels(options.Labels, options.UnseenBy, files, skipping ? &unlabelled : nullptr);
-        }
-      }
+        ReadLabels(options.Labels, options.LabelBy, files, labels, missing);
+      if (!options.Labels.empty() && !options.UnseenBy.empty())
+        ReadLabels(options.Labels, options.UnseenBy, files, sources, missing);
     });
 
-  // Each shape once (vtkShapeSimCollectionDescriber): every file read and
-  // validated before any is described, under mpirun the shapes dealt by
-  // cost and every rank given every descriptor (its rows meet every
-  // column). With --skip-bad the bad ones are left out of rows and columns.
-  nlohmann::json skippedFiles = nlohmann::json::array();
+  // Each shape once; with --skip-bad the bad ones are left out of rows and
+  // columns, the others kept in input order.
+  nlohmann::json skipped = nlohmann::json::array();
   double validateSeconds = 0.0;
   if (options.Index.empty())
   {
-    const size_t n = files.size();
+    const vtkIdType given = files->GetNumberOfValues();
     vtkNew<vtkShapeSimCollectionDescriber> describer;
     ConfigureDescriber(describer, files, options.Resolution, options.Bins, options.SkipBad);
     RunDescriber(options.Common, describer, "describing");
     vtkTable* status = describer->GetStatusTable();
     validateSeconds = status->GetFieldData()->GetArray("ValidateSeconds")->GetTuple1(0);
-    const auto statusOf = [status](size_t i)
-    { return status->GetValueByName(static_cast<vtkIdType>(i), "status").ToInt(); };
-    // A usable file needs its label (only skipped files may lack one).
     mpi::Collectively(
       [&]
       {
-        for (size_t i : unlabelled)
-        {
-          if (statusOf(i) != vtkShapeSimCollectionDescriber::Invalid)
-          {
-            throw InputError(files[i], "has no label in " + options.Labels);
-          }
-        }
+        for (vtkIdType u = 0; u < unlabelled->GetNumberOfIds(); ++u)
+          if (status->GetValueByName(unlabelled->GetId(u), "status").ToInt() !=
+              vtkShapeSimCollectionDescriber::Invalid)
+            throw InputError(
+              files->GetValue(unlabelled->GetId(u)), "has no label in " + options.Labels);
       });
-    // Rows and columns for the usable files only, in input order.
-    std::vector<std::string> keptFiles, keptLabels, keptSources;
-    descriptors->SetNumberOfBlocks(0);
-    for (size_t i = 0; i < n; ++i)
+    for (vtkIdType i = 0; i < given; ++i)
+      if (status->GetValueByName(i, "status").ToInt() != vtkShapeSimCollectionDescriber::Described)
+        skipped.push_back({ { "file", files->GetValue(i) },
+          { "error", status->GetValueByName(i, "error").ToString() } });
+    vtkNew<vtkIdList> kept;
+    describer->GetDescribed(descriptors, kept);
+    for (vtkStringArray* column : { files.Get(), labels.Get(), sources.Get() })
     {
-      if (statusOf(i) != vtkShapeSimCollectionDescriber::Described)
+      vtkNew<vtkStringArray> subset; // (GetTuples does not allocate)
+      if (column->GetNumberOfValues() > 0)
       {
-        skippedFiles.push_back({ { "file", files[i] },
-          { "error", status->GetValueByName(static_cast<vtkIdType>(i), "error").ToString() } });
-        continue;
+        subset->SetNumberOfValues(kept->GetNumberOfIds());
+        column->GetTuples(kept, subset);
       }
-      keptFiles.push_back(files[i]);
-      descriptors->SetBlock(descriptors->GetNumberOfBlocks(),
-        describer->GetOutput()->GetBlock(static_cast<unsigned>(i)));
-      if (!labels.empty())
-      {
-        keptLabels.push_back(labels[i]);
-      }
-      if (!sources.empty())
-      {
-        keptSources.push_back(sources[i]);
-      }
+      column->DeepCopy(subset);
     }
-    files.swap(keptFiles);
-    labels.swap(keptLabels);
-    sources.swap(keptSources);
     mpi::Collectively(
       [&]
       {
-        if (files.size() < 2)
-        {
-          throw UsageError("matrix needs at least two shapes; " +
-                           std::to_string(skippedFiles.size()) + " of " + std::to_string(n) +
-                           " files were skipped");
-        }
+        if (files->GetNumberOfValues() < 2)
+          throw UsageError("matrix needs at least two shapes; " + std::to_string(skipped.size()) +
+                           " of " + std::to_string(given) + " files were skipped");
       });
   }
   const double describeSeconds = SecondsSince(start);
 
   // Rows r, r + P, ... on rank r; every rank gets the matrix.
   const auto scoring = Clock::now();
-  const size_t n = files.size();
+  const auto n = static_cast<size_t>(files->GetNumberOfValues());
   vtkNew<vtkShapeSimScoreMatrix> matrix;
-  vtkShapeSimDescriptorMatcher* matcher = matrix->GetMatcher();
-  matcher->SetAllowReflection(options.AllowReflection);
-  matcher->SetRefinePose(options.Refine != "none");
-  matcher->SetRefineTranslation(options.Refine == "rigid");
-  matcher->SetSymmetryTolerance(options.SymmetryTolerance);
-  matcher->SetSweepStep(options.SweepStep);
-  matcher->SetPoseCriterion(options.PoseCriterion == "nve"
-                              ? vtkShapeSimDescriptorMatcher::VolumeError
-                              : vtkShapeSimDescriptorMatcher::OutsideFractions);
+  ConfigureMatcher(matrix->GetMatcher(), options.Matcher);
   matrix->SetController(mpi::Controller());
-  vtkNew<vtkStringArray> names;
-  for (size_t i = 0; i < n; ++i)
-  {
-    matrix->AddInputData(descriptors->GetBlock(static_cast<unsigned int>(i)));
-    names->InsertNextValue(files[i]);
-  }
-  matrix->SetNames(names);
+  for (unsigned int i = 0; i < n; ++i)
+    matrix->AddInputData(descriptors->GetBlock(i));
+  matrix->SetNames(files);
   ProgressBar progress(
     options.Common, "scoring", static_cast<size_t>(matrix->GetNumberOfLocalRows()));
   progress.Follow(matrix);
   mpi::Collectively([&] { RunAlgorithm(matrix); });
   progress.Done();
   vtkTable* table = matrix->GetOutput();
-  std::vector<double> scores(n * n);
-  for (size_t j = 0; j < n; ++j)
-  {
-    vtkDataArray* column = vtkDataArray::SafeDownCast(table->GetColumn(static_cast<vtkIdType>(j)));
-    for (size_t i = 0; i < n; ++i)
-    {
-      scores[i * n + j] = column->GetTuple1(static_cast<vtkIdType>(i));
-    }
-  }
+  const auto score = [table](size_t i, size_t j)
+  { return table->GetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(j)).ToDouble(); };
   const double scoreSeconds = SecondsSince(scoring);
 
   // Rank 0 reports and writes; the others wait for it, so all exit alike.
@@ -291,34 +181,17 @@ int RunMatrix(const MatrixOptions& options)
     [&]
     {
       if (!mpi::IsRoot())
-      {
         return;
-      }
       nlohmann::json report;
       report["shapes"] = n;
       report["resolution"] = resolution;
       report["bins"] = options.Bins;
-      report["allow_reflection"] = options.AllowReflection;
-
-      // The CSV and the picture appear together or not at all: both are
-      // staged (written and checked) and committed after the report is made.
+      report["allow_reflection"] = options.Matcher.AllowReflection;
+      // The CSV and the picture appear together or not at all.
       OutputFiles output;
       if (!options.Output.empty())
       {
-        std::ostringstream out;
-        out << std::setprecision(10);
-        out << "query";
-        for (const std::string& file : files)
-          out << "," << CsvField(file);
-        out << "\n";
-        for (size_t i = 0; i < n; ++i)
-        {
-          out << CsvField(files[i]);
-          for (size_t j = 0; j < n; ++j)
-            out << "," << scores[i * n + j];
-          out << "\n";
-        }
-        output.Stage(options.Output, out.str());
+        output.Stage(options.Output, CsvText(table, 10, "query", files));
         report["matrix"] = options.Output;
       }
       else
@@ -326,12 +199,16 @@ int RunMatrix(const MatrixOptions& options)
         report["nve"] = nlohmann::json::array();
         for (size_t i = 0; i < n; ++i)
         {
-          report["nve"].push_back(
-            std::vector<double>(scores.begin() + i * n, scores.begin() + (i + 1) * n));
+          report["nve"].push_back(nlohmann::json::array());
+          for (size_t j = 0; j < n; ++j)
+            report["nve"].back().push_back(score(i, j));
         }
       }
-      report["files"] = files;
-      report["skipped"] = skippedFiles;
+      const auto file = [&](vtkIdType i) { return std::string(files->GetValue(i)); };
+      report["files"] = nlohmann::json::array();
+      for (vtkIdType i = 0; i < files->GetNumberOfValues(); ++i)
+        report["files"].push_back(file(i));
+      report["skipped"] = skipped;
 
       vtkNew<vtkIntArray> groups;
       if (options.Group >= 0.0)
@@ -343,11 +220,10 @@ int RunMatrix(const MatrixOptions& options)
         nlohmann::json list = nlohmann::json::array();
         for (int g = 0; g < grouping->GetNumberOfGroups(); ++g)
         {
-          nlohmann::json members = nlohmann::json::array();
-          for (size_t i = 0; i < n; ++i)
-            if (grouping->GetGroup(static_cast<vtkIdType>(i)) == g)
-              members.push_back(files[i]);
-          list.push_back(members);
+          list.push_back(nlohmann::json::array());
+          for (vtkIdType i = 0; i < static_cast<vtkIdType>(n); ++i)
+            if (grouping->GetGroup(i) == g)
+              list.back().push_back(file(i));
         }
         report["groups"] = { { "threshold", options.Group },
           { "count", grouping->GetNumberOfGroups() },
@@ -355,31 +231,28 @@ int RunMatrix(const MatrixOptions& options)
       }
 
       std::ostringstream summary;
-      if (!labels.empty())
+      if (labels->GetNumberOfValues() > 0)
       {
         vtkNew<vtkShapeSimRetrievalMetrics> metrics;
-        metrics->Compute(
-          table, Strings(labels), sources.empty() ? nullptr : Strings(sources).Get());
-        vtkNew<vtkTable> cells;
+        metrics->Compute(table, labels, sources->GetNumberOfValues() ? sources.Get() : nullptr);
+        vtkNew<vtkTable> cells, queries;
         metrics->GetConfusionTable(cells);
+        metrics->GetQueryTable(queries);
         nlohmann::json confusion;
         for (vtkIdType c = 0; c < cells->GetNumberOfRows(); ++c)
           confusion[cells->GetValueByName(c, "label").ToString()]
                    [cells->GetValueByName(c, "nearest_label").ToString()] =
                      cells->GetValueByName(c, "count").ToInt();
         nlohmann::json misses = nlohmann::json::array();
-        for (size_t i = 0; i < n; ++i)
+        for (vtkIdType i = 0; i < queries->GetNumberOfRows(); ++i)
         {
-          const int nearest = metrics->GetNearest(static_cast<vtkIdType>(i));
-          if (metrics->GetAveragePrecision(static_cast<vtkIdType>(i)) >= 0.0 &&
-              labels[nearest] != labels[i])
-          {
-            misses.push_back({ { "query", files[i] },
-              { "label", labels[i] },
-              { "nearest", files[nearest] },
-              { "nearest_label", labels[nearest] },
-              { "nve", scores[i * n + nearest] } });
-          }
+          const vtkIdType nearest = queries->GetValueByName(i, "nearest").ToInt();
+          if (queries->GetValueByName(i, "miss").ToInt())
+            misses.push_back({ { "query", file(i) },
+              { "label", labels->GetValue(i) },
+              { "nearest", file(nearest) },
+              { "nearest_label", labels->GetValue(nearest) },
+              { "nve", queries->GetValueByName(i, "nearest_score").ToDouble() } });
         }
         report["retrieval"] = { { "label_by", options.LabelBy },
           { "unseen_by", options.UnseenBy },
@@ -397,49 +270,30 @@ int RunMatrix(const MatrixOptions& options)
                 << metrics->GetMeanAveragePrecision() << ", first tier " << metrics->GetFirstTier()
                 << "\n";
         for (const auto& miss : misses)
-        {
           summary << "  miss: " << miss["query"].get<std::string>() << " ("
                   << miss["label"].get<std::string>() << ") -> "
                   << miss["nearest"].get<std::string>() << " ("
                   << miss["nearest_label"].get<std::string>() << ")\n";
-        }
       }
 
       // The heat map, beside the CSV unless --png says where.
       std::string picture = options.Picture;
       if (picture.empty() && !options.Output.empty())
-      {
-        picture = (std::filesystem::path(options.Output).replace_extension(".png")).string();
-      }
+        picture = std::filesystem::path(options.Output).replace_extension(".png").string();
       if (!picture.empty() && picture != "none")
       {
         vtkNew<vtkStringArray> shortNames;
-        for (const std::string& file : files)
-          shortNames->InsertNextValue(
-            std::filesystem::path(file).parent_path().filename().string() + "/" +
-            std::filesystem::path(file).stem().string());
+        vtkShapeSimMatrixHeatMap::FolderAndStemNames(files, shortNames);
         vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
         heatMap->SetInputData(table);
         heatMap->SetNames(shortNames);
-        if (groups->GetNumberOfValues() > 0)
-        {
-          heatMap->SetGroups(groups);
-        }
-        if (!labels.empty())
-        {
-          heatMap->SetClassLabels(Strings(labels));
-        }
+        heatMap->SetGroups(groups->GetNumberOfValues() > 0 ? groups.Get() : nullptr);
+        heatMap->SetClassLabels(labels->GetNumberOfValues() > 0 ? labels.Get() : nullptr);
         heatMap->SetTitle(("NVE, " + std::to_string(n) + " shapes, resolution " +
                            std::to_string(options.Resolution) +
-                           (options.AllowReflection ? ", reflections allowed" : ""))
+                           (options.Matcher.AllowReflection ? ", reflections allowed" : ""))
                             .c_str());
-        vtkNew<vtkShapeSimErrorObserver> errors;
-        errors->ObserveErrorsOf(heatMap);
-        heatMap->Update();
-        if (heatMap->GetErrorCode() != 0 || errors->HasErrors())
-        {
-          throw InternalError("heat map: " + errors->GetFirstError());
-        }
+        UpdateOrThrow(heatMap, std::string(), "heat map: ");
         output.Stage(picture, PngBytes(heatMap->GetOutput(), picture));
         report["picture"] = picture;
       }
@@ -452,17 +306,9 @@ int RunMatrix(const MatrixOptions& options)
         { "total_seconds", SecondsSince(start) },
         { "ranks", mpi::Size() },
         { "threads_per_rank", vtkSMPTools::GetEstimatedNumberOfThreads() } };
-      std::string text;
-      if (options.Common.Json)
-      {
-        text = JsonText(report) + "\n";
-      }
-      else
-      {
-        text = summary.str();
-        if (!options.Output.empty())
-          text += "matrix: " + options.Output + "\n";
-      }
+      std::string text = options.Common.Json ? JsonText(report) + "\n" : summary.str();
+      if (!options.Common.Json && !options.Output.empty())
+        text += "matrix: " + options.Output + "\n";
       output.Commit();
       std::cout << text << std::flush;
     });
@@ -473,11 +319,6 @@ int RunMatrix(const MatrixOptions& options)
 Command RegisterMatrixCommand(CLI::App& app)
 {
   auto options = std::make_shared<MatrixOptions>();
-  {
-    vtkNew<vtkShapeSimDescriptorMatcher> defaults;
-    options->SymmetryTolerance = defaults->GetSymmetryTolerance();
-    options->SweepStep = defaults->GetSweepStep();
-  }
   CLI::App* sub = app.add_subcommand("matrix",
     "All-pairs normalised volume error of a collection (row = query, column = candidate)");
   sub->add_option("inputs", options->Inputs, "Mesh files, or folders searched for meshes");
@@ -507,31 +348,7 @@ Command RegisterMatrixCommand(CLI::App& app)
   sub->add_option("--png",
     options->Picture,
     "Heat map picture (default: the CSV's name with .png; 'none' for no picture)");
-  sub->add_flag("--allow-reflection", options->AllowReflection, "Let mirror images match");
-  sub
-    ->add_option("--refine",
-      options->Refine,
-      "Pose refinement after the flip search: rigid (rotation and shift), rotation, or none")
-    ->capture_default_str()
-    ->check(CLI::IsMember({ "rigid", "rotation", "none" }));
-  sub
-    ->add_option("--symmetry-tolerance",
-      options->SymmetryTolerance,
-      "Relative difference of principal moments below which their axes are interchangeable")
-    ->capture_default_str()
-    ->check(CLI::Range(0.0, 1.0));
-  sub
-    ->add_option("--sweep-step,--angle-step",
-      options->SweepStep,
-      "Degrees between the rotations tried about the axis of a near-cylindrical pair")
-    ->capture_default_str()
-    ->check(CLI::Range(1.0, 90.0));
-  sub
-    ->add_option("--pose-criterion",
-      options->PoseCriterion,
-      "What ranks candidate poses: dv (symmetric difference, the paper's) or nve")
-    ->capture_default_str()
-    ->check(CLI::IsMember({ "dv", "nve" }));
+  AddMatcherOptions(sub, options->Matcher);
   sub
     ->add_option(
       "--resolution", options->Resolution, "Lattice voxels per cbrt(volume) of each shape")

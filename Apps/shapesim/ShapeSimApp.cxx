@@ -2,6 +2,7 @@
 #include "vtkShapeSimOutputWindow.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkDataArray.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkOBJWriter.h"
@@ -12,6 +13,8 @@
 #include "vtkSTLWriter.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkXMLPolyDataWriter.h"
 #include "vtkXMLWriter.h"
@@ -21,6 +24,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <iomanip>
 #include <iostream>
 #include <random>
 #include <sstream>
@@ -668,6 +672,65 @@ std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
 void WriteSurface(const std::string& path, vtkPolyData* surface)
 {
   WriteFileAtomically(path, SurfaceBytes(path, surface));
+}
+
+namespace
+{
+std::string CsvField(const std::string& text)
+{
+  if (text.find_first_of(",\"\n") == std::string::npos)
+  {
+    return text;
+  }
+  std::string quoted = "\"";
+  for (char c : text)
+  {
+    quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  }
+  return quoted + "\"";
+}
+}
+
+std::string CsvText(vtkTable* table,
+  int precision,
+  const std::string& rowHeader,
+  vtkStringArray* rowNames)
+{
+  std::ostringstream out;
+  out << std::setprecision(precision);
+  const vtkIdType columns = table->GetNumberOfColumns();
+  std::string separator = rowNames ? "," : "";
+  if (rowNames)
+  {
+    out << CsvField(rowHeader);
+  }
+  for (vtkIdType j = 0; j < columns; ++j)
+  {
+    const char* name = table->GetColumnName(j);
+    out << (j > 0 ? "," : separator) << CsvField(name ? name : "");
+  }
+  out << "\n";
+  for (vtkIdType i = 0; i < table->GetNumberOfRows(); ++i)
+  {
+    if (rowNames)
+    {
+      out << CsvField(rowNames->GetValue(i));
+    }
+    for (vtkIdType j = 0; j < columns; ++j)
+    {
+      out << (j > 0 ? "," : separator);
+      if (auto* numbers = vtkDataArray::SafeDownCast(table->GetColumn(j)))
+      {
+        out << numbers->GetTuple1(i);
+      }
+      else
+      {
+        out << CsvField(table->GetValue(i, j).ToString());
+      }
+    }
+    out << "\n";
+  }
+  return out.str();
 }
 
 void ThrowIfFailed(vtkAlgorithm* algorithm,

@@ -16,6 +16,8 @@ class vtkAlgorithm;
 class vtkImageData;
 class vtkPolyData;
 class vtkShapeSimErrorObserver;
+class vtkStringArray;
+class vtkTable;
 class vtkXMLWriter;
 
 namespace shapesim
@@ -183,6 +185,15 @@ std::string PngBytes(vtkImageData* image, const std::string& path);
 // prefers), .vtk (legacy), .stl (binary), .ply (binary), .obj. An unknown
 // extension is a UsageError.
 std::string SurfaceBytes(const std::string& path, vtkPolyData* surface);
+
+// A table as CSV text: a header of the column names, then one line per row,
+// numbers with `precision` significant digits; with `rowNames`, a first
+// column headed `rowHeader` holding them. A field holding ',', '"' or a line
+// break is quoted.
+std::string CsvText(vtkTable* table,
+  int precision,
+  const std::string& rowHeader = std::string(),
+  vtkStringArray* rowNames = nullptr);
 
 // Writes a surface atomically (SurfaceBytes + WriteFileAtomically).
 void WriteSurface(const std::string& path, vtkPolyData* surface);

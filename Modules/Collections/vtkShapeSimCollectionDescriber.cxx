@@ -5,6 +5,7 @@
 #include "vtkCommunicator.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkIdList.h"
 #include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
@@ -220,6 +221,38 @@ vtkTable* vtkShapeSimCollectionDescriber::GetStatusTable()
 vtkMultiBlockDataSet* vtkShapeSimCollectionDescriber::GetSurfaces()
 {
   return vtkMultiBlockDataSet::SafeDownCast(this->GetOutputDataObject(2));
+}
+
+void vtkShapeSimCollectionDescriber::GetDescribed(vtkMultiBlockDataSet* descriptors,
+  vtkIdList* positions)
+{
+  if (descriptors)
+  {
+    descriptors->SetNumberOfBlocks(0);
+  }
+  if (positions)
+  {
+    positions->Reset();
+  }
+  vtkTable* table = this->GetStatusTable();
+  vtkDataArray* status =
+    table ? vtkDataArray::SafeDownCast(table->GetColumnByName("status")) : nullptr;
+  for (vtkIdType i = 0; status && i < status->GetNumberOfTuples(); ++i)
+  {
+    if (static_cast<int>(status->GetTuple1(i)) != Described)
+    {
+      continue;
+    }
+    if (descriptors)
+    {
+      descriptors->SetBlock(
+        descriptors->GetNumberOfBlocks(), this->GetOutput()->GetBlock(static_cast<unsigned>(i)));
+    }
+    if (positions)
+    {
+      positions->InsertNextId(i);
+    }
+  }
 }
 
 void vtkShapeSimCollectionDescriber::DealByCost(vtkDoubleArray* costs,

@@ -57,6 +57,7 @@
 #include <memory>
 
 class vtkDoubleArray;
+class vtkIdList;
 class vtkIntArray;
 class vtkMultiProcessController;
 class vtkShapeSimSurfaceValidator;
@@ -121,6 +122,11 @@ public:
   // Port 1 and port 2 (GetOutput() is port 0).
   vtkTable* GetStatusTable();
   vtkMultiBlockDataSet* GetSurfaces();
+  // The described files, in input order: their descriptors as the blocks of
+  // `descriptors` and their input positions in `positions` (each emptied
+  // first; either may be null). What a collection is scored on, the files
+  // SkipBad left out not among them.
+  void GetDescribed(vtkMultiBlockDataSet* descriptors, vtkIdList* positions);
 
   enum Status
   {

@@ -9,6 +9,7 @@
 #include "vtkTable.h"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 vtkStandardNewMacro(vtkShapeSimRetrievalMetrics);
@@ -72,6 +73,8 @@ bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
   { return j != q && (sources.empty() || sources[j] != sources[q]); };
   this->Nearest.assign(n, -1);
   this->AveragePrecision.assign(n, -1.0);
+  this->NearestScore.assign(n, std::numeric_limits<double>::quiet_NaN());
+  this->Missed.assign(n, 0);
   this->Confusion.clear();
   this->NumberOfQueries = 0;
   this->NumberOfSingletons = 0;
@@ -98,6 +101,7 @@ bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
       order.end(),
       [&](size_t a, size_t b) { return scores[q * n + a] < scores[q * n + b]; });
     this->Nearest[q] = static_cast<int>(order.front());
+    this->NearestScore[q] = scores[q * n + order.front()];
     if (relevant == 0)
     {
       ++this->NumberOfSingletons;
@@ -106,6 +110,7 @@ bool vtkShapeSimRetrievalMetrics::Compute(const std::vector<double>& scores,
     ++this->NumberOfQueries;
     ++this->Confusion[labels[q]][labels[order.front()]];
     correct += labels[order.front()] == labels[q] ? 1.0 : 0.0;
+    this->Missed[q] = labels[order.front()] == labels[q] ? 0 : 1;
     int found = 0, inTier = 0;
     double sum = 0.0;
     for (size_t r = 0; r < order.size(); ++r)
@@ -191,11 +196,19 @@ void vtkShapeSimRetrievalMetrics::GetQueryTable(vtkTable* table) const
   nearest->SetName("nearest");
   vtkNew<vtkDoubleArray> precision;
   precision->SetName("average_precision");
+  vtkNew<vtkDoubleArray> score;
+  score->SetName("nearest_score");
+  vtkNew<vtkIntArray> miss;
+  miss->SetName("miss");
   for (size_t q = 0; q < this->Nearest.size(); ++q)
   {
     nearest->InsertNextValue(this->Nearest[q]);
     precision->InsertNextValue(this->AveragePrecision[q]);
+    score->InsertNextValue(this->NearestScore[q]);
+    miss->InsertNextValue(this->Missed[q]);
   }
   table->AddColumn(nearest);
   table->AddColumn(precision);
+  table->AddColumn(score);
+  table->AddColumn(miss);
 }

@@ -50,8 +50,10 @@ public:
   // its average precision (-1 for a query left out, a singleton).
   int GetNearest(vtkIdType q) const;
   double GetAveragePrecision(vtkIdType q) const;
-  // The same as a table (emptied first), one row per shape: "nearest" (int)
-  // and "average_precision" (double).
+  // The same as a table (emptied first), one row per shape: "nearest" (int),
+  // "average_precision" (double), "nearest_score" (the score of the nearest;
+  // NaN when there is none) and "miss" (1 for a query whose nearest has
+  // another label: what `shapesim matrix --labels` lists as misses).
   void GetQueryTable(vtkTable* table) const;
   // How often each label was the nearest of each label, as a table (emptied
   // first), one row per non-zero cell in label order: "label",
@@ -78,6 +80,8 @@ private:
   int NumberOfSingletons = 0;
   std::vector<int> Nearest;
   std::vector<double> AveragePrecision;
+  std::vector<double> NearestScore;
+  std::vector<int> Missed;
   std::map<std::string, std::map<std::string, int>> Confusion;
 };
 

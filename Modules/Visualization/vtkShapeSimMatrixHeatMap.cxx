@@ -37,6 +37,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -44,6 +45,20 @@
 
 vtkStandardNewMacro(vtkShapeSimMatrixHeatMap);
 vtkCxxSetObjectMacro(vtkShapeSimMatrixHeatMap, Names, vtkStringArray);
+
+void vtkShapeSimMatrixHeatMap::FolderAndStemNames(vtkStringArray* paths, vtkStringArray* names)
+{
+  if (!names)
+  {
+    return;
+  }
+  names->Reset();
+  for (vtkIdType i = 0; paths && i < paths->GetNumberOfValues(); ++i)
+  {
+    const std::filesystem::path path(std::string(paths->GetValue(i)));
+    names->InsertNextValue(path.parent_path().filename().string() + "/" + path.stem().string());
+  }
+}
 vtkCxxSetObjectMacro(vtkShapeSimMatrixHeatMap, Groups, vtkIntArray);
 vtkCxxSetObjectMacro(vtkShapeSimMatrixHeatMap, ClassLabels, vtkStringArray);
 

@@ -38,6 +38,10 @@ public:
   // only when n <= MaximumLabelledShapes.
   void SetNames(vtkStringArray* names);
   vtkGetObjectMacro(Names, vtkStringArray);
+  // Names for SetNames from file paths, as `shapesim matrix` draws them: each
+  // path's folder and stem ("bones/femur_l" for "data/bones/femur_l.ply";
+  // `names` emptied first).
+  static void FolderAndStemNames(vtkStringArray* paths, vtkStringArray* names);
   vtkSetClampMacro(MaximumLabelledShapes, int, 0, 1000);
   vtkGetMacro(MaximumLabelledShapes, int);
   vtkSetClampMacro(MaximumLabelLength, int, 8, 200);
