@@ -16,8 +16,6 @@
 #include "vtkShapeSimShapeComparison.h"
 #include "vtkShapeSimSignedDistanceField.h"
 #include "vtkTable.h"
-#include "vtkXMLImageDataWriter.h"
-#include "vtkXMLPolyDataWriter.h"
 
 #include <chrono>
 #include <filesystem>
@@ -53,40 +51,10 @@ double SecondsSince(Clock::time_point start)
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Runs `algorithm`, turning its error into the exception of its class.
-void UpdateOrThrow(vtkAlgorithm* algorithm, const std::string& what)
-{
-  vtkNew<vtkShapeSimErrorObserver> observer;
-  observer->ObserveErrorsOf(algorithm);
-  algorithm->Update();
-  if (!observer->HasErrors() && algorithm->GetErrorCode() == 0)
-  {
-    return;
-  }
-  const std::string message =
-    what + ": " + (observer->HasErrors() ? observer->GetFirstError() : "failed");
-  if (algorithm->GetErrorCode() == vtkShapeSimErrorCode::BadInput)
-  {
-    throw InputError("", message);
-  }
-  throw InternalError(message);
-}
-
-template<typename Writer>
-std::string XmlOf(vtkDataObject* data, const std::string& path)
-{
-  vtkNew<Writer> writer;
-  writer->SetInputData(data);
-  // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
-  // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
-  writer->SetDataModeToBinary();
-  writer->SetCompressorTypeToZLib();
-  return XmlBytes(writer, path);
-}
-
+// A picture algorithm's PNG bytes; its failure named by `what`.
 std::string PngOf(vtkAlgorithm* picture, const std::string& path, const std::string& what)
 {
-  UpdateOrThrow(picture, what);
+  UpdateOrThrow(picture, what, what + ": ");
   return PngBytes(vtkImageData::SafeDownCast(picture->GetOutputDataObject(0)), path);
 }
 
@@ -112,30 +80,6 @@ std::pair<std::string, std::string> DisplayNames(const std::string& a, const std
   return { twoLevels(pa), twoLevels(pb) };
 }
 
-// --out may name a new directory in an existing one, or an earlier compare
-// output (it holds report.json), which is then replaced. Checked before the
-// work starts (so a read-only target fails at once) and again before writing.
-void CheckOutputDirectory(const std::string& directory)
-{
-  namespace fs = std::filesystem;
-  std::error_code error;
-  fs::path target = fs::absolute(directory, error).lexically_normal();
-  if (!target.has_filename())
-  {
-    target = target.parent_path();
-  }
-  if (error || !fs::is_directory(target.parent_path(), error))
-  {
-    throw InputError(directory, "the parent directory of --out does not exist");
-  }
-  if (fs::exists(target, error) &&
-      !(fs::is_directory(target, error) && fs::exists(target / "report.json", error)))
-  {
-    throw InputError(directory,
-      "--out exists and is not an earlier compare output (no report.json); not overwriting it");
-  }
-  CheckOutputFolder(directory);
-}
 }
 
 Command RegisterCompareCommand(CLI::App& app)
@@ -207,7 +151,7 @@ Command RegisterCompareCommand(CLI::App& app)
     const auto started = Clock::now();
     if (!options->OutputDirectory.empty())
     {
-      CheckOutputDirectory(options->OutputDirectory);
+      CheckReplaceableOutputFolder(options->OutputDirectory, "report.json");
     }
     nlohmann::json timings = nlohmann::json::object();
     auto load = [&](const std::string& path, const char* key)
@@ -242,19 +186,11 @@ Command RegisterCompareCommand(CLI::App& app)
       vtkNew<vtkShapeSimErrorObserver> observer;
       observer->ObserveErrorsOf(comparison);
       comparison->Update();
-      if (observer->HasErrors() || comparison->GetErrorCode() != 0)
-      {
-        const std::string message = observer->HasErrors() ? observer->GetFirstError() : "failed";
-        if (comparison->GetErrorCode() == vtkShapeSimErrorCode::BadInput)
-        {
-          throw InputError(a.File + " vs " + b.File, message);
-        }
-        if (comparison->GetErrorCode() == vtkShapeSimErrorCode::NoGraphicsContext)
-        {
-          throw InternalError("no OpenGL context for the z-buffer backend: " + message);
-        }
-        throw InternalError(message);
-      }
+      const bool noContext = comparison->GetErrorCode() == vtkShapeSimErrorCode::NoGraphicsContext;
+      ThrowIfFailed(comparison,
+        observer,
+        a.File + " vs " + b.File,
+        noContext ? "no OpenGL context for the z-buffer backend: " : "");
     }
     for (const auto& [name, seconds] : comparison->GetTimings())
     {
@@ -306,27 +242,23 @@ Command RegisterCompareCommand(CLI::App& app)
     if (!options->OutputDirectory.empty())
     {
       const auto start = Clock::now();
-      CheckOutputDirectory(options->OutputDirectory);
+      CheckReplaceableOutputFolder(options->OutputDirectory, "report.json");
       folder = std::make_unique<OutputFolder>(options->OutputDirectory);
       const std::string shown = options->OutputDirectory;
       auto name = [&](const char* file) { return (std::filesystem::path(shown) / file).string(); };
       folder->Write("A_aligned.vtp",
-        XmlOf<vtkXMLPolyDataWriter>(comparison->GetOutput(0), name("A_aligned.vtp")));
-      folder->Write("B.vtp", XmlOf<vtkXMLPolyDataWriter>(comparison->GetOutput(1), name("B.vtp")));
+        SurfaceBytes(name("A_aligned.vtp"), vtkPolyData::SafeDownCast(comparison->GetOutput(0))));
       folder->Write(
-        "fields.vti", XmlOf<vtkXMLImageDataWriter>(comparison->GetOutput(2), name("fields.vti")));
+        "B.vtp", SurfaceBytes(name("B.vtp"), vtkPolyData::SafeDownCast(comparison->GetOutput(1))));
+      folder->Write("fields.vti",
+        ImageXmlBytes(vtkImageData::SafeDownCast(comparison->GetOutput(2)), name("fields.vti")));
       vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
+      vtkNew<vtkTable> curves; // the histograms' own columns
+      for (const char* column : { "offset", "h_A", "h_B" })
       {
-        std::ostringstream csv;
-        csv << "offset,h_A,h_B\n" << std::setprecision(17);
-        for (vtkIdType j = 0; j < table->GetNumberOfRows(); ++j)
-        {
-          csv << table->GetValueByName(j, "offset").ToDouble() << ","
-              << table->GetValueByName(j, "h_A").ToDouble() << ","
-              << table->GetValueByName(j, "h_B").ToDouble() << "\n";
-        }
-        folder->Write("histograms.csv", csv.str());
+        curves->AddColumn(table->GetColumnByName(column));
       }
+      folder->Write("histograms.csv", CsvText(curves, 17));
       auto [nameA, nameB] = DisplayNames(a.File, b.File);
       vtkNew<vtkShapeSimHistogramChart> chart;
       chart->SetInputData(table);

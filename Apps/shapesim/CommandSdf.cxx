@@ -14,7 +14,6 @@
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimSignedDistanceField.h"
-#include "vtkXMLImageDataWriter.h"
 
 #include <algorithm>
 #include <cctype>
@@ -146,15 +145,7 @@ int RunSdf(const SdfOptions& options)
   // everything else has succeeded: no output unless the command succeeds.
   const auto writeStart = Clock::now();
   OutputFiles output;
-  {
-    vtkNew<vtkXMLImageDataWriter> writer;
-    writer->SetInputData(image);
-    // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
-    // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
-    writer->SetDataModeToBinary();
-    writer->SetCompressorTypeToZLib();
-    output.Stage(options.Output, XmlBytes(writer, options.Output));
-  }
+  output.Stage(options.Output, ImageXmlBytes(image, options.Output));
   const double writeSeconds = Since(writeStart);
 
   const int* dims = image->GetDimensions();

@@ -16,6 +16,7 @@
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 #include "vtkUnsignedCharArray.h"
+#include "vtkXMLImageDataWriter.h"
 #include "vtkXMLPolyDataWriter.h"
 #include "vtkXMLWriter.h"
 
@@ -388,6 +389,27 @@ void CheckOutputFolder(const std::string& directory)
   }
 }
 
+void CheckReplaceableOutputFolder(const std::string& directory, const std::string& marker)
+{
+  std::error_code error;
+  fs::path target = fs::absolute(directory, error).lexically_normal();
+  if (!target.has_filename())
+  {
+    target = target.parent_path();
+  }
+  if (error || !fs::is_directory(target.parent_path(), error))
+  {
+    throw InputError(directory, "the parent directory of --out does not exist");
+  }
+  if (fs::exists(target, error) &&
+      !(fs::is_directory(target, error) && fs::exists(target / marker, error)))
+  {
+    throw InputError(directory,
+      "--out exists and is not an earlier compare output (no " + marker + "); not overwriting it");
+  }
+  CheckOutputFolder(directory);
+}
+
 OutputFiles::~OutputFiles()
 {
   for (const Staged& file : this->Files)
@@ -585,6 +607,17 @@ std::string XmlBytes(vtkXMLWriter* writer, const std::string& path)
                         (errors->HasErrors() ? ": " + errors->GetFirstError() : ""));
   }
   return bytes;
+}
+
+std::string ImageXmlBytes(vtkImageData* image, const std::string& path)
+{
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->SetInputData(image);
+  // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
+  // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
+  writer->SetDataModeToBinary();
+  writer->SetCompressorTypeToZLib();
+  return XmlBytes(writer, path);
 }
 
 std::string PngBytes(vtkImageData* image, const std::string& path)

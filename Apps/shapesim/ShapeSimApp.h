@@ -129,6 +129,11 @@ void CheckOutputPath(const std::string& path);
 // and be writable.
 void CheckOutputFolder(const std::string& directory);
 
+// The same for an --out folder a command may replace: a new folder, or an
+// earlier output of `compare` (it holds `marker`, report.json; the one
+// command with --out, which the messages name).
+void CheckReplaceableOutputFolder(const std::string& directory, const std::string& marker);
+
 // The output files of one command, which appear together or not at all:
 // Stage writes and checks each one into a temporary, Commit renames them all
 // into place (putting back what was there if a rename fails). Whatever was
@@ -181,6 +186,8 @@ void WriteFileAtomically(const std::string& path, const std::string& bytes);
 // errors. A writer failure is an InternalError.
 std::string XmlBytes(vtkXMLWriter* writer, const std::string& path);
 std::string PngBytes(vtkImageData* image, const std::string& path);
+// Image data as a .vti (XML, inline binary, zlib; what ParaView reads).
+std::string ImageXmlBytes(vtkImageData* image, const std::string& path);
 // A surface in the format its extension names: .vtp (XML, what ParaView
 // prefers), .vtk (legacy), .stl (binary), .ply (binary), .obj. An unknown
 // extension is a UsageError.
