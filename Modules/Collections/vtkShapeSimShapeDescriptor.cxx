@@ -63,47 +63,17 @@ int vtkShapeSimShapeDescriptor::FillInputPortInformation(int, vtkInformation* in
 
 //------------------------------------------------------------------------------
 int vtkShapeSimShapeDescriptor::RequestInformation(vtkInformation*,
-  vtkInformationVector** inputVector,
+  vtkInformationVector**,
   vtkInformationVector* outputVector)
 {
-  // The box follows the canonical shape's bounds, known only once the
-  // surface exists: bring the upstream up to date first (as the distance
-  // field does). Defects are reported by RequestData.
-  int producerPort = 0;
-  if (vtkAlgorithm* producer = this->GetInputAlgorithm(0, 0, producerPort))
-  {
-    producer->Update(producerPort);
-  }
+  // The box follows the canonical shape's bounds, which exist only once the
+  // surface is produced and its pose computed: RequestData computes them
+  // (once) and publishes the box. Until then the box is empty, on the
+  // lattice's spacing.
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  int extent[6] = { 0, -1, 0, -1, 0, -1 };
+  const int extent[6] = { 0, -1, 0, -1, 0, -1 };
   const double h = 1.0 / this->Resolution;
-  double origin[3] = { 0, 0, 0 };
-  vtkPolyData* surface = vtkPolyData::GetData(inputVector[0]);
-  if (surface && surface->GetNumberOfPolys() > 0)
-  {
-    double bounds[6];
-    surface->GetBounds(bounds);
-    // The canonical bounds are computed in RequestData; here a box is only a
-    // promise of the output's shape, so use the same computation.
-    vtkNew<vtkShapeSimCanonicalPose> pose;
-    vtkNew<vtkPolyData> copy;
-    copy->ShallowCopy(surface);
-    pose->SetInputData(copy);
-    vtkNew<vtkShapeSimErrorObserver> quiet;
-    quiet->ObserveErrorsOf(pose);
-    pose->Update();
-    if (pose->GetErrorCode() == 0)
-    {
-      pose->GetOutput()->GetBounds(bounds);
-      for (int a = 0; a < 3; ++a)
-      {
-        const int m = HalfCount(std::max(-bounds[2 * a], bounds[2 * a + 1]) + 1.0, h);
-        extent[2 * a + 1] = 2 * m - 1;
-        origin[a] = (-m + 0.5) * h;
-      }
-    }
-  }
-  const double spacing[3] = { h, h, h };
+  const double spacing[3] = { h, h, h }, origin[3] = { 0, 0, 0 };
   outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
   outInfo->Set(vtkDataObject::SPACING(), spacing, 3);
   outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
@@ -158,6 +128,13 @@ int vtkShapeSimShapeDescriptor::RequestData(vtkInformation*,
     this->SetErrorCode(code);
     return 0;
   }
+  // The box, now known, for the consumers of this output (also as the update
+  // extent: one asked for before the box was known would crop it away).
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), output->GetExtent(), 6);
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), output->GetExtent(), 6);
+  outInfo->Set(vtkDataObject::SPACING(), output->GetSpacing(), 3);
+  outInfo->Set(vtkDataObject::ORIGIN(), output->GetOrigin(), 3);
   return 1;
 }
 

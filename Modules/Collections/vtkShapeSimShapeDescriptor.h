@@ -22,6 +22,9 @@
 // "OccupiedVoxels".
 //
 // Distances come from the exact backend of vtkShapeSimSignedDistanceField.
+// The box needs the canonical pose, computed once, in RequestData, which
+// publishes it (whole and update extent); RequestInformation promises an
+// empty box on the lattice's spacing and does not update the upstream.
 #ifndef vtkShapeSimShapeDescriptor_h
 #define vtkShapeSimShapeDescriptor_h
 

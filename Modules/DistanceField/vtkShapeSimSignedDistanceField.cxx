@@ -183,50 +183,55 @@ int vtkShapeSimSignedDistanceField::RequestInformation(vtkInformation*,
       return refuse("the reference grid has more points than this machine's memory allows");
     }
   }
-  else
+  else if (!this->ComputeSurfaceGrid(vtkPolyData::GetData(inputVector[0]), extent, spacing, origin)
+              .empty())
   {
-    // The grid follows the surface's bounds, which exist only once the
-    // surface has been produced: bring the upstream up to date first.
-    int producerPort = 0;
-    vtkAlgorithm* producer = this->GetInputAlgorithm(0, 0, producerPort);
-    if (producer)
-    {
-      producer->Update(producerPort);
-    }
-    vtkPolyData* surface = vtkPolyData::GetData(inputVector[0]);
-    if (!surface || surface->GetNumberOfPoints() == 0 || surface->GetNumberOfPolys() == 0)
-    {
-      return refuse("the surface has no polygons");
-    }
-    double bounds[6];
-    surface->GetBounds(bounds);
-    vtkNew<vtkShapeSimDistanceGrid> grid;
-    grid->SetResolution(this->Resolution);
-    grid->SetMargin(this->Margin >= 0.0
-                      ? this->Margin
-                      : vtkShapeSimDistanceGrid::DefaultMarginForVolume(SignedVolume(surface)));
-    grid->SetSymmetricAboutOrigin(this->SymmetricAboutOrigin);
-    grid->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
-    vtkNew<vtkShapeSimErrorObserver> gridErrors;
-    gridErrors->ObserveErrorsOf(grid);
-    if (!grid->ComputeFromBounds(bounds))
-    {
-      return refuse(gridErrors->GetFirstError());
-    }
-    const int* dims = grid->GetDimensions();
-    for (int a = 0; a < 3; ++a)
-    {
-      extent[2 * a] = 0;
-      extent[2 * a + 1] = dims[a] - 1;
-      spacing[a] = grid->GetSpacing();
-      origin[a] = grid->GetOrigin()[a];
-    }
+    // The grid follows the surface's bounds, known here only when the surface
+    // already is (given data, or an upstream that has run): the upstream is
+    // not updated from here. RequestData computes the grid from the surface
+    // it gets, reports its defects and publishes it.
+    return refuse(std::string());
   }
   outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
   outInfo->Set(vtkDataObject::SPACING(), spacing, 3);
   outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
   vtkDataObject::SetPointDataActiveScalarInfo(outInfo, VTK_FLOAT, 1);
   return 1;
+}
+
+std::string vtkShapeSimSignedDistanceField::ComputeSurfaceGrid(vtkPolyData* surface,
+  int extent[6],
+  double spacing[3],
+  double origin[3]) const
+{
+  if (!surface || surface->GetNumberOfPoints() == 0 || surface->GetNumberOfPolys() == 0)
+  {
+    return "the surface has no polygons";
+  }
+  double bounds[6];
+  surface->GetBounds(bounds);
+  vtkNew<vtkShapeSimDistanceGrid> grid;
+  grid->SetResolution(this->Resolution);
+  grid->SetMargin(this->Margin >= 0.0
+                    ? this->Margin
+                    : vtkShapeSimDistanceGrid::DefaultMarginForVolume(SignedVolume(surface)));
+  grid->SetSymmetricAboutOrigin(this->SymmetricAboutOrigin);
+  grid->SetMaximumNumberOfPoints(this->MaximumNumberOfPoints);
+  vtkNew<vtkShapeSimErrorObserver> gridErrors;
+  gridErrors->ObserveErrorsOf(grid);
+  if (!grid->ComputeFromBounds(bounds))
+  {
+    return gridErrors->GetFirstError();
+  }
+  const int* dims = grid->GetDimensions();
+  for (int a = 0; a < 3; ++a)
+  {
+    extent[2 * a] = 0;
+    extent[2 * a + 1] = dims[a] - 1;
+    spacing[a] = grid->GetSpacing();
+    origin[a] = grid->GetOrigin()[a];
+  }
+  return std::string();
 }
 
 int vtkShapeSimSignedDistanceField::RequestUpdateExtent(vtkInformation*,
@@ -272,9 +277,29 @@ int vtkShapeSimSignedDistanceField::RequestData(vtkInformation*,
 
   int extent[6];
   double spacing[3], origin[3];
-  outInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent);
-  outInfo->Get(vtkDataObject::SPACING(), spacing);
-  outInfo->Get(vtkDataObject::ORIGIN(), origin);
+  if (this->GetNumberOfInputConnections(1) > 0)
+  {
+    outInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent);
+    outInfo->Get(vtkDataObject::SPACING(), spacing);
+    outInfo->Get(vtkDataObject::ORIGIN(), origin);
+  }
+  else
+  {
+    // The surface's own grid, published for the consumers of this output
+    // (also as the update extent: one asked for before the grid was known
+    // would crop the field away).
+    const std::string gridError = this->ComputeSurfaceGrid(input, extent, spacing, origin);
+    if (!gridError.empty())
+    {
+      vtkErrorMacro(<< gridError);
+      this->SetErrorCode(vtkShapeSimErrorCode::BadInput);
+      return 0;
+    }
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), extent, 6);
+    outInfo->Set(vtkDataObject::SPACING(), spacing, 3);
+    outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
+  }
   // Extents start at 0 here so indices and the output's points agree.
   const int dims[3] = {
     extent[1] - extent[0] + 1, extent[3] - extent[2] + 1, extent[5] - extent[4] + 1

@@ -6,7 +6,12 @@
 // Resolution points along the longest side, Margin beyond the bounds,
 // optionally symmetric about the origin) or taken from a reference image on
 // input port 1 (SetReferenceGridData), so two shapes can be sampled on one
-// common grid.
+// common grid. A grid computed from the surface is in the pipeline
+// information (RequestInformation) only when the surface already exists
+// (given data, or an upstream that has run): the upstream is not updated
+// from there. Otherwise RequestData publishes it (whole and update extent),
+// which writers downstream see; an imaging filter downstream needs a
+// reference grid or a surface updated first.
 //
 // Failures set an error code (vtkShapeSimErrorCode: BadInput for defects of
 // the input or an impossible grid, NoGraphicsContext when no OpenGL context
@@ -163,6 +168,11 @@ protected:
 
 private:
   vtkShapeSimSignedDistanceField(const vtkShapeSimSignedDistanceField&) = delete;
+  // The grid of a surface (no reference grid): "" or why there is none.
+  std::string ComputeSurfaceGrid(vtkPolyData* surface,
+    int extent[6],
+    double spacing[3],
+    double origin[3]) const;
   void operator=(const vtkShapeSimSignedDistanceField&) = delete;
 };
 

@@ -1,7 +1,6 @@
 #include "vtkShapeSimShapeComparison.h"
 
 #include "vtkDataArray.h"
-#include "vtkDemandDrivenPipeline.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -108,17 +107,6 @@ int vtkShapeSimShapeComparison::FillOutputPortInformation(int port, vtkInformati
   const char* types[4] = { "vtkPolyData", "vtkPolyData", "vtkImageData", "vtkTable" };
   info->Set(vtkDataObject::DATA_TYPE_NAME(), types[port]);
   return 1;
-}
-
-int vtkShapeSimShapeComparison::ProcessRequest(vtkInformation* request,
-  vtkInformationVector** inputVector,
-  vtkInformationVector* outputVector)
-{
-  if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
-  {
-    return this->RequestData(request, inputVector, outputVector);
-  }
-  return this->Superclass::ProcessRequest(request, inputVector, outputVector);
 }
 
 int vtkShapeSimShapeComparison::RequestData(vtkInformation*,

@@ -5,7 +5,8 @@
 // normalised volume error (vtkShapeSimDistanceHistogram), and deviation maps.
 //
 // Inputs: port 0 the moving surface A, port 1 the fixed surface B (closed,
-// consistently oriented: e.g. from vtkShapeSimSurfaceLoader).
+// consistently oriented: e.g. from vtkShapeSimSurfaceLoader). A
+// vtkPolyDataAlgorithm (its surfaces first) that does its work in RequestData.
 // Outputs, all in B's input frame and units:
 //  0  A aligned onto B, with point array "SignedDistance": each point's
 //     exact signed distance to B's surface (negative inside B; distance and
@@ -25,8 +26,8 @@
 #define vtkShapeSimShapeComparison_h
 
 #include "ShapeSimSimilarityModule.h"
-#include "vtkAlgorithm.h"
 #include "vtkNew.h"
+#include "vtkPolyDataAlgorithm.h"
 
 #include <string>
 #include <utility>
@@ -35,11 +36,11 @@
 class vtkMatrix4x4;
 class vtkTable;
 
-class SHAPESIMSIMILARITY_EXPORT vtkShapeSimShapeComparison : public vtkAlgorithm
+class SHAPESIMSIMILARITY_EXPORT vtkShapeSimShapeComparison : public vtkPolyDataAlgorithm
 {
 public:
   static vtkShapeSimShapeComparison* New();
-  vtkTypeMacro(vtkShapeSimShapeComparison, vtkAlgorithm);
+  vtkTypeMacro(vtkShapeSimShapeComparison, vtkPolyDataAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
   void SetMovingData(vtkDataObject* input) { this->SetInputDataObject(0, input); }
@@ -105,9 +106,9 @@ public:
   // The same as a table (emptied first): columns "step" (strings) and "seconds".
   void GetTimingsTable(vtkTable* table) const;
 
+  // Any of the four outputs (a vtkPolyDataAlgorithm's GetOutput(port) would
+  // give only the surfaces).
   vtkDataObject* GetOutput(int port) { return this->GetOutputDataObject(port); }
-
-  int ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
 protected:
   vtkShapeSimShapeComparison();
@@ -115,7 +116,7 @@ protected:
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
   int FillOutputPortInformation(int port, vtkInformation* info) override;
-  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
 private:
   vtkShapeSimShapeComparison(const vtkShapeSimShapeComparison&) = delete;

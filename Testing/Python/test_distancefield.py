@@ -122,7 +122,32 @@ def test_progress_of_both_backends():
               f"backend {backend}: progress from the backend {seen}")
 
 
-for test in (test_exact_is_the_sphere_distance, test_zbuffer_egl, test_zbuffer_osmesa,
+def test_pipeline_information_does_not_run_the_upstream():
+    # RequestInformation does not update the upstream: the grid (it follows
+    # the surface's bounds) is published by RequestData, where a writer
+    # downstream finds it; a descriptor does the same with its lattice box.
+    from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+    for make in (shapesim.vtkShapeSimSignedDistanceField, shapesim.vtkShapeSimShapeDescriptor):
+        source = shapesim.vtkShapeSimShapeSource()
+        source.SetShapeByName("sphere")
+        source.SetRadius(RADIUS)
+        filter = make()
+        filter.SetInputConnection(source.GetOutputPort())
+        filter.SetResolution(16)
+        filter.UpdateInformation()
+        check(source.GetOutput().GetNumberOfPoints() == 0,
+              f"{make.__name__}: UpdateInformation leaves the source unrun")
+        writer = vtkXMLImageDataWriter()
+        writer.SetInputConnection(filter.GetOutputPort())
+        writer.WriteToOutputStringOn()
+        writer.Write()
+        dims = filter.GetOutput().GetDimensions()
+        extent = " ".join(str(e) for d in dims for e in (0, d - 1))
+        check(min(dims) > 1 and f'WholeExtent="{extent}"' in writer.GetOutputString(),
+              f"{make.__name__}: the writer gets the grid {dims}")
+
+
+for test in (test_pipeline_information_does_not_run_the_upstream, test_exact_is_the_sphere_distance, test_zbuffer_egl, test_zbuffer_osmesa,
              test_zbuffer_renderer_is_registered, test_bad_backend_is_a_clean_error,
              test_progress_of_both_backends):
     checks.run(test)
