@@ -361,17 +361,7 @@ void RunDescriber(const CommonOptions& options,
 
 void RunAlgorithm(vtkAlgorithm* algorithm)
 {
-  vtkNew<vtkShapeSimErrorObserver> errors;
-  errors->ObserveErrorsOf(algorithm);
-  algorithm->Update();
-  if (algorithm->GetErrorCode() == vtkShapeSimErrorCode::BadInput)
-  {
-    throw InputError(std::string(), errors->GetFirstError());
-  }
-  if (algorithm->GetErrorCode() != 0 || errors->HasErrors())
-  {
-    throw InternalError(errors->GetFirstError());
-  }
+  UpdateOrThrow(algorithm, std::string());
 }
 
 nlohmann::json MatrixJson(const double m[16])

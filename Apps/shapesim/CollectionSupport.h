@@ -112,8 +112,8 @@ void RunDescriber(const CommonOptions& options,
 // status.
 std::vector<size_t> FilesWithStatus(vtkTable* status, int which);
 
-// Updates a collection algorithm: its error (vtkErrorMacro + error code)
-// thrown as InputError (BadInput) or InternalError, with its message.
+// Updates a collection algorithm: UpdateOrThrow, the message naming the
+// file at fault.
 void RunAlgorithm(vtkAlgorithm* algorithm);
 
 // A 4x4 row-major matrix as JSON rows.

@@ -53,9 +53,11 @@ void ReadLabels(const std::string& csv,
   vtkIdList* unlabelled)
 {
   vtkNew<vtkShapeSimCollectionLabels> table;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(table);
   table->SetLabelBy(by.c_str());
   if (!table->ReadFile(csv.c_str()))
-    throw InputError(std::string(), table->GetErrorMessage());
+    throw InputError(std::string(), errors->GetFirstError());
   vtkNew<vtkIdList> missing;
   if (table->GetLabels(files, labels, missing) > 0 && !unlabelled)
     throw InputError(files->GetValue(missing->GetId(0)), "has no label in " + csv);

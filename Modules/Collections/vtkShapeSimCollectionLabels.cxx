@@ -49,7 +49,7 @@ vtkShapeSimCollectionLabels::~vtkShapeSimCollectionLabels()
 
 int vtkShapeSimCollectionLabels::Fail(const std::string& message)
 {
-  this->ErrorMessage = message;
+  vtkErrorMacro(<< message);
   return 0;
 }
 
@@ -57,7 +57,6 @@ int vtkShapeSimCollectionLabels::ReadFile(const char* name)
 {
   const std::string csv = name ? name : "";
   this->FileName = csv;
-  this->ErrorMessage.clear();
   this->Internal->LabelOfKey.clear();
   std::ifstream in(csv);
   if (!in)

@@ -6,7 +6,7 @@
 //
 //   vtkNew<vtkShapeSimCollectionLabels> labels;
 //   labels->SetLabelBy("class");
-//   if (!labels->ReadFile("labels.csv")) ... labels->GetErrorMessage()
+//   if (!labels->ReadFile("labels.csv")) ... // the ErrorEvent's message says why
 //   labels->GetLabel("bones/a.stl")          // "femur", or null
 //
 // With vtkShapeSimScoreMatrix's output and vtkShapeSimRetrievalMetrics this
@@ -34,7 +34,7 @@ public:
   vtkSetStringMacro(LabelBy);
   vtkGetStringMacro(LabelBy);
 
-  // Reads the CSV. 1, or 0 with GetErrorMessage() ("<csv>: <defect>").
+  // Reads the CSV. 1, or 0 and a VTK error (ErrorEvent) "<csv>: <defect>".
   int ReadFile(const char* csv);
   const char* GetFileName() const { return this->FileName.c_str(); }
 
@@ -47,8 +47,6 @@ public:
   vtkIdType GetLabels(vtkStringArray* files,
     vtkStringArray* labels,
     vtkIdList* unlabelled = nullptr) const;
-
-  const char* GetErrorMessage() const { return this->ErrorMessage.c_str(); }
 
 protected:
   vtkShapeSimCollectionLabels();
@@ -65,7 +63,6 @@ private:
   struct Internals;
   std::unique_ptr<Internals> Internal;
   std::string FileName;
-  std::string ErrorMessage;
 };
 
 #endif

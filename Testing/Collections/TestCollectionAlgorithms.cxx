@@ -298,8 +298,12 @@ TEST(CollectionAlgorithms, LabelsComeFromTheCsvByCanonicalPath)
   const std::string csv = (folder / "labels.csv").string();
   std::ofstream(csv) << "file,subject,side,class\nsub/a.ply,S1,l,femur\r\nb.ply,S2,r,tibia\n\n";
   vtkNew<vtkShapeSimCollectionLabels> labels;
+  // Failures are VTK errors (ErrorEvent) naming the CSV and the defect.
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(labels);
   labels->SetLabelBy("class,side");
-  ASSERT_EQ(labels->ReadFile(csv.c_str()), 1) << labels->GetErrorMessage();
+  ASSERT_EQ(labels->ReadFile(csv.c_str()), 1) << errors->GetFirstError();
+  EXPECT_FALSE(errors->HasErrors());
   EXPECT_EQ(labels->GetNumberOfLabelledFiles(), 2);
   EXPECT_STREQ(
     labels->GetLabel((folder / "sub" / ".." / "sub" / "a.ply").string().c_str()), "femur/l");
@@ -322,11 +326,11 @@ TEST(CollectionAlgorithms, LabelsComeFromTheCsvByCanonicalPath)
 
   labels->SetLabelBy("colour");
   EXPECT_EQ(labels->ReadFile(csv.c_str()), 0);
-  EXPECT_EQ(
-    std::string(labels->GetErrorMessage()), csv + ": has no column 'colour' (for --label-by)");
+  EXPECT_EQ(errors->GetFirstError(), csv + ": has no column 'colour' (for --label-by)");
+  errors->Clear();
   std::ofstream(csv) << "file,class\na.ply\n";
   labels->SetLabelBy("class");
   EXPECT_EQ(labels->ReadFile(csv.c_str()), 0);
-  EXPECT_EQ(std::string(labels->GetErrorMessage()), csv + ": line 2 has too few columns");
+  EXPECT_EQ(errors->GetFirstError(), csv + ": line 2 has too few columns");
   EXPECT_EQ(labels->GetNumberOfLabelledFiles(), 0);
 }

@@ -7,7 +7,8 @@ import hashlib
 import os
 
 import numpy as np
-from vtkmodules.vtkCommonCore import vtkCommand, vtkStringArray
+from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkStringArray
+from vtkmodules.util.misc import calldata_type
 from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet, vtkTable
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
@@ -164,7 +165,7 @@ def test_matrix_algorithm_is_the_cli_matrix():
     with open(labels_csv, "w") as f:
         f.write("file,class\n" + "".join(f"{os.path.basename(p)},{c}\n" for p, c in shapes))
     labels = shapesim.vtkShapeSimCollectionLabels()
-    check(labels.ReadFile(labels_csv) == 1, labels.GetErrorMessage())
+    check(labels.ReadFile(labels_csv) == 1, "labels read")
     check(labels.GetLabel(paths[0]) == "banana" and labels.GetLabel("elsewhere.stl") is None,
           "labels by file")
     metrics = shapesim.vtkShapeSimRetrievalMetrics()
@@ -179,8 +180,14 @@ def test_matrix_algorithm_is_the_cli_matrix():
           metrics.GetNearestNeighbourAccuracy() == retrieval["nearest_neighbour_accuracy"],
           f"the CLI's retrieval {retrieval}")
     bad = shapesim.vtkShapeSimCollectionLabels()
-    check(bad.ReadFile(os.path.join(out, "missing.csv")) == 0 and
-          "cannot be read" in bad.GetErrorMessage(), "a missing CSV is refused")
+    errors = []
+
+    @calldata_type(VTK_STRING)
+    def on_error(caller, event, message):
+        errors.append(message)
+    bad.AddObserver("ErrorEvent", on_error)
+    check(bad.ReadFile(os.path.join(out, "missing.csv")) == 0 and len(errors) == 1 and
+          "missing.csv: cannot be read" in errors[0], f"a missing CSV is refused {errors}")
 
 
 for test in (test_sharded_index_built_in_python, test_search_algorithm_is_the_cli_search,
