@@ -49,6 +49,7 @@ run() {
 }
 
 JIA=$(ls $B/JIA_MRI/*.ply | head -8)
+TWO="$(ls $B/JIA_MRI/*.ply | head -6) $(ls $B/TLEM2_MRI/*.ply | head -6)" # with misses
 MPI="mpirun --allow-run-as-root --oversubscribe -np 2"
 printf 'file,class\nnot_there.stl,none\n' > $WORK/nolabels.csv
 for group in $GROUPS_WANTED; do
@@ -58,6 +59,8 @@ for group in $GROUPS_WANTED; do
     run matrix-json "" matrix $M/cube.OBJ $M/box.obj $M/cylinder.stl --json --resolution 12 --refine none
     run matrix-labels "" matrix $JIA --labels $B/labels.csv --group 0.35 -o m.csv --resolution 12
     run matrix-labels-json "" matrix $JIA --labels $B/labels.csv --label-by class,side --unseen-by subject --json --resolution 12 --png p.png
+    run matrix-misses-json "" matrix $TWO --labels $B/labels.csv --label-by class,side --json --resolution 8 -o m.csv
+    run matrix-misses-text "" matrix $TWO --labels $B/labels.csv --label-by class,side --unseen-by subject --group 0.5 --resolution 8 -o m.csv
     run matrix-bad "" matrix $M/cube.OBJ $M/plane.ply $M/box.obj --resolution 12
     run matrix-skip-bad "" matrix $M/cube.OBJ $M/plane.ply $M/box.obj $M/empty.obj $M/cylinder.stl --skip-bad --json --resolution 12 -o m.csv
     run matrix-too-few "" matrix $M/cube.OBJ $M/plane.ply --skip-bad --resolution 12
@@ -91,7 +94,7 @@ for group in $GROUPS_WANTED; do
     run align-bad-a "" align $M/empty.obj $M/cube.OBJ
     ;;
   mpi)
-    run mpi-matrix-labels "$MPI" matrix $JIA --labels $B/labels.csv --group 0.35 -o m.csv --json --resolution 12
+    run mpi-matrix-labels "$MPI" matrix $TWO --labels $B/labels.csv --label-by class,side --group 0.35 -o m.csv --json --resolution 8
     run mpi-matrix-skip-bad "$MPI" matrix $M/cube.OBJ $M/plane.ply $M/box.obj $M/cylinder.stl --skip-bad --json --resolution 12 -o m.csv
     run mpi-matrix-bad "$MPI" matrix $M/cube.OBJ $M/box.obj $M/plane.ply --resolution 12
     run mpi-matrix-no-label "$MPI" matrix $JIA $M/box.obj --labels $B/labels.csv --resolution 12
