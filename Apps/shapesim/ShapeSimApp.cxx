@@ -2,6 +2,7 @@
 #include "vtkShapeSimOutputWindow.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkDataArray.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkOBJWriter.h"
@@ -12,7 +13,10 @@
 #include "vtkSTLWriter.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
 #include "vtkUnsignedCharArray.h"
+#include "vtkXMLImageDataWriter.h"
 #include "vtkXMLPolyDataWriter.h"
 #include "vtkXMLWriter.h"
 
@@ -21,6 +25,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <iomanip>
 #include <iostream>
 #include <random>
 #include <sstream>
@@ -384,6 +389,27 @@ void CheckOutputFolder(const std::string& directory)
   }
 }
 
+void CheckReplaceableOutputFolder(const std::string& directory, const std::string& marker)
+{
+  std::error_code error;
+  fs::path target = fs::absolute(directory, error).lexically_normal();
+  if (!target.has_filename())
+  {
+    target = target.parent_path();
+  }
+  if (error || !fs::is_directory(target.parent_path(), error))
+  {
+    throw InputError(directory, "the parent directory of --out does not exist");
+  }
+  if (fs::exists(target, error) &&
+      !(fs::is_directory(target, error) && fs::exists(target / marker, error)))
+  {
+    throw InputError(directory,
+      "--out exists and is not an earlier compare output (no " + marker + "); not overwriting it");
+  }
+  CheckOutputFolder(directory);
+}
+
 OutputFiles::~OutputFiles()
 {
   for (const Staged& file : this->Files)
@@ -583,6 +609,17 @@ std::string XmlBytes(vtkXMLWriter* writer, const std::string& path)
   return bytes;
 }
 
+std::string ImageXmlBytes(vtkImageData* image, const std::string& path)
+{
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->SetInputData(image);
+  // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
+  // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
+  writer->SetDataModeToBinary();
+  writer->SetCompressorTypeToZLib();
+  return XmlBytes(writer, path);
+}
+
 std::string PngBytes(vtkImageData* image, const std::string& path)
 {
   vtkNew<vtkPNGWriter> writer;
@@ -668,6 +705,65 @@ std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
 void WriteSurface(const std::string& path, vtkPolyData* surface)
 {
   WriteFileAtomically(path, SurfaceBytes(path, surface));
+}
+
+namespace
+{
+std::string CsvField(const std::string& text)
+{
+  if (text.find_first_of(",\"\n") == std::string::npos)
+  {
+    return text;
+  }
+  std::string quoted = "\"";
+  for (char c : text)
+  {
+    quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  }
+  return quoted + "\"";
+}
+}
+
+std::string CsvText(vtkTable* table,
+  int precision,
+  const std::string& rowHeader,
+  vtkStringArray* rowNames)
+{
+  std::ostringstream out;
+  out << std::setprecision(precision);
+  const vtkIdType columns = table->GetNumberOfColumns();
+  std::string separator = rowNames ? "," : "";
+  if (rowNames)
+  {
+    out << CsvField(rowHeader);
+  }
+  for (vtkIdType j = 0; j < columns; ++j)
+  {
+    const char* name = table->GetColumnName(j);
+    out << (j > 0 ? "," : separator) << CsvField(name ? name : "");
+  }
+  out << "\n";
+  for (vtkIdType i = 0; i < table->GetNumberOfRows(); ++i)
+  {
+    if (rowNames)
+    {
+      out << CsvField(rowNames->GetValue(i));
+    }
+    for (vtkIdType j = 0; j < columns; ++j)
+    {
+      out << (j > 0 ? "," : separator);
+      if (auto* numbers = vtkDataArray::SafeDownCast(table->GetColumn(j)))
+      {
+        out << numbers->GetTuple1(i);
+      }
+      else
+      {
+        out << CsvField(table->GetValue(i, j).ToString());
+      }
+    }
+    out << "\n";
+  }
+  return out.str();
 }
 
 void ThrowIfFailed(vtkAlgorithm* algorithm,
