@@ -43,6 +43,8 @@ struct SearchOptions
   int K = 10;
   int Resolution = 0;
   bool AllowReflection = false;
+  bool Exhaustive = false;
+  int Shortlist = 0;
   std::string Refine = "rigid";
 };
 
@@ -104,12 +106,15 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   }
   const double querySeconds = SecondsSince(describing);
 
-  // Every entry scored, batch by batch; the per-rank top k merged.
+  // The embedding pre-filter's shortlist (or every entry) scored; the
+  // per-rank top k merged.
   const auto scoring = Clock::now();
   vtkNew<vtkShapeSimIndexSearch> search;
   search->SetIndex(index);
   search->SetController(mpi::Controller());
   search->SetNumberOfResults(options.K);
+  search->SetExhaustive(options.Exhaustive);
+  search->SetShortlistSize(options.Shortlist);
   search->GetMatcher()->SetAllowReflection(options.AllowReflection);
   search->GetMatcher()->SetRefinePose(options.Refine != "none");
   search->GetMatcher()->SetRefineTranslation(options.Refine == "rigid");
@@ -126,6 +131,11 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
       if (!mpi::IsRoot())
       {
         return;
+      }
+      auto* notes = vtkStringArray::SafeDownCast(results->GetFieldData()->GetAbstractArray("Notes"));
+      for (vtkIdType n = 0; notes && n < notes->GetNumberOfValues(); ++n)
+      {
+        Log(options.Common, "note: " + notes->GetValue(n));
       }
       auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
       auto* transforms = vtkDataArray::SafeDownCast(results->GetColumnByName("transform"));
@@ -296,6 +306,14 @@ Command RegisterSearchCommand(CLI::App& app)
   sub->add_option(
     "--resolution", options->Resolution, "Refuse the index unless it was built at this resolution");
   sub->add_flag("--allow-reflection", options->AllowReflection, "Let mirror images match");
+  sub->add_flag("--exhaustive",
+    options->Exhaustive,
+    "Score every entry (default: only the embedding pre-filter's shortlist of each shard)");
+  sub
+    ->add_option("--shortlist",
+      options->Shortlist,
+      "Entries per shard the pre-filter passes to the exact score (default: 200, or 20 k if more)")
+    ->check(CLI::PositiveNumber);
   sub
     ->add_option("--refine",
       options->Refine,

@@ -63,3 +63,8 @@ if (SHAPESIM_ENABLE_FAISS)
   # FAISS stays out of the public headers too.
   vtk_module_link(ShapeSim::Collections PRIVATE faiss OpenMP::OpenMP_CXX)
 endif ()
+if (SHAPESIM_ENABLE_FAISS)
+  vtk_module_definitions(ShapeSim::Collections PRIVATE SHAPESIM_HAVE_FAISS=1)
+else ()
+  vtk_module_definitions(ShapeSim::Collections PRIVATE SHAPESIM_HAVE_FAISS=0)
+endif ()

@@ -2,6 +2,7 @@
 
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
 #include "vtkInformationVector.h"
@@ -9,16 +10,24 @@
 #include "vtkMultiProcessController.h"
 #include "vtkMultiProcessStream.h"
 #include "vtkObjectFactory.h"
+#include "vtkSMPThreadLocal.h"
+#include "vtkSMPTools.h"
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimIndexScanHits.h"
+#include "vtkShapeSimShapeEmbedding.h"
 #include "vtkShapeSimShapeIndex.h"
+#include "vtkShapeSimShapeIndexRows.h"
 #include "vtkShapeSimShardedIndex.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
+#if SHAPESIM_HAVE_FAISS
+#include "vtkShapeSimEmbeddingIndex.h"
+#endif
 
 #include <algorithm>
+#include <set>
 #include <vector>
 
 vtkStandardNewMacro(vtkShapeSimIndexSearch);
@@ -71,6 +80,94 @@ Candidate Read(vtkMultiProcessStream& stream)
   stream >> c.Shard >> c.Entry >> c.Path >> c.Key;
   return c;
 }
+
+#if SHAPESIM_HAVE_FAISS
+// One shard through the pre-filter: its embeddings' best `shortlist` for the
+// query's pose vectors, those rows read and scored exactly into `found`
+// (Entry = the row id, which orders a shard's rows as their positions do).
+// 1 when done, 0 when the shard has no usable embeddings (`note` says why),
+// -1 on a failure (`error`).
+int Prefilter(vtkShapeSimShapeIndex* shard,
+  int s,
+  vtkFloatArray* poses,
+  int shortlist,
+  const vtkShapeSimDescriptorMatcher* matcher,
+  const vtkShapeSimPreparedShape& query,
+  std::vector<Candidate>& found,
+  std::string& note,
+  std::string& error)
+{
+  vtkNew<vtkIdTypeArray> ids;
+  vtkNew<vtkFloatArray> vectors;
+  const int stored = shard->ReadEmbeddings(ids, vectors);
+  if (stored <= 0)
+  {
+    (stored == 0 ? note : error) = shard->GetErrorMessage();
+    return stored;
+  }
+  if (ids->GetNumberOfTuples() == 0)
+  {
+    return 1;
+  }
+  // Exact: an inverted file would be trained again for every query (its
+  // lists are not stored yet), which costs more than the flat search saves.
+  vtkNew<vtkShapeSimEmbeddingIndex> ann;
+  ann->SetFlatLimit(VTK_LONG_LONG_MAX);
+  vtkNew<vtkIdTypeArray> nearest;
+  vtkNew<vtkFloatArray> distances;
+  if (!ann->Initialize(vectors->GetNumberOfComponents()) || !ann->AddVectors(ids, vectors) ||
+      !ann->Search(poses, shortlist, nearest, distances))
+  {
+    error = std::string("embedding index: ") + ann->GetErrorMessage();
+    return -1;
+  }
+  // Read in row order: the file's order.
+  std::vector<long long> wanted(static_cast<size_t>(nearest->GetNumberOfTuples()));
+  for (vtkIdType i = 0; i < nearest->GetNumberOfTuples(); ++i)
+  {
+    wanted[i] = nearest->GetValue(i);
+  }
+  std::sort(wanted.begin(), wanted.end());
+  std::vector<vtkShapeSimPackedEntry> rows;
+  if (!vtkShapeSimShapeIndexRows::ReadPackedById(shard, wanted, rows))
+  {
+    error = shard->GetErrorMessage();
+    return -1;
+  }
+  std::vector<std::string> problems(rows.size());
+  std::vector<vtkShapeSimMatchResult> results(rows.size());
+  vtkSMPThreadLocal<vtkShapeSimPreparedShape> buffers;
+  vtkSMPTools::For(0,
+    static_cast<vtkIdType>(rows.size()),
+    [&](vtkIdType begin, vtkIdType end)
+    {
+      vtkShapeSimPreparedShape& entry = buffers.Local();
+      for (vtkIdType e = begin; e < end; ++e)
+      {
+        if (vtkShapeSimShapeIndexRows::Unpack(shard, rows[e], entry, &problems[e]))
+        {
+          results[e] = vtkShapeSimDescriptorMatching::Compare(matcher, query, entry);
+        }
+      }
+    });
+  for (size_t e = 0; e < rows.size(); ++e)
+  {
+    if (!problems[e].empty())
+    {
+      error = problems[e];
+      return -1;
+    }
+    found.push_back({ results[e], s, static_cast<vtkTypeInt64>(rows[e].Id), std::move(rows[e].Path),
+      std::move(rows[e].Key) });
+  }
+  return 1;
+}
+#endif
+}
+
+bool vtkShapeSimIndexSearch::HasPrefilter()
+{
+  return SHAPESIM_HAVE_FAISS != 0;
 }
 
 vtkShapeSimIndexSearch::vtkShapeSimIndexSearch() = default;
@@ -129,11 +226,66 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   }
   std::vector<Candidate> mine;
   std::vector<vtkShapeSimIndexHit> hits;
-  vtkTypeInt64 scanned = 0;
+  vtkTypeInt64 scanned = 0, scored = 0;
   int failedShard = -1;
   std::string failure;
+  std::vector<std::string> notes;
+  std::set<int> prefiltered; // shards whose candidates' Entry is a row id
+
+  // The query in every pose the exact score may find an entry in.
+  vtkNew<vtkShapeSimShapeEmbedding> embedding;
+  vtkFloatArray* poses = nullptr;
+  const bool prefilter = !this->Exhaustive && HasPrefilter();
+  if (prefilter)
+  {
+    embedding->SetInputData(descriptor);
+    embedding->QueryPosesOn();
+    embedding->SetAllowReflection(this->Matcher->GetAllowReflection());
+    embedding->SetSymmetryTolerance(this->Matcher->GetSymmetryTolerance());
+    embedding->SetSweepStep(this->Matcher->GetSweepStep());
+    embedding->Update();
+    poses = vtkFloatArray::SafeDownCast(embedding->GetOutput()->GetColumnByName("embedding"));
+    if (embedding->GetErrorCode() != 0 || !poses)
+    {
+      return this->Fail("query: the embedding failed");
+    }
+  }
+  else if (!this->Exhaustive && rank == 0)
+  {
+    notes.emplace_back("this build has no embedding pre-filter (SHAPESIM_ENABLE_FAISS off): every "
+                       "entry is scored");
+  }
+  const int shortlist = static_cast<int>(std::min<long long>(VTK_INT_MAX,
+    this->ShortlistSize > 0 ? std::max(this->ShortlistSize, this->NumberOfResults)
+                            : std::max<long long>(200, 20LL * this->NumberOfResults)));
   for (int s = rank; s < shards && failedShard < 0; s += size)
   {
+#if SHAPESIM_HAVE_FAISS
+    if (prefilter)
+    {
+      std::string note, error;
+      const size_t before = mine.size();
+      const int done = Prefilter(index->GetShard(s), s, poses, shortlist, this->Matcher, *query,
+        mine, note, error);
+      if (done < 0)
+      {
+        failedShard = s;
+        failure = std::string(index->GetShardFileName(s)) + ": " + error;
+        break;
+      }
+      if (done > 0)
+      {
+        prefiltered.insert(s);
+        scanned += index->GetShard(s)->GetNumberOfEntries();
+        scored += static_cast<vtkTypeInt64>(mine.size() - before);
+        this->UpdateProgress(
+          localEntries > 0 ? static_cast<double>(scanned) / localEntries : 1.0);
+        continue;
+      }
+      notes.push_back(std::string(index->GetShardFileName(s)) + ": " + note +
+                      ": every entry scored; `shapesim index` on it adds them");
+    }
+#endif
     const double before = static_cast<double>(scanned);
     const auto progress = [&](size_t done)
     { this->UpdateProgress(localEntries > 0 ? (before + done) / localEntries : 1.0); };
@@ -151,14 +303,28 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
         { hits[e].Result, s, static_cast<vtkTypeInt64>(e), hits[e].Path, hits[e].Key });
     }
     scanned += static_cast<vtkTypeInt64>(hits.size());
+    scored += static_cast<vtkTypeInt64>(hits.size());
   }
   const size_t wanted = static_cast<size_t>(this->NumberOfResults);
   std::stable_sort(mine.begin(), mine.end(), Before);
   mine.resize(std::min(mine.size(), wanted));
+  // Row ids to positions (the same order within a shard).
+  for (Candidate& c : mine)
+  {
+    if (prefiltered.count(c.Shard))
+    {
+      c.Entry = index->GetShard(c.Shard)->GetEntryPosition(static_cast<vtkIdType>(c.Entry));
+    }
+  }
 
-  // Every process's failure and top K on every process.
+  // Every process's failure, notes and top K on every process.
   vtkMultiProcessStream local;
-  local << failedShard << failure << scanned << static_cast<int>(mine.size());
+  local << failedShard << failure << scanned << scored << static_cast<int>(notes.size());
+  for (const std::string& note : notes)
+  {
+    local << note;
+  }
+  local << static_cast<int>(mine.size());
   for (const Candidate& c : mine)
   {
     Write(local, c);
@@ -173,20 +339,30 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
     parts.push_back(local);
   }
   std::vector<Candidate> ranked;
-  vtkTypeInt64 total = 0;
+  vtkTypeInt64 total = 0, totalScored = 0;
   failedShard = -1;
+  vtkNew<vtkStringArray> allNotes;
+  allNotes->SetName("Notes");
   for (vtkMultiProcessStream& part : parts)
   {
-    int shard = -1, count = 0;
+    int shard = -1, count = 0, noteCount = 0;
     std::string message;
-    vtkTypeInt64 entries = 0;
-    part >> shard >> message >> entries >> count;
+    vtkTypeInt64 entries = 0, entriesScored = 0;
+    part >> shard >> message >> entries >> entriesScored >> noteCount;
+    for (int n = 0; n < noteCount; ++n)
+    {
+      std::string note;
+      part >> note;
+      allNotes->InsertNextValue(note);
+    }
+    part >> count;
     if (shard >= 0 && (failedShard < 0 || shard < failedShard))
     {
       failedShard = shard;
       failure = message;
     }
     total += entries;
+    totalScored += entriesScored;
     for (int c = 0; c < count; ++c)
     {
       ranked.push_back(Read(part));
@@ -234,6 +410,11 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   entries->SetName("NumberOfEntries");
   entries->InsertNextValue(static_cast<vtkIdType>(total));
   output->GetFieldData()->AddArray(entries);
+  vtkNew<vtkIdTypeArray> scoredArray;
+  scoredArray->SetName("EntriesScored");
+  scoredArray->InsertNextValue(static_cast<vtkIdType>(totalScored));
+  output->GetFieldData()->AddArray(scoredArray);
+  output->GetFieldData()->AddArray(allNotes);
   return 1;
 }
 
@@ -243,4 +424,6 @@ void vtkShapeSimIndexSearch::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Index: " << this->Index << "\n";
   os << indent << "NumberOfResults: " << this->NumberOfResults << "\n";
   os << indent << "BatchSize: " << this->BatchSize << "\n";
+  os << indent << "Exhaustive: " << this->Exhaustive << "\n";
+  os << indent << "ShortlistSize: " << this->ShortlistSize << "\n";
 }

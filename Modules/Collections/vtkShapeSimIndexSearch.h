@@ -10,9 +10,21 @@
 //   and "entry" (where it is stored: shard, position in the shard),
 // and the field data array "NumberOfEntries" (entries scored, all shards).
 //
-// Every entry is scored (vtkShapeSimIndexScan: batches decoded into one
-// buffer per thread); the ranking is by NVE, ties by (shard, entry), the
-// order of one stable sort over the concatenated shards. With a Controller
+// By default each shard is pre-filtered (issue 13): the query's embedding
+// in every pose the matcher allows (vtkShapeSimShapeEmbedding with
+// QueryPoses, the matcher's AllowReflection, SymmetryTolerance, SweepStep)
+// searches the shard's stored embeddings (vtkShapeSimEmbeddingIndex: exact
+// while small, an inverted file of sqrt(N) lists beyond its FlatLimit), the
+// best ShortlistSize entries are read (those rows only) and scored exactly;
+// the top K is the exhaustive one whenever the exhaustive top K is in the
+// shortlist (measured: Documentation/scaling.md). With Exhaustive on, a
+// shard without complete embeddings (an index of an older program) or a
+// build without FAISS, every entry is scored (vtkShapeSimIndexScan: batches
+// decoded into one buffer per thread), and the field data array "Notes"
+// (strings) says which shards were and why. Either way the ranking is by
+// NVE, ties by (shard, entry), the order of one stable sort over the
+// concatenated shards; "EntriesScored" (field data) counts the entries the
+// exact score saw, all processes. With a Controller
 // of P > 1 processes (each given the same query and index names), process r
 // scans shards r, r + P, ... and the per-process top K are merged on every
 // process: the same table one process makes. A shard that cannot be read
@@ -45,6 +57,20 @@ public:
   vtkSetClampMacro(BatchSize, int, 1, 1 << 20);
   vtkGetMacro(BatchSize, int);
 
+  // Score every entry (default off: the embedding pre-filter first).
+  vtkSetMacro(Exhaustive, bool);
+  vtkGetMacro(Exhaustive, bool);
+  vtkBooleanMacro(Exhaustive, bool);
+
+  // Entries per shard the pre-filter passes on to the exact score (at least
+  // NumberOfResults); 0, the default: 200 (which held the exhaustive top 10
+  // for every query measured) or 20 times NumberOfResults if more.
+  vtkSetClampMacro(ShortlistSize, int, 0, VTK_INT_MAX);
+  vtkGetMacro(ShortlistSize, int);
+
+  // Whether this build has the pre-filter (FAISS: SHAPESIM_ENABLE_FAISS).
+  static bool HasPrefilter();
+
   vtkMTimeType GetMTime() override;
 
 protected:
@@ -58,6 +84,8 @@ protected:
   vtkShapeSimShardedIndex* Index = nullptr;
   int NumberOfResults = 10;
   int BatchSize = 64;
+  bool Exhaustive = false;
+  int ShortlistSize = 0;
 
 private:
   vtkShapeSimIndexSearch(const vtkShapeSimIndexSearch&) = delete;

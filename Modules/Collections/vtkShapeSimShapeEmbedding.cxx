@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <vector>
 
 vtkStandardNewMacro(vtkShapeSimShapeEmbedding);
@@ -42,6 +43,15 @@ void vtkShapeSimShapeEmbedding::PrintSelf(ostream& os, vtkIndent indent)
 int vtkShapeSimShapeEmbedding::GetDimension() const
 {
   return this->GridSize[0] * this->GridSize[1] * this->GridSize[2] * this->Channels;
+}
+
+std::string vtkShapeSimShapeEmbedding::GetSpecification() const
+{
+  std::ostringstream text;
+  text << "grid " << this->GridSize[0] << " " << this->GridSize[1] << " " << this->GridSize[2]
+       << " cell " << this->CellSize << " samples " << this->SamplesPerCell << " channels "
+       << this->Channels;
+  return text.str();
 }
 
 int vtkShapeSimShapeEmbedding::FillInputPortInformation(int, vtkInformation* info)

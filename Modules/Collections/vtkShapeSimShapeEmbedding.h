@@ -31,6 +31,8 @@
 #include "ShapeSimCollectionsModule.h"
 #include "vtkTableAlgorithm.h"
 
+#include <string>
+
 class vtkImageData;
 
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShapeEmbedding : public vtkTableAlgorithm
@@ -41,10 +43,12 @@ public:
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
   // Cells per axis (each even, so the grid is symmetric about the origin);
-  // default 10 x 6 x 6 (x carries the longest extent in canonical pose).
+  // default 8 x 4 x 4 (x carries the longest extent in canonical pose): as
+  // good a pre-filter as 10 x 6 x 6 of 0.5 at a third of the floats
+  // (Documentation/scaling.md, "The embedding pre-filter").
   vtkSetVector3Macro(GridSize, int);
   vtkGetVector3Macro(GridSize, int);
-  // Edge of a cell in units of d_max (default 0.5).
+  // Edge of a cell in units of d_max (default 0.75).
   vtkSetClampMacro(CellSize, double, 1e-3, 100.0);
   vtkGetMacro(CellSize, double);
   // Sample points per cell and axis (default 4).
@@ -55,6 +59,10 @@ public:
   vtkGetMacro(Channels, int);
   // Floats per embedding: cells times channels.
   int GetDimension() const;
+  // The parameters that decide the vectors, as one line (e.g. "grid 8 4 4
+  // cell 0.75 samples 4 channels 1"): an index stores it with its
+  // embeddings, and a search uses them only when it is its own.
+  std::string GetSpecification() const;
 
   // Also emit the pose candidates (see above; default off: the identity only).
   vtkSetMacro(QueryPoses, bool);
@@ -76,8 +84,8 @@ protected:
   int FillInputPortInformation(int port, vtkInformation* info) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
-  int GridSize[3] = { 10, 6, 6 };
-  double CellSize = 0.5;
+  int GridSize[3] = { 8, 4, 4 };
+  double CellSize = 0.75;
   int SamplesPerCell = 4;
   int Channels = 1;
   bool QueryPoses = false;

@@ -3,6 +3,8 @@
 
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkIntArray.h"
@@ -14,6 +16,7 @@
 #include "vtkSMPTools.h"
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimShapeEmbedding.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 #include "vtkUnsignedCharArray.h"
@@ -378,6 +381,95 @@ std::string CorruptEntry(const std::string& path, const std::string& reason)
 {
   return "corrupt entry " + path + ": " + reason;
 }
+
+// The embedding every index stores: vtkShapeSimShapeEmbedding's defaults.
+std::string CurrentEmbeddingSpecification()
+{
+  vtkNew<vtkShapeSimShapeEmbedding> embedding;
+  return embedding->GetSpecification();
+}
+
+// The stored embedding of a descriptor (its floats as bytes), or "" with
+// `error`.
+std::string EmbeddingBlob(vtkImageData* descriptor, std::string& error)
+{
+  vtkNew<vtkShapeSimShapeEmbedding> embedding;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(embedding);
+  embedding->SetInputData(descriptor);
+  embedding->Update();
+  auto* vectors =
+    vtkFloatArray::SafeDownCast(embedding->GetOutput()->GetColumnByName("embedding"));
+  if (embedding->GetErrorCode() != 0 || !vectors || vectors->GetNumberOfTuples() < 1)
+  {
+    error = "cannot embed the descriptor: " +
+            (errors->HasErrors() ? errors->GetFirstError() : std::string("no embedding"));
+    return std::string();
+  }
+  return std::string(reinterpret_cast<const char*>(vectors->GetPointer(0)),
+    sizeof(float) * static_cast<size_t>(vectors->GetNumberOfComponents()));
+}
+
+// A validated row's codes decoded and checked into a descriptor image (what
+// vtkShapeSimShapeDescriptor made): "" or the reason it is corrupt.
+std::string DecodeDescriptor(const vtkShapeSimPackedEntry& row,
+  int resolution,
+  int bins,
+  vtkLZ4DataCompressor* compressor,
+  vtkSmartPointer<vtkImageData>& image)
+{
+  vtkNew<vtkUnsignedCharArray> codes;
+  codes->SetName("ExteriorBin");
+  codes->SetNumberOfValues(row.CodesSize);
+  if (compressor->Uncompress(reinterpret_cast<const unsigned char*>(row.Codes.data()),
+        row.Codes.size(),
+        codes->GetPointer(0),
+        static_cast<size_t>(row.CodesSize)) != static_cast<size_t>(row.CodesSize))
+  {
+    return "the codes do not decompress to codes_size bytes";
+  }
+  const std::string wrong =
+    CheckCodes(codes->GetPointer(0), static_cast<size_t>(row.CodesSize), bins, row.Occupied);
+  if (!wrong.empty())
+  {
+    return wrong;
+  }
+  image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(row.Dims);
+  const double h = 1.0 / resolution;
+  image->SetSpacing(h, h, h);
+  image->SetOrigin(
+    (-row.Dims[0] / 2 + 0.5) * h, (-row.Dims[1] / 2 + 0.5) * h, (-row.Dims[2] / 2 + 0.5) * h);
+  image->GetPointData()->AddArray(codes);
+  image->GetPointData()->SetActiveScalars("ExteriorBin");
+  vtkFieldData* fd = image->GetFieldData();
+  auto add = [fd](const char* name, const double* values, int count)
+  {
+    vtkNew<vtkDoubleArray> array;
+    array->SetName(name);
+    for (int i = 0; i < count; ++i)
+    {
+      array->InsertNextValue(values[i]);
+    }
+    fd->AddArray(array);
+  };
+  double canonical[16], moments[3];
+  std::memcpy(canonical, row.Canonical.data(), sizeof(canonical));
+  std::memcpy(moments, row.Moments.data(), sizeof(moments));
+  add("CanonicalMatrix", canonical, 16);
+  add("CanonicalMoments", moments, 3);
+  add("Volume", &row.Volume, 1);
+  const double occupied = static_cast<double>(row.Occupied);
+  add("OccupiedVoxels", &occupied, 1);
+  vtkNew<vtkIntArray> resolutionArray, binsArray;
+  resolutionArray->SetName("Resolution");
+  resolutionArray->InsertNextValue(resolution);
+  binsArray->SetName("NumberOfBins");
+  binsArray->InsertNextValue(bins);
+  fd->AddArray(resolutionArray);
+  fd->AddArray(binsArray);
+  return std::string();
+}
 }
 
 //------------------------------------------------------------------------------
@@ -524,6 +616,7 @@ bool vtkShapeSimShapeIndex::ReadMeta()
     return this->Fail(std::string("not a ShapeSim index (") + sqlite3_errmsg(this->Database) + ")");
   }
   std::string format, version, resolution, bins;
+  this->EmbeddingSpecification.clear();
   int rc;
   while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
   {
@@ -539,6 +632,8 @@ bool vtkShapeSimShapeIndex::ReadMeta()
       resolution = value;
     else if (key == "bins")
       bins = value;
+    else if (key == "embedding")
+      this->EmbeddingSpecification = value;
   }
   if (rc != SQLITE_DONE)
   {
@@ -579,6 +674,10 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   {
     return this->Fail("corrupt index: no readable shapes table");
   }
+  Statement table(
+    this->Database, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='embeddings'");
+  this->EmbeddingTable =
+    table && sqlite3_step(*table) == SQLITE_ROW && sqlite3_column_int(*table, 0) == 1;
   return true;
 }
 
@@ -662,7 +761,9 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
                 " key TEXT NOT NULL UNIQUE, hash TEXT NOT NULL, volume REAL,"
                 " nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB,"
                 " moments BLOB, occupied INTEGER, codes BLOB, codes_size INTEGER);"
-                "INSERT INTO meta VALUES('format','") +
+                "CREATE TABLE embeddings(id INTEGER PRIMARY KEY, vector BLOB NOT NULL);"
+                "INSERT INTO meta VALUES('embedding','") +
+    CurrentEmbeddingSpecification() + "');INSERT INTO meta VALUES('format','" +
     FormatName + "');INSERT INTO meta VALUES('version','" + std::to_string(FormatVersion) +
     "');INSERT INTO meta VALUES('resolution','" + std::to_string(resolution) +
     "');INSERT INTO meta VALUES('bins','" + std::to_string(numberOfBins) + "');COMMIT;";
@@ -674,6 +775,8 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
   }
   this->Resolution = resolution;
   this->NumberOfBins = numberOfBins;
+  this->EmbeddingTable = true;
+  this->EmbeddingSpecification = CurrentEmbeddingSpecification();
   return true;
 }
 
@@ -697,6 +800,14 @@ bool vtkShapeSimShapeIndex::Begin()
   {
     sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
     return false;
+  }
+  // An index of an older program (or embedding) gets its embeddings now, in
+  // this transaction: committed with what the writer adds, or not at all.
+  if (!this->FillEmbeddings())
+  {
+    const std::string message = this->ErrorMessage;
+    sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    return this->Fail(message);
   }
   return true;
 }
@@ -815,7 +926,13 @@ bool vtkShapeSimShapeIndex::MergeTemporary()
   }
   const std::string copy = std::string("INSERT OR REPLACE INTO main.shapes(") + Columns +
                            ") SELECT " + Columns + " FROM incoming.shapes ORDER BY id";
-  if (!this->Execute(copy.c_str()) || !this->Execute("COMMIT"))
+  // The incoming embeddings follow their shapes' keys to the new row ids.
+  const char* const embeddings =
+    "DELETE FROM main.embeddings WHERE id NOT IN (SELECT id FROM main.shapes);"
+    "INSERT OR REPLACE INTO main.embeddings(id, vector) SELECT m.id, e.vector"
+    " FROM incoming.embeddings e JOIN incoming.shapes s ON s.id = e.id"
+    " JOIN main.shapes m ON m.key = s.key;";
+  if (!this->Execute(copy.c_str()) || !this->Execute(embeddings) || !this->Execute("COMMIT"))
   {
     const std::string message = this->ErrorMessage;
     sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -831,6 +948,15 @@ void vtkShapeSimShapeIndex::Rollback()
   if (this->Database && !sqlite3_get_autocommit(this->Database))
   {
     this->Execute("ROLLBACK");
+    // Embeddings filled in the transaction are gone with it.
+    Statement table(
+      this->Database, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='embeddings'");
+    this->EmbeddingTable =
+      table && sqlite3_step(*table) == SQLITE_ROW && sqlite3_column_int(*table, 0) == 1;
+    Statement meta(this->Database, "SELECT value FROM meta WHERE key = 'embedding'");
+    const bool found = meta && sqlite3_step(*meta) == SQLITE_ROW;
+    const unsigned char* text = found ? sqlite3_column_text(*meta, 0) : nullptr;
+    this->EmbeddingSpecification = text ? reinterpret_cast<const char*>(text) : "";
   }
 }
 
@@ -890,6 +1016,29 @@ bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeS
   packed.resize(packedSize);
   int dims[3];
   descriptor->GetDimensions(dims);
+  // The embedding first: nothing is written for a descriptor it refuses.
+  std::string embeddingError;
+  const std::string embedding = EmbeddingBlob(descriptor, embeddingError);
+  if (embedding.empty())
+  {
+    return self->Fail(embeddingError);
+  }
+  if (!self->FillEmbeddings())
+  {
+    return false;
+  }
+  // A replaced row gets a new id: its old embedding goes with it.
+  Statement forget(
+    self->Database, "DELETE FROM embeddings WHERE id IN (SELECT id FROM shapes WHERE key = ?)");
+  if (!forget)
+  {
+    return self->Fail(sqlite3_errmsg(self->Database));
+  }
+  sqlite3_bind_text(*forget, 1, entry.Key.c_str(), -1, SQLITE_TRANSIENT);
+  if (sqlite3_step(*forget) != SQLITE_DONE)
+  {
+    return self->Fail(sqlite3_errmsg(self->Database));
+  }
 
   Statement insert(self->Database,
     "INSERT OR REPLACE INTO shapes(path, key, hash, volume, nx, ny, nz, canonical, moments,"
@@ -918,6 +1067,218 @@ bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeS
   if (sqlite3_step(*insert) != SQLITE_DONE)
   {
     return self->Fail(sqlite3_errmsg(self->Database));
+  }
+  Statement vector(self->Database, "INSERT INTO embeddings(id, vector) VALUES(?, ?)");
+  if (!vector)
+  {
+    return self->Fail(sqlite3_errmsg(self->Database));
+  }
+  sqlite3_bind_int64(*vector, 1, sqlite3_last_insert_rowid(self->Database));
+  sqlite3_bind_blob(*vector, 2, embedding.data(), static_cast<int>(embedding.size()), SQLITE_STATIC);
+  if (sqlite3_step(*vector) != SQLITE_DONE)
+  {
+    return self->Fail(sqlite3_errmsg(self->Database));
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
+bool vtkShapeSimShapeIndex::FillEmbeddings()
+{
+  const std::string specification = CurrentEmbeddingSpecification();
+  if (this->EmbeddingTable && this->EmbeddingSpecification == specification)
+  {
+    return true;
+  }
+  // A savepoint: inside the writer's transaction, or alone without one.
+  if (!this->Execute("SAVEPOINT fill_embeddings;"
+                     "CREATE TABLE IF NOT EXISTS embeddings(id INTEGER PRIMARY KEY,"
+                     " vector BLOB NOT NULL);"
+                     "DELETE FROM embeddings;"))
+  {
+    return false;
+  }
+  auto undo = [this](const std::string& message)
+  {
+    sqlite3_exec(this->Database,
+      "ROLLBACK TO fill_embeddings; RELEASE fill_embeddings",
+      nullptr,
+      nullptr,
+      nullptr);
+    return this->Fail("cannot add the embeddings to the index: " + message);
+  };
+  {
+    const std::string sql = std::string("SELECT ") + Columns + ", id FROM shapes ORDER BY id";
+    Statement query(this->Database, sql.c_str());
+    Statement insert(this->Database, "INSERT INTO embeddings(id, vector) VALUES(?, ?)");
+    Statement meta(this->Database, "INSERT OR REPLACE INTO meta VALUES('embedding', ?)");
+    if (!query || !insert || !meta)
+    {
+      return undo(sqlite3_errmsg(this->Database));
+    }
+    vtkNew<vtkLZ4DataCompressor> compressor;
+    vtkNew<vtkShapeSimErrorObserver> quiet; // a corrupt block is reported below
+    quiet->ObserveErrorsOf(compressor);
+    int rc;
+    while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
+    {
+      vtkShapeSimPackedEntry row;
+      std::string reason;
+      vtkSmartPointer<vtkImageData> image;
+      if (!ReadRow(*query, row, reason) || !(reason = CheckRow(row, this->Resolution)).empty() ||
+          !(reason = DecodeDescriptor(row, this->Resolution, this->NumberOfBins, compressor, image))
+             .empty())
+      {
+        return undo(CorruptEntry(row.Path, reason));
+      }
+      const std::string embedding = EmbeddingBlob(image, reason);
+      if (embedding.empty())
+      {
+        return undo(CorruptEntry(row.Path, reason));
+      }
+      sqlite3_reset(*insert);
+      sqlite3_bind_int64(*insert, 1, sqlite3_column_int64(*query, 12));
+      sqlite3_bind_blob(
+        *insert, 2, embedding.data(), static_cast<int>(embedding.size()), SQLITE_TRANSIENT);
+      if (sqlite3_step(*insert) != SQLITE_DONE)
+      {
+        return undo(sqlite3_errmsg(this->Database));
+      }
+    }
+    if (rc != SQLITE_DONE)
+    {
+      return undo(sqlite3_errmsg(this->Database));
+    }
+    sqlite3_bind_text(*meta, 1, specification.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(*meta) != SQLITE_DONE)
+    {
+      return undo(sqlite3_errmsg(this->Database));
+    }
+  }
+  if (!this->Execute("RELEASE fill_embeddings"))
+  {
+    return undo(this->ErrorMessage);
+  }
+  // A rollback of the writer's transaction undoes this too: ReadMeta after
+  // it would say so, and until then this object writes with the table.
+  this->EmbeddingTable = true;
+  this->EmbeddingSpecification = specification;
+  return true;
+}
+
+int vtkShapeSimShapeIndex::ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* vectors)
+{
+  if (!ids || !vectors || !this->Database)
+  {
+    this->Fail("ReadEmbeddings needs an open index and two arrays");
+    return -1;
+  }
+  ids->Initialize();
+  vectors->Initialize();
+  if (!this->EmbeddingTable)
+  {
+    this->Fail("the index has no embeddings (written before they were stored)");
+    return 0;
+  }
+  const std::string specification = CurrentEmbeddingSpecification();
+  if (this->EmbeddingSpecification != specification)
+  {
+    this->Fail("the index's embeddings are '" + this->EmbeddingSpecification + "', not '" +
+               specification + "'");
+    return 0;
+  }
+  vtkNew<vtkShapeSimShapeEmbedding> embedding;
+  const int dimension = embedding->GetDimension();
+  const size_t bytes = sizeof(float) * static_cast<size_t>(dimension);
+  vectors->SetNumberOfComponents(dimension);
+  // Every shape must have one (an older program may have replaced rows).
+  Statement query(this->Database,
+    "SELECT s.id, e.vector FROM shapes s LEFT JOIN embeddings e ON e.id = s.id ORDER BY s.id");
+  Statement count(this->Database, "SELECT count(*) FROM embeddings");
+  if (!query || !count || sqlite3_step(*count) != SQLITE_ROW)
+  {
+    this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
+    return -1;
+  }
+  const long long stored = sqlite3_column_int64(*count, 0);
+  int rc;
+  while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
+  {
+    if (sqlite3_column_type(*query, 1) == SQLITE_NULL)
+    {
+      this->Fail("the index's embeddings are incomplete (rows written by an older program)");
+      ids->Initialize();
+      vectors->Initialize();
+      return 0;
+    }
+    if (sqlite3_column_type(*query, 1) != SQLITE_BLOB ||
+        static_cast<size_t>(sqlite3_column_bytes(*query, 1)) != bytes)
+    {
+      this->Fail("corrupt index: an embedding is not " + std::to_string(dimension) + " floats");
+      return -1;
+    }
+    ids->InsertNextValue(static_cast<vtkIdType>(sqlite3_column_int64(*query, 0)));
+    float* to = vectors->WritePointer(vectors->GetNumberOfValues(), dimension);
+    std::memcpy(to, sqlite3_column_blob(*query, 1), bytes);
+  }
+  if (rc != SQLITE_DONE)
+  {
+    this->Fail(std::string("corrupt index: ") + sqlite3_errmsg(this->Database));
+    return -1;
+  }
+  if (stored != ids->GetNumberOfTuples())
+  {
+    this->Fail("the index's embeddings are stale (rows replaced by an older program)");
+    ids->Initialize();
+    vectors->Initialize();
+    return 0;
+  }
+  return 1;
+}
+
+long long vtkShapeSimShapeIndex::GetEntryPosition(vtkIdType id)
+{
+  Statement query(this->Database, "SELECT count(*) FROM shapes WHERE id < ?");
+  if (!query)
+  {
+    return -1;
+  }
+  sqlite3_bind_int64(*query, 1, static_cast<sqlite3_int64>(id));
+  return sqlite3_step(*query) == SQLITE_ROW ? sqlite3_column_int64(*query, 0) : -1;
+}
+
+bool vtkShapeSimShapeIndexRows::ReadPackedById(vtkShapeSimShapeIndex* self,
+  const std::vector<long long>& ids,
+  std::vector<vtkShapeSimPackedEntry>& rows)
+{
+  rows.clear();
+  const std::string sql = std::string("SELECT ") + Columns + ", id FROM shapes WHERE id = ?";
+  Statement query(self->Database, sql.c_str());
+  if (!query)
+  {
+    return self->Fail(std::string("corrupt index: ") + sqlite3_errmsg(self->Database));
+  }
+  for (long long id : ids)
+  {
+    sqlite3_reset(*query);
+    sqlite3_bind_int64(*query, 1, id);
+    const int rc = sqlite3_step(*query);
+    if (rc == SQLITE_DONE)
+    {
+      continue;
+    }
+    vtkShapeSimPackedEntry row;
+    std::string reason;
+    if (rc != SQLITE_ROW)
+    {
+      return self->Fail(std::string("corrupt index: ") + sqlite3_errmsg(self->Database));
+    }
+    if (!ReadRow(*query, row, reason))
+    {
+      return self->Fail(CorruptEntry(row.Path, reason));
+    }
+    row.Id = sqlite3_column_int64(*query, 12);
+    rows.push_back(std::move(row));
   }
   return true;
 }
@@ -984,60 +1345,13 @@ bool vtkShapeSimShapeIndexRows::ReadEntries(vtkShapeSimShapeIndex* self,
       for (vtkIdType r = begin; r < end; ++r)
       {
         vtkShapeSimPackedEntry& row = rows[r];
-        vtkNew<vtkUnsignedCharArray> codes;
-        codes->SetName("ExteriorBin");
-        codes->SetNumberOfValues(row.CodesSize);
-        if (compressor->Uncompress(reinterpret_cast<const unsigned char*>(row.Codes.data()),
-              row.Codes.size(),
-              codes->GetPointer(0),
-              static_cast<size_t>(row.CodesSize)) != static_cast<size_t>(row.CodesSize))
-        {
-          problems[r] = CorruptEntry(row.Path, "the codes do not decompress to codes_size bytes");
-          continue;
-        }
-        const std::string wrong =
-          CheckCodes(codes->GetPointer(0), static_cast<size_t>(row.CodesSize), bins, row.Occupied);
+        const std::string wrong = DecodeDescriptor(row, resolution, bins, compressor, images[r]);
         if (!wrong.empty())
         {
           problems[r] = CorruptEntry(row.Path, wrong);
           continue;
         }
         std::string().swap(row.Codes);
-        auto image = vtkSmartPointer<vtkImageData>::New();
-        image->SetDimensions(row.Dims);
-        const double h = 1.0 / resolution;
-        image->SetSpacing(h, h, h);
-        image->SetOrigin(
-          (-row.Dims[0] / 2 + 0.5) * h, (-row.Dims[1] / 2 + 0.5) * h, (-row.Dims[2] / 2 + 0.5) * h);
-        image->GetPointData()->AddArray(codes);
-        image->GetPointData()->SetActiveScalars("ExteriorBin");
-        vtkFieldData* fd = image->GetFieldData();
-        auto add = [fd](const char* name, const double* values, int count)
-        {
-          vtkNew<vtkDoubleArray> array;
-          array->SetName(name);
-          for (int i = 0; i < count; ++i)
-          {
-            array->InsertNextValue(values[i]);
-          }
-          fd->AddArray(array);
-        };
-        double canonical[16], moments[3];
-        std::memcpy(canonical, row.Canonical.data(), sizeof(canonical));
-        std::memcpy(moments, row.Moments.data(), sizeof(moments));
-        add("CanonicalMatrix", canonical, 16);
-        add("CanonicalMoments", moments, 3);
-        add("Volume", &row.Volume, 1);
-        const double occupied = static_cast<double>(row.Occupied);
-        add("OccupiedVoxels", &occupied, 1);
-        vtkNew<vtkIntArray> resolutionArray, binsArray;
-        resolutionArray->SetName("Resolution");
-        resolutionArray->InsertNextValue(resolution);
-        binsArray->SetName("NumberOfBins");
-        binsArray->InsertNextValue(bins);
-        fd->AddArray(resolutionArray);
-        fd->AddArray(binsArray);
-        images[r] = image;
       }
     });
   for (const std::string& problem : problems)

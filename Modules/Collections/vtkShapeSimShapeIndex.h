@@ -4,7 +4,13 @@
 // transform, volume, canonical moments, and the lattice box of ExteriorBin
 // codes, compressed; occupancy is the code 255).
 //
-// Tables: `meta` (format, version, resolution, bins) and `shapes`. An index
+// Tables: `meta` (format, version, resolution, bins, embedding), `shapes`
+// and `embeddings` (id = the shape's row id, vector = the floats of
+// vtkShapeSimShapeEmbedding with its defaults, from the descriptor: the
+// search pre-filter's; written with the shape's row, so in its transaction).
+// An index written before `embeddings` existed is searched exhaustively until
+// a writer adds them: Begin() makes the table and fills it from the stored
+// descriptors, in the writer's transaction. An
 // is refused when it is not a SQLite file, is another program's database, was
 // written by another format version, or its meta is outside what a
 // descriptor can be (resolution 4-1024, 1-254 bins); its resolution and
@@ -35,6 +41,8 @@
 
 #include <string>
 
+class vtkFloatArray;
+class vtkIdTypeArray;
 class vtkImageData;
 class vtkMultiBlockDataSet;
 class vtkTable;
@@ -89,6 +97,17 @@ public:
   // before it is decoded. False with GetErrorMessage() and a VTK error.
   bool ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors = nullptr);
 
+  // Embeddings: 1 with `ids` (the shapes' row ids, insertion order) and
+  // `vectors` (vtkShapeSimShapeEmbedding's floats) of every entry; 0 when
+  // they are absent, stale or incomplete (written before the table existed,
+  // by an older program, or with another embedding), GetErrorMessage() says
+  // which; -1 for a corrupt table.
+  int ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* vectors);
+  // Whether the file has the table (it may still be incomplete).
+  bool HasEmbeddingTable() const { return this->EmbeddingTable; }
+  // The position, in insertion order, of the entry with this row id.
+  long long GetEntryPosition(vtkIdType id);
+
   // MD5 of a file's content (hex), or "" with `error` set.
   static std::string HashFile(const std::string& path, std::string* error);
 
@@ -107,6 +126,7 @@ private:
   bool OpenDatabase(const std::string& file, int flags);
   bool ReadMeta();
   bool CheckIntegrity();
+  bool FillEmbeddings();
   bool Publish();
   bool MergeTemporary();
   void RemoveTemporary();
@@ -117,6 +137,8 @@ private:
   std::string TemporaryPath; // a created index not yet published
   int Resolution = 0;
   int NumberOfBins = 0;
+  bool EmbeddingTable = false;
+  std::string EmbeddingSpecification; // meta's "embedding"
   int LastCode = 0; // extended SQLite result code of the last failure
   double LockTimeout = 600.0;
   std::string ErrorMessage;

@@ -30,6 +30,7 @@ struct vtkShapeSimIndexEntry
 struct vtkShapeSimPackedEntry
 {
   std::string Path, Key, Hash;
+  long long Id = 0; // the row id (ReadPackedById)
   int Dims[3] = { 0, 0, 0 };
   double Volume = 0.0;
   std::string Canonical, Moments, Codes; // blobs
@@ -63,6 +64,11 @@ public:
   static bool ReadPacked(vtkShapeSimShapeIndex* index,
     size_t batch,
     const std::function<bool(std::vector<vtkShapeSimPackedEntry>&)>& consume);
+  // The rows with these row ids (absent ones are left out), in the order of
+  // `ids`. False with the index's GetErrorMessage().
+  static bool ReadPackedById(vtkShapeSimShapeIndex* index,
+    const std::vector<long long>& ids,
+    std::vector<vtkShapeSimPackedEntry>& rows);
   // Decodes a packed entry into `shape`, reusing its memory. False (and
   // `error`) for a corrupt entry.
   static bool Unpack(const vtkShapeSimShapeIndex* index,

@@ -33,3 +33,7 @@ if (_shapesim_have_faiss)
     LABELS Collections)
 endif ()
 unset(_shapesim_have_faiss)
+shapesim_add_gtest(TestSearchPrefilter
+  SOURCES TestSearchPrefilter.cxx
+  LIBRARIES ShapeSim::Collections ShapeSim::Sources ShapeSim::Similarity SQLite::SQLite3
+  LABELS Collections)

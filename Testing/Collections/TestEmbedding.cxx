@@ -129,7 +129,7 @@ TEST(ShapeEmbedding, RowsAreThePosesTheMatcherAllows)
   auto* row = vtkFloatArray::SafeDownCast(stored->GetColumnByName("embedding"));
   ASSERT_NE(row, nullptr);
   EXPECT_EQ(row->GetNumberOfTuples(), 1);
-  EXPECT_EQ(row->GetNumberOfComponents(), 10 * 6 * 6);
+  EXPECT_EQ(row->GetNumberOfComponents(), 8 * 4 * 4); // the default grid
   float lo = 1, hi = 0;
   for (int c = 0; c < row->GetNumberOfComponents(); ++c)
   {

@@ -366,6 +366,17 @@ TEST_F(MpiCollections, ShardedIndexAndSearchOnTwoRanksMatchOneProcess)
       const auto x = nlohmann::json::parse(alone.Stdout), y = nlohmann::json::parse(spread.Stdout);
       EXPECT_EQ(x["results"].size(), std::min<size_t>(std::stoul(k), Bones.size()));
       EXPECT_EQ(WithoutTimings(x), WithoutTimings(y)) << query << " -k " << k;
+      // The default (pre-filtered) search is the exhaustive one here, and a
+      // short shortlist per shard gives the same on two ranks as on one.
+      Result exhaustive = RunAlone(args + " --exhaustive");
+      ASSERT_EQ(exhaustive.Code, 0) << exhaustive.Stderr;
+      EXPECT_EQ(WithoutTimings(x), WithoutTimings(nlohmann::json::parse(exhaustive.Stdout)));
+      Result shortAlone = RunAlone(args + " --shortlist 6"), shortSpread = RunMpi(args + " --shortlist 6");
+      ASSERT_EQ(shortAlone.Code, 0) << shortAlone.Stderr;
+      ASSERT_EQ(shortSpread.Code, 0) << shortSpread.Stderr;
+      EXPECT_EQ(WithoutTimings(nlohmann::json::parse(shortAlone.Stdout)),
+        WithoutTimings(nlohmann::json::parse(shortSpread.Stdout)))
+        << query << " -k " << k << " --shortlist 6";
     }
   }
 }

@@ -19,16 +19,31 @@
 //      perturbations of them (each copy: every component + N(0, sigma), sigma
 //      = PerturbationSigma x the component's standard deviation over the real
 //      embeddings, clamped to [0, 1]); the IVF's recall of the flat top K.
+//      With --retrain the vectors are added in one batch, so an IVF is trained
+//      at its final size (sqrt(N) lists), not on the first 10^5.
+//  search --index DB [--queries Q] [--seed S] [--json FILE]
+//      the search itself (vtkShapeSimIndexSearch, the defaults of `search`):
+//      for Q random entries of DB as queries (their stored descriptors), the
+//      default search (embedding pre-filter, shortlist, exact re-rank)
+//      against Exhaustive, k = 11 (the query's own entry first, then its
+//      leave-one-out top 10), with and without reflections: the fraction of
+//      queries with the same 10 entries and the same top 1, and CPU and wall
+//      seconds per query of each. An index without embeddings gets them first
+//      (a writer's Begin/Commit fills the table).
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimEmbeddingIndex.h"
+#include "vtkShapeSimIndexSearch.h"
+#include "vtkShapeSimShardedIndex.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeEmbedding.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShapeSource.h"
 
 #include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkStringArray.h"
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
@@ -46,6 +61,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
+#include <set>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -117,6 +134,7 @@ struct Options
   int Probes = 32;
   std::string Variants = "10,6,6,0.5,1";
   std::vector<long long> Sizes{ 1000, 10000, 100000, 1000000 };
+  bool Retrain = false;
 };
 
 Options Parse(int argc, char* argv[])
@@ -158,6 +176,8 @@ Options Parse(int argc, char* argv[])
       options.Probes = std::stoi(next());
     else if (a == "--variants")
       options.Variants = next();
+    else if (a == "--retrain")
+      options.Retrain = true;
     else if (a == "--sizes")
     {
       options.Sizes.clear();
@@ -604,7 +624,7 @@ int Ann(const Options& options)
   auto build = [&](vtkShapeSimEmbeddingIndex* index, long long size)
   {
     std::mt19937_64 generator(options.Seed + 7);
-    const long long batch = 100000;
+    const long long batch = options.Retrain ? std::max<long long>(1, size) : 100000;
     for (long long first = 0; first < size; first += batch)
     {
       const long long count = std::min(batch, size - first);
@@ -695,6 +715,139 @@ int Ann(const Options& options)
 }
 }
 
+// --- search ---------------------------------------------------------------
+
+double CpuSeconds()
+{
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
+
+int Search(const Options& options)
+{
+  const std::string path = options.Indexes.front();
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    vtkNew<vtkIdTypeArray> ids;
+    vtkNew<vtkFloatArray> vectors;
+    if (!index->Open(path, false))
+    {
+      std::cerr << path << ": " << index->GetErrorMessage() << "\n";
+      return 1;
+    }
+    if (index->ReadEmbeddings(ids, vectors) != 1)
+    {
+      std::cout << "no embeddings (" << index->GetErrorMessage() << "): filling them, load "
+                << Load() << std::endl;
+      const auto start = Clock::now();
+      const double cpu = CpuSeconds();
+      if (!index->Open(path, true) || !index->Begin() || !index->Commit())
+      {
+        std::cerr << path << ": " << index->GetErrorMessage() << "\n";
+        return 1;
+      }
+      std::cout << "filled in " << Seconds(start) << " s wall, " << CpuSeconds() - cpu
+                << " s CPU, load " << Load() << std::endl;
+    }
+  }
+  vtkNew<vtkShapeSimShardedIndex> index;
+  index->AddFileName(path.c_str());
+  vtkNew<vtkTable> entries;
+  if (!index->OpenForReading() || !index->ReadEntries(entries))
+  {
+    std::cerr << index->GetErrorMessage() << "\n";
+    return 1;
+  }
+  const long long n = entries->GetNumberOfRows();
+  std::mt19937_64 random(options.Seed);
+  std::vector<long long> queries(n);
+  std::iota(queries.begin(), queries.end(), 0LL);
+  std::shuffle(queries.begin(), queries.end(), random);
+  queries.resize(std::min<long long>(n, options.Queries > 0 ? options.Queries : 20));
+  nlohmann::json report;
+  report["entries"] = n;
+  report["queries"] = queries.size();
+  report["load_before"] = Load();
+  std::cout << n << " entries, " << queries.size() << " queries, load " << Load() << std::endl;
+  // The query descriptors: the stored ones (all read once, the rest dropped).
+  std::vector<vtkSmartPointer<vtkImageData>> queryDescriptors;
+  {
+    vtkNew<vtkTable> all;
+    vtkNew<vtkMultiBlockDataSet> descriptors;
+    if (!index->ReadEntries(all, descriptors))
+    {
+      std::cerr << index->GetErrorMessage() << "\n";
+      return 1;
+    }
+    for (long long q : queries)
+      queryDescriptors.emplace_back(
+        vtkImageData::SafeDownCast(descriptors->GetBlock(static_cast<unsigned int>(q))));
+  }
+  for (int reflect = 0; reflect < 2; ++reflect)
+  {
+    int same = 0, sameTop1 = 0;
+    double seconds[2] = { 0, 0 }, cpu[2] = { 0, 0 };
+    vtkIdType scored[2] = { 0, 0 };
+    for (size_t qi = 0; qi < queries.size(); ++qi)
+    {
+      std::vector<std::string> top[2];
+      double nve1[2] = { 0, 0 };
+      for (int exhaustive = 1; exhaustive >= 0; --exhaustive)
+      {
+        vtkNew<vtkShapeSimIndexSearch> search;
+        search->SetIndex(index);
+        search->SetNumberOfResults(11);
+        search->SetExhaustive(exhaustive == 1);
+        search->GetMatcher()->SetAllowReflection(reflect == 1);
+        search->SetInputData(queryDescriptors[qi]);
+        const auto start = Clock::now();
+        const double c0 = CpuSeconds();
+        search->Update();
+        cpu[exhaustive] += CpuSeconds() - c0;
+        seconds[exhaustive] += Seconds(start);
+        vtkTable* results = search->GetOutput();
+        if (search->GetErrorCode() != 0 || results->GetNumberOfRows() < 2)
+        {
+          std::cerr << "search failed\n";
+          return 1;
+        }
+        scored[exhaustive] += static_cast<vtkIdType>(
+          results->GetFieldData()->GetArray("EntriesScored")->GetTuple1(0));
+        auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
+        for (vtkIdType r = 1; r < results->GetNumberOfRows(); ++r)
+          top[exhaustive].push_back(paths->GetValue(r));
+        nve1[exhaustive] = results->GetValueByName(1, "nve").ToDouble();
+      }
+      sameTop1 += top[0].front() == top[1].front() && nve1[0] == nve1[1];
+      same += std::set<std::string>(top[0].begin(), top[0].end()) ==
+                std::set<std::string>(top[1].begin(), top[1].end()) &&
+              top[0].front() == top[1].front();
+      if (top[0] != top[1])
+      {
+        std::cout << "  query " << queries[qi] << (reflect ? " (mirrors)" : "")
+                  << ": default top 10 differs from the exhaustive one\n";
+      }
+    }
+    const double nq = static_cast<double>(queries.size());
+    std::cout << "reflection " << (reflect ? "allowed" : "not allowed") << ": same top 10 and top 1 "
+              << same << " / " << queries.size() << " (top 1 alone " << sameTop1
+              << "); exhaustive " << seconds[1] / nq << " s wall, " << cpu[1] / nq
+              << " s CPU per query (" << scored[1] / nq << " entries scored); default "
+              << seconds[0] / nq << " s wall, " << cpu[0] / nq << " s CPU ("
+              << scored[0] / nq << " scored); load " << Load() << std::endl;
+    report[reflect ? "mirrors" : "proper"] = { { "same_top10_and_top1", same },
+      { "same_top1", sameTop1 },
+      { "exhaustive_wall_s", seconds[1] / nq },
+      { "exhaustive_cpu_s", cpu[1] / nq },
+      { "default_wall_s", seconds[0] / nq },
+      { "default_cpu_s", cpu[0] / nq },
+      { "default_scored", scored[0] / nq } };
+  }
+  report["load_after"] = Load();
+  if (!options.Json.empty())
+    std::ofstream(options.Json) << report.dump(2) << "\n";
+  return 0;
+}
+
 int main(int argc, char* argv[])
 {
   const Options options = Parse(argc, argv);
@@ -704,6 +857,9 @@ int main(int argc, char* argv[])
     return Recall(options);
   if (options.Mode == "ann" && !options.Indexes.empty())
     return Ann(options);
-  std::cerr << "usage: BenchmarkEmbedding generate -o DB | recall --index DB | ann --index DB\n";
+  if (options.Mode == "search" && !options.Indexes.empty())
+    return Search(options);
+  std::cerr << "usage: BenchmarkEmbedding generate -o DB | recall --index DB | ann --index DB | "
+               "search --index DB\n";
   return 2;
 }
