@@ -561,6 +561,11 @@ int Recall(const Options& options)
 
 // --- ann ------------------------------------------------------------------
 
+double CpuSeconds()
+{
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
+
 int Ann(const Options& options)
 {
   Collection collection;
@@ -671,15 +676,18 @@ int Ann(const Options& options)
         vtkNew<vtkFloatArray> distances;
         double poses = 0.0;
         const auto start = Clock::now();
+        const double cpu0 = CpuSeconds();
         for (auto& rows : queryPoses[reflect])
         {
           index->Search(rows, searchK, found, distances);
           poses += rows->GetNumberOfTuples();
         }
         const double ms = 1e3 * Seconds(start) / queryPoses[reflect].size();
+        const double cpuMs = 1e3 * (CpuSeconds() - cpu0) / queryPoses[reflect].size();
         row[reflect ? "query_ms_mirrors" : "query_ms_proper"] = ms;
+        row[reflect ? "query_cpu_ms_mirrors" : "query_cpu_ms_proper"] = cpuMs;
         std::cout << "; query (k " << searchK << ", " << poses / queryPoses[reflect].size()
-                  << " poses) " << ms << " ms";
+                  << " poses) " << ms << " ms wall, " << cpuMs << " ms CPU";
       }
       if (approximate)
       {
@@ -716,11 +724,6 @@ int Ann(const Options& options)
 }
 
 // --- search ---------------------------------------------------------------
-
-double CpuSeconds()
-{
-  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
-}
 
 int Search(const Options& options)
 {
