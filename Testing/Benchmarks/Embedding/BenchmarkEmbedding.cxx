@@ -28,7 +28,7 @@
 //      against Exhaustive, k = 11 (the query's own entry first, then its
 //      leave-one-out top 10), with and without reflections: the fraction of
 //      queries with the same 10 entries and the same top 1, and CPU and wall
-//      seconds per query of each. An index without embeddings gets them first
+//      seconds per query of each (--reflection proper|mirrors|both). An index without embeddings gets them first
 //      (a writer's Begin/Commit fills the table).
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
@@ -135,6 +135,7 @@ struct Options
   std::string Variants = "10,6,6,0.5,1";
   std::vector<long long> Sizes{ 1000, 10000, 100000, 1000000 };
   bool Retrain = false;
+  std::string Reflection = "both"; // search: proper, mirrors or both
 };
 
 Options Parse(int argc, char* argv[])
@@ -176,6 +177,8 @@ Options Parse(int argc, char* argv[])
       options.Probes = std::stoi(next());
     else if (a == "--variants")
       options.Variants = next();
+    else if (a == "--reflection")
+      options.Reflection = next();
     else if (a == "--retrain")
       options.Retrain = true;
     else if (a == "--sizes")
@@ -787,6 +790,8 @@ int Search(const Options& options)
   }
   for (int reflect = 0; reflect < 2; ++reflect)
   {
+    if (options.Reflection != "both" && (options.Reflection == "mirrors") != (reflect == 1))
+      continue;
     int same = 0, sameTop1 = 0;
     double seconds[2] = { 0, 0 }, cpu[2] = { 0, 0 };
     vtkIdType scored[2] = { 0, 0 };
@@ -824,6 +829,8 @@ int Search(const Options& options)
       same += std::set<std::string>(top[0].begin(), top[0].end()) ==
                 std::set<std::string>(top[1].begin(), top[1].end()) &&
               top[0].front() == top[1].front();
+      std::cout << "  query " << qi + 1 << " of " << queries.size() << " done, load " << Load()
+                << std::endl;
       if (top[0] != top[1])
       {
         std::cout << "  query " << queries[qi] << (reflect ? " (mirrors)" : "")
