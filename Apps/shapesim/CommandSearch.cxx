@@ -132,7 +132,8 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
       {
         return;
       }
-      auto* notes = vtkStringArray::SafeDownCast(results->GetFieldData()->GetAbstractArray("Notes"));
+      auto* notes =
+        vtkStringArray::SafeDownCast(results->GetFieldData()->GetAbstractArray("Notes"));
       for (vtkIdType n = 0; notes && n < notes->GetNumberOfValues(); ++n)
       {
         Log(options.Common, "note: " + notes->GetValue(n));

@@ -157,7 +157,10 @@ int Prefilter(vtkShapeSimShapeIndex* shard,
       error = problems[e];
       return -1;
     }
-    found.push_back({ results[e], s, static_cast<vtkTypeInt64>(rows[e].Id), std::move(rows[e].Path),
+    found.push_back({ results[e],
+      s,
+      static_cast<vtkTypeInt64>(rows[e].Id),
+      std::move(rows[e].Path),
       std::move(rows[e].Key) });
   }
   return 1;
@@ -265,8 +268,8 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
     {
       std::string note, error;
       const size_t before = mine.size();
-      const int done = Prefilter(index->GetShard(s), s, poses, shortlist, this->Matcher, *query,
-        mine, note, error);
+      const int done = Prefilter(
+        index->GetShard(s), s, poses, shortlist, this->Matcher, *query, mine, note, error);
       if (done < 0)
       {
         failedShard = s;
@@ -278,8 +281,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
         prefiltered.insert(s);
         scanned += index->GetShard(s)->GetNumberOfEntries();
         scored += static_cast<vtkTypeInt64>(mine.size() - before);
-        this->UpdateProgress(
-          localEntries > 0 ? static_cast<double>(scanned) / localEntries : 1.0);
+        this->UpdateProgress(localEntries > 0 ? static_cast<double>(scanned) / localEntries : 1.0);
         continue;
       }
       notes.push_back(std::string(index->GetShardFileName(s)) + ": " + note +

@@ -398,8 +398,7 @@ std::string EmbeddingBlob(vtkImageData* descriptor, std::string& error)
   errors->ObserveErrorsOf(embedding);
   embedding->SetInputData(descriptor);
   embedding->Update();
-  auto* vectors =
-    vtkFloatArray::SafeDownCast(embedding->GetOutput()->GetColumnByName("embedding"));
+  auto* vectors = vtkFloatArray::SafeDownCast(embedding->GetOutput()->GetColumnByName("embedding"));
   if (embedding->GetErrorCode() != 0 || !vectors || vectors->GetNumberOfTuples() < 1)
   {
     error = "cannot embed the descriptor: " +
@@ -763,8 +762,8 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
                 " moments BLOB, occupied INTEGER, codes BLOB, codes_size INTEGER);"
                 "CREATE TABLE embeddings(id INTEGER PRIMARY KEY, vector BLOB NOT NULL);"
                 "INSERT INTO meta VALUES('embedding','") +
-    CurrentEmbeddingSpecification() + "');INSERT INTO meta VALUES('format','" +
-    FormatName + "');INSERT INTO meta VALUES('version','" + std::to_string(FormatVersion) +
+    CurrentEmbeddingSpecification() + "');INSERT INTO meta VALUES('format','" + FormatName +
+    "');INSERT INTO meta VALUES('version','" + std::to_string(FormatVersion) +
     "');INSERT INTO meta VALUES('resolution','" + std::to_string(resolution) +
     "');INSERT INTO meta VALUES('bins','" + std::to_string(numberOfBins) + "');COMMIT;";
   if (!this->Execute(sql.c_str()))
@@ -949,8 +948,8 @@ void vtkShapeSimShapeIndex::Rollback()
   {
     this->Execute("ROLLBACK");
     // Embeddings filled in the transaction are gone with it.
-    Statement table(
-      this->Database, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='embeddings'");
+    Statement table(this->Database,
+      "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='embeddings'");
     this->EmbeddingTable =
       table && sqlite3_step(*table) == SQLITE_ROW && sqlite3_column_int(*table, 0) == 1;
     Statement meta(this->Database, "SELECT value FROM meta WHERE key = 'embedding'");
@@ -1074,7 +1073,8 @@ bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeS
     return self->Fail(sqlite3_errmsg(self->Database));
   }
   sqlite3_bind_int64(*vector, 1, sqlite3_last_insert_rowid(self->Database));
-  sqlite3_bind_blob(*vector, 2, embedding.data(), static_cast<int>(embedding.size()), SQLITE_STATIC);
+  sqlite3_bind_blob(
+    *vector, 2, embedding.data(), static_cast<int>(embedding.size()), SQLITE_STATIC);
   if (sqlite3_step(*vector) != SQLITE_DONE)
   {
     return self->Fail(sqlite3_errmsg(self->Database));

@@ -139,7 +139,7 @@ private:
   int NumberOfBins = 0;
   bool EmbeddingTable = false;
   std::string EmbeddingSpecification; // meta's "embedding"
-  int LastCode = 0; // extended SQLite result code of the last failure
+  int LastCode = 0;                   // extended SQLite result code of the last failure
   double LockTimeout = 600.0;
   std::string ErrorMessage;
 };

@@ -141,8 +141,7 @@ Ranking Search(vtkShapeSimShardedIndex* index,
     ranking.Entries.push_back(results->GetValueByName(r, "entry").ToTypeInt64());
   }
   vtkFieldData* fd = results->GetFieldData();
-  ranking.Scored =
-    fd->GetArray("EntriesScored") ? fd->GetArray("EntriesScored")->GetTuple1(0) : -1;
+  ranking.Scored = fd->GetArray("EntriesScored") ? fd->GetArray("EntriesScored")->GetTuple1(0) : -1;
   ranking.Notes =
     fd->GetAbstractArray("Notes") ? fd->GetAbstractArray("Notes")->GetNumberOfValues() : -1;
   return ranking;
@@ -152,7 +151,8 @@ Ranking Search(vtkShapeSimShardedIndex* index,
 void MakeIndex(const fs::path& db, std::map<std::string, vtkSmartPointer<vtkImageData>>& made)
 {
   fs::remove(db);
-  made = { { "box", Describe("box", 1.0, 0.6, 0.3) }, { "capsule", Describe("capsule", 2.0, 0.4, 0.4) },
+  made = { { "box", Describe("box", 1.0, 0.6, 0.3) },
+    { "capsule", Describe("capsule", 2.0, 0.4, 0.4) },
     { "ellipsoid", Describe("ellipsoid", 1.0, 0.8, 0.5) },
     { "torus", Describe("torus", 1.0, 0.3, 0.3) } };
   vtkNew<vtkShapeSimShapeIndex> index;

@@ -371,7 +371,8 @@ TEST_F(MpiCollections, ShardedIndexAndSearchOnTwoRanksMatchOneProcess)
       Result exhaustive = RunAlone(args + " --exhaustive");
       ASSERT_EQ(exhaustive.Code, 0) << exhaustive.Stderr;
       EXPECT_EQ(WithoutTimings(x), WithoutTimings(nlohmann::json::parse(exhaustive.Stdout)));
-      Result shortAlone = RunAlone(args + " --shortlist 6"), shortSpread = RunMpi(args + " --shortlist 6");
+      Result shortAlone = RunAlone(args + " --shortlist 6"),
+             shortSpread = RunMpi(args + " --shortlist 6");
       ASSERT_EQ(shortAlone.Code, 0) << shortAlone.Stderr;
       ASSERT_EQ(shortSpread.Code, 0) << shortSpread.Stderr;
       EXPECT_EQ(WithoutTimings(nlohmann::json::parse(shortAlone.Stdout)),

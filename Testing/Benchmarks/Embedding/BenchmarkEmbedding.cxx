@@ -28,22 +28,22 @@
 //      against Exhaustive, k = 11 (the query's own entry first, then its
 //      leave-one-out top 10), with and without reflections: the fraction of
 //      queries with the same 10 entries and the same top 1, and CPU and wall
-//      seconds per query of each (--reflection proper|mirrors|both). An index without embeddings gets them first
-//      (a writer's Begin/Commit fills the table).
+//      seconds per query of each (--reflection proper|mirrors|both; --shortlist
+//      K per shard, default that of `search`). An index without embeddings
+//      gets them first (a writer's Begin/Commit fills the table).
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimEmbeddingIndex.h"
 #include "vtkShapeSimIndexSearch.h"
-#include "vtkShapeSimShardedIndex.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeEmbedding.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShapeSource.h"
+#include "vtkShapeSimShardedIndex.h"
 
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
-#include "vtkStringArray.h"
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
@@ -52,6 +52,7 @@
 #include "vtkNew.h"
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
+#include "vtkStringArray.h"
 #include "vtkTable.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
@@ -62,13 +63,13 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <set>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <numeric>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -136,6 +137,7 @@ struct Options
   std::vector<long long> Sizes{ 1000, 10000, 100000, 1000000 };
   bool Retrain = false;
   std::string Reflection = "both"; // search: proper, mirrors or both
+  int Shortlist = 0;               // search: vtkShapeSimIndexSearch's ShortlistSize
 };
 
 Options Parse(int argc, char* argv[])
@@ -177,6 +179,8 @@ Options Parse(int argc, char* argv[])
       options.Probes = std::stoi(next());
     else if (a == "--variants")
       options.Variants = next();
+    else if (a == "--shortlist")
+      options.Shortlist = std::stoi(next());
     else if (a == "--reflection")
       options.Reflection = next();
     else if (a == "--retrain")
@@ -805,6 +809,7 @@ int Search(const Options& options)
         search->SetIndex(index);
         search->SetNumberOfResults(11);
         search->SetExhaustive(exhaustive == 1);
+        search->SetShortlistSize(options.Shortlist);
         search->GetMatcher()->SetAllowReflection(reflect == 1);
         search->SetInputData(queryDescriptors[qi]);
         const auto start = Clock::now();
@@ -818,8 +823,8 @@ int Search(const Options& options)
           std::cerr << "search failed\n";
           return 1;
         }
-        scored[exhaustive] += static_cast<vtkIdType>(
-          results->GetFieldData()->GetArray("EntriesScored")->GetTuple1(0));
+        scored[exhaustive] +=
+          static_cast<vtkIdType>(results->GetFieldData()->GetArray("EntriesScored")->GetTuple1(0));
         auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
         for (vtkIdType r = 1; r < results->GetNumberOfRows(); ++r)
           top[exhaustive].push_back(paths->GetValue(r));
@@ -838,12 +843,12 @@ int Search(const Options& options)
       }
     }
     const double nq = static_cast<double>(queries.size());
-    std::cout << "reflection " << (reflect ? "allowed" : "not allowed") << ": same top 10 and top 1 "
-              << same << " / " << queries.size() << " (top 1 alone " << sameTop1
-              << "); exhaustive " << seconds[1] / nq << " s wall, " << cpu[1] / nq
+    std::cout << "reflection " << (reflect ? "allowed" : "not allowed")
+              << ": same top 10 and top 1 " << same << " / " << queries.size() << " (top 1 alone "
+              << sameTop1 << "); exhaustive " << seconds[1] / nq << " s wall, " << cpu[1] / nq
               << " s CPU per query (" << scored[1] / nq << " entries scored); default "
-              << seconds[0] / nq << " s wall, " << cpu[0] / nq << " s CPU ("
-              << scored[0] / nq << " scored); load " << Load() << std::endl;
+              << seconds[0] / nq << " s wall, " << cpu[0] / nq << " s CPU (" << scored[0] / nq
+              << " scored); load " << Load() << std::endl;
     report[reflect ? "mirrors" : "proper"] = { { "same_top10_and_top1", same },
       { "same_top1", sameTop1 },
       { "exhaustive_wall_s", seconds[1] / nq },
