@@ -313,7 +313,8 @@ Command RegisterSearchCommand(CLI::App& app)
   sub
     ->add_option("--shortlist",
       options->Shortlist,
-      "Entries per shard the pre-filter passes to the exact score (default: 200, or 20 k if more)")
+      "Entries per shard the pre-filter passes to the exact score (default: 1000, or 100 k if "
+      "more)")
     ->check(CLI::PositiveNumber);
   sub
     ->add_option("--refine",

@@ -260,7 +260,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   }
   const int shortlist = static_cast<int>(std::min<long long>(VTK_INT_MAX,
     this->ShortlistSize > 0 ? std::max(this->ShortlistSize, this->NumberOfResults)
-                            : std::max<long long>(200, 20LL * this->NumberOfResults)));
+                            : std::max<long long>(1000, 100LL * this->NumberOfResults)));
   for (int s = rank; s < shards && failedShard < 0; s += size)
   {
 #if SHAPESIM_HAVE_FAISS

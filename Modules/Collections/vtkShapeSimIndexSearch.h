@@ -63,8 +63,9 @@ public:
   vtkBooleanMacro(Exhaustive, bool);
 
   // Entries per shard the pre-filter passes on to the exact score (at least
-  // NumberOfResults); 0, the default: 200 (which held the exhaustive top 10
-  // for every query measured) or 20 times NumberOfResults if more.
+  // NumberOfResults); 0, the default: 1000, or 100 times NumberOfResults if
+  // more (200 held the exhaustive top 10 for every query at 10^3 entries but
+  // not at 10^4, where 1000 did: Documentation/scaling.md).
   vtkSetClampMacro(ShortlistSize, int, 0, VTK_INT_MAX);
   vtkGetMacro(ShortlistSize, int);
 
