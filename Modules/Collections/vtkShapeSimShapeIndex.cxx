@@ -1220,6 +1220,12 @@ int vtkShapeSimShapeIndex::ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* ve
     ids->InsertNextValue(static_cast<vtkIdType>(sqlite3_column_int64(*query, 0)));
     float* to = vectors->WritePointer(vectors->GetNumberOfValues(), dimension);
     std::memcpy(to, sqlite3_column_blob(*query, 1), bytes);
+    // Stored values lie in [0, 1]; a NaN would break the ANN's ordering.
+    if (!std::all_of(to, to + dimension, [](float v) { return v >= 0.0f && v <= 1.0f; }))
+    {
+      this->Fail("corrupt index: an embedding has a value outside [0, 1]");
+      return -1;
+    }
   }
   if (rc != SQLITE_DONE)
   {

@@ -4,6 +4,7 @@
 // replacements, a failed add leaves it as it was, and an index without it
 // (an older program's) is searched exhaustively until a writer fills it.
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeEmbedding.h"
@@ -11,6 +12,7 @@
 #include "vtkShapeSimShapeSource.h"
 #include "vtkShapeSimShardedIndex.h"
 
+#include "vtkCommand.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
@@ -304,6 +306,46 @@ TEST_F(SearchPrefilter, AnOlderIndexIsSearchedExhaustivelyUntilAWriterAddsTheEmb
   const Ranking stale = Search(index, made["box"], 3, false, false);
   EXPECT_EQ(stale.Paths, exhaustive.Paths);
   EXPECT_EQ(stale.Notes, 1);
+}
+
+// A hostile or damaged embeddings table: the search fails with a message
+// naming the defect, never a crash or a silently different ranking.
+TEST_F(SearchPrefilter, ACorruptEmbeddingIsAClearError)
+{
+  if (!vtkShapeSimIndexSearch::HasPrefilter())
+  {
+    GTEST_SKIP() << "built without FAISS: every search is exhaustive";
+  }
+  const fs::path db = Out / "corrupt.db";
+  std::map<std::string, vtkSmartPointer<vtkImageData>> made;
+  const std::string where = " WHERE id = (SELECT min(id) FROM embeddings);";
+  // 128 floats, the first a NaN (0x7fc00000, little-endian), the rest 0.
+  const std::string nan = "x'0000c07f" + std::string(8 * 127, '0') + "'";
+  const std::pair<std::string, const char*> damages[] = {
+    { "UPDATE embeddings SET vector = x'00'" + where, "is not 128 floats" },
+    { "UPDATE embeddings SET vector = 'text'" + where, "is not 128 floats" },
+    { "UPDATE embeddings SET vector = " + nan + where, "outside [0, 1]" },
+  };
+  for (const auto& damage : damages)
+  {
+    MakeIndex(db, made);
+    Execute(db, damage.first.c_str());
+    vtkNew<vtkShapeSimShardedIndex> index;
+    index->AddFileName(db.c_str());
+    ASSERT_EQ(index->OpenForReading(), 1);
+    vtkNew<vtkShapeSimIndexSearch> search;
+    search->SetIndex(index);
+    search->SetNumberOfResults(3);
+    search->SetInputData(made["box"]);
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    search->AddObserver(vtkCommand::ErrorEvent, errors);
+    search->Update();
+    EXPECT_NE(search->GetErrorCode(), 0u) << damage.first;
+    const std::string message = errors->GetFirstError();
+    EXPECT_NE(message.find(damage.second), std::string::npos) << damage.first << ": " << message;
+    EXPECT_EQ(search->GetOutput()->GetNumberOfRows(), 0) << damage.first;
+    index->Close();
+  }
 }
 
 // Leave-one-out on the shared bones: a bone's own entry is its top 1 (NVE
