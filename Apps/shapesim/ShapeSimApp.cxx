@@ -371,7 +371,8 @@ void CheckOutputPath(const std::string& path)
   }
 }
 
-void CheckOutputFolder(const std::string& directory)
+// --out as an absolute path without a trailing slash; its parent must exist.
+static fs::path OutputFolderTarget(const std::string& directory)
 {
   std::error_code error;
   fs::path target = fs::absolute(directory, error).lexically_normal();
@@ -383,6 +384,12 @@ void CheckOutputFolder(const std::string& directory)
   {
     throw InputError(directory, "the parent directory of --out does not exist");
   }
+  return target;
+}
+
+void CheckOutputFolder(const std::string& directory)
+{
+  const fs::path target = OutputFolderTarget(directory);
   if (access(target.parent_path().c_str(), W_OK | X_OK) != 0)
   {
     throw OutputError(directory, ErrnoText(errno));
@@ -391,16 +398,8 @@ void CheckOutputFolder(const std::string& directory)
 
 void CheckReplaceableOutputFolder(const std::string& directory, const std::string& marker)
 {
+  const fs::path target = OutputFolderTarget(directory);
   std::error_code error;
-  fs::path target = fs::absolute(directory, error).lexically_normal();
-  if (!target.has_filename())
-  {
-    target = target.parent_path();
-  }
-  if (error || !fs::is_directory(target.parent_path(), error))
-  {
-    throw InputError(directory, "the parent directory of --out does not exist");
-  }
   if (fs::exists(target, error) &&
       !(fs::is_directory(target, error) && fs::exists(target / marker, error)))
   {

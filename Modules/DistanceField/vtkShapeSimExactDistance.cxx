@@ -345,6 +345,28 @@ long long VoteAlongAxis(const Mesh& mesh,
     });
   return inconsistent.load();
 }
+
+// Eight points one tree search: their distances, capped at `maximum`, and
+// each lane's nearest triangle kept as the hint of its next search.
+void SearchEight(const vtkShapeSimTriangleBVH& bvh,
+  const Vec3 p[8],
+  int64_t hints[8],
+  double cutOff2,
+  double maximum,
+  double d[8])
+{
+  double d2[8];
+  int64_t nearest[8];
+  bvh.ClosestTriangles8(p, hints, cutOff2, d2, nearest);
+  for (int l = 0; l < 8; ++l)
+  {
+    d[l] = std::min(std::sqrt(d2[l]), maximum);
+    if (nearest[l] >= 0)
+    {
+      hints[l] = nearest[l];
+    }
+  }
+}
 }
 
 vtkShapeSimExactDistance::vtkShapeSimExactDistance() = default;
@@ -472,17 +494,11 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
                 p[l] = { origin[0] + x * h, origin[1] + y * h, origin[2] + z * h };
                 index[l] = x + dims[0] * (y + static_cast<vtkIdType>(dims[1]) * z);
               }
-              double d2[8];
-              int64_t nearest[8];
-              bvh.ClosestTriangles8(p, hints, cutOff2, d2, nearest);
+              double d[8];
+              SearchEight(bvh, p, hints, cutOff2, this->MaximumDistance, d);
               for (int l = 0; l < 8; ++l)
               {
-                const double d = std::min(std::sqrt(d2[l]), this->MaximumDistance);
-                if (nearest[l] >= 0)
-                {
-                  hints[l] = nearest[l];
-                }
-                values[index[l]] = static_cast<float>(votes[index[l]] > 0 ? -d : d);
+                values[index[l]] = static_cast<float>(votes[index[l]] > 0 ? -d[l] : d[l]);
               }
               if (brick == 0)
               {
@@ -706,17 +722,11 @@ bool vtkShapeSimExactDistance::ComputeAtPoints(vtkPoints* points, vtkDoubleArray
             index[l] = std::min(8 * packet + l, n - 1);
             p[l] = queries[index[l]];
           }
-          double d2[8];
-          int64_t nearest[8];
-          bvh.ClosestTriangles8(p, hints, cutOff2, d2, nearest);
+          double d[8];
+          SearchEight(bvh, p, hints, cutOff2, this->MaximumDistance, d);
           for (int l = 0; l < 8; ++l)
           {
-            const double d = std::min(std::sqrt(d2[l]), this->MaximumDistance);
-            if (nearest[l] >= 0)
-            {
-              hints[l] = nearest[l];
-            }
-            result[index[l]] = votes[index[l]] > 0 ? -d : d;
+            result[index[l]] = votes[index[l]] > 0 ? -d[l] : d[l];
           }
         }
       });
