@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <array>
 #include <cmath>
 #include <iostream>
@@ -180,6 +182,10 @@ TEST(WindingNumber, TreeMatchesExactSum)
 TEST(WindingNumber, TreeMatchesExactSumOnABone)
 {
   const std::string file = std::string(SHAPESIM_SHARED_DATA) + "/bones/MC22/femur_r.ply";
+  if (!std::ifstream(file))
+  {
+    GTEST_SKIP() << "shared data absent: " << file;
+  }
   vtkNew<vtkPLYReader> reader;
   reader->SetFileName(file.c_str());
   reader->Update();

@@ -25,6 +25,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <cmath>
 #include <string>
 
@@ -321,6 +323,10 @@ TEST(ImperfectMeshes, DownstreamUsesTheWindingNumber)
 // (before the faired fills) this femur lost 2.3 % (NVE 0.26).
 TEST(ImperfectMeshes, FairedFillsKeepAHoledFemursVolume)
 {
+  if (!std::ifstream(std::string(SHAPESIM_SHARED_DATA) + "/bones/MC22/femur_r.ply"))
+  {
+    GTEST_SKIP() << "shared data absent";
+  }
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   auto clean = loader->Load(std::string(SHAPESIM_SHARED_DATA) + "/bones/MC22/femur_r.ply");
   ASSERT_TRUE(clean) << "error code " << loader->GetErrorCode();
@@ -346,6 +352,10 @@ TEST(ImperfectMeshes, FairedFillsKeepAHoledFemursVolume)
 
 TEST(ImperfectMeshes, SmallCorruptionSuiteOnAPatella)
 {
+  if (!std::ifstream(std::string(SHAPESIM_SHARED_DATA) + "/bones/JIA_MRI/patella_r.ply"))
+  {
+    GTEST_SKIP() << "shared data absent";
+  }
   vtkNew<vtkShapeSimSurfaceLoader> loader;
   auto clean = loader->Load(std::string(SHAPESIM_SHARED_DATA) + "/bones/JIA_MRI/patella_r.ply");
   ASSERT_TRUE(clean) << "error code " << loader->GetErrorCode();

@@ -20,7 +20,9 @@ foreach (name IN LISTS shapesim_python_tests)
   string(TOLOWER "${name}" file)
   add_test(NAME Python.${name}
     COMMAND "${SHAPESIM_PYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/test_${file}.py")
+  # 77: the test's shared data is absent (skipped, not failed).
   set_tests_properties(Python.${name} PROPERTIES
     LABELS python
+    SKIP_RETURN_CODE 77
     ENVIRONMENT "DISPLAY=;PYTHONPATH=${CMAKE_BINARY_DIR}/${SHAPESIM_PYTHON_DESTINATION};SHAPESIM_EXECUTABLE=$<TARGET_FILE:shapesim>;SHAPESIM_TEST_OUTPUT=${SHAPESIM_TEST_OUTPUT}/Python${name};SHAPESIM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endforeach ()

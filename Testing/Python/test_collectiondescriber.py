@@ -4,6 +4,7 @@ surface): its status table, its progress and events, and its descriptors, which 
 scan classes offer a wrapped language now that their C++-only views are private."""
 
 import os
+import sys
 
 import numpy as np
 from vtkmodules.vtkCommonCore import (vtkCommand, vtkDoubleArray, vtkIdList, vtkIntArray,
@@ -24,6 +25,9 @@ bad = os.path.join(out, "sheet.obj")  # a flat square: encloses nothing
 with open(bad, "w") as f:
     f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
 files = bones[:2] + [bad] + bones[2:]
+if not all(os.path.exists(b) for b in bones):
+    print("shared data absent:", DATA)
+    sys.exit(77)
 
 
 def names(paths):
