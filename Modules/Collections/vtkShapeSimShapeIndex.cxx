@@ -53,6 +53,21 @@ constexpr int MinimumBins = 1, MaximumBins = 254;
 constexpr unsigned char InsideCode = 255;
 const char* const Columns =
   "path, key, hash, volume, nx, ny, nz, canonical, moments, occupied, codes, codes_size";
+// The schema ShapeSim writes, as SQLite stores it (sqlite_master.sql; it has
+// not changed since format version 1). An index holding anything else is
+// refused before any of its tables is read: a view, trigger or generated
+// column in a hostile file runs SQL of the file's choosing inside our
+// queries and writes (measured: an endless recursive view named `shapes`
+// hung `search` and `index`; a trigger emptied `meta` on `index`; a
+// generated `codes` column of zeroblob(4e8) took 1.6 GB and 18 s).
+const char* const MetaTable = "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT)";
+const char* const ShapesTable =
+  "CREATE TABLE shapes(id INTEGER PRIMARY KEY, path TEXT NOT NULL,"
+  " key TEXT NOT NULL UNIQUE, hash TEXT NOT NULL, volume REAL,"
+  " nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB,"
+  " moments BLOB, occupied INTEGER, codes BLOB, codes_size INTEGER)";
+const char* const EmbeddingsTable =
+  "CREATE TABLE embeddings(id INTEGER PRIMARY KEY, vector BLOB NOT NULL)";
 
 // RAII for one prepared statement.
 class Statement
@@ -539,6 +554,11 @@ bool vtkShapeSimShapeIndex::OpenDatabase(const std::string& file, int flags)
     return this->Fail("cannot open the index: " + message);
   }
   sqlite3_extended_result_codes(this->Database, 1);
+  // Defence in depth for hostile files (ReadMeta refuses any schema but
+  // ours): no SQL functions with side effects from the schema, no writes to
+  // SQLite's own tables.
+  sqlite3_db_config(this->Database, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, nullptr);
+  sqlite3_db_config(this->Database, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
   sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
   return true;
 }
@@ -593,8 +613,9 @@ bool vtkShapeSimShapeIndex::Open(const std::string& path, bool writable)
 
 bool vtkShapeSimShapeIndex::ReadMeta()
 {
-  Statement query(this->Database, "SELECT key, value FROM meta");
-  if (!query)
+  // sqlite_master first: it runs no SQL of the file's, the tables may.
+  Statement schema(this->Database, "SELECT type, name, sql FROM sqlite_master");
+  if (!schema)
   {
     const int code = sqlite3_extended_errcode(this->Database);
     this->LastCode = code;
@@ -614,9 +635,50 @@ bool vtkShapeSimShapeIndex::ReadMeta()
     }
     return this->Fail(std::string("not a ShapeSim index (") + sqlite3_errmsg(this->Database) + ")");
   }
+  std::string foreign;
+  int rc;
+  while ((rc = sqlite3_step(*schema)) == SQLITE_ROW && foreign.empty())
+  {
+    const auto text = [&](int i)
+    {
+      const unsigned char* t = sqlite3_column_text(*schema, i);
+      return t ? std::string(reinterpret_cast<const char*>(t)) : std::string();
+    };
+    const std::string type = text(0), name = text(1), sql = text(2);
+    const bool ours = (type == "table" &&
+                        ((name == "meta" && sql == MetaTable) ||
+                          (name == "shapes" && sql == ShapesTable) ||
+                          (name == "embeddings" && sql == EmbeddingsTable))) ||
+      (type == "index" && sqlite3_column_type(*schema, 2) == SQLITE_NULL &&
+        (name == "sqlite_autoindex_meta_1" || name == "sqlite_autoindex_shapes_1"));
+    if (!ours)
+    {
+      const bool ourName = name == "meta" || name == "shapes" || name == "embeddings";
+      foreign = (ourName ? "its " : "it holds ") + type + " '" + OneLine(name.substr(0, 64)) +
+        (ourName ? "' is not the one ShapeSim writes" : "', which ShapeSim does not write");
+    }
+  }
+  if (!foreign.empty())
+  {
+    return this->Fail("not a ShapeSim index (a SQLite database of another kind: " + foreign + ")");
+  }
+  if (rc != SQLITE_DONE)
+  {
+    this->LastCode = sqlite3_extended_errcode(this->Database);
+    if (IsBusy(this->LastCode))
+    {
+      return this->Fail(this->BusyMessage("is writing", false));
+    }
+    return this->Fail(std::string("not a ShapeSim index: ") + sqlite3_errmsg(this->Database));
+  }
+  Statement query(this->Database, "SELECT key, value FROM meta");
+  if (!query)
+  {
+    this->LastCode = sqlite3_extended_errcode(this->Database);
+    return this->Fail(std::string("not a ShapeSim index (") + sqlite3_errmsg(this->Database) + ")");
+  }
   std::string format, version, resolution, bins;
   this->EmbeddingSpecification.clear();
-  int rc;
   while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
   {
     const unsigned char* name = sqlite3_column_text(*query, 0);
@@ -754,14 +816,8 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
   // in memory (a rollback still works) and one fsync before publishing
   // replaces SQLite's.
   const std::string sql =
-    std::string("PRAGMA journal_mode=MEMORY;PRAGMA synchronous=OFF;BEGIN;"
-                "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
-                "CREATE TABLE shapes(id INTEGER PRIMARY KEY, path TEXT NOT NULL,"
-                " key TEXT NOT NULL UNIQUE, hash TEXT NOT NULL, volume REAL,"
-                " nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB,"
-                " moments BLOB, occupied INTEGER, codes BLOB, codes_size INTEGER);"
-                "CREATE TABLE embeddings(id INTEGER PRIMARY KEY, vector BLOB NOT NULL);"
-                "INSERT INTO meta VALUES('embedding','") +
+    std::string("PRAGMA journal_mode=MEMORY;PRAGMA synchronous=OFF;BEGIN;") + MetaTable + ";" +
+    ShapesTable + ";" + EmbeddingsTable + ";INSERT INTO meta VALUES('embedding','" +
     CurrentEmbeddingSpecification() + "');INSERT INTO meta VALUES('format','" + FormatName +
     "');INSERT INTO meta VALUES('version','" + std::to_string(FormatVersion) +
     "');INSERT INTO meta VALUES('resolution','" + std::to_string(resolution) +
@@ -1091,10 +1147,8 @@ bool vtkShapeSimShapeIndex::FillEmbeddings()
     return true;
   }
   // A savepoint: inside the writer's transaction, or alone without one.
-  if (!this->Execute("SAVEPOINT fill_embeddings;"
-                     "CREATE TABLE IF NOT EXISTS embeddings(id INTEGER PRIMARY KEY,"
-                     " vector BLOB NOT NULL);"
-                     "DELETE FROM embeddings;"))
+  const std::string create = this->EmbeddingTable ? "" : std::string(EmbeddingsTable) + ";";
+  if (!this->Execute(("SAVEPOINT fill_embeddings;" + create + "DELETE FROM embeddings;").c_str()))
   {
     return false;
   }

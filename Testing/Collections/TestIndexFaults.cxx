@@ -301,6 +301,43 @@ TEST_F(CollectionIndexFaults, CorruptRowsAreRefusedBeforeTheyAreScored)
   }
 }
 
+// SQL stored in a hostile index (views, triggers, generated columns) would
+// run inside ShapeSim's own queries and writes: an index whose schema is not
+// exactly ShapeSim's is refused before any of its tables is read.
+TEST_F(CollectionIndexFaults, SqlStoredInTheIndexIsNeverRun)
+{
+  const std::vector<std::pair<std::string, std::string>> damage = {
+    { "CREATE TRIGGER t AFTER INSERT ON shapes BEGIN DELETE FROM meta; END",
+      "it holds trigger 't', which ShapeSim does not write" },
+    { "ALTER TABLE meta RENAME TO m0; CREATE VIEW meta AS SELECT * FROM m0",
+      "which ShapeSim does not write" },
+    { "CREATE TABLE s2(id INTEGER PRIMARY KEY, path TEXT NOT NULL, key TEXT NOT NULL UNIQUE, "
+      "hash TEXT NOT NULL, volume REAL, nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB, "
+      "moments BLOB, occupied INTEGER, c0 BLOB, codes BLOB AS (zeroblob(100000000)), "
+      "codes_size INTEGER); INSERT INTO s2(id, path, key, hash, volume, nx, ny, nz, canonical, "
+      "moments, occupied, c0, codes_size) SELECT id, path, key, hash, volume, nx, ny, nz, "
+      "canonical, moments, occupied, codes, codes_size FROM shapes; DROP TABLE shapes; "
+      "ALTER TABLE s2 RENAME TO shapes",
+      "a SQLite database of another kind" },
+    { "CREATE INDEX by_volume ON shapes(volume)", "it holds index 'by_volume'" },
+  };
+  for (const auto& [sql, reason] : damage)
+  {
+    SCOPED_TRACE(sql);
+    const fs::path path = Copy("schema.db");
+    Sql(path, sql);
+    const std::string before = Bytes(path);
+    const std::string refusal = "not a ShapeSim index (a SQLite database of another kind: ";
+    const Result index = RunShapesim("index " + Shapes[3] + " -o schema.db -q");
+    ExpectRefusal(index, "schema.db", refusal);
+    EXPECT_NE(index.Stderr.find(reason), std::string::npos) << index.Stderr;
+    EXPECT_TRUE(Bytes(path) == before) << "the refused index changed";
+    ExpectRefusal(RunShapesim("search " + Shapes[0] + " --index schema.db -q"), "schema.db", refusal);
+    ExpectRefusal(RunShapesim("matrix --index schema.db -o schema.csv -q"), "schema.db", refusal);
+    EXPECT_FALSE(fs::exists(Out / "schema.csv"));
+  }
+}
+
 TEST_F(CollectionIndexFaults, CodesOutOfRangeAreRefusedByMatrix)
 {
   // A code above the number of bins (200), compressed as the index does:
