@@ -20,8 +20,9 @@ add_compile_options(-Wall -Wextra)
 
 option(BUILD_SHARED_LIBS "Build the modules as shared libraries" ON)
 option(SHAPESIM_BUILD_TESTING "Build the ShapeSim tests" ON)
-# Set only by Testing/Fuzz for its sanitizer build tree: the IO, Core and
-# Geometry modules and the libFuzzer targets, nothing else.
+# Set only by Testing/Fuzz for its sanitizer build tree: the modules the
+# libFuzzer targets need (IO, Geometry, Collections, Sources and their
+# dependencies) and the targets, nothing else.
 option(SHAPESIM_FUZZ_TREE "Build only the fuzz targets and the modules they need" OFF)
 mark_as_advanced(SHAPESIM_FUZZ_TREE)
 
@@ -46,7 +47,7 @@ file(GLOB_RECURSE shapesim_module_files CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/Modules/*/vtk.module")
 if (SHAPESIM_FUZZ_TREE)
   set(shapesim_want_all OFF)
-  set(shapesim_requested_modules ShapeSim::IO ShapeSim::Geometry)
+  set(shapesim_requested_modules ShapeSim::IO ShapeSim::Geometry ShapeSim::Collections ShapeSim::Sources)
 else ()
   set(shapesim_want_all ON)
   set(shapesim_requested_modules)

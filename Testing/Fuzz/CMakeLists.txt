@@ -1,8 +1,9 @@
-# libFuzzer targets of the mesh reader, one per input format, built under
-# AddressSanitizer and UndefinedBehaviorSanitizer with clang in a separate
-# build tree (<build>/fuzz-asan: the same sources configured with
-# SHAPESIM_FUZZ_TREE=ON, so only the IO, Core and Geometry modules and these
-# targets), and their committed corpus run once as ctest tests. See README.md.
+# libFuzzer targets of the mesh reader, one per input format, of the
+# collection index (fuzz_index) and of the label CSV (fuzz_labels), built under AddressSanitizer and
+# UndefinedBehaviorSanitizer with clang in a separate build tree
+# (<build>/fuzz-asan: the same sources configured with SHAPESIM_FUZZ_TREE=ON,
+# so only the modules these targets need), and their committed corpus run
+# once as ctest tests. See README.md.
 set(shapesim_fuzz_formats stl obj off ply vtp vtk)
 
 if (SHAPESIM_FUZZ_TREE)
@@ -15,6 +16,17 @@ if (SHAPESIM_FUZZ_TREE)
     target_link_options(fuzz_${format} PRIVATE -fsanitize=fuzzer)
     vtk_module_autoinit(TARGETS fuzz_${format} MODULES ShapeSim::IO ShapeSim::Geometry)
   endforeach ()
+  add_executable(fuzz_index FuzzShapeIndex.cxx)
+  target_link_libraries(fuzz_index PRIVATE
+    ShapeSim::Collections ShapeSim::Core ShapeSim::Sources
+    VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel)
+  target_link_options(fuzz_index PRIVATE -fsanitize=fuzzer)
+  vtk_module_autoinit(TARGETS fuzz_index MODULES ShapeSim::Collections ShapeSim::Sources)
+  add_executable(fuzz_labels FuzzCollectionLabels.cxx)
+  target_link_libraries(fuzz_labels PRIVATE
+    ShapeSim::Collections ShapeSim::Core VTK::CommonCore VTK::CommonDataModel)
+  target_link_options(fuzz_labels PRIVATE -fsanitize=fuzzer)
+  vtk_module_autoinit(TARGETS fuzz_labels MODULES ShapeSim::Collections)
   return()
 endif ()
 
@@ -83,7 +95,7 @@ set(fuzz_environment
   "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:symbolize=1"
   "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1"
   "SHAPESIM_FUZZ_VERBOSE=0")
-foreach (format IN LISTS shapesim_fuzz_formats)
+foreach (format IN LISTS shapesim_fuzz_formats ITEMS index labels)
   file(GLOB corpus_files CONFIGURE_DEPENDS
     "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${format}/*")
   list(SORT corpus_files)

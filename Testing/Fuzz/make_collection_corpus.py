@@ -1,0 +1,236 @@
+#!/usr/bin/python3
+"""Writes the seed corpora of fuzz_index and fuzz_labels (Testing/Fuzz/corpus/index/, labels/), seeded.
+
+    /usr/bin/python3 Testing/Fuzz/make_collection_corpus.py --shapesim build/bin/shapesim
+
+Index (corpus/index/):
+clean-*:   small valid indexes written by `shapesim index` (resolution 6, 8 bins:
+           the query of FuzzShapeIndex.cxx is on that lattice), re-paged to 512-byte
+           pages so each file is a few KB;
+hostile-*: one structured corruption each of a clean index, made with SQL: meta
+           outside its range, rows whose sizes, blobs and numbers lie, embeddings
+           of the wrong size or range, and schemas that are not ShapeSim's (views,
+           triggers, generated columns, missing columns) -- what a hostile or
+           damaged index file can hold while still being a valid SQLite file;
+mut-*:     seeded byte mutations of the clean files (SQLite's own page checks).
+Labels (corpus/labels/): clean CSVs in the layouts `matrix --labels` reads, hostile ones
+(no header, missing columns, quoted commas, NUL bytes, long lines, odd line ends) and
+seeded mutations.
+Regenerate, never edit by hand.
+"""
+import argparse
+import os
+import random
+import shutil
+import sqlite3
+import struct
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def run(args):
+    subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
+
+
+def repage(path):
+    db = sqlite3.connect(path)
+    db.execute("PRAGMA page_size=512")
+    db.execute("VACUUM")
+    db.close()
+
+
+def edited(clean, out, statements):
+    shutil.copyfile(clean, out)
+    db = sqlite3.connect(out)
+    for statement in statements:
+        if isinstance(statement, tuple):
+            db.execute(statement[0], statement[1])
+        else:
+            db.executescript(statement)
+    db.commit()
+    db.close()
+    repage(out)
+
+
+def doubles(*values):
+    return struct.pack("<%dd" % len(values), *values)
+
+
+def floats(*values):
+    return struct.pack("<%df" % len(values), *values)
+
+
+def write_labels(out):
+    rng = random.Random(20261217)
+    if os.path.isdir(out):
+        shutil.rmtree(out)
+    os.makedirs(out)
+    clean = {
+        "class": b"file,class\na.stl,femur\nbones/b.ply,tibia\n",
+        "two-columns": b"file,class,side\na.stl,femur,left\nbones/b.ply,tibia,right\n",
+        "crlf": b"file,side,class\r\na.stl,left,femur\r\n\r\nbones/../bones/b.ply,right,tibia\r\n",
+        "spaces": b"file , class \na.stl , femur \n./bones/b.ply,tibia\n",
+    }
+    hostile = {
+        "empty": b"",
+        "no-header": b"a.stl,femur\n",
+        "no-class-column": b"file,kind\na.stl,femur\n",
+        "too-few-columns": b"file,class,side\na.stl,femur\n",
+        "only-commas": b"file,class\n,,,,\n,\n",
+        "quoted-commas": b'file,class\n"a,b.stl","fe,mur"\n',
+        "nul-bytes": b"file,class\na.s\x00tl,fe\x00mur\n",
+        "long-line": b"file,class\n" + b"x" * 200000 + b".stl,femur\n",
+        "many-columns": b"file," + b",".join(b"c%d" % i for i in range(5000)) + b",class\na.stl,femur\n",
+        "absolute-and-dots": b"file,class\n/etc/passwd,x\n../../../../a.stl,y\n" + b"../" * 2000 + b"a,z\n",
+        "cr-only": b"file,class\ra.stl,femur\rbones/b.ply,tibia\r",
+        "bom": b"\xef\xbb\xbffile,class\na.stl,femur\n",
+        "invalid-utf8": b"file,class\n\xff\xfe.stl,\xc3\x28\n",
+        "duplicates": b"file,class\na.stl,femur\na.stl,tibia\n./a.stl,patella\n",
+    }
+    for name, data in sorted(clean.items()):
+        open(os.path.join(out, "clean-" + name + ".csv"), "wb").write(data)
+    for name, data in sorted(hostile.items()):
+        open(os.path.join(out, "hostile-" + name + ".csv"), "wb").write(data)
+    seeds = [clean[n] for n in sorted(clean)]
+    for i in range(12):
+        data = bytearray(seeds[i % len(seeds)])
+        for _ in range(rng.choice((1, 2, 4))):
+            data[rng.randrange(len(data))] = rng.choice(b",\n\r\x00 ./\"x")
+        open(os.path.join(out, "mut-%02d.csv" % i), "wb").write(bytes(data))
+    print("%s: %d files" % (out, len(os.listdir(out))))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--shapesim", required=True, help="the shapesim program")
+    parser.add_argument("--out", default=os.path.join(HERE, "corpus"))
+    args = parser.parse_args()
+    shapesim = os.path.abspath(args.shapesim)
+    write_labels(os.path.join(os.path.abspath(args.out), "labels"))
+    out = os.path.join(os.path.abspath(args.out), "index")
+    rng = random.Random(20261216)
+
+    work = tempfile.mkdtemp()
+    try:
+        os.chdir(work)
+        # Relative paths: the stored paths are then the same on every machine.
+        run([shapesim, "generate", "box", "-o", "box.vtp", "--size", "1", "0.6", "0.3", "-q"])
+        run([shapesim, "generate", "torus", "-o", "torus.vtp", "--segments", "16", "-q"])
+        run([shapesim, "generate", "banana", "-o", "banana.vtp", "--segments", "16", "-q"])
+        lattice = ["--resolution", "6", "--bins", "8", "-q"]
+        run([shapesim, "index", "box.vtp", "torus.vtp", "banana.vtp", "-o", "three.db"] + lattice)
+        run([shapesim, "index", "torus.vtp", "-o", "one.db"] + lattice)
+        for name in ("three.db", "one.db"):
+            repage(name)
+
+        if os.path.isdir(out):
+            shutil.rmtree(out)
+        os.makedirs(out)
+        clean = os.path.join(work, "three.db")
+        shutil.copyfile(clean, os.path.join(out, "clean-three.db"))
+        shutil.copyfile(os.path.join(work, "one.db"), os.path.join(out, "clean-one.db"))
+        # An index written before the embeddings table existed.
+        edited(clean, os.path.join(out, "clean-no-embeddings.db"),
+               ["DROP TABLE embeddings; DELETE FROM meta WHERE key = 'embedding';"])
+
+        big = 1 << 40
+        hostile = {
+            # meta
+            "meta-resolution-zero": ["UPDATE meta SET value = '0' WHERE key = 'resolution'"],
+            "meta-resolution-huge": ["UPDATE meta SET value = '99999999999999999999' WHERE key = 'resolution'"],
+            "meta-resolution-text": ["UPDATE meta SET value = '6abc' WHERE key = 'resolution'"],
+            "meta-resolution-other": ["UPDATE meta SET value = '7' WHERE key = 'resolution'"],
+            "meta-bins-255": ["UPDATE meta SET value = '255' WHERE key = 'bins'"],
+            "meta-bins-one": ["UPDATE meta SET value = '1' WHERE key = 'bins'"],
+            "meta-version": ["UPDATE meta SET value = '2' WHERE key = 'version'"],
+            "meta-no-format": ["DELETE FROM meta WHERE key = 'format'"],
+            "meta-null-values": ["UPDATE meta SET value = NULL"],
+            "meta-embedding-other": ["UPDATE meta SET value = 'grid 2x2x2 cell 9' WHERE key = 'embedding'"],
+            "meta-missing": ["DROP TABLE meta"],
+            # rows
+            "rows-none": ["DELETE FROM shapes; DELETE FROM embeddings"],
+            "rows-box-zero": ["UPDATE shapes SET nx = 0"],
+            "rows-box-negative": ["UPDATE shapes SET ny = -3"],
+            "rows-box-huge": ["UPDATE shapes SET nx = %d, ny = %d, nz = %d, codes_size = %d" % (
+                1 << 20, 1 << 20, 1 << 20, big)],
+            "rows-box-wraps": ["UPDATE shapes SET nx = 4294967302"],
+            "rows-size-lies": ["UPDATE shapes SET codes_size = codes_size * 2"],
+            "rows-size-negative": ["UPDATE shapes SET codes_size = -1"],
+            "rows-codes-truncated": ["UPDATE shapes SET codes = substr(codes, 1, length(codes) / 2)"],
+            "rows-codes-empty": [("UPDATE shapes SET codes = ?", (b"",))],
+            "rows-codes-null": ["UPDATE shapes SET codes = NULL"],
+            "rows-codes-random": [("UPDATE shapes SET codes = ?", (bytes(rng.randrange(256) for _ in range(300)),))],
+            "rows-codes-text": ["UPDATE shapes SET codes = 'codes'"],
+            "rows-canonical-short": [("UPDATE shapes SET canonical = ?", (doubles(1, 0, 0),))],
+            "rows-canonical-nan": [("UPDATE shapes SET canonical = ?", (doubles(*([float("nan")] * 16)),))],
+            "rows-canonical-inf": [("UPDATE shapes SET canonical = ?", (doubles(*([float("inf")] + [0.0] * 15)),))],
+            "rows-canonical-zero": [("UPDATE shapes SET canonical = ?", (doubles(*([0.0] * 16)),))],
+            "rows-moments-nan": [("UPDATE shapes SET moments = ?", (doubles(0.1, float("nan"), 0.2),))],
+            "rows-moments-long": [("UPDATE shapes SET moments = ?", (doubles(*([0.1] * 64)),))],
+            "rows-volume-zero": ["UPDATE shapes SET volume = 0"],
+            "rows-volume-inf": ["UPDATE shapes SET volume = 9e999"],
+            "rows-volume-text": ["UPDATE shapes SET volume = 'big'"],
+            "rows-occupied-huge": ["UPDATE shapes SET occupied = 9223372036854775807"],
+            "rows-occupied-negative": ["UPDATE shapes SET occupied = -1"],
+            "rows-path-empty": ["UPDATE shapes SET path = '' WHERE id = 1"],
+            "rows-path-long": ["UPDATE shapes SET path = printf('%.*c', 20000, 'p')"],
+            "rows-path-nul": [("UPDATE shapes SET path = ?", ("a\x00b",))],
+            "rows-id-negative": ["UPDATE shapes SET id = -id; UPDATE embeddings SET id = -id"],
+            "rows-hash-blob": [("UPDATE shapes SET hash = ?", (b"\x00\xff",))],
+            # embeddings
+            "embeddings-short": [("UPDATE embeddings SET vector = ?", (floats(0.5, 0.5),))],
+            "embeddings-long": [("UPDATE embeddings SET vector = ?", (floats(*([0.5] * 256)),))],
+            "embeddings-nan": [("UPDATE embeddings SET vector = ?", (floats(*([float("nan")] * 128)),))],
+            "embeddings-inf": [("UPDATE embeddings SET vector = ?", (floats(*([float("inf")] * 128)),))],
+            "embeddings-out-of-range": [("UPDATE embeddings SET vector = ?", (floats(*([7.0] * 128)),))],
+            "embeddings-text": ["UPDATE embeddings SET vector = 'vector'"],
+            "embeddings-orphans": ["UPDATE embeddings SET id = id + 100"],
+            "embeddings-partial": ["DELETE FROM embeddings WHERE id = 2"],
+            "embeddings-extra": [("INSERT INTO embeddings VALUES (99, ?)", (floats(*([0.5] * 128)),))],
+            # schemas that are not ShapeSim's
+            "schema-shapes-missing": ["DROP TABLE shapes"],
+            "schema-shapes-no-codes": [
+                "CREATE TABLE s2 AS SELECT id, path, key, hash, volume, nx, ny, nz, canonical, moments, "
+                "occupied, codes_size FROM shapes; DROP TABLE shapes; ALTER TABLE s2 RENAME TO shapes"],
+            "schema-shapes-view-endless": [
+                "ALTER TABLE shapes RENAME TO s0; CREATE VIEW shapes AS WITH RECURSIVE c(x) AS "
+                "(SELECT 1 UNION ALL SELECT x + 1 FROM c) SELECT s0.* FROM s0, c"],
+            "schema-meta-view": [
+                "ALTER TABLE meta RENAME TO m0; CREATE VIEW meta AS SELECT * FROM m0"],
+            "schema-trigger-on-insert": [
+                "CREATE TRIGGER t AFTER INSERT ON shapes BEGIN DELETE FROM meta; END"],
+            "schema-trigger-endless": [
+                "CREATE TRIGGER t BEFORE INSERT ON shapes BEGIN SELECT count(*) FROM (WITH RECURSIVE "
+                "c(x) AS (SELECT 1 UNION ALL SELECT x + 1 FROM c) SELECT x FROM c); END"],
+            "schema-generated-codes": [
+                "CREATE TABLE s2(id INTEGER PRIMARY KEY, path TEXT NOT NULL, key TEXT NOT NULL UNIQUE, "
+                "hash TEXT NOT NULL, volume REAL, nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB, "
+                "moments BLOB, occupied INTEGER, c0 BLOB, codes BLOB AS (zeroblob(400000000)), "
+                "codes_size INTEGER); INSERT INTO s2(id, path, key, hash, volume, nx, ny, nz, canonical, "
+                "moments, occupied, c0, codes_size) SELECT id, path, key, hash, volume, nx, ny, nz, "
+                "canonical, moments, occupied, codes, codes_size FROM shapes; DROP TABLE shapes; "
+                "ALTER TABLE s2 RENAME TO shapes"],
+            "schema-extra-table": ["CREATE TABLE notes(x); INSERT INTO notes VALUES (1)"],
+        }
+        for name, statements in sorted(hostile.items()):
+            edited(clean, os.path.join(out, "hostile-" + name + ".db"), statements)
+
+        seeds = [os.path.join(out, n) for n in sorted(os.listdir(out)) if n.startswith("clean-")]
+        for i in range(24):
+            data = bytearray(open(seeds[i % len(seeds)], "rb").read())
+            for _ in range(rng.choice((1, 2, 4, 16))):
+                position = rng.randrange(len(data))
+                data[position] = rng.randrange(256)
+            with open(os.path.join(out, "mut-%02d.db" % i), "wb") as f:
+                f.write(data)
+    finally:
+        shutil.rmtree(work)
+    total = sum(os.path.getsize(os.path.join(out, n)) for n in os.listdir(out))
+    print("%s: %d files, %d bytes" % (out, len(os.listdir(out)), total))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
