@@ -21,6 +21,44 @@ struct vtkShapeSimCollectionLabels::Internals
 
 namespace
 {
+// A label CSV names files and classes: no line of one comes near this. A
+// longer line (a binary file, /dev/zero) is refused as soon as it is seen,
+// instead of being read whole into memory.
+constexpr size_t MaximumLineLength = 1 << 20;
+
+// std::getline that stops after MaximumLineLength characters: false at the
+// end of the input, `tooLong` when the line did not end in time.
+bool ReadLine(std::istream& in, std::string& line, bool& tooLong)
+{
+  line.clear();
+  tooLong = false;
+  std::istream::sentry ok(in, true);
+  if (!ok)
+  {
+    return false;
+  }
+  std::streambuf* buffer = in.rdbuf();
+  for (;;)
+  {
+    const int c = buffer->sbumpc();
+    if (c == std::char_traits<char>::eof())
+    {
+      in.setstate(std::ios::eofbit);
+      return !line.empty();
+    }
+    if (c == '\n')
+    {
+      return true;
+    }
+    if (line.size() == MaximumLineLength)
+    {
+      tooLong = true;
+      return true;
+    }
+    line.push_back(static_cast<char>(c));
+  }
+}
+
 std::vector<std::string> SplitCsvLine(const std::string& line)
 {
   std::vector<std::string> fields;
@@ -64,9 +102,20 @@ int vtkShapeSimCollectionLabels::ReadFile(const char* name)
     return this->Fail(csv + ": cannot be read");
   }
   std::string line;
-  if (!std::getline(in, line))
+  bool tooLong = false;
+  const auto lineTooLong = [&](int number)
+  {
+    this->Internal->LabelOfKey.clear();
+    return this->Fail(csv + ": line " + std::to_string(number) + " is longer than " +
+                      std::to_string(MaximumLineLength) + " characters; not a label CSV");
+  };
+  if (!ReadLine(in, line, tooLong))
   {
     return this->Fail(csv + ": is empty; expected a header 'file,...,class'");
+  }
+  if (tooLong)
+  {
+    return lineTooLong(1);
   }
   const std::vector<std::string> header = SplitCsvLine(line);
   if (header.empty() || header[0] != "file")
@@ -85,9 +134,13 @@ int vtkShapeSimCollectionLabels::ReadFile(const char* name)
   }
   const std::filesystem::path folder = std::filesystem::path(csv).parent_path();
   int lineNumber = 1;
-  while (std::getline(in, line))
+  while (ReadLine(in, line, tooLong))
   {
     ++lineNumber;
+    if (tooLong)
+    {
+      return lineTooLong(lineNumber);
+    }
     if (line.empty() || line == "\r")
       continue;
     const std::vector<std::string> fields = SplitCsvLine(line);

@@ -333,4 +333,16 @@ TEST(CollectionAlgorithms, LabelsComeFromTheCsvByCanonicalPath)
   EXPECT_EQ(labels->ReadFile(csv.c_str()), 0);
   EXPECT_EQ(errors->GetFirstError(), csv + ": line 2 has too few columns");
   EXPECT_EQ(labels->GetNumberOfLabelledFiles(), 0);
+  // A line no label CSV has (a binary file, a device) is refused when seen,
+  // not read whole: /dev/zero would otherwise never end.
+  errors->Clear();
+  std::ofstream(csv) << "file,class\na.ply,femur\n" << std::string(3 << 20, 'x') << "\n";
+  EXPECT_EQ(labels->ReadFile(csv.c_str()), 0);
+  EXPECT_EQ(errors->GetFirstError(),
+    csv + ": line 3 is longer than 1048576 characters; not a label CSV");
+  EXPECT_EQ(labels->GetNumberOfLabelledFiles(), 0);
+  errors->Clear();
+  EXPECT_EQ(labels->ReadFile("/dev/zero"), 0);
+  EXPECT_EQ(
+    errors->GetFirstError(), "/dev/zero: line 1 is longer than 1048576 characters; not a label CSV");
 }
