@@ -15,13 +15,17 @@
 //     OSMesa the look-up must be OSMesaGetProcAddress. Under EGL, glvnd's
 //     stubs are right (eglMakeCurrent sets libGLdispatch's table); we ask
 //     eglGetProcAddress, which returns the same stubs.
-//  3. GL 1.x functions VTK calls directly (glClear, glReadPixels, ...) bind to
-//     the first library in load order that defines them. libOSMesa exports
-//     them (dispatching through Mesa's shared libglapi), libGL/libOpenGL too
-//     (through libGLdispatch). libOSMesa must come first; its entry points
-//     also work under a Mesa EGL context, because Mesa's EGL driver sets the
-//     same libglapi dispatch on eglMakeCurrent (measured by the
-//     Rendering.BothBackends* tests).
+//  3. GL 1.x functions VTK calls directly (glClear, glReadPixels, ...; the
+//     list is vtkShapeSimGLEntryPoints.h) bind to the first library in load
+//     order that defines them. libOSMesa exports them (dispatching through
+//     Mesa's shared libglapi), glvnd's libOpenGL/libGL too (through
+//     libGLdispatch, a no-op under OSMesa). libShapeSimRendering defines them
+//     first, as forwarders: to libOSMesa's entry while an OSMesa context of
+//     ours is current on the thread, else to the next definition (glvnd's,
+//     right under EGL). So libOSMesa is no dependency of any binary: it is
+//     dlopen'ed (RTLD_LOCAL) when the first OSMesa window makes its context.
+//     It pulls libLLVM-15, libz3 and more, whose relocation and page faults cost
+//     every process 0.07 s at start-up when it was linked (measured).
 //  4. Under EGL, glvnd's eglGetProcAddress also answers for glX* names, and
 //     glxewInit then crashes in glXQueryVersion without a display; GLX
 //     look-ups therefore answer "absent" while one of our contexts is current.
@@ -38,17 +42,8 @@
 
 #define EGL_NO_X11
 #define MESA_EGL_NO_X11_HEADERS
+#include "vtkShapeSimGLEntryPoints.h"
 #include <EGL/egl.h>
-#if SHAPESIM_HAVE_OSMESA
-// glew.h undefines GLAPI, which osmesa.h's declarations use.
-#ifndef GLAPI
-#define GLAPI extern
-#endif
-#ifndef GLAPIENTRY
-#define GLAPIENTRY
-#endif
-#include <GL/osmesa.h>
-#endif
 
 #include <dlfcn.h>
 #include <elf.h>
@@ -57,6 +52,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 
 namespace
 {
@@ -80,6 +76,122 @@ std::atomic<vtkShapeSimGLCompatibility::Backend> GlewBackend{
   vtkShapeSimGLCompatibility::Backend::None
 };
 
+// The GL entry points of SHAPESIM_GL_ENTRY_POINTS, by index.
+enum EntryPoint : int
+{
+#define SHAPESIM_GL_ENTRY_INDEX(ret, name, params, args) Entry_##name,
+  SHAPESIM_GL_ENTRY_POINTS(SHAPESIM_GL_ENTRY_INDEX)
+#undef SHAPESIM_GL_ENTRY_INDEX
+    EntryPointCount
+};
+
+const char* const EntryPointNames[] = {
+#define SHAPESIM_GL_ENTRY_NAME(ret, name, params, args) #name,
+  SHAPESIM_GL_ENTRY_POINTS(SHAPESIM_GL_ENTRY_NAME)
+#undef SHAPESIM_GL_ENTRY_NAME
+};
+
+// The definitions after libShapeSimRendering's (glvnd's libOpenGL/libGL),
+// looked up on first use.
+std::atomic<ProcAddress> NextEntryPoints[EntryPointCount];
+
+ProcAddress NextEntryPoint(int index)
+{
+  ProcAddress next = NextEntryPoints[index].load(std::memory_order_acquire);
+  if (!next)
+  {
+    next = reinterpret_cast<ProcAddress>(dlsym(RTLD_NEXT, EntryPointNames[index]));
+    NextEntryPoints[index].store(next, std::memory_order_release);
+  }
+  return next;
+}
+
+// libOSMesa, dlopen'ed by the first OSMesa window (see 3. above).
+struct OSMesaLibrary
+{
+  vtkShapeSimGLCompatibility::OSMesaFunctions Functions;
+  ProcAddress EntryPoints[EntryPointCount] = {};
+  std::string Error;
+};
+
+// Set once libOSMesa loaded whole; read by the forwarders without a lock
+// (CurrentBackend is OSMesa only after it was set).
+std::atomic<const OSMesaLibrary*> LoadedOSMesa{ nullptr };
+
+#if SHAPESIM_HAVE_OSMESA
+template<typename Function>
+bool Resolve(void* handle, const char* name, Function& function, std::string& error)
+{
+  function = reinterpret_cast<Function>(dlsym(handle, name));
+  if (!function && error.empty())
+  {
+    error = std::string("libOSMesa has no ") + name;
+  }
+  return function != nullptr;
+}
+
+const OSMesaLibrary& LoadOSMesaLibrary()
+{
+  static const OSMesaLibrary library = []
+  {
+    OSMesaLibrary loaded;
+    // The SONAME first (what the package installs), then the file CMake found.
+    void* handle = nullptr;
+    std::string failures;
+    for (const char* file : { SHAPESIM_OSMESA_SONAME, SHAPESIM_OSMESA_FILE })
+    {
+      handle = dlopen(file, RTLD_LAZY | RTLD_LOCAL);
+      if (handle)
+      {
+        break;
+      }
+      const char* why = dlerror();
+      failures += std::string(failures.empty() ? "" : "; ") + (why ? why : file);
+    }
+    if (!handle)
+    {
+      loaded.Error = "cannot load libOSMesa (" + failures +
+                     "; Debian: apt-get install libosmesa6, or use --gl egl)";
+      return loaded;
+    }
+    auto& f = loaded.Functions;
+    Resolve(handle, "OSMesaCreateContextAttribs", f.CreateContextAttribs, loaded.Error);
+    Resolve(handle, "OSMesaDestroyContext", f.DestroyContext, loaded.Error);
+    Resolve(handle, "OSMesaMakeCurrent", f.MakeCurrent, loaded.Error);
+    Resolve(handle, "OSMesaGetCurrentContext", f.GetCurrentContext, loaded.Error);
+    Resolve(handle, "OSMesaGetProcAddress", f.GetProcAddress, loaded.Error);
+    for (int i = 0; i < EntryPointCount; ++i)
+    {
+      Resolve(handle, EntryPointNames[i], loaded.EntryPoints[i], loaded.Error);
+    }
+    // A partial library is never used (nor unloaded: nothing of it is bound).
+    return loaded;
+  }();
+  if (library.Error.empty())
+  {
+    LoadedOSMesa.store(&library, std::memory_order_release);
+  }
+  return library;
+}
+#endif
+
+const vtkShapeSimGLCompatibility::OSMesaFunctions* OSMesa()
+{
+  const OSMesaLibrary* library = LoadedOSMesa.load(std::memory_order_acquire);
+  return library ? &library->Functions : nullptr;
+}
+
+// Where a forwarder sends its call: libOSMesa's entry while an OSMesa context
+// of ours is current on this thread, else the next definition.
+inline ProcAddress EntryPointTarget(int index)
+{
+  if (CurrentBackend == vtkShapeSimGLCompatibility::Backend::OSMesa)
+  {
+    return LoadedOSMesa.load(std::memory_order_relaxed)->EntryPoints[index];
+  }
+  return NextEntryPoint(index);
+}
+
 GlewInitFunction RealGlewInit()
 {
   static const auto real = reinterpret_cast<GlewInitFunction>(dlsym(RTLD_NEXT, "glewInit"));
@@ -97,12 +209,11 @@ ProcAddress RealGlxLookup(const char* symbol, const GLubyte* name)
 vtkShapeSimGLCompatibility::Backend DetectCurrentBackend()
 {
   using vtkShapeSimGLCompatibility::Backend;
-#if SHAPESIM_HAVE_OSMESA
-  if (CurrentBackend == Backend::OSMesa && OSMesaGetCurrentContext() == CurrentContext)
+  const auto* osmesa = OSMesa();
+  if (CurrentBackend == Backend::OSMesa && osmesa && osmesa->GetCurrentContext() == CurrentContext)
   {
     return Backend::OSMesa;
   }
-#endif
   // glvnd's answer is reliable, also for EGL contexts that are not ours.
   if (eglGetCurrentContext() != EGL_NO_CONTEXT)
   {
@@ -294,12 +405,8 @@ ProcAddress LookUp(const char* symbol, const GLubyte* name)
   switch (backend)
   {
     case Backend::OSMesa:
-#if SHAPESIM_HAVE_OSMESA
       return reinterpret_cast<ProcAddress>(
-        OSMesaGetProcAddress(reinterpret_cast<const char*>(name)));
-#else
-      break; // never current in a build without OSMesa
-#endif
+        OSMesa()->GetProcAddress(reinterpret_cast<const char*>(name)));
     case Backend::EGL:
       return reinterpret_cast<ProcAddress>(eglGetProcAddress(reinterpret_cast<const char*>(name)));
     case Backend::None:
@@ -341,6 +448,19 @@ extern "C"
   {
     return LookUp("glXGetProcAddress", name);
   }
+
+  // The GL 1.x forwarders (see 3. above). Without a next definition (no libGL
+  // in the process) a call does nothing and returns zero.
+#define SHAPESIM_GL_FORWARDER(ret, name, params, args)                                             \
+  __attribute__((visibility("default"))) ret GLAPIENTRY name params                                \
+  {                                                                                                \
+    using Result = ret;                                                                            \
+    const auto forwardTo =                                                                         \
+      reinterpret_cast<Result(GLAPIENTRY*) params>(EntryPointTarget(Entry_##name));                \
+    return forwardTo ? forwardTo args : Result();                                                  \
+  }
+  SHAPESIM_GL_ENTRY_POINTS(SHAPESIM_GL_FORWARDER)
+#undef SHAPESIM_GL_FORWARDER
 }
 
 namespace vtkShapeSimGLCompatibility
@@ -357,12 +477,10 @@ unsigned long GetProcAddressCalls()
 
 void ReleaseOtherBackend(Backend backend)
 {
-#if SHAPESIM_HAVE_OSMESA
   if (backend != Backend::OSMesa && CurrentBackend == Backend::OSMesa)
   {
-    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    OSMesa()->MakeCurrent(nullptr, nullptr, 0, 0, 0);
   }
-#endif
   if (backend != Backend::EGL && eglGetCurrentContext() != EGL_NO_CONTEXT)
   {
     eglMakeCurrent(eglGetCurrentDisplay(), EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
@@ -426,37 +544,56 @@ std::string OSMesaNotBuiltMessage()
          "Mesa 25.1 removed it): use egl";
 }
 
+const OSMesaFunctions* LoadOSMesa(std::string& errorMessage)
+{
+#if !SHAPESIM_HAVE_OSMESA
+  errorMessage = "OSMesa is " + OSMesaNotBuiltMessage();
+  return nullptr;
+#else
+  const OSMesaLibrary& library = LoadOSMesaLibrary();
+  if (!library.Error.empty())
+  {
+    errorMessage = library.Error;
+    return nullptr;
+  }
+  return &library.Functions;
+#endif
+}
+
+const OSMesaFunctions* GetLoadedOSMesa()
+{
+  return OSMesa();
+}
+
+int GetForwardedEntryPointCount()
+{
+  return EntryPointCount;
+}
+
+const char* GetForwardedEntryPointName(int index)
+{
+  return index >= 0 && index < EntryPointCount ? EntryPointNames[index] : nullptr;
+}
+
 bool OSMesaEntryPointsInEffect(std::string& errorMessage)
 {
 #if !SHAPESIM_HAVE_OSMESA
   errorMessage = "OSMesa is " + OSMesaNotBuiltMessage();
   return false;
 #else
-  // Which library the process-wide look-up of glClear lands in, against the
-  // one that defines OSMesaCreateContextAttribs.
-  Dl_info osmesa{}, first{};
+  // The process-wide look-up of glClear must land in ShapeSim's forwarder,
+  // which alone can reach libOSMesa (loaded RTLD_LOCAL, see 3. above).
+  const std::string own = LibraryOf(reinterpret_cast<const void*>(&GetGlewInitCalls));
   void* global = dlsym(RTLD_DEFAULT, "glClear");
-  if (!dladdr(reinterpret_cast<void*>(&OSMesaCreateContextAttribs), &osmesa) || !global ||
-      !dladdr(global, &first))
-  {
-    errorMessage = "cannot locate glClear/libOSMesa in this process";
-    return false;
-  }
-  void* handle = dlopen(osmesa.dli_fname, RTLD_LAZY | RTLD_NOLOAD);
-  void* own = handle ? dlsym(handle, "glClear") : nullptr;
-  if (handle)
-  {
-    dlclose(handle);
-  }
-  if (own == global)
+  const std::string first = global ? LibraryOf(global) : std::string();
+  if (!first.empty() && first == own)
   {
     return true;
   }
-  errorMessage =
-    std::string("GL functions resolve to ") + (first.dli_fname ? first.dli_fname : "?") +
-    " before " + osmesa.dli_fname +
-    " (libOSMesa must be loaded before libGL/libOpenGL: link ShapeSim::Rendering before other "
-    "GL libraries)";
+  errorMessage = "GL functions resolve to " + (first.empty() ? std::string("?") : first) +
+                 " before " + own +
+                 " (libShapeSimRendering must be loaded before libGL/libOpenGL: link "
+                 "ShapeSim::Rendering before other GL libraries)";
   return false;
 #endif
 }
@@ -491,15 +628,15 @@ bool InterpositionInEffect(Backend backend, std::string& errorMessage)
   errorMessage = "OSMesa is " + OSMesaNotBuiltMessage();
   return false;
 #else
-  // GL 1.x entry points VTK calls directly must be libOSMesa's.
-  const std::string osmesa = LibraryOf(reinterpret_cast<const void*>(&OSMesaCreateContextAttribs));
+  // GL 1.x entry points VTK calls directly must be ShapeSim's forwarders:
+  // glvnd's would be no-ops under OSMesa.
   for (const char* symbol : { "glClear", "glReadPixels", "glGetIntegerv", "glViewport" })
   {
     const std::string bound = BoundLibrary("libvtkRenderingOpenGL2", symbol);
-    if (!bound.empty() && bound != osmesa)
+    if (!bound.empty() && bound != own)
     {
       errorMessage = std::string("libvtkRenderingOpenGL2's ") + symbol + " is bound to " + bound +
-                     ", not to " + osmesa + loadOrderAdvice;
+                     ", not to ShapeSim's forwarder in " + own + loadOrderAdvice;
       return false;
     }
   }

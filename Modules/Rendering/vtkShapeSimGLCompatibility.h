@@ -2,7 +2,10 @@
 // ShapeSim creates itself (OSMesa, EGL) and no X display. See the .cxx for the
 // measured facts behind each work-around.
 //
-// libShapeSimRendering defines two symbols that shadow the system ones for the
+// Internal plumbing of ShapeSim::Rendering's windows (a private header: not
+// installed, not wrapped; the module's tests include it from the source tree).
+//
+// libShapeSimRendering defines symbols that shadow the system ones for the
 // whole process (ELF interposition, first definition in load order wins):
 //  - glewInit: forwards to libGLEW's and turns GLEW_ERROR_NO_GLX_DISPLAY and
 //    GLEW_ERROR_GLX_VERSION_11_ONLY (GLX missing, returned only after the GL
@@ -10,16 +13,24 @@
 //  - glXGetProcAddressARB / glXGetProcAddress: GLEW resolves every GL function
 //    through it; they answer with OSMesaGetProcAddress when an OSMesa context
 //    is current, eglGetProcAddress when an EGL context is current, and with
-//    the real GLX look-up otherwise.
-// For that, libShapeSimRendering must be loaded before libGLEW and libGL, and
-// libOSMesa before libGL; ShapeSim::Rendering's CMake link interface puts them
-// in that order for every target that links it (see CMakeLists.txt).
+//    the real GLX look-up otherwise;
+//  - the GL 1.x functions VTK calls directly (vtkShapeSimGLEntryPoints.h):
+//    forwarders to libOSMesa's entry points while an OSMesa context of ours is
+//    current on the thread, else to the next definition (glvnd's).
+// libOSMesa is no link dependency: LoadOSMesa() dlopen's it when the first
+// OSMesa window makes its context, so processes that never render through
+// OSMesa do not pay for loading it and libLLVM (0.07 s per process, measured).
+// For that, libShapeSimRendering must be loaded before libGLEW and libGL;
+// ShapeSim::Rendering's CMake link interface puts it first for every target
+// that links it (see CMakeLists.txt).
 #ifndef vtkShapeSimGLCompatibility_h
 #define vtkShapeSimGLCompatibility_h
 
 #include "ShapeSimRenderingModule.h"
 
 #include <string>
+
+struct osmesa_context; // OSMesaContext is `struct osmesa_context*` (GL/osmesa.h)
 
 namespace vtkShapeSimGLCompatibility
 {
@@ -65,16 +76,42 @@ SHAPESIMRENDERING_EXPORT bool IsOSMesaBuilt();
 // What the factory says about "osmesa" in such a build.
 SHAPESIMRENDERING_EXPORT std::string OSMesaNotBuiltMessage();
 
-// True when the GL 1.x functions VTK calls directly (glClear, ...) resolve to
-// libOSMesa in this process, as OSMesa needs; otherwise false and a message
-// naming the library that comes first.
+// libOSMesa's functions a window needs (GL/osmesa.h's signatures; GLboolean,
+// GLenum and GLint spelled as the types they are).
+struct OSMesaFunctions
+{
+  osmesa_context* (*CreateContextAttribs)(const int* attributes, osmesa_context* share) = nullptr;
+  void (*DestroyContext)(osmesa_context* context) = nullptr;
+  unsigned char (*MakeCurrent)(osmesa_context* context,
+    void* buffer,
+    unsigned int type,
+    int width,
+    int height) = nullptr;
+  osmesa_context* (*GetCurrentContext)() = nullptr;
+  void (*(*GetProcAddress)(const char* name))() = nullptr;
+};
+
+// Loads libOSMesa on the first call (dlopen, RTLD_LOCAL; thread-safe) and
+// returns its functions, or nullptr and a message (library missing, OSMesa
+// not built). The GL forwarders reach libOSMesa from then on.
+SHAPESIMRENDERING_EXPORT const OSMesaFunctions* LoadOSMesa(std::string& errorMessage);
+// libOSMesa's functions when it was loaded whole, else nullptr (never loads).
+SHAPESIMRENDERING_EXPORT const OSMesaFunctions* GetLoadedOSMesa();
+
+// The GL 1.x functions libShapeSimRendering forwards (vtkShapeSimGLEntryPoints.h).
+SHAPESIMRENDERING_EXPORT int GetForwardedEntryPointCount();
+SHAPESIMRENDERING_EXPORT const char* GetForwardedEntryPointName(int index);
+
+// True when the process-wide look-up of the GL 1.x functions VTK calls
+// directly (glClear, ...) lands in ShapeSim's forwarders, as OSMesa needs;
+// otherwise false and a message naming the library that comes first.
 SHAPESIMRENDERING_EXPORT bool OSMesaEntryPointsInEffect(std::string& errorMessage);
 
 // Checked by a window before it creates its context, so before the first GL
 // call: true when the interposition is in effect for the libraries that will
 // make the calls, i.e. libvtkRenderingOpenGL2's glewInit and libGLEW's
 // glXGetProcAddressARB are bound to ShapeSim's wrappers and, for OSMesa, the
-// GL 1.x functions VTK calls directly to libOSMesa. Read from the dynamic
+// GL 1.x functions VTK calls directly to ShapeSim's forwarders. Read from the dynamic
 // linker's actual bindings (their GOT slots), which load order decides: a
 // Python script that imported vtkmodules.vtkRenderingOpenGL2 before shapesim
 // has VTK bound to libGLEW's and glvnd's definitions, and GL through them would

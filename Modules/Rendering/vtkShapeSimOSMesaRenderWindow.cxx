@@ -21,6 +21,9 @@ vtkStandardNewMacro(vtkShapeSimOSMesaRenderWindow);
 
 struct vtkShapeSimOSMesaRenderWindow::Internals
 {
+  // libOSMesa's functions, set when the first context is made (it is loaded
+  // then, see vtkShapeSimGLCompatibility.h).
+  const vtkShapeSimGLCompatibility::OSMesaFunctions* OSMesa = nullptr;
   OSMesaContext Context = nullptr;
   // OSMesa renders the default framebuffer into client memory; VTK itself
   // draws into its own framebuffer objects, so this only has to exist and
@@ -63,6 +66,13 @@ bool vtkShapeSimOSMesaRenderWindow::CreateContext()
     this->ContextError = "OSMesa: " + order;
     return false;
   }
+  auto& in = *this->Internal;
+  in.OSMesa = vtkShapeSimGLCompatibility::LoadOSMesa(order);
+  if (!in.OSMesa)
+  {
+    this->ContextError = "OSMesa: " + order;
+    return false;
+  }
   // OSMesa only gives a core profile when asked with attributes; VTK 9.1's
   // shaders need 3.2.
   const int attributes[] = { OSMESA_FORMAT,
@@ -80,8 +90,8 @@ bool vtkShapeSimOSMesaRenderWindow::CreateContext()
     OSMESA_CONTEXT_MINOR_VERSION,
     2,
     0 };
-  this->Internal->Context = OSMesaCreateContextAttribs(attributes, nullptr);
-  if (!this->Internal->Context)
+  in.Context = in.OSMesa->CreateContextAttribs(attributes, nullptr);
+  if (!in.Context)
   {
     this->ContextError =
       "OSMesa: OSMesaCreateContextAttribs failed for an OpenGL 3.2 core profile context";
@@ -105,7 +115,7 @@ bool vtkShapeSimOSMesaRenderWindow::BindBuffer()
   {
     in.ColorBuffer.assign(bytes, 0);
   }
-  if (!OSMesaMakeCurrent(in.Context, in.ColorBuffer.data(), GL_UNSIGNED_BYTE, width, height))
+  if (!in.OSMesa->MakeCurrent(in.Context, in.ColorBuffer.data(), GL_UNSIGNED_BYTE, width, height))
   {
     in.BoundSize[0] = in.BoundSize[1] = 0;
     this->ContextError = "OSMesa: OSMesaMakeCurrent failed";
@@ -146,14 +156,14 @@ bool vtkShapeSimOSMesaRenderWindow::IsCurrent()
 {
   return vtkShapeSimGLCompatibility::IsCurrent(
            vtkShapeSimGLCompatibility::Backend::OSMesa, this->Internal->Context) &&
-         OSMesaGetCurrentContext() == this->Internal->Context;
+         this->Internal->OSMesa->GetCurrentContext() == this->Internal->Context;
 }
 
 void vtkShapeSimOSMesaRenderWindow::ReleaseCurrent()
 {
   if (this->IsCurrent())
   {
-    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    this->Internal->OSMesa->MakeCurrent(nullptr, nullptr, 0, 0, 0);
     this->Internal->BoundSize[0] = this->Internal->BoundSize[1] = 0;
     vtkShapeSimGLCompatibility::NoteReleased(this->Internal->Context);
   }
@@ -174,7 +184,7 @@ void vtkShapeSimOSMesaRenderWindow::Finalize()
   }
   this->ReleaseCurrent();
   vtkShapeSimGLCompatibility::NoteReleased(in.Context);
-  OSMesaDestroyContext(in.Context);
+  in.OSMesa->DestroyContext(in.Context);
   in.Context = nullptr;
   in.ColorBuffer = std::vector<unsigned char>();
   in.BoundSize[0] = in.BoundSize[1] = 0;

@@ -31,7 +31,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <dlfcn.h>
 #include <fstream>
+#include <link.h>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -192,6 +195,33 @@ long ResidentKiB()
   return -1;
 }
 
+// True when a library whose file name contains `name` is loaded in this process.
+bool IsLoaded(const char* name)
+{
+  struct Query
+  {
+    const char* Name;
+    bool Found;
+  } query{ name, false };
+  dl_iterate_phdr(
+    [](struct dl_phdr_info* info, size_t, void* data)
+    {
+      auto* q = static_cast<Query*>(data);
+      q->Found = q->Found || (info->dlpi_name && std::strstr(info->dlpi_name, q->Name));
+      return 0;
+    },
+    &query);
+  return query.Found;
+}
+
+// The file that defines the process-wide `symbol`.
+std::string DefiningLibrary(const char* symbol)
+{
+  Dl_info info{};
+  void* address = dlsym(RTLD_DEFAULT, symbol);
+  return address && dladdr(address, &info) && info.dli_fname ? info.dli_fname : "";
+}
+
 class RenderWindowBackend : public ::testing::TestWithParam<std::string>
 {
 };
@@ -313,6 +343,42 @@ INSTANTIATE_TEST_SUITE_P(Rendering,
   RenderWindowBackend,
   ::testing::ValuesIn(shapesim_testing::BuiltGLBackends()),
   [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+// libOSMesa (and the libLLVM it pulls) is no dependency: it is loaded by the
+// first OSMesa window, not by linking ShapeSim::Rendering or by EGL windows.
+// gtest_discover_tests runs this test in a process of its own.
+TEST(Rendering, OSMesaLoadedOnlyByAnOSMesaWindow)
+{
+  ASSERT_TRUE(DisplayUnset());
+  EXPECT_FALSE(IsLoaded("libOSMesa"));
+  EXPECT_FALSE(IsLoaded("libLLVM"));
+  EXPECT_EQ(vtkShapeSimGLCompatibility::GetLoadedOSMesa(), nullptr);
+  // The GL 1.x functions VTK calls directly are ShapeSim's forwarders.
+  for (int i = 0; i < vtkShapeSimGLCompatibility::GetForwardedEntryPointCount(); ++i)
+  {
+    const char* name = vtkShapeSimGLCompatibility::GetForwardedEntryPointName(i);
+    EXPECT_NE(DefiningLibrary(name).find("libShapeSimRendering"), std::string::npos)
+      << name << " is defined first by " << DefiningLibrary(name);
+  }
+  {
+    auto window = Create("egl");
+    ASSERT_TRUE(window);
+    SphereScene scene;
+    ExpectSphereDepth(RenderAndCompare(window, scene, 64, 64), 64, 64, "egl");
+  }
+  EXPECT_FALSE(IsLoaded("libOSMesa"));
+  EXPECT_EQ(vtkShapeSimGLCompatibility::GetLoadedOSMesa(), nullptr);
+  if (!shapesim_testing::OSMesaBuilt())
+  {
+    GTEST_SKIP() << "OSMesa not built (SHAPESIM_ENABLE_OSMESA=OFF)";
+  }
+  auto window = Create("osmesa");
+  ASSERT_TRUE(window);
+  EXPECT_TRUE(IsLoaded("libOSMesa"));
+  EXPECT_NE(vtkShapeSimGLCompatibility::GetLoadedOSMesa(), nullptr);
+  SphereScene scene;
+  ExpectSphereDepth(RenderAndCompare(window, scene, 64, 64), 64, 64, "osmesa");
+}
 
 TEST(Rendering, BothBackendsOneAfterTheOther)
 {
