@@ -134,7 +134,7 @@ bool vtkShapeSimEGLRenderWindow::CreateContext()
     eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (!clientExtensions || !getPlatformDisplay)
   {
-    this->ContextError = "EGL: libEGL offers no eglGetPlatformDisplayEXT (no EGL driver?)";
+    this->ReportFailure("EGL: libEGL offers no eglGetPlatformDisplayEXT (no EGL driver?)");
     return false;
   }
 
@@ -253,7 +253,6 @@ bool vtkShapeSimEGLRenderWindow::CreateContext()
     in.Context = context;
     in.UsePbuffer = pbuffer;
     this->Platform = platform;
-    this->ContextError.clear();
     return true;
   }
 
@@ -262,7 +261,7 @@ bool vtkShapeSimEGLRenderWindow::CreateContext()
   {
     message += (i ? "; " : " ") + failures[i];
   }
-  this->ContextError = message;
+  this->ReportFailure(message);
   return false;
 }
 
@@ -289,7 +288,7 @@ bool vtkShapeSimEGLRenderWindow::Bind()
     EGLSurface surface = eglCreatePbufferSurface(in.Display, in.Config, attributes);
     if (surface == EGL_NO_SURFACE)
     {
-      this->ContextError = "EGL: " + Failed("eglCreatePbufferSurface");
+      this->ReportFailure("EGL: " + Failed("eglCreatePbufferSurface"));
       return false;
     }
     old = in.Surface;
@@ -299,7 +298,7 @@ bool vtkShapeSimEGLRenderWindow::Bind()
   }
   if (!eglMakeCurrent(in.Display, in.Surface, in.Surface, in.Context))
   {
-    this->ContextError = "EGL: " + Failed("eglMakeCurrent");
+    this->ReportFailure("EGL: " + Failed("eglMakeCurrent"));
     return false;
   }
   if (old != EGL_NO_SURFACE)
@@ -324,14 +323,13 @@ void vtkShapeSimEGLRenderWindow::MakeCurrent()
   vtkShapeSimGLCompatibility::ReleaseOtherBackend(vtkShapeSimGLCompatibility::Backend::EGL);
   if (!this->Bind())
   {
-    vtkErrorMacro(<< this->ContextError);
     return;
   }
   std::string message;
   if (this->Initialized &&
       !vtkShapeSimGLCompatibility::EnsureGlewFor(vtkShapeSimGLCompatibility::Backend::EGL, message))
   {
-    vtkErrorMacro(<< "EGL: " << message);
+    this->ReportFailure("EGL: " + message);
   }
 }
 

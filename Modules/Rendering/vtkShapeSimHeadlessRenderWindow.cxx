@@ -1,33 +1,42 @@
 #include "vtkShapeSimHeadlessRenderWindow.h"
 
+#include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimGLCompatibility.h"
+
+void vtkShapeSimHeadlessRenderWindow::ReportFailure(const std::string& message)
+{
+  this->ErrorCode = vtkShapeSimErrorCode::NoGraphicsContext;
+  vtkErrorMacro(<< message);
+}
 
 void vtkShapeSimHeadlessRenderWindow::Initialize()
 {
+  this->ErrorCode = 0;
+  const std::string label = this->GetBackendLabel();
   if (!this->HasContext())
   {
     // Before the first GL call: with VTK bound to the system's glewInit and GL
     // functions, initialising would fail (EGL) or crash (OSMesa).
     std::string why;
-    const auto backend = std::string(this->GetBackendLabel()) == "OSMesa"
-                           ? vtkShapeSimGLCompatibility::Backend::OSMesa
-                           : vtkShapeSimGLCompatibility::Backend::EGL;
+    const auto backend = label == "OSMesa" ? vtkShapeSimGLCompatibility::Backend::OSMesa
+                                           : vtkShapeSimGLCompatibility::Backend::EGL;
     if (!vtkShapeSimGLCompatibility::InterpositionInEffect(backend, why))
     {
-      this->ContextError = std::string(this->GetBackendLabel()) + ": " + why;
-      vtkErrorMacro(<< this->ContextError);
+      this->ReportFailure(label + ": " + why);
       return;
     }
   }
   if (!this->HasContext() && !this->CreateContext())
   {
-    vtkErrorMacro(<< this->ContextError);
     return;
   }
   this->MakeCurrent();
   if (!this->IsCurrent())
   {
-    vtkErrorMacro(<< this->ContextError);
+    if (!this->ErrorCode)
+    {
+      this->ReportFailure(label + ": the context could not be made current");
+    }
     return;
   }
   if (this->Initialized)
@@ -39,11 +48,10 @@ void vtkShapeSimHeadlessRenderWindow::Initialize()
   if (!this->Initialized)
   {
     // No call reached our glewInit: the interposition is not in effect.
-    this->ContextError = std::string(this->GetBackendLabel()) + ": " +
-                         (vtkShapeSimGLCompatibility::GetGlewInitCalls() == glewCalls
-                             ? vtkShapeSimGLCompatibility::InterpositionFailureMessage()
-                             : std::string("VTK refused the context (OpenGL 3.2 not available?)"));
-    vtkErrorMacro(<< this->ContextError);
+    this->ReportFailure(label + ": " +
+                        (vtkShapeSimGLCompatibility::GetGlewInitCalls() == glewCalls
+                            ? vtkShapeSimGLCompatibility::InterpositionFailureMessage()
+                            : std::string("VTK refused the context (OpenGL 3.2 not available?)")));
   }
 }
 
@@ -60,5 +68,5 @@ void vtkShapeSimHeadlessRenderWindow::Render()
 void vtkShapeSimHeadlessRenderWindow::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "ContextError: " << this->ContextError << "\n";
+  os << indent << "ErrorCode: " << this->ErrorCode << "\n";
 }

@@ -1,7 +1,9 @@
 // What ShapeSim's off-screen render windows (OSMesa, EGL) share: a
-// vtkGenericOpenGLRenderWindow that creates its own context on first use,
-// hands it to VTK, and keeps a readable reason when that fails. Subclasses
-// create, bind and destroy the context of their backend.
+// vtkGenericOpenGLRenderWindow that creates its own context on first use and
+// hands it to VTK. A failure is reported as ShapeSim's algorithms report
+// theirs: a VTK error (ErrorEvent) whose text says why, and an error code
+// (vtkShapeSimErrorCode::NoGraphicsContext) that GetErrorCode() returns.
+// Subclasses create, bind and destroy the context of their backend.
 #ifndef vtkShapeSimHeadlessRenderWindow_h
 #define vtkShapeSimHeadlessRenderWindow_h
 
@@ -17,12 +19,15 @@ public:
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
   // Creates the context (if needed), makes it current and initialises VTK's
-  // OpenGL state. On failure: a VTK error, and GetContextError() says why,
-  // e.g. "EGL: eglInitialize failed (EGL_NOT_INITIALIZED)".
+  // OpenGL state. On failure: a VTK error (ErrorEvent) saying why, e.g. "EGL:
+  // device: eglInitialize failed (EGL_NOT_INITIALIZED)", and GetErrorCode()
+  // is vtkShapeSimErrorCode::NoGraphicsContext.
   void Initialize() override;
   // True once a context exists and VTK accepted it.
   bool IsInitialized() const { return this->Initialized; }
-  const std::string& GetContextError() const { return this->ContextError; }
+  // vtkShapeSimErrorCode::NoGraphicsContext after the last Initialize,
+  // MakeCurrent or Render failed to give a usable context, else 0.
+  vtkGetMacro(ErrorCode, unsigned long);
 
   // vtkGenericOpenGLRenderWindow::Render would initialise VTK's GL state
   // before any context exists.
@@ -36,10 +41,13 @@ protected:
   // The backend's name as it prefixes messages ("OSMesa", "EGL").
   virtual const char* GetBackendLabel() const = 0;
   virtual bool HasContext() const = 0;
-  // Creates the context; on failure sets ContextError and returns false.
+  // Creates the context; on failure reports it (ReportFailure) and returns false.
   virtual bool CreateContext() = 0;
 
-  std::string ContextError;
+  // A failure to give a usable context: the error code and a VTK error.
+  void ReportFailure(const std::string& message);
+
+  unsigned long ErrorCode = 0;
 
 private:
   vtkShapeSimHeadlessRenderWindow(const vtkShapeSimHeadlessRenderWindow&) = delete;

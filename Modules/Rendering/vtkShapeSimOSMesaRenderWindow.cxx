@@ -63,14 +63,14 @@ bool vtkShapeSimOSMesaRenderWindow::CreateContext()
   std::string order;
   if (!vtkShapeSimGLCompatibility::OSMesaEntryPointsInEffect(order))
   {
-    this->ContextError = "OSMesa: " + order;
+    this->ReportFailure("OSMesa: " + order);
     return false;
   }
   auto& in = *this->Internal;
   in.OSMesa = vtkShapeSimGLCompatibility::LoadOSMesa(order);
   if (!in.OSMesa)
   {
-    this->ContextError = "OSMesa: " + order;
+    this->ReportFailure("OSMesa: " + order);
     return false;
   }
   // OSMesa only gives a core profile when asked with attributes; VTK 9.1's
@@ -93,11 +93,10 @@ bool vtkShapeSimOSMesaRenderWindow::CreateContext()
   in.Context = in.OSMesa->CreateContextAttribs(attributes, nullptr);
   if (!in.Context)
   {
-    this->ContextError =
-      "OSMesa: OSMesaCreateContextAttribs failed for an OpenGL 3.2 core profile context";
+    this->ReportFailure(
+      "OSMesa: OSMesaCreateContextAttribs failed for an OpenGL 3.2 core profile context");
     return false;
   }
-  this->ContextError.clear();
   return true;
 }
 
@@ -118,7 +117,7 @@ bool vtkShapeSimOSMesaRenderWindow::BindBuffer()
   if (!in.OSMesa->MakeCurrent(in.Context, in.ColorBuffer.data(), GL_UNSIGNED_BYTE, width, height))
   {
     in.BoundSize[0] = in.BoundSize[1] = 0;
-    this->ContextError = "OSMesa: OSMesaMakeCurrent failed";
+    this->ReportFailure("OSMesa: OSMesaMakeCurrent failed");
     return false;
   }
   in.BoundSize[0] = width;
@@ -141,14 +140,13 @@ void vtkShapeSimOSMesaRenderWindow::MakeCurrent()
   vtkShapeSimGLCompatibility::ReleaseOtherBackend(vtkShapeSimGLCompatibility::Backend::OSMesa);
   if (!this->BindBuffer())
   {
-    vtkErrorMacro(<< this->ContextError);
     return;
   }
   std::string message;
   if (this->Initialized && !vtkShapeSimGLCompatibility::EnsureGlewFor(
                              vtkShapeSimGLCompatibility::Backend::OSMesa, message))
   {
-    vtkErrorMacro(<< "OSMesa: " << message);
+    this->ReportFailure("OSMesa: " + message);
   }
 }
 

@@ -5,7 +5,9 @@
 //
 // Usage: vtkNew<vtkShapeSimOSMesaRenderWindow> w; w->SetSize(512, 512);
 // w->AddRenderer(r); w->Render(); If no context can be made, Render() and
-// Initialize() emit a VTK error and GetContextError() says why.
+// Initialize() emit a VTK error (ErrorEvent) saying why and GetErrorCode() is
+// vtkShapeSimErrorCode::NoGraphicsContext. libOSMesa is loaded (dlopen) when
+// the first such window creates its context, not when the program starts.
 //
 // Measured on Debian 12 (Mesa 22.3.6): OSMesa and EGL windows work in the same
 // process, one after the other and interleaved, because libOSMesa's exported

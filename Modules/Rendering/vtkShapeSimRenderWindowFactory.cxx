@@ -1,12 +1,12 @@
 #include "vtkShapeSimRenderWindowFactory.h"
 
 #include "vtkShapeSimEGLRenderWindow.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimGLCompatibility.h"
 #if SHAPESIM_HAVE_OSMESA
 #include "vtkShapeSimOSMesaRenderWindow.h"
 #endif
 
-#include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -21,20 +21,34 @@ vtkStandardNewMacro(vtkShapeSimRenderWindowFactory);
 
 namespace
 {
-// Creates and initialises one backend's window; the failure text comes from
-// the window, so VTK's own error output is silenced while trying.
+// The last error `errors` collected, without VTK's "ERROR: In <file>, line
+// <n>\n<class> (<ptr>): " header (as vtkShapeSimErrorObserver::GetFirstError).
+std::string LastError(const vtkShapeSimErrorObserver* errors)
+{
+  std::string text = errors->GetErrors().empty() ? std::string() : errors->GetErrors().back();
+  const auto newline = text.rfind('\n');
+  if (newline != std::string::npos)
+  {
+    text = text.substr(newline + 1);
+  }
+  const auto colon = text.find("): ");
+  return colon == std::string::npos ? text : text.substr(colon + 3);
+}
+
+// Creates and initialises one backend's window. Its errors are collected, not
+// shown: the failure text is the window's last error (its summary, after any
+// of VTK's own), which the factory's own error repeats.
 template<typename Window>
 vtkSmartPointer<vtkRenderWindow> TryCreate(std::string& errorMessage)
 {
-  vtkNew<vtkCallbackCommand> silence;
-  silence->SetCallback([](vtkObject*, unsigned long, void*, void*) {});
+  vtkNew<vtkShapeSimErrorObserver> errors;
   auto window = vtkSmartPointer<Window>::New();
-  const unsigned long tag = window->AddObserver(vtkCommand::ErrorEvent, silence);
+  const unsigned long tag = window->AddObserver(vtkCommand::ErrorEvent, errors);
   window->Initialize();
   window->RemoveObserver(tag);
   if (!window->IsInitialized())
   {
-    errorMessage = window->GetContextError();
+    errorMessage = LastError(errors);
     return nullptr;
   }
   errorMessage.clear();

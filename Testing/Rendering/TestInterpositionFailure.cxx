@@ -10,12 +10,14 @@
 //    EGL, whose calls go through glvnd anyway, must still render.
 #include "ShapeSimTestGLBackends.h"
 
+#include "vtkShapeSimEGLRenderWindow.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimGLCompatibility.h"
 #include "vtkShapeSimRenderWindowFactory.h"
 #include "vtkShapeSimSignedDistanceField.h"
 
+#include "vtkCommand.h"
 #include "vtkCubeSource.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
@@ -117,6 +119,20 @@ TEST(InterpositionFailure, GlewFirstRefusesBothBackendsCleanly)
     EXPECT_NE(field.Error.find("load order"), std::string::npos) << field.Error;
     EXPECT_FALSE(field.HasField);
   }
+  // A window made directly says it the way algorithms do: one ErrorEvent and
+  // the NoGraphicsContext code.
+  vtkNew<vtkShapeSimEGLRenderWindow> window;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  window->AddObserver(vtkCommand::ErrorEvent, errors);
+  EXPECT_EQ(window->GetErrorCode(), 0u);
+  window->Render();
+  EXPECT_FALSE(window->IsInitialized());
+  EXPECT_EQ(
+    window->GetErrorCode(), static_cast<unsigned long>(vtkShapeSimErrorCode::NoGraphicsContext));
+  ASSERT_EQ(errors->GetErrors().size(), 1u);
+  EXPECT_EQ(
+    errors->GetFirstError().rfind("EGL: libvtkRenderingOpenGL2's glewInit is bound to", 0), 0u)
+    << errors->GetFirstError();
 }
 
 TEST(InterpositionFailure, LibOpenGLFirstRefusesOSMesaAndEGLStillRenders)
