@@ -37,12 +37,12 @@
 // The wrappers below are found before libGLEW's/libGL's definitions because
 // libShapeSimRendering precedes them in load order (see CMakeLists.txt).
 #include "vtkShapeSimGLCompatibility.h"
+#include "vtkShapeSimGLEntryPoints.h"
 
 #include "vtk_glew.h"
 
 #define EGL_NO_X11
 #define MESA_EGL_NO_X11_HEADERS
-#include "vtkShapeSimGLEntryPoints.h"
 #include <EGL/egl.h>
 
 #include <dlfcn.h>
@@ -52,7 +52,6 @@
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
-#include <mutex>
 
 namespace
 {
