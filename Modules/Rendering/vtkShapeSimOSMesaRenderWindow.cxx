@@ -21,6 +21,9 @@ vtkStandardNewMacro(vtkShapeSimOSMesaRenderWindow);
 
 struct vtkShapeSimOSMesaRenderWindow::Internals
 {
+  // libOSMesa's functions, set when the first context is made (it is loaded
+  // then, see vtkShapeSimGLCompatibility.h).
+  const vtkShapeSimGLCompatibility::OSMesaFunctions* OSMesa = nullptr;
   OSMesaContext Context = nullptr;
   // OSMesa renders the default framebuffer into client memory; VTK itself
   // draws into its own framebuffer objects, so this only has to exist and
@@ -60,7 +63,14 @@ bool vtkShapeSimOSMesaRenderWindow::CreateContext()
   std::string order;
   if (!vtkShapeSimGLCompatibility::OSMesaEntryPointsInEffect(order))
   {
-    this->ContextError = "OSMesa: " + order;
+    this->ReportFailure("OSMesa: " + order);
+    return false;
+  }
+  auto& in = *this->Internal;
+  in.OSMesa = vtkShapeSimGLCompatibility::LoadOSMesa(order);
+  if (!in.OSMesa)
+  {
+    this->ReportFailure("OSMesa: " + order);
     return false;
   }
   // OSMesa only gives a core profile when asked with attributes; VTK 9.1's
@@ -80,14 +90,13 @@ bool vtkShapeSimOSMesaRenderWindow::CreateContext()
     OSMESA_CONTEXT_MINOR_VERSION,
     2,
     0 };
-  this->Internal->Context = OSMesaCreateContextAttribs(attributes, nullptr);
-  if (!this->Internal->Context)
+  in.Context = in.OSMesa->CreateContextAttribs(attributes, nullptr);
+  if (!in.Context)
   {
-    this->ContextError =
-      "OSMesa: OSMesaCreateContextAttribs failed for an OpenGL 3.2 core profile context";
+    this->ReportFailure(
+      "OSMesa: OSMesaCreateContextAttribs failed for an OpenGL 3.2 core profile context");
     return false;
   }
-  this->ContextError.clear();
   return true;
 }
 
@@ -105,10 +114,10 @@ bool vtkShapeSimOSMesaRenderWindow::BindBuffer()
   {
     in.ColorBuffer.assign(bytes, 0);
   }
-  if (!OSMesaMakeCurrent(in.Context, in.ColorBuffer.data(), GL_UNSIGNED_BYTE, width, height))
+  if (!in.OSMesa->MakeCurrent(in.Context, in.ColorBuffer.data(), GL_UNSIGNED_BYTE, width, height))
   {
     in.BoundSize[0] = in.BoundSize[1] = 0;
-    this->ContextError = "OSMesa: OSMesaMakeCurrent failed";
+    this->ReportFailure("OSMesa: OSMesaMakeCurrent failed");
     return false;
   }
   in.BoundSize[0] = width;
@@ -131,14 +140,13 @@ void vtkShapeSimOSMesaRenderWindow::MakeCurrent()
   vtkShapeSimGLCompatibility::ReleaseOtherBackend(vtkShapeSimGLCompatibility::Backend::OSMesa);
   if (!this->BindBuffer())
   {
-    vtkErrorMacro(<< this->ContextError);
     return;
   }
   std::string message;
   if (this->Initialized && !vtkShapeSimGLCompatibility::EnsureGlewFor(
                              vtkShapeSimGLCompatibility::Backend::OSMesa, message))
   {
-    vtkErrorMacro(<< "OSMesa: " << message);
+    this->ReportFailure("OSMesa: " + message);
   }
 }
 
@@ -146,14 +154,14 @@ bool vtkShapeSimOSMesaRenderWindow::IsCurrent()
 {
   return vtkShapeSimGLCompatibility::IsCurrent(
            vtkShapeSimGLCompatibility::Backend::OSMesa, this->Internal->Context) &&
-         OSMesaGetCurrentContext() == this->Internal->Context;
+         this->Internal->OSMesa->GetCurrentContext() == this->Internal->Context;
 }
 
 void vtkShapeSimOSMesaRenderWindow::ReleaseCurrent()
 {
   if (this->IsCurrent())
   {
-    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    this->Internal->OSMesa->MakeCurrent(nullptr, nullptr, 0, 0, 0);
     this->Internal->BoundSize[0] = this->Internal->BoundSize[1] = 0;
     vtkShapeSimGLCompatibility::NoteReleased(this->Internal->Context);
   }
@@ -174,7 +182,7 @@ void vtkShapeSimOSMesaRenderWindow::Finalize()
   }
   this->ReleaseCurrent();
   vtkShapeSimGLCompatibility::NoteReleased(in.Context);
-  OSMesaDestroyContext(in.Context);
+  in.OSMesa->DestroyContext(in.Context);
   in.Context = nullptr;
   in.ColorBuffer = std::vector<unsigned char>();
   in.BoundSize[0] = in.BoundSize[1] = 0;
