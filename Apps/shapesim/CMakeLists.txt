@@ -9,6 +9,7 @@ add_executable(shapesim
   ShapeSimApp.cxx
   CollectionSupport.cxx
   MpiSupport.cxx
+  ProcessMemory.cxx
   vtkShapeSimOutputWindow.cxx
   ${shapesim_command_sources})
 target_link_libraries(shapesim PRIVATE

@@ -1,6 +1,7 @@
 // shapesim: geometric comparison of closed 3D surfaces (Novotni & Klein).
 // Exit codes: 0 success, 2 bad input or usage, 1 internal failure.
 #include "MpiSupport.h"
+#include "ProcessMemory.h"
 #include "ShapeSimApp.h"
 
 #include "vtkShapeSimOutputWindow.h"
@@ -133,6 +134,7 @@ static int RunShapeSim(int argc, char** argv)
 // only then, and all ranks leave with the same exit code.
 int main(int argc, char** argv)
 {
+  shapesim::UseLargeHeapPages();
   if (!shapesim::mpi::Initialize(&argc, &argv))
   {
     return shapesim::ExitCode::BadInput;

@@ -5,6 +5,8 @@
 // of `repeats` runs for the read, the validation and both, in wall and in CPU
 // time (on a loaded machine the CPU time is the steadier figure).
 //   ReadValidateBenchmark [mesh, default bones/MC22/femur_r.ply] [repeats, default 9]
+//                         [--large-pages: the shapesim program's heap policy]
+#include "ProcessMemory.h"
 #include "vtkShapeSimMeshReader.h"
 #include "vtkShapeSimSurfaceValidator.h"
 
@@ -25,6 +27,10 @@ int main(int argc, char* argv[])
   const std::string mesh =
     argc > 1 ? argv[1] : std::string(SHAPESIM_SHARED_DATA) + "/bones/MC22/femur_r.ply";
   const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 9;
+  if (argc > 3 && std::string(argv[3]) == "--large-pages")
+  {
+    shapesim::UseLargeHeapPages();
+  }
   std::vector<double> read, validate, readCpu, validateCpu;
   vtkIdType faces = 0;
   for (int r = 0; r < repeats; ++r)

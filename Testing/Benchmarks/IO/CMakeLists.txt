@@ -8,7 +8,9 @@ target_compile_definitions(ReaderBenchmark PRIVATE
 vtk_module_autoinit(TARGETS ReaderBenchmark MODULES ShapeSim::IO)
 
 # Reading and validating one mesh in one process (not a test).
-add_executable(ReadValidateBenchmark BenchmarkReadValidate.cxx)
+add_executable(ReadValidateBenchmark BenchmarkReadValidate.cxx
+  ${PROJECT_SOURCE_DIR}/Apps/shapesim/ProcessMemory.cxx)
+target_include_directories(ReadValidateBenchmark PRIVATE ${PROJECT_SOURCE_DIR}/Apps/shapesim)
 target_link_libraries(ReadValidateBenchmark PRIVATE ShapeSim::IO ShapeSim::Core
   VTK::CommonSystem)
 target_compile_definitions(ReadValidateBenchmark PRIVATE
