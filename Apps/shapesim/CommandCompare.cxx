@@ -18,11 +18,15 @@
 #include "vtkTable.h"
 
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <system_error>
+#include <thread>
+#include <utility>
 
 namespace shapesim
 {
@@ -80,6 +84,60 @@ std::pair<std::string, std::string> DisplayNames(const std::string& a, const std
   return { twoLevels(pa), twoLevels(pb) };
 }
 
+// One surface read and validated, or the exception that stopped it, and how
+// long it took (wall clock).
+struct LoadAttempt
+{
+  LoadedSurface Loaded;
+  std::exception_ptr Failure;
+  double Seconds = 0.0;
+  void Run(const std::string& path)
+  {
+    const auto start = Clock::now();
+    try
+    {
+      this->Loaded = LoadValidatedSurface(path);
+    }
+    catch (...)
+    {
+      this->Failure = std::current_exception();
+    }
+    this->Seconds = SecondsSince(start);
+  }
+};
+
+// A and B read and validated at once (one core each), with the errors of one
+// after the other: A's error when both fail, B's only when A is fine.
+std::pair<LoadedSurface, LoadedSurface> LoadBoth(const std::string& fileA,
+  const std::string& fileB,
+  nlohmann::json& timings)
+{
+  LoadAttempt a, b;
+  std::thread reading;
+  try
+  {
+    reading = std::thread([&b, &fileB] { b.Run(fileB); });
+  }
+  catch (const std::system_error&)
+  {
+    b.Run(fileB); // no second thread: one after the other
+  }
+  a.Run(fileA);
+  if (reading.joinable())
+  {
+    reading.join();
+  }
+  for (const LoadAttempt* attempt : { &a, &b })
+  {
+    if (attempt->Failure)
+    {
+      std::rethrow_exception(attempt->Failure);
+    }
+  }
+  timings["read_a"] = a.Seconds;
+  timings["read_b"] = b.Seconds;
+  return { std::move(a.Loaded), std::move(b.Loaded) };
+}
 }
 
 Command RegisterCompareCommand(CLI::App& app)
@@ -154,15 +212,7 @@ Command RegisterCompareCommand(CLI::App& app)
       CheckReplaceableOutputFolder(options->OutputDirectory, "report.json");
     }
     nlohmann::json timings = nlohmann::json::object();
-    auto load = [&](const std::string& path, const char* key)
-    {
-      const auto start = Clock::now();
-      LoadedSurface loaded = LoadValidatedSurface(path);
-      timings[key] = SecondsSince(start);
-      return loaded;
-    };
-    LoadedSurface a = load(options->FileA, "read_a");
-    LoadedSurface b = load(options->FileB, "read_b");
+    auto [a, b] = LoadBoth(options->FileA, options->FileB, timings);
     Log(options->Common, "comparing " + a.File + " with " + b.File);
 
     vtkNew<vtkShapeSimShapeComparison> comparison;

@@ -39,6 +39,7 @@ void vtkShapeSimOutputWindow::DisplayText(const char* text)
   {
     return;
   }
+  const std::lock_guard<std::mutex> hold(this->Lock);
   switch (this->GetCurrentMessageType())
   {
     case MESSAGE_TYPE_ERROR:

@@ -8,6 +8,7 @@
 #include "vtkOutputWindow.h"
 
 #include <deque>
+#include <mutex>
 #include <string>
 
 class vtkShapeSimOutputWindow : public vtkOutputWindow
@@ -47,6 +48,8 @@ private:
   vtkShapeSimOutputWindow(const vtkShapeSimOutputWindow&) = delete;
   void operator=(const vtkShapeSimOutputWindow&) = delete;
 
+  // compare reads and validates A and B on two threads.
+  std::mutex Lock;
   std::deque<std::string> Messages;
   std::string LastError;
   std::string LastWarning;
