@@ -781,9 +781,11 @@ TEST(MeshReader, FuzzCorpusCleanFilesAreRead)
   const std::filesystem::path corpus =
     std::filesystem::path(SHAPESIM_SOURCE_DIR) / "Testing/Fuzz/corpus";
   int files = 0;
-  for (const auto& format : std::filesystem::directory_iterator(corpus))
+  // The mesh formats' corpora (corpus/index and corpus/labels are the
+  // collection targets' own).
+  for (const char* format : { "stl", "obj", "off", "ply", "vtp", "vtk" })
   {
-    for (const auto& entry : std::filesystem::directory_iterator(format.path()))
+    for (const auto& entry : std::filesystem::directory_iterator(corpus / format))
     {
       if (entry.path().filename().string().rfind("clean-", 0) != 0)
       {
