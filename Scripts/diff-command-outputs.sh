@@ -3,13 +3,13 @@
 # diffs everything the user sees: exit code, stdout (JSON without timings),
 # stderr (seconds masked) and every file written (bytes). Usage:
 #   Scripts/diff-command-outputs.sh OLD_SHAPESIM NEW_SHAPESIM [DATA] [GROUP...]
-# GROUP: matrix compare sdf align mpi (default: all). Prints one line per case
+# GROUP: matrix compare sdf align mpi index index-mpi (default: all). Prints one line per case
 # and exits 1 when any case differs.
 set -u
 OLD=$(readlink -f "$1"); NEW=$(readlink -f "$2"); DATA=$(readlink -f "${3:-../shared/data}")
 shift $(( $# < 3 ? $# : 3 ))
-GROUPS_WANTED="${*:-matrix compare sdf align mpi}"
-WORK=$(mktemp -d); trap 'rm -rf "$WORK"' EXIT
+GROUPS_WANTED="${*:-matrix compare sdf align mpi index index-mpi}"
+WORK=$(mktemp -d); trap '[ -n "${KEEP_WORK:-}" ] && echo "outputs kept in $WORK" || rm -rf "$WORK"' EXIT # KEEP_WORK=1 keeps them
 M=$DATA/meshes; B=$DATA/bones
 failures=0
 
@@ -23,10 +23,21 @@ def strip(o):
     if isinstance(o, list):
         return [strip(v) for v in o]
     return o
-try:
-    print(json.dumps(strip(json.loads(text)), indent=1, sort_keys=False))
-except Exception:
-    sys.stdout.write(text)'
+# One JSON document, or several one after the other and lines of text (a
+# sequence of commands).
+decoder, at = json.JSONDecoder(), 0
+while text[at:].strip():
+    at += len(text[at:]) - len(text[at:].lstrip())
+    try:
+        if text[at] not in "{[":
+            raise ValueError("text")
+        document, at = decoder.raw_decode(text, at)
+        print(json.dumps(strip(document), indent=1, sort_keys=False))
+    except ValueError:
+        end = text.find("\n", at)
+        end = len(text) if end < 0 else end + 1
+        sys.stdout.write(text[at:end])
+        at = end'
 }
 
 # run NAME PREFIX ARGS...: PREFIX is "" or an mpirun command line.
@@ -35,9 +46,17 @@ run() {
   for side in old new; do
     local exe=$OLD; [ $side = new ] && exe=$NEW
     local dir=$WORK/$name/$side; mkdir -p "$dir"
-    (cd "$dir" && timeout 600 $prefix "$exe" "$@" >../$side.out 2>../$side.err; echo $? >../$side.rc)
+    if [ "$1" = /bin/bash ]; then
+      (cd "$dir" && S=$exe MPI="$MPI" timeout 900 "$@" >../$side.out 2>../$side.err; echo $? >../$side.rc)
+    else
+      (cd "$dir" && timeout 600 $prefix "$exe" "$@" >../$side.out 2>../$side.err; echo $? >../$side.rc)
+    fi
     sed -E -e 's/[0-9]+(\.[0-9]+)?(e-?[0-9]+)? s\b/X s/g' -e 's/Process name: .*/Process name: (masked)/' -e 's/^\[[a-z0-9]+:[0-9]+\]/[host:pid]/' "$WORK/$name/$side.err" > "$WORK/$name/$side.err.n"
     normalise_json < "$WORK/$name/$side.out" > "$WORK/$name/$side.out.n"
+    # JSON files written (search's results.json) hold timings too.
+    find "$dir" -name '*.json' | while read -r json; do
+      normalise_json < "$json" > "$json.n" && mv "$json.n" "$json"
+    done
   done
   local d=$WORK/$name verdict=same
   cmp -s $d/old.rc $d/new.rc || verdict="exit $(cat $d/old.rc) vs $(cat $d/new.rc)"
@@ -48,8 +67,16 @@ run() {
   printf '%-28s exit %s  %s\n' "$name" "$(cat $d/new.rc)" "$verdict"
 }
 
-JIA=$(ls $B/JIA_MRI/*.ply | head -8)
+# seq NAME SCRIPT: a shell sequence run in the case's folder with $S the
+# binary and $MPI the mpirun prefix (index then search, a damaged index, ...).
+seq() {
+  local name=$1 script=$2
+  run "$name" "" /bin/bash -c "$script" seq
+}
+
+JIA=$(echo $(ls $B/JIA_MRI/*.ply | head -8)) # one line: also inside seq scripts
 TWO="$(ls $B/JIA_MRI/*.ply | head -6) $(ls $B/TLEM2_MRI/*.ply | head -6)" # with misses
+IDX="$M/cube.OBJ $M/box.obj $M/cylinder.stl $M/capsule.obj $B/JIA_MRI/patella_l.ply $B/JIA_MRI/patella_r.ply"
 MPI="mpirun --allow-run-as-root --oversubscribe -np 2"
 printf 'file,class\nnot_there.stl,none\n' > $WORK/nolabels.csv
 for group in $GROUPS_WANTED; do
@@ -98,6 +125,33 @@ for group in $GROUPS_WANTED; do
     run mpi-matrix-skip-bad "$MPI" matrix $M/cube.OBJ $M/plane.ply $M/box.obj $M/cylinder.stl --skip-bad --json --resolution 12 -o m.csv
     run mpi-matrix-bad "$MPI" matrix $M/cube.OBJ $M/box.obj $M/plane.ply --resolution 12
     run mpi-matrix-no-label "$MPI" matrix $JIA $M/box.obj --labels $B/labels.csv --resolution 12
+    ;;
+  index)
+    Q=$B/JIA_MRI/patella_l.ply
+    CORRUPT_ROW="/usr/bin/python3 -c \"import sqlite3; c = sqlite3.connect('b.db'); c.execute(\\\"UPDATE shapes SET codes = x'00' WHERE id = 2\\\"); c.commit()\""
+    CORRUPT_EMBEDDING="/usr/bin/python3 -c \"import sqlite3; c = sqlite3.connect('b.db'); c.execute(\\\"UPDATE embeddings SET vector = x'00' WHERE id = 3\\\"); c.commit()\""
+    seq index-incremental "\$S index $IDX -o b.db --resolution 8 --json && \$S index $IDX $M/box.obj -o b.db --json && \$S search $Q --index b.db -k 3 --json && \$S search $Q --index b.db -k 4 --exhaustive --out res && \$S matrix --index b.db --json"
+    seq index-bad-file "\$S index $M/cube.OBJ $M/plane.ply -o b.db --resolution 8; echo \$?; ls"
+    seq index-skip-bad "\$S index $M/cube.OBJ $M/plane.ply $M/box.obj -o b.db --resolution 8 --skip-bad --json"
+    seq index-missing-file "\$S index $M/nothere.stl -o b.db --resolution 8"
+    seq index-other-lattice "\$S index $M/cube.OBJ -o b.db --resolution 8 -q && \$S index $M/box.obj -o b.db --resolution 12"
+    seq index-shards "\$S index $IDX -o s.db --shards 3 --resolution 8 --json && \$S search $Q --index s.db --json -k 5 && \$S index $M/box.obj -o s.db --shards 2"
+    seq index-one-file-shards "\$S index $M/cube.OBJ -o b.db --resolution 8 -q && \$S index $M/box.obj -o b.db --shards 2"
+    seq search-missing-index "\$S search $Q --index nothere.db"
+    seq search-junk-index "echo 'not an index at all, just text' > x.db && \$S search $Q --index x.db"
+    seq search-junk-verbose "echo 'not an index at all, just text' > x.db && \$S search $Q --index x.db --verbose"
+    seq search-directory-index "mkdir d.db && \$S search $Q --index d.db"
+    seq search-corrupt-row "\$S index $IDX -o b.db --resolution 8 -q && $CORRUPT_ROW && \$S search $Q --index b.db --exhaustive; \$S search $Q --index b.db; \$S matrix --index b.db"
+    seq search-corrupt-embedding "\$S index $IDX -o b.db --resolution 8 -q && $CORRUPT_EMBEDDING && \$S search $Q --index b.db --out res; ls"
+    seq search-other-resolution "\$S index $IDX -o b.db --resolution 8 -q && \$S search $Q --index b.db --resolution 12"
+    seq search-bad-query "\$S index $IDX -o b.db --resolution 8 -q && \$S search $M/plane.ply --index b.db"
+    ;;
+  index-mpi)
+    Q=$B/JIA_MRI/patella_l.ply
+    seq mpi-index-search "\$MPI \$S index $IDX -o s.db --shards 3 --resolution 8 --json && \$MPI \$S search $Q --index s.db -k 4 --json && \$MPI \$S index $IDX $M/box.obj -o s.db --json"
+    seq mpi-index-bad-file "\$MPI \$S index $M/cube.OBJ $M/box.obj $M/plane.ply -o s.db --shards 2 --resolution 8; ls"
+    seq mpi-search-corrupt-shard "\$S index $IDX -o s.db --shards 2 --resolution 8 -q && echo junk > s-2-of-2.db && \$MPI \$S search $Q --index s.db"
+    seq mpi-search-missing-shard "\$S index $IDX -o s.db --shards 2 --resolution 8 -q && rm s-1-of-2.db && \$MPI \$S search $Q --index s.db"
     ;;
   esac
 done

@@ -9,10 +9,12 @@
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
 
+#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShardedIndex.h"
 #include "vtkStringArray.h"
@@ -20,7 +22,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <map>
 
 namespace shapesim
 {
@@ -38,6 +39,12 @@ struct IndexOptions
   double Wait = 600.0;
 };
 
+// A change whose file is described (and put) by the rank of its shard.
+bool Described(int change)
+{
+  return change == vtkShapeSimShardedIndex::Added || change == vtkShapeSimShardedIndex::Updated;
+}
+
 int RunIndex(IndexOptions& options, CLI::App* sub)
 {
   const auto start = Clock::now();
@@ -48,6 +55,9 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   // The index's shards (under mpirun rank r writes shards r, r + P, ...,
   // vtkShapeSimShardedIndex); a failure below leaves every shard as it was.
   vtkNew<vtkShapeSimShardedIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  const auto fail = [&] { ThrowFailure(index->GetErrorCode(), indexErrors->GetLastError(), ""); };
   index->SetController(mpi::Controller());
   index->AddFileName(options.Output.c_str());
   index->SetRequestedNumberOfShards(sub->count("--shards") ? options.Shards : 0);
@@ -61,16 +71,14 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       files = ExpandInputs(options.Inputs);
       if (!index->OpenForWriting(options.Resolution, options.Bins))
       {
-        throw InputError(std::string(), index->GetErrorMessage());
+        fail();
       }
     });
   const int count = index->GetNumberOfShards();
   const int resolution = index->GetResolution(), bins = index->GetNumberOfBins();
 
-  // Lists of [input position, item], merged on rank 0 in input order.
-  nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
-                 unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
-  double describeSeconds = 0.0, validateSeconds = 0.0;
+  double validateSeconds = 0.0;
+  vtkNew<vtkTable> changes;
   try
   {
     // The files of this rank's shards against their stored content hashes
@@ -79,7 +87,6 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     vtkNew<vtkStringArray> names;
     for (const std::string& file : files)
       names->InsertNextValue(file);
-    vtkNew<vtkTable> changes;
     long long at = 0;
     mpi::Collectively(
       [&]
@@ -87,7 +94,7 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         if (!index->FindChanges(names, changes))
         {
           at = index->GetFailedFile();
-          throw InputError(std::string(), index->GetErrorMessage());
+          fail();
         }
       },
       &at);
@@ -101,10 +108,7 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     owners->SetNumberOfValues(static_cast<vtkIdType>(files.size()));
     for (vtkIdType i = 0; i < owners->GetNumberOfValues(); ++i)
     {
-      const int kind = change->GetValue(i);
-      const bool changed =
-        kind == vtkShapeSimShardedIndex::Added || kind == vtkShapeSimShardedIndex::Updated;
-      owners->SetValue(i, changed ? mpi::Rank() : -1);
+      owners->SetValue(i, Described(change->GetValue(i)) ? mpi::Rank() : -1);
     }
     describer->SetOwners(owners);
     describer->SetGatherDescriptors(false);
@@ -117,33 +121,22 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         if (!index->PutChanges(changes, describer->GetOutput(), status))
         {
           at = index->GetFailedFile();
-          throw InternalError(index->GetErrorMessage());
+          fail();
         }
       },
       &at);
-    for (size_t i = 0; i < files.size(); ++i)
+    // The describing time of this rank's files travels with their rows.
+    vtkNew<vtkDoubleArray> seconds;
+    seconds->SetName("describe_seconds");
+    seconds->SetNumberOfValues(changes->GetNumberOfRows());
+    for (vtkIdType row = 0; row < changes->GetNumberOfRows(); ++row)
     {
-      const auto row = static_cast<vtkIdType>(i);
-      switch (change->GetValue(row))
-      {
-        case vtkShapeSimShardedIndex::Unchanged:
-          unchanged.push_back({ i, files[i] });
-          break;
-        case vtkShapeSimShardedIndex::Skipped:
-          skipped.push_back({ i,
-            { { "file", files[i] },
-              { "error", changes->GetValueByName(row, "error").ToString() } } });
-          break;
-        case vtkShapeSimShardedIndex::Added:
-        case vtkShapeSimShardedIndex::Updated:
-          describeSeconds += status->GetValueByName(row, "describe_seconds").ToDouble();
-          (change->GetValue(row) == vtkShapeSimShardedIndex::Added ? added : updated)
-            .push_back({ i, files[i] });
-          break;
-        default:
-          break;
-      }
+      seconds->SetValue(row,
+        Described(change->GetValue(row))
+          ? status->GetValueByName(row, "describe_seconds").ToDouble()
+          : 0.0);
     }
+    changes->AddColumn(seconds);
     // Each shard commits alone: a shard that cannot commit after another did
     // is reported, not undone (SQLite commits one file atomically).
     mpi::Collectively(
@@ -151,7 +144,16 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       {
         if (!index->Commit())
         {
-          throw InputError(std::string(), index->GetErrorMessage());
+          fail();
+        }
+      });
+    // What became of every file, on every rank (ShareChanges).
+    mpi::Collectively(
+      [&]
+      {
+        if (!index->ShareChanges(changes))
+        {
+          fail();
         }
       });
   }
@@ -160,16 +162,9 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     index->Close();
     throw;
   }
-  const long long entries = index->GetNumberOfLocalEntries();
+  const long long total = index->GetNumberOfEntries();
   index->Close();
-  const nlohmann::json part = { { "added", added },
-    { "updated", updated },
-    { "unchanged", unchanged },
-    { "skipped", skipped },
-    { "entries", entries },
-    { "validate_seconds", validateSeconds },
-    { "describe_seconds", describeSeconds } };
-  const std::vector<std::string> parts = mpi::Gather(part.dump());
+  const double validating = mpi::Sum(validateSeconds);
 
   // Rank 0 reports; the others wait for it, so all exit alike.
   mpi::Collectively(
@@ -179,22 +174,31 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       {
         return;
       }
-      std::map<std::string, std::vector<std::pair<size_t, nlohmann::json>>> lists;
-      long long total = 0;
-      double seconds = 0.0, validating = 0.0;
-      for (const std::string& text : parts)
+      nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
+                     unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
+      double seconds = 0.0;
+      auto* change = vtkIntArray::SafeDownCast(changes->GetColumnByName("change"));
+      for (size_t i = 0; i < files.size(); ++i)
       {
-        const nlohmann::json rank = nlohmann::json::parse(text);
-        for (const char* list : { "added", "updated", "unchanged", "skipped" })
+        const auto row = static_cast<vtkIdType>(i);
+        switch (change->GetValue(row))
         {
-          for (const auto& item : rank[list])
-          {
-            lists[list].emplace_back(item[0].get<size_t>(), item[1]);
-          }
+          case vtkShapeSimShardedIndex::Unchanged:
+            unchanged.push_back(files[i]);
+            break;
+          case vtkShapeSimShardedIndex::Skipped:
+            skipped.push_back({ { "file", files[i] },
+              { "error", changes->GetValueByName(row, "error").ToString() } });
+            break;
+          case vtkShapeSimShardedIndex::Added:
+          case vtkShapeSimShardedIndex::Updated:
+            seconds += changes->GetValueByName(row, "describe_seconds").ToDouble();
+            (change->GetValue(row) == vtkShapeSimShardedIndex::Added ? added : updated)
+              .push_back(files[i]);
+            break;
+          default:
+            break;
         }
-        total += rank["entries"].get<long long>();
-        seconds += rank["describe_seconds"].get<double>();
-        validating += rank["validate_seconds"].get<double>();
       }
       std::vector<std::string> paths;
       for (int s = 0; s < count; ++s)
@@ -210,20 +214,12 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       report["resolution"] = resolution;
       report["bins"] = bins;
       report["format_version"] = vtkShapeSimShapeIndex::FormatVersion;
-      for (const char* list : { "added", "updated", "unchanged", "skipped" })
-      {
-        auto& items = lists[list];
-        std::stable_sort(items.begin(),
-          items.end(),
-          [](const auto& a, const auto& b) { return a.first < b.first; });
-        report[list] = nlohmann::json::array();
-        for (const auto& item : items)
-        {
-          report[list].push_back(item.second);
-        }
-      }
+      report["added"] = added;
+      report["updated"] = updated;
+      report["unchanged"] = unchanged;
+      report["skipped"] = skipped;
       report["entries"] = total;
-      const size_t described = report["added"].size() + report["updated"].size();
+      const size_t described = added.size() + updated.size();
       report["timings"] = { { "total_seconds", SecondsSince(start) },
         { "validate_seconds", validating },
         { "describe_seconds", seconds },
@@ -246,9 +242,8 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         {
           std::cout << " in " << count << " shards";
         }
-        std::cout << " (" << report["added"].size() << " added, " << report["updated"].size()
-                  << " updated, " << report["unchanged"].size() << " unchanged, "
-                  << report["skipped"].size() << " skipped)\n";
+        std::cout << " (" << added.size() << " added, " << updated.size() << " updated, "
+                  << unchanged.size() << " unchanged, " << skipped.size() << " skipped)\n";
       }
     });
   return ExitCode::Success;

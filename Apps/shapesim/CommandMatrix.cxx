@@ -91,10 +91,12 @@ int RunMatrix(const MatrixOptions& options)
       {
         // The index's descriptors (of every shard): nothing is described again.
         vtkNew<vtkShapeSimShardedIndex> index;
+        vtkNew<vtkShapeSimErrorObserver> indexErrors;
+        indexErrors->ObserveErrorsOf(index);
         index->AddFileName(options.Index.c_str());
         vtkNew<vtkTable> entries;
         if (!index->OpenForReading() || !index->ReadEntries(entries, descriptors))
-          throw InputError(std::string(), index->GetErrorMessage());
+          ThrowFailure(index->GetErrorCode(), indexErrors->GetLastError(), "");
         resolution = index->GetResolution();
         files->DeepCopy(entries->GetColumnByName("key"));
       }

@@ -16,6 +16,7 @@
 #include "vtkSMPTools.h"
 #include "vtkShapeSimContactSheet.h"
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimShardedIndex.h"
@@ -42,10 +43,9 @@ struct SearchOptions
   std::string OutputDirectory;
   int K = 10;
   int Resolution = 0;
-  bool AllowReflection = false;
   bool Exhaustive = false;
   int Shortlist = 0;
-  std::string Refine = "rigid";
+  MatcherOptions Matcher;
 };
 
 // The column `name` of the results as a number.
@@ -61,6 +61,8 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   // of them (their meta only) so all agree on the lattice; under mpirun
   // rank r then scans shards r, r + P, ... (vtkShapeSimIndexSearch).
   vtkNew<vtkShapeSimShardedIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   for (const std::string& name : options.Indexes)
   {
     index->AddFileName(name.c_str());
@@ -71,7 +73,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
     {
       if (!index->OpenForReading())
       {
-        throw InputError(std::string(), index->GetErrorMessage());
+        ThrowFailure(index->GetErrorCode(), indexErrors->GetLastError(), "");
       }
       if (!options.OutputDirectory.empty() && std::filesystem::exists(options.OutputDirectory) &&
           !std::filesystem::is_empty(options.OutputDirectory))
@@ -115,9 +117,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   search->SetNumberOfResults(options.K);
   search->SetExhaustive(options.Exhaustive);
   search->SetShortlistSize(options.Shortlist);
-  search->GetMatcher()->SetAllowReflection(options.AllowReflection);
-  search->GetMatcher()->SetRefinePose(options.Refine != "none");
-  search->GetMatcher()->SetRefineTranslation(options.Refine == "rigid");
+  ConfigureMatcher(search->GetMatcher(), options.Matcher);
   search->SetInputData(query);
   mpi::Collectively([&] { RunAlgorithm(search); });
   vtkTable* results = search->GetOutput();
@@ -169,7 +169,7 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
       report["entries"] = total;
       report["k"] = results->GetNumberOfRows();
       report["resolution"] = resolution;
-      report["allow_reflection"] = options.AllowReflection;
+      report["allow_reflection"] = options.Matcher.AllowReflection;
       report["results"] = list;
       if (!queryNotes.empty())
       {
@@ -245,12 +245,16 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
                          fs::path(options.Indexes.front()).filename().string() + " (" +
                          std::to_string(total) + " shapes)")
                           .c_str());
+        // A sheet that cannot be drawn is ours to fix, whatever its code.
         vtkNew<vtkShapeSimErrorObserver> errors;
         errors->ObserveErrorsOf(sheet);
         sheet->Update();
         if (sheet->GetErrorCode() != 0 || errors->HasErrors())
         {
-          throw InternalError("results.png: " + errors->GetFirstError());
+          ThrowFailure(vtkShapeSimErrorCode::InternalFailure,
+            errors->GetFirstError(),
+            std::string(),
+            "results.png: ");
         }
         folder->Write("results.png",
           PngBytes(
@@ -306,7 +310,6 @@ Command RegisterSearchCommand(CLI::App& app)
     "New folder for results.json, results.csv and results.png (query and top-k rendered)");
   sub->add_option(
     "--resolution", options->Resolution, "Refuse the index unless it was built at this resolution");
-  sub->add_flag("--allow-reflection", options->AllowReflection, "Let mirror images match");
   sub->add_flag("--exhaustive",
     options->Exhaustive,
     "Score every entry (default: only the embedding pre-filter's shortlist of each shard)");
@@ -316,12 +319,7 @@ Command RegisterSearchCommand(CLI::App& app)
       "Entries per shard the pre-filter passes to the exact score (default: 1000, or 100 k if "
       "more)")
     ->check(CLI::PositiveNumber);
-  sub
-    ->add_option("--refine",
-      options->Refine,
-      "Pose refinement after the flip search: rigid (rotation and shift), rotation, or none")
-    ->capture_default_str()
-    ->check(CLI::IsMember({ "rigid", "rotation", "none" }));
+  AddMatcherOptions(sub, options->Matcher);
   AddCommonOptions(sub, options->Common);
   AddStrictOption(sub);
   return { sub, [options, sub] { return RunSearch(*options, sub); } };

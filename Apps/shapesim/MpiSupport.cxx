@@ -2,6 +2,7 @@
 
 #include "ShapeSimApp.h"
 
+#include "vtkCommunicator.h"
 #include "vtkMultiProcessController.h"
 #include "vtkMultiProcessStream.h"
 #include "vtkSMPTools.h"
@@ -307,6 +308,16 @@ vtkMultiProcessController* Controller()
   }
 #endif
   return nullptr;
+}
+
+double Sum(double mine)
+{
+  double total = mine;
+  if (vtkMultiProcessController* controller = Controller())
+  {
+    controller->AllReduce(&mine, &total, 1, vtkCommunicator::SUM_OP);
+  }
+  return total;
 }
 
 // Strings travel as vtkMultiProcessStream (VTK::ParallelMPI's framing).

@@ -62,6 +62,8 @@ vtkMultiProcessController* Controller();
 
 // Every rank's string, in rank order, on rank 0; empty on the others.
 std::vector<std::string> Gather(const std::string& mine);
+// The sum of every rank's `mine`, on every rank (`mine` without MPI).
+double Sum(double mine);
 // Rank `root`'s string on every rank.
 std::string Broadcast(const std::string& fromRoot, int root = 0);
 

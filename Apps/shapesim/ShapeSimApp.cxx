@@ -775,7 +775,15 @@ void ThrowIfFailed(vtkAlgorithm* algorithm,
   {
     return;
   }
-  const std::string message = errors->HasErrors() ? errors->GetFirstError() : "failed";
+  ThrowFailure(
+    code, errors->HasErrors() ? errors->GetFirstError() : "failed", input, internalContext);
+}
+
+void ThrowFailure(unsigned long code,
+  const std::string& message,
+  const std::string& input,
+  const std::string& internalContext)
+{
   if (vtkShapeSimErrorCode::IsInputDefect(code))
   {
     throw InputError(input, message);

@@ -80,6 +80,15 @@ void ThrowIfFailed(vtkAlgorithm* algorithm,
   const std::string& input,
   const std::string& internalContext = std::string());
 
+// The same mapping for a failed call of an object that is not an algorithm
+// (an index handle: vtkShapeSimShardedIndex, ...): `code` is its
+// GetErrorCode() after the call, `message` the error it raised (observed,
+// vtkShapeSimErrorObserver::GetLastError). Always throws.
+[[noreturn]] void ThrowFailure(unsigned long code,
+  const std::string& message,
+  const std::string& input,
+  const std::string& internalContext = std::string());
+
 // Update()s `algorithm` under an observer of its own and ThrowIfFailed.
 void UpdateOrThrow(vtkAlgorithm* algorithm,
   const std::string& input,

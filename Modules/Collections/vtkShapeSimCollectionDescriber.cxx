@@ -435,6 +435,9 @@ int vtkShapeSimCollectionDescriber::RequestData(vtkInformation*,
   forwardProgress->SetCallback([](vtkObject*, unsigned long, void* client, void*)
     { (*static_cast<decltype(validated)*>(client))(); });
   validator->AddObserver(vtkCommand::ProgressEvent, forwardProgress);
+  // Its errors are the rows' (reported below), not raised again here.
+  vtkNew<vtkShapeSimErrorObserver> validatorErrors;
+  validatorErrors->ObserveErrorsOf(validator);
   validator->Validate();
   in.ValidateSeconds = SecondsSince(validating);
   for (vtkIdType k = 0; k < mine; ++k)
@@ -529,7 +532,7 @@ int vtkShapeSimCollectionDescriber::RequestData(vtkInformation*,
       const bool internal = validator->GetErrorCode() == vtkShapeSimErrorCode::InternalFailure;
       row.Status = internal ? InternalFailure : Invalid;
       row.Code = internal ? vtkShapeSimErrorCode::InternalFailure : vtkShapeSimErrorCode::BadInput;
-      row.Error = validator->GetErrorMessage();
+      row.Error = validatorErrors->GetLastError();
     }
     else
     {

@@ -74,7 +74,6 @@ void vtkShapeSimCollectionValidator::SetFileNames(vtkStringArray* files)
   this->Internal->ReadAgain = nullptr;
   this->KeptMegabytes = 0.0;
   this->ErrorCode = 0;
-  this->ErrorMessage.clear();
   this->ValidateSeconds = 0.0;
   this->Modified();
 }
@@ -138,7 +137,6 @@ bool vtkShapeSimCollectionValidator::Validate()
   this->Internal->ReadAgain = nullptr;
   this->KeptMegabytes = 0.0;
   this->ErrorCode = 0;
-  this->ErrorMessage.clear();
   const vtkIdType n = this->GetNumberOfFiles();
   bool complete = true;
   for (vtkIdType i = 0; i < n; ++i)
@@ -164,7 +162,7 @@ bool vtkShapeSimCollectionValidator::Validate()
       this->ErrorCode = result.Status == Bad
                           ? static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput)
                           : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure);
-      this->ErrorMessage = result.Message;
+      vtkErrorMacro(<< result.Message);
       complete = false;
       break;
     }
@@ -276,7 +274,7 @@ vtkPolyData* vtkShapeSimCollectionValidator::GetSurface(vtkIdType i)
     this->ErrorCode = again.Status == Bad
                         ? static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput)
                         : static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure);
-    this->ErrorMessage = again.Message;
+    vtkErrorMacro(<< again.Message);
     return nullptr;
   }
   // Not kept: the budget was spent when it was validated.
@@ -304,7 +302,6 @@ void vtkShapeSimCollectionValidator::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfGoodFiles: " << this->GetNumberOfGoodFiles() << "\n";
   os << indent << "KeptMegabytes: " << this->KeptMegabytes << "\n";
   os << indent << "ValidateSeconds: " << this->ValidateSeconds << "\n";
-  os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
   os << indent << "Validator:\n";
   this->Validator->PrintSelf(os, indent.GetNextIndent());
 }

@@ -6,9 +6,12 @@
 //   vtkNew<vtkShapeSimCollectionValidator> files;
 //   files->GetValidator()->SetWindingNumberFallback(true); // settings of every file
 //   files->SetFileNames(paths); // a vtkStringArray
+//   vtkNew<vtkShapeSimErrorObserver> errors;
+//   errors->ObserveErrorsOf(files);
 //   if (!files->Validate()) // stopped at the first bad file (StopAtFirstBad)
 //   {
-//     std::cerr << files->GetErrorMessage() << "\n"; // "<file>: <defect>"
+//     std::cerr << errors->GetFirstError() << "\n"; // "<file>: <defect>"
+//     // files->GetFirstBad() is the file, files->GetErrorCode() the kind
 //   }
 //   for (vtkIdType i = 0; i < files->GetNumberOfFiles(); ++i)
 //     if (files->IsGood(i))
@@ -119,18 +122,18 @@ public:
   // validated again (then held until the next GetSurface() or
   // ReleaseSurface(); take a reference to keep it longer). Null for a file
   // that is not good, or when reading it again fails now (the file changed
-  // since; GetErrorMessage() says why).
+  // since; a VTK error says why).
   vtkPolyData* GetSurface(vtkIdType i);
   // Drops the kept surface of file i (e.g. once it is described).
   void ReleaseSurface(vtkIdType i);
   // Megabytes of surfaces kept now.
   double GetKeptMegabytes() const { return this->KeptMegabytes; }
 
-  // After Validate() returned false or GetSurface() returned null: a
-  // vtkShapeSimErrorCode (BadInput, InternalFailure) and the message
-  // ("<file>: <defect>"); 0 and empty otherwise.
+  // Validate() returning false and GetSurface() returning null raise a VTK
+  // error ("<file>: <defect>", an ErrorEvent: observe it) and set this code:
+  // a vtkShapeSimErrorCode (BadInput, InternalFailure); 0 otherwise. The file
+  // is GetFirstBad() (Validate) or the one asked for (GetSurface).
   unsigned long GetErrorCode() const { return this->ErrorCode; }
-  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
   // Wall-clock seconds of the last Validate().
   double GetValidateSeconds() const { return this->ValidateSeconds; }
 
@@ -151,7 +154,6 @@ private:
   vtkIdType CurrentFile = -1;
   double KeptMegabytes = 0.0;
   unsigned long ErrorCode = 0;
-  std::string ErrorMessage;
   double ValidateSeconds = 0.0;
 };
 

@@ -3,6 +3,7 @@
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkObjectFactory.h"
+#include "vtkShapeSimErrorCode.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtksys/SystemTools.hxx"
 
@@ -77,11 +78,12 @@ void vtkShapeSimEmbeddingIndex::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "FlatLimit: " << this->FlatLimit << "\n";
   os << indent << "Probes: " << this->Probes << "\n";
   os << indent << "SearchThreads: " << this->SearchThreads << "\n";
+  os << indent << "ErrorCode: " << this->ErrorCode << "\n";
 }
 
-bool vtkShapeSimEmbeddingIndex::Fail(const std::string& message)
+bool vtkShapeSimEmbeddingIndex::Fail(const std::string& message, unsigned long code)
 {
-  this->ErrorMessage = message;
+  this->ErrorCode = code;
   vtkErrorMacro(<< message);
   return false;
 }
@@ -358,12 +360,14 @@ bool vtkShapeSimEmbeddingIndex::Write(const char* path)
   catch (const std::exception& e)
   {
     vtksys::SystemTools::RemoveFile(temporary);
-    return this->Fail("cannot write the embedding index " + target + ": " + e.what());
+    return this->Fail("cannot write the embedding index " + target + ": " + e.what(),
+      vtkErrorCode::CannotOpenFileError);
   }
   if (std::rename(temporary.c_str(), target.c_str()) != 0)
   {
     vtksys::SystemTools::RemoveFile(temporary);
-    return this->Fail("cannot move the embedding index into place: " + target);
+    return this->Fail(
+      "cannot move the embedding index into place: " + target, vtkErrorCode::CannotOpenFileError);
   }
   return true;
 }
@@ -380,12 +384,13 @@ bool vtkShapeSimEmbeddingIndex::Read(const char* path)
   {
     if (!Adopt(faiss::read_index(path), read, error))
     {
-      return this->Fail(std::string(path) + ": " + error);
+      return this->Fail(std::string(path) + ": " + error, vtkErrorCode::FileFormatError);
     }
   }
   catch (const std::exception& e)
   {
-    return this->Fail(std::string("cannot read the embedding index ") + path + ": " + e.what());
+    return this->Fail(std::string("cannot read the embedding index ") + path + ": " + e.what(),
+      vtkErrorCode::FileFormatError);
   }
   this->Impl->Index = std::move(read);
   this->Modified();
@@ -427,12 +432,13 @@ bool vtkShapeSimEmbeddingIndex::ReadFromArray(vtkUnsignedCharArray* bytes)
   {
     if (!Adopt(faiss::read_index(&reader), read, error))
     {
-      return this->Fail(error);
+      return this->Fail(error, vtkErrorCode::FileFormatError);
     }
   }
   catch (const std::exception& e)
   {
-    return this->Fail(std::string("cannot read the embedding index: ") + e.what());
+    return this->Fail(
+      std::string("cannot read the embedding index: ") + e.what(), vtkErrorCode::FileFormatError);
   }
   this->Impl->Index = std::move(read);
   this->Modified();

@@ -25,6 +25,7 @@
 
 #include "ShapeSimCollectionsModule.h"
 #include "vtkObject.h"
+#include "vtkShapeSimErrorCode.h"
 
 #include <memory>
 #include <string>
@@ -64,7 +65,7 @@ public:
   vtkGetMacro(SearchThreads, int);
 
   // Adds one vector per tuple of `vectors` (GetDimension() components) with
-  // the id in the same position of `ids`. False, with GetErrorMessage() and
+  // the id in the same position of `ids`. False, after a VTK error and with
   // the index unchanged, when they do not fit or an id is already present.
   bool AddVectors(vtkIdTypeArray* ids, vtkFloatArray* vectors);
   bool Contains(vtkIdType id) const;
@@ -78,7 +79,12 @@ public:
   bool WriteToArray(vtkUnsignedCharArray* bytes);
   bool ReadFromArray(vtkUnsignedCharArray* bytes);
 
-  const char* GetErrorMessage() const { return this->ErrorMessage.c_str(); }
+  // Failures: false after a VTK error naming the defect (an ErrorEvent) and
+  // GetErrorCode() the kind of the last one: vtkErrorCode::FileFormatError
+  // (Read, ReadFromArray: not an embedding index), CannotOpenFileError
+  // (Write), vtkShapeSimErrorCode::InternalFailure (arguments that do not
+  // fit, a FAISS failure).
+  vtkGetMacro(ErrorCode, unsigned long);
 
 protected:
   vtkShapeSimEmbeddingIndex();
@@ -92,11 +98,11 @@ private:
   vtkShapeSimEmbeddingIndex(const vtkShapeSimEmbeddingIndex&) = delete;
   void operator=(const vtkShapeSimEmbeddingIndex&) = delete;
 
-  bool Fail(const std::string& message);
+  bool Fail(const std::string& message, unsigned long code = vtkShapeSimErrorCode::InternalFailure);
 
   struct Internals;
   std::unique_ptr<Internals> Impl;
-  std::string ErrorMessage;
+  unsigned long ErrorCode = 0;
 };
 
 #endif

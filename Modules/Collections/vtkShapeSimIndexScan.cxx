@@ -2,6 +2,8 @@
 
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShapeIndexRows.h"
@@ -26,21 +28,25 @@ bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
   const vtkShapeSimPreparedShape& query,
   int batchSize,
   std::vector<vtkShapeSimIndexHit>& hits,
-  const std::function<void(size_t)>& progress,
-  std::string& error)
+  const std::function<void(size_t)>& progress)
 {
   hits.clear();
-  error.clear();
-  if (!index || !index->IsOpen() || !matcher)
+  if (!index)
   {
-    error = "no open index";
     return false;
+  }
+  if (!index->IsOpen() || !matcher)
+  {
+    return vtkShapeSimShapeIndexRows::Fail(
+      index, "no open index", vtkShapeSimErrorCode::InternalFailure);
   }
   if (query.Resolution != index->GetResolution() || query.NumberOfBins != index->GetNumberOfBins())
   {
-    error = "the query was described at another resolution or number of bins";
-    return false;
+    return vtkShapeSimShapeIndexRows::Fail(index,
+      "the query was described at another resolution or number of bins",
+      vtkShapeSimErrorCode::BadInput);
   }
+  std::string error;
   // One decoding buffer per thread, reused for every entry it scores.
   vtkSMPThreadLocal<vtkShapeSimPreparedShape> buffers;
   std::vector<std::string> problems;
@@ -81,18 +87,25 @@ bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
       }
       return true;
     });
-  if (!read)
+  if (!error.empty())
   {
-    error = index->GetErrorMessage();
-    return false;
+    return vtkShapeSimShapeIndexRows::Fail(index, error); // a corrupt entry
   }
-  return error.empty();
+  return read;
 }
 
 void vtkShapeSimIndexScan::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "BatchSize: " << this->BatchSize << "\n";
+  os << indent << "ErrorCode: " << this->ErrorCode << "\n";
+}
+
+int vtkShapeSimIndexScan::Fail(const std::string& message, unsigned long code)
+{
+  this->ErrorCode = code;
+  vtkErrorMacro(<< message);
+  return 0;
 }
 
 //------------------------------------------------------------------------------
@@ -101,29 +114,26 @@ int vtkShapeSimIndexScan::ScanDescriptor(vtkShapeSimShapeIndex* index,
   vtkImageData* query,
   vtkTable* hits)
 {
+  this->ErrorCode = 0;
   if (!index || !index->IsOpen() || !matcher || !query || !hits)
   {
-    this->ErrorMessage = "ScanDescriptor needs an open index, a matcher, a query and a table";
-    vtkErrorMacro(<< this->ErrorMessage);
-    return 0;
+    return this->Fail("ScanDescriptor needs an open index, a matcher, a query and a table",
+      vtkShapeSimErrorCode::InternalFailure);
   }
   std::string error;
   const auto shape = vtkShapeSimDescriptorMatching::Prepare(query, &error);
   if (!shape)
   {
-    this->ErrorMessage = "query: " + error;
-    vtkErrorMacro(<< this->ErrorMessage);
-    return 0;
+    return this->Fail("query: " + error, vtkShapeSimErrorCode::BadInput);
   }
   if (shape->Resolution != index->GetResolution() ||
       shape->NumberOfBins != index->GetNumberOfBins())
   {
-    this->ErrorMessage = "query: descriptor of resolution " + std::to_string(shape->Resolution) +
-                         " and " + std::to_string(shape->NumberOfBins) + " bins, the index's are " +
-                         std::to_string(index->GetResolution()) + " and " +
-                         std::to_string(index->GetNumberOfBins());
-    vtkErrorMacro(<< this->ErrorMessage);
-    return 0;
+    return this->Fail("query: descriptor of resolution " + std::to_string(shape->Resolution) +
+                        " and " + std::to_string(shape->NumberOfBins) + " bins, the index's are " +
+                        std::to_string(index->GetResolution()) + " and " +
+                        std::to_string(index->GetNumberOfBins()),
+      vtkShapeSimErrorCode::BadInput);
   }
   const long long entries = index->GetNumberOfEntries();
   std::vector<vtkShapeSimIndexHit> found;
@@ -132,11 +142,16 @@ int vtkShapeSimIndexScan::ScanDescriptor(vtkShapeSimShapeIndex* index,
     double fraction = entries > 0 ? static_cast<double>(done) / static_cast<double>(entries) : 1.0;
     this->InvokeEvent(vtkCommand::ProgressEvent, &fraction);
   };
-  if (!vtkShapeSimScanIndex(
-        index, matcher, *shape, this->BatchSize, found, progress, this->ErrorMessage))
+  // The index's failure (a corrupt entry) becomes this scan's.
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  const bool scanned =
+    vtkShapeSimScanIndex(index, matcher, *shape, this->BatchSize, found, progress);
+  index->RemoveObserver(indexErrors);
+  if (!scanned)
   {
-    vtkErrorMacro(<< this->ErrorMessage);
-    return 0;
+    return this->Fail(
+      indexErrors->HasErrors() ? indexErrors->GetLastError() : "failed", index->GetErrorCode());
   }
   vtkShapeSimDescriptorMatching::InitializeResultTable(hits, { "path", "key" });
   auto* paths = vtkStringArray::SafeDownCast(hits->GetColumnByName("path"));

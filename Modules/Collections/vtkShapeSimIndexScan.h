@@ -26,7 +26,11 @@ public:
   vtkSetClampMacro(BatchSize, int, 1, 1 << 20);
   vtkGetMacro(BatchSize, int);
 
-  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
+  // Of the last ScanDescriptor: 0, or after its VTK error (an ErrorEvent)
+  // the kind (vtkErrorCode::FileFormatError for a corrupt entry,
+  // vtkShapeSimErrorCode::BadInput for a query of another lattice,
+  // InternalFailure for missing arguments).
+  vtkGetMacro(ErrorCode, unsigned long);
 
   // Scores `query`, a descriptor image (vtkShapeSimShapeDescriptor's
   // output, on the index's lattice), against every entry of the open
@@ -35,7 +39,7 @@ public:
   // vtkShapeSimDescriptorMatcher::CompareDescriptors. Every entry is
   // validated before it is decoded ("corrupt entry <path>: <reason>").
   // ProgressEvent (fraction of entries done) after each batch. Returns 0
-  // after a VTK error (GetErrorMessage()), else 1.
+  // after a VTK error (GetErrorCode()), else 1.
   int ScanDescriptor(vtkShapeSimShapeIndex* index,
     vtkShapeSimDescriptorMatcher* matcher,
     vtkImageData* query,
@@ -51,7 +55,9 @@ private:
   vtkShapeSimIndexScan(const vtkShapeSimIndexScan&) = delete;
   void operator=(const vtkShapeSimIndexScan&) = delete;
 
-  std::string ErrorMessage;
+  int Fail(const std::string& message, unsigned long code);
+
+  unsigned long ErrorCode = 0;
 };
 
 #endif

@@ -25,15 +25,15 @@ struct vtkShapeSimIndexHit
 // Scores `query` against every entry of the open `index`, in index order,
 // `batchSize` entries decoded and scored at a time (in parallel, one
 // reusable shape per thread), calling `progress` (if any) with the number of
-// entries done after each batch. False with `error` when an entry cannot be
-// read or is not a descriptor of the index's lattice ("corrupt entry
-// <path>: <reason>").
+// entries done after each batch. False after the index's VTK error (and
+// error code, vtkShapeSimShapeIndex "Failures") when an entry cannot be read
+// or is not a descriptor of the index's lattice ("corrupt entry <path>:
+// <reason>"), or the index is not open; false alone for a null index.
 SHAPESIMCOLLECTIONS_EXPORT bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
   const vtkShapeSimDescriptorMatcher* matcher,
   const vtkShapeSimPreparedShape& query,
   int batchSize,
   std::vector<vtkShapeSimIndexHit>& hits,
-  const std::function<void(size_t)>& progress,
-  std::string& error);
+  const std::function<void(size_t)>& progress);
 
 #endif

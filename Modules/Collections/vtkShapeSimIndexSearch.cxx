@@ -15,6 +15,7 @@
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeEmbedding.h"
 #include "vtkShapeSimShapeIndex.h"
@@ -81,13 +82,34 @@ Candidate Read(vtkMultiProcessStream& stream)
   return c;
 }
 
+// Until the end of a search, `errors` observes the index and its shards
+// (added as they are opened); then it stops.
+struct IndexObserved
+{
+  vtkShapeSimShardedIndex* Index;
+  vtkShapeSimErrorObserver* Errors;
+  ~IndexObserved()
+  {
+    this->Index->RemoveObserver(this->Errors);
+    for (int s = 0; s < this->Index->GetNumberOfShards(); ++s)
+    {
+      if (vtkShapeSimShapeIndex* shard = this->Index->GetShard(s))
+      {
+        shard->RemoveObserver(this->Errors);
+      }
+    }
+  }
+};
+
 #if SHAPESIM_HAVE_FAISS
 // One shard through the pre-filter: its embeddings' best `shortlist` for the
 // query's pose vectors, those rows read and scored exactly into `found`
 // (Entry = the row id, which orders a shard's rows as their positions do).
 // 1 when done, 0 when the shard has no usable embeddings (`note` says why),
-// -1 on a failure (`error`).
-int Prefilter(vtkShapeSimShapeIndex* shard,
+// -1 on a failure (`error`: the shard's or the embedding index's VTK error,
+// which `errors` observes on the shard).
+int Prefilter(vtkShapeSimErrorObserver* errors,
+  vtkShapeSimShapeIndex* shard,
   int s,
   vtkFloatArray* poses,
   int shortlist,
@@ -102,7 +124,14 @@ int Prefilter(vtkShapeSimShapeIndex* shard,
   const int stored = shard->ReadEmbeddings(ids, vectors);
   if (stored <= 0)
   {
-    (stored == 0 ? note : error) = shard->GetErrorMessage();
+    if (stored == 0)
+    {
+      note = shard->GetEmbeddingsNote();
+    }
+    else
+    {
+      error = errors->GetLastError();
+    }
     return stored;
   }
   if (ids->GetNumberOfTuples() == 0)
@@ -112,13 +141,14 @@ int Prefilter(vtkShapeSimShapeIndex* shard,
   // Exact: an inverted file would be trained again for every query (its
   // lists are not stored yet), which costs more than the flat search saves.
   vtkNew<vtkShapeSimEmbeddingIndex> ann;
+  errors->ObserveErrorsOf(ann);
   ann->SetFlatLimit(VTK_LONG_LONG_MAX);
   vtkNew<vtkIdTypeArray> nearest;
   vtkNew<vtkFloatArray> distances;
   if (!ann->Initialize(vectors->GetNumberOfComponents()) || !ann->AddVectors(ids, vectors) ||
       !ann->Search(poses, shortlist, nearest, distances))
   {
-    error = std::string("embedding index: ") + ann->GetErrorMessage();
+    error = std::string("embedding index: ") + errors->GetLastError();
     return -1;
   }
   // Read in row order: the file's order.
@@ -131,7 +161,7 @@ int Prefilter(vtkShapeSimShapeIndex* shard,
   std::vector<vtkShapeSimPackedEntry> rows;
   if (!vtkShapeSimShapeIndexRows::ReadPackedById(shard, wanted, rows))
   {
-    error = shard->GetErrorMessage();
+    error = errors->GetLastError();
     return -1;
   }
   std::vector<std::string> problems(rows.size());
@@ -198,9 +228,17 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   {
     return this->Fail("no index or no matcher");
   }
+  // The index's and its shards' failures become this filter's.
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  const IndexObserved observed{ index, indexErrors };
   if (index->GetNumberOfShards() == 0 && !index->OpenForReading())
   {
-    return this->Fail(index->GetErrorMessage());
+    return this->Fail(indexErrors->GetLastError());
+  }
+  for (int s = 0; s < index->GetNumberOfShards(); ++s)
+  {
+    indexErrors->ObserveErrorsOf(index->GetShard(s));
   }
   std::string error = "no descriptor";
   vtkImageData* descriptor = vtkImageData::GetData(inputVector[0], 0);
@@ -268,8 +306,16 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
     {
       std::string note, error;
       const size_t before = mine.size();
-      const int done = Prefilter(
-        index->GetShard(s), s, poses, shortlist, this->Matcher, *query, mine, note, error);
+      const int done = Prefilter(indexErrors,
+        index->GetShard(s),
+        s,
+        poses,
+        shortlist,
+        this->Matcher,
+        *query,
+        mine,
+        note,
+        error);
       if (done < 0)
       {
         failedShard = s;
@@ -291,12 +337,11 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
     const double before = static_cast<double>(scanned);
     const auto progress = [&](size_t done)
     { this->UpdateProgress(localEntries > 0 ? (before + done) / localEntries : 1.0); };
-    std::string error;
     if (!vtkShapeSimScanIndex(
-          index->GetShard(s), this->Matcher, *query, this->BatchSize, hits, progress, error))
+          index->GetShard(s), this->Matcher, *query, this->BatchSize, hits, progress))
     {
       failedShard = s;
-      failure = std::string(index->GetShardFileName(s)) + ": " + error;
+      failure = std::string(index->GetShardFileName(s)) + ": " + indexErrors->GetLastError();
       break;
     }
     for (size_t e = 0; e < hits.size(); ++e)

@@ -15,6 +15,7 @@
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimDistanceGrid.h"
+#include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeEmbedding.h"
 #include "vtkStringArray.h"
@@ -479,10 +480,59 @@ vtkShapeSimShapeIndex::~vtkShapeSimShapeIndex()
   this->Close();
 }
 
-bool vtkShapeSimShapeIndex::Fail(const std::string& message)
+// Each public call that can fail holds one: the outermost clears the last
+// failure and, returning, raises the failure it recorded as the object's one
+// VTK error (messages are composed on the way out, e.g. "cannot create the
+// index: " + the SQLite error, so they cannot be raised where they start).
+class vtkShapeSimShapeIndex::PublicCall
 {
-  this->ErrorMessage = OneLine(message);
+public:
+  explicit PublicCall(vtkShapeSimShapeIndex* index)
+    : Index(index)
+    , Outermost(index->Calls++ == 0)
+  {
+    if (this->Outermost)
+    {
+      this->Index->Failure.clear();
+      this->Index->ErrorCode = vtkErrorCode::NoError;
+    }
+  }
+  ~PublicCall()
+  {
+    if (--this->Index->Calls == 0 && this->Outermost && !this->Index->Failure.empty())
+    {
+      this->Index->RaiseFailure();
+    }
+  }
+  PublicCall(const PublicCall&) = delete;
+  PublicCall& operator=(const PublicCall&) = delete;
+
+private:
+  vtkShapeSimShapeIndex* Index;
+  bool Outermost;
+};
+
+bool vtkShapeSimShapeIndex::Fail(const std::string& message, unsigned long code)
+{
+  this->Failure = OneLine(message);
+  this->ErrorCode = code;
+  if (this->Calls == 0)
+  {
+    this->RaiseFailure();
+  }
   return false;
+}
+
+void vtkShapeSimShapeIndex::RaiseFailure()
+{
+  vtkErrorMacro(<< this->Failure);
+}
+
+bool vtkShapeSimShapeIndexRows::Fail(vtkShapeSimShapeIndex* index,
+  const std::string& message,
+  unsigned long code)
+{
+  return index->Fail(message, code ? code : vtkErrorCode::FileFormatError);
 }
 
 bool vtkShapeSimShapeIndex::Execute(const char* sql)
@@ -536,7 +586,7 @@ bool vtkShapeSimShapeIndex::OpenDatabase(const std::string& file, int flags)
     const std::string message = this->Database ? sqlite3_errmsg(this->Database) : "cannot open";
     sqlite3_close_v2(this->Database);
     this->Database = nullptr;
-    return this->Fail("cannot open the index: " + message);
+    return this->Fail("cannot open the index: " + message, vtkErrorCode::CannotOpenFileError);
   }
   sqlite3_extended_result_codes(this->Database, 1);
   sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
@@ -546,13 +596,15 @@ bool vtkShapeSimShapeIndex::OpenDatabase(const std::string& file, int flags)
 //------------------------------------------------------------------------------
 bool vtkShapeSimShapeIndex::Open(const std::string& path, bool writable)
 {
+  const PublicCall call(this);
   this->Close();
   this->Path = path;
-  this->ErrorMessage.clear();
+  this->Failure.clear();
   if (!vtksys::SystemTools::FileExists(path, true))
   {
-    return this->Fail(vtksys::SystemTools::FileIsDirectory(path) ? "is a directory, not an index"
-                                                                 : "no such index file");
+    return vtksys::SystemTools::FileIsDirectory(path)
+             ? this->Fail("is a directory, not an index", vtkErrorCode::CannotOpenFileError)
+             : this->Fail("no such index file", vtkErrorCode::FileNotFoundError);
   }
   if (!this->OpenDatabase(path, writable ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY))
   {
@@ -580,14 +632,18 @@ bool vtkShapeSimShapeIndex::Open(const std::string& path, bool writable)
   {
     return this->Fail(
       "has a hot journal (" + path +
-      "-journal) left by an interrupted write, and rolling it back needs write access, but " + why +
-      ": run this command once with write access");
+        "-journal) left by an interrupted write, and rolling it back needs write access, but " +
+        why + ": run this command once with write access",
+      vtkErrorCode::CannotOpenFileError);
   }
   if (!this->OpenDatabase(path, SQLITE_OPEN_READWRITE) || !this->ReadMeta())
   {
     this->Close();
     return false;
   }
+  // Rolled back: the read-only attempt's failure is no longer one.
+  this->Failure.clear();
+  this->ErrorCode = vtkErrorCode::NoError;
   return true;
 }
 
@@ -604,7 +660,7 @@ bool vtkShapeSimShapeIndex::ReadMeta()
     }
     if (IsBusy(code))
     {
-      return this->Fail(this->BusyMessage("is writing", false));
+      return this->Fail(this->BusyMessage("is writing", false), vtkErrorCode::CannotOpenFileError);
     }
     if (code == SQLITE_READONLY_ROLLBACK)
     {
@@ -639,7 +695,7 @@ bool vtkShapeSimShapeIndex::ReadMeta()
     this->LastCode = sqlite3_extended_errcode(this->Database);
     if (IsBusy(this->LastCode))
     {
-      return this->Fail(this->BusyMessage("is writing", false));
+      return this->Fail(this->BusyMessage("is writing", false), vtkErrorCode::CannotOpenFileError);
     }
     return this->Fail(std::string("not a ShapeSim index: ") + sqlite3_errmsg(this->Database));
   }
@@ -706,9 +762,10 @@ bool vtkShapeSimShapeIndex::CheckIntegrity()
 
 bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int numberOfBins)
 {
+  const PublicCall call(this);
   this->Close();
   this->Path = path;
-  this->ErrorMessage.clear();
+  this->Failure.clear();
   if (resolution < MinimumResolution || resolution > MaximumResolution ||
       numberOfBins < MinimumBins || numberOfBins > MaximumBins)
   {
@@ -718,7 +775,7 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
   }
   if (vtksys::SystemTools::PathExists(path))
   {
-    return this->Fail("exists already");
+    return this->Fail("exists already", vtkErrorCode::CannotOpenFileError);
   }
   // The new index is built beside `path` and published by Commit(), so
   // `path` never names an incomplete index. The name tells whose it is: one
@@ -742,7 +799,7 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
   {
     const std::string reason = std::strerror(errno);
     this->TemporaryPath.clear();
-    return this->Fail("cannot create the index: " + reason);
+    return this->Fail("cannot create the index: " + reason, vtkErrorCode::CannotOpenFileError);
   }
   close(fd);
   if (!this->OpenDatabase(this->TemporaryPath, SQLITE_OPEN_READWRITE))
@@ -768,7 +825,7 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
     "');INSERT INTO meta VALUES('bins','" + std::to_string(numberOfBins) + "');COMMIT;";
   if (!this->Execute(sql.c_str()))
   {
-    const std::string message = this->ErrorMessage;
+    const std::string message = this->Failure;
     this->Close();
     return this->Fail("cannot create the index: " + message);
   }
@@ -781,9 +838,10 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
 
 bool vtkShapeSimShapeIndex::Begin()
 {
+  const PublicCall call(this);
   if (!this->Database)
   {
-    return this->Fail("no open index");
+    return this->Fail("no open index", vtkShapeSimErrorCode::InternalFailure);
   }
   sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
   // The write lock first (waiting for another writer), then the check, so
@@ -804,7 +862,7 @@ bool vtkShapeSimShapeIndex::Begin()
   // this transaction: committed with what the writer adds, or not at all.
   if (!this->FillEmbeddings())
   {
-    const std::string message = this->ErrorMessage;
+    const std::string message = this->Failure;
     sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
     return this->Fail(message);
   }
@@ -813,9 +871,10 @@ bool vtkShapeSimShapeIndex::Begin()
 
 bool vtkShapeSimShapeIndex::Commit()
 {
+  const PublicCall call(this);
   if (!this->Database)
   {
-    return this->Fail("no open index");
+    return this->Fail("no open index", vtkShapeSimErrorCode::InternalFailure);
   }
   // A created index is published even when nothing was begun (empty).
   const bool nothingBegun =
@@ -840,7 +899,7 @@ bool vtkShapeSimShapeIndex::Publish()
   {
     const std::string reason = std::strerror(errno);
     this->RemoveTemporary();
-    return this->Fail("cannot create the index: " + reason);
+    return this->Fail("cannot create the index: " + reason, vtkErrorCode::CannotOpenFileError);
   }
   // A hard link publishes the complete file and never replaces another;
   // where links are not supported, a rename that does not replace.
@@ -872,7 +931,7 @@ bool vtkShapeSimShapeIndex::Publish()
     }
     const std::string reason = std::strerror(errno);
     this->RemoveTemporary();
-    return this->Fail("cannot create the index: " + reason);
+    return this->Fail("cannot create the index: " + reason, vtkErrorCode::CannotOpenFileError);
   }
   this->TemporaryPath.clear();
   std::string folder = vtksys::SystemTools::GetFilenamePath(this->Path);
@@ -896,7 +955,7 @@ bool vtkShapeSimShapeIndex::MergeTemporary()
   };
   if (!this->OpenDatabase(this->Path, SQLITE_OPEN_READWRITE) || !this->ReadMeta())
   {
-    return fail(this->ErrorMessage);
+    return fail(this->Failure);
   }
   if (this->Resolution != resolution || this->NumberOfBins != bins)
   {
@@ -916,12 +975,12 @@ bool vtkShapeSimShapeIndex::MergeTemporary()
   }
   if (!this->Begin())
   {
-    return fail(this->ErrorMessage);
+    return fail(this->Failure);
   }
   if (!this->CheckIntegrity())
   {
     sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
-    return fail(this->ErrorMessage);
+    return fail(this->Failure);
   }
   const std::string copy = std::string("INSERT OR REPLACE INTO main.shapes(") + Columns +
                            ") SELECT " + Columns + " FROM incoming.shapes ORDER BY id";
@@ -933,7 +992,7 @@ bool vtkShapeSimShapeIndex::MergeTemporary()
     " JOIN main.shapes m ON m.key = s.key;";
   if (!this->Execute(copy.c_str()) || !this->Execute(embeddings) || !this->Execute("COMMIT"))
   {
-    const std::string message = this->ErrorMessage;
+    const std::string message = this->Failure;
     sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
     return fail(IsBusy(this->LastCode) ? this->BusyMessage("is reading", true) : message);
   }
@@ -984,6 +1043,7 @@ long long vtkShapeSimShapeIndex::GetNumberOfEntries()
 
 bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeSimIndexEntry& entry)
 {
+  const vtkShapeSimShapeIndex::PublicCall call(self);
   vtkImageData* descriptor = entry.Descriptor;
   auto* codes = descriptor ? vtkUnsignedCharArray::SafeDownCast(
                                descriptor->GetPointData()->GetArray("ExteriorBin"))
@@ -1157,7 +1217,7 @@ bool vtkShapeSimShapeIndex::FillEmbeddings()
   }
   if (!this->Execute("RELEASE fill_embeddings"))
   {
-    return undo(this->ErrorMessage);
+    return undo(this->Failure);
   }
   // A rollback of the writer's transaction undoes this too: ReadMeta after
   // it would say so, and until then this object writes with the table.
@@ -1168,23 +1228,26 @@ bool vtkShapeSimShapeIndex::FillEmbeddings()
 
 int vtkShapeSimShapeIndex::ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* vectors)
 {
+  const PublicCall call(this);
   if (!ids || !vectors || !this->Database)
   {
-    this->Fail("ReadEmbeddings needs an open index and two arrays");
+    this->Fail(
+      "ReadEmbeddings needs an open index and two arrays", vtkShapeSimErrorCode::InternalFailure);
     return -1;
   }
   ids->Initialize();
   vectors->Initialize();
+  this->EmbeddingsNote.clear();
   if (!this->EmbeddingTable)
   {
-    this->Fail("the index has no embeddings (written before they were stored)");
+    this->EmbeddingsNote = "the index has no embeddings (written before they were stored)";
     return 0;
   }
   const std::string specification = CurrentEmbeddingSpecification();
   if (this->EmbeddingSpecification != specification)
   {
-    this->Fail("the index's embeddings are '" + this->EmbeddingSpecification + "', not '" +
-               specification + "'");
+    this->EmbeddingsNote = "the index's embeddings are '" + this->EmbeddingSpecification +
+                           "', not '" + specification + "'";
     return 0;
   }
   vtkNew<vtkShapeSimShapeEmbedding> embedding;
@@ -1206,7 +1269,8 @@ int vtkShapeSimShapeIndex::ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* ve
   {
     if (sqlite3_column_type(*query, 1) == SQLITE_NULL)
     {
-      this->Fail("the index's embeddings are incomplete (rows written by an older program)");
+      this->EmbeddingsNote =
+        "the index's embeddings are incomplete (rows written by an older program)";
       ids->Initialize();
       vectors->Initialize();
       return 0;
@@ -1234,7 +1298,7 @@ int vtkShapeSimShapeIndex::ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* ve
   }
   if (stored != ids->GetNumberOfTuples())
   {
-    this->Fail("the index's embeddings are stale (rows replaced by an older program)");
+    this->EmbeddingsNote = "the index's embeddings are stale (rows replaced by an older program)";
     ids->Initialize();
     vectors->Initialize();
     return 0;
@@ -1257,6 +1321,7 @@ bool vtkShapeSimShapeIndexRows::ReadPackedById(vtkShapeSimShapeIndex* self,
   const std::vector<long long>& ids,
   std::vector<vtkShapeSimPackedEntry>& rows)
 {
+  const vtkShapeSimShapeIndex::PublicCall call(self);
   rows.clear();
   const std::string sql = std::string("SELECT ") + Columns + ", id FROM shapes WHERE id = ?";
   Statement query(self->Database, sql.c_str());
@@ -1294,6 +1359,7 @@ bool vtkShapeSimShapeIndexRows::ReadEntries(vtkShapeSimShapeIndex* self,
   std::vector<vtkShapeSimIndexEntry>& entries,
   bool withDescriptors)
 {
+  const vtkShapeSimShapeIndex::PublicCall call(self);
   entries.clear();
   const std::string sql = withDescriptors
                             ? std::string("SELECT ") + Columns + " FROM shapes ORDER BY id"
@@ -1380,6 +1446,7 @@ bool vtkShapeSimShapeIndexRows::ReadPacked(vtkShapeSimShapeIndex* self,
   size_t batch,
   const std::function<bool(std::vector<vtkShapeSimPackedEntry>&)>& consume)
 {
+  const vtkShapeSimShapeIndex::PublicCall call(self);
   const std::string sql = std::string("SELECT ") + Columns + " FROM shapes ORDER BY id";
   Statement query(self->Database, sql.c_str());
   if (!query)
@@ -1472,15 +1539,11 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
 }
 
 //------------------------------------------------------------------------------
-std::string vtkShapeSimShapeIndex::HashFile(const std::string& path, std::string* error)
+std::string vtkShapeSimShapeIndex::HashFile(const std::string& path)
 {
   std::ifstream file(path, std::ios::binary);
   if (!file)
   {
-    if (error)
-    {
-      *error = "cannot be read";
-    }
     return std::string();
   }
   vtksysMD5* md5 = vtksysMD5_New();
@@ -1509,6 +1572,7 @@ void vtkShapeSimShapeIndex::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Resolution: " << this->Resolution << "\n";
   os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
   os << indent << "LockTimeout: " << this->LockTimeout << "\n";
+  os << indent << "ErrorCode: " << this->ErrorCode << "\n";
 }
 
 //------------------------------------------------------------------------------
@@ -1517,17 +1581,13 @@ bool vtkShapeSimShapeIndex::PutDescriptor(const char* path,
   const char* hash,
   vtkImageData* descriptor)
 {
+  const PublicCall call(this);
   if (!path || !key || !hash || !descriptor)
   {
-    vtkErrorMacro(<< "PutDescriptor needs a path, a key, a hash and a descriptor");
-    return false;
+    return this->Fail("PutDescriptor needs a path, a key, a hash and a descriptor",
+      vtkShapeSimErrorCode::InternalFailure);
   }
-  if (!vtkShapeSimShapeIndexRows::Put(this, { path, key, hash, descriptor }))
-  {
-    vtkErrorMacro(<< this->ErrorMessage);
-    return false;
-  }
-  return true;
+  return vtkShapeSimShapeIndexRows::Put(this, { path, key, hash, descriptor });
 }
 
 void vtkShapeSimShapeIndexRows::ToTable(const std::vector<vtkShapeSimIndexEntry>& read,
@@ -1563,15 +1623,14 @@ void vtkShapeSimShapeIndexRows::ToTable(const std::vector<vtkShapeSimIndexEntry>
 
 bool vtkShapeSimShapeIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors)
 {
+  const PublicCall call(this);
   if (!entries)
   {
-    vtkErrorMacro(<< "ReadEntries needs a table");
-    return false;
+    return this->Fail("ReadEntries needs a table", vtkShapeSimErrorCode::InternalFailure);
   }
   std::vector<vtkShapeSimIndexEntry> read;
   if (!vtkShapeSimShapeIndexRows::ReadEntries(this, read, descriptors != nullptr))
   {
-    vtkErrorMacro(<< this->ErrorMessage);
     return false;
   }
   vtkShapeSimShapeIndexRows::ToTable(read, entries, descriptors);

@@ -33,10 +33,19 @@
 //  - Every row is validated before it is decoded (ReadEntries, and the
 //    module's streaming scan):
 //    "corrupt entry <path>: <reason>".
+//
+// Failures: a method returns false (0, -1, "") after a VTK error naming the
+// defect (an ErrorEvent: observe it, e.g. with vtkShapeSimErrorObserver)
+// and GetErrorCode() says what kind: vtkErrorCode::FileNotFoundError (no
+// such file), CannotOpenFileError (a directory, unopenable, locked by
+// another process, not creatable), FileFormatError (not an index, another
+// version, corrupt), vtkShapeSimErrorCode::InternalFailure (misuse). One
+// error per failed call; the code is reset by each call.
 #ifndef vtkShapeSimShapeIndex_h
 #define vtkShapeSimShapeIndex_h
 
 #include "ShapeSimCollectionsModule.h"
+#include "vtkErrorCode.h"
 #include "vtkObject.h"
 
 #include <string>
@@ -57,8 +66,8 @@ public:
 
   static constexpr int FormatVersion = 1;
 
-  // Opens an existing index (read-only unless `writable`). False, with
-  // GetErrorMessage() saying why, for a missing, corrupt or foreign file.
+  // Opens an existing index (read-only unless `writable`). False, with a VTK
+  // error saying why, for a missing, corrupt or foreign file.
   bool Open(const std::string& path, bool writable);
   // Creates a new, empty index for `path` (which must not exist). It is
   // built in a temporary file beside `path` and appears under `path` at
@@ -69,7 +78,9 @@ public:
 
   int GetResolution() const { return this->Resolution; }
   int GetNumberOfBins() const { return this->NumberOfBins; }
-  const std::string& GetErrorMessage() const { return this->ErrorMessage; }
+  // What the last failed call was (vtkErrorCode / vtkShapeSimErrorCode); 0
+  // after a call that succeeded.
+  vtkGetMacro(ErrorCode, unsigned long);
 
   bool Begin();
   bool Commit();
@@ -94,22 +105,24 @@ public:
   // the user gave it), "key" (absolute, normalised path: identifies the
   // entry) and "hash" (MD5 of the file's bytes); with `descriptors`, one
   // block per entry, its descriptor (named by its path), every row validated
-  // before it is decoded. False with GetErrorMessage() and a VTK error.
+  // before it is decoded. False after a VTK error.
   bool ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors = nullptr);
 
   // Embeddings: 1 with `ids` (the shapes' row ids, insertion order) and
   // `vectors` (vtkShapeSimShapeEmbedding's floats) of every entry; 0 when
   // they are absent, stale or incomplete (written before the table existed,
-  // by an older program, or with another embedding), GetErrorMessage() says
-  // which; -1 for a corrupt table.
+  // by an older program, or with another embedding: no error,
+  // GetEmbeddingsNote() says which); -1 after a VTK error for a corrupt table.
   int ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* vectors);
+  // Why the last ReadEmbeddings found no usable embeddings ("" otherwise).
+  const char* GetEmbeddingsNote() const { return this->EmbeddingsNote.c_str(); }
   // Whether the file has the table (it may still be incomplete).
   bool HasEmbeddingTable() const { return this->EmbeddingTable; }
   // The position, in insertion order, of the entry with this row id.
   long long GetEntryPosition(vtkIdType id);
 
-  // MD5 of a file's content (hex), or "" with `error` set.
-  static std::string HashFile(const std::string& path, std::string* error);
+  // MD5 of a file's content (hex), or "" when it cannot be read.
+  static std::string HashFile(const std::string& path);
 
 protected:
   vtkShapeSimShapeIndex();
@@ -121,7 +134,11 @@ private:
   // The rows as C++ structs (vtkShapeSimShapeIndexRows.h, private).
   friend class vtkShapeSimShapeIndexRows;
 
-  bool Fail(const std::string& message);
+  // Records the failure of the current call (raised as its one error when
+  // the outermost public call returns, PublicCall) and returns false.
+  bool Fail(const std::string& message, unsigned long code = vtkErrorCode::FileFormatError);
+  class PublicCall;
+  void RaiseFailure();
   bool Execute(const char* sql);
   bool OpenDatabase(const std::string& file, int flags);
   bool ReadMeta();
@@ -141,7 +158,10 @@ private:
   std::string EmbeddingSpecification; // meta's "embedding"
   int LastCode = 0;                   // extended SQLite result code of the last failure
   double LockTimeout = 600.0;
-  std::string ErrorMessage;
+  std::string Failure; // of the current public call
+  unsigned long ErrorCode = 0;
+  int Calls = 0; // public calls in progress (one may call another)
+  std::string EmbeddingsNote;
 };
 
 #endif

@@ -44,8 +44,8 @@ class vtkTable;
 class SHAPESIMCOLLECTIONS_EXPORT vtkShapeSimShapeIndexRows
 {
 public:
-  // Inserts or replaces the entry with Key. False with the index's
-  // GetErrorMessage().
+  // Inserts or replaces the entry with Key. False after the index's VTK
+  // error (as every failure below: vtkShapeSimShapeIndex, "Failures").
   static bool Put(vtkShapeSimShapeIndex* index, const vtkShapeSimIndexEntry& entry);
   // Entries in insertion order; with `withDescriptors` false only the paths
   // and hashes are read. Every row is validated before it is decoded.
@@ -65,7 +65,7 @@ public:
     size_t batch,
     const std::function<bool(std::vector<vtkShapeSimPackedEntry>&)>& consume);
   // The rows with these row ids (absent ones are left out), in the order of
-  // `ids`. False with the index's GetErrorMessage().
+  // `ids`. False after the index's VTK error.
   static bool ReadPackedById(vtkShapeSimShapeIndex* index,
     const std::vector<long long>& ids,
     std::vector<vtkShapeSimPackedEntry>& rows);
@@ -75,6 +75,12 @@ public:
     const vtkShapeSimPackedEntry& packed,
     vtkShapeSimPreparedShape& shape,
     std::string* error);
+  // Fails `index` with `message` (a corrupt entry a scan found): its VTK
+  // error and error code (vtkErrorCode::FileFormatError unless given).
+  // Returns false.
+  static bool Fail(vtkShapeSimShapeIndex* index,
+    const std::string& message,
+    unsigned long code = 0);
 };
 
 #endif

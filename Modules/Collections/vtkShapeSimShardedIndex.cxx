@@ -1,5 +1,7 @@
 #include "vtkShapeSimShardedIndex.h"
 
+#include "vtkCommunicator.h"
+#include "vtkDataArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkIntArray.h"
@@ -8,6 +10,8 @@
 #include "vtkMultiProcessStream.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShapeIndexRows.h"
 #include "vtkSmartPointer.h"
@@ -30,6 +34,51 @@ struct vtkShapeSimShardedIndex::Internals
   std::vector<std::string> Names;
   std::vector<std::string> Paths;                             // the shards, in order
   std::vector<vtkSmartPointer<vtkShapeSimShapeIndex>> Shards; // null where not local
+  // Observes every shard: a shard's failure is this object's, its message
+  // prefixed with the shard's file.
+  vtkNew<vtkShapeSimErrorObserver> ShardErrors;
+
+  vtkSmartPointer<vtkShapeSimShapeIndex> NewShard()
+  {
+    auto shard = vtkSmartPointer<vtkShapeSimShapeIndex>::New();
+    this->ShardErrors->ObserveErrorsOf(shard);
+    return shard;
+  }
+  std::string ShardError() const
+  {
+    return this->ShardErrors->HasErrors() ? this->ShardErrors->GetLastError() : "failed";
+  }
+};
+
+// Each public call that can fail holds one: the outermost clears the last
+// failure and, returning, raises the failure it recorded as this object's
+// one VTK error (as vtkShapeSimShapeIndex does).
+class vtkShapeSimShardedIndex::PublicCall
+{
+public:
+  explicit PublicCall(vtkShapeSimShardedIndex* index)
+    : Index(index)
+    , Outermost(index->Calls++ == 0)
+  {
+    if (this->Outermost)
+    {
+      this->Index->Failure.clear();
+      this->Index->ErrorCode = vtkErrorCode::NoError;
+    }
+  }
+  ~PublicCall()
+  {
+    if (--this->Index->Calls == 0 && this->Outermost && !this->Index->Failure.empty())
+    {
+      this->Index->RaiseFailure();
+    }
+  }
+  PublicCall(const PublicCall&) = delete;
+  PublicCall& operator=(const PublicCall&) = delete;
+
+private:
+  vtkShapeSimShardedIndex* Index;
+  bool Outermost;
 };
 
 vtkShapeSimShardedIndex::vtkShapeSimShardedIndex()
@@ -43,10 +92,20 @@ vtkShapeSimShardedIndex::~vtkShapeSimShardedIndex()
   this->SetController(nullptr);
 }
 
-bool vtkShapeSimShardedIndex::Fail(const std::string& message)
+bool vtkShapeSimShardedIndex::Fail(const std::string& message, unsigned long code)
 {
-  this->ErrorMessage = message;
+  this->Failure = message;
+  this->ErrorCode = code;
+  if (this->Calls == 0)
+  {
+    this->RaiseFailure();
+  }
   return false;
+}
+
+void vtkShapeSimShardedIndex::RaiseFailure()
+{
+  vtkErrorMacro(<< this->Failure);
 }
 
 int vtkShapeSimShardedIndex::LocalProcess() const
@@ -89,6 +148,7 @@ std::string vtkShapeSimShardedIndex::CanonicalKey(const std::string& path)
 
 int vtkShapeSimShardedIndex::FindShardCount(const std::string& index)
 {
+  const PublicCall call(this);
   namespace fs = std::filesystem;
   const fs::path path(index);
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
@@ -228,24 +288,25 @@ bool vtkShapeSimShardedIndex::ExpandFileNames()
 
 int vtkShapeSimShardedIndex::OpenForReading()
 {
+  const PublicCall call(this);
   this->Close();
-  this->ErrorMessage.clear();
+  this->Failure.clear();
   if (!this->ExpandFileNames())
   {
     return 0;
   }
   if (this->Internal->Paths.empty())
   {
-    return this->Fail("no index file given");
+    return this->Fail("no index file given", vtkErrorCode::NoFileNameError);
   }
   const std::vector<std::string>& paths = this->Internal->Paths;
   for (size_t s = 0; s < paths.size(); ++s)
   {
-    auto index = vtkSmartPointer<vtkShapeSimShapeIndex>::New();
+    auto index = this->Internal->NewShard();
     if (!index->Open(paths[s], false))
     {
       this->Close();
-      return this->Fail(paths[s] + ": " + index->GetErrorMessage());
+      return this->Fail(paths[s] + ": " + this->Internal->ShardError(), index->GetErrorCode());
     }
     if (s == 0)
     {
@@ -283,7 +344,7 @@ bool vtkShapeSimShardedIndex::ChooseShardsToWrite()
   this->Internal->Paths.clear();
   if (this->Internal->Names.empty())
   {
-    return this->Fail("no index file given");
+    return this->Fail("no index file given", vtkErrorCode::NoFileNameError);
   }
   const std::string& output = this->Internal->Names[0];
   const bool single = std::filesystem::exists(output);
@@ -328,7 +389,7 @@ bool vtkShapeSimShardedIndex::OpenLocalShards(int resolution, int numberOfBins)
   for (int s = this->LocalProcess(); s < count; s += this->NumberOfProcesses())
   {
     const std::string& path = this->Internal->Paths[s];
-    auto index = vtkSmartPointer<vtkShapeSimShapeIndex>::New();
+    auto index = this->Internal->NewShard();
     this->Internal->Shards[s] = index;
     index->SetLockTimeout(this->LockTimeout);
     bool existed = std::filesystem::exists(path);
@@ -337,7 +398,7 @@ bool vtkShapeSimShardedIndex::OpenLocalShards(int resolution, int numberOfBins)
       // Another process may have created it since: then add to it.
       if (!std::filesystem::exists(path))
       {
-        return this->Fail(path + ": " + index->GetErrorMessage());
+        return this->Fail(path + ": " + this->Internal->ShardError(), index->GetErrorCode());
       }
       existed = true;
     }
@@ -345,7 +406,7 @@ bool vtkShapeSimShardedIndex::OpenLocalShards(int resolution, int numberOfBins)
     {
       if (!index->Open(path, true))
       {
-        return this->Fail(path + ": " + index->GetErrorMessage());
+        return this->Fail(path + ": " + this->Internal->ShardError(), index->GetErrorCode());
       }
       if (this->RequiredResolution > 0 && index->GetResolution() != this->RequiredResolution)
       {
@@ -362,7 +423,8 @@ bool vtkShapeSimShardedIndex::OpenLocalShards(int resolution, int numberOfBins)
     }
     if (!index->Begin())
     {
-      return this->Fail(path + ": cannot write: " + index->GetErrorMessage());
+      return this->Fail(
+        path + ": cannot write: " + this->Internal->ShardError(), index->GetErrorCode());
     }
   }
   return true;
@@ -374,7 +436,7 @@ bool vtkShapeSimShardedIndex::OpenLocalShards(int resolution, int numberOfBins)
 bool vtkShapeSimShardedIndex::AgreeOnLattice(bool openedHere)
 {
   vtkMultiProcessStream mine;
-  mine << (openedHere ? 1 : 0) << this->ErrorMessage;
+  mine << (openedHere ? 1 : 0) << this->Failure << static_cast<unsigned int>(this->ErrorCode);
   for (int s = 0; s < this->GetNumberOfShards(); ++s)
   {
     if (vtkShapeSimShapeIndex* shard = this->GetShard(s))
@@ -396,10 +458,11 @@ bool vtkShapeSimShardedIndex::AgreeOnLattice(bool openedHere)
   {
     int ok = 0;
     std::string message;
-    part >> ok >> message;
+    unsigned int code = 0;
+    part >> ok >> message >> code;
     if (!ok)
     {
-      return this->Fail(message);
+      return this->Fail(message, code);
     }
     while (!part.Empty())
     {
@@ -430,8 +493,9 @@ bool vtkShapeSimShardedIndex::AgreeOnLattice(bool openedHere)
 
 int vtkShapeSimShardedIndex::OpenForWriting(int resolution, int numberOfBins)
 {
+  const PublicCall call(this);
   this->Close();
-  this->ErrorMessage.clear();
+  this->Failure.clear();
   // Every process chooses the same files (they look at the same folder).
   const bool opened =
     this->ChooseShardsToWrite() && this->OpenLocalShards(resolution, numberOfBins);
@@ -440,9 +504,7 @@ int vtkShapeSimShardedIndex::OpenForWriting(int resolution, int numberOfBins)
     // A failure leaves no trace: a new shard lives in a temporary file until
     // its commit, which closing removes (the name itself may be another
     // process's index by now, so it is never removed here).
-    const std::string message = this->ErrorMessage;
-    this->Close();
-    this->ErrorMessage = message;
+    this->Close(); // keeps the failure
     return 0;
   }
   return 1;
@@ -484,28 +546,34 @@ bool vtkShapeSimShardedIndex::Put(const std::string& path,
   const std::string& hash,
   vtkImageData* descriptor)
 {
+  const PublicCall call(this);
   const int number = this->GetShardOfKey(key);
   vtkShapeSimShapeIndex* shard = this->GetShard(number);
   if (!shard)
   {
-    return this->Fail(path + ": its shard is not open on this process");
+    return this->Fail(
+      path + ": its shard is not open on this process", vtkShapeSimErrorCode::InternalFailure);
   }
   if (!vtkShapeSimShapeIndexRows::Put(shard, { path, key, hash, descriptor }))
   {
-    return this->Fail(
-      this->Internal->Paths[number] + ": cannot store " + path + ": " + shard->GetErrorMessage());
+    return this->Fail(this->Internal->Paths[number] + ": cannot store " + path + ": " +
+                        this->Internal->ShardError(),
+      vtkShapeSimErrorCode::InternalFailure);
   }
   return true;
 }
 
 bool vtkShapeSimShardedIndex::Commit()
 {
+  const PublicCall call(this);
   for (int s = 0; s < this->GetNumberOfShards(); ++s)
   {
     vtkShapeSimShapeIndex* shard = this->GetShard(s);
     if (shard && !shard->Commit())
     {
-      return this->Fail(this->Internal->Paths[s] + ": cannot commit: " + shard->GetErrorMessage());
+      return this->Fail(
+        this->Internal->Paths[s] + ": cannot commit: " + this->Internal->ShardError(),
+        shard->GetErrorCode());
     }
   }
   return true;
@@ -514,10 +582,12 @@ bool vtkShapeSimShardedIndex::Commit()
 //------------------------------------------------------------------------------
 bool vtkShapeSimShardedIndex::FindChanges(vtkStringArray* files, vtkTable* changes)
 {
+  const PublicCall call(this);
   this->FailedFile = -1;
   if (!files || !changes)
   {
-    return this->Fail("FindChanges needs the files and a table");
+    return this->Fail(
+      "FindChanges needs the files and a table", vtkShapeSimErrorCode::InternalFailure);
   }
   changes->Initialize();
   vtkNew<vtkStringArray> paths, keys, hashes, errors;
@@ -535,12 +605,11 @@ bool vtkShapeSimShardedIndex::FindChanges(vtkStringArray* files, vtkTable* chang
     int change = NotLocal;
     if (this->IsKeyLocal(key))
     {
-      std::string error;
-      hash = vtkShapeSimShapeIndex::HashFile(path, &error);
+      hash = vtkShapeSimShapeIndex::HashFile(path);
       if (hash.empty())
       {
         this->FailedFile = i;
-        return this->Fail(path + ": " + error);
+        return this->Fail(path + ": cannot be read", vtkErrorCode::CannotOpenFileError);
       }
       const std::string stored = this->FindHash(key);
       change = stored == hash ? Unchanged : (stored.empty() ? Added : Updated);
@@ -563,6 +632,7 @@ bool vtkShapeSimShardedIndex::PutChanges(vtkTable* changes,
   vtkMultiBlockDataSet* descriptors,
   vtkTable* status)
 {
+  const PublicCall call(this);
   this->FailedFile = -1;
   auto* paths = changes ? vtkStringArray::SafeDownCast(changes->GetColumnByName("path")) : nullptr;
   auto* keys = changes ? vtkStringArray::SafeDownCast(changes->GetColumnByName("key")) : nullptr;
@@ -572,7 +642,8 @@ bool vtkShapeSimShardedIndex::PutChanges(vtkTable* changes,
     changes ? vtkStringArray::SafeDownCast(changes->GetColumnByName("error")) : nullptr;
   if (!paths || !keys || !hashes || !kinds || !errors || !descriptors)
   {
-    return this->Fail("PutChanges needs a table of FindChanges and the descriptors");
+    return this->Fail("PutChanges needs a table of FindChanges and the descriptors",
+      vtkShapeSimErrorCode::InternalFailure);
   }
   auto* reasons = status ? vtkStringArray::SafeDownCast(status->GetColumnByName("error")) : nullptr;
   for (vtkIdType i = 0; i < changes->GetNumberOfRows(); ++i)
@@ -604,9 +675,10 @@ bool vtkShapeSimShardedIndex::PutChanges(vtkTable* changes,
 
 bool vtkShapeSimShardedIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors)
 {
+  const PublicCall call(this);
   if (!entries)
   {
-    return this->Fail("ReadEntries needs a table");
+    return this->Fail("ReadEntries needs a table", vtkShapeSimErrorCode::InternalFailure);
   }
   std::vector<vtkShapeSimIndexEntry> all;
   for (int s = 0; s < this->GetNumberOfShards(); ++s)
@@ -615,11 +687,13 @@ bool vtkShapeSimShardedIndex::ReadEntries(vtkTable* entries, vtkMultiBlockDataSe
     std::vector<vtkShapeSimIndexEntry> read;
     if (!shard)
     {
-      return this->Fail(this->Internal->Paths[s] + ": not open on this process");
+      return this->Fail(this->Internal->Paths[s] + ": not open on this process",
+        vtkShapeSimErrorCode::InternalFailure);
     }
     if (!vtkShapeSimShapeIndexRows::ReadEntries(shard, read, descriptors != nullptr))
     {
-      return this->Fail(this->Internal->Paths[s] + ": " + shard->GetErrorMessage());
+      return this->Fail(
+        this->Internal->Paths[s] + ": " + this->Internal->ShardError(), shard->GetErrorCode());
     }
     all.insert(
       all.end(), std::make_move_iterator(read.begin()), std::make_move_iterator(read.end()));
@@ -641,6 +715,83 @@ long long vtkShapeSimShardedIndex::GetNumberOfLocalEntries()
   return entries;
 }
 
+long long vtkShapeSimShardedIndex::GetNumberOfEntries()
+{
+  long long mine = this->GetNumberOfLocalEntries(), total = mine;
+  if (this->NumberOfProcesses() > 1)
+  {
+    this->Controller->AllReduce(&mine, &total, 1, vtkCommunicator::SUM_OP);
+  }
+  return total;
+}
+
+bool vtkShapeSimShardedIndex::ShareChanges(vtkTable* changes)
+{
+  const PublicCall call(this);
+  auto* kinds = changes ? vtkIntArray::SafeDownCast(changes->GetColumnByName("change")) : nullptr;
+  if (!kinds)
+  {
+    return this->Fail(
+      "ShareChanges needs a table of FindChanges", vtkShapeSimErrorCode::InternalFailure);
+  }
+  if (this->NumberOfProcesses() <= 1)
+  {
+    return true;
+  }
+  // Each process sends its own rows: position, then every column's value.
+  const vtkIdType columns = changes->GetNumberOfColumns();
+  vtkMultiProcessStream mine;
+  for (vtkIdType i = 0; i < changes->GetNumberOfRows(); ++i)
+  {
+    if (kinds->GetValue(i) == NotLocal)
+    {
+      continue;
+    }
+    mine << static_cast<vtkTypeInt64>(i);
+    for (vtkIdType c = 0; c < columns; ++c)
+    {
+      vtkAbstractArray* column = changes->GetColumn(c);
+      if (auto* text = vtkStringArray::SafeDownCast(column))
+      {
+        mine << text->GetValue(i);
+      }
+      else if (auto* numbers = vtkDataArray::SafeDownCast(column))
+      {
+        mine << numbers->GetTuple1(i);
+      }
+    }
+  }
+  std::vector<vtkMultiProcessStream> all;
+  this->Controller->AllGather(mine, all);
+  for (vtkMultiProcessStream& part : all)
+  {
+    while (!part.Empty())
+    {
+      vtkTypeInt64 row = 0;
+      part >> row;
+      const auto i = static_cast<vtkIdType>(row);
+      for (vtkIdType c = 0; c < columns; ++c)
+      {
+        vtkAbstractArray* column = changes->GetColumn(c);
+        if (auto* text = vtkStringArray::SafeDownCast(column))
+        {
+          std::string value;
+          part >> value;
+          text->SetValue(i, value);
+        }
+        else if (auto* numbers = vtkDataArray::SafeDownCast(column))
+        {
+          double value = 0.0;
+          part >> value;
+          numbers->SetTuple1(i, value);
+        }
+      }
+    }
+  }
+  changes->Modified();
+  return true;
+}
+
 void vtkShapeSimShardedIndex::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
@@ -652,6 +803,7 @@ void vtkShapeSimShardedIndex::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Resolution: " << this->Resolution << "\n";
   os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
+  os << indent << "ErrorCode: " << this->ErrorCode << "\n";
   for (int s = 0; s < this->GetNumberOfShards(); ++s)
   {
     os << indent << "Shard " << s << ": " << this->Internal->Paths[s]

@@ -26,12 +26,19 @@
 // descriptors of those put; unchanged files are neither read again nor
 // described (`shapesim index`).
 //
-// Failures: 0 / false / -1, with GetErrorMessage() ("<file>: <defect>"), as
-// vtkShapeSimShapeIndex.
+// Failures: 0 / false / -1 after one VTK error ("<file>: <defect>", an
+// ErrorEvent) and GetErrorCode(), as vtkShapeSimShapeIndex: the shard's code
+// for a shard that cannot be opened, read or committed, NoFileNameError,
+// CannotOpenFileError for a file FindChanges cannot read,
+// vtkShapeSimErrorCode::InternalFailure for an entry that cannot be stored
+// (Put, PutChanges), FileFormatError for shard sets that do not fit. With a
+// Controller, OpenForWriting fails every process with the same message and
+// code.
 #ifndef vtkShapeSimShardedIndex_h
 #define vtkShapeSimShardedIndex_h
 
 #include "ShapeSimCollectionsModule.h"
+#include "vtkErrorCode.h"
 #include "vtkObject.h"
 
 #include <memory>
@@ -59,7 +66,7 @@ public:
   static std::string CanonicalKey(const std::string& path);
 
   // The shard count of an existing set named `index` (files stem-i-of-S.ext);
-  // 0 when there is none; -1 (GetErrorMessage) for an incomplete set or two
+  // 0 when there is none; -1 (a VTK error) for an incomplete set or two
   // counts.
   int FindShardCount(const std::string& index);
 
@@ -89,7 +96,7 @@ public:
   virtual void SetController(vtkMultiProcessController*);
   vtkGetObjectMacro(Controller, vtkMultiProcessController);
 
-  // Opens every shard read-only. 1, or 0 with GetErrorMessage().
+  // Opens every shard read-only. 1, or 0 after a VTK error.
   int OpenForReading();
   // Opens the local shards of the first name for writing, creating the ones
   // that do not exist at `resolution` and `numberOfBins`, and begins a
@@ -127,7 +134,7 @@ public:
   // Every entry of every shard (shards in order, each in insertion order),
   // as vtkShapeSimShapeIndex::ReadEntries: columns "path", "key", "hash";
   // with `descriptors`, one block per entry. Every shard must be open here
-  // (reading). False with GetErrorMessage() ("<shard file>: <reason>").
+  // (reading). False after a VTK error ("<shard file>: <reason>").
   bool ReadEntries(vtkTable* entries, vtkMultiBlockDataSet* descriptors = nullptr);
   // Entries in the local shards.
   long long GetNumberOfLocalEntries();
@@ -145,7 +152,7 @@ public:
   // per file in order (`changes` emptied first): "path", "key" (CanonicalKey),
   // "hash" (MD5 of the file's bytes; "" when not local), "change" (int,
   // Change) and "error" ("" so far). False at the first local file that
-  // cannot be read, with GetErrorMessage() ("<file>: <reason>") and
+  // cannot be read, after a VTK error ("<file>: <reason>"), with
   // GetFailedFile() its position.
   bool FindChanges(vtkStringArray* files, vtkTable* changes);
   // Puts the Added and Updated files of `changes` (FindChanges) with their
@@ -153,13 +160,26 @@ public:
   // null block) becomes Skipped with the "error" of row i of `status` (e.g.
   // vtkShapeSimCollectionDescriber's status table; may be null). Commit()
   // afterwards. False at the first entry that cannot be stored
-  // (GetErrorMessage(), GetFailedFile()).
+  // (a VTK error, GetFailedFile()).
   bool PutChanges(vtkTable* changes, vtkMultiBlockDataSet* descriptors, vtkTable* status);
+  // Every process's rows of `changes` (FindChanges, then PutChanges) on
+  // every process, collective with a Controller: a row this process does not
+  // write (NotLocal) takes every column's value from the process that writes
+  // its shard, so each row says what became of its file (columns added by
+  // the caller, strings or numbers, travel too). Then the report of an
+  // incremental run is the table in input order.
+  bool ShareChanges(vtkTable* changes);
+  // Entries in every shard: the local ones summed over the processes
+  // (collective with a Controller).
+  long long GetNumberOfEntries();
+
   // The input position of the file the last FindChanges/PutChanges failed
   // at (-1 when none did).
   vtkGetMacro(FailedFile, vtkIdType);
 
-  const char* GetErrorMessage() const { return this->ErrorMessage.c_str(); }
+  // What the last failed call was (vtkErrorCode / vtkShapeSimErrorCode); 0
+  // after a call that succeeded.
+  vtkGetMacro(ErrorCode, unsigned long);
 
 protected:
   vtkShapeSimShardedIndex();
@@ -173,12 +193,17 @@ protected:
   int NumberOfBins = 0;
   vtkMultiProcessController* Controller = nullptr;
   vtkIdType FailedFile = -1;
+  unsigned long ErrorCode = 0;
 
 private:
   vtkShapeSimShardedIndex(const vtkShapeSimShardedIndex&) = delete;
   void operator=(const vtkShapeSimShardedIndex&) = delete;
 
-  bool Fail(const std::string& message);
+  // Records the failure of the current call (raised as its one error when
+  // the outermost public call returns) and returns false.
+  bool Fail(const std::string& message, unsigned long code = vtkErrorCode::FileFormatError);
+  class PublicCall;
+  void RaiseFailure();
   bool ExpandFileNames();
   bool ChooseShardsToWrite();
   bool OpenLocalShards(int resolution, int numberOfBins);
@@ -188,7 +213,8 @@ private:
 
   struct Internals;
   std::unique_ptr<Internals> Internal;
-  std::string ErrorMessage;
+  std::string Failure; // of the current public call
+  int Calls = 0;       // public calls in progress (one may call another)
 };
 
 #endif

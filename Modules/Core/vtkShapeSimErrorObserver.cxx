@@ -36,11 +36,17 @@ void vtkShapeSimErrorObserver::Execute(vtkObject* caller, unsigned long eventId,
 
 std::string vtkShapeSimErrorObserver::GetFirstError() const
 {
-  if (this->Errors.empty())
-  {
-    return {};
-  }
-  std::string text = this->Errors.front();
+  return this->Errors.empty() ? std::string() : Stripped(this->Errors.front());
+}
+
+std::string vtkShapeSimErrorObserver::GetLastError() const
+{
+  return this->Errors.empty() ? std::string() : Stripped(this->Errors.back());
+}
+
+std::string vtkShapeSimErrorObserver::Stripped(const std::string& error)
+{
+  std::string text = error;
   // vtkErrorMacro text reads "ERROR: In <file>, line <n>\n<class> (<ptr>): <message>".
   const auto newline = text.rfind('\n');
   if (newline != std::string::npos)

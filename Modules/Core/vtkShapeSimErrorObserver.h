@@ -34,6 +34,9 @@ public:
   const std::vector<std::string>& GetWarnings() const { return this->Warnings; }
   // The first error, stripped of VTK's "ERROR: In file, line N" prefix.
   std::string GetFirstError() const;
+  // The last error, stripped the same way (what a class that forwards the
+  // failure of an object it uses reads after that object's call failed).
+  std::string GetLastError() const;
   void Clear();
 
 protected:
@@ -43,6 +46,8 @@ protected:
 private:
   vtkShapeSimErrorObserver(const vtkShapeSimErrorObserver&) = delete;
   void operator=(const vtkShapeSimErrorObserver&) = delete;
+
+  static std::string Stripped(const std::string& text);
 
   std::vector<std::string> Errors;
   std::vector<std::string> Warnings;

@@ -155,17 +155,19 @@ TEST(CollectionAlgorithms, IndexSearchIsTheStableTopKOverTheShards)
   const auto descriptors = Descriptors();
   {
     vtkNew<vtkShapeSimShardedIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     index->AddFileName(name.c_str());
     index->SetRequestedNumberOfShards(3);
-    ASSERT_EQ(index->OpenForWriting(16, 200), 1) << index->GetErrorMessage();
+    ASSERT_EQ(index->OpenForWriting(16, 200), 1) << indexErrors->GetLastError();
     // The query's own descriptor twice: a tie, broken by shard and entry.
     for (int i = 0; i < 6; ++i)
     {
       ASSERT_TRUE(
         index->Put(Name(i), Name(i), "hash" + std::to_string(i), descriptors[i == 5 ? 0 : i]))
-        << index->GetErrorMessage();
+        << indexErrors->GetLastError();
     }
-    ASSERT_TRUE(index->Commit()) << index->GetErrorMessage();
+    ASSERT_TRUE(index->Commit()) << indexErrors->GetLastError();
     EXPECT_EQ(index->GetNumberOfLocalEntries(), 6);
     EXPECT_EQ(index->FindHash(Name(3)), "hash3");
     EXPECT_EQ(index->GetShardOfKey(Name(3)), vtkShapeSimShardedIndex::ShardOfKey(Name(3), 3));
@@ -177,6 +179,10 @@ TEST(CollectionAlgorithms, IndexSearchIsTheStableTopKOverTheShards)
   EXPECT_FALSE(fs::exists(name));
 
   vtkNew<vtkShapeSimShardedIndex> index;
+
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+
+  indexErrors->ObserveErrorsOf(index);
   index->AddFileName(name.c_str());
   vtkNew<vtkShapeSimIndexSearch> search;
   search->SetIndex(index); // opened by the search
@@ -242,51 +248,64 @@ TEST(CollectionAlgorithms, ShardedIndexRefusesOtherCountsAndIncompleteSets)
   for (const auto& [name, count] : { std::pair<std::string, int>(sharded, 2), { single, 1 } })
   {
     vtkNew<vtkShapeSimShardedIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     index->AddFileName(name.c_str());
     index->SetRequestedNumberOfShards(count);
-    ASSERT_EQ(index->OpenForWriting(16, 200), 1) << index->GetErrorMessage();
+    ASSERT_EQ(index->OpenForWriting(16, 200), 1) << indexErrors->GetLastError();
     ASSERT_TRUE(index->Put("a", "a", "h", descriptors[0]));
     ASSERT_TRUE(index->Commit());
   }
   EXPECT_TRUE(fs::exists(single));
 
   vtkNew<vtkShapeSimShardedIndex> index;
+
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+
+  indexErrors->ObserveErrorsOf(index);
   index->AddFileName(sharded.c_str());
   index->SetRequestedNumberOfShards(3);
   EXPECT_EQ(index->OpenForWriting(16, 200), 0);
-  EXPECT_EQ(std::string(index->GetErrorMessage()),
+  EXPECT_EQ(indexErrors->GetLastError(),
     sharded + ": is an index of 2 shards (" +
       vtkShapeSimShardedIndex::ShardFileName(sharded, 0, 2) +
       " ...), not 3: give --shards 2 or a new index name");
   EXPECT_FALSE(fs::exists(vtkShapeSimShardedIndex::ShardFileName(sharded, 0, 3)));
 
   vtkNew<vtkShapeSimShardedIndex> one;
+
+  vtkNew<vtkShapeSimErrorObserver> oneErrors;
+
+  oneErrors->ObserveErrorsOf(one);
   one->AddFileName(single.c_str());
   one->SetRequestedNumberOfShards(2);
   EXPECT_EQ(one->OpenForWriting(16, 200), 0);
-  EXPECT_NE(std::string(one->GetErrorMessage()).find("is an index of one file"), std::string::npos);
+  EXPECT_NE(oneErrors->GetLastError().find("is an index of one file"), std::string::npos);
 
   // Another lattice is refused when one is required.
   vtkNew<vtkShapeSimShardedIndex> lattice;
+  vtkNew<vtkShapeSimErrorObserver> latticeErrors;
+  latticeErrors->ObserveErrorsOf(lattice);
   lattice->AddFileName(single.c_str());
   lattice->SetRequiredResolution(20);
   EXPECT_EQ(lattice->OpenForReading(), 0);
-  EXPECT_EQ(
-    std::string(lattice->GetErrorMessage()), single + ": index was built at resolution 16, not 20");
+  EXPECT_EQ(latticeErrors->GetLastError(), single + ": index was built at resolution 16, not 20");
 
   // Both shards read as one collection by the set's name; with one gone,
   // the set is refused naming the missing file.
   vtkNew<vtkShapeSimShardedIndex> reading;
+  vtkNew<vtkShapeSimErrorObserver> readingErrors;
+  readingErrors->ObserveErrorsOf(reading);
   reading->AddFileName(sharded.c_str());
-  ASSERT_EQ(reading->OpenForReading(), 1) << reading->GetErrorMessage();
+  ASSERT_EQ(reading->OpenForReading(), 1) << readingErrors->GetLastError();
   EXPECT_EQ(reading->GetNumberOfShards(), 2);
   EXPECT_TRUE(reading->IsShardLocal(1));
   reading->Close();
   const std::string second = vtkShapeSimShardedIndex::ShardFileName(sharded, 1, 2);
   fs::remove(second);
   EXPECT_EQ(reading->FindShardCount(sharded), -1);
-  EXPECT_EQ(std::string(reading->GetErrorMessage()),
-    second + ": missing: the index " + sharded + " has 2 shards");
+  EXPECT_EQ(
+    readingErrors->GetLastError(), second + ": missing: the index " + sharded + " has 2 shards");
   EXPECT_EQ(reading->OpenForReading(), 0);
 }
 

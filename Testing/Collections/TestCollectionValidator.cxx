@@ -3,6 +3,7 @@
 // each; the validated surfaces kept within a memory budget, read again past it.
 #include "vtkShapeSimCollectionValidator.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimSurfaceValidator.h"
 #include "vtkShapeSimWindingNumber.h"
 
@@ -75,6 +76,8 @@ protected:
 TEST_F(CollectionValidator, StopsAtTheFirstBadFileInOrder)
 {
   vtkNew<vtkShapeSimCollectionValidator> validator;
+  vtkNew<vtkShapeSimErrorObserver> validatorErrors;
+  validatorErrors->ObserveErrorsOf(validator);
   validator->SetFileNames(Files({ "tetra.obj", "broken.stl", "cube.obj", "points.obj" }));
   // A ProgressEvent after each file validated, naming it.
   std::vector<std::pair<vtkIdType, double>> calls;
@@ -101,9 +104,9 @@ TEST_F(CollectionValidator, StopsAtTheFirstBadFileInOrder)
   EXPECT_EQ(validator->GetStatus(2), vtkShapeSimCollectionValidator::NotValidated);
   EXPECT_EQ(BadFiles(validator), std::vector<vtkIdType>({ 1 }));
   EXPECT_EQ(validator->GetErrorCode(), static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput));
-  EXPECT_EQ(validator->GetErrorMessage().rfind((Out / "broken.stl").string() + ": ", 0), 0u)
-    << validator->GetErrorMessage();
-  EXPECT_EQ(validator->GetFileErrorMessage(1), validator->GetErrorMessage());
+  EXPECT_EQ(validatorErrors->GetLastError().rfind((Out / "broken.stl").string() + ": ", 0), 0u)
+    << validatorErrors->GetLastError();
+  EXPECT_EQ(validator->GetFileErrorMessage(1), validatorErrors->GetLastError());
   EXPECT_FALSE(validator->GetDefect(1).empty());
   EXPECT_FALSE(validator->GetSurface(1));
   ASSERT_TRUE(validator->GetSurface(0));
@@ -114,6 +117,8 @@ TEST_F(CollectionValidator, StopsAtTheFirstBadFileInOrder)
 TEST_F(CollectionValidator, RecordsEveryBadFileWhenAskedTo)
 {
   vtkNew<vtkShapeSimCollectionValidator> validator;
+  vtkNew<vtkShapeSimErrorObserver> validatorErrors;
+  validatorErrors->ObserveErrorsOf(validator);
   validator->StopAtFirstBadOff();
   validator->SetFileNames(
     Files({ "tetra.obj", "broken.stl", "cube.obj", "points.obj", "open.obj" }));
@@ -154,6 +159,10 @@ TEST_F(CollectionValidator, SurfacesBeyondTheBudgetAreReadAgain)
   EXPECT_EQ(kept->GetKeptMegabytes(), 0.0);
 
   vtkNew<vtkShapeSimCollectionValidator> none;
+
+  vtkNew<vtkShapeSimErrorObserver> noneErrors;
+
+  noneErrors->ObserveErrorsOf(none);
   none->SetMaximumKeptMegabytes(0.0);
   none->SetFileNames(Files({ "tetra.obj", "cube.obj" }));
   ASSERT_TRUE(none->Validate());
@@ -174,7 +183,7 @@ TEST_F(CollectionValidator, SurfacesBeyondTheBudgetAreReadAgain)
   std::ofstream(changing, std::ios::trunc) << "v 0 0 0\n";
   EXPECT_FALSE(none->GetSurface(0));
   EXPECT_EQ(none->GetErrorCode(), static_cast<unsigned long>(vtkShapeSimErrorCode::BadInput));
-  EXPECT_NE(none->GetErrorMessage().find("changing.obj"), std::string::npos);
+  EXPECT_NE(noneErrors->GetLastError().find("changing.obj"), std::string::npos);
 
   std::ostringstream print;
   none->Print(print);

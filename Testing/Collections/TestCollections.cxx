@@ -2,6 +2,7 @@
 // scores against the histogram filter on one grid (they must agree to the
 // voxel), its pose search, the SQLite index round trip and refusals, and the
 // retrieval metrics and grouping on matrices worked out by hand.
+#include "vtkErrorCode.h"
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
@@ -334,7 +335,9 @@ TEST(ShapeIndex, RoundTripAndRefusals)
   auto descriptor = Describe(MakeShape(vtkShapeSimShapeSource::Apple), 16);
   {
     vtkNew<vtkShapeSimShapeIndex> index;
-    ASSERT_TRUE(index->Create(path.string(), 16, 200)) << index->GetErrorMessage();
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
+    ASSERT_TRUE(index->Create(path.string(), 16, 200)) << indexErrors->GetLastError();
     ASSERT_TRUE(index->Begin());
     ASSERT_TRUE(
       vtkShapeSimShapeIndexRows::Put(index, { "apple.ply", "/x/apple.ply", "abc", descriptor }));
@@ -347,7 +350,9 @@ TEST(ShapeIndex, RoundTripAndRefusals)
     EXPECT_EQ(index->GetNumberOfEntries(), 1);
   }
   vtkNew<vtkShapeSimShapeIndex> index;
-  ASSERT_TRUE(index->Open(path.string(), false)) << index->GetErrorMessage();
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  ASSERT_TRUE(index->Open(path.string(), false)) << indexErrors->GetLastError();
   EXPECT_EQ(index->GetResolution(), 16);
   EXPECT_EQ(index->FindHash("/x/apple.ply"), "abc");
   EXPECT_EQ(index->FindHash("/x/pear.ply"), "");
@@ -355,7 +360,7 @@ TEST(ShapeIndex, RoundTripAndRefusals)
   // descriptors as blocks.
   vtkNew<vtkTable> table;
   vtkNew<vtkMultiBlockDataSet> blocks;
-  ASSERT_TRUE(index->ReadEntries(table, blocks)) << index->GetErrorMessage();
+  ASSERT_TRUE(index->ReadEntries(table, blocks)) << indexErrors->GetLastError();
   ASSERT_EQ(table->GetNumberOfRows(), 1);
   EXPECT_EQ(table->GetValueByName(0, "path").ToString(), "apple.ply");
   EXPECT_EQ(table->GetValueByName(0, "key").ToString(), "/x/apple.ply");
@@ -392,7 +397,14 @@ TEST(ShapeIndex, RoundTripAndRefusals)
   const fs::path junk = Out / "junk.db";
   std::ofstream(junk) << "this is not a database, just some text that is long enough to matter\n";
   EXPECT_FALSE(index->Open(junk.string(), false));
-  EXPECT_NE(index->GetErrorMessage().find("not a ShapeSim index"), std::string::npos);
+  EXPECT_NE(indexErrors->GetLastError().find("not a ShapeSim index"), std::string::npos);
+  EXPECT_EQ(index->GetErrorCode(), static_cast<unsigned long>(vtkErrorCode::FileFormatError));
+  // No file: its own code, one error per failed call.
+  const size_t before = indexErrors->GetErrors().size();
+  EXPECT_FALSE(index->Open((Out / "no-such.db").string(), false));
+  EXPECT_EQ(index->GetErrorCode(), static_cast<unsigned long>(vtkErrorCode::FileNotFoundError));
+  EXPECT_EQ(indexErrors->GetErrors().size(), before + 1);
+  EXPECT_EQ(indexErrors->GetLastError(), "no such index file");
   // Another program's SQLite database.
   const fs::path foreign = Out / "foreign.db";
   fs::remove(foreign);
@@ -402,8 +414,8 @@ TEST(ShapeIndex, RoundTripAndRefusals)
     db, "CREATE TABLE t(x); CREATE TABLE meta(key TEXT, value TEXT);", nullptr, nullptr, nullptr);
   sqlite3_close(db);
   EXPECT_FALSE(index->Open(foreign.string(), false));
-  EXPECT_NE(index->GetErrorMessage().find("another kind"), std::string::npos)
-    << index->GetErrorMessage();
+  EXPECT_NE(indexErrors->GetLastError().find("another kind"), std::string::npos)
+    << indexErrors->GetLastError();
   // Another format version.
   const fs::path old = Out / "old.db";
   fs::copy_file(path, old, fs::copy_options::overwrite_existing);
@@ -411,8 +423,8 @@ TEST(ShapeIndex, RoundTripAndRefusals)
   sqlite3_exec(db, "UPDATE meta SET value='0' WHERE key='version'", nullptr, nullptr, nullptr);
   sqlite3_close(db);
   EXPECT_FALSE(index->Open(old.string(), false));
-  EXPECT_NE(index->GetErrorMessage().find("version 0"), std::string::npos)
-    << index->GetErrorMessage();
+  EXPECT_NE(indexErrors->GetLastError().find("version 0"), std::string::npos)
+    << indexErrors->GetLastError();
   EXPECT_FALSE(index->Create(path.string(), 16, 200)); // exists already
 }
 
@@ -433,9 +445,11 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
     // Until Commit() the index exists only as a temporary file beside it;
     // closing before removes that.
     vtkNew<vtkShapeSimShapeIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     EXPECT_FALSE(index->Create(path.string(), 0, 200));
     EXPECT_FALSE(index->Create(path.string(), 16, 255));
-    ASSERT_TRUE(index->Create(path.string(), 16, 200)) << index->GetErrorMessage();
+    ASSERT_TRUE(index->Create(path.string(), 16, 200)) << indexErrors->GetLastError();
     ASSERT_TRUE(index->Begin());
     ASSERT_TRUE(
       vtkShapeSimShapeIndexRows::Put(index, { "box.obj", "/x/box.obj", "abc", descriptor }));
@@ -446,11 +460,13 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
   EXPECT_EQ(temporaries(), 0);
   {
     vtkNew<vtkShapeSimShapeIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     ASSERT_TRUE(index->Create(path.string(), 16, 200));
     ASSERT_TRUE(index->Begin());
     ASSERT_TRUE(
       vtkShapeSimShapeIndexRows::Put(index, { "box.obj", "/x/box.obj", "abc", descriptor }));
-    ASSERT_TRUE(index->Commit()) << index->GetErrorMessage();
+    ASSERT_TRUE(index->Commit()) << indexErrors->GetLastError();
     EXPECT_TRUE(fs::exists(path));
     EXPECT_EQ(temporaries(), 0);
     EXPECT_EQ(index->GetNumberOfEntries(), 1); // still open, on the published file
@@ -460,15 +476,19 @@ TEST(ShapeIndex, CreationIsAtomicAndEntriesAreValidatedBeforeDecoding)
   fs::remove(empty);
   {
     vtkNew<vtkShapeSimShapeIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     ASSERT_TRUE(index->Create(empty.string(), 16, 200));
-    ASSERT_TRUE(index->Commit()) << index->GetErrorMessage();
+    ASSERT_TRUE(index->Commit()) << indexErrors->GetLastError();
   }
   vtkNew<vtkShapeSimShapeIndex> index;
-  ASSERT_TRUE(index->Open(empty.string(), false)) << index->GetErrorMessage();
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  ASSERT_TRUE(index->Open(empty.string(), false)) << indexErrors->GetLastError();
   EXPECT_EQ(index->GetNumberOfEntries(), 0);
 
   // Unpack refuses a damaged entry before it decodes or allocates anything.
-  ASSERT_TRUE(index->Open(path.string(), false)) << index->GetErrorMessage();
+  ASSERT_TRUE(index->Open(path.string(), false)) << indexErrors->GetLastError();
   std::vector<vtkShapeSimPackedEntry> packed;
   ASSERT_TRUE(vtkShapeSimShapeIndexRows::ReadPacked(index,
     8,
@@ -503,6 +523,8 @@ TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
   fs::remove(path);
   std::vector<vtkSmartPointer<vtkImageData>> descriptors;
   vtkNew<vtkShapeSimShapeIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   ASSERT_TRUE(index->Create(path.string(), 16, 200));
   ASSERT_TRUE(index->Begin());
   const int shapes[] = { vtkShapeSimShapeSource::Banana,
@@ -524,14 +546,15 @@ TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
   // The module's streaming scan (private C++ view)...
   std::vector<vtkShapeSimIndexHit> hits;
   size_t reported = 0;
-  std::string error;
-  ASSERT_TRUE(vtkShapeSimScanIndex(
-    index, matcher, *query, 2, hits, [&](size_t done) { reported = done; }, error))
-    << error;
+  ASSERT_TRUE(
+    vtkShapeSimScanIndex(index, matcher, *query, 2, hits, [&](size_t done) { reported = done; }))
+    << indexErrors->GetLastError();
   ASSERT_EQ(hits.size(), descriptors.size());
   EXPECT_EQ(reported, descriptors.size());
   // ... and the public one: a table, ProgressEvent per batch (2, 2 and 1).
   vtkNew<vtkShapeSimIndexScan> scan;
+  vtkNew<vtkShapeSimErrorObserver> scanErrors;
+  scanErrors->ObserveErrorsOf(scan);
   scan->SetBatchSize(2);
   std::vector<double> fractions;
   vtkNew<vtkCallbackCommand> progress;
@@ -540,7 +563,8 @@ TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
     { static_cast<std::vector<double>*>(list)->push_back(*static_cast<double*>(data)); });
   scan->AddObserver(vtkCommand::ProgressEvent, progress);
   vtkNew<vtkTable> table;
-  ASSERT_EQ(scan->ScanDescriptor(index, matcher, ellipsoid, table), 1) << scan->GetErrorMessage();
+  ASSERT_EQ(scan->ScanDescriptor(index, matcher, ellipsoid, table), 1)
+    << scanErrors->GetLastError();
   ASSERT_EQ(table->GetNumberOfRows(), static_cast<vtkIdType>(descriptors.size()));
   EXPECT_EQ(fractions, (std::vector<double>{ 0.4, 0.8, 1.0 }));
   for (size_t e = 0; e < hits.size(); ++e)
@@ -556,7 +580,8 @@ TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
   }
   // A query at another resolution is refused.
   auto coarse = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 12));
-  EXPECT_FALSE(vtkShapeSimScanIndex(index, matcher, *coarse, 2, hits, nullptr, error));
+  EXPECT_FALSE(vtkShapeSimScanIndex(index, matcher, *coarse, 2, hits, nullptr));
+  EXPECT_NE(indexErrors->GetLastError().find("another resolution"), std::string::npos);
   vtkNew<vtkShapeSimErrorObserver> errors;
   errors->ObserveErrorsOf(scan);
   EXPECT_EQ(scan->ScanDescriptor(

@@ -4,6 +4,7 @@
 // flat search is brute force, save/load round trips, a refused add changes
 // nothing, the IVF beyond FlatLimit).
 #include "vtkShapeSimEmbeddingIndex.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeEmbedding.h"
 #include "vtkShapeSimShapeSource.h"
@@ -227,7 +228,7 @@ std::vector<vtkIdType> SearchIds(vtkShapeSimEmbeddingIndex* index, vtkFloatArray
 {
   vtkNew<vtkIdTypeArray> ids;
   vtkNew<vtkFloatArray> distances;
-  EXPECT_TRUE(index->Search(queries, k, ids, distances)) << index->GetErrorMessage();
+  EXPECT_TRUE(index->Search(queries, k, ids, distances)) << "error code " << index->GetErrorCode();
   return std::vector<vtkIdType>(ids->GetPointer(0), ids->GetPointer(0) + ids->GetNumberOfTuples());
 }
 
@@ -247,8 +248,10 @@ TEST(EmbeddingIndex, FlatSearchIsBruteForce)
   RandomVectors(500, 1, stored, ids, 100);
   RandomVectors(4, 2, queries, unused, 0); // four alternative poses of one query
   vtkNew<vtkShapeSimEmbeddingIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   ASSERT_TRUE(index->Initialize(Dimension));
-  ASSERT_TRUE(index->AddVectors(ids, stored)) << index->GetErrorMessage();
+  ASSERT_TRUE(index->AddVectors(ids, stored)) << indexErrors->GetLastError();
   EXPECT_STREQ(index->GetIndexKind(), "flat");
   EXPECT_EQ(index->GetNumberOfVectors(), 500);
   for (int k : { 1, 10, 200, 500, 900 })
@@ -274,14 +277,18 @@ TEST(EmbeddingIndex, SavedAndLoadedAnswersTheSame)
   RandomVectors(300, 3, stored, ids, 0);
   RandomVectors(2, 4, queries, unused, 0);
   vtkNew<vtkShapeSimEmbeddingIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   ASSERT_TRUE(index->Initialize(Dimension));
   ASSERT_TRUE(index->AddVectors(ids, stored));
   const auto expected = SearchIds(index, queries, 50);
 
   const fs::path file = Out / "round-trip.faiss";
-  ASSERT_TRUE(index->Write(file.string().c_str())) << index->GetErrorMessage();
+  ASSERT_TRUE(index->Write(file.string().c_str())) << indexErrors->GetLastError();
   vtkNew<vtkShapeSimEmbeddingIndex> fromFile;
-  ASSERT_TRUE(fromFile->Read(file.string().c_str())) << fromFile->GetErrorMessage();
+  vtkNew<vtkShapeSimErrorObserver> fromFileErrors;
+  fromFileErrors->ObserveErrorsOf(fromFile);
+  ASSERT_TRUE(fromFile->Read(file.string().c_str())) << fromFileErrors->GetLastError();
   EXPECT_EQ(fromFile->GetNumberOfVectors(), 300);
   EXPECT_EQ(SearchIds(fromFile, queries, 50), expected);
   EXPECT_TRUE(fromFile->Contains(ids->GetValue(7)));
@@ -290,13 +297,14 @@ TEST(EmbeddingIndex, SavedAndLoadedAnswersTheSame)
   vtkNew<vtkUnsignedCharArray> blob;
   ASSERT_TRUE(index->WriteToArray(blob));
   vtkNew<vtkShapeSimEmbeddingIndex> fromBlob;
-  ASSERT_TRUE(fromBlob->ReadFromArray(blob)) << fromBlob->GetErrorMessage();
+  vtkNew<vtkShapeSimErrorObserver> fromBlobErrors;
+  fromBlobErrors->ObserveErrorsOf(fromBlob);
+  ASSERT_TRUE(fromBlob->ReadFromArray(blob)) << fromBlobErrors->GetLastError();
   EXPECT_EQ(SearchIds(fromBlob, queries, 50), expected);
 
   // Not an index: refused, and what was loaded stays.
   const fs::path junk = Out / "junk.faiss";
   std::ofstream(junk) << "not a FAISS index";
-  fromFile->GlobalWarningDisplayOff();
   EXPECT_FALSE(fromFile->Read(junk.string().c_str()));
   EXPECT_EQ(SearchIds(fromFile, queries, 50), expected);
   // An unwritable place: refused, nothing left behind.
@@ -311,7 +319,8 @@ TEST(EmbeddingIndex, ARefusedAddLeavesTheIndexAsItWas)
   RandomVectors(100, 5, stored, ids, 0);
   RandomVectors(1, 6, queries, unused, 0);
   vtkNew<vtkShapeSimEmbeddingIndex> index;
-  index->GlobalWarningDisplayOff();
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   ASSERT_TRUE(index->Initialize(Dimension));
   ASSERT_TRUE(index->AddVectors(ids, stored));
   const auto before = Bytes(index);
@@ -340,13 +349,13 @@ TEST(EmbeddingIndex, ARefusedAddLeavesTheIndexAsItWas)
   wide->SetNumberOfTuples(10);
   wide->FillValue(0.5f);
   EXPECT_FALSE(index->AddVectors(moreIds, wide));
-  EXPECT_NE(std::string(index->GetErrorMessage()), "");
+  EXPECT_NE(indexErrors->GetLastError(), "");
 
   EXPECT_EQ(index->GetNumberOfVectors(), 100);
   EXPECT_EQ(Bytes(index), before);
   EXPECT_EQ(SearchIds(index, queries, 20), answer);
   // The same batch, now valid, goes in.
-  EXPECT_TRUE(index->AddVectors(moreIds, more)) << index->GetErrorMessage();
+  EXPECT_TRUE(index->AddVectors(moreIds, more)) << indexErrors->GetLastError();
   EXPECT_EQ(index->GetNumberOfVectors(), 110);
 }
 
@@ -358,11 +367,13 @@ TEST(EmbeddingIndex, BeyondTheFlatLimitAnInvertedFile)
   RandomVectors(1500, 9, second, secondIds, 10000);
   RandomVectors(3, 10, queries, unused, 0);
   vtkNew<vtkShapeSimEmbeddingIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   index->SetFlatLimit(2000);
   ASSERT_TRUE(index->Initialize(Dimension));
   ASSERT_TRUE(index->AddVectors(firstIds, first));
   EXPECT_STREQ(index->GetIndexKind(), "flat");
-  ASSERT_TRUE(index->AddVectors(secondIds, second)) << index->GetErrorMessage();
+  ASSERT_TRUE(index->AddVectors(secondIds, second)) << indexErrors->GetLastError();
   EXPECT_STREQ(index->GetIndexKind(), "ivf");
   EXPECT_EQ(index->GetNumberOfVectors(), 3000);
   EXPECT_TRUE(index->Contains(firstIds->GetValue(0)));

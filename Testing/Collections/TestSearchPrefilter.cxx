@@ -158,23 +158,27 @@ void MakeIndex(const fs::path& db, std::map<std::string, vtkSmartPointer<vtkImag
     { "ellipsoid", Describe("ellipsoid", 1.0, 0.8, 0.5) },
     { "torus", Describe("torus", 1.0, 0.3, 0.3) } };
   vtkNew<vtkShapeSimShapeIndex> index;
-  ASSERT_TRUE(index->Create(db.string(), 12, 200)) << index->GetErrorMessage();
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  ASSERT_TRUE(index->Create(db.string(), 12, 200)) << indexErrors->GetLastError();
   ASSERT_TRUE(index->Begin());
   for (const auto& shape : made)
   {
     ASSERT_TRUE(index->PutDescriptor(shape.first.c_str(), shape.first.c_str(), "0", shape.second));
   }
-  ASSERT_TRUE(index->Commit()) << index->GetErrorMessage();
+  ASSERT_TRUE(index->Commit()) << indexErrors->GetLastError();
 }
 
 // Each shape's stored embedding, by key; fails unless every shape has one.
 std::map<std::string, std::vector<float>> StoredEmbeddings(const fs::path& db)
 {
   vtkNew<vtkShapeSimShapeIndex> index;
-  EXPECT_TRUE(index->Open(db.string(), false)) << index->GetErrorMessage();
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  EXPECT_TRUE(index->Open(db.string(), false)) << indexErrors->GetLastError();
   vtkNew<vtkIdTypeArray> ids;
   vtkNew<vtkFloatArray> vectors;
-  EXPECT_EQ(index->ReadEmbeddings(ids, vectors), 1) << index->GetErrorMessage();
+  EXPECT_EQ(index->ReadEmbeddings(ids, vectors), 1) << indexErrors->GetLastError();
   vtkNew<vtkTable> entries;
   EXPECT_TRUE(index->ReadEntries(entries));
   EXPECT_EQ(ids->GetNumberOfTuples(), entries->GetNumberOfRows());
@@ -212,6 +216,8 @@ TEST_F(SearchPrefilter, EmbeddingsFollowIncrementalAddsAndReplacements)
   // the replaced shape's old one gone.
   {
     vtkNew<vtkShapeSimShapeIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     ASSERT_TRUE(index->Open(db.string(), true));
     ASSERT_TRUE(index->Begin());
     made["banana"] = Describe("banana", 2.0, 0.3, 0.3);
@@ -240,6 +246,8 @@ TEST_F(SearchPrefilter, AFailedAddLeavesTheEmbeddingsAsTheyWere)
   ASSERT_EQ(before.size(), made.size());
   {
     vtkNew<vtkShapeSimShapeIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     ASSERT_TRUE(index->Open(db.string(), true));
     ASSERT_TRUE(index->Begin());
     ASSERT_TRUE(index->PutDescriptor("apple", "apple", "1", Describe("apple", 1, 1, 1)));
@@ -262,6 +270,8 @@ TEST_F(SearchPrefilter, AnOlderIndexIsSearchedExhaustivelyUntilAWriterAddsTheEmb
   MakeIndex(db, made);
   Execute(db, "DROP TABLE embeddings; DELETE FROM meta WHERE key = 'embedding';");
   vtkNew<vtkShapeSimShardedIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   index->AddFileName(db.c_str());
   ASSERT_EQ(index->OpenForReading(), 1);
   const Ranking exhaustive = Search(index, made["box"], 3, true, false);
@@ -331,6 +341,8 @@ TEST_F(SearchPrefilter, ACorruptEmbeddingIsAClearError)
     MakeIndex(db, made);
     Execute(db, damage.first.c_str());
     vtkNew<vtkShapeSimShardedIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     index->AddFileName(db.c_str());
     ASSERT_EQ(index->OpenForReading(), 1);
     vtkNew<vtkShapeSimIndexSearch> search;
@@ -365,6 +377,8 @@ TEST_F(SearchPrefilter, DefaultSearchIsTheExhaustiveTopTenOnTheBones)
                               " -o " + db.string() + " --resolution 16 -q";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   vtkNew<vtkShapeSimShardedIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   index->AddFileName(db.c_str());
   ASSERT_EQ(index->OpenForReading(), 1);
   vtkNew<vtkTable> entries;

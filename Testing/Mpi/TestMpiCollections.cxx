@@ -6,6 +6,7 @@
 // named, the one a single process names, never a hang (every mpirun runs
 // under `timeout`); a failed sharded index leaves every shard as it was.
 // Small bones of ../shared/data at resolution 16 keep it short.
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeIndex.h"
 
 #include "vtkNew.h"
@@ -105,9 +106,11 @@ nlohmann::json WithoutTimings(nlohmann::json report)
 std::vector<std::string> KeysOf(const fs::path& db)
 {
   vtkNew<vtkShapeSimShapeIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   vtkNew<vtkTable> entries;
-  EXPECT_TRUE(index->Open(db.string(), false)) << db << ": " << index->GetErrorMessage();
-  EXPECT_TRUE(index->ReadEntries(entries)) << index->GetErrorMessage();
+  EXPECT_TRUE(index->Open(db.string(), false)) << db << ": " << indexErrors->GetLastError();
+  EXPECT_TRUE(index->ReadEntries(entries)) << indexErrors->GetLastError();
   std::vector<std::string> keys;
   for (vtkIdType e = 0; e < entries->GetNumberOfRows(); ++e)
     keys.push_back(entries->GetValueByName(e, "key").ToString());

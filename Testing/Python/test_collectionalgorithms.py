@@ -9,6 +9,7 @@ import os
 import numpy as np
 from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkStringArray
 from vtkmodules.util.misc import calldata_type
+from vtkmodules.vtkCommonMisc import vtkErrorCode
 from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet, vtkTable
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
@@ -39,9 +40,11 @@ db = os.path.join(out, "shapes.sqlite")
 
 def test_sharded_index_built_in_python():
     index = shapesim.vtkShapeSimShardedIndex()
+    index_errors = shapesim.vtkShapeSimErrorObserver()
+    index_errors.ObserveErrorsOf(index)
     index.AddFileName(db)
     index.SetRequestedNumberOfShards(2)
-    check(index.OpenForWriting(RESOLUTION, BINS) == 1, index.GetErrorMessage())
+    check(index.OpenForWriting(RESOLUTION, BINS) == 1, index_errors.GetLastError())
     check(index.GetNumberOfShards() == 2, "two shards")
     check(index.GetShardFileName(1) == shapesim.vtkShapeSimShardedIndex.ShardFileName(db, 1, 2),
           "the shard naming")
@@ -49,16 +52,18 @@ def test_sharded_index_built_in_python():
         key = shapesim.vtkShapeSimShardedIndex.CanonicalKey(path)
         check(index.GetShardOfKey(key) == shapesim.vtkShapeSimShardedIndex.ShardOfKey(key, 2),
               "an entry's shard")
-        check(index.Put(path, key, md5(path), descriptor), index.GetErrorMessage())
-    check(index.Commit(), index.GetErrorMessage())
+        check(index.Put(path, key, md5(path), descriptor), index_errors.GetLastError())
+    check(index.Commit(), index_errors.GetLastError())
     check(index.GetNumberOfLocalEntries() == len(paths), "every entry stored")
     index.Close()
     check(os.path.exists(index.GetShardFileName(0)) and not os.path.exists(db),
           "shard files, no file of the index's own name")
     # Incremental: the stored hashes say every file is unchanged, to Python and to the CLI.
     again = shapesim.vtkShapeSimShardedIndex()
+    again_errors = shapesim.vtkShapeSimErrorObserver()
+    again_errors.ObserveErrorsOf(again)
     again.AddFileName(db)
-    check(again.OpenForWriting(RESOLUTION, BINS) == 1, again.GetErrorMessage())
+    check(again.OpenForWriting(RESOLUTION, BINS) == 1, again_errors.GetLastError())
     for path in paths:
         check(again.FindHash(shapesim.vtkShapeSimShardedIndex.CanonicalKey(path)) == md5(path),
               f"{path}: its stored hash")
@@ -72,7 +77,7 @@ def test_sharded_index_built_in_python():
     for path in paths + new:
         files.InsertNextValue(path)
     changes = vtkTable()
-    check(again.FindChanges(files, changes), again.GetErrorMessage())
+    check(again.FindChanges(files, changes), again_errors.GetLastError())
     kinds = list(vtk_to_numpy(changes.GetColumnByName("change")))
     check(kinds == [Index.Unchanged] * len(paths) + [Index.Added] * 2, f"changes {kinds}")
     check(changes.GetColumnByName("hash").GetValue(len(paths)) == md5(new[0]) and
@@ -87,7 +92,7 @@ def test_sharded_index_built_in_python():
     for i in range(len(paths) + 2):
         reasons.InsertNextValue("capsule: refused" if i == len(paths) + 1 else "")
     status.AddColumn(reasons)
-    check(again.PutChanges(changes, blocks, status), again.GetErrorMessage())
+    check(again.PutChanges(changes, blocks, status), again_errors.GetLastError())
     kinds = list(vtk_to_numpy(changes.GetColumnByName("change")))
     check(kinds[-2:] == [Index.Added, Index.Skipped] and
           changes.GetColumnByName("error").GetValue(len(paths) + 1) == "capsule: refused",
@@ -96,7 +101,8 @@ def test_sharded_index_built_in_python():
     missing = vtkStringArray()
     missing.InsertNextValue(os.path.join(out, "no-such-file.stl"))
     check(not again.FindChanges(missing, changes) and again.GetFailedFile() == 0 and
-          "no-such-file.stl" in again.GetErrorMessage(), again.GetErrorMessage())
+          "no-such-file.stl" in again_errors.GetLastError() and
+          again.GetErrorCode() == vtkErrorCode.CannotOpenFileError, again_errors.GetLastError())
     again.Rollback()
     check(again.FindHash(Index.CanonicalKey(new[0])) == "", "rolled back")
     again.Close()
@@ -107,8 +113,10 @@ def test_sharded_index_built_in_python():
 
 def test_search_algorithm_is_the_cli_search():
     index = shapesim.vtkShapeSimShardedIndex()
+    index_errors = shapesim.vtkShapeSimErrorObserver()
+    index_errors.ObserveErrorsOf(index)
     index.AddFileName(db)
-    check(index.OpenForReading() == 1, index.GetErrorMessage())
+    check(index.OpenForReading() == 1, index_errors.GetLastError())
     search = shapesim.vtkShapeSimIndexSearch()
     search.SetIndex(index)
     search.SetNumberOfResults(4)

@@ -3,6 +3,7 @@ surface): its status table, its progress and events, and its descriptors, which 
 `shapesim index` stores and `shapesim matrix` scores, to the bit. Also what the index and
 scan classes offer a wrapped language now that their C++-only views are private."""
 
+import hashlib
 import os
 import sys
 
@@ -106,10 +107,12 @@ def test_describer_skips_the_bad_file_and_reports_it():
     report = cli("index", *files, "-o", db, "--resolution", RESOLUTION, "--skip-bad")
     check(report["skipped"] == [{"file": bad, "error": error}], f"index skipped {report}")
     index = shapesim.vtkShapeSimShardedIndex()
+    index_errors = shapesim.vtkShapeSimErrorObserver()
+    index_errors.ObserveErrorsOf(index)
     index.AddFileName(db)
-    check(index.OpenForReading() == 1, index.GetErrorMessage())
+    check(index.OpenForReading() == 1, index_errors.GetLastError())
     entries, stored = vtkTable(), vtkMultiBlockDataSet()
-    check(index.ReadEntries(entries, stored), index.GetErrorMessage())
+    check(index.ReadEntries(entries, stored), index_errors.GetLastError())
     check(column(entries, "path") == bones, f"indexed {column(entries, 'path')}")
     for e, i in enumerate((0, 1, 3, 4)):
         mine, theirs = blocks.GetBlock(i), stored.GetBlock(e)
@@ -120,15 +123,19 @@ def test_describer_skips_the_bad_file_and_reports_it():
 
     # The index's public views from Python: one shard's entries as a table, and a scan.
     shard = shapesim.vtkShapeSimShapeIndex()
-    check(shard.Open(db, False), shard.GetErrorMessage())
+    shard_errors = shapesim.vtkShapeSimErrorObserver()
+    shard_errors.ObserveErrorsOf(shard)
+    check(shard.Open(db, False), shard_errors.GetLastError())
     names_only = vtkTable()
     check(shard.ReadEntries(names_only) and column(names_only, "path") == bones, "ReadEntries")
     hits = vtkTable()
     scan = shapesim.vtkShapeSimIndexScan()
+    scan_errors = shapesim.vtkShapeSimErrorObserver()
+    scan_errors.ObserveErrorsOf(scan)
     fractions = []
     scan.AddObserver(vtkCommand.ProgressEvent, lambda o, e: fractions.append(e))
     check(scan.ScanDescriptor(shard, shapesim.vtkShapeSimDescriptorMatcher(), blocks.GetBlock(0),
-                              hits) == 1, scan.GetErrorMessage())
+                              hits) == 1, scan_errors.GetLastError())
     check(column(hits, "path") == bones and fractions, "a scan of every entry")
     check(list(vtk_to_numpy(hits.GetColumnByName("nve"))) == list(scores[0]),
           "the scan scores the matrix row, to the bit")
@@ -177,6 +184,17 @@ def test_wrapped_surface():
         for method in methods:
             check(callable(getattr(cls, method, None)), f"{cls.__name__}.{method}")
     check(not hasattr(shapesim.vtkShapeSimIndexScan, "Scan"), "Scan(Shape, hits) is private")
+    # One error convention: no message getters, a code, and HashFile without an out-parameter.
+    for name in ("vtkShapeSimShapeIndex", "vtkShapeSimShardedIndex", "vtkShapeSimIndexScan",
+                 "vtkShapeSimEmbeddingIndex", "vtkShapeSimCollectionValidator"):
+        cls = getattr(shapesim, name, None)  # the embedding index only with FAISS
+        check(cls is None and name == "vtkShapeSimEmbeddingIndex" or(not hasattr(cls, "GetErrorMessage") and
+              callable(getattr(cls, "GetErrorCode", None))), f"{name}: GetErrorCode, no GetErrorMessage")
+    mesh = os.path.join(DATA, "meshes", "cube.OBJ")
+    with open(mesh, "rb") as data:
+        digest = hashlib.md5(data.read()).hexdigest()
+    check(shapesim.vtkShapeSimShapeIndex.HashFile(mesh) == digest, "HashFile is MD5")
+    check(shapesim.vtkShapeSimShapeIndex.HashFile(mesh + ".missing") == "", "unreadable: empty")
     check(not hasattr(shapesim.vtkShapeSimShapeIndex, "ReadPacked") and
           not hasattr(shapesim.vtkShapeSimShapeIndex, "Unpack"), "packed rows are private")
 

@@ -142,14 +142,18 @@ def test_search_cli_index_from_python():
     db = os.path.join(out, "cli.sqlite")
     cli("index", *paths, "-o", db, "--resolution", RESOLUTION)
     index = shapesim.vtkShapeSimShapeIndex()
-    check(index.Open(db, False), index.GetErrorMessage())
+    index_errors = shapesim.vtkShapeSimErrorObserver()
+    index_errors.ObserveErrorsOf(index)
+    check(index.Open(db, False), index_errors.GetLastError())
     check(index.GetNumberOfEntries() == len(paths), "all shapes indexed")
     check(index.GetResolution() == RESOLUTION, "the index's lattice")
     scan = shapesim.vtkShapeSimIndexScan()
+    scan_errors = shapesim.vtkShapeSimErrorObserver()
+    scan_errors.ObserveErrorsOf(scan)
     progress = []
     scan.AddObserver(vtkCommand.ProgressEvent, lambda o, e: progress.append(e))
     hits = vtkTable()
-    check(scan.ScanDescriptor(index, matcher, descriptors[0], hits) == 1, scan.GetErrorMessage())
+    check(scan.ScanDescriptor(index, matcher, descriptors[0], hits) == 1, scan_errors.GetLastError())
     check(progress, "ProgressEvent fired")
     nve = vtk_to_numpy(hits.GetColumnByName("nve"))
     found = [hits.GetColumnByName("path").GetValue(i) for i in range(hits.GetNumberOfRows())]
@@ -167,12 +171,14 @@ def test_search_cli_index_from_python():
 def test_index_built_in_python_serves_the_cli():
     db = os.path.join(out, "python.sqlite")
     index = shapesim.vtkShapeSimShapeIndex()
-    check(index.Create(db, RESOLUTION, BINS), index.GetErrorMessage())
+    index_errors = shapesim.vtkShapeSimErrorObserver()
+    index_errors.ObserveErrorsOf(index)
+    check(index.Create(db, RESOLUTION, BINS), index_errors.GetLastError())
     for path, descriptor in zip(paths, descriptors):
         with open(path, "rb") as f:
             digest = hashlib.md5(f.read()).hexdigest()
         check(index.PutDescriptor(path, os.path.realpath(path), digest, descriptor), "put")
-    check(index.Commit(), index.GetErrorMessage())
+    check(index.Commit(), index_errors.GetLastError())
     index.Close()
     mine = cli("search", paths[2], "--index", db, "-k", 3)["results"]
     check([r["file"] for r in mine][0] == paths[2], "the query first")

@@ -9,6 +9,7 @@
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexScan.h"
 #include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimShapeDescriptor.h"
@@ -123,11 +124,11 @@ double ScanSeconds(const std::string& queryFile, const fs::path& db, size_t* ent
   vtkNew<vtkShapeSimIndexScan> scan; // for its default batch size
   std::vector<vtkShapeSimIndexHit> hits;
   const auto start = Clock::now();
-  std::string scanError;
-  if (!query ||
-      !vtkShapeSimScanIndex(index, matcher, *query, scan->GetBatchSize(), hits, nullptr, scanError))
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  if (!query || !vtkShapeSimScanIndex(index, matcher, *query, scan->GetBatchSize(), hits, nullptr))
   {
-    std::cerr << "scan failed: " << error << scanError << "\n";
+    std::cerr << "scan failed: " << error << indexErrors->GetLastError() << "\n";
     std::exit(1);
   }
   *entries = hits.size();

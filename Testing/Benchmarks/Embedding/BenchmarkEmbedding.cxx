@@ -35,6 +35,7 @@
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimEmbeddingIndex.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeEmbedding.h"
@@ -269,9 +270,11 @@ int Generate(const Options& options)
 {
   std::mt19937_64 random(options.Seed);
   vtkNew<vtkShapeSimShapeIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   if (!index->Create(options.Output, options.Resolution, 200) || !index->Begin())
   {
-    std::cerr << index->GetErrorMessage() << "\n";
+    std::cerr << indexErrors->GetLastError() << "\n";
     return 1;
   }
   vtkNew<vtkShapeSimShapeDescriptor> describe;
@@ -292,7 +295,7 @@ int Generate(const Options& options)
           ("seed-" + std::to_string(options.Seed) + "-" + std::to_string(i)).c_str(),
           describe->GetOutput()))
     {
-      std::cerr << "cannot describe " << name.str() << ": " << index->GetErrorMessage() << "\n";
+      std::cerr << "cannot describe " << name.str() << ": " << indexErrors->GetLastError() << "\n";
       return 1;
     }
     if ((i + 1) % 100 == 0)
@@ -302,7 +305,7 @@ int Generate(const Options& options)
   }
   if (!index->Commit())
   {
-    std::cerr << index->GetErrorMessage() << "\n";
+    std::cerr << indexErrors->GetLastError() << "\n";
     return 1;
   }
   std::cout << "generated " << options.Count << " shapes at resolution " << options.Resolution
@@ -322,11 +325,13 @@ struct Collection
 bool ReadCollection(const std::string& path, Collection& collection)
 {
   vtkNew<vtkShapeSimShapeIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   vtkNew<vtkTable> entries;
   vtkNew<vtkMultiBlockDataSet> descriptors;
   if (!index->Open(path, false) || !index->ReadEntries(entries, descriptors))
   {
-    std::cerr << path << ": " << index->GetErrorMessage() << "\n";
+    std::cerr << path << ": " << indexErrors->GetLastError() << "\n";
     return false;
   }
   for (unsigned int b = 0; b < descriptors->GetNumberOfBlocks(); ++b)
@@ -737,22 +742,26 @@ int Search(const Options& options)
   const std::string path = options.Indexes.front();
   {
     vtkNew<vtkShapeSimShapeIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     vtkNew<vtkIdTypeArray> ids;
     vtkNew<vtkFloatArray> vectors;
     if (!index->Open(path, false))
     {
-      std::cerr << path << ": " << index->GetErrorMessage() << "\n";
+      std::cerr << path << ": " << indexErrors->GetLastError() << "\n";
       return 1;
     }
     if (index->ReadEmbeddings(ids, vectors) != 1)
     {
-      std::cout << "no embeddings (" << index->GetErrorMessage() << "): filling them, load "
-                << Load() << std::endl;
+      std::cout << "no embeddings ("
+                << (*index->GetEmbeddingsNote() ? std::string(index->GetEmbeddingsNote())
+                                                : indexErrors->GetLastError())
+                << "): filling them, load " << Load() << std::endl;
       const auto start = Clock::now();
       const double cpu = CpuSeconds();
       if (!index->Open(path, true) || !index->Begin() || !index->Commit())
       {
-        std::cerr << path << ": " << index->GetErrorMessage() << "\n";
+        std::cerr << path << ": " << indexErrors->GetLastError() << "\n";
         return 1;
       }
       std::cout << "filled in " << Seconds(start) << " s wall, " << CpuSeconds() - cpu
@@ -760,11 +769,13 @@ int Search(const Options& options)
     }
   }
   vtkNew<vtkShapeSimShardedIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
   index->AddFileName(path.c_str());
   vtkNew<vtkTable> entries;
   if (!index->OpenForReading() || !index->ReadEntries(entries))
   {
-    std::cerr << index->GetErrorMessage() << "\n";
+    std::cerr << indexErrors->GetLastError() << "\n";
     return 1;
   }
   const long long n = entries->GetNumberOfRows();
@@ -785,7 +796,7 @@ int Search(const Options& options)
     vtkNew<vtkMultiBlockDataSet> descriptors;
     if (!index->ReadEntries(all, descriptors))
     {
-      std::cerr << index->GetErrorMessage() << "\n";
+      std::cerr << indexErrors->GetLastError() << "\n";
       return 1;
     }
     for (long long q : queries)

@@ -16,6 +16,7 @@
 // A config RxT is R ranks (R > 1 under mpirun) with T vtkSMPTools threads each.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShapeIndexRows.h"
 
@@ -234,11 +235,13 @@ int main(int argc, char** argv)
       // Prepared descriptors in memory (what each rank holds per shape).
       {
         vtkNew<vtkShapeSimShapeIndex> reader;
+        vtkNew<vtkShapeSimErrorObserver> readerErrors;
+        readerErrors->ObserveErrorsOf(reader);
         std::vector<vtkShapeSimIndexEntry> list;
         if (!reader->Open(db.string(), false) ||
             !vtkShapeSimShapeIndexRows::ReadEntries(reader, list))
         {
-          throw std::runtime_error(db.string() + ": " + reader->GetErrorMessage());
+          throw std::runtime_error(db.string() + ": " + readerErrors->GetLastError());
         }
         double prepared = 0.0, codes = 0.0, occupied = 0.0, largest = 0.0;
         for (auto& entry : list)

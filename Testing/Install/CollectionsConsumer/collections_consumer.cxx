@@ -12,6 +12,7 @@
 #include "vtkNew.h"
 #include "vtkPolyData.h"
 #include "vtkShapeSimCollectionDescriber.h"
+#include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimScoreMatrix.h"
 #include "vtkShapeSimShapeSource.h"
@@ -129,22 +130,24 @@ int main(int argc, char* argv[])
   // The index in two shards, an entry in the shard its key hashes to.
   {
     vtkNew<vtkShapeSimShardedIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
     index->AddFileName(indexName.c_str());
     index->SetRequestedNumberOfShards(2);
     if (!index->OpenForWriting(resolution, bins))
     {
-      return Fail(index->GetErrorMessage());
+      return Fail(indexErrors->GetLastError());
     }
     for (size_t i = 0; i < made.size(); ++i)
     {
       if (!index->Put(made[i].Name, made[i].Name, "generated", descriptors[i]))
       {
-        return Fail(index->GetErrorMessage());
+        return Fail(indexErrors->GetLastError());
       }
     }
     if (!index->Commit() || index->GetNumberOfLocalEntries() != 5)
     {
-      return Fail(std::string("commit: ") + index->GetErrorMessage());
+      return Fail(std::string("commit: ") + indexErrors->GetLastError());
     }
     index->Close();
     for (int s = 0; s < 2; ++s)
