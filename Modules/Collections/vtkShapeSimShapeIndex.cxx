@@ -532,7 +532,8 @@ bool vtkShapeSimShapeIndexRows::Fail(vtkShapeSimShapeIndex* index,
   const std::string& message,
   unsigned long code)
 {
-  return index->Fail(message, code ? code : vtkErrorCode::FileFormatError);
+  return index->Fail(
+    message, code ? code : static_cast<unsigned long>(vtkErrorCode::FileFormatError));
 }
 
 bool vtkShapeSimShapeIndex::Execute(const char* sql)
