@@ -20,6 +20,11 @@
 // and distinct): a refused add, or one FAISS fails on, leaves the index as it
 // was. Write/Read save it with faiss::write_index to a file (written beside
 // it and renamed into place), or to a byte array for a database blob.
+// Read/ReadFromArray trust their bytes: FAISS's reader is not made for
+// hostile files (its sizes and counts are believed), so they are for data
+// this program wrote itself and no one could change, never for a file a
+// user hands over. `search` does not read stored FAISS indexes: it builds
+// the ANN from the validated embeddings table of the SQLite index.
 #ifndef vtkShapeSimEmbeddingIndex_h
 #define vtkShapeSimEmbeddingIndex_h
 
