@@ -56,7 +56,8 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimShapeIndexRows.h
     vtkShapeSimIndexScanHits.h
     vtkShapeSimDescriptorMatching.h
-    vtkShapeSimScoreValues.h)
+    vtkShapeSimScoreValues.h
+    vtkShapeSimPublicCall.h)
 # SQLite and Eigen stay out of the public headers.
 vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen)
 if (SHAPESIM_ENABLE_FAISS)

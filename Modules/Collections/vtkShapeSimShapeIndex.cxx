@@ -17,6 +17,7 @@
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimPublicCall.h"
 #include "vtkShapeSimShapeEmbedding.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
@@ -495,36 +496,15 @@ vtkShapeSimShapeIndex::~vtkShapeSimShapeIndex()
   this->Close();
 }
 
-// Each public call that can fail holds one: the outermost clears the last
-// failure and, returning, raises the failure it recorded as the object's one
-// VTK error (messages are composed on the way out, e.g. "cannot create the
-// index: " + the SQLite error, so they cannot be raised where they start).
-class vtkShapeSimShapeIndex::PublicCall
+// Each public call that can fail holds one (vtkShapeSimPublicCall.h).
+class vtkShapeSimShapeIndex::PublicCall : public vtkShapeSimPublicCall
 {
 public:
   explicit PublicCall(vtkShapeSimShapeIndex* index)
-    : Index(index)
-    , Outermost(index->Calls++ == 0)
+    : vtkShapeSimPublicCall(
+        index->Calls, index->Failure, index->ErrorCode, [index] { index->RaiseFailure(); })
   {
-    if (this->Outermost)
-    {
-      this->Index->Failure.clear();
-      this->Index->ErrorCode = vtkErrorCode::NoError;
-    }
   }
-  ~PublicCall()
-  {
-    if (--this->Index->Calls == 0 && this->Outermost && !this->Index->Failure.empty())
-    {
-      this->Index->RaiseFailure();
-    }
-  }
-  PublicCall(const PublicCall&) = delete;
-  PublicCall& operator=(const PublicCall&) = delete;
-
-private:
-  vtkShapeSimShapeIndex* Index;
-  bool Outermost;
 };
 
 bool vtkShapeSimShapeIndex::Fail(const std::string& message, unsigned long code)

@@ -12,6 +12,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimPublicCall.h"
 #include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShapeIndexRows.h"
 #include "vtkSmartPointer.h"
@@ -50,35 +51,15 @@ struct vtkShapeSimShardedIndex::Internals
   }
 };
 
-// Each public call that can fail holds one: the outermost clears the last
-// failure and, returning, raises the failure it recorded as this object's
-// one VTK error (as vtkShapeSimShapeIndex does).
-class vtkShapeSimShardedIndex::PublicCall
+// Each public call that can fail holds one (vtkShapeSimPublicCall.h).
+class vtkShapeSimShardedIndex::PublicCall : public vtkShapeSimPublicCall
 {
 public:
   explicit PublicCall(vtkShapeSimShardedIndex* index)
-    : Index(index)
-    , Outermost(index->Calls++ == 0)
+    : vtkShapeSimPublicCall(
+        index->Calls, index->Failure, index->ErrorCode, [index] { index->RaiseFailure(); })
   {
-    if (this->Outermost)
-    {
-      this->Index->Failure.clear();
-      this->Index->ErrorCode = vtkErrorCode::NoError;
-    }
   }
-  ~PublicCall()
-  {
-    if (--this->Index->Calls == 0 && this->Outermost && !this->Index->Failure.empty())
-    {
-      this->Index->RaiseFailure();
-    }
-  }
-  PublicCall(const PublicCall&) = delete;
-  PublicCall& operator=(const PublicCall&) = delete;
-
-private:
-  vtkShapeSimShardedIndex* Index;
-  bool Outermost;
 };
 
 vtkShapeSimShardedIndex::vtkShapeSimShardedIndex()

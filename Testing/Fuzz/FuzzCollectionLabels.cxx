@@ -5,102 +5,30 @@
 // sanitizer report, timeout or allocation past libFuzzer's limits is a
 // finding; a clean refusal (a VTK error) is the expected answer.
 // SHAPESIM_FUZZ_VERBOSE=1 prints each verdict on stderr.
+#include "FuzzSupport.h"
 #include "vtkShapeSimCollectionLabels.h"
 #include "vtkShapeSimErrorObserver.h"
 
 #include "vtkIdList.h"
 #include "vtkNew.h"
-#include "vtkObjectFactory.h"
-#include "vtkOutputWindow.h"
 #include "vtkStringArray.h"
 
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 
-namespace
-{
-// Swallows everything VTK would print: errors of hostile input are expected.
-class SilentOutputWindow : public vtkOutputWindow
-{
-public:
-  static SilentOutputWindow* New();
-  vtkTypeMacro(SilentOutputWindow, vtkOutputWindow);
-  void DisplayText(const char*) override {}
-
-protected:
-  SilentOutputWindow() = default;
-  ~SilentOutputWindow() override = default;
-
-private:
-  SilentOutputWindow(const SilentOutputWindow&) = delete;
-  void operator=(const SilentOutputWindow&) = delete;
-};
-vtkStandardNewMacro(SilentOutputWindow);
-
-std::string& InputPath()
-{
-  static std::string path;
-  return path;
-}
-
-void RemoveInputFile()
-{
-  if (!InputPath().empty())
-  {
-    std::remove(InputPath().c_str());
-  }
-}
-
-bool Verbose()
-{
-  static const bool verbose = []
-  {
-    const char* value = std::getenv("SHAPESIM_FUZZ_VERBOSE");
-    return value && *value && std::string(value) != "0";
-  }();
-  return verbose;
-}
-
-bool WriteInput(const std::string& path, const std::uint8_t* data, size_t size)
-{
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (!file)
-  {
-    return false;
-  }
-  const bool written = size == 0 || std::fwrite(data, 1, size, file) == size;
-  return std::fclose(file) == 0 && written;
-}
-}
+using namespace shapesim_fuzz;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***)
 {
-  vtkNew<SilentOutputWindow> silent;
-  vtkOutputWindow::SetInstance(silent);
-  struct stat status;
-  std::string directory = "/dev/shm";
-  if (stat(directory.c_str(), &status) != 0 || !S_ISDIR(status.st_mode))
-  {
-    const char* tmp = std::getenv("TMPDIR");
-    directory = tmp && *tmp ? tmp : "/tmp";
-  }
-  InputPath() = directory + "/shapesim-fuzz-" + std::to_string(getpid()) + ".csv";
-  std::atexit(RemoveInputFile);
+  SilenceVtk();
+  MakeScratchPath(".csv");
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
 {
-  const std::string& path = InputPath();
-  if (!WriteInput(path, data, size))
-  {
-    std::fprintf(stderr, "fuzz: cannot write %s\n", path.c_str());
-    std::abort(); // the harness cannot work; not a finding
-  }
+  const std::string& path = WriteScratchFile(data, size);
   vtkNew<vtkStringArray> files;
   const std::string folder = path.substr(0, path.rfind('/') + 1);
   for (const char* name : { "a.stl", "bones/b.ply", "./bones/../bones/b.ply", "", "/" })

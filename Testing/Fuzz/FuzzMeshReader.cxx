@@ -9,6 +9,7 @@
 // -rss_limit_mb/-malloc_limit_mb is a finding; a clean refusal (BadInput) is
 // the expected answer to hostile input. SHAPESIM_FUZZ_VERBOSE=1 in the
 // environment prints each verdict on stderr (to triage a corpus).
+#include "FuzzSupport.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimMassProperties.h"
 #include "vtkShapeSimMeshReader.h"
@@ -16,17 +17,12 @@
 
 #include "vtkErrorCode.h"
 #include "vtkNew.h"
-#include "vtkObject.h"
-#include "vtkObjectFactory.h"
-#include "vtkOutputWindow.h"
 #include "vtkPolyData.h"
 
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #ifndef SHAPESIM_FUZZ_EXTENSION
 #error "compile with -DSHAPESIM_FUZZ_EXTENSION=\".<format>\""
@@ -34,48 +30,7 @@
 
 namespace
 {
-// Swallows everything VTK would print: errors of hostile input are expected
-// and would drown libFuzzer's own output.
-class SilentOutputWindow : public vtkOutputWindow
-{
-public:
-  static SilentOutputWindow* New();
-  vtkTypeMacro(SilentOutputWindow, vtkOutputWindow);
-  void DisplayText(const char*) override {}
-
-protected:
-  SilentOutputWindow() = default;
-  ~SilentOutputWindow() override = default;
-
-private:
-  SilentOutputWindow(const SilentOutputWindow&) = delete;
-  void operator=(const SilentOutputWindow&) = delete;
-};
-vtkStandardNewMacro(SilentOutputWindow);
-
-std::string& InputPath()
-{
-  static std::string path;
-  return path;
-}
-
-void RemoveInputFile()
-{
-  if (!InputPath().empty())
-  {
-    std::remove(InputPath().c_str());
-  }
-}
-
-bool Verbose()
-{
-  static const bool verbose = []
-  {
-    const char* value = std::getenv("SHAPESIM_FUZZ_VERBOSE");
-    return value && *value && std::string(value) != "0";
-  }();
-  return verbose;
-}
+using namespace shapesim_fuzz;
 
 // SHAPESIM_FUZZ_WINDING=1: the validator repairs what it cannot certify
 // closed with the winding number, as the shapesim app does (the library's
@@ -94,45 +49,18 @@ bool WindingNumberFallback()
 }
 
 constexpr int FuzzOccupancyResolution = 32;
-
-bool WriteInput(const std::string& path, const std::uint8_t* data, size_t size)
-{
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (!file)
-  {
-    return false;
-  }
-  const bool written = size == 0 || std::fwrite(data, 1, size, file) == size;
-  return std::fclose(file) == 0 && written;
-}
 }
 
 extern "C" int LLVMFuzzerInitialize(int*, char***)
 {
-  vtkNew<SilentOutputWindow> silent;
-  vtkOutputWindow::SetInstance(silent);
-
-  // /dev/shm keeps the per-execution rewrite off the disk; elsewhere TMPDIR.
-  struct stat status;
-  std::string directory = "/dev/shm";
-  if (stat(directory.c_str(), &status) != 0 || !S_ISDIR(status.st_mode))
-  {
-    const char* tmp = std::getenv("TMPDIR");
-    directory = tmp && *tmp ? tmp : "/tmp";
-  }
-  InputPath() = directory + "/shapesim-fuzz-" + std::to_string(getpid()) + SHAPESIM_FUZZ_EXTENSION;
-  std::atexit(RemoveInputFile);
+  SilenceVtk();
+  MakeScratchPath(SHAPESIM_FUZZ_EXTENSION);
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
 {
-  const std::string& path = InputPath();
-  if (!WriteInput(path, data, size))
-  {
-    std::fprintf(stderr, "fuzz: cannot write %s\n", path.c_str());
-    std::abort(); // the harness cannot work; not a finding of the reader
-  }
+  const std::string& path = WriteScratchFile(data, size);
 
   // The failures' one-line messages, as a program reads them.
   vtkNew<vtkShapeSimErrorObserver> errors;

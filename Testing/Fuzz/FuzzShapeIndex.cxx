@@ -16,6 +16,7 @@
 // Any crash, sanitizer report, timeout or allocation past libFuzzer's limits
 // is a finding; a clean refusal (an error code, a VTK error) is the expected
 // answer. SHAPESIM_FUZZ_VERBOSE=1 prints each verdict on stderr.
+#include "FuzzSupport.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimShapeDescriptor.h"
@@ -29,8 +30,6 @@
 #include "vtkImageData.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
-#include "vtkObjectFactory.h"
-#include "vtkOutputWindow.h"
 #include "vtkSmartPointer.h"
 #include "vtkTable.h"
 
@@ -38,67 +37,20 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 
 namespace
 {
-// Swallows everything VTK would print: errors of hostile input are expected
-// and would drown libFuzzer's own output.
-class SilentOutputWindow : public vtkOutputWindow
-{
-public:
-  static SilentOutputWindow* New();
-  vtkTypeMacro(SilentOutputWindow, vtkOutputWindow);
-  void DisplayText(const char*) override {}
-
-protected:
-  SilentOutputWindow() = default;
-  ~SilentOutputWindow() override = default;
-
-private:
-  SilentOutputWindow(const SilentOutputWindow&) = delete;
-  void operator=(const SilentOutputWindow&) = delete;
-};
-vtkStandardNewMacro(SilentOutputWindow);
+using namespace shapesim_fuzz;
 
 // The lattice of the seeds: small enough that a whole index is a few KB and
 // one execution a few milliseconds under the sanitizers.
 constexpr int SeedResolution = 6;
 constexpr int SeedBins = 8;
 
-std::string& InputPath()
-{
-  static std::string path;
-  return path;
-}
-
 vtkSmartPointer<vtkImageData>& Query()
 {
   static vtkSmartPointer<vtkImageData> query;
   return query;
-}
-
-void RemoveInputFiles()
-{
-  if (InputPath().empty())
-  {
-    return;
-  }
-  for (const char* suffix : { "", "-journal", "-wal", "-shm" })
-  {
-    std::remove((InputPath() + suffix).c_str());
-  }
-}
-
-bool Verbose()
-{
-  static const bool verbose = []
-  {
-    const char* value = std::getenv("SHAPESIM_FUZZ_VERBOSE");
-    return value && *value && std::string(value) != "0";
-  }();
-  return verbose;
 }
 
 void Say(const char* step, bool ok, vtkShapeSimErrorObserver* errors)
@@ -108,17 +60,6 @@ void Say(const char* step, bool ok, vtkShapeSimErrorObserver* errors)
     std::fprintf(stderr, "fuzz: %s: %s\n", step, ok ? "ok" : errors->GetFirstError().c_str());
   }
   errors->Clear();
-}
-
-bool WriteInput(const std::string& path, const std::uint8_t* data, size_t size)
-{
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (!file)
-  {
-    return false;
-  }
-  const bool written = size == 0 || std::fwrite(data, 1, size, file) == size;
-  return std::fclose(file) == 0 && written;
 }
 
 // 1. Read-only, everything decoded.
@@ -184,19 +125,8 @@ void AddTo(const std::string& path, vtkShapeSimErrorObserver* errors)
 
 extern "C" int LLVMFuzzerInitialize(int*, char***)
 {
-  vtkNew<SilentOutputWindow> silent;
-  vtkOutputWindow::SetInstance(silent);
-
-  // /dev/shm keeps the per-execution rewrite off the disk; elsewhere TMPDIR.
-  struct stat status;
-  std::string directory = "/dev/shm";
-  if (stat(directory.c_str(), &status) != 0 || !S_ISDIR(status.st_mode))
-  {
-    const char* tmp = std::getenv("TMPDIR");
-    directory = tmp && *tmp ? tmp : "/tmp";
-  }
-  InputPath() = directory + "/shapesim-fuzz-" + std::to_string(getpid()) + ".db";
-  std::atexit(RemoveInputFiles);
+  SilenceVtk();
+  MakeScratchPath(".db");
 
   // The query: a box on the seeds' lattice, described once.
   vtkNew<vtkShapeSimShapeSource> box;
@@ -219,13 +149,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***)
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
 {
-  const std::string& path = InputPath();
-  RemoveInputFiles(); // no journal of the previous input may be rolled back into this one
-  if (!WriteInput(path, data, size))
-  {
-    std::fprintf(stderr, "fuzz: cannot write %s\n", path.c_str());
-    std::abort(); // the harness cannot work; not a finding
-  }
+  RemoveScratchFiles(); // no journal of the previous input may be rolled back into this one
+  const std::string& path = WriteScratchFile(data, size);
   vtkNew<vtkShapeSimErrorObserver> errors;
   ReadWhole(path, errors);
   Search(path, true, errors);
