@@ -1,7 +1,8 @@
 #!/bin/bash
 # Runs representative shapesim commands with two binaries (OLD, NEW) and
 # diffs everything the user sees: exit code, stdout (JSON without timings),
-# stderr (seconds masked) and every file written (bytes). Usage:
+# stderr (seconds masked) and every file written (bytes; VTK XML files by
+# their content). Usage:
 #   Scripts/diff-command-outputs.sh OLD_SHAPESIM NEW_SHAPESIM [DATA] [GROUP...]
 # GROUP: matrix compare sdf align mpi index index-mpi (default: all). Prints one line per case
 # and exits 1 when any case differs.
@@ -40,6 +41,52 @@ while text[at:].strip():
         at = end'
 }
 
+# VTK XML files (.vtp, .vti) compare by what they hold, not their bytes (the
+# compressor and its level may change): each is replaced by a text digest of
+# its geometry, cells and every array (name, type, components, values).
+normalise_vtk_xml() {
+  find "$1" \( -name '*.vtp' -o -name '*.vti' \) | /usr/bin/python3 -c '
+import hashlib, sys
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader, vtkXMLImageDataReader
+from vtkmodules.util.numpy_support import vtk_to_numpy
+def digest(array):
+    if array is None:
+        return "none"
+    values = vtk_to_numpy(array)
+    return "%s %s %d %s" % (array.GetName(), array.GetDataTypeAsString(),
+        array.GetNumberOfComponents(), hashlib.sha256(values.tobytes()).hexdigest())
+for path in sys.stdin.read().split("\n"):
+    if not path:
+        continue
+    reader = vtkXMLPolyDataReader() if path.endswith(".vtp") else vtkXMLImageDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    data = reader.GetOutput()
+    lines = [data.GetClassName()]
+    if path.endswith(".vti"):
+        lines.append("dims %s origin %s spacing %s direction %s" % (data.GetDimensions(),
+            data.GetOrigin(), data.GetSpacing(),
+            [data.GetDirectionMatrix().GetElement(i // 3, i % 3) for i in range(9)]))
+    else:
+        lines.append("points " + digest(data.GetPoints().GetData() if data.GetPoints() else None))
+        for kind in ("Verts", "Lines", "Polys", "Strips"):
+            cells = getattr(data, "Get" + kind)()
+            lines.append(kind + " " + digest(cells.GetOffsetsArray()) + " " +
+                digest(cells.GetConnectivityArray()))
+    for attributes in (data.GetPointData(), data.GetCellData(), data.GetFieldData()):
+        for i in range(attributes.GetNumberOfArrays()):
+            array = attributes.GetAbstractArray(i)
+            if attributes.GetArray(i):
+                lines.append(digest(array))
+            else: # strings
+                values = "\x00".join(str(array.GetVariantValue(k).ToString())
+                    for k in range(array.GetNumberOfValues()))
+                lines.append(array.GetName() + " " + hashlib.sha256(values.encode()).hexdigest())
+    with open(path, "w") as out:
+        out.write("\n".join(lines) + "\n")
+'
+}
+
 # run NAME PREFIX ARGS...: PREFIX is "" or an mpirun command line.
 run() {
   local name=$1 prefix=$2; shift 2
@@ -53,6 +100,7 @@ run() {
     fi
     sed -E -e 's/[0-9]+(\.[0-9]+)?(e-?[0-9]+)? s\b/X s/g' -e 's/Process name: .*/Process name: (masked)/' -e 's/^\[[a-z0-9]+:[0-9]+\]/[host:pid]/' "$WORK/$name/$side.err" > "$WORK/$name/$side.err.n"
     normalise_json < "$WORK/$name/$side.out" > "$WORK/$name/$side.out.n"
+    normalise_vtk_xml "$dir"
     # JSON files written (search's results.json) hold timings too.
     find "$dir" -name '*.json' | while read -r json; do
       normalise_json < "$json" > "$json.n" && mv "$json.n" "$json"

@@ -13,13 +13,16 @@
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimHistogramChart.h"
+#include "vtkShapeSimRenderWindowFactory.h"
 #include "vtkShapeSimShapeComparison.h"
 #include "vtkShapeSimSignedDistanceField.h"
 #include "vtkTable.h"
 
+#include <array>
 #include <chrono>
 #include <exception>
 #include <filesystem>
+#include <future>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -211,6 +214,15 @@ Command RegisterCompareCommand(CLI::App& app)
     {
       CheckReplaceableOutputFolder(options->OutputDirectory, "report.json");
     }
+    // The pictures' first OpenGL context loads the driver (Mesa's llvmpipe:
+    // 0.07-0.09 s here). With the exact backend nothing else makes OpenGL
+    // calls, so it loads on a worker while the shapes are read and compared.
+    std::future<void> driverLoaded;
+    if (!options->OutputDirectory.empty() && options->Backend == "exact")
+    {
+      driverLoaded = std::async(std::launch::async,
+        [gl = options->GL] { vtkShapeSimRenderWindowFactory::PreloadBackend(gl.c_str()); });
+    }
     nlohmann::json timings = nlohmann::json::object();
     auto [a, b] = LoadBoth(options->FileA, options->FileB, timings);
     Log(options->Common, "comparing " + a.File + " with " + b.File);
@@ -296,37 +308,70 @@ Command RegisterCompareCommand(CLI::App& app)
       folder = std::make_unique<OutputFolder>(options->OutputDirectory);
       const std::string shown = options->OutputDirectory;
       auto name = [&](const char* file) { return (std::filesystem::path(shown) / file).string(); };
-      folder->Write("A_aligned.vtp",
-        SurfaceBytes(name("A_aligned.vtp"), vtkPolyData::SafeDownCast(comparison->GetOutput(0))));
-      folder->Write(
-        "B.vtp", SurfaceBytes(name("B.vtp"), vtkPolyData::SafeDownCast(comparison->GetOutput(1))));
-      folder->Write("fields.vti",
-        ImageXmlBytes(vtkImageData::SafeDownCast(comparison->GetOutput(2)), name("fields.vti")));
+      // The XML files are encoded on a worker while the pictures render here,
+      // each side from its own copies (writers and renderers both cache the
+      // arrays' ranges in them).
+      vtkNew<vtkPolyData> aligned, fixed;
+      vtkNew<vtkImageData> fields;
+      aligned->DeepCopy(comparison->GetOutput(0));
+      fixed->DeepCopy(comparison->GetOutput(1));
+      fields->DeepCopy(comparison->GetOutput(2));
+      auto xml = std::async(std::launch::async,
+        [&]
+        {
+          return std::array<std::string, 3>{ SurfaceBytes(name("A_aligned.vtp"), aligned),
+            SurfaceBytes(name("B.vtp"), fixed),
+            ImageXmlBytes(fields, name("fields.vti")) };
+        });
       vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
       vtkNew<vtkTable> curves; // the histograms' own columns
       for (const char* column : { "offset", "h_A", "h_B" })
       {
         curves->AddColumn(table->GetColumnByName(column));
       }
+      std::string chartBytes, viewBytes;
+      std::exception_ptr pictureFailure;
+      try
+      {
+        if (driverLoaded.valid())
+        {
+          driverLoaded.get();
+        }
+        auto [nameA, nameB] = DisplayNames(a.File, b.File);
+        vtkNew<vtkShapeSimHistogramChart> chart;
+        chart->SetInputData(table);
+        chart->SetRenderBackend(options->GL.c_str());
+        chart->SetTitle(("NVE = " + Fixed(comparison->GetNormalizedVolumeError(), 3) + "   (" +
+                         nameA + " vs " + nameB + ")")
+                          .c_str());
+        chart->SetLabelA(("h_A: " + nameB + " inside offset hulls of " + nameA).c_str());
+        chart->SetLabelB(("h_B: " + nameA + " inside offset hulls of " + nameB).c_str());
+        chartBytes = PngOf(chart, name("histograms.png"), "histogram chart");
+        vtkNew<vtkShapeSimDeviationView> view;
+        view->SetInputData(0, comparison->GetOutput(0));
+        view->SetInputData(1, comparison->GetOutput(1));
+        view->SetRenderBackend(options->GL.c_str());
+        view->SetTitleA(("A: " + nameA + " (aligned onto B)").c_str());
+        view->SetTitleB(("B: " + nameB).c_str());
+        view->SetColourBarTitle("distance to the other");
+        viewBytes = PngOf(view, name("compare.png"), "deviation view");
+      }
+      catch (...)
+      {
+        pictureFailure = std::current_exception();
+      }
+      // A file's failure is reported in the order the files are listed.
+      const std::array<std::string, 3> encoded = xml.get();
+      if (pictureFailure)
+      {
+        std::rethrow_exception(pictureFailure);
+      }
+      folder->Write("A_aligned.vtp", encoded[0]);
+      folder->Write("B.vtp", encoded[1]);
+      folder->Write("fields.vti", encoded[2]);
       folder->Write("histograms.csv", CsvText(curves, 17));
-      auto [nameA, nameB] = DisplayNames(a.File, b.File);
-      vtkNew<vtkShapeSimHistogramChart> chart;
-      chart->SetInputData(table);
-      chart->SetRenderBackend(options->GL.c_str());
-      chart->SetTitle(("NVE = " + Fixed(comparison->GetNormalizedVolumeError(), 3) + "   (" +
-                       nameA + " vs " + nameB + ")")
-                        .c_str());
-      chart->SetLabelA(("h_A: " + nameB + " inside offset hulls of " + nameA).c_str());
-      chart->SetLabelB(("h_B: " + nameA + " inside offset hulls of " + nameB).c_str());
-      folder->Write("histograms.png", PngOf(chart, name("histograms.png"), "histogram chart"));
-      vtkNew<vtkShapeSimDeviationView> view;
-      view->SetInputData(0, comparison->GetOutput(0));
-      view->SetInputData(1, comparison->GetOutput(1));
-      view->SetRenderBackend(options->GL.c_str());
-      view->SetTitleA(("A: " + nameA + " (aligned onto B)").c_str());
-      view->SetTitleB(("B: " + nameB).c_str());
-      view->SetColourBarTitle("distance to the other");
-      folder->Write("compare.png", PngOf(view, name("compare.png"), "deviation view"));
+      folder->Write("histograms.png", chartBytes);
+      folder->Write("compare.png", viewBytes);
       nlohmann::json files = report;
       files["files"] = { "A_aligned.vtp",
         "B.vtp",

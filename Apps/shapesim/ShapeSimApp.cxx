@@ -2,12 +2,14 @@
 #include "vtkShapeSimOutputWindow.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkOBJWriter.h"
 #include "vtkPLYWriter.h"
 #include "vtkPNGWriter.h"
+#include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkPolyDataWriter.h"
 #include "vtkSTLWriter.h"
@@ -615,7 +617,29 @@ std::string ImageXmlBytes(vtkImageData* image, const std::string& path)
   // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
   // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
   writer->SetDataModeToBinary();
-  writer->SetCompressorTypeToZLib();
+  // zlib where it pays: occupancies and codes shrink several times, a float
+  // field alone by 12% at eight times the cost (MC22 femur at 128: 1.66 MB
+  // in 50 ms against 1.88 MB in 6 ms), so a field of floats only is stored
+  // as it is. Level 1: within 1% of level 5's size at a third of its time.
+  bool compressible = false;
+  for (vtkDataSetAttributes* arrays : { static_cast<vtkDataSetAttributes*>(image->GetPointData()),
+         static_cast<vtkDataSetAttributes*>(image->GetCellData()) })
+  {
+    for (int i = 0; i < arrays->GetNumberOfArrays(); ++i)
+    {
+      const int type = arrays->GetArray(i) ? arrays->GetArray(i)->GetDataType() : VTK_FLOAT;
+      compressible = compressible || (type != VTK_FLOAT && type != VTK_DOUBLE);
+    }
+  }
+  if (compressible)
+  {
+    writer->SetCompressorTypeToZLib();
+    writer->SetCompressionLevel(1);
+  }
+  else
+  {
+    writer->SetCompressorTypeToNone();
+  }
   return XmlBytes(writer, path);
 }
 
@@ -657,7 +681,10 @@ std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
     // Inline binary, not appended: Debian's ParaView 5.11 fails to parse
     // appended data with libexpat 2.5.0-1+deb12u5 (fine with +deb12u1).
     writer->SetDataModeToBinary();
+    // Level 1: 1% larger than level 5, three times faster (a 35k-triangle
+    // mesh with a point array: 0.99 against 0.98 MB, 20 against 63 ms).
     writer->SetCompressorTypeToZLib();
+    writer->SetCompressionLevel(1);
     return XmlBytes(writer, path);
   }
   if (extension == ".vtk")

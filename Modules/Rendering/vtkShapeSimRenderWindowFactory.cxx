@@ -167,6 +167,14 @@ vtkSmartPointer<vtkRenderWindow> vtkShapeSimRenderWindowFactory::CreateRenderWin
   return window;
 }
 
+void vtkShapeSimRenderWindowFactory::PreloadBackend(const char* backend)
+{
+  vtkNew<vtkShapeSimRenderWindowFactory> factory;
+  vtkNew<vtkShapeSimErrorObserver> quiet;
+  quiet->ObserveErrorsOf(factory);
+  factory->CreateRenderWindow(backend ? backend : "");
+}
+
 vtkRenderWindow* vtkShapeSimRenderWindowFactory::NewRenderWindow(const char* backend)
 {
   vtkSmartPointer<vtkRenderWindow> window = this->CreateRenderWindow(backend ? backend : "");

@@ -55,6 +55,13 @@ public:
   // 1x1 default until then).
   VTK_WRAPEXCLUDE vtkSmartPointer<vtkRenderWindow> CreateRenderWindow(const std::string& backend);
 
+  // Loads what a first window of `backend` loads (the driver: 0.07-0.09 s of
+  // the first window's 0.09 s for Mesa's llvmpipe here) by making and
+  // dropping one window, silently: a failure is reported again by the window
+  // that needs it. For a worker thread while no other thread makes OpenGL
+  // calls or windows, so the load overlaps other work.
+  static void PreloadBackend(const char* backend);
+
   // The same for wrapped languages: a new window the caller owns, or nullptr
   // after the same VTK error.
   //   window = shapesim.vtkShapeSimRenderWindowFactory().NewRenderWindow("egl")

@@ -36,6 +36,7 @@
 #include <fstream>
 #include <link.h>
 #include <string>
+#include <thread>
 #include <unistd.h>
 #include <vector>
 
@@ -339,6 +340,19 @@ TEST_P(RenderWindowBackend, DirectConstructionAndFinalize)
     << "ShapeSim's glXGetProcAddressARB wrapper was not used";
 }
 
+// What compare --out does: the driver loaded on a worker thread while the
+// main thread does other work, then the windows made and used here.
+TEST_P(RenderWindowBackend, PreloadedOnAWorkerThenRenderedHere)
+{
+  std::thread worker(
+    [backend = GetParam()] { vtkShapeSimRenderWindowFactory::PreloadBackend(backend.c_str()); });
+  worker.join();
+  auto window = Create(GetParam());
+  ASSERT_TRUE(window);
+  SphereScene scene;
+  ExpectSphereDepth(RenderAndCompare(window, scene, 128, 128), 128, 128, GetParam().c_str());
+}
+
 INSTANTIATE_TEST_SUITE_P(Rendering,
   RenderWindowBackend,
   ::testing::ValuesIn(shapesim_testing::BuiltGLBackends()),
@@ -485,6 +499,19 @@ TEST(Rendering, UnknownBackendIsAClearError)
   }
   EXPECT_FALSE(vtkShapeSimRenderWindowFactory::IsKnownBackend("vulkan"));
   EXPECT_TRUE(vtkShapeSimRenderWindowFactory::IsKnownBackend("OSMesa"));
+}
+
+// A backend that cannot be loaded says nothing when preloaded; the window
+// that needs it reports the error.
+TEST(Rendering, PreloadOfAnUnusableBackendIsSilent)
+{
+  testing::internal::CaptureStderr();
+  vtkShapeSimRenderWindowFactory::PreloadBackend("vulkan");
+  vtkShapeSimRenderWindowFactory::PreloadBackend(nullptr);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  std::string error;
+  EXPECT_EQ(CreateWindowFor("vulkan", error), nullptr);
+  EXPECT_NE(error.find("unknown OpenGL backend 'vulkan'"), std::string::npos) << error;
 }
 
 TEST(Rendering, GLInfoOfBothBackends)
