@@ -316,12 +316,16 @@ Command RegisterCompareCommand(CLI::App& app)
       aligned->DeepCopy(comparison->GetOutput(0));
       fixed->DeepCopy(comparison->GetOutput(1));
       fields->DeepCopy(comparison->GetOutput(2));
+      double encodeSeconds = 0.0;
       auto xml = std::async(std::launch::async,
         [&]
         {
-          return std::array<std::string, 3>{ SurfaceBytes(name("A_aligned.vtp"), aligned),
+          const auto encodeStart = Clock::now();
+          std::array<std::string, 3> bytes{ SurfaceBytes(name("A_aligned.vtp"), aligned),
             SurfaceBytes(name("B.vtp"), fixed),
             ImageXmlBytes(fields, name("fields.vti")) };
+          encodeSeconds = SecondsSince(encodeStart);
+          return bytes;
         });
       vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
       vtkNew<vtkTable> curves; // the histograms' own columns
@@ -331,6 +335,7 @@ Command RegisterCompareCommand(CLI::App& app)
       }
       std::string chartBytes, viewBytes;
       std::exception_ptr pictureFailure;
+      const auto picturesStart = Clock::now();
       try
       {
         if (driverLoaded.valid())
@@ -360,8 +365,10 @@ Command RegisterCompareCommand(CLI::App& app)
       {
         pictureFailure = std::current_exception();
       }
+      timings["pictures"] = SecondsSince(picturesStart);
       // A file's failure is reported in the order the files are listed.
       const std::array<std::string, 3> encoded = xml.get();
+      timings["encode_files"] = encodeSeconds;
       if (pictureFailure)
       {
         std::rethrow_exception(pictureFailure);
