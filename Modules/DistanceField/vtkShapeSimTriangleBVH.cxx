@@ -144,12 +144,12 @@ inline double PointTriangleDistance2(const double* p,
 // Float bounds that contain the double value: rounded, then one step out.
 inline float Below(double x)
 {
-  return std::nextafter(static_cast<float>(x), -std::numeric_limits<float>::infinity());
+  return -vtkShapeSimTriangleBVH::FloatAbove(-static_cast<float>(x));
 }
 
 inline float Above(double x)
 {
-  return std::nextafter(static_cast<float>(x), std::numeric_limits<float>::infinity());
+  return vtkShapeSimTriangleBVH::FloatAbove(static_cast<float>(x));
 }
 
 inline float Area(const float* lo, const float* hi)
@@ -570,6 +570,9 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
   {
     limit(maximumDistance2);
   }
+  // An accepted hint is not tested again when the search meets it (the same
+  // distance cannot improve on the best).
+  int64_t hintStored = -1;
   if (hintTriangle >= 0)
   {
     const int64_t s = this->Stored[hintTriangle];
@@ -577,6 +580,7 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
     if (d2 <= maximumDistance2)
     {
       improve(d2, s);
+      hintStored = s;
     }
   }
 #if defined(__SSE2__)
@@ -678,7 +682,7 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
     leafBounds(leaf, bound);
     for (int k = 0; k < leaf.Count; ++k)
     {
-      if (bound[k] < leafThreshold)
+      if (bound[k] < leafThreshold && leaf.First + k != hintStored)
       {
         const int64_t s = leaf.First + k;
         const double d = this->Distance2(p.data(), s);

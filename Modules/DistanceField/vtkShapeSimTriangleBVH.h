@@ -18,6 +18,8 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <vector>
 
 class vtkShapeSimTriangleBVH
@@ -60,6 +62,26 @@ public:
   double TriangleDistance2(const Vec3& p, int64_t t, Vec3* closest = nullptr) const;
 
   int64_t GetNumberOfTriangles() const { return static_cast<int64_t>(this->Order.size()); }
+
+  // std::nextafter(f, +inf) by the bits (the libm call was 2 % of a field's
+  // time): the next float up, +inf and NaN unchanged, +-0 to the smallest
+  // subnormal.
+  static float FloatAbove(float f)
+  {
+    if (!(f < std::numeric_limits<float>::infinity()))
+    {
+      return f;
+    }
+    if (f == 0.0f)
+    {
+      return std::numeric_limits<float>::denorm_min();
+    }
+    uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    bits = f > 0.0f ? bits + 1 : bits - 1;
+    std::memcpy(&f, &bits, sizeof bits);
+    return f;
+  }
 
 private:
   struct alignas(16) Node

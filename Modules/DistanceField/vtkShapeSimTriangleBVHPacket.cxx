@@ -22,9 +22,10 @@ namespace
 {
 constexpr int kLanes = 8;
 
+// The float after x (std::nextafter towards +inf, without the libm call).
 inline float Above(double x)
 {
-  return std::nextafter(static_cast<float>(x), std::numeric_limits<float>::infinity());
+  return vtkShapeSimTriangleBVH::FloatAbove(static_cast<float>(x));
 }
 
 // The same operation order as the single-point SSE code (no fused
@@ -129,8 +130,12 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
       limit(l, maximumDistance2);
     }
   }
+  // A lane's accepted hint is not tested again when the search meets it: the
+  // same test gives the same distance, which cannot improve on the best.
+  int64_t hintStored[kLanes];
   for (int l = 0; l < kLanes; ++l)
   {
+    hintStored[l] = -1;
     if (hintTriangles[l] >= 0)
     {
       const int64_t s = this->Stored[hintTriangles[l]];
@@ -140,6 +145,7 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
         best[l] = d2;
         nearest[l] = this->Order[s];
         limit(l, d2);
+        hintStored[l] = s;
       }
     }
   }
@@ -260,6 +266,10 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
         {
           const int l = __builtin_ctz(lanes);
           lanes &= lanes - 1;
+          if (s == hintStored[l])
+          {
+            continue;
+          }
           const double d = this->Distance2(p[l].data(), s);
           if (d < best[l])
           {
