@@ -256,11 +256,16 @@ void vtkShapeSimTriangleBVH::Build(const std::vector<Vec3>& points,
   this->Primitives = nullptr;
   this->Order.resize(n);
   this->Stored.resize(n);
+  this->Corners.resize(9 * static_cast<size_t>(n));
   for (int64_t s = 0; s < n; ++s)
   {
     const int64_t t = primitives[s].Id;
     this->Order[s] = t;
     this->Stored[t] = s;
+    for (int k = 0; k < 3; ++k)
+    {
+      std::copy_n(points[triangles[t][k]].data(), 3, &this->Corners[9 * s + 3 * k]);
+    }
   }
 }
 
@@ -495,10 +500,8 @@ void vtkShapeSimTriangleBVH::FillLeaf(Leaf& leaf, const Range& range) const
 
 double vtkShapeSimTriangleBVH::Distance2(const double* p, int64_t stored) const
 {
-  const auto& tri = (*this->Triangles)[this->Order[stored]];
-  const std::vector<Vec3>& points = *this->Points;
-  return PointTriangleDistance2(
-    p, points[tri[0]].data(), points[tri[1]].data(), points[tri[2]].data(), nullptr);
+  const double* corners = &this->Corners[9 * stored];
+  return PointTriangleDistance2(p, corners, corners + 3, corners + 6, nullptr);
 }
 
 double vtkShapeSimTriangleBVH::TriangleDistance2(const Vec3& p, int64_t t, Vec3* closest) const

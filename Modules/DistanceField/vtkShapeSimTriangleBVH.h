@@ -125,6 +125,10 @@ private:
   const std::vector<std::array<int64_t, 3>>* Triangles = nullptr;
   std::vector<int64_t> Order;
   std::vector<int64_t> Stored;
+  // The corners of stored triangle s at 9 s (x y z of each, as in Points):
+  // the exact tests read them in tree order, without going through Order,
+  // Triangles and Points.
+  std::vector<double> Corners;
   Primitive* Primitives = nullptr; // during Build() only
   // Local origin of the float data (centre of the mesh's bounds) and the
   // largest |coordinate| of the mesh relative to it.
