@@ -382,6 +382,12 @@ private:
   std::vector<Triangle> CachedTriangles;
   bool HaveCachedUses = false;
   std::vector<vtkIdType> BucketStart, BucketNext;
+  // Components() of the triangles of EdgeUses() rebuild number
+  // ComponentsGeneration (0: none yet).
+  unsigned long long EdgeUsesGeneration = 0;
+  unsigned long long ComponentsGeneration = 0;
+  std::vector<std::vector<vtkIdType>> CachedComponents;
+  std::vector<vtkIdType> CachedComponentOfFace;
 
   Parameters Options;
   vtkShapeSimSurfaceReport& Report;
@@ -401,6 +407,7 @@ std::shared_ptr<const std::vector<EdgeUse>> Validation::EdgeUses()
     BuildEdgeUses(this->Triangles, *this->CachedUses, this->BucketStart, this->BucketNext);
     this->CachedTriangles = this->Triangles;
     this->HaveCachedUses = true;
+    ++this->EdgeUsesGeneration;
   }
   return this->CachedUses;
 }
@@ -640,17 +647,29 @@ void Validation::RemoveDuplicateFaces()
     const vtkIdType a = t[start], b = t[(start + 1) % 3], c = t[(start + 2) % 3];
     keys.push_back({ { a, std::min(b, c), std::max(b, c) }, b < c, f });
   }
+  // Component by component: std::array's operators call memcmp, which made
+  // this sort a tenth of the validation.
   std::sort(keys.begin(),
     keys.end(),
     [](const Key& x, const Key& y)
-    { return x.Sorted != y.Sorted ? x.Sorted < y.Sorted : x.Face < y.Face; });
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        if (x.Sorted[k] != y.Sorted[k])
+        {
+          return x.Sorted[k] < y.Sorted[k];
+        }
+      }
+      return x.Face < y.Face;
+    });
   std::vector<char> keep(this->Triangles.size(), 1);
   vtkIdType sameWinding = 0, oppositePairs = 0;
   size_t i = 0;
   while (i < keys.size())
   {
     size_t j = i + 1;
-    while (j < keys.size() && keys[j].Sorted == keys[i].Sorted)
+    while (j < keys.size() && keys[j].Sorted[0] == keys[i].Sorted[0] &&
+           keys[j].Sorted[1] == keys[i].Sorted[1] && keys[j].Sorted[2] == keys[i].Sorted[2])
     {
       ++j;
     }
@@ -846,6 +865,13 @@ std::vector<std::vector<vtkIdType>> Validation::Components()
 {
   const auto sharedUses = this->EdgeUses();
   const std::vector<EdgeUse>& uses = *sharedUses;
+  // The same triangles as last time (EdgeUses() compared them): the same
+  // components (passes may renumber ComponentOfFace, so it is restored too).
+  if (this->ComponentsGeneration == this->EdgeUsesGeneration)
+  {
+    this->ComponentOfFace = this->CachedComponentOfFace;
+    return this->CachedComponents;
+  }
   UnionFind pieces(this->Triangles.size());
   ForEachEdge(uses,
     [&](size_t first, size_t last)
@@ -871,6 +897,9 @@ std::vector<std::vector<vtkIdType>> Validation::Components()
     components[number].push_back(static_cast<vtkIdType>(f));
     this->ComponentOfFace[f] = static_cast<vtkIdType>(number);
   }
+  this->CachedComponents = components;
+  this->CachedComponentOfFace = this->ComponentOfFace;
+  this->ComponentsGeneration = this->EdgeUsesGeneration;
   return components;
 }
 
@@ -1480,20 +1509,30 @@ void Validation::OrientComponents()
     });
   std::vector<std::vector<vtkIdType>> units;
   std::vector<size_t> unitComponent;
+  // A component's patches numbered in order of first face, by patch root (an
+  // array reset after each component: a hash map per component was a tenth
+  // of the validation).
+  constexpr size_t unnumbered = std::numeric_limits<size_t>::max();
+  std::vector<size_t> index(this->Triangles.size(), unnumbered);
+  std::vector<size_t> roots;
   for (size_t c = 0; c < n; ++c)
   {
-    std::unordered_map<size_t, size_t> index;
     bool allClosed = true;
+    roots.clear();
     for (vtkIdType f : components[c])
     {
       const size_t root = patches.Find(f);
       allClosed = allClosed && !patchOpen[root];
-      index.emplace(root, index.size());
+      if (index[root] == unnumbered)
+      {
+        index[root] = roots.size();
+        roots.push_back(root);
+      }
     }
-    if (index.size() > 1 && allClosed)
+    if (roots.size() > 1 && allClosed)
     {
       const size_t base = units.size();
-      units.resize(base + index.size());
+      units.resize(base + roots.size());
       unitComponent.resize(units.size(), c);
       for (vtkIdType f : components[c])
       {
@@ -1504,6 +1543,10 @@ void Validation::OrientComponents()
     {
       units.push_back(components[c]);
       unitComponent.push_back(c);
+    }
+    for (const size_t root : roots)
+    {
+      index[root] = unnumbered;
     }
   }
 
