@@ -144,12 +144,12 @@ inline double PointTriangleDistance2(const double* p,
 // Float bounds that contain the double value: rounded, then one step out.
 inline float Below(double x)
 {
-  return std::nextafter(static_cast<float>(x), -std::numeric_limits<float>::infinity());
+  return -vtkShapeSimTriangleBVH::FloatAbove(-static_cast<float>(x));
 }
 
 inline float Above(double x)
 {
-  return std::nextafter(static_cast<float>(x), std::numeric_limits<float>::infinity());
+  return vtkShapeSimTriangleBVH::FloatAbove(static_cast<float>(x));
 }
 
 inline float Area(const float* lo, const float* hi)
@@ -256,11 +256,16 @@ void vtkShapeSimTriangleBVH::Build(const std::vector<Vec3>& points,
   this->Primitives = nullptr;
   this->Order.resize(n);
   this->Stored.resize(n);
+  this->Corners.resize(9 * static_cast<size_t>(n));
   for (int64_t s = 0; s < n; ++s)
   {
     const int64_t t = primitives[s].Id;
     this->Order[s] = t;
     this->Stored[t] = s;
+    for (int k = 0; k < 3; ++k)
+    {
+      std::copy_n(points[triangles[t][k]].data(), 3, &this->Corners[9 * s + 3 * k]);
+    }
   }
 }
 
@@ -495,10 +500,8 @@ void vtkShapeSimTriangleBVH::FillLeaf(Leaf& leaf, const Range& range) const
 
 double vtkShapeSimTriangleBVH::Distance2(const double* p, int64_t stored) const
 {
-  const auto& tri = (*this->Triangles)[this->Order[stored]];
-  const std::vector<Vec3>& points = *this->Points;
-  return PointTriangleDistance2(
-    p, points[tri[0]].data(), points[tri[1]].data(), points[tri[2]].data(), nullptr);
+  const double* corners = &this->Corners[9 * stored];
+  return PointTriangleDistance2(p, corners, corners + 3, corners + 6, nullptr);
 }
 
 double vtkShapeSimTriangleBVH::TriangleDistance2(const Vec3& p, int64_t t, Vec3* closest) const
@@ -570,6 +573,9 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
   {
     limit(maximumDistance2);
   }
+  // An accepted hint is not tested again when the search meets it (the same
+  // distance cannot improve on the best).
+  int64_t hintStored = -1;
   if (hintTriangle >= 0)
   {
     const int64_t s = this->Stored[hintTriangle];
@@ -577,6 +583,7 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
     if (d2 <= maximumDistance2)
     {
       improve(d2, s);
+      hintStored = s;
     }
   }
 #if defined(__SSE2__)
@@ -678,7 +685,7 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
     leafBounds(leaf, bound);
     for (int k = 0; k < leaf.Count; ++k)
     {
-      if (bound[k] < leafThreshold)
+      if (bound[k] < leafThreshold && leaf.First + k != hintStored)
       {
         const int64_t s = leaf.First + k;
         const double d = this->Distance2(p.data(), s);

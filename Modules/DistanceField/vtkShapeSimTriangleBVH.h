@@ -18,6 +18,8 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <vector>
 
 class vtkShapeSimTriangleBVH
@@ -61,6 +63,26 @@ public:
 
   int64_t GetNumberOfTriangles() const { return static_cast<int64_t>(this->Order.size()); }
 
+  // std::nextafter(f, +inf) by the bits (the libm call was 2 % of a field's
+  // time): the next float up, +inf and NaN unchanged, +-0 to the smallest
+  // subnormal.
+  static float FloatAbove(float f)
+  {
+    if (!(f < std::numeric_limits<float>::infinity()))
+    {
+      return f;
+    }
+    if (f == 0.0f)
+    {
+      return std::numeric_limits<float>::denorm_min();
+    }
+    uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    bits = f > 0.0f ? bits + 1 : bits - 1;
+    std::memcpy(&f, &bits, sizeof bits);
+    return f;
+  }
+
 private:
   struct alignas(16) Node
   {
@@ -103,6 +125,10 @@ private:
   const std::vector<std::array<int64_t, 3>>* Triangles = nullptr;
   std::vector<int64_t> Order;
   std::vector<int64_t> Stored;
+  // The corners of stored triangle s at 9 s (x y z of each, as in Points):
+  // the exact tests read them in tree order, without going through Order,
+  // Triangles and Points.
+  std::vector<double> Corners;
   Primitive* Primitives = nullptr; // during Build() only
   // Local origin of the float data (centre of the mesh's bounds) and the
   // largest |coordinate| of the mesh relative to it.
