@@ -8,6 +8,8 @@ add_executable(shapesim
   main.cxx
   ShapeSimApp.cxx
   CollectionSupport.cxx
+  SharedOptions.cxx
+  SharedReports.cxx
   MpiSupport.cxx
   ProcessMemory.cxx
   vtkShapeSimOutputWindow.cxx

@@ -3,8 +3,14 @@
 
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkIntArray.h"
+#include "vtkMultiBlockDataSet.h"
+#include "vtkShapeSimCollectionLabels.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimMatrixHeatMap.h"
+#include "vtkShapeSimShardedIndex.h"
 #include "vtkStringArray.h"
 
 #include <algorithm>
@@ -362,6 +368,122 @@ void RunDescriber(const CommonOptions& options,
 void RunAlgorithm(vtkAlgorithm* algorithm)
 {
   UpdateOrThrow(algorithm, std::string());
+}
+
+void ReadLabels(const std::string& csv,
+  const std::string& by,
+  vtkStringArray* files,
+  vtkStringArray* labels,
+  vtkIdList* unlabelled)
+{
+  vtkNew<vtkShapeSimCollectionLabels> table;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(table);
+  table->SetLabelBy(by.c_str());
+  if (!table->ReadFile(csv.c_str()))
+  {
+    throw InputError(std::string(), errors->GetFirstError());
+  }
+  vtkNew<vtkIdList> missing;
+  if (table->GetLabels(files, labels, missing) > 0 && !unlabelled)
+  {
+    throw InputError(files->GetValue(missing->GetId(0)), "has no label in " + csv);
+  }
+  for (vtkIdType m = 0; unlabelled && m < missing->GetNumberOfIds(); ++m)
+  {
+    unlabelled->InsertNextId(missing->GetId(m));
+  }
+}
+
+void KeepValues(vtkStringArray* column, vtkIdList* kept)
+{
+  vtkNew<vtkStringArray> subset; // (GetTuples does not allocate)
+  if (column->GetNumberOfValues() > 0)
+  {
+    subset->SetNumberOfValues(kept->GetNumberOfIds());
+    column->GetTuples(kept, subset);
+  }
+  column->DeepCopy(subset);
+}
+
+int ReadIndexEntries(const std::string& path,
+  vtkStringArray* files,
+  vtkMultiBlockDataSet* descriptors)
+{
+  vtkNew<vtkShapeSimShardedIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  index->AddFileName(path.c_str());
+  vtkNew<vtkTable> entries;
+  if (!index->OpenForReading() || !index->ReadEntries(entries, descriptors))
+  {
+    ThrowFailure(index->GetErrorCode(), indexErrors->GetLastError(), "");
+  }
+  files->DeepCopy(entries->GetColumnByName("key"));
+  return index->GetResolution();
+}
+
+namespace
+{
+// A change whose file is described (and put) by the rank of its shard.
+bool Described(int change)
+{
+  return change == vtkShapeSimShardedIndex::Added || change == vtkShapeSimShardedIndex::Updated;
+}
+}
+
+void OwnersOfChanges(vtkTable* changes, vtkIntArray* owners)
+{
+  auto* change = vtkIntArray::SafeDownCast(changes->GetColumnByName("change"));
+  owners->SetNumberOfValues(changes->GetNumberOfRows());
+  for (vtkIdType i = 0; i < owners->GetNumberOfValues(); ++i)
+  {
+    owners->SetValue(i, Described(change->GetValue(i)) ? mpi::Rank() : -1);
+  }
+}
+
+void AddDescribeSeconds(vtkTable* changes, vtkTable* status)
+{
+  auto* change = vtkIntArray::SafeDownCast(changes->GetColumnByName("change"));
+  vtkNew<vtkDoubleArray> seconds;
+  seconds->SetName("describe_seconds");
+  seconds->SetNumberOfValues(changes->GetNumberOfRows());
+  for (vtkIdType row = 0; row < changes->GetNumberOfRows(); ++row)
+  {
+    seconds->SetValue(row,
+      Described(change->GetValue(row)) ? status->GetValueByName(row, "describe_seconds").ToDouble()
+                                       : 0.0);
+  }
+  changes->AddColumn(seconds);
+}
+
+std::string HeatMapPng(vtkTable* scores,
+  vtkStringArray* files,
+  vtkIntArray* groups,
+  vtkStringArray* labels,
+  const std::string& title,
+  const std::string& path)
+{
+  vtkNew<vtkStringArray> shortNames;
+  vtkShapeSimMatrixHeatMap::FolderAndStemNames(files, shortNames);
+  vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
+  heatMap->SetInputData(scores);
+  heatMap->SetNames(shortNames);
+  heatMap->SetGroups(groups);
+  heatMap->SetClassLabels(labels);
+  heatMap->SetTitle(title.c_str());
+  UpdateOrThrow(heatMap, std::string(), "heat map: ");
+  return PngBytes(heatMap->GetOutput(), path);
+}
+
+std::vector<std::string> ShardFileNames(vtkShapeSimShardedIndex* index)
+{
+  std::vector<std::string> files;
+  for (int s = 0; s < index->GetNumberOfShards(); ++s)
+  {
+    files.emplace_back(index->GetShardFileName(s));
+  }
+  return files;
 }
 
 nlohmann::json MatrixJson(const double m[16])

@@ -9,8 +9,10 @@
 
 #include "LoadValidatedSurface.h"
 #include "ShapeSimApp.h"
+#include "SharedReports.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkIdList.h"
 #include "vtkNew.h"
 #include "vtkShapeSimCollectionDescriber.h"
 #include "vtkShapeSimDescriptorMatcher.h"
@@ -20,6 +22,10 @@
 #include "vtkTable.h"
 #include "vtkWeakPointer.h"
 
+class vtkIntArray;
+class vtkMultiBlockDataSet;
+class vtkShapeSimShardedIndex;
+
 #include <chrono>
 #include <string>
 #include <vector>
@@ -27,12 +33,6 @@
 namespace shapesim
 {
 constexpr int DefaultCollectionResolution = 32;
-
-using Clock = std::chrono::steady_clock;
-inline double SecondsSince(Clock::time_point start)
-{
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // A progress bar on stderr: redrawn in place on a terminal, one line per
 // tenth otherwise (batch logs); silent with --quiet, and on MPI ranks other
@@ -115,6 +115,47 @@ std::vector<size_t> FilesWithStatus(vtkTable* status, int which);
 // Updates a collection algorithm: UpdateOrThrow, the message naming the
 // file at fault.
 void RunAlgorithm(vtkAlgorithm* algorithm);
+
+// The `by` labels of `files` from the label CSV `csv`
+// (vtkShapeSimCollectionLabels). A file without one is an InputError, or,
+// given `unlabelled`, its position appended there.
+void ReadLabels(const std::string& csv,
+  const std::string& by,
+  vtkStringArray* files,
+  vtkStringArray* labels,
+  vtkIdList* unlabelled);
+
+// Keeps the values of `column` at the positions `kept` (in that order); an
+// empty column stays empty.
+void KeepValues(vtkStringArray* column, vtkIdList* kept);
+
+// The entries of the index `path` (every shard, vtkShapeSimShardedIndex):
+// their keys into `files`, their descriptors into `descriptors` (one block
+// each); returns the index's resolution. A failure throws as ThrowFailure.
+int ReadIndexEntries(const std::string& path,
+  vtkStringArray* files,
+  vtkMultiBlockDataSet* descriptors);
+
+// For a describer of the files of `changes` (vtkShapeSimShardedIndex::
+// FindChanges): this process owns the files it adds or updates (the files of
+// its shards), no process the others (-1).
+void OwnersOfChanges(vtkTable* changes, vtkIntArray* owners);
+// Adds the column describe_seconds to `changes`: the describer's time of
+// each file this process described (its `status` table), else 0.
+void AddDescribeSeconds(vtkTable* changes, vtkTable* status);
+
+// The heat map of a score table as PNG bytes (vtkShapeSimMatrixHeatMap):
+// rows and columns named by the folder and stem of `files`, optional
+// `groups` and class `labels`, `title` above; `path` names it in errors.
+std::string HeatMapPng(vtkTable* scores,
+  vtkStringArray* files,
+  vtkIntArray* groups,
+  vtkStringArray* labels,
+  const std::string& title,
+  const std::string& path);
+
+// The files of an open index's shards, in shard order.
+std::vector<std::string> ShardFileNames(vtkShapeSimShardedIndex* index);
 
 // A 4x4 row-major matrix as JSON rows.
 nlohmann::json MatrixJson(const double m[16]);

@@ -3,8 +3,9 @@
 // smallest symmetric difference of the two volumes.
 #include "LoadValidatedSurface.h"
 #include "ShapeSimApp.h"
+#include "SharedOptions.h"
+#include "SharedReports.h"
 
-#include "vtkMatrix4x4.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimPoseAlignment.h"
 
@@ -14,42 +15,6 @@
 
 namespace shapesim
 {
-namespace
-{
-nlohmann::json AlignmentJson(vtkShapeSimPoseAlignment* align)
-{
-  nlohmann::json json;
-  std::vector<double> transform;
-  for (int i = 0; i < 4; ++i)
-  {
-    for (int j = 0; j < 4; ++j)
-    {
-      transform.push_back(align->GetMatrix()->GetElement(i, j));
-    }
-  }
-  json["transform"] = transform;
-  json["scale"] = align->GetScale();
-  json["symmetric_difference"] = align->GetSymmetricDifference();
-  json["case"] = align->GetCaseName();
-  json["reflected"] = align->GetReflected();
-  double rotation[9];
-  align->GetCanonicalRotation(rotation);
-  json["canonical_rotation"] = std::vector<double>(rotation, rotation + 9);
-  json["candidates"] = nlohmann::json::array();
-  for (const auto& c : align->GetCandidates())
-  {
-    json["candidates"].push_back({ { "rotation", std::vector<double>(c.Rotation, c.Rotation + 9) },
-      { "symmetric_difference", c.SymmetricDifference },
-      { "proper", c.Proper } });
-  }
-  const int* dims = align->GetGridDimensions();
-  json["grid"] = { { "dimensions", { dims[0], dims[1], dims[2] } },
-    { "voxel_size", align->GetVoxelSize() } };
-  json["warnings"] = align->GetWarnings();
-  return json;
-}
-}
-
 Command RegisterAlignCommand(CLI::App& app)
 {
   struct Options
@@ -60,18 +25,16 @@ Command RegisterAlignCommand(CLI::App& app)
     std::string Output;
     int Resolution = 0;
     // The pose search's defaults, from a default-constructed filter below.
-    bool AllowReflection = false;
-    double SymmetryTolerance = 0.0;
-    double SweepStep = 0.0;
+    PoseSearchOptions Pose;
     int SphericalSamples = 0;
   };
   auto options = std::make_shared<Options>();
   {
     vtkNew<vtkShapeSimPoseAlignment> defaults;
     options->Resolution = defaults->GetResolution();
-    options->AllowReflection = defaults->GetAllowReflection();
-    options->SymmetryTolerance = defaults->GetSymmetryTolerance();
-    options->SweepStep = defaults->GetSweepStep();
+    options->Pose.AllowReflection = defaults->GetAllowReflection();
+    options->Pose.SymmetryTolerance = defaults->GetSymmetryTolerance();
+    options->Pose.SweepStep = defaults->GetSweepStep();
     options->SphericalSamples = defaults->GetSphericalSamples();
   }
   Command command;
@@ -88,21 +51,11 @@ Command RegisterAlignCommand(CLI::App& app)
       "Voxels along the longest side of the common occupancy grid")
     ->check(CLI::Range(8, 1024))
     ->capture_default_str();
-  command.Sub->add_flag("--allow-reflection",
-    options->AllowReflection,
-    "Also consider mirror images (e.g. to match a left bone to a right one)");
-  command.Sub
-    ->add_option("--symmetry-tolerance",
-      options->SymmetryTolerance,
-      "Relative difference below which two principal moments count as equal")
-    ->check(CLI::Range(0.0, 1.0))
-    ->capture_default_str();
-  command.Sub
-    ->add_option("--sweep-step,--angle-step",
-      options->SweepStep,
-      "Angular step (degrees) of the sweep about a near-symmetry axis")
-    ->check(CLI::Range(0.1, 90.0))
-    ->capture_default_str();
+  AddPoseSearchOptions(command.Sub,
+    options->Pose,
+    "Also consider mirror images (e.g. to match a left bone to a right one)",
+    "Angular step (degrees) of the sweep about a near-symmetry axis",
+    true);
   command.Sub
     ->add_option("--spherical-samples",
       options->SphericalSamples,
@@ -129,9 +82,9 @@ Command RegisterAlignCommand(CLI::App& app)
     align->SetMovingData(moving.Surface);
     align->SetFixedData(fixed.Surface);
     align->SetResolution(options->Resolution);
-    align->SetAllowReflection(options->AllowReflection);
-    align->SetSymmetryTolerance(options->SymmetryTolerance);
-    align->SetSweepStep(options->SweepStep);
+    align->SetAllowReflection(options->Pose.AllowReflection);
+    align->SetSymmetryTolerance(options->Pose.SymmetryTolerance);
+    align->SetSweepStep(options->Pose.SweepStep);
     align->SetSphericalSamples(options->SphericalSamples);
     const auto start = std::chrono::steady_clock::now();
     align->Update();
@@ -177,20 +130,7 @@ Command RegisterAlignCommand(CLI::App& app)
     }
     else
     {
-      std::cout << options->Moving << " -> " << options->Fixed << "\n"
-                << "  case " << align->GetCaseName() << ", " << align->GetCandidates().size()
-                << " candidates, symmetric difference " << align->GetSymmetricDifference()
-                << (align->GetReflected() ? " (reflected)" : "") << "\n"
-                << "  scale " << align->GetScale() << "\n  transform (row-major):\n";
-      for (int i = 0; i < 4; ++i)
-      {
-        std::cout << "   ";
-        for (int j = 0; j < 4; ++j)
-        {
-          std::cout << " " << align->GetMatrix()->GetElement(i, j);
-        }
-        std::cout << "\n";
-      }
+      std::cout << AlignmentText(align, options->Moving, options->Fixed);
     }
     return static_cast<int>(ExitCode::Success);
   };

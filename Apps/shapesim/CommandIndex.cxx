@@ -8,8 +8,9 @@
 // bad file on any rank leaves every shard as it was (MpiSupport.h).
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
+#include "SharedOptions.h"
+#include "SharedReports.h"
 
-#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkIntArray.h"
@@ -22,6 +23,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 
 namespace shapesim
 {
@@ -39,25 +41,31 @@ struct IndexOptions
   double Wait = 600.0;
 };
 
-// A change whose file is described (and put) by the rank of its shard.
-bool Described(int change)
-{
-  return change == vtkShapeSimShardedIndex::Added || change == vtkShapeSimShardedIndex::Updated;
-}
-
 int RunIndex(IndexOptions& options, CLI::App* sub)
 {
   const auto start = Clock::now();
-  if (options.Bins < 1 || options.Bins > 254)
-  {
-    throw UsageError("--bins must be between 1 and 254");
-  }
+  CheckBins(options.Bins);
   // The index's shards (under mpirun rank r writes shards r, r + P, ...,
   // vtkShapeSimShardedIndex); a failure below leaves every shard as it was.
   vtkNew<vtkShapeSimShardedIndex> index;
   vtkNew<vtkShapeSimErrorObserver> indexErrors;
   indexErrors->ObserveErrorsOf(index);
-  const auto fail = [&] { ThrowFailure(index->GetErrorCode(), indexErrors->GetLastError(), ""); };
+  // `call` of the index on every rank in a collective; a failure on any
+  // throws on all (the file named, given `atFile`, the lowest failing one).
+  const auto collectively = [&](const std::function<bool()>& call, bool atFile = false)
+  {
+    long long at = 0;
+    mpi::Collectively(
+      [&]
+      {
+        if (!call())
+        {
+          at = index->GetFailedFile();
+          ThrowFailure(index->GetErrorCode(), indexErrors->GetLastError(), "");
+        }
+      },
+      atFile ? &at : nullptr);
+  };
   index->SetController(mpi::Controller());
   index->AddFileName(options.Output.c_str());
   index->SetRequestedNumberOfShards(sub->count("--shards") ? options.Shards : 0);
@@ -65,14 +73,11 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   index->SetRequiredResolution(sub->count("--resolution") ? options.Resolution : 0);
   index->SetRequiredNumberOfBins(sub->count("--bins") ? options.Bins : 0);
   std::vector<std::string> files;
-  mpi::Collectively(
+  collectively(
     [&]
     {
       files = ExpandInputs(options.Inputs);
-      if (!index->OpenForWriting(options.Resolution, options.Bins))
-      {
-        fail();
-      }
+      return index->OpenForWriting(options.Resolution, options.Bins);
     });
   const int count = index->GetNumberOfShards();
   const int resolution = index->GetResolution(), bins = index->GetNumberOfBins();
@@ -87,75 +92,27 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
     vtkNew<vtkStringArray> names;
     for (const std::string& file : files)
       names->InsertNextValue(file);
-    long long at = 0;
-    mpi::Collectively(
-      [&]
-      {
-        if (!index->FindChanges(names, changes))
-        {
-          at = index->GetFailedFile();
-          fail();
-        }
-      },
-      &at);
-    auto* change = vtkIntArray::SafeDownCast(changes->GetColumnByName("change"));
+    collectively([&] { return index->FindChanges(names, changes); }, true);
     // Every changed file is read and validated before any is described
     // (vtkShapeSimCollectionDescriber, by the rank of its shard): a bad one
     // (on any rank) stops the job in seconds.
     vtkNew<vtkShapeSimCollectionDescriber> describer;
     ConfigureDescriber(describer, files, resolution, bins, options.SkipBad);
     vtkNew<vtkIntArray> owners;
-    owners->SetNumberOfValues(static_cast<vtkIdType>(files.size()));
-    for (vtkIdType i = 0; i < owners->GetNumberOfValues(); ++i)
-    {
-      owners->SetValue(i, Described(change->GetValue(i)) ? mpi::Rank() : -1);
-    }
+    OwnersOfChanges(changes, owners);
     describer->SetOwners(owners);
     describer->SetGatherDescriptors(false);
     RunDescriber(options.Common, describer, "indexing", true);
     vtkTable* status = describer->GetStatusTable();
     validateSeconds = status->GetFieldData()->GetArray("ValidateSeconds")->GetTuple1(0);
-    mpi::Collectively(
-      [&]
-      {
-        if (!index->PutChanges(changes, describer->GetOutput(), status))
-        {
-          at = index->GetFailedFile();
-          fail();
-        }
-      },
-      &at);
+    collectively([&] { return index->PutChanges(changes, describer->GetOutput(), status); }, true);
     // The describing time of this rank's files travels with their rows.
-    vtkNew<vtkDoubleArray> seconds;
-    seconds->SetName("describe_seconds");
-    seconds->SetNumberOfValues(changes->GetNumberOfRows());
-    for (vtkIdType row = 0; row < changes->GetNumberOfRows(); ++row)
-    {
-      seconds->SetValue(row,
-        Described(change->GetValue(row))
-          ? status->GetValueByName(row, "describe_seconds").ToDouble()
-          : 0.0);
-    }
-    changes->AddColumn(seconds);
+    AddDescribeSeconds(changes, status);
     // Each shard commits alone: a shard that cannot commit after another did
     // is reported, not undone (SQLite commits one file atomically).
-    mpi::Collectively(
-      [&]
-      {
-        if (!index->Commit())
-        {
-          fail();
-        }
-      });
+    collectively([&] { return index->Commit(); });
     // What became of every file, on every rank (ShareChanges).
-    mpi::Collectively(
-      [&]
-      {
-        if (!index->ShareChanges(changes))
-        {
-          fail();
-        }
-      });
+    collectively([&] { return index->ShareChanges(changes); });
   }
   catch (...)
   {
@@ -174,37 +131,9 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       {
         return;
       }
-      nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
-                     unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
       double seconds = 0.0;
-      auto* change = vtkIntArray::SafeDownCast(changes->GetColumnByName("change"));
-      for (size_t i = 0; i < files.size(); ++i)
-      {
-        const auto row = static_cast<vtkIdType>(i);
-        switch (change->GetValue(row))
-        {
-          case vtkShapeSimShardedIndex::Unchanged:
-            unchanged.push_back(files[i]);
-            break;
-          case vtkShapeSimShardedIndex::Skipped:
-            skipped.push_back({ { "file", files[i] },
-              { "error", changes->GetValueByName(row, "error").ToString() } });
-            break;
-          case vtkShapeSimShardedIndex::Added:
-          case vtkShapeSimShardedIndex::Updated:
-            seconds += changes->GetValueByName(row, "describe_seconds").ToDouble();
-            (change->GetValue(row) == vtkShapeSimShardedIndex::Added ? added : updated)
-              .push_back(files[i]);
-            break;
-          default:
-            break;
-        }
-      }
-      std::vector<std::string> paths;
-      for (int s = 0; s < count; ++s)
-      {
-        paths.emplace_back(index->GetShardFileName(s));
-      }
+      const nlohmann::json lists = IndexChangesJson(changes, files, seconds);
+      const std::vector<std::string> paths = ShardFileNames(index);
       nlohmann::json report;
       report["index"] = options.Output;
       if (count > 1)
@@ -214,12 +143,12 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       report["resolution"] = resolution;
       report["bins"] = bins;
       report["format_version"] = vtkShapeSimShapeIndex::FormatVersion;
-      report["added"] = added;
-      report["updated"] = updated;
-      report["unchanged"] = unchanged;
-      report["skipped"] = skipped;
+      for (const char* list : { "added", "updated", "unchanged", "skipped" })
+      {
+        report[list] = lists[list];
+      }
       report["entries"] = total;
-      const size_t described = added.size() + updated.size();
+      const size_t described = lists["added"].size() + lists["updated"].size();
       report["timings"] = { { "total_seconds", SecondsSince(start) },
         { "validate_seconds", validating },
         { "describe_seconds", seconds },
@@ -242,8 +171,9 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
         {
           std::cout << " in " << count << " shards";
         }
-        std::cout << " (" << added.size() << " added, " << updated.size() << " updated, "
-                  << unchanged.size() << " unchanged, " << skipped.size() << " skipped)\n";
+        std::cout << " (" << lists["added"].size() << " added, " << lists["updated"].size()
+                  << " updated, " << lists["unchanged"].size() << " unchanged, "
+                  << lists["skipped"].size() << " skipped)\n";
       }
     });
   return ExitCode::Success;
@@ -258,13 +188,10 @@ Command RegisterIndexCommand(CLI::App& app)
   sub->add_option("inputs", options->Inputs, "Mesh files, or folders searched for meshes")
     ->required();
   sub->add_option("-o,--output", options->Output, "Index file (created, or added to)")->required();
-  sub
-    ->add_option("--resolution",
-      options->Resolution,
-      "Lattice voxels per cbrt(volume) of each shape (fixed when the index is created)")
-    ->capture_default_str()
-    ->check(CLI::Range(4, 1024));
-  sub->add_option("--bins", options->Bins, "Histogram bins (at most 254)")->capture_default_str();
+  AddLatticeOptions(sub,
+    options->Resolution,
+    options->Bins,
+    "Lattice voxels per cbrt(volume) of each shape (fixed when the index is created)");
   sub
     ->add_option("--shards",
       options->Shards,

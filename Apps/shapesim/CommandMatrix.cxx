@@ -9,24 +9,19 @@
 // vtkShapeSimShapeGrouping) and vtkShapeSimMatrixHeatMap's.
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
+#include "SharedOptions.h"
+#include "SharedReports.h"
 
-#include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkIdList.h"
 #include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
-#include "vtkSMPTools.h"
-#include "vtkShapeSimCollectionLabels.h"
-#include "vtkShapeSimMatrixHeatMap.h"
 #include "vtkShapeSimRetrievalMetrics.h"
 #include "vtkShapeSimScoreMatrix.h"
 #include "vtkShapeSimShapeGrouping.h"
-#include "vtkShapeSimShardedIndex.h"
 #include "vtkTable.h"
 
 #include <filesystem>
-#include <iomanip>
-#include <sstream>
 
 namespace shapesim
 {
@@ -44,32 +39,10 @@ struct MatrixOptions
   bool SkipBad = false;
 };
 
-// The `by` labels of `files` (vtkShapeSimCollectionLabels). A file without one
-// is an InputError, or, given `unlabelled`, appended there.
-void ReadLabels(const std::string& csv,
-  const std::string& by,
-  vtkStringArray* files,
-  vtkStringArray* labels,
-  vtkIdList* unlabelled)
-{
-  vtkNew<vtkShapeSimCollectionLabels> table;
-  vtkNew<vtkShapeSimErrorObserver> errors;
-  errors->ObserveErrorsOf(table);
-  table->SetLabelBy(by.c_str());
-  if (!table->ReadFile(csv.c_str()))
-    throw InputError(std::string(), errors->GetFirstError());
-  vtkNew<vtkIdList> missing;
-  if (table->GetLabels(files, labels, missing) > 0 && !unlabelled)
-    throw InputError(files->GetValue(missing->GetId(0)), "has no label in " + csv);
-  for (vtkIdType m = 0; unlabelled && m < missing->GetNumberOfIds(); ++m)
-    unlabelled->InsertNextId(missing->GetId(m));
-}
-
 int RunMatrix(const MatrixOptions& options)
 {
   const auto start = Clock::now();
-  if (options.Bins < 1 || options.Bins > 254)
-    throw UsageError("--bins must be between 1 and 254");
+  CheckBins(options.Bins);
   if (options.Inputs.empty() == options.Index.empty())
     throw UsageError("give either INPUTS or --index");
   if (!options.Output.empty() && std::filesystem::is_directory(options.Output))
@@ -88,23 +61,10 @@ int RunMatrix(const MatrixOptions& options)
       if (mpi::IsRoot() && !options.Picture.empty() && options.Picture != "none")
         CheckOutputPath(options.Picture);
       if (!options.Index.empty())
-      {
-        // The index's descriptors (of every shard): nothing is described again.
-        vtkNew<vtkShapeSimShardedIndex> index;
-        vtkNew<vtkShapeSimErrorObserver> indexErrors;
-        indexErrors->ObserveErrorsOf(index);
-        index->AddFileName(options.Index.c_str());
-        vtkNew<vtkTable> entries;
-        if (!index->OpenForReading() || !index->ReadEntries(entries, descriptors))
-          ThrowFailure(index->GetErrorCode(), indexErrors->GetLastError(), "");
-        resolution = index->GetResolution();
-        files->DeepCopy(entries->GetColumnByName("key"));
-      }
+        resolution = ReadIndexEntries(options.Index, files, descriptors); // none described again
       else
-      {
         for (const std::string& file : ExpandInputs(options.Inputs))
           files->InsertNextValue(file);
-      }
       if (files->GetNumberOfValues() < 2)
         throw UsageError("matrix needs at least two shapes");
       vtkIdList* missing = options.SkipBad && options.Index.empty() ? unlabelled.Get() : nullptr;
@@ -135,22 +95,11 @@ int RunMatrix(const MatrixOptions& options)
             throw InputError(
               files->GetValue(unlabelled->GetId(u)), "has no label in " + options.Labels);
       });
-    for (vtkIdType i = 0; i < given; ++i)
-      if (status->GetValueByName(i, "status").ToInt() != vtkShapeSimCollectionDescriber::Described)
-        skipped.push_back({ { "file", files->GetValue(i) },
-          { "error", status->GetValueByName(i, "error").ToString() } });
+    skipped = SkippedFilesJson(status, files);
     vtkNew<vtkIdList> kept;
     describer->GetDescribed(descriptors, kept);
     for (vtkStringArray* column : { files.Get(), labels.Get(), sources.Get() })
-    {
-      vtkNew<vtkStringArray> subset; // (GetTuples does not allocate)
-      if (column->GetNumberOfValues() > 0)
-      {
-        subset->SetNumberOfValues(kept->GetNumberOfIds());
-        column->GetTuples(kept, subset);
-      }
-      column->DeepCopy(subset);
-    }
+      KeepValues(column, kept);
     mpi::Collectively(
       [&]
       {
@@ -176,8 +125,6 @@ int RunMatrix(const MatrixOptions& options)
   mpi::Collectively([&] { RunAlgorithm(matrix); });
   progress.Done();
   vtkTable* table = matrix->GetOutput();
-  const auto score = [table](size_t i, size_t j)
-  { return table->GetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(j)).ToDouble(); };
   const double scoreSeconds = SecondsSince(scoring);
 
   // Rank 0 reports and writes; the others wait for it, so all exit alike.
@@ -199,19 +146,8 @@ int RunMatrix(const MatrixOptions& options)
         report["matrix"] = options.Output;
       }
       else
-      {
-        report["nve"] = nlohmann::json::array();
-        for (size_t i = 0; i < n; ++i)
-        {
-          report["nve"].push_back(nlohmann::json::array());
-          for (size_t j = 0; j < n; ++j)
-            report["nve"].back().push_back(score(i, j));
-        }
-      }
-      const auto file = [&](vtkIdType i) { return std::string(files->GetValue(i)); };
-      report["files"] = nlohmann::json::array();
-      for (vtkIdType i = 0; i < files->GetNumberOfValues(); ++i)
-        report["files"].push_back(file(i));
+        report["nve"] = ScoreRowsJson(table);
+      report["files"] = StringsJson(files);
       report["skipped"] = skipped;
 
       vtkNew<vtkIntArray> groups;
@@ -221,63 +157,16 @@ int RunMatrix(const MatrixOptions& options)
         grouping->SetThreshold(options.Group);
         grouping->Compute(table);
         grouping->GetGroups(groups);
-        nlohmann::json list = nlohmann::json::array();
-        for (int g = 0; g < grouping->GetNumberOfGroups(); ++g)
-        {
-          list.push_back(nlohmann::json::array());
-          for (vtkIdType i = 0; i < static_cast<vtkIdType>(n); ++i)
-            if (grouping->GetGroup(i) == g)
-              list.back().push_back(file(i));
-        }
-        report["groups"] = { { "threshold", options.Group },
-          { "count", grouping->GetNumberOfGroups() },
-          { "members", list } };
+        report["groups"] = GroupsJson(grouping, files, options.Group);
       }
-
-      std::ostringstream summary;
+      std::string summary;
       if (labels->GetNumberOfValues() > 0)
       {
         vtkNew<vtkShapeSimRetrievalMetrics> metrics;
         metrics->Compute(table, labels, sources->GetNumberOfValues() ? sources.Get() : nullptr);
-        vtkNew<vtkTable> cells, queries;
-        metrics->GetConfusionTable(cells);
-        metrics->GetQueryTable(queries);
-        nlohmann::json confusion;
-        for (vtkIdType c = 0; c < cells->GetNumberOfRows(); ++c)
-          confusion[cells->GetValueByName(c, "label").ToString()]
-                   [cells->GetValueByName(c, "nearest_label").ToString()] =
-                     cells->GetValueByName(c, "count").ToInt();
-        nlohmann::json misses = nlohmann::json::array();
-        for (vtkIdType i = 0; i < queries->GetNumberOfRows(); ++i)
-        {
-          const vtkIdType nearest = queries->GetValueByName(i, "nearest").ToInt();
-          if (queries->GetValueByName(i, "miss").ToInt())
-            misses.push_back({ { "query", file(i) },
-              { "label", labels->GetValue(i) },
-              { "nearest", file(nearest) },
-              { "nearest_label", labels->GetValue(nearest) },
-              { "nve", queries->GetValueByName(i, "nearest_score").ToDouble() } });
-        }
-        report["retrieval"] = { { "label_by", options.LabelBy },
-          { "unseen_by", options.UnseenBy },
-          { "nearest_neighbour_accuracy", metrics->GetNearestNeighbourAccuracy() },
-          { "mean_average_precision", metrics->GetMeanAveragePrecision() },
-          { "first_tier", metrics->GetFirstTier() },
-          { "queries", metrics->GetNumberOfQueries() },
-          { "singletons", metrics->GetNumberOfSingletons() },
-          { "confusion", confusion },
-          { "misses", misses } };
-        summary << std::fixed << std::setprecision(3) << "labels by " << options.LabelBy
-                << (options.UnseenBy.empty() ? "" : ", candidates of other " + options.UnseenBy)
-                << ": " << metrics->GetNumberOfQueries() << " queries, nearest-neighbour accuracy "
-                << metrics->GetNearestNeighbourAccuracy() << ", mean average precision "
-                << metrics->GetMeanAveragePrecision() << ", first tier " << metrics->GetFirstTier()
-                << "\n";
-        for (const auto& miss : misses)
-          summary << "  miss: " << miss["query"].get<std::string>() << " ("
-                  << miss["label"].get<std::string>() << ") -> "
-                  << miss["nearest"].get<std::string>() << " ("
-                  << miss["nearest_label"].get<std::string>() << ")\n";
+        report["retrieval"] =
+          RetrievalJson(metrics, files, labels, options.LabelBy, options.UnseenBy);
+        summary = RetrievalSummary(report["retrieval"]);
       }
 
       // The heat map, beside the CSV unless --png says where.
@@ -286,19 +175,15 @@ int RunMatrix(const MatrixOptions& options)
         picture = std::filesystem::path(options.Output).replace_extension(".png").string();
       if (!picture.empty() && picture != "none")
       {
-        vtkNew<vtkStringArray> shortNames;
-        vtkShapeSimMatrixHeatMap::FolderAndStemNames(files, shortNames);
-        vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
-        heatMap->SetInputData(table);
-        heatMap->SetNames(shortNames);
-        heatMap->SetGroups(groups->GetNumberOfValues() > 0 ? groups.Get() : nullptr);
-        heatMap->SetClassLabels(labels->GetNumberOfValues() > 0 ? labels.Get() : nullptr);
-        heatMap->SetTitle(("NVE, " + std::to_string(n) + " shapes, resolution " +
-                           std::to_string(options.Resolution) +
-                           (options.Matcher.AllowReflection ? ", reflections allowed" : ""))
-                            .c_str());
-        UpdateOrThrow(heatMap, std::string(), "heat map: ");
-        output.Stage(picture, PngBytes(heatMap->GetOutput(), picture));
+        output.Stage(picture,
+          HeatMapPng(table,
+            files,
+            groups->GetNumberOfValues() > 0 ? groups.Get() : nullptr,
+            labels->GetNumberOfValues() > 0 ? labels.Get() : nullptr,
+            "NVE, " + std::to_string(n) + " shapes, resolution " +
+              std::to_string(options.Resolution) +
+              (options.Matcher.AllowReflection ? ", reflections allowed" : ""),
+            picture));
         report["picture"] = picture;
       }
 
@@ -307,10 +192,9 @@ int RunMatrix(const MatrixOptions& options)
         { "score_seconds", scoreSeconds },
         { "pairs", n * n },
         { "ms_per_pair", 1000.0 * scoreSeconds / static_cast<double>(n * n) },
-        { "total_seconds", SecondsSince(start) },
-        { "ranks", mpi::Size() },
-        { "threads_per_rank", vtkSMPTools::GetEstimatedNumberOfThreads() } };
-      std::string text = options.Common.Json ? JsonText(report) + "\n" : summary.str();
+        { "total_seconds", SecondsSince(start) } };
+      AddParallelTimings(report["timings"]);
+      std::string text = options.Common.Json ? JsonText(report) + "\n" : summary;
       if (!options.Common.Json && !options.Output.empty())
         text += "matrix: " + options.Output + "\n";
       output.Commit();
@@ -353,12 +237,8 @@ Command RegisterMatrixCommand(CLI::App& app)
     options->Picture,
     "Heat map picture (default: the CSV's name with .png; 'none' for no picture)");
   AddMatcherOptions(sub, options->Matcher);
-  sub
-    ->add_option(
-      "--resolution", options->Resolution, "Lattice voxels per cbrt(volume) of each shape")
-    ->capture_default_str()
-    ->check(CLI::Range(4, 1024));
-  sub->add_option("--bins", options->Bins, "Histogram bins (at most 254)")->capture_default_str();
+  AddLatticeOptions(
+    sub, options->Resolution, options->Bins, "Lattice voxels per cbrt(volume) of each shape");
   sub->add_flag("--skip-bad",
     options->SkipBad,
     "Leave out the files that cannot be used (named on stderr and in the JSON's \"skipped\"); "

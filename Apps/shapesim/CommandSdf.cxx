@@ -4,10 +4,10 @@
 // its canonical pose on a grid symmetric about the origin.
 #include "LoadValidatedSurface.h"
 #include "ShapeSimApp.h"
+#include "SharedOptions.h"
+#include "SharedReports.h"
 
-#include "vtkCallbackCommand.h"
 #include "vtkImageData.h"
-#include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkShapeSimCanonicalPose.h"
@@ -17,7 +17,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -40,30 +39,6 @@ struct SdfOptions
   bool Canonical = false;
 };
 
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point start)
-{
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// Progress lines on stderr every 10%, for grids large enough to take a while.
-struct ProgressPrinter
-{
-  const CommonOptions* Options = nullptr;
-  int NextTenth = 1;
-};
-
-void PrintProgress(vtkObject*, unsigned long, void* clientData, void* callData)
-{
-  auto* printer = static_cast<ProgressPrinter*>(clientData);
-  const double fraction = *static_cast<double*>(callData);
-  while (printer->NextTenth <= 10 && fraction >= printer->NextTenth / 10.0 - 1e-9)
-  {
-    Log(*printer->Options, "sdf: " + std::to_string(10 * printer->NextTenth) + "%");
-    ++printer->NextTenth;
-  }
-}
-
 int RunSdf(const SdfOptions& options)
 {
   std::string extension = std::filesystem::path(options.Output).extension().string();
@@ -84,7 +59,7 @@ int RunSdf(const SdfOptions& options)
     Log(options.Common,
       options.Mesh + ": " + d.Kind + " x" + std::to_string(d.Count) + ": " + d.Action);
   }
-  const double readSeconds = Since(start);
+  const double readSeconds = SecondsSince(start);
 
   vtkSmartPointer<vtkPolyData> surface = loaded.Surface;
   vtkNew<vtkShapeSimCanonicalPose> pose;
@@ -94,15 +69,7 @@ int RunSdf(const SdfOptions& options)
     pose->SetInputData(surface);
     UpdateOrThrow(pose, options.Mesh);
     surface = pose->GetOutput();
-    nlohmann::json matrix = nlohmann::json::array();
-    for (int i = 0; i < 4; ++i)
-    {
-      for (int j = 0; j < 4; ++j)
-      {
-        matrix.push_back(pose->GetMatrix()->GetElement(i, j));
-      }
-    }
-    canonical = { { "matrix", matrix }, { "scale", pose->GetScale() } };
+    canonical = { { "matrix", RowMajorJson(pose->GetMatrix()) }, { "scale", pose->GetScale() } };
   }
 
   vtkNew<vtkShapeSimSignedDistanceField> field;
@@ -112,24 +79,19 @@ int RunSdf(const SdfOptions& options)
   field->SetResolution(options.Resolution);
   field->SetMargin(options.Margin);
   field->SetSymmetricAboutOrigin(options.Canonical);
-  field->SetBackend(options.Backend == "zbuffer" ? vtkShapeSimSignedDistanceField::ZBuffer
-                                                 : vtkShapeSimSignedDistanceField::Exact);
+  field->SetBackend(DistanceBackend(options.Backend));
   field->SetRenderBackend(options.GL.c_str());
   field->SetSlicesPerRender(options.SlicesPerRender);
-  field->SetPropagation(options.Propagation == "euclidean"
-                          ? vtkShapeSimSignedDistanceField::Euclidean
-                          : vtkShapeSimSignedDistanceField::PaperD3D);
-  ProgressPrinter printer;
-  printer.Options = &options.Common;
-  vtkNew<vtkCallbackCommand> progress;
-  progress->SetCallback(PrintProgress);
-  progress->SetClientData(&printer);
-  // Only grids that take more than a moment report progress.
-  if (static_cast<double>(options.Resolution) * options.Resolution * options.Resolution > 4e6)
+  field->SetPropagation(ZBufferPropagation(options.Propagation));
   {
-    field->AddObserver(vtkCommand::ProgressEvent, progress);
+    // Only grids that take more than a moment report progress.
+    std::unique_ptr<TenthsLog> progress;
+    if (static_cast<double>(options.Resolution) * options.Resolution * options.Resolution > 4e6)
+    {
+      progress = std::make_unique<TenthsLog>(options.Common, field, "sdf: ");
+    }
+    field->Update();
   }
-  field->Update();
   ThrowIfFailed(field, errors, options.Mesh);
   vtkImageData* image = field->GetOutput();
   if (!image->GetPointData()->GetArray("SignedDistance"))
@@ -146,38 +108,22 @@ int RunSdf(const SdfOptions& options)
   const auto writeStart = Clock::now();
   OutputFiles output;
   output.Stage(options.Output, ImageXmlBytes(image, options.Output));
-  const double writeSeconds = Since(writeStart);
+  const double writeSeconds = SecondsSince(writeStart);
 
   const int* dims = image->GetDimensions();
-  const double* spacing = image->GetSpacing();
-  const double* origin = image->GetOrigin();
-  double range[2];
-  image->GetPointData()->GetArray("SignedDistance")->GetRange(range);
   std::string text;
   if (options.Common.Json)
   {
-    nlohmann::json json;
+    nlohmann::json json = DistanceFieldJson(field, options.Backend == "zbuffer");
     json["file"] = options.Mesh;
     json["output"] = options.Output;
-    json["array"] = "SignedDistance";
-    json["dims"] = { dims[0], dims[1], dims[2] };
-    json["spacing"] = { spacing[0], spacing[1], spacing[2] };
-    json["origin"] = { origin[0], origin[1], origin[2] };
     json["resolution"] = options.Resolution;
     json["backend"] = options.Backend;
-    json["gl"] = options.Backend == "zbuffer" ? nlohmann::json(field->GetRenderBackendUsed())
-                                              : nlohmann::json(nullptr);
-    if (options.Backend == "zbuffer")
-    {
-      json["renders"] = field->GetNumberOfRenders();
-      json["slices_per_render"] = field->GetSlicesPerRenderUsed();
-    }
     json["canonical"] = canonical;
-    json["range"] = { range[0], range[1] };
     json["timings"] = { { "read", readSeconds },
       { "distance", field->GetComputeSeconds() },
       { "write", writeSeconds },
-      { "total", Since(start) } };
+      { "total", SecondsSince(start) } };
     text = JsonText(json);
   }
   output.Commit();
@@ -211,17 +157,12 @@ Command RegisterSdfCommand(CLI::App& app)
       "Grid points along the grid's longest side (cubic voxels)")
     ->check(CLI::Range(8, 100000))
     ->capture_default_str();
-  command.Sub
-    ->add_option("--backend",
-      options->Backend,
-      "exact: Euclidean distance to the triangles; zbuffer: the paper's slice method")
-    ->check(CLI::IsMember({ "exact", "zbuffer" }))
-    ->capture_default_str();
-  command.Sub
-    ->add_option("--gl",
-      options->GL,
-      "OpenGL for zbuffer: osmesa, egl or auto (default: $SHAPESIM_GL, else auto)")
-    ->check(CLI::IsMember({ "osmesa", "egl", "auto" }));
+  AddBackendOption(command.Sub,
+    options->Backend,
+    "exact: Euclidean distance to the triangles; zbuffer: the paper's slice method");
+  AddGLOption(command.Sub,
+    options->GL,
+    "OpenGL for zbuffer: osmesa, egl or auto (default: $SHAPESIM_GL, else auto)");
   command.Sub
     ->add_option("--margin",
       options->Margin,
@@ -234,13 +175,10 @@ Command RegisterSdfCommand(CLI::App& app)
       "zbuffer: slices drawn side by side per render (0: as many as fit a 2048x2048 window)")
     ->check(CLI::NonNegativeNumber)
     ->capture_default_str();
-  command.Sub
-    ->add_option("--propagation",
-      options->Propagation,
-      "zbuffer: slices to 3D by the paper's D3D = d_xy + |dz| sweeps (d3d) or by the exact "
-      "Euclidean min_k sqrt(d_k^2 + dz^2) (euclidean)")
-    ->check(CLI::IsMember({ "d3d", "euclidean" }))
-    ->capture_default_str();
+  AddPropagationOption(command.Sub,
+    options->Propagation,
+    "zbuffer: slices to 3D by the paper's D3D = d_xy + |dz| sweeps (d3d) or by the exact "
+    "Euclidean min_k sqrt(d_k^2 + dz^2) (euclidean)");
   command.Sub->add_flag("--canonical",
     options->Canonical,
     "Sample the surface in its canonical pose (unit volume, principal axes) on a grid "

@@ -6,27 +6,23 @@
 // shards and the per-rank top k are merged (vtkShapeSimIndexSearch).
 #include "CollectionSupport.h"
 #include "MpiSupport.h"
+#include "SharedReports.h"
 
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
-#include "vtkMatrix4x4.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkPolyData.h"
-#include "vtkSMPTools.h"
 #include "vtkShapeSimContactSheet.h"
-#include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimShardedIndex.h"
+#include "vtkShapeSimSurfaceLoader.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
-#include "vtkTransform.h"
-#include "vtkTransformPolyDataFilter.h"
 
 #include <filesystem>
-#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -47,12 +43,6 @@ struct SearchOptions
   int Shortlist = 0;
   MatcherOptions Matcher;
 };
-
-// The column `name` of the results as a number.
-double Value(vtkTable* results, const char* name, vtkIdType row)
-{
-  return vtkDataArray::SafeDownCast(results->GetColumnByName(name))->GetTuple1(row);
-}
 
 int RunSearch(const SearchOptions& options, CLI::App* sub)
 {
@@ -100,12 +90,8 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
   mpi::Collectively([&] { RunAlgorithm(describer); });
   vtkImageData* query = vtkImageData::SafeDownCast(describer->GetOutput()->GetBlock(0));
   vtkPolyData* querySurface = vtkPolyData::SafeDownCast(describer->GetSurfaces()->GetBlock(0));
-  std::vector<std::string> queryNotes;
-  std::istringstream notes(describer->GetStatusTable()->GetValueByName(0, "notes").ToString());
-  for (std::string note; std::getline(notes, note);)
-  {
-    queryNotes.push_back(note);
-  }
+  const std::vector<std::string> queryNotes =
+    Lines(describer->GetStatusTable()->GetValueByName(0, "notes").ToString());
   const double querySeconds = SecondsSince(describing);
 
   // The embedding pre-filter's shortlist (or every entry) scored; the
@@ -132,32 +118,11 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
       {
         return;
       }
-      auto* notes =
-        vtkStringArray::SafeDownCast(results->GetFieldData()->GetAbstractArray("Notes"));
-      for (vtkIdType n = 0; notes && n < notes->GetNumberOfValues(); ++n)
-      {
-        Log(options.Common, "note: " + notes->GetValue(n));
-      }
-      auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
-      auto* transforms = vtkDataArray::SafeDownCast(results->GetColumnByName("transform"));
-      nlohmann::json list = nlohmann::json::array();
-      for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
-      {
-        list.push_back({ { "file", paths->GetValue(r) },
-          { "nve", Value(results, "nve", r) },
-          { "nve_ab", Value(results, "nve_ab", r) },
-          { "nve_ba", Value(results, "nve_ba", r) },
-          { "rank", r + 1 },
-          { "symmetric_difference", Value(results, "symmetric_difference", r) },
-          { "scale", Value(results, "scale", r) },
-          { "reflected", Value(results, "reflected", r) != 0 },
-          { "transform", MatrixJson(transforms->GetTuple(r)) } });
-      }
-      std::vector<std::string> indexFiles;
-      for (int s = 0; s < index->GetNumberOfShards(); ++s)
-      {
-        indexFiles.emplace_back(index->GetShardFileName(s));
-      }
+      LogValues(options.Common,
+        "note: ",
+        vtkStringArray::SafeDownCast(results->GetFieldData()->GetAbstractArray("Notes")));
+      const nlohmann::json list = SearchResultsJson(results);
+      const std::vector<std::string> indexFiles = ShardFileNames(index);
       nlohmann::json report;
       report["query"] = options.Query;
       report["index"] = options.Indexes.size() == 1 ? nlohmann::json(options.Indexes[0])
@@ -179,68 +144,25 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
         { "query_seconds", querySeconds },
         { "scan_seconds", scoreSeconds },
         { "ms_per_entry", 1000.0 * scoreSeconds / static_cast<double>(total) },
-        { "ranks", mpi::Size() },
-        { "threads_per_rank", vtkSMPTools::GetEstimatedNumberOfThreads() },
         { "total_seconds", SecondsSince(start) } };
+      AddParallelTimings(report["timings"]);
 
+      // Written and checked into a temporary folder that takes the place of
+      // --out only when every file is whole.
       std::unique_ptr<OutputFolder> folder;
       if (!options.OutputDirectory.empty())
       {
         namespace fs = std::filesystem;
-        // Written and checked into a temporary folder that takes the place
-        // of --out only when every file is whole.
         folder = std::make_unique<OutputFolder>(options.OutputDirectory);
-        {
-          std::ostringstream csv;
-          csv << std::setprecision(10) << "rank,file,nve,nve_ab,nve_ba,symmetric_difference\n";
-          for (const auto& item : list)
-          {
-            csv << item["rank"] << "," << item["file"].get<std::string>() << "," << item["nve"]
-                << "," << item["nve_ab"] << "," << item["nve_ba"] << ","
-                << item["symmetric_difference"] << "\n";
-          }
-          folder->Write("results.csv", csv.str());
-        }
-        // The contact sheet: query and results in the query's frame (each
-        // result moved by the inverse of its transform, scaled to the query).
+        folder->Write("results.csv", SearchResultsCsv(list));
+        // Query and results in the query's frame (vtkShapeSimContactSheet).
         vtkNew<vtkShapeSimContactSheet> sheet;
-        sheet->AddInputData(querySurface);
-        sheet->SetCaption(0,
-          vtkShapeSimContactSheet::QueryCaption(fs::path(options.Query).filename().string())
-            .c_str());
-        nlohmann::json missing = nlohmann::json::array();
-        int tile = 1;
-        for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
-        {
-          const std::string file = paths->GetValue(r);
-          vtkSmartPointer<vtkPolyData> surface;
-          try
-          {
-            surface = LoadValidatedSurface(file).Surface;
-          }
-          catch (const std::exception& error)
-          {
-            missing.push_back(file);
-            Log(options.Common, std::string("results.png: left out ") + error.what());
-            continue;
-          }
-          vtkNew<vtkMatrix4x4> toQuery;
-          toQuery->DeepCopy(transforms->GetTuple(r));
-          toQuery->Invert();
-          vtkNew<vtkTransform> transform;
-          transform->SetMatrix(toQuery);
-          vtkNew<vtkTransformPolyDataFilter> mover;
-          mover->SetInputData(surface);
-          mover->SetTransform(transform);
-          mover->Update();
-          sheet->AddInputData(mover->GetOutput());
-          const std::string name = fs::path(file).parent_path().filename().string() + "/" +
-                                   fs::path(file).filename().string();
-          sheet->SetCaption(tile++,
-            vtkShapeSimContactSheet::ResultCaption(
-              static_cast<int>(r + 1), name, Value(results, "nve", r))
-              .c_str());
-        }
+        vtkNew<vtkShapeSimSurfaceLoader> loader;
+        ConfigureValidator(loader->GetValidator());
+        vtkNew<vtkStringArray> missing, reasons;
+        sheet->SetSearchResults(
+          querySurface, options.Query.c_str(), results, loader, missing, reasons);
+        LogValues(options.Common, "results.png: left out ", reasons);
         sheet->SetTitle(("search: " + fs::path(options.Query).filename().string() + " in " +
                          fs::path(options.Indexes.front()).filename().string() + " (" +
                          std::to_string(total) + " shapes)")
@@ -259,33 +181,20 @@ int RunSearch(const SearchOptions& options, CLI::App* sub)
         folder->Write("results.png",
           PngBytes(
             sheet->GetOutput(), (fs::path(options.OutputDirectory) / "results.png").string()));
-        if (!missing.empty())
+        if (missing->GetNumberOfValues() > 0)
         {
-          report["picture_missing"] = missing;
+          report["picture_missing"] = StringsJson(missing);
         }
         folder->Write("results.json", JsonText(report) + "\n");
         report["out"] = options.OutputDirectory;
       }
-
-      std::ostringstream text;
-      if (options.Common.Json)
-      {
-        text << JsonText(report) << "\n";
-      }
-      else
-      {
-        for (const auto& item : list)
-        {
-          text << std::setw(3) << item["rank"].get<int>() << "  " << std::fixed
-               << std::setprecision(3) << std::setw(9) << item["nve"].get<double>() << "  "
-               << item["file"].get<std::string>() << "\n";
-        }
-      }
+      const std::string text =
+        options.Common.Json ? JsonText(report) + "\n" : SearchResultsText(list);
       if (folder)
       {
         folder->Commit();
       }
-      std::cout << text.str() << std::flush;
+      std::cout << text << std::flush;
     });
   return ExitCode::Success;
 }

@@ -100,6 +100,7 @@ std::unique_ptr<faiss::IndexIDMap2> NewFlat(int dimension)
 
 bool vtkShapeSimEmbeddingIndex::Initialize(int dimension)
 {
+  this->ErrorCode = vtkErrorCode::NoError; // a call reports its own failure only
   if (dimension < 1)
   {
     return this->Fail("an embedding index needs a dimension of at least 1");
@@ -153,6 +154,7 @@ bool vtkShapeSimEmbeddingIndex::Contains(vtkIdType id) const
 
 bool vtkShapeSimEmbeddingIndex::AddVectors(vtkIdTypeArray* ids, vtkFloatArray* vectors)
 {
+  this->ErrorCode = vtkErrorCode::NoError; // a call reports its own failure only
   faiss::IndexIDMap2* index = this->Impl->Index.get();
   if (!index)
   {
@@ -252,6 +254,7 @@ bool vtkShapeSimEmbeddingIndex::Search(vtkFloatArray* queries,
   vtkIdTypeArray* ids,
   vtkFloatArray* distances)
 {
+  this->ErrorCode = vtkErrorCode::NoError; // a call reports its own failure only
   faiss::IndexIDMap2* index = this->Impl->Index.get();
   if (!index)
   {
@@ -347,6 +350,7 @@ bool Adopt(faiss::Index* read, std::unique_ptr<faiss::IndexIDMap2>& into, std::s
 
 bool vtkShapeSimEmbeddingIndex::Write(const char* path)
 {
+  this->ErrorCode = vtkErrorCode::NoError; // a call reports its own failure only
   if (!this->Impl->Index || !path)
   {
     return this->Fail("Write needs an initialised index and a path");
@@ -374,6 +378,7 @@ bool vtkShapeSimEmbeddingIndex::Write(const char* path)
 
 bool vtkShapeSimEmbeddingIndex::Read(const char* path)
 {
+  this->ErrorCode = vtkErrorCode::NoError; // a call reports its own failure only
   if (!path)
   {
     return this->Fail("Read needs a path");
@@ -399,6 +404,7 @@ bool vtkShapeSimEmbeddingIndex::Read(const char* path)
 
 bool vtkShapeSimEmbeddingIndex::WriteToArray(vtkUnsignedCharArray* bytes)
 {
+  this->ErrorCode = vtkErrorCode::NoError; // a call reports its own failure only
   if (!this->Impl->Index || !bytes)
   {
     return this->Fail("WriteToArray needs an initialised index and an array");
@@ -420,6 +426,7 @@ bool vtkShapeSimEmbeddingIndex::WriteToArray(vtkUnsignedCharArray* bytes)
 
 bool vtkShapeSimEmbeddingIndex::ReadFromArray(vtkUnsignedCharArray* bytes)
 {
+  this->ErrorCode = vtkErrorCode::NoError; // a call reports its own failure only
   if (!bytes || bytes->GetNumberOfComponents() != 1)
   {
     return this->Fail("ReadFromArray needs an array of bytes");

@@ -88,7 +88,8 @@ public:
   // GetErrorCode() the kind of the last one: vtkErrorCode::FileFormatError
   // (Read, ReadFromArray: not an embedding index), CannotOpenFileError
   // (Write), vtkShapeSimErrorCode::InternalFailure (arguments that do not
-  // fit, a FAISS failure).
+  // fit, a FAISS failure). Each of the calls above that can fail resets it
+  // first: after a success it reads 0 (vtkErrorCode::NoError).
   vtkGetMacro(ErrorCode, unsigned long);
 
 protected:

@@ -4,11 +4,14 @@
 #include "vtkActor2D.h"
 #include "vtkCamera.h"
 #include "vtkCellArray.h"
+#include "vtkDataArray.h"
+#include "vtkErrorCode.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkLightKit.h"
 #include "vtkMath.h"
+#include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPoints.h"
@@ -21,14 +24,21 @@
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkShapeSimErrorCode.h"
+#include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimSurfaceLoader.h"
+#include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
+#include "vtkTable.h"
 #include "vtkTextActor.h"
 #include "vtkTextProperty.h"
 #include "vtkTextRenderer.h"
+#include "vtkTransform.h"
+#include "vtkTransformPolyDataFilter.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 vtkStandardNewMacro(vtkShapeSimContactSheet);
@@ -194,6 +204,66 @@ std::string vtkShapeSimContactSheet::ResultCaption(int rank, const std::string& 
   char score[32];
   std::snprintf(score, sizeof(score), "%.3g", nve);
   return std::to_string(rank) + ". " + name + "\nNVE " + score;
+}
+
+int vtkShapeSimContactSheet::SetSearchResults(vtkPolyData* query,
+  const char* queryPath,
+  vtkTable* results,
+  vtkShapeSimSurfaceLoader* loader,
+  vtkStringArray* leftOut,
+  vtkStringArray* reasons)
+{
+  namespace fs = std::filesystem;
+  this->RemoveAllCaptions();
+  this->SetInputDataObject(0, query);
+  this->SetCaption(
+    0, QueryCaption(fs::path(queryPath ? queryPath : "").filename().string()).c_str());
+  auto* paths = results ? vtkStringArray::SafeDownCast(results->GetColumnByName("path")) : nullptr;
+  auto* scores = results ? vtkDataArray::SafeDownCast(results->GetColumnByName("nve")) : nullptr;
+  auto* transforms =
+    results ? vtkDataArray::SafeDownCast(results->GetColumnByName("transform")) : nullptr;
+  if (!paths || !scores || !transforms || transforms->GetNumberOfComponents() != 16 || !loader)
+  {
+    return 0;
+  }
+  int tile = 1;
+  for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
+  {
+    const std::string file = paths->GetValue(r);
+    // The loader's errors are this result's reason, not the sheet's.
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(loader);
+    vtkSmartPointer<vtkPolyData> surface = loader->Load(file);
+    loader->RemoveObserver(errors);
+    if (!surface || loader->GetErrorCode() != vtkErrorCode::NoError || errors->HasErrors())
+    {
+      if (leftOut)
+      {
+        leftOut->InsertNextValue(file);
+      }
+      if (reasons)
+      {
+        reasons->InsertNextValue(
+          file + ": " + (errors->HasErrors() ? errors->GetFirstError() : "failed"));
+      }
+      continue;
+    }
+    vtkNew<vtkMatrix4x4> toQuery;
+    toQuery->DeepCopy(transforms->GetTuple(r));
+    toQuery->Invert();
+    vtkNew<vtkTransform> transform;
+    transform->SetMatrix(toQuery);
+    vtkNew<vtkTransformPolyDataFilter> mover;
+    mover->SetInputData(surface);
+    mover->SetTransform(transform);
+    mover->Update();
+    this->AddInputDataObject(0, mover->GetOutput());
+    const std::string name =
+      fs::path(file).parent_path().filename().string() + "/" + fs::path(file).filename().string();
+    this->SetCaption(
+      tile++, ResultCaption(static_cast<int>(r + 1), name, scores->GetTuple1(r)).c_str());
+  }
+  return tile - 1;
 }
 
 bool vtkShapeSimContactSheet::GetTileRectangle(int i, double rectangle[4]) const

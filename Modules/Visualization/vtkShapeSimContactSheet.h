@@ -17,7 +17,10 @@
 #include <string>
 #include <vector>
 
+class vtkPolyData;
+class vtkShapeSimSurfaceLoader;
 class vtkStringArray;
+class vtkTable;
 
 class SHAPESIMVISUALIZATION_EXPORT vtkShapeSimContactSheet : public vtkShapeSimPictureAlgorithm
 {
@@ -39,6 +42,23 @@ public:
   // "RANK. NAME\nNVE 3.27".
   static std::string QueryCaption(const std::string& name);
   static std::string ResultCaption(int rank, const std::string& name, double nve);
+
+  // The sheet of a search (shapesim search --out): replaces the inputs and
+  // captions by `query` (in the query's frame, captioned "query: NAME" by the
+  // file name of `queryPath`) and, in rank order, each row of `results`
+  // (vtkShapeSimIndexSearch's output: columns path, nve, transform) as that
+  // file's surface read and validated by `loader` (its validator's settings)
+  // and moved into the query's frame by the inverse of the row's transform
+  // (so scaled to the query), captioned "RANK. FOLDER/NAME\nNVE x". A result
+  // whose file cannot be used is left out of the sheet: its path appended to
+  // `leftOut` and "PATH: DEFECT" to `reasons`. Returns the number of results
+  // drawn.
+  int SetSearchResults(vtkPolyData* query,
+    const char* queryPath,
+    vtkTable* results,
+    vtkShapeSimSurfaceLoader* loader,
+    vtkStringArray* leftOut,
+    vtkStringArray* reasons);
 
   // Optional line above the grid.
   vtkSetStringMacro(Title);

@@ -4,6 +4,7 @@
 // flat search is brute force, save/load round trips, a refused add changes
 // nothing, the IVF beyond FlatLimit).
 #include "vtkShapeSimEmbeddingIndex.h"
+#include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeEmbedding.h"
@@ -357,6 +358,67 @@ TEST(EmbeddingIndex, ARefusedAddLeavesTheIndexAsItWas)
   // The same batch, now valid, goes in.
   EXPECT_TRUE(index->AddVectors(moreIds, more)) << indexErrors->GetLastError();
   EXPECT_EQ(index->GetNumberOfVectors(), 110);
+}
+
+// GetErrorCode() is the last call's: a failed call of each kind, then a good
+// one of the same kind, reads 0 again (as the other index classes do).
+TEST(EmbeddingIndex, AGoodCallAfterAFailedOneReadsNoError)
+{
+  fs::create_directories(Out);
+  vtkNew<vtkFloatArray> stored, queries;
+  vtkNew<vtkIdTypeArray> ids, unused;
+  RandomVectors(50, 8, stored, ids, 0);
+  RandomVectors(1, 9, queries, unused, 0);
+  vtkNew<vtkShapeSimEmbeddingIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors; // (also keeps the errors off stderr)
+  indexErrors->ObserveErrorsOf(index);
+
+  EXPECT_FALSE(index->Initialize(0));
+  EXPECT_NE(index->GetErrorCode(), 0u);
+  ASSERT_TRUE(index->Initialize(Dimension));
+  EXPECT_EQ(index->GetErrorCode(), 0u);
+
+  vtkNew<vtkIdTypeArray> shortIds;
+  shortIds->SetNumberOfTuples(3);
+  EXPECT_FALSE(index->AddVectors(shortIds, stored));
+  EXPECT_EQ(
+    index->GetErrorCode(), static_cast<unsigned long>(vtkShapeSimErrorCode::InternalFailure));
+  ASSERT_TRUE(index->AddVectors(ids, stored));
+  EXPECT_EQ(index->GetErrorCode(), 0u);
+
+  vtkNew<vtkIdTypeArray> found;
+  vtkNew<vtkFloatArray> distances;
+  EXPECT_FALSE(index->Search(queries, 0, found, distances));
+  EXPECT_NE(index->GetErrorCode(), 0u);
+  ASSERT_TRUE(index->Search(queries, 5, found, distances));
+  EXPECT_EQ(index->GetErrorCode(), 0u);
+
+  const fs::path file = Out / "error-code.faiss";
+  EXPECT_FALSE(index->Write((Out / "no-such-dir" / "x.faiss").string().c_str()));
+  EXPECT_EQ(index->GetErrorCode(), static_cast<unsigned long>(vtkErrorCode::CannotOpenFileError));
+  ASSERT_TRUE(index->Write(file.string().c_str()));
+  EXPECT_EQ(index->GetErrorCode(), 0u);
+
+  const fs::path junk = Out / "error-code-junk.faiss";
+  std::ofstream(junk) << "not a FAISS index";
+  EXPECT_FALSE(index->Read(junk.string().c_str()));
+  EXPECT_EQ(index->GetErrorCode(), static_cast<unsigned long>(vtkErrorCode::FileFormatError));
+  ASSERT_TRUE(index->Read(file.string().c_str()));
+  EXPECT_EQ(index->GetErrorCode(), 0u);
+
+  vtkNew<vtkUnsignedCharArray> bytes;
+  EXPECT_FALSE(index->WriteToArray(nullptr));
+  EXPECT_NE(index->GetErrorCode(), 0u);
+  ASSERT_TRUE(index->WriteToArray(bytes));
+  EXPECT_EQ(index->GetErrorCode(), 0u);
+
+  vtkNew<vtkUnsignedCharArray> junkBytes;
+  junkBytes->InsertNextValue(7);
+  EXPECT_FALSE(index->ReadFromArray(junkBytes));
+  EXPECT_EQ(index->GetErrorCode(), static_cast<unsigned long>(vtkErrorCode::FileFormatError));
+  ASSERT_TRUE(index->ReadFromArray(bytes));
+  EXPECT_EQ(index->GetErrorCode(), 0u);
+  EXPECT_EQ(index->GetNumberOfVectors(), 50);
 }
 
 TEST(EmbeddingIndex, BeyondTheFlatLimitAnInvertedFile)

@@ -1,0 +1,383 @@
+#include "SharedReports.h"
+#include "CollectionSupport.h"
+#include "MpiSupport.h"
+
+#include "vtkCommand.h"
+#include "vtkDataArray.h"
+#include "vtkIdList.h"
+#include "vtkImageData.h"
+#include "vtkIntArray.h"
+#include "vtkMatrix4x4.h"
+#include "vtkPointData.h"
+#include "vtkSMPTools.h"
+#include "vtkShapeSimPoseAlignment.h"
+#include "vtkShapeSimRetrievalMetrics.h"
+#include "vtkShapeSimShapeComparison.h"
+#include "vtkShapeSimShapeGrouping.h"
+#include "vtkShapeSimShardedIndex.h"
+#include "vtkShapeSimSignedDistanceField.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
+
+#include <iomanip>
+#include <sstream>
+
+namespace shapesim
+{
+std::vector<std::string> Lines(const std::string& text)
+{
+  std::vector<std::string> lines;
+  std::istringstream stream(text);
+  for (std::string line; std::getline(stream, line);)
+  {
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+nlohmann::json StringsJson(vtkStringArray* values)
+{
+  nlohmann::json list = nlohmann::json::array();
+  for (vtkIdType i = 0; values && i < values->GetNumberOfValues(); ++i)
+  {
+    list.push_back(values->GetValue(i));
+  }
+  return list;
+}
+
+void LogValues(const CommonOptions& options, const std::string& prefix, vtkStringArray* values)
+{
+  for (vtkIdType i = 0; values && i < values->GetNumberOfValues(); ++i)
+  {
+    Log(options, prefix + values->GetValue(i));
+  }
+}
+
+nlohmann::json RowMajorJson(vtkMatrix4x4* matrix)
+{
+  nlohmann::json values = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i)
+  {
+    for (int j = 0; j < 4; ++j)
+    {
+      values.push_back(matrix->GetElement(i, j));
+    }
+  }
+  return values;
+}
+
+void AddParallelTimings(nlohmann::json& timings)
+{
+  timings["ranks"] = mpi::Size();
+  timings["threads_per_rank"] = vtkSMPTools::GetEstimatedNumberOfThreads();
+}
+
+//------------------------------------------------------------------------------
+nlohmann::json SearchResultsJson(vtkTable* results)
+{
+  auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
+  auto* transforms = vtkDataArray::SafeDownCast(results->GetColumnByName("transform"));
+  const auto value = [results](const char* name, vtkIdType row)
+  { return vtkDataArray::SafeDownCast(results->GetColumnByName(name))->GetTuple1(row); };
+  nlohmann::json list = nlohmann::json::array();
+  for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
+  {
+    list.push_back({ { "file", paths->GetValue(r) },
+      { "nve", value("nve", r) },
+      { "nve_ab", value("nve_ab", r) },
+      { "nve_ba", value("nve_ba", r) },
+      { "rank", r + 1 },
+      { "symmetric_difference", value("symmetric_difference", r) },
+      { "scale", value("scale", r) },
+      { "reflected", value("reflected", r) != 0 },
+      { "transform", MatrixJson(transforms->GetTuple(r)) } });
+  }
+  return list;
+}
+
+std::string SearchResultsCsv(const nlohmann::json& results)
+{
+  // The numbers as the JSON writes them (shortest round trip).
+  std::ostringstream csv;
+  csv << std::setprecision(10) << "rank,file,nve,nve_ab,nve_ba,symmetric_difference\n";
+  for (const auto& item : results)
+  {
+    csv << item["rank"] << "," << item["file"].get<std::string>() << "," << item["nve"] << ","
+        << item["nve_ab"] << "," << item["nve_ba"] << "," << item["symmetric_difference"] << "\n";
+  }
+  return csv.str();
+}
+
+std::string SearchResultsText(const nlohmann::json& results)
+{
+  std::ostringstream text;
+  for (const auto& item : results)
+  {
+    text << std::setw(3) << item["rank"].get<int>() << "  " << std::fixed << std::setprecision(3)
+         << std::setw(9) << item["nve"].get<double>() << "  " << item["file"].get<std::string>()
+         << "\n";
+  }
+  return text.str();
+}
+
+//------------------------------------------------------------------------------
+nlohmann::json SkippedFilesJson(vtkTable* status, vtkStringArray* files)
+{
+  nlohmann::json skipped = nlohmann::json::array();
+  for (vtkIdType i = 0; i < files->GetNumberOfValues(); ++i)
+  {
+    if (status->GetValueByName(i, "status").ToInt() != vtkShapeSimCollectionDescriber::Described)
+    {
+      skipped.push_back({ { "file", files->GetValue(i) },
+        { "error", status->GetValueByName(i, "error").ToString() } });
+    }
+  }
+  return skipped;
+}
+
+nlohmann::json ScoreRowsJson(vtkTable* scores)
+{
+  nlohmann::json rows = nlohmann::json::array();
+  for (vtkIdType i = 0; i < scores->GetNumberOfRows(); ++i)
+  {
+    rows.push_back(nlohmann::json::array());
+    for (vtkIdType j = 0; j < scores->GetNumberOfRows(); ++j) // (square)
+    {
+      rows.back().push_back(scores->GetValue(i, j).ToDouble());
+    }
+  }
+  return rows;
+}
+
+nlohmann::json GroupsJson(vtkShapeSimShapeGrouping* grouping,
+  vtkStringArray* files,
+  double threshold)
+{
+  nlohmann::json members = nlohmann::json::array();
+  for (int g = 0; g < grouping->GetNumberOfGroups(); ++g)
+  {
+    members.push_back(nlohmann::json::array());
+    for (vtkIdType i = 0; i < files->GetNumberOfValues(); ++i)
+    {
+      if (grouping->GetGroup(i) == g)
+      {
+        members.back().push_back(files->GetValue(i));
+      }
+    }
+  }
+  return {
+    { "threshold", threshold }, { "count", grouping->GetNumberOfGroups() }, { "members", members }
+  };
+}
+
+nlohmann::json RetrievalJson(vtkShapeSimRetrievalMetrics* metrics,
+  vtkStringArray* files,
+  vtkStringArray* labels,
+  const std::string& labelBy,
+  const std::string& unseenBy)
+{
+  vtkNew<vtkTable> cells, queries;
+  metrics->GetConfusionTable(cells);
+  metrics->GetQueryTable(queries);
+  nlohmann::json confusion;
+  for (vtkIdType c = 0; c < cells->GetNumberOfRows(); ++c)
+  {
+    confusion[cells->GetValueByName(c, "label").ToString()]
+             [cells->GetValueByName(c, "nearest_label").ToString()] =
+               cells->GetValueByName(c, "count").ToInt();
+  }
+  nlohmann::json misses = nlohmann::json::array();
+  for (vtkIdType i = 0; i < queries->GetNumberOfRows(); ++i)
+  {
+    const vtkIdType nearest = queries->GetValueByName(i, "nearest").ToInt();
+    if (queries->GetValueByName(i, "miss").ToInt())
+    {
+      misses.push_back({ { "query", files->GetValue(i) },
+        { "label", labels->GetValue(i) },
+        { "nearest", files->GetValue(nearest) },
+        { "nearest_label", labels->GetValue(nearest) },
+        { "nve", queries->GetValueByName(i, "nearest_score").ToDouble() } });
+    }
+  }
+  return { { "label_by", labelBy },
+    { "unseen_by", unseenBy },
+    { "nearest_neighbour_accuracy", metrics->GetNearestNeighbourAccuracy() },
+    { "mean_average_precision", metrics->GetMeanAveragePrecision() },
+    { "first_tier", metrics->GetFirstTier() },
+    { "queries", metrics->GetNumberOfQueries() },
+    { "singletons", metrics->GetNumberOfSingletons() },
+    { "confusion", confusion },
+    { "misses", misses } };
+}
+
+std::string RetrievalSummary(const nlohmann::json& retrieval)
+{
+  const std::string unseenBy = retrieval["unseen_by"].get<std::string>();
+  std::ostringstream summary;
+  summary << std::fixed << std::setprecision(3) << "labels by "
+          << retrieval["label_by"].get<std::string>()
+          << (unseenBy.empty() ? "" : ", candidates of other " + unseenBy) << ": "
+          << retrieval["queries"].get<long long>() << " queries, nearest-neighbour accuracy "
+          << retrieval["nearest_neighbour_accuracy"].get<double>() << ", mean average precision "
+          << retrieval["mean_average_precision"].get<double>() << ", first tier "
+          << retrieval["first_tier"].get<double>() << "\n";
+  for (const auto& miss : retrieval["misses"])
+  {
+    summary << "  miss: " << miss["query"].get<std::string>() << " ("
+            << miss["label"].get<std::string>() << ") -> " << miss["nearest"].get<std::string>()
+            << " (" << miss["nearest_label"].get<std::string>() << ")\n";
+  }
+  return summary.str();
+}
+
+//------------------------------------------------------------------------------
+nlohmann::json IndexChangesJson(vtkTable* changes,
+  const std::vector<std::string>& files,
+  double& describeSeconds)
+{
+  nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
+                 unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
+  describeSeconds = 0.0;
+  auto* change = vtkIntArray::SafeDownCast(changes->GetColumnByName("change"));
+  for (size_t i = 0; i < files.size(); ++i)
+  {
+    const auto row = static_cast<vtkIdType>(i);
+    switch (change->GetValue(row))
+    {
+      case vtkShapeSimShardedIndex::Unchanged:
+        unchanged.push_back(files[i]);
+        break;
+      case vtkShapeSimShardedIndex::Skipped:
+        skipped.push_back(
+          { { "file", files[i] }, { "error", changes->GetValueByName(row, "error").ToString() } });
+        break;
+      case vtkShapeSimShardedIndex::Added:
+      case vtkShapeSimShardedIndex::Updated:
+        describeSeconds += changes->GetValueByName(row, "describe_seconds").ToDouble();
+        (change->GetValue(row) == vtkShapeSimShardedIndex::Added ? added : updated)
+          .push_back(files[i]);
+        break;
+      default:
+        break;
+    }
+  }
+  return {
+    { "added", added }, { "updated", updated }, { "unchanged", unchanged }, { "skipped", skipped }
+  };
+}
+
+//------------------------------------------------------------------------------
+nlohmann::json AlignmentJson(vtkShapeSimPoseAlignment* align)
+{
+  nlohmann::json json;
+  json["transform"] = RowMajorJson(align->GetMatrix());
+  json["scale"] = align->GetScale();
+  json["symmetric_difference"] = align->GetSymmetricDifference();
+  json["case"] = align->GetCaseName();
+  json["reflected"] = align->GetReflected();
+  double rotation[9];
+  align->GetCanonicalRotation(rotation);
+  json["canonical_rotation"] = std::vector<double>(rotation, rotation + 9);
+  json["candidates"] = nlohmann::json::array();
+  for (const auto& c : align->GetCandidates())
+  {
+    json["candidates"].push_back({ { "rotation", std::vector<double>(c.Rotation, c.Rotation + 9) },
+      { "symmetric_difference", c.SymmetricDifference },
+      { "proper", c.Proper } });
+  }
+  const int* dims = align->GetGridDimensions();
+  json["grid"] = { { "dimensions", { dims[0], dims[1], dims[2] } },
+    { "voxel_size", align->GetVoxelSize() } };
+  json["warnings"] = align->GetWarnings();
+  return json;
+}
+
+std::string AlignmentText(vtkShapeSimPoseAlignment* align,
+  const std::string& moving,
+  const std::string& fixed)
+{
+  std::ostringstream text;
+  text << moving << " -> " << fixed << "\n"
+       << "  case " << align->GetCaseName() << ", " << align->GetCandidates().size()
+       << " candidates, symmetric difference " << align->GetSymmetricDifference()
+       << (align->GetReflected() ? " (reflected)" : "") << "\n"
+       << "  scale " << align->GetScale() << "\n  transform (row-major):\n";
+  for (int i = 0; i < 4; ++i)
+  {
+    text << "   ";
+    for (int j = 0; j < 4; ++j)
+    {
+      text << " " << align->GetMatrix()->GetElement(i, j);
+    }
+    text << "\n";
+  }
+  return text.str();
+}
+
+//------------------------------------------------------------------------------
+nlohmann::json ComparisonJson(vtkShapeSimShapeComparison* comparison)
+{
+  const int* dims = comparison->GetGridDimensions();
+  return { { "nve", comparison->GetNormalizedVolumeError() },
+    { "nve_ab", comparison->GetNormalizedVolumeErrorAB() },
+    { "nve_ba", comparison->GetNormalizedVolumeErrorBA() },
+    { "mean_exterior_distance_ab", comparison->GetMeanExteriorDistanceAB() },
+    { "mean_exterior_distance_ba", comparison->GetMeanExteriorDistanceBA() },
+    { "transform", RowMajorJson(comparison->GetMatrix()) },
+    { "scale", comparison->GetScale() },
+    { "symmetric_difference", comparison->GetSymmetricDifference() },
+    { "alignment_case", comparison->GetAlignmentCase() },
+    { "candidates", comparison->GetNumberOfCandidates() },
+    { "reflected", comparison->GetReflected() },
+    { "grid", { dims[0], dims[1], dims[2] } },
+    { "warnings", comparison->GetWarnings() } };
+}
+
+//------------------------------------------------------------------------------
+nlohmann::json DistanceFieldJson(vtkShapeSimSignedDistanceField* field, bool zbuffer)
+{
+  vtkImageData* image = field->GetOutput();
+  const int* dims = image->GetDimensions();
+  const double* spacing = image->GetSpacing();
+  const double* origin = image->GetOrigin();
+  double range[2];
+  image->GetPointData()->GetArray("SignedDistance")->GetRange(range);
+  nlohmann::json json;
+  json["array"] = "SignedDistance";
+  json["dims"] = { dims[0], dims[1], dims[2] };
+  json["spacing"] = { spacing[0], spacing[1], spacing[2] };
+  json["origin"] = { origin[0], origin[1], origin[2] };
+  json["gl"] = zbuffer ? nlohmann::json(field->GetRenderBackendUsed()) : nlohmann::json(nullptr);
+  if (zbuffer)
+  {
+    json["renders"] = field->GetNumberOfRenders();
+    json["slices_per_render"] = field->GetSlicesPerRenderUsed();
+  }
+  json["range"] = { range[0], range[1] };
+  return json;
+}
+
+//------------------------------------------------------------------------------
+TenthsLog::TenthsLog(const CommonOptions& options, vtkObject* algorithm, std::string prefix)
+  : Options(options)
+  , Algorithm(algorithm)
+  , Prefix(std::move(prefix))
+{
+  this->Tag = algorithm->AddObserver(vtkCommand::ProgressEvent, this, &TenthsLog::OnProgress);
+}
+
+TenthsLog::~TenthsLog()
+{
+  this->Algorithm->RemoveObserver(this->Tag);
+}
+
+void TenthsLog::OnProgress(vtkObject*, unsigned long, void* data)
+{
+  const double fraction = *static_cast<double*>(data);
+  while (this->NextTenth <= 10 && fraction >= this->NextTenth / 10.0 - 1e-9)
+  {
+    Log(this->Options, this->Prefix + std::to_string(10 * this->NextTenth) + "%");
+    ++this->NextTenth;
+  }
+}
+}
