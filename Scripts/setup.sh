@@ -22,6 +22,8 @@ packages=(
   # (also a dependency of libvtk9-dev), numpy for the Python tests
   python3-vtk9 python3-numpy
   libeigen3-dev libopenmesh-dev libsqlite3-dev
+  # zstd: the index's coding of the descriptors' exterior codes
+  libzstd-dev
   # FAISS: the embedding index of the search pre-filter, optional (SHAPESIM_ENABLE_FAISS)
   libfaiss-dev
   # CGAL (header-only): the validator's faired hole fills (Polygon Mesh Processing)

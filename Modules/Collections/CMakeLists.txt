@@ -3,6 +3,10 @@ vtk_module_find_package(PRIVATE
 vtk_module_find_package(PRIVATE
   PACKAGE Eigen3
   VERSION 3.3)
+# zstd (Debian's libzstd-dev): the index's coding of the exterior codes
+# (vtkShapeSimExteriorCodeCoding).
+vtk_module_find_package(PRIVATE
+  PACKAGE zstd)
 
 # FAISS (Debian's libfaiss-dev: a static libfaiss.a with a CMake package that
 # needs OpenMP::OpenMP_CXX defined first) is optional: SHAPESIM_ENABLE_FAISS
@@ -50,6 +54,8 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimCollectionDescriber
     vtkShapeSimShapeEmbedding
     ${_shapesim_faiss_classes}
+  SOURCES
+    vtkShapeSimExteriorCodeCoding.cxx
   # C++ views of the index rows, the scan, prepared shapes and score values
   # for the module and its tests only (not wrapped, not installed).
   PRIVATE_HEADERS
@@ -57,9 +63,10 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimIndexScanHits.h
     vtkShapeSimDescriptorMatching.h
     vtkShapeSimScoreValues.h
-    vtkShapeSimPublicCall.h)
-# SQLite and Eigen stay out of the public headers.
-vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen)
+    vtkShapeSimPublicCall.h
+    vtkShapeSimExteriorCodeCoding.h)
+# SQLite, Eigen and zstd stay out of the public headers.
+vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen zstd::libzstd_shared)
 if (SHAPESIM_ENABLE_FAISS)
   # FAISS stays out of the public headers too.
   vtk_module_link(ShapeSim::Collections PRIVATE faiss OpenMP::OpenMP_CXX)

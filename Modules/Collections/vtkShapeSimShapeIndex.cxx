@@ -8,7 +8,6 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkIntArray.h"
-#include "vtkLZ4DataCompressor.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -17,6 +16,7 @@
 #include "vtkShapeSimDistanceGrid.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimExteriorCodeCoding.h"
 #include "vtkShapeSimPublicCall.h"
 #include "vtkShapeSimShapeEmbedding.h"
 #include "vtkStringArray.h"
@@ -63,11 +63,10 @@ const char* const Columns =
 // hung `search` and `index`; a trigger emptied `meta` on `index`; a
 // generated `codes` column of zeroblob(4e8) took 1.6 GB and 18 s).
 const char* const MetaTable = "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT)";
-const char* const ShapesTable =
-  "CREATE TABLE shapes(id INTEGER PRIMARY KEY, path TEXT NOT NULL,"
-  " key TEXT NOT NULL UNIQUE, hash TEXT NOT NULL, volume REAL,"
-  " nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB,"
-  " moments BLOB, occupied INTEGER, codes BLOB, codes_size INTEGER)";
+const char* const ShapesTable = "CREATE TABLE shapes(id INTEGER PRIMARY KEY, path TEXT NOT NULL,"
+                                " key TEXT NOT NULL UNIQUE, hash TEXT NOT NULL, volume REAL,"
+                                " nx INTEGER, ny INTEGER, nz INTEGER, canonical BLOB,"
+                                " moments BLOB, occupied INTEGER, codes BLOB, codes_size INTEGER)";
 const char* const EmbeddingsTable =
   "CREATE TABLE embeddings(id INTEGER PRIMARY KEY, vector BLOB NOT NULL)";
 
@@ -230,7 +229,7 @@ bool ReadRow(sqlite3_stmt* s, vtkShapeSimPackedEntry& row, std::string& reason)
 
 // What can be checked of a row before its codes are decoded, against the
 // lattice of the index: "" when it is a descriptor's, else the reason.
-std::string CheckRow(const vtkShapeSimPackedEntry& row, int resolution)
+std::string CheckRow(const vtkShapeSimPackedEntry& row, int resolution, int version)
 {
   // The descriptor's box covers the canonical bounds plus d_max = 1 on each
   // side, symmetric about the origin: an even count, at least 2 resolution.
@@ -258,12 +257,22 @@ std::string CheckRow(const vtkShapeSimPackedEntry& row, int resolution)
            " voxels";
   }
   // LZ4 expands a block at most about 255 times: a longer promise is a lie
-  // (and would be allocated for nothing).
-  if (row.Codes.empty() ||
-      static_cast<double>(row.CodesSize) > 255.0 * static_cast<double>(row.Codes.size()) + 64.0)
+  // (and would be allocated for nothing). A version-2 blob's zstd frame says
+  // its size in its header: it must be the box's, and the frame whole.
+  if (version == 1 && (row.Codes.empty() || static_cast<double>(row.CodesSize) >
+                                              255.0 * static_cast<double>(row.Codes.size()) + 64.0))
   {
     return "the compressed codes (" + std::to_string(row.Codes.size()) + " bytes) cannot hold " +
            std::to_string(row.CodesSize) + " codes";
+  }
+  if (version != 1)
+  {
+    const std::string wrong =
+      vtkShapeSimExteriorCodeCoding::CheckBlob(row.Codes, static_cast<size_t>(row.CodesSize));
+    if (!wrong.empty())
+    {
+      return wrong;
+    }
   }
   if (row.Canonical.size() != 16 * sizeof(double))
   {
@@ -428,24 +437,30 @@ std::string EmbeddingBlob(vtkImageData* descriptor, std::string& error)
 
 // A validated row's codes decoded and checked into a descriptor image (what
 // vtkShapeSimShapeDescriptor made): "" or the reason it is corrupt.
+// The codes of a row checked by CheckRow, decoded as its file's version
+// codes them: "" or the reason.
+std::string DecodeCodes(const vtkShapeSimPackedEntry& row, int version, unsigned char* codes)
+{
+  return version == 1 ? vtkShapeSimExteriorCodeCoding::DecodeLZ4(
+                          row.Codes, static_cast<size_t>(row.CodesSize), codes)
+                      : vtkShapeSimExteriorCodeCoding::Decode(row.Codes, row.Dims, codes);
+}
+
 std::string DecodeDescriptor(const vtkShapeSimPackedEntry& row,
   int resolution,
   int bins,
-  vtkLZ4DataCompressor* compressor,
+  int version,
   vtkSmartPointer<vtkImageData>& image)
 {
   vtkNew<vtkUnsignedCharArray> codes;
   codes->SetName("ExteriorBin");
   codes->SetNumberOfValues(row.CodesSize);
-  if (compressor->Uncompress(reinterpret_cast<const unsigned char*>(row.Codes.data()),
-        row.Codes.size(),
-        codes->GetPointer(0),
-        static_cast<size_t>(row.CodesSize)) != static_cast<size_t>(row.CodesSize))
+  std::string wrong = DecodeCodes(row, version, codes->GetPointer(0));
+  if (!wrong.empty())
   {
-    return "the codes do not decompress to codes_size bytes";
+    return wrong;
   }
-  const std::string wrong =
-    CheckCodes(codes->GetPointer(0), static_cast<size_t>(row.CodesSize), bins, row.Occupied);
+  wrong = CheckCodes(codes->GetPointer(0), static_cast<size_t>(row.CodesSize), bins, row.Occupied);
   if (!wrong.empty())
   {
     return wrong;
@@ -501,8 +516,10 @@ class vtkShapeSimShapeIndex::PublicCall : public vtkShapeSimPublicCall
 {
 public:
   explicit PublicCall(vtkShapeSimShapeIndex* index)
-    : vtkShapeSimPublicCall(
-        index->Calls, index->Failure, index->ErrorCode, [index] { index->RaiseFailure(); })
+    : vtkShapeSimPublicCall(index->Calls,
+        index->Failure,
+        index->ErrorCode,
+        [index] { index->RaiseFailure(); })
   {
   }
 };
@@ -682,17 +699,16 @@ bool vtkShapeSimShapeIndex::ReadMeta()
       return t ? std::string(reinterpret_cast<const char*>(t)) : std::string();
     };
     const std::string type = text(0), name = text(1), sql = text(2);
-    const bool ours = (type == "table" &&
-                        ((name == "meta" && sql == MetaTable) ||
-                          (name == "shapes" && sql == ShapesTable) ||
-                          (name == "embeddings" && sql == EmbeddingsTable))) ||
-      (type == "index" && sqlite3_column_type(*schema, 2) == SQLITE_NULL &&
-        (name == "sqlite_autoindex_meta_1" || name == "sqlite_autoindex_shapes_1"));
+    const bool ours = (type == "table" && ((name == "meta" && sql == MetaTable) ||
+                                            (name == "shapes" && sql == ShapesTable) ||
+                                            (name == "embeddings" && sql == EmbeddingsTable))) ||
+                      (type == "index" && sqlite3_column_type(*schema, 2) == SQLITE_NULL &&
+                        (name == "sqlite_autoindex_meta_1" || name == "sqlite_autoindex_shapes_1"));
     if (!ours)
     {
       const bool ourName = name == "meta" || name == "shapes" || name == "embeddings";
       foreign = (ourName ? "its " : "it holds ") + type + " '" + OneLine(name.substr(0, 64)) +
-        (ourName ? "' is not the one ShapeSim writes" : "', which ShapeSim does not write");
+                (ourName ? "' is not the one ShapeSim writes" : "', which ShapeSim does not write");
     }
   }
   if (!foreign.empty())
@@ -746,11 +762,12 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   {
     return this->Fail("not a ShapeSim index (a SQLite database of another kind)");
   }
-  if (version != std::to_string(FormatVersion))
+  if (version != "1" && version != std::to_string(FormatVersion))
   {
-    return this->Fail("index format version " + version + ", this program reads version " +
+    return this->Fail("index format version " + version + ", this program reads versions 1 to " +
                       std::to_string(FormatVersion) + ": rebuild the index");
   }
+  this->FileVersion = version == "1" ? 1 : FormatVersion;
   // The lattice every entry is decoded on: what a descriptor can be, or the
   // index is refused before anything is allocated for it.
   long long r = 0, n = 0;
@@ -868,6 +885,7 @@ bool vtkShapeSimShapeIndex::Create(const std::string& path, int resolution, int 
   }
   this->Resolution = resolution;
   this->NumberOfBins = numberOfBins;
+  this->FileVersion = FormatVersion;
   this->EmbeddingTable = true;
   this->EmbeddingSpecification = CurrentEmbeddingSpecification();
   return true;
@@ -897,10 +915,11 @@ bool vtkShapeSimShapeIndex::Begin()
   }
   // An index of an older program (or embedding) gets its embeddings now, in
   // this transaction: committed with what the writer adds, or not at all.
-  if (!this->FillEmbeddings())
+  // Likewise its codes are re-coded (version 1 to 2) now.
+  if (!this->FillEmbeddings() || !this->UpgradeCodes())
   {
     const std::string message = this->Failure;
-    sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    this->Rollback();
     return this->Fail(message);
   }
   return true;
@@ -1052,7 +1071,17 @@ void vtkShapeSimShapeIndex::Rollback()
     const bool found = meta && sqlite3_step(*meta) == SQLITE_ROW;
     const unsigned char* text = found ? sqlite3_column_text(*meta, 0) : nullptr;
     this->EmbeddingSpecification = text ? reinterpret_cast<const char*>(text) : "";
+    // So is a re-coding of the rows.
+    this->FileVersion = this->ReadFileVersion();
   }
+}
+
+int vtkShapeSimShapeIndex::ReadFileVersion()
+{
+  Statement meta(this->Database, "SELECT value FROM meta WHERE key = 'version'");
+  const bool found = meta && sqlite3_step(*meta) == SQLITE_ROW;
+  const unsigned char* text = found ? sqlite3_column_text(*meta, 0) : nullptr;
+  return text && std::string(reinterpret_cast<const char*>(text)) == "1" ? 1 : FormatVersion;
 }
 
 //------------------------------------------------------------------------------
@@ -1100,18 +1129,15 @@ bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeS
   {
     moments[i] = fd->GetArray("CanonicalMoments")->GetComponent(i, 0);
   }
-  vtkNew<vtkLZ4DataCompressor> compressor;
   const size_t rawSize = static_cast<size_t>(codes->GetNumberOfValues());
-  std::string packed(compressor->GetMaximumCompressionSpace(rawSize), '\0');
-  const size_t packedSize = compressor->Compress(
-    codes->GetPointer(0), rawSize, reinterpret_cast<unsigned char*>(&packed[0]), packed.size());
-  if (packedSize == 0)
+  int dims[3];
+  descriptor->GetDimensions(dims);
+  std::string packed;
+  if (static_cast<double>(dims[0]) * dims[1] * dims[2] != static_cast<double>(rawSize) ||
+      !vtkShapeSimExteriorCodeCoding::Encode(codes->GetPointer(0), dims, packed))
   {
     return self->Fail("cannot compress the descriptor");
   }
-  packed.resize(packedSize);
-  int dims[3];
-  descriptor->GetDimensions(dims);
   // The embedding first: nothing is written for a descriptor it refuses.
   std::string embeddingError;
   const std::string embedding = EmbeddingBlob(descriptor, embeddingError);
@@ -1119,7 +1145,7 @@ bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeS
   {
     return self->Fail(embeddingError);
   }
-  if (!self->FillEmbeddings())
+  if (!self->FillEmbeddings() || !self->UpgradeCodes())
   {
     return false;
   }
@@ -1211,17 +1237,16 @@ bool vtkShapeSimShapeIndex::FillEmbeddings()
     {
       return undo(sqlite3_errmsg(this->Database));
     }
-    vtkNew<vtkLZ4DataCompressor> compressor;
-    vtkNew<vtkShapeSimErrorObserver> quiet; // a corrupt block is reported below
-    quiet->ObserveErrorsOf(compressor);
     int rc;
     while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
     {
       vtkShapeSimPackedEntry row;
       std::string reason;
       vtkSmartPointer<vtkImageData> image;
-      if (!ReadRow(*query, row, reason) || !(reason = CheckRow(row, this->Resolution)).empty() ||
-          !(reason = DecodeDescriptor(row, this->Resolution, this->NumberOfBins, compressor, image))
+      if (!ReadRow(*query, row, reason) ||
+          !(reason = CheckRow(row, this->Resolution, this->FileVersion)).empty() ||
+          !(reason =
+              DecodeDescriptor(row, this->Resolution, this->NumberOfBins, this->FileVersion, image))
              .empty())
       {
         return undo(CorruptEntry(row.Path, reason));
@@ -1258,6 +1283,105 @@ bool vtkShapeSimShapeIndex::FillEmbeddings()
   // it would say so, and until then this object writes with the table.
   this->EmbeddingTable = true;
   this->EmbeddingSpecification = specification;
+  return true;
+}
+
+bool vtkShapeSimShapeIndex::UpgradeCodes()
+{
+  if (this->FileVersion == FormatVersion)
+  {
+    return true;
+  }
+  // A savepoint, as FillEmbeddings: every row re-coded and the version
+  // changed together, or nothing.
+  if (!this->Execute("SAVEPOINT upgrade_codes"))
+  {
+    return false;
+  }
+  auto undo = [this](const std::string& message)
+  {
+    sqlite3_exec(this->Database,
+      "ROLLBACK TO upgrade_codes; RELEASE upgrade_codes",
+      nullptr,
+      nullptr,
+      nullptr);
+    return this->Fail("cannot re-code the index's rows (format version 1 to " +
+                      std::to_string(FormatVersion) + "): " + message);
+  };
+  {
+    // The ids first: rows are not rewritten under a running query of them.
+    std::vector<long long> ids;
+    Statement list(this->Database, "SELECT id FROM shapes ORDER BY id");
+    if (!list)
+    {
+      return undo(sqlite3_errmsg(this->Database));
+    }
+    int rc;
+    while ((rc = sqlite3_step(*list)) == SQLITE_ROW)
+    {
+      ids.push_back(sqlite3_column_int64(*list, 0));
+    }
+    if (rc != SQLITE_DONE)
+    {
+      return undo(sqlite3_errmsg(this->Database));
+    }
+    const std::string sql = std::string("SELECT ") + Columns + " FROM shapes WHERE id = ?";
+    Statement query(this->Database, sql.c_str());
+    Statement update(this->Database, "UPDATE shapes SET codes = ? WHERE id = ?");
+    Statement meta(this->Database, "UPDATE meta SET value = ? WHERE key = 'version'");
+    if (!query || !update || !meta)
+    {
+      return undo(sqlite3_errmsg(this->Database));
+    }
+    std::vector<unsigned char> codes;
+    for (long long id : ids)
+    {
+      sqlite3_reset(*query);
+      sqlite3_bind_int64(*query, 1, id);
+      if (sqlite3_step(*query) != SQLITE_ROW)
+      {
+        return undo(sqlite3_errmsg(this->Database));
+      }
+      vtkShapeSimPackedEntry row;
+      std::string reason;
+      if (!ReadRow(*query, row, reason) || !(reason = CheckRow(row, this->Resolution, 1)).empty())
+      {
+        return undo(CorruptEntry(row.Path, reason));
+      }
+      codes.resize(static_cast<size_t>(row.CodesSize));
+      if (!(reason = DecodeCodes(row, 1, codes.data())).empty() ||
+          !(reason = CheckCodes(codes.data(), codes.size(), this->NumberOfBins, row.Occupied))
+             .empty())
+      {
+        return undo(CorruptEntry(row.Path, reason));
+      }
+      std::string packed;
+      if (!vtkShapeSimExteriorCodeCoding::Encode(codes.data(), row.Dims, packed))
+      {
+        return undo("cannot compress the codes of " + row.Path);
+      }
+      sqlite3_reset(*update);
+      sqlite3_bind_blob(*update, 1, packed.data(), static_cast<int>(packed.size()), SQLITE_STATIC);
+      sqlite3_bind_int64(*update, 2, id);
+      if (sqlite3_step(*update) != SQLITE_DONE)
+      {
+        return undo(sqlite3_errmsg(this->Database));
+      }
+    }
+    const std::string version = std::to_string(FormatVersion);
+    sqlite3_bind_text(*meta, 1, version.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(*meta) != SQLITE_DONE)
+    {
+      return undo(sqlite3_errmsg(this->Database));
+    }
+  }
+  if (!this->Execute("RELEASE upgrade_codes"))
+  {
+    return undo(this->Failure);
+  }
+  // A rollback of the writer's transaction undoes this too (Rollback reads
+  // the version again).
+  this->FileVersion = FormatVersion;
   return true;
 }
 
@@ -1412,7 +1536,8 @@ bool vtkShapeSimShapeIndexRows::ReadEntries(vtkShapeSimShapeIndex* self,
     if (withDescriptors)
     {
       std::string reason;
-      if (!ReadRow(*query, row, reason) || !(reason = CheckRow(row, self->Resolution)).empty())
+      if (!ReadRow(*query, row, reason) ||
+          !(reason = CheckRow(row, self->Resolution, self->FileVersion)).empty())
       {
         return self->Fail(CorruptEntry(row.Path, reason));
       }
@@ -1441,18 +1566,15 @@ bool vtkShapeSimShapeIndexRows::ReadEntries(vtkShapeSimShapeIndex* self,
   // Decompression is the bulk of reading: in parallel.
   std::vector<std::string> problems(rows.size());
   std::vector<vtkSmartPointer<vtkImageData>> images(rows.size());
-  const int resolution = self->Resolution, bins = self->NumberOfBins;
+  const int resolution = self->Resolution, bins = self->NumberOfBins, version = self->FileVersion;
   vtkSMPTools::For(0,
     static_cast<vtkIdType>(rows.size()),
     [&](vtkIdType begin, vtkIdType end)
     {
-      vtkNew<vtkLZ4DataCompressor> compressor;
-      vtkNew<vtkShapeSimErrorObserver> quiet; // a corrupt block is reported below
-      quiet->ObserveErrorsOf(compressor);
       for (vtkIdType r = begin; r < end; ++r)
       {
         vtkShapeSimPackedEntry& row = rows[r];
-        const std::string wrong = DecodeDescriptor(row, resolution, bins, compressor, images[r]);
+        const std::string wrong = DecodeDescriptor(row, resolution, bins, version, images[r]);
         if (!wrong.empty())
         {
           problems[r] = CorruptEntry(row.Path, wrong);
@@ -1535,21 +1657,16 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
   };
   // Everything that sizes an allocation or feeds the score is checked
   // before it is used.
-  const std::string wrong = CheckRow(row, self->Resolution);
+  std::string wrong = CheckRow(row, self->Resolution, self->FileVersion);
   if (!wrong.empty())
   {
     return fail(wrong);
   }
   shape.Codes.resize(static_cast<size_t>(row.CodesSize));
-  vtkNew<vtkLZ4DataCompressor> compressor;
-  vtkNew<vtkShapeSimErrorObserver> quiet; // a corrupt block is reported below
-  quiet->ObserveErrorsOf(compressor);
-  if (compressor->Uncompress(reinterpret_cast<const unsigned char*>(row.Codes.data()),
-        row.Codes.size(),
-        shape.Codes.data(),
-        shape.Codes.size()) != shape.Codes.size())
+  wrong = DecodeCodes(row, self->FileVersion, shape.Codes.data());
+  if (!wrong.empty())
   {
-    return fail("the codes do not decompress to codes_size bytes");
+    return fail(wrong);
   }
   for (int a = 0; a < 3; ++a)
   {

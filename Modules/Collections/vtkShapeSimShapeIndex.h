@@ -64,7 +64,13 @@ public:
   vtkTypeMacro(vtkShapeSimShapeIndex, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  static constexpr int FormatVersion = 1;
+  // The version this program writes. Version 1 (LZ4-coded codes) is still
+  // read and searched; the first write to a version-1 index re-codes its
+  // rows and makes it version 2 in the writer's transaction (older programs
+  // refuse version 2 by its number instead of reading its codes as corrupt).
+  static constexpr int FormatVersion = 2;
+  // The version of the open file (1 or 2).
+  int GetFileFormatVersion() const { return this->FileVersion; }
 
   // Opens an existing index (read-only unless `writable`). False, with a VTK
   // error saying why, for a missing, corrupt or foreign file.
@@ -144,6 +150,8 @@ private:
   bool ReadMeta();
   bool CheckIntegrity();
   bool FillEmbeddings();
+  bool UpgradeCodes();
+  int ReadFileVersion();
   bool Publish();
   bool MergeTemporary();
   void RemoveTemporary();
@@ -154,6 +162,7 @@ private:
   std::string TemporaryPath; // a created index not yet published
   int Resolution = 0;
   int NumberOfBins = 0;
+  int FileVersion = FormatVersion; // meta's "version": how the codes are coded
   bool EmbeddingTable = false;
   std::string EmbeddingSpecification; // meta's "embedding"
   int LastCode = 0;                   // extended SQLite result code of the last failure

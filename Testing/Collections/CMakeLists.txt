@@ -3,7 +3,8 @@ find_package(SQLite3 REQUIRED)
 shapesim_add_gtest(TestCollections
   SOURCES TestCollections.cxx
   LIBRARIES ShapeSim::Collections ShapeSim::Sources ShapeSim::Similarity ShapeSim::Geometry
-    ShapeSim::DistanceField VTK::CommonTransforms VTK::FiltersGeneral VTK::FiltersCore SQLite::SQLite3
+    ShapeSim::DistanceField VTK::CommonTransforms VTK::FiltersGeneral VTK::FiltersCore VTK::IOCore
+    SQLite::SQLite3
   LABELS Collections)
 shapesim_add_gtest(TestCollectionCommands
   SOURCES TestCollectionCommands.cxx
@@ -15,7 +16,7 @@ shapesim_add_gtest(TestRetrievalQuality
   LABELS Data)
 shapesim_add_gtest(TestIndexFaults
   SOURCES TestIndexFaults.cxx
-  LIBRARIES VTK::IOCore SQLite::SQLite3
+  LIBRARIES ShapeSim::Collections VTK::IOCore SQLite::SQLite3
   LABELS Collections)
 shapesim_add_gtest(TestCollectionValidator
   SOURCES TestCollectionValidator.cxx

@@ -8,6 +8,7 @@
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimDistanceHistogram.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimExteriorCodeCoding.h"
 #include "vtkShapeSimIndexScan.h"
 #include "vtkShapeSimIndexScanHits.h"
 #include "vtkShapeSimRetrievalMetrics.h"
@@ -25,6 +26,7 @@
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkIntArray.h"
+#include "vtkLZ4DataCompressor.h"
 #include "vtkMatrix4x4.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
@@ -588,6 +590,177 @@ TEST(IndexScan, ScoresEveryEntryAsTheMatcherDoes)
               index, matcher, Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 12), table),
     0);
   EXPECT_TRUE(errors->HasErrors());
+}
+
+namespace
+{
+std::vector<unsigned char> CodesOf(vtkImageData* descriptor)
+{
+  auto* codes =
+    vtkUnsignedCharArray::SafeDownCast(descriptor->GetPointData()->GetArray("ExteriorBin"));
+  return std::vector<unsigned char>(
+    codes->GetPointer(0), codes->GetPointer(0) + codes->GetNumberOfValues());
+}
+
+std::string FileBytes(const fs::path& path)
+{
+  std::ifstream file(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+}
+}
+
+TEST(ShapeIndex, CodesCodingIsExactAndRefusesWhatLies)
+{
+  for (int s : { vtkShapeSimShapeSource::Banana, vtkShapeSimShapeSource::Torus })
+  {
+    const auto descriptor = Describe(MakeShape(s), 16);
+    const std::vector<unsigned char> codes = CodesOf(descriptor);
+    int dims[3];
+    descriptor->GetDimensions(dims);
+    std::string blob;
+    ASSERT_TRUE(vtkShapeSimExteriorCodeCoding::Encode(codes.data(), dims, blob));
+    EXPECT_EQ(blob.compare(0, 4, "SXC1"), 0);
+    EXPECT_LT(blob.size(), codes.size() / 4);
+    EXPECT_EQ(vtkShapeSimExteriorCodeCoding::CheckBlob(blob, codes.size()), "");
+    std::vector<unsigned char> decoded(codes.size(), 7);
+    EXPECT_EQ(vtkShapeSimExteriorCodeCoding::Decode(blob, dims, decoded.data()), "");
+    EXPECT_TRUE(decoded == codes);
+    // A size the frame does not say, a cut or lengthened frame, a damaged
+    // payload or checksum: refused, nothing written past the box.
+    EXPECT_NE(vtkShapeSimExteriorCodeCoding::CheckBlob(blob, codes.size() + 1), "");
+    EXPECT_NE(
+      vtkShapeSimExteriorCodeCoding::CheckBlob(blob.substr(0, blob.size() - 1), codes.size()), "");
+    EXPECT_NE(vtkShapeSimExteriorCodeCoding::CheckBlob(blob + '\0', codes.size()), "");
+    EXPECT_NE(vtkShapeSimExteriorCodeCoding::CheckBlob("SXC1", codes.size()), "");
+    EXPECT_NE(vtkShapeSimExteriorCodeCoding::CheckBlob(std::string(), codes.size()), "");
+    for (size_t at : { blob.size() / 2, blob.size() - 1 })
+    {
+      std::string damaged = blob;
+      damaged[at] = static_cast<char>(damaged[at] ^ 0x5a);
+      EXPECT_NE(vtkShapeSimExteriorCodeCoding::Decode(damaged, dims, decoded.data()), "") << at;
+    }
+    const int wrongDims[3] = { dims[0], dims[1], dims[2] + 2 };
+    EXPECT_NE(vtkShapeSimExteriorCodeCoding::Decode(blob, wrongDims, decoded.data()), "");
+  }
+}
+
+TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
+{
+  fs::create_directories(Out);
+  const fs::path path = Out / "v1.db";
+  fs::remove(path);
+  const int shapes[] = { vtkShapeSimShapeSource::Banana,
+    vtkShapeSimShapeSource::Apple,
+    vtkShapeSimShapeSource::Torus,
+    vtkShapeSimShapeSource::Box };
+  std::vector<vtkSmartPointer<vtkImageData>> descriptors;
+  for (int s : shapes)
+  {
+    descriptors.push_back(Describe(MakeShape(s), 16));
+  }
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    ASSERT_TRUE(index->Create(path.string(), 16, 200));
+    ASSERT_TRUE(index->Begin());
+    for (size_t e = 0; e < 3; ++e)
+    {
+      const std::string name = "shape" + std::to_string(e);
+      ASSERT_TRUE(vtkShapeSimShapeIndexRows::Put(index, { name, "/" + name, "h", descriptors[e] }));
+    }
+    ASSERT_TRUE(index->Commit());
+    EXPECT_EQ(index->GetFileFormatVersion(), 2);
+  }
+  const auto query = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 16));
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  auto scan = [&](const fs::path& file, int version)
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(index);
+    EXPECT_TRUE(index->Open(file.string(), false)) << errors->GetLastError();
+    EXPECT_EQ(index->GetFileFormatVersion(), version);
+    std::vector<vtkShapeSimIndexEntry> entries;
+    EXPECT_TRUE(vtkShapeSimShapeIndexRows::ReadEntries(index, entries)) << errors->GetLastError();
+    for (size_t e = 0; e < entries.size(); ++e)
+    {
+      EXPECT_TRUE(CodesOf(entries[e].Descriptor) == CodesOf(descriptors[e])) << e;
+    }
+    std::vector<vtkShapeSimIndexHit> hits;
+    EXPECT_TRUE(vtkShapeSimScanIndex(index, matcher, *query, 2, hits, nullptr))
+      << errors->GetLastError();
+    std::vector<double> nve;
+    for (const auto& hit : hits)
+    {
+      nve.push_back(hit.Result.NVE);
+    }
+    EXPECT_EQ(nve.size(), entries.size());
+    return nve;
+  };
+  const std::vector<double> expected = scan(path, 2);
+
+  // The same index as format version 1 wrote it: LZ4 blocks of the codes.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.string().c_str(), &db), SQLITE_OK);
+  vtkNew<vtkLZ4DataCompressor> lz4;
+  for (int id = 1; id <= 3; ++id)
+  {
+    const std::vector<unsigned char> codes = CodesOf(descriptors[id - 1]);
+    std::string packed(lz4->GetMaximumCompressionSpace(codes.size()), '\0');
+    packed.resize(lz4->Compress(
+      codes.data(), codes.size(), reinterpret_cast<unsigned char*>(&packed[0]), packed.size()));
+    sqlite3_stmt* update = nullptr;
+    ASSERT_EQ(
+      sqlite3_prepare_v2(db, "UPDATE shapes SET codes = ? WHERE id = ?", -1, &update, nullptr),
+      SQLITE_OK);
+    sqlite3_bind_blob(update, 1, packed.data(), static_cast<int>(packed.size()), SQLITE_STATIC);
+    sqlite3_bind_int(update, 2, id);
+    EXPECT_EQ(sqlite3_step(update), SQLITE_DONE);
+    sqlite3_finalize(update);
+  }
+  ASSERT_EQ(sqlite3_exec(
+              db, "UPDATE meta SET value = '1' WHERE key = 'version'", nullptr, nullptr, nullptr),
+    SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_EQ(scan(path, 1), expected);
+
+  // A writer that rolls back leaves it as it was, byte for byte.
+  const std::string before = FileBytes(path);
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    ASSERT_TRUE(index->Open(path.string(), true));
+    ASSERT_TRUE(index->Begin());
+    EXPECT_EQ(index->GetFileFormatVersion(), 2);
+    ASSERT_TRUE(
+      vtkShapeSimShapeIndexRows::Put(index, { "shape3", "/shape3", "h", descriptors[3] }));
+    index->Rollback();
+    EXPECT_EQ(index->GetFileFormatVersion(), 1);
+  }
+  EXPECT_TRUE(FileBytes(path) == before);
+  // One that commits re-codes every row in its transaction: version 2.
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    ASSERT_TRUE(index->Open(path.string(), true));
+    ASSERT_TRUE(index->Begin());
+    ASSERT_TRUE(
+      vtkShapeSimShapeIndexRows::Put(index, { "shape3", "/shape3", "h", descriptors[3] }));
+    ASSERT_TRUE(index->Commit());
+  }
+  std::vector<double> after = scan(path, 2);
+  ASSERT_EQ(after.size(), 4u);
+  after.pop_back();
+  EXPECT_EQ(after, expected);
+  ASSERT_EQ(sqlite3_open(path.string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* tags = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+              "SELECT count(*) FROM shapes WHERE hex(substr(codes, 1, 4)) = '53584331'",
+              -1,
+              &tags,
+              nullptr),
+    SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(tags), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(tags, 0), 4);
+  sqlite3_finalize(tags);
+  sqlite3_close(db);
 }
 
 namespace

@@ -5,6 +5,7 @@
 // refused write must leave the file byte for byte as it was.
 #include "vtkLZ4DataCompressor.h"
 #include "vtkNew.h"
+#include "vtkShapeSimExteriorCodeCoding.h"
 
 #include <sqlite3.h>
 
@@ -279,8 +280,24 @@ TEST_F(CollectionIndexFaults, CorruptRowsAreRefusedBeforeTheyAreScored)
     { "UPDATE shapes SET nx = nx + 1", {}, "not a box of resolution 16" },
     { "UPDATE shapes SET nx = 8, codes_size = 8 * ny * nz", {}, "not a box of resolution 16" },
     { "UPDATE shapes SET codes_size = codes_size + 1", {}, "is not the box's" },
-    { "UPDATE shapes SET nx = nx * 512, codes_size = codes_size * 512", {}, "cannot hold" },
-    { "UPDATE shapes SET codes = ?", { std::string(50000, '\x7f') }, "do not decompress" },
+    // The codes (format version 2: "SXC1" and one zstd frame) are checked
+    // against the box before anything is allocated for them.
+    { "UPDATE shapes SET nx = nx * 512, codes_size = codes_size * 512", {}, "not codes_size" },
+    { "UPDATE shapes SET codes = ?", { std::string(50000, '\x7f') }, "not tagged SXC1" },
+    { "UPDATE shapes SET codes = substr(codes, 1, 3)", {}, "not tagged SXC1" },
+    { "UPDATE shapes SET codes = substr(codes, 1, 20)", {}, "not one whole zstd frame" },
+    { "UPDATE shapes SET codes = substr(codes, 1, length(codes) - 9)",
+      {},
+      "not one whole zstd frame" },
+    // (|| makes text: cast back to a blob.)
+    { "UPDATE shapes SET codes = CAST(codes || x'00' AS BLOB)", {}, "not one whole zstd frame" },
+    { "UPDATE shapes SET codes = CAST(substr(codes, 1, 200) || zeroblob(64) || substr(codes, 265)"
+      " AS BLOB)",
+      {},
+      "do not decompress" },
+    { "UPDATE shapes SET codes = CAST(substr(codes, 1, length(codes) - 4) || x'00000000' AS BLOB)",
+      {},
+      "do not decompress" },
     { "UPDATE shapes SET codes = 'text'", {}, "codes is not a blob" },
     { "UPDATE shapes SET occupied = 0", {}, "occupied voxel count 0" },
     { "UPDATE shapes SET occupied = occupied + 1", {}, "not the stored" },
@@ -332,7 +349,8 @@ TEST_F(CollectionIndexFaults, SqlStoredInTheIndexIsNeverRun)
     ExpectRefusal(index, "schema.db", refusal);
     EXPECT_NE(index.Stderr.find(reason), std::string::npos) << index.Stderr;
     EXPECT_TRUE(Bytes(path) == before) << "the refused index changed";
-    ExpectRefusal(RunShapesim("search " + Shapes[0] + " --index schema.db -q"), "schema.db", refusal);
+    ExpectRefusal(
+      RunShapesim("search " + Shapes[0] + " --index schema.db -q"), "schema.db", refusal);
     ExpectRefusal(RunShapesim("matrix --index schema.db -o schema.csv -q"), "schema.db", refusal);
     EXPECT_FALSE(fs::exists(Out / "schema.csv"));
   }
@@ -340,34 +358,199 @@ TEST_F(CollectionIndexFaults, SqlStoredInTheIndexIsNeverRun)
 
 TEST_F(CollectionIndexFaults, CodesOutOfRangeAreRefusedByMatrix)
 {
-  // A code above the number of bins (200), compressed as the index does:
+  // A code above the number of bins (200), coded as the index does:
   // matrix --index decodes every entry and checks every code.
   const fs::path path = Copy("codes.db");
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.string().c_str(), &db), SQLITE_OK);
   sqlite3_stmt* read = nullptr;
   ASSERT_EQ(
-    sqlite3_prepare_v2(db, "SELECT codes, codes_size FROM shapes WHERE id = 2", -1, &read, nullptr),
+    sqlite3_prepare_v2(
+      db, "SELECT codes, codes_size, nx, ny, nz FROM shapes WHERE id = 2", -1, &read, nullptr),
     SQLITE_OK);
   ASSERT_EQ(sqlite3_step(read), SQLITE_ROW);
-  const auto* packed = static_cast<const unsigned char*>(sqlite3_column_blob(read, 0));
-  const size_t packedSize = static_cast<size_t>(sqlite3_column_bytes(read, 0));
+  const std::string packed(static_cast<const char*>(sqlite3_column_blob(read, 0)),
+    static_cast<size_t>(sqlite3_column_bytes(read, 0)));
   std::vector<unsigned char> codes(static_cast<size_t>(sqlite3_column_int64(read, 1)));
-  vtkNew<vtkLZ4DataCompressor> lz4;
-  ASSERT_EQ(lz4->Uncompress(packed, packedSize, codes.data(), codes.size()), codes.size());
+  const int dims[3] = {
+    sqlite3_column_int(read, 2), sqlite3_column_int(read, 3), sqlite3_column_int(read, 4)
+  };
   sqlite3_finalize(read);
   sqlite3_close(db);
+  ASSERT_EQ(vtkShapeSimExteriorCodeCoding::Decode(packed, dims, codes.data()), "");
   ASSERT_NE(codes[0], 255);
   codes[0] = 250;
-  std::string again(lz4->GetMaximumCompressionSpace(codes.size()), '\0');
-  again.resize(lz4->Compress(
-    codes.data(), codes.size(), reinterpret_cast<unsigned char*>(&again[0]), again.size()));
-  ASSERT_FALSE(again.empty());
+  std::string again;
+  ASSERT_TRUE(vtkShapeSimExteriorCodeCoding::Encode(codes.data(), dims, again));
   Sql(path, "UPDATE shapes SET codes = ? WHERE id = 2", { again });
   ExpectRefusal(RunShapesim("matrix --index codes.db -o codes.csv -q"),
     "codes.db: corrupt entry " + Shapes[1] + ": ",
     "code 250 in a descriptor of 200 bins");
   EXPECT_FALSE(fs::exists(Out / "codes.csv"));
+}
+
+namespace
+{
+// The codes of row `id` of an index of format version 2, decoded.
+std::vector<unsigned char> DecodedCodes(const fs::path& path, int id, int dims[3])
+{
+  sqlite3* db = nullptr;
+  std::vector<unsigned char> codes;
+  EXPECT_EQ(sqlite3_open(path.string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* read = nullptr;
+  EXPECT_EQ(
+    sqlite3_prepare_v2(
+      db, "SELECT codes, codes_size, nx, ny, nz FROM shapes WHERE id = ?", -1, &read, nullptr),
+    SQLITE_OK);
+  sqlite3_bind_int(read, 1, id);
+  if (sqlite3_step(read) == SQLITE_ROW)
+  {
+    const std::string packed(static_cast<const char*>(sqlite3_column_blob(read, 0)),
+      static_cast<size_t>(sqlite3_column_bytes(read, 0)));
+    codes.resize(static_cast<size_t>(sqlite3_column_int64(read, 1)));
+    for (int a = 0; a < 3; ++a)
+    {
+      dims[a] = sqlite3_column_int(read, 2 + a);
+    }
+    EXPECT_EQ(vtkShapeSimExteriorCodeCoding::Decode(packed, dims, codes.data()), "");
+  }
+  sqlite3_finalize(read);
+  sqlite3_close(db);
+  return codes;
+}
+
+std::string LZ4Block(const std::vector<unsigned char>& codes)
+{
+  vtkNew<vtkLZ4DataCompressor> lz4;
+  std::string block(lz4->GetMaximumCompressionSpace(codes.size()), '\0');
+  block.resize(lz4->Compress(
+    codes.data(), codes.size(), reinterpret_cast<unsigned char*>(&block[0]), block.size()));
+  return block;
+}
+
+// A copy of the good index as format version 1 wrote it (the codes as one
+// LZ4 block each).
+fs::path VersionOneCopy(const fs::path& from, const fs::path& path)
+{
+  fs::remove(path);
+  fs::copy_file(from, path);
+  for (int id = 1; id <= 3; ++id)
+  {
+    int dims[3];
+    Sql(path,
+      "UPDATE shapes SET codes = ? WHERE id = " + std::to_string(id),
+      { LZ4Block(DecodedCodes(from, id, dims)) });
+  }
+  Sql(path, "UPDATE meta SET value = '1' WHERE key = 'version'");
+  return path;
+}
+
+std::string WithoutTimings(const std::string& json)
+{
+  // `search --json`'s "timings" object is the only part that differs between runs.
+  const size_t at = json.find("\"timings\"");
+  if (at == std::string::npos)
+  {
+    return json;
+  }
+  const size_t end = json.find('}', at);
+  return json.substr(0, at) + json.substr(end == std::string::npos ? json.size() : end + 1);
+}
+}
+
+TEST_F(CollectionIndexFaults, VersionOneIndexesAreReadAndTheirLiesRefused)
+{
+  // The same rows in both codings: the same search and matrix, to the byte.
+  const fs::path v1 = VersionOneCopy(Out / "base.db", Out / "v1.db");
+  const Result search1 = RunShapesim("search " + Shapes[0] + " --index v1.db --json -q");
+  const Result search2 = RunShapesim("search " + Shapes[0] + " --index base.db --json -q");
+  ASSERT_EQ(search1.Code, 0) << search1.Stderr;
+  ASSERT_EQ(search2.Code, 0) << search2.Stderr;
+  std::string one = WithoutTimings(search1.Stdout), two = WithoutTimings(search2.Stdout);
+  for (std::string* text : { &one, &two })
+  {
+    for (size_t at; (at = text->find("v1.db")) != std::string::npos;)
+    {
+      text->replace(at, 5, "base.db");
+    }
+  }
+  EXPECT_EQ(one, two);
+  ASSERT_EQ(RunShapesim("matrix --index v1.db -o v1.csv -q").Code, 0);
+  ASSERT_EQ(RunShapesim("matrix --index base.db -o v2.csv -q").Code, 0);
+  EXPECT_EQ(Bytes(Out / "v1.csv"), Bytes(Out / "v2.csv"));
+
+  // Version-1 blobs that lie: refused by the readers, and by a writer (whose
+  // first step re-codes every row) with the file left byte for byte.
+  int dims[3];
+  std::vector<unsigned char> outOfRange = DecodedCodes(Out / "base.db", 2, dims);
+  ASSERT_NE(outOfRange[0], 255);
+  outOfRange[0] = 250;
+  struct Damage
+  {
+    std::string Sql;
+    std::vector<std::string> Blobs;
+    std::string Reason;
+    bool Search; // whether search sees it (the code range is checked by matrix and writers)
+  };
+  const std::vector<Damage> damages = {
+    { "UPDATE shapes SET codes = ?", { std::string(50000, '\x7f') }, "do not decompress", true },
+    { "UPDATE shapes SET codes = substr(codes, 1, length(codes) / 2)",
+      {},
+      "do not decompress",
+      true },
+    { "UPDATE shapes SET codes = ?", { std::string(4, '\0') }, "cannot hold", true },
+    { "UPDATE shapes SET nx = nx * 512, codes_size = codes_size * 512", {}, "cannot hold", true },
+    { "UPDATE shapes SET codes = ?",
+      { LZ4Block(outOfRange) },
+      "code 250 in a descriptor of 200",
+      false },
+  };
+  for (const Damage& damage : damages)
+  {
+    SCOPED_TRACE(damage.Sql);
+    const fs::path path = VersionOneCopy(Out / "base.db", Out / "lies1.db");
+    Sql(path, damage.Sql + " WHERE id = 2", damage.Blobs);
+    const std::string before = Bytes(path);
+    const std::string entry = "lies1.db: corrupt entry " + Shapes[1] + ": ";
+    if (damage.Search)
+    {
+      ExpectRefusal(RunShapesim("search " + Shapes[0] + " --index lies1.db --exhaustive --json -q"),
+        entry,
+        damage.Reason);
+    }
+    fs::remove(Out / "lies1.csv");
+    ExpectRefusal(RunShapesim("matrix --index lies1.db -o lies1.csv -q"), entry, damage.Reason);
+    EXPECT_FALSE(fs::exists(Out / "lies1.csv"));
+    const Result index = RunShapesim("index " + Shapes[3] + " -o lies1.db -q");
+    ExpectRefusal(index, "lies1.db: ", damage.Reason);
+    EXPECT_NE(index.Stderr.find("cannot re-code the index's rows (format version 1 to 2): "
+                                "corrupt entry " +
+                                Shapes[1] + ": "),
+      std::string::npos)
+      << index.Stderr;
+    EXPECT_TRUE(Bytes(path) == before) << "the refused index changed";
+  }
+
+  // A writer re-codes a good version-1 index: version 2 afterwards, every
+  // blob tagged, the same matrix.
+  ASSERT_EQ(RunShapesim("index " + Shapes[0] + " -o v1.db -q").Code, 0);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(v1.string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* check = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+              "SELECT (SELECT value FROM meta WHERE key = 'version'),"
+              " (SELECT count(*) FROM shapes WHERE hex(substr(codes, 1, 4)) = '53584331')",
+              -1,
+              &check,
+              nullptr),
+    SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(check), SQLITE_ROW);
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(check, 0)), "2");
+  EXPECT_EQ(sqlite3_column_int(check, 1), 3);
+  sqlite3_finalize(check);
+  sqlite3_close(db);
+  ASSERT_EQ(RunShapesim("matrix --index v1.db -o v1.csv -q").Code, 0);
+  EXPECT_EQ(Bytes(Out / "v1.csv"), Bytes(Out / "v2.csv"));
 }
 
 TEST_F(CollectionIndexFaults, ConcurrentWritersWaitForEachOther)

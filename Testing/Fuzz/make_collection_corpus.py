@@ -6,12 +6,17 @@
 Index (corpus/index/):
 clean-*:   small valid indexes written by `shapesim index` (resolution 6, 8 bins:
            the query of FuzzShapeIndex.cxx is on that lattice), re-paged to 512-byte
-           pages so each file is a few KB;
+           pages so each file is a few KB; clean-v1-* the same rows as format
+           version 1 wrote them (the codes as one LZ4 block; read, and re-coded by
+           a writer);
 hostile-*: one structured corruption each of a clean index, made with SQL: meta
            outside its range, rows whose sizes, blobs and numbers lie, embeddings
            of the wrong size or range, and schemas that are not ShapeSim's (views,
            triggers, generated columns, missing columns) -- what a hostile or
            damaged index file can hold while still being a valid SQLite file;
+           hostile-v2-* lying codes blobs of format version 2 ("SXC1" + one zstd
+           frame: wrong tag, frame sizes, concatenated or damaged frames),
+           hostile-v1-* of version 1 (LZ4 blocks);
 mut-*:     seeded byte mutations of the clean files (SQLite's own page checks).
 Labels (corpus/labels/): clean CSVs in the layouts `matrix --labels` reads, hostile ones
 (no header, missing columns, quoted commas, NUL bytes, long lines, odd line ends) and
@@ -19,6 +24,7 @@ seeded mutations.
 Regenerate, never edit by hand.
 """
 import argparse
+import ctypes
 import os
 import random
 import shutil
@@ -27,6 +33,102 @@ import struct
 import subprocess
 import sys
 import tempfile
+
+import numpy
+
+# The codes' two codings, through the C libraries ShapeSim links (Debian's
+# libzstd1 and liblz4-1; no Python bindings needed).
+ZSTD = ctypes.CDLL("libzstd.so.1")
+LZ4 = ctypes.CDLL("liblz4.so.1")
+ZSTD.ZSTD_compressBound.restype = ctypes.c_size_t
+ZSTD.ZSTD_compressBound.argtypes = [ctypes.c_size_t]
+ZSTD.ZSTD_isError.argtypes = [ctypes.c_size_t]
+ZSTD.ZSTD_createCCtx.restype = ctypes.c_void_p
+ZSTD.ZSTD_freeCCtx.argtypes = [ctypes.c_void_p]
+ZSTD.ZSTD_CCtx_setParameter.restype = ctypes.c_size_t
+ZSTD.ZSTD_CCtx_setParameter.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
+ZSTD.ZSTD_compress2.restype = ctypes.c_size_t
+ZSTD.ZSTD_compress2.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_size_t,
+                                ctypes.c_char_p, ctypes.c_size_t]
+ZSTD.ZSTD_decompress.restype = ctypes.c_size_t
+ZSTD.ZSTD_decompress.argtypes = [ctypes.c_char_p, ctypes.c_size_t, ctypes.c_char_p, ctypes.c_size_t]
+LZ4.LZ4_compressBound.argtypes = [ctypes.c_int]
+LZ4.LZ4_compress_default.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int]
+ZSTD_C_LEVEL, ZSTD_C_CONTENT_SIZE, ZSTD_C_CHECKSUM = 100, 200, 201
+
+
+def zstd_frame(data, content_size=True, level=9):
+    context = ZSTD.ZSTD_createCCtx()
+    for parameter, value in ((ZSTD_C_LEVEL, level), (ZSTD_C_CHECKSUM, 1),
+                             (ZSTD_C_CONTENT_SIZE, 1 if content_size else 0)):
+        assert not ZSTD.ZSTD_isError(ZSTD.ZSTD_CCtx_setParameter(context, parameter, value))
+    out = ctypes.create_string_buffer(ZSTD.ZSTD_compressBound(len(data)))
+    size = ZSTD.ZSTD_compress2(context, out, len(out), data, len(data))
+    ZSTD.ZSTD_freeCCtx(context)
+    assert not ZSTD.ZSTD_isError(size)
+    return out.raw[:size]
+
+
+def lz4_block(data):
+    out = ctypes.create_string_buffer(LZ4.LZ4_compressBound(len(data)))
+    size = LZ4.LZ4_compress_default(data, out, len(data), len(out))
+    assert size > 0
+    return out.raw[:size]
+
+
+def planar_residuals(codes, dims):
+    """What vtkShapeSimExteriorCodeCoding::Encode compresses: the residuals of
+    the planar predictor across y and z, modulo 256."""
+    nx, ny, nz = dims
+    c = numpy.frombuffer(codes, dtype=numpy.uint8).reshape(nz, ny, nx).astype(numpy.int32)
+    p = numpy.zeros((nz + 1, ny + 1, nx), dtype=numpy.int32)
+    p[1:, 1:] = c
+    r = p[1:, 1:] - p[1:, :-1] - p[:-1, 1:] + p[:-1, :-1]
+    return (r % 256).astype(numpy.uint8).tobytes()
+
+
+def decode_v2(blob, dims):
+    """The codes of a version-2 blob ("SXC1" + one zstd frame of residuals)."""
+    assert blob[:4] == b"SXC1"
+    nx, ny, nz = dims
+    out = ctypes.create_string_buffer(nx * ny * nz)
+    size = ZSTD.ZSTD_decompress(out, len(out), blob[4:], len(blob) - 4)
+    assert size == nx * ny * nz
+    r = numpy.frombuffer(out.raw, dtype=numpy.uint8).reshape(nz, ny, nx).astype(numpy.int64)
+    codes = (numpy.cumsum(numpy.cumsum(r, axis=1), axis=0) % 256).astype(numpy.uint8).tobytes()
+    assert planar_residuals(codes, dims) == out.raw
+    return codes
+
+
+def rows_of(path):
+    db = sqlite3.connect(path)
+    rows = db.execute("SELECT id, nx, ny, nz, codes FROM shapes ORDER BY id").fetchall()
+    db.close()
+    return [(i, (nx, ny, nz), bytes(codes)) for i, nx, ny, nz, codes in rows]
+
+
+def as_version_1(v2, out):
+    """The index `v2` as format version 1 wrote it: each row's codes one LZ4 block."""
+    shutil.copyfile(v2, out)
+    db = sqlite3.connect(out)
+    for i, dims, blob in rows_of(v2):
+        db.execute("UPDATE shapes SET codes = ? WHERE id = ?", (lz4_block(decode_v2(blob, dims)), i))
+    db.execute("UPDATE meta SET value = '1' WHERE key = 'version'")
+    db.commit()
+    db.close()
+    repage(out)
+
+
+def recoded(path, recode):
+    """SQL statements setting each row's codes of `path` to recode(codes, dims, blob)."""
+    return [("UPDATE shapes SET codes = ? WHERE id = %d" % i, (recode(decode_v2(blob, dims), dims, blob),))
+            for i, dims, blob in rows_of(path)]
+
+
+def flipped(blob, at):
+    data = bytearray(blob)
+    data[at] ^= 0x5A
+    return bytes(data)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -135,6 +237,9 @@ def main():
         # An index written before the embeddings table existed.
         edited(clean, os.path.join(out, "clean-no-embeddings.db"),
                ["DROP TABLE embeddings; DELETE FROM meta WHERE key = 'embedding';"])
+        # The same rows as format version 1 wrote them.
+        clean_v1 = os.path.join(out, "clean-v1-three.db")
+        as_version_1(clean, clean_v1)
 
         big = 1 << 40
         hostile = {
@@ -145,7 +250,9 @@ def main():
             "meta-resolution-other": ["UPDATE meta SET value = '7' WHERE key = 'resolution'"],
             "meta-bins-255": ["UPDATE meta SET value = '255' WHERE key = 'bins'"],
             "meta-bins-one": ["UPDATE meta SET value = '1' WHERE key = 'bins'"],
-            "meta-version": ["UPDATE meta SET value = '2' WHERE key = 'version'"],
+            "meta-version": ["UPDATE meta SET value = '3' WHERE key = 'version'"],
+            # version 2's codes under version 1's number, and the reverse
+            "meta-version-1-of-v2-codes": ["UPDATE meta SET value = '1' WHERE key = 'version'"],
             "meta-no-format": ["DELETE FROM meta WHERE key = 'format'"],
             "meta-null-values": ["UPDATE meta SET value = NULL"],
             "meta-embedding-other": ["UPDATE meta SET value = 'grid 2x2x2 cell 9' WHERE key = 'embedding'"],
@@ -215,8 +322,41 @@ def main():
                 "ALTER TABLE s2 RENAME TO shapes"],
             "schema-extra-table": ["CREATE TABLE notes(x); INSERT INTO notes VALUES (1)"],
         }
+        # Version-2 blobs ("SXC1" + one zstd frame of planar residuals) that lie.
+        hostile.update({
+            "v2-codes-untagged": recoded(clean, lambda c, d, b: b[4:]),
+            "v2-codes-lz4": recoded(clean, lambda c, d, b: lz4_block(c)),
+            "v2-codes-tag-only": [("UPDATE shapes SET codes = ?", (b"SXC1",))],
+            "v2-codes-frame-longer": recoded(
+                clean, lambda c, d, b: b"SXC1" + zstd_frame(planar_residuals(c, d) + bytes(64))),
+            "v2-codes-frame-shorter": recoded(
+                clean, lambda c, d, b: b"SXC1" + zstd_frame(planar_residuals(c, d)[:-1])),
+            "v2-codes-no-content-size": recoded(
+                clean, lambda c, d, b: b"SXC1" + zstd_frame(planar_residuals(c, d), content_size=False)),
+            "v2-codes-two-frames": recoded(clean, lambda c, d, b: b + b[4:]),
+            "v2-codes-trailing-byte": recoded(clean, lambda c, d, b: b + b"\x00"),
+            "v2-codes-cut": recoded(clean, lambda c, d, b: b[:-5]),
+            "v2-codes-checksum": recoded(clean, lambda c, d, b: flipped(b, len(b) - 1)),
+            "v2-codes-payload": recoded(clean, lambda c, d, b: flipped(b, len(b) // 2 + 4)),
+            "v2-codes-header": recoded(clean, lambda c, d, b: flipped(b, 8)),
+            # residuals decoding to codes beyond the bins, or the wrong occupancy
+            "v2-codes-out-of-range": recoded(
+                clean, lambda c, d, b: b"SXC1" + zstd_frame(planar_residuals(bytes([200]) + c[1:], d))),
+            "v2-codes-all-inside": recoded(
+                clean, lambda c, d, b: b"SXC1" + zstd_frame(planar_residuals(bytes([255]) * len(c), d))),
+        })
         for name, statements in sorted(hostile.items()):
             edited(clean, os.path.join(out, "hostile-" + name + ".db"), statements)
+        # Version-1 blobs that lie, for the read and the writer's re-coding.
+        hostile_v1 = {
+            "v1-codes-random": [("UPDATE shapes SET codes = ?", (bytes(rng.randrange(256) for _ in range(300)),))],
+            "v1-codes-truncated": ["UPDATE shapes SET codes = substr(codes, 1, length(codes) / 2)"],
+            "v1-size-lies": ["UPDATE shapes SET nx = nx * 512, codes_size = codes_size * 512"],
+            "v1-codes-out-of-range": recoded(clean, lambda c, d, b: lz4_block(bytes([200]) + c[1:])),
+            "v1-one-row-bad": [("UPDATE shapes SET codes = ? WHERE id = 3", (b"\x00" * 40,))],
+        }
+        for name, statements in sorted(hostile_v1.items()):
+            edited(clean_v1, os.path.join(out, "hostile-" + name + ".db"), statements)
 
         seeds = [os.path.join(out, n) for n in sorted(os.listdir(out)) if n.startswith("clean-")]
         for i in range(24):

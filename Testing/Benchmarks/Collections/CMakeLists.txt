@@ -10,3 +10,12 @@ target_compile_definitions(BenchmarkCollections PRIVATE
   "SHAPESIM_EXECUTABLE=\"$<TARGET_FILE:shapesim>\"")
 add_dependencies(BenchmarkCollections shapesim)
 vtk_module_autoinit(TARGETS BenchmarkCollections MODULES ShapeSim::Collections ShapeSim::IO)
+
+# The index's coding of the exterior codes (format 1 LZ4, format 2 zstd of
+# planar residuals, bands): sizes, encode/decode times, and with --pairs
+# what the re-rank reads. Run by hand:
+#   build/bin/BenchmarkCodeCoding --index X.db [--repeats 20] [--pairs]
+add_executable(BenchmarkCodeCoding BenchmarkCodeCoding.cxx)
+target_link_libraries(BenchmarkCodeCoding PRIVATE ShapeSim::Collections VTK::CommonCore
+  VTK::IOCore)
+vtk_module_autoinit(TARGETS BenchmarkCodeCoding MODULES ShapeSim::Collections)
