@@ -1723,6 +1723,7 @@ void vtkShapeSimShapeIndex::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Path: " << this->Path << "\n";
   os << indent << "Resolution: " << this->Resolution << "\n";
   os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
+  os << indent << "FileFormatVersion: " << this->FileVersion << "\n";
   os << indent << "LockTimeout: " << this->LockTimeout << "\n";
   os << indent << "ErrorCode: " << this->ErrorCode << "\n";
 }

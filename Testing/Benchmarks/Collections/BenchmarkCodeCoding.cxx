@@ -4,7 +4,7 @@
 //    ("SXC1" + zstd of planar residuals), and format 2 of the codes clamped
 //    at a band T (every exterior code above T stored as T: what a band of
 //    T bins around the surface would store);
-//  - time per entry, one thread: encoding (format 2), decoding (both
+//  - CPU time per entry (this thread's clock), one thread: encoding (format 2), decoding (both
 //    formats, the median of --repeats), and the voxel lists the re-rank
 //    builds after decoding (vtkShapeSimDescriptorMatching::BuildVoxelLists);
 //  - with --pairs: every entry against every other as the re-rank scores it
@@ -26,8 +26,9 @@
 #include "vtkLZ4DataCompressor.h"
 #include "vtkNew.h"
 
+#include <time.h>
+
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,7 +39,18 @@
 #include <string>
 #include <vector>
 
-using Clock = std::chrono::steady_clock;
+// This thread's CPU time: the machine is shared, wall time would count the
+// other sessions' work.
+struct Clock
+{
+  using time_point = double;
+  static double now()
+  {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+};
 
 namespace
 {
@@ -52,7 +64,7 @@ std::string Load()
 
 double Seconds(Clock::time_point start)
 {
-  return std::chrono::duration<double>(Clock::now() - start).count();
+  return Clock::now() - start;
 }
 
 double Median(std::vector<double> values)
