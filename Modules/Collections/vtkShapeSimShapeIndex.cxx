@@ -581,6 +581,7 @@ void vtkShapeSimShapeIndex::RemoveTemporary()
 
 void vtkShapeSimShapeIndex::Close()
 {
+  this->Recoded = false;
   if (this->Database)
   {
     // Closing inside an open transaction rolls it back.
@@ -943,7 +944,33 @@ bool vtkShapeSimShapeIndex::Commit()
     return this->Fail(IsBusy(code) ? this->BusyMessage("is reading", true)
                                    : std::string(sqlite3_errmsg(this->Database)));
   }
-  return this->TemporaryPath.empty() || this->Publish();
+  if (this->TemporaryPath.empty())
+  {
+    this->CompactAfterRecoding();
+    return true;
+  }
+  return this->Publish();
+}
+
+void vtkShapeSimShapeIndex::CompactAfterRecoding()
+{
+  if (!this->Recoded)
+  {
+    return;
+  }
+  this->Recoded = false;
+  // The re-coded rows are committed; their old pages are only free pages of
+  // the file until it is rebuilt. A failure (a reader holding the file
+  // past the lock timeout, no space for the copy) leaves a valid, larger
+  // file: said, not an error.
+  char* message = nullptr;
+  if (sqlite3_exec(this->Database, "VACUUM", nullptr, nullptr, &message) != SQLITE_OK)
+  {
+    vtkWarningMacro(<< this->Path << ": the index was re-coded to format version " << FormatVersion
+                    << " but not compacted (" << (message ? message : "unknown SQLite error")
+                    << "); VACUUM it to return the space");
+  }
+  sqlite3_free(message);
 }
 
 bool vtkShapeSimShapeIndex::Publish()
@@ -1054,6 +1081,7 @@ bool vtkShapeSimShapeIndex::MergeTemporary()
   }
   sqlite3_exec(this->Database, "DETACH DATABASE incoming", nullptr, nullptr, nullptr);
   this->RemoveTemporary();
+  this->CompactAfterRecoding();
   return true;
 }
 
@@ -1073,6 +1101,7 @@ void vtkShapeSimShapeIndex::Rollback()
     this->EmbeddingSpecification = text ? reinterpret_cast<const char*>(text) : "";
     // So is a re-coding of the rows.
     this->FileVersion = this->ReadFileVersion();
+    this->Recoded = false;
   }
 }
 
@@ -1382,6 +1411,7 @@ bool vtkShapeSimShapeIndex::UpgradeCodes()
   // A rollback of the writer's transaction undoes this too (Rollback reads
   // the version again).
   this->FileVersion = FormatVersion;
+  this->Recoded = true;
   return true;
 }
 

@@ -67,7 +67,9 @@ public:
   // The version this program writes. Version 1 (LZ4-coded codes) is still
   // read and searched; the first write to a version-1 index re-codes its
   // rows and makes it version 2 in the writer's transaction (older programs
-  // refuse version 2 by its number instead of reading its codes as corrupt).
+  // refuse version 2 by its number instead of reading its codes as corrupt),
+  // and after its commit the file is compacted (VACUUM: the pages the LZ4
+  // blobs held are returned to the file system).
   static constexpr int FormatVersion = 2;
   // The version of the open file (1 or 2).
   int GetFileFormatVersion() const { return this->FileVersion; }
@@ -152,6 +154,7 @@ private:
   bool FillEmbeddings();
   bool UpgradeCodes();
   int ReadFileVersion();
+  void CompactAfterRecoding();
   bool Publish();
   bool MergeTemporary();
   void RemoveTemporary();
@@ -163,6 +166,7 @@ private:
   int Resolution = 0;
   int NumberOfBins = 0;
   int FileVersion = FormatVersion; // meta's "version": how the codes are coded
+  bool Recoded = false; // UpgradeCodes ran in the open transaction: VACUUM after its commit
   bool EmbeddingTable = false;
   std::string EmbeddingSpecification; // meta's "embedding"
   int LastCode = 0;                   // extended SQLite result code of the last failure

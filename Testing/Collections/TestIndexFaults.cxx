@@ -532,8 +532,14 @@ TEST_F(CollectionIndexFaults, VersionOneIndexesAreReadAndTheirLiesRefused)
   }
 
   // A writer re-codes a good version-1 index: version 2 afterwards, every
-  // blob tagged, the same matrix.
-  ASSERT_EQ(RunShapesim("index " + Shapes[0] + " -o v1.db -q").Code, 0);
+  // blob tagged, the same matrix, and the file compacted (smaller than the
+  // version-1 file: the LZ4 blobs' pages returned).
+  const auto v1Size = fs::file_size(v1);
+  const Result upgrade = RunShapesim("index " + Shapes[0] + " -o v1.db -q");
+  ASSERT_EQ(upgrade.Code, 0) << upgrade.Stderr;
+  EXPECT_TRUE(upgrade.Stderr.empty()) << upgrade.Stderr;
+  EXPECT_LT(fs::file_size(v1), v1Size);
+  EXPECT_FALSE(fs::exists(v1.string() + "-journal"));
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(v1.string().c_str(), &db), SQLITE_OK);
   sqlite3_stmt* check = nullptr;

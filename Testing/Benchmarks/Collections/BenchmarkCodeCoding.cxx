@@ -391,7 +391,7 @@ int main(int argc, char* argv[])
     largestPerPair[largestPerPair.size() * 9 / 10],
     largestRead,
     index->GetNumberOfBins());
-  auto top = [n](const std::vector<double>& scores, size_t self)
+  auto top = [n](const std::vector<double>& scores, size_t self, size_t k = 10)
   {
     std::vector<size_t> order;
     for (size_t b = 0; b < n; ++b)
@@ -403,7 +403,7 @@ int main(int argc, char* argv[])
     }
     std::stable_sort(
       order.begin(), order.end(), [&](size_t x, size_t y) { return scores[x] < scores[y]; });
-    order.resize(std::min<size_t>(10, order.size()));
+    order.resize(std::min<size_t>(k, order.size()));
     return order;
   };
   for (size_t t = 0; t < bands.size(); ++t)
@@ -413,7 +413,7 @@ int main(int argc, char* argv[])
     {
       clamped.push_back(Clamped(shape, bands[t]));
     }
-    size_t equal = 0, topSame = 0;
+    size_t equal = 0, topSame = 0, firstSame = 0;
     double worst = 0.0;
     for (size_t a = 0; a < n; ++a)
     {
@@ -429,6 +429,7 @@ int main(int argc, char* argv[])
         worst = std::max(worst, std::fabs(scores[b] - exact[a][b]) / exact[a][b]);
       }
       topSame += top(scores, a) == top(exact[a], a);
+      firstSame += top(scores, a, 1) == top(exact[a], a, 1);
     }
     std::printf("  band T = %d: %zu of %zu scores bitwise unchanged, largest relative change "
                 "%.3g; top 10 unchanged for %zu of %zu queries\n",
