@@ -8,10 +8,11 @@
 //  2. searched with a fixed query descriptor, exhaustively and through the
 //     embedding pre-filter when the build has one (vtkShapeSimIndexSearch),
 //     as `shapesim search` does;
-//  3. opened for writing, Begin() (integrity check, embedding fill), one
-//     PutDescriptor and a Rollback, as `shapesim index -o existing.db` does.
+//  3. opened for writing, Begin() (integrity check, embedding fill, a
+//     version-1 index's re-coding), one PutDescriptor and a Rollback, as
+//     `shapesim index -o existing.db` does.
 // The seeds are small valid indexes (resolution 6, 8 bins) and structured
-// corruptions of them (Testing/Fuzz/make_index_corpus.py).
+// corruptions of them (Testing/Fuzz/make_collection_corpus.py).
 //
 // Any crash, sanitizer report, timeout or allocation past libFuzzer's limits
 // is a finding; a clean refusal (an error code, a VTK error) is the expected

@@ -432,13 +432,14 @@ int main(int argc, char* argv[])
       firstSame += top(scores, a, 1) == top(exact[a], a, 1);
     }
     std::printf("  band T = %d: %zu of %zu scores bitwise unchanged, largest relative change "
-                "%.3g; top 10 unchanged for %zu of %zu queries\n",
+                "%.3g; top 10 unchanged for %zu of %zu queries, top 1 for %zu\n",
       bands[t],
       equal,
       n * (n - 1),
       worst,
       topSame,
-      n);
+      n,
+      firstSame);
   }
   std::cout << "load average at end " << Load() << "\n";
   return 0;
