@@ -99,7 +99,8 @@ void Search(const std::string& path, bool exhaustive, vtkShapeSimErrorObserver* 
   search->SetExhaustive(exhaustive);
   search->Update();
   Say(exhaustive ? "exhaustive search" : "pre-filtered search",
-    search->GetErrorCode() == vtkErrorCode::NoError, errors);
+    search->GetErrorCode() == vtkErrorCode::NoError,
+    errors);
 }
 
 // 3. As the target of an incremental `index` run, rolled back.
