@@ -10,9 +10,7 @@
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
 
-#include <cmath>
 #include <memory>
-#include <random>
 
 namespace shapesim
 {
@@ -32,44 +30,6 @@ struct GenerateOptions
   int Resolution = 64;
   long long RandomPoseSeed = -1;
 };
-
-// A uniformly distributed rotation (normalised Gaussian quaternion), a
-// translation within 100 units and a uniform scale in [0.5, 2].
-vtkSmartPointer<vtkTransform> RandomPose(unsigned long long seed)
-{
-  std::mt19937_64 generator(seed);
-  std::normal_distribution<double> gaussian;
-  double q[4];
-  double norm = 0.0;
-  do
-  {
-    norm = 0.0;
-    for (double& c : q)
-    {
-      c = gaussian(generator);
-      norm += c * c;
-    }
-  } while (norm < 1e-12);
-  norm = std::sqrt(norm);
-  const double angle = 2.0 * std::acos(std::min(1.0, std::abs(q[0]) / norm));
-  const double sign = q[0] < 0.0 ? -1.0 : 1.0;
-  std::uniform_real_distribution<double> offset(-100.0, 100.0);
-  std::uniform_real_distribution<double> logScale(std::log(0.5), std::log(2.0));
-  auto transform = vtkSmartPointer<vtkTransform>::New();
-  transform->PostMultiply();
-  transform->Scale(std::exp(logScale(generator)), 0.0, 0.0);
-  const double scale = transform->GetMatrix()->GetElement(0, 0);
-  transform->Identity();
-  transform->Scale(scale, scale, scale);
-  if (angle > 0.0)
-  {
-    transform->RotateWXYZ(
-      vtkMath::DegreesFromRadians(angle), sign * q[1], sign * q[2], sign * q[3]);
-  }
-  const double tx = offset(generator), ty = offset(generator), tz = offset(generator);
-  transform->Translate(tx, ty, tz);
-  return transform;
-}
 }
 
 Command RegisterGenerateCommand(CLI::App& app)
@@ -137,7 +97,9 @@ Command RegisterGenerateCommand(CLI::App& app)
     nlohmann::json pose = nullptr;
     if (options->RandomPoseSeed >= 0)
     {
-      auto transform = RandomPose(static_cast<unsigned long long>(options->RandomPoseSeed));
+      vtkNew<vtkTransform> transform;
+      vtkShapeSimShapeSource::RandomPose(
+        static_cast<vtkTypeUInt64>(options->RandomPoseSeed), transform);
       vtkNew<vtkTransformPolyDataFilter> move;
       move->SetInputData(surface);
       move->SetTransform(transform);

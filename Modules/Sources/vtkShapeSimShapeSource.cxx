@@ -5,15 +5,18 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkMath.h"
+#include "vtkMatrix4x4.h"
 #include "vtkObjectFactory.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
+#include "vtkTransform.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <random>
 
 vtkStandardNewMacro(vtkShapeSimShapeSource);
 
@@ -139,6 +142,40 @@ bool vtkShapeSimShapeSource::SetShapeByName(const char* name)
 const char* vtkShapeSimShapeSource::GetShapeName(int shape)
 {
   return (shape >= Box && shape <= Apple) ? ShapeNames[shape] : "unknown";
+}
+
+void vtkShapeSimShapeSource::RandomPose(vtkTypeUInt64 seed, vtkTransform* pose)
+{
+  std::mt19937_64 generator(seed);
+  std::normal_distribution<double> gaussian;
+  double q[4];
+  double norm = 0.0;
+  do
+  {
+    norm = 0.0;
+    for (double& c : q)
+    {
+      c = gaussian(generator);
+      norm += c * c;
+    }
+  } while (norm < 1e-12);
+  norm = std::sqrt(norm);
+  const double angle = 2.0 * std::acos(std::min(1.0, std::abs(q[0]) / norm));
+  const double sign = q[0] < 0.0 ? -1.0 : 1.0;
+  std::uniform_real_distribution<double> offset(-100.0, 100.0);
+  std::uniform_real_distribution<double> logScale(std::log(0.5), std::log(2.0));
+  pose->Identity();
+  pose->PostMultiply();
+  pose->Scale(std::exp(logScale(generator)), 0.0, 0.0);
+  const double scale = pose->GetMatrix()->GetElement(0, 0);
+  pose->Identity();
+  pose->Scale(scale, scale, scale);
+  if (angle > 0.0)
+  {
+    pose->RotateWXYZ(vtkMath::DegreesFromRadians(angle), sign * q[1], sign * q[2], sign * q[3]);
+  }
+  const double tx = offset(generator), ty = offset(generator), tz = offset(generator);
+  pose->Translate(tx, ty, tz);
 }
 
 int vtkShapeSimShapeSource::RequestData(vtkInformation*,

@@ -12,6 +12,8 @@
 #include "ShapeSimSourcesModule.h"
 #include "vtkPolyDataAlgorithm.h"
 
+class vtkTransform;
+
 class SHAPESIMSOURCES_EXPORT vtkShapeSimShapeSource : public vtkPolyDataAlgorithm
 {
 public:
@@ -66,6 +68,12 @@ public:
   // Number of segments around a circle; the other directions follow from it.
   vtkSetClampMacro(Resolution, int, 8, 4096);
   vtkGetMacro(Resolution, int);
+
+  // A random pose for test data, the same for the same seed: a uniformly
+  // distributed rotation (normalised Gaussian quaternion), a translation
+  // within 100 units and a uniform scale in [0.5, 2], into `pose`
+  // (post-multiplied: scale, rotation, translation; replaces what it held).
+  static void RandomPose(vtkTypeUInt64 seed, vtkTransform* pose);
 
 protected:
   vtkShapeSimShapeSource();

@@ -5,8 +5,10 @@
 
 #include "vtkFeatureEdges.h"
 #include "vtkMath.h"
+#include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkPolyData.h"
+#include "vtkTransform.h"
 #include "vtkXMLPolyDataReader.h"
 
 #include <gtest/gtest.h>
@@ -107,6 +109,41 @@ TEST(ShapeSource, UnknownNameIsRejected)
   source->SetShape(vtkShapeSimShapeSource::Torus);
   EXPECT_FALSE(source->SetShapeByName("pear"));
   EXPECT_EQ(source->GetShape(), vtkShapeSimShapeSource::Torus);
+}
+
+TEST(ShapeSource, RandomPoseIsASimilarityFixedByTheSeed)
+{
+  vtkNew<vtkTransform> first, again, other;
+  vtkShapeSimShapeSource::RandomPose(7, first);
+  vtkShapeSimShapeSource::RandomPose(7, again);
+  vtkShapeSimShapeSource::RandomPose(8, other);
+  double m[16], n[16], o[16];
+  vtkMatrix4x4::DeepCopy(m, first->GetMatrix());
+  vtkMatrix4x4::DeepCopy(n, again->GetMatrix());
+  vtkMatrix4x4::DeepCopy(o, other->GetMatrix());
+  bool same = true, differs = false;
+  for (int i = 0; i < 16; ++i)
+  {
+    same = same && m[i] == n[i];
+    differs = differs || m[i] != o[i];
+  }
+  EXPECT_TRUE(same);
+  EXPECT_TRUE(differs);
+  // The linear part is s R: its columns are orthogonal, of length s in
+  // [0.5, 2], with a positive determinant; the translation is within 100.
+  const double scale = std::sqrt(m[0] * m[0] + m[4] * m[4] + m[8] * m[8]);
+  EXPECT_GE(scale, 0.5);
+  EXPECT_LE(scale, 2.0);
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int b = 0; b < 3; ++b)
+    {
+      const double dot = m[a] * m[b] + m[4 + a] * m[4 + b] + m[8 + a] * m[8 + b];
+      EXPECT_NEAR(dot, a == b ? scale * scale : 0.0, 1e-12);
+    }
+    EXPECT_LE(std::abs(m[4 * a + 3]), 100.0);
+  }
+  EXPECT_GT(first->GetMatrix()->Determinant(), 0.0);
 }
 
 TEST(GenerateCommand, RandomPoseKeepsClosednessAndScalesVolume)
