@@ -8,6 +8,7 @@ add_executable(shapesim
   main.cxx
   ShapeSimApp.cxx
   CollectionSupport.cxx
+  LoadValidatedSurface.cxx
   SharedOptions.cxx
   SharedReports.cxx
   MpiSupport.cxx

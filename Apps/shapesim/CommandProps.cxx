@@ -4,6 +4,7 @@
 #include "LoadValidatedSurface.h"
 #include "MassPropertiesJson.h"
 #include "ShapeSimApp.h"
+#include "SharedReports.h"
 
 #include <iostream>
 #include <memory>
@@ -93,11 +94,7 @@ Command RegisterPropsCommand(CLI::App& app)
   command.Run = [options]()
   {
     const LoadedSurface loaded = LoadValidatedSurface(options->Mesh);
-    for (const auto& d : loaded.Report.Defects)
-    {
-      Log(options->Common,
-        options->Mesh + ": " + d.Kind + " x" + std::to_string(d.Count) + ": " + d.Action);
-    }
+    LogDefects(options->Common, loaded);
     if (options->Common.Json)
     {
       PrintJson(PropsJson(loaded));

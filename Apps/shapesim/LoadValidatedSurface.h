@@ -17,7 +17,9 @@
 #include "vtkShapeSimSurfaceValidator.h"
 #include "vtkSmartPointer.h"
 
+#include <array>
 #include <string>
+#include <utility>
 
 namespace shapesim
 {
@@ -89,6 +91,13 @@ inline LoadedSurface LoadValidatedSurface(const std::string& path,
   loaded.Report = loader->GetReport();
   return loaded;
 }
+
+// Two surfaces read and validated at once (one core each; one after the
+// other when no second thread can start), each one's wall-clock seconds into
+// `seconds`. A's error when both fail, B's only when A is fine.
+std::pair<LoadedSurface, LoadedSurface> LoadValidatedSurfaces(const std::string& fileA,
+  const std::string& fileB,
+  std::array<double, 2>& seconds);
 }
 
 #endif

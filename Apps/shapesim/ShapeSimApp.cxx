@@ -662,13 +662,19 @@ std::string PngBytes(vtkImageData* image, const std::string& path)
     static_cast<size_t>(result->GetNumberOfValues()));
 }
 
-std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
+std::string LowerCaseExtension(const std::string& path)
 {
   std::string extension = fs::path(path).extension().string();
   std::transform(extension.begin(),
     extension.end(),
     extension.begin(),
     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension;
+}
+
+std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
+{
+  const std::string extension = LowerCaseExtension(path);
   auto failed = [&](vtkObject* writer, vtkShapeSimErrorObserver* errors)
   {
     return InternalError("cannot write " + path + ": VTK's " + writer->GetClassName() + " failed" +

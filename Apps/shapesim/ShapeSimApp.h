@@ -211,6 +211,9 @@ std::string CsvText(vtkTable* table,
   const std::string& rowHeader = std::string(),
   vtkStringArray* rowNames = nullptr);
 
+// The extension of `path` in lower case (".vtp" for "a.VTP"; empty without).
+std::string LowerCaseExtension(const std::string& path);
+
 // Writes a surface atomically (SurfaceBytes + WriteFileAtomically).
 void WriteSurface(const std::string& path, vtkPolyData* surface);
 

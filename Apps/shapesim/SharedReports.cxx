@@ -1,5 +1,6 @@
 #include "SharedReports.h"
 #include "CollectionSupport.h"
+#include "LoadValidatedSurface.h"
 #include "MpiSupport.h"
 
 #include "vtkCommand.h"
@@ -9,8 +10,13 @@
 #include "vtkIntArray.h"
 #include "vtkMatrix4x4.h"
 #include "vtkPointData.h"
+#include "vtkPolyData.h"
 #include "vtkSMPTools.h"
+#include "vtkShapeSimCanonicalPose.h"
+#include "vtkShapeSimDeviationView.h"
+#include "vtkShapeSimHistogramChart.h"
 #include "vtkShapeSimPoseAlignment.h"
+#include "vtkShapeSimRenderWindowFactory.h"
 #include "vtkShapeSimRetrievalMetrics.h"
 #include "vtkShapeSimShapeComparison.h"
 #include "vtkShapeSimShapeGrouping.h"
@@ -19,8 +25,12 @@
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
+#include <array>
+#include <exception>
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
+#include <utility>
 
 namespace shapesim
 {
@@ -50,6 +60,14 @@ void LogValues(const CommonOptions& options, const std::string& prefix, vtkStrin
   for (vtkIdType i = 0; values && i < values->GetNumberOfValues(); ++i)
   {
     Log(options, prefix + values->GetValue(i));
+  }
+}
+
+void LogDefects(const CommonOptions& options, const LoadedSurface& loaded)
+{
+  for (const auto& d : loaded.Report.Defects)
+  {
+    Log(options, loaded.File + ": " + d.Kind + " x" + std::to_string(d.Count) + ": " + d.Action);
   }
 }
 
@@ -315,10 +333,22 @@ std::string AlignmentText(vtkShapeSimPoseAlignment* align,
 }
 
 //------------------------------------------------------------------------------
-nlohmann::json ComparisonJson(vtkShapeSimShapeComparison* comparison)
+std::string FixedText(double value, int digits)
+{
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(digits) << value;
+  return text.str();
+}
+
+nlohmann::json ComparisonJson(vtkShapeSimShapeComparison* comparison,
+  const std::string& a,
+  const std::string& b)
 {
   const int* dims = comparison->GetGridDimensions();
-  return { { "nve", comparison->GetNormalizedVolumeError() },
+  const bool zbuffer = comparison->GetBackend() == vtkShapeSimSignedDistanceField::ZBuffer;
+  nlohmann::json report = { { "a", a },
+    { "b", b },
+    { "nve", comparison->GetNormalizedVolumeError() },
     { "nve_ab", comparison->GetNormalizedVolumeErrorAB() },
     { "nve_ba", comparison->GetNormalizedVolumeErrorBA() },
     { "mean_exterior_distance_ab", comparison->GetMeanExteriorDistanceAB() },
@@ -329,13 +359,174 @@ nlohmann::json ComparisonJson(vtkShapeSimShapeComparison* comparison)
     { "alignment_case", comparison->GetAlignmentCase() },
     { "candidates", comparison->GetNumberOfCandidates() },
     { "reflected", comparison->GetReflected() },
+    { "resolution", comparison->GetResolution() },
     { "grid", { dims[0], dims[1], dims[2] } },
+    { "bins", comparison->GetNumberOfBins() },
+    { "backend", vtkShapeSimSignedDistanceField::GetBackendName(comparison->GetBackend()) },
     { "warnings", comparison->GetWarnings() } };
+  if (zbuffer)
+  {
+    const std::string gl = comparison->GetRenderBackend();
+    report["gl"] = gl.empty() ? "default" : gl;
+    report["propagation"] =
+      vtkShapeSimSignedDistanceField::GetPropagationName(comparison->GetZBufferPropagation());
+  }
+  return report;
+}
+
+std::string ComparisonText(vtkShapeSimShapeComparison* comparison)
+{
+  return "NVE " + FixedText(comparison->GetNormalizedVolumeError(), 6) + "  (A->B " +
+         FixedText(comparison->GetNormalizedVolumeErrorAB(), 6) + ", B->A " +
+         FixedText(comparison->GetNormalizedVolumeErrorBA(), 6) + ")  symmetric difference " +
+         FixedText(comparison->GetSymmetricDifference(), 4) + "\n";
+}
+
+namespace
+{
+// A picture algorithm's PNG bytes; its failure named by `what`.
+std::string PngOf(vtkAlgorithm* picture, const std::string& path, const std::string& what)
+{
+  UpdateOrThrow(picture, what, what + ": ");
+  return PngBytes(vtkImageData::SafeDownCast(picture->GetOutputDataObject(0)), path);
+}
+
+// Short names for captions: the file names, or the last two path components
+// when the file names alone are the same (femur_r.ply vs femur_r.ply).
+std::pair<std::string, std::string> DisplayNames(const std::string& a, const std::string& b)
+{
+  namespace fs = std::filesystem;
+  const fs::path pa(a), pb(b);
+  if (pa.filename() != pb.filename())
+  {
+    return { pa.filename().string(), pb.filename().string() };
+  }
+  auto twoLevels = [](const fs::path& p)
+  { return (p.parent_path().filename() / p.filename()).string(); };
+  return { twoLevels(pa), twoLevels(pb) };
+}
+}
+
+ComparisonFolder::ComparisonFolder(const std::string& directory,
+  const std::string& gl,
+  bool preloadDriver)
+  : Directory(directory)
+{
+  CheckReplaceableOutputFolder(directory, "report.json");
+  if (preloadDriver)
+  {
+    this->DriverLoaded = std::async(
+      std::launch::async, [gl] { vtkShapeSimRenderWindowFactory::PreloadBackend(gl.c_str()); });
+  }
+}
+
+void ComparisonFolder::Write(vtkShapeSimShapeComparison* comparison,
+  const nlohmann::json& report,
+  nlohmann::json& timings)
+{
+  const auto start = Clock::now();
+  CheckReplaceableOutputFolder(this->Directory, "report.json");
+  this->Folder = std::make_unique<OutputFolder>(this->Directory);
+  OutputFolder& folder = *this->Folder;
+  const std::string& shown = this->Directory;
+  auto name = [&](const char* file) { return (std::filesystem::path(shown) / file).string(); };
+  // The XML files are encoded on a worker while the pictures render here,
+  // each side from its own copies (writers and renderers both cache the
+  // arrays' ranges in them).
+  vtkNew<vtkPolyData> aligned, fixed;
+  vtkNew<vtkImageData> fields;
+  aligned->DeepCopy(comparison->GetOutput(0));
+  fixed->DeepCopy(comparison->GetOutput(1));
+  fields->DeepCopy(comparison->GetOutput(2));
+  double encodeSeconds = 0.0;
+  auto xml = std::async(std::launch::async,
+    [&]
+    {
+      const auto encodeStart = Clock::now();
+      std::array<std::string, 3> bytes{ SurfaceBytes(name("A_aligned.vtp"), aligned),
+        SurfaceBytes(name("B.vtp"), fixed),
+        ImageXmlBytes(fields, name("fields.vti")) };
+      encodeSeconds = SecondsSince(encodeStart);
+      return bytes;
+    });
+  vtkTable* table = vtkTable::SafeDownCast(comparison->GetOutput(3));
+  vtkNew<vtkTable> curves; // the histograms' own columns
+  for (const char* column : { "offset", "h_A", "h_B" })
+  {
+    curves->AddColumn(table->GetColumnByName(column));
+  }
+  std::string chartBytes, viewBytes;
+  std::exception_ptr pictureFailure;
+  const auto picturesStart = Clock::now();
+  try
+  {
+    if (this->DriverLoaded.valid())
+    {
+      this->DriverLoaded.get();
+    }
+    auto [nameA, nameB] =
+      DisplayNames(report.at("a").get<std::string>(), report.at("b").get<std::string>());
+    vtkNew<vtkShapeSimHistogramChart> chart;
+    chart->SetInputData(table);
+    chart->SetRenderBackend(comparison->GetRenderBackend());
+    chart->SetTitle(("NVE = " + FixedText(comparison->GetNormalizedVolumeError(), 3) + "   (" +
+                     nameA + " vs " + nameB + ")")
+                      .c_str());
+    chart->SetLabelA(("h_A: " + nameB + " inside offset hulls of " + nameA).c_str());
+    chart->SetLabelB(("h_B: " + nameA + " inside offset hulls of " + nameB).c_str());
+    chartBytes = PngOf(chart, name("histograms.png"), "histogram chart");
+    vtkNew<vtkShapeSimDeviationView> view;
+    view->SetInputData(0, comparison->GetOutput(0));
+    view->SetInputData(1, comparison->GetOutput(1));
+    view->SetRenderBackend(comparison->GetRenderBackend());
+    view->SetTitleA(("A: " + nameA + " (aligned onto B)").c_str());
+    view->SetTitleB(("B: " + nameB).c_str());
+    view->SetColourBarTitle("distance to the other");
+    viewBytes = PngOf(view, name("compare.png"), "deviation view");
+  }
+  catch (...)
+  {
+    pictureFailure = std::current_exception();
+  }
+  timings["pictures"] = SecondsSince(picturesStart);
+  // A file's failure is reported in the order the files are listed.
+  const std::array<std::string, 3> encoded = xml.get();
+  timings["encode_files"] = encodeSeconds;
+  if (pictureFailure)
+  {
+    std::rethrow_exception(pictureFailure);
+  }
+  folder.Write("A_aligned.vtp", encoded[0]);
+  folder.Write("B.vtp", encoded[1]);
+  folder.Write("fields.vti", encoded[2]);
+  folder.Write("histograms.csv", CsvText(curves, 17));
+  folder.Write("histograms.png", chartBytes);
+  folder.Write("compare.png", viewBytes);
+  nlohmann::json files = report;
+  files["files"] = { "A_aligned.vtp",
+    "B.vtp",
+    "fields.vti",
+    "histograms.csv",
+    "histograms.png",
+    "compare.png",
+    "report.json" };
+  folder.Write("report.json", JsonText(files) + "\n");
+  timings["write_outputs"] = SecondsSince(start);
+}
+
+void ComparisonFolder::Commit()
+{
+  this->Folder->Commit();
 }
 
 //------------------------------------------------------------------------------
-nlohmann::json DistanceFieldJson(vtkShapeSimSignedDistanceField* field, bool zbuffer)
+nlohmann::json DistanceFieldJson(vtkShapeSimSignedDistanceField* field,
+  vtkShapeSimCanonicalPose* pose,
+  const std::string& mesh,
+  const std::string& output,
+  const nlohmann::json& timings)
 {
+  const bool zbuffer = field->GetBackend() == vtkShapeSimSignedDistanceField::ZBuffer;
   vtkImageData* image = field->GetOutput();
   const int* dims = image->GetDimensions();
   const double* spacing = image->GetSpacing();
@@ -354,21 +545,47 @@ nlohmann::json DistanceFieldJson(vtkShapeSimSignedDistanceField* field, bool zbu
     json["slices_per_render"] = field->GetSlicesPerRenderUsed();
   }
   json["range"] = { range[0], range[1] };
+  json["file"] = mesh;
+  json["output"] = output;
+  json["resolution"] = field->GetResolution();
+  json["backend"] = vtkShapeSimSignedDistanceField::GetBackendName(field->GetBackend());
+  json["canonical"] = pose ? nlohmann::json{ { "matrix", RowMajorJson(pose->GetMatrix()) },
+    { "scale", pose->GetScale() } }
+                           : nlohmann::json(nullptr);
+  json["timings"] = timings;
   return json;
 }
 
+std::string DistanceFieldSummary(vtkShapeSimSignedDistanceField* field, const std::string& output)
+{
+  const int* dims = field->GetOutput()->GetDimensions();
+  return "sdf: " + output + ": " + std::to_string(dims[0]) + " x " + std::to_string(dims[1]) +
+         " x " + std::to_string(dims[2]) + " points, " +
+         vtkShapeSimSignedDistanceField::GetBackendName(field->GetBackend()) + " backend, " +
+         std::to_string(field->GetComputeSeconds()) + " s";
+}
+
 //------------------------------------------------------------------------------
-TenthsLog::TenthsLog(const CommonOptions& options, vtkObject* algorithm, std::string prefix)
+TenthsLog::TenthsLog(const CommonOptions& options,
+  vtkObject* algorithm,
+  std::string prefix,
+  bool enabled)
   : Options(options)
   , Algorithm(algorithm)
   , Prefix(std::move(prefix))
 {
-  this->Tag = algorithm->AddObserver(vtkCommand::ProgressEvent, this, &TenthsLog::OnProgress);
+  if (enabled)
+  {
+    this->Tag = algorithm->AddObserver(vtkCommand::ProgressEvent, this, &TenthsLog::OnProgress);
+  }
 }
 
 TenthsLog::~TenthsLog()
 {
-  this->Algorithm->RemoveObserver(this->Tag);
+  if (this->Tag != 0)
+  {
+    this->Algorithm->RemoveObserver(this->Tag);
+  }
 }
 
 void TenthsLog::OnProgress(vtkObject*, unsigned long, void* data)

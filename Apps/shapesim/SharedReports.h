@@ -1,20 +1,23 @@
 // What several subcommands report, built in one place: the JSON blocks (and
 // their text forms) of transforms, search results, retrieval quality,
 // threshold groups, index changes, an alignment, a comparison and a distance
-// field; the "sdf: 10%" progress lines; the steady clock of the timings. The
-// numbers are the modules' (read from their tables and getters); these only
-// arrange them.
+// field; compare's --out folder; the "sdf: 10%" progress lines and the
+// defects logged; the steady clock of the timings. The numbers are the
+// modules' (read from their tables and getters); these only arrange them.
 #ifndef SharedReports_h
 #define SharedReports_h
 
 #include "ShapeSimApp.h"
 
 #include <chrono>
+#include <future>
+#include <memory>
 #include <string>
 #include <vector>
 
 class vtkMatrix4x4;
 class vtkObject;
+class vtkShapeSimCanonicalPose;
 class vtkShapeSimPoseAlignment;
 class vtkShapeSimRetrievalMetrics;
 class vtkShapeSimShapeComparison;
@@ -25,6 +28,8 @@ class vtkTable;
 
 namespace shapesim
 {
+struct LoadedSurface;
+
 using Clock = std::chrono::steady_clock;
 inline double SecondsSince(Clock::time_point start)
 {
@@ -37,6 +42,10 @@ std::vector<std::string> Lines(const std::string& text);
 nlohmann::json StringsJson(vtkStringArray* values);
 // Log(prefix + value) for each value of `values` (none when null).
 void LogValues(const CommonOptions& options, const std::string& prefix, vtkStringArray* values);
+
+// Log("FILE: KIND xCOUNT: ACTION") for each defect the validator found (and
+// repaired) in a loaded surface.
+void LogDefects(const CommonOptions& options, const LoadedSurface& loaded);
 
 // A 4x4 matrix as 16 numbers, row-major (align, compare, sdf --canonical).
 nlohmann::json RowMajorJson(vtkMatrix4x4* matrix);
@@ -87,19 +96,67 @@ std::string AlignmentText(vtkShapeSimPoseAlignment* align,
   const std::string& moving,
   const std::string& fixed);
 
-// `compare`'s numbers of the comparison (nve, halves, pose, grid, warnings).
-nlohmann::json ComparisonJson(vtkShapeSimShapeComparison* comparison);
+// `value` with `digits` digits after the point ("0.123").
+std::string FixedText(double value, int digits);
 
-// `sdf`'s description of the field written (dims, spacing, origin, range,
-// the render counts of the z-buffer backend).
-nlohmann::json DistanceFieldJson(vtkShapeSimSignedDistanceField* field, bool zbuffer);
+// `compare`'s report of the comparison of files `a` and `b`: the numbers
+// (nve, halves, pose, grid, warnings) and the settings (resolution, bins,
+// backend; with zbuffer the OpenGL asked for and the propagation); and its
+// text line "NVE 0.123456  (A->B ..., B->A ...)  symmetric difference ...".
+nlohmann::json ComparisonJson(vtkShapeSimShapeComparison* comparison,
+  const std::string& a,
+  const std::string& b);
+std::string ComparisonText(vtkShapeSimShapeComparison* comparison);
+
+// The folder of `compare --out`, which appears whole or not at all. The
+// constructor checks that `directory` can be written or replaced
+// (CheckReplaceableOutputFolder) and, when nothing else will make OpenGL
+// calls (`preloadDriver`: the exact backend), loads the pictures' OpenGL
+// driver (`gl`; Mesa's llvmpipe: 0.07-0.09 s) on a worker while the shapes
+// are read and compared. Write checks again and writes, from an updated
+// comparison with deviation maps, A_aligned.vtp, B.vtp and fields.vti
+// (encoded on a worker thread while histograms.png and compare.png render
+// here), histograms.csv and report.json (`report`, with the list of files)
+// into a temporary folder; a failure is that of the first file in this
+// order. It adds "pictures", "encode_files" and "write_outputs" to
+// `timings`. Commit renames the folder into place.
+class ComparisonFolder
+{
+public:
+  ComparisonFolder(const std::string& directory, const std::string& gl, bool preloadDriver);
+  void Write(vtkShapeSimShapeComparison* comparison,
+    const nlohmann::json& report,
+    nlohmann::json& timings);
+  void Commit();
+
+private:
+  std::string Directory;
+  std::future<void> DriverLoaded;
+  std::unique_ptr<OutputFolder> Folder;
+};
+
+// `sdf`'s report of the field of `mesh` written to `output` (dims, spacing,
+// origin, range, resolution, backend; with the z-buffer backend the OpenGL
+// used and the render counts; "canonical": the matrix and scale of `pose`,
+// null without one; `timings`), and its log line "sdf: OUTPUT: 24 x 24 x 24
+// points, exact backend, 0.012 s".
+nlohmann::json DistanceFieldJson(vtkShapeSimSignedDistanceField* field,
+  vtkShapeSimCanonicalPose* pose,
+  const std::string& mesh,
+  const std::string& output,
+  const nlohmann::json& timings);
+std::string DistanceFieldSummary(vtkShapeSimSignedDistanceField* field, const std::string& output);
 
 // Log lines "PREFIX10%" ... "PREFIX100%" on stderr (not with --quiet) as
-// `algorithm`'s ProgressEvent passes each tenth, while this lives.
+// `algorithm`'s ProgressEvent passes each tenth, while this lives (none
+// unless `enabled`).
 class TenthsLog
 {
 public:
-  TenthsLog(const CommonOptions& options, vtkObject* algorithm, std::string prefix);
+  TenthsLog(const CommonOptions& options,
+    vtkObject* algorithm,
+    std::string prefix,
+    bool enabled = true);
   ~TenthsLog();
   TenthsLog(const TenthsLog&) = delete;
   TenthsLog& operator=(const TenthsLog&) = delete;
