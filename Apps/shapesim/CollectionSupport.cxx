@@ -5,12 +5,15 @@
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkImageData.h"
 #include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkShapeSimCollectionLabels.h"
+#include "vtkShapeSimContactSheet.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimMatrixHeatMap.h"
 #include "vtkShapeSimShardedIndex.h"
+#include "vtkShapeSimSurfaceLoader.h"
 #include "vtkStringArray.h"
 
 #include <algorithm>
@@ -474,6 +477,70 @@ std::string HeatMapPng(vtkTable* scores,
   heatMap->SetTitle(title.c_str());
   UpdateOrThrow(heatMap, std::string(), "heat map: ");
   return PngBytes(heatMap->GetOutput(), path);
+}
+
+CollectiveIndexCalls::CollectiveIndexCalls(vtkShapeSimShardedIndex* index)
+  : Index(index)
+{
+  this->Errors->ObserveErrorsOf(index);
+}
+
+void CollectiveIndexCalls::operator()(const std::function<bool()>& call, bool atFile) const
+{
+  long long at = 0;
+  mpi::Collectively(
+    [&]
+    {
+      if (!call())
+      {
+        at = this->Index->GetFailedFile();
+        ThrowFailure(this->Index->GetErrorCode(), this->Errors->GetLastError(), "");
+      }
+    },
+    atFile ? &at : nullptr);
+}
+
+std::unique_ptr<OutputFolder> WriteSearchFolder(const CommonOptions& options,
+  const std::string& directory,
+  vtkPolyData* querySurface,
+  vtkTable* results,
+  const std::string& index,
+  nlohmann::json& report)
+{
+  namespace fs = std::filesystem;
+  auto folder = std::make_unique<OutputFolder>(directory);
+  folder->Write("results.csv", SearchResultsCsv(report["results"]));
+  // Query and results in the query's frame (vtkShapeSimContactSheet).
+  const std::string query = report["query"].get<std::string>();
+  vtkNew<vtkShapeSimContactSheet> sheet;
+  vtkNew<vtkShapeSimSurfaceLoader> loader;
+  ConfigureValidator(loader->GetValidator());
+  vtkNew<vtkStringArray> missing, reasons;
+  sheet->SetSearchResults(querySurface, query.c_str(), results, loader, missing, reasons);
+  LogValues(options, "results.png: left out ", reasons);
+  sheet->SetTitle(("search: " + fs::path(query).filename().string() + " in " +
+                   fs::path(index).filename().string() + " (" +
+                   std::to_string(report["entries"].get<size_t>()) + " shapes)")
+                    .c_str());
+  // A sheet that cannot be drawn is ours to fix, whatever its code.
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(sheet);
+  sheet->Update();
+  if (sheet->GetErrorCode() != 0 || errors->HasErrors())
+  {
+    ThrowFailure(vtkShapeSimErrorCode::InternalFailure,
+      errors->GetFirstError(),
+      std::string(),
+      "results.png: ");
+  }
+  folder->Write(
+    "results.png", PngBytes(sheet->GetOutput(), (fs::path(directory) / "results.png").string()));
+  if (missing->GetNumberOfValues() > 0)
+  {
+    report["picture_missing"] = StringsJson(missing);
+  }
+  folder->Write("results.json", JsonText(report) + "\n");
+  return folder;
 }
 
 std::vector<std::string> ShardFileNames(vtkShapeSimShardedIndex* index)

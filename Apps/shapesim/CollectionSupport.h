@@ -1,8 +1,9 @@
-// What `index`, `search` and `matrix` share: expanding INPUTS (files, or
-// folders searched for meshes), running the collection describer with
-// progress bars and logs on stderr, and turning an algorithm's failure into
-// the exit code. Describing, scoring, searching and the index's shards are
-// Modules/Collections' (vtkShapeSimCollectionDescriber,
+// What `index`, `search` and `matrix` share: their options, expanding INPUTS
+// (files, or folders searched for meshes), running the collection describer
+// with progress bars and logs on stderr, calls of a sharded index on every
+// process, the pictures (heat map, search's contact sheet) and turning an
+// algorithm's failure into the exit code. Describing, scoring, searching and
+// the index's shards are Modules/Collections' (vtkShapeSimCollectionDescriber,
 // vtkShapeSimScoreMatrix, vtkShapeSimIndexSearch, vtkShapeSimShardedIndex).
 #ifndef CollectionSupport_h
 #define CollectionSupport_h
@@ -24,9 +25,12 @@
 
 class vtkIntArray;
 class vtkMultiBlockDataSet;
+class vtkPolyData;
 class vtkShapeSimShardedIndex;
 
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -97,6 +101,19 @@ struct MatcherOptions
 void AddMatcherOptions(CLI::App* sub, MatcherOptions& options);
 void ConfigureMatcher(vtkShapeSimDescriptorMatcher* matcher, const MatcherOptions& options);
 
+// `search`'s options: the query, the index files (or shard sets by name),
+// --out, -k, --resolution (the index's required), --exhaustive,
+// --shortlist and the matcher.
+struct SearchOptions
+{
+  CommonOptions Common;
+  std::string Query, OutputDirectory;
+  std::vector<std::string> Indexes; // index files, or shard sets by name
+  int K = 10, Resolution = 0, Shortlist = 0;
+  bool Exhaustive = false;
+  MatcherOptions Matcher;
+};
+
 // Runs a describer with a "validating" and a `describing` progress bar;
 // once every process's files are validated, "skipped: <file>: <defect>" for
 // each bad one and "validated N files in S s (K skipped)" on stderr; after
@@ -153,6 +170,35 @@ std::string HeatMapPng(vtkTable* scores,
   vtkStringArray* labels,
   const std::string& title,
   const std::string& path);
+
+// Calls of a sharded index made by every process in a collective
+// (mpi::Collectively): a call that returns false on any process throws on
+// all, the index's error as ThrowFailure, with `atFile` the one of the
+// lowest failing file (GetFailedFile) of any process.
+class CollectiveIndexCalls
+{
+public:
+  explicit CollectiveIndexCalls(vtkShapeSimShardedIndex* index);
+  void operator()(const std::function<bool()>& call, bool atFile = false) const;
+
+private:
+  vtkShapeSimShardedIndex* Index;
+  vtkNew<vtkShapeSimErrorObserver> Errors;
+};
+
+// The files of `search --out` written into a new OutputFolder `directory`,
+// returned uncommitted: results.csv (the report's results), results.png
+// (vtkShapeSimContactSheet::SetSearchResults: the query's `querySurface` and
+// each of `results` in the query's frame, titled with the index `index`; the
+// results that cannot be drawn are logged, "results.png: left out FILE:
+// DEFECT", and named in the report's "picture_missing") and results.json
+// (`report`). A sheet that cannot be drawn is an InternalError.
+std::unique_ptr<OutputFolder> WriteSearchFolder(const CommonOptions& options,
+  const std::string& directory,
+  vtkPolyData* querySurface,
+  vtkTable* results,
+  const std::string& index,
+  nlohmann::json& report);
 
 // The files of an open index's shards, in shard order.
 std::vector<std::string> ShardFileNames(vtkShapeSimShardedIndex* index);

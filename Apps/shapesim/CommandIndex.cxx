@@ -15,15 +15,11 @@
 #include "vtkImageData.h"
 #include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
-#include "vtkShapeSimErrorObserver.h"
-#include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShardedIndex.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
-#include <cstdint>
-#include <filesystem>
-#include <functional>
+#include <iostream>
 
 namespace shapesim
 {
@@ -48,24 +44,8 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   // The index's shards (under mpirun rank r writes shards r, r + P, ...,
   // vtkShapeSimShardedIndex); a failure below leaves every shard as it was.
   vtkNew<vtkShapeSimShardedIndex> index;
-  vtkNew<vtkShapeSimErrorObserver> indexErrors;
-  indexErrors->ObserveErrorsOf(index);
-  // `call` of the index on every rank in a collective; a failure on any
-  // throws on all (the file named, given `atFile`, the lowest failing one).
-  const auto collectively = [&](const std::function<bool()>& call, bool atFile = false)
-  {
-    long long at = 0;
-    mpi::Collectively(
-      [&]
-      {
-        if (!call())
-        {
-          at = index->GetFailedFile();
-          ThrowFailure(index->GetErrorCode(), indexErrors->GetLastError(), "");
-        }
-      },
-      atFile ? &at : nullptr);
-  };
+  const CollectiveIndexCalls collectively(index); // on every rank
+
   index->SetController(mpi::Controller());
   index->AddFileName(options.Output.c_str());
   index->SetRequestedNumberOfShards(sub->count("--shards") ? options.Shards : 0);
@@ -79,7 +59,6 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
       files = ExpandInputs(options.Inputs);
       return index->OpenForWriting(options.Resolution, options.Bins);
     });
-  const int count = index->GetNumberOfShards();
   const int resolution = index->GetResolution(), bins = index->GetNumberOfBins();
 
   double validateSeconds = 0.0;
@@ -124,57 +103,13 @@ int RunIndex(IndexOptions& options, CLI::App* sub)
   const double validating = mpi::Sum(validateSeconds);
 
   // Rank 0 reports; the others wait for it, so all exit alike.
-  mpi::Collectively(
+  mpi::OnRoot(
     [&]
     {
-      if (!mpi::IsRoot())
-      {
-        return;
-      }
-      double seconds = 0.0;
-      const nlohmann::json lists = IndexChangesJson(changes, files, seconds);
-      const std::vector<std::string> paths = ShardFileNames(index);
-      nlohmann::json report;
-      report["index"] = options.Output;
-      if (count > 1)
-      {
-        report["shards"] = paths;
-      }
-      report["resolution"] = resolution;
-      report["bins"] = bins;
-      report["format_version"] = vtkShapeSimShapeIndex::FormatVersion;
-      for (const char* list : { "added", "updated", "unchanged", "skipped" })
-      {
-        report[list] = lists[list];
-      }
-      report["entries"] = total;
-      const size_t described = lists["added"].size() + lists["updated"].size();
-      report["timings"] = { { "total_seconds", SecondsSince(start) },
-        { "validate_seconds", validating },
-        { "describe_seconds", seconds },
-        { "seconds_per_shape", described ? seconds / described : 0.0 },
-        { "ranks", mpi::Size() } };
-      std::uintmax_t bytes = 0;
-      for (const std::string& path : paths)
-      {
-        bytes += std::filesystem::file_size(path);
-      }
-      report["bytes"] = bytes;
-      if (options.Common.Json)
-      {
-        PrintJson(report);
-      }
-      else
-      {
-        std::cout << options.Output << ": " << total << " shapes";
-        if (count > 1)
-        {
-          std::cout << " in " << count << " shards";
-        }
-        std::cout << " (" << lists["added"].size() << " added, " << lists["updated"].size()
-                  << " updated, " << lists["unchanged"].size() << " unchanged, "
-                  << lists["skipped"].size() << " skipped)\n";
-      }
+      const nlohmann::json report =
+        IndexReportJson(index, options.Output, changes, files, total, validating, start);
+      std::cout << (options.Common.Json ? JsonText(report) + "\n" : IndexReportText(report))
+                << std::flush;
     });
   return ExitCode::Success;
 }

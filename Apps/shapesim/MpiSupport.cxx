@@ -439,5 +439,16 @@ void Collectively(const std::function<void()>& step, const long long* order)
   }
 }
 
+void OnRoot(const std::function<void()>& step)
+{
+  Collectively(
+    [&]
+    {
+      if (IsRoot())
+      {
+        step();
+      }
+    });
+}
 }
 }

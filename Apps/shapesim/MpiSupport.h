@@ -76,6 +76,10 @@ std::string Broadcast(const std::string& fromRoot, int root = 0);
 // becomes an InternalError with its message. Without MPI, `step` just runs.
 void Collectively(const std::function<void()>& step, const long long* order = nullptr);
 
+// Runs `step` on rank 0 alone, in a Collectively(): the other ranks wait for
+// it and fail with it, so all exit alike (what rank 0 reports and writes).
+void OnRoot(const std::function<void()>& step);
+
 }
 }
 

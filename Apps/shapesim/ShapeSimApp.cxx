@@ -411,6 +411,18 @@ void CheckReplaceableOutputFolder(const std::string& directory, const std::strin
   CheckOutputFolder(directory);
 }
 
+void CheckNewOutputFolder(const std::string& directory, bool writable)
+{
+  if (fs::exists(directory) && !fs::is_empty(directory))
+  {
+    throw UsageError(directory + " exists and is not empty; --out needs a new folder");
+  }
+  if (writable)
+  {
+    CheckOutputFolder(directory);
+  }
+}
+
 OutputFiles::~OutputFiles()
 {
   for (const Staged& file : this->Files)

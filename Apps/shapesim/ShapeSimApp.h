@@ -143,6 +143,11 @@ void CheckOutputFolder(const std::string& directory);
 // command with --out, which the messages name).
 void CheckReplaceableOutputFolder(const std::string& directory, const std::string& marker);
 
+// The same for an --out folder that must be new (`search`): one that exists
+// and is not empty is a UsageError; with `writable` (on the process that
+// will write it) its parent must exist and be writable, as above.
+void CheckNewOutputFolder(const std::string& directory, bool writable);
+
 // The output files of one command, which appear together or not at all:
 // Stage writes and checks each one into a temporary, Commit renames them all
 // into place (putting back what was there if a rename fails). Whatever was

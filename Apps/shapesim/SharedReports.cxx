@@ -5,27 +5,32 @@
 
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
+#include "vtkFieldData.h"
 #include "vtkIdList.h"
 #include "vtkImageData.h"
 #include "vtkIntArray.h"
 #include "vtkMatrix4x4.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimCanonicalPose.h"
 #include "vtkShapeSimDeviationView.h"
 #include "vtkShapeSimHistogramChart.h"
+#include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimPoseAlignment.h"
 #include "vtkShapeSimRenderWindowFactory.h"
 #include "vtkShapeSimRetrievalMetrics.h"
 #include "vtkShapeSimShapeComparison.h"
 #include "vtkShapeSimShapeGrouping.h"
+#include "vtkShapeSimShapeIndex.h"
 #include "vtkShapeSimShardedIndex.h"
 #include "vtkShapeSimSignedDistanceField.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <array>
+#include <cstdint>
 #include <exception>
 #include <filesystem>
 #include <iomanip>
@@ -136,6 +141,60 @@ std::string SearchResultsText(const nlohmann::json& results)
          << "\n";
   }
   return text.str();
+}
+
+std::string SearchReport(const SearchOptions& options,
+  vtkShapeSimIndexSearch* search,
+  vtkShapeSimCollectionDescriber* query,
+  nlohmann::json timings,
+  Clock::time_point start,
+  std::unique_ptr<OutputFolder>& folder)
+{
+  vtkTable* results = search->GetOutput();
+  LogValues(options.Common,
+    "note: ",
+    vtkStringArray::SafeDownCast(results->GetFieldData()->GetAbstractArray("Notes")));
+  const std::vector<std::string> indexFiles = ShardFileNames(search->GetIndex());
+  nlohmann::json report;
+  report["query"] = options.Query;
+  report["index"] = options.Indexes.size() == 1 ? nlohmann::json(options.Indexes[0])
+                                                : nlohmann::json(options.Indexes);
+  if (indexFiles.size() > 1)
+  {
+    report["shards"] = indexFiles;
+  }
+  const auto entries = static_cast<size_t>(
+    vtkDataArray::SafeDownCast(results->GetFieldData()->GetArray("NumberOfEntries"))->GetTuple1(0));
+  report["entries"] = entries;
+  report["k"] = results->GetNumberOfRows();
+  report["resolution"] = search->GetIndex()->GetResolution();
+  report["allow_reflection"] = options.Matcher.AllowReflection;
+  report["results"] = SearchResultsJson(results);
+  const std::vector<std::string> queryNotes =
+    Lines(query->GetStatusTable()->GetValueByName(0, "notes").ToString());
+  if (!queryNotes.empty())
+  {
+    report["query_notes"] = queryNotes;
+  }
+  timings["ms_per_entry"] =
+    1000.0 * timings["scan_seconds"].get<double>() / static_cast<double>(entries);
+  timings["total_seconds"] = SecondsSince(start);
+  AddParallelTimings(timings);
+  report["timings"] = timings;
+  if (!options.OutputDirectory.empty())
+  {
+    // Query and results in the query's frame, written and checked into a
+    // temporary folder that takes the place of --out only when every file
+    // is whole.
+    folder = WriteSearchFolder(options.Common,
+      options.OutputDirectory,
+      vtkPolyData::SafeDownCast(query->GetSurfaces()->GetBlock(0)),
+      results,
+      options.Indexes.front(),
+      report);
+    report["out"] = options.OutputDirectory;
+  }
+  return options.Common.Json ? JsonText(report) + "\n" : SearchResultsText(report["results"]);
 }
 
 //------------------------------------------------------------------------------
@@ -249,13 +308,17 @@ std::string RetrievalSummary(const nlohmann::json& retrieval)
 }
 
 //------------------------------------------------------------------------------
-nlohmann::json IndexChangesJson(vtkTable* changes,
+nlohmann::json IndexReportJson(vtkShapeSimShardedIndex* index,
+  const std::string& output,
+  vtkTable* changes,
   const std::vector<std::string>& files,
-  double& describeSeconds)
+  long long entries,
+  double validateSeconds,
+  Clock::time_point start)
 {
   nlohmann::json added = nlohmann::json::array(), updated = nlohmann::json::array(),
                  unchanged = nlohmann::json::array(), skipped = nlohmann::json::array();
-  describeSeconds = 0.0;
+  double describeSeconds = 0.0;
   auto* change = vtkIntArray::SafeDownCast(changes->GetColumnByName("change"));
   for (size_t i = 0; i < files.size(); ++i)
   {
@@ -279,9 +342,48 @@ nlohmann::json IndexChangesJson(vtkTable* changes,
         break;
     }
   }
-  return {
-    { "added", added }, { "updated", updated }, { "unchanged", unchanged }, { "skipped", skipped }
-  };
+  const std::vector<std::string> paths = ShardFileNames(index);
+  nlohmann::json report;
+  report["index"] = output;
+  if (paths.size() > 1)
+  {
+    report["shards"] = paths;
+  }
+  report["resolution"] = index->GetResolution();
+  report["bins"] = index->GetNumberOfBins();
+  report["format_version"] = vtkShapeSimShapeIndex::FormatVersion;
+  report["added"] = added;
+  report["updated"] = updated;
+  report["unchanged"] = unchanged;
+  report["skipped"] = skipped;
+  report["entries"] = entries;
+  const size_t described = added.size() + updated.size();
+  report["timings"] = { { "total_seconds", SecondsSince(start) },
+    { "validate_seconds", validateSeconds },
+    { "describe_seconds", describeSeconds },
+    { "seconds_per_shape", described ? describeSeconds / described : 0.0 },
+    { "ranks", mpi::Size() } };
+  std::uintmax_t bytes = 0;
+  for (const std::string& path : paths)
+  {
+    bytes += std::filesystem::file_size(path);
+  }
+  report["bytes"] = bytes;
+  return report;
+}
+
+std::string IndexReportText(const nlohmann::json& report)
+{
+  std::ostringstream text;
+  text << report["index"].get<std::string>() << ": " << report["entries"].get<long long>()
+       << " shapes";
+  if (report.contains("shards"))
+  {
+    text << " in " << report["shards"].size() << " shards";
+  }
+  text << " (" << report["added"].size() << " added, " << report["updated"].size() << " updated, "
+       << report["unchanged"].size() << " unchanged, " << report["skipped"].size() << " skipped)\n";
+  return text.str();
 }
 
 //------------------------------------------------------------------------------

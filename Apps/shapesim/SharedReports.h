@@ -1,9 +1,10 @@
-// What several subcommands report, built in one place: the JSON blocks (and
+// What the subcommands report, built in one place: the JSON blocks (and
 // their text forms) of transforms, search results, retrieval quality,
-// threshold groups, index changes, an alignment, a comparison and a distance
-// field; compare's --out folder; the "sdf: 10%" progress lines and the
-// defects logged; the steady clock of the timings. The numbers are the
-// modules' (read from their tables and getters); these only arrange them.
+// threshold groups, an alignment, a comparison and a distance field; the
+// whole reports of `index` and `search` (with its --out folder); compare's
+// --out folder; the "sdf: 10%" progress lines and the defects logged; the
+// steady clock of the timings. The numbers are the modules' (read from their
+// tables and getters); these only arrange them.
 #ifndef SharedReports_h
 #define SharedReports_h
 
@@ -18,16 +19,20 @@
 class vtkMatrix4x4;
 class vtkObject;
 class vtkShapeSimCanonicalPose;
+class vtkShapeSimCollectionDescriber;
+class vtkShapeSimIndexSearch;
 class vtkShapeSimPoseAlignment;
 class vtkShapeSimRetrievalMetrics;
 class vtkShapeSimShapeComparison;
 class vtkShapeSimShapeGrouping;
+class vtkShapeSimShardedIndex;
 class vtkShapeSimSignedDistanceField;
 class vtkStringArray;
 class vtkTable;
 
 namespace shapesim
 {
+struct SearchOptions;
 struct LoadedSurface;
 
 using Clock = std::chrono::steady_clock;
@@ -56,6 +61,22 @@ void AddParallelTimings(nlohmann::json& timings);
 // One object per row of vtkShapeSimIndexSearch's output (file, rank, nve,
 // nve_ab, nve_ba, symmetric_difference, scale, reflected, transform rows).
 nlohmann::json SearchResultsJson(vtkTable* results);
+
+// What `search` reports (rank 0) of an updated search of the query
+// described by `query` (ShareEachFile, KeepSurfaces): the search's notes
+// logged ("note: ..."); with --out its files written into a new folder,
+// returned uncommitted in `folder` (WriteSearchFolder); and the text to
+// print: with --json the report (query, index, shards when several,
+// entries, k, resolution, allow_reflection, the results, the query's
+// validation notes when any, `timings` with ms_per_entry and the total since
+// `start`), else the result lines (SearchResultsText).
+std::string SearchReport(const SearchOptions& options,
+  vtkShapeSimIndexSearch* search,
+  vtkShapeSimCollectionDescriber* query,
+  nlohmann::json timings,
+  Clock::time_point start,
+  std::unique_ptr<OutputFolder>& folder);
+
 // results.csv of `search --out`, from SearchResultsJson's list.
 std::string SearchResultsCsv(const nlohmann::json& results);
 // The text lines of `search`: "  1      0.123  path".
@@ -82,13 +103,23 @@ nlohmann::json RetrievalJson(vtkShapeSimRetrievalMetrics* metrics,
   const std::string& unseenBy);
 std::string RetrievalSummary(const nlohmann::json& retrieval);
 
-// `index`'s lists of files from the shared change table (column change,
-// error, describe_seconds; rows in the order of `files`): added, updated,
-// unchanged, skipped ({file, error}); `describeSeconds` the sum over the
-// described ones.
-nlohmann::json IndexChangesJson(vtkTable* changes,
+// `index`'s report of an update of the index named `output` (closed; its
+// shards' names still known) from the shared change table (columns change,
+// error, describe_seconds; rows in the order of `files`): index, shards
+// (when several), resolution, bins, format_version, the files added,
+// updated, unchanged and skipped ({file, error}), `entries`, the shards'
+// bytes on disk and timings (total since `start`, `validateSeconds` of every
+// process, the describing seconds of the described files, per shape,
+// ranks); and its text line "OUTPUT: 6 shapes in 3 shards (6 added, 0
+// updated, 0 unchanged, 0 skipped)".
+nlohmann::json IndexReportJson(vtkShapeSimShardedIndex* index,
+  const std::string& output,
+  vtkTable* changes,
   const std::vector<std::string>& files,
-  double& describeSeconds);
+  long long entries,
+  double validateSeconds,
+  Clock::time_point start);
+std::string IndexReportText(const nlohmann::json& report);
 
 // `align`'s report (without the file names and time), and its text form.
 nlohmann::json AlignmentJson(vtkShapeSimPoseAlignment* align);
