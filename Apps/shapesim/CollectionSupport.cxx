@@ -368,6 +368,85 @@ void RunDescriber(const CommonOptions& options,
   log.LogLateSkips(onlyMine);
 }
 
+void DescribeCollection(const CommonOptions& common,
+  const CollectionOptions& options,
+  DescribedCollection& shapes)
+{
+  vtkStringArray* files = shapes.Files;
+  vtkNew<vtkIdList> unlabelled; // with SkipBad only skipped files may lack a label
+  shapes.Resolution = options.Resolution;
+  mpi::Collectively(
+    [&]
+    {
+      if (!options.Index.empty())
+      {
+        shapes.Resolution = ReadIndexEntries(options.Index, files, shapes.Descriptors);
+      }
+      else
+      {
+        for (const std::string& file : ExpandInputs(options.Inputs))
+        {
+          files->InsertNextValue(file);
+        }
+      }
+      if (files->GetNumberOfValues() < 2)
+      {
+        throw UsageError("matrix needs at least two shapes");
+      }
+      vtkIdList* missing = options.SkipBad && options.Index.empty() ? unlabelled.Get() : nullptr;
+      if (!options.Labels.empty())
+      {
+        ReadLabels(options.Labels, options.LabelBy, files, shapes.Labels, missing);
+      }
+      if (!options.Labels.empty() && !options.UnseenBy.empty())
+      {
+        ReadLabels(options.Labels, options.UnseenBy, files, shapes.Sources, missing);
+      }
+    });
+  if (!options.Index.empty())
+  {
+    return;
+  }
+  // Each shape once; with SkipBad the bad ones are left out of every
+  // column, the others kept in input order.
+  const vtkIdType given = files->GetNumberOfValues();
+  vtkNew<vtkShapeSimCollectionDescriber> describer;
+  ConfigureDescriber(describer, files, options.Resolution, options.Bins, options.SkipBad);
+  RunDescriber(common, describer, "describing");
+  vtkTable* status = describer->GetStatusTable();
+  shapes.ValidateSeconds = status->GetFieldData()->GetArray("ValidateSeconds")->GetTuple1(0);
+  mpi::Collectively(
+    [&]
+    {
+      for (vtkIdType u = 0; u < unlabelled->GetNumberOfIds(); ++u)
+      {
+        if (status->GetValueByName(unlabelled->GetId(u), "status").ToInt() !=
+            vtkShapeSimCollectionDescriber::Invalid)
+        {
+          throw InputError(
+            files->GetValue(unlabelled->GetId(u)), "has no label in " + options.Labels);
+        }
+      }
+    });
+  shapes.Skipped = SkippedFilesJson(status, files);
+  vtkNew<vtkIdList> kept;
+  describer->GetDescribed(shapes.Descriptors, kept);
+  for (vtkStringArray* column : { files, shapes.Labels.Get(), shapes.Sources.Get() })
+  {
+    KeepValues(column, kept);
+  }
+  mpi::Collectively(
+    [&]
+    {
+      if (files->GetNumberOfValues() < 2)
+      {
+        throw UsageError("matrix needs at least two shapes; " +
+                         std::to_string(shapes.Skipped.size()) + " of " + std::to_string(given) +
+                         " files were skipped");
+      }
+    });
+}
+
 void RunAlgorithm(vtkAlgorithm* algorithm)
 {
   UpdateOrThrow(algorithm, std::string());
@@ -472,8 +551,8 @@ std::string HeatMapPng(vtkTable* scores,
   vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
   heatMap->SetInputData(scores);
   heatMap->SetNames(shortNames);
-  heatMap->SetGroups(groups);
-  heatMap->SetClassLabels(labels);
+  heatMap->SetGroups(groups && groups->GetNumberOfValues() > 0 ? groups : nullptr);
+  heatMap->SetClassLabels(labels && labels->GetNumberOfValues() > 0 ? labels : nullptr);
   heatMap->SetTitle(title.c_str());
   UpdateOrThrow(heatMap, std::string(), "heat map: ");
   return PngBytes(heatMap->GetOutput(), path);

@@ -1,6 +1,7 @@
 // What `index`, `search` and `matrix` share: their options, expanding INPUTS
 // (files, or folders searched for meshes), running the collection describer
-// with progress bars and logs on stderr, calls of a sharded index on every
+// with progress bars and logs on stderr (DescribeCollection: the shapes of
+// `matrix` read, labelled and described), calls of a sharded index on every
 // process, the pictures (heat map, search's contact sheet) and turning an
 // algorithm's failure into the exit code. Describing, scoring, searching and
 // the index's shards are Modules/Collections' (vtkShapeSimCollectionDescriber,
@@ -14,6 +15,7 @@
 
 #include "vtkAlgorithm.h"
 #include "vtkIdList.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
 #include "vtkShapeSimCollectionDescriber.h"
 #include "vtkShapeSimDescriptorMatcher.h"
@@ -24,7 +26,6 @@
 #include "vtkWeakPointer.h"
 
 class vtkIntArray;
-class vtkMultiBlockDataSet;
 class vtkPolyData;
 class vtkShapeSimShardedIndex;
 
@@ -101,6 +102,30 @@ struct MatcherOptions
 void AddMatcherOptions(CLI::App* sub, MatcherOptions& options);
 void ConfigureMatcher(vtkShapeSimDescriptorMatcher* matcher, const MatcherOptions& options);
 
+// The shapes `matrix` scores: INPUTS (files, or folders searched for meshes)
+// or the entries of the index `Index`, their labels (the `LabelBy` and,
+// given, `UnseenBy` columns of the label CSV `Labels`) and the lattice.
+struct CollectionOptions
+{
+  std::vector<std::string> Inputs;
+  std::string Index, Labels, LabelBy = "class", UnseenBy;
+  int Resolution = DefaultCollectionResolution;
+  int Bins = 200;
+  bool SkipBad = false;
+};
+
+// `matrix`'s options: the shapes, the matcher, -o (the CSV file), --png (the
+// heat map: default beside the CSV, "none" for none) and --group (the
+// threshold; negative: no groups).
+struct MatrixOptions
+{
+  CommonOptions Common;
+  CollectionOptions Shapes;
+  MatcherOptions Matcher;
+  std::string Output, Picture;
+  double Group = -1.0;
+};
+
 // `search`'s options: the query, the index files (or shard sets by name),
 // --out, -k, --resolution (the index's required), --exhaustive,
 // --shortlist and the matcher.
@@ -113,6 +138,28 @@ struct SearchOptions
   bool Exhaustive = false;
   MatcherOptions Matcher;
 };
+
+// Those shapes, each described once: the files in input order, their labels
+// (empty without a label CSV), descriptors (one block per file) and lattice
+// resolution; with SkipBad the files that cannot be used are left out of
+// every column and listed in Skipped ({file, error}).
+struct DescribedCollection
+{
+  vtkNew<vtkStringArray> Files, Labels, Sources;
+  vtkNew<vtkMultiBlockDataSet> Descriptors;
+  int Resolution = 0;
+  nlohmann::json Skipped = nlohmann::json::array();
+  double ValidateSeconds = 0.0; // this process's
+};
+
+// Reads and describes them (an index's descriptors are not described
+// again), on every process, each step in a collective so that no process
+// fails alone: fewer than two shapes is a UsageError; a file without a label
+// is an InputError, except with SkipBad one left out as invalid. Progress and
+// skipped files are logged as RunDescriber does.
+void DescribeCollection(const CommonOptions& common,
+  const CollectionOptions& options,
+  DescribedCollection& shapes);
 
 // Runs a describer with a "validating" and a `describing` progress bar;
 // once every process's files are validated, "skipped: <file>: <defect>" for
@@ -162,8 +209,8 @@ void OwnersOfChanges(vtkTable* changes, vtkIntArray* owners);
 void AddDescribeSeconds(vtkTable* changes, vtkTable* status);
 
 // The heat map of a score table as PNG bytes (vtkShapeSimMatrixHeatMap):
-// rows and columns named by the folder and stem of `files`, optional
-// `groups` and class `labels`, `title` above; `path` names it in errors.
+// rows and columns named by the folder and stem of `files`, the `groups` and
+// class `labels` unless empty, `title` above; `path` names it in errors.
 std::string HeatMapPng(vtkTable* scores,
   vtkStringArray* files,
   vtkIntArray* groups,

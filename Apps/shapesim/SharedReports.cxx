@@ -226,10 +226,15 @@ nlohmann::json ScoreRowsJson(vtkTable* scores)
   return rows;
 }
 
-nlohmann::json GroupsJson(vtkShapeSimShapeGrouping* grouping,
+nlohmann::json GroupsJson(vtkTable* scores,
   vtkStringArray* files,
-  double threshold)
+  double threshold,
+  vtkIntArray* groups)
 {
+  vtkNew<vtkShapeSimShapeGrouping> grouping;
+  grouping->SetThreshold(threshold);
+  grouping->Compute(scores);
+  grouping->GetGroups(groups);
   nlohmann::json members = nlohmann::json::array();
   for (int g = 0; g < grouping->GetNumberOfGroups(); ++g)
   {
@@ -247,12 +252,15 @@ nlohmann::json GroupsJson(vtkShapeSimShapeGrouping* grouping,
   };
 }
 
-nlohmann::json RetrievalJson(vtkShapeSimRetrievalMetrics* metrics,
+nlohmann::json RetrievalJson(vtkTable* scores,
   vtkStringArray* files,
   vtkStringArray* labels,
+  vtkStringArray* sources,
   const std::string& labelBy,
   const std::string& unseenBy)
 {
+  vtkNew<vtkShapeSimRetrievalMetrics> metrics;
+  metrics->Compute(scores, labels, sources->GetNumberOfValues() ? sources : nullptr);
   vtkNew<vtkTable> cells, queries;
   metrics->GetConfusionTable(cells);
   metrics->GetQueryTable(queries);
@@ -305,6 +313,77 @@ std::string RetrievalSummary(const nlohmann::json& retrieval)
             << " (" << miss["nearest_label"].get<std::string>() << ")\n";
   }
   return summary.str();
+}
+
+std::string MatrixReport(const MatrixOptions& options,
+  vtkTable* scores,
+  const DescribedCollection& shapes,
+  nlohmann::json timings,
+  Clock::time_point start,
+  OutputFiles& output)
+{
+  const auto n = static_cast<size_t>(shapes.Files->GetNumberOfValues());
+  nlohmann::json report;
+  report["shapes"] = n;
+  report["resolution"] = shapes.Resolution;
+  report["bins"] = options.Shapes.Bins;
+  report["allow_reflection"] = options.Matcher.AllowReflection;
+  if (!options.Output.empty())
+  {
+    output.Stage(options.Output, CsvText(scores, 10, "query", shapes.Files));
+    report["matrix"] = options.Output;
+  }
+  else
+  {
+    report["nve"] = ScoreRowsJson(scores);
+  }
+  report["files"] = StringsJson(shapes.Files);
+  report["skipped"] = shapes.Skipped;
+  vtkNew<vtkIntArray> groups;
+  if (options.Group >= 0.0)
+  {
+    report["groups"] = GroupsJson(scores, shapes.Files, options.Group, groups);
+  }
+  std::string summary;
+  if (shapes.Labels->GetNumberOfValues() > 0)
+  {
+    report["retrieval"] = RetrievalJson(scores,
+      shapes.Files,
+      shapes.Labels,
+      shapes.Sources,
+      options.Shapes.LabelBy,
+      options.Shapes.UnseenBy);
+    summary = RetrievalSummary(report["retrieval"]);
+  }
+
+  // The heat map, beside the CSV unless --png says where.
+  std::string picture = options.Picture;
+  if (picture.empty() && !options.Output.empty())
+  {
+    picture = std::filesystem::path(options.Output).replace_extension(".png").string();
+  }
+  if (!picture.empty() && picture != "none")
+  {
+    output.Stage(picture,
+      HeatMapPng(scores,
+        shapes.Files,
+        groups,
+        shapes.Labels,
+        "NVE, " + std::to_string(n) + " shapes, resolution " +
+          std::to_string(options.Shapes.Resolution) +
+          (options.Matcher.AllowReflection ? ", reflections allowed" : ""),
+        picture));
+    report["picture"] = picture;
+  }
+  timings["total_seconds"] = SecondsSince(start);
+  AddParallelTimings(timings);
+  report["timings"] = timings;
+  std::string text = options.Common.Json ? JsonText(report) + "\n" : summary;
+  if (!options.Common.Json && !options.Output.empty())
+  {
+    text += "matrix: " + options.Output + "\n";
+  }
+  return text;
 }
 
 //------------------------------------------------------------------------------

@@ -1,10 +1,11 @@
 // What the subcommands report, built in one place: the JSON blocks (and
 // their text forms) of transforms, search results, retrieval quality,
 // threshold groups, an alignment, a comparison and a distance field; the
-// whole reports of `index` and `search` (with its --out folder); compare's
-// --out folder; the "sdf: 10%" progress lines and the defects logged; the
-// steady clock of the timings. The numbers are the modules' (read from their
-// tables and getters); these only arrange them.
+// whole reports of `index`, `search` (with its --out folder) and `matrix`
+// (with its CSV and heat map); compare's --out folder; the "sdf: 10%"
+// progress lines and the defects logged; the steady clock of the timings.
+// The numbers are the modules' (read from their tables and getters); these
+// only arrange them.
 #ifndef SharedReports_h
 #define SharedReports_h
 
@@ -16,15 +17,14 @@
 #include <string>
 #include <vector>
 
+class vtkIntArray;
 class vtkMatrix4x4;
 class vtkObject;
 class vtkShapeSimCanonicalPose;
 class vtkShapeSimCollectionDescriber;
 class vtkShapeSimIndexSearch;
 class vtkShapeSimPoseAlignment;
-class vtkShapeSimRetrievalMetrics;
 class vtkShapeSimShapeComparison;
-class vtkShapeSimShapeGrouping;
 class vtkShapeSimShardedIndex;
 class vtkShapeSimSignedDistanceField;
 class vtkStringArray;
@@ -32,6 +32,8 @@ class vtkTable;
 
 namespace shapesim
 {
+struct DescribedCollection;
+struct MatrixOptions;
 struct SearchOptions;
 struct LoadedSurface;
 
@@ -89,16 +91,35 @@ nlohmann::json SkippedFilesJson(vtkTable* status, vtkStringArray* files);
 // A score table (vtkShapeSimScoreMatrix's output) as rows of numbers.
 nlohmann::json ScoreRowsJson(vtkTable* scores);
 
-// The "groups" block of `matrix --group`: threshold, count, members (files).
-nlohmann::json GroupsJson(vtkShapeSimShapeGrouping* grouping,
-  vtkStringArray* files,
-  double threshold);
+// What `matrix` reports (rank 0) of the score table `scores` of `shapes`:
+// the CSV (-o) and the heat map (--png, else beside the CSV) staged into
+// `output`, and the text to print: with --json the report (shapes,
+// resolution, bins, allow_reflection, files, skipped, the scores unless in
+// the CSV, groups, retrieval, `timings` with the total since `start`), else
+// the retrieval summary and the CSV's name.
+std::string MatrixReport(const MatrixOptions& options,
+  vtkTable* scores,
+  const DescribedCollection& shapes,
+  nlohmann::json timings,
+  Clock::time_point start,
+  OutputFiles& output);
 
-// The "retrieval" block of `matrix --labels` from computed metrics, and the
-// summary lines printed without --json.
-nlohmann::json RetrievalJson(vtkShapeSimRetrievalMetrics* metrics,
+// The "groups" block of `matrix --group`: the groups of files whose scores
+// are at most `threshold` (single linkage, vtkShapeSimShapeGrouping) as
+// threshold, count and members (files); each file's group into `groups`.
+nlohmann::json GroupsJson(vtkTable* scores,
+  vtkStringArray* files,
+  double threshold,
+  vtkIntArray* groups);
+
+// The "retrieval" block of `matrix --labels`: the leave-one-out retrieval
+// quality of the scores with the class `labels` of `files` (and, unless
+// empty, a query seeing only candidates of other `sources`;
+// vtkShapeSimRetrievalMetrics), and the summary lines printed without --json.
+nlohmann::json RetrievalJson(vtkTable* scores,
   vtkStringArray* files,
   vtkStringArray* labels,
+  vtkStringArray* sources,
   const std::string& labelBy,
   const std::string& unseenBy);
 std::string RetrievalSummary(const nlohmann::json& retrieval);
