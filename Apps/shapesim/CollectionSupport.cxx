@@ -5,12 +5,15 @@
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkImageData.h"
 #include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkShapeSimCollectionLabels.h"
+#include "vtkShapeSimContactSheet.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimMatrixHeatMap.h"
 #include "vtkShapeSimShardedIndex.h"
+#include "vtkShapeSimSurfaceLoader.h"
 #include "vtkStringArray.h"
 
 #include <algorithm>
@@ -365,6 +368,85 @@ void RunDescriber(const CommonOptions& options,
   log.LogLateSkips(onlyMine);
 }
 
+void DescribeCollection(const CommonOptions& common,
+  const CollectionOptions& options,
+  DescribedCollection& shapes)
+{
+  vtkStringArray* files = shapes.Files;
+  vtkNew<vtkIdList> unlabelled; // with SkipBad only skipped files may lack a label
+  shapes.Resolution = options.Resolution;
+  mpi::Collectively(
+    [&]
+    {
+      if (!options.Index.empty())
+      {
+        shapes.Resolution = ReadIndexEntries(options.Index, files, shapes.Descriptors);
+      }
+      else
+      {
+        for (const std::string& file : ExpandInputs(options.Inputs))
+        {
+          files->InsertNextValue(file);
+        }
+      }
+      if (files->GetNumberOfValues() < 2)
+      {
+        throw UsageError("matrix needs at least two shapes");
+      }
+      vtkIdList* missing = options.SkipBad && options.Index.empty() ? unlabelled.Get() : nullptr;
+      if (!options.Labels.empty())
+      {
+        ReadLabels(options.Labels, options.LabelBy, files, shapes.Labels, missing);
+      }
+      if (!options.Labels.empty() && !options.UnseenBy.empty())
+      {
+        ReadLabels(options.Labels, options.UnseenBy, files, shapes.Sources, missing);
+      }
+    });
+  if (!options.Index.empty())
+  {
+    return;
+  }
+  // Each shape once; with SkipBad the bad ones are left out of every
+  // column, the others kept in input order.
+  const vtkIdType given = files->GetNumberOfValues();
+  vtkNew<vtkShapeSimCollectionDescriber> describer;
+  ConfigureDescriber(describer, files, options.Resolution, options.Bins, options.SkipBad);
+  RunDescriber(common, describer, "describing");
+  vtkTable* status = describer->GetStatusTable();
+  shapes.ValidateSeconds = status->GetFieldData()->GetArray("ValidateSeconds")->GetTuple1(0);
+  mpi::Collectively(
+    [&]
+    {
+      for (vtkIdType u = 0; u < unlabelled->GetNumberOfIds(); ++u)
+      {
+        if (status->GetValueByName(unlabelled->GetId(u), "status").ToInt() !=
+            vtkShapeSimCollectionDescriber::Invalid)
+        {
+          throw InputError(
+            files->GetValue(unlabelled->GetId(u)), "has no label in " + options.Labels);
+        }
+      }
+    });
+  shapes.Skipped = SkippedFilesJson(status, files);
+  vtkNew<vtkIdList> kept;
+  describer->GetDescribed(shapes.Descriptors, kept);
+  for (vtkStringArray* column : { files, shapes.Labels.Get(), shapes.Sources.Get() })
+  {
+    KeepValues(column, kept);
+  }
+  mpi::Collectively(
+    [&]
+    {
+      if (files->GetNumberOfValues() < 2)
+      {
+        throw UsageError("matrix needs at least two shapes; " +
+                         std::to_string(shapes.Skipped.size()) + " of " + std::to_string(given) +
+                         " files were skipped");
+      }
+    });
+}
+
 void RunAlgorithm(vtkAlgorithm* algorithm)
 {
   UpdateOrThrow(algorithm, std::string());
@@ -469,11 +551,75 @@ std::string HeatMapPng(vtkTable* scores,
   vtkNew<vtkShapeSimMatrixHeatMap> heatMap;
   heatMap->SetInputData(scores);
   heatMap->SetNames(shortNames);
-  heatMap->SetGroups(groups);
-  heatMap->SetClassLabels(labels);
+  heatMap->SetGroups(groups && groups->GetNumberOfValues() > 0 ? groups : nullptr);
+  heatMap->SetClassLabels(labels && labels->GetNumberOfValues() > 0 ? labels : nullptr);
   heatMap->SetTitle(title.c_str());
   UpdateOrThrow(heatMap, std::string(), "heat map: ");
   return PngBytes(heatMap->GetOutput(), path);
+}
+
+CollectiveIndexCalls::CollectiveIndexCalls(vtkShapeSimShardedIndex* index)
+  : Index(index)
+{
+  this->Errors->ObserveErrorsOf(index);
+}
+
+void CollectiveIndexCalls::operator()(const std::function<bool()>& call, bool atFile) const
+{
+  long long at = 0;
+  mpi::Collectively(
+    [&]
+    {
+      if (!call())
+      {
+        at = this->Index->GetFailedFile();
+        ThrowFailure(this->Index->GetErrorCode(), this->Errors->GetLastError(), "");
+      }
+    },
+    atFile ? &at : nullptr);
+}
+
+std::unique_ptr<OutputFolder> WriteSearchFolder(const CommonOptions& options,
+  const std::string& directory,
+  vtkPolyData* querySurface,
+  vtkTable* results,
+  const std::string& index,
+  nlohmann::json& report)
+{
+  namespace fs = std::filesystem;
+  auto folder = std::make_unique<OutputFolder>(directory);
+  folder->Write("results.csv", SearchResultsCsv(report["results"]));
+  // Query and results in the query's frame (vtkShapeSimContactSheet).
+  const std::string query = report["query"].get<std::string>();
+  vtkNew<vtkShapeSimContactSheet> sheet;
+  vtkNew<vtkShapeSimSurfaceLoader> loader;
+  ConfigureValidator(loader->GetValidator());
+  vtkNew<vtkStringArray> missing, reasons;
+  sheet->SetSearchResults(querySurface, query.c_str(), results, loader, missing, reasons);
+  LogValues(options, "results.png: left out ", reasons);
+  sheet->SetTitle(("search: " + fs::path(query).filename().string() + " in " +
+                   fs::path(index).filename().string() + " (" +
+                   std::to_string(report["entries"].get<size_t>()) + " shapes)")
+                    .c_str());
+  // A sheet that cannot be drawn is ours to fix, whatever its code.
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(sheet);
+  sheet->Update();
+  if (sheet->GetErrorCode() != 0 || errors->HasErrors())
+  {
+    ThrowFailure(vtkShapeSimErrorCode::InternalFailure,
+      errors->GetFirstError(),
+      std::string(),
+      "results.png: ");
+  }
+  folder->Write(
+    "results.png", PngBytes(sheet->GetOutput(), (fs::path(directory) / "results.png").string()));
+  if (missing->GetNumberOfValues() > 0)
+  {
+    report["picture_missing"] = StringsJson(missing);
+  }
+  folder->Write("results.json", JsonText(report) + "\n");
+  return folder;
 }
 
 std::vector<std::string> ShardFileNames(vtkShapeSimShardedIndex* index)

@@ -1,8 +1,10 @@
-// What `index`, `search` and `matrix` share: expanding INPUTS (files, or
-// folders searched for meshes), running the collection describer with
-// progress bars and logs on stderr, and turning an algorithm's failure into
-// the exit code. Describing, scoring, searching and the index's shards are
-// Modules/Collections' (vtkShapeSimCollectionDescriber,
+// What `index`, `search` and `matrix` share: their options, expanding INPUTS
+// (files, or folders searched for meshes), running the collection describer
+// with progress bars and logs on stderr (DescribeCollection: the shapes of
+// `matrix` read, labelled and described), calls of a sharded index on every
+// process, the pictures (heat map, search's contact sheet) and turning an
+// algorithm's failure into the exit code. Describing, scoring, searching and
+// the index's shards are Modules/Collections' (vtkShapeSimCollectionDescriber,
 // vtkShapeSimScoreMatrix, vtkShapeSimIndexSearch, vtkShapeSimShardedIndex).
 #ifndef CollectionSupport_h
 #define CollectionSupport_h
@@ -13,6 +15,7 @@
 
 #include "vtkAlgorithm.h"
 #include "vtkIdList.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
 #include "vtkShapeSimCollectionDescriber.h"
 #include "vtkShapeSimDescriptorMatcher.h"
@@ -23,10 +26,12 @@
 #include "vtkWeakPointer.h"
 
 class vtkIntArray;
-class vtkMultiBlockDataSet;
+class vtkPolyData;
 class vtkShapeSimShardedIndex;
 
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -97,6 +102,65 @@ struct MatcherOptions
 void AddMatcherOptions(CLI::App* sub, MatcherOptions& options);
 void ConfigureMatcher(vtkShapeSimDescriptorMatcher* matcher, const MatcherOptions& options);
 
+// The shapes `matrix` scores: INPUTS (files, or folders searched for meshes)
+// or the entries of the index `Index`, their labels (the `LabelBy` and,
+// given, `UnseenBy` columns of the label CSV `Labels`) and the lattice.
+struct CollectionOptions
+{
+  std::vector<std::string> Inputs;
+  std::string Index, Labels, LabelBy = "class", UnseenBy;
+  int Resolution = DefaultCollectionResolution;
+  int Bins = 200;
+  bool SkipBad = false;
+};
+
+// `matrix`'s options: the shapes, the matcher, -o (the CSV file), --png (the
+// heat map: default beside the CSV, "none" for none) and --group (the
+// threshold; negative: no groups).
+struct MatrixOptions
+{
+  CommonOptions Common;
+  CollectionOptions Shapes;
+  MatcherOptions Matcher;
+  std::string Output, Picture;
+  double Group = -1.0;
+};
+
+// `search`'s options: the query, the index files (or shard sets by name),
+// --out, -k, --resolution (the index's required), --exhaustive,
+// --shortlist and the matcher.
+struct SearchOptions
+{
+  CommonOptions Common;
+  std::string Query, OutputDirectory;
+  std::vector<std::string> Indexes; // index files, or shard sets by name
+  int K = 10, Resolution = 0, Shortlist = 0;
+  bool Exhaustive = false;
+  MatcherOptions Matcher;
+};
+
+// Those shapes, each described once: the files in input order, their labels
+// (empty without a label CSV), descriptors (one block per file) and lattice
+// resolution; with SkipBad the files that cannot be used are left out of
+// every column and listed in Skipped ({file, error}).
+struct DescribedCollection
+{
+  vtkNew<vtkStringArray> Files, Labels, Sources;
+  vtkNew<vtkMultiBlockDataSet> Descriptors;
+  int Resolution = 0;
+  nlohmann::json Skipped = nlohmann::json::array();
+  double ValidateSeconds = 0.0; // this process's
+};
+
+// Reads and describes them (an index's descriptors are not described
+// again), on every process, each step in a collective so that no process
+// fails alone: fewer than two shapes is a UsageError; a file without a label
+// is an InputError, except with SkipBad one left out as invalid. Progress and
+// skipped files are logged as RunDescriber does.
+void DescribeCollection(const CommonOptions& common,
+  const CollectionOptions& options,
+  DescribedCollection& shapes);
+
 // Runs a describer with a "validating" and a `describing` progress bar;
 // once every process's files are validated, "skipped: <file>: <defect>" for
 // each bad one and "validated N files in S s (K skipped)" on stderr; after
@@ -145,14 +209,43 @@ void OwnersOfChanges(vtkTable* changes, vtkIntArray* owners);
 void AddDescribeSeconds(vtkTable* changes, vtkTable* status);
 
 // The heat map of a score table as PNG bytes (vtkShapeSimMatrixHeatMap):
-// rows and columns named by the folder and stem of `files`, optional
-// `groups` and class `labels`, `title` above; `path` names it in errors.
+// rows and columns named by the folder and stem of `files`, the `groups` and
+// class `labels` unless empty, `title` above; `path` names it in errors.
 std::string HeatMapPng(vtkTable* scores,
   vtkStringArray* files,
   vtkIntArray* groups,
   vtkStringArray* labels,
   const std::string& title,
   const std::string& path);
+
+// Calls of a sharded index made by every process in a collective
+// (mpi::Collectively): a call that returns false on any process throws on
+// all, the index's error as ThrowFailure, with `atFile` the one of the
+// lowest failing file (GetFailedFile) of any process.
+class CollectiveIndexCalls
+{
+public:
+  explicit CollectiveIndexCalls(vtkShapeSimShardedIndex* index);
+  void operator()(const std::function<bool()>& call, bool atFile = false) const;
+
+private:
+  vtkShapeSimShardedIndex* Index;
+  vtkNew<vtkShapeSimErrorObserver> Errors;
+};
+
+// The files of `search --out` written into a new OutputFolder `directory`,
+// returned uncommitted: results.csv (the report's results), results.png
+// (vtkShapeSimContactSheet::SetSearchResults: the query's `querySurface` and
+// each of `results` in the query's frame, titled with the index `index`; the
+// results that cannot be drawn are logged, "results.png: left out FILE:
+// DEFECT", and named in the report's "picture_missing") and results.json
+// (`report`). A sheet that cannot be drawn is an InternalError.
+std::unique_ptr<OutputFolder> WriteSearchFolder(const CommonOptions& options,
+  const std::string& directory,
+  vtkPolyData* querySurface,
+  vtkTable* results,
+  const std::string& index,
+  nlohmann::json& report);
 
 // The files of an open index's shards, in shard order.
 std::vector<std::string> ShardFileNames(vtkShapeSimShardedIndex* index);

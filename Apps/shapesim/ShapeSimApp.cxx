@@ -411,6 +411,18 @@ void CheckReplaceableOutputFolder(const std::string& directory, const std::strin
   CheckOutputFolder(directory);
 }
 
+void CheckNewOutputFolder(const std::string& directory, bool writable)
+{
+  if (fs::exists(directory) && !fs::is_empty(directory))
+  {
+    throw UsageError(directory + " exists and is not empty; --out needs a new folder");
+  }
+  if (writable)
+  {
+    CheckOutputFolder(directory);
+  }
+}
+
 OutputFiles::~OutputFiles()
 {
   for (const Staged& file : this->Files)
@@ -662,13 +674,19 @@ std::string PngBytes(vtkImageData* image, const std::string& path)
     static_cast<size_t>(result->GetNumberOfValues()));
 }
 
-std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
+std::string LowerCaseExtension(const std::string& path)
 {
   std::string extension = fs::path(path).extension().string();
   std::transform(extension.begin(),
     extension.end(),
     extension.begin(),
     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension;
+}
+
+std::string SurfaceBytes(const std::string& path, vtkPolyData* surface)
+{
+  const std::string extension = LowerCaseExtension(path);
   auto failed = [&](vtkObject* writer, vtkShapeSimErrorObserver* errors)
   {
     return InternalError("cannot write " + path + ": VTK's " + writer->GetClassName() + " failed" +
