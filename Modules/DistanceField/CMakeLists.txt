@@ -7,7 +7,8 @@ set(classes
   vtkShapeSimZBufferDistance)
 set(private_sources
   vtkShapeSimTriangleBVH.cxx
-  vtkShapeSimTriangleBVHPacket.cxx)
+  vtkShapeSimTriangleBVHPacket.cxx
+  vtkShapeSimTriangleBVHPacket16.cxx)
 set(private_headers
   vtkShapeSimGridLineCrossings.h
   vtkShapeSimTriangleBVH.h)
@@ -17,9 +18,9 @@ vtk_module_add_module(ShapeSim::DistanceField
   SOURCES ${private_sources}
   PRIVATE_HEADERS ${private_headers})
 
-# The BVH's packet query is compiled for AVX2 function by function
-# (target attribute) and chosen at run time, so the library still runs on
-# CPUs without it.
+# The BVH's packet queries are compiled for AVX2 (eight points) and AVX-512F
+# (sixteen points) function by function (target attribute) and chosen at run
+# time, so the library still runs on CPUs without them.
 include(CheckCXXSourceCompiles)
 check_cxx_source_compiles("
 #include <immintrin.h>
@@ -28,6 +29,15 @@ int main() { return __builtin_cpu_supports(\"avx2\") ? f() : 0; }" SHAPESIM_HAVE
 if (SHAPESIM_HAVE_AVX2_TARGET)
   set_property(SOURCE vtkShapeSimTriangleBVHPacket.cxx
     APPEND PROPERTY COMPILE_DEFINITIONS SHAPESIM_BVH_AVX2)
+endif ()
+# The sixteen-point search likewise for AVX-512F.
+check_cxx_source_compiles("
+#include <immintrin.h>
+__attribute__((target(\"avx512f\"))) int f() { return _mm512_cmp_ps_mask(_mm512_setzero_ps(), _mm512_setzero_ps(), _CMP_LT_OQ); }
+int main() { return __builtin_cpu_supports(\"avx512f\") ? f() : 0; }" SHAPESIM_HAVE_AVX512_TARGET)
+if (SHAPESIM_HAVE_AVX512_TARGET)
+  set_property(SOURCE vtkShapeSimTriangleBVHPacket16.cxx
+    APPEND PROPERTY COMPILE_DEFINITIONS SHAPESIM_BVH_AVX512)
 endif ()
 
 if (SHAPESIM_FUZZ_TREE)

@@ -94,15 +94,15 @@ bool InsideByNearestNormal(const Mesh& mesh,
   const Vec3& c = mesh.Points[mesh.Triangles[nearest][2]];
   const double ab[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
   const double ac[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
-  const double n[3] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
-    ab[0] * ac[1] - ab[1] * ac[0] };
-  return (p[0] - closest[0]) * n[0] + (p[1] - closest[1]) * n[1] + (p[2] - closest[2]) * n[2] <
-    0.0;
+  const double n[3] = {
+    ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2], ab[0] * ac[1] - ab[1] * ac[0]
+  };
+  return (p[0] - closest[0]) * n[0] + (p[1] - closest[1]) * n[1] + (p[2] - closest[2]) * n[2] < 0.0;
 }
 
 // The tree does not depend on the votes: build it while they run (their own
 // loop is nested and takes whichever threads are free).
-template <typename Vote>
+template<typename Vote>
 void BuildTreeWhileVoting(vtkShapeSimTriangleBVH& bvh, const Mesh& mesh, Vote&& vote)
 {
   vtkSMPTools::For(0,
@@ -150,8 +150,8 @@ public:
     // About one triangle a bin.
     const double eu = hi[0] - this->Lo[0], ev = hi[1] - this->Lo[1];
     const double n = std::max<double>(1.0, static_cast<double>(mesh.Triangles.size()));
-    this->Size = std::max({ std::sqrt(eu * ev / n), std::max(eu, ev) / 4096.0,
-      std::numeric_limits<double>::min() });
+    this->Size = std::max(
+      { std::sqrt(eu * ev / n), std::max(eu, ev) / 4096.0, std::numeric_limits<double>::min() });
     for (int d = 0; d < 2; ++d)
     {
       const double e = d == 0 ? eu : ev;
@@ -233,8 +233,8 @@ private:
   // of the box's bins.
   int Bin(double c, int d) const
   {
-    return std::clamp(static_cast<int>(std::floor((c - this->Lo[d]) / this->Size)), 0,
-      this->Bins[d] - 1);
+    return std::clamp(
+      static_cast<int>(std::floor((c - this->Lo[d]) / this->Size)), 0, this->Bins[d] - 1);
   }
 
   int Axis = 0;
@@ -346,19 +346,28 @@ long long VoteAlongAxis(const Mesh& mesh,
   return inconsistent.load();
 }
 
-// Eight points one tree search: their distances, capped at `maximum`, and
-// each lane's nearest triangle kept as the hint of its next search.
+// Eight (or, `lanes` = 16, sixteen) points one tree search: their distances,
+// capped at `maximum`, and each lane's nearest triangle kept as the hint of
+// its next search.
 void SearchEight(const vtkShapeSimTriangleBVH& bvh,
-  const Vec3 p[8],
-  int64_t hints[8],
+  const Vec3* p,
+  int64_t* hints,
   double cutOff2,
   double maximum,
-  double d[8])
+  double* d,
+  int lanes = 8)
 {
-  double d2[8];
-  int64_t nearest[8];
-  bvh.ClosestTriangles8(p, hints, cutOff2, d2, nearest);
-  for (int l = 0; l < 8; ++l)
+  double d2[16];
+  int64_t nearest[16];
+  if (lanes == 16)
+  {
+    bvh.ClosestTriangles16(p, hints, cutOff2, d2, nearest);
+  }
+  else
+  {
+    bvh.ClosestTriangles8(p, hints, cutOff2, d2, nearest);
+  }
+  for (int l = 0; l < lanes; ++l)
   {
     d[l] = std::min(std::sqrt(d2[l]), maximum);
     if (nearest[l] >= 0)
@@ -451,20 +460,23 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
   // grid, so every point gets exactly the value a whole computation gives).
   int firstLayer, endLayer;
   PieceLayers(dims[2], this->Piece, this->NumberOfPieces, firstLayer, endLayer);
-  const vtkIdType points =
-    static_cast<vtkIdType>(dims[0]) * dims[1] * (endLayer - firstLayer);
+  const vtkIdType points = static_cast<vtkIdType>(dims[0]) * dims[1] * (endLayer - firstLayer);
   std::atomic<long long> normalSigns(0);
   const double cutOff2 = this->MaximumDistance * this->MaximumDistance;
   // Bricks need no tie of the votes: where one breaks by the nearest
   // triangle's normal, which of two equally near triangles a search finds
   // first matters, so such surfaces keep the point-by-point order.
   const bool bricks = this->Bricks && vtkShapeSimTriangleBVH::HasPacketQueries() &&
-    std::find(votes.begin(), votes.end(), 0) == votes.end();
+                      std::find(votes.begin(), votes.end(), 0) == votes.end();
   if (bricks)
   {
-    // Rows of 2 x 2 x 2 bricks along x; the last brick of an odd side
-    // repeats its last grid plane (computed twice, the same value).
-    const int bricksX = (dims[0] + 1) / 2, bricksY = (dims[1] + 1) / 2;
+    // Rows of 2 x 2 x 2 bricks along x, 4 x 2 x 2 where the CPU has AVX-512
+    // (sixteen points a search); the last brick of a side that is not a
+    // multiple of the brick's repeats its last grid plane (computed again,
+    // the same value).
+    const int width = vtkShapeSimTriangleBVH::HasWidePacketQueries() ? 4 : 2;
+    const int lanes = 4 * width;
+    const int bricksX = (dims[0] + width - 1) / width, bricksY = (dims[1] + 1) / 2;
     const vtkIdType rows = static_cast<vtkIdType>(bricksY) * ((endLayer - firstLayer + 1) / 2);
     const vtkIdType blocks =
       std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, points >> 18 }));
@@ -474,35 +486,37 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
         rows * (b + 1) / blocks,
         [&](vtkIdType begin, vtkIdType end)
         {
-          int64_t rowHints[8] = { -1, -1, -1, -1, -1, -1, -1, -1 };
+          int64_t rowHints[16];
+          std::fill(rowHints, rowHints + 16, -1);
           for (vtkIdType row = begin; row < end; ++row)
           {
             const int j0 = 2 * static_cast<int>(row % bricksY);
             const int k0 = firstLayer + 2 * static_cast<int>(row / bricksY);
             const int j[2] = { j0, std::min(j0 + 1, dims[1] - 1) };
             const int k[2] = { k0, std::min(k0 + 1, endLayer - 1) };
-            int64_t hints[8];
-            std::copy(rowHints, rowHints + 8, hints);
+            int64_t hints[16];
+            std::copy(rowHints, rowHints + lanes, hints);
             for (int brick = 0; brick < bricksX; ++brick)
             {
-              const int i[2] = { 2 * brick, std::min(2 * brick + 1, dims[0] - 1) };
-              Vec3 p[8];
-              vtkIdType index[8];
-              for (int l = 0; l < 8; ++l)
+              // Lane l: x the (l % width)-th plane of the brick, then y, then z.
+              Vec3 p[16];
+              vtkIdType index[16];
+              for (int l = 0; l < lanes; ++l)
               {
-                const int x = i[l & 1], y = j[(l >> 1) & 1], z = k[l >> 2];
+                const int x = std::min(width * brick + l % width, dims[0] - 1);
+                const int y = j[(l / width) & 1], z = k[l / (2 * width)];
                 p[l] = { origin[0] + x * h, origin[1] + y * h, origin[2] + z * h };
                 index[l] = x + dims[0] * (y + static_cast<vtkIdType>(dims[1]) * z);
               }
-              double d[8];
-              SearchEight(bvh, p, hints, cutOff2, this->MaximumDistance, d);
-              for (int l = 0; l < 8; ++l)
+              double d[16];
+              SearchEight(bvh, p, hints, cutOff2, this->MaximumDistance, d, lanes);
+              for (int l = 0; l < lanes; ++l)
               {
                 values[index[l]] = static_cast<float>(votes[index[l]] > 0 ? -d[l] : d[l]);
               }
               if (brick == 0)
               {
-                std::copy(hints, hints + 8, rowHints);
+                std::copy(hints, hints + lanes, rowHints);
               }
             }
           }
@@ -615,7 +629,8 @@ bool vtkShapeSimExactDistance::ComputeOccupancy(const int dims[3],
     for (const vtkIdType i : ties)
     {
       const vtkIdType row = i / dims[0];
-      const Vec3 p = { origin[0] + (i % dims[0]) * h, origin[1] + (row % dims[1]) * h,
+      const Vec3 p = { origin[0] + (i % dims[0]) * h,
+        origin[1] + (row % dims[1]) * h,
         origin[2] + (row / dims[1]) * h };
       int64_t nearest;
       bvh.ClosestTriangle(p, hint, nearest);
@@ -704,7 +719,7 @@ bool vtkShapeSimExactDistance::ComputeAtPoints(vtkPoints* points, vtkDoubleArray
   // Eight consecutive points a search (a surface's points come in runs of
   // neighbours), where no vote ties (as in Compute).
   if (this->Bricks && vtkShapeSimTriangleBVH::HasPacketQueries() &&
-    std::find(votes.begin(), votes.end(), 0) == votes.end())
+      std::find(votes.begin(), votes.end(), 0) == votes.end())
   {
     const vtkIdType packets = (n + 7) / 8;
     vtkSMPTools::For(0,
@@ -742,8 +757,9 @@ bool vtkShapeSimExactDistance::ComputeAtPoints(vtkPoints* points, vtkDoubleArray
       for (vtkIdType i = begin; i < end; ++i)
       {
         int64_t nearest;
-        const double d = std::min(
-          std::sqrt(bvh.ClosestTriangle(queries[i], hint, cutOff2, nearest)), this->MaximumDistance);
+        const double d =
+          std::min(std::sqrt(bvh.ClosestTriangle(queries[i], hint, cutOff2, nearest)),
+            this->MaximumDistance);
         if (nearest >= 0)
         {
           hint = nearest;

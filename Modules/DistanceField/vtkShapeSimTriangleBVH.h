@@ -58,6 +58,18 @@ public:
     int64_t* nearest) const;
   static bool HasPacketQueries();
 
+  // The same for sixteen points (a 4 x 2 x 2 brick of grid points), one
+  // AVX-512 lane each, so only where HasWidePacketQueries() (the CPU has
+  // AVX-512F and the compiler could target it): the same tests per node and
+  // triangle as ClosestTriangles8, each serving twice the points, and the
+  // same results (vtkShapeSimTriangleBVHPacket16.cxx).
+  void ClosestTriangles16(const Vec3* p,
+    const int64_t* hintTriangles,
+    double maximumDistance2,
+    double* best,
+    int64_t* nearest) const;
+  static bool HasWidePacketQueries();
+
   // Squared distance from p to triangle `t` and the closest point on it.
   double TriangleDistance2(const Vec3& p, int64_t t, Vec3* closest = nullptr) const;
 
