@@ -241,6 +241,11 @@ struct BindingQuery
   // The object's own PLT while a lazy binding has not been resolved yet.
   bool Unbound = false;
   void* Target = nullptr;
+  // The object's name as the loader has it (compared with dladdr's after
+  // dl_iterate_phdr: dladdr inside its callback takes the loader's lock in
+  // the opposite order of a dlopen in another thread, and the two deadlocked
+  // in `compare`, whose GL preload runs beside TBB's first dlopen).
+  std::string ObjectName;
 };
 
 #ifdef SHAPESIM_R_JUMP_SLOT
@@ -324,13 +329,7 @@ int FindBinding(struct dl_phdr_info* info, size_t, void* data)
       }
       query->SlotFound = true;
       query->Target = *reinterpret_cast<void* const*>(info->dlpi_addr + first[i].r_offset);
-      Dl_info target{};
-      query->Unbound = !query->Target || (dladdr(query->Target, &target) && target.dli_fname &&
-                                           std::strcmp(target.dli_fname, info->dlpi_name) == 0);
-      if (query->Unbound)
-      {
-        query->Target = nullptr;
-      }
+      query->ObjectName = info->dlpi_name;
       return true;
     }
     return false;
@@ -368,6 +367,9 @@ std::string BoundLibrary(const char* object, const char* symbol)
   {
     return std::string();
   }
+  Dl_info slot{};
+  query.Unbound = !query.Target || (dladdr(query.Target, &slot) && slot.dli_fname &&
+                                     query.ObjectName == slot.dli_fname);
   void* target = query.Unbound ? dlsym(RTLD_DEFAULT, symbol) : query.Target;
   Dl_info info{};
   if (!target || !dladdr(target, &info) || !info.dli_fname)
