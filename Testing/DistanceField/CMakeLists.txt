@@ -34,3 +34,10 @@ shapesim_add_gtest(TestSdfCli
     VTK::CommonDataModel nlohmann_json::nlohmann_json
   LABELS DistanceField)
 add_dependencies(TestSdfCli shapesim)
+
+# The packet searches against the one-point search (both lane widths where
+# the CPU has them); the tree's header is the module's private one.
+shapesim_add_gtest(TestTriangleBVHPackets
+  SOURCES TestTriangleBVHPackets.cxx
+  LIBRARIES ${distance_field_test_libraries}
+  LABELS DistanceField)
