@@ -2,7 +2,7 @@
 # Runs representative shapesim commands with two binaries (OLD, NEW) and
 # diffs everything the user sees: exit code, stdout (JSON without timings),
 # stderr (seconds masked) and every file written (bytes; VTK XML files by
-# their content). Usage:
+# their content, PNG pictures by their pixels). Usage:
 #   Scripts/diff-command-outputs.sh OLD_SHAPESIM NEW_SHAPESIM [DATA] [GROUP...]
 # GROUP: matrix compare sdf align mpi index index-mpi (default: all). Prints one line per case
 # and exits 1 when any case differs.
@@ -87,6 +87,29 @@ for path in sys.stdin.read().split("\n"):
 '
 }
 
+# PNG pictures compare by their pixels (the zlib level of the encoder may
+# change): each is replaced by its size, components and a digest of its pixels.
+normalise_png() {
+  find "$1" -name '*.png' | /usr/bin/python3 -c '
+import hashlib, sys
+from vtkmodules.vtkIOImage import vtkPNGReader
+from vtkmodules.util.numpy_support import vtk_to_numpy
+for path in sys.stdin.read().split("\n"):
+    if not path:
+        continue
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    scalars = image.GetPointData().GetScalars()
+    pixels = vtk_to_numpy(scalars).tobytes() if scalars is not None else b"unreadable"
+    with open(path, "w") as out:
+        out.write("png %s %d %s\n" % (image.GetDimensions(),
+            scalars.GetNumberOfComponents() if scalars is not None else 0,
+            hashlib.sha256(pixels).hexdigest()))
+'
+}
+
 # run NAME PREFIX ARGS...: PREFIX is "" or an mpirun command line.
 run() {
   local name=$1 prefix=$2; shift 2
@@ -101,6 +124,7 @@ run() {
     sed -E -e 's/[0-9]+(\.[0-9]+)?(e-?[0-9]+)? s\b/X s/g' -e 's/Process name: .*/Process name: (masked)/' -e 's/^\[[a-z0-9]+:[0-9]+\]/[host:pid]/' "$WORK/$name/$side.err" > "$WORK/$name/$side.err.n"
     normalise_json < "$WORK/$name/$side.out" > "$WORK/$name/$side.out.n"
     normalise_vtk_xml "$dir"
+    normalise_png "$dir"
     # JSON files written (search's results.json) hold timings too.
     find "$dir" -name '*.json' | while read -r json; do
       normalise_json < "$json" > "$json.n" && mv "$json.n" "$json"
