@@ -98,27 +98,6 @@ State& Global()
   return state;
 }
 
-// How many processes the launcher says it started: 0 when no launcher,
-// -1 when one did but did not say how many.
-int LauncherSize()
-{
-  for (const char* name : { "OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE" })
-  {
-    if (const char* value = std::getenv(name))
-    {
-      return std::max(1, std::atoi(value));
-    }
-  }
-  for (const char* name : { "PMIX_RANK", "PMI_RANK", "OMPI_COMM_WORLD_RANK" })
-  {
-    if (std::getenv(name))
-    {
-      return -1;
-    }
-  }
-  return 0;
-}
-
 enum FailureKind : long long
 {
   NoFailure = 0,

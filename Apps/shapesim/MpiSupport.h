@@ -33,6 +33,12 @@ namespace mpi
 // True when this build can use MPI.
 bool Compiled();
 
+// How many processes an MPI launcher says it started (its environment): 0
+// when none started this one, -1 when one did but did not say how many.
+// Defined in the executable (CommandModule.cxx), which loads the command
+// module, and with it MPI, only when this is not 0.
+int LauncherSize();
+
 // Called first thing in main. Initialises MPI when an MPI launcher started
 // the process. Returns false (after printing why) when the launcher started
 // several processes but this build has no MPI: each would run the whole

@@ -129,6 +129,10 @@ void Log(const CommonOptions& options, const std::string& line);
 // by a killed run).
 void RemoveStaleTemporaries(const std::filesystem::path& directory);
 
+// A new temporary's path beside `target` (the naming above), for writers
+// that must be given a file name of their own (ModuleWriters.cxx).
+std::filesystem::path TemporaryBeside(const std::filesystem::path& target);
+
 // Fails early, before the work, when `path` cannot be created: its directory
 // is missing (InputError) or not writable, e.g. a read-only file system
 // (OutputError).
@@ -197,7 +201,9 @@ void WriteFileAtomically(const std::string& path, const std::string& bytes);
 
 // Serialisers: VTK writes into memory (never onto the disk, where its XML
 // writer misbehaves on write errors); `path` only names the output in
-// errors. A writer failure is an InternalError.
+// errors. A writer failure is an InternalError. PngBytes, SurfaceBytes and
+// WriteSurface are defined in ModuleWriters.cxx, part of the command module
+// (CommandModule.h).
 std::string XmlBytes(vtkXMLWriter* writer, const std::string& path);
 std::string PngBytes(vtkImageData* image, const std::string& path);
 // Image data as a .vti (XML, inline binary, zlib; what ParaView reads).
@@ -222,7 +228,8 @@ std::string LowerCaseExtension(const std::string& path);
 // Writes a surface atomically (SurfaceBytes + WriteFileAtomically).
 void WriteSurface(const std::string& path, vtkPolyData* surface);
 
-// Registration functions, one per Command<Name>.cxx.
+// Registration functions, one per Command<Name>.cxx: props and sdf are the
+// executable's own, the others are in the command module (CommandModule.h).
 Command RegisterPropsCommand(CLI::App& app);
 Command RegisterSdfCommand(CLI::App& app);
 Command RegisterAlignCommand(CLI::App& app);

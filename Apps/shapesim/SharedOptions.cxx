@@ -1,4 +1,5 @@
 #include "SharedOptions.h"
+#include "CommandModule.h"
 #include "ShapeSimApp.h"
 
 #include "vtkShapeSimSignedDistanceField.h"
@@ -42,8 +43,14 @@ void AddPropagationOption(CLI::App* sub, std::string& propagation, const std::st
 
 int DistanceBackend(const std::string& backend)
 {
-  return backend == "zbuffer" ? vtkShapeSimSignedDistanceField::ZBuffer
-                              : vtkShapeSimSignedDistanceField::Exact;
+  if (backend == "zbuffer")
+  {
+    // The z-buffer's OpenGL renderer is registered with VTK's object factory
+    // by the command module (CommandModule.h): `sdf` does not load it before.
+    LoadCommandModule();
+    return vtkShapeSimSignedDistanceField::ZBuffer;
+  }
+  return vtkShapeSimSignedDistanceField::Exact;
 }
 
 int ZBufferPropagation(const std::string& propagation)

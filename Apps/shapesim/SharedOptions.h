@@ -29,6 +29,8 @@ void AddGLOption(CLI::App* sub, std::string& gl, const std::string& help);
 // --propagation: d3d or euclidean (default shown).
 void AddPropagationOption(CLI::App* sub, std::string& propagation, const std::string& help);
 // The vtkShapeSimSignedDistanceField constants of --backend and --propagation.
+// DistanceBackend("zbuffer") loads the command module (CommandModule.h),
+// whose VTK auto-initialisation registers the OpenGL renderer it needs.
 int DistanceBackend(const std::string& backend);
 int ZBufferPropagation(const std::string& propagation);
 

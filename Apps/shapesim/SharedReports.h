@@ -5,7 +5,9 @@
 // (with its CSV and heat map); compare's --out folder; the "sdf: 10%"
 // progress lines and the defects logged; the steady clock of the timings.
 // The numbers are the modules' (read from their tables and getters); these
-// only arrange them.
+// only arrange them. What props and sdf need is defined in SharedReports.cxx
+// (in the executable), the rest in ModuleReports.cxx (the command module,
+// CommandModule.h).
 #ifndef SharedReports_h
 #define SharedReports_h
 

@@ -1,5 +1,6 @@
 // shapesim: geometric comparison of closed 3D surfaces (Novotni & Klein).
 // Exit codes: 0 success, 2 bad input or usage, 1 internal failure.
+#include "CommandModule.h"
 #include "MpiSupport.h"
 #include "ProcessMemory.h"
 #include "ShapeSimApp.h"
@@ -41,16 +42,22 @@ static int RunShapeSim(int argc, char** argv)
   app.set_version_flag("--version", "shapesim 0.1.0");
 
   std::vector<Command> commands;
-  // One line per subcommand (see ShapeSimApp.h).
+  // One line per subcommand (see ShapeSimApp.h); the command module's
+  // (CommandModule.h) only when the command line needs them.
   commands.push_back(RegisterPropsCommand(app));
   commands.push_back(RegisterSdfCommand(app));
-  commands.push_back(RegisterAlignCommand(app));
-  commands.push_back(RegisterGenerateCommand(app));
-  commands.push_back(RegisterCompareCommand(app));
-  commands.push_back(RegisterGlInfoCommand(app));
-  commands.push_back(RegisterIndexCommand(app));
-  commands.push_back(RegisterSearchCommand(app));
-  commands.push_back(RegisterMatrixCommand(app));
+  if (CommandLineNeedsModule(argc, argv))
+  {
+    try
+    {
+      LoadCommandModule().RegisterCommands(app, commands);
+    }
+    catch (const InternalError& e)
+    {
+      PrintError("internal error: ", e.what());
+      return ExitCode::InternalFailure;
+    }
+  }
 
   try
   {
@@ -131,13 +138,28 @@ static int RunShapeSim(int argc, char** argv)
 }
 
 // Under mpirun every rank runs the command (MpiSupport.h); MPI is set up
-// only then, and all ranks leave with the same exit code.
+// only then (by the command module, which holds MPI), and all ranks leave
+// with the same exit code.
 int main(int argc, char** argv)
 {
   shapesim::UseLargeHeapPages();
-  if (!shapesim::mpi::Initialize(&argc, &argv))
+  const shapesim::CommandModule* mpi = nullptr;
+  if (shapesim::mpi::LauncherSize() != 0)
   {
-    return shapesim::ExitCode::BadInput;
+    try
+    {
+      mpi = &shapesim::LoadCommandModule();
+    }
+    catch (const shapesim::InternalError& e)
+    {
+      PrintError("internal error: ", e.what());
+      return shapesim::ExitCode::InternalFailure;
+    }
+    if (!mpi->InitializeMpi(&argc, &argv))
+    {
+      return shapesim::ExitCode::BadInput;
+    }
   }
-  return shapesim::mpi::Finalize(RunShapeSim(argc, argv));
+  const int code = RunShapeSim(argc, argv);
+  return mpi ? mpi->FinalizeMpi(code) : code;
 }
