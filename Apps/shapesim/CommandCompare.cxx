@@ -46,6 +46,10 @@ int RunCompare(const CompareOptions& options)
   auto [a, b] = LoadValidatedSurfaces(options.FileA, options.FileB, readSeconds);
   nlohmann::json timings = { { "read_a", readSeconds[0] }, { "read_b", readSeconds[1] } };
   Log(options.Common, "comparing " + a.File + " with " + b.File);
+  if (folder)
+  {
+    folder->PreloadDriver();
+  }
 
   vtkNew<vtkShapeSimShapeComparison> comparison;
   comparison->SetMovingData(a.Surface);

@@ -544,12 +544,18 @@ ComparisonFolder::ComparisonFolder(const std::string& directory,
   const std::string& gl,
   bool preloadDriver)
   : Directory(directory)
+  , GL(gl)
+  , Preload(preloadDriver)
 {
   CheckReplaceableOutputFolder(directory, "report.json");
-  if (preloadDriver)
+}
+
+void ComparisonFolder::PreloadDriver()
+{
+  if (this->Preload && !this->DriverLoaded.valid())
   {
-    this->DriverLoaded = std::async(
-      std::launch::async, [gl] { vtkShapeSimRenderWindowFactory::PreloadBackend(gl.c_str()); });
+    this->DriverLoaded = std::async(std::launch::async,
+      [gl = this->GL] { vtkShapeSimRenderWindowFactory::PreloadBackend(gl.c_str()); });
   }
 }
 

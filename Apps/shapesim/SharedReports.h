@@ -164,10 +164,13 @@ std::string ComparisonText(vtkShapeSimShapeComparison* comparison);
 
 // The folder of `compare --out`, which appears whole or not at all. The
 // constructor checks that `directory` can be written or replaced
-// (CheckReplaceableOutputFolder) and, when nothing else will make OpenGL
-// calls (`preloadDriver`: the exact backend), loads the pictures' OpenGL
-// driver (`gl`; Mesa's llvmpipe: 0.07-0.09 s) on a worker while the shapes
-// are read and compared. Write checks again and writes, from an updated
+// (CheckReplaceableOutputFolder). When nothing else will make OpenGL calls
+// (`preloadDriver`: the exact backend), PreloadDriver loads the pictures'
+// OpenGL driver (`gl`; Mesa's llvmpipe: 0.07-0.09 s) on a worker while the
+// shapes are compared; call it once they are read: the driver's dlopen holds
+// the dynamic loader's lock, which the reading threads' first allocations
+// (TBB's dlopen of its allocator) wait for (reading took 0.09-0.11 s instead
+// of 0.03-0.04). Write checks again and writes, from an updated
 // comparison with deviation maps, A_aligned.vtp, B.vtp and fields.vti
 // (encoded on a worker thread while histograms.png and compare.png render
 // here), histograms.csv and report.json (`report`, with the list of files)
@@ -178,6 +181,7 @@ class ComparisonFolder
 {
 public:
   ComparisonFolder(const std::string& directory, const std::string& gl, bool preloadDriver);
+  void PreloadDriver();
   void Write(vtkShapeSimShapeComparison* comparison,
     const nlohmann::json& report,
     nlohmann::json& timings);
@@ -185,6 +189,8 @@ public:
 
 private:
   std::string Directory;
+  std::string GL;
+  bool Preload = false;
   std::future<void> DriverLoaded;
   std::unique_ptr<OutputFolder> Folder;
 };
