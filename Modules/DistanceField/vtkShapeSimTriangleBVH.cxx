@@ -701,26 +701,10 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
     int32_t Node;
     float Distance2;
   };
-  // Depth <= 40 + log2(n) nodes with at most three entries each fits the
-  // fixed stack; should a degenerate tree ever need more, the overflow goes to
-  // the heap (newer entries on top, so the order stays last in, first out).
-  constexpr int stackSize = 256;
-  Entry stack[stackSize];
-  std::vector<Entry> overflow;
-  int top = 0;
-  stack[top++] = { 0, 0.0f };
-  while (top > 0 || !overflow.empty())
+  TraversalStack<Entry> stack({ 0, 0.0f });
+  Entry entry;
+  while (stack.Pop(entry))
   {
-    Entry entry;
-    if (!overflow.empty())
-    {
-      entry = overflow.back();
-      overflow.pop_back();
-    }
-    else
-    {
-      entry = stack[--top];
-    }
     if (!(entry.Distance2 < threshold))
     {
       continue;
@@ -780,14 +764,7 @@ double vtkShapeSimTriangleBVH::ClosestTriangle(const Vec3& p,
     {
       if (node.Child[hit[k]] >= 0 && d2[hit[k]] < threshold)
       {
-        if (top < stackSize && overflow.empty())
-        {
-          stack[top++] = { node.Child[hit[k]], d2[hit[k]] };
-        }
-        else
-        {
-          overflow.push_back({ node.Child[hit[k]], d2[hit[k]] });
-        }
+        stack.Push({ node.Child[hit[k]], d2[hit[k]] });
       }
     }
   }

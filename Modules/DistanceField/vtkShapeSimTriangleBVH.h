@@ -95,6 +95,50 @@ public:
     return f;
   }
 
+  // The searches' last-in-first-out stack of nodes to visit: a fixed array
+  // (a depth <= 40 + log2(n) tree with at most three entries a node fits
+  // it); should a degenerate tree need more, the rest goes to the heap, newer
+  // entries on top, so the order stays last in, first out.
+  template<typename Entry>
+  class TraversalStack
+  {
+  public:
+    explicit TraversalStack(const Entry& root) { this->Fixed[this->Top++] = root; }
+    void Push(const Entry& entry)
+    {
+      if (this->Top < Size && this->Overflow.empty())
+      {
+        this->Fixed[this->Top++] = entry;
+      }
+      else
+      {
+        this->Overflow.push_back(entry);
+      }
+    }
+    // The newest entry, false when none is left.
+    bool Pop(Entry& entry)
+    {
+      if (!this->Overflow.empty())
+      {
+        entry = this->Overflow.back();
+        this->Overflow.pop_back();
+        return true;
+      }
+      if (this->Top == 0)
+      {
+        return false;
+      }
+      entry = this->Fixed[--this->Top];
+      return true;
+    }
+
+  private:
+    static constexpr int Size = 256;
+    Entry Fixed[Size];
+    int Top = 0;
+    std::vector<Entry> Overflow;
+  };
+
 private:
   struct alignas(16) Node
   {

@@ -159,25 +159,13 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
     float Distance2[kLanes];
     int32_t Node;
   };
-  constexpr int stackSize = 256;
-  Entry stack[stackSize];
-  std::vector<Entry> overflow;
-  int top = 0;
-  _mm256_store_ps(stack[0].Distance2, _mm256_setzero_ps());
-  stack[0].Node = 0;
-  top = 1;
-  while (top > 0 || !overflow.empty())
+  Entry root;
+  _mm256_store_ps(root.Distance2, _mm256_setzero_ps());
+  root.Node = 0;
+  TraversalStack<Entry> stack(root);
+  Entry entry;
+  while (stack.Pop(entry))
   {
-    Entry entry;
-    if (!overflow.empty())
-    {
-      entry = overflow.back();
-      overflow.pop_back();
-    }
-    else
-    {
-      entry = stack[--top];
-    }
     if (_mm256_movemask_ps(
           _mm256_cmp_ps(_mm256_load_ps(entry.Distance2), thresholds, _CMP_LT_OQ)) == 0)
     {
@@ -297,14 +285,7 @@ SHAPESIM_AVX2 void vtkShapeSimTriangleBVH::ClosestTriangles8(const Vec3* p,
       Entry next;
       _mm256_store_ps(next.Distance2, d2[c]);
       next.Node = node.Child[c];
-      if (top < stackSize && overflow.empty())
-      {
-        stack[top++] = next;
-      }
-      else
-      {
-        overflow.push_back(next);
-      }
+      stack.Push(next);
     }
   }
 }

@@ -174,25 +174,13 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
     int32_t Node;
   };
   // As in the other searches: a fixed stack, the heap beyond it.
-  constexpr int stackSize = 256;
-  Entry stack[stackSize];
-  std::vector<Entry> overflow;
-  int top = 0;
-  _mm512_store_ps(stack[0].Distance2, _mm512_setzero_ps());
-  stack[0].Node = 0;
-  top = 1;
-  while (top > 0 || !overflow.empty())
+  Entry root;
+  _mm512_store_ps(root.Distance2, _mm512_setzero_ps());
+  root.Node = 0;
+  TraversalStack<Entry> stack(root);
+  Entry entry;
+  while (stack.Pop(entry))
   {
-    Entry entry;
-    if (!overflow.empty())
-    {
-      entry = overflow.back();
-      overflow.pop_back();
-    }
-    else
-    {
-      entry = stack[--top];
-    }
     if (_mm512_cmp_ps_mask(_mm512_load_ps(entry.Distance2), thresholds, _CMP_LT_OQ) == 0)
     {
       continue;
@@ -304,14 +292,7 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
       Entry next;
       _mm512_store_ps(next.Distance2, d2[c]);
       next.Node = node.Child[c];
-      if (top < stackSize && overflow.empty())
-      {
-        stack[top++] = next;
-      }
-      else
-      {
-        overflow.push_back(next);
-      }
+      stack.Push(next);
     }
   }
 }
