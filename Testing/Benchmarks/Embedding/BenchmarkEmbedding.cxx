@@ -21,7 +21,7 @@
 //      embeddings, clamped to [0, 1]); the IVF's recall of the flat top K.
 //      With --retrain the vectors are added in one batch, so an IVF is trained
 //      at its final size (sqrt(N) lists), not on the first 10^5.
-//  search --index DB [--queries Q] [--seed S] [--json FILE]
+//  search --index DB [--queries Q] [--seed S] [--json FILE] [--truth FILE]
 //      the search itself (vtkShapeSimIndexSearch, the defaults of `search`):
 //      for Q random entries of DB as queries (their stored descriptors), the
 //      default search (embedding pre-filter, shortlist, exact re-rank)
@@ -30,7 +30,14 @@
 //      queries with the same 10 entries and the same top 1, and CPU and wall
 //      seconds per query of each (--reflection proper|mirrors|both; --shortlist
 //      K per shard, default that of `search`). An index without embeddings
-//      gets them first (a writer's Begin/Commit fills the table).
+//      gets them first (a writer's Begin/Commit fills the table). With
+//      --truth FILE the exhaustive results (top 11 paths and NVEs, CPU and
+//      wall seconds per query) are read from FILE when it holds them for
+//      this index's entry count, seed, queries and reflection setting, else
+//      computed and written to it: an exhaustive query of 10^4 entries costs
+//      ~15 CPU-s, so a 100-query truth is computed once. The JSON report
+//      holds every query's default top 11 (paths, NVEs) for comparing
+//      builds.
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
@@ -63,6 +70,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <iomanip>
@@ -139,6 +147,7 @@ struct Options
   bool Retrain = false;
   std::string Reflection = "both"; // search: proper, mirrors or both
   int Shortlist = 0;               // search: vtkShapeSimIndexSearch's ShortlistSize
+  std::string Truth;               // search: the exhaustive results' file
 };
 
 Options Parse(int argc, char* argv[])
@@ -186,6 +195,8 @@ Options Parse(int argc, char* argv[])
       options.Reflection = next();
     else if (a == "--retrain")
       options.Retrain = true;
+    else if (a == "--truth")
+      options.Truth = next();
     else if (a == "--sizes")
     {
       options.Sizes.clear();
@@ -803,19 +814,89 @@ int Search(const Options& options)
       queryDescriptors.emplace_back(
         vtkImageData::SafeDownCast(descriptors->GetBlock(static_cast<unsigned int>(q))));
   }
+  // The exhaustive results computed earlier for these queries, if any.
+  nlohmann::json truth;
+  bool truthChanged = false;
+  if (!options.Truth.empty())
+  {
+    std::ifstream in(options.Truth);
+    if (in)
+    {
+      try
+      {
+        in >> truth;
+      }
+      catch (const std::exception& e)
+      {
+        std::cerr << options.Truth << ": not a truth file (" << e.what() << ")\n";
+        return 1;
+      }
+      if (!truth.is_object() || truth.value("entries", -1LL) != n ||
+          truth.value("seed", 0ULL) != options.Seed ||
+          truth.value("queries", nlohmann::json()) != nlohmann::json(queries))
+      {
+        std::cerr << options.Truth << ": holds the exhaustive results of other queries (entries, "
+                  << "seed or query ids differ from this run's): give another file\n";
+        return 1;
+      }
+    }
+    else
+    {
+      truth = {
+        { "index", path }, { "entries", n }, { "seed", options.Seed }, { "queries", queries }
+      };
+    }
+  }
   for (int reflect = 0; reflect < 2; ++reflect)
   {
     if (options.Reflection != "both" && (options.Reflection == "mirrors") != (reflect == 1))
       continue;
+    const char* setting = reflect ? "mirrors" : "proper";
+    // One object per query: the top 11 paths and NVEs, CPU and wall seconds.
+    nlohmann::json known;
+    if (truth.is_object() && truth.contains(setting))
+    {
+      known = truth[setting];
+      bool valid = known.is_array() && known.size() == queries.size();
+      for (size_t qi = 0; valid && qi < known.size(); ++qi)
+      {
+        const auto& q = known[qi];
+        valid = q.is_object() && q.contains("paths") && q["paths"].is_array() &&
+                q.contains("nves") && q["nves"].is_array() &&
+                q["paths"].size() == q["nves"].size() && q["paths"].size() >= 2 &&
+                q.contains("cpu_s") && q.contains("wall_s") && q.contains("scored");
+      }
+      if (!valid)
+      {
+        std::cerr << options.Truth << ": its \"" << setting << "\" results are not one object "
+                  << "(paths, nves, cpu_s, wall_s, scored) per query\n";
+        return 1;
+      }
+      std::cout << "exhaustive results (" << setting << ") read from " << options.Truth
+                << std::endl;
+    }
+    nlohmann::json computed = nlohmann::json::array();
+    nlohmann::json defaults = nlohmann::json::array();
     int same = 0, sameTop1 = 0;
     double seconds[2] = { 0, 0 }, cpu[2] = { 0, 0 };
-    vtkIdType scored[2] = { 0, 0 };
+    double scored[2] = { 0, 0 };
     for (size_t qi = 0; qi < queries.size(); ++qi)
     {
       std::vector<std::string> top[2];
       double nve1[2] = { 0, 0 };
       for (int exhaustive = 1; exhaustive >= 0; --exhaustive)
       {
+        if (exhaustive == 1 && !known.is_null())
+        {
+          const auto& q = known[qi];
+          for (size_t r = 1; r < q["paths"].size(); ++r)
+            top[1].push_back(q["paths"][r].get<std::string>());
+          nve1[1] = q["nves"][1].get<double>();
+          cpu[1] += q["cpu_s"].get<double>();
+          seconds[1] += q["wall_s"].get<double>();
+          scored[1] += q["scored"].get<double>();
+          continue;
+        }
         vtkNew<vtkShapeSimIndexSearch> search;
         search->SetIndex(index);
         search->SetNumberOfResults(11);
@@ -826,20 +907,33 @@ int Search(const Options& options)
         const auto start = Clock::now();
         const double c0 = CpuSeconds();
         search->Update();
-        cpu[exhaustive] += CpuSeconds() - c0;
-        seconds[exhaustive] += Seconds(start);
+        const double queryCpu = CpuSeconds() - c0, queryWall = Seconds(start);
+        cpu[exhaustive] += queryCpu;
+        seconds[exhaustive] += queryWall;
         vtkTable* results = search->GetOutput();
         if (search->GetErrorCode() != 0 || results->GetNumberOfRows() < 2)
         {
           std::cerr << "search failed\n";
           return 1;
         }
-        scored[exhaustive] +=
-          static_cast<vtkIdType>(results->GetFieldData()->GetArray("EntriesScored")->GetTuple1(0));
+        const double entriesScored =
+          results->GetFieldData()->GetArray("EntriesScored")->GetTuple1(0);
+        scored[exhaustive] += entriesScored;
         auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
-        for (vtkIdType r = 1; r < results->GetNumberOfRows(); ++r)
-          top[exhaustive].push_back(paths->GetValue(r));
+        nlohmann::json row = { { "paths", nlohmann::json::array() },
+          { "nves", nlohmann::json::array() },
+          { "cpu_s", queryCpu },
+          { "wall_s", queryWall },
+          { "scored", entriesScored } };
+        for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
+        {
+          row["paths"].push_back(paths->GetValue(r));
+          row["nves"].push_back(results->GetValueByName(r, "nve").ToDouble());
+          if (r > 0)
+            top[exhaustive].push_back(paths->GetValue(r));
+        }
         nve1[exhaustive] = results->GetValueByName(1, "nve").ToDouble();
+        (exhaustive ? computed : defaults).push_back(row);
       }
       sameTop1 += top[0].front() == top[1].front() && nve1[0] == nve1[1];
       same += std::set<std::string>(top[0].begin(), top[0].end()) ==
@@ -853,20 +947,49 @@ int Search(const Options& options)
                   << ": default top 10 differs from the exhaustive one\n";
       }
     }
+    if (truth.is_object() && known.is_null())
+    {
+      truth[setting] = computed;
+      truthChanged = true;
+    }
     const double nq = static_cast<double>(queries.size());
     std::cout << "reflection " << (reflect ? "allowed" : "not allowed")
               << ": same top 10 and top 1 " << same << " / " << queries.size() << " (top 1 alone "
-              << sameTop1 << "); exhaustive " << seconds[1] / nq << " s wall, " << cpu[1] / nq
-              << " s CPU per query (" << scored[1] / nq << " entries scored); default "
-              << seconds[0] / nq << " s wall, " << cpu[0] / nq << " s CPU (" << scored[0] / nq
-              << " scored); load " << Load() << std::endl;
-    report[reflect ? "mirrors" : "proper"] = { { "same_top10_and_top1", same },
+              << sameTop1 << "); exhaustive" << (known.is_null() ? "" : " (from the truth file)")
+              << " " << seconds[1] / nq << " s wall, " << cpu[1] / nq << " s CPU per query ("
+              << scored[1] / nq << " entries scored); default " << seconds[0] / nq << " s wall, "
+              << cpu[0] / nq << " s CPU (" << scored[0] / nq << " scored); load " << Load()
+              << std::endl;
+    report[setting] = { { "same_top10_and_top1", same },
       { "same_top1", sameTop1 },
       { "exhaustive_wall_s", seconds[1] / nq },
       { "exhaustive_cpu_s", cpu[1] / nq },
+      { "exhaustive_from_truth_file", !known.is_null() },
       { "default_wall_s", seconds[0] / nq },
       { "default_cpu_s", cpu[0] / nq },
-      { "default_scored", scored[0] / nq } };
+      { "default_scored", scored[0] / nq },
+      { "default_results", defaults } };
+  }
+  if (truthChanged)
+  {
+    // Written whole to a temporary name, then renamed: never half a file.
+    const std::string temporary = options.Truth + ".tmp";
+    {
+      std::ofstream out(temporary);
+      out << truth.dump(1) << "\n";
+      if (!out.flush())
+      {
+        std::cerr << temporary << ": cannot write the truth file\n";
+        return 1;
+      }
+    }
+    if (std::rename(temporary.c_str(), options.Truth.c_str()) != 0)
+    {
+      std::cerr << options.Truth << ": cannot write the truth file\n";
+      std::remove(temporary.c_str());
+      return 1;
+    }
+    std::cout << "exhaustive results written to " << options.Truth << std::endl;
   }
   report["load_after"] = Load();
   if (!options.Json.empty())
