@@ -19,3 +19,10 @@ add_executable(BenchmarkCodeCoding BenchmarkCodeCoding.cxx)
 target_link_libraries(BenchmarkCodeCoding PRIVATE ShapeSim::Collections VTK::CommonCore
   VTK::IOCore)
 vtk_module_autoinit(TARGETS BenchmarkCodeCoding MODULES ShapeSim::Collections)
+
+# The re-rank's CPU per entry (Unpack) and per pair (Compare), one thread,
+# and every result in hexadecimal for comparing builds bit for bit. By hand:
+#   build/bin/BenchmarkRerank --index X.db [--entries 300] [--queries 5] [--out FILE]
+add_executable(BenchmarkRerank BenchmarkRerank.cxx)
+target_link_libraries(BenchmarkRerank PRIVATE ShapeSim::Collections VTK::CommonCore)
+vtk_module_autoinit(TARGETS BenchmarkRerank MODULES ShapeSim::Collections)
