@@ -65,6 +65,18 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimScoreValues.h
     vtkShapeSimPublicCall.h
     vtkShapeSimExteriorCodeCoding.h)
+# The matcher's voxel passes have an AVX2 loop (target attribute, chosen at
+# run time: the library still runs without AVX2), giving the scalar loop's
+# counts bit for bit.
+include(CheckCXXSourceCompiles)
+check_cxx_source_compiles("
+#include <immintrin.h>
+__attribute__((target(\"avx2\"))) int f() { return _mm256_movemask_ps(_mm256_setzero_ps()); }
+int main() { return __builtin_cpu_supports(\"avx2\") ? f() : 0; }" SHAPESIM_HAVE_AVX2_TARGET)
+if (SHAPESIM_HAVE_AVX2_TARGET)
+  set_property(SOURCE vtkShapeSimDescriptorMatcher.cxx
+    APPEND PROPERTY COMPILE_DEFINITIONS SHAPESIM_MATCHER_AVX2)
+endif ()
 # SQLite, Eigen and zstd stay out of the public headers.
 vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen zstd::libzstd_shared)
 if (SHAPESIM_ENABLE_FAISS)

@@ -24,6 +24,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(SHAPESIM_MATCHER_AVX2)
+#include <immintrin.h>
+#endif
+
 vtkStandardNewMacro(vtkShapeSimDescriptorMatcher);
 
 namespace
@@ -47,67 +51,67 @@ struct Pose
   Eigen::Vector3d InverseShift() const { return -(this->R.transpose() * this->Shift); }
 };
 
-// One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
-// looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
-// d_max from the fixed shape: in no hull.
-PassResult Pass(const std::vector<float>& points,
-  const Rotation& r,
-  const Eigen::Vector3d& shift,
-  const vtkShapeSimPreparedShape& fixed,
-  int criterion = -1,
-  double budget = std::numeric_limits<double>::infinity())
+// The state of one pass over voxels [begin, end) of a sample (the scalar
+// loop, also the tail of the AVX2 one): the fixed box and the accumulated
+// counts. Costs only grow along the pass, and the budget is checked (when
+// `Bounded`) before voxel v for every v with v % 128 == 127, in voxels
+// outside for dV, in bins for NVE: the schedule both loops keep, so that they
+// abort at the same voxel.
+struct PassState
 {
-  PassResult result;
-  const float m[9] = { static_cast<float>(r(0, 0)),
-    static_cast<float>(r(0, 1)),
-    static_cast<float>(r(0, 2)),
-    static_cast<float>(r(1, 0)),
-    static_cast<float>(r(1, 1)),
-    static_cast<float>(r(1, 2)),
-    static_cast<float>(r(2, 0)),
-    static_cast<float>(r(2, 1)),
-    static_cast<float>(r(2, 2)) };
-  const int nx = 2 * fixed.Half[0], ny = 2 * fixed.Half[1], nz = 2 * fixed.Half[2];
-  const float hx = static_cast<float>(fixed.Half[0] + shift[0]),
-              hy = static_cast<float>(fixed.Half[1] + shift[1]),
-              hz = static_cast<float>(fixed.Half[2] + shift[2]);
-  const unsigned char* codes = fixed.Codes.data();
-  const long long saturated = fixed.NumberOfBins;
-  const size_t count = points.size() / 3;
-  long long inside = 0, bins = 0;
-  // Costs only grow along the pass: stop as soon as the budget (in voxels
-  // outside for dV, in bins for NVE) is spent.
-  const bool bounded = criterion >= 0 && budget < std::numeric_limits<double>::infinity();
-  for (size_t v = 0; v < count; ++v)
+  const unsigned char* Codes;
+  int Nx, Ny, Nz;
+  float M[9];
+  float Hx, Hy, Hz;
+  long long Saturated;
+  bool Bounded;
+  bool VolumeError; // the budget counts bins (NVE), else voxels outside
+  double Budget;
+  long long Inside = 0;
+  long long Bins = 0;
+
+  bool OverBudget(size_t v) const
   {
-    if (bounded && (v & 127) == 127)
+    const double cost = this->VolumeError
+                          ? static_cast<double>(this->Bins)
+                          : static_cast<double>(static_cast<long long>(v) - this->Inside);
+    return cost > this->Budget;
+  }
+};
+
+// Voxels [begin, end) of `points`; false when the budget ran out.
+bool PassRange(const std::vector<float>& points, size_t begin, size_t end, PassState& s)
+{
+  const float* m = s.M;
+  long long inside = s.Inside, bins = s.Bins;
+  for (size_t v = begin; v < end; ++v)
+  {
+    if (s.Bounded && (v & 127) == 127)
     {
-      const double cost = criterion == vtkShapeSimDescriptorMatcher::VolumeError
-                            ? static_cast<double>(bins)
-                            : static_cast<double>(v - inside);
-      if (cost > budget)
+      s.Inside = inside;
+      s.Bins = bins;
+      if (s.OverBudget(v))
       {
-        result.Aborted = true;
-        return result;
+        return false;
       }
     }
     const float x = points[3 * v], y = points[3 * v + 1], z = points[3 * v + 2];
     // For a signed permutation these are exact: (i + 1/2) -> +-(i' + 1/2).
-    const float u = m[0] * x + m[1] * y + m[2] * z + hx;
-    const float w = m[3] * x + m[4] * y + m[5] * z + hy;
-    const float t = m[6] * x + m[7] * y + m[8] * z + hz;
+    const float u = m[0] * x + m[1] * y + m[2] * z + s.Hx;
+    const float w = m[3] * x + m[4] * y + m[5] * z + s.Hy;
+    const float t = m[6] * x + m[7] * y + m[8] * z + s.Hz;
     if (u < 0.0f || w < 0.0f || t < 0.0f)
     {
-      bins += saturated;
+      bins += s.Saturated;
       continue;
     }
     const int i = static_cast<int>(u), j = static_cast<int>(w), k = static_cast<int>(t);
-    if (i >= nx || j >= ny || k >= nz)
+    if (i >= s.Nx || j >= s.Ny || k >= s.Nz)
     {
-      bins += saturated;
+      bins += s.Saturated;
       continue;
     }
-    const unsigned char c = codes[(static_cast<size_t>(k) * ny + j) * nx + i];
+    const unsigned char c = s.Codes[(static_cast<size_t>(k) * s.Ny + j) * s.Nx + i];
     if (c == vtkShapeSimShapeDescriptor::InsideCode)
     {
       ++inside;
@@ -117,9 +121,192 @@ PassResult Pass(const std::vector<float>& points,
       bins += c;
     }
   }
+  s.Inside = inside;
+  s.Bins = bins;
+  return true;
+}
+
+#if defined(SHAPESIM_MATCHER_AVX2)
+#define SHAPESIM_AVX2 __attribute__((target("avx2")))
+
+SHAPESIM_AVX2 inline long long Sum8(__m256i v)
+{
+  alignas(32) int lanes[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), v);
+  long long sum = 0;
+  for (int l = 0; l < 8; ++l)
+  {
+    sum += lanes[l];
+  }
+  return sum;
+}
+
+// Eight voxels at p (x y z interleaved) as three vectors x, y, z.
+SHAPESIM_AVX2 inline void Load8(const float* p, __m256& x, __m256& y, __m256& z)
+{
+  const __m256 m03 =
+    _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)), _mm_loadu_ps(p + 12), 1);
+  const __m256 m14 =
+    _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4)), _mm_loadu_ps(p + 16), 1);
+  const __m256 m25 =
+    _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 8)), _mm_loadu_ps(p + 20), 1);
+  const __m256 xy = _mm256_shuffle_ps(m14, m25, _MM_SHUFFLE(2, 1, 3, 2));
+  const __m256 yz = _mm256_shuffle_ps(m03, m14, _MM_SHUFFLE(1, 0, 2, 1));
+  x = _mm256_shuffle_ps(m03, xy, _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0));
+  z = _mm256_shuffle_ps(yz, m25, _MM_SHUFFLE(3, 0, 3, 1));
+}
+
+// One row of the rotation applied as the scalar loop does it, in the same
+// order and without fused multiply-add (this file is not compiled with
+// FMA): ((m0 x + m1 y) + m2 z) + h.
+SHAPESIM_AVX2 inline __m256 Row(const float* m, float h, __m256 x, __m256 y, __m256 z)
+{
+  return _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(m[0]), x),
+                                       _mm256_mul_ps(_mm256_set1_ps(m[1]), y)),
+                         _mm256_mul_ps(_mm256_set1_ps(m[2]), z)),
+    _mm256_set1_ps(h));
+}
+
+// The pass eight voxels at a time: per lane the bins (the code, or the
+// saturated count outside the box) and whether the voxel is inside. The
+// same counts as PassRange, and the same budget checks: the one before
+// voxel 128 g + 127 splits block 16 g + 15 after its seventh lane. False
+// when the budget ran out.
+SHAPESIM_AVX2 bool PassAVX2(const std::vector<float>& points, size_t count, PassState& s)
+{
+  const size_t blocks = count / 8;
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 nx = _mm256_set1_ps(static_cast<float>(s.Nx));
+  const __m256 ny = _mm256_set1_ps(static_cast<float>(s.Ny));
+  const __m256 nz = _mm256_set1_ps(static_cast<float>(s.Nz));
+  const __m256i rowStride = _mm256_set1_epi32(s.Nx);
+  const __m256i sliceStride = _mm256_set1_epi32(s.Ny);
+  // A 32-bit gather at the code's byte offset would read up to three bytes
+  // past the box: the last four codes are read as the word at size - 4,
+  // shifted.
+  const int last = s.Nx * s.Ny * s.Nz - 4;
+  const __m256i lastWord = _mm256_set1_epi32(last);
+  const __m256i saturated = _mm256_set1_epi32(static_cast<int>(s.Saturated));
+  const __m256i byte = _mm256_set1_epi32(0xff);
+  const __m256i insideCode = _mm256_set1_epi32(vtkShapeSimShapeDescriptor::InsideCode);
+  const __m256i firstSeven = _mm256_setr_epi32(-1, -1, -1, -1, -1, -1, -1, 0);
+  const int* base = reinterpret_cast<const int*>(s.Codes);
+  __m256i bins = _mm256_setzero_si256(), inside = _mm256_setzero_si256();
+  // Lane sums stay far below 2^31: flushed every 2^16 blocks (255 bins each).
+  long long flushedBins = s.Bins, flushedInside = s.Inside;
+  const float* p = points.data();
+  for (size_t b = 0; b < blocks; ++b, p += 24)
+  {
+    __m256 x, y, z;
+    Load8(p, x, y, z);
+    const __m256 u = Row(s.M, s.Hx, x, y, z);
+    const __m256 w = Row(s.M + 3, s.Hy, x, y, z);
+    const __m256 t = Row(s.M + 6, s.Hz, x, y, z);
+    // In the box: 0 <= u < nx (then int(u) < nx), and so for w and t.
+    const __m256 in = _mm256_and_ps(
+      _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(u, zero, _CMP_GE_OQ), _mm256_cmp_ps(u, nx, _CMP_LT_OQ)),
+        _mm256_and_ps(_mm256_cmp_ps(w, zero, _CMP_GE_OQ), _mm256_cmp_ps(w, ny, _CMP_LT_OQ))),
+      _mm256_and_ps(_mm256_cmp_ps(t, zero, _CMP_GE_OQ), _mm256_cmp_ps(t, nz, _CMP_LT_OQ)));
+    const __m256i mask = _mm256_castps_si256(in);
+    const __m256i i = _mm256_cvttps_epi32(u), j = _mm256_cvttps_epi32(w),
+                  k = _mm256_cvttps_epi32(t);
+    const __m256i at = _mm256_and_si256(mask,
+      _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(k, sliceStride), j), rowStride), i));
+    const __m256i word = _mm256_min_epi32(at, lastWord);
+    const __m256i shift = _mm256_slli_epi32(_mm256_sub_epi32(at, word), 3);
+    // Lanes outside the box keep `saturated`: no load.
+    const __m256i gathered = _mm256_mask_i32gather_epi32(saturated, base, word, mask, 1);
+    const __m256i code = _mm256_and_si256(_mm256_srlv_epi32(gathered, shift), byte);
+    const __m256i isInside = _mm256_cmpeq_epi32(code, insideCode);
+    const __m256i add = _mm256_andnot_si256(isInside, code);
+    if (s.Bounded && (b & 15) == 15)
+    {
+      // The check before voxel 8 b + 7: the block's first seven lanes only.
+      s.Bins = flushedBins + Sum8(bins) + Sum8(_mm256_and_si256(add, firstSeven));
+      s.Inside = flushedInside + Sum8(inside) - Sum8(_mm256_and_si256(isInside, firstSeven));
+      if (s.OverBudget(8 * b + 7))
+      {
+        return false;
+      }
+    }
+    bins = _mm256_add_epi32(bins, add);
+    inside = _mm256_sub_epi32(inside, isInside);
+    if ((b & 0xffff) == 0xffff)
+    {
+      flushedBins += Sum8(bins);
+      flushedInside += Sum8(inside);
+      bins = _mm256_setzero_si256();
+      inside = _mm256_setzero_si256();
+    }
+  }
+  s.Bins = flushedBins + Sum8(bins);
+  s.Inside = flushedInside + Sum8(inside);
+  return PassRange(points, 8 * blocks, count, s);
+}
+
+bool HasAVX2()
+{
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+#endif
+
+// One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
+// looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
+// d_max from the fixed shape: in no hull. With a criterion and a finite
+// budget (in voxels outside for dV, in bins for NVE) the pass stops as soon
+// as its cost exceeds the budget.
+PassResult Pass(const std::vector<float>& points,
+  const Rotation& r,
+  const Eigen::Vector3d& shift,
+  const vtkShapeSimPreparedShape& fixed,
+  int criterion = -1,
+  double budget = std::numeric_limits<double>::infinity())
+{
+  PassResult result;
+  PassState s;
+  for (int e = 0; e < 9; ++e)
+  {
+    s.M[e] = static_cast<float>(r(e / 3, e % 3));
+  }
+  s.Nx = 2 * fixed.Half[0];
+  s.Ny = 2 * fixed.Half[1];
+  s.Nz = 2 * fixed.Half[2];
+  s.Hx = static_cast<float>(fixed.Half[0] + shift[0]);
+  s.Hy = static_cast<float>(fixed.Half[1] + shift[1]);
+  s.Hz = static_cast<float>(fixed.Half[2] + shift[2]);
+  s.Codes = fixed.Codes.data();
+  s.Saturated = fixed.NumberOfBins;
+  s.Bounded = criterion >= 0 && budget < std::numeric_limits<double>::infinity();
+  s.VolumeError = criterion == vtkShapeSimDescriptorMatcher::VolumeError;
+  s.Budget = budget;
+  const size_t count = points.size() / 3;
+  bool finished = false;
+#if defined(SHAPESIM_MATCHER_AVX2)
+  // 32-bit lane indices: boxes below 2^31 codes (at least the four codes
+  // of the last word).
+  const double box = static_cast<double>(s.Nx) * s.Ny * s.Nz;
+  if (HasAVX2() && box >= 4.0 && box < 2147483647.0 &&
+      fixed.Codes.size() == static_cast<size_t>(box))
+  {
+    finished = PassAVX2(points, count, s);
+  }
+  else
+#endif
+  {
+    finished = PassRange(points, 0, count, s);
+  }
+  if (!finished)
+  {
+    result.Aborted = true;
+    return result;
+  }
   result.Voxels = static_cast<long long>(count);
-  result.Inside = inside;
-  result.Bins = bins;
+  result.Inside = s.Inside;
+  result.Bins = s.Bins;
   return result;
 }
 
@@ -385,7 +572,12 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
     // Coordinate descent over small rotations about B's canonical axes: the
     // coarse steps on the small sample, the last (1 degree) on the larger.
     bool fine = false;
-    bestScore = SampledCriterion(a, b, best, fine, matcher->PoseCriterion);
+    // The best candidate's score is already this one (the same pose and
+    // sample, not cut short: it became the best), unless none was tried.
+    if (count == 0 || !(bestScore < std::numeric_limits<double>::infinity()))
+    {
+      bestScore = SampledCriterion(a, b, best, fine, matcher->PoseCriterion);
+    }
     for (double degrees : { 8.0, 4.0, 2.0, 1.0 })
     {
       if (degrees < 1.5 && !fine)
@@ -394,9 +586,16 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
         bestScore = SampledCriterion(a, b, best, fine, matcher->PoseCriterion);
       }
       bool improved = true;
+      // The move (2 move + side) that last improved the pose in this step
+      // size's first round: the moves after it were tried from the pose
+      // the second round starts from, so until the second round improves
+      // it they would be the same poses with the same scores, not better.
+      int lastImprovement = -1;
       for (int round = 0; improved && round < 2; ++round)
       {
         improved = false;
+        const int knownAfter = round == 0 ? std::numeric_limits<int>::max() : lastImprovement;
+        int slot = -1;
         // Three rotations about B's canonical axes (about the origin), and
         // with RefineTranslation three shifts of a voxel * degrees / 4.
         const int moves = matcher->RefineTranslation ? 6 : 3;
@@ -404,6 +603,12 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
         {
           for (double sign : { -1.0, 1.0 })
           {
+            ++slot;
+            if (!improved && slot > knownAfter)
+            {
+              ++tried; // counted as tried, as the pose search always did
+              continue;
+            }
             Pose pose = best;
             if (move < 3)
             {
@@ -423,6 +628,10 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
               bestScore = score;
               best = pose;
               improved = true;
+              if (round == 0)
+              {
+                lastImprovement = slot;
+              }
             }
           }
         }

@@ -12,6 +12,9 @@
 // diff. The machine is shared: alternate the builds.
 //   build/bin/BenchmarkRerank --index X.db [--entries 300] [--queries 5]
 //       [--seed 1] [--reflection proper|mirrors] [--repeats 1] [--out FILE]
+//       [--criterion outside|nve] [--refine all|rotation|none]
+// (--criterion: the matcher's PoseCriterion, OutsideFractions by default;
+// --refine: RefinePose and RefineTranslation, both on by default.)
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorObserver.h"
@@ -54,14 +57,15 @@ std::string Load()
 int Usage()
 {
   std::cerr << "usage: BenchmarkRerank --index X.db [--entries 300] [--queries 5] [--seed 1] "
-               "[--reflection proper|mirrors] [--repeats 1] [--out FILE]\n";
+               "[--reflection proper|mirrors] [--repeats 1] [--out FILE] [--criterion "
+               "outside|nve] [--refine all|rotation|none]\n";
   return 1;
 }
 }
 
 int main(int argc, char* argv[])
 {
-  std::string path, out, reflection = "proper";
+  std::string path, out, reflection = "proper", criterion = "outside", refine = "all";
   long long entries = 300;
   int queries = 5, repeats = 1;
   unsigned long long seed = 1;
@@ -79,6 +83,10 @@ int main(int argc, char* argv[])
       out = value;
     else if (arg == "--reflection" && (value == "proper" || value == "mirrors"))
       reflection = value;
+    else if (arg == "--criterion" && (value == "outside" || value == "nve"))
+      criterion = value;
+    else if (arg == "--refine" && (value == "all" || value == "rotation" || value == "none"))
+      refine = value;
     else if (arg == "--entries")
       entries = std::atoll(value.c_str());
     else if (arg == "--queries")
@@ -156,6 +164,10 @@ int main(int argc, char* argv[])
 
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
   matcher->SetAllowReflection(reflection == "mirrors");
+  matcher->SetPoseCriterion(criterion == "nve" ? vtkShapeSimDescriptorMatcher::VolumeError
+                                               : vtkShapeSimDescriptorMatcher::OutsideFractions);
+  matcher->SetRefinePose(refine != "none");
+  matcher->SetRefineTranslation(refine == "all");
   std::FILE* file = out.empty() ? nullptr : std::fopen(out.c_str(), "w");
   if (!out.empty() && !file)
   {
@@ -203,7 +215,8 @@ int main(int argc, char* argv[])
     return 2;
   }
   std::printf("%zu entries (resolution %d), %zu queries (%s), %lld Compares: Unpack %.3f ms per "
-              "entry, Compare %.3f ms per pair (%.1f poses tried), this thread's CPU; load %s\n",
+              "entry, Compare %.3f ms per pair (%.1f poses tried; criterion %s, refine %s), this "
+              "thread's CPU; load %s\n",
     shapes.size(),
     index->GetResolution(),
     order.size(),
@@ -212,6 +225,8 @@ int main(int argc, char* argv[])
     1e3 * unpack / static_cast<double>(shapes.size()),
     1e3 * compare / static_cast<double>(pairs),
     static_cast<double>(tried) / static_cast<double>(pairs),
+    criterion.c_str(),
+    refine.c_str(),
     Load().c_str());
   return 0;
 }
