@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -254,6 +255,8 @@ bool HasAVX2()
 }
 #endif
 
+std::atomic<bool> VectorPasses{ true };
+
 // One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
 // looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
 // d_max from the fixed shape: in no hull. With a criterion and a finite
@@ -289,8 +292,8 @@ PassResult Pass(const std::vector<float>& points,
   // 32-bit lane indices: boxes below 2^31 codes (at least the four codes
   // of the last word).
   const double box = static_cast<double>(s.Nx) * s.Ny * s.Nz;
-  if (HasAVX2() && box >= 4.0 && box < 2147483647.0 &&
-      fixed.Codes.size() == static_cast<size_t>(box))
+  if (VectorPasses.load(std::memory_order_relaxed) && HasAVX2() && box >= 4.0 &&
+      box < 2147483647.0 && fixed.Codes.size() == static_cast<size_t>(box))
   {
     finished = PassAVX2(points, count, s);
   }
@@ -356,6 +359,26 @@ vtkShapeSimDescriptorMatcher::vtkShapeSimDescriptorMatcher()
   this->PoseCandidates->SetSphericalSamples(0);
 }
 vtkShapeSimDescriptorMatcher::~vtkShapeSimDescriptorMatcher() = default;
+
+//------------------------------------------------------------------------------
+bool vtkShapeSimDescriptorMatching::HasVectorPasses()
+{
+#if defined(SHAPESIM_MATCHER_AVX2)
+  return HasAVX2();
+#else
+  return false;
+#endif
+}
+
+void vtkShapeSimDescriptorMatching::SetVectorPasses(bool enabled)
+{
+  VectorPasses.store(enabled);
+}
+
+bool vtkShapeSimDescriptorMatching::GetVectorPasses()
+{
+  return VectorPasses.load();
+}
 
 //------------------------------------------------------------------------------
 std::shared_ptr<const vtkShapeSimPreparedShape> vtkShapeSimDescriptorMatching::Prepare(

@@ -80,6 +80,14 @@ public:
     const double rotation[9],
     const double translation[3] = nullptr);
 
+  // Whether the voxel passes run eight voxels at a time (AVX2) where the
+  // CPU has it: on by default; off, the scalar loop. Both give the same
+  // counts bit for bit (TestCollections checks it). For tests and
+  // benchmarks: it applies to every matcher of the process.
+  static bool HasVectorPasses();
+  static void SetVectorPasses(bool enabled);
+  static bool GetVectorPasses();
+
   // The result columns of CompareDescriptors on an emptied `table` (after
   // `leading` string columns named in it, e.g. { "path", "key" }), and one
   // row of them per result.

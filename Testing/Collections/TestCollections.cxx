@@ -45,6 +45,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -318,6 +319,158 @@ TEST(DescriptorMatcher, ReflectionsOnlyWhenAllowed)
   EXPECT_TRUE(any.Reflected);
   EXPECT_LT(any.NVE, 0.05);
   EXPECT_GT(proper.NVE, any.NVE + 1.0);
+}
+
+namespace
+{
+bool SameBits(double a, double b)
+{
+  return std::memcmp(&a, &b, sizeof(double)) == 0;
+}
+
+// Every field of two results, bit for bit.
+void ExpectSameResult(const vtkShapeSimMatchResult& a,
+  const vtkShapeSimMatchResult& b,
+  const std::string& what)
+{
+  EXPECT_TRUE(SameBits(a.NVE, b.NVE)) << what << ": " << a.NVE << " / " << b.NVE;
+  EXPECT_TRUE(SameBits(a.NVEAB, b.NVEAB)) << what;
+  EXPECT_TRUE(SameBits(a.NVEBA, b.NVEBA)) << what;
+  EXPECT_TRUE(SameBits(a.SymmetricDifference, b.SymmetricDifference)) << what;
+  EXPECT_TRUE(SameBits(a.Scale, b.Scale)) << what;
+  EXPECT_EQ(a.Reflected, b.Reflected) << what;
+  EXPECT_EQ(a.CandidatesTried, b.CandidatesTried) << what;
+  for (int i = 0; i < 16; ++i)
+  {
+    EXPECT_TRUE(SameBits(a.Transform[i], b.Transform[i])) << what << ": transform " << i;
+  }
+}
+
+// Restores the process-wide switch whatever a test does.
+struct VectorPassesRestored
+{
+  const bool Was = vtkShapeSimDescriptorMatching::GetVectorPasses();
+  ~VectorPassesRestored() { vtkShapeSimDescriptorMatching::SetVectorPasses(this->Was); }
+};
+}
+
+// The voxel passes eight voxels at a time (AVX2, where the CPU has it) give
+// the scalar loop's counts, so every pose search takes the same path: the
+// whole Compare bit for bit, in every setting of the knobs that change the
+// passes (the criterion and its budget checks, refinement, reflections).
+TEST(DescriptorMatcher, VectorPassesGiveTheScalarResultsBitForBit)
+{
+  if (!vtkShapeSimDescriptorMatching::HasVectorPasses())
+  {
+    GTEST_SKIP() << "no AVX2 on this CPU (or in this build): only the scalar loop runs";
+  }
+  const VectorPassesRestored restored;
+  std::vector<std::shared_ptr<const vtkShapeSimPreparedShape>> shapes;
+  const int kinds[] = {
+    vtkShapeSimShapeSource::Banana, vtkShapeSimShapeSource::Box, vtkShapeSimShapeSource::Torus
+  };
+  for (int resolution : { 12, 20 })
+  {
+    for (int kind : kinds)
+    {
+      vtkNew<vtkTransform> move;
+      move->RotateWXYZ(37.0 * kind + resolution, 0.3, -0.8, 0.5);
+      move->Scale(1.0 + 0.1 * kind, 1.0, 0.9);
+      shapes.push_back(Prepared(Describe(Moved(MakeShape(kind), move), resolution)));
+    }
+  }
+  vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+  int compared = 0;
+  for (int criterion :
+    { vtkShapeSimDescriptorMatcher::OutsideFractions, vtkShapeSimDescriptorMatcher::VolumeError })
+  {
+    for (int refine = 0; refine < 3; ++refine)
+    {
+      for (bool mirrors : { false, true })
+      {
+        matcher->SetPoseCriterion(criterion);
+        matcher->SetRefinePose(refine > 0);
+        matcher->SetRefineTranslation(refine > 1);
+        matcher->SetAllowReflection(mirrors);
+        for (size_t a = 0; a < shapes.size(); ++a)
+        {
+          for (size_t b = 0; b < shapes.size(); ++b)
+          {
+            if (shapes[a]->Resolution != shapes[b]->Resolution)
+            {
+              continue;
+            }
+            vtkShapeSimDescriptorMatching::SetVectorPasses(false);
+            const auto scalar =
+              vtkShapeSimDescriptorMatching::Compare(matcher, *shapes[a], *shapes[b]);
+            vtkShapeSimDescriptorMatching::SetVectorPasses(true);
+            const auto vector =
+              vtkShapeSimDescriptorMatching::Compare(matcher, *shapes[a], *shapes[b]);
+            ExpectSameResult(scalar,
+              vector,
+              "pair " + std::to_string(a) + "-" + std::to_string(b) + ", criterion " +
+                std::to_string(criterion) + ", refine " + std::to_string(refine) +
+                (mirrors ? ", mirrors" : ""));
+            ++compared;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(compared, 2 * 3 * 2 * 18);
+}
+
+// The vector pass reads a code as the 32-bit word at its offset, except the
+// box's last three codes (the word would end past the box): those come from
+// the last word, shifted. Voxels outside the box count the saturated bins.
+TEST(DescriptorMatcher, VectorPassesReadTheBoxEndAndOutside)
+{
+  const VectorPassesRestored restored;
+  // A: a 2 x 2 x 4 box, all inside (16 voxels: two blocks of eight). B: a
+  // 2 x 2 x 2 box, two voxels inside and six codes.
+  vtkShapeSimPreparedShape a, b;
+  a.Half[0] = a.Half[1] = 1;
+  a.Half[2] = 2;
+  a.Codes.assign(16, vtkShapeSimShapeDescriptor::InsideCode);
+  b.Half[0] = b.Half[1] = b.Half[2] = 1;
+  b.Codes = { vtkShapeSimShapeDescriptor::InsideCode,
+    3,
+    5,
+    7,
+    11,
+    13,
+    17,
+    vtkShapeSimShapeDescriptor::InsideCode };
+  for (auto* shape : { &a, &b })
+  {
+    shape->Resolution = 1;
+    shape->NumberOfBins = 200;
+    shape->Volume = 1.0;
+    for (int i = 0; i < 16; ++i)
+    {
+      shape->CanonicalMatrix[i] = i % 5 == 0 ? 1.0 : 0.0;
+    }
+    ASSERT_TRUE(vtkShapeSimDescriptorMatching::BuildVoxelLists(*shape));
+  }
+  ASSERT_EQ(a.CountOccupied(), 16u);
+  ASSERT_EQ(b.CountOccupied(), 2u);
+  for (bool vector : { false, true })
+  {
+    vtkShapeSimDescriptorMatching::SetVectorPasses(vector);
+    // In place: A's two middle layers (z = -0.5, 0.5) are B's box (6 codes,
+    // the last three through the shifted word, and 2 inside), its outer
+    // two outside it (8 x 200 bins); B's two voxels are inside A.
+    const auto inPlace = vtkShapeSimDescriptorMatching::Score(a, b, Identity);
+    EXPECT_EQ(inPlace.NVEAB, (3 + 5 + 7 + 11 + 13 + 17 + 8 * 200) / 16.0) << vector;
+    EXPECT_EQ(inPlace.NVEBA, 0.0) << vector;
+    // One voxel along +x: only A's voxels at x = -0.5 of those two layers
+    // stay in B's box, on its codes at i = 1 (3, 7, 13 and the inside code
+    // at the box's end); 12 voxels outside.
+    const double right[3] = { 1.0, 0.0, 0.0 };
+    const auto moved = vtkShapeSimDescriptorMatching::Score(a, b, Identity, right);
+    EXPECT_EQ(moved.NVEAB, (3 + 7 + 13 + 12 * 200) / 16.0) << vector;
+    EXPECT_NEAR(moved.SymmetricDifference, (16 + 2 - 2 * 0.5 * (1 + 1)) / 9.0, 1e-12) << vector;
+  }
 }
 
 TEST(DescriptorMatcher, RefusesWhatIsNotADescriptor)
