@@ -467,25 +467,31 @@ bool vtkShapeSimDescriptorMatching::BuildVoxelLists(vtkShapeSimPreparedShape& sh
   {
     return false;
   }
-  for (int k = 0; k < nz; ++k)
+  // In the box's order (x fastest): memchr jumps to each run of inside
+  // codes, whose voxels follow one another along x (a run may go on into
+  // the next row).
+  const unsigned char* codes = shape.Codes.data();
+  const unsigned char* const end = codes + shape.Codes.size();
+  for (const unsigned char* p = codes;
+       p < end && (p = static_cast<const unsigned char*>(
+                     std::memchr(p, vtkShapeSimShapeDescriptor::InsideCode, end - p))) != nullptr;)
   {
-    for (int j = 0; j < ny; ++j)
+    const size_t at = static_cast<size_t>(p - codes);
+    int i = static_cast<int>(at % nx);
+    int j = static_cast<int>((at / nx) % ny);
+    int k = static_cast<int>(at / (static_cast<size_t>(nx) * ny));
+    for (; p < end && *p == vtkShapeSimShapeDescriptor::InsideCode; ++p)
     {
-      const unsigned char* row = shape.Codes.data() + (static_cast<size_t>(k) * ny + j) * nx;
-      const unsigned char* end = row + nx;
-      // Inside runs are rare in a row: jump to each with memchr.
-      for (const unsigned char* p = row;
-           (p = static_cast<const unsigned char*>(
-              std::memchr(p, vtkShapeSimShapeDescriptor::InsideCode, end - p))) != nullptr;
-           ++p)
+      shape.Voxels.push_back(static_cast<float>(i - shape.Half[0]) + 0.5f);
+      shape.Voxels.push_back(static_cast<float>(j - shape.Half[1]) + 0.5f);
+      shape.Voxels.push_back(static_cast<float>(k - shape.Half[2]) + 0.5f);
+      if (++i == nx)
       {
-        const int i = static_cast<int>(p - row);
-        shape.Voxels.push_back(static_cast<float>(i - shape.Half[0]) + 0.5f);
-        shape.Voxels.push_back(static_cast<float>(j - shape.Half[1]) + 0.5f);
-        shape.Voxels.push_back(static_cast<float>(k - shape.Half[2]) + 0.5f);
-        if (p + 1 == end)
+        i = 0;
+        if (++j == ny)
         {
-          break;
+          j = 0;
+          ++k;
         }
       }
     }
