@@ -65,9 +65,9 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimScoreValues.h
     vtkShapeSimPublicCall.h
     vtkShapeSimExteriorCodeCoding.h)
-# The matcher's voxel passes have an AVX2 loop (target attribute, chosen at
-# run time: the library still runs without AVX2), giving the scalar loop's
-# counts bit for bit.
+# The matcher's voxel passes have an AVX2 loop, eight voxels at a time
+# (target attribute, chosen at run time: the library still runs without
+# AVX2), giving the scalar loop's counts bit for bit.
 include(CheckCXXSourceCompiles)
 check_cxx_source_compiles("
 #include <immintrin.h>
@@ -76,6 +76,21 @@ int main() { return __builtin_cpu_supports(\"avx2\") ? f() : 0; }" SHAPESIM_HAVE
 if (SHAPESIM_HAVE_AVX2_TARGET)
   set_property(SOURCE vtkShapeSimDescriptorMatcher.cxx
     APPEND PROPERTY COMPILE_DEFINITIONS SHAPESIM_MATCHER_AVX2)
+endif ()
+# And sixteen at a time with AVX-512F. AVX-512F implies FMA, and GCC fuses a
+# multiply and an add (even of intrinsics) where FMA is on: never in this
+# file, whose vector loops must round as the scalar one does.
+if (CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_property(SOURCE vtkShapeSimDescriptorMatcher.cxx
+    APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
+endif ()
+check_cxx_source_compiles("
+#include <immintrin.h>
+__attribute__((target(\"avx512f\"))) int f() { return _mm512_cmp_ps_mask(_mm512_setzero_ps(), _mm512_setzero_ps(), _CMP_LT_OQ); }
+int main() { return __builtin_cpu_supports(\"avx512f\") ? f() : 0; }" SHAPESIM_HAVE_AVX512_TARGET)
+if (SHAPESIM_HAVE_AVX512_TARGET)
+  set_property(SOURCE vtkShapeSimDescriptorMatcher.cxx
+    APPEND PROPERTY COMPILE_DEFINITIONS SHAPESIM_MATCHER_AVX512)
 endif ()
 # SQLite, Eigen and zstd stay out of the public headers.
 vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen zstd::libzstd_shared)

@@ -25,7 +25,7 @@
 #include <cstring>
 #include <limits>
 
-#if defined(SHAPESIM_MATCHER_AVX2)
+#if defined(SHAPESIM_MATCHER_AVX2) || defined(SHAPESIM_MATCHER_AVX512)
 #include <immintrin.h>
 #endif
 
@@ -248,14 +248,137 @@ SHAPESIM_AVX2 bool PassAVX2(const std::vector<float>& points, size_t count, Pass
   return PassRange(points, 8 * blocks, count, s);
 }
 
-bool HasAVX2()
-{
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2;
-}
 #endif
 
-std::atomic<bool> VectorPasses{ true };
+#if defined(SHAPESIM_MATCHER_AVX512)
+#define SHAPESIM_AVX512 __attribute__((target("avx512f")))
+// GCC 12's AVX-512 intrinsics start from `__m512i __Y = __Y;` (the
+// "undefined" source of unmasked operations), which -Wmaybe-uninitialized
+// reports in every caller (GCC bug 105593, fixed in GCC 13): off for these
+// functions only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+// Sixteen voxels at p (x y z interleaved): coordinate o of voxel l is float
+// 3 l + o of the 48, taken from the first two vectors, then the third.
+SHAPESIM_AVX512 inline __m512 Coordinate16(__m512 a, __m512 b, __m512 c, int o)
+{
+  alignas(64) int first[16], second[16];
+  for (int l = 0; l < 16; ++l)
+  {
+    const int at = 3 * l + o;
+    first[l] = at < 32 ? at : 0;
+    second[l] = at < 32 ? l : 16 + at - 32;
+  }
+  const __m512 ab = _mm512_permutex2var_ps(a, _mm512_load_si512(first), b);
+  return _mm512_permutex2var_ps(ab, _mm512_load_si512(second), c);
+}
+
+SHAPESIM_AVX512 inline __m512 Row16(const float* m, float h, __m512 x, __m512 y, __m512 z)
+{
+  return _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(m[0]), x),
+                                       _mm512_mul_ps(_mm512_set1_ps(m[1]), y)),
+                         _mm512_mul_ps(_mm512_set1_ps(m[2]), z)),
+    _mm512_set1_ps(h));
+}
+
+// PassAVX2 with sixteen lanes (AVX-512F): the same operations, counts and
+// budget checks (the one before voxel 128 g + 127 splits block 8 g + 7
+// after its fifteenth lane).
+SHAPESIM_AVX512 bool PassAVX512(const std::vector<float>& points, size_t count, PassState& s)
+{
+  const size_t blocks = count / 16;
+  const __m512 zero = _mm512_setzero_ps();
+  const __m512 nx = _mm512_set1_ps(static_cast<float>(s.Nx));
+  const __m512 ny = _mm512_set1_ps(static_cast<float>(s.Ny));
+  const __m512 nz = _mm512_set1_ps(static_cast<float>(s.Nz));
+  const __m512i rowStride = _mm512_set1_epi32(s.Nx);
+  const __m512i sliceStride = _mm512_set1_epi32(s.Ny);
+  const __m512i lastWord = _mm512_set1_epi32(s.Nx * s.Ny * s.Nz - 4);
+  const __m512i saturated = _mm512_set1_epi32(static_cast<int>(s.Saturated));
+  const __m512i byte = _mm512_set1_epi32(0xff);
+  const __m512i insideCode = _mm512_set1_epi32(vtkShapeSimShapeDescriptor::InsideCode);
+  const __mmask16 firstFifteen = 0x7fff;
+  __m512i bins = _mm512_setzero_si512();
+  long long flushedBins = s.Bins, inside = s.Inside;
+  const float* p = points.data();
+  for (size_t b = 0; b < blocks; ++b, p += 48)
+  {
+    const __m512 va = _mm512_loadu_ps(p), vb = _mm512_loadu_ps(p + 16),
+                 vc = _mm512_loadu_ps(p + 32);
+    const __m512 x = Coordinate16(va, vb, vc, 0), y = Coordinate16(va, vb, vc, 1),
+                 z = Coordinate16(va, vb, vc, 2);
+    const __m512 u = Row16(s.M, s.Hx, x, y, z);
+    const __m512 w = Row16(s.M + 3, s.Hy, x, y, z);
+    const __m512 t = Row16(s.M + 6, s.Hz, x, y, z);
+    const __mmask16 in =
+      _mm512_cmp_ps_mask(u, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(u, nx, _CMP_LT_OQ) &
+      _mm512_cmp_ps_mask(w, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(w, ny, _CMP_LT_OQ) &
+      _mm512_cmp_ps_mask(t, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(t, nz, _CMP_LT_OQ);
+    const __m512i i = _mm512_cvttps_epi32(u), j = _mm512_cvttps_epi32(w),
+                  k = _mm512_cvttps_epi32(t);
+    const __m512i at = _mm512_maskz_mov_epi32(in,
+      _mm512_add_epi32(
+        _mm512_mullo_epi32(_mm512_add_epi32(_mm512_mullo_epi32(k, sliceStride), j), rowStride), i));
+    const __m512i word = _mm512_min_epi32(at, lastWord);
+    const __m512i shift = _mm512_slli_epi32(_mm512_sub_epi32(at, word), 3);
+    const __m512i gathered = _mm512_mask_i32gather_epi32(saturated, in, word, s.Codes, 1);
+    const __m512i code = _mm512_and_si512(_mm512_srlv_epi32(gathered, shift), byte);
+    const __mmask16 isInside = _mm512_cmpeq_epi32_mask(code, insideCode);
+    const __m512i add = _mm512_maskz_mov_epi32(static_cast<__mmask16>(~isInside), code);
+    if (s.Bounded && (b & 7) == 7)
+    {
+      // The check before voxel 16 b + 15: the block's first fifteen lanes.
+      s.Bins = flushedBins + _mm512_reduce_add_epi32(bins) +
+               _mm512_reduce_add_epi32(_mm512_maskz_mov_epi32(firstFifteen, add));
+      s.Inside = inside + __builtin_popcount(static_cast<unsigned>(isInside & firstFifteen));
+      if (s.OverBudget(16 * b + 15))
+      {
+        return false;
+      }
+    }
+    bins = _mm512_add_epi32(bins, add);
+    inside += __builtin_popcount(static_cast<unsigned>(isInside));
+    if ((b & 0xffff) == 0xffff)
+    {
+      flushedBins += _mm512_reduce_add_epi32(bins);
+      bins = _mm512_setzero_si512();
+    }
+  }
+  s.Bins = flushedBins + _mm512_reduce_add_epi32(bins);
+  s.Inside = inside;
+  return PassRange(points, 16 * blocks, count, s);
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
+// The widest vector loop this build and CPU have (1: the scalar loop).
+int WidestPasses()
+{
+  static const int widest = []
+  {
+#if defined(SHAPESIM_MATCHER_AVX512)
+    if (__builtin_cpu_supports("avx512f"))
+    {
+      return 16;
+    }
+#endif
+#if defined(SHAPESIM_MATCHER_AVX2)
+    if (__builtin_cpu_supports("avx2"))
+    {
+      return 8;
+    }
+#endif
+    return 1;
+  }();
+  return widest;
+}
+
+std::atomic<int> PassWidth{ WidestPasses() };
 
 // One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
 // looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
@@ -288,12 +411,21 @@ PassResult Pass(const std::vector<float>& points,
   s.Budget = budget;
   const size_t count = points.size() / 3;
   bool finished = false;
-#if defined(SHAPESIM_MATCHER_AVX2)
-  // 32-bit lane indices: boxes below 2^31 codes (at least the four codes
-  // of the last word).
+  // The vector loops: 32-bit lane indices, so boxes below 2^31 codes (and
+  // at least the four codes of the last word).
   const double box = static_cast<double>(s.Nx) * s.Ny * s.Nz;
-  if (VectorPasses.load(std::memory_order_relaxed) && HasAVX2() && box >= 4.0 &&
-      box < 2147483647.0 && fixed.Codes.size() == static_cast<size_t>(box))
+  const bool vector =
+    box >= 4.0 && box < 2147483647.0 && fixed.Codes.size() == static_cast<size_t>(box);
+  const int width = vector ? PassWidth.load(std::memory_order_relaxed) : 1;
+#if defined(SHAPESIM_MATCHER_AVX512)
+  if (width == 16)
+  {
+    finished = PassAVX512(points, count, s);
+  }
+  else
+#endif
+#if defined(SHAPESIM_MATCHER_AVX2)
+    if (width == 8)
   {
     finished = PassAVX2(points, count, s);
   }
@@ -361,23 +493,28 @@ vtkShapeSimDescriptorMatcher::vtkShapeSimDescriptorMatcher()
 vtkShapeSimDescriptorMatcher::~vtkShapeSimDescriptorMatcher() = default;
 
 //------------------------------------------------------------------------------
-bool vtkShapeSimDescriptorMatching::HasVectorPasses()
+int vtkShapeSimDescriptorMatching::GetWidestPasses()
 {
-#if defined(SHAPESIM_MATCHER_AVX2)
-  return HasAVX2();
-#else
-  return false;
-#endif
+  return WidestPasses();
 }
 
-void vtkShapeSimDescriptorMatching::SetVectorPasses(bool enabled)
+void vtkShapeSimDescriptorMatching::SetPassWidth(int lanes)
 {
-  VectorPasses.store(enabled);
+  // The widest loop the CPU has that is not wider than asked.
+  int width = 1;
+  for (int w : { 8, 16 })
+  {
+    if (w <= lanes && w <= WidestPasses())
+    {
+      width = w;
+    }
+  }
+  PassWidth.store(width);
 }
 
-bool vtkShapeSimDescriptorMatching::GetVectorPasses()
+int vtkShapeSimDescriptorMatching::GetPassWidth()
 {
-  return VectorPasses.load();
+  return PassWidth.load();
 }
 
 //------------------------------------------------------------------------------

@@ -80,13 +80,15 @@ public:
     const double rotation[9],
     const double translation[3] = nullptr);
 
-  // Whether the voxel passes run eight voxels at a time (AVX2) where the
-  // CPU has it: on by default; off, the scalar loop. Both give the same
-  // counts bit for bit (TestCollections checks it). For tests and
-  // benchmarks: it applies to every matcher of the process.
-  static bool HasVectorPasses();
-  static void SetVectorPasses(bool enabled);
-  static bool GetVectorPasses();
+  // How many voxels the passes take at a time: 16 (AVX-512F), 8 (AVX2) or
+  // 1 (the scalar loop); by default the widest this build and CPU have
+  // (GetWidestPasses). Every width gives the same counts bit for bit
+  // (TestCollections checks it). SetPassWidth takes the widest available
+  // loop not wider than `lanes`; for tests and benchmarks: it applies to
+  // every matcher of the process.
+  static int GetWidestPasses();
+  static void SetPassWidth(int lanes);
+  static int GetPassWidth();
 
   // The result columns of CompareDescriptors on an emptied `table` (after
   // `leading` string columns named in it, e.g. { "path", "key" }), and one

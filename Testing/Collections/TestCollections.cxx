@@ -48,6 +48,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 namespace fs = std::filesystem;
 
@@ -346,25 +347,42 @@ void ExpectSameResult(const vtkShapeSimMatchResult& a,
   }
 }
 
-// Restores the process-wide switch whatever a test does.
-struct VectorPassesRestored
+// Restores the process-wide pass width whatever a test does.
+struct PassWidthRestored
 {
-  const bool Was = vtkShapeSimDescriptorMatching::GetVectorPasses();
-  ~VectorPassesRestored() { vtkShapeSimDescriptorMatching::SetVectorPasses(this->Was); }
+  const int Was = vtkShapeSimDescriptorMatching::GetPassWidth();
+  ~PassWidthRestored() { vtkShapeSimDescriptorMatching::SetPassWidth(this->Was); }
 };
+
+// The pass widths this CPU has: 1 (scalar), then 8 and 16 where available.
+std::vector<int> PassWidths()
+{
+  std::vector<int> widths{ 1 };
+  for (int w : { 8, 16 })
+  {
+    if (w <= vtkShapeSimDescriptorMatching::GetWidestPasses())
+    {
+      widths.push_back(w);
+    }
+  }
+  return widths;
+}
 }
 
-// The voxel passes eight voxels at a time (AVX2, where the CPU has it) give
-// the scalar loop's counts, so every pose search takes the same path: the
-// whole Compare bit for bit, in every setting of the knobs that change the
-// passes (the criterion and its budget checks, refinement, reflections).
+// The voxel passes eight (AVX2) or sixteen (AVX-512F) voxels at a time,
+// where the CPU has them, give the scalar loop's counts, so every pose
+// search takes the same path: the whole Compare bit for bit, in every
+// setting of the knobs that change the passes (the criterion and its budget
+// checks, refinement, reflections).
 TEST(DescriptorMatcher, VectorPassesGiveTheScalarResultsBitForBit)
 {
-  if (!vtkShapeSimDescriptorMatching::HasVectorPasses())
+  const std::vector<int> widths = PassWidths();
+  if (widths.size() < 2)
   {
-    GTEST_SKIP() << "no AVX2 on this CPU (or in this build): only the scalar loop runs";
+    GTEST_SKIP() << "neither AVX2 nor AVX-512F on this CPU (or in this build): only the scalar "
+                    "loop runs";
   }
-  const VectorPassesRestored restored;
+  const PassWidthRestored restored;
   std::vector<std::shared_ptr<const vtkShapeSimPreparedShape>> shapes;
   const int kinds[] = {
     vtkShapeSimShapeSource::Banana, vtkShapeSimShapeSource::Box, vtkShapeSimShapeSource::Torus
@@ -400,17 +418,21 @@ TEST(DescriptorMatcher, VectorPassesGiveTheScalarResultsBitForBit)
             {
               continue;
             }
-            vtkShapeSimDescriptorMatching::SetVectorPasses(false);
+            vtkShapeSimDescriptorMatching::SetPassWidth(1);
             const auto scalar =
               vtkShapeSimDescriptorMatching::Compare(matcher, *shapes[a], *shapes[b]);
-            vtkShapeSimDescriptorMatching::SetVectorPasses(true);
-            const auto vector =
-              vtkShapeSimDescriptorMatching::Compare(matcher, *shapes[a], *shapes[b]);
-            ExpectSameResult(scalar,
-              vector,
-              "pair " + std::to_string(a) + "-" + std::to_string(b) + ", criterion " +
-                std::to_string(criterion) + ", refine " + std::to_string(refine) +
-                (mirrors ? ", mirrors" : ""));
+            for (size_t w = 1; w < widths.size(); ++w)
+            {
+              vtkShapeSimDescriptorMatching::SetPassWidth(widths[w]);
+              ASSERT_EQ(vtkShapeSimDescriptorMatching::GetPassWidth(), widths[w]);
+              const auto vector =
+                vtkShapeSimDescriptorMatching::Compare(matcher, *shapes[a], *shapes[b]);
+              ExpectSameResult(scalar,
+                vector,
+                std::to_string(widths[w]) + " lanes, pair " + std::to_string(a) + "-" +
+                  std::to_string(b) + ", criterion " + std::to_string(criterion) + ", refine " +
+                  std::to_string(refine) + (mirrors ? ", mirrors" : ""));
+            }
             ++compared;
           }
         }
@@ -420,13 +442,69 @@ TEST(DescriptorMatcher, VectorPassesGiveTheScalarResultsBitForBit)
   EXPECT_EQ(compared, 2 * 3 * 2 * 18);
 }
 
+// Each lane rounds as the scalar loop does (no fused multiply-add: AVX-512F
+// implies FMA, which the compiler would otherwise use): one pass over every
+// voxel of a resolution-32 shape in 300 arbitrary poses, each width's
+// counts equal to the scalar ones. A fused rounding moves a voxel to the
+// next code about once per 10^5 look-ups at this size.
+TEST(DescriptorMatcher, VectorPassesRoundAsTheScalarLoop)
+{
+  const std::vector<int> widths = PassWidths();
+  if (widths.size() < 2)
+  {
+    GTEST_SKIP() << "only the scalar loop in this build or on this CPU";
+  }
+  const PassWidthRestored restored;
+  vtkNew<vtkTransform> turn;
+  turn->RotateWXYZ(23.0, 0.4, 0.1, -0.9);
+  const auto a = Prepared(Describe(Moved(MakeShape(vtkShapeSimShapeSource::Banana), turn), 32));
+  const auto b = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Torus), 32));
+  ASSERT_TRUE(a && b);
+  std::mt19937 random(5);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> shift(-0.2, 0.2);
+  int poses = 0;
+  for (; poses < 300; ++poses)
+  {
+    // A uniform random rotation: a normalised Gaussian quaternion.
+    double w = normal(random), x = normal(random), y = normal(random), z = normal(random);
+    const double norm = std::sqrt(w * w + x * x + y * y + z * z);
+    w /= norm;
+    x /= norm;
+    y /= norm;
+    z /= norm;
+    const double rotation[9] = { 1 - 2 * (y * y + z * z),
+      2 * (x * y - w * z),
+      2 * (x * z + w * y),
+      2 * (x * y + w * z),
+      1 - 2 * (x * x + z * z),
+      2 * (y * z - w * x),
+      2 * (x * z - w * y),
+      2 * (y * z + w * x),
+      1 - 2 * (x * x + y * y) };
+    const double translation[3] = { shift(random), shift(random), shift(random) };
+    vtkShapeSimDescriptorMatching::SetPassWidth(1);
+    const auto scalar = vtkShapeSimDescriptorMatching::Score(*a, *b, rotation, translation);
+    for (size_t w = 1; w < widths.size(); ++w)
+    {
+      vtkShapeSimDescriptorMatching::SetPassWidth(widths[w]);
+      const auto vector = vtkShapeSimDescriptorMatching::Score(*a, *b, rotation, translation);
+      ASSERT_TRUE(SameBits(scalar.NVEAB, vector.NVEAB) && SameBits(scalar.NVEBA, vector.NVEBA) &&
+                  SameBits(scalar.SymmetricDifference, vector.SymmetricDifference))
+        << widths[w] << " lanes, pose " << poses << ": " << scalar.NVEAB << " / " << vector.NVEAB;
+    }
+  }
+  EXPECT_EQ(poses, 300);
+}
+
 // The vector pass reads a code as the 32-bit word at its offset, except the
 // box's last three codes (the word would end past the box): those come from
 // the last word, shifted. Voxels outside the box count the saturated bins.
 TEST(DescriptorMatcher, VectorPassesReadTheBoxEndAndOutside)
 {
-  const VectorPassesRestored restored;
-  // A: a 2 x 2 x 4 box, all inside (16 voxels: two blocks of eight). B: a
+  const PassWidthRestored restored;
+  // A: a 2 x 2 x 4 box, all inside (16 voxels: two blocks of eight, one of
+  // sixteen). B: a
   // 2 x 2 x 2 box, two voxels inside and six codes.
   vtkShapeSimPreparedShape a, b;
   a.Half[0] = a.Half[1] = 1;
@@ -454,9 +532,9 @@ TEST(DescriptorMatcher, VectorPassesReadTheBoxEndAndOutside)
   }
   ASSERT_EQ(a.CountOccupied(), 16u);
   ASSERT_EQ(b.CountOccupied(), 2u);
-  for (bool vector : { false, true })
+  for (int vector : PassWidths())
   {
-    vtkShapeSimDescriptorMatching::SetVectorPasses(vector);
+    vtkShapeSimDescriptorMatching::SetPassWidth(vector);
     // In place: A's two middle layers (z = -0.5, 0.5) are B's box (6 codes,
     // the last three through the shifted word, and 2 inside), its outer
     // two outside it (8 x 200 bins); B's two voxels are inside A.

@@ -12,9 +12,11 @@
 // diff. The machine is shared: alternate the builds.
 //   build/bin/BenchmarkRerank --index X.db [--entries 300] [--queries 5]
 //       [--seed 1] [--reflection proper|mirrors] [--repeats 1] [--out FILE]
-//       [--criterion outside|nve] [--refine all|rotation|none]
+//       [--criterion outside|nve] [--refine all|rotation|none] [--width 16|8|1]
 // (--criterion: the matcher's PoseCriterion, OutsideFractions by default;
-// --refine: RefinePose and RefineTranslation, both on by default.)
+// --refine: RefinePose and RefineTranslation, both on by default; --width:
+// the voxel passes' lanes, vtkShapeSimDescriptorMatching::SetPassWidth,
+// the widest available by default.)
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorObserver.h"
@@ -58,7 +60,7 @@ int Usage()
 {
   std::cerr << "usage: BenchmarkRerank --index X.db [--entries 300] [--queries 5] [--seed 1] "
                "[--reflection proper|mirrors] [--repeats 1] [--out FILE] [--criterion "
-               "outside|nve] [--refine all|rotation|none]\n";
+               "outside|nve] [--refine all|rotation|none] [--width 16|8|1]\n";
   return 1;
 }
 }
@@ -67,7 +69,7 @@ int main(int argc, char* argv[])
 {
   std::string path, out, reflection = "proper", criterion = "outside", refine = "all";
   long long entries = 300;
-  int queries = 5, repeats = 1;
+  int queries = 5, repeats = 1, width = 0;
   unsigned long long seed = 1;
   for (int i = 1; i < argc; ++i)
   {
@@ -87,6 +89,8 @@ int main(int argc, char* argv[])
       criterion = value;
     else if (arg == "--refine" && (value == "all" || value == "rotation" || value == "none"))
       refine = value;
+    else if (arg == "--width")
+      width = std::atoi(value.c_str());
     else if (arg == "--entries")
       entries = std::atoll(value.c_str());
     else if (arg == "--queries")
@@ -168,6 +172,10 @@ int main(int argc, char* argv[])
                                                : vtkShapeSimDescriptorMatcher::OutsideFractions);
   matcher->SetRefinePose(refine != "none");
   matcher->SetRefineTranslation(refine == "all");
+  if (width > 0)
+  {
+    vtkShapeSimDescriptorMatching::SetPassWidth(width);
+  }
   std::FILE* file = out.empty() ? nullptr : std::fopen(out.c_str(), "w");
   if (!out.empty() && !file)
   {
@@ -215,8 +223,8 @@ int main(int argc, char* argv[])
     return 2;
   }
   std::printf("%zu entries (resolution %d), %zu queries (%s), %lld Compares: Unpack %.3f ms per "
-              "entry, Compare %.3f ms per pair (%.1f poses tried; criterion %s, refine %s), this "
-              "thread's CPU; load %s\n",
+              "entry, Compare %.3f ms per pair (%.1f poses tried; criterion %s, refine %s, %d "
+              "lanes), this thread's CPU; load %s\n",
     shapes.size(),
     index->GetResolution(),
     order.size(),
@@ -227,6 +235,7 @@ int main(int argc, char* argv[])
     static_cast<double>(tried) / static_cast<double>(pairs),
     criterion.c_str(),
     refine.c_str(),
+    vtkShapeSimDescriptorMatching::GetPassWidth(),
     Load().c_str());
   return 0;
 }
