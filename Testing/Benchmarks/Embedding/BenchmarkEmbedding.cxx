@@ -31,6 +31,13 @@
 //      seconds per query of each (--reflection proper|mirrors|both; --shortlist
 //      K per shard, default that of `search`). An index without embeddings
 //      gets them first (a writer's Begin/Commit fills the table).
+//  growth --index DB [--queries Q] [--sizes N1,N2,...] [--seed S]
+//      [--reflection proper|mirrors|both] [--variants V] [-o DIR] [--json FILE]
+//      how the shortlist K needed for a query's exhaustive top 10 grows with
+//      the collection: nested random subsets of DB of the given sizes, Q
+//      queries in all of them; per subset the K needed (median, 90 %, 99 %,
+//      all) by the embedding (the stored one; or variant V, as in recall)
+//      against the exact matcher score; -o DIR keeps the exact scores.
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
@@ -135,6 +142,7 @@ struct Options
   int Queries = 0;
   int Probes = 32;
   std::string Variants = "10,6,6,0.5,1";
+  bool VariantsGiven = false; // growth: the stored embedding unless given
   std::vector<long long> Sizes{ 1000, 10000, 100000, 1000000 };
   bool Retrain = false;
   std::string Reflection = "both"; // search: proper, mirrors or both
@@ -179,7 +187,10 @@ Options Parse(int argc, char* argv[])
     else if (a == "--probes")
       options.Probes = std::stoi(next());
     else if (a == "--variants")
+    {
       options.Variants = next();
+      options.VariantsGiven = true;
+    }
     else if (a == "--shortlist")
       options.Shortlist = std::stoi(next());
     else if (a == "--reflection")
@@ -571,6 +582,210 @@ int Recall(const Options& options)
   return 0;
 }
 
+// --- growth ---------------------------------------------------------------
+
+// How the shortlist K that keeps a query's exhaustive top 10 grows with the
+// collection: nested random subsets of one index (the first N' entries of a
+// random order), the queries among the first of them so they are in every
+// subset. Per query the exact score against every entry and the embedding
+// distance (the stored embedding, vtkShapeSimShapeEmbedding's defaults, the
+// query in all its poses) to every entry are computed once; per subset, the
+// K needed is the worst embedding rank (query left out) of the subset's exact
+// top 10.
+int Growth(const Options& options)
+{
+  Collection collection;
+  for (const auto& path : options.Indexes)
+  {
+    if (!ReadCollection(path, collection))
+      return 1;
+  }
+  const int n = static_cast<int>(collection.Descriptors.size());
+  std::vector<std::shared_ptr<const vtkShapeSimPreparedShape>> shapes(n);
+  for (int i = 0; i < n; ++i)
+  {
+    std::string error;
+    shapes[i] = vtkShapeSimDescriptorMatching::Prepare(collection.Descriptors[i], &error);
+    if (!shapes[i])
+    {
+      std::cerr << collection.Paths[i] << ": " << error << "\n";
+      return 1;
+    }
+  }
+  Variant v;
+  if (!options.VariantsGiven)
+  {
+    vtkNew<vtkShapeSimShapeEmbedding> defaults;
+    defaults->GetGridSize(v.Grid);
+    v.Cell = defaults->GetCellSize();
+    v.Channels = defaults->GetChannels();
+  }
+  else
+  {
+    v = ParseVariant(options.Variants);
+  }
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 random(options.Seed);
+  std::shuffle(order.begin(), order.end(), random);
+  std::vector<int> position(n);
+  for (int i = 0; i < n; ++i)
+    position[order[i]] = i;
+  std::vector<long long> sizes;
+  for (long long s : options.Sizes)
+    if (s <= n)
+      sizes.push_back(s);
+  if (sizes.empty() || sizes.front() < TopN + 1)
+  {
+    std::cerr << "--sizes: no size between " << TopN + 1 << " and the " << n << " entries\n";
+    return 2;
+  }
+  const int nq =
+    std::min<int>(options.Queries > 0 ? options.Queries : 20, static_cast<int>(sizes.front()));
+  // Stored embeddings of every entry, in one exact flat index.
+  vtkNew<vtkShapeSimEmbeddingIndex> ann;
+  int d = 0;
+  {
+    vtkNew<vtkFloatArray> all;
+    vtkNew<vtkIdTypeArray> ids;
+    for (int i = 0; i < n; ++i)
+    {
+      auto row = Embed(collection.Descriptors[i], v, false, false);
+      if (i == 0)
+      {
+        d = row->GetNumberOfComponents();
+        all->SetNumberOfComponents(d);
+        all->SetNumberOfTuples(n);
+        ids->SetNumberOfTuples(n);
+        ann->Initialize(d);
+      }
+      all->SetTuple(i, row->GetTuple(0));
+      ids->SetValue(i, i);
+    }
+    if (!ann->AddVectors(ids, all))
+      return 1;
+  }
+  nlohmann::json report;
+  report["entries"] = n;
+  report["queries"] = nq;
+  report["embedding"] = v.Name();
+  report["sizes"] = sizes;
+  report["load_before"] = Load();
+  std::cout << n << " entries, " << nq << " queries, embedding " << v.Name() << " (dimension " << d
+            << "), subsets " << nlohmann::json(sizes).dump() << ", load " << Load() << std::endl;
+  const bool settings[2] = { options.Reflection != "mirrors", options.Reflection != "proper" };
+  for (int reflect = 0; reflect < 2; ++reflect)
+  {
+    if (!settings[reflect])
+      continue;
+    vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+    matcher->SetAllowReflection(reflect == 1);
+    // needed[s][q]: the K that subset s needs for query q.
+    std::vector<std::vector<int>> needed(sizes.size(), std::vector<int>(nq, 0));
+    const auto start = Clock::now();
+    int reused = 0;
+    for (int qi = 0; qi < nq; ++qi)
+    {
+      const int q = order[qi];
+      std::vector<double> scores(n);
+      // The exact scores of a query are the expensive part (~15 CPU-s for
+      // 10^4 entries): kept in --scores DIR, one file per query and setting,
+      // so other embeddings are measured against the same truth.
+      const std::string cache =
+        options.Output.empty() ? std::string()
+                               : options.Output + "/" + std::to_string(n) + "-" +
+                                   std::to_string(q) + (reflect ? "-mirrors" : "-proper") + ".f64";
+      std::ifstream cached(cache, std::ios::binary);
+      if (!cache.empty() && cached &&
+          cached.read(reinterpret_cast<char*>(scores.data()), n * sizeof(double)) &&
+          cached.gcount() == static_cast<std::streamsize>(n * sizeof(double)))
+      {
+        ++reused;
+      }
+      else
+      {
+        vtkSMPTools::For(0,
+          n,
+          [&](vtkIdType begin, vtkIdType end)
+          {
+            for (vtkIdType e = begin; e < end; ++e)
+              scores[e] =
+                e == q
+                  ? 1e300
+                  : vtkShapeSimDescriptorMatching::Compare(matcher, *shapes[q], *shapes[e]).NVE;
+          });
+        if (!cache.empty())
+          std::ofstream(cache, std::ios::binary)
+            .write(reinterpret_cast<const char*>(scores.data()), n * sizeof(double));
+      }
+      auto poses = Embed(collection.Descriptors[q], v, true, reflect == 1);
+      vtkNew<vtkIdTypeArray> found;
+      vtkNew<vtkFloatArray> distances;
+      if (!ann->Search(poses, n, found, distances) || found->GetNumberOfTuples() != n)
+      {
+        std::cerr << "embedding search failed\n";
+        return 1;
+      }
+      // Entries by exact score, ties by id (as the search orders them).
+      std::vector<int> exact(n);
+      std::iota(exact.begin(), exact.end(), 0);
+      std::stable_sort(
+        exact.begin(), exact.end(), [&](int a, int b) { return scores[a] < scores[b]; });
+      for (size_t s = 0; s < sizes.size(); ++s)
+      {
+        std::vector<int> rank(n, -1);
+        int r = 0;
+        for (vtkIdType j = 0; j < n; ++j)
+        {
+          const int e = static_cast<int>(found->GetValue(j));
+          if (e != q && position[e] < sizes[s])
+            rank[e] = r++;
+        }
+        int worst = 0, taken = 0;
+        for (int e : exact)
+        {
+          if (taken == TopN)
+            break;
+          if (e == q || position[e] >= sizes[s])
+            continue;
+          worst = std::max(worst, rank[e]);
+          ++taken;
+        }
+        needed[s][qi] = worst + 1;
+      }
+      std::cout << "  query " << qi + 1 << " of " << nq << ": K needed";
+      for (size_t s = 0; s < sizes.size(); ++s)
+        std::cout << " " << needed[s][qi];
+      std::cout << ", load " << Load() << std::endl;
+    }
+    nlohmann::json rows;
+    std::cout << "reflection " << (reflect ? "allowed" : "not allowed") << " (" << nq
+              << " queries, " << Seconds(start) << " s, exact scores of " << reused
+              << " read from -o):\n";
+    for (size_t s = 0; s < sizes.size(); ++s)
+    {
+      auto k = needed[s];
+      std::sort(k.begin(), k.end());
+      auto at = [&](double f)
+      { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
+      std::cout << "  N = " << sizes[s] << ": K needed median " << at(0.5) << ", 90 % " << at(0.9)
+                << ", 99 % " << at(0.99) << ", all " << k.back()
+                << " (all / N = " << static_cast<double>(k.back()) / sizes[s] << ")\n";
+      rows.push_back({ { "entries", sizes[s] },
+        { "median", at(0.5) },
+        { "p90", at(0.9) },
+        { "p99", at(0.99) },
+        { "all", k.back() },
+        { "per_query", needed[s] } });
+    }
+    report[reflect ? "mirrors" : "proper"] = rows;
+  }
+  report["load_after"] = Load();
+  if (!options.Json.empty())
+    std::ofstream(options.Json) << report.dump(2) << "\n";
+  return 0;
+}
+
 // --- ann ------------------------------------------------------------------
 
 double CpuSeconds()
@@ -885,6 +1100,8 @@ int main(int argc, char* argv[])
     return Ann(options);
   if (options.Mode == "search" && !options.Indexes.empty())
     return Search(options);
+  if (options.Mode == "growth" && !options.Indexes.empty())
+    return Growth(options);
   std::cerr << "usage: BenchmarkEmbedding generate -o DB | recall --index DB | ann --index DB | "
                "search --index DB\n";
   return 2;
