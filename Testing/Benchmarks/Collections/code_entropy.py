@@ -1,89 +1,112 @@
 #!/usr/bin/python3
-"""Entropy of an index's exterior codes under other codings than format 2's (Documentation/scaling.md,
-"Compact re-rank data"): predictors (planar across y and z as stored, 3D Lorenzo, delta along x,
-median), their residuals' order-0 entropy and zstd 9 / 19 size, and the planar residuals' entropy
-conditioned on the causal neighbours' residuals and the previous code's class (what a
-context-modelling arithmetic coder could reach).
+"""How far a lossless coding of an index entry's exterior codes could go.
 
-    /usr/bin/python3 Testing/Benchmarks/Collections/code_entropy.py X.db [--entries 6]
+Describes one mesh (vtkShapeSimShapeDescriptor at --resolution) and prints the
+order-0 entropy of the residuals of several predictors of its ExteriorBin
+codes, as kilobytes for the whole box: the planar predictor index format 2
+stores (c - c[y-1] - c[z-1] + c[y-1][z-1]), the 3D Lorenzo predictor, the mean
+of three planar predictors, the planar residual given its causal neighbours'
+residuals (a context model's estimate) and a least-squares linear predictor
+over the 28 causal neighbours within city-block distance 3 (fitted on 2 10^5
+voxels of the same box: an optimistic bound for a fixed linear predictor).
 
-X.db: an index of format version 2. Uses numpy and libzstd through ctypes
-(Testing/Fuzz/make_collection_corpus.py's helpers).
+  /usr/bin/python3 Testing/Benchmarks/Collections/code_entropy.py MESH [--resolution 32]
+    [--module-path build/lib/python3/dist-packages]
 """
 import argparse
-import os
-import sqlite3
 import sys
+import time
 
-import numpy
-
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "Fuzz"))
-import make_collection_corpus as coding  # noqa: E402
+import numpy as np
 
 
-def bits(values):
-    _, counts = numpy.unique(values, return_counts=True)
+def entropy(values):
+    _, counts = np.unique(values, return_counts=True)
     p = counts / counts.sum()
-    return -(p * numpy.log2(p)).sum() * values.size
+    return float(-(p * np.log2(p)).sum())
+
+
+def conditional_entropy(values, context):
+    total = 0.0
+    for c in np.unique(context):
+        mask = context == c
+        total += entropy(values[mask]) * mask.sum()
+    return total / values.size
+
+
+def shifted(a, dz, dy, dx):
+    """a[z - dz, y - dy, x - dx], 0 outside the box."""
+    out = np.zeros_like(a)
+    Z, Y, X = a.shape
+    dst = tuple(slice(max(d, 0), n + min(d, 0)) for d, n in zip((dz, dy, dx), (Z, Y, X)))
+    src = tuple(slice(max(-d, 0), n - max(d, 0)) for d, n in zip((dz, dy, dx), (Z, Y, X)))
+    out[dst] = a[src]
+    return out
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("index")
-    parser.add_argument("--entries", type=int, default=6)
+    parser.add_argument("mesh")
+    parser.add_argument("--resolution", type=int, default=32)
+    parser.add_argument("--module-path", default="build/lib/python3/dist-packages")
     args = parser.parse_args()
-    db = sqlite3.connect(args.index)
-    rows = db.execute("SELECT nx, ny, nz, codes FROM shapes ORDER BY id LIMIT ?", (args.entries,)).fetchall()
-    total = {}
-    voxels = saturated = inside = 0
-    bins = int(db.execute("SELECT value FROM meta WHERE key = 'bins'").fetchone()[0])
+    sys.path.insert(0, args.module_path)
+    import shapesim
+    from vtkmodules.util.numpy_support import vtk_to_numpy
 
-    def add(key, value):
-        total[key] = total.get(key, 0.0) + value
+    reader = shapesim.vtkShapeSimMeshReader()
+    reader.SetFileName(args.mesh)
+    describe = shapesim.vtkShapeSimShapeDescriptor()
+    describe.SetInputConnection(reader.GetOutputPort())
+    describe.SetResolution(args.resolution)
+    start = time.time()
+    describe.Update()
+    image = describe.GetOutput()
+    nx, ny, nz = image.GetDimensions()
+    codes = vtk_to_numpy(image.GetPointData().GetArray("ExteriorBin"))
+    c = codes.reshape(nz, ny, nx).astype(np.int64)
+    n = c.size
+    saturated = describe.GetNumberOfBins()
+    print(f"{args.mesh} at resolution {args.resolution}: box {nx}x{ny}x{nz} = {n} voxels "
+          f"(described in {time.time() - start:.2f} s); inside {np.mean(c == 255):.3f}, "
+          f"saturated {np.mean(c == saturated):.3f}, between {np.mean((c != 255) & (c != saturated)):.3f}")
 
-    for nx, ny, nz, blob in rows:
-        codes = coding.decode_v2(bytes(blob), (nx, ny, nz))
-        c = numpy.frombuffer(codes, dtype=numpy.uint8).reshape(nz, ny, nx).astype(numpy.int32)
-        voxels += c.size
-        saturated += int((c == bins).sum())
-        inside += int((c == 255).sum())
-        p = numpy.zeros((nz + 1, ny + 1, nx + 1), dtype=numpy.int32)
-        p[1:, 1:, 1:] = c
-        C, X, Y, Z = p[1:, 1:, 1:], p[1:, 1:, :-1], p[1:, :-1, 1:], p[:-1, 1:, 1:]
-        XY, XZ, YZ, XYZ = p[1:, :-1, :-1], p[:-1, 1:, :-1], p[:-1, :-1, 1:], p[:-1, :-1, :-1]
-        lo, hi = numpy.minimum(Y, Z), numpy.maximum(Y, Z)
-        predictors = {
-            "planar y z (format 2)": Y + Z - YZ,
-            "3D Lorenzo": X + Y + Z - XY - XZ - YZ + XYZ,
-            "delta along x": X,
-            "median (LOCO-I) in y z": numpy.where(YZ >= hi, lo, numpy.where(YZ <= lo, hi, Y + Z - YZ)),
-        }
-        for name, predicted in predictors.items():
-            r = ((C - predicted) % 256).astype(numpy.uint8)
-            add(name + ": order-0 entropy", bits(r.ravel()) / 8)
-            add(name + ": zstd 9", len(coding.zstd_frame(r.tobytes(), level=9)))
-            add(name + ": zstd 19", len(coding.zstd_frame(r.tobytes(), level=19)))
-        r = ((C - predictors["planar y z (format 2)"]) % 256).astype(numpy.int32)
-        r = numpy.where(r > 127, r - 256, r)
-        q = numpy.zeros((nz + 1, ny + 1, nx + 1), dtype=numpy.int32)
-        q[1:, 1:, 1:] = numpy.clip(r, -2, 2)
-        neighbours = (q[1:, 1:, :-1] + 2) * 25 + (q[1:, :-1, 1:] + 2) * 5 + (q[:-1, 1:, 1:] + 2)
-        previous = X
-        kind = numpy.select([previous == 255, previous >= bins, previous >= bins // 2, previous >= bins // 8],
-                            [0, 1, 2, 3], 4)
-        for name, context in (("planar residuals given 3 causal residuals", neighbours),
-                              ("planar residuals given 3 causal residuals and the previous code's class",
-                               neighbours * 5 + kind)):
-            value = 0.0
-            for k in numpy.unique(context):
-                value += bits(r[context == k])
-            add(name + ": conditional entropy", value / 8)
-    n = len(rows)
-    print("%s: %d entries, %.0f voxels per entry, %.1f %% saturated (code %d), %.2f %% inside" % (
-        args.index, n, voxels / n, 100.0 * saturated / voxels, bins, 100.0 * inside / voxels))
-    for key in sorted(total):
-        print("  %-95s %8.0f bytes per entry (%.3f bits per voxel)" % (key, total[key] / n, 8 * total[key] / voxels))
+    def report(name, bits_per_voxel):
+        print(f"  {name}: {bits_per_voxel:.3f} bits per voxel -> {bits_per_voxel * n / 8 / 1024:.0f} KB")
+
+    planar = c - shifted(c, 0, 1, 0) - shifted(c, 1, 0, 0) + shifted(c, 1, 1, 0)
+    report("planar across y, z (format 2's predictor), order 0", entropy(planar % 256))
+    lorenzo = (c - shifted(c, 0, 0, 1) - shifted(c, 0, 1, 0) - shifted(c, 1, 0, 0) + shifted(c, 0, 1, 1)
+               + shifted(c, 1, 0, 1) + shifted(c, 1, 1, 0) - shifted(c, 1, 1, 1))
+    report("3D Lorenzo, order 0", entropy(lorenzo % 256))
+    p1 = shifted(c, 0, 1, 0) + shifted(c, 1, 0, 0) - shifted(c, 1, 1, 0)
+    p2 = shifted(c, 0, 0, 1) + shifted(c, 1, 0, 0) - shifted(c, 1, 0, 1)
+    p3 = shifted(c, 0, 0, 1) + shifted(c, 0, 1, 0) - shifted(c, 0, 1, 1)
+    mean3 = c - np.round((p1 + p2 + p3) / 3).astype(np.int64)
+    report("mean of the three planar predictors, order 0", entropy(mean3 % 256))
+    context = np.clip(shifted(planar, 0, 0, 1), -2, 2) * 5 + np.clip(shifted(planar, 0, 1, 0), -2, 2)
+    report("planar, given the x and y neighbours' residuals", conditional_entropy(planar % 256, context))
+    context3 = np.clip(shifted(mean3, 0, 0, 1), -2, 2) * 5 + np.clip(shifted(mean3, 0, 1, 0), -2, 2)
+    report("mean of three, given the neighbours' residuals", conditional_entropy(mean3 % 256, context3))
+
+    # A fixed linear predictor over 28 causal neighbours, least squares, on
+    # the voxels between inside and saturated (the others cost ~nothing).
+    between = (c != 255) & (c != saturated)
+    offsets = [(dz, dy, dx) for dz in range(3) for dy in range(-2, 3) for dx in range(-2, 3)
+               if (dz, dy, dx) > (0, 0, 0) and abs(dz) + abs(dy) + abs(dx) <= 3]
+    values = c.astype(np.float64)
+    values[c == 255] = -5.0
+    columns = np.stack([shifted(values, *o)[between] for o in offsets], 1)
+    target = values[between]
+    rows = np.random.default_rng(0).choice(target.size, min(200000, target.size), replace=False)
+    weights, *_ = np.linalg.lstsq(columns[rows], target[rows], rcond=None)
+    residual = c[between] - np.round(columns @ weights).astype(np.int64)
+    bits = entropy(residual)
+    print(f"  least squares over {len(offsets)} causal neighbours, order 0, the 'between' voxels "
+          f"alone: {bits:.3f} bits each -> {bits * between.sum() / 8 / 1024:.0f} KB")
+    print(f"  planar on the 'between' voxels alone: {entropy(planar[between] % 256):.3f} bits each -> "
+          f"{entropy(planar[between] % 256) * between.sum() / 8 / 1024:.0f} KB")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()
