@@ -53,7 +53,7 @@ struct Pose
 };
 
 // The state of one pass over voxels [begin, end) of a sample (the scalar
-// loop, also the tail of the AVX2 one): the fixed box and the accumulated
+// loop, also the tail of the vector ones): the fixed box and the accumulated
 // counts. Costs only grow along the pass, and the budget is checked (when
 // `Bounded`) before voxel v for every v with v % 128 == 127, in voxels
 // outside for dV, in bins for NVE: the schedule both loops keep, so that they
