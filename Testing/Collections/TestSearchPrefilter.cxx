@@ -1,9 +1,10 @@
 // The embedding pre-filter inside the index and the search (issue 13): the
 // default search returns the exhaustive top 10 on the shared bones (with and
-// without mirrors), the `embeddings` table follows incremental adds and
-// replacements, a failed add leaves it as it was, and an index without it
-// (an older program's) is searched exhaustively until a writer fills it.
+// without mirrors, and with the matcher's scalar and vector voxel loops), the `embeddings` table
+// follows incremental adds and replacements, a failed add leaves it as it was, and an index without
+// it (an older program's) is searched exhaustively until a writer fills it.
 #include "vtkShapeSimDescriptorMatcher.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimShapeDescriptor.h"
@@ -404,6 +405,20 @@ TEST_F(SearchPrefilter, DefaultSearchIsTheExhaustiveTopTenOnTheBones)
       const Ranking tight = Search(index, query, 11, false, mirrors, 40);
       EXPECT_EQ(tight.Scored, 40);
       EXPECT_EQ(tight.Paths, exhaustive.Paths) << q << " mirrors " << mirrors;
+      // The matcher's scalar voxel loop (what a CPU without AVX2 runs): the
+      // same search, score for score.
+      if (q % 5 == 0 && vtkShapeSimDescriptorMatching::GetWidestPasses() > 1)
+      {
+        const int widest = vtkShapeSimDescriptorMatching::GetPassWidth();
+        vtkShapeSimDescriptorMatching::SetPassWidth(1);
+        const Ranking scalar = Search(index, query, 11, true, mirrors);
+        const Ranking scalarDefault = Search(index, query, 11, false, mirrors);
+        vtkShapeSimDescriptorMatching::SetPassWidth(widest);
+        EXPECT_EQ(scalar.Paths, exhaustive.Paths) << q << " mirrors " << mirrors;
+        EXPECT_EQ(scalar.Scores, exhaustive.Scores) << q << " mirrors " << mirrors;
+        EXPECT_EQ(scalar.Entries, exhaustive.Entries) << q << " mirrors " << mirrors;
+        EXPECT_EQ(scalarDefault.Scores, prefiltered.Scores) << q << " mirrors " << mirrors;
+      }
     }
   }
 }
