@@ -417,22 +417,20 @@ PassResult Pass(const std::vector<float>& points,
   const bool vector =
     box >= 4.0 && box < 2147483647.0 && fixed.Codes.size() == static_cast<size_t>(box);
   const int width = vector ? PassWidth.load(std::memory_order_relaxed) : 1;
-#if defined(SHAPESIM_MATCHER_AVX512)
-  if (width == 16)
+  switch (width)
   {
-    finished = PassAVX512(points, count, s);
-  }
-  else
+#if defined(SHAPESIM_MATCHER_AVX512)
+    case 16:
+      finished = PassAVX512(points, count, s);
+      break;
 #endif
 #if defined(SHAPESIM_MATCHER_AVX2)
-    if (width == 8)
-  {
-    finished = PassAVX2(points, count, s);
-  }
-  else
+    case 8:
+      finished = PassAVX2(points, count, s);
+      break;
 #endif
-  {
-    finished = PassRange(points, 0, count, s);
+    default:
+      finished = PassRange(points, 0, count, s);
   }
   if (!finished)
   {
