@@ -1,0 +1,238 @@
+// One-thread timing of the tree searches over every point of a field's grid,
+// the field's own brick order and hints (vtkShapeSimExactDistance::Compute),
+// and a bitwise check of each distance against the field `shapesim sdf`
+// wrote. Run by hand, not a ctest test:
+//
+//   build/bin/BenchmarkTriangleBVH MESH.ply FIELD.vti [--repeats N] [--lanes 1,8,16]
+//
+// Prints per search width the least and the median thread CPU time of the
+// repeats and the number of values that differ from |field| (must be 0).
+#include "vtkShapeSimTriangleBVH.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkDataArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPLYReader.h"
+#include "vtkPointData.h"
+#include "vtkPolyData.h"
+#include "vtkXMLImageDataReader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <string>
+#include <vector>
+
+namespace
+{
+using Vec3 = vtkShapeSimTriangleBVH::Vec3;
+
+double ThreadSeconds()
+{
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Every grid point's distance (double, unsigned) by searches of `lanes`
+// points, in the field's order: rows of bricks along x, each lane starting
+// from the nearest triangle of the same lane in the previous brick.
+void Field(const vtkShapeSimTriangleBVH& bvh,
+  const int dims[3],
+  const double origin[3],
+  double h,
+  int lanes,
+  std::vector<double>& out)
+{
+  out.assign(static_cast<size_t>(dims[0]) * dims[1] * dims[2], 0.0);
+  if (lanes == 1)
+  {
+    int64_t rowHint = -1;
+    for (int k = 0; k < dims[2]; ++k)
+    {
+      for (int j = 0; j < dims[1]; ++j)
+      {
+        int64_t hint = rowHint;
+        for (int i = 0; i < dims[0]; ++i)
+        {
+          const Vec3 p = { origin[0] + i * h, origin[1] + j * h, origin[2] + k * h };
+          int64_t nearest;
+          const double d2 =
+            bvh.ClosestTriangle(p, hint, std::numeric_limits<double>::infinity(), nearest);
+          if (nearest >= 0)
+          {
+            hint = nearest;
+          }
+          if (i == 0)
+          {
+            rowHint = hint;
+          }
+          out[i + dims[0] * (j + static_cast<size_t>(dims[1]) * k)] = std::sqrt(d2);
+        }
+      }
+    }
+    return;
+  }
+  const int width = lanes / 4;
+  const int bricksX = (dims[0] + width - 1) / width, bricksY = (dims[1] + 1) / 2;
+  const int rows = bricksY * ((dims[2] + 1) / 2);
+  int64_t rowHints[16];
+  std::fill(rowHints, rowHints + 16, -1);
+  for (int row = 0; row < rows; ++row)
+  {
+    const int j0 = 2 * (row % bricksY), k0 = 2 * (row / bricksY);
+    const int j[2] = { j0, std::min(j0 + 1, dims[1] - 1) };
+    const int k[2] = { k0, std::min(k0 + 1, dims[2] - 1) };
+    int64_t hints[16];
+    std::copy(rowHints, rowHints + lanes, hints);
+    for (int brick = 0; brick < bricksX; ++brick)
+    {
+      Vec3 p[16];
+      size_t index[16];
+      for (int l = 0; l < lanes; ++l)
+      {
+        const int x = std::min(width * brick + l % width, dims[0] - 1);
+        const int y = j[(l / width) & 1], z = k[l / (2 * width)];
+        p[l] = { origin[0] + x * h, origin[1] + y * h, origin[2] + z * h };
+        index[l] = x + dims[0] * (y + static_cast<size_t>(dims[1]) * z);
+      }
+      double d2[16];
+      int64_t nearest[16];
+      if (lanes == 16)
+      {
+        bvh.ClosestTriangles16(p, hints, std::numeric_limits<double>::infinity(), d2, nearest);
+      }
+      else
+      {
+        bvh.ClosestTriangles8(p, hints, std::numeric_limits<double>::infinity(), d2, nearest);
+      }
+      for (int l = 0; l < lanes; ++l)
+      {
+        out[index[l]] = std::sqrt(d2[l]);
+        if (nearest[l] >= 0)
+        {
+          hints[l] = nearest[l];
+        }
+      }
+      if (brick == 0)
+      {
+        std::copy(hints, hints + lanes, rowHints);
+      }
+    }
+  }
+}
+}
+
+int main(int argc, char* argv[])
+{
+  if (argc < 3)
+  {
+    std::fprintf(stderr, "usage: %s MESH.ply FIELD.vti [--repeats N] [--lanes 1,8,16]\n", argv[0]);
+    return 2;
+  }
+  int repeats = 5;
+  std::vector<int> widths = { 16, 8 };
+  for (int a = 3; a + 1 < argc; a += 2)
+  {
+    const std::string option = argv[a];
+    if (option == "--repeats")
+    {
+      repeats = std::max(1, std::atoi(argv[a + 1]));
+    }
+    else if (option == "--lanes")
+    {
+      widths.clear();
+      for (const char* s = argv[a + 1]; *s;)
+      {
+        char* end;
+        widths.push_back(static_cast<int>(std::strtol(s, &end, 10)));
+        s = *end == ',' ? end + 1 : end;
+        if (end == s && *s)
+        {
+          break;
+        }
+      }
+    }
+  }
+  vtkNew<vtkPLYReader> mesh;
+  mesh->SetFileName(argv[1]);
+  mesh->Update();
+  vtkPolyData* surface = mesh->GetOutput();
+  std::vector<Vec3> points(surface->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < surface->GetNumberOfPoints(); ++i)
+  {
+    surface->GetPoint(i, points[i].data());
+  }
+  std::vector<std::array<int64_t, 3>> triangles;
+  auto cells = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    cells->GetCurrentCell(n, ids);
+    for (vtkIdType k = 1; k + 1 < n; ++k)
+    {
+      triangles.push_back({ ids[0], ids[k], ids[k + 1] });
+    }
+  }
+  vtkNew<vtkXMLImageDataReader> field;
+  field->SetFileName(argv[2]);
+  field->Update();
+  vtkImageData* image = field->GetOutput();
+  vtkDataArray* values = image->GetPointData()->GetScalars();
+  if (triangles.empty() || !values)
+  {
+    std::fprintf(stderr, "cannot read %s or %s\n", argv[1], argv[2]);
+    return 1;
+  }
+  int dims[3];
+  double origin[3], spacing[3];
+  image->GetDimensions(dims);
+  image->GetOrigin(origin);
+  image->GetSpacing(spacing);
+
+  vtkShapeSimTriangleBVH bvh;
+  double t0 = ThreadSeconds();
+  bvh.Build(points, triangles);
+  std::printf("%lld triangles, grid %dx%dx%d, build %.4f s\n",
+    static_cast<long long>(triangles.size()),
+    dims[0],
+    dims[1],
+    dims[2],
+    ThreadSeconds() - t0);
+  std::vector<double> out;
+  for (const int lanes : widths)
+  {
+    if ((lanes == 8 && !vtkShapeSimTriangleBVH::HasPacketQueries()) ||
+        (lanes == 16 && !vtkShapeSimTriangleBVH::HasWidePacketQueries()) ||
+        (lanes != 1 && lanes != 8 && lanes != 16))
+    {
+      std::printf("lanes %d: not available\n", lanes);
+      continue;
+    }
+    std::vector<double> times;
+    for (int r = 0; r < repeats; ++r)
+    {
+      t0 = ThreadSeconds();
+      Field(bvh, dims, origin, spacing[0], lanes, out);
+      times.push_back(ThreadSeconds() - t0);
+    }
+    long long differ = 0;
+    for (size_t i = 0; i < out.size(); ++i)
+    {
+      differ += static_cast<float>(out[i]) != std::abs(static_cast<float>(values->GetTuple1(i)));
+    }
+    std::sort(times.begin(), times.end());
+    std::printf("lanes %2d: min %.4f s median %.4f s (%d repeats), %lld values differ\n",
+      lanes,
+      times.front(),
+      times[times.size() / 2],
+      repeats,
+      differ);
+  }
+  return 0;
+}
