@@ -9,6 +9,7 @@ set(private_sources
   vtkShapeSimTriangleBVH.cxx
   vtkShapeSimTriangleBVHPacket.cxx
   vtkShapeSimTriangleBVHPacket16.cxx)
+set_source_files_properties(vtkShapeSimTriangleBVHPacket16.cxx PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set(private_headers
   vtkShapeSimGridLineCrossings.h
   vtkShapeSimTriangleBVH.h)

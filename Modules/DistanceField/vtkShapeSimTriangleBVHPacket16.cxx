@@ -39,16 +39,17 @@ inline float Above(double x)
   return vtkShapeSimTriangleBVH::FloatAbove(static_cast<float>(x));
 }
 
-// The operations of the eight-lane and single-point code. AVX-512F has fused
-// multiply-adds, which the compiler may use here: these single-precision
-// lower bounds are then rounded less, still within their margins (see the
-// header); the exact test, in double precision, is in another file and
-// compiled without them.
+// The single-precision lower bounds of the eight-lane and single-point code,
+// with fused multiply-adds where they save an instruction: rounded less, so
+// still within their margins (see the header). This file is compiled with
+// -ffp-contract=off, so the compiler fuses nothing by itself: the exact test
+// below, in double precision, must round every product and sum as the scalar
+// test does (vtkShapeSimTriangleBVH.cxx, compiled without FMA).
 SHAPESIM_AVX512 inline __m512 Dot(__m512 ax, __m512 ay, __m512 az, float vx, float vy, float vz)
 {
-  return _mm512_add_ps(
-    _mm512_add_ps(_mm512_mul_ps(ax, _mm512_set1_ps(vx)), _mm512_mul_ps(ay, _mm512_set1_ps(vy))),
-    _mm512_mul_ps(az, _mm512_set1_ps(vz)));
+  return _mm512_fmadd_ps(az,
+    _mm512_set1_ps(vz),
+    _mm512_fmadd_ps(ay, _mm512_set1_ps(vy), _mm512_mul_ps(ax, _mm512_set1_ps(vx))));
 }
 
 SHAPESIM_AVX512 inline __m512
@@ -57,11 +58,10 @@ Segment(__m512 ax, __m512 ay, __m512 az, float ex, float ey, float ez, float inv
   const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
   const __m512 t = _mm512_min_ps(
     one, _mm512_max_ps(zero, _mm512_mul_ps(Dot(ax, ay, az, ex, ey, ez), _mm512_set1_ps(inv))));
-  const __m512 dx = _mm512_sub_ps(ax, _mm512_mul_ps(t, _mm512_set1_ps(ex)));
-  const __m512 dy = _mm512_sub_ps(ay, _mm512_mul_ps(t, _mm512_set1_ps(ey)));
-  const __m512 dz = _mm512_sub_ps(az, _mm512_mul_ps(t, _mm512_set1_ps(ez)));
-  return _mm512_add_ps(
-    _mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
+  const __m512 dx = _mm512_fnmadd_ps(t, _mm512_set1_ps(ex), ax);
+  const __m512 dy = _mm512_fnmadd_ps(t, _mm512_set1_ps(ey), ay);
+  const __m512 dz = _mm512_fnmadd_ps(t, _mm512_set1_ps(ez), az);
+  return _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
 }
 
 SHAPESIM_AVX512 inline __m512 BoxDistance2(__m512 qx,
@@ -80,8 +80,180 @@ SHAPESIM_AVX512 inline __m512 BoxDistance2(__m512 qx,
   const __m512 dz = _mm512_max_ps(_mm512_max_ps(_mm512_sub_ps(_mm512_set1_ps(lo[2]), qz),
                                     _mm512_sub_ps(qz, _mm512_set1_ps(hi[2]))),
     zero);
-  return _mm512_add_ps(
-    _mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
+  return _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
+}
+
+// Double-precision operations of the scalar exact test (PointTriangleDistance2
+// in vtkShapeSimTriangleBVH.cxx), eight lanes at once, each rounded as there:
+// a dot product is (x0 y0 + x1 y1) + x2 y2, no fused multiply-add.
+struct D3
+{
+  __m512d X, Y, Z;
+};
+
+SHAPESIM_AVX512 inline __m512d Dot(const D3& a, const D3& b)
+{
+  return _mm512_add_pd(
+    _mm512_add_pd(_mm512_mul_pd(a.X, b.X), _mm512_mul_pd(a.Y, b.Y)), _mm512_mul_pd(a.Z, b.Z));
+}
+
+SHAPESIM_AVX512 inline __m512d Dot(const D3& a, const double* b)
+{
+  return _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(a.X, _mm512_set1_pd(b[0])),
+                         _mm512_mul_pd(a.Y, _mm512_set1_pd(b[1]))),
+    _mm512_mul_pd(a.Z, _mm512_set1_pd(b[2])));
+}
+
+SHAPESIM_AVX512 inline D3 Minus(const D3& p, const double* x)
+{
+  return { _mm512_sub_pd(p.X, _mm512_set1_pd(x[0])),
+    _mm512_sub_pd(p.Y, _mm512_set1_pd(x[1])),
+    _mm512_sub_pd(p.Z, _mm512_set1_pd(x[2])) };
+}
+
+// |p - (x + t e)|^2 per lane, the point x + t e rounded first, as `finish`
+// of the scalar test does with its closest point.
+SHAPESIM_AVX512 inline __m512d ToPointOnEdge(const D3& p,
+  const double* x,
+  __m512d t,
+  const double* e)
+{
+  const D3 q = { _mm512_add_pd(_mm512_set1_pd(x[0]), _mm512_mul_pd(t, _mm512_set1_pd(e[0]))),
+    _mm512_add_pd(_mm512_set1_pd(x[1]), _mm512_mul_pd(t, _mm512_set1_pd(e[1]))),
+    _mm512_add_pd(_mm512_set1_pd(x[2]), _mm512_mul_pd(t, _mm512_set1_pd(e[2]))) };
+  const D3 d = { _mm512_sub_pd(p.X, q.X), _mm512_sub_pd(p.Y, q.Y), _mm512_sub_pd(p.Z, q.Z) };
+  return Dot(d, d);
+}
+
+// PointTriangleDistance2(p, a, b, c) for the lanes of `lanes` (eight points,
+// coordinates in `p`), bit for bit: the same Voronoi-region tests and the same
+// rounded operations per lane, each region computed only when a lane is in it.
+// Returns false (nothing computed) for a sliver, whose lanes take the scalar
+// test.
+SHAPESIM_AVX512 inline bool ExactDistances8(const D3& p,
+  const double* a,
+  const double* b,
+  const double* c,
+  __mmask8 lanes,
+  __m512d& result)
+{
+  const double ab[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+  const double ac[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+  const __m512d zero = _mm512_setzero_pd();
+  const D3 ap = Minus(p, a);
+  const __m512d d1 = Dot(ap, ab), d2 = Dot(ap, ac);
+  // Region a.
+  __mmask8 region =
+    _mm512_mask_cmp_pd_mask(_mm512_cmp_pd_mask(d1, zero, _CMP_LE_OQ), d2, zero, _CMP_LE_OQ);
+  result = Dot(ap, ap);
+  __mmask8 left = lanes & ~region;
+  if (left == 0)
+  {
+    return true;
+  }
+  // Region b.
+  const D3 bp = Minus(p, b);
+  const __m512d d3 = Dot(bp, ab), d4 = Dot(bp, ac);
+  region =
+    left & _mm512_mask_cmp_pd_mask(_mm512_cmp_pd_mask(d3, zero, _CMP_GE_OQ), d4, d3, _CMP_LE_OQ);
+  result = _mm512_mask_mov_pd(result, region, Dot(bp, bp));
+  left &= ~region;
+  if (left == 0)
+  {
+    return true;
+  }
+  // Edge ab.
+  const __m512d vc = _mm512_sub_pd(_mm512_mul_pd(d1, d4), _mm512_mul_pd(d3, d2));
+  region = left & _mm512_cmp_pd_mask(vc, zero, _CMP_LE_OQ) &
+           _mm512_cmp_pd_mask(d1, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(d3, zero, _CMP_LE_OQ);
+  if (region != 0)
+  {
+    const __m512d den = _mm512_sub_pd(d1, d3);
+    const __m512d v =
+      _mm512_maskz_div_pd(region & _mm512_cmp_pd_mask(den, zero, _CMP_GT_OQ), d1, den);
+    result = _mm512_mask_mov_pd(result, region, ToPointOnEdge(p, a, v, ab));
+    left &= ~region;
+    if (left == 0)
+    {
+      return true;
+    }
+  }
+  // Region c.
+  const D3 cp = Minus(p, c);
+  const __m512d d5 = Dot(cp, ab), d6 = Dot(cp, ac);
+  region =
+    left & _mm512_mask_cmp_pd_mask(_mm512_cmp_pd_mask(d6, zero, _CMP_GE_OQ), d5, d6, _CMP_LE_OQ);
+  result = _mm512_mask_mov_pd(result, region, Dot(cp, cp));
+  left &= ~region;
+  if (left == 0)
+  {
+    return true;
+  }
+  // Edge ac.
+  const __m512d vb = _mm512_sub_pd(_mm512_mul_pd(d5, d2), _mm512_mul_pd(d1, d6));
+  region = left & _mm512_cmp_pd_mask(vb, zero, _CMP_LE_OQ) &
+           _mm512_cmp_pd_mask(d2, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(d6, zero, _CMP_LE_OQ);
+  if (region != 0)
+  {
+    const __m512d den = _mm512_sub_pd(d2, d6);
+    const __m512d w =
+      _mm512_maskz_div_pd(region & _mm512_cmp_pd_mask(den, zero, _CMP_GT_OQ), d2, den);
+    result = _mm512_mask_mov_pd(result, region, ToPointOnEdge(p, a, w, ac));
+    left &= ~region;
+    if (left == 0)
+    {
+      return true;
+    }
+  }
+  // Edge bc.
+  const __m512d va = _mm512_sub_pd(_mm512_mul_pd(d3, d6), _mm512_mul_pd(d5, d4));
+  const __m512d d43 = _mm512_sub_pd(d4, d3), d56 = _mm512_sub_pd(d5, d6);
+  region = left & _mm512_cmp_pd_mask(va, zero, _CMP_LE_OQ) &
+           _mm512_cmp_pd_mask(d43, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(d56, zero, _CMP_GE_OQ);
+  if (region != 0)
+  {
+    const double bc[3] = { c[0] - b[0], c[1] - b[1], c[2] - b[2] };
+    const __m512d edge = _mm512_add_pd(d43, d56);
+    const __m512d w =
+      _mm512_maskz_div_pd(region & _mm512_cmp_pd_mask(edge, zero, _CMP_GT_OQ), d43, edge);
+    result = _mm512_mask_mov_pd(result, region, ToPointOnEdge(p, b, w, bc));
+    left &= ~region;
+    if (left == 0)
+    {
+      return true;
+    }
+  }
+  // Inside: weights from cross products with the normal.
+  const double n[3] = {
+    ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2], ab[0] * ac[1] - ab[1] * ac[0]
+  };
+  const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+  if (!(nn > 1e-12 * (ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]) *
+               (ac[0] * ac[0] + ac[1] * ac[1] + ac[2] * ac[2])))
+  {
+    return false;
+  }
+  const __m512d ac0 = _mm512_set1_pd(ac[0]), ac1 = _mm512_set1_pd(ac[1]),
+                ac2 = _mm512_set1_pd(ac[2]);
+  const __m512d ab0 = _mm512_set1_pd(ab[0]), ab1 = _mm512_set1_pd(ab[1]),
+                ab2 = _mm512_set1_pd(ab[2]);
+  const D3 apac = { _mm512_sub_pd(_mm512_mul_pd(ap.Y, ac2), _mm512_mul_pd(ap.Z, ac1)),
+    _mm512_sub_pd(_mm512_mul_pd(ap.Z, ac0), _mm512_mul_pd(ap.X, ac2)),
+    _mm512_sub_pd(_mm512_mul_pd(ap.X, ac1), _mm512_mul_pd(ap.Y, ac0)) };
+  const D3 abap = { _mm512_sub_pd(_mm512_mul_pd(ab1, ap.Z), _mm512_mul_pd(ab2, ap.Y)),
+    _mm512_sub_pd(_mm512_mul_pd(ab2, ap.X), _mm512_mul_pd(ab0, ap.Z)),
+    _mm512_sub_pd(_mm512_mul_pd(ab0, ap.Y), _mm512_mul_pd(ab1, ap.X)) };
+  const __m512d nnv = _mm512_set1_pd(nn);
+  const __m512d v = _mm512_div_pd(Dot(apac, n), nnv), w = _mm512_div_pd(Dot(abap, n), nnv);
+  const D3 q = { _mm512_add_pd(_mm512_add_pd(_mm512_set1_pd(a[0]), _mm512_mul_pd(ab0, v)),
+                   _mm512_mul_pd(ac0, w)),
+    _mm512_add_pd(
+      _mm512_add_pd(_mm512_set1_pd(a[1]), _mm512_mul_pd(ab1, v)), _mm512_mul_pd(ac1, w)),
+    _mm512_add_pd(
+      _mm512_add_pd(_mm512_set1_pd(a[2]), _mm512_mul_pd(ab2, v)), _mm512_mul_pd(ac2, w)) };
+  const D3 d = { _mm512_sub_pd(p.X, q.X), _mm512_sub_pd(p.Y, q.Y), _mm512_sub_pd(p.Z, q.Z) };
+  result = _mm512_mask_mov_pd(result, left, Dot(d, d));
+  return true;
 }
 }
 
@@ -144,12 +316,9 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
       limit(l, maximumDistance2);
     }
   }
-  // A lane's accepted hint is not tested again when the search meets it: the
-  // same test gives the same distance, which cannot improve on the best.
-  int64_t hintStored[kLanes];
+  // Each lane's hint bounds its search from the start.
   for (int l = 0; l < kLanes; ++l)
   {
-    hintStored[l] = -1;
     if (hintTriangles[l] >= 0)
     {
       const int64_t s = this->Stored[hintTriangles[l]];
@@ -159,11 +328,31 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
         best[l] = d2;
         nearest[l] = this->Order[s];
         limit(l, d2);
-        hintStored[l] = s;
       }
     }
   }
   const __m512 qx = _mm512_load_ps(q[0]), qy = _mm512_load_ps(q[1]), qz = _mm512_load_ps(q[2]);
+  // The points in double precision for the exact tests, eight lanes a vector.
+  D3 pd[2];
+  for (int half = 0; half < 2; ++half)
+  {
+    alignas(64) double c[3][8];
+    for (int l = 0; l < 8; ++l)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        c[a][l] = p[8 * half + l][a];
+      }
+    }
+    pd[half] = { _mm512_load_pd(c[0]), _mm512_load_pd(c[1]), _mm512_load_pd(c[2]) };
+  }
+  // The children a packet enters are visited in the order of their box
+  // distances from the middle of the packet's box (four children, one SSE
+  // test): the order decides only how soon the thresholds fall, not the
+  // minimum each lane ends with.
+  const __m128 mx = _mm_set1_ps(0.5f * (_mm512_reduce_min_ps(qx) + _mm512_reduce_max_ps(qx)));
+  const __m128 my = _mm_set1_ps(0.5f * (_mm512_reduce_min_ps(qy) + _mm512_reduce_max_ps(qy)));
+  const __m128 mz = _mm_set1_ps(0.5f * (_mm512_reduce_min_ps(qz) + _mm512_reduce_max_ps(qz)));
   const __m512 insideLimit = _mm512_load_ps(inside);
   __m512 thresholds = _mm512_load_ps(threshold);
   __m512 leafThresholds = _mm512_load_ps(leafThreshold);
@@ -187,7 +376,21 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
     }
     const Node& node = this->Nodes[entry.Node];
     __m512 d2[4];
-    float key[4];
+    alignas(16) float key[4];
+    {
+      const __m128 zero = _mm_setzero_ps();
+      const __m128 dx = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(node.Lo[0]), mx),
+                                     _mm_sub_ps(mx, _mm_load_ps(node.Hi[0]))),
+        zero);
+      const __m128 dy = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(node.Lo[1]), my),
+                                     _mm_sub_ps(my, _mm_load_ps(node.Hi[1]))),
+        zero);
+      const __m128 dz = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(node.Lo[2]), mz),
+                                     _mm_sub_ps(mz, _mm_load_ps(node.Hi[2]))),
+        zero);
+      _mm_store_ps(
+        key, _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
+    }
     int hit[4], hits = 0;
     for (int c = 0; c < 4; ++c)
     {
@@ -199,8 +402,6 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
       {
         continue;
       }
-      // Ordered by the nearest lane among those that need the child.
-      key[c] = _mm512_mask_reduce_min_ps(near, d2[c]);
       int k = hits++;
       for (; k > 0 && key[hit[k - 1]] > key[c]; --k)
       {
@@ -256,24 +457,47 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
         {
           continue;
         }
+        // The exact test, eight lanes at once (the scalar test for a
+        // sliver's). A lane's hint is tested again: the same distance, which
+        // does not improve on the best.
         const int64_t s = leaf.First + t;
+        const double* corners = &this->Corners[9 * s];
         bool improved = false;
-        while (lanes != 0)
+        for (int half = 0; half < 2; ++half)
         {
-          const int l = __builtin_ctz(lanes);
-          lanes &= lanes - 1;
-          if (s == hintStored[l])
+          const __mmask8 active = static_cast<__mmask8>(lanes >> (8 * half));
+          if (active == 0)
           {
             continue;
           }
-          const double d = this->Distance2(p[l].data(), s);
-          if (d < best[l])
+          __m512d d;
+          if (!ExactDistances8(pd[half], corners, corners + 3, corners + 6, active, d))
           {
-            best[l] = d;
-            nearest[l] = this->Order[s];
-            limit(l, d);
-            improved = true;
+            alignas(64) double exact[8];
+            for (int l = 0; l < 8; ++l)
+            {
+              exact[l] = (active >> l) & 1 ? this->Distance2(p[8 * half + l].data(), s) : 0.0;
+            }
+            d = _mm512_load_pd(exact);
           }
+          unsigned better =
+            _mm512_mask_cmp_pd_mask(active, d, _mm512_loadu_pd(best + 8 * half), _CMP_LT_OQ);
+          if (better == 0)
+          {
+            continue;
+          }
+          alignas(64) double value[8];
+          _mm512_store_pd(value, d);
+          while (better != 0)
+          {
+            const int k = __builtin_ctz(better);
+            better &= better - 1;
+            const int l = 8 * half + k;
+            best[l] = value[k];
+            nearest[l] = this->Order[s];
+            limit(l, value[k]);
+          }
+          improved = true;
         }
         if (improved)
         {
