@@ -5,8 +5,9 @@
 //
 //   build/bin/BenchmarkTriangleBVH MESH.ply FIELD.vti [--repeats N] [--lanes 1,8,16]
 //
-// Prints per search width the least and the median thread CPU time of the
-// repeats and the number of values that differ from |field| (must be 0).
+// Prints the tree's build time (wall: it is threaded), per search width the
+// least and the median thread CPU time of the repeats (one thread) and the
+// number of values that differ from |field| (must be 0).
 #include "vtkShapeSimTriangleBVH.h"
 
 #include "vtkCellArray.h"
@@ -30,6 +31,13 @@
 namespace
 {
 using Vec3 = vtkShapeSimTriangleBVH::Vec3;
+
+double WallSeconds()
+{
+  timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 double ThreadSeconds()
 {
@@ -196,14 +204,27 @@ int main(int argc, char* argv[])
   image->GetSpacing(spacing);
 
   vtkShapeSimTriangleBVH bvh;
-  double t0 = ThreadSeconds();
+  // The build is threaded (vtkSMPTools): wall time.
+  double t0 = WallSeconds();
   bvh.Build(points, triangles);
-  std::printf("%lld triangles, grid %dx%dx%d, build %.4f s\n",
+  const double first = WallSeconds() - t0;
+  // Again, warm (the first build also pays for its memory's page faults).
+  double again = 0.0;
+  for (int r = 0; r < 5; ++r)
+  {
+    vtkShapeSimTriangleBVH other;
+    t0 = WallSeconds();
+    other.Build(points, triangles);
+    again = r == 0 ? WallSeconds() - t0 : std::min(again, WallSeconds() - t0);
+  }
+  std::printf(
+    "%lld triangles, grid %dx%dx%d, build %.4f s wall (first), %.4f s (least of 5 more)\n",
     static_cast<long long>(triangles.size()),
     dims[0],
     dims[1],
     dims[2],
-    ThreadSeconds() - t0);
+    first,
+    again);
   std::vector<double> out;
   for (const int lanes : widths)
   {
