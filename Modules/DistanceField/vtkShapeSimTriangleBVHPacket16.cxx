@@ -316,22 +316,6 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
       limit(l, maximumDistance2);
     }
   }
-  // Each lane's hint bounds its search from the start.
-  for (int l = 0; l < kLanes; ++l)
-  {
-    if (hintTriangles[l] >= 0)
-    {
-      const int64_t s = this->Stored[hintTriangles[l]];
-      const double d2 = this->Distance2(p[l].data(), s);
-      if (d2 <= maximumDistance2)
-      {
-        best[l] = d2;
-        nearest[l] = this->Order[s];
-        limit(l, d2);
-      }
-    }
-  }
-  const __m512 qx = _mm512_load_ps(q[0]), qy = _mm512_load_ps(q[1]), qz = _mm512_load_ps(q[2]);
   // The points in double precision for the exact tests, eight lanes a vector.
   D3 pd[2];
   for (int half = 0; half < 2; ++half)
@@ -346,6 +330,59 @@ SHAPESIM_AVX512 void vtkShapeSimTriangleBVH::ClosestTriangles16(const Vec3* p,
     }
     pd[half] = { _mm512_load_pd(c[0]), _mm512_load_pd(c[1]), _mm512_load_pd(c[2]) };
   }
+  // Each lane's hint bounds its search from the start; lanes with the same
+  // hint (neighbours often have the same nearest triangle) are tested
+  // together.
+  unsigned pending = 0;
+  for (int l = 0; l < kLanes; ++l)
+  {
+    pending |= hintTriangles[l] >= 0 ? 1u << l : 0u;
+  }
+  while (pending != 0)
+  {
+    const int64_t hint = hintTriangles[__builtin_ctz(pending)];
+    unsigned group = 0;
+    for (int l = 0; l < kLanes; ++l)
+    {
+      group |= hintTriangles[l] == hint ? 1u << l : 0u;
+    }
+    pending &= ~group;
+    const int64_t s = this->Stored[hint];
+    const double* corners = &this->Corners[9 * s];
+    for (int half = 0; half < 2; ++half)
+    {
+      const __mmask8 active = static_cast<__mmask8>(group >> (8 * half));
+      if (active == 0)
+      {
+        continue;
+      }
+      __m512d d;
+      alignas(64) double value[8];
+      if (ExactDistances8(pd[half], corners, corners + 3, corners + 6, active, d))
+      {
+        _mm512_store_pd(value, d);
+      }
+      else
+      {
+        for (int l = 0; l < 8; ++l)
+        {
+          value[l] = (active >> l) & 1 ? this->Distance2(p[8 * half + l].data(), s) : 0.0;
+        }
+      }
+      for (unsigned left = active; left != 0; left &= left - 1)
+      {
+        const int k = __builtin_ctz(left);
+        const int l = 8 * half + k;
+        if (value[k] <= maximumDistance2)
+        {
+          best[l] = value[k];
+          nearest[l] = this->Order[s];
+          limit(l, value[k]);
+        }
+      }
+    }
+  }
+  const __m512 qx = _mm512_load_ps(q[0]), qy = _mm512_load_ps(q[1]), qz = _mm512_load_ps(q[2]);
   // The children a packet enters are visited in the order of their box
   // distances from the middle of the packet's box (four children, one SSE
   // test): the order decides only how soon the thresholds fall, not the
