@@ -470,14 +470,20 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
                       std::find(votes.begin(), votes.end(), 0) == votes.end();
   if (bricks)
   {
-    // Rows of 2 x 2 x 2 bricks along x, 4 x 2 x 2 where the CPU has AVX-512
-    // (sixteen points a search); the last brick of a side that is not a
-    // multiple of the brick's repeats its last grid plane (computed again,
-    // the same value).
-    const int width = vtkShapeSimTriangleBVH::HasWidePacketQueries() ? 4 : 2;
-    const int lanes = 4 * width;
-    const int bricksX = (dims[0] + width - 1) / width, bricksY = (dims[1] + 1) / 2;
-    const vtkIdType rows = static_cast<vtkIdType>(bricksY) * ((endLayer - firstLayer + 1) / 2);
+    // Rows of 2 x 2 x 2 bricks along x; where the CPU has AVX-512 (sixteen
+    // points a search) 1 x 4 x 4 bricks, so each lane's hint, the nearest
+    // triangle of the same lane in the previous brick, is one grid step away
+    // (MC22 femur, one thread: 7 % less time at N = 128 and 11 % at 256 than
+    // 4 x 2 x 2 bricks, whose hints are four steps away). The last brick of a
+    // side that is not a multiple of the brick's repeats its last grid plane
+    // (computed again, the same value).
+    const bool wide = vtkShapeSimTriangleBVH::HasWidePacketQueries();
+    const int width[3] = { wide ? 1 : 2, wide ? 4 : 2, wide ? 4 : 2 };
+    const int lanes = width[0] * width[1] * width[2];
+    const int bricksX = (dims[0] + width[0] - 1) / width[0];
+    const int bricksY = (dims[1] + width[1] - 1) / width[1];
+    const vtkIdType rows =
+      static_cast<vtkIdType>(bricksY) * ((endLayer - firstLayer + width[2] - 1) / width[2]);
     const vtkIdType blocks =
       std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, points >> 18 }));
     for (vtkIdType b = 0; b < blocks; ++b)
@@ -490,21 +496,21 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
           std::fill(rowHints, rowHints + 16, -1);
           for (vtkIdType row = begin; row < end; ++row)
           {
-            const int j0 = 2 * static_cast<int>(row % bricksY);
-            const int k0 = firstLayer + 2 * static_cast<int>(row / bricksY);
-            const int j[2] = { j0, std::min(j0 + 1, dims[1] - 1) };
-            const int k[2] = { k0, std::min(k0 + 1, endLayer - 1) };
+            const int j0 = width[1] * static_cast<int>(row % bricksY);
+            const int k0 = firstLayer + width[2] * static_cast<int>(row / bricksY);
             int64_t hints[16];
             std::copy(rowHints, rowHints + lanes, hints);
             for (int brick = 0; brick < bricksX; ++brick)
             {
-              // Lane l: x the (l % width)-th plane of the brick, then y, then z.
+              // Lane l: x the (l % width[0])-th plane of the brick, then y,
+              // then z.
               Vec3 p[16];
               vtkIdType index[16];
               for (int l = 0; l < lanes; ++l)
               {
-                const int x = std::min(width * brick + l % width, dims[0] - 1);
-                const int y = j[(l / width) & 1], z = k[l / (2 * width)];
+                const int x = std::min(width[0] * brick + l % width[0], dims[0] - 1);
+                const int y = std::min(j0 + (l / width[0]) % width[1], dims[1] - 1);
+                const int z = std::min(k0 + l / (width[0] * width[1]), endLayer - 1);
                 p[l] = { origin[0] + x * h, origin[1] + y * h, origin[2] + z * h };
                 index[l] = x + dims[0] * (y + static_cast<vtkIdType>(dims[1]) * z);
               }

@@ -4,6 +4,7 @@
 // wrote. Run by hand, not a ctest test:
 //
 //   build/bin/BenchmarkTriangleBVH MESH.ply FIELD.vti [--repeats N] [--lanes 1,8,16]
+//       [--brick X,Y,Z]   (another brick shape of the packets' points, X Y Z = lanes)
 //
 // Prints the tree's build time (wall: it is threaded), per search width the
 // least and the median thread CPU time of the repeats (one thread) and the
@@ -54,6 +55,7 @@ void Field(const vtkShapeSimTriangleBVH& bvh,
   const double origin[3],
   double h,
   int lanes,
+  const int brick[3],
   std::vector<double>& out)
 {
   out.assign(static_cast<size_t>(dims[0]) * dims[1] * dims[2], 0.0);
@@ -85,26 +87,33 @@ void Field(const vtkShapeSimTriangleBVH& bvh,
     }
     return;
   }
-  const int width = lanes / 4;
-  const int bricksX = (dims[0] + width - 1) / width, bricksY = (dims[1] + 1) / 2;
-  const int rows = bricksY * ((dims[2] + 1) / 2);
+  // The field's bricks (vtkShapeSimExactDistance::Compute): 1 x 4 x 4 for
+  // sixteen lanes, 2 x 2 x 2 for eight, unless --brick asks for another.
+  int wx = lanes == 16 ? 1 : 2, wy = lanes == 16 ? 4 : 2, wz = lanes == 16 ? 4 : 2;
+  if (brick[0] * brick[1] * brick[2] == lanes)
+  {
+    wx = brick[0];
+    wy = brick[1];
+    wz = brick[2];
+  }
+  const int bricksX = (dims[0] + wx - 1) / wx, bricksY = (dims[1] + wy - 1) / wy;
+  const int rows = bricksY * ((dims[2] + wz - 1) / wz);
   int64_t rowHints[16];
   std::fill(rowHints, rowHints + 16, -1);
   for (int row = 0; row < rows; ++row)
   {
-    const int j0 = 2 * (row % bricksY), k0 = 2 * (row / bricksY);
-    const int j[2] = { j0, std::min(j0 + 1, dims[1] - 1) };
-    const int k[2] = { k0, std::min(k0 + 1, dims[2] - 1) };
+    const int j0 = wy * (row % bricksY), k0 = wz * (row / bricksY);
     int64_t hints[16];
     std::copy(rowHints, rowHints + lanes, hints);
-    for (int brick = 0; brick < bricksX; ++brick)
+    for (int b = 0; b < bricksX; ++b)
     {
       Vec3 p[16];
       size_t index[16];
       for (int l = 0; l < lanes; ++l)
       {
-        const int x = std::min(width * brick + l % width, dims[0] - 1);
-        const int y = j[(l / width) & 1], z = k[l / (2 * width)];
+        const int x = std::min(wx * b + l % wx, dims[0] - 1);
+        const int y = std::min(j0 + (l / wx) % wy, dims[1] - 1);
+        const int z = std::min(k0 + l / (wx * wy), dims[2] - 1);
         p[l] = { origin[0] + x * h, origin[1] + y * h, origin[2] + z * h };
         index[l] = x + dims[0] * (y + static_cast<size_t>(dims[1]) * z);
       }
@@ -126,7 +135,7 @@ void Field(const vtkShapeSimTriangleBVH& bvh,
           hints[l] = nearest[l];
         }
       }
-      if (brick == 0)
+      if (b == 0)
       {
         std::copy(hints, hints + lanes, rowHints);
       }
@@ -139,10 +148,13 @@ int main(int argc, char* argv[])
 {
   if (argc < 3)
   {
-    std::fprintf(stderr, "usage: %s MESH.ply FIELD.vti [--repeats N] [--lanes 1,8,16]\n", argv[0]);
+    std::fprintf(stderr,
+      "usage: %s MESH.ply FIELD.vti [--repeats N] [--lanes 1,8,16] [--brick X,Y,Z]\n",
+      argv[0]);
     return 2;
   }
   int repeats = 5;
+  int brick[3] = { 0, 0, 0 };
   std::vector<int> widths = { 16, 8 };
   for (int a = 3; a + 1 < argc; a += 2)
   {
@@ -150,6 +162,10 @@ int main(int argc, char* argv[])
     if (option == "--repeats")
     {
       repeats = std::max(1, std::atoi(argv[a + 1]));
+    }
+    else if (option == "--brick")
+    {
+      std::sscanf(argv[a + 1], "%d,%d,%d", &brick[0], &brick[1], &brick[2]);
     }
     else if (option == "--lanes")
     {
@@ -239,7 +255,7 @@ int main(int argc, char* argv[])
     for (int r = 0; r < repeats; ++r)
     {
       t0 = ThreadSeconds();
-      Field(bvh, dims, origin, spacing[0], lanes, out);
+      Field(bvh, dims, origin, spacing[0], lanes, brick, out);
       times.push_back(ThreadSeconds() - t0);
     }
     long long differ = 0;
