@@ -58,7 +58,7 @@ public:
     int64_t* nearest) const;
   static bool HasPacketQueries();
 
-  // The same for sixteen points (a 4 x 2 x 2 brick of grid points), one
+  // The same for sixteen points (a 1 x 4 x 4 brick of grid points), one
   // AVX-512 lane each, so only where HasWidePacketQueries() (the CPU has
   // AVX-512F and the compiler could target it): the same tests per node and
   // triangle as ClosestTriangles8, each serving twice the points, and the

@@ -6,10 +6,12 @@
 // gets the exact (double) test only for the lanes whose own single-precision
 // bound does not rule it out, so every lane prunes exactly as ClosestTriangle
 // does with its own best and the result is the same double-precision minimum.
-// A 4 x 2 x 2 brick of grid points visits nearly the nodes a 2 x 2 x 2 one
-// does, so each node and triangle test, loop step and branch serves sixteen
-// queries instead of eight (MC22 femur at N = 128: 22 % less time than two
-// eight-point searches; Documentation/distance-fields.md, "Session 12").
+// A brick of sixteen grid points (1 x 4 x 4 in the field) visits nearly the
+// nodes a 2 x 2 x 2 one does, so each node and triangle test, loop step and
+// branch serves sixteen queries instead of eight (MC22 femur at N = 128: 22 %
+// less time than two eight-point searches; Documentation/distance-fields.md,
+// "Session 12"). The exact tests of a triangle run eight lanes at once in
+// double precision, bit for bit the scalar test ("Session 13").
 #include "vtkShapeSimTriangleBVH.h"
 
 #include <algorithm>
