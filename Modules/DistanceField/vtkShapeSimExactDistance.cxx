@@ -471,19 +471,44 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
   if (bricks)
   {
     // Rows of 2 x 2 x 2 bricks along x; where the CPU has AVX-512 (sixteen
-    // points a search) 1 x 4 x 4 bricks, so each lane's hint, the nearest
+    // points a search) bricks one grid plane thick and 4 x 4 across, in rows
+    // along the axis `m` they are thin in, so each lane's hint, the nearest
     // triangle of the same lane in the previous brick, is one grid step away
     // (MC22 femur, one thread: 7 % less time at N = 128 and 11 % at 256 than
-    // 4 x 2 x 2 bricks, whose hints are four steps away). The last brick of a
-    // side that is not a multiple of the brick's repeats its last grid plane
-    // (computed again, the same value).
+    // 4 x 2 x 2 bricks, whose hints are four steps away). `m` is the axis
+    // whose length is farthest from a multiple of 4 (x on a tie): the last
+    // brick of a side that is not a multiple of the brick's repeats its last
+    // grid plane (computed again, the same value), and along `m` nothing is
+    // repeated. With pieces, z covers this piece's layers only.
     const bool wide = vtkShapeSimTriangleBVH::HasWidePacketQueries();
-    const int width[3] = { wide ? 1 : 2, wide ? 4 : 2, wide ? 4 : 2 };
+    const int lo[3] = { 0, 0, firstLayer }, hi[3] = { dims[0], dims[1], endLayer };
+    int m = 0;
+    if (wide)
+    {
+      double most = -1.0;
+      for (int a = 0; a < 3; ++a)
+      {
+        const int n = hi[a] - lo[a];
+        const double waste = static_cast<double>((n + 3) / 4 * 4 - n) / std::max(1, n);
+        if (waste > most)
+        {
+          most = waste;
+          m = a;
+        }
+      }
+    }
+    const int u = m == 0 ? 1 : 0, v = m == 2 ? 1 : 2;
+    int width[3] = { 2, 2, 2 };
+    if (wide)
+    {
+      width[m] = 1;
+      width[u] = width[v] = 4;
+    }
     const int lanes = width[0] * width[1] * width[2];
-    const int bricksX = (dims[0] + width[0] - 1) / width[0];
-    const int bricksY = (dims[1] + width[1] - 1) / width[1];
+    const int bricksM = (hi[m] - lo[m] + width[m] - 1) / width[m];
+    const int bricksU = (hi[u] - lo[u] + width[u] - 1) / width[u];
     const vtkIdType rows =
-      static_cast<vtkIdType>(bricksY) * ((endLayer - firstLayer + width[2] - 1) / width[2]);
+      static_cast<vtkIdType>(bricksU) * ((hi[v] - lo[v] + width[v] - 1) / width[v]);
     const vtkIdType blocks =
       std::max<vtkIdType>(1, std::min<vtkIdType>({ rows, 50, points >> 18 }));
     for (vtkIdType b = 0; b < blocks; ++b)
@@ -496,23 +521,29 @@ bool vtkShapeSimExactDistance::Compute(const int dims[3],
           std::fill(rowHints, rowHints + 16, -1);
           for (vtkIdType row = begin; row < end; ++row)
           {
-            const int j0 = width[1] * static_cast<int>(row % bricksY);
-            const int k0 = firstLayer + width[2] * static_cast<int>(row / bricksY);
+            int corner[3];
+            corner[u] = lo[u] + width[u] * static_cast<int>(row % bricksU);
+            corner[v] = lo[v] + width[v] * static_cast<int>(row / bricksU);
             int64_t hints[16];
             std::copy(rowHints, rowHints + lanes, hints);
-            for (int brick = 0; brick < bricksX; ++brick)
+            for (int brick = 0; brick < bricksM; ++brick)
             {
-              // Lane l: x the (l % width[0])-th plane of the brick, then y,
-              // then z.
+              corner[m] = lo[m] + width[m] * brick;
+              // Lane l: the (l % width[m])-th plane of the brick along m,
+              // then along u, then along v.
               Vec3 p[16];
               vtkIdType index[16];
               for (int l = 0; l < lanes; ++l)
               {
-                const int x = std::min(width[0] * brick + l % width[0], dims[0] - 1);
-                const int y = std::min(j0 + (l / width[0]) % width[1], dims[1] - 1);
-                const int z = std::min(k0 + l / (width[0] * width[1]), endLayer - 1);
-                p[l] = { origin[0] + x * h, origin[1] + y * h, origin[2] + z * h };
-                index[l] = x + dims[0] * (y + static_cast<vtkIdType>(dims[1]) * z);
+                const int offset[3] = {
+                  l % width[m], (l / width[m]) % width[u], l / (width[m] * width[u])
+                };
+                int g[3];
+                g[m] = std::min(corner[m] + offset[0], hi[m] - 1);
+                g[u] = std::min(corner[u] + offset[1], hi[u] - 1);
+                g[v] = std::min(corner[v] + offset[2], hi[v] - 1);
+                p[l] = { origin[0] + g[0] * h, origin[1] + g[1] * h, origin[2] + g[2] * h };
+                index[l] = g[0] + dims[0] * (g[1] + static_cast<vtkIdType>(dims[1]) * g[2]);
               }
               double d[16];
               SearchEight(bvh, p, hints, cutOff2, this->MaximumDistance, d, lanes);

@@ -87,35 +87,62 @@ void Field(const vtkShapeSimTriangleBVH& bvh,
     }
     return;
   }
-  // The field's bricks (vtkShapeSimExactDistance::Compute): 1 x 4 x 4 for
-  // sixteen lanes, 2 x 2 x 2 for eight, unless --brick asks for another.
-  int wx = lanes == 16 ? 1 : 2, wy = lanes == 16 ? 4 : 2, wz = lanes == 16 ? 4 : 2;
+  // The field's bricks (vtkShapeSimExactDistance::Compute): for sixteen
+  // lanes one grid plane thick and 4 x 4 across, in rows along the axis
+  // whose length is farthest from a multiple of 4 (x on a tie); for eight
+  // 2 x 2 x 2 in rows along x. --brick X,Y,Z asks for other bricks, in rows
+  // along x.
+  const int hi[3] = { dims[0], dims[1], dims[2] };
+  int m = 0;
+  int width[3] = { 2, 2, 2 };
   if (brick[0] * brick[1] * brick[2] == lanes)
   {
-    wx = brick[0];
-    wy = brick[1];
-    wz = brick[2];
+    std::copy(brick, brick + 3, width);
   }
-  const int bricksX = (dims[0] + wx - 1) / wx, bricksY = (dims[1] + wy - 1) / wy;
-  const int rows = bricksY * ((dims[2] + wz - 1) / wz);
+  else if (lanes == 16)
+  {
+    double most = -1.0;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double waste = static_cast<double>((hi[a] + 3) / 4 * 4 - hi[a]) / std::max(1, hi[a]);
+      if (waste > most)
+      {
+        most = waste;
+        m = a;
+      }
+    }
+    width[0] = width[1] = width[2] = 4;
+    width[m] = 1;
+  }
+  const int u = m == 0 ? 1 : 0, v = m == 2 ? 1 : 2;
+  const int bricksM = (hi[m] + width[m] - 1) / width[m];
+  const int bricksU = (hi[u] + width[u] - 1) / width[u];
+  const int rows = bricksU * ((hi[v] + width[v] - 1) / width[v]);
   int64_t rowHints[16];
   std::fill(rowHints, rowHints + 16, -1);
   for (int row = 0; row < rows; ++row)
   {
-    const int j0 = wy * (row % bricksY), k0 = wz * (row / bricksY);
+    int corner[3];
+    corner[u] = width[u] * (row % bricksU);
+    corner[v] = width[v] * (row / bricksU);
     int64_t hints[16];
     std::copy(rowHints, rowHints + lanes, hints);
-    for (int b = 0; b < bricksX; ++b)
+    for (int b = 0; b < bricksM; ++b)
     {
+      corner[m] = width[m] * b;
       Vec3 p[16];
       size_t index[16];
       for (int l = 0; l < lanes; ++l)
       {
-        const int x = std::min(wx * b + l % wx, dims[0] - 1);
-        const int y = std::min(j0 + (l / wx) % wy, dims[1] - 1);
-        const int z = std::min(k0 + l / (wx * wy), dims[2] - 1);
-        p[l] = { origin[0] + x * h, origin[1] + y * h, origin[2] + z * h };
-        index[l] = x + dims[0] * (y + static_cast<size_t>(dims[1]) * z);
+        const int offset[3] = {
+          l % width[m], (l / width[m]) % width[u], l / (width[m] * width[u])
+        };
+        int g[3];
+        g[m] = std::min(corner[m] + offset[0], hi[m] - 1);
+        g[u] = std::min(corner[u] + offset[1], hi[u] - 1);
+        g[v] = std::min(corner[v] + offset[2], hi[v] - 1);
+        p[l] = { origin[0] + g[0] * h, origin[1] + g[1] * h, origin[2] + g[2] * h };
+        index[l] = g[0] + dims[0] * (g[1] + static_cast<size_t>(dims[1]) * g[2]);
       }
       double d2[16];
       int64_t nearest[16];
