@@ -56,6 +56,7 @@ vtk_module_add_module(ShapeSim::Collections
     ${_shapesim_faiss_classes}
   SOURCES
     vtkShapeSimExteriorCodeCoding.cxx
+    vtkShapeSimEmbeddingLists.cxx
   # C++ views of the index rows, the scan, prepared shapes and score values
   # for the module and its tests only (not wrapped, not installed).
   PRIVATE_HEADERS
@@ -64,7 +65,8 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimDescriptorMatching.h
     vtkShapeSimScoreValues.h
     vtkShapeSimPublicCall.h
-    vtkShapeSimExteriorCodeCoding.h)
+    vtkShapeSimExteriorCodeCoding.h
+    vtkShapeSimEmbeddingLists.h)
 # SQLite, Eigen and zstd stay out of the public headers.
 vtk_module_link(ShapeSim::Collections PRIVATE SQLite::SQLite3 Eigen3::Eigen zstd::libzstd_shared)
 if (SHAPESIM_ENABLE_FAISS)

@@ -25,9 +25,12 @@
 #include "vtkTable.h"
 #if SHAPESIM_HAVE_FAISS
 #include "vtkShapeSimEmbeddingIndex.h"
+#include "vtkShapeSimEmbeddingLists.h"
 #endif
 
 #include <algorithm>
+#include <chrono>
+#include <ctime>
 #include <set>
 #include <vector>
 
@@ -108,38 +111,101 @@ struct IndexObserved
 // 1 when done, 0 when the shard has no usable embeddings (`note` says why),
 // -1 on a failure (`error`: the shard's or the embedding index's VTK error,
 // which `errors` observes on the shard).
+// Wall and CPU clocks (this process's CPU: the re-rank runs on every thread).
+struct Clock
+{
+  std::chrono::steady_clock::time_point Wall = std::chrono::steady_clock::now();
+  double Cpu = CpuNow();
+  static double CpuNow()
+  {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+  void AddTo(double* wallCpu) const
+  {
+    wallCpu[0] +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - this->Wall).count();
+    wallCpu[1] += CpuNow() - this->Cpu;
+  }
+};
+
+// What the pre-filter did, this process: seconds of the ANN (wall, CPU) and
+// of the re-rank (wall, CPU), embeddings compared, lists probed.
+struct PrefilterStats
+{
+  double Seconds[4] = { 0, 0, 0, 0 };
+  long long EmbeddingsRead = 0;
+  long long ListsProbed = 0;
+};
+
 int Prefilter(vtkShapeSimErrorObserver* errors,
   vtkShapeSimShapeIndex* shard,
   int s,
   vtkFloatArray* poses,
   int shortlist,
+  int probes,
   const vtkShapeSimDescriptorMatcher* matcher,
   const vtkShapeSimPreparedShape& query,
   std::vector<Candidate>& found,
+  PrefilterStats& stats,
   std::string& note,
   std::string& error)
 {
+  const Clock annClock;
   vtkNew<vtkIdTypeArray> ids;
   vtkNew<vtkFloatArray> vectors;
-  const int stored = shard->ReadEmbeddings(ids, vectors);
-  if (stored <= 0)
+  // The stored lists when the index has them (validated): only the probed
+  // lists' rows are read; otherwise every embedding.
+  vtkShapeSimEmbeddingLists::Centroids centroids;
+  const long long entries = shard->GetNumberOfEntries();
+  const int listed = vtkShapeSimEmbeddingLists::ReadCentroids(shard, entries, centroids);
+  if (listed < 0)
   {
-    if (stored == 0)
-    {
-      note = shard->GetEmbeddingsNote();
-    }
-    else
+    error = errors->GetLastError();
+    return -1;
+  }
+  if (listed > 0)
+  {
+    const std::vector<int> lists = vtkShapeSimEmbeddingLists::Probe(
+      centroids, poses->GetPointer(0), poses->GetNumberOfTuples(), probes);
+    std::vector<long long> rowIds;
+    std::vector<float> rowVectors;
+    if (!vtkShapeSimEmbeddingLists::ReadRows(shard, centroids, entries, lists, rowIds, rowVectors))
     {
       error = errors->GetLastError();
+      return -1;
     }
-    return stored;
+    stats.ListsProbed += static_cast<long long>(lists.size());
+    ids->SetNumberOfTuples(static_cast<vtkIdType>(rowIds.size()));
+    std::copy(rowIds.begin(), rowIds.end(), ids->GetPointer(0));
+    vectors->SetNumberOfComponents(centroids.Dimension);
+    vectors->SetNumberOfTuples(static_cast<vtkIdType>(rowIds.size()));
+    std::copy(rowVectors.begin(), rowVectors.end(), vectors->GetPointer(0));
   }
+  else
+  {
+    const int stored = shard->ReadEmbeddings(ids, vectors);
+    if (stored <= 0)
+    {
+      if (stored == 0)
+      {
+        note = shard->GetEmbeddingsNote();
+      }
+      else
+      {
+        error = errors->GetLastError();
+      }
+      return stored;
+    }
+  }
+  stats.EmbeddingsRead += ids->GetNumberOfTuples();
   if (ids->GetNumberOfTuples() == 0)
   {
     return 1;
   }
-  // Exact: an inverted file would be trained again for every query (its
-  // lists are not stored yet), which costs more than the flat search saves.
+  // Exact over the rows read: all of them, or the probed lists' (so with
+  // every list probed the shortlist is the flat search's).
   vtkNew<vtkShapeSimEmbeddingIndex> ann;
   errors->ObserveErrorsOf(ann);
   ann->SetFlatLimit(VTK_LONG_LONG_MAX);
@@ -158,6 +224,8 @@ int Prefilter(vtkShapeSimErrorObserver* errors,
     wanted[i] = nearest->GetValue(i);
   }
   std::sort(wanted.begin(), wanted.end());
+  annClock.AddTo(stats.Seconds);
+  const Clock rerankClock;
   std::vector<vtkShapeSimPackedEntry> rows;
   if (!vtkShapeSimShapeIndexRows::ReadPackedById(shard, wanted, rows))
   {
@@ -193,6 +261,7 @@ int Prefilter(vtkShapeSimErrorObserver* errors,
       std::move(rows[e].Path),
       std::move(rows[e].Key) });
   }
+  rerankClock.AddTo(stats.Seconds + 2);
   return 1;
 }
 #endif
@@ -272,6 +341,9 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   std::string failure;
   std::vector<std::string> notes;
   std::set<int> prefiltered; // shards whose candidates' Entry is a row id
+#if SHAPESIM_HAVE_FAISS
+  PrefilterStats stats;
+#endif
 
   // The query in every pose the exact score may find an entry in.
   vtkNew<vtkShapeSimShapeEmbedding> embedding;
@@ -311,9 +383,11 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
         s,
         poses,
         shortlist,
+        this->Probes,
         this->Matcher,
         *query,
         mine,
+        stats,
         note,
         error);
       if (done < 0)
@@ -462,6 +536,24 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   scoredArray->InsertNextValue(static_cast<vtkIdType>(totalScored));
   output->GetFieldData()->AddArray(scoredArray);
   output->GetFieldData()->AddArray(allNotes);
+#if SHAPESIM_HAVE_FAISS
+  if (prefilter)
+  {
+    vtkNew<vtkDoubleArray> seconds;
+    seconds->SetName("PrefilterSeconds");
+    seconds->SetNumberOfComponents(4);
+    seconds->InsertNextTuple(stats.Seconds);
+    output->GetFieldData()->AddArray(seconds);
+    vtkNew<vtkIdTypeArray> read;
+    read->SetName("EmbeddingsCompared");
+    read->InsertNextValue(static_cast<vtkIdType>(stats.EmbeddingsRead));
+    output->GetFieldData()->AddArray(read);
+    vtkNew<vtkIdTypeArray> probed;
+    probed->SetName("ListsProbed");
+    probed->InsertNextValue(static_cast<vtkIdType>(stats.ListsProbed));
+    output->GetFieldData()->AddArray(probed);
+  }
+#endif
   return 1;
 }
 
@@ -473,4 +565,5 @@ void vtkShapeSimIndexSearch::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BatchSize: " << this->BatchSize << "\n";
   os << indent << "Exhaustive: " << this->Exhaustive << "\n";
   os << indent << "ShortlistSize: " << this->ShortlistSize << "\n";
+  os << indent << "Probes: " << this->Probes << "\n";
 }

@@ -13,8 +13,10 @@
 // By default each shard is pre-filtered (issue 13): the query's embedding
 // in every pose the matcher allows (vtkShapeSimShapeEmbedding with
 // QueryPoses, the matcher's AllowReflection, SymmetryTolerance, SweepStep)
-// searches the shard's stored embeddings (vtkShapeSimEmbeddingIndex: exact
-// while small, an inverted file of sqrt(N) lists beyond its FlatLimit), the
+// searches the shard's stored embeddings exactly (vtkShapeSimEmbeddingIndex,
+// flat): all of them, or, where the shard has stored embedding lists
+// (vtkShapeSimEmbeddingLists: shards of at least the index's ListThreshold
+// entries), only the rows of each pose's Probes nearest lists; the
 // best ShortlistSize entries are read (those rows only) and scored exactly;
 // the top K is the exhaustive one whenever the exhaustive top K is in the
 // shortlist (measured: Documentation/scaling.md). With Exhaustive on, a
@@ -24,7 +26,9 @@
 // (strings) says which shards were and why. Either way the ranking is by
 // NVE, ties by (shard, entry), the order of one stable sort over the
 // concatenated shards; "EntriesScored" (field data) counts the entries the
-// exact score saw, all processes. With a Controller
+// exact score saw, all processes; with the pre-filter also "PrefilterSeconds"
+// (this process: the ANN's wall and CPU seconds, the re-rank's wall and CPU
+// seconds), "EmbeddingsCompared" and "ListsProbed". With a Controller
 // of P > 1 processes (each given the same query and index names), process r
 // scans shards r, r + P, ... and the per-process top K are merged on every
 // process: the same table one process makes. A shard that cannot be read
@@ -69,6 +73,13 @@ public:
   vtkSetClampMacro(ShortlistSize, int, 0, VTK_INT_MAX);
   vtkGetMacro(ShortlistSize, int);
 
+  // Lists searched per query pose where a shard has stored embedding lists
+  // (vtkShapeSimEmbeddingLists; default 32): the query's poses' nearest
+  // Probes centroids each, the union of those lists' rows compared exactly
+  // (all of a shard's lists: the same shortlist as the flat search).
+  vtkSetClampMacro(Probes, int, 1, 1 << 20);
+  vtkGetMacro(Probes, int);
+
   // Whether this build has the pre-filter (FAISS: SHAPESIM_ENABLE_FAISS).
   static bool HasPrefilter();
 
@@ -87,6 +98,7 @@ protected:
   int BatchSize = 64;
   bool Exhaustive = false;
   int ShortlistSize = 0;
+  int Probes = 32;
 
 private:
   vtkShapeSimIndexSearch(const vtkShapeSimIndexSearch&) = delete;

@@ -14,6 +14,7 @@
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkShapeSimDistanceGrid.h"
+#include "vtkShapeSimEmbeddingLists.h"
 #include "vtkShapeSimErrorCode.h"
 #include "vtkShapeSimErrorObserver.h"
 #include "vtkShapeSimExteriorCodeCoding.h"
@@ -725,7 +726,10 @@ bool vtkShapeSimShapeIndex::ReadMeta()
     }
     return this->Fail(std::string("not a ShapeSim index: ") + sqlite3_errmsg(this->Database));
   }
-  Statement query(this->Database, "SELECT key, value FROM meta");
+  // The embedding lists' rows are read when a search needs them, not here.
+  Statement query(this->Database,
+    "SELECT key, value FROM meta WHERE NOT (key = 'ivf centroids' OR"
+    " (key >= 'ivf list ' AND key < 'ivf list!'))");
   if (!query)
   {
     this->LastCode = sqlite3_extended_errcode(this->Database);
@@ -763,12 +767,12 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   {
     return this->Fail("not a ShapeSim index (a SQLite database of another kind)");
   }
-  if (version != "1" && version != std::to_string(FormatVersion))
+  if (version != "1" && version != "2" && version != std::to_string(FormatVersion))
   {
     return this->Fail("index format version " + version + ", this program reads versions 1 to " +
                       std::to_string(FormatVersion) + ": rebuild the index");
   }
-  this->FileVersion = version == "1" ? 1 : FormatVersion;
+  this->FileVersion = version == "1" ? 1 : version == "2" ? 2 : FormatVersion;
   // The lattice every entry is decoded on: what a descriptor can be, or the
   // index is refused before anything is allocated for it.
   long long r = 0, n = 0;
@@ -923,6 +927,8 @@ bool vtkShapeSimShapeIndex::Begin()
     this->Rollback();
     return this->Fail(message);
   }
+  this->ListChanges.clear();
+  this->EntriesAtBegin = this->GetNumberOfEntries();
   return true;
 }
 
@@ -936,6 +942,16 @@ bool vtkShapeSimShapeIndex::Commit()
   // A created index is published even when nothing was begun (empty).
   const bool nothingBegun =
     !this->TemporaryPath.empty() && sqlite3_get_autocommit(this->Database) != 0;
+  // The embedding lists follow the rows in the same transaction.
+  if (!nothingBegun && sqlite3_get_autocommit(this->Database) == 0 &&
+      !vtkShapeSimEmbeddingLists::Update(this))
+  {
+    const std::string message = this->Failure;
+    const unsigned long kind = this->ErrorCode;
+    this->Rollback();
+    return this->Fail(message + ": nothing was written", kind);
+  }
+  this->ListChanges.clear();
   const int code =
     nothingBegun ? SQLITE_OK : sqlite3_exec(this->Database, "COMMIT", nullptr, nullptr, nullptr);
   if (code != SQLITE_OK)
@@ -1073,7 +1089,25 @@ bool vtkShapeSimShapeIndex::MergeTemporary()
     "INSERT OR REPLACE INTO main.embeddings(id, vector) SELECT m.id, e.vector"
     " FROM incoming.embeddings e JOIN incoming.shapes s ON s.id = e.id"
     " JOIN main.shapes m ON m.key = s.key;";
-  if (!this->Execute(copy.c_str()) || !this->Execute(embeddings) || !this->Execute("COMMIT"))
+  // The rows the copy replaces leave their lists, the copied rows join.
+  const auto ids = [this](const char* sql, bool added)
+  {
+    Statement query(this->Database, sql);
+    if (!query)
+    {
+      return this->Fail(sqlite3_errmsg(this->Database));
+    }
+    int rc;
+    while ((rc = sqlite3_step(*query)) == SQLITE_ROW)
+    {
+      this->ListChanges.emplace_back(added, sqlite3_column_int64(*query, 0));
+    }
+    return rc == SQLITE_DONE || this->Fail(sqlite3_errmsg(this->Database));
+  };
+  const char* const matching =
+    "SELECT m.id FROM main.shapes m JOIN incoming.shapes s ON s.key = m.key ORDER BY m.id";
+  if (!ids(matching, false) || !this->Execute(copy.c_str()) || !this->Execute(embeddings) ||
+      !ids(matching, true) || !vtkShapeSimEmbeddingLists::Update(this) || !this->Execute("COMMIT"))
   {
     const std::string message = this->Failure;
     sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -1102,6 +1136,7 @@ void vtkShapeSimShapeIndex::Rollback()
     // So is a re-coding of the rows.
     this->FileVersion = this->ReadFileVersion();
     this->Recoded = false;
+    this->ListChanges.clear();
   }
 }
 
@@ -1110,7 +1145,8 @@ int vtkShapeSimShapeIndex::ReadFileVersion()
   Statement meta(this->Database, "SELECT value FROM meta WHERE key = 'version'");
   const bool found = meta && sqlite3_step(*meta) == SQLITE_ROW;
   const unsigned char* text = found ? sqlite3_column_text(*meta, 0) : nullptr;
-  return text && std::string(reinterpret_cast<const char*>(text)) == "1" ? 1 : FormatVersion;
+  const std::string version = text ? reinterpret_cast<const char*>(text) : "";
+  return version == "1" ? 1 : version == "2" ? 2 : FormatVersion;
 }
 
 //------------------------------------------------------------------------------
@@ -1178,7 +1214,20 @@ bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeS
   {
     return false;
   }
-  // A replaced row gets a new id: its old embedding goes with it.
+  // A replaced row gets a new id: its old embedding goes with it (and its
+  // list entry at Commit, vtkShapeSimEmbeddingLists::Update).
+  {
+    Statement old(self->Database, "SELECT id FROM shapes WHERE key = ?");
+    if (!old)
+    {
+      return self->Fail(sqlite3_errmsg(self->Database));
+    }
+    sqlite3_bind_text(*old, 1, entry.Key.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(*old) == SQLITE_ROW)
+    {
+      self->ListChanges.emplace_back(false, sqlite3_column_int64(*old, 0));
+    }
+  }
   Statement forget(
     self->Database, "DELETE FROM embeddings WHERE id IN (SELECT id FROM shapes WHERE key = ?)");
   if (!forget)
@@ -1224,13 +1273,15 @@ bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeS
   {
     return self->Fail(sqlite3_errmsg(self->Database));
   }
-  sqlite3_bind_int64(*vector, 1, sqlite3_last_insert_rowid(self->Database));
+  const long long added = sqlite3_last_insert_rowid(self->Database);
+  sqlite3_bind_int64(*vector, 1, added);
   sqlite3_bind_blob(
     *vector, 2, embedding.data(), static_cast<int>(embedding.size()), SQLITE_STATIC);
   if (sqlite3_step(*vector) != SQLITE_DONE)
   {
     return self->Fail(sqlite3_errmsg(self->Database));
   }
+  self->ListChanges.emplace_back(true, added);
   return true;
 }
 
@@ -1247,6 +1298,17 @@ bool vtkShapeSimShapeIndex::FillEmbeddings()
   if (!this->Execute(("SAVEPOINT fill_embeddings;" + create + "DELETE FROM embeddings;").c_str()))
   {
     return false;
+  }
+  // Lists of other embeddings are no lists of these: trained again at Commit.
+  if (!vtkShapeSimEmbeddingLists::Drop(this))
+  {
+    const std::string message = this->Failure;
+    sqlite3_exec(this->Database,
+      "ROLLBACK TO fill_embeddings; RELEASE fill_embeddings",
+      nullptr,
+      nullptr,
+      nullptr);
+    return this->Fail("cannot add the embeddings to the index: " + message);
   }
   auto undo = [this](const std::string& message)
   {
@@ -1319,6 +1381,19 @@ bool vtkShapeSimShapeIndex::UpgradeCodes()
 {
   if (this->FileVersion == FormatVersion)
   {
+    return true;
+  }
+  if (this->FileVersion == 2)
+  {
+    // The same codes; the lists, if the index is large enough, at Commit.
+    if (!this->Execute(
+          ("UPDATE meta SET value = '" + std::to_string(FormatVersion) + "' WHERE key = 'version'")
+            .c_str()))
+    {
+      return this->Fail("cannot make the index format version " + std::to_string(FormatVersion) +
+                        ": " + this->Failure);
+    }
+    this->FileVersion = FormatVersion;
     return true;
   }
   // A savepoint, as FillEmbeddings: every row re-coded and the version
@@ -1754,6 +1829,8 @@ void vtkShapeSimShapeIndex::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Resolution: " << this->Resolution << "\n";
   os << indent << "NumberOfBins: " << this->NumberOfBins << "\n";
   os << indent << "FileFormatVersion: " << this->FileVersion << "\n";
+  os << indent << "ListThreshold: " << this->ListThreshold << "\n";
+  os << indent << "ListGrowth: " << this->ListGrowth << "\n";
   os << indent << "LockTimeout: " << this->LockTimeout << "\n";
   os << indent << "ErrorCode: " << this->ErrorCode << "\n";
 }

@@ -4,7 +4,9 @@
 // transform, volume, canonical moments, and the lattice box of ExteriorBin
 // codes, compressed; occupancy is the code 255).
 //
-// Tables: `meta` (format, version, resolution, bins, embedding), `shapes`
+// Tables: `meta` (format, version, resolution, bins, embedding, and the
+// embedding lists of vtkShapeSimEmbeddingLists: 'ivf', 'ivf centroids',
+// 'ivf list <l>'), `shapes`
 // and `embeddings` (id = the shape's row id, vector = the floats of
 // vtkShapeSimShapeEmbedding with its defaults, from the descriptor: the
 // search pre-filter's; written with the shape's row, so in its transaction).
@@ -49,6 +51,8 @@
 #include "vtkObject.h"
 
 #include <string>
+#include <utility>
+#include <vector>
 
 class vtkFloatArray;
 class vtkIdTypeArray;
@@ -64,14 +68,18 @@ public:
   vtkTypeMacro(vtkShapeSimShapeIndex, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  // The version this program writes. Version 1 (LZ4-coded codes) is still
-  // read and searched; the first write to a version-1 index re-codes its
-  // rows and makes it version 2 in the writer's transaction (older programs
-  // refuse version 2 by its number instead of reading its codes as corrupt),
-  // and after its commit the file is compacted (VACUUM: the pages the LZ4
-  // blobs held are returned to the file system).
-  static constexpr int FormatVersion = 2;
-  // The version of the open file (1 or 2).
+  // The version this program writes: 3, the codes of version 2 plus the
+  // stored embedding lists in `meta` (an index of at least ListThreshold
+  // entries has them). Versions 1 (LZ4-coded codes) and 2 (no lists: the
+  // pre-filter searches all embeddings) are still read and searched; the
+  // first write to one makes it version 3 in the writer's transaction
+  // (a version-1 index's rows are re-coded, and after its commit the file is
+  // compacted: VACUUM returns the pages the LZ4 blobs held). Older programs
+  // refuse version 3 by its number ("index format version 3, this program
+  // reads versions 1 to 2: rebuild the index") instead of writing rows the
+  // lists would not know.
+  static constexpr int FormatVersion = 3;
+  // The version of the open file (1, 2 or 3).
   int GetFileFormatVersion() const { return this->FileVersion; }
 
   // Opens an existing index (read-only unless `writable`). False, with a VTK
@@ -129,6 +137,20 @@ public:
   // The position, in insertion order, of the entry with this row id.
   long long GetEntryPosition(vtkIdType id);
 
+  // Embedding lists (vtkShapeSimEmbeddingLists): a writer's Commit() trains
+  // them when the index holds at least ListThreshold entries and has none
+  // (default 20000: below it the flat search over every stored embedding is
+  // as fast, Documentation/scaling.md), and trains them again when it holds
+  // ListGrowth times the entries they were trained on (default 4: sqrt(N)
+  // lists, so twice the lists; the training's cost summed over the index's
+  // growth stays within 4/3 of the last one's). In between, added rows join
+  // their nearest list and replaced rows leave theirs, in the same
+  // transaction.
+  vtkSetClampMacro(ListThreshold, long long, 1, VTK_LONG_LONG_MAX);
+  vtkGetMacro(ListThreshold, long long);
+  vtkSetClampMacro(ListGrowth, double, 1.5, 1e6);
+  vtkGetMacro(ListGrowth, double);
+
   // MD5 of a file's content (hex), or "" when it cannot be read.
   static std::string HashFile(const std::string& path);
 
@@ -141,6 +163,7 @@ private:
   void operator=(const vtkShapeSimShapeIndex&) = delete;
   // The rows as C++ structs (vtkShapeSimShapeIndexRows.h, private).
   friend class vtkShapeSimShapeIndexRows;
+  friend class vtkShapeSimEmbeddingLists;
 
   // Records the failure of the current call (raised as its one error when
   // the outermost public call returns, PublicCall) and returns false.
@@ -165,7 +188,7 @@ private:
   std::string TemporaryPath; // a created index not yet published
   int Resolution = 0;
   int NumberOfBins = 0;
-  int FileVersion = FormatVersion; // meta's "version": how the codes are coded
+  int FileVersion = FormatVersion; // meta's "version": how the codes are coded, lists or not
   bool Recoded = false; // UpgradeCodes ran in the open transaction: VACUUM after its commit
   bool EmbeddingTable = false;
   std::string EmbeddingSpecification; // meta's "embedding"
@@ -175,6 +198,12 @@ private:
   unsigned long ErrorCode = 0;
   int Calls = 0; // public calls in progress (one may call another)
   std::string EmbeddingsNote;
+  long long ListThreshold = 20000;
+  double ListGrowth = 4.0;
+  // Rows added (true) and removed (false) in the open transaction, in order,
+  // and the entries at its Begin(): what the embedding lists must follow.
+  std::vector<std::pair<bool, long long>> ListChanges;
+  long long EntriesAtBegin = 0;
 };
 
 #endif

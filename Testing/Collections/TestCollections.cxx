@@ -668,7 +668,7 @@ TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
       ASSERT_TRUE(vtkShapeSimShapeIndexRows::Put(index, { name, "/" + name, "h", descriptors[e] }));
     }
     ASSERT_TRUE(index->Commit());
-    EXPECT_EQ(index->GetFileFormatVersion(), 2);
+    EXPECT_EQ(index->GetFileFormatVersion(), 3);
   }
   const auto query = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 16));
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
@@ -696,7 +696,7 @@ TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
     EXPECT_EQ(nve.size(), entries.size());
     return nve;
   };
-  const std::vector<double> expected = scan(path, 2);
+  const std::vector<double> expected = scan(path, 3);
 
   // The same index as format version 1 wrote it: LZ4 blocks of the codes.
   sqlite3* db = nullptr;
@@ -729,14 +729,14 @@ TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
     vtkNew<vtkShapeSimShapeIndex> index;
     ASSERT_TRUE(index->Open(path.string(), true));
     ASSERT_TRUE(index->Begin());
-    EXPECT_EQ(index->GetFileFormatVersion(), 2);
+    EXPECT_EQ(index->GetFileFormatVersion(), 3);
     ASSERT_TRUE(
       vtkShapeSimShapeIndexRows::Put(index, { "shape3", "/shape3", "h", descriptors[3] }));
     index->Rollback();
     EXPECT_EQ(index->GetFileFormatVersion(), 1);
   }
   EXPECT_TRUE(FileBytes(path) == before);
-  // One that commits re-codes every row in its transaction: version 2.
+  // One that commits re-codes every row in its transaction: version 3.
   {
     vtkNew<vtkShapeSimShapeIndex> index;
     ASSERT_TRUE(index->Open(path.string(), true));
@@ -745,7 +745,7 @@ TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
       vtkShapeSimShapeIndexRows::Put(index, { "shape3", "/shape3", "h", descriptors[3] }));
     ASSERT_TRUE(index->Commit());
   }
-  std::vector<double> after = scan(path, 2);
+  std::vector<double> after = scan(path, 3);
   ASSERT_EQ(after.size(), 4u);
   after.pop_back();
   EXPECT_EQ(after, expected);

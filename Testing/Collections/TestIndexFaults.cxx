@@ -523,7 +523,7 @@ TEST_F(CollectionIndexFaults, VersionOneIndexesAreReadAndTheirLiesRefused)
     EXPECT_FALSE(fs::exists(Out / "lies1.csv"));
     const Result index = RunShapesim("index " + Shapes[3] + " -o lies1.db -q");
     ExpectRefusal(index, "lies1.db: ", damage.Reason);
-    EXPECT_NE(index.Stderr.find("cannot re-code the index's rows (format version 1 to 2): "
+    EXPECT_NE(index.Stderr.find("cannot re-code the index's rows (format version 1 to 3): "
                                 "corrupt entry " +
                                 Shapes[1] + ": "),
       std::string::npos)
@@ -531,7 +531,7 @@ TEST_F(CollectionIndexFaults, VersionOneIndexesAreReadAndTheirLiesRefused)
     EXPECT_TRUE(Bytes(path) == before) << "the refused index changed";
   }
 
-  // A writer re-codes a good version-1 index: version 2 afterwards, every
+  // A writer re-codes a good version-1 index: version 3 afterwards, every
   // blob tagged, the same matrix, and the file compacted (smaller than the
   // version-1 file: the LZ4 blobs' pages returned).
   const auto v1Size = fs::file_size(v1);
@@ -551,7 +551,7 @@ TEST_F(CollectionIndexFaults, VersionOneIndexesAreReadAndTheirLiesRefused)
               nullptr),
     SQLITE_OK);
   ASSERT_EQ(sqlite3_step(check), SQLITE_ROW);
-  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(check, 0)), "2");
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(check, 0)), "3");
   EXPECT_EQ(sqlite3_column_int(check, 1), 3);
   sqlite3_finalize(check);
   sqlite3_close(db);

@@ -29,6 +29,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
 #include <unistd.h>
@@ -405,5 +406,438 @@ TEST_F(SearchPrefilter, DefaultSearchIsTheExhaustiveTopTenOnTheBones)
       EXPECT_EQ(tight.Scored, 40);
       EXPECT_EQ(tight.Paths, exhaustive.Paths) << q << " mirrors " << mirrors;
     }
+  }
+}
+
+//------------------------------------------------------------------------------
+// Stored embedding lists (vtkShapeSimEmbeddingLists, index format version 3).
+namespace
+{
+// `count` generated shapes of six families and varied proportions.
+std::vector<std::pair<std::string, vtkSmartPointer<vtkImageData>>> Shapes(int count, int first = 0)
+{
+  const char* families[] = { "box", "capsule", "ellipsoid", "torus", "banana", "apple" };
+  std::vector<std::pair<std::string, vtkSmartPointer<vtkImageData>>> shapes;
+  for (int i = first; i < first + count; ++i)
+  {
+    const double t = 0.15 * (i / 6);
+    shapes.emplace_back(std::string(families[i % 6]) + "-" + std::to_string(i),
+      Describe(families[i % 6], 1.0 + t, 0.5 + 0.3 * t, 0.3 + 0.1 * t));
+  }
+  return shapes;
+}
+
+void AddShapes(const fs::path& db,
+  const std::vector<std::pair<std::string, vtkSmartPointer<vtkImageData>>>& shapes,
+  long long threshold,
+  bool create)
+{
+  vtkNew<vtkShapeSimShapeIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  index->SetListThreshold(threshold);
+  if (create)
+  {
+    fs::remove(db);
+    ASSERT_TRUE(index->Create(db.string(), 12, 200)) << indexErrors->GetLastError();
+  }
+  else
+  {
+    ASSERT_TRUE(index->Open(db.string(), true)) << indexErrors->GetLastError();
+  }
+  ASSERT_TRUE(index->Begin()) << indexErrors->GetLastError();
+  for (const auto& shape : shapes)
+  {
+    ASSERT_TRUE(index->PutDescriptor(shape.first.c_str(), shape.first.c_str(), "0", shape.second))
+      << indexErrors->GetLastError();
+  }
+  ASSERT_TRUE(index->Commit()) << indexErrors->GetLastError();
+}
+
+struct StoredLists
+{
+  int Lists = 0;
+  long long Trained = 0;
+  std::vector<std::vector<float>> Centroids;
+  std::map<long long, int> ListOf; // row id -> list
+  int Duplicates = 0;
+};
+
+// The lists as stored, read with SQLite directly.
+StoredLists ReadStoredLists(const fs::path& db)
+{
+  StoredLists s;
+  sqlite3* handle = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(handle, "SELECT key, value FROM meta WHERE key LIKE 'ivf%'", -1, &st, nullptr);
+  while (st && sqlite3_step(st) == SQLITE_ROW)
+  {
+    const std::string key = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    const void* blob = sqlite3_column_blob(st, 1);
+    const int bytes = sqlite3_column_bytes(st, 1);
+    if (key == "ivf")
+    {
+      int d = 0;
+      std::sscanf(reinterpret_cast<const char*>(sqlite3_column_text(st, 1)),
+        "lists %d dimension %d trained %lld",
+        &s.Lists,
+        &d,
+        &s.Trained);
+    }
+    else if (key == "ivf centroids")
+    {
+      const float* f = static_cast<const float*>(blob);
+      for (int c = 0; c < bytes / 512; ++c)
+      {
+        s.Centroids.emplace_back(f + 128 * c, f + 128 * (c + 1));
+      }
+    }
+    else
+    {
+      const int list = std::stoi(key.substr(9));
+      const long long* ids = static_cast<const long long*>(blob);
+      for (int i = 0; i < bytes / 8; ++i)
+      {
+        s.Duplicates += s.ListOf.count(ids[i]) ? 1 : 0;
+        s.ListOf[ids[i]] = list;
+      }
+    }
+  }
+  sqlite3_finalize(st);
+  sqlite3_close_v2(handle);
+  return s;
+}
+
+float Distance(const std::vector<float>& a, const std::vector<float>& b)
+{
+  float sum = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+  {
+    sum += (a[i] - b[i]) * (a[i] - b[i]);
+  }
+  return sum;
+}
+
+// Every row in exactly one list, the list of (one of) its nearest
+// centroids, no list naming a row that is not there.
+void ExpectConsistentLists(const fs::path& db)
+{
+  const StoredLists s = ReadStoredLists(db);
+  ASSERT_GT(s.Lists, 0);
+  ASSERT_EQ(static_cast<int>(s.Centroids.size()), s.Lists);
+  EXPECT_EQ(s.Duplicates, 0);
+  const auto stored = StoredEmbeddings(db);
+  vtkNew<vtkShapeSimShapeIndex> index;
+  ASSERT_TRUE(index->Open(db.string(), false));
+  vtkNew<vtkIdTypeArray> ids;
+  vtkNew<vtkFloatArray> vectors;
+  ASSERT_EQ(index->ReadEmbeddings(ids, vectors), 1);
+  ASSERT_EQ(static_cast<vtkIdType>(s.ListOf.size()), ids->GetNumberOfTuples());
+  for (vtkIdType e = 0; e < ids->GetNumberOfTuples(); ++e)
+  {
+    const auto found = s.ListOf.find(ids->GetValue(e));
+    ASSERT_NE(found, s.ListOf.end()) << "row " << ids->GetValue(e) << " is in no list";
+    const float* v = vectors->GetPointer(e * 128);
+    const std::vector<float> vector(v, v + 128);
+    float best = std::numeric_limits<float>::infinity();
+    for (const auto& c : s.Centroids)
+    {
+      best = std::min(best, Distance(vector, c));
+    }
+    EXPECT_LE(Distance(vector, s.Centroids[found->second]), best * (1 + 1e-5f) + 1e-6f)
+      << "row " << ids->GetValue(e);
+  }
+}
+}
+
+TEST_F(SearchPrefilter, ListsAreBuiltAboveTheThresholdAndFollowAddsReplacementsAndGrowth)
+{
+  if (!vtkShapeSimIndexSearch::HasPrefilter())
+  {
+    GTEST_SKIP() << "built without FAISS: no lists are trained";
+  }
+  const fs::path db = Out / "lists.db";
+  // Below the threshold: no lists.
+  AddShapes(db, Shapes(12), 13, true);
+  EXPECT_EQ(ReadStoredLists(db).Lists, 0);
+  EXPECT_TRUE(Rows(db, "SELECT key FROM meta WHERE key LIKE 'ivf%'").empty());
+  // At it, the first writer's commit trains them, even with nothing to add.
+  AddShapes(db, {}, 12, false);
+  StoredLists s = ReadStoredLists(db);
+  EXPECT_EQ(s.Lists, 3); // round(sqrt(12))
+  EXPECT_EQ(s.Trained, 12);
+  ExpectConsistentLists(db);
+  const auto trained = Rows(db, "SELECT value FROM meta WHERE key = 'ivf centroids'");
+  // Training is reproducible: the same rows give the same centroids.
+  const fs::path again = db.string() + "-again";
+  AddShapes(again, Shapes(12), 12, true);
+  EXPECT_EQ(Rows(again, "SELECT value FROM meta WHERE key = 'ivf centroids'"), trained);
+  fs::remove(db.string() + "-again");
+
+  // Adds and a replacement: the new rows join their nearest list, the
+  // replaced row's old id leaves; the centroids stay (14 < 4 x 12).
+  auto more = Shapes(2, 12);
+  more.emplace_back("box-0", Describe("box", 1.3, 0.2, 0.2));
+  AddShapes(db, more, 12, false);
+  s = ReadStoredLists(db);
+  EXPECT_EQ(s.Trained, 12);
+  EXPECT_EQ(s.ListOf.size(), 14u);
+  EXPECT_EQ(Rows(db, "SELECT value FROM meta WHERE key = 'ivf centroids'"), trained);
+  ExpectConsistentLists(db);
+
+  // A failed add leaves the lists as they were: a refused descriptor rolled
+  // back, a writer closed before its commit.
+  const auto before = Rows(db, "SELECT key, value FROM meta ORDER BY key");
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    index->SetListThreshold(12);
+    ASSERT_TRUE(index->Open(db.string(), true));
+    ASSERT_TRUE(index->Begin());
+    ASSERT_TRUE(index->PutDescriptor("apple-x", "apple-x", "1", Describe("apple", 1, 1, 1)));
+    vtkNew<vtkImageData> notADescriptor;
+    EXPECT_FALSE(index->PutDescriptor("bad", "bad", "3", notADescriptor));
+    index->Rollback();
+    ASSERT_TRUE(index->Begin());
+    ASSERT_TRUE(index->PutDescriptor("apple-x", "apple-x", "1", Describe("apple", 1, 1, 1)));
+  }
+  EXPECT_EQ(Rows(db, "SELECT key, value FROM meta ORDER BY key"), before);
+
+  // Grown ListGrowth-fold since the training: trained again, in the commit.
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    index->SetListThreshold(12);
+    index->SetListGrowth(1.5);
+    ASSERT_TRUE(index->Open(db.string(), true));
+    ASSERT_TRUE(index->Begin());
+    for (const auto& shape : Shapes(4, 14))
+    {
+      ASSERT_TRUE(
+        index->PutDescriptor(shape.first.c_str(), shape.first.c_str(), "0", shape.second));
+    }
+    ASSERT_TRUE(index->Commit());
+  }
+  s = ReadStoredLists(db);
+  EXPECT_EQ(s.Trained, 18);
+  EXPECT_EQ(s.Lists, 4); // round(sqrt(18))
+  ExpectConsistentLists(db);
+}
+
+TEST_F(SearchPrefilter, AMergeAndAnOlderIndexGetConsistentLists)
+{
+  if (!vtkShapeSimIndexSearch::HasPrefilter())
+  {
+    GTEST_SKIP() << "built without FAISS: no lists are trained";
+  }
+  // An index of format version 2 (no lists) gets them from its first writer.
+  const fs::path db = Out / "older-lists.db";
+  AddShapes(db, Shapes(16), 1000, true);
+  Execute(db, "UPDATE meta SET value = '2' WHERE key = 'version'");
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    ASSERT_TRUE(index->Open(db.string(), false));
+    EXPECT_EQ(index->GetFileFormatVersion(), 2);
+  }
+  AddShapes(db, {}, 10, false);
+  EXPECT_EQ(Rows(db, "SELECT value FROM meta WHERE key = 'version'"),
+    std::vector<std::string>{ "33|" }); // "3" as hex text
+  EXPECT_EQ(ReadStoredLists(db).Lists, 4);
+  ExpectConsistentLists(db);
+
+  // Merging an index created concurrently (the "incoming" copy of Commit):
+  // its rows join the existing lists, a replaced row leaves its list.
+  const fs::path merged = Out / "merged.db";
+  fs::remove(merged);
+  {
+    vtkNew<vtkShapeSimShapeIndex> creator;
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    errors->ObserveErrorsOf(creator);
+    creator->SetListThreshold(10);
+    ASSERT_TRUE(creator->Create(merged.string(), 12, 200));
+    ASSERT_TRUE(creator->Begin());
+    auto shapes = Shapes(3, 20);
+    shapes.emplace_back("box-0", Describe("box", 1.4, 0.3, 0.2));
+    for (const auto& shape : shapes)
+    {
+      ASSERT_TRUE(
+        creator->PutDescriptor(shape.first.c_str(), shape.first.c_str(), "0", shape.second));
+    }
+    // Another process creates the same index meanwhile, with lists.
+    AddShapes(merged, Shapes(12), 10, true);
+    ASSERT_EQ(ReadStoredLists(merged).Lists, 3);
+    ASSERT_TRUE(creator->Commit()) << errors->GetLastError();
+  }
+  const fs::path target = merged;
+  EXPECT_EQ(ReadStoredLists(target).ListOf.size(), 15u);
+  EXPECT_EQ(ReadStoredLists(target).Trained, 12);
+  ExpectConsistentLists(target);
+}
+
+TEST_F(SearchPrefilter, SearchThroughEveryListIsTheFlatSearch)
+{
+  if (!vtkShapeSimIndexSearch::HasPrefilter())
+  {
+    GTEST_SKIP() << "built without FAISS";
+  }
+  const fs::path db = Out / "probe.db";
+  const auto shapes = Shapes(25);
+  AddShapes(db, shapes, 20, true);
+  ASSERT_EQ(ReadStoredLists(db).Lists, 5);
+  const fs::path flat = Out / "probe-flat.db";
+  fs::copy_file(db, flat, fs::copy_options::overwrite_existing);
+  Execute(flat, "DELETE FROM meta WHERE key LIKE 'ivf%'");
+  vtkNew<vtkShapeSimShardedIndex> listed, plain;
+  listed->AddFileName(db.c_str());
+  plain->AddFileName(flat.c_str());
+  ASSERT_EQ(listed->OpenForReading(), 1);
+  ASSERT_EQ(plain->OpenForReading(), 1);
+  for (bool mirrors : { false, true })
+  {
+    for (size_t q = 0; q < shapes.size(); q += 4)
+    {
+      for (int shortlist : { 6, 0 })
+      {
+        const auto run = [&](vtkShapeSimShardedIndex* index, bool exhaustive, int probes)
+        {
+          vtkNew<vtkShapeSimIndexSearch> search;
+          search->SetIndex(index);
+          search->SetNumberOfResults(5);
+          search->SetExhaustive(exhaustive);
+          search->SetShortlistSize(shortlist);
+          search->SetProbes(probes);
+          search->GetMatcher()->SetAllowReflection(mirrors);
+          search->SetInputData(shapes[q].second);
+          search->Update();
+          EXPECT_EQ(search->GetErrorCode(), 0u);
+          vtkSmartPointer<vtkTable> out = search->GetOutput();
+          return out;
+        };
+        const auto all = run(listed, false, 5);
+        const auto reference = run(plain, false, 5);
+        const auto one = run(listed, false, 1);
+        ASSERT_EQ(all->GetNumberOfRows(), reference->GetNumberOfRows());
+        for (vtkIdType r = 0; r < all->GetNumberOfRows(); ++r)
+        {
+          EXPECT_EQ(all->GetValueByName(r, "path").ToString(),
+            reference->GetValueByName(r, "path").ToString());
+          EXPECT_EQ(all->GetValueByName(r, "nve").ToDouble(),
+            reference->GetValueByName(r, "nve").ToDouble());
+          EXPECT_EQ(all->GetValueByName(r, "entry").ToTypeInt64(),
+            reference->GetValueByName(r, "entry").ToTypeInt64());
+        }
+        EXPECT_EQ(all->GetFieldData()->GetArray("EmbeddingsCompared")->GetTuple1(0), 25);
+        EXPECT_EQ(all->GetFieldData()->GetArray("ListsProbed")->GetTuple1(0), 5);
+        EXPECT_EQ(reference->GetFieldData()->GetArray("ListsProbed")->GetTuple1(0), 0);
+        // One list per pose: fewer rows compared (the query's own is among them).
+        EXPECT_LT(one->GetFieldData()->GetArray("EmbeddingsCompared")->GetTuple1(0), 25);
+        EXPECT_EQ(one->GetValueByName(0, "nve").ToDouble(), 0.0); // the query's own entry
+      }
+    }
+  }
+}
+
+// Lists a writer would not store: the search and a writer fail with a
+// message naming the file and the defect; the file stays as it was.
+TEST_F(SearchPrefilter, CorruptListsAreAClearError)
+{
+  if (!vtkShapeSimIndexSearch::HasPrefilter())
+  {
+    GTEST_SKIP() << "built without FAISS";
+  }
+  const fs::path clean = Out / "lists-clean.db";
+  const auto shapes = Shapes(12);
+  AddShapes(clean, shapes, 10, true);
+  ASSERT_EQ(ReadStoredLists(clean).Lists, 3);
+  const std::string nan = "x'0000c07f" + std::string(8 * 127, '0') + "'";
+  const std::pair<std::string, const char*> damages[] = {
+    { "UPDATE meta SET value = 'lists 3 dimension 128' WHERE key = 'ivf'", "not 'lists L" },
+    { "UPDATE meta SET value = 'lists 999999 dimension 128 trained 12' WHERE key = 'ivf'",
+      "999999 lists" },
+    { "UPDATE meta SET value = 'lists 3 dimension 64 trained 12' WHERE key = 'ivf'",
+      "dimension 64" },
+    { "UPDATE meta SET value = 'lists 2 dimension 128 trained 12' WHERE key = 'ivf'",
+      "3 list rows for 2 lists" },
+    { "UPDATE meta SET value = x'00' WHERE key = 'ivf centroids'", "the centroids are 1 bytes" },
+    { "UPDATE meta SET value = CAST(" + nan +
+        " || substr(value, 513) AS BLOB) WHERE key = 'ivf centroids'",
+      "not finite" },
+    { "DELETE FROM meta WHERE key = 'ivf centroids'", "no centroids" },
+    { "INSERT INTO meta VALUES('ivf list 3', x'')", "4 list rows for 3 lists" },
+    { "UPDATE meta SET value = 'text' WHERE key = 'ivf list 0'", "not a blob" },
+    { "UPDATE meta SET value = substr(value, 1, length(value) - 1) WHERE key = 'ivf list 0';"
+      "UPDATE meta SET value = CAST(value || x'00' AS BLOB) WHERE key = 'ivf list 1'",
+      "whole number of row ids" },
+    { "UPDATE meta SET value = substr(value, 1, length(value) - 8) WHERE key = 'ivf list 0'",
+      "row ids for 12 entries" },
+    // A row moved into a second list, another list's last id dropped: the
+    // total holds, the duplicate or the order does not.
+    { "UPDATE meta SET value = CAST(value || substr((SELECT value FROM meta WHERE key ="
+      " 'ivf list 1'), 1, 8) AS BLOB) WHERE key = 'ivf list 0';"
+      "UPDATE meta SET value = substr(value, 1, length(value) - 8) WHERE key = 'ivf list 2'",
+      "ascending|two lists" },
+    { "UPDATE meta SET value = CAST(x'ffffffffffffff7f' || substr(value, 9) AS BLOB)"
+      " WHERE key = 'ivf list 0'",
+      "ascending" },
+  };
+  for (const auto& damage : damages)
+  {
+    const fs::path db = Out / "lists-corrupt.db";
+    fs::copy_file(clean, db, fs::copy_options::overwrite_existing);
+    Execute(db, damage.first.c_str());
+    const auto bytes = Rows(db, "SELECT key, value FROM meta ORDER BY key");
+    vtkNew<vtkShapeSimShardedIndex> index;
+    vtkNew<vtkShapeSimErrorObserver> indexErrors;
+    indexErrors->ObserveErrorsOf(index);
+    index->AddFileName(db.c_str());
+    ASSERT_EQ(index->OpenForReading(), 1) << damage.first;
+    std::string message;
+    // Every list probed, so a damage anywhere is seen.
+    vtkNew<vtkShapeSimIndexSearch> search;
+    search->SetIndex(index);
+    search->SetNumberOfResults(3);
+    search->SetProbes(100);
+    search->SetInputData(shapes[0].second);
+    vtkNew<vtkShapeSimErrorObserver> errors;
+    search->AddObserver(vtkCommand::ErrorEvent, errors);
+    search->Update();
+    EXPECT_NE(search->GetErrorCode(), 0u) << damage.first;
+    message = errors->GetFirstError();
+    const std::string expected = damage.second;
+    const size_t bar = expected.find('|');
+    EXPECT_TRUE(
+      message.find(expected.substr(0, bar)) != std::string::npos ||
+      (bar != std::string::npos && message.find(expected.substr(bar + 1)) != std::string::npos))
+      << damage.first << ": " << message;
+    EXPECT_NE(message.find(db.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("corrupt index"), std::string::npos) << message;
+    EXPECT_EQ(search->GetOutput()->GetNumberOfRows(), 0) << damage.first;
+    index->Close();
+    // A writer adding a row is refused at its commit, and writes nothing.
+    {
+      vtkNew<vtkShapeSimShapeIndex> writer;
+      vtkNew<vtkShapeSimErrorObserver> writerErrors;
+      writerErrors->ObserveErrorsOf(writer);
+      ASSERT_TRUE(writer->Open(db.string(), true));
+      ASSERT_TRUE(writer->Begin());
+      ASSERT_TRUE(writer->PutDescriptor("new", "new", "0", shapes[1].second));
+      EXPECT_FALSE(writer->Commit()) << damage.first;
+      EXPECT_NE(writerErrors->GetLastError().find("corrupt index"), std::string::npos)
+        << writerErrors->GetLastError();
+    }
+    EXPECT_EQ(Rows(db, "SELECT key, value FROM meta ORDER BY key"), bytes) << damage.first;
+    EXPECT_EQ(Rows(db, "SELECT count(*) FROM shapes"), std::vector<std::string>{ "3132|" });
+  }
+  // The command line: exit 2, the message on stderr.
+  const fs::path db = Out / "lists-corrupt.db";
+  fs::copy_file(clean, db, fs::copy_options::overwrite_existing);
+  Execute(db, "UPDATE meta SET value = x'00' WHERE key = 'ivf centroids'");
+  const fs::path bone = Bones / "JIA_MRI" / "talus_r.ply";
+  if (fs::exists(bone))
+  {
+    const std::string command = std::string(SHAPESIM_EXECUTABLE) + " search " + bone.string() +
+                                " --index " + db.string() + " -q 2>" +
+                                (Out / "stderr.txt").string();
+    const int status = std::system(command.c_str());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << command << ": " << status;
   }
 }
