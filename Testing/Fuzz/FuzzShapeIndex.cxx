@@ -10,7 +10,9 @@
 //     as `shapesim search` does;
 //  3. opened for writing, Begin() (integrity check, embedding fill, a
 //     version-1 index's re-coding), one PutDescriptor and a Rollback, as
-//     `shapesim index -o existing.db` does.
+//     `shapesim index -o existing.db` does; then the same committed (the
+//     embedding lists' update: every stored list read and checked, the new
+//     row assigned, or trained with ListThreshold 1) on the per-process copy.
 // The seeds are small valid indexes (resolution 6, 8 bins) and structured
 // corruptions of them (Testing/Fuzz/make_collection_corpus.py).
 //
@@ -103,12 +105,13 @@ void Search(const std::string& path, bool exhaustive, vtkShapeSimErrorObserver* 
     errors);
 }
 
-// 3. As the target of an incremental `index` run, rolled back.
-void AddTo(const std::string& path, vtkShapeSimErrorObserver* errors)
+// 3. As the target of an incremental `index` run, rolled back or committed.
+void AddTo(const std::string& path, bool commit, vtkShapeSimErrorObserver* errors)
 {
   vtkNew<vtkShapeSimShapeIndex> index;
   errors->ObserveErrorsOf(index);
   index->SetLockTimeout(0);
+  index->SetListThreshold(1);
   if (!index->Open(path, true))
   {
     Say("open for writing", false, errors);
@@ -119,7 +122,12 @@ void AddTo(const std::string& path, vtkShapeSimErrorObserver* errors)
     Say("begin", false, errors);
     return;
   }
-  Say("put", index->PutDescriptor("/fuzz/query.vtp", "/fuzz/query.vtp", "0", Query()), errors);
+  const bool put = index->PutDescriptor("/fuzz/query.vtp", "/fuzz/query.vtp", "0", Query());
+  Say("put", put, errors);
+  if (commit && put)
+  {
+    Say("commit", index->Commit(), errors);
+  }
   index->Rollback();
   index->Close();
 }
@@ -160,6 +168,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size)
   {
     Search(path, false, errors);
   }
-  AddTo(path, errors);
+  AddTo(path, false, errors);
+  AddTo(path, true, errors);
   return 0;
 }

@@ -16,7 +16,11 @@ hostile-*: one structured corruption each of a clean index, made with SQL: meta
            damaged index file can hold while still being a valid SQLite file;
            hostile-v2-* lying codes blobs of format version 2 ("SXC1" + one zstd
            frame: wrong tag, frame sizes, concatenated or damaged frames),
-           hostile-v1-* of version 1 (LZ4 blocks);
+           hostile-v1-* of version 1 (LZ4 blocks); clean-lists-three the clean
+           index with stored embedding lists (format version 3: two lists in
+           meta, made here with SQL as vtkShapeSimEmbeddingLists stores them) and
+           hostile-lists-* its lists lying (counts, dimension, sizes, floats,
+           list numbers, row ids out of order, in two lists or of no row);
 mut-*:     seeded byte mutations of the clean files (SQLite's own page checks).
 Labels (corpus/labels/): clean CSVs in the layouts `matrix --labels` reads, hostile ones
 (no header, missing columns, quoted commas, NUL bytes, long lines, odd line ends) and
@@ -157,6 +161,32 @@ def edited(clean, out, statements):
     repage(out)
 
 
+def with_lists(clean, out):
+    """`clean` (three rows) with two stored embedding lists, as format version 3
+    stores them: centroids = the embeddings of rows 1 and 2, each row in the list
+    of its nearest centroid."""
+    shutil.copyfile(clean, out)
+    db = sqlite3.connect(out)
+    rows = db.execute("SELECT id, vector FROM embeddings ORDER BY id").fetchall()
+    vectors = {i: numpy.frombuffer(v, dtype="<f4") for i, v in rows}
+    centroids = [vectors[rows[0][0]], vectors[rows[1][0]]]
+    lists = [[], []]
+    for i, v in sorted(vectors.items()):
+        distances = [float(((v - c) ** 2).sum()) for c in centroids]
+        lists[distances.index(min(distances))].append(i)
+    db.execute("UPDATE meta SET value = '3' WHERE key = 'version'")
+    db.execute("DELETE FROM meta WHERE key LIKE 'ivf%'")
+    db.execute("INSERT INTO meta VALUES('ivf', ?)", ("lists 2 dimension 128 trained %d" % len(rows),))
+    db.execute("INSERT INTO meta VALUES('ivf centroids', ?)",
+               (numpy.concatenate(centroids).astype("<f4").tobytes(),))
+    for n, members in enumerate(lists):
+        db.execute("INSERT INTO meta VALUES(?, ?)",
+                   ("ivf list %d" % n, struct.pack("<%dq" % len(members), *members)))
+    db.commit()
+    db.close()
+    repage(out)
+
+
 def doubles(*values):
     return struct.pack("<%dd" % len(values), *values)
 
@@ -240,6 +270,9 @@ def main():
         # The same rows as format version 1 wrote them.
         clean_v1 = os.path.join(out, "clean-v1-three.db")
         as_version_1(clean, clean_v1)
+        # With stored embedding lists (what an index of ListThreshold entries has).
+        clean_lists = os.path.join(out, "clean-lists-three.db")
+        with_lists(clean, clean_lists)
 
         big = 1 << 40
         hostile = {
@@ -250,7 +283,7 @@ def main():
             "meta-resolution-other": ["UPDATE meta SET value = '7' WHERE key = 'resolution'"],
             "meta-bins-255": ["UPDATE meta SET value = '255' WHERE key = 'bins'"],
             "meta-bins-one": ["UPDATE meta SET value = '1' WHERE key = 'bins'"],
-            "meta-version": ["UPDATE meta SET value = '3' WHERE key = 'version'"],
+            "meta-version": ["UPDATE meta SET value = '4' WHERE key = 'version'"],
             # version 2's codes under version 1's number, and the reverse
             "meta-version-1-of-v2-codes": ["UPDATE meta SET value = '1' WHERE key = 'version'"],
             "meta-no-format": ["DELETE FROM meta WHERE key = 'format'"],
@@ -357,6 +390,52 @@ def main():
         }
         for name, statements in sorted(hostile_v1.items()):
             edited(clean_v1, os.path.join(out, "hostile-" + name + ".db"), statements)
+        # Embedding lists that lie (vtkShapeSimEmbeddingLists: readers check
+        # every count, size, list number and float before using them).
+        ids = lambda *values: struct.pack("<%dq" % len(values), *values)
+        hostile_lists = {
+            "lists-spec-garbage": ["UPDATE meta SET value = 'lists x' WHERE key = 'ivf'"],
+            "lists-spec-blob": [("UPDATE meta SET value = ? WHERE key = 'ivf'", (b"lists 2",))],
+            "lists-count-huge": ["UPDATE meta SET value = 'lists 99999999999 dimension 128 trained 3'"
+                                 " WHERE key = 'ivf'"],
+            "lists-count-maximum": ["UPDATE meta SET value = 'lists 65536 dimension 128 trained 3'"
+                                    " WHERE key = 'ivf'"],
+            "lists-count-zero": ["UPDATE meta SET value = 'lists 0 dimension 128 trained 3' WHERE key = 'ivf'"],
+            "lists-count-one": ["UPDATE meta SET value = 'lists 1 dimension 128 trained 3' WHERE key = 'ivf'"],
+            "lists-dimension": ["UPDATE meta SET value = 'lists 2 dimension 64 trained 3' WHERE key = 'ivf'"],
+            "lists-trained-zero": ["UPDATE meta SET value = 'lists 2 dimension 128 trained 0' WHERE key = 'ivf'"],
+            "lists-centroids-short": [("UPDATE meta SET value = ? WHERE key = 'ivf centroids'", (floats(0.5),))],
+            "lists-centroids-long": [("UPDATE meta SET value = ? WHERE key = 'ivf centroids'",
+                                      (floats(*([0.5] * 384)),))],
+            "lists-centroids-nan": [("UPDATE meta SET value = ? WHERE key = 'ivf centroids'",
+                                     (floats(*([float("nan")] * 256)),))],
+            "lists-centroids-inf": [("UPDATE meta SET value = ? WHERE key = 'ivf centroids'",
+                                     (floats(*([float("inf")] + [0.5] * 255)),))],
+            "lists-centroids-text": ["UPDATE meta SET value = 'c' WHERE key = 'ivf centroids'"],
+            "lists-centroids-missing": ["DELETE FROM meta WHERE key = 'ivf centroids'"],
+            "lists-list-missing": ["DELETE FROM meta WHERE key = 'ivf list 1'"],
+            "lists-list-extra": [("INSERT INTO meta VALUES('ivf list 2', ?)", (ids(1),))],
+            "lists-list-renamed": ["UPDATE meta SET key = 'ivf list 7' WHERE key = 'ivf list 1'"],
+            "lists-list-text": ["UPDATE meta SET value = 'ids' WHERE key = 'ivf list 0'"],
+            "lists-list-odd-size": [("UPDATE meta SET value = ? WHERE key = 'ivf list 0'", (ids(1, 2) + b"\x00",))],
+            "lists-list-huge": [("UPDATE meta SET value = ? WHERE key = 'ivf list 0'", (bytes(1 << 20),))],
+            "lists-list-unsorted": [("UPDATE meta SET value = ? WHERE key = 'ivf list 0'", (ids(3, 1),)),
+                                    ("UPDATE meta SET value = ? WHERE key = 'ivf list 1'", (ids(2),))],
+            "lists-list-duplicate": [("UPDATE meta SET value = ? WHERE key = 'ivf list 0'", (ids(1, 2),)),
+                                     ("UPDATE meta SET value = ? WHERE key = 'ivf list 1'", (ids(2),))],
+            "lists-list-no-row": [("UPDATE meta SET value = ? WHERE key = 'ivf list 0'", (ids(1, 99),)),
+                                  ("UPDATE meta SET value = ? WHERE key = 'ivf list 1'", (ids(2),))],
+            "lists-list-negative": [("UPDATE meta SET value = ? WHERE key = 'ivf list 0'", (ids(-5, 1),)),
+                                    ("UPDATE meta SET value = ? WHERE key = 'ivf list 1'", (ids(2),))],
+            "lists-list-max-id": [("UPDATE meta SET value = ? WHERE key = 'ivf list 0'",
+                                   (ids(1, (1 << 63) - 1),)),
+                                  ("UPDATE meta SET value = ? WHERE key = 'ivf list 1'", (ids(2),))],
+            "lists-short-by-one": [("UPDATE meta SET value = ? WHERE key = 'ivf list 0'", (ids(1),)),
+                                   ("UPDATE meta SET value = ? WHERE key = 'ivf list 1'", (ids(2),))],
+            "lists-under-version-2": ["UPDATE meta SET value = '2' WHERE key = 'version'"],
+        }
+        for name, statements in sorted(hostile_lists.items()):
+            edited(clean_lists, os.path.join(out, "hostile-" + name + ".db"), statements)
 
         seeds = [os.path.join(out, n) for n in sorted(os.listdir(out)) if n.startswith("clean-")]
         for i in range(24):

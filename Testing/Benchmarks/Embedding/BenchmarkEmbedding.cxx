@@ -31,6 +31,27 @@
 //      seconds per query of each (--reflection proper|mirrors|both; --shortlist
 //      K per shard, default that of `search`). An index without embeddings
 //      gets them first (a writer's Begin/Commit fills the table).
+//  scale --index DB --sizes 1000,...,1000000 [--queries Q] [--probes P]
+//      [--work DIR] [--exhaustive-at N] [--seed S] [--json FILE] [--keep]
+//      query time of the search itself (vtkShapeSimIndexSearch, the defaults
+//      of `search`) against the index's size, through the flat pre-filter
+//      (every stored embedding read from SQLite and searched) and through the
+//      stored embedding lists (vtkShapeSimEmbeddingLists: the probed lists'
+//      rows only). Per size an index DIR/scale-N.db of N entries: the rows of
+//      DB (entries of format 2 or 3, their codes blobs copied as they are)
+//      and copies of them, row i a copy of DB's row i mod n with its codes
+//      blob copied (so the file holds N blobs) and its embedding perturbed as
+//      `ann` does (every component + N(0, 0.25 x its spread over DB's
+//      embeddings), clamped to [0, 1]; seed fixed). First searched flat, then
+//      its lists trained by a writer's Begin/Commit (timed), then searched
+//      through them. Q queries: real entries of DB (their stored
+//      descriptors), k = 11, proper and with mirrors; per query wall and CPU
+//      of the whole search, of the ANN part (lists or flat: reading the
+//      embeddings, distances, the shortlist) and of the re-rank (the
+//      shortlist's rows read and scored), each search in a child process
+//      (`scale-search`) whose peak RSS is reported; the lists' top 11 against
+//      the flat one, and at N = --exhaustive-at against the exhaustive scan.
+//      The files are removed after each size unless --keep.
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
@@ -59,6 +80,7 @@
 #include "vtkTransformPolyDataFilter.h"
 
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 
 #include <algorithm>
 #include <chrono>
@@ -67,6 +89,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -139,6 +162,13 @@ struct Options
   bool Retrain = false;
   std::string Reflection = "both"; // search: proper, mirrors or both
   int Shortlist = 0;               // search: vtkShapeSimIndexSearch's ShortlistSize
+  std::string Work = ".";          // scale: where the indexes are built
+  std::string QueryIndex;          // scale-search: the queries' descriptors
+  std::string Label;               // scale-search: what is searched
+  long long ExhaustiveAt = 0;      // scale: the size compared with the exhaustive scan
+  bool Exhaustive = false;         // scale-search: also the exhaustive scan
+  bool Keep = false;               // scale: keep the built indexes
+  std::string Self;                // argv[0]
 };
 
 Options Parse(int argc, char* argv[])
@@ -150,6 +180,7 @@ Options Parse(int argc, char* argv[])
     std::exit(2);
   }
   options.Mode = argv[1];
+  options.Self = argv[0];
   for (int i = 2; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -186,6 +217,18 @@ Options Parse(int argc, char* argv[])
       options.Reflection = next();
     else if (a == "--retrain")
       options.Retrain = true;
+    else if (a == "--work")
+      options.Work = next();
+    else if (a == "--query-index")
+      options.QueryIndex = next();
+    else if (a == "--label")
+      options.Label = next();
+    else if (a == "--exhaustive-at")
+      options.ExhaustiveAt = std::stoll(next());
+    else if (a == "--exhaustive")
+      options.Exhaustive = true;
+    else if (a == "--keep")
+      options.Keep = true;
     else if (a == "--sizes")
     {
       options.Sizes.clear();
@@ -874,6 +917,451 @@ int Search(const Options& options)
   return 0;
 }
 
+// --- scale ----------------------------------------------------------------
+
+double ProcessCpuSeconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double Median(std::vector<double> values)
+{
+  if (values.empty())
+    return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+double Mean(const std::vector<double>& values)
+{
+  return values.empty() ? 0.0
+                        : std::accumulate(values.begin(), values.end(), 0.0) /
+                            static_cast<double>(values.size());
+}
+
+// The searches of one index, in this (child) process: its peak RSS is the
+// search's alone.
+int ScaleSearch(const Options& options)
+{
+  vtkNew<vtkShapeSimShardedIndex> queries;
+  vtkNew<vtkShapeSimErrorObserver> queryErrors;
+  queryErrors->ObserveErrorsOf(queries);
+  queries->AddFileName(options.QueryIndex.c_str());
+  vtkNew<vtkTable> queryEntries;
+  vtkNew<vtkMultiBlockDataSet> descriptors;
+  if (!queries->OpenForReading() || !queries->ReadEntries(queryEntries, descriptors))
+  {
+    std::cerr << options.QueryIndex << ": " << queryErrors->GetLastError() << "\n";
+    return 1;
+  }
+  queries->Close();
+  const double rssBefore = PeakRssMegabytes();
+  vtkNew<vtkShapeSimShardedIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  index->AddFileName(options.Indexes.front().c_str());
+  if (!index->OpenForReading())
+  {
+    std::cerr << indexErrors->GetLastError() << "\n";
+    return 1;
+  }
+  nlohmann::json out;
+  out["label"] = options.Label;
+  out["load_before"] = Load();
+  for (int reflect = 0; reflect < 2; ++reflect)
+  {
+    nlohmann::json rows = nlohmann::json::array();
+    for (unsigned int q = 0; q < descriptors->GetNumberOfBlocks(); ++q)
+    {
+      nlohmann::json row;
+      for (int exhaustive = 0; exhaustive < (options.Exhaustive ? 2 : 1); ++exhaustive)
+      {
+        vtkNew<vtkShapeSimIndexSearch> search;
+        search->SetIndex(index);
+        search->SetNumberOfResults(11);
+        search->SetExhaustive(exhaustive == 1);
+        search->SetProbes(options.Probes);
+        search->SetShortlistSize(options.Shortlist);
+        search->GetMatcher()->SetAllowReflection(reflect == 1);
+        search->SetInputData(vtkImageData::SafeDownCast(descriptors->GetBlock(q)));
+        const auto start = Clock::now();
+        const double cpu = ProcessCpuSeconds();
+        search->Update();
+        const double wall = Seconds(start), used = ProcessCpuSeconds() - cpu;
+        vtkTable* results = search->GetOutput();
+        if (search->GetErrorCode() != 0 || results->GetNumberOfRows() < 2)
+        {
+          std::cerr << "search failed: " << indexErrors->GetLastError() << "\n";
+          return 1;
+        }
+        auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
+        std::vector<std::string> top;
+        for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
+          top.push_back(paths->GetValue(r));
+        vtkFieldData* fd = results->GetFieldData();
+        if (exhaustive)
+        {
+          row["exhaustive_top"] = top;
+          row["exhaustive_wall_s"] = wall;
+          row["exhaustive_cpu_s"] = used;
+          continue;
+        }
+        row["top"] = top;
+        row["nve1"] = results->GetValueByName(1, "nve").ToDouble();
+        row["wall_s"] = wall;
+        row["cpu_s"] = used;
+        vtkDataArray* seconds = fd->GetArray("PrefilterSeconds");
+        for (int c = 0; c < 4; ++c)
+          row[std::vector<const char*>{
+            "ann_wall_s", "ann_cpu_s", "rerank_wall_s", "rerank_cpu_s" }[c]] =
+            seconds ? seconds->GetComponent(0, c) : -1.0;
+        row["embeddings_compared"] = fd->GetArray("EmbeddingsCompared")
+                                       ? fd->GetArray("EmbeddingsCompared")->GetTuple1(0)
+                                       : -1.0;
+        row["lists_probed"] =
+          fd->GetArray("ListsProbed") ? fd->GetArray("ListsProbed")->GetTuple1(0) : -1.0;
+        row["scored"] = fd->GetArray("EntriesScored")->GetTuple1(0);
+      }
+      rows.push_back(row);
+    }
+    out[reflect ? "mirrors" : "proper"] = rows;
+  }
+  out["peak_rss_mb"] = PeakRssMegabytes();
+  out["peak_rss_queries_mb"] = rssBefore;
+  out["load_after"] = Load();
+  std::cout << out.dump() << std::endl;
+  return 0;
+}
+
+bool Sql(sqlite3* db, const std::string& sql)
+{
+  char* message = nullptr;
+  if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message) != SQLITE_OK)
+  {
+    std::cerr << "SQL failed (" << (message ? message : "?") << "): " << sql.substr(0, 200) << "\n";
+    sqlite3_free(message);
+    return false;
+  }
+  return true;
+}
+
+std::string Quoted(const std::string& text)
+{
+  std::string q = "'";
+  for (char c : text)
+    q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
+// An empty index of the lattice, published.
+bool CreateEmpty(const std::string& path, int resolution, int bins)
+{
+  std::remove(path.c_str());
+  vtkNew<vtkShapeSimShapeIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> errors;
+  errors->ObserveErrorsOf(index);
+  if (!index->Create(path, resolution, bins) || !index->Commit())
+  {
+    std::cerr << path << ": " << errors->GetLastError() << "\n";
+    return false;
+  }
+  return true;
+}
+
+const char* const RowColumns =
+  "path, key, hash, volume, nx, ny, nz, canonical, moments, occupied, codes, codes_size";
+
+int Scale(const Options& options)
+{
+  const std::string source = options.Indexes.front();
+  sqlite3* src = nullptr;
+  if (sqlite3_open_v2(source.c_str(), &src, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
+  {
+    std::cerr << source << ": cannot open\n";
+    return 1;
+  }
+  int resolution = 0, bins = 0, d = 0;
+  std::vector<float> real;
+  {
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(src, "SELECT key, value FROM meta", -1, &st, nullptr);
+    while (st && sqlite3_step(st) == SQLITE_ROW)
+    {
+      const std::string key = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+      if (key == "resolution")
+        resolution = sqlite3_column_int(st, 1);
+      else if (key == "bins")
+        bins = sqlite3_column_int(st, 1);
+    }
+    sqlite3_finalize(st);
+    // The real embeddings in row order, one per shape.
+    sqlite3_prepare_v2(src,
+      "SELECT e.vector FROM shapes s JOIN embeddings e ON e.id = s.id ORDER BY s.id",
+      -1,
+      &st,
+      nullptr);
+    while (st && sqlite3_step(st) == SQLITE_ROW)
+    {
+      d = sqlite3_column_bytes(st, 0) / 4;
+      const float* v = static_cast<const float*>(sqlite3_column_blob(st, 0));
+      real.insert(real.end(), v, v + d);
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close_v2(src);
+  const long long n0 = d > 0 ? static_cast<long long>(real.size()) / d : 0;
+  if (n0 == 0 || resolution == 0)
+  {
+    std::cerr << source << ": no embeddings (an index of format 2 or 3 with them is needed)\n";
+    return 1;
+  }
+  std::vector<double> mean(d, 0.0), spread(d, 0.0);
+  for (long long i = 0; i < n0; ++i)
+    for (int c = 0; c < d; ++c)
+      mean[c] += real[i * d + c] / static_cast<double>(n0);
+  for (long long i = 0; i < n0; ++i)
+    for (int c = 0; c < d; ++c)
+      spread[c] += std::pow(real[i * d + c] - mean[c], 2) / static_cast<double>(n0);
+  for (double& s : spread)
+    s = std::sqrt(s);
+
+  // The queries: Q random real entries, in an index of their own.
+  std::mt19937_64 random(options.Seed);
+  std::vector<long long> order(n0);
+  std::iota(order.begin(), order.end(), 1LL);
+  std::shuffle(order.begin(), order.end(), random);
+  order.resize(std::min<long long>(n0, options.Queries > 0 ? options.Queries : 10));
+  const std::string queryIndex = options.Work + "/scale-queries.db";
+  if (!CreateEmpty(queryIndex, resolution, bins))
+    return 1;
+  {
+    sqlite3* q = nullptr;
+    sqlite3_open_v2(queryIndex.c_str(), &q, SQLITE_OPEN_READWRITE, nullptr);
+    std::string ids;
+    for (long long position : order)
+      ids += (ids.empty() ? "" : ",") + std::to_string(position);
+    const bool ok =
+      Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") &&
+      Sql(q,
+        std::string("INSERT INTO shapes(") + RowColumns + ") SELECT " + RowColumns +
+          " FROM (SELECT *, row_number() OVER (ORDER BY id) AS position FROM src.shapes)"
+          " WHERE position IN (" +
+          ids + ") ORDER BY id") &&
+      Sql(q,
+        "INSERT INTO embeddings(id, vector) SELECT m.id, e.vector FROM main.shapes m JOIN"
+        " src.shapes s ON s.key = m.key JOIN src.embeddings e ON e.id = s.id");
+    sqlite3_close_v2(q);
+    if (!ok)
+      return 1;
+  }
+  nlohmann::json report;
+  report["source"] = source;
+  report["real_entries"] = n0;
+  report["queries"] = order.size();
+  report["probes"] = options.Probes;
+  report["perturbation_sigma_of_spread"] = PerturbationSigma;
+  std::cout << source << ": " << n0 << " real entries (resolution " << resolution << "), "
+            << order.size() << " queries, probes " << options.Probes << ", load " << Load()
+            << std::endl;
+
+  for (long long n : options.Sizes)
+  {
+    nlohmann::json entry;
+    entry["entries"] = n;
+    const std::string path = options.Work + "/scale-" + std::to_string(n) + ".db";
+    // Build: the rows and their copies by SQL, the embeddings by row id.
+    {
+      if (!CreateEmpty(path, resolution, bins))
+        return 1;
+      const auto start = Clock::now();
+      const double cpu = ProcessCpuSeconds();
+      sqlite3* db = nullptr;
+      sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
+      bool ok = Sql(db, "PRAGMA journal_mode=OFF; PRAGMA synchronous=OFF;") &&
+                Sql(db, "ATTACH DATABASE " + Quoted(source) + " AS src") && Sql(db, "BEGIN");
+      for (long long copy = 0; ok && copy * n0 < n; ++copy)
+      {
+        const long long count = std::min(n0, n - copy * n0);
+        const std::string tag = copy == 0 ? "" : " || '#copy" + std::to_string(copy) + "'";
+        ok = Sql(db,
+          std::string("INSERT INTO shapes(") + RowColumns + ") SELECT path" + tag + ", key" + tag +
+            ", hash, volume, nx, ny, nz, canonical, moments, occupied, codes, codes_size FROM"
+            " src.shapes ORDER BY id LIMIT " +
+            std::to_string(count));
+      }
+      sqlite3_stmt* insert = nullptr;
+      ok = ok && sqlite3_prepare_v2(
+                   db, "INSERT INTO embeddings(id, vector) VALUES(?, ?)", -1, &insert, nullptr) ==
+                   SQLITE_OK;
+      std::mt19937_64 generator(options.Seed + 7);
+      std::normal_distribution<double> gaussian;
+      std::vector<float> v(d);
+      for (long long i = 0; ok && i < n; ++i)
+      {
+        const float* base = real.data() + (i % n0) * d;
+        for (int c = 0; c < d; ++c)
+        {
+          const double value =
+            i < n0 ? base[c] : base[c] + PerturbationSigma * spread[c] * gaussian(generator);
+          v[c] = static_cast<float>(std::clamp(value, 0.0, 1.0));
+        }
+        sqlite3_reset(insert);
+        sqlite3_bind_int64(insert, 1, i + 1);
+        sqlite3_bind_blob(insert, 2, v.data(), 4 * d, SQLITE_STATIC);
+        ok = sqlite3_step(insert) == SQLITE_DONE;
+      }
+      sqlite3_finalize(insert);
+      ok = ok && Sql(db, "COMMIT");
+      sqlite3_close_v2(db);
+      if (!ok)
+        return 1;
+      entry["build_wall_s"] = Seconds(start);
+      entry["build_cpu_s"] = ProcessCpuSeconds() - cpu;
+      std::ifstream file(path, std::ios::binary | std::ios::ate);
+      entry["file_bytes"] = static_cast<long long>(file.tellg());
+      std::cout << n << " entries built: " << Seconds(start) << " s wall, "
+                << entry["file_bytes"].get<long long>() / 1e9 << " GB, load " << Load()
+                << std::endl;
+    }
+    const auto child = [&](const std::string& label, nlohmann::json& into)
+    {
+      const std::string output =
+        options.Work + "/scale-" + std::to_string(n) + "-" + label + ".json";
+      const std::string command =
+        Quoted(options.Self) + " scale-search --index " + Quoted(path) + " --query-index " +
+        Quoted(queryIndex) + " --probes " + std::to_string(options.Probes) + " --shortlist " +
+        std::to_string(options.Shortlist) + " --label " + label +
+        (n == options.ExhaustiveAt && label == "lists" ? " --exhaustive" : "") + " > " +
+        Quoted(output);
+      if (std::system(command.c_str()) != 0)
+      {
+        std::cerr << "failed: " << command << "\n";
+        return false;
+      }
+      std::ifstream in(output);
+      into = nlohmann::json::parse(in);
+      return true;
+    };
+    nlohmann::json flat, lists;
+    if (!child("flat", flat))
+      return 1;
+    // The lists, trained by a writer (whatever the size: ListThreshold 1).
+    {
+      vtkNew<vtkShapeSimShapeIndex> writer;
+      vtkNew<vtkShapeSimErrorObserver> errors;
+      errors->ObserveErrorsOf(writer);
+      writer->SetListThreshold(1);
+      const auto start = Clock::now();
+      const double cpu = ProcessCpuSeconds();
+      if (!writer->Open(path, true) || !writer->Begin())
+      {
+        std::cerr << path << ": " << errors->GetLastError() << "\n";
+        return 1;
+      }
+      const double beginWall = Seconds(start), beginCpu = ProcessCpuSeconds() - cpu;
+      const auto trainStart = Clock::now();
+      const double trainCpu = ProcessCpuSeconds();
+      if (!writer->Commit())
+      {
+        std::cerr << path << ": " << errors->GetLastError() << "\n";
+        return 1;
+      }
+      entry["begin_wall_s"] = beginWall;
+      entry["begin_cpu_s"] = beginCpu;
+      entry["train_wall_s"] = Seconds(trainStart);
+      entry["train_cpu_s"] = ProcessCpuSeconds() - trainCpu;
+      std::cout << n << " entries: writer's Begin (integrity check) " << beginWall
+                << " s wall, Commit (training the lists) " << entry["train_wall_s"].get<double>()
+                << " s wall, " << entry["train_cpu_s"].get<double>() << " s CPU, load " << Load()
+                << std::endl;
+    }
+    if (!child("lists", lists))
+      return 1;
+    entry["flat"] = flat;
+    entry["lists"] = lists;
+    for (const char* setting : { "proper", "mirrors" })
+    {
+      const auto& a = flat[setting];
+      const auto& b = lists[setting];
+      int sameAsFlat = 0, sameAsExhaustive = 0, exhaustiveCount = 0;
+      std::map<std::string, std::vector<double>> values[2];
+      for (size_t q = 0; q < a.size(); ++q)
+      {
+        const auto top = [](const nlohmann::json& row, const char* name)
+        { return row[name].get<std::vector<std::string>>(); };
+        const auto same = [](std::vector<std::string> x, std::vector<std::string> y)
+        {
+          // The query's own entry, then its top 10: the same 10 and the same top 1.
+          return x.size() == y.size() && x.size() > 1 && x[1] == y[1] &&
+                 std::set<std::string>(x.begin(), x.end()) ==
+                   std::set<std::string>(y.begin(), y.end());
+        };
+        sameAsFlat += same(top(a[q], "top"), top(b[q], "top"));
+        if (b[q].contains("exhaustive_top"))
+        {
+          ++exhaustiveCount;
+          sameAsExhaustive += same(top(b[q], "top"), top(b[q], "exhaustive_top"));
+        }
+        for (int k = 0; k < 2; ++k)
+        {
+          const auto& row = k ? b[q] : a[q];
+          for (const char* name : { "wall_s",
+                 "cpu_s",
+                 "ann_wall_s",
+                 "ann_cpu_s",
+                 "rerank_wall_s",
+                 "rerank_cpu_s",
+                 "embeddings_compared",
+                 "lists_probed" })
+            values[k][name].push_back(row[name].get<double>());
+          if (row.contains("exhaustive_wall_s"))
+          {
+            values[k]["exhaustive_wall_s"].push_back(row["exhaustive_wall_s"].get<double>());
+            values[k]["exhaustive_cpu_s"].push_back(row["exhaustive_cpu_s"].get<double>());
+          }
+        }
+      }
+      nlohmann::json summary;
+      for (int k = 0; k < 2; ++k)
+        for (const auto& v : values[k])
+          summary[k ? "lists" : "flat"][v.first] = { { "mean", Mean(v.second) },
+            { "median", Median(v.second) },
+            { "max", *std::max_element(v.second.begin(), v.second.end()) } };
+      summary["lists_same_top10_as_flat"] = sameAsFlat;
+      summary["lists_same_top10_as_exhaustive"] = sameAsExhaustive;
+      summary["exhaustive_queries"] = exhaustiveCount;
+      entry[std::string("summary_") + setting] = summary;
+      std::cout << std::fixed << std::setprecision(3) << n << " " << setting << ": flat "
+                << Median(values[0]["wall_s"]) << " s wall / " << Median(values[0]["cpu_s"])
+                << " s CPU per query (ANN " << Median(values[0]["ann_wall_s"]) << " / "
+                << Median(values[0]["ann_cpu_s"]) << ", re-rank "
+                << Median(values[0]["rerank_wall_s"]) << " / " << Median(values[0]["rerank_cpu_s"])
+                << "); lists " << Median(values[1]["wall_s"]) << " / " << Median(values[1]["cpu_s"])
+                << " (ANN " << Median(values[1]["ann_wall_s"]) << " / "
+                << Median(values[1]["ann_cpu_s"]) << ", re-rank "
+                << Median(values[1]["rerank_wall_s"]) << " / " << Median(values[1]["rerank_cpu_s"])
+                << "), " << Median(values[1]["embeddings_compared"]) << " embeddings compared, "
+                << Median(values[1]["lists_probed"]) << " lists probed (medians); same top 10 as "
+                << "flat " << sameAsFlat << " / " << a.size();
+      if (exhaustiveCount)
+        std::cout << ", as exhaustive " << sameAsExhaustive << " / " << exhaustiveCount;
+      std::cout << "; peak RSS flat " << flat["peak_rss_mb"].get<double>() << " MB, lists "
+                << lists["peak_rss_mb"].get<double>() << " MB; load " << Load() << std::endl;
+      std::cout.unsetf(std::ios::floatfield);
+    }
+    report["sizes"].push_back(entry);
+    if (!options.Json.empty())
+      std::ofstream(options.Json) << report.dump(2) << "\n";
+    if (!options.Keep)
+      std::remove(path.c_str());
+  }
+  std::remove(queryIndex.c_str());
+  return 0;
+}
+
 int main(int argc, char* argv[])
 {
   const Options options = Parse(argc, argv);
@@ -885,6 +1373,10 @@ int main(int argc, char* argv[])
     return Ann(options);
   if (options.Mode == "search" && !options.Indexes.empty())
     return Search(options);
+  if (options.Mode == "scale" && !options.Indexes.empty())
+    return Scale(options);
+  if (options.Mode == "scale-search" && !options.Indexes.empty() && !options.QueryIndex.empty())
+    return ScaleSearch(options);
   std::cerr << "usage: BenchmarkEmbedding generate -o DB | recall --index DB | ann --index DB | "
                "search --index DB\n";
   return 2;
