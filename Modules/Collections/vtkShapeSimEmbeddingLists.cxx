@@ -233,8 +233,8 @@ int vtkShapeSimEmbeddingLists::ReadCentroids(vtkShapeSimShapeIndex* index,
     }
     if (entries >= 0 && bytes != 8.0 * static_cast<double>(entries))
     {
-      return corrupt("they hold " + std::to_string(static_cast<long long>(bytes / 8)) +
-                     " row ids for " + std::to_string(entries) + " entries");
+      return corrupt("they hold " + std::to_string(static_cast<long long>(bytes)) +
+                     " bytes of row ids (8 each) for " + std::to_string(entries) + " entries");
     }
   }
   Statement blob(db, "SELECT value FROM meta WHERE key = 'ivf centroids'");

@@ -768,7 +768,7 @@ TEST_F(SearchPrefilter, CorruptListsAreAClearError)
       "UPDATE meta SET value = CAST(value || x'00' AS BLOB) WHERE key = 'ivf list 1'",
       "whole number of row ids" },
     { "UPDATE meta SET value = substr(value, 1, length(value) - 8) WHERE key = 'ivf list 0'",
-      "row ids for 12 entries" },
+      "88 bytes of row ids (8 each) for 12 entries" },
     // A row moved into a second list, another list's last id dropped: the
     // total holds, the duplicate or the order does not.
     { "UPDATE meta SET value = CAST(value || substr((SELECT value FROM meta WHERE key ="
