@@ -51,7 +51,11 @@
 //      shortlist's rows read and scored), each search in a child process
 //      (`scale-search`) whose peak RSS is reported; the lists' top 11 against
 //      the flat one, and at N = --exhaustive-at against the exhaustive scan.
-//      The files are removed after each size unless --keep.
+//      The files are removed after each size unless --keep. --no-flat reads
+//      the flat searches from an earlier run's DIR/scale-N-flat.json (the
+//      index is built the same way: same seed); --more-probes P,... searches
+//      the lists again with those Probes and compares them with the flat
+//      top 10 (DIR/scale-N-lists-pP.json).
 // Prints the machine's load with the figures: the machine is shared.
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
@@ -168,6 +172,8 @@ struct Options
   long long ExhaustiveAt = 0;      // scale: the size compared with the exhaustive scan
   bool Exhaustive = false;         // scale-search: also the exhaustive scan
   bool Keep = false;               // scale: keep the built indexes
+  bool NoFlat = false;             // scale: the flat searches of an earlier run (its JSON)
+  std::vector<int> MoreProbes;     // scale: the lists searched again with these Probes
   std::string Self;                // argv[0]
 };
 
@@ -229,6 +235,13 @@ Options Parse(int argc, char* argv[])
       options.Exhaustive = true;
     else if (a == "--keep")
       options.Keep = true;
+    else if (a == "--no-flat")
+      options.NoFlat = true;
+    else if (a == "--more-probes")
+    {
+      for (const auto& p : Split(next(), ','))
+        options.MoreProbes.push_back(std::stoi(p));
+    }
     else if (a == "--sizes")
     {
       options.Sizes.clear();
@@ -1226,13 +1239,21 @@ int Scale(const Options& options)
                 << entry["file_bytes"].get<long long>() / 1e9 << " GB, load " << Load()
                 << std::endl;
     }
-    const auto child = [&](const std::string& label, nlohmann::json& into)
+    const auto child = [&](const std::string& label, nlohmann::json& into, int probes)
     {
       const std::string output =
         options.Work + "/scale-" + std::to_string(n) + "-" + label + ".json";
+      if (label == "flat" && options.NoFlat)
+      {
+        std::ifstream in(output);
+        if (!in)
+          return false;
+        into = nlohmann::json::parse(in);
+        return true;
+      }
       const std::string command =
         Quoted(options.Self) + " scale-search --index " + Quoted(path) + " --query-index " +
-        Quoted(queryIndex) + " --probes " + std::to_string(options.Probes) + " --shortlist " +
+        Quoted(queryIndex) + " --probes " + std::to_string(probes) + " --shortlist " +
         std::to_string(options.Shortlist) + " --label " + label +
         (n == options.ExhaustiveAt && label == "lists" ? " --exhaustive" : "") + " > " +
         Quoted(output);
@@ -1246,7 +1267,7 @@ int Scale(const Options& options)
       return true;
     };
     nlohmann::json flat, lists;
-    if (!child("flat", flat))
+    if (!child("flat", flat, options.Probes))
       return 1;
     // The lists, trained by a writer (whatever the size: ListThreshold 1).
     {
@@ -1278,8 +1299,41 @@ int Scale(const Options& options)
                 << " s wall, " << entry["train_cpu_s"].get<double>() << " s CPU, load " << Load()
                 << std::endl;
     }
-    if (!child("lists", lists))
+    if (!child("lists", lists, options.Probes))
       return 1;
+    for (int probes : options.MoreProbes)
+    {
+      nlohmann::json more;
+      if (!child("lists-p" + std::to_string(probes), more, probes))
+        return 1;
+      for (const char* setting : { "proper", "mirrors" })
+      {
+        int same = 0;
+        std::vector<double> wall, cpu, ann, compared;
+        for (size_t q = 0; q < more[setting].size(); ++q)
+        {
+          const auto x = flat[setting][q]["top"].get<std::vector<std::string>>();
+          const auto y = more[setting][q]["top"].get<std::vector<std::string>>();
+          same +=
+            x.size() == y.size() && x.size() > 1 && x[1] == y[1] &&
+            std::set<std::string>(x.begin(), x.end()) == std::set<std::string>(y.begin(), y.end());
+          wall.push_back(more[setting][q]["wall_s"].get<double>());
+          cpu.push_back(more[setting][q]["cpu_s"].get<double>());
+          ann.push_back(more[setting][q]["ann_cpu_s"].get<double>());
+          compared.push_back(more[setting][q]["embeddings_compared"].get<double>());
+        }
+        entry["probes_" + std::to_string(probes)][setting] = { { "same_top10_as_flat", same },
+          { "wall_s", Median(wall) },
+          { "cpu_s", Median(cpu) },
+          { "ann_cpu_s", Median(ann) },
+          { "embeddings_compared", Median(compared) } };
+        std::cout << n << " " << setting << ", probes " << probes << ": " << Median(wall)
+                  << " s wall / " << Median(cpu) << " s CPU per query (ANN CPU " << Median(ann)
+                  << "), " << Median(compared) << " embeddings compared (medians); same top 10 as"
+                  << " flat " << same << " / " << more[setting].size() << "; load " << Load()
+                  << std::endl;
+      }
+    }
     entry["flat"] = flat;
     entry["lists"] = lists;
     for (const char* setting : { "proper", "mirrors" })
