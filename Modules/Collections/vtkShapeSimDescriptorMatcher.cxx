@@ -20,9 +20,14 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
+
+#if defined(SHAPESIM_MATCHER_AVX2) || defined(SHAPESIM_MATCHER_AVX512)
+#include <immintrin.h>
+#endif
 
 vtkStandardNewMacro(vtkShapeSimDescriptorMatcher);
 
@@ -47,67 +52,67 @@ struct Pose
   Eigen::Vector3d InverseShift() const { return -(this->R.transpose() * this->Shift); }
 };
 
-// One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
-// looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
-// d_max from the fixed shape: in no hull.
-PassResult Pass(const std::vector<float>& points,
-  const Rotation& r,
-  const Eigen::Vector3d& shift,
-  const vtkShapeSimPreparedShape& fixed,
-  int criterion = -1,
-  double budget = std::numeric_limits<double>::infinity())
+// The state of one pass over voxels [begin, end) of a sample (the scalar
+// loop, also the tail of the vector ones): the fixed box and the accumulated
+// counts. Costs only grow along the pass, and the budget is checked (when
+// `Bounded`) before voxel v for every v with v % 128 == 127, in voxels
+// outside for dV, in bins for NVE: the schedule both loops keep, so that they
+// abort at the same voxel.
+struct PassState
 {
-  PassResult result;
-  const float m[9] = { static_cast<float>(r(0, 0)),
-    static_cast<float>(r(0, 1)),
-    static_cast<float>(r(0, 2)),
-    static_cast<float>(r(1, 0)),
-    static_cast<float>(r(1, 1)),
-    static_cast<float>(r(1, 2)),
-    static_cast<float>(r(2, 0)),
-    static_cast<float>(r(2, 1)),
-    static_cast<float>(r(2, 2)) };
-  const int nx = 2 * fixed.Half[0], ny = 2 * fixed.Half[1], nz = 2 * fixed.Half[2];
-  const float hx = static_cast<float>(fixed.Half[0] + shift[0]),
-              hy = static_cast<float>(fixed.Half[1] + shift[1]),
-              hz = static_cast<float>(fixed.Half[2] + shift[2]);
-  const unsigned char* codes = fixed.Codes.data();
-  const long long saturated = fixed.NumberOfBins;
-  const size_t count = points.size() / 3;
-  long long inside = 0, bins = 0;
-  // Costs only grow along the pass: stop as soon as the budget (in voxels
-  // outside for dV, in bins for NVE) is spent.
-  const bool bounded = criterion >= 0 && budget < std::numeric_limits<double>::infinity();
-  for (size_t v = 0; v < count; ++v)
+  const unsigned char* Codes;
+  int Nx, Ny, Nz;
+  float M[9];
+  float Hx, Hy, Hz;
+  long long Saturated;
+  bool Bounded;
+  bool VolumeError; // the budget counts bins (NVE), else voxels outside
+  double Budget;
+  long long Inside = 0;
+  long long Bins = 0;
+
+  bool OverBudget(size_t v) const
   {
-    if (bounded && (v & 127) == 127)
+    const double cost = this->VolumeError
+                          ? static_cast<double>(this->Bins)
+                          : static_cast<double>(static_cast<long long>(v) - this->Inside);
+    return cost > this->Budget;
+  }
+};
+
+// Voxels [begin, end) of `points`; false when the budget ran out.
+bool PassRange(const std::vector<float>& points, size_t begin, size_t end, PassState& s)
+{
+  const float* m = s.M;
+  long long inside = s.Inside, bins = s.Bins;
+  for (size_t v = begin; v < end; ++v)
+  {
+    if (s.Bounded && (v & 127) == 127)
     {
-      const double cost = criterion == vtkShapeSimDescriptorMatcher::VolumeError
-                            ? static_cast<double>(bins)
-                            : static_cast<double>(v - inside);
-      if (cost > budget)
+      s.Inside = inside;
+      s.Bins = bins;
+      if (s.OverBudget(v))
       {
-        result.Aborted = true;
-        return result;
+        return false;
       }
     }
     const float x = points[3 * v], y = points[3 * v + 1], z = points[3 * v + 2];
     // For a signed permutation these are exact: (i + 1/2) -> +-(i' + 1/2).
-    const float u = m[0] * x + m[1] * y + m[2] * z + hx;
-    const float w = m[3] * x + m[4] * y + m[5] * z + hy;
-    const float t = m[6] * x + m[7] * y + m[8] * z + hz;
+    const float u = m[0] * x + m[1] * y + m[2] * z + s.Hx;
+    const float w = m[3] * x + m[4] * y + m[5] * z + s.Hy;
+    const float t = m[6] * x + m[7] * y + m[8] * z + s.Hz;
     if (u < 0.0f || w < 0.0f || t < 0.0f)
     {
-      bins += saturated;
+      bins += s.Saturated;
       continue;
     }
     const int i = static_cast<int>(u), j = static_cast<int>(w), k = static_cast<int>(t);
-    if (i >= nx || j >= ny || k >= nz)
+    if (i >= s.Nx || j >= s.Ny || k >= s.Nz)
     {
-      bins += saturated;
+      bins += s.Saturated;
       continue;
     }
-    const unsigned char c = codes[(static_cast<size_t>(k) * ny + j) * nx + i];
+    const unsigned char c = s.Codes[(static_cast<size_t>(k) * s.Ny + j) * s.Nx + i];
     if (c == vtkShapeSimShapeDescriptor::InsideCode)
     {
       ++inside;
@@ -117,9 +122,324 @@ PassResult Pass(const std::vector<float>& points,
       bins += c;
     }
   }
+  s.Inside = inside;
+  s.Bins = bins;
+  return true;
+}
+
+#if defined(SHAPESIM_MATCHER_AVX2)
+#define SHAPESIM_AVX2 __attribute__((target("avx2")))
+
+SHAPESIM_AVX2 inline long long Sum8(__m256i v)
+{
+  alignas(32) int lanes[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), v);
+  long long sum = 0;
+  for (int l = 0; l < 8; ++l)
+  {
+    sum += lanes[l];
+  }
+  return sum;
+}
+
+// Eight voxels at p (x y z interleaved) as three vectors x, y, z.
+SHAPESIM_AVX2 inline void Load8(const float* p, __m256& x, __m256& y, __m256& z)
+{
+  const __m256 m03 =
+    _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)), _mm_loadu_ps(p + 12), 1);
+  const __m256 m14 =
+    _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4)), _mm_loadu_ps(p + 16), 1);
+  const __m256 m25 =
+    _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 8)), _mm_loadu_ps(p + 20), 1);
+  const __m256 xy = _mm256_shuffle_ps(m14, m25, _MM_SHUFFLE(2, 1, 3, 2));
+  const __m256 yz = _mm256_shuffle_ps(m03, m14, _MM_SHUFFLE(1, 0, 2, 1));
+  x = _mm256_shuffle_ps(m03, xy, _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0));
+  z = _mm256_shuffle_ps(yz, m25, _MM_SHUFFLE(3, 0, 3, 1));
+}
+
+// One row of the rotation applied as the scalar loop does it, in the same
+// order and without fused multiply-add (this file is not compiled with
+// FMA): ((m0 x + m1 y) + m2 z) + h.
+SHAPESIM_AVX2 inline __m256 Row(const float* m, float h, __m256 x, __m256 y, __m256 z)
+{
+  return _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(m[0]), x),
+                                       _mm256_mul_ps(_mm256_set1_ps(m[1]), y)),
+                         _mm256_mul_ps(_mm256_set1_ps(m[2]), z)),
+    _mm256_set1_ps(h));
+}
+
+// The pass eight voxels at a time: per lane the bins (the code, or the
+// saturated count outside the box) and whether the voxel is inside. The
+// same counts as PassRange, and the same budget checks: the one before
+// voxel 128 g + 127 splits block 16 g + 15 after its seventh lane. False
+// when the budget ran out.
+SHAPESIM_AVX2 bool PassAVX2(const std::vector<float>& points, size_t count, PassState& s)
+{
+  const size_t blocks = count / 8;
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 nx = _mm256_set1_ps(static_cast<float>(s.Nx));
+  const __m256 ny = _mm256_set1_ps(static_cast<float>(s.Ny));
+  const __m256 nz = _mm256_set1_ps(static_cast<float>(s.Nz));
+  const __m256i rowStride = _mm256_set1_epi32(s.Nx);
+  const __m256i sliceStride = _mm256_set1_epi32(s.Ny);
+  // A 32-bit gather at the code's byte offset would read up to three bytes
+  // past the box: the last four codes are read as the word at size - 4,
+  // shifted.
+  const int last = s.Nx * s.Ny * s.Nz - 4;
+  const __m256i lastWord = _mm256_set1_epi32(last);
+  const __m256i saturated = _mm256_set1_epi32(static_cast<int>(s.Saturated));
+  const __m256i byte = _mm256_set1_epi32(0xff);
+  const __m256i insideCode = _mm256_set1_epi32(vtkShapeSimShapeDescriptor::InsideCode);
+  const __m256i firstSeven = _mm256_setr_epi32(-1, -1, -1, -1, -1, -1, -1, 0);
+  const int* base = reinterpret_cast<const int*>(s.Codes);
+  __m256i bins = _mm256_setzero_si256(), inside = _mm256_setzero_si256();
+  // Lane sums stay far below 2^31: flushed every 2^16 blocks (255 bins each).
+  long long flushedBins = s.Bins, flushedInside = s.Inside;
+  const float* p = points.data();
+  for (size_t b = 0; b < blocks; ++b, p += 24)
+  {
+    __m256 x, y, z;
+    Load8(p, x, y, z);
+    const __m256 u = Row(s.M, s.Hx, x, y, z);
+    const __m256 w = Row(s.M + 3, s.Hy, x, y, z);
+    const __m256 t = Row(s.M + 6, s.Hz, x, y, z);
+    // In the box: 0 <= u < nx (then int(u) < nx), and so for w and t.
+    const __m256 in = _mm256_and_ps(
+      _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(u, zero, _CMP_GE_OQ), _mm256_cmp_ps(u, nx, _CMP_LT_OQ)),
+        _mm256_and_ps(_mm256_cmp_ps(w, zero, _CMP_GE_OQ), _mm256_cmp_ps(w, ny, _CMP_LT_OQ))),
+      _mm256_and_ps(_mm256_cmp_ps(t, zero, _CMP_GE_OQ), _mm256_cmp_ps(t, nz, _CMP_LT_OQ)));
+    const __m256i mask = _mm256_castps_si256(in);
+    const __m256i i = _mm256_cvttps_epi32(u), j = _mm256_cvttps_epi32(w),
+                  k = _mm256_cvttps_epi32(t);
+    const __m256i at = _mm256_and_si256(mask,
+      _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(k, sliceStride), j), rowStride), i));
+    const __m256i word = _mm256_min_epi32(at, lastWord);
+    const __m256i shift = _mm256_slli_epi32(_mm256_sub_epi32(at, word), 3);
+    // Lanes outside the box keep `saturated`: no load.
+    const __m256i gathered = _mm256_mask_i32gather_epi32(saturated, base, word, mask, 1);
+    const __m256i code = _mm256_and_si256(_mm256_srlv_epi32(gathered, shift), byte);
+    const __m256i isInside = _mm256_cmpeq_epi32(code, insideCode);
+    const __m256i add = _mm256_andnot_si256(isInside, code);
+    if (s.Bounded && (b & 15) == 15)
+    {
+      // The check before voxel 8 b + 7: the block's first seven lanes only.
+      s.Bins = flushedBins + Sum8(bins) + Sum8(_mm256_and_si256(add, firstSeven));
+      s.Inside = flushedInside + Sum8(inside) - Sum8(_mm256_and_si256(isInside, firstSeven));
+      if (s.OverBudget(8 * b + 7))
+      {
+        return false;
+      }
+    }
+    bins = _mm256_add_epi32(bins, add);
+    inside = _mm256_sub_epi32(inside, isInside);
+    if ((b & 0xffff) == 0xffff)
+    {
+      flushedBins += Sum8(bins);
+      flushedInside += Sum8(inside);
+      bins = _mm256_setzero_si256();
+      inside = _mm256_setzero_si256();
+    }
+  }
+  s.Bins = flushedBins + Sum8(bins);
+  s.Inside = flushedInside + Sum8(inside);
+  return PassRange(points, 8 * blocks, count, s);
+}
+
+#endif
+
+#if defined(SHAPESIM_MATCHER_AVX512)
+#define SHAPESIM_AVX512 __attribute__((target("avx512f")))
+// GCC 12's AVX-512 intrinsics start from `__m512i __Y = __Y;` (the
+// "undefined" source of unmasked operations), which -Wmaybe-uninitialized
+// reports in every caller (GCC bug 105593, fixed in GCC 13): off for these
+// functions only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+// Sixteen voxels at p (x y z interleaved): coordinate o of voxel l is float
+// 3 l + o of the 48, taken from the first two vectors, then the third.
+SHAPESIM_AVX512 inline __m512 Coordinate16(__m512 a, __m512 b, __m512 c, int o)
+{
+  alignas(64) int first[16], second[16];
+  for (int l = 0; l < 16; ++l)
+  {
+    const int at = 3 * l + o;
+    first[l] = at < 32 ? at : 0;
+    second[l] = at < 32 ? l : 16 + at - 32;
+  }
+  const __m512 ab = _mm512_permutex2var_ps(a, _mm512_load_si512(first), b);
+  return _mm512_permutex2var_ps(ab, _mm512_load_si512(second), c);
+}
+
+SHAPESIM_AVX512 inline __m512 Row16(const float* m, float h, __m512 x, __m512 y, __m512 z)
+{
+  return _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(m[0]), x),
+                                       _mm512_mul_ps(_mm512_set1_ps(m[1]), y)),
+                         _mm512_mul_ps(_mm512_set1_ps(m[2]), z)),
+    _mm512_set1_ps(h));
+}
+
+// PassAVX2 with sixteen lanes (AVX-512F): the same operations, counts and
+// budget checks (the one before voxel 128 g + 127 splits block 8 g + 7
+// after its fifteenth lane).
+SHAPESIM_AVX512 bool PassAVX512(const std::vector<float>& points, size_t count, PassState& s)
+{
+  const size_t blocks = count / 16;
+  const __m512 zero = _mm512_setzero_ps();
+  const __m512 nx = _mm512_set1_ps(static_cast<float>(s.Nx));
+  const __m512 ny = _mm512_set1_ps(static_cast<float>(s.Ny));
+  const __m512 nz = _mm512_set1_ps(static_cast<float>(s.Nz));
+  const __m512i rowStride = _mm512_set1_epi32(s.Nx);
+  const __m512i sliceStride = _mm512_set1_epi32(s.Ny);
+  const __m512i lastWord = _mm512_set1_epi32(s.Nx * s.Ny * s.Nz - 4);
+  const __m512i saturated = _mm512_set1_epi32(static_cast<int>(s.Saturated));
+  const __m512i byte = _mm512_set1_epi32(0xff);
+  const __m512i insideCode = _mm512_set1_epi32(vtkShapeSimShapeDescriptor::InsideCode);
+  const __mmask16 firstFifteen = 0x7fff;
+  __m512i bins = _mm512_setzero_si512();
+  long long flushedBins = s.Bins, inside = s.Inside;
+  const float* p = points.data();
+  for (size_t b = 0; b < blocks; ++b, p += 48)
+  {
+    const __m512 va = _mm512_loadu_ps(p), vb = _mm512_loadu_ps(p + 16),
+                 vc = _mm512_loadu_ps(p + 32);
+    const __m512 x = Coordinate16(va, vb, vc, 0), y = Coordinate16(va, vb, vc, 1),
+                 z = Coordinate16(va, vb, vc, 2);
+    const __m512 u = Row16(s.M, s.Hx, x, y, z);
+    const __m512 w = Row16(s.M + 3, s.Hy, x, y, z);
+    const __m512 t = Row16(s.M + 6, s.Hz, x, y, z);
+    const __mmask16 in =
+      _mm512_cmp_ps_mask(u, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(u, nx, _CMP_LT_OQ) &
+      _mm512_cmp_ps_mask(w, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(w, ny, _CMP_LT_OQ) &
+      _mm512_cmp_ps_mask(t, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(t, nz, _CMP_LT_OQ);
+    const __m512i i = _mm512_cvttps_epi32(u), j = _mm512_cvttps_epi32(w),
+                  k = _mm512_cvttps_epi32(t);
+    const __m512i at = _mm512_maskz_mov_epi32(in,
+      _mm512_add_epi32(
+        _mm512_mullo_epi32(_mm512_add_epi32(_mm512_mullo_epi32(k, sliceStride), j), rowStride), i));
+    const __m512i word = _mm512_min_epi32(at, lastWord);
+    const __m512i shift = _mm512_slli_epi32(_mm512_sub_epi32(at, word), 3);
+    const __m512i gathered = _mm512_mask_i32gather_epi32(saturated, in, word, s.Codes, 1);
+    const __m512i code = _mm512_and_si512(_mm512_srlv_epi32(gathered, shift), byte);
+    const __mmask16 isInside = _mm512_cmpeq_epi32_mask(code, insideCode);
+    const __m512i add = _mm512_maskz_mov_epi32(static_cast<__mmask16>(~isInside), code);
+    if (s.Bounded && (b & 7) == 7)
+    {
+      // The check before voxel 16 b + 15: the block's first fifteen lanes.
+      s.Bins = flushedBins + _mm512_reduce_add_epi32(bins) +
+               _mm512_reduce_add_epi32(_mm512_maskz_mov_epi32(firstFifteen, add));
+      s.Inside = inside + __builtin_popcount(static_cast<unsigned>(isInside & firstFifteen));
+      if (s.OverBudget(16 * b + 15))
+      {
+        return false;
+      }
+    }
+    bins = _mm512_add_epi32(bins, add);
+    inside += __builtin_popcount(static_cast<unsigned>(isInside));
+    if ((b & 0xffff) == 0xffff)
+    {
+      flushedBins += _mm512_reduce_add_epi32(bins);
+      bins = _mm512_setzero_si512();
+    }
+  }
+  s.Bins = flushedBins + _mm512_reduce_add_epi32(bins);
+  s.Inside = inside;
+  return PassRange(points, 16 * blocks, count, s);
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
+// The widest vector loop this build and CPU have (1: the scalar loop).
+int WidestPasses()
+{
+  static const int widest = []
+  {
+#if defined(SHAPESIM_MATCHER_AVX512)
+    if (__builtin_cpu_supports("avx512f"))
+    {
+      return 16;
+    }
+#endif
+#if defined(SHAPESIM_MATCHER_AVX2)
+    if (__builtin_cpu_supports("avx2"))
+    {
+      return 8;
+    }
+#endif
+    return 1;
+  }();
+  return widest;
+}
+
+std::atomic<int> PassWidth{ WidestPasses() };
+
+// One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
+// looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
+// d_max from the fixed shape: in no hull. With a criterion and a finite
+// budget (in voxels outside for dV, in bins for NVE) the pass stops as soon
+// as its cost exceeds the budget.
+PassResult Pass(const std::vector<float>& points,
+  const Rotation& r,
+  const Eigen::Vector3d& shift,
+  const vtkShapeSimPreparedShape& fixed,
+  int criterion = -1,
+  double budget = std::numeric_limits<double>::infinity())
+{
+  PassResult result;
+  PassState s;
+  for (int e = 0; e < 9; ++e)
+  {
+    s.M[e] = static_cast<float>(r(e / 3, e % 3));
+  }
+  s.Nx = 2 * fixed.Half[0];
+  s.Ny = 2 * fixed.Half[1];
+  s.Nz = 2 * fixed.Half[2];
+  s.Hx = static_cast<float>(fixed.Half[0] + shift[0]);
+  s.Hy = static_cast<float>(fixed.Half[1] + shift[1]);
+  s.Hz = static_cast<float>(fixed.Half[2] + shift[2]);
+  s.Codes = fixed.Codes.data();
+  s.Saturated = fixed.NumberOfBins;
+  s.Bounded = criterion >= 0 && budget < std::numeric_limits<double>::infinity();
+  s.VolumeError = criterion == vtkShapeSimDescriptorMatcher::VolumeError;
+  s.Budget = budget;
+  const size_t count = points.size() / 3;
+  bool finished = false;
+  // The vector loops: 32-bit lane indices, so boxes below 2^31 codes (and
+  // at least the four codes of the last word).
+  const double box = static_cast<double>(s.Nx) * s.Ny * s.Nz;
+  const bool vector =
+    box >= 4.0 && box < 2147483647.0 && fixed.Codes.size() == static_cast<size_t>(box);
+  const int width = vector ? PassWidth.load(std::memory_order_relaxed) : 1;
+  switch (width)
+  {
+#if defined(SHAPESIM_MATCHER_AVX512)
+    case 16:
+      finished = PassAVX512(points, count, s);
+      break;
+#endif
+#if defined(SHAPESIM_MATCHER_AVX2)
+    case 8:
+      finished = PassAVX2(points, count, s);
+      break;
+#endif
+    default:
+      finished = PassRange(points, 0, count, s);
+  }
+  if (!finished)
+  {
+    result.Aborted = true;
+    return result;
+  }
   result.Voxels = static_cast<long long>(count);
-  result.Inside = inside;
-  result.Bins = bins;
+  result.Inside = s.Inside;
+  result.Bins = s.Bins;
   return result;
 }
 
@@ -169,6 +489,31 @@ vtkShapeSimDescriptorMatcher::vtkShapeSimDescriptorMatcher()
   this->PoseCandidates->SetSphericalSamples(0);
 }
 vtkShapeSimDescriptorMatcher::~vtkShapeSimDescriptorMatcher() = default;
+
+//------------------------------------------------------------------------------
+int vtkShapeSimDescriptorMatching::GetWidestPasses()
+{
+  return WidestPasses();
+}
+
+void vtkShapeSimDescriptorMatching::SetPassWidth(int lanes)
+{
+  // The widest loop the CPU has that is not wider than asked.
+  int width = 1;
+  for (int w : { 8, 16 })
+  {
+    if (w <= lanes && w <= WidestPasses())
+    {
+      width = w;
+    }
+  }
+  PassWidth.store(width);
+}
+
+int vtkShapeSimDescriptorMatching::GetPassWidth()
+{
+  return PassWidth.load();
+}
 
 //------------------------------------------------------------------------------
 std::shared_ptr<const vtkShapeSimPreparedShape> vtkShapeSimDescriptorMatching::Prepare(
@@ -257,25 +602,31 @@ bool vtkShapeSimDescriptorMatching::BuildVoxelLists(vtkShapeSimPreparedShape& sh
   {
     return false;
   }
-  for (int k = 0; k < nz; ++k)
+  // In the box's order (x fastest): memchr jumps to each run of inside
+  // codes, whose voxels follow one another along x (a run may go on into
+  // the next row).
+  const unsigned char* codes = shape.Codes.data();
+  const unsigned char* const end = codes + shape.Codes.size();
+  for (const unsigned char* p = codes;
+       p < end && (p = static_cast<const unsigned char*>(
+                     std::memchr(p, vtkShapeSimShapeDescriptor::InsideCode, end - p))) != nullptr;)
   {
-    for (int j = 0; j < ny; ++j)
+    const size_t at = static_cast<size_t>(p - codes);
+    int i = static_cast<int>(at % nx);
+    int j = static_cast<int>((at / nx) % ny);
+    int k = static_cast<int>(at / (static_cast<size_t>(nx) * ny));
+    for (; p < end && *p == vtkShapeSimShapeDescriptor::InsideCode; ++p)
     {
-      const unsigned char* row = shape.Codes.data() + (static_cast<size_t>(k) * ny + j) * nx;
-      const unsigned char* end = row + nx;
-      // Inside runs are rare in a row: jump to each with memchr.
-      for (const unsigned char* p = row;
-           (p = static_cast<const unsigned char*>(
-              std::memchr(p, vtkShapeSimShapeDescriptor::InsideCode, end - p))) != nullptr;
-           ++p)
+      shape.Voxels.push_back(static_cast<float>(i - shape.Half[0]) + 0.5f);
+      shape.Voxels.push_back(static_cast<float>(j - shape.Half[1]) + 0.5f);
+      shape.Voxels.push_back(static_cast<float>(k - shape.Half[2]) + 0.5f);
+      if (++i == nx)
       {
-        const int i = static_cast<int>(p - row);
-        shape.Voxels.push_back(static_cast<float>(i - shape.Half[0]) + 0.5f);
-        shape.Voxels.push_back(static_cast<float>(j - shape.Half[1]) + 0.5f);
-        shape.Voxels.push_back(static_cast<float>(k - shape.Half[2]) + 0.5f);
-        if (p + 1 == end)
+        i = 0;
+        if (++j == ny)
         {
-          break;
+          j = 0;
+          ++k;
         }
       }
     }
@@ -385,7 +736,12 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
     // Coordinate descent over small rotations about B's canonical axes: the
     // coarse steps on the small sample, the last (1 degree) on the larger.
     bool fine = false;
-    bestScore = SampledCriterion(a, b, best, fine, matcher->PoseCriterion);
+    // The best candidate's score is already this one (the same pose and
+    // sample, not cut short: it became the best), unless none was tried.
+    if (count == 0 || !(bestScore < std::numeric_limits<double>::infinity()))
+    {
+      bestScore = SampledCriterion(a, b, best, fine, matcher->PoseCriterion);
+    }
     for (double degrees : { 8.0, 4.0, 2.0, 1.0 })
     {
       if (degrees < 1.5 && !fine)
@@ -394,9 +750,16 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
         bestScore = SampledCriterion(a, b, best, fine, matcher->PoseCriterion);
       }
       bool improved = true;
+      // The move (2 move + side) that last improved the pose in this step
+      // size's first round: the moves after it were tried from the pose
+      // the second round starts from, so until the second round improves
+      // it they would be the same poses with the same scores, not better.
+      int lastImprovement = -1;
       for (int round = 0; improved && round < 2; ++round)
       {
         improved = false;
+        const int knownAfter = round == 0 ? std::numeric_limits<int>::max() : lastImprovement;
+        int slot = -1;
         // Three rotations about B's canonical axes (about the origin), and
         // with RefineTranslation three shifts of a voxel * degrees / 4.
         const int moves = matcher->RefineTranslation ? 6 : 3;
@@ -404,6 +767,12 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
         {
           for (double sign : { -1.0, 1.0 })
           {
+            ++slot;
+            if (!improved && slot > knownAfter)
+            {
+              ++tried; // counted as tried, as the pose search always did
+              continue;
+            }
             Pose pose = best;
             if (move < 3)
             {
@@ -423,6 +792,10 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Compare(
               bestScore = score;
               best = pose;
               improved = true;
+              if (round == 0)
+              {
+                lastImprovement = slot;
+              }
             }
           }
         }

@@ -21,7 +21,7 @@
 //      embeddings, clamped to [0, 1]); the IVF's recall of the flat top K.
 //      With --retrain the vectors are added in one batch, so an IVF is trained
 //      at its final size (sqrt(N) lists), not on the first 10^5.
-//  search --index DB [--queries Q] [--seed S] [--json FILE]
+//  search --index DB [--queries Q] [--seed S] [--json FILE] [--truth FILE]
 //      the search itself (vtkShapeSimIndexSearch, the defaults of `search`):
 //      for Q random entries of DB as queries (their stored descriptors), the
 //      default search (embedding pre-filter, shortlist, exact re-rank)
@@ -30,7 +30,21 @@
 //      queries with the same 10 entries and the same top 1, and CPU and wall
 //      seconds per query of each (--reflection proper|mirrors|both; --shortlist
 //      K per shard, default that of `search`). An index without embeddings
-//      gets them first (a writer's Begin/Commit fills the table).
+//      gets them first (a writer's Begin/Commit fills the table). With
+//      --truth FILE the exhaustive results (top 11 paths and NVEs, CPU and
+//      wall seconds per query) are read from FILE when it holds them for
+//      this index's entry count, seed, queries and reflection setting, else
+//      computed and written to it: an exhaustive query of 10^4 entries costs
+//      ~15 CPU-s, so a 100-query truth is computed once. The JSON report
+//      holds every query's default top 11 (paths, NVEs) for comparing
+//      builds.
+//  growth --index DB [--queries Q] [--sizes N1,N2,...] [--seed S]
+//      [--reflection proper|mirrors|both] [--variants V] [-o DIR] [--json FILE]
+//      how the shortlist K needed for a query's exhaustive top 10 grows with
+//      the collection: nested random subsets of DB of the given sizes, Q
+//      queries in all of them; per subset the K needed (median, 90 %, 99 %,
+//      all) by the embedding (the stored one; or variant V, as in recall)
+//      against the exact matcher score; -o DIR keeps the exact scores.
 //  scale --index DB --sizes 1000,...,1000000 [--queries Q] [--probes P]
 //      [--work DIR] [--exhaustive-at N] [--seed S] [--json FILE] [--keep]
 //      query time of the search itself (vtkShapeSimIndexSearch, the defaults
@@ -89,6 +103,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <iomanip>
@@ -162,6 +177,7 @@ struct Options
   int Queries = 0;
   int Probes = 32;
   std::string Variants = "10,6,6,0.5,1";
+  bool VariantsGiven = false; // growth: the stored embedding unless given
   std::vector<long long> Sizes{ 1000, 10000, 100000, 1000000 };
   bool Retrain = false;
   std::string Reflection = "both"; // search: proper, mirrors or both
@@ -175,6 +191,7 @@ struct Options
   bool NoFlat = false;             // scale: the flat searches of an earlier run (its JSON)
   std::vector<int> MoreProbes;     // scale: the lists searched again with these Probes
   std::string Self;                // argv[0]
+  std::string Truth;               // search: the exhaustive results' file
 };
 
 Options Parse(int argc, char* argv[])
@@ -216,7 +233,10 @@ Options Parse(int argc, char* argv[])
     else if (a == "--probes")
       options.Probes = std::stoi(next());
     else if (a == "--variants")
+    {
       options.Variants = next();
+      options.VariantsGiven = true;
+    }
     else if (a == "--shortlist")
       options.Shortlist = std::stoi(next());
     else if (a == "--reflection")
@@ -242,6 +262,8 @@ Options Parse(int argc, char* argv[])
       for (const auto& p : Split(next(), ','))
         options.MoreProbes.push_back(std::stoi(p));
     }
+    else if (a == "--truth")
+      options.Truth = next();
     else if (a == "--sizes")
     {
       options.Sizes.clear();
@@ -627,6 +649,210 @@ int Recall(const Options& options)
   return 0;
 }
 
+// --- growth ---------------------------------------------------------------
+
+// How the shortlist K that keeps a query's exhaustive top 10 grows with the
+// collection: nested random subsets of one index (the first N' entries of a
+// random order), the queries among the first of them so they are in every
+// subset. Per query the exact score against every entry and the embedding
+// distance (the stored embedding, vtkShapeSimShapeEmbedding's defaults, the
+// query in all its poses) to every entry are computed once; per subset, the
+// K needed is the worst embedding rank (query left out) of the subset's exact
+// top 10.
+int Growth(const Options& options)
+{
+  Collection collection;
+  for (const auto& path : options.Indexes)
+  {
+    if (!ReadCollection(path, collection))
+      return 1;
+  }
+  const int n = static_cast<int>(collection.Descriptors.size());
+  std::vector<std::shared_ptr<const vtkShapeSimPreparedShape>> shapes(n);
+  for (int i = 0; i < n; ++i)
+  {
+    std::string error;
+    shapes[i] = vtkShapeSimDescriptorMatching::Prepare(collection.Descriptors[i], &error);
+    if (!shapes[i])
+    {
+      std::cerr << collection.Paths[i] << ": " << error << "\n";
+      return 1;
+    }
+  }
+  Variant v;
+  if (!options.VariantsGiven)
+  {
+    vtkNew<vtkShapeSimShapeEmbedding> defaults;
+    defaults->GetGridSize(v.Grid);
+    v.Cell = defaults->GetCellSize();
+    v.Channels = defaults->GetChannels();
+  }
+  else
+  {
+    v = ParseVariant(options.Variants);
+  }
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 random(options.Seed);
+  std::shuffle(order.begin(), order.end(), random);
+  std::vector<int> position(n);
+  for (int i = 0; i < n; ++i)
+    position[order[i]] = i;
+  std::vector<long long> sizes;
+  for (long long s : options.Sizes)
+    if (s <= n)
+      sizes.push_back(s);
+  if (sizes.empty() || sizes.front() < TopN + 1)
+  {
+    std::cerr << "--sizes: no size between " << TopN + 1 << " and the " << n << " entries\n";
+    return 2;
+  }
+  const int nq =
+    std::min<int>(options.Queries > 0 ? options.Queries : 20, static_cast<int>(sizes.front()));
+  // Stored embeddings of every entry, in one exact flat index.
+  vtkNew<vtkShapeSimEmbeddingIndex> ann;
+  int d = 0;
+  {
+    vtkNew<vtkFloatArray> all;
+    vtkNew<vtkIdTypeArray> ids;
+    for (int i = 0; i < n; ++i)
+    {
+      auto row = Embed(collection.Descriptors[i], v, false, false);
+      if (i == 0)
+      {
+        d = row->GetNumberOfComponents();
+        all->SetNumberOfComponents(d);
+        all->SetNumberOfTuples(n);
+        ids->SetNumberOfTuples(n);
+        ann->Initialize(d);
+      }
+      all->SetTuple(i, row->GetTuple(0));
+      ids->SetValue(i, i);
+    }
+    if (!ann->AddVectors(ids, all))
+      return 1;
+  }
+  nlohmann::json report;
+  report["entries"] = n;
+  report["queries"] = nq;
+  report["embedding"] = v.Name();
+  report["sizes"] = sizes;
+  report["load_before"] = Load();
+  std::cout << n << " entries, " << nq << " queries, embedding " << v.Name() << " (dimension " << d
+            << "), subsets " << nlohmann::json(sizes).dump() << ", load " << Load() << std::endl;
+  const bool settings[2] = { options.Reflection != "mirrors", options.Reflection != "proper" };
+  for (int reflect = 0; reflect < 2; ++reflect)
+  {
+    if (!settings[reflect])
+      continue;
+    vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+    matcher->SetAllowReflection(reflect == 1);
+    // needed[s][q]: the K that subset s needs for query q.
+    std::vector<std::vector<int>> needed(sizes.size(), std::vector<int>(nq, 0));
+    const auto start = Clock::now();
+    int reused = 0;
+    for (int qi = 0; qi < nq; ++qi)
+    {
+      const int q = order[qi];
+      std::vector<double> scores(n);
+      // The exact scores of a query are the expensive part (~15 CPU-s for
+      // 10^4 entries): kept in --scores DIR, one file per query and setting,
+      // so other embeddings are measured against the same truth.
+      const std::string cache =
+        options.Output.empty() ? std::string()
+                               : options.Output + "/" + std::to_string(n) + "-" +
+                                   std::to_string(q) + (reflect ? "-mirrors" : "-proper") + ".f64";
+      std::ifstream cached(cache, std::ios::binary);
+      if (!cache.empty() && cached &&
+          cached.read(reinterpret_cast<char*>(scores.data()), n * sizeof(double)) &&
+          cached.gcount() == static_cast<std::streamsize>(n * sizeof(double)))
+      {
+        ++reused;
+      }
+      else
+      {
+        vtkSMPTools::For(0,
+          n,
+          [&](vtkIdType begin, vtkIdType end)
+          {
+            for (vtkIdType e = begin; e < end; ++e)
+              scores[e] =
+                e == q
+                  ? 1e300
+                  : vtkShapeSimDescriptorMatching::Compare(matcher, *shapes[q], *shapes[e]).NVE;
+          });
+        if (!cache.empty())
+          std::ofstream(cache, std::ios::binary)
+            .write(reinterpret_cast<const char*>(scores.data()), n * sizeof(double));
+      }
+      auto poses = Embed(collection.Descriptors[q], v, true, reflect == 1);
+      vtkNew<vtkIdTypeArray> found;
+      vtkNew<vtkFloatArray> distances;
+      if (!ann->Search(poses, n, found, distances) || found->GetNumberOfTuples() != n)
+      {
+        std::cerr << "embedding search failed\n";
+        return 1;
+      }
+      // Entries by exact score, ties by id (as the search orders them).
+      std::vector<int> exact(n);
+      std::iota(exact.begin(), exact.end(), 0);
+      std::stable_sort(
+        exact.begin(), exact.end(), [&](int a, int b) { return scores[a] < scores[b]; });
+      for (size_t s = 0; s < sizes.size(); ++s)
+      {
+        std::vector<int> rank(n, -1);
+        int r = 0;
+        for (vtkIdType j = 0; j < n; ++j)
+        {
+          const int e = static_cast<int>(found->GetValue(j));
+          if (e != q && position[e] < sizes[s])
+            rank[e] = r++;
+        }
+        int worst = 0, taken = 0;
+        for (int e : exact)
+        {
+          if (taken == TopN)
+            break;
+          if (e == q || position[e] >= sizes[s])
+            continue;
+          worst = std::max(worst, rank[e]);
+          ++taken;
+        }
+        needed[s][qi] = worst + 1;
+      }
+      std::cout << "  query " << qi + 1 << " of " << nq << ": K needed";
+      for (size_t s = 0; s < sizes.size(); ++s)
+        std::cout << " " << needed[s][qi];
+      std::cout << ", load " << Load() << std::endl;
+    }
+    nlohmann::json rows;
+    std::cout << "reflection " << (reflect ? "allowed" : "not allowed") << " (" << nq
+              << " queries, " << Seconds(start) << " s, exact scores of " << reused
+              << " read from -o):\n";
+    for (size_t s = 0; s < sizes.size(); ++s)
+    {
+      auto k = needed[s];
+      std::sort(k.begin(), k.end());
+      auto at = [&](double f)
+      { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
+      std::cout << "  N = " << sizes[s] << ": K needed median " << at(0.5) << ", 90 % " << at(0.9)
+                << ", 99 % " << at(0.99) << ", all " << k.back()
+                << " (all / N = " << static_cast<double>(k.back()) / sizes[s] << ")\n";
+      rows.push_back({ { "entries", sizes[s] },
+        { "median", at(0.5) },
+        { "p90", at(0.9) },
+        { "p99", at(0.99) },
+        { "all", k.back() },
+        { "per_query", needed[s] } });
+    }
+    report[reflect ? "mirrors" : "proper"] = rows;
+  }
+  report["load_after"] = Load();
+  if (!options.Json.empty())
+    std::ofstream(options.Json) << report.dump(2) << "\n";
+  return 0;
+}
+
 // --- ann ------------------------------------------------------------------
 
 double CpuSeconds()
@@ -859,19 +1085,89 @@ int Search(const Options& options)
       queryDescriptors.emplace_back(
         vtkImageData::SafeDownCast(descriptors->GetBlock(static_cast<unsigned int>(q))));
   }
+  // The exhaustive results computed earlier for these queries, if any.
+  nlohmann::json truth;
+  bool truthChanged = false;
+  if (!options.Truth.empty())
+  {
+    std::ifstream in(options.Truth);
+    if (in)
+    {
+      try
+      {
+        in >> truth;
+      }
+      catch (const std::exception& e)
+      {
+        std::cerr << options.Truth << ": not a truth file (" << e.what() << ")\n";
+        return 1;
+      }
+      if (!truth.is_object() || truth.value("entries", -1LL) != n ||
+          truth.value("seed", 0ULL) != options.Seed ||
+          truth.value("queries", nlohmann::json()) != nlohmann::json(queries))
+      {
+        std::cerr << options.Truth << ": holds the exhaustive results of other queries (entries, "
+                  << "seed or query ids differ from this run's): give another file\n";
+        return 1;
+      }
+    }
+    else
+    {
+      truth = {
+        { "index", path }, { "entries", n }, { "seed", options.Seed }, { "queries", queries }
+      };
+    }
+  }
   for (int reflect = 0; reflect < 2; ++reflect)
   {
     if (options.Reflection != "both" && (options.Reflection == "mirrors") != (reflect == 1))
       continue;
+    const char* setting = reflect ? "mirrors" : "proper";
+    // One object per query: the top 11 paths and NVEs, CPU and wall seconds.
+    nlohmann::json known;
+    if (truth.is_object() && truth.contains(setting))
+    {
+      known = truth[setting];
+      bool valid = known.is_array() && known.size() == queries.size();
+      for (size_t qi = 0; valid && qi < known.size(); ++qi)
+      {
+        const auto& q = known[qi];
+        valid = q.is_object() && q.contains("paths") && q["paths"].is_array() &&
+                q.contains("nves") && q["nves"].is_array() &&
+                q["paths"].size() == q["nves"].size() && q["paths"].size() >= 2 &&
+                q.contains("cpu_s") && q.contains("wall_s") && q.contains("scored");
+      }
+      if (!valid)
+      {
+        std::cerr << options.Truth << ": its \"" << setting << "\" results are not one object "
+                  << "(paths, nves, cpu_s, wall_s, scored) per query\n";
+        return 1;
+      }
+      std::cout << "exhaustive results (" << setting << ") read from " << options.Truth
+                << std::endl;
+    }
+    nlohmann::json computed = nlohmann::json::array();
+    nlohmann::json defaults = nlohmann::json::array();
     int same = 0, sameTop1 = 0;
     double seconds[2] = { 0, 0 }, cpu[2] = { 0, 0 };
-    vtkIdType scored[2] = { 0, 0 };
+    double scored[2] = { 0, 0 };
     for (size_t qi = 0; qi < queries.size(); ++qi)
     {
       std::vector<std::string> top[2];
       double nve1[2] = { 0, 0 };
       for (int exhaustive = 1; exhaustive >= 0; --exhaustive)
       {
+        if (exhaustive == 1 && !known.is_null())
+        {
+          const auto& q = known[qi];
+          for (size_t r = 1; r < q["paths"].size(); ++r)
+            top[1].push_back(q["paths"][r].get<std::string>());
+          nve1[1] = q["nves"][1].get<double>();
+          cpu[1] += q["cpu_s"].get<double>();
+          seconds[1] += q["wall_s"].get<double>();
+          scored[1] += q["scored"].get<double>();
+          continue;
+        }
         vtkNew<vtkShapeSimIndexSearch> search;
         search->SetIndex(index);
         search->SetNumberOfResults(11);
@@ -882,20 +1178,33 @@ int Search(const Options& options)
         const auto start = Clock::now();
         const double c0 = CpuSeconds();
         search->Update();
-        cpu[exhaustive] += CpuSeconds() - c0;
-        seconds[exhaustive] += Seconds(start);
+        const double queryCpu = CpuSeconds() - c0, queryWall = Seconds(start);
+        cpu[exhaustive] += queryCpu;
+        seconds[exhaustive] += queryWall;
         vtkTable* results = search->GetOutput();
         if (search->GetErrorCode() != 0 || results->GetNumberOfRows() < 2)
         {
           std::cerr << "search failed\n";
           return 1;
         }
-        scored[exhaustive] +=
-          static_cast<vtkIdType>(results->GetFieldData()->GetArray("EntriesScored")->GetTuple1(0));
+        const double entriesScored =
+          results->GetFieldData()->GetArray("EntriesScored")->GetTuple1(0);
+        scored[exhaustive] += entriesScored;
         auto* paths = vtkStringArray::SafeDownCast(results->GetColumnByName("path"));
-        for (vtkIdType r = 1; r < results->GetNumberOfRows(); ++r)
-          top[exhaustive].push_back(paths->GetValue(r));
+        nlohmann::json row = { { "paths", nlohmann::json::array() },
+          { "nves", nlohmann::json::array() },
+          { "cpu_s", queryCpu },
+          { "wall_s", queryWall },
+          { "scored", entriesScored } };
+        for (vtkIdType r = 0; r < results->GetNumberOfRows(); ++r)
+        {
+          row["paths"].push_back(paths->GetValue(r));
+          row["nves"].push_back(results->GetValueByName(r, "nve").ToDouble());
+          if (r > 0)
+            top[exhaustive].push_back(paths->GetValue(r));
+        }
         nve1[exhaustive] = results->GetValueByName(1, "nve").ToDouble();
+        (exhaustive ? computed : defaults).push_back(row);
       }
       sameTop1 += top[0].front() == top[1].front() && nve1[0] == nve1[1];
       same += std::set<std::string>(top[0].begin(), top[0].end()) ==
@@ -909,20 +1218,49 @@ int Search(const Options& options)
                   << ": default top 10 differs from the exhaustive one\n";
       }
     }
+    if (truth.is_object() && known.is_null())
+    {
+      truth[setting] = computed;
+      truthChanged = true;
+    }
     const double nq = static_cast<double>(queries.size());
     std::cout << "reflection " << (reflect ? "allowed" : "not allowed")
               << ": same top 10 and top 1 " << same << " / " << queries.size() << " (top 1 alone "
-              << sameTop1 << "); exhaustive " << seconds[1] / nq << " s wall, " << cpu[1] / nq
-              << " s CPU per query (" << scored[1] / nq << " entries scored); default "
-              << seconds[0] / nq << " s wall, " << cpu[0] / nq << " s CPU (" << scored[0] / nq
-              << " scored); load " << Load() << std::endl;
-    report[reflect ? "mirrors" : "proper"] = { { "same_top10_and_top1", same },
+              << sameTop1 << "); exhaustive" << (known.is_null() ? "" : " (from the truth file)")
+              << " " << seconds[1] / nq << " s wall, " << cpu[1] / nq << " s CPU per query ("
+              << scored[1] / nq << " entries scored); default " << seconds[0] / nq << " s wall, "
+              << cpu[0] / nq << " s CPU (" << scored[0] / nq << " scored); load " << Load()
+              << std::endl;
+    report[setting] = { { "same_top10_and_top1", same },
       { "same_top1", sameTop1 },
       { "exhaustive_wall_s", seconds[1] / nq },
       { "exhaustive_cpu_s", cpu[1] / nq },
+      { "exhaustive_from_truth_file", !known.is_null() },
       { "default_wall_s", seconds[0] / nq },
       { "default_cpu_s", cpu[0] / nq },
-      { "default_scored", scored[0] / nq } };
+      { "default_scored", scored[0] / nq },
+      { "default_results", defaults } };
+  }
+  if (truthChanged)
+  {
+    // Written whole to a temporary name, then renamed: never half a file.
+    const std::string temporary = options.Truth + ".tmp";
+    {
+      std::ofstream out(temporary);
+      out << truth.dump(1) << "\n";
+      if (!out.flush())
+      {
+        std::cerr << temporary << ": cannot write the truth file\n";
+        return 1;
+      }
+    }
+    if (std::rename(temporary.c_str(), options.Truth.c_str()) != 0)
+    {
+      std::cerr << options.Truth << ": cannot write the truth file\n";
+      std::remove(temporary.c_str());
+      return 1;
+    }
+    std::cout << "exhaustive results written to " << options.Truth << std::endl;
   }
   report["load_after"] = Load();
   if (!options.Json.empty())
@@ -1431,6 +1769,8 @@ int main(int argc, char* argv[])
     return Scale(options);
   if (options.Mode == "scale-search" && !options.Indexes.empty() && !options.QueryIndex.empty())
     return ScaleSearch(options);
+  if (options.Mode == "growth" && !options.Indexes.empty())
+    return Growth(options);
   std::cerr << "usage: BenchmarkEmbedding generate -o DB | recall --index DB | ann --index DB | "
                "search --index DB\n";
   return 2;
