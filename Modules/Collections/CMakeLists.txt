@@ -56,6 +56,7 @@ vtk_module_add_module(ShapeSim::Collections
     ${_shapesim_faiss_classes}
   SOURCES
     vtkShapeSimExteriorCodeCoding.cxx
+    vtkShapeSimEmbeddingLists.cxx
   # C++ views of the index rows, the scan, prepared shapes and score values
   # for the module and its tests only (not wrapped, not installed).
   PRIVATE_HEADERS
@@ -64,7 +65,8 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimDescriptorMatching.h
     vtkShapeSimScoreValues.h
     vtkShapeSimPublicCall.h
-    vtkShapeSimExteriorCodeCoding.h)
+    vtkShapeSimExteriorCodeCoding.h
+    vtkShapeSimEmbeddingLists.h)
 # The matcher's voxel passes have an AVX2 loop, eight voxels at a time
 # (target attribute, chosen at run time: the library still runs without
 # AVX2), giving the scalar loop's counts bit for bit.
