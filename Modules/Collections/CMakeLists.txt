@@ -66,7 +66,8 @@ vtk_module_add_module(ShapeSim::Collections
     vtkShapeSimScoreValues.h
     vtkShapeSimPublicCall.h
     vtkShapeSimExteriorCodeCoding.h
-    vtkShapeSimEmbeddingLists.h)
+    vtkShapeSimEmbeddingLists.h
+    vtkShapeSimSqliteStatement.h)
 # The matcher's voxel passes have an AVX2 loop, eight voxels at a time
 # (target attribute, chosen at run time: the library still runs without
 # AVX2), giving the scalar loop's counts bit for bit.

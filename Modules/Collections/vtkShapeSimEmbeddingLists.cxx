@@ -1,5 +1,7 @@
 #include "vtkShapeSimEmbeddingLists.h"
 
+#include "vtkShapeSimSqliteStatement.h"
+
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkNew.h"
@@ -26,26 +28,7 @@
 
 namespace
 {
-// RAII for one prepared statement.
-class Statement
-{
-public:
-  Statement(sqlite3* db, const char* sql)
-  {
-    if (sqlite3_prepare_v2(db, sql, -1, &this->Handle, nullptr) != SQLITE_OK)
-    {
-      this->Handle = nullptr;
-    }
-  }
-  ~Statement() { sqlite3_finalize(this->Handle); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  sqlite3_stmt* operator*() const { return this->Handle; }
-  explicit operator bool() const { return this->Handle != nullptr; }
-
-private:
-  sqlite3_stmt* Handle = nullptr;
-};
+using Statement = vtkShapeSimSqliteStatement;
 
 // The k-means of the training: fixed seed (reproducible lists), FAISS's
 // default iterations, at most 256 training points per list (FAISS's default

@@ -1,5 +1,7 @@
 #include "vtkShapeSimShapeIndex.h"
+
 #include "vtkShapeSimShapeIndexRows.h"
+#include "vtkShapeSimSqliteStatement.h"
 
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -71,26 +73,7 @@ const char* const ShapesTable = "CREATE TABLE shapes(id INTEGER PRIMARY KEY, pat
 const char* const EmbeddingsTable =
   "CREATE TABLE embeddings(id INTEGER PRIMARY KEY, vector BLOB NOT NULL)";
 
-// RAII for one prepared statement.
-class Statement
-{
-public:
-  Statement(sqlite3* db, const char* sql)
-  {
-    if (sqlite3_prepare_v2(db, sql, -1, &this->Handle, nullptr) != SQLITE_OK)
-    {
-      this->Handle = nullptr;
-    }
-  }
-  ~Statement() { sqlite3_finalize(this->Handle); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  sqlite3_stmt* operator*() const { return this->Handle; }
-  explicit operator bool() const { return this->Handle != nullptr; }
-
-private:
-  sqlite3_stmt* Handle = nullptr;
-};
+using Statement = vtkShapeSimSqliteStatement;
 
 std::string BlobOf(const double* values, int count)
 {
