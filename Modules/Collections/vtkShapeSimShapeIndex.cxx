@@ -1282,17 +1282,6 @@ bool vtkShapeSimShapeIndex::FillEmbeddings()
   {
     return false;
   }
-  // Lists of other embeddings are no lists of these: trained again at Commit.
-  if (!vtkShapeSimEmbeddingLists::Drop(this))
-  {
-    const std::string message = this->Failure;
-    sqlite3_exec(this->Database,
-      "ROLLBACK TO fill_embeddings; RELEASE fill_embeddings",
-      nullptr,
-      nullptr,
-      nullptr);
-    return this->Fail("cannot add the embeddings to the index: " + message);
-  }
   auto undo = [this](const std::string& message)
   {
     sqlite3_exec(this->Database,
@@ -1302,6 +1291,11 @@ bool vtkShapeSimShapeIndex::FillEmbeddings()
       nullptr);
     return this->Fail("cannot add the embeddings to the index: " + message);
   };
+  // Lists of other embeddings are no lists of these: trained again at Commit.
+  if (!vtkShapeSimEmbeddingLists::Drop(this))
+  {
+    return undo(this->Failure);
+  }
   {
     const std::string sql = std::string("SELECT ") + Columns + ", id FROM shapes ORDER BY id";
     Statement query(this->Database, sql.c_str());
