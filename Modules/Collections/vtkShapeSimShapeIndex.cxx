@@ -1824,6 +1824,22 @@ bool vtkShapeSimShapeIndex::PutDescriptor(const char* path,
     return this->Fail("PutDescriptor needs a path, a key, a hash and a descriptor",
       vtkShapeSimErrorCode::InternalFailure);
   }
+  // Outside Begin() on an existing index the row gets a transaction of its
+  // own, so its embedding list (and every other guarantee of a writer) is
+  // updated with it; a created index is only published at Commit().
+  if (this->Database && this->TemporaryPath.empty() && sqlite3_get_autocommit(this->Database))
+  {
+    if (!this->Begin())
+    {
+      return false;
+    }
+    if (!vtkShapeSimShapeIndexRows::Put(this, { path, key, hash, descriptor }))
+    {
+      this->Rollback();
+      return false;
+    }
+    return this->Commit();
+  }
   return vtkShapeSimShapeIndexRows::Put(this, { path, key, hash, descriptor });
 }
 

@@ -115,6 +115,8 @@ public:
   // absolute, normalised path), `hash` is the MD5 of the file's bytes in hex
   // (Python: hashlib.md5(data).hexdigest()), `descriptor` the output of
   // vtkShapeSimShapeDescriptor on the index's lattice. False with a VTK error.
+  // Called outside Begin() on an opened index it runs in a transaction of its
+  // own (Begin, the row, Commit: its embedding list updated with it).
   bool PutDescriptor(const char* path, const char* key, const char* hash, vtkImageData* descriptor);
   long long GetNumberOfEntries();
   // The entries in insertion order: `entries` gets the columns "path" (as

@@ -189,9 +189,49 @@ def test_index_built_in_python_serves_the_cli():
     check(again is not None, "index again")
 
 
+def test_embedding_lists_from_python():
+    # The stored embedding lists (index format 3) trained by a Python writer
+    # once the index holds ListThreshold entries; every list probed, the
+    # default search is the exhaustive one.
+    import sqlite3
+    db = os.path.join(out, "lists.sqlite")
+    index = shapesim.vtkShapeSimShapeIndex()
+    index_errors = shapesim.vtkShapeSimErrorObserver()
+    index_errors.ObserveErrorsOf(index)
+    index.SetListThreshold(len(paths))
+    check(index.GetListThreshold() == len(paths), "the threshold set")
+    check(index.Create(db, RESOLUTION, BINS), index_errors.GetLastError())
+    check(index.Begin(), index_errors.GetLastError())
+    for path, descriptor in zip(paths, descriptors):
+        with open(path, "rb") as f:
+            digest = hashlib.md5(f.read()).hexdigest()
+        check(index.PutDescriptor(path, os.path.realpath(path), digest, descriptor), "put")
+    check(index.Commit(), index_errors.GetLastError())
+    index.Close()
+    with sqlite3.connect(db) as connection:
+        rows = dict(connection.execute("SELECT key, value FROM meta WHERE key LIKE 'ivf%'"))
+    check("ivf" in rows and "ivf centroids" in rows, f"lists stored: {sorted(rows)}")
+    default = cli("search", paths[4], "--index", db, "-k", len(paths))["results"]
+    exhaustive = cli("search", paths[4], "--index", db, "-k", len(paths), "--exhaustive")["results"]
+    check([r["file"] for r in default] == [r["file"] for r in exhaustive],
+          "through the lists, the exhaustive ranking")
+    check(np.allclose([r["nve"] for r in default], [r["nve"] for r in exhaustive], atol=1e-12),
+          "and its scores")
+    # A row put without Begin() into the index with lists joins a list in a
+    # transaction of its own: the index stays consistent and the row is found.
+    extra = os.path.join(out, "capsule.vtp")
+    cli("generate", "capsule", "-o", extra)
+    check(index.Open(db, True), index_errors.GetLastError())
+    check(index.PutDescriptor(extra, os.path.realpath(extra), "0", describe(extra, RESOLUTION, BINS)),
+          index_errors.GetLastError())
+    index.Close()
+    found = cli("search", extra, "--index", db, "-k", 1)["results"]
+    check(found[0]["file"] == extra, "the row put without Begin() is searched")
+
+
 for test in (test_descriptor_images, test_self_match_is_zero, test_score_of_one_pose,
              test_matrix_equals_the_cli,
              test_retrieval_metrics, test_search_cli_index_from_python,
-             test_index_built_in_python_serves_the_cli):
+             test_index_built_in_python_serves_the_cli, test_embedding_lists_from_python):
     checks.run(test)
 checks.finish()
