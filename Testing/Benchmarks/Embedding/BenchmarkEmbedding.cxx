@@ -27,7 +27,8 @@
 //      default search (embedding pre-filter, shortlist, exact re-rank)
 //      against Exhaustive, k = 11 (the query's own entry first, then its
 //      leave-one-out top 10), with and without reflections: the fraction of
-//      queries with the same 10 entries and the same top 1, and CPU and wall
+//      queries with the same 10 entries and the same top 1 (and with the
+//      same 11 NVEs, entries equal up to exact NVE ties), and CPU and wall
 //      seconds per query of each (--reflection proper|mirrors|both; --shortlist
 //      K per shard, default that of `search`). An index without embeddings
 //      gets them first (a writer's Begin/Commit fills the table). With
@@ -44,7 +45,16 @@
 //      the collection: nested random subsets of DB of the given sizes, Q
 //      queries in all of them; per subset the K needed (median, 90 %, 99 %,
 //      all) by the embedding (the stored one; or variant V, as in recall)
-//      against the exact matcher score; -o DIR keeps the exact scores.
+//      against the exact matcher score; -o DIR keeps the exact scores. Also
+//      the K needed for the exhaustive top 10's NVEs only (the entries may
+//      differ among exact NVE ties, which the scan orders by position), the
+//      K needed if such ties were ordered by the embedding distance to the
+//      query (then by position), and the entries tied with the 10th.
+//      With --expand M,...:K2,... [--first K1,...] [--rounds R,...]
+//      [--seed-embedding stored,poses] also query expansion through the
+//      neighbours, simulated on the same scores (see Growth below): per
+//      (K1, M, K2, R) the queries that keep their exhaustive top 10 and the
+//      entries scored.
 //  scale --index DB --sizes 1000,...,1000000 [--queries Q] [--probes P]
 //      [--work DIR] [--exhaustive-at N] [--seed S] [--json FILE] [--keep]
 //      query time of the search itself (vtkShapeSimIndexSearch, the defaults
@@ -192,6 +202,10 @@ struct Options
   std::vector<int> MoreProbes;     // scale: the lists searched again with these Probes
   std::string Self;                // argv[0]
   std::string Truth;               // search: the exhaustive results' file
+  // growth: query expansion simulated (--expand M,...:K2,..., --first K1,...,
+  // --rounds R,..., --seed-embedding stored,poses).
+  std::vector<int> ExpandSeeds, ExpandSizes, FirstSizes{ 20, 50, 100, 200, 300 }, Rounds{ 1 };
+  std::vector<std::string> SeedEmbeddings{ "stored" };
 };
 
 Options Parse(int argc, char* argv[])
@@ -264,6 +278,32 @@ Options Parse(int argc, char* argv[])
     }
     else if (a == "--truth")
       options.Truth = next();
+    else if (a == "--expand" || a == "--first" || a == "--rounds")
+    {
+      const std::string value = next();
+      const auto halves = Split(value, ':');
+      auto numbers = [&](const std::string& text)
+      {
+        std::vector<int> list;
+        for (const auto& p : Split(text, ','))
+          list.push_back(std::stoi(p));
+        return list;
+      };
+      if (a == "--expand")
+      {
+        if (halves.size() != 2)
+        {
+          std::cerr << "--expand M,...:K2,...: " << value << "\n";
+          std::exit(2);
+        }
+        options.ExpandSeeds = numbers(halves[0]);
+        options.ExpandSizes = numbers(halves[1]);
+      }
+      else
+        (a == "--first" ? options.FirstSizes : options.Rounds) = numbers(value);
+    }
+    else if (a == "--seed-embedding")
+      options.SeedEmbeddings = Split(next(), ',');
     else if (a == "--sizes")
     {
       options.Sizes.clear();
@@ -659,6 +699,34 @@ int Recall(const Options& options)
 // query in all its poses) to every entry are computed once; per subset, the
 // K needed is the worst embedding rank (query left out) of the subset's exact
 // top 10.
+//
+// With --expand, query expansion through the neighbours is simulated on the
+// same scores: a first shortlist of K1 (--first) entries by the query's
+// embedding, exactly scored; then the best M of the scored entries by exact
+// score (ties by id) are seeds, each seed's K2 nearest entries by embedding
+// (the seed itself and the query left out; the seed's stored embedding, or
+// --seed-embedding poses: the seed in every pose the matcher allows, as a
+// query) join the scored set; with --rounds R up to R such rounds (0: until
+// the best M are all seeds already). Per (K1, M, K2, R, seed embedding) and
+// subset: the queries whose exhaustive top 10 is in the scored set (so the
+// search would return it, same entries and same top 1) and the entries
+// scored (K1 + the new ones; mean and worst over the queries).
+namespace
+{
+struct ExpansionConfig
+{
+  int First, Seeds, Size, Rounds, Mode; // Mode: index into --seed-embedding
+};
+// One query's outcome: entries scored, whether its exhaustive top 10 is
+// among them (same entries), and whether the scored set's best 10 NVEs are
+// the exhaustive ones (the results differ at most among exact NVE ties).
+struct ExpansionOutcome
+{
+  int Scored = 0;
+  bool Kept = false, KeptScores = false;
+};
+}
+
 int Growth(const Options& options)
 {
   Collection collection;
@@ -668,17 +736,25 @@ int Growth(const Options& options)
       return 1;
   }
   const int n = static_cast<int>(collection.Descriptors.size());
-  std::vector<std::shared_ptr<const vtkShapeSimPreparedShape>> shapes(n);
-  for (int i = 0; i < n; ++i)
+  // Prepared for the exact scores only when a query's are not in -o.
+  std::vector<std::shared_ptr<const vtkShapeSimPreparedShape>> shapes;
+  auto prepare = [&]() -> bool
   {
-    std::string error;
-    shapes[i] = vtkShapeSimDescriptorMatching::Prepare(collection.Descriptors[i], &error);
-    if (!shapes[i])
+    if (!shapes.empty())
+      return true;
+    shapes.resize(n);
+    for (int i = 0; i < n; ++i)
     {
-      std::cerr << collection.Paths[i] << ": " << error << "\n";
-      return 1;
+      std::string error;
+      shapes[i] = vtkShapeSimDescriptorMatching::Prepare(collection.Descriptors[i], &error);
+      if (!shapes[i])
+      {
+        std::cerr << collection.Paths[i] << ": " << error << "\n";
+        return false;
+      }
     }
-  }
+    return true;
+  };
   Variant v;
   if (!options.VariantsGiven)
   {
@@ -709,6 +785,24 @@ int Growth(const Options& options)
   }
   const int nq =
     std::min<int>(options.Queries > 0 ? options.Queries : 20, static_cast<int>(sizes.front()));
+  for (const auto& mode : options.SeedEmbeddings)
+  {
+    if (mode != "stored" && mode != "poses")
+    {
+      std::cerr << "--seed-embedding: stored or poses, not " << mode << "\n";
+      return 2;
+    }
+  }
+  std::vector<ExpansionConfig> configs;
+  if (!options.ExpandSeeds.empty())
+  {
+    for (int mode = 0; mode < static_cast<int>(options.SeedEmbeddings.size()); ++mode)
+      for (int rounds : options.Rounds)
+        for (int k1 : options.FirstSizes)
+          for (int m : options.ExpandSeeds)
+            for (int k2 : options.ExpandSizes)
+              configs.push_back({ k1, m, k2, rounds, mode });
+  }
   // Stored embeddings of every entry, in one exact flat index.
   vtkNew<vtkShapeSimEmbeddingIndex> ann;
   int d = 0;
@@ -732,6 +826,21 @@ int Growth(const Options& options)
     if (!ann->AddVectors(ids, all))
       return 1;
   }
+  // Every entry by embedding distance to `vectors` (best over its rows).
+  auto rankAll = [&](vtkFloatArray* vectors, std::vector<int>& ranked) -> bool
+  {
+    vtkNew<vtkIdTypeArray> found;
+    vtkNew<vtkFloatArray> distances;
+    if (!ann->Search(vectors, n, found, distances) || found->GetNumberOfTuples() != n)
+    {
+      std::cerr << "embedding search failed\n";
+      return false;
+    }
+    ranked.resize(n);
+    for (vtkIdType j = 0; j < n; ++j)
+      ranked[j] = static_cast<int>(found->GetValue(j));
+    return true;
+  };
   nlohmann::json report;
   report["entries"] = n;
   report["queries"] = nq;
@@ -749,6 +858,17 @@ int Growth(const Options& options)
     matcher->SetAllowReflection(reflect == 1);
     // needed[s][q]: the K that subset s needs for query q.
     std::vector<std::vector<int>> needed(sizes.size(), std::vector<int>(nq, 0));
+    // The same for the exhaustive top 10's NVEs (ties among equal NVEs
+    // resolved either way), and the entries whose NVE equals the 10th's.
+    // neededByDistance: the same entries when exact NVE ties are ordered by
+    // the embedding distance to the query (then by id) instead of by id.
+    auto neededScores = needed, ties = needed, neededByDistance = needed;
+    // expansion[c][s][q]: config c in subset s for query q.
+    std::vector<std::vector<std::vector<ExpansionOutcome>>> expansion(configs.size(),
+      std::vector<std::vector<ExpansionOutcome>>(sizes.size(), std::vector<ExpansionOutcome>(nq)));
+    // Each seed's neighbours, per seed embedding (computed once per entry).
+    std::vector<std::map<int, std::vector<int>>> seedOrders(options.SeedEmbeddings.size());
+    double seedSeconds = 0.0;
     const auto start = Clock::now();
     int reused = 0;
     for (int qi = 0; qi < nq; ++qi)
@@ -771,6 +891,8 @@ int Growth(const Options& options)
       }
       else
       {
+        if (!prepare())
+          return 1;
         vtkSMPTools::For(0,
           n,
           [&](vtkIdType begin, vtkIdType end)
@@ -786,64 +908,281 @@ int Growth(const Options& options)
             .write(reinterpret_cast<const char*>(scores.data()), n * sizeof(double));
       }
       auto poses = Embed(collection.Descriptors[q], v, true, reflect == 1);
-      vtkNew<vtkIdTypeArray> found;
-      vtkNew<vtkFloatArray> distances;
-      if (!ann->Search(poses, n, found, distances) || found->GetNumberOfTuples() != n)
-      {
-        std::cerr << "embedding search failed\n";
+      std::vector<int> byEmbedding;
+      if (!rankAll(poses, byEmbedding))
         return 1;
-      }
       // Entries by exact score, ties by id (as the search orders them).
       std::vector<int> exact(n);
       std::iota(exact.begin(), exact.end(), 0);
       std::stable_sort(
         exact.begin(), exact.end(), [&](int a, int b) { return scores[a] < scores[b]; });
+      auto seedOrder = [&](int mode, int seed) -> const std::vector<int>*
+      {
+        auto& orders = seedOrders[mode];
+        auto it = orders.find(seed);
+        if (it != orders.end())
+          return &it->second;
+        const auto seedStart = Clock::now();
+        auto vectors = Embed(
+          collection.Descriptors[seed], v, options.SeedEmbeddings[mode] == "poses", reflect == 1);
+        std::vector<int> ranked;
+        if (!rankAll(vectors, ranked))
+          return nullptr;
+        seedSeconds += Seconds(seedStart);
+        return &orders.emplace(seed, std::move(ranked)).first->second;
+      };
+      std::vector<int> scoredMark(n, -1), seedMark(n, -1);
+      int stamp = 0;
       for (size_t s = 0; s < sizes.size(); ++s)
       {
+        auto in = [&](int e) { return e != q && position[e] < sizes[s]; };
         std::vector<int> rank(n, -1);
         int r = 0;
-        for (vtkIdType j = 0; j < n; ++j)
+        for (int e : byEmbedding)
         {
-          const int e = static_cast<int>(found->GetValue(j));
-          if (e != q && position[e] < sizes[s])
+          if (in(e))
             rank[e] = r++;
         }
-        int worst = 0, taken = 0;
+        std::vector<int> truth;
+        int worst = 0;
         for (int e : exact)
         {
-          if (taken == TopN)
+          if (static_cast<int>(truth.size()) == TopN)
             break;
-          if (e == q || position[e] >= sizes[s])
+          if (!in(e))
             continue;
           worst = std::max(worst, rank[e]);
-          ++taken;
+          truth.push_back(e);
         }
         needed[s][qi] = worst + 1;
+        ties[s][qi] = 0;
+        for (int e = 0; e < n; ++e)
+          ties[s][qi] += in(e) && scores[e] == scores[truth.back()];
+        // The best 10 NVEs of a scored set (ascending) against the truth's.
+        auto bestScores = [&](const std::vector<int>& set)
+        {
+          std::vector<double> best;
+          for (int e : set)
+            best.push_back(scores[e]);
+          const size_t keep = std::min<size_t>(TopN, best.size());
+          std::partial_sort(best.begin(), best.begin() + keep, best.end());
+          best.resize(keep);
+          return best;
+        };
+        const std::vector<double> truthScores = bestScores(truth);
+        {
+          std::vector<double> best; // the shortlist's best 10 NVEs so far
+          int k = 0;
+          for (int e : byEmbedding)
+          {
+            if (!in(e))
+              continue;
+            ++k;
+            best.insert(std::upper_bound(best.begin(), best.end(), scores[e]), scores[e]);
+            if (best.size() > static_cast<size_t>(TopN))
+              best.pop_back();
+            if (best == truthScores)
+              break;
+          }
+          neededScores[s][qi] = k;
+        }
+        {
+          // Entries by (NVE, embedding rank): the first 10 of the subset.
+          std::vector<int> byScore;
+          for (int e : exact)
+            if (in(e))
+              byScore.push_back(e);
+          std::sort(byScore.begin(),
+            byScore.end(),
+            [&](int a, int b)
+            { return scores[a] != scores[b] ? scores[a] < scores[b] : rank[a] < rank[b]; });
+          int worstByDistance = 0;
+          for (size_t i = 0; i < std::min<size_t>(TopN, byScore.size()); ++i)
+            worstByDistance = std::max(worstByDistance, rank[byScore[i]]);
+          neededByDistance[s][qi] = worstByDistance + 1;
+        }
+        for (size_t c = 0; c < configs.size(); ++c)
+        {
+          const ExpansionConfig& config = configs[c];
+          ++stamp;
+          std::vector<int> scored;
+          for (int e : byEmbedding)
+          {
+            if (static_cast<int>(scored.size()) == config.First)
+              break;
+            if (in(e))
+            {
+              scored.push_back(e);
+              scoredMark[e] = stamp;
+            }
+          }
+          for (int round = 0; config.Rounds == 0 || round < config.Rounds; ++round)
+          {
+            std::vector<int> best = scored;
+            const size_t m = std::min<size_t>(config.Seeds, best.size());
+            std::partial_sort(best.begin(),
+              best.begin() + m,
+              best.end(),
+              [&](int a, int b) { return scores[a] != scores[b] ? scores[a] < scores[b] : a < b; });
+            std::vector<int> seeds;
+            for (size_t i = 0; i < m; ++i)
+              if (seedMark[best[i]] != stamp)
+                seeds.push_back(best[i]);
+            if (seeds.empty())
+              break;
+            for (int seed : seeds)
+            {
+              seedMark[seed] = stamp;
+              const std::vector<int>* neighbours = seedOrder(config.Mode, seed);
+              if (!neighbours)
+                return 1;
+              int taken = 0;
+              for (int e : *neighbours)
+              {
+                if (taken == config.Size)
+                  break;
+                if (e == seed || !in(e))
+                  continue;
+                ++taken;
+                if (scoredMark[e] != stamp)
+                {
+                  scoredMark[e] = stamp;
+                  scored.push_back(e);
+                }
+              }
+            }
+          }
+          ExpansionOutcome& outcome = expansion[c][s][qi];
+          outcome.Scored = static_cast<int>(scored.size());
+          outcome.Kept =
+            std::all_of(truth.begin(), truth.end(), [&](int e) { return scoredMark[e] == stamp; });
+          outcome.KeptScores = bestScores(scored) == truthScores;
+        }
       }
-      std::cout << "  query " << qi + 1 << " of " << nq << ": K needed";
+      std::cout << "  query " << qi + 1 << " of " << nq << " (entry " << q << "): K needed";
       for (size_t s = 0; s < sizes.size(); ++s)
         std::cout << " " << needed[s][qi];
+      std::cout << "; for the NVEs";
+      for (size_t s = 0; s < sizes.size(); ++s)
+        std::cout << " " << neededScores[s][qi];
+      std::cout << "; ties by distance";
+      for (size_t s = 0; s < sizes.size(); ++s)
+        std::cout << " " << neededByDistance[s][qi];
+      std::cout << "; NVE ties at the 10th";
+      for (size_t s = 0; s < sizes.size(); ++s)
+        std::cout << " " << ties[s][qi];
       std::cout << ", load " << Load() << std::endl;
     }
     nlohmann::json rows;
     std::cout << "reflection " << (reflect ? "allowed" : "not allowed") << " (" << nq
               << " queries, " << Seconds(start) << " s, exact scores of " << reused
-              << " read from -o):\n";
+              << " read from -o";
+    if (!configs.empty())
+      std::cout << ", seeds' embedding searches " << seedSeconds << " s";
+    std::cout << "):\n";
     for (size_t s = 0; s < sizes.size(); ++s)
     {
-      auto k = needed[s];
-      std::sort(k.begin(), k.end());
-      auto at = [&](double f)
-      { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
-      std::cout << "  N = " << sizes[s] << ": K needed median " << at(0.5) << ", 90 % " << at(0.9)
-                << ", 99 % " << at(0.99) << ", all " << k.back()
-                << " (all / N = " << static_cast<double>(k.back()) / sizes[s] << ")\n";
-      rows.push_back({ { "entries", sizes[s] },
-        { "median", at(0.5) },
-        { "p90", at(0.9) },
-        { "p99", at(0.99) },
-        { "all", k.back() },
-        { "per_query", needed[s] } });
+      nlohmann::json row = { { "entries", sizes[s] } };
+      // K needed: for the same entries, and for the same NVEs.
+      for (int criterion = 0; criterion < 3; ++criterion)
+      {
+        const auto& per = criterion == 0   ? needed[s]
+                          : criterion == 1 ? neededScores[s]
+                                           : neededByDistance[s];
+        auto k = per;
+        std::sort(k.begin(), k.end());
+        auto at = [&](double f)
+        { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
+        std::cout << (criterion == 1    ? "    for the NVEs only:"
+                       : criterion == 2 ? "    ties by embedding distance:"
+                                        : "  N = " + std::to_string(sizes[s]) + ":")
+                  << " K needed median " << at(0.5) << ", 90 % " << at(0.9) << ", 99 % " << at(0.99)
+                  << ", all " << k.back()
+                  << " (all / N = " << static_cast<double>(k.back()) / sizes[s] << ")\n";
+        const std::string prefix = criterion == 1 ? "nve_" : criterion == 2 ? "distance_ties_" : "";
+        row[prefix + "median"] = at(0.5);
+        row[prefix + "p90"] = at(0.9);
+        row[prefix + "p99"] = at(0.99);
+        row[prefix + "all"] = k.back();
+        row[prefix + "per_query"] = per;
+      }
+      row["ties_at_10th"] = ties[s];
+      if (!configs.empty())
+      {
+        // Per config: queries kept (both criteria), mean and worst scored.
+        struct Outcome
+        {
+          size_t Config;
+          int Kept, KeptScores, Worst;
+          double Mean;
+        };
+        std::vector<Outcome> outcomes;
+        nlohmann::json expanded = nlohmann::json::array();
+        for (size_t c = 0; c < configs.size(); ++c)
+        {
+          Outcome o{ c, 0, 0, 0, 0.0 };
+          std::vector<int> perQuery;
+          for (const ExpansionOutcome& value : expansion[c][s])
+          {
+            o.Kept += value.Kept;
+            o.KeptScores += value.KeptScores;
+            o.Worst = std::max(o.Worst, value.Scored);
+            o.Mean += value.Scored / static_cast<double>(nq);
+            // Negative: the exhaustive top 10 missed.
+            perQuery.push_back((value.Kept ? 1 : -1) * value.Scored);
+          }
+          outcomes.push_back(o);
+          const auto& config = configs[c];
+          std::vector<int> keptScores;
+          for (const ExpansionOutcome& value : expansion[c][s])
+            keptScores.push_back(value.KeptScores);
+          expanded.push_back({ { "first", config.First },
+            { "seeds", config.Seeds },
+            { "size", config.Size },
+            { "rounds", config.Rounds },
+            { "seed_embedding", options.SeedEmbeddings[config.Mode] },
+            { "kept", o.Kept },
+            { "kept_nves", o.KeptScores },
+            { "mean_scored", o.Mean },
+            { "worst_scored", o.Worst },
+            { "per_query", perQuery },
+            { "per_query_nves_kept", keptScores } });
+        }
+        row["expansion"] = expanded;
+        // The cheapest (by mean entries scored) that keep all queries, and
+        // all but one, per seed embedding and criterion.
+        for (int criterion = 0; criterion < 2; ++criterion)
+        {
+          for (int missed = 0; missed < 2; ++missed)
+          {
+            for (int mode = 0; mode < static_cast<int>(options.SeedEmbeddings.size()); ++mode)
+            {
+              std::vector<Outcome> keep;
+              for (const auto& o : outcomes)
+                if (configs[o.Config].Mode == mode &&
+                    (criterion ? o.KeptScores : o.Kept) >= nq - missed)
+                  keep.push_back(o);
+              std::sort(keep.begin(),
+                keep.end(),
+                [](const Outcome& a, const Outcome& b)
+                { return a.Mean != b.Mean ? a.Mean < b.Mean : a.Config < b.Config; });
+              std::cout << "    expansion keeping " << (criterion ? "the NVEs of " : "")
+                        << nq - missed << " of " << nq << " (seed embedding "
+                        << options.SeedEmbeddings[mode] << "): " << keep.size() << " configs";
+              for (size_t i = 0; i < std::min<size_t>(5, keep.size()); ++i)
+              {
+                const auto& config = configs[keep[i].Config];
+                std::cout << (i ? "; " : ": ") << "K1 " << config.First << " M " << config.Seeds
+                          << " K2 " << config.Size << " R " << config.Rounds << " -> scored mean "
+                          << std::fixed << std::setprecision(1) << keep[i].Mean << std::defaultfloat
+                          << std::setprecision(6) << " worst " << keep[i].Worst;
+              }
+              std::cout << "\n";
+            }
+          }
+        }
+      }
+      rows.push_back(row);
     }
     report[reflect ? "mirrors" : "proper"] = rows;
   }
@@ -1148,12 +1487,15 @@ int Search(const Options& options)
     }
     nlohmann::json computed = nlohmann::json::array();
     nlohmann::json defaults = nlohmann::json::array();
-    int same = 0, sameTop1 = 0;
+    // sameNves: the same 11 NVEs in order (the entries may differ among
+    // exact NVE ties, which the scan orders by position).
+    int same = 0, sameTop1 = 0, sameNves = 0;
     double seconds[2] = { 0, 0 }, cpu[2] = { 0, 0 };
     double scored[2] = { 0, 0 };
     for (size_t qi = 0; qi < queries.size(); ++qi)
     {
       std::vector<std::string> top[2];
+      std::vector<double> nves[2];
       double nve1[2] = { 0, 0 };
       for (int exhaustive = 1; exhaustive >= 0; --exhaustive)
       {
@@ -1162,6 +1504,8 @@ int Search(const Options& options)
           const auto& q = known[qi];
           for (size_t r = 1; r < q["paths"].size(); ++r)
             top[1].push_back(q["paths"][r].get<std::string>());
+          for (const auto& nve : q["nves"])
+            nves[1].push_back(nve.get<double>());
           nve1[1] = q["nves"][1].get<double>();
           cpu[1] += q["cpu_s"].get<double>();
           seconds[1] += q["wall_s"].get<double>();
@@ -1200,6 +1544,7 @@ int Search(const Options& options)
         {
           row["paths"].push_back(paths->GetValue(r));
           row["nves"].push_back(results->GetValueByName(r, "nve").ToDouble());
+          nves[exhaustive].push_back(results->GetValueByName(r, "nve").ToDouble());
           if (r > 0)
             top[exhaustive].push_back(paths->GetValue(r));
         }
@@ -1207,6 +1552,7 @@ int Search(const Options& options)
         (exhaustive ? computed : defaults).push_back(row);
       }
       sameTop1 += top[0].front() == top[1].front() && nve1[0] == nve1[1];
+      sameNves += nves[0] == nves[1];
       same += std::set<std::string>(top[0].begin(), top[0].end()) ==
                 std::set<std::string>(top[1].begin(), top[1].end()) &&
               top[0].front() == top[1].front();
@@ -1226,13 +1572,14 @@ int Search(const Options& options)
     const double nq = static_cast<double>(queries.size());
     std::cout << "reflection " << (reflect ? "allowed" : "not allowed")
               << ": same top 10 and top 1 " << same << " / " << queries.size() << " (top 1 alone "
-              << sameTop1 << "); exhaustive" << (known.is_null() ? "" : " (from the truth file)")
-              << " " << seconds[1] / nq << " s wall, " << cpu[1] / nq << " s CPU per query ("
-              << scored[1] / nq << " entries scored); default " << seconds[0] / nq << " s wall, "
-              << cpu[0] / nq << " s CPU (" << scored[0] / nq << " scored); load " << Load()
-              << std::endl;
+              << sameTop1 << ", the same 11 NVEs " << sameNves << "); exhaustive"
+              << (known.is_null() ? "" : " (from the truth file)") << " " << seconds[1] / nq
+              << " s wall, " << cpu[1] / nq << " s CPU per query (" << scored[1] / nq
+              << " entries scored); default " << seconds[0] / nq << " s wall, " << cpu[0] / nq
+              << " s CPU (" << scored[0] / nq << " scored); load " << Load() << std::endl;
     report[setting] = { { "same_top10_and_top1", same },
       { "same_top1", sameTop1 },
+      { "same_nves", sameNves },
       { "exhaustive_wall_s", seconds[1] / nq },
       { "exhaustive_cpu_s", cpu[1] / nq },
       { "exhaustive_from_truth_file", !known.is_null() },
