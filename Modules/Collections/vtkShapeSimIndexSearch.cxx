@@ -48,6 +48,37 @@ struct Candidate
   std::string Path, Key;
 };
 
+// The shards' read snapshots (vtkShapeSimShapeIndex::BeginReading), ended
+// when it goes, also on an early return.
+class ReadSnapshots
+{
+public:
+  ReadSnapshots() = default;
+  ReadSnapshots(const ReadSnapshots&) = delete;
+  ReadSnapshots& operator=(const ReadSnapshots&) = delete;
+  ~ReadSnapshots() { this->End(); }
+  bool Begin(vtkShapeSimShapeIndex* shard)
+  {
+    if (!shard->BeginReading())
+    {
+      return false;
+    }
+    this->Shards.push_back(shard);
+    return true;
+  }
+  void End()
+  {
+    for (vtkShapeSimShapeIndex* shard : this->Shards)
+    {
+      shard->EndReading();
+    }
+    this->Shards.clear();
+  }
+
+private:
+  std::vector<vtkShapeSimShapeIndex*> Shards;
+};
+
 // By NVE, ties by position in the concatenated shards (what one process's
 // stable sort gives), so merging per-process lists reproduces one process.
 bool Before(const Candidate& a, const Candidate& b)
@@ -329,6 +360,21 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   // Shards r, r + P, ... here, each streamed a batch at a time.
   const int rank = this->GetLocalProcess(), size = this->GetNumberOfProcesses();
   const int shards = index->GetNumberOfShards();
+  const bool prefilter = !this->Exhaustive && HasPrefilter();
+  // A pre-filtered shard is read as one snapshot: its count, lists,
+  // embeddings, shortlist rows and result positions agree with one another
+  // even while another process adds to it (its commit waits for the query),
+  // and the count is taken once. The full scan streams without one, so a
+  // writer does not wait for it.
+  ReadSnapshots snapshots;
+  for (int s = rank; prefilter && s < shards; s += size)
+  {
+    if (!snapshots.Begin(index->GetShard(s)))
+    {
+      return this->Fail(
+        std::string(index->GetShardFileName(s)) + ": " + indexErrors->GetLastError());
+    }
+  }
   double localEntries = 0.0;
   for (int s = rank; s < shards; s += size)
   {
@@ -348,7 +394,6 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   // The query in every pose the exact score may find an entry in.
   vtkNew<vtkShapeSimShapeEmbedding> embedding;
   vtkFloatArray* poses = nullptr;
-  const bool prefilter = !this->Exhaustive && HasPrefilter();
   if (prefilter)
   {
     embedding->SetInputData(descriptor);
@@ -406,6 +451,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
       }
       notes.push_back(std::string(index->GetShardFileName(s)) + ": " + note +
                       ": every entry scored; `shapesim index` on it adds them");
+      index->GetShard(s)->EndReading(); // the scan streams without a snapshot
     }
 #endif
     const double before = static_cast<double>(scanned);
@@ -437,6 +483,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
       c.Entry = index->GetShard(c.Shard)->GetEntryPosition(static_cast<vtkIdType>(c.Entry));
     }
   }
+  snapshots.End();
 
   // Every process's failure, notes and top K on every process.
   vtkMultiProcessStream local;

@@ -566,6 +566,7 @@ void vtkShapeSimShapeIndex::RemoveTemporary()
 void vtkShapeSimShapeIndex::Close()
 {
   this->Recoded = false;
+  this->Reading = false;
   if (this->Database)
   {
     // Closing inside an open transaction rolls it back.
@@ -886,6 +887,7 @@ bool vtkShapeSimShapeIndex::Begin()
   {
     return this->Fail("no open index", vtkShapeSimErrorCode::InternalFailure);
   }
+  this->EndReading(); // a writer's transaction replaces a read snapshot
   sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
   // The write lock first (waiting for another writer), then the check, so
   // what is checked is what is written to.
@@ -1151,8 +1153,66 @@ std::string vtkShapeSimShapeIndex::FindHash(const std::string& key)
 
 long long vtkShapeSimShapeIndex::GetNumberOfEntries()
 {
+  if (this->Reading && this->ReadingEntries >= 0)
+  {
+    return this->ReadingEntries;
+  }
   Statement query(this->Database, "SELECT count(*) FROM shapes");
-  return query && sqlite3_step(*query) == SQLITE_ROW ? sqlite3_column_int64(*query, 0) : 0;
+  const long long entries =
+    query && sqlite3_step(*query) == SQLITE_ROW ? sqlite3_column_int64(*query, 0) : 0;
+  if (this->Reading)
+  {
+    this->ReadingEntries = entries;
+  }
+  return entries;
+}
+
+bool vtkShapeSimShapeIndex::BeginReading()
+{
+  const PublicCall call(this);
+  if (!this->Database)
+  {
+    return this->Fail("no open index", vtkShapeSimErrorCode::InternalFailure);
+  }
+  if (this->Reading || !sqlite3_get_autocommit(this->Database))
+  {
+    return true; // a snapshot or a writer's transaction already
+  }
+  sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
+  if (!this->Execute("BEGIN"))
+  {
+    return false;
+  }
+  // A deferred transaction takes its read lock at its first read: here.
+  Statement query(this->Database, "SELECT count(*) FROM shapes");
+  const int code = query ? sqlite3_step(*query) : SQLITE_ERROR;
+  if (code != SQLITE_ROW)
+  {
+    this->LastCode = code;
+    const std::string message = IsBusy(code) ? this->BusyMessage("is writing", false)
+                                             : std::string(sqlite3_errmsg(this->Database));
+    sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    return this->Fail(message);
+  }
+  this->Reading = true;
+  this->ReadingEntries = sqlite3_column_int64(*query, 0);
+  this->ReadingContiguous = -1;
+  return true;
+}
+
+void vtkShapeSimShapeIndex::EndReading()
+{
+  if (this->Reading && this->Database)
+  {
+    // A read transaction has nothing to commit: this only drops its lock.
+    if (sqlite3_exec(this->Database, "COMMIT", nullptr, nullptr, nullptr) != SQLITE_OK)
+    {
+      sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    }
+  }
+  this->Reading = false;
+  this->ReadingEntries = -1;
+  this->ReadingContiguous = -1;
 }
 
 bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeSimIndexEntry& entry)
@@ -1549,6 +1609,30 @@ int vtkShapeSimShapeIndex::ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* ve
 
 long long vtkShapeSimShapeIndex::GetEntryPosition(vtkIdType id)
 {
+  if (this->Reading)
+  {
+    if (this->ReadingContiguous < 0)
+    {
+      // min and max of the row id are two b-tree descents; with N distinct
+      // integer ids, max - min + 1 == N means every id between is present.
+      Statement range(this->Database, "SELECT min(id), max(id) FROM shapes");
+      const long long entries = this->GetNumberOfEntries();
+      this->ReadingContiguous = 0;
+      if (range && sqlite3_step(*range) == SQLITE_ROW &&
+          sqlite3_column_type(*range, 0) == SQLITE_INTEGER)
+      {
+        const long long first = sqlite3_column_int64(*range, 0);
+        const long long last = sqlite3_column_int64(*range, 1);
+        this->ReadingFirstId = first;
+        this->ReadingContiguous = last >= first && last - first == entries - 1 ? 1 : 0;
+      }
+    }
+    if (this->ReadingContiguous == 1)
+    {
+      const long long position = static_cast<long long>(id) - this->ReadingFirstId;
+      return position >= 0 && position < this->GetNumberOfEntries() ? position : -1;
+    }
+  }
   Statement query(this->Database, "SELECT count(*) FROM shapes WHERE id < ?");
   if (!query)
   {

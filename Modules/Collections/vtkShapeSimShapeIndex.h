@@ -139,6 +139,18 @@ public:
   // The position, in insertion order, of the entry with this row id.
   long long GetEntryPosition(vtkIdType id);
 
+  // A read snapshot: between BeginReading() and EndReading() every read sees
+  // one state of the file (a read transaction: another process's commit
+  // waits, up to its LockTimeout, for EndReading), so the entry count is
+  // counted once and positions come from the row ids when those are
+  // 1..N-like (no row replaced: position = id - first id) instead of a
+  // count(*) each (measured at 10^6 entries: Documentation/scaling.md). Inside
+  // a writer's Begin()/Commit() it is the writer's transaction: nothing is
+  // cached. BeginReading waits up to LockTimeout for a writer's commit; false
+  // after a VTK error.
+  bool BeginReading();
+  void EndReading();
+
   // Embedding lists (vtkShapeSimEmbeddingLists): a writer's Commit() trains
   // them when the index holds at least ListThreshold entries and has none
   // (default 20000: below it the flat search over every stored embedding is
@@ -206,6 +218,12 @@ private:
   // and the entries at its Begin(): what the embedding lists must follow.
   std::vector<std::pair<bool, long long>> ListChanges;
   long long EntriesAtBegin = 0;
+  // BeginReading's snapshot: its entry count (-1 until counted) and whether
+  // its row ids are contiguous from ReadingFirstId (-1 until looked at).
+  bool Reading = false;
+  long long ReadingEntries = -1;
+  int ReadingContiguous = -1;
+  long long ReadingFirstId = 0;
 };
 
 #endif

@@ -239,6 +239,79 @@ TEST_F(SearchPrefilter, EmbeddingsFollowIncrementalAddsAndReplacements)
     Rows(db, "SELECT id FROM embeddings WHERE id NOT IN (SELECT id FROM shapes)").empty());
 }
 
+// The search reads a pre-filtered shard as one snapshot (BeginReading): its
+// count and result positions are taken once, a writer's commit waits for it,
+// and positions are right whether the row ids are contiguous (position = id -
+// first id) or have gaps left by replaced rows (counted).
+TEST_F(SearchPrefilter, AReadSnapshotHoldsCountAndPositionsWhileAWriterWaits)
+{
+  const fs::path db = Out / "snapshot.db";
+  std::map<std::string, vtkSmartPointer<vtkImageData>> made;
+  MakeIndex(db, made);
+  const auto positionsAgree = [&](vtkShapeSimShapeIndex* reader, long long entries)
+  {
+    vtkNew<vtkIdTypeArray> ids;
+    vtkNew<vtkFloatArray> vectors;
+    ASSERT_EQ(reader->ReadEmbeddings(ids, vectors), 1);
+    ASSERT_EQ(ids->GetNumberOfTuples(), entries);
+    for (vtkIdType e = 0; e < entries; ++e)
+    {
+      EXPECT_EQ(reader->GetEntryPosition(ids->GetValue(e)), e) << "row id " << ids->GetValue(e);
+    }
+  };
+  vtkNew<vtkShapeSimShapeIndex> reader;
+  vtkNew<vtkShapeSimErrorObserver> readerErrors;
+  readerErrors->ObserveErrorsOf(reader);
+  ASSERT_TRUE(reader->Open(db.string(), false)) << readerErrors->GetLastError();
+  ASSERT_TRUE(reader->BeginReading()) << readerErrors->GetLastError();
+  EXPECT_EQ(reader->GetNumberOfEntries(), 4);
+  positionsAgree(reader, 4);
+
+  // A writer adds a shape and replaces one while the snapshot is held: its
+  // commit waits (here 0.2 s) and fails with nothing written.
+  vtkNew<vtkShapeSimShapeIndex> writer;
+  vtkNew<vtkShapeSimErrorObserver> writerErrors;
+  writerErrors->ObserveErrorsOf(writer);
+  writer->SetLockTimeout(0.2);
+  ASSERT_TRUE(writer->Open(db.string(), true)) << writerErrors->GetLastError();
+  const auto add = [&]
+  {
+    return writer->Begin() &&
+           writer->PutDescriptor("banana", "banana", "1", Describe("banana", 2.0, 0.3, 0.3)) &&
+           writer->PutDescriptor(
+             "ellipsoid", "ellipsoid", "1", Describe("ellipsoid", 1.0, 0.7, 0.5)) &&
+           writer->Commit();
+  };
+  EXPECT_FALSE(add());
+  EXPECT_NE(writerErrors->GetLastError().find("is reading"), std::string::npos)
+    << writerErrors->GetLastError();
+  writer->Rollback();
+  EXPECT_EQ(reader->GetNumberOfEntries(), 4);
+  positionsAgree(reader, 4);
+  reader->EndReading();
+
+  // Once it has ended the writer commits; the replaced row leaves a gap in
+  // the row ids (1, 2, 4, 5, 6), so positions are counted.
+  writerErrors->Clear();
+  ASSERT_TRUE(add()) << writerErrors->GetLastError();
+  EXPECT_NE(Rows(db, "SELECT max(id) - min(id) + 1 = count(*) FROM shapes"), Rows(db, "SELECT 1"));
+  ASSERT_TRUE(reader->BeginReading());
+  EXPECT_EQ(reader->GetNumberOfEntries(), 5);
+  positionsAgree(reader, 5);
+  reader->EndReading();
+  EXPECT_EQ(reader->GetNumberOfEntries(), 5);
+  positionsAgree(reader, 5);
+
+  // The search over it still gives the exhaustive positions.
+  vtkNew<vtkShapeSimShardedIndex> index;
+  index->AddFileName(db.string().c_str());
+  ASSERT_TRUE(index->OpenForReading());
+  const Ranking fast = Search(index, made["capsule"], 5, false, false);
+  const Ranking full = Search(index, made["capsule"], 5, true, false);
+  EXPECT_EQ(fast.Paths, full.Paths);
+  EXPECT_EQ(fast.Entries, full.Entries);
+}
+
 TEST_F(SearchPrefilter, AFailedAddLeavesTheEmbeddingsAsTheyWere)
 {
   const fs::path db = Out / "failed.db";
