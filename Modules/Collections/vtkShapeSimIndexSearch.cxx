@@ -475,12 +475,25 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   const size_t wanted = static_cast<size_t>(this->NumberOfResults);
   std::stable_sort(mine.begin(), mine.end(), Before);
   mine.resize(std::min(mine.size(), wanted));
-  // Row ids to positions (the same order within a shard).
-  for (Candidate& c : mine)
+  // Row ids to positions (the same order within a shard), a shard at a time.
+  for (int s : prefiltered)
   {
-    if (prefiltered.count(c.Shard))
+    std::vector<long long> ids, positions;
+    for (const Candidate& c : mine)
     {
-      c.Entry = index->GetShard(c.Shard)->GetEntryPosition(static_cast<vtkIdType>(c.Entry));
+      if (c.Shard == s)
+      {
+        ids.push_back(c.Entry);
+      }
+    }
+    index->GetShard(s)->GetEntryPositions(ids, positions);
+    size_t next = 0;
+    for (Candidate& c : mine)
+    {
+      if (c.Shard == s)
+      {
+        c.Entry = positions[next++];
+      }
     }
   }
   snapshots.End();

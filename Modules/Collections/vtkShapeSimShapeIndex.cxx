@@ -1609,37 +1609,90 @@ int vtkShapeSimShapeIndex::ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* ve
 
 long long vtkShapeSimShapeIndex::GetEntryPosition(vtkIdType id)
 {
-  if (this->Reading)
+  std::vector<long long> positions;
+  return this->GetEntryPositions({ static_cast<long long>(id) }, positions) ? positions[0] : -1;
+}
+
+bool vtkShapeSimShapeIndex::GetEntryPositions(const std::vector<long long>& ids,
+  std::vector<long long>& positions)
+{
+  positions.assign(ids.size(), -1);
+  if (!this->Database)
   {
-    if (this->ReadingContiguous < 0)
+    return false;
+  }
+  if (this->Reading && this->ReadingContiguous < 0)
+  {
+    // Two b-tree descents (min and max in one SELECT would scan the table);
+    // with N distinct integer ids, max - min + 1 == N means every id between
+    // is present.
+    Statement range(
+      this->Database, "SELECT (SELECT min(id) FROM shapes), (SELECT max(id) FROM shapes)");
+    const long long entries = this->GetNumberOfEntries();
+    this->ReadingContiguous = 0;
+    if (range && sqlite3_step(*range) == SQLITE_ROW &&
+        sqlite3_column_type(*range, 0) == SQLITE_INTEGER)
     {
-      // min and max of the row id are two b-tree descents; with N distinct
-      // integer ids, max - min + 1 == N means every id between is present.
-      Statement range(this->Database, "SELECT min(id), max(id) FROM shapes");
-      const long long entries = this->GetNumberOfEntries();
-      this->ReadingContiguous = 0;
-      if (range && sqlite3_step(*range) == SQLITE_ROW &&
-          sqlite3_column_type(*range, 0) == SQLITE_INTEGER)
-      {
-        const long long first = sqlite3_column_int64(*range, 0);
-        const long long last = sqlite3_column_int64(*range, 1);
-        this->ReadingFirstId = first;
-        this->ReadingContiguous = last >= first && last - first == entries - 1 ? 1 : 0;
-      }
-    }
-    if (this->ReadingContiguous == 1)
-    {
-      const long long position = static_cast<long long>(id) - this->ReadingFirstId;
-      return position >= 0 && position < this->GetNumberOfEntries() ? position : -1;
+      const long long first = sqlite3_column_int64(*range, 0);
+      const long long last = sqlite3_column_int64(*range, 1);
+      this->ReadingFirstId = first;
+      this->ReadingContiguous = last >= first && last - first == entries - 1 ? 1 : 0;
     }
   }
-  Statement query(this->Database, "SELECT count(*) FROM shapes WHERE id < ?");
-  if (!query)
+  if (this->Reading && this->ReadingContiguous == 1)
   {
-    return -1;
+    const long long entries = this->GetNumberOfEntries();
+    for (size_t i = 0; i < ids.size(); ++i)
+    {
+      const long long position = ids[i] - this->ReadingFirstId;
+      positions[i] = position >= 0 && position < entries ? position : -1;
+    }
+    return true;
   }
-  sqlite3_bind_int64(*query, 1, static_cast<sqlite3_int64>(id));
-  return sqlite3_step(*query) == SQLITE_ROW ? sqlite3_column_int64(*query, 0) : -1;
+  // Otherwise one pass over the row ids (SQLite reads them from the key's
+  // covering index, ~0.1 s at 10^6 entries: a `count(*) WHERE id < ?` walks
+  // the table's pages instead, 1.6 s there), each counted below every wanted
+  // id above it.
+  std::vector<long long> sorted(ids);
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  std::vector<long long> below(sorted.size() + 1, 0);
+  Statement scan(this->Database, "SELECT id FROM shapes");
+  if (!scan)
+  {
+    return false;
+  }
+  std::vector<char> present(sorted.size(), 0);
+  int code = SQLITE_ROW;
+  while ((code = sqlite3_step(*scan)) == SQLITE_ROW)
+  {
+    const long long id = sqlite3_column_int64(*scan, 0);
+    const auto above = std::upper_bound(sorted.begin(), sorted.end(), id);
+    ++below[static_cast<size_t>(above - sorted.begin())];
+    if (above != sorted.begin() && *(above - 1) == id)
+    {
+      present[static_cast<size_t>(above - sorted.begin()) - 1] = 1;
+    }
+  }
+  if (code != SQLITE_DONE)
+  {
+    return false;
+  }
+  // below[j]: ids below sorted[j] and at or above sorted[j - 1]; summed, the
+  // position of sorted[j].
+  long long sum = 0;
+  std::vector<long long> position(sorted.size());
+  for (size_t j = 0; j < sorted.size(); ++j)
+  {
+    sum += below[j];
+    position[j] = present[j] ? sum : -1;
+  }
+  for (size_t i = 0; i < ids.size(); ++i)
+  {
+    positions[i] = position[static_cast<size_t>(
+      std::lower_bound(sorted.begin(), sorted.end(), ids[i]) - sorted.begin())];
+  }
+  return true;
 }
 
 bool vtkShapeSimShapeIndexRows::ReadPackedById(vtkShapeSimShapeIndex* self,

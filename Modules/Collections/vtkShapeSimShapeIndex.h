@@ -136,8 +136,12 @@ public:
   const char* GetEmbeddingsNote() const { return this->EmbeddingsNote.c_str(); }
   // Whether the file has the table (it may still be incomplete).
   bool HasEmbeddingTable() const { return this->EmbeddingTable; }
-  // The position, in insertion order, of the entry with this row id.
+  // The position, in insertion order, of the entry with this row id (-1
+  // when there is none).
   long long GetEntryPosition(vtkIdType id);
+  // The positions of several row ids in one pass (-1 for an id not there);
+  // false when the index cannot be read.
+  bool GetEntryPositions(const std::vector<long long>& ids, std::vector<long long>& positions);
 
   // A read snapshot: between BeginReading() and EndReading() every read sees
   // one state of the file (a read transaction: another process's commit
