@@ -45,6 +45,11 @@
 //      queries in all of them; per subset the K needed (median, 90 %, 99 %,
 //      all) by the embedding (the stored one; or variant V, as in recall)
 //      against the exact matcher score; -o DIR keeps the exact scores.
+//  growth-stream --index DB -o DIR [--queries Q] [--sizes ...] [--seed S]
+//      [--reflection R] [--json FILE]
+//      growth for an index too large for memory: the exact scores from the
+//      exhaustive search (streamed), the stored embeddings; same queries,
+//      subsets and cache files as growth.
 //  scale --index DB --sizes 1000,...,1000000 [--queries Q] [--probes P]
 //      [--work DIR] [--exhaustive-at N] [--seed S] [--json FILE] [--keep]
 //      query time of the search itself (vtkShapeSimIndexSearch, the defaults
@@ -1754,6 +1759,239 @@ int Scale(const Options& options)
   return 0;
 }
 
+// --- growth-stream --------------------------------------------------------
+
+// `growth` for an index too large to hold every descriptor in memory (10^5
+// entries at resolution 16 would take ~10-20 GB there): the same queries
+// (the first Q of the same random order), the same subsets, the same K
+// needed, but the exact scores from the exhaustive search itself
+// (vtkShapeSimIndexSearch, Exhaustive, every entry returned: its streaming
+// scan decodes each entry for each query), the embeddings the stored ones
+// (ReadEmbeddings), and only the queries' descriptors in memory (copied into
+// an index of their own, DIR/growth-queries.db). The exact scores are kept in
+// -o DIR under growth's names, so `growth` on a smaller index and this mode
+// read the same files' format.
+int GrowthStreamed(const Options& options)
+{
+  const std::string source = options.Indexes.front();
+  vtkNew<vtkShapeSimShapeIndex> index;
+  vtkNew<vtkShapeSimErrorObserver> indexErrors;
+  indexErrors->ObserveErrorsOf(index);
+  vtkNew<vtkIdTypeArray> rowIds;
+  vtkNew<vtkFloatArray> stored;
+  if (!index->Open(source, false) || index->ReadEmbeddings(rowIds, stored) != 1)
+  {
+    std::cerr << source << ": " << indexErrors->GetLastError() << index->GetEmbeddingsNote()
+              << "\n";
+    return 1;
+  }
+  const int resolution = index->GetResolution(), bins = index->GetNumberOfBins();
+  const int n = static_cast<int>(rowIds->GetNumberOfTuples());
+  index->Close();
+  if (options.Output.empty())
+  {
+    std::cerr << "growth-stream needs -o DIR (the exact scores and the queries' index)\n";
+    return 2;
+  }
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 random(options.Seed);
+  std::shuffle(order.begin(), order.end(), random);
+  std::vector<int> position(n);
+  for (int i = 0; i < n; ++i)
+    position[order[i]] = i;
+  std::vector<long long> sizes;
+  for (long long size : options.Sizes)
+    if (size <= n)
+      sizes.push_back(size);
+  if (sizes.empty() || sizes.front() < TopN + 1)
+  {
+    std::cerr << "--sizes: no size between " << TopN + 1 << " and the " << n << " entries\n";
+    return 2;
+  }
+  const int nq =
+    std::min<int>(options.Queries > 0 ? options.Queries : 20, static_cast<int>(sizes.front()));
+  // The queries' rows in an index of their own, in the source's row order.
+  std::vector<int> queries(order.begin(), order.begin() + nq);
+  std::vector<int> byRow(queries);
+  std::sort(byRow.begin(), byRow.end());
+  const std::string queryIndex = options.Output + "/growth-queries.db";
+  if (!CreateEmpty(queryIndex, resolution, bins))
+    return 1;
+  {
+    sqlite3* q = nullptr;
+    sqlite3_open_v2(queryIndex.c_str(), &q, SQLITE_OPEN_READWRITE, nullptr);
+    std::string list;
+    for (int e : byRow)
+      list += (list.empty() ? "" : ",") + std::to_string(e + 1);
+    const bool ok =
+      Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") &&
+      Sql(q,
+        std::string("INSERT INTO shapes(") + RowColumns + ") SELECT " + RowColumns +
+          " FROM (SELECT *, row_number() OVER (ORDER BY id) AS position FROM src.shapes)"
+          " WHERE position IN (" +
+          list + ") ORDER BY id");
+    sqlite3_close_v2(q);
+    if (!ok)
+      return 1;
+  }
+  Collection queryShapes;
+  if (!ReadCollection(queryIndex, queryShapes) ||
+      static_cast<int>(queryShapes.Descriptors.size()) != nq)
+  {
+    std::cerr << queryIndex << ": not the " << nq << " queries\n";
+    return 1;
+  }
+  std::map<int, vtkImageData*> descriptorOf;
+  for (int r = 0; r < nq; ++r)
+    descriptorOf[byRow[r]] = queryShapes.Descriptors[r];
+  // The stored embeddings, ids = positions in the index.
+  vtkNew<vtkShapeSimEmbeddingIndex> ann;
+  vtkNew<vtkIdTypeArray> ids;
+  ids->SetNumberOfTuples(n);
+  for (int i = 0; i < n; ++i)
+    ids->SetValue(i, i);
+  if (!ann->Initialize(stored->GetNumberOfComponents()) || !ann->AddVectors(ids, stored))
+    return 1;
+  Variant v;
+  {
+    vtkNew<vtkShapeSimShapeEmbedding> defaults;
+    defaults->GetGridSize(v.Grid);
+    v.Cell = defaults->GetCellSize();
+    v.Channels = defaults->GetChannels();
+  }
+  vtkNew<vtkShapeSimShardedIndex> sharded;
+  vtkNew<vtkShapeSimErrorObserver> shardedErrors;
+  shardedErrors->ObserveErrorsOf(sharded);
+  sharded->AddFileName(source.c_str());
+  if (!sharded->OpenForReading())
+  {
+    std::cerr << shardedErrors->GetLastError() << "\n";
+    return 1;
+  }
+  nlohmann::json report;
+  report["entries"] = n;
+  report["queries"] = nq;
+  report["embedding"] = v.Name() + " (stored)";
+  report["sizes"] = sizes;
+  report["load_before"] = Load();
+  std::cout << n << " entries, " << nq << " queries, stored embedding " << v.Name() << ", subsets "
+            << nlohmann::json(sizes).dump() << ", load " << Load() << std::endl;
+  const bool settings[2] = { options.Reflection != "mirrors", options.Reflection != "proper" };
+  for (int reflect = 0; reflect < 2; ++reflect)
+  {
+    if (!settings[reflect])
+      continue;
+    std::vector<std::vector<int>> needed(sizes.size(), std::vector<int>(nq, 0));
+    const auto start = Clock::now();
+    int reused = 0;
+    double exactCpu = 0.0;
+    for (int qi = 0; qi < nq; ++qi)
+    {
+      const int q = order[qi];
+      std::vector<double> scores(n, 1e300);
+      const std::string cache = options.Output + "/" + std::to_string(n) + "-" + std::to_string(q) +
+                                (reflect ? "-mirrors" : "-proper") + ".f64";
+      std::ifstream cached(cache, std::ios::binary);
+      if (cached && cached.read(reinterpret_cast<char*>(scores.data()), n * sizeof(double)) &&
+          cached.gcount() == static_cast<std::streamsize>(n * sizeof(double)))
+      {
+        ++reused;
+      }
+      else
+      {
+        vtkNew<vtkShapeSimIndexSearch> search;
+        search->SetIndex(sharded);
+        search->SetNumberOfResults(n);
+        search->SetExhaustive(true);
+        search->GetMatcher()->SetAllowReflection(reflect == 1);
+        search->SetInputData(descriptorOf[q]);
+        const double cpu = ProcessCpuSeconds();
+        search->Update();
+        exactCpu += ProcessCpuSeconds() - cpu;
+        vtkTable* results = search->GetOutput();
+        if (search->GetErrorCode() != 0 || results->GetNumberOfRows() != n)
+        {
+          std::cerr << "exhaustive search failed: " << shardedErrors->GetLastError() << "\n";
+          return 1;
+        }
+        for (vtkIdType r = 0; r < n; ++r)
+        {
+          const long long e = results->GetValueByName(r, "entry").ToTypeInt64();
+          if (e >= 0 && e < n)
+            scores[e] = results->GetValueByName(r, "nve").ToDouble();
+        }
+        scores[q] = 1e300;
+        std::ofstream(cache, std::ios::binary)
+          .write(reinterpret_cast<const char*>(scores.data()), n * sizeof(double));
+      }
+      auto poses = Embed(descriptorOf[q], v, true, reflect == 1);
+      vtkNew<vtkIdTypeArray> found;
+      vtkNew<vtkFloatArray> distances;
+      if (!ann->Search(poses, n, found, distances) || found->GetNumberOfTuples() != n)
+      {
+        std::cerr << "embedding search failed\n";
+        return 1;
+      }
+      std::vector<int> exact(n);
+      std::iota(exact.begin(), exact.end(), 0);
+      std::stable_sort(
+        exact.begin(), exact.end(), [&](int a, int b) { return scores[a] < scores[b]; });
+      for (size_t si = 0; si < sizes.size(); ++si)
+      {
+        std::vector<int> rank(n, -1);
+        int r = 0;
+        for (vtkIdType j = 0; j < n; ++j)
+        {
+          const int e = static_cast<int>(found->GetValue(j));
+          if (e != q && position[e] < sizes[si])
+            rank[e] = r++;
+        }
+        int worst = 0, taken = 0;
+        for (int e : exact)
+        {
+          if (taken == TopN)
+            break;
+          if (e == q || position[e] >= sizes[si])
+            continue;
+          worst = std::max(worst, rank[e]);
+          ++taken;
+        }
+        needed[si][qi] = worst + 1;
+      }
+      std::cout << "  query " << qi + 1 << " of " << nq << ": K needed";
+      for (size_t si = 0; si < sizes.size(); ++si)
+        std::cout << " " << needed[si][qi];
+      std::cout << ", load " << Load() << std::endl;
+    }
+    nlohmann::json rows;
+    std::cout << "reflection " << (reflect ? "allowed" : "not allowed") << " (" << nq
+              << " queries, " << Seconds(start) << " s, exact scores of " << reused
+              << " read from -o, " << exactCpu << " CPU-s for the others):\n";
+    for (size_t si = 0; si < sizes.size(); ++si)
+    {
+      auto k = needed[si];
+      std::sort(k.begin(), k.end());
+      auto at = [&](double f)
+      { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
+      std::cout << "  N = " << sizes[si] << ": K needed median " << at(0.5) << ", 90 % " << at(0.9)
+                << ", 99 % " << at(0.99) << ", all " << k.back()
+                << " (all / N = " << static_cast<double>(k.back()) / sizes[si] << ")\n";
+      rows.push_back({ { "entries", sizes[si] },
+        { "median", at(0.5) },
+        { "p90", at(0.9) },
+        { "p99", at(0.99) },
+        { "all", k.back() },
+        { "per_query", needed[si] } });
+    }
+    report[reflect ? "mirrors" : "proper"] = rows;
+  }
+  report["load_after"] = Load();
+  if (!options.Json.empty())
+    std::ofstream(options.Json) << report.dump(2) << "\n";
+  return 0;
+}
+
 int main(int argc, char* argv[])
 {
   const Options options = Parse(argc, argv);
@@ -1771,6 +2009,8 @@ int main(int argc, char* argv[])
     return ScaleSearch(options);
   if (options.Mode == "growth" && !options.Indexes.empty())
     return Growth(options);
+  if (options.Mode == "growth-stream" && !options.Indexes.empty())
+    return GrowthStreamed(options);
   std::cerr << "usage: BenchmarkEmbedding generate -o DB | recall --index DB | ann --index DB | "
                "search --index DB\n";
   return 2;
