@@ -48,6 +48,37 @@ struct Candidate
   std::string Path, Key;
 };
 
+// The shards' read snapshots (vtkShapeSimShapeIndex::BeginReading), ended
+// when it goes, also on an early return.
+class ReadSnapshots
+{
+public:
+  ReadSnapshots() = default;
+  ReadSnapshots(const ReadSnapshots&) = delete;
+  ReadSnapshots& operator=(const ReadSnapshots&) = delete;
+  ~ReadSnapshots() { this->End(); }
+  bool Begin(vtkShapeSimShapeIndex* shard)
+  {
+    if (!shard->BeginReading())
+    {
+      return false;
+    }
+    this->Shards.push_back(shard);
+    return true;
+  }
+  void End()
+  {
+    for (vtkShapeSimShapeIndex* shard : this->Shards)
+    {
+      shard->EndReading();
+    }
+    this->Shards.clear();
+  }
+
+private:
+  std::vector<vtkShapeSimShapeIndex*> Shards;
+};
+
 // By NVE, ties by position in the concatenated shards (what one process's
 // stable sort gives), so merging per-process lists reproduces one process.
 bool Before(const Candidate& a, const Candidate& b)
@@ -329,6 +360,21 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   // Shards r, r + P, ... here, each streamed a batch at a time.
   const int rank = this->GetLocalProcess(), size = this->GetNumberOfProcesses();
   const int shards = index->GetNumberOfShards();
+  const bool prefilter = !this->Exhaustive && HasPrefilter();
+  // A pre-filtered shard is read as one snapshot: its count, lists,
+  // embeddings, shortlist rows and result positions agree with one another
+  // even while another process adds to it (its commit waits for the query),
+  // and the count is taken once. The full scan streams without one, so a
+  // writer does not wait for it.
+  ReadSnapshots snapshots;
+  for (int s = rank; prefilter && s < shards; s += size)
+  {
+    if (!snapshots.Begin(index->GetShard(s)))
+    {
+      return this->Fail(
+        std::string(index->GetShardFileName(s)) + ": " + indexErrors->GetLastError());
+    }
+  }
   double localEntries = 0.0;
   for (int s = rank; s < shards; s += size)
   {
@@ -348,7 +394,6 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   // The query in every pose the exact score may find an entry in.
   vtkNew<vtkShapeSimShapeEmbedding> embedding;
   vtkFloatArray* poses = nullptr;
-  const bool prefilter = !this->Exhaustive && HasPrefilter();
   if (prefilter)
   {
     embedding->SetInputData(descriptor);
@@ -406,6 +451,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
       }
       notes.push_back(std::string(index->GetShardFileName(s)) + ": " + note +
                       ": every entry scored; `shapesim index` on it adds them");
+      index->GetShard(s)->EndReading(); // the scan streams without a snapshot
     }
 #endif
     const double before = static_cast<double>(scanned);
@@ -429,14 +475,28 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   const size_t wanted = static_cast<size_t>(this->NumberOfResults);
   std::stable_sort(mine.begin(), mine.end(), Before);
   mine.resize(std::min(mine.size(), wanted));
-  // Row ids to positions (the same order within a shard).
-  for (Candidate& c : mine)
+  // Row ids to positions (the same order within a shard), a shard at a time.
+  for (int s : prefiltered)
   {
-    if (prefiltered.count(c.Shard))
+    std::vector<long long> ids, positions;
+    for (const Candidate& c : mine)
     {
-      c.Entry = index->GetShard(c.Shard)->GetEntryPosition(static_cast<vtkIdType>(c.Entry));
+      if (c.Shard == s)
+      {
+        ids.push_back(c.Entry);
+      }
+    }
+    index->GetShard(s)->GetEntryPositions(ids, positions);
+    size_t next = 0;
+    for (Candidate& c : mine)
+    {
+      if (c.Shard == s)
+      {
+        c.Entry = positions[next++];
+      }
     }
   }
+  snapshots.End();
 
   // Every process's failure, notes and top K on every process.
   vtkMultiProcessStream local;

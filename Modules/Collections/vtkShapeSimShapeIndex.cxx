@@ -566,6 +566,7 @@ void vtkShapeSimShapeIndex::RemoveTemporary()
 void vtkShapeSimShapeIndex::Close()
 {
   this->Recoded = false;
+  this->Reading = false;
   if (this->Database)
   {
     // Closing inside an open transaction rolls it back.
@@ -886,6 +887,7 @@ bool vtkShapeSimShapeIndex::Begin()
   {
     return this->Fail("no open index", vtkShapeSimErrorCode::InternalFailure);
   }
+  this->EndReading(); // a writer's transaction replaces a read snapshot
   sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
   // The write lock first (waiting for another writer), then the check, so
   // what is checked is what is written to.
@@ -1151,8 +1153,66 @@ std::string vtkShapeSimShapeIndex::FindHash(const std::string& key)
 
 long long vtkShapeSimShapeIndex::GetNumberOfEntries()
 {
+  if (this->Reading && this->ReadingEntries >= 0)
+  {
+    return this->ReadingEntries;
+  }
   Statement query(this->Database, "SELECT count(*) FROM shapes");
-  return query && sqlite3_step(*query) == SQLITE_ROW ? sqlite3_column_int64(*query, 0) : 0;
+  const long long entries =
+    query && sqlite3_step(*query) == SQLITE_ROW ? sqlite3_column_int64(*query, 0) : 0;
+  if (this->Reading)
+  {
+    this->ReadingEntries = entries;
+  }
+  return entries;
+}
+
+bool vtkShapeSimShapeIndex::BeginReading()
+{
+  const PublicCall call(this);
+  if (!this->Database)
+  {
+    return this->Fail("no open index", vtkShapeSimErrorCode::InternalFailure);
+  }
+  if (this->Reading || !sqlite3_get_autocommit(this->Database))
+  {
+    return true; // a snapshot or a writer's transaction already
+  }
+  sqlite3_busy_timeout(this->Database, static_cast<int>(this->LockTimeout * 1000.0));
+  if (!this->Execute("BEGIN"))
+  {
+    return false;
+  }
+  // A deferred transaction takes its read lock at its first read: here.
+  Statement query(this->Database, "SELECT count(*) FROM shapes");
+  const int code = query ? sqlite3_step(*query) : SQLITE_ERROR;
+  if (code != SQLITE_ROW)
+  {
+    this->LastCode = code;
+    const std::string message = IsBusy(code) ? this->BusyMessage("is writing", false)
+                                             : std::string(sqlite3_errmsg(this->Database));
+    sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    return this->Fail(message);
+  }
+  this->Reading = true;
+  this->ReadingEntries = sqlite3_column_int64(*query, 0);
+  this->ReadingContiguous = -1;
+  return true;
+}
+
+void vtkShapeSimShapeIndex::EndReading()
+{
+  if (this->Reading && this->Database)
+  {
+    // A read transaction has nothing to commit: this only drops its lock.
+    if (sqlite3_exec(this->Database, "COMMIT", nullptr, nullptr, nullptr) != SQLITE_OK)
+    {
+      sqlite3_exec(this->Database, "ROLLBACK", nullptr, nullptr, nullptr);
+    }
+  }
+  this->Reading = false;
+  this->ReadingEntries = -1;
+  this->ReadingContiguous = -1;
 }
 
 bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeSimIndexEntry& entry)
@@ -1549,13 +1609,90 @@ int vtkShapeSimShapeIndex::ReadEmbeddings(vtkIdTypeArray* ids, vtkFloatArray* ve
 
 long long vtkShapeSimShapeIndex::GetEntryPosition(vtkIdType id)
 {
-  Statement query(this->Database, "SELECT count(*) FROM shapes WHERE id < ?");
-  if (!query)
+  std::vector<long long> positions;
+  return this->GetEntryPositions({ static_cast<long long>(id) }, positions) ? positions[0] : -1;
+}
+
+bool vtkShapeSimShapeIndex::GetEntryPositions(const std::vector<long long>& ids,
+  std::vector<long long>& positions)
+{
+  positions.assign(ids.size(), -1);
+  if (!this->Database)
   {
-    return -1;
+    return false;
   }
-  sqlite3_bind_int64(*query, 1, static_cast<sqlite3_int64>(id));
-  return sqlite3_step(*query) == SQLITE_ROW ? sqlite3_column_int64(*query, 0) : -1;
+  if (this->Reading && this->ReadingContiguous < 0)
+  {
+    // Two b-tree descents (min and max in one SELECT would scan the table);
+    // with N distinct integer ids, max - min + 1 == N means every id between
+    // is present.
+    Statement range(
+      this->Database, "SELECT (SELECT min(id) FROM shapes), (SELECT max(id) FROM shapes)");
+    const long long entries = this->GetNumberOfEntries();
+    this->ReadingContiguous = 0;
+    if (range && sqlite3_step(*range) == SQLITE_ROW &&
+        sqlite3_column_type(*range, 0) == SQLITE_INTEGER)
+    {
+      const long long first = sqlite3_column_int64(*range, 0);
+      const long long last = sqlite3_column_int64(*range, 1);
+      this->ReadingFirstId = first;
+      this->ReadingContiguous = last >= first && last - first == entries - 1 ? 1 : 0;
+    }
+  }
+  if (this->Reading && this->ReadingContiguous == 1)
+  {
+    const long long entries = this->GetNumberOfEntries();
+    for (size_t i = 0; i < ids.size(); ++i)
+    {
+      const long long position = ids[i] - this->ReadingFirstId;
+      positions[i] = position >= 0 && position < entries ? position : -1;
+    }
+    return true;
+  }
+  // Otherwise one pass over the row ids (SQLite reads them from the key's
+  // covering index, ~0.1 s at 10^6 entries: a `count(*) WHERE id < ?` walks
+  // the table's pages instead, 1.6 s there), each counted below every wanted
+  // id above it.
+  std::vector<long long> sorted(ids);
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  std::vector<long long> below(sorted.size() + 1, 0);
+  Statement scan(this->Database, "SELECT id FROM shapes");
+  if (!scan)
+  {
+    return false;
+  }
+  std::vector<char> present(sorted.size(), 0);
+  int code = SQLITE_ROW;
+  while ((code = sqlite3_step(*scan)) == SQLITE_ROW)
+  {
+    const long long id = sqlite3_column_int64(*scan, 0);
+    const auto above = std::upper_bound(sorted.begin(), sorted.end(), id);
+    ++below[static_cast<size_t>(above - sorted.begin())];
+    if (above != sorted.begin() && *(above - 1) == id)
+    {
+      present[static_cast<size_t>(above - sorted.begin()) - 1] = 1;
+    }
+  }
+  if (code != SQLITE_DONE)
+  {
+    return false;
+  }
+  // below[j]: ids below sorted[j] and at or above sorted[j - 1]; summed, the
+  // position of sorted[j].
+  long long sum = 0;
+  std::vector<long long> position(sorted.size());
+  for (size_t j = 0; j < sorted.size(); ++j)
+  {
+    sum += below[j];
+    position[j] = present[j] ? sum : -1;
+  }
+  for (size_t i = 0; i < ids.size(); ++i)
+  {
+    positions[i] = position[static_cast<size_t>(
+      std::lower_bound(sorted.begin(), sorted.end(), ids[i]) - sorted.begin())];
+  }
+  return true;
 }
 
 bool vtkShapeSimShapeIndexRows::ReadPackedById(vtkShapeSimShapeIndex* self,
