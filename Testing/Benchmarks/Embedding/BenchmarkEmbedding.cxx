@@ -121,6 +121,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -732,6 +733,83 @@ struct ExpansionOutcome
 };
 }
 
+// The shortlist K one query needs in one subset (`in`), by three criteria:
+// the exhaustive top 10's entries (ties by id, as the scan orders them),
+// their NVEs only, and the entries when NVE ties are ordered by embedding
+// distance; and how many entries tie with the 10th. `exact`: all entries by
+// score (ties by id), `byEmbedding`: all by embedding distance. `truth` gets
+// the top 10's entries.
+struct ShortlistNeeded
+{
+  int Entries = 0, Scores = 0, ByDistance = 0, Ties = 0;
+};
+
+ShortlistNeeded NeededShortlist(const std::vector<double>& scores,
+  const std::vector<int>& exact,
+  const std::vector<int>& byEmbedding,
+  const std::function<bool(int)>& in,
+  std::vector<int>& truth)
+{
+  const int n = static_cast<int>(scores.size());
+  ShortlistNeeded needed;
+  std::vector<int> rank(n, -1);
+  int r = 0;
+  for (int e : byEmbedding)
+  {
+    if (in(e))
+      rank[e] = r++;
+  }
+  truth.clear();
+  int worst = 0;
+  for (int e : exact)
+  {
+    if (static_cast<int>(truth.size()) == TopN)
+      break;
+    if (!in(e))
+      continue;
+    worst = std::max(worst, rank[e]);
+    truth.push_back(e);
+  }
+  needed.Entries = worst + 1;
+  for (int e = 0; e < n; ++e)
+    needed.Ties += in(e) && scores[e] == scores[truth.back()];
+  std::vector<double> truthScores;
+  for (int e : truth)
+    truthScores.push_back(scores[e]);
+  {
+    std::vector<double> best; // the shortlist's best 10 NVEs so far
+    int k = 0;
+    for (int e : byEmbedding)
+    {
+      if (!in(e))
+        continue;
+      ++k;
+      best.insert(std::upper_bound(best.begin(), best.end(), scores[e]), scores[e]);
+      if (best.size() > static_cast<size_t>(TopN))
+        best.pop_back();
+      if (best == truthScores)
+        break;
+    }
+    needed.Scores = k;
+  }
+  {
+    // Entries by (NVE, embedding rank): the first 10 of the subset.
+    std::vector<int> byScore;
+    for (int e : exact)
+      if (in(e))
+        byScore.push_back(e);
+    std::sort(byScore.begin(),
+      byScore.end(),
+      [&](int a, int b)
+      { return scores[a] != scores[b] ? scores[a] < scores[b] : rank[a] < rank[b]; });
+    int worstByDistance = 0;
+    for (size_t i = 0; i < std::min<size_t>(TopN, byScore.size()); ++i)
+      worstByDistance = std::max(worstByDistance, rank[byScore[i]]);
+    needed.ByDistance = worstByDistance + 1;
+  }
+  return needed;
+}
+
 int Growth(const Options& options)
 {
   Collection collection;
@@ -941,28 +1019,12 @@ int Growth(const Options& options)
       for (size_t s = 0; s < sizes.size(); ++s)
       {
         auto in = [&](int e) { return e != q && position[e] < sizes[s]; };
-        std::vector<int> rank(n, -1);
-        int r = 0;
-        for (int e : byEmbedding)
-        {
-          if (in(e))
-            rank[e] = r++;
-        }
         std::vector<int> truth;
-        int worst = 0;
-        for (int e : exact)
-        {
-          if (static_cast<int>(truth.size()) == TopN)
-            break;
-          if (!in(e))
-            continue;
-          worst = std::max(worst, rank[e]);
-          truth.push_back(e);
-        }
-        needed[s][qi] = worst + 1;
-        ties[s][qi] = 0;
-        for (int e = 0; e < n; ++e)
-          ties[s][qi] += in(e) && scores[e] == scores[truth.back()];
+        const ShortlistNeeded k = NeededShortlist(scores, exact, byEmbedding, in, truth);
+        needed[s][qi] = k.Entries;
+        neededScores[s][qi] = k.Scores;
+        neededByDistance[s][qi] = k.ByDistance;
+        ties[s][qi] = k.Ties;
         // The best 10 NVEs of a scored set (ascending) against the truth's.
         auto bestScores = [&](const std::vector<int>& set)
         {
@@ -975,37 +1037,6 @@ int Growth(const Options& options)
           return best;
         };
         const std::vector<double> truthScores = bestScores(truth);
-        {
-          std::vector<double> best; // the shortlist's best 10 NVEs so far
-          int k = 0;
-          for (int e : byEmbedding)
-          {
-            if (!in(e))
-              continue;
-            ++k;
-            best.insert(std::upper_bound(best.begin(), best.end(), scores[e]), scores[e]);
-            if (best.size() > static_cast<size_t>(TopN))
-              best.pop_back();
-            if (best == truthScores)
-              break;
-          }
-          neededScores[s][qi] = k;
-        }
-        {
-          // Entries by (NVE, embedding rank): the first 10 of the subset.
-          std::vector<int> byScore;
-          for (int e : exact)
-            if (in(e))
-              byScore.push_back(e);
-          std::sort(byScore.begin(),
-            byScore.end(),
-            [&](int a, int b)
-            { return scores[a] != scores[b] ? scores[a] < scores[b] : rank[a] < rank[b]; });
-          int worstByDistance = 0;
-          for (size_t i = 0; i < std::min<size_t>(TopN, byScore.size()); ++i)
-            worstByDistance = std::max(worstByDistance, rank[byScore[i]]);
-          neededByDistance[s][qi] = worstByDistance + 1;
-        }
         for (size_t c = 0; c < configs.size(); ++c)
         {
           const ExpansionConfig& config = configs[c];
@@ -2229,7 +2260,8 @@ int GrowthStreamed(const Options& options)
   {
     if (!settings[reflect])
       continue;
-    std::vector<std::vector<int>> needed(sizes.size(), std::vector<int>(nq, 0));
+    std::vector<std::vector<ShortlistNeeded>> needed(
+      sizes.size(), std::vector<ShortlistNeeded>(nq));
     const auto start = Clock::now();
     int reused = 0;
     double exactCpu = 0.0;
@@ -2280,35 +2312,35 @@ int GrowthStreamed(const Options& options)
         std::cerr << "embedding search failed\n";
         return 1;
       }
+      std::vector<int> byEmbedding(n);
+      for (int j = 0; j < n; ++j)
+        byEmbedding[j] = static_cast<int>(found->GetValue(j));
       std::vector<int> exact(n);
       std::iota(exact.begin(), exact.end(), 0);
       std::stable_sort(
         exact.begin(), exact.end(), [&](int a, int b) { return scores[a] < scores[b]; });
       for (size_t si = 0; si < sizes.size(); ++si)
       {
-        std::vector<int> rank(n, -1);
-        int r = 0;
-        for (vtkIdType j = 0; j < n; ++j)
-        {
-          const int e = static_cast<int>(found->GetValue(j));
-          if (e != q && position[e] < sizes[si])
-            rank[e] = r++;
-        }
-        int worst = 0, taken = 0;
-        for (int e : exact)
-        {
-          if (taken == TopN)
-            break;
-          if (e == q || position[e] >= sizes[si])
-            continue;
-          worst = std::max(worst, rank[e]);
-          ++taken;
-        }
-        needed[si][qi] = worst + 1;
+        std::vector<int> truth;
+        needed[si][qi] = NeededShortlist(
+          scores,
+          exact,
+          byEmbedding,
+          [&](int e) { return e != q && position[e] < sizes[si]; },
+          truth);
       }
-      std::cout << "  query " << qi + 1 << " of " << nq << ": K needed";
+      std::cout << "  query " << qi + 1 << " of " << nq << " (entry " << q << "): K needed";
       for (size_t si = 0; si < sizes.size(); ++si)
-        std::cout << " " << needed[si][qi];
+        std::cout << " " << needed[si][qi].Entries;
+      std::cout << "; for the NVEs";
+      for (size_t si = 0; si < sizes.size(); ++si)
+        std::cout << " " << needed[si][qi].Scores;
+      std::cout << "; ties by distance";
+      for (size_t si = 0; si < sizes.size(); ++si)
+        std::cout << " " << needed[si][qi].ByDistance;
+      std::cout << "; NVE ties at the 10th";
+      for (size_t si = 0; si < sizes.size(); ++si)
+        std::cout << " " << needed[si][qi].Ties;
       std::cout << ", load " << Load() << std::endl;
     }
     nlohmann::json rows;
@@ -2317,19 +2349,34 @@ int GrowthStreamed(const Options& options)
               << " read from -o, " << exactCpu << " CPU-s for the others):\n";
     for (size_t si = 0; si < sizes.size(); ++si)
     {
-      auto k = needed[si];
-      std::sort(k.begin(), k.end());
-      auto at = [&](double f)
-      { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
-      std::cout << "  N = " << sizes[si] << ": K needed median " << at(0.5) << ", 90 % " << at(0.9)
-                << ", 99 % " << at(0.99) << ", all " << k.back()
-                << " (all / N = " << static_cast<double>(k.back()) / sizes[si] << ")\n";
-      rows.push_back({ { "entries", sizes[si] },
-        { "median", at(0.5) },
-        { "p90", at(0.9) },
-        { "p99", at(0.99) },
-        { "all", k.back() },
-        { "per_query", needed[si] } });
+      nlohmann::json row = { { "entries", sizes[si] } };
+      for (int criterion = 0; criterion < 3; ++criterion)
+      {
+        std::vector<int> per;
+        for (const ShortlistNeeded& k : needed[si])
+          per.push_back(criterion == 0 ? k.Entries : criterion == 1 ? k.Scores : k.ByDistance);
+        auto k = per;
+        std::sort(k.begin(), k.end());
+        auto at = [&](double f)
+        { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
+        std::cout << (criterion == 1    ? "    for the NVEs only:"
+                       : criterion == 2 ? "    ties by embedding distance:"
+                                        : "  N = " + std::to_string(sizes[si]) + ":")
+                  << " K needed median " << at(0.5) << ", 90 % " << at(0.9) << ", 99 % " << at(0.99)
+                  << ", all " << k.back()
+                  << " (all / N = " << static_cast<double>(k.back()) / sizes[si] << ")\n";
+        const std::string prefix = criterion == 1 ? "nve_" : criterion == 2 ? "distance_ties_" : "";
+        row[prefix + "median"] = at(0.5);
+        row[prefix + "p90"] = at(0.9);
+        row[prefix + "p99"] = at(0.99);
+        row[prefix + "all"] = k.back();
+        row[prefix + "per_query"] = per;
+      }
+      std::vector<int> ties;
+      for (const ShortlistNeeded& k : needed[si])
+        ties.push_back(k.Ties);
+      row["ties_at_10th"] = ties;
+      rows.push_back(row);
     }
     report[reflect ? "mirrors" : "proper"] = rows;
   }
