@@ -1,6 +1,7 @@
 #include "vtkShapeSimDescriptorMatcher.h"
 
 #include "vtkShapeSimDescriptorMatching.h"
+#include "vtkShapeSimExteriorCodeCoding.h"
 #include "vtkShapeSimShapeDescriptor.h"
 
 #include "vtkDataArray.h"
@@ -380,6 +381,74 @@ int WidestPasses()
 
 std::atomic<int> PassWidth{ WidestPasses() };
 
+// The pose and box of a pass over `fixed`.
+PassState StartPass(const Rotation& r,
+  const Eigen::Vector3d& shift,
+  const vtkShapeSimPreparedShape& fixed)
+{
+  PassState s;
+  for (int e = 0; e < 9; ++e)
+  {
+    s.M[e] = static_cast<float>(r(e / 3, e % 3));
+  }
+  s.Nx = 2 * fixed.Half[0];
+  s.Ny = 2 * fixed.Half[1];
+  s.Nz = 2 * fixed.Half[2];
+  s.Hx = static_cast<float>(fixed.Half[0] + shift[0]);
+  s.Hy = static_cast<float>(fixed.Half[1] + shift[1]);
+  s.Hz = static_cast<float>(fixed.Half[2] + shift[2]);
+  s.Codes = fixed.Codes.data();
+  return s;
+}
+
+// Decodes the pending tiles of `fixed` that a pass of `points` in the pose
+// (r, shift) reads: the voxel each point lands on as PassRange computes it
+// (the same float operations, so the same voxel as every pass width).
+void DecodeTilesRead(const std::vector<float>& points,
+  const Rotation& r,
+  const Eigen::Vector3d& shift,
+  const vtkShapeSimPreparedShape& fixed)
+{
+  vtkShapeSimPendingCodes& pending = fixed.Pending;
+  if (pending.Remaining == 0 || fixed.Codes.size() != static_cast<size_t>(pending.Dims[0]) *
+                                                        pending.Dims[1] * pending.Dims[2])
+  {
+    return;
+  }
+  const PassState s = StartPass(r, shift, fixed);
+  const float* m = s.M;
+  const int tx = pending.Tiles[0], ty = pending.Tiles[1];
+  const int sx = pending.Shift[0], sy = pending.Shift[1], sz = pending.Shift[2];
+  const unsigned char* ready = pending.Ready.data();
+  const size_t count = points.size() / 3;
+  for (size_t v = 0; v < count; ++v)
+  {
+    const float x = points[3 * v], y = points[3 * v + 1], z = points[3 * v + 2];
+    const float u = m[0] * x + m[1] * y + m[2] * z + s.Hx;
+    const float w = m[3] * x + m[4] * y + m[5] * z + s.Hy;
+    const float t = m[6] * x + m[7] * y + m[8] * z + s.Hz;
+    if (u < 0.0f || w < 0.0f || t < 0.0f)
+    {
+      continue;
+    }
+    const int i = static_cast<int>(u), j = static_cast<int>(w), k = static_cast<int>(t);
+    if (i >= s.Nx || j >= s.Ny || k >= s.Nz)
+    {
+      continue;
+    }
+    const size_t tile =
+      (static_cast<size_t>(k >> sz) * ty + static_cast<size_t>(j >> sy)) * tx + (i >> sx);
+    if (!ready[tile])
+    {
+      vtkShapeSimExteriorCodeCoding::DecodeTile(pending, tile, fixed.Codes.data());
+      if (pending.Remaining == 0)
+      {
+        return;
+      }
+    }
+  }
+}
+
 // One pass: the voxels `points` (lattice units) of a shape, moved by (r, shift),
 // looked up in `fixed`'s codes. Outside the fixed box a voxel is farther than
 // d_max from the fixed shape: in no hull. With a criterion and a finite
@@ -393,18 +462,7 @@ PassResult Pass(const std::vector<float>& points,
   double budget = std::numeric_limits<double>::infinity())
 {
   PassResult result;
-  PassState s;
-  for (int e = 0; e < 9; ++e)
-  {
-    s.M[e] = static_cast<float>(r(e / 3, e % 3));
-  }
-  s.Nx = 2 * fixed.Half[0];
-  s.Ny = 2 * fixed.Half[1];
-  s.Nz = 2 * fixed.Half[2];
-  s.Hx = static_cast<float>(fixed.Half[0] + shift[0]);
-  s.Hy = static_cast<float>(fixed.Half[1] + shift[1]);
-  s.Hz = static_cast<float>(fixed.Half[2] + shift[2]);
-  s.Codes = fixed.Codes.data();
+  PassState s = StartPass(r, shift, fixed);
   s.Saturated = fixed.NumberOfBins;
   s.Bounded = criterion >= 0 && budget < std::numeric_limits<double>::infinity();
   s.VolumeError = criterion == vtkShapeSimDescriptorMatcher::VolumeError;
@@ -458,6 +516,13 @@ double SampledCriterion(const vtkShapeSimPreparedShape& a,
   const double countA = static_cast<double>(sampleA.size() / 3);
   const double countB = static_cast<double>(sampleB.size() / 3);
   const bool nve = criterion == vtkShapeSimDescriptorMatcher::VolumeError;
+  // Ranked by bins, every pass reads exact codes: pending ones are decoded
+  // (by voxels outside it needs only which codes are inside, always exact).
+  if (nve)
+  {
+    vtkShapeSimDescriptorMatching::DecodePending(a);
+    vtkShapeSimDescriptorMatching::DecodePending(b);
+  }
   // Score = costA / countA + costB / countB, cost = bins (NVE) or voxels outside (dV).
   const PassResult ab = Pass(sampleA, pose.R, pose.Shift, b, criterion, bound * countA);
   if (ab.Aborted)
@@ -650,6 +715,21 @@ bool vtkShapeSimDescriptorMatching::BuildVoxelLists(vtkShapeSimPreparedShape& sh
 }
 
 //------------------------------------------------------------------------------
+bool vtkShapeSimDescriptorMatching::DecodePending(const vtkShapeSimPreparedShape& shape)
+{
+  vtkShapeSimPendingCodes& pending = shape.Pending;
+  if (pending.Remaining > 0 && shape.Codes.size() == static_cast<size_t>(pending.Dims[0]) *
+                                                       pending.Dims[1] * pending.Dims[2])
+  {
+    for (size_t t = 0; t < pending.Ready.size() && pending.Remaining > 0; ++t)
+    {
+      vtkShapeSimExteriorCodeCoding::DecodeTile(pending, t, shape.Codes.data());
+    }
+  }
+  return pending.Error.empty();
+}
+
+//------------------------------------------------------------------------------
 vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Score(const vtkShapeSimPreparedShape& a,
   const vtkShapeSimPreparedShape& b,
   const double rotation[9],
@@ -664,6 +744,9 @@ vtkShapeSimMatchResult vtkShapeSimDescriptorMatching::Score(const vtkShapeSimPre
   {
     pose.Shift[i] = translation[i] * a.Resolution; // canonical units -> lattice units
   }
+  // The bins of this pose are exact: what it reads of pending codes first.
+  DecodeTilesRead(a.Voxels, pose.R, pose.Shift, b);
+  DecodeTilesRead(b.Voxels, pose.InverseR(), pose.InverseShift(), a);
   const PassResult ab = Pass(a.Voxels, pose.R, pose.Shift, b);
   const PassResult ba = Pass(b.Voxels, pose.InverseR(), pose.InverseShift(), a);
   vtkShapeSimMatchResult result;

@@ -9,6 +9,7 @@
 
 #include "ShapeSimCollectionsModule.h"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,15 +18,43 @@ class vtkImageData;
 class vtkShapeSimDescriptorMatcher;
 class vtkTable;
 
-// A descriptor made ready for matching: immutable once prepared.
+// The codes of an index entry (format version 4: tiles of the box coded
+// independently, vtkShapeSimExteriorCodeCoding) that are decoded only when a
+// score needs them exactly. The shape owns a copy of the blob.
+struct vtkShapeSimPendingCodes
+{
+  std::string Blob;
+  int Dims[3] = { 0, 0, 0 };        // the box
+  int Shift[3] = { 0, 0, 0 };       // a tile is 2^Shift voxels per axis
+  int Tiles[3] = { 0, 0, 0 };       // tiles per axis
+  std::vector<uint32_t> Start;      // per tile: its zstd frame in Blob (coded tiles)
+  std::vector<uint32_t> Size;       //   and the frame's size, 0 for a constant tile
+  std::vector<unsigned char> Kind;  // per tile: vtkShapeSimExteriorCodeCoding::TileKind
+  std::vector<unsigned char> Value; // the code of a constant tile
+  std::vector<unsigned char> Ready; // per tile: its codes are in the shape's Codes
+  size_t Remaining = 0;             // tiles not decoded; 0: Codes are all exact
+  std::string Error;                // why a tile did not decode ("" if none did)
+};
+
+// A descriptor made ready for matching: immutable once prepared, except that
+// the pending codes of an index entry unpacked by
+// vtkShapeSimShapeIndexRows::Unpack are decoded into Codes when a score reads
+// them (such a shape is used by one thread at a time, as the scans' buffers
+// are).
 struct vtkShapeSimPreparedShape
 {
-  int Half[3] = { 0, 0, 0 };        // lattice voxels i in [-Half, Half) per axis
-  std::vector<unsigned char> Codes; // ExteriorBin, x fastest
-  std::vector<float> Voxels;        // occupied voxel centres, lattice units
-  std::vector<float> Sample;        // a fixed subset of Voxels (ranks candidates)
-  std::vector<float> FineSample;    // a larger subset (refines the pose)
-  double CanonicalMatrix[16];       // input -> canonical, row-major
+  int Half[3] = { 0, 0, 0 }; // lattice voxels i in [-Half, Half) per axis
+  // ExteriorBin, x fastest. With Pending.Remaining > 0 only the inside codes
+  // (vtkShapeSimShapeDescriptor::InsideCode) are all in place, and the tiles
+  // marked Ready; every other code is the saturated bin count until its tile
+  // is decoded. That is all a pose search ranking by OutsideFractions reads
+  // (inside or not); the final score and VolumeError decode what they read.
+  mutable std::vector<unsigned char> Codes;
+  mutable vtkShapeSimPendingCodes Pending;
+  std::vector<float> Voxels;     // occupied voxel centres, lattice units
+  std::vector<float> Sample;     // a fixed subset of Voxels (ranks candidates)
+  std::vector<float> FineSample; // a larger subset (refines the pose)
+  double CanonicalMatrix[16];    // input -> canonical, row-major
   double Volume = 0.0;
   double Moments[3] = { 0, 0, 0 };
   int Resolution = 0;
@@ -66,6 +95,9 @@ public:
   static bool BuildVoxelLists(vtkShapeSimPreparedShape& shape,
     int sampleSize = 1024,
     int fineSampleSize = 2048);
+  // Decodes every pending tile of `shape` (its Codes then all exact). False
+  // (and Pending.Error) when a tile's frame is corrupt.
+  static bool DecodePending(const vtkShapeSimPreparedShape& shape);
 
   // Pose search (with the knobs of `matcher`) and score of `a` (the query)
   // against `b`. The shapes must share Resolution and NumberOfBins.

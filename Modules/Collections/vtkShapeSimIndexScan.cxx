@@ -70,6 +70,7 @@ bool vtkShapeSimScanIndex(vtkShapeSimShapeIndex* index,
             if (vtkShapeSimShapeIndexRows::Unpack(index, batch[e], shape, &problems[e]))
             {
               hit.Result = vtkShapeSimDescriptorMatching::Compare(matcher, query, shape);
+              vtkShapeSimShapeIndexRows::CheckPending(batch[e], shape, &problems[e]);
             }
           }
         });

@@ -276,6 +276,7 @@ int Prefilter(vtkShapeSimErrorObserver* errors,
         if (vtkShapeSimShapeIndexRows::Unpack(shard, rows[e], entry, &problems[e]))
         {
           results[e] = vtkShapeSimDescriptorMatching::Compare(matcher, query, entry);
+          vtkShapeSimShapeIndexRows::CheckPending(rows[e], entry, &problems[e]);
         }
       }
     });

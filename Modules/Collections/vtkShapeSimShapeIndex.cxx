@@ -249,10 +249,20 @@ std::string CheckRow(const vtkShapeSimPackedEntry& row, int resolution, int vers
     return "the compressed codes (" + std::to_string(row.Codes.size()) + " bytes) cannot hold " +
            std::to_string(row.CodesSize) + " codes";
   }
-  if (version != 1)
+  if (version == 2 || version == 3)
   {
     const std::string wrong =
       vtkShapeSimExteriorCodeCoding::CheckBlob(row.Codes, static_cast<size_t>(row.CodesSize));
+    if (!wrong.empty())
+    {
+      return wrong;
+    }
+  }
+  if (version >= 4)
+  {
+    // The tiles' directory and frames are checked when it is read (Unpack,
+    // DecodeCodes), into memory the blob's size bounds.
+    const std::string wrong = vtkShapeSimExteriorCodeCoding::CheckTilesHeader(row.Codes);
     if (!wrong.empty())
     {
       return wrong;
@@ -425,9 +435,13 @@ std::string EmbeddingBlob(vtkImageData* descriptor, std::string& error)
 // codes them: "" or the reason.
 std::string DecodeCodes(const vtkShapeSimPackedEntry& row, int version, unsigned char* codes)
 {
-  return version == 1 ? vtkShapeSimExteriorCodeCoding::DecodeLZ4(
-                          row.Codes, static_cast<size_t>(row.CodesSize), codes)
-                      : vtkShapeSimExteriorCodeCoding::Decode(row.Codes, row.Dims, codes);
+  if (version == 1)
+  {
+    return vtkShapeSimExteriorCodeCoding::DecodeLZ4(
+      row.Codes, static_cast<size_t>(row.CodesSize), codes);
+  }
+  return version < 4 ? vtkShapeSimExteriorCodeCoding::Decode(row.Codes, row.Dims, codes)
+                     : vtkShapeSimExteriorCodeCoding::DecodeTiles(row.Codes, row.Dims, codes);
 }
 
 std::string DecodeDescriptor(const vtkShapeSimPackedEntry& row,
@@ -751,12 +765,13 @@ bool vtkShapeSimShapeIndex::ReadMeta()
   {
     return this->Fail("not a ShapeSim index (a SQLite database of another kind)");
   }
-  if (version != "1" && version != "2" && version != std::to_string(FormatVersion))
+  if (version != "1" && version != "2" && version != "3" &&
+      version != std::to_string(FormatVersion))
   {
     return this->Fail("index format version " + version + ", this program reads versions 1 to " +
                       std::to_string(FormatVersion) + ": rebuild the index");
   }
-  this->FileVersion = version == "1" ? 1 : version == "2" ? 2 : FormatVersion;
+  this->FileVersion = version == "1" ? 1 : version == "2" ? 2 : version == "3" ? 3 : FormatVersion;
   // The lattice every entry is decoded on: what a descriptor can be, or the
   // index is refused before anything is allocated for it.
   long long r = 0, n = 0;
@@ -905,7 +920,7 @@ bool vtkShapeSimShapeIndex::Begin()
   }
   // An index of an older program (or embedding) gets its embeddings now, in
   // this transaction: committed with what the writer adds, or not at all.
-  // Likewise its codes are re-coded (version 1 to 2) now.
+  // Likewise its codes are re-coded (versions 1 to 3 to 4) now.
   if (!this->FillEmbeddings() || !this->UpgradeCodes())
   {
     const std::string message = this->Failure;
@@ -1131,7 +1146,7 @@ int vtkShapeSimShapeIndex::ReadFileVersion()
   const bool found = meta && sqlite3_step(*meta) == SQLITE_ROW;
   const unsigned char* text = found ? sqlite3_column_text(*meta, 0) : nullptr;
   const std::string version = text ? reinterpret_cast<const char*>(text) : "";
-  return version == "1" ? 1 : version == "2" ? 2 : FormatVersion;
+  return version == "1" ? 1 : version == "2" ? 2 : version == "3" ? 3 : FormatVersion;
 }
 
 //------------------------------------------------------------------------------
@@ -1242,7 +1257,7 @@ bool vtkShapeSimShapeIndexRows::Put(vtkShapeSimShapeIndex* self, const vtkShapeS
   descriptor->GetDimensions(dims);
   std::string packed;
   if (static_cast<double>(dims[0]) * dims[1] * dims[2] != static_cast<double>(rawSize) ||
-      !vtkShapeSimExteriorCodeCoding::Encode(codes->GetPointer(0), dims, packed))
+      !vtkShapeSimExteriorCodeCoding::EncodeTiles(codes->GetPointer(0), dims, packed))
   {
     return self->Fail("cannot compress the descriptor");
   }
@@ -1420,34 +1435,22 @@ bool vtkShapeSimShapeIndex::UpgradeCodes()
   {
     return true;
   }
-  if (this->FileVersion == 2)
-  {
-    // The same codes; the lists, if the index is large enough, at Commit.
-    if (!this->Execute(
-          ("UPDATE meta SET value = '" + std::to_string(FormatVersion) + "' WHERE key = 'version'")
-            .c_str()))
-    {
-      return this->Fail("cannot make the index format version " + std::to_string(FormatVersion) +
-                        ": " + this->Failure);
-    }
-    this->FileVersion = FormatVersion;
-    return true;
-  }
+  const int from = this->FileVersion;
   // A savepoint, as FillEmbeddings: every row re-coded and the version
   // changed together, or nothing.
   if (!this->Execute("SAVEPOINT upgrade_codes"))
   {
     return false;
   }
-  auto undo = [this](const std::string& message)
+  auto undo = [this, from](const std::string& message)
   {
     sqlite3_exec(this->Database,
       "ROLLBACK TO upgrade_codes; RELEASE upgrade_codes",
       nullptr,
       nullptr,
       nullptr);
-    return this->Fail("cannot re-code the index's rows (format version 1 to " +
-                      std::to_string(FormatVersion) + "): " + message);
+    return this->Fail("cannot re-code the index's rows (format version " + std::to_string(from) +
+                      " to " + std::to_string(FormatVersion) + "): " + message);
   };
   {
     // The ids first: rows are not rewritten under a running query of them.
@@ -1485,19 +1488,20 @@ bool vtkShapeSimShapeIndex::UpgradeCodes()
       }
       vtkShapeSimPackedEntry row;
       std::string reason;
-      if (!ReadRow(*query, row, reason) || !(reason = CheckRow(row, this->Resolution, 1)).empty())
+      if (!ReadRow(*query, row, reason) ||
+          !(reason = CheckRow(row, this->Resolution, from)).empty())
       {
         return undo(CorruptEntry(row.Path, reason));
       }
       codes.resize(static_cast<size_t>(row.CodesSize));
-      if (!(reason = DecodeCodes(row, 1, codes.data())).empty() ||
+      if (!(reason = DecodeCodes(row, from, codes.data())).empty() ||
           !(reason = CheckCodes(codes.data(), codes.size(), this->NumberOfBins, row.Occupied))
              .empty())
       {
         return undo(CorruptEntry(row.Path, reason));
       }
       std::string packed;
-      if (!vtkShapeSimExteriorCodeCoding::Encode(codes.data(), row.Dims, packed))
+      if (!vtkShapeSimExteriorCodeCoding::EncodeTiles(codes.data(), row.Dims, packed))
       {
         return undo("cannot compress the codes of " + row.Path);
       }
@@ -1881,11 +1885,50 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
   {
     return fail(wrong);
   }
-  shape.Codes.resize(static_cast<size_t>(row.CodesSize));
-  wrong = DecodeCodes(row, self->FileVersion, shape.Codes.data());
-  if (!wrong.empty())
+  vtkShapeSimPendingCodes& pending = shape.Pending;
+  if (self->FileVersion >= 4)
   {
-    return fail(wrong);
+    // Only the tiles with inside codes now (the voxel lists); the others
+    // when a score reads them (vtkShapeSimPendingCodes). Until then they
+    // hold the saturated count: a constant tile of it is already right.
+    pending.Blob.assign(row.Codes);
+    std::copy(row.Dims, row.Dims + 3, pending.Dims);
+    wrong = vtkShapeSimExteriorCodeCoding::ParseTiles(pending);
+    if (!wrong.empty())
+    {
+      return fail(wrong);
+    }
+    const auto saturated = static_cast<unsigned char>(self->NumberOfBins);
+    shape.Codes.assign(static_cast<size_t>(row.CodesSize), saturated);
+    for (size_t t = 0; t < pending.Kind.size(); ++t)
+    {
+      const unsigned char kind = pending.Kind[t];
+      if (kind == vtkShapeSimExteriorCodeCoding::TileConstant && pending.Value[t] == saturated)
+      {
+        pending.Ready[t] = 1;
+        --pending.Remaining;
+      }
+      else if (kind == vtkShapeSimExteriorCodeCoding::TileInside ||
+               (kind == vtkShapeSimExteriorCodeCoding::TileConstant &&
+                 pending.Value[t] == InsideCode))
+      {
+        if (!vtkShapeSimExteriorCodeCoding::DecodeTile(pending, t, shape.Codes.data()))
+        {
+          return fail(pending.Error);
+        }
+      }
+    }
+  }
+  else
+  {
+    pending.Remaining = 0;
+    pending.Error.clear();
+    shape.Codes.resize(static_cast<size_t>(row.CodesSize));
+    wrong = DecodeCodes(row, self->FileVersion, shape.Codes.data());
+    if (!wrong.empty())
+    {
+      return fail(wrong);
+    }
   }
   for (int a = 0; a < 3; ++a)
   {
@@ -1907,6 +1950,21 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
                 std::to_string(row.Occupied));
   }
   return true;
+}
+
+bool vtkShapeSimShapeIndexRows::CheckPending(const vtkShapeSimPackedEntry& row,
+  const vtkShapeSimPreparedShape& shape,
+  std::string* error)
+{
+  if (shape.Pending.Error.empty())
+  {
+    return true;
+  }
+  if (error)
+  {
+    *error = CorruptEntry(row.Path, shape.Pending.Error);
+  }
+  return false;
 }
 
 //------------------------------------------------------------------------------

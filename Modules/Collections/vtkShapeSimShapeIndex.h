@@ -68,18 +68,20 @@ public:
   vtkTypeMacro(vtkShapeSimShapeIndex, vtkObject);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  // The version this program writes: 3, the codes of version 2 plus the
-  // stored embedding lists in `meta` (an index of at least ListThreshold
-  // entries has them). Versions 1 (LZ4-coded codes) and 2 (no lists: the
-  // pre-filter searches all embeddings) are still read and searched; the
-  // first write to one makes it version 3 in the writer's transaction
-  // (a version-1 index's rows are re-coded, and after its commit the file is
-  // compacted: VACUUM returns the pages the LZ4 blobs held). Older programs
-  // refuse version 3 by its number ("index format version 3, this program
-  // reads versions 1 to 2: rebuild the index") instead of writing rows the
-  // lists would not know.
-  static constexpr int FormatVersion = 3;
-  // The version of the open file (1, 2 or 3).
+  // The version this program writes: 4, the stored embedding lists of
+  // version 3 in `meta` (an index of at least ListThreshold entries has
+  // them) and the codes in tiles decoded only where a score reads them
+  // (vtkShapeSimExteriorCodeCoding). Versions 1 (LZ4-coded codes), 2 (one
+  // zstd frame of the codes, no lists: the pre-filter searches all
+  // embeddings) and 3 (version 2's codes with the lists) are still read and
+  // searched; the first write to one makes it version 4 in the writer's
+  // transaction (its rows are re-coded, and after its commit the file is
+  // compacted: VACUUM returns the pages the old blobs held). Older programs
+  // refuse version 4 by its number ("index format version 4, this program
+  // reads versions 1 to 3: rebuild the index") instead of reading codes
+  // they cannot decode.
+  static constexpr int FormatVersion = 4;
+  // The version of the open file (1 to 4).
   int GetFileFormatVersion() const { return this->FileVersion; }
 
   // Opens an existing index (read-only unless `writable`). False, with a VTK

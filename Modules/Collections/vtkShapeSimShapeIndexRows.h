@@ -70,10 +70,17 @@ public:
     const std::vector<long long>& ids,
     std::vector<vtkShapeSimPackedEntry>& rows);
   // Decodes a packed entry into `shape`, reusing its memory. False (and
-  // `error`) for a corrupt entry.
+  // `error`) for a corrupt entry. From a version-4 index only the tiles with
+  // inside codes are decoded; the rest are pending until a score reads them
+  // (vtkShapeSimPendingCodes), so call CheckPending after scoring it.
   static bool Unpack(const vtkShapeSimShapeIndex* index,
     const vtkShapeSimPackedEntry& packed,
     vtkShapeSimPreparedShape& shape,
+    std::string* error);
+  // False (and `error`, a corrupt entry) when a tile that a score decoded
+  // from `shape`, unpacked from `packed`, was corrupt: that score is void.
+  static bool CheckPending(const vtkShapeSimPackedEntry& packed,
+    const vtkShapeSimPreparedShape& shape,
     std::string* error);
   // Fails `index` with `message` (a corrupt entry a scan found): its VTK
   // error and error code (vtkErrorCode::FileFormatError unless given).

@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <numeric>
@@ -142,16 +143,25 @@ int main(int argc, char* argv[])
   for (size_t r = 0; r < rows.size(); ++r)
   {
     std::string error;
-    if (!vtkShapeSimShapeIndexRows::Unpack(index, rows[r], shapes[r], &error))
+    if (!vtkShapeSimShapeIndexRows::Unpack(index, rows[r], shapes[r], &error) ||
+        !vtkShapeSimDescriptorMatching::DecodePending(shapes[r]))
     {
-      std::cerr << path << ": " << error << "\n";
+      std::cerr << path << ": " << error << shapes[r].Pending.Error << "\n";
       return 2;
     }
   }
-  // Timed as the search decodes: every row into one reused shape per thread.
+  // Timed as the search decodes: every row into one reused shape per thread
+  // (once through all rows first, so that its memory has grown to the
+  // largest box, as a search's buffers soon have).
   double unpack = 0.0;
+  vtkShapeSimPreparedShape scratch;
+  for (const auto& row : rows)
   {
-    vtkShapeSimPreparedShape scratch;
+    std::string error;
+    vtkShapeSimShapeIndexRows::Unpack(index, row, scratch, &error);
+    vtkShapeSimDescriptorMatching::DecodePending(scratch);
+  }
+  {
     for (size_t r = 0; r < rows.size(); ++r)
     {
       std::string error;
@@ -182,8 +192,12 @@ int main(int argc, char* argv[])
     std::cerr << out << ": cannot write\n";
     return 2;
   }
-  double compare = 0.0;
-  long long pairs = 0, tried = 0;
+  double compare = 0.0, rerank = 0.0;
+  long long pairs = 0, tried = 0, differ = 0;
+  // The re-rank as the search runs it: each entry unpacked into one reused
+  // shape (format 4: the tiles with inside codes; the rest decoded by the
+  // score where it reads them), then compared; its result against the
+  // Compare of the fully decoded entry, bit for bit.
   for (int repeat = 0; repeat < repeats; ++repeat)
   {
     for (size_t q : order)
@@ -193,7 +207,29 @@ int main(int argc, char* argv[])
         const double t0 = ThreadSeconds();
         const vtkShapeSimMatchResult r =
           vtkShapeSimDescriptorMatching::Compare(matcher, shapes[q], shapes[e]);
-        compare += ThreadSeconds() - t0;
+        const double t1 = ThreadSeconds();
+        compare += t1 - t0;
+        std::string error;
+        if (!vtkShapeSimShapeIndexRows::Unpack(index, rows[e], scratch, &error))
+        {
+          std::cerr << path << ": " << error << "\n";
+          return 2;
+        }
+        const vtkShapeSimMatchResult lazy =
+          vtkShapeSimDescriptorMatching::Compare(matcher, shapes[q], scratch);
+        if (!vtkShapeSimShapeIndexRows::CheckPending(rows[e], scratch, &error))
+        {
+          std::cerr << path << ": " << error << "\n";
+          return 2;
+        }
+        rerank += ThreadSeconds() - t1;
+        differ +=
+          std::memcmp(&lazy.NVE, &r.NVE, sizeof(double)) != 0 ||
+          std::memcmp(&lazy.NVEAB, &r.NVEAB, sizeof(double)) != 0 ||
+          std::memcmp(&lazy.NVEBA, &r.NVEBA, sizeof(double)) != 0 ||
+          std::memcmp(&lazy.SymmetricDifference, &r.SymmetricDifference, sizeof(double)) != 0 ||
+          std::memcmp(lazy.Transform, r.Transform, sizeof(r.Transform)) != 0 ||
+          lazy.CandidatesTried != r.CandidatesTried || lazy.Reflected != r.Reflected;
         ++pairs;
         tried += r.CandidatesTried;
         if (file && repeat == 0)
@@ -222,16 +258,21 @@ int main(int argc, char* argv[])
     std::cerr << out << ": cannot write\n";
     return 2;
   }
-  std::printf("%zu entries (resolution %d), %zu queries (%s), %lld Compares: Unpack %.3f ms per "
-              "entry, Compare %.3f ms per pair (%.1f poses tried; criterion %s, refine %s, %d "
-              "lanes), this thread's CPU; load %s\n",
+  std::printf("%zu entries (resolution %d, format %d), %zu queries (%s), %lld Compares: Unpack "
+              "%.3f ms per entry, Compare %.3f ms per pair, re-rank (Unpack + Compare into one "
+              "reused shape) %.3f ms per pair, %lld of them not bit for bit the Compare of the "
+              "decoded entry (%.1f poses tried; criterion %s, refine %s, %d lanes), this "
+              "thread's CPU; load %s\n",
     shapes.size(),
     index->GetResolution(),
+    index->GetFileFormatVersion(),
     order.size(),
     reflection.c_str(),
     pairs,
     1e3 * unpack / static_cast<double>(shapes.size()),
     1e3 * compare / static_cast<double>(pairs),
+    1e3 * rerank / static_cast<double>(pairs),
+    differ,
     static_cast<double>(tried) / static_cast<double>(pairs),
     criterion.c_str(),
     refine.c_str(),
