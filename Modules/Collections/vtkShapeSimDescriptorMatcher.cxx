@@ -655,7 +655,9 @@ std::shared_ptr<const vtkShapeSimPreparedShape> vtkShapeSimDescriptorMatching::P
 //------------------------------------------------------------------------------
 bool vtkShapeSimDescriptorMatching::BuildVoxelLists(vtkShapeSimPreparedShape& shape,
   int sampleSize,
-  int fineSampleSize)
+  int fineSampleSize,
+  size_t from,
+  size_t to)
 {
   // Occupied voxel centres in lattice units: index i -> i - Half + 1/2. The
   // vectors keep their capacity, so a reused Shape allocates nothing.
@@ -671,8 +673,8 @@ bool vtkShapeSimDescriptorMatching::BuildVoxelLists(vtkShapeSimPreparedShape& sh
   // codes, whose voxels follow one another along x (a run may go on into
   // the next row).
   const unsigned char* codes = shape.Codes.data();
-  const unsigned char* const end = codes + shape.Codes.size();
-  for (const unsigned char* p = codes;
+  const unsigned char* const end = codes + std::min(to, shape.Codes.size());
+  for (const unsigned char* p = codes + std::min(from, shape.Codes.size());
        p < end && (p = static_cast<const unsigned char*>(
                      std::memchr(p, vtkShapeSimShapeDescriptor::InsideCode, end - p))) != nullptr;)
   {

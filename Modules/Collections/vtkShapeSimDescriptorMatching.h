@@ -91,10 +91,14 @@ public:
     int fineSampleSize = 2048);
   // Fills Voxels, Sample and FineSample of a shape whose Codes and Half are
   // set, reusing the vectors' memory (for scans that decode entries into
-  // one shape per thread). False when no voxel is occupied.
+  // one shape per thread). The inside codes are looked for in codes [from,
+  // to) of the box (the caller knows there are none outside). False when no
+  // voxel is occupied.
   static bool BuildVoxelLists(vtkShapeSimPreparedShape& shape,
     int sampleSize = 1024,
-    int fineSampleSize = 2048);
+    int fineSampleSize = 2048,
+    size_t from = 0,
+    size_t to = static_cast<size_t>(-1));
   // Decodes every pending tile of `shape` (its Codes then all exact). False
   // (and Pending.Error) when a tile's frame is corrupt.
   static bool DecodePending(const vtkShapeSimPreparedShape& shape);

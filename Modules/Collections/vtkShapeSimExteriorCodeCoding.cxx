@@ -108,6 +108,26 @@ bool AllEqual(const unsigned char* codes,
   return true;
 }
 
+// One row of a tile from its residuals and the decoded rows below, behind
+// and at their corner (rows of the box, never the row written: restrict
+// lets the loop vectorise). Non-zero when the row has an inside code.
+unsigned char PlanarRow(unsigned char* __restrict c,
+  const unsigned char* __restrict r,
+  const unsigned char* __restrict below,
+  const unsigned char* __restrict behind,
+  const unsigned char* __restrict corner,
+  size_t n)
+{
+  unsigned char inside = 0;
+  for (size_t x = 0; x < n; ++x)
+  {
+    const auto v = static_cast<unsigned char>(r[x] + below[x] + behind[x] - corner[x]);
+    c[x] = v;
+    inside |= static_cast<unsigned char>(v == vtkShapeSimShapeDescriptor::InsideCode);
+  }
+  return inside;
+}
+
 bool TilesOf(const int dims[3], const int shift[3], int tiles[3], size_t& count)
 {
   count = 1;
@@ -516,6 +536,17 @@ bool vtkShapeSimExteriorCodeCoding::DecodeTile(vtkShapeSimPendingCodes& p,
     return false;
   };
   const size_t voxels = size[0] * size[1] * size[2];
+  // The tile's rows are far apart in the box: their cache lines are asked
+  // for now, and arrive while zstd decodes.
+  for (size_t z = 0; z < size[2]; ++z)
+  {
+    for (size_t y = 0; y < size[1]; ++y)
+    {
+      const unsigned char* row = origin + z * plane + y * nx;
+      __builtin_prefetch(row, 1);
+      __builtin_prefetch(row + size[0] - 1, 1);
+    }
+  }
   thread_local std::vector<unsigned char> residuals;
   residuals.resize(std::max(residuals.size(), voxels));
   ZSTD_DCtx* context = ThreadContext();
@@ -531,52 +562,60 @@ bool vtkShapeSimExteriorCodeCoding::DecodeTile(vtkShapeSimPendingCodes& p,
                 (ZSTD_isError(got) ? ZSTD_getErrorName(got) : "short") + ")");
   }
   // The planar sums, row by row into the box: each row from the rows below
-  // and behind it, already decoded.
+  // and behind it, already decoded (a zero row outside the tile), in one
+  // loop that also finds the inside codes.
+  static const unsigned char zeros[size_t(1) << 10] = { 0 };
   const unsigned char* r = residuals.data();
-  bool inside = false;
+  unsigned char inside = 0;
   for (size_t z = 0; z < size[2]; ++z)
   {
     for (size_t y = 0; y < size[1]; ++y, r += size[0])
     {
       unsigned char* c = origin + z * plane + y * nx;
-      if (y && z)
-      {
-        const unsigned char* below = c - nx;
-        const unsigned char* behind = c - plane;
-        const unsigned char* corner = behind - nx;
-        for (size_t x = 0; x < size[0]; ++x)
-        {
-          c[x] = static_cast<unsigned char>(r[x] + below[x] + behind[x] - corner[x]);
-        }
-      }
-      else if (y || z)
-      {
-        const unsigned char* before = y ? c - nx : c - plane;
-        for (size_t x = 0; x < size[0]; ++x)
-        {
-          c[x] = static_cast<unsigned char>(r[x] + before[x]);
-        }
-      }
-      else
+      if (!y && !z)
       {
         unsigned char previous = 0;
         for (size_t x = 0; x < size[0]; ++x)
         {
           previous = static_cast<unsigned char>(previous + r[x]);
           c[x] = previous;
+          inside |= previous == vtkShapeSimShapeDescriptor::InsideCode;
         }
+        continue;
       }
-      inside = inside || std::memchr(c, vtkShapeSimShapeDescriptor::InsideCode, size[0]);
+      inside |= PlanarRow(
+        c, r, y ? c - nx : zeros, z ? c - plane : zeros, y && z ? c - plane - nx : zeros, size[0]);
     }
   }
   // The directory says which tiles hold inside codes: Unpack lists the
   // inside voxels from those alone.
-  if (inside != (p.Kind[t] == TileInside))
+  if ((inside != 0) != (p.Kind[t] == TileInside))
   {
+    // No inside code is left that the voxel lists do not have.
+    for (size_t z = 0; z < size[2]; ++z)
+    {
+      for (size_t y = 0; y < size[1]; ++y)
+      {
+        std::memset(origin + z * plane + y * nx, 0, size[0]);
+      }
+    }
     return fail(inside ? "holds inside codes its directory does not list"
                        : "holds no inside code, as its directory says it does");
   }
   return true;
+}
+
+void vtkShapeSimExteriorCodeCoding::TileBounds(const vtkShapeSimPendingCodes& p,
+  size_t t,
+  size_t from[3],
+  size_t to[3])
+{
+  size_t size[3];
+  TileBox(p.Dims, p.Shift, p.Tiles, t, from, size);
+  for (int a = 0; a < 3; ++a)
+  {
+    to[a] = from[a] + size[a];
+  }
 }
 
 std::string vtkShapeSimExteriorCodeCoding::DecodeTiles(const std::string& blob,

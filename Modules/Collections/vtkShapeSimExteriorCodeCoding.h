@@ -91,6 +91,11 @@ public:
   // Ready). False, with pending.Error, when its frame is corrupt or its
   // inside codes are not as the directory says.
   static bool DecodeTile(vtkShapeSimPendingCodes& pending, size_t tile, unsigned char* codes);
+  // The voxels [from, to) per axis of tile `tile` of a parsed `pending`.
+  static void TileBounds(const vtkShapeSimPendingCodes& pending,
+    size_t tile,
+    size_t from[3],
+    size_t to[3]);
   // The whole box of a version-4 blob. "" or the reason.
   static std::string DecodeTiles(const std::string& blob, const int dims[3], unsigned char* codes);
 };

@@ -1886,6 +1886,7 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
     return fail(wrong);
   }
   vtkShapeSimPendingCodes& pending = shape.Pending;
+  size_t listFrom = 0, listTo = static_cast<size_t>(row.CodesSize);
   if (self->FileVersion >= 4)
   {
     // Only the tiles with inside codes now (the voxel lists); the others
@@ -1898,8 +1899,13 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
     {
       return fail(wrong);
     }
+    // Until a tile is decoded it holds the saturated count: a constant tile
+    // of it is already right. (The fill also brings the box into the cache
+    // that the pose search's reads then hit: not filling it, and clearing
+    // only the last entry's inside codes instead, made the re-rank slower.)
     const auto saturated = static_cast<unsigned char>(self->NumberOfBins);
     shape.Codes.assign(static_cast<size_t>(row.CodesSize), saturated);
+    size_t first = shape.Codes.size(), last = 0;
     for (size_t t = 0; t < pending.Kind.size(); ++t)
     {
       const unsigned char kind = pending.Kind[t];
@@ -1914,10 +1920,20 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
       {
         if (!vtkShapeSimExteriorCodeCoding::DecodeTile(pending, t, shape.Codes.data()))
         {
+          shape.Codes.clear();
+          shape.Voxels.clear();
           return fail(pending.Error);
         }
+        size_t from[3], to[3];
+        vtkShapeSimExteriorCodeCoding::TileBounds(pending, t, from, to);
+        first = std::min(
+          first, (from[2] * static_cast<size_t>(row.Dims[1]) + from[1]) * row.Dims[0] + from[0]);
+        last = std::max(
+          last, ((to[2] - 1) * static_cast<size_t>(row.Dims[1]) + to[1] - 1) * row.Dims[0] + to[0]);
       }
     }
+    listFrom = first;
+    listTo = last;
   }
   else
   {
@@ -1927,6 +1943,8 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
     wrong = DecodeCodes(row, self->FileVersion, shape.Codes.data());
     if (!wrong.empty())
     {
+      shape.Codes.clear(); // partly written: its inside codes are not its lists'
+      shape.Voxels.clear();
       return fail(wrong);
     }
   }
@@ -1943,9 +1961,11 @@ bool vtkShapeSimShapeIndexRows::Unpack(const vtkShapeSimShapeIndex* self,
   // checked here (a pass over every code costs about as much as decoding
   // them, and the matcher indexes nothing by a code: one out of range only
   // raises that entry's score; ReadEntries does check it).
-  if (!vtkShapeSimDescriptorMatching::BuildVoxelLists(shape) ||
+  if (!vtkShapeSimDescriptorMatching::BuildVoxelLists(shape, 1024, 2048, listFrom, listTo) ||
       static_cast<long long>(shape.CountOccupied()) != row.Occupied)
   {
+    shape.Codes.clear(); // its inside codes are not its voxel lists'
+    shape.Voxels.clear();
     return fail(std::to_string(shape.CountOccupied()) + " occupied voxels, not the stored " +
                 std::to_string(row.Occupied));
   }
