@@ -56,10 +56,8 @@ class vtkShapeSimShardedIndex::PublicCall : public vtkShapeSimPublicCall
 {
 public:
   explicit PublicCall(vtkShapeSimShardedIndex* index)
-    : vtkShapeSimPublicCall(index->Calls,
-        index->Failure,
-        index->ErrorCode,
-        [index] { index->RaiseFailure(); })
+    : vtkShapeSimPublicCall(
+        index->Calls, index->Failure, index->ErrorCode, [index] { index->RaiseFailure(); })
   {
   }
 };
