@@ -875,6 +875,211 @@ TEST(ShapeIndex, CodesCodingIsExactAndRefusesWhatLies)
   }
 }
 
+TEST(ShapeIndex, TileCodingIsExactAndRefusesWhatLies)
+{
+  for (int resolution : { 12, 20 })
+  {
+    for (int s : { vtkShapeSimShapeSource::Banana, vtkShapeSimShapeSource::Torus })
+    {
+      SCOPED_TRACE(std::to_string(resolution) + " " + std::to_string(s));
+      const auto descriptor = Describe(MakeShape(s), resolution);
+      const std::vector<unsigned char> codes = CodesOf(descriptor);
+      int dims[3];
+      descriptor->GetDimensions(dims);
+      std::string blob;
+      ASSERT_TRUE(vtkShapeSimExteriorCodeCoding::EncodeTiles(codes.data(), dims, blob));
+      EXPECT_EQ(blob.compare(0, 4, "SXC2"), 0);
+      EXPECT_LT(blob.size(), codes.size() / 4);
+      std::vector<unsigned char> decoded(codes.size(), 7);
+      EXPECT_EQ(vtkShapeSimExteriorCodeCoding::DecodeTiles(blob, dims, decoded.data()), "");
+      EXPECT_TRUE(decoded == codes);
+      // Tiles of other sizes (the box's far faces cut them), the same codes.
+      const int shifts[3] = { 2, 3, 1 };
+      std::string other;
+      ASSERT_TRUE(vtkShapeSimExteriorCodeCoding::EncodeTiles(codes.data(), dims, other, 3, shifts));
+      std::fill(decoded.begin(), decoded.end(), 7);
+      EXPECT_EQ(vtkShapeSimExteriorCodeCoding::DecodeTiles(other, dims, decoded.data()), "");
+      EXPECT_TRUE(decoded == codes);
+      // Tile by tile, in any order, into a box that held anything.
+      vtkShapeSimPendingCodes pending;
+      pending.Blob = blob;
+      std::copy(dims, dims + 3, pending.Dims);
+      ASSERT_EQ(vtkShapeSimExteriorCodeCoding::ParseTiles(pending), "");
+      std::fill(decoded.begin(), decoded.end(), 255);
+      for (size_t t = pending.Kind.size(); t-- > 0;)
+      {
+        EXPECT_TRUE(vtkShapeSimExteriorCodeCoding::DecodeTile(pending, t, decoded.data()));
+      }
+      EXPECT_EQ(pending.Remaining, 0u);
+      EXPECT_TRUE(decoded == codes);
+
+      // Cut, lengthened, wrongly sized or damaged: refused before decoding,
+      // or by the frame's checksum, nothing written outside the box.
+      const int wrongDims[3] = { dims[0], dims[1], dims[2] + 2 };
+      EXPECT_NE(vtkShapeSimExteriorCodeCoding::DecodeTiles(blob, wrongDims, decoded.data()), "");
+      for (const std::string& bad : { blob.substr(0, blob.size() - 1),
+             blob + '\0',
+             blob.substr(0, 6),
+             std::string("SXC1") + blob.substr(4),
+             std::string() })
+      {
+        EXPECT_NE(vtkShapeSimExteriorCodeCoding::DecodeTiles(bad, dims, decoded.data()), "");
+      }
+      for (size_t at = 0; at < pending.Kind.size(); ++at)
+      {
+        if (pending.Kind[at] == vtkShapeSimExteriorCodeCoding::TileConstant)
+        {
+          continue;
+        }
+        for (size_t offset :
+          { size_t(0), size_t(pending.Size[at] / 2), size_t(pending.Size[at] - 1) })
+        {
+          std::string damaged = blob;
+          damaged[pending.Start[at] + offset] ^= 0x21;
+          EXPECT_NE(vtkShapeSimExteriorCodeCoding::DecodeTiles(damaged, dims, decoded.data()), "")
+            << at << " " << offset;
+        }
+        break;
+      }
+      // A tile's inside codes not as the directory says: refused when decoded.
+      for (size_t at = 0; at < pending.Kind.size(); ++at)
+      {
+        if (pending.Kind[at] == vtkShapeSimExteriorCodeCoding::TileConstant)
+        {
+          continue;
+        }
+        std::string lying = blob;
+        size_t directory = 7;
+        for (size_t t = 0; t < at; ++t)
+        {
+          directory += 2;
+          if (pending.Kind[t] != vtkShapeSimExteriorCodeCoding::TileConstant)
+          {
+            for (uint32_t n = pending.Size[t]; n >= 0x80; n >>= 7)
+            {
+              ++directory;
+            }
+          }
+        }
+        ASSERT_EQ(static_cast<unsigned char>(lying[directory]), pending.Kind[at]);
+        lying[directory] =
+          static_cast<char>(pending.Kind[at] == vtkShapeSimExteriorCodeCoding::TileInside
+                              ? vtkShapeSimExteriorCodeCoding::TileCoded
+                              : vtkShapeSimExteriorCodeCoding::TileInside);
+        const std::string wrong =
+          vtkShapeSimExteriorCodeCoding::DecodeTiles(lying, dims, decoded.data());
+        EXPECT_NE(wrong.find("inside code"), std::string::npos) << wrong;
+        break;
+      }
+    }
+  }
+}
+
+TEST(ShapeIndex, PendingTilesScoreAsTheDecodedEntry)
+{
+  // Entries of a version-4 index unpacked as the scans do (only the tiles
+  // with inside codes; the rest decoded where the score reads them) score
+  // bit for bit as the whole descriptors, with both criteria, mirrors or
+  // not, and whatever the reused buffer held before.
+  fs::create_directories(Out);
+  const fs::path path = Out / "pending.db";
+  fs::remove(path);
+  const int shapes[] = { vtkShapeSimShapeSource::Banana,
+    vtkShapeSimShapeSource::Apple,
+    vtkShapeSimShapeSource::Torus,
+    vtkShapeSimShapeSource::Box,
+    vtkShapeSimShapeSource::Capsule };
+  std::vector<vtkSmartPointer<vtkImageData>> descriptors;
+  vtkNew<vtkShapeSimShapeIndex> index;
+  ASSERT_TRUE(index->Create(path.string(), 20, 200));
+  ASSERT_TRUE(index->Begin());
+  for (int s : shapes)
+  {
+    descriptors.push_back(Describe(MakeShape(s), 20));
+    const std::string name = "shape" + std::to_string(s);
+    ASSERT_TRUE(
+      vtkShapeSimShapeIndexRows::Put(index, { name, "/" + name, "h", descriptors.back() }));
+  }
+  ASSERT_TRUE(index->Commit());
+  std::vector<vtkShapeSimPackedEntry> packed;
+  ASSERT_TRUE(vtkShapeSimShapeIndexRows::ReadPacked(index,
+    64,
+    [&](std::vector<vtkShapeSimPackedEntry>& batch)
+    {
+      packed = batch;
+      return true;
+    }));
+  ASSERT_EQ(packed.size(), descriptors.size());
+  vtkShapeSimPreparedShape buffer;
+  for (int criterion :
+    { vtkShapeSimDescriptorMatcher::OutsideFractions, vtkShapeSimDescriptorMatcher::VolumeError })
+  {
+    for (bool mirrors : { false, true })
+    {
+      vtkNew<vtkShapeSimDescriptorMatcher> matcher;
+      matcher->SetPoseCriterion(criterion);
+      matcher->SetAllowReflection(mirrors);
+      for (size_t q = 0; q < descriptors.size(); q += 2)
+      {
+        const auto query = Prepared(descriptors[q]);
+        for (size_t e = 0; e < packed.size(); ++e)
+        {
+          SCOPED_TRACE(std::to_string(criterion) + " " + std::to_string(mirrors) + " " +
+                       std::to_string(q) + " " + std::to_string(e));
+          std::string error;
+          ASSERT_TRUE(vtkShapeSimShapeIndexRows::Unpack(index, packed[e], buffer, &error)) << error;
+          EXPECT_GT(buffer.Pending.Remaining, 0u);
+          const auto lazy = vtkShapeSimDescriptorMatching::Compare(matcher, *query, buffer);
+          EXPECT_TRUE(vtkShapeSimShapeIndexRows::CheckPending(packed[e], buffer, &error)) << error;
+          const auto whole =
+            vtkShapeSimDescriptorMatching::Compare(matcher, *query, *Prepared(descriptors[e]));
+          EXPECT_EQ(std::memcmp(&lazy.NVE, &whole.NVE, sizeof(double)), 0);
+          EXPECT_EQ(std::memcmp(&lazy.NVEAB, &whole.NVEAB, sizeof(double)), 0);
+          EXPECT_EQ(std::memcmp(&lazy.NVEBA, &whole.NVEBA, sizeof(double)), 0);
+          EXPECT_EQ(std::memcmp(lazy.Transform, whole.Transform, sizeof(whole.Transform)), 0);
+          EXPECT_EQ(lazy.CandidatesTried, whole.CandidatesTried);
+          EXPECT_EQ(lazy.Reflected, whole.Reflected);
+          // The entry as the query (its pending codes read by the other's voxels).
+          const auto swapped = vtkShapeSimDescriptorMatching::Compare(matcher, buffer, *query);
+          const auto expected =
+            vtkShapeSimDescriptorMatching::Compare(matcher, *Prepared(descriptors[e]), *query);
+          EXPECT_EQ(std::memcmp(&swapped.NVE, &expected.NVE, sizeof(double)), 0);
+          // All decoded: the descriptor's codes.
+          EXPECT_TRUE(vtkShapeSimDescriptorMatching::DecodePending(buffer));
+          EXPECT_TRUE(buffer.Codes == CodesOf(descriptors[e]));
+        }
+      }
+    }
+  }
+  // A damaged frame of a tile that Unpack does not decode: found when it is
+  // decoded, and reported as a corrupt entry.
+  auto damaged = packed[0];
+  vtkShapeSimPendingCodes parsed;
+  parsed.Blob = damaged.Codes;
+  std::copy(damaged.Dims, damaged.Dims + 3, parsed.Dims);
+  ASSERT_EQ(vtkShapeSimExteriorCodeCoding::ParseTiles(parsed), "");
+  size_t tile = 0;
+  while (tile < parsed.Kind.size() && parsed.Kind[tile] != vtkShapeSimExteriorCodeCoding::TileCoded)
+  {
+    ++tile;
+  }
+  ASSERT_LT(tile, parsed.Kind.size());
+  damaged.Codes[parsed.Start[tile] + parsed.Size[tile] / 2] ^= 0x33;
+  std::string error;
+  ASSERT_TRUE(vtkShapeSimShapeIndexRows::Unpack(index, damaged, buffer, &error)) << error;
+  EXPECT_FALSE(vtkShapeSimDescriptorMatching::DecodePending(buffer));
+  EXPECT_FALSE(vtkShapeSimShapeIndexRows::CheckPending(damaged, buffer, &error));
+  EXPECT_NE(error.find("corrupt entry shape" + std::to_string(shapes[0]) + ": the codes' tile " +
+                       std::to_string(tile) + " does not decompress"),
+    std::string::npos)
+    << error;
+  // The next entry into the same buffer is whole again.
+  ASSERT_TRUE(vtkShapeSimShapeIndexRows::Unpack(index, packed[1], buffer, &error)) << error;
+  EXPECT_TRUE(buffer.Pending.Error.empty());
+  EXPECT_TRUE(vtkShapeSimDescriptorMatching::DecodePending(buffer));
+  EXPECT_TRUE(buffer.Codes == CodesOf(descriptors[1]));
+}
+
 TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
 {
   fs::create_directories(Out);
@@ -899,7 +1104,7 @@ TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
       ASSERT_TRUE(vtkShapeSimShapeIndexRows::Put(index, { name, "/" + name, "h", descriptors[e] }));
     }
     ASSERT_TRUE(index->Commit());
-    EXPECT_EQ(index->GetFileFormatVersion(), 3);
+    EXPECT_EQ(index->GetFileFormatVersion(), 4);
   }
   const auto query = Prepared(Describe(MakeShape(vtkShapeSimShapeSource::Ellipsoid), 16));
   vtkNew<vtkShapeSimDescriptorMatcher> matcher;
@@ -927,7 +1132,7 @@ TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
     EXPECT_EQ(nve.size(), entries.size());
     return nve;
   };
-  const std::vector<double> expected = scan(path, 3);
+  const std::vector<double> expected = scan(path, 4);
 
   // The same index as format version 1 wrote it: LZ4 blocks of the codes.
   sqlite3* db = nullptr;
@@ -960,14 +1165,14 @@ TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
     vtkNew<vtkShapeSimShapeIndex> index;
     ASSERT_TRUE(index->Open(path.string(), true));
     ASSERT_TRUE(index->Begin());
-    EXPECT_EQ(index->GetFileFormatVersion(), 3);
+    EXPECT_EQ(index->GetFileFormatVersion(), 4);
     ASSERT_TRUE(
       vtkShapeSimShapeIndexRows::Put(index, { "shape3", "/shape3", "h", descriptors[3] }));
     index->Rollback();
     EXPECT_EQ(index->GetFileFormatVersion(), 1);
   }
   EXPECT_TRUE(FileBytes(path) == before);
-  // One that commits re-codes every row in its transaction: version 3.
+  // One that commits re-codes every row in its transaction: version 4.
   {
     vtkNew<vtkShapeSimShapeIndex> index;
     ASSERT_TRUE(index->Open(path.string(), true));
@@ -976,14 +1181,14 @@ TEST(ShapeIndex, VersionOneIsReadAndRecodedByAWriter)
       vtkShapeSimShapeIndexRows::Put(index, { "shape3", "/shape3", "h", descriptors[3] }));
     ASSERT_TRUE(index->Commit());
   }
-  std::vector<double> after = scan(path, 3);
+  std::vector<double> after = scan(path, 4);
   ASSERT_EQ(after.size(), 4u);
   after.pop_back();
   EXPECT_EQ(after, expected);
   ASSERT_EQ(sqlite3_open(path.string().c_str(), &db), SQLITE_OK);
   sqlite3_stmt* tags = nullptr;
   ASSERT_EQ(sqlite3_prepare_v2(db,
-              "SELECT count(*) FROM shapes WHERE hex(substr(codes, 1, 4)) = '53584331'",
+              "SELECT count(*) FROM shapes WHERE hex(substr(codes, 1, 4)) = '53584332'",
               -1,
               &tags,
               nullptr),

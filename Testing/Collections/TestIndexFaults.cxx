@@ -5,6 +5,7 @@
 // refused write must leave the file byte for byte as it was.
 #include "vtkLZ4DataCompressor.h"
 #include "vtkNew.h"
+#include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimExteriorCodeCoding.h"
 
 #include <sqlite3.h>
@@ -280,24 +281,30 @@ TEST_F(CollectionIndexFaults, CorruptRowsAreRefusedBeforeTheyAreScored)
     { "UPDATE shapes SET nx = nx + 1", {}, "not a box of resolution 16" },
     { "UPDATE shapes SET nx = 8, codes_size = 8 * ny * nz", {}, "not a box of resolution 16" },
     { "UPDATE shapes SET codes_size = codes_size + 1", {}, "is not the box's" },
-    // The codes (format version 2: "SXC1" and one zstd frame) are checked
-    // against the box before anything is allocated for them.
-    { "UPDATE shapes SET nx = nx * 512, codes_size = codes_size * 512", {}, "not codes_size" },
-    { "UPDATE shapes SET codes = ?", { std::string(50000, '\x7f') }, "not tagged SXC1" },
-    { "UPDATE shapes SET codes = substr(codes, 1, 3)", {}, "not tagged SXC1" },
-    { "UPDATE shapes SET codes = substr(codes, 1, 20)", {}, "not one whole zstd frame" },
+    // The codes (format version 4: "SXC2", tile sizes, a directory of the
+    // tiles and their zstd frames) are checked against the box before
+    // anything is allocated for them: every size in the directory, every
+    // frame's header against its tile.
+    { "UPDATE shapes SET nx = nx * 512, codes_size = codes_size * 512",
+      {},
+      "cannot hold the 13312 tiles of its box" },
+    { "UPDATE shapes SET codes = ?", { std::string(50000, '\x7f') }, "not tagged SXC2" },
+    { "UPDATE shapes SET codes = substr(codes, 1, 3)", {}, "not tagged SXC2" },
+    { "UPDATE shapes SET codes = CAST(substr(codes, 1, 4) || x'05040b' || substr(codes, 8) AS "
+      "BLOB)",
+      {},
+      "tiles are 2^11 voxels along axis 2" },
+    { "UPDATE shapes SET codes = substr(codes, 1, 20)", {}, "cannot hold the" },
     { "UPDATE shapes SET codes = substr(codes, 1, length(codes) - 9)",
       {},
-      "not one whole zstd frame" },
+      "after the tile directory" },
     // (|| makes text: cast back to a blob.)
-    { "UPDATE shapes SET codes = CAST(codes || x'00' AS BLOB)", {}, "not one whole zstd frame" },
-    { "UPDATE shapes SET codes = CAST(substr(codes, 1, 200) || zeroblob(64) || substr(codes, 265)"
-      " AS BLOB)",
+    { "UPDATE shapes SET codes = CAST(codes || x'00' AS BLOB)", {}, "after the tile directory" },
+    // The first tile (a corner of the padding: one code) said to be of
+    // another kind.
+    { "UPDATE shapes SET codes = CAST(substr(codes, 1, 7) || x'07' || substr(codes, 9) AS BLOB)",
       {},
-      "do not decompress" },
-    { "UPDATE shapes SET codes = CAST(substr(codes, 1, length(codes) - 4) || x'00000000' AS BLOB)",
-      {},
-      "do not decompress" },
+      "the codes' tile 0 is of kind 7" },
     { "UPDATE shapes SET codes = 'text'", {}, "codes is not a blob" },
     { "UPDATE shapes SET occupied = 0", {}, "occupied voxel count 0" },
     { "UPDATE shapes SET occupied = occupied + 1", {}, "not the stored" },
@@ -377,11 +384,11 @@ TEST_F(CollectionIndexFaults, CodesOutOfRangeAreRefusedByMatrix)
   };
   sqlite3_finalize(read);
   sqlite3_close(db);
-  ASSERT_EQ(vtkShapeSimExteriorCodeCoding::Decode(packed, dims, codes.data()), "");
+  ASSERT_EQ(vtkShapeSimExteriorCodeCoding::DecodeTiles(packed, dims, codes.data()), "");
   ASSERT_NE(codes[0], 255);
   codes[0] = 250;
   std::string again;
-  ASSERT_TRUE(vtkShapeSimExteriorCodeCoding::Encode(codes.data(), dims, again));
+  ASSERT_TRUE(vtkShapeSimExteriorCodeCoding::EncodeTiles(codes.data(), dims, again));
   Sql(path, "UPDATE shapes SET codes = ? WHERE id = 2", { again });
   ExpectRefusal(RunShapesim("matrix --index codes.db -o codes.csv -q"),
     "codes.db: corrupt entry " + Shapes[1] + ": ",
@@ -391,7 +398,7 @@ TEST_F(CollectionIndexFaults, CodesOutOfRangeAreRefusedByMatrix)
 
 namespace
 {
-// The codes of row `id` of an index of format version 2, decoded.
+// The codes of row `id` of an index of format version 2 to 4, decoded.
 std::vector<unsigned char> DecodedCodes(const fs::path& path, int id, int dims[3])
 {
   sqlite3* db = nullptr;
@@ -412,11 +419,69 @@ std::vector<unsigned char> DecodedCodes(const fs::path& path, int id, int dims[3
     {
       dims[a] = sqlite3_column_int(read, 2 + a);
     }
-    EXPECT_EQ(vtkShapeSimExteriorCodeCoding::Decode(packed, dims, codes.data()), "");
+    EXPECT_EQ(packed.compare(0, 4, "SXC2") == 0
+                ? vtkShapeSimExteriorCodeCoding::DecodeTiles(packed, dims, codes.data())
+                : vtkShapeSimExteriorCodeCoding::Decode(packed, dims, codes.data()),
+      "");
   }
   sqlite3_finalize(read);
   sqlite3_close(db);
   return codes;
+}
+
+// A copy of the good index as format version 3 wrote it (the codes as one
+// zstd frame of planar residuals each, "SXC1").
+fs::path VersionThreeCopy(const fs::path& from, const fs::path& path)
+{
+  fs::remove(path);
+  fs::copy_file(from, path);
+  for (int id = 1; id <= 3; ++id)
+  {
+    int dims[3];
+    const std::vector<unsigned char> codes = DecodedCodes(from, id, dims);
+    std::string blob;
+    EXPECT_TRUE(vtkShapeSimExteriorCodeCoding::Encode(codes.data(), dims, blob));
+    Sql(path, "UPDATE shapes SET codes = ? WHERE id = " + std::to_string(id), { blob });
+  }
+  Sql(path, "UPDATE meta SET value = '3' WHERE key = 'version'");
+  return path;
+}
+
+// Row `id`'s codes blob of format 4 with one byte of a frame changed: the
+// frame of the first tile of `kind` (a payload byte in its middle).
+std::string DamagedTile(const fs::path& path, int id, unsigned char kind)
+{
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(path.string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* read = nullptr;
+  EXPECT_EQ(
+    sqlite3_prepare_v2(db, "SELECT codes, nx, ny, nz FROM shapes WHERE id = ?", -1, &read, nullptr),
+    SQLITE_OK);
+  sqlite3_bind_int(read, 1, id);
+  vtkShapeSimPendingCodes pending;
+  if (sqlite3_step(read) == SQLITE_ROW)
+  {
+    pending.Blob.assign(static_cast<const char*>(sqlite3_column_blob(read, 0)),
+      static_cast<size_t>(sqlite3_column_bytes(read, 0)));
+    for (int a = 0; a < 3; ++a)
+    {
+      pending.Dims[a] = sqlite3_column_int(read, 1 + a);
+    }
+  }
+  sqlite3_finalize(read);
+  sqlite3_close(db);
+  EXPECT_EQ(vtkShapeSimExteriorCodeCoding::ParseTiles(pending), "");
+  for (size_t t = 0; t < pending.Kind.size(); ++t)
+  {
+    if (pending.Kind[t] == kind && pending.Size[t] > 16)
+    {
+      char& byte = pending.Blob[pending.Start[t] + pending.Size[t] / 2];
+      byte = static_cast<char>(byte ^ 0x5a);
+      return pending.Blob;
+    }
+  }
+  ADD_FAILURE() << "no tile of kind " << static_cast<int>(kind);
+  return pending.Blob;
 }
 
 std::string LZ4Block(const std::vector<unsigned char>& codes)
@@ -523,7 +588,7 @@ TEST_F(CollectionIndexFaults, VersionOneIndexesAreReadAndTheirLiesRefused)
     EXPECT_FALSE(fs::exists(Out / "lies1.csv"));
     const Result index = RunShapesim("index " + Shapes[3] + " -o lies1.db -q");
     ExpectRefusal(index, "lies1.db: ", damage.Reason);
-    EXPECT_NE(index.Stderr.find("cannot re-code the index's rows (format version 1 to 3): "
+    EXPECT_NE(index.Stderr.find("cannot re-code the index's rows (format version 1 to 4): "
                                 "corrupt entry " +
                                 Shapes[1] + ": "),
       std::string::npos)
@@ -531,7 +596,7 @@ TEST_F(CollectionIndexFaults, VersionOneIndexesAreReadAndTheirLiesRefused)
     EXPECT_TRUE(Bytes(path) == before) << "the refused index changed";
   }
 
-  // A writer re-codes a good version-1 index: version 3 afterwards, every
+  // A writer re-codes a good version-1 index: version 4 afterwards, every
   // blob tagged, the same matrix, and the file compacted (smaller than the
   // version-1 file: the LZ4 blobs' pages returned).
   const auto v1Size = fs::file_size(v1);
@@ -545,13 +610,13 @@ TEST_F(CollectionIndexFaults, VersionOneIndexesAreReadAndTheirLiesRefused)
   sqlite3_stmt* check = nullptr;
   ASSERT_EQ(sqlite3_prepare_v2(db,
               "SELECT (SELECT value FROM meta WHERE key = 'version'),"
-              " (SELECT count(*) FROM shapes WHERE hex(substr(codes, 1, 4)) = '53584331')",
+              " (SELECT count(*) FROM shapes WHERE hex(substr(codes, 1, 4)) = '53584332')",
               -1,
               &check,
               nullptr),
     SQLITE_OK);
   ASSERT_EQ(sqlite3_step(check), SQLITE_ROW);
-  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(check, 0)), "3");
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(check, 0)), "4");
   EXPECT_EQ(sqlite3_column_int(check, 1), 3);
   sqlite3_finalize(check);
   sqlite3_close(db);
@@ -787,4 +852,89 @@ TEST_F(CollectionIndexFaults, AFullDiskLeavesNothingBehind)
   EXPECT_NE(more.Stderr.find("full/e.db"), std::string::npos) << more.Stderr;
   EXPECT_EQ(Bytes(full / "e.db"), before);
   EXPECT_EQ(Join(Listing(full)), "e.db ");
+}
+
+TEST_F(CollectionIndexFaults, VersionThreeIndexesAreReadAndRecodedToTheSameResults)
+{
+  // Format version 3 (one zstd frame per entry) and 4 (tiles): the same
+  // search and matrix, to the byte.
+  const fs::path v3 = VersionThreeCopy(Out / "base.db", Out / "v3.db");
+  auto search = [](const std::string& index)
+  {
+    const Result run = RunShapesim("search " + Shapes[0] + " --index " + index + " --json -q");
+    EXPECT_EQ(run.Code, 0) << run.Stderr;
+    std::string text = WithoutTimings(run.Stdout);
+    for (size_t at; (at = text.find(index)) != std::string::npos;)
+    {
+      text.replace(at, index.size(), "X.db");
+    }
+    return text;
+  };
+  const std::string expected = search("base.db");
+  EXPECT_FALSE(expected.empty());
+  EXPECT_EQ(search("v3.db"), expected);
+  ASSERT_EQ(RunShapesim("matrix --index v3.db -o v3.csv -q").Code, 0);
+  ASSERT_EQ(RunShapesim("matrix --index base.db -o v4.csv -q").Code, 0);
+  EXPECT_EQ(Bytes(Out / "v3.csv"), Bytes(Out / "v4.csv"));
+
+  // Its first writer re-codes every row: version 4, the blobs those a new
+  // index has, the same results.
+  const Result upgrade = RunShapesim("index " + Shapes[0] + " -o v3.db -q");
+  ASSERT_EQ(upgrade.Code, 0) << upgrade.Stderr;
+  EXPECT_TRUE(upgrade.Stderr.empty()) << upgrade.Stderr;
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(v3.string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* check = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+              "SELECT (SELECT value FROM meta WHERE key = 'version'),"
+              " (SELECT count(*) FROM shapes WHERE hex(substr(codes, 1, 4)) = '53584332')",
+              -1,
+              &check,
+              nullptr),
+    SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(check), SQLITE_ROW);
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(check, 0)), "4");
+  EXPECT_EQ(sqlite3_column_int(check, 1), 3);
+  sqlite3_finalize(check);
+  sqlite3_close(db);
+  for (int id = 1; id <= 3; ++id)
+  {
+    int a[3], b[3];
+    EXPECT_TRUE(DecodedCodes(v3, id, a) == DecodedCodes(Out / "base.db", id, b)) << id;
+  }
+  EXPECT_EQ(search("v3.db"), expected);
+  ASSERT_EQ(RunShapesim("matrix --index v3.db -o v3.csv -q").Code, 0);
+  EXPECT_EQ(Bytes(Out / "v3.csv"), Bytes(Out / "v4.csv"));
+}
+
+TEST_F(CollectionIndexFaults, DamagedTileFramesAreRefused)
+{
+  // A damaged frame of a tile with inside codes: the search decodes it for
+  // the voxel lists, the matrix for every code, a writer's check of the
+  // file: refused by all. One of a tile without them: the matrix refuses it
+  // (the search decodes it only where a score reads it, and refuses it
+  // then; a score that never reads it is the intact entry's).
+  for (unsigned char kind :
+    { vtkShapeSimExteriorCodeCoding::TileInside, vtkShapeSimExteriorCodeCoding::TileCoded })
+  {
+    SCOPED_TRACE(static_cast<int>(kind));
+    const fs::path path = Copy("tiles.db");
+    Sql(path, "UPDATE shapes SET codes = ? WHERE id = 2", { DamagedTile(path, 2, kind) });
+    const std::string entry = "tiles.db: corrupt entry " + Shapes[1] + ": ";
+    const std::string reason = "does not decompress to its voxels";
+    const Result search = RunShapesim("search " + Shapes[0] + " --index tiles.db --json -q");
+    if (kind == vtkShapeSimExteriorCodeCoding::TileInside)
+    {
+      ExpectRefusal(search, entry, reason);
+      EXPECT_TRUE(search.Stdout.empty()) << search.Stdout;
+    }
+    else
+    {
+      EXPECT_TRUE(search.Code == 0 || search.Stderr.find(reason) != std::string::npos)
+        << search.Stderr;
+    }
+    fs::remove(Out / "tiles.csv");
+    ExpectRefusal(RunShapesim("matrix --index tiles.db -o tiles.csv -q"), entry, reason);
+    EXPECT_FALSE(fs::exists(Out / "tiles.csv"));
+  }
 }

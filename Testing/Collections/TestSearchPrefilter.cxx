@@ -6,6 +6,7 @@
 #include "vtkShapeSimDescriptorMatcher.h"
 #include "vtkShapeSimDescriptorMatching.h"
 #include "vtkShapeSimErrorObserver.h"
+#include "vtkShapeSimExteriorCodeCoding.h"
 #include "vtkShapeSimIndexSearch.h"
 #include "vtkShapeSimShapeDescriptor.h"
 #include "vtkShapeSimShapeEmbedding.h"
@@ -107,6 +108,50 @@ void Execute(const fs::path& db, const char* sql)
   sqlite3* handle = nullptr;
   ASSERT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
   EXPECT_EQ(sqlite3_exec(handle, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
+  sqlite3_close_v2(handle);
+}
+
+// The rows' codes as format versions 2 and 3 coded them (one zstd frame,
+// "SXC1"), and the version `version`: the index as an older program wrote it.
+void AsOlderVersion(const fs::path& db, const char* version)
+{
+  sqlite3* handle = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+  sqlite3_stmt* read = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(
+              handle, "SELECT id, codes, codes_size, nx, ny, nz FROM shapes", -1, &read, nullptr),
+    SQLITE_OK);
+  std::vector<std::pair<long long, std::string>> recoded;
+  while (sqlite3_step(read) == SQLITE_ROW)
+  {
+    const std::string blob(static_cast<const char*>(sqlite3_column_blob(read, 1)),
+      static_cast<size_t>(sqlite3_column_bytes(read, 1)));
+    std::vector<unsigned char> codes(static_cast<size_t>(sqlite3_column_int64(read, 2)));
+    const int dims[3] = {
+      sqlite3_column_int(read, 3), sqlite3_column_int(read, 4), sqlite3_column_int(read, 5)
+    };
+    EXPECT_EQ(vtkShapeSimExteriorCodeCoding::DecodeTiles(blob, dims, codes.data()), "");
+    std::string older;
+    EXPECT_TRUE(vtkShapeSimExteriorCodeCoding::Encode(codes.data(), dims, older));
+    recoded.emplace_back(sqlite3_column_int64(read, 0), older);
+  }
+  sqlite3_finalize(read);
+  sqlite3_stmt* write = nullptr;
+  ASSERT_EQ(
+    sqlite3_prepare_v2(handle, "UPDATE shapes SET codes = ? WHERE id = ?", -1, &write, nullptr),
+    SQLITE_OK);
+  for (const auto& row : recoded)
+  {
+    sqlite3_reset(write);
+    sqlite3_bind_blob(
+      write, 1, row.second.data(), static_cast<int>(row.second.size()), SQLITE_STATIC);
+    sqlite3_bind_int64(write, 2, row.first);
+    EXPECT_EQ(sqlite3_step(write), SQLITE_DONE);
+  }
+  sqlite3_finalize(write);
+  const std::string sql =
+    std::string("UPDATE meta SET value = '") + version + "' WHERE key = 'version'";
+  EXPECT_EQ(sqlite3_exec(handle, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close_v2(handle);
 }
 
@@ -720,7 +765,7 @@ TEST_F(SearchPrefilter, AMergeAndAnOlderIndexGetConsistentLists)
   // An index of format version 2 (no lists) gets them from its first writer.
   const fs::path db = Out / "older-lists.db";
   AddShapes(db, Shapes(16), 1000, true);
-  Execute(db, "UPDATE meta SET value = '2' WHERE key = 'version'");
+  AsOlderVersion(db, "2");
   {
     vtkNew<vtkShapeSimShapeIndex> index;
     ASSERT_TRUE(index->Open(db.string(), false));
@@ -728,7 +773,7 @@ TEST_F(SearchPrefilter, AMergeAndAnOlderIndexGetConsistentLists)
   }
   AddShapes(db, {}, 10, false);
   EXPECT_EQ(Rows(db, "SELECT value FROM meta WHERE key = 'version'"),
-    std::vector<std::string>{ "33|" }); // "3" as hex text
+    std::vector<std::string>{ "34|" }); // "4" as hex text
   EXPECT_EQ(ReadStoredLists(db).Lists, 4);
   ExpectConsistentLists(db);
 
