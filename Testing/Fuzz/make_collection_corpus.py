@@ -104,6 +104,114 @@ def decode_v2(blob, dims):
     return codes
 
 
+def tiles_of(blob, dims):
+    """The directory of a version-4 blob ("SXC2"): the tile size (log2 per axis)
+    and per tile (kind, constant value or None, frame start, frame size, the
+    offset of its kind byte), tiles in box order (x fastest)."""
+    assert blob[:4] == b"SXC2"
+    shift = tuple(blob[4:7])
+    counts = [(d + (1 << s) - 1) >> s for d, s in zip(dims, shift)]
+    at, tiles, frames = 7, [], 0
+    for _ in range(counts[0] * counts[1] * counts[2]):
+        kind_at, kind = at, blob[at]
+        at += 1
+        if kind == 0:
+            tiles.append((kind, blob[at], None, 0, kind_at))
+            at += 1
+            continue
+        size, bits = 0, 0
+        while True:
+            b = blob[at]
+            at += 1
+            size |= (b & 0x7F) << bits
+            bits += 7
+            if not b & 0x80:
+                break
+        tiles.append((kind, None, frames, size, kind_at))
+        frames += size
+    assert at + frames == len(blob)
+    return shift, counts, [(k, v, None if f is None else at + f, n, o) for k, v, f, n, o in tiles]
+
+
+def tile_boxes(dims, shift, counts):
+    for z in range(counts[2]):
+        for y in range(counts[1]):
+            for x in range(counts[0]):
+                first = (x << shift[0], y << shift[1], z << shift[2])
+                yield tuple(slice(f, min(f + (1 << s), d)) for f, s, d in zip(first, shift, dims))
+
+
+def tile_residuals(tile):
+    """vtkShapeSimExteriorCodeCoding's residuals of one tile (z, y, x array):
+    planar across y and z with the tile's faces as zero borders, its first
+    row as differences along x."""
+    t = tile.astype(numpy.int32)
+    nz, ny, nx = t.shape
+    p = numpy.zeros((nz + 1, ny + 1, nx), dtype=numpy.int32)
+    p[1:, 1:] = t
+    r = p[1:, 1:] - p[1:, :-1] - p[:-1, 1:] + p[:-1, :-1]
+    r[0, 0, 1:] = t[0, 0, 1:] - t[0, 0, :-1]
+    return (r % 256).astype(numpy.uint8).tobytes()
+
+
+def decode_v4(blob, dims):
+    """The codes of a version-4 blob."""
+    nx, ny, nz = dims
+    shift, counts, tiles = tiles_of(blob, dims)
+    codes = numpy.zeros((nz, ny, nx), dtype=numpy.uint8)
+    for (kind, value, start, size, _), (sx, sy, sz) in zip(tiles, tile_boxes(dims, shift, counts)):
+        if kind == 0:
+            codes[sz, sy, sx] = value
+            continue
+        shape = (sz.stop - sz.start, sy.stop - sy.start, sx.stop - sx.start)
+        out = ctypes.create_string_buffer(shape[0] * shape[1] * shape[2])
+        assert ZSTD.ZSTD_decompress(out, len(out), blob[start:start + size], size) == len(out)
+        r = numpy.frombuffer(out.raw, dtype=numpy.uint8).reshape(shape).astype(numpy.int64)
+        r[0, 0] = numpy.cumsum(r[0, 0])
+        tile = (numpy.cumsum(numpy.cumsum(r, axis=1), axis=0) % 256).astype(numpy.uint8)
+        assert tile_residuals(tile) == out.raw
+        codes[sz, sy, sx] = tile
+    return codes.tobytes()
+
+
+def encode_v4(codes, dims, shift=(5, 4, 4)):
+    """`codes` as a version-4 blob (the index's own tiles, zstd 12)."""
+    nx, ny, nz = dims
+    c = numpy.frombuffer(codes, dtype=numpy.uint8).reshape(nz, ny, nx)
+    counts = [(d + (1 << s) - 1) >> s for d, s in zip(dims, shift)]
+    directory, frames = bytearray(), bytearray()
+    for sx, sy, sz in tile_boxes(dims, shift, counts):
+        tile = c[sz, sy, sx]
+        if (tile == tile.flat[0]).all():
+            directory += bytes([0, int(tile.flat[0])])
+            continue
+        frame = zstd_frame(tile_residuals(tile), level=12)
+        directory.append(2 if (tile == 255).any() else 1)
+        n = len(frame)
+        while True:
+            directory.append((n & 0x7F) | (0x80 if n >> 7 else 0))
+            n >>= 7
+            if not n:
+                break
+        frames += frame
+    return b"SXC2" + bytes(shift) + bytes(directory) + bytes(frames)
+
+
+def as_version_3(v4, out):
+    """The index `v4` as format versions 2 and 3 wrote it: each row's codes one
+    zstd frame of planar residuals ("SXC1")."""
+    if v4 != out:
+        shutil.copyfile(v4, out)
+    db = sqlite3.connect(out)
+    for i, dims, blob in rows_of(v4 if v4 != out else out):
+        db.execute("UPDATE shapes SET codes = ? WHERE id = ?",
+                   (b"SXC1" + zstd_frame(planar_residuals(decode_v4(blob, dims), dims)), i))
+    db.execute("UPDATE meta SET value = '3' WHERE key = 'version'")
+    db.commit()
+    db.close()
+    repage(out)
+
+
 def rows_of(path):
     db = sqlite3.connect(path)
     rows = db.execute("SELECT id, nx, ny, nz, codes FROM shapes ORDER BY id").fetchall()
@@ -235,6 +343,95 @@ def write_labels(out):
     print("%s: %d files" % (out, len(os.listdir(out))))
 
 
+def write_version_4(clean4, clean3, out, rng):
+    """clean-v4-three (format version 4: the codes in tiles), its blobs lying
+    (hostile-v4-*: tag, tile sizes, directory, kinds, frame sizes, frames cut,
+    lengthened, of another size, damaged, inside codes not as the directory
+    says, codes out of range, blobs of the other version's number) and
+    byte mutations of it (mut-v4-*)."""
+    shutil.copyfile(clean4, os.path.join(out, "clean-v4-three.db"))
+    assert rows_of(clean4)[0][2][:4] == b"SXC2"
+    # The same codes in tiles of 4^3 voxels (the reader takes any size of 2
+    # to 1024 per axis): boxes of resolution 6 then have tiles of every kind.
+    clean = os.path.join(out, "clean-v4-small-tiles-three.db")
+    edited(clean4, clean, [("UPDATE shapes SET codes = ? WHERE id = %d" % r,
+                            (encode_v4(decode_v4(b, d), d, shift=(2, 2, 2)),))
+                           for r, d, b in rows_of(clean4)])
+    i, dims, blob = rows_of(clean)[1]  # the torus
+    shift, counts, tiles = tiles_of(blob, dims)
+    coded = next(t for t in tiles if t[0] == 1)
+    inside = next(t for t in tiles if t[0] == 2)
+    constant = next(t for t in tiles if t[0] == 0)
+
+    def replaced(at, data, length=1):
+        return blob[:at] + data + blob[at + length:]
+
+    def leb_length(tile):
+        length = 1
+        while blob[tile[4] + length] & 0x80:
+            length += 1
+        return length
+
+    def frame_resized(tile, extra):
+        kind, _, start, size, kind_at = tile
+        out_ = ctypes.create_string_buffer(1 << 16)
+        n = ZSTD.ZSTD_decompress(out_, len(out_), blob[start:start + size], size)
+        frame = zstd_frame(out_.raw[:n] + extra, level=12)
+        # the size's LEB128 right after the kind byte
+        length = 1
+        while blob[kind_at + length] & 0x80:
+            length += 1
+        length += 1
+        leb, m = bytearray(), len(frame)
+        while True:
+            leb.append((m & 0x7F) | (0x80 if m >> 7 else 0))
+            m >>= 7
+            if not m:
+                break
+        head = blob[:kind_at + 1] + bytes(leb) + blob[kind_at + length:start]
+        shift_by = len(leb) - (length - 1)
+        return head + frame + blob[start + size:], shift_by
+
+    out_of_range = bytearray(decode_v4(blob, dims))
+    out_of_range[0] = 250
+    hostile = {
+        "v4-tag-only": b"SXC2",
+        "v4-tag-of-v2": b"SXC1" + blob[4:],
+        "v4-tile-shift-zero": replaced(4, b"\x00"),
+        "v4-tile-shift-eleven": replaced(6, b"\x0b"),
+        "v4-directory-cut": blob[:12],
+        "v4-kind-unknown": replaced(constant[4], b"\x03"),
+        "v4-frame-size-huge": replaced(coded[4] + 1, b"\xff\xff\xff\xff\x0f", leb_length(coded)),
+        "v4-frame-size-zero": replaced(coded[4] + 1, b"\x00", leb_length(coded)),
+        "v4-frames-cut": blob[:-1],
+        "v4-frames-lengthened": blob + b"\x00",
+        "v4-frame-of-more-voxels": frame_resized(coded, b"\x00")[0],
+        "v4-frame-damaged-inside": flipped(blob, inside[2] + inside[3] // 2),
+        "v4-frame-damaged-coded": flipped(blob, coded[2] + coded[3] // 2),
+        "v4-frame-damaged-checksum": flipped(blob, coded[2] + coded[3] - 1),
+        "v4-inside-said-coded": replaced(inside[4], b"\x01"),
+        "v4-coded-said-inside": replaced(coded[4], b"\x02"),
+        "v4-constant-said-inside": replaced(constant[4] + 1, b"\xff"),
+        "v4-code-out-of-range": encode_v4(bytes(out_of_range), dims),
+    }
+    for name, data in sorted(hostile.items()):
+        edited(clean, os.path.join(out, "hostile-" + name + ".db"),
+               [("UPDATE shapes SET codes = ? WHERE id = %d" % i, (data,))])
+    # Each version's blobs under the other's number.
+    edited(clean, os.path.join(out, "hostile-v4-under-version-3.db"),
+           ["UPDATE meta SET value = '3' WHERE key = 'version'"])
+    edited(clean3, os.path.join(out, "hostile-v3-under-version-4.db"),
+           ["UPDATE meta SET value = '4' WHERE key = 'version'"])
+    data0 = open(clean, "rb").read()
+    for n in range(8):
+        data = bytearray(data0)
+        for _ in range(rng.choice((1, 2, 4, 16))):
+            position = rng.randrange(len(data))
+            data[position] = rng.randrange(256)
+        with open(os.path.join(out, "mut-v4-%02d.db" % n), "wb") as f:
+            f.write(data)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--shapesim", required=True, help="the shapesim program")
@@ -257,6 +454,12 @@ def main():
         run([shapesim, "index", "torus.vtp", "-o", "one.db"] + lattice)
         for name in ("three.db", "one.db"):
             repage(name)
+        # Index format version 4 (tiles, "SXC2") as this shapesim writes it;
+        # the seeds before it are of format 3 ("SXC1"), as they were made.
+        shutil.copyfile("three.db", "three-v4.db")
+        for name in ("three.db", "one.db"):
+            if rows_of(name)[0][2][:4] == b"SXC2":
+                as_version_3(name, name)
 
         if os.path.isdir(out):
             shutil.rmtree(out)
@@ -445,6 +648,7 @@ def main():
                 data[position] = rng.randrange(256)
             with open(os.path.join(out, "mut-%02d.db" % i), "wb") as f:
                 f.write(data)
+        write_version_4(os.path.join(work, "three-v4.db"), os.path.join(work, "three.db"), out, rng)
     finally:
         shutil.rmtree(work)
     total = sum(os.path.getsize(os.path.join(out, n)) for n in os.listdir(out))
