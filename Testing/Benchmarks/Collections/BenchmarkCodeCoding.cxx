@@ -4,8 +4,8 @@
 //    ("SXC1" + zstd of planar residuals), and format 2 of the codes clamped
 //    at a band T (every exterior code above T stored as T: what a band of
 //    T bins around the surface would store);
-//  - CPU time per entry (this thread's clock), one thread: encoding (format 2), decoding (both
-//    formats, the median of --repeats), and the voxel lists the re-rank
+//  - CPU time per entry (this thread's clock), one thread: encoding (formats 2 and 4), decoding
+//    (formats 1, 2 and every tile of 4, the median of --repeats), and the voxel lists the re-rank
 //    builds after decoding (vtkShapeSimDescriptorMatching::BuildVoxelLists);
 //  - with --pairs: every entry against every other as the re-rank scores it
 //    (vtkShapeSimDescriptorMatching::Compare, the matcher's defaults): which
@@ -211,6 +211,7 @@ int main(int argc, char* argv[])
 
   std::vector<vtkShapeSimPreparedShape> shapes(rows.size());
   std::vector<double> raw, stored, lz4Size, v2Size, encode, decodeLZ4, decodeV2, lists;
+  std::vector<double> v4Size, encodeV4, decodeV4;
   std::vector<std::vector<double>> bandSize(bands.size());
   std::vector<std::vector<double>> bandFraction(bands.size());
   std::vector<double> inside, zero;
@@ -219,9 +220,10 @@ int main(int argc, char* argv[])
   for (size_t r = 0; r < rows.size(); ++r)
   {
     std::string error;
-    if (!vtkShapeSimShapeIndexRows::Unpack(index, rows[r], shapes[r], &error))
+    if (!vtkShapeSimShapeIndexRows::Unpack(index, rows[r], shapes[r], &error) ||
+        !vtkShapeSimDescriptorMatching::DecodePending(shapes[r]))
     {
-      std::cerr << path << ": " << error << "\n";
+      std::cerr << path << ": " << error << shapes[r].Pending.Error << "\n";
       return 2;
     }
     const std::vector<unsigned char>& codes = shapes[r].Codes;
@@ -241,6 +243,15 @@ int main(int argc, char* argv[])
     }
     encode.push_back(Seconds(start));
     v2Size.push_back(static_cast<double>(blob.size()));
+    std::string tiles;
+    start = Clock::now();
+    if (!vtkShapeSimExteriorCodeCoding::EncodeTiles(codes.data(), rows[r].Dims, tiles))
+    {
+      std::cerr << "cannot encode " << rows[r].Path << " in tiles\n";
+      return 2;
+    }
+    encodeV4.push_back(Seconds(start));
+    v4Size.push_back(static_cast<double>(tiles.size()));
     for (size_t l = 0; l < levels.size(); ++l)
     {
       std::string other;
@@ -250,7 +261,7 @@ int main(int argc, char* argv[])
       levelSize[l].push_back(static_cast<double>(other.size()));
     }
     std::vector<unsigned char> decoded(n);
-    std::vector<double> tl, tz;
+    std::vector<double> tl, tz, t4;
     for (int k = 0; k < repeats; ++k)
     {
       start = Clock::now();
@@ -270,9 +281,19 @@ int main(int argc, char* argv[])
         std::cerr << "format 2 round trip differs for " << rows[r].Path << "\n";
         return 2;
       }
+      start = Clock::now();
+      const std::string c =
+        vtkShapeSimExteriorCodeCoding::DecodeTiles(tiles, rows[r].Dims, decoded.data());
+      t4.push_back(Seconds(start));
+      if (!c.empty() || decoded != codes)
+      {
+        std::cerr << "format 4 round trip differs for " << rows[r].Path << "\n";
+        return 2;
+      }
     }
     decodeLZ4.push_back(Median(tl));
     decodeV2.push_back(Median(tz));
+    decodeV4.push_back(Median(t4));
     std::vector<double> tv;
     vtkShapeSimPreparedShape copy;
     copy.Half[0] = shapes[r].Half[0];
@@ -323,6 +344,18 @@ int main(int argc, char* argv[])
     Mean(raw) / Mean(v2Size),
     Mean(lz4Size) / Mean(v2Size));
   std::printf("  encode format 2: %.2f ms\n", 1e3 * Mean(encode));
+  std::printf("  format 4 (SXC2: tiles of %dx%dx%d, zstd %d, min match %d) %.0f bytes (%.2fx), "
+              "encode %.2f ms, decode of every tile (median of %d) %.3f ms\n",
+    1 << vtkShapeSimExteriorCodeCoding::TileShiftX,
+    1 << vtkShapeSimExteriorCodeCoding::TileShiftY,
+    1 << vtkShapeSimExteriorCodeCoding::TileShiftZ,
+    vtkShapeSimExteriorCodeCoding::TileLevel,
+    vtkShapeSimExteriorCodeCoding::TileMinMatch,
+    Mean(v4Size),
+    Mean(raw) / Mean(v4Size),
+    1e3 * Mean(encodeV4),
+    repeats,
+    1e3 * Mean(decodeV4));
   for (size_t l = 0; l < levels.size(); ++l)
   {
     std::printf("    at zstd level %d: %.0f bytes, encode %.2f ms\n",
