@@ -516,12 +516,13 @@ double SampledCriterion(const vtkShapeSimPreparedShape& a,
   const double countA = static_cast<double>(sampleA.size() / 3);
   const double countB = static_cast<double>(sampleB.size() / 3);
   const bool nve = criterion == vtkShapeSimDescriptorMatcher::VolumeError;
-  // Ranked by bins, every pass reads exact codes: pending ones are decoded
-  // (by voxels outside it needs only which codes are inside, always exact).
+  // Ranked by bins, every pass reads exact codes: the pending tiles this
+  // pose's samples land on are decoded first (by voxels outside it needs
+  // only which codes are inside, always exact).
   if (nve)
   {
-    vtkShapeSimDescriptorMatching::DecodePending(a);
-    vtkShapeSimDescriptorMatching::DecodePending(b);
+    DecodeTilesRead(sampleA, pose.R, pose.Shift, b);
+    DecodeTilesRead(sampleB, pose.InverseR(), pose.InverseShift(), a);
   }
   // Score = costA / countA + costB / countB, cost = bins (NVE) or voxels outside (dV).
   const PassResult ab = Pass(sampleA, pose.R, pose.Shift, b, criterion, bound * countA);
