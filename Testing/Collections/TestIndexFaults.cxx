@@ -910,10 +910,10 @@ TEST_F(CollectionIndexFaults, VersionThreeIndexesAreReadAndRecodedToTheSameResul
 TEST_F(CollectionIndexFaults, DamagedTileFramesAreRefused)
 {
   // A damaged frame of a tile with inside codes: the search decodes it for
-  // the voxel lists, the matrix for every code, a writer's check of the
-  // file: refused by all. One of a tile without them: the matrix refuses it
-  // (the search decodes it only where a score reads it, and refuses it
-  // then; a score that never reads it is the intact entry's).
+  // the voxel lists, the matrix for every code: refused by both. One of a
+  // tile without them: the matrix refuses it (the search decodes it only
+  // where a score reads it, and refuses it then; a score that never reads
+  // it is the intact entry's).
   for (unsigned char kind :
     { vtkShapeSimExteriorCodeCoding::TileInside, vtkShapeSimExteriorCodeCoding::TileCoded })
   {
