@@ -311,7 +311,12 @@ bool vtkShapeSimExteriorCodeCoding::EncodeTiles(const unsigned char* codes,
     return false;
   }
   std::string directory, frames;
-  const size_t most = size_t(1) << (shift[0] + shift[1] + shift[2]);
+  // The largest tile: 2^shift voxels per axis, or the box where it is smaller.
+  size_t most = 1;
+  for (int a = 0; a < 3; ++a)
+  {
+    most *= std::min(size_t(1) << shift[a], static_cast<size_t>(dims[a]));
+  }
   std::vector<unsigned char> residuals(most);
   std::string frame(ZSTD_compressBound(most), '\0');
   for (size_t t = 0; t < count; ++t)
