@@ -810,6 +810,91 @@ ShortlistNeeded NeededShortlist(const std::vector<double>& scores,
   return needed;
 }
 
+// One query's K needed in every subset, on one line.
+void PrintNeeded(int qi, int nq, int q, const std::vector<std::vector<ShortlistNeeded>>& needed)
+{
+  std::cout << "  query " << qi + 1 << " of " << nq << " (entry " << q << "): K needed";
+  for (const auto& subset : needed)
+    std::cout << " " << subset[qi].Entries;
+  std::cout << "; for the NVEs";
+  for (const auto& subset : needed)
+    std::cout << " " << subset[qi].Scores;
+  std::cout << "; ties by distance";
+  for (const auto& subset : needed)
+    std::cout << " " << subset[qi].ByDistance;
+  std::cout << "; NVE ties at the 10th";
+  for (const auto& subset : needed)
+    std::cout << " " << subset[qi].Ties;
+  std::cout << ", load " << Load() << std::endl;
+}
+
+// A subset's K needed over the queries (median, 90 %, 99 %, all), printed
+// and as a JSON row, for the three criteria of NeededShortlist.
+nlohmann::json ReportNeeded(long long size, const std::vector<ShortlistNeeded>& perQuery)
+{
+  const int nq = static_cast<int>(perQuery.size());
+  nlohmann::json row = { { "entries", size } };
+  for (int criterion = 0; criterion < 3; ++criterion)
+  {
+    std::vector<int> per;
+    for (const ShortlistNeeded& k : perQuery)
+      per.push_back(criterion == 0 ? k.Entries : criterion == 1 ? k.Scores : k.ByDistance);
+    auto k = per;
+    std::sort(k.begin(), k.end());
+    auto at = [&](double f)
+    { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
+    std::cout << (criterion == 1    ? "    for the NVEs only:"
+                   : criterion == 2 ? "    ties by embedding distance:"
+                                    : "  N = " + std::to_string(size) + ":")
+              << " K needed median " << at(0.5) << ", 90 % " << at(0.9) << ", 99 % " << at(0.99)
+              << ", all " << k.back() << " (all / N = " << static_cast<double>(k.back()) / size
+              << ")\n";
+    const std::string prefix = criterion == 1 ? "nve_" : criterion == 2 ? "distance_ties_" : "";
+    row[prefix + "median"] = at(0.5);
+    row[prefix + "p90"] = at(0.9);
+    row[prefix + "p99"] = at(0.99);
+    row[prefix + "all"] = k.back();
+    row[prefix + "per_query"] = per;
+  }
+  std::vector<int> ties;
+  for (const ShortlistNeeded& k : perQuery)
+    ties.push_back(k.Ties);
+  row["ties_at_10th"] = ties;
+  return row;
+}
+
+// The entries in a random order (the subset of size N' its first N'), the
+// subsets' sizes and the number of queries (the first of that order), as
+// growth and growth-stream take them. False after a message.
+struct GrowthPlan
+{
+  std::vector<int> Order, Position;
+  std::vector<long long> Sizes;
+  int Queries = 0;
+};
+
+bool PlanGrowth(int n, const Options& options, GrowthPlan& plan)
+{
+  plan.Order.resize(n);
+  std::iota(plan.Order.begin(), plan.Order.end(), 0);
+  std::mt19937_64 random(options.Seed);
+  std::shuffle(plan.Order.begin(), plan.Order.end(), random);
+  plan.Position.resize(n);
+  for (int i = 0; i < n; ++i)
+    plan.Position[plan.Order[i]] = i;
+  for (long long size : options.Sizes)
+    if (size <= n)
+      plan.Sizes.push_back(size);
+  if (plan.Sizes.empty() || plan.Sizes.front() < TopN + 1)
+  {
+    std::cerr << "--sizes: no size between " << TopN + 1 << " and the " << n << " entries\n";
+    return false;
+  }
+  plan.Queries =
+    std::min<int>(options.Queries > 0 ? options.Queries : 20, static_cast<int>(plan.Sizes.front()));
+  return true;
+}
+
 int Growth(const Options& options)
 {
   Collection collection;
@@ -850,24 +935,12 @@ int Growth(const Options& options)
   {
     v = ParseVariant(options.Variants);
   }
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 random(options.Seed);
-  std::shuffle(order.begin(), order.end(), random);
-  std::vector<int> position(n);
-  for (int i = 0; i < n; ++i)
-    position[order[i]] = i;
-  std::vector<long long> sizes;
-  for (long long s : options.Sizes)
-    if (s <= n)
-      sizes.push_back(s);
-  if (sizes.empty() || sizes.front() < TopN + 1)
-  {
-    std::cerr << "--sizes: no size between " << TopN + 1 << " and the " << n << " entries\n";
+  GrowthPlan plan;
+  if (!PlanGrowth(n, options, plan))
     return 2;
-  }
-  const int nq =
-    std::min<int>(options.Queries > 0 ? options.Queries : 20, static_cast<int>(sizes.front()));
+  const std::vector<int>&order = plan.Order, &position = plan.Position;
+  const std::vector<long long>& sizes = plan.Sizes;
+  const int nq = plan.Queries;
   for (const auto& mode : options.SeedEmbeddings)
   {
     if (mode != "stored" && mode != "poses")
@@ -939,13 +1012,9 @@ int Growth(const Options& options)
       continue;
     vtkNew<vtkShapeSimDescriptorMatcher> matcher;
     matcher->SetAllowReflection(reflect == 1);
-    // needed[s][q]: the K that subset s needs for query q.
-    std::vector<std::vector<int>> needed(sizes.size(), std::vector<int>(nq, 0));
-    // The same for the exhaustive top 10's NVEs (ties among equal NVEs
-    // resolved either way), and the entries whose NVE equals the 10th's.
-    // neededByDistance: the same entries when exact NVE ties are ordered by
-    // the embedding distance to the query (then by id) instead of by id.
-    auto neededScores = needed, ties = needed, neededByDistance = needed;
+    // needed[s][q]: the K that subset s needs for query q (NeededShortlist).
+    std::vector<std::vector<ShortlistNeeded>> needed(
+      sizes.size(), std::vector<ShortlistNeeded>(nq));
     // expansion[c][s][q]: config c in subset s for query q.
     std::vector<std::vector<std::vector<ExpansionOutcome>>> expansion(configs.size(),
       std::vector<std::vector<ExpansionOutcome>>(sizes.size(), std::vector<ExpansionOutcome>(nq)));
@@ -1020,11 +1089,7 @@ int Growth(const Options& options)
       {
         auto in = [&](int e) { return e != q && position[e] < sizes[s]; };
         std::vector<int> truth;
-        const ShortlistNeeded k = NeededShortlist(scores, exact, byEmbedding, in, truth);
-        needed[s][qi] = k.Entries;
-        neededScores[s][qi] = k.Scores;
-        neededByDistance[s][qi] = k.ByDistance;
-        ties[s][qi] = k.Ties;
+        needed[s][qi] = NeededShortlist(scores, exact, byEmbedding, in, truth);
         // The best 10 NVEs of a scored set (ascending) against the truth's.
         auto bestScores = [&](const std::vector<int>& set)
         {
@@ -1095,19 +1160,7 @@ int Growth(const Options& options)
           outcome.KeptScores = bestScores(scored) == truthScores;
         }
       }
-      std::cout << "  query " << qi + 1 << " of " << nq << " (entry " << q << "): K needed";
-      for (size_t s = 0; s < sizes.size(); ++s)
-        std::cout << " " << needed[s][qi];
-      std::cout << "; for the NVEs";
-      for (size_t s = 0; s < sizes.size(); ++s)
-        std::cout << " " << neededScores[s][qi];
-      std::cout << "; ties by distance";
-      for (size_t s = 0; s < sizes.size(); ++s)
-        std::cout << " " << neededByDistance[s][qi];
-      std::cout << "; NVE ties at the 10th";
-      for (size_t s = 0; s < sizes.size(); ++s)
-        std::cout << " " << ties[s][qi];
-      std::cout << ", load " << Load() << std::endl;
+      PrintNeeded(qi, nq, q, needed);
     }
     nlohmann::json rows;
     std::cout << "reflection " << (reflect ? "allowed" : "not allowed") << " (" << nq
@@ -1118,31 +1171,7 @@ int Growth(const Options& options)
     std::cout << "):\n";
     for (size_t s = 0; s < sizes.size(); ++s)
     {
-      nlohmann::json row = { { "entries", sizes[s] } };
-      // K needed: for the same entries, and for the same NVEs.
-      for (int criterion = 0; criterion < 3; ++criterion)
-      {
-        const auto& per = criterion == 0   ? needed[s]
-                          : criterion == 1 ? neededScores[s]
-                                           : neededByDistance[s];
-        auto k = per;
-        std::sort(k.begin(), k.end());
-        auto at = [&](double f)
-        { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
-        std::cout << (criterion == 1    ? "    for the NVEs only:"
-                       : criterion == 2 ? "    ties by embedding distance:"
-                                        : "  N = " + std::to_string(sizes[s]) + ":")
-                  << " K needed median " << at(0.5) << ", 90 % " << at(0.9) << ", 99 % " << at(0.99)
-                  << ", all " << k.back()
-                  << " (all / N = " << static_cast<double>(k.back()) / sizes[s] << ")\n";
-        const std::string prefix = criterion == 1 ? "nve_" : criterion == 2 ? "distance_ties_" : "";
-        row[prefix + "median"] = at(0.5);
-        row[prefix + "p90"] = at(0.9);
-        row[prefix + "p99"] = at(0.99);
-        row[prefix + "all"] = k.back();
-        row[prefix + "per_query"] = per;
-      }
-      row["ties_at_10th"] = ties[s];
+      nlohmann::json row = ReportNeeded(sizes[s], needed[s]);
       if (!configs.empty())
       {
         // Per config: queries kept (both criteria), mean and worst scored.
@@ -1805,6 +1834,12 @@ bool CreateEmpty(const std::string& path, int resolution, int bins)
   return true;
 }
 
+// Rows copied by SQL keep their codes blobs as the source coded them, so the
+// copy takes the source's format version too (this program reads every
+// version; the first writer would re-code them).
+const char* const SourceVersion = "UPDATE main.meta SET value = (SELECT value FROM src.meta WHERE"
+                                  " key = 'version') WHERE key = 'version'";
+
 const char* const RowColumns =
   "path, key, hash, volume, nx, ny, nz, canonical, moments, occupied, codes, codes_size";
 
@@ -1878,7 +1913,7 @@ int Scale(const Options& options)
     for (long long position : order)
       ids += (ids.empty() ? "" : ",") + std::to_string(position);
     const bool ok =
-      Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") &&
+      Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") && Sql(q, SourceVersion) &&
       Sql(q,
         std::string("INSERT INTO shapes(") + RowColumns + ") SELECT " + RowColumns +
           " FROM (SELECT *, row_number() OVER (ORDER BY id) AS position FROM src.shapes)"
@@ -1915,7 +1950,8 @@ int Scale(const Options& options)
       sqlite3* db = nullptr;
       sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
       bool ok = Sql(db, "PRAGMA journal_mode=OFF; PRAGMA synchronous=OFF;") &&
-                Sql(db, "ATTACH DATABASE " + Quoted(source) + " AS src") && Sql(db, "BEGIN");
+                Sql(db, "ATTACH DATABASE " + Quoted(source) + " AS src") &&
+                Sql(db, SourceVersion) && Sql(db, "BEGIN");
       for (long long copy = 0; ok && copy * n0 < n; ++copy)
       {
         const long long count = std::min(n0, n - copy * n0);
@@ -2171,24 +2207,12 @@ int GrowthStreamed(const Options& options)
     std::cerr << "growth-stream needs -o DIR (the exact scores and the queries' index)\n";
     return 2;
   }
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 random(options.Seed);
-  std::shuffle(order.begin(), order.end(), random);
-  std::vector<int> position(n);
-  for (int i = 0; i < n; ++i)
-    position[order[i]] = i;
-  std::vector<long long> sizes;
-  for (long long size : options.Sizes)
-    if (size <= n)
-      sizes.push_back(size);
-  if (sizes.empty() || sizes.front() < TopN + 1)
-  {
-    std::cerr << "--sizes: no size between " << TopN + 1 << " and the " << n << " entries\n";
+  GrowthPlan plan;
+  if (!PlanGrowth(n, options, plan))
     return 2;
-  }
-  const int nq =
-    std::min<int>(options.Queries > 0 ? options.Queries : 20, static_cast<int>(sizes.front()));
+  const std::vector<int>&order = plan.Order, &position = plan.Position;
+  const std::vector<long long>& sizes = plan.Sizes;
+  const int nq = plan.Queries;
   // The queries' rows in an index of their own, in the source's row order.
   std::vector<int> queries(order.begin(), order.begin() + nq);
   std::vector<int> byRow(queries);
@@ -2203,7 +2227,7 @@ int GrowthStreamed(const Options& options)
     for (int e : byRow)
       list += (list.empty() ? "" : ",") + std::to_string(e + 1);
     const bool ok =
-      Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") &&
+      Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") && Sql(q, SourceVersion) &&
       Sql(q,
         std::string("INSERT INTO shapes(") + RowColumns + ") SELECT " + RowColumns +
           " FROM (SELECT *, row_number() OVER (ORDER BY id) AS position FROM src.shapes)"
@@ -2329,55 +2353,14 @@ int GrowthStreamed(const Options& options)
           [&](int e) { return e != q && position[e] < sizes[si]; },
           truth);
       }
-      std::cout << "  query " << qi + 1 << " of " << nq << " (entry " << q << "): K needed";
-      for (size_t si = 0; si < sizes.size(); ++si)
-        std::cout << " " << needed[si][qi].Entries;
-      std::cout << "; for the NVEs";
-      for (size_t si = 0; si < sizes.size(); ++si)
-        std::cout << " " << needed[si][qi].Scores;
-      std::cout << "; ties by distance";
-      for (size_t si = 0; si < sizes.size(); ++si)
-        std::cout << " " << needed[si][qi].ByDistance;
-      std::cout << "; NVE ties at the 10th";
-      for (size_t si = 0; si < sizes.size(); ++si)
-        std::cout << " " << needed[si][qi].Ties;
-      std::cout << ", load " << Load() << std::endl;
+      PrintNeeded(qi, nq, q, needed);
     }
     nlohmann::json rows;
     std::cout << "reflection " << (reflect ? "allowed" : "not allowed") << " (" << nq
               << " queries, " << Seconds(start) << " s, exact scores of " << reused
               << " read from -o, " << exactCpu << " CPU-s for the others):\n";
     for (size_t si = 0; si < sizes.size(); ++si)
-    {
-      nlohmann::json row = { { "entries", sizes[si] } };
-      for (int criterion = 0; criterion < 3; ++criterion)
-      {
-        std::vector<int> per;
-        for (const ShortlistNeeded& k : needed[si])
-          per.push_back(criterion == 0 ? k.Entries : criterion == 1 ? k.Scores : k.ByDistance);
-        auto k = per;
-        std::sort(k.begin(), k.end());
-        auto at = [&](double f)
-        { return k[std::min<int>(nq - 1, std::max(0, static_cast<int>(std::ceil(f * nq)) - 1))]; };
-        std::cout << (criterion == 1    ? "    for the NVEs only:"
-                       : criterion == 2 ? "    ties by embedding distance:"
-                                        : "  N = " + std::to_string(sizes[si]) + ":")
-                  << " K needed median " << at(0.5) << ", 90 % " << at(0.9) << ", 99 % " << at(0.99)
-                  << ", all " << k.back()
-                  << " (all / N = " << static_cast<double>(k.back()) / sizes[si] << ")\n";
-        const std::string prefix = criterion == 1 ? "nve_" : criterion == 2 ? "distance_ties_" : "";
-        row[prefix + "median"] = at(0.5);
-        row[prefix + "p90"] = at(0.9);
-        row[prefix + "p99"] = at(0.99);
-        row[prefix + "all"] = k.back();
-        row[prefix + "per_query"] = per;
-      }
-      std::vector<int> ties;
-      for (const ShortlistNeeded& k : needed[si])
-        ties.push_back(k.Ties);
-      row["ties_at_10th"] = ties;
-      rows.push_back(row);
-    }
+      rows.push_back(ReportNeeded(sizes[si], needed[si]));
     report[reflect ? "mirrors" : "proper"] = rows;
   }
   report["load_after"] = Load();
