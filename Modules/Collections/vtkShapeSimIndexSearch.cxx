@@ -31,6 +31,8 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <limits>
+#include <map>
 #include <set>
 #include <vector>
 
@@ -46,6 +48,9 @@ struct Candidate
   int Shard = 0;
   vtkTypeInt64 Entry = 0;
   std::string Path, Key;
+  // Orders exactly tied NVEs (OrderTies): the squared distance of the
+  // entry's stored embedding to the query's nearest pose, 0 when unknown.
+  double TieDistance = 0.0;
 };
 
 // The shards' read snapshots (vtkShapeSimShapeIndex::BeginReading), ended
@@ -79,15 +84,94 @@ private:
   std::vector<vtkShapeSimShapeIndex*> Shards;
 };
 
-// By NVE, ties by position in the concatenated shards (what one process's
-// stable sort gives), so merging per-process lists reproduces one process.
+// By NVE, exact ties by the embedding distance to the query, then by
+// position in the concatenated shards (what one process's stable sort
+// gives), so merging per-process lists reproduces one process.
 bool Before(const Candidate& a, const Candidate& b)
 {
   if (a.Result.NVE != b.Result.NVE)
   {
     return a.Result.NVE < b.Result.NVE;
   }
+  if (a.TieDistance != b.TieDistance)
+  {
+    return a.TieDistance < b.TieDistance;
+  }
   return a.Shard != b.Shard ? a.Shard < b.Shard : a.Entry < b.Entry;
+}
+
+// Exactly tied NVEs are common in dense collections (shapes whose lattices
+// agree: at resolution 16, 37 of 40 queries of 10^5 generated shapes tie at
+// their 10th result, up to 4 615 entries at NVE 0; Documentation/scaling.md).
+// Ordered by position alone, which of them make the top k is arbitrary, and
+// a shortlist cannot reproduce it; ordered first by the stored embedding's
+// distance to the query (the nearest first), the default search and the
+// full scan agree. `mine` is sorted by Before (distances all 0); the entries
+// that can be among the best `wanted` (NVE at most the wanted-th's) get
+// their distances, read by key from their shard, and are sorted again.
+void OrderTies(std::vector<Candidate>& mine,
+  size_t wanted,
+  vtkShapeSimShardedIndex* index,
+  vtkFloatArray* poses)
+{
+  if (!poses || mine.size() <= 1 || wanted == 0)
+  {
+    return;
+  }
+  const double last = mine[std::min(mine.size(), wanted) - 1].Result.NVE;
+  size_t contenders = 0;
+  while (contenders < mine.size() && mine[contenders].Result.NVE <= last)
+  {
+    ++contenders;
+  }
+  bool tied = false;
+  for (size_t i = 1; i < contenders && !tied; ++i)
+  {
+    tied = mine[i].Result.NVE == mine[i - 1].Result.NVE;
+  }
+  if (!tied)
+  {
+    return;
+  }
+  const int dimension = poses->GetNumberOfComponents();
+  std::map<int, std::vector<size_t>> byShard;
+  for (size_t i = 0; i < contenders; ++i)
+  {
+    byShard[mine[i].Shard].push_back(i);
+  }
+  for (const auto& shard : byShard)
+  {
+    std::vector<std::string> keys;
+    for (size_t i : shard.second)
+    {
+      keys.push_back(mine[i].Key);
+    }
+    std::vector<float> vectors;
+    std::vector<bool> found;
+    vtkShapeSimShapeIndexRows::ReadEmbeddingsByKey(
+      index->GetShard(shard.first), keys, dimension, vectors, found);
+    for (size_t j = 0; j < keys.size(); ++j)
+    {
+      if (!found[j])
+      {
+        continue;
+      }
+      double best = std::numeric_limits<double>::infinity();
+      for (vtkIdType p = 0; p < poses->GetNumberOfTuples(); ++p)
+      {
+        const float* pose = poses->GetPointer(p * dimension);
+        double sum = 0.0;
+        for (int c = 0; c < dimension; ++c)
+        {
+          const double d = static_cast<double>(pose[c]) - vectors[j * dimension + c];
+          sum += d * d;
+        }
+        best = std::min(best, sum);
+      }
+      mine[shard.second[j]].TieDistance = best;
+    }
+  }
+  std::stable_sort(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(contenders), Before);
 }
 
 void Write(vtkMultiProcessStream& stream, const Candidate& c)
@@ -99,7 +183,7 @@ void Write(vtkMultiProcessStream& stream, const Candidate& c)
   {
     stream << value;
   }
-  stream << c.Shard << c.Entry << c.Path << c.Key;
+  stream << c.Shard << c.Entry << c.Path << c.Key << c.TieDistance;
 }
 
 Candidate Read(vtkMultiProcessStream& stream)
@@ -112,7 +196,7 @@ Candidate Read(vtkMultiProcessStream& stream)
   {
     stream >> value;
   }
-  stream >> c.Shard >> c.Entry >> c.Path >> c.Key;
+  stream >> c.Shard >> c.Entry >> c.Path >> c.Key >> c.TieDistance;
   return c;
 }
 
@@ -394,22 +478,23 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
 
   // The query in every pose the exact score may find an entry in.
   vtkNew<vtkShapeSimShapeEmbedding> embedding;
+  // (The full scan needs them too: they order exactly tied NVEs, OrderTies.)
   vtkFloatArray* poses = nullptr;
-  if (prefilter)
+  embedding->SetInputData(descriptor);
+  embedding->QueryPosesOn();
+  embedding->SetAllowReflection(this->Matcher->GetAllowReflection());
+  embedding->SetSymmetryTolerance(this->Matcher->GetSymmetryTolerance());
+  embedding->SetSweepStep(this->Matcher->GetSweepStep());
+  embedding->Update();
+  if (embedding->GetErrorCode() == 0)
   {
-    embedding->SetInputData(descriptor);
-    embedding->QueryPosesOn();
-    embedding->SetAllowReflection(this->Matcher->GetAllowReflection());
-    embedding->SetSymmetryTolerance(this->Matcher->GetSymmetryTolerance());
-    embedding->SetSweepStep(this->Matcher->GetSweepStep());
-    embedding->Update();
     poses = vtkFloatArray::SafeDownCast(embedding->GetOutput()->GetColumnByName("embedding"));
-    if (embedding->GetErrorCode() != 0 || !poses)
-    {
-      return this->Fail("query: the embedding failed");
-    }
   }
-  else if (!this->Exhaustive && rank == 0)
+  if (prefilter && !poses)
+  {
+    return this->Fail("query: the embedding failed");
+  }
+  if (!prefilter && !this->Exhaustive && rank == 0)
   {
     notes.emplace_back("this build has no embedding pre-filter (SHAPESIM_ENABLE_FAISS off): every "
                        "entry is scored");
@@ -475,6 +560,7 @@ int vtkShapeSimIndexSearch::RequestData(vtkInformation*,
   }
   const size_t wanted = static_cast<size_t>(this->NumberOfResults);
   std::stable_sort(mine.begin(), mine.end(), Before);
+  OrderTies(mine, wanted, index, poses);
   mine.resize(std::min(mine.size(), wanted));
   // Row ids to positions (the same order within a shard), a shard at a time.
   for (int s : prefiltered)

@@ -1736,6 +1736,41 @@ bool vtkShapeSimShapeIndexRows::ReadPackedById(vtkShapeSimShapeIndex* self,
   return true;
 }
 
+void vtkShapeSimShapeIndexRows::ReadEmbeddingsByKey(vtkShapeSimShapeIndex* self,
+  const std::vector<std::string>& keys,
+  int dimension,
+  std::vector<float>& vectors,
+  std::vector<bool>& found)
+{
+  const size_t size = static_cast<size_t>(std::max(dimension, 0));
+  vectors.assign(keys.size() * size, 0.0f);
+  found.assign(keys.size(), false);
+  if (!self->Database || !self->EmbeddingTable || size == 0)
+  {
+    return;
+  }
+  Statement query(self->Database,
+    "SELECT e.vector FROM shapes s JOIN embeddings e ON e.id = s.id WHERE s.key = ?");
+  for (size_t i = 0; query && i < keys.size(); ++i)
+  {
+    sqlite3_reset(*query);
+    sqlite3_bind_text(*query, 1, keys[i].c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(*query) != SQLITE_ROW || sqlite3_column_type(*query, 0) != SQLITE_BLOB ||
+        static_cast<size_t>(sqlite3_column_bytes(*query, 0)) != sizeof(float) * size)
+    {
+      continue;
+    }
+    const auto* bytes = static_cast<const char*>(sqlite3_column_blob(*query, 0));
+    float* v = vectors.data() + i * size;
+    std::memcpy(v, bytes, sizeof(float) * size);
+    found[i] = std::all_of(v, v + size, [](float x) { return std::isfinite(x); });
+    if (!found[i])
+    {
+      std::fill(v, v + size, 0.0f);
+    }
+  }
+}
+
 //------------------------------------------------------------------------------
 bool vtkShapeSimShapeIndexRows::ReadEntries(vtkShapeSimShapeIndex* self,
   std::vector<vtkShapeSimIndexEntry>& entries,

@@ -69,6 +69,15 @@ public:
   static bool ReadPackedById(vtkShapeSimShapeIndex* index,
     const std::vector<long long>& ids,
     std::vector<vtkShapeSimPackedEntry>& rows);
+  // The stored embeddings of the entries with these keys, `dimension` floats
+  // each in `vectors` (found[i] false, its floats 0, for a key without one,
+  // or one that is not `dimension` finite floats). No error: what it reads
+  // only orders exactly tied scores.
+  static void ReadEmbeddingsByKey(vtkShapeSimShapeIndex* index,
+    const std::vector<std::string>& keys,
+    int dimension,
+    std::vector<float>& vectors,
+    std::vector<bool>& found);
   // Decodes a packed entry into `shape`, reusing its memory. False (and
   // `error`) for a corrupt entry. From a version-4 index only the tiles with
   // inside codes are decoded; the rest are pending until a score reads them

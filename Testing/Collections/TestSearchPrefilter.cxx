@@ -357,6 +357,66 @@ TEST_F(SearchPrefilter, AReadSnapshotHoldsCountAndPositionsWhileAWriterWaits)
   EXPECT_EQ(fast.Entries, full.Entries);
 }
 
+// Exactly tied NVEs (here copies of the query's own descriptor, all at NVE
+// 0) are ordered by their stored embedding's distance to the query, then by
+// position, in the full scan and the default search alike: the copy whose
+// embedding was moved away comes last although it was indexed first.
+TEST_F(SearchPrefilter, ExactTiesAreOrderedByEmbeddingDistance)
+{
+  const fs::path db = Out / "ties.db";
+  std::map<std::string, vtkSmartPointer<vtkImageData>> made;
+  MakeIndex(db, made);
+  {
+    vtkNew<vtkShapeSimShapeIndex> index;
+    ASSERT_TRUE(index->Open(db.string(), true));
+    ASSERT_TRUE(index->Begin());
+    for (const char* key : { "copy-a", "copy-b", "copy-c" })
+    {
+      ASSERT_TRUE(index->PutDescriptor(key, key, "0", made["capsule"]));
+    }
+    ASSERT_TRUE(index->Commit());
+  }
+  // The original capsule (position 1) gets an embedding farther from the query.
+  std::vector<float> moved = Embedding(made["capsule"]);
+  for (float& value : moved)
+  {
+    value = value > 0.5f ? value - 0.2f : value + 0.2f;
+  }
+  {
+    sqlite3* handle = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    sqlite3_stmt* update = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(handle,
+                "UPDATE embeddings SET vector = ? WHERE id = (SELECT id FROM shapes WHERE key = "
+                "'capsule')",
+                -1,
+                &update,
+                nullptr),
+      SQLITE_OK);
+    sqlite3_bind_blob(
+      update, 1, moved.data(), static_cast<int>(moved.size() * sizeof(float)), SQLITE_TRANSIENT);
+    EXPECT_EQ(sqlite3_step(update), SQLITE_DONE);
+    EXPECT_EQ(sqlite3_changes(handle), 1);
+    sqlite3_finalize(update);
+    sqlite3_close_v2(handle);
+  }
+  vtkNew<vtkShapeSimShardedIndex> index;
+  index->AddFileName(db.string().c_str());
+  ASSERT_TRUE(index->OpenForReading());
+  for (bool mirrors : { false, true })
+  {
+    const Ranking full = Search(index, made["capsule"], 5, true, mirrors);
+    const Ranking fast = Search(index, made["capsule"], 5, false, mirrors);
+    ASSERT_EQ(full.Paths.size(), 5u);
+    EXPECT_EQ(full.Scores[0], full.Scores[3]) << "the four copies tie";
+    EXPECT_EQ(std::vector<std::string>(full.Paths.begin(), full.Paths.begin() + 4),
+      (std::vector<std::string>{ "copy-a", "copy-b", "copy-c", "capsule" }));
+    EXPECT_EQ(fast.Paths, full.Paths);
+    EXPECT_EQ(fast.Entries, full.Entries);
+    EXPECT_EQ(fast.Scores, full.Scores);
+  }
+}
+
 TEST_F(SearchPrefilter, AFailedAddLeavesTheEmbeddingsAsTheyWere)
 {
   const fs::path db = Out / "failed.db";
