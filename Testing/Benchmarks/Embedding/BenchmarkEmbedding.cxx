@@ -1843,6 +1843,35 @@ const char* const SourceVersion = "UPDATE main.meta SET value = (SELECT value FR
 const char* const RowColumns =
   "path, key, hash, volume, nx, ny, nz, canonical, moments, occupied, codes, codes_size";
 
+// An index at `path` of the rows of `source` at the given positions
+// (1-based, in row order), with their embeddings, in the source's row order.
+bool CopyRows(const std::string& source,
+  const std::vector<long long>& positions,
+  int resolution,
+  int bins,
+  const std::string& path)
+{
+  if (!CreateEmpty(path, resolution, bins))
+    return false;
+  sqlite3* q = nullptr;
+  sqlite3_open_v2(path.c_str(), &q, SQLITE_OPEN_READWRITE, nullptr);
+  std::string ids;
+  for (long long position : positions)
+    ids += (ids.empty() ? "" : ",") + std::to_string(position);
+  const bool ok =
+    Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") && Sql(q, SourceVersion) &&
+    Sql(q,
+      std::string("INSERT INTO shapes(") + RowColumns + ") SELECT " + RowColumns +
+        " FROM (SELECT *, row_number() OVER (ORDER BY id) AS position FROM src.shapes)"
+        " WHERE position IN (" +
+        ids + ") ORDER BY id") &&
+    Sql(q,
+      "INSERT INTO embeddings(id, vector) SELECT m.id, e.vector FROM main.shapes m JOIN"
+      " src.shapes s ON s.key = m.key JOIN src.embeddings e ON e.id = s.id");
+  sqlite3_close_v2(q);
+  return ok;
+}
+
 int Scale(const Options& options)
 {
   const std::string source = options.Indexes.front();
@@ -1904,28 +1933,8 @@ int Scale(const Options& options)
   std::shuffle(order.begin(), order.end(), random);
   order.resize(std::min<long long>(n0, options.Queries > 0 ? options.Queries : 10));
   const std::string queryIndex = options.Work + "/scale-queries.db";
-  if (!CreateEmpty(queryIndex, resolution, bins))
+  if (!CopyRows(source, order, resolution, bins, queryIndex))
     return 1;
-  {
-    sqlite3* q = nullptr;
-    sqlite3_open_v2(queryIndex.c_str(), &q, SQLITE_OPEN_READWRITE, nullptr);
-    std::string ids;
-    for (long long position : order)
-      ids += (ids.empty() ? "" : ",") + std::to_string(position);
-    const bool ok =
-      Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") && Sql(q, SourceVersion) &&
-      Sql(q,
-        std::string("INSERT INTO shapes(") + RowColumns + ") SELECT " + RowColumns +
-          " FROM (SELECT *, row_number() OVER (ORDER BY id) AS position FROM src.shapes)"
-          " WHERE position IN (" +
-          ids + ") ORDER BY id") &&
-      Sql(q,
-        "INSERT INTO embeddings(id, vector) SELECT m.id, e.vector FROM main.shapes m JOIN"
-        " src.shapes s ON s.key = m.key JOIN src.embeddings e ON e.id = s.id");
-    sqlite3_close_v2(q);
-    if (!ok)
-      return 1;
-  }
   nlohmann::json report;
   report["source"] = source;
   report["real_entries"] = n0;
@@ -2218,25 +2227,11 @@ int GrowthStreamed(const Options& options)
   std::vector<int> byRow(queries);
   std::sort(byRow.begin(), byRow.end());
   const std::string queryIndex = options.Output + "/growth-queries.db";
-  if (!CreateEmpty(queryIndex, resolution, bins))
+  std::vector<long long> positions;
+  for (int e : byRow)
+    positions.push_back(e + 1);
+  if (!CopyRows(source, positions, resolution, bins, queryIndex))
     return 1;
-  {
-    sqlite3* q = nullptr;
-    sqlite3_open_v2(queryIndex.c_str(), &q, SQLITE_OPEN_READWRITE, nullptr);
-    std::string list;
-    for (int e : byRow)
-      list += (list.empty() ? "" : ",") + std::to_string(e + 1);
-    const bool ok =
-      Sql(q, "ATTACH DATABASE " + Quoted(source) + " AS src") && Sql(q, SourceVersion) &&
-      Sql(q,
-        std::string("INSERT INTO shapes(") + RowColumns + ") SELECT " + RowColumns +
-          " FROM (SELECT *, row_number() OVER (ORDER BY id) AS position FROM src.shapes)"
-          " WHERE position IN (" +
-          list + ") ORDER BY id");
-    sqlite3_close_v2(q);
-    if (!ok)
-      return 1;
-  }
   Collection queryShapes;
   if (!ReadCollection(queryIndex, queryShapes) ||
       static_cast<int>(queryShapes.Descriptors.size()) != nq)
