@@ -124,15 +124,8 @@ void OrderTies(std::vector<Candidate>& mine,
   {
     ++contenders;
   }
-  bool tied = false;
-  for (size_t i = 1; i < contenders && !tied; ++i)
-  {
-    tied = mine[i].Result.NVE == mine[i - 1].Result.NVE;
-  }
-  if (!tied)
-  {
-    return;
-  }
+  // Every contender gets its distance, tied here or not: under MPI its NVE
+  // may tie with another process's entries when the lists are merged.
   const int dimension = poses->GetNumberOfComponents();
   std::map<int, std::vector<size_t>> byShard;
   for (size_t i = 0; i < contenders; ++i)
